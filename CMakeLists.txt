@@ -1,0 +1,74 @@
+# Top-level build: the solver core, image output, the `radiosity` command, tests and benchmarks.
+cmake_minimum_required(VERSION 3.20)
+project(radiosity VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RADIOSITY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RADIOSITY_TESTS "Build the tests" ON)
+
+add_compile_options(-Wall -Wextra)
+if(RADIOSITY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(glm REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(CLI11 REQUIRED)
+# OpenImageIO by hand: Debian 12's CMake package names include folders of optional
+# dependencies (OpenCV) that need not be installed.
+find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h)
+find_library(OIIO_LIBRARY OpenImageIO)
+find_library(OIIO_UTIL_LIBRARY OpenImageIO_Util)
+if(OIIO_INCLUDE_DIR AND OIIO_LIBRARY AND OIIO_UTIL_LIBRARY)
+  set(OpenImageIO_FOUND TRUE)
+  add_library(radiosity_oiio INTERFACE)
+  target_include_directories(radiosity_oiio INTERFACE ${OIIO_INCLUDE_DIR})
+  target_link_libraries(radiosity_oiio INTERFACE ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY})
+else()
+  set(OpenImageIO_FOUND FALSE)
+  message(STATUS "OpenImageIO not found: images (--image) are left out of this build")
+endif()
+
+# The solver core: scene, mesh, form factors, visibility and solvers; no image library.
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS
+  host/scene/*.cpp host/mesh/*.cpp host/formfactor/*.cpp host/visibility/*.cpp
+  host/solve/*.cpp host/solve/cpu/*.cpp)
+add_library(radiosity_core STATIC ${CORE_SOURCES})
+target_include_directories(radiosity_core PUBLIC host)
+target_link_libraries(radiosity_core PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE tinyobjloader::tinyobjloader_double)
+target_compile_definitions(radiosity_core PUBLIC GLM_FORCE_XYZW_ONLY
+  RADIOSITY_VERSION="${PROJECT_VERSION}")
+
+# Outputs: elements CSV, report JSON and, where OpenImageIO is present, images.
+file(GLOB OUTPUT_SOURCES CONFIGURE_DEPENDS host/output/*.cpp)
+if(NOT OpenImageIO_FOUND)
+  list(FILTER OUTPUT_SOURCES EXCLUDE REGEX "image_file\\.cpp$")
+endif()
+add_library(radiosity_output STATIC ${OUTPUT_SOURCES})
+target_link_libraries(radiosity_output PUBLIC radiosity_core)
+if(OpenImageIO_FOUND)
+  target_link_libraries(radiosity_output PUBLIC radiosity_oiio)
+  target_compile_definitions(radiosity_output PUBLIC RADIOSITY_HAVE_IMAGES=1)
+else()
+  target_compile_definitions(radiosity_output PUBLIC RADIOSITY_HAVE_IMAGES=0)
+endif()
+
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS host/app/*.cpp)
+add_executable(radiosity ${APP_SOURCES})
+target_link_libraries(radiosity PRIVATE radiosity_output CLI11::CLI11)
+
+add_subdirectory(bench)
+if(RADIOSITY_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,163 @@
+// The `radiosity` command: load a scene, mesh it, solve, write images, elements and a report.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <new>
+
+#include "app/run_options.h"
+#include "app/status_line.h"
+#include "mesh/mesh.h"
+#include "output/image_file.h"
+#include "output/render.h"
+#include "output/tables.h"
+#include "scene/input_error.h"
+#include "solve/cpu/cpu_info.h"
+#include "solve/cpu/parallel_for.h"
+#include "solve/solver.h"
+
+namespace radiosity {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+void make_parent_directory(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  std::error_code error;
+  if (!parent.empty()) std::filesystem::create_directories(parent, error);
+  if (error) throw std::runtime_error(path + ": cannot create directory: " + error.message());
+}
+
+nlohmann::json report_of(const RunOptions& options, const Mesh& mesh, const Solution& solution,
+                         double max_edge, const std::string& device, size_t surfaces) {
+  nlohmann::json skipped = nlohmann::json::array();
+  for (const SkippedEffect& s : solution.skipped) {
+    skipped.push_back({{"effect", s.effect}, {"reason", s.reason}});
+  }
+  double radiated = 0.0;
+  for (size_t i = 0; i < mesh.elements.size(); ++i) {
+    const glm::dvec3& b = solution.radiosity[i];
+    radiated += mesh.elements[i].area * (b.x + b.y + b.z);
+  }
+  const SolveSettings& s = options.solve;
+  return {{"version", RADIOSITY_VERSION},
+          {"scene", options.scene_path},
+          {"method", to_string(s.method)},
+          {"backend", to_string(s.backend)},
+          {"device", device},
+          {"threads", thread_count(s.threads)},
+          {"surfaces", surfaces},
+          {"elements", mesh.elements.size()},
+          {"links", solution.links},
+          {"iterations", solution.iterations},
+          {"converged", solution.converged},
+          {"residual", solution.residual},
+          {"tolerance", s.tolerance},
+          {"form_factor", to_string(s.form_factor.kind)},
+          {"receiver_samples", s.form_factor.receiver_samples},
+          {"visibility_rays", s.visibility_rays},
+          {"max_edge", max_edge},
+          {"radiated_power", radiated},
+          {"timings_s", solution.timings_s},
+          {"skipped", skipped}};
+}
+
+int run(int argc, char** argv) {
+  const auto start = Clock::now();
+  CommandLine command_line;
+  try {
+    command_line.app().parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = command_line.app().exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  command_line.check_outputs();
+  const auto load_start = Clock::now();
+  const LoadedScene loaded = load_scene(command_line.scene_path());
+  RunOptions options = command_line.resolve(loaded);
+  const Scene& scene = loaded.scene;
+  const double load_seconds = seconds_since(load_start);
+
+  bool emits = false;
+  for (const Polygon& p : scene.polygons) emits |= scene.material_of(p).emits();
+  if (!emits) {
+    std::fprintf(stderr, "warning: %s: no material emits light (Ke); the result is black\n",
+                 scene.source.c_str());
+  }
+  const std::string device = cpu_model_name();
+  if (!options.quiet) {
+    std::fprintf(stderr, "device: %s (cpu backend, %d threads)\n", device.c_str(),
+                 thread_count(options.solve.threads));
+  }
+
+  StatusLine status(!options.quiet && isatty(STDERR_FILENO));
+  options.solve.progress = [&status](const std::string& line) { status.show(line); };
+
+  const auto mesh_start = Clock::now();
+  const double max_edge = options.max_edge.value_or(default_max_edge(scene));
+  const Mesh mesh = build_mesh(scene, max_edge);
+  const double mesh_seconds = seconds_since(mesh_start);
+
+  Solution solution = solve(scene, mesh, options.solve);
+  status.clear();
+  solution.timings_s["load"] = load_seconds;
+  solution.timings_s["mesh"] = mesh_seconds;
+
+  const auto output_start = Clock::now();
+  if (!options.elements_path.empty()) {
+    make_parent_directory(options.elements_path);
+    write_elements_csv(options.elements_path, mesh, solution);
+  }
+  if (!options.images.empty()) {
+    RenderOptions render_options;
+    render_options.width = options.width;
+    render_options.height = options.height;
+    render_options.camera = *options.camera;
+    render_options.flat = options.flat;
+    render_options.wireframe = options.wireframe;
+    render_options.supersample = options.supersample;
+    const Image image = render(mesh, solution.radiosity, render_options);
+    for (const std::string& path : options.images) {
+      make_parent_directory(path);
+      write_image(path, image, options.exposure_stops);
+    }
+  }
+  solution.timings_s["output"] = seconds_since(output_start);
+  solution.timings_s["total"] = seconds_since(start);
+  if (!options.report_path.empty()) {
+    make_parent_directory(options.report_path);
+    write_report(options.report_path,
+                 report_of(options, mesh, solution, max_edge, device, scene.polygons.size()));
+  }
+  if (!options.quiet) {
+    std::printf("%s: %s, %zu elements, %lld links, %d iterations, %s (residual %.2e), %.2f s\n",
+                scene.source.c_str(), to_string(options.solve.method), mesh.elements.size(),
+                solution.links, solution.iterations,
+                solution.converged ? "converged" : "NOT converged", solution.residual,
+                solution.timings_s["total"]);
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace radiosity
+
+int main(int argc, char** argv) {
+  try {
+    return radiosity::run(argc, argv);
+  } catch (const radiosity::InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "error: out of memory; try a larger --max-edge\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,60 @@
+// RunOptions: everything one `radiosity` run was asked for, from flags and the scene file.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scene/scene_file.h"
+#include "solve/settings.h"
+
+namespace radiosity {
+
+struct RunOptions {
+  std::string scene_path;
+  SolveSettings solve;
+  std::optional<double> max_edge;  // unset: default_max_edge(scene)
+  std::vector<std::string> images;
+  std::string report_path;
+  std::string elements_path;
+  int width = 512;
+  int height = 512;
+  std::optional<Camera> camera;  // unset: no image can be made
+  bool flat = false;
+  bool wireframe = false;
+  double exposure_stops = 0.0;
+  int supersample = 3;
+  bool quiet = false;
+};
+
+// The flags as given; settings() merges them over a scene file.
+class CommandLine {
+ public:
+  CommandLine();
+  CLI::App& app() { return app_; }
+  // Scene-file "solver" settings first, then the flags that were given; validates both.
+  RunOptions resolve(const LoadedScene& loaded) const;
+  const std::string& scene_path() const { return scene_path_; }
+  // Output paths and flag values that can be checked before the scene is loaded.
+  void check_outputs() const;
+
+ private:
+  CLI::App app_;
+  std::string scene_path_;
+  // Solver settings share their names and validation with the scene file's "solver" object.
+  std::string method_, backend_, form_factor_;
+  int visibility_rays_ = 0, receiver_samples_ = 0, max_iterations_ = 0, threads_ = 0;
+  double max_edge_ = 0.0, tolerance_ = 0.0;
+  std::vector<std::string> images_;
+  std::string report_, elements_;
+  int width_ = 0, height_ = 0;
+  std::string eye_, target_, up_;
+  double fov_ = 0.0;
+  bool flat_ = false, wireframe_ = false, quiet_ = false;
+  double exposure_ = 0.0;
+  int supersample_ = 3;
+};
+
+}  // namespace radiosity

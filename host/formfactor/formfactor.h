@@ -1,0 +1,109 @@
+// Form-factor formulas, written once in the common subset of C++ and OpenCL C.
+//
+// The CPU reference includes this header and gets double precision with glm vectors; an OpenCL
+// kernel includes the same text and gets float (or double with -DFF_USE_DOUBLE), so the two
+// backends evaluate the same expressions. Every function gives the form factor from a
+// differential receiver dA_r at point x_r (unit normal n_r) to a sender of area A_s: the fraction
+// of the energy leaving dA_r that reaches the sender, the F_rs of B_r = E_r + rho_r sum F_rs B_s.
+#ifndef RADIOSITY_FORMFACTOR_H
+#define RADIOSITY_FORMFACTOR_H
+
+#ifdef __OPENCL_VERSION__
+#ifdef FF_USE_DOUBLE
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+typedef double ff_real;
+typedef double3 ff_vec3;
+#else
+typedef float ff_real;
+typedef float3 ff_vec3;
+#endif
+#define FF_FN inline
+#else
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+#include <cmath>
+namespace radiosity {
+typedef double ff_real;
+typedef glm::dvec3 ff_vec3;
+using glm::cross;
+using glm::dot;
+using glm::length;
+using std::atan2;
+using std::fmax;
+using std::fmin;
+#define FF_FN inline
+#endif
+
+#define FF_PI ((ff_real)3.14159265358979323846)
+// Senders are triangles or quads; clipping at the receiver's horizon adds at most one corner.
+#define FF_MAX_POLYGON_CORNERS 8
+#define FF_MAX_CLIPPED_CORNERS (FF_MAX_POLYGON_CORNERS + 1)
+
+FF_FN ff_real ff_clamp_unit(ff_real f) { return fmin(fmax(f, (ff_real)0), (ff_real)1); }
+
+// Point to point (thesis eq. 2.30): cos_r cos_s A_s / (pi r^2). Cheap; unbounded as r -> 0, so
+// it is clamped to 1 and is poor for neighbours that share an edge.
+FF_FN ff_real ff_point(ff_vec3 x_r, ff_vec3 n_r, ff_vec3 x_s, ff_vec3 n_s, ff_real area_s) {
+  ff_vec3 d = x_s - x_r;
+  ff_real r2 = dot(d, d);
+  ff_real cos_r_times_r = dot(n_r, d);
+  ff_real cos_s_times_r = -dot(n_s, d);
+  if (r2 <= (ff_real)0 || cos_r_times_r <= (ff_real)0 || cos_s_times_r <= (ff_real)0) {
+    return (ff_real)0;
+  }
+  return ff_clamp_unit(cos_r_times_r * cos_s_times_r * area_s / (FF_PI * r2 * r2));
+}
+
+// Disk approximation (Wallace, Elmquist and Haines 1989): the sender as a disk of area A_s
+// facing the receiver, cos_r cos_s A_s / (pi r^2 + A_s). Bounded for close pairs.
+FF_FN ff_real ff_disk(ff_vec3 x_r, ff_vec3 n_r, ff_vec3 x_s, ff_vec3 n_s, ff_real area_s) {
+  ff_vec3 d = x_s - x_r;
+  ff_real r2 = dot(d, d);
+  ff_real cos_r_times_r = dot(n_r, d);
+  ff_real cos_s_times_r = -dot(n_s, d);
+  if (r2 <= (ff_real)0 || cos_r_times_r <= (ff_real)0 || cos_s_times_r <= (ff_real)0) {
+    return (ff_real)0;
+  }
+  return ff_clamp_unit(cos_r_times_r * cos_s_times_r * area_s / (r2 * (FF_PI * r2 + area_s)));
+}
+
+// Analytic point to polygon (Lambert's contour integral; thesis eq. 2.23-2.26): with
+// r_k = corner_k - x_r, F = -1/(2 pi) sum_k gamma_k n_r . (r_k x r_k+1) / |r_k x r_k+1|, where
+// gamma_k, the angle between r_k and r_k+1, is taken with atan2 (exact near 0 and pi, unlike
+// acos). The polygon is first clipped to the receiver's upper half-space, so parts below the
+// horizon do not count. The corners are counter-clockwise about the sender normal n_s; a sender
+// that faces away from x_r gives 0. Exact for an unoccluded sender.
+FF_FN ff_real ff_polygon(ff_vec3 x_r, ff_vec3 n_r, const ff_vec3* corners, int corner_count,
+                         ff_vec3 n_s) {
+  if (dot(n_s, x_r - corners[0]) <= (ff_real)0) return (ff_real)0;
+  ff_vec3 clipped[FF_MAX_CLIPPED_CORNERS];
+  int clipped_count = 0;
+  for (int k = 0; k < corner_count; ++k) {
+    ff_vec3 a = corners[k] - x_r;
+    ff_vec3 b = corners[(k + 1) % corner_count] - x_r;
+    ff_real height_a = dot(n_r, a);
+    ff_real height_b = dot(n_r, b);
+    if (height_a > (ff_real)0) clipped[clipped_count++] = a;
+    if ((height_a > (ff_real)0) != (height_b > (ff_real)0)) {
+      ff_real t = height_a / (height_a - height_b);
+      clipped[clipped_count++] = a + (b - a) * t;
+    }
+  }
+  ff_real sum = (ff_real)0;
+  for (int k = 0; k < clipped_count; ++k) {
+    ff_vec3 a = clipped[k];
+    ff_vec3 b = clipped[(k + 1) % clipped_count];
+    ff_vec3 normal = cross(a, b);
+    ff_real sine_times = length(normal);
+    if (sine_times > (ff_real)0) {
+      sum += atan2(sine_times, dot(a, b)) * dot(n_r, normal) / sine_times;
+    }
+  }
+  return ff_clamp_unit(-sum / ((ff_real)2 * FF_PI));
+}
+
+#ifndef __OPENCL_VERSION__
+}  // namespace radiosity
+#endif
+
+#endif  // RADIOSITY_FORMFACTOR_H

@@ -1,0 +1,18 @@
+// Image files: EXR keeps linear radiance, PNG is exposed and tone-mapped to 8-bit sRGB.
+#pragma once
+
+#include <string>
+
+#include "output/render.h"
+
+namespace radiosity {
+
+// True for the extensions write_image accepts (.exr, .png, any case).
+bool is_image_path(const std::string& path);
+
+// Writes atomically (a temporary file renamed into place): on failure no file is left behind.
+// PNG: radiance times 2^exposure_stops times an automatic key (the lit pixels' 95th percentile
+// luminance maps to 0.9), then clipped and sRGB-encoded. Throws std::runtime_error on failure.
+void write_image(const std::string& path, const Image& image, double exposure_stops = 0.0);
+
+}  // namespace radiosity

@@ -1,0 +1,38 @@
+// Rendering the solution: a z-buffered rasteriser of the elements seen from a pinhole camera.
+#pragma once
+
+#include <glm/vec3.hpp>
+#include <vector>
+
+#include "mesh/mesh.h"
+#include "scene/scene.h"
+
+namespace radiosity {
+
+// Linear RGB radiance (B / pi), row-major, the first row at the top of the picture.
+struct Image {
+  int width = 0;
+  int height = 0;
+  std::vector<float> rgb;  // 3 * width * height
+};
+
+struct RenderOptions {
+  int width = 512;
+  int height = 512;
+  Camera camera;
+  bool flat = false;       // flat: each element its own B; otherwise Gouraud from vertex B
+  bool wireframe = false;  // overlay the element edges (thesis figure 7.3)
+  int supersample = 3;     // samples per pixel along each axis, box-filtered
+};
+
+// Radiosity per mesh vertex: the area-weighted mean of the elements that share its position and
+// face the same way (normals within kSmoothingAngleDeg), so Gouraud shading is smooth across
+// elements and coplanar polygons but keeps corners sharp.
+constexpr double kSmoothingAngleDeg = 10.0;
+std::vector<glm::dvec3> vertex_radiosity(const Mesh& mesh,
+                                         const std::vector<glm::dvec3>& element_radiosity);
+
+Image render(const Mesh& mesh, const std::vector<glm::dvec3>& element_radiosity,
+             const RenderOptions& options);
+
+}  // namespace radiosity

@@ -1,0 +1,22 @@
+// Scene files: a Wavefront OBJ (+MTL) or a JSON wrapper that names one and adds camera and settings.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "scene/scene.h"
+
+namespace radiosity {
+
+struct LoadedScene {
+  Scene scene;
+  nlohmann::json solver = nlohmann::json::object();  // the JSON file's "solver" object, if any
+};
+
+// Loads and validates a `.obj` or `.json` scene; throws InputError naming file and line.
+LoadedScene load_scene(const std::string& path);
+
+// Loads and validates an OBJ file and the MTL libraries it names.
+Scene load_obj(const std::string& path);
+
+}  // namespace radiosity

@@ -1,0 +1,42 @@
+// RadiosityProblem: per-element E, rho and area, and the coupling F_ij V_ij between elements.
+#pragma once
+
+#include <glm/vec3.hpp>
+#include <memory>
+#include <vector>
+
+#include "formfactor/element_formfactor.h"
+#include "mesh/mesh.h"
+#include "scene/scene.h"
+#include "visibility/visibility.h"
+
+namespace radiosity {
+
+struct RadiosityProblem {
+  RadiosityProblem(const Scene& scene, const Mesh& mesh, const FormFactorSettings& form_factor,
+                   const ElementVisibility* visibility);
+
+  size_t size() const { return area.size(); }
+  // Total emitted power sum(A E) over the three channels; the scale of every residual.
+  double emitted_power() const { return emitted_power_; }
+  // Power-weighted size of a per-element RGB quantity relative to the emitted power:
+  // sum_i A_i (|x_i| + |y_i| + |z_i|) / emitted_power (0 for a scene that emits nothing).
+  double relative_power(const std::vector<glm::dvec3>& per_element) const;
+
+  // F from receiver to sender times their visibility.
+  double coupling(size_t receiver, size_t sender) const;
+  // Both directions of one pair with one visibility test: {F_ab V, F_ba V}.
+  std::pair<double, double> coupling_pair(size_t a, size_t b) const;
+
+  const Mesh& mesh;
+  FormFactorSettings form_factor;
+  const ElementVisibility* visibility;  // null: nothing occludes
+  std::vector<glm::dvec3> emission;
+  std::vector<glm::dvec3> reflectance;
+  std::vector<double> area;
+
+ private:
+  double emitted_power_ = 0.0;
+};
+
+}  // namespace radiosity

@@ -1,0 +1,86 @@
+// Progressive refinement (shooting): the element of largest unshot power shoots to all others.
+#include <cstdio>
+
+#include "solve/cpu/methods.h"
+#include "solve/cpu/parallel_for.h"
+#include "solve/memory.h"
+
+namespace radiosity {
+
+namespace {
+
+// Columns are cached only while the whole matrix would take at most this share of the memory
+// available at the start; beyond that, each shot recomputes its column.
+constexpr double kColumnCacheShare = 0.5;
+
+size_t largest_unshot(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot) {
+  size_t best = 0;
+  double best_power = -1.0;
+  for (size_t i = 0; i < unshot.size(); ++i) {
+    const double power = problem.area[i] * (unshot[i].x + unshot[i].y + unshot[i].z);
+    if (power > best_power) {
+      best_power = power;
+      best = i;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+Solution solve_progressive(const RadiosityProblem& problem, const SolveSettings& settings) {
+  const size_t n = problem.size();
+  const long long max_shots = settings.max_iterations > 0
+                                  ? settings.max_iterations
+                                  : static_cast<long long>(kDefaultMaxShotsPerElement) * n;
+  const bool cache_columns =
+      n * n * sizeof(double) <= kColumnCacheShare * available_memory_bytes();
+  std::vector<std::vector<double>> cached(cache_columns ? n : 0);
+  std::vector<double> scratch;
+
+  std::vector<glm::dvec3> b = problem.emission, unshot = problem.emission;
+  Solution solution;
+  std::vector<char> has_shot(n, 0);
+  while (true) {
+    solution.residual = problem.relative_power(unshot);
+    if (solution.residual <= settings.tolerance) {
+      solution.converged = true;
+      break;
+    }
+    if (solution.iterations >= max_shots) break;
+    const size_t shooter = largest_unshot(problem, unshot);
+    std::vector<double>& column = cache_columns ? cached[shooter] : scratch;
+    if (column.empty()) {
+      column.resize(n);
+      long long found = 0;
+      // K_j,shooter: receiver j gathers from the shooter; the same entry as the matrix's.
+      parallel_for(n, settings.threads, 256, [&](size_t begin, size_t end) {
+        for (size_t j = begin; j < end; ++j) column[j] = problem.coupling(j, shooter);
+      });
+      for (double k : column) found += k > 0.0;
+      if (!has_shot[shooter]) solution.links += found;
+    }
+    has_shot[shooter] = 1;
+    const glm::dvec3 shot = unshot[shooter];
+    unshot[shooter] = glm::dvec3(0.0);
+    parallel_for(n, settings.threads, 1024, [&](size_t begin, size_t end) {
+      for (size_t j = begin; j < end; ++j) {
+        const glm::dvec3 received = problem.reflectance[j] * column[j] * shot;
+        b[j] += received;
+        unshot[j] += received;
+      }
+    });
+    if (!cache_columns) column.clear();
+    ++solution.iterations;
+    if (settings.progress && solution.iterations % 64 == 0) {
+      char line[96];
+      std::snprintf(line, sizeof line, "progressive: shot %d, unshot %.3e", solution.iterations,
+                    solution.residual);
+      settings.progress(line);
+    }
+  }
+  solution.radiosity = std::move(b);
+  return solution;
+}
+
+}  // namespace radiosity
