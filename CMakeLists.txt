@@ -19,6 +19,7 @@ if(RADIOSITY_SANITIZE)
 endif()
 
 find_package(Threads REQUIRED)
+find_package(OpenCL REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(tinyobjloader REQUIRED)
@@ -38,14 +39,26 @@ else()
   message(STATUS "OpenImageIO not found: images (--image) are left out of this build")
 endif()
 
-# The solver core: scene, mesh, form factors, visibility and solvers; no image library.
+# Kernels and the headers they share with the host, embedded so the program runs anywhere.
+file(GLOB KERNEL_FILES CONFIGURE_DEPENDS kernels/*.cl)
+set(SHARED_HEADERS host/formfactor/formfactor.h host/visibility/sampling.h)
+set(EMBEDDED_SOURCES ${CMAKE_BINARY_DIR}/generated/embedded_sources.h)
+list(TRANSFORM SHARED_HEADERS PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE SHARED_HEADER_PATHS)
+string(REPLACE ";" "|" EMBED_INPUTS "${SHARED_HEADER_PATHS};${KERNEL_FILES}")
+add_custom_command(OUTPUT ${EMBEDDED_SOURCES}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${EMBEDDED_SOURCES} "-DINPUTS=${EMBED_INPUTS}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_sources.cmake
+  DEPENDS ${KERNEL_FILES} ${SHARED_HEADER_PATHS} cmake/embed_sources.cmake
+  COMMENT "Embedding OpenCL kernels" VERBATIM)
+
+# The solver core: scene, mesh, form factors, visibility, OpenCL runtime and solvers; no images.
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS
   host/scene/*.cpp host/mesh/*.cpp host/formfactor/*.cpp host/visibility/*.cpp
-  host/solve/*.cpp host/solve/cpu/*.cpp)
-add_library(radiosity_core STATIC ${CORE_SOURCES})
-target_include_directories(radiosity_core PUBLIC host)
+  host/cl/*.cpp host/solve/*.cpp host/solve/cpu/*.cpp host/solve/opencl/*.cpp)
+add_library(radiosity_core STATIC ${CORE_SOURCES} ${EMBEDDED_SOURCES})
+target_include_directories(radiosity_core PUBLIC host ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(radiosity_core PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE tinyobjloader::tinyobjloader_double)
+  OpenCL::OpenCL PRIVATE tinyobjloader::tinyobjloader_double)
 target_compile_definitions(radiosity_core PUBLIC GLM_FORCE_XYZW_ONLY
   RADIOSITY_VERSION="${PROJECT_VERSION}")
 
@@ -69,6 +82,11 @@ target_link_libraries(radiosity PRIVATE radiosity_output CLI11::CLI11)
 
 add_subdirectory(bench)
 if(RADIOSITY_TESTS)
-  enable_testing()
-  add_subdirectory(tests)
+  find_package(GTest QUIET)
+  if(GTest_FOUND)
+    enable_testing()
+    add_subdirectory(tests)
+  else()
+    message(STATUS "GoogleTest not found: the tests are left out of this build")
+  endif()
 endif()

@@ -4,10 +4,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <new>
 
 #include "app/run_options.h"
 #include "app/status_line.h"
+#include "cl/device.h"
+#include "cl/runtime.h"
 #include "mesh/mesh.h"
 #include "output/image_file.h"
 #include "output/render.h"
@@ -15,6 +18,7 @@
 #include "scene/input_error.h"
 #include "solve/cpu/cpu_info.h"
 #include "solve/cpu/parallel_for.h"
+#include "solve/memory.h"
 #include "solve/solver.h"
 
 namespace radiosity {
@@ -67,6 +71,16 @@ nlohmann::json report_of(const RunOptions& options, const Mesh& mesh, const Solu
           {"skipped", skipped}};
 }
 
+// The per-kernel table of --profile: launches, device time, share of the total.
+void print_profile(KernelProfiler& profiler) {
+  const double total = profiler.total_seconds();
+  std::fprintf(stderr, "%-20s %10s %12s %7s\n", "kernel", "launches", "device ms", "share");
+  for (const auto& [name, t] : profiler.totals()) {
+    std::fprintf(stderr, "%-20s %10lld %12.3f %6.1f%%\n", name.c_str(), t.launches,
+                 t.seconds * 1e3, total > 0.0 ? 100.0 * t.seconds / total : 0.0);
+  }
+}
+
 int run(int argc, char** argv) {
   const auto start = Clock::now();
   CommandLine command_line;
@@ -75,6 +89,18 @@ int run(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = command_line.app().exit(e);
     return code == 0 ? 0 : 2;
+  }
+  if (command_line.list_devices()) {
+    const std::vector<DeviceEntry> devices = list_devices();
+    if (devices.empty()) std::printf("no OpenCL device found (is an OpenCL driver installed?)\n");
+    for (const DeviceEntry& d : devices) {
+      std::printf("%d: %s, %u compute units, %s\n", d.index, d.description().c_str(),
+                  d.compute_units, format_bytes(static_cast<double>(d.global_memory)).c_str());
+    }
+    return 0;
+  }
+  if (command_line.scene_path().empty()) {
+    throw InputError("radiosity", "no scene file given (radiosity SCENE [options]; see --help)");
   }
   command_line.check_outputs();
   const auto load_start = Clock::now();
@@ -89,11 +115,16 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "warning: %s: no material emits light (Ke); the result is black\n",
                  scene.source.c_str());
   }
-  const std::string device = cpu_model_name();
-  if (!options.quiet) {
-    std::fprintf(stderr, "device: %s (cpu backend, %d threads)\n", device.c_str(),
-                 thread_count(options.solve.threads));
+  std::unique_ptr<ClRuntime> runtime;
+  std::string device;
+  if (options.solve.backend == Backend::opencl) {
+    runtime = std::make_unique<ClRuntime>(choose_device(options.solve.device));
+    device = runtime->device().description();
+  } else {
+    device = cpu_model_name() + ", " + std::to_string(thread_count(options.solve.threads)) +
+             " threads";
   }
+  if (!options.quiet) std::fprintf(stderr, "device: %s\n", device.c_str());
 
   StatusLine status(!options.quiet && isatty(STDERR_FILENO));
   options.solve.progress = [&status](const std::string& line) { status.show(line); };
@@ -103,8 +134,15 @@ int run(int argc, char** argv) {
   const Mesh mesh = build_mesh(scene, max_edge);
   const double mesh_seconds = seconds_since(mesh_start);
 
-  Solution solution = solve(scene, mesh, options.solve);
+  Solution solution = solve(scene, mesh, options.solve, runtime.get());
   status.clear();
+  nlohmann::json kernels = nlohmann::json::object();
+  if (runtime) {
+    for (const auto& [name, total] : runtime->profiler().totals()) {
+      kernels[name] = {{"launches", total.launches}, {"seconds", total.seconds}};
+    }
+    if (options.profile) print_profile(runtime->profiler());
+  }
   solution.timings_s["load"] = load_seconds;
   solution.timings_s["mesh"] = mesh_seconds;
 
@@ -131,8 +169,10 @@ int run(int argc, char** argv) {
   solution.timings_s["total"] = seconds_since(start);
   if (!options.report_path.empty()) {
     make_parent_directory(options.report_path);
-    write_report(options.report_path,
-                 report_of(options, mesh, solution, max_edge, device, scene.polygons.size()));
+    nlohmann::json report =
+        report_of(options, mesh, solution, max_edge, device, scene.polygons.size());
+    if (runtime) report["kernels"] = kernels;
+    write_report(options.report_path, report);
   }
   if (!options.quiet) {
     std::printf("%s: %s, %zu elements, %lld links, %d iterations, %s (residual %.2e), %.2f s\n",

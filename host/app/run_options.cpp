@@ -40,11 +40,8 @@ void apply_setting(const std::string& key, const json& value, const std::string&
                                   "' (jacobi, gauss-seidel, progressive, direct)");
     }
   } else if (key == "backend") {
-    if (text() == "opencl") {
-      throw InputError(where, "the OpenCL backend is not part of this version yet; use cpu");
-    }
     if (!parse_backend(text(), &s.backend)) {
-      throw InputError(where, "unknown backend '" + text() + "' (cpu)");
+      throw InputError(where, "unknown backend '" + text() + "' (cpu, opencl)");
     }
   } else if (key == "form_factor") {
     if (!parse_form_factor_kind(text(), &s.form_factor.kind)) {
@@ -84,11 +81,18 @@ glm::dvec3 parse_vector(const std::string& flag, const std::string& text) {
 
 CommandLine::CommandLine() : app_("radiosity: diffuse global illumination by the radiosity method") {
   app_.set_version_flag("--version", std::string("radiosity ") + RADIOSITY_VERSION);
-  app_.add_option("scene", scene_path_, "Scene file: .obj (with its .mtl) or .json")->required();
+  app_.add_option("scene", scene_path_, "Scene file: .obj (with its .mtl) or .json");
   app_.add_option("--method", method_,
                   "jacobi (default), gauss-seidel, progressive or direct (dense LU, small "
                   "scenes only)");
-  app_.add_option("--backend", backend_, "cpu (double precision, every core)");
+  app_.add_option("--backend", backend_,
+                  "cpu (default: double precision, every core) or opencl (float, any OpenCL "
+                  "1.2 device; jacobi and progressive; gauss-seidel and direct stay on the CPU)");
+  app_.add_option("--device", device_,
+                  "OpenCL device: index from --list-devices or part of its name (default: "
+                  "$RADIOSITY_DEVICE, else the first GPU, else the first device)");
+  app_.add_flag("--list-devices", list_devices_, "list the OpenCL devices and exit");
+  app_.add_flag("--profile", profile_, "print device time per kernel (OpenCL backend)");
   app_.add_option("--form-factor", form_factor_,
                   "analytic (default, point-to-polygon), disk or point");
   app_.add_option("--receiver-samples", receiver_samples_,
@@ -152,6 +156,10 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
     if (app_.count(flag_of(key))) apply_setting(key, value, flag_of(key), options);
   }
   options.solve.threads = threads_;
+  options.solve.device = device_;
+  if (app_.count("--device") && options.solve.backend != Backend::opencl) {
+    throw InputError("--device", "selects an OpenCL device: add --backend opencl");
+  }
 
   const Scene& scene = loaded.scene;
   options.width = app_.count("--width") ? width_ : scene.image_width.value_or(512);
@@ -191,6 +199,7 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
   options.exposure_stops = exposure_;
   options.supersample = supersample_;
   options.quiet = quiet_;
+  options.profile = profile_;
   return options;
 }
 

@@ -27,6 +27,7 @@ struct RunOptions {
   double exposure_stops = 0.0;
   int supersample = 3;
   bool quiet = false;
+  bool profile = false;
 };
 
 // The flags as given; settings() merges them over a scene file.
@@ -37,6 +38,7 @@ class CommandLine {
   // Scene-file "solver" settings first, then the flags that were given; validates both.
   RunOptions resolve(const LoadedScene& loaded) const;
   const std::string& scene_path() const { return scene_path_; }
+  bool list_devices() const { return list_devices_; }
   // Output paths and flag values that can be checked before the scene is loaded.
   void check_outputs() const;
 
@@ -52,7 +54,8 @@ class CommandLine {
   int width_ = 0, height_ = 0;
   std::string eye_, target_, up_;
   double fov_ = 0.0;
-  bool flat_ = false, wireframe_ = false, quiet_ = false;
+  bool flat_ = false, wireframe_ = false, quiet_ = false, list_devices_ = false, profile_ = false;
+  std::string device_;
   double exposure_ = 0.0;
   int supersample_ = 3;
 };

@@ -7,7 +7,8 @@
 
 namespace radiosity {
 
-enum class FormFactorKind { point, disk, analytic };
+// Numbered as FF_KIND_* of formfactor.h, which kernels receive.
+enum class FormFactorKind { point = 0, disk = 1, analytic = 2 };
 
 const char* to_string(FormFactorKind kind);
 // Returns false for a name that is not one of point, disk, analytic.

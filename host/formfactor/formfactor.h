@@ -39,6 +39,20 @@ using std::fmin;
 #define FF_MAX_POLYGON_CORNERS 8
 #define FF_MAX_CLIPPED_CORNERS (FF_MAX_POLYGON_CORNERS + 1)
 
+// The point at (u, v) in [0,1]^2 on a triangle or quad element: bilinear on quads; on
+// triangles the square is folded along its diagonal, so uniform (u, v) gives uniform points.
+FF_FN ff_vec3 ff_point_on(const ff_vec3* corners, int corner_count, ff_real u, ff_real v) {
+  if (corner_count == 4) {
+    return corners[0] * ((1 - u) * (1 - v)) + corners[1] * (u * (1 - v)) + corners[2] * (u * v) +
+           corners[3] * ((1 - u) * v);
+  }
+  if (u + v > (ff_real)1) {
+    u = 1 - u;
+    v = 1 - v;
+  }
+  return corners[0] + (corners[1] - corners[0]) * u + (corners[2] - corners[0]) * v;
+}
+
 FF_FN ff_real ff_clamp_unit(ff_real f) { return fmin(fmax(f, (ff_real)0), (ff_real)1); }
 
 // Point to point (thesis eq. 2.30): cos_r cos_s A_s / (pi r^2). Cheap; unbounded as r -> 0, so
@@ -100,6 +114,74 @@ FF_FN ff_real ff_polygon(ff_vec3 x_r, ff_vec3 n_r, const ff_vec3* corners, int c
     }
   }
   return ff_clamp_unit(-sum / ((ff_real)2 * FF_PI));
+}
+
+// Form-factor kinds, as FormFactorKind numbers them.
+#define FF_KIND_POINT 0
+#define FF_KIND_DISK 1
+#define FF_KIND_ANALYTIC 2
+
+// Sample k of the n x n receiver samples: centroids of the uniform subdivision, n^2 equal
+// sub-quads of a quad (row-major), or the n^2 equal sub-triangles of a triangle (row i of the
+// lattice holds n - i upright and n - i - 1 inverted ones, alternating).
+FF_FN ff_vec3 ff_receiver_sample(const ff_vec3* corners, int corner_count, int n, int k) {
+  if (corner_count == 4) {
+    return ff_point_on(corners, 4, ((ff_real)(k / n) + (ff_real)0.5) / (ff_real)n,
+                       ((ff_real)(k % n) + (ff_real)0.5) / (ff_real)n);
+  }
+  int row = 0;
+  while (k >= 2 * (n - row) - 1) {
+    k -= 2 * (n - row) - 1;
+    ++row;
+  }
+  ff_real third = (ff_real)1 / (ff_real)3;
+  ff_real i = (ff_real)row + ((k % 2 == 0) ? third : 2 * third);
+  ff_real j = (ff_real)(k / 2) + ((k % 2 == 0) ? third : 2 * third);
+  return corners[0] + (corners[1] - corners[0]) * (i / (ff_real)n) +
+         (corners[2] - corners[0]) * (j / (ff_real)n);
+}
+
+// F from a point of the receiver to the sender element by the chosen kind.
+FF_FN ff_real ff_point_to_element(ff_vec3 x_r, ff_vec3 n_r, const ff_vec3* sender_corners,
+                                  int sender_count, ff_vec3 sender_normal,
+                                  ff_vec3 sender_centroid, ff_real sender_area, int kind) {
+  if (kind == FF_KIND_POINT) {
+    return ff_point(x_r, n_r, sender_centroid, sender_normal, sender_area);
+  }
+  if (kind == FF_KIND_DISK) {
+    return ff_disk(x_r, n_r, sender_centroid, sender_normal, sender_area);
+  }
+  return ff_polygon(x_r, n_r, sender_corners, sender_count, sender_normal);
+}
+
+// F from receiver element to sender element, averaged over n x n receiver samples (n = 1: the
+// centroid). Elements that cannot see each other (the sender wholly below the receiver's
+// plane, or the receiver wholly behind the sender's) give 0 before any sampling.
+FF_FN ff_real ff_element_to_element(const ff_vec3* receiver_corners, int receiver_count,
+                                    ff_vec3 receiver_normal, ff_vec3 receiver_centroid,
+                                    const ff_vec3* sender_corners, int sender_count,
+                                    ff_vec3 sender_normal, ff_vec3 sender_centroid,
+                                    ff_real sender_area, int kind, int n) {
+  int sender_above = 0;
+  int receiver_in_front = 0;
+  for (int k = 0; k < sender_count; ++k) {
+    sender_above |= dot(receiver_normal, sender_corners[k] - receiver_centroid) > (ff_real)0;
+  }
+  for (int k = 0; k < receiver_count; ++k) {
+    receiver_in_front |= dot(sender_normal, receiver_corners[k] - sender_centroid) > (ff_real)0;
+  }
+  if (!sender_above || !receiver_in_front) return (ff_real)0;
+  if (n <= 1) {
+    return ff_point_to_element(receiver_centroid, receiver_normal, sender_corners, sender_count,
+                               sender_normal, sender_centroid, sender_area, kind);
+  }
+  ff_real sum = (ff_real)0;
+  for (int k = 0; k < n * n; ++k) {
+    ff_vec3 x = ff_receiver_sample(receiver_corners, receiver_count, n, k);
+    sum += ff_point_to_element(x, receiver_normal, sender_corners, sender_count, sender_normal,
+                               sender_centroid, sender_area, kind);
+  }
+  return sum / (ff_real)(n * n);
 }
 
 #ifndef __OPENCL_VERSION__

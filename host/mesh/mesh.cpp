@@ -5,22 +5,16 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 
+#include "formfactor/formfactor.h"
 #include "mesh/polygon_geometry.h"
 #include "scene/input_error.h"
 
 namespace radiosity {
 
 glm::dvec3 Mesh::point_on(const Element& e, double u, double v) const {
-  const glm::dvec3 c0 = corner(e, 0), c1 = corner(e, 1), c2 = corner(e, 2);
-  if (e.corner_count == 4) {
-    const glm::dvec3 c3 = corner(e, 3);
-    return (1 - u) * (1 - v) * c0 + u * (1 - v) * c1 + u * v * c2 + (1 - u) * v * c3;
-  }
-  if (u + v > 1.0) {
-    u = 1.0 - u;
-    v = 1.0 - v;
-  }
-  return c0 + u * (c1 - c0) + v * (c2 - c0);
+  ff_vec3 corners[4];
+  for (int k = 0; k < e.corner_count; ++k) corners[k] = corner(e, k);
+  return ff_point_on(corners, e.corner_count, u, v);
 }
 
 double default_max_edge(const Scene& scene) {

@@ -25,8 +25,8 @@ struct Mesh {
   std::vector<Element> elements;
 
   glm::dvec3 corner(const Element& e, int k) const { return vertices[e.corners[k]]; }
-  // The point at parameters (u, v) in [0,1]^2: bilinear on quads; on triangles the square is
-  // folded onto the triangle, so uniform (u, v) gives uniform points.
+  // The point at parameters (u, v) in [0,1]^2 (ff_point_on: bilinear on quads, folded square
+  // on triangles).
   glm::dvec3 point_on(const Element& e, double u, double v) const;
 };
 

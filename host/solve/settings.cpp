@@ -27,12 +27,16 @@ bool parse_method(const std::string& name, Method* method) {
   return false;
 }
 
-const char* to_string(Backend) { return "cpu"; }
+const char* to_string(Backend backend) { return backend == Backend::cpu ? "cpu" : "opencl"; }
 
 bool parse_backend(const std::string& name, Backend* backend) {
-  if (name != "cpu") return false;
-  *backend = Backend::cpu;
-  return true;
+  for (Backend b : {Backend::cpu, Backend::opencl}) {
+    if (name == to_string(b)) {
+      *backend = b;
+      return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace radiosity

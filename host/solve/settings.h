@@ -10,7 +10,7 @@
 namespace radiosity {
 
 enum class Method { jacobi, gauss_seidel, progressive, direct };
-enum class Backend { cpu };
+enum class Backend { cpu, opencl };
 
 const char* to_string(Method method);
 bool parse_method(const std::string& name, Method* method);
@@ -30,6 +30,7 @@ constexpr int kMaxDirectElements = 6000;
 struct SolveSettings {
   Method method = Method::jacobi;
   Backend backend = Backend::cpu;
+  std::string device;  // OpenCL device: index or name part; empty: RADIOSITY_DEVICE or default
   FormFactorSettings form_factor;
   int visibility_rays = kDefaultVisibilityRays;  // 0: no occlusion test
   double tolerance = kDefaultTolerance;

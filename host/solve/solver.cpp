@@ -6,6 +6,7 @@
 
 #include "scene/input_error.h"
 #include "solve/cpu/methods.h"
+#include "solve/opencl/opencl_solver.h"
 #include "visibility/bvh.h"
 
 namespace radiosity {
@@ -18,7 +19,14 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settings) {
+Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settings,
+               ClRuntime* runtime) {
+  if (settings.backend == Backend::opencl &&
+      (settings.method == Method::gauss_seidel || settings.method == Method::direct)) {
+    throw InputError("--backend opencl", std::string("the ") + to_string(settings.method) +
+                                             " method runs on the CPU only; use jacobi or "
+                                             "progressive on OpenCL");
+  }
   if (settings.method == Method::direct && mesh.elements.size() > kMaxDirectElements) {
     throw InputError("--method direct",
                      "the direct solve is for checks on small scenes: " +
@@ -51,6 +59,9 @@ Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settin
     skipped.push_back({"interreflection", emits ? "every reflectance is zero" : "nothing emits"});
     solution.radiosity = problem.emission;
     solution.converged = true;
+  } else if (settings.backend == Backend::opencl) {
+    if (!runtime) throw std::logic_error("the OpenCL backend needs a runtime");
+    solution = solve_opencl(*runtime, problem, bvh.get(), settings);
   } else if (settings.method == Method::progressive) {
     solution = solve_progressive(problem, settings);
     solution.timings_s["solve"] = seconds_since(start);

@@ -1,6 +1,7 @@
 // Solving: mesh + scene + settings -> radiosity per element, by the chosen method and backend.
 #pragma once
 
+#include "cl/runtime.h"
 #include "mesh/mesh.h"
 #include "scene/scene.h"
 #include "solve/settings.h"
@@ -8,8 +9,10 @@
 
 namespace radiosity {
 
-// Throws InputError when the problem cannot be solved as asked (too large for memory, too large
-// for the direct method).
-Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settings);
+// `runtime` is the OpenCL device for Backend::opencl (unused by the CPU backend). Throws
+// InputError when the problem cannot be solved as asked (too large for the memory, a method
+// the backend lacks, too large for the direct method).
+Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settings,
+               ClRuntime* runtime = nullptr);
 
 }  // namespace radiosity

@@ -33,10 +33,6 @@ class PolygonBvh {
   Hit closest(const glm::dvec3& origin, const glm::dvec3& direction, double t_min, double t_max,
               int skip) const;
 
-  const std::vector<BvhNode>& nodes() const { return nodes_; }
-  const std::vector<int>& primitive_order() const { return order_; }
-
- private:
   // A planar piece of a polygon: its plane and inward edge planes, for the point-in-polygon test.
   // A planar polygon is one face; a warped one is its fan of triangles, which meet the
   // neighbours' edges exactly where the polygon's mean plane would leave cracks.
@@ -49,6 +45,14 @@ class PolygonBvh {
     glm::dvec3 inward;
     double offset;  // inside when dot(inward, x) >= offset
   };
+  // The flat arrays, as uploaded to a device.
+  const std::vector<BvhNode>& nodes() const { return nodes_; }
+  const std::vector<int>& primitive_order() const { return order_; }
+  const std::vector<int>& polygon_faces() const { return first_face_; }
+  const std::vector<Face>& faces() const { return faces_; }
+  const std::vector<EdgePlane>& edges() const { return edges_; }
+
+ private:
   void add_face(const std::vector<glm::dvec3>& corners, double edge_slack);
   // The least t in [t_lo, t_hi] at which origin + t * direction crosses polygon p, if any.
   std::optional<double> intersect(int p, const glm::dvec3& origin, const glm::dvec3& direction,

@@ -1,0 +1,37 @@
+// Kernel sources: embedded at build time, or read from RADIOSITY_KERNEL_DIR for quick edits.
+#include "cl/kernel_source.h"
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "embedded_sources.h"
+
+namespace radiosity {
+
+std::string kernel_file(const std::string& name) {
+  const char* directory = std::getenv(kKernelDirectoryVariable);
+  if (directory && *directory) {
+    std::ifstream in(std::string(directory) + "/" + name);
+    if (in) {
+      std::ostringstream text;
+      text << in.rdbuf();
+      return text.str();
+    }
+  }
+  for (const EmbeddedSource& source : kEmbeddedSources) {
+    if (name == source.name) return source.text;
+  }
+  throw std::logic_error("no embedded kernel source named " + name);
+}
+
+std::string program_source(const std::string& kernel_file_name) {
+  std::string source;
+  for (const char* part : {"formfactor.h", "sampling.h", "common.cl"}) {
+    source += kernel_file(part) + "\n";
+  }
+  return source + kernel_file(kernel_file_name);
+}
+
+}  // namespace radiosity

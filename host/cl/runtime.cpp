@@ -1,0 +1,128 @@
+// ClRuntime: one device's context and profiling queue, program builds (cached), kernel launches.
+#include "cl/runtime.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "scene/input_error.h"
+#include "solve/memory.h"
+
+namespace radiosity {
+
+namespace {
+
+// FNV-1a: a stable 64-bit digest for cache file names (not for security).
+uint64_t digest(const std::string& text) {
+  uint64_t hash = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) hash = (hash ^ c) * 0x100000001b3ull;
+  return hash;
+}
+
+std::string cache_path(const DeviceEntry& device, const std::string& name,
+                       const std::string& source, const std::string& options) {
+  const char* directory = std::getenv(kProgramCacheVariable);
+  if (!directory || !*directory) return "";
+  const uint64_t key = digest(source + '\1' + options + '\1' + device.platform_name + '\1' +
+                              device.name + '\1' + device.version + '\1' + device.driver_version);
+  char file[64];
+  std::snprintf(file, sizeof file, "-%016llx.bin", static_cast<unsigned long long>(key));
+  return std::string(directory) + "/" + name + file;
+}
+
+std::string read_binary(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  return bytes.str();
+}
+
+// The device's memory as the allocator sees it; RADIOSITY_DEVICE_MEMORY_LIMIT (bytes) can lower
+// it, to exercise the out-of-memory path on any machine.
+cl_ulong memory_limit(cl_ulong reported) {
+  const char* limit = std::getenv("RADIOSITY_DEVICE_MEMORY_LIMIT");
+  if (!limit || !*limit) return reported;
+  const unsigned long long value = std::strtoull(limit, nullptr, 10);
+  return value > 0 && value < reported ? value : reported;
+}
+
+}  // namespace
+
+ClRuntime::ClRuntime(const DeviceEntry& device) : device_(device) {
+  cl_int status = CL_SUCCESS;
+  context_ = cl::Context(device_.device, nullptr, nullptr, nullptr, &status);
+  CL_CHECK(status);
+  queue_ = cl::CommandQueue(context_, device_.device, CL_QUEUE_PROFILING_ENABLE, &status);
+  CL_CHECK(status);
+  device_.global_memory = memory_limit(device_.global_memory);
+  device_.max_allocation = std::min(device_.max_allocation, device_.global_memory);
+}
+
+cl::Program ClRuntime::build(const std::string& name, const std::string& source,
+                             const std::string& options) {
+  const std::string cached = cache_path(device_, name, source, options);
+  cl_int status = CL_SUCCESS;
+  cl::Program program;
+  const std::string binary = cached.empty() ? "" : read_binary(cached);
+  if (!binary.empty()) {
+    const cl::Program::Binaries binaries{
+        std::vector<unsigned char>(binary.begin(), binary.end())};
+    program = cl::Program(context_, {device_.device}, binaries, nullptr, &status);
+    if (status == CL_SUCCESS && program.build({device_.device}, options.c_str()) == CL_SUCCESS) {
+      return program;
+    }
+  }
+  program = cl::Program(context_, source, false, &status);
+  CL_CHECK(status);
+  if (program.build({device_.device}, options.c_str()) != CL_SUCCESS) {
+    const std::string log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device_.device);
+    throw std::runtime_error("OpenCL program '" + name + "' failed to build for " +
+                             device_.name + " with options '" + options + "':\n" + log);
+  }
+  if (!cached.empty()) {
+    const std::vector<std::vector<unsigned char>> binaries = program.getInfo<CL_PROGRAM_BINARIES>();
+    std::error_code error;
+    std::filesystem::create_directories(std::filesystem::path(cached).parent_path(), error);
+    const std::string partial = cached + ".partial";
+    std::ofstream out(partial, std::ios::binary);
+    if (!binaries.empty() && out.write(reinterpret_cast<const char*>(binaries[0].data()),
+                                       static_cast<std::streamsize>(binaries[0].size()))) {
+      out.close();
+      std::filesystem::rename(partial, cached, error);
+    }
+    std::filesystem::remove(partial, error);
+  }
+  return program;
+}
+
+void ClRuntime::launch(const cl::Kernel& kernel, const std::string& name,
+                       const cl::NDRange& global, const cl::NDRange& local) {
+  cl::Event event;
+  CL_CHECK(queue_.enqueueNDRangeKernel(kernel, cl::NullRange, global, local, nullptr, &event));
+  profiler_.record(name, event);
+}
+
+cl::Buffer ClRuntime::allocate(size_t bytes, const std::string& what, cl_mem_flags flags) {
+  if (bytes > device_.max_allocation) {
+    throw InputError("opencl", what + " needs " + format_bytes(static_cast<double>(bytes)) +
+                                   " in one buffer, but " + device_.name + " allows " +
+                                   format_bytes(static_cast<double>(device_.max_allocation)) +
+                                   " per buffer (" +
+                                   format_bytes(static_cast<double>(device_.global_memory)) +
+                                   " in all)");
+  }
+  cl_int status = CL_SUCCESS;
+  cl::Buffer buffer(context_, flags, std::max<size_t>(bytes, 16), nullptr, &status);
+  if (status == CL_MEM_OBJECT_ALLOCATION_FAILURE || status == CL_OUT_OF_RESOURCES ||
+      status == CL_OUT_OF_HOST_MEMORY) {
+    throw InputError("opencl", what + " needs " + format_bytes(static_cast<double>(bytes)) +
+                                   ", more than " + device_.name + " could allocate");
+  }
+  CL_CHECK(status);
+  return buffer;
+}
+
+}  // namespace radiosity

@@ -1,0 +1,45 @@
+// ClRuntime: one device's context and profiling queue, program builds (cached), kernel launches.
+#pragma once
+
+#include <string>
+
+#include "cl/cl.h"
+#include "cl/device.h"
+#include "cl/profiler.h"
+
+namespace radiosity {
+
+// Where compiled program binaries are kept between runs; unset or empty: no cache.
+constexpr const char* kProgramCacheVariable = "RADIOSITY_KERNEL_CACHE";
+
+class ClRuntime {
+ public:
+  explicit ClRuntime(const DeviceEntry& device);
+
+  const DeviceEntry& device() const { return device_; }
+  const cl::Context& context() const { return context_; }
+  cl::CommandQueue& queue() { return queue_; }
+  KernelProfiler& profiler() { return profiler_; }
+
+  // Builds `source` for this device; a failed build throws with the options and the build log.
+  // With RADIOSITY_KERNEL_CACHE set, binaries are reused when source, options, device and
+  // driver are all the same.
+  cl::Program build(const std::string& name, const std::string& source,
+                    const std::string& options);
+
+  // Enqueues `kernel` and records its event under `name` for the profile.
+  void launch(const cl::Kernel& kernel, const std::string& name, const cl::NDRange& global,
+              const cl::NDRange& local = cl::NullRange);
+
+  // A device buffer of `bytes`; throws InputError naming what it is for, the bytes needed and
+  // the device's limits when it cannot fit.
+  cl::Buffer allocate(size_t bytes, const std::string& what, cl_mem_flags flags = CL_MEM_READ_WRITE);
+
+ private:
+  DeviceEntry device_;
+  cl::Context context_;
+  cl::CommandQueue queue_;
+  KernelProfiler profiler_;
+};
+
+}  // namespace radiosity

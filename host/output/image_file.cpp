@@ -1,0 +1,109 @@
+// Image files: EXR keeps linear radiance, PNG is exposed and tone-mapped to 8-bit sRGB.
+#include "output/image_file.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+#include "output/atomic_file.h"
+
+namespace radiosity {
+
+namespace {
+
+// The automatic exposure maps this percentile of the lit pixels' luminance to kKeyValue: a few
+// bright emitters may clip, the lit surfaces keep their range.
+constexpr double kKeyPercentile = 0.95;
+constexpr double kKeyValue = 0.9;
+
+enum class ImageFormat { kNone, kExr, kPng };
+
+ImageFormat format_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) {
+    return ImageFormat::kNone;
+  }
+  std::string extension = path.substr(dot + 1);
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (extension == "exr") return ImageFormat::kExr;
+  if (extension == "png") return ImageFormat::kPng;
+  return ImageFormat::kNone;
+}
+
+double luminance(const float* rgb) { return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]; }
+
+double exposure_scale(const Image& image, double exposure_stops) {
+  std::vector<double> lit;
+  for (std::size_t i = 0; i < image.rgb.size(); i += 3) {
+    const double y = luminance(&image.rgb[i]);
+    if (y > 0.0) lit.push_back(y);
+  }
+  double key = 1.0;
+  if (!lit.empty()) {
+    const auto rank = lit.begin() + static_cast<std::ptrdiff_t>(kKeyPercentile * (lit.size() - 1));
+    std::nth_element(lit.begin(), rank, lit.end());
+    key = kKeyValue / *rank;
+  }
+  return key * std::exp2(exposure_stops);
+}
+
+double srgb_encode(double linear) {
+  return linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
+}
+
+std::vector<std::uint8_t> tone_map(const Image& image, double exposure_stops) {
+  const double scale = exposure_scale(image, exposure_stops);
+  std::vector<std::uint8_t> encoded(image.rgb.size());
+  for (std::size_t i = 0; i < image.rgb.size(); ++i) {
+    // max(0, x) first: it also turns NaN into 0.
+    const double exposed = std::min(std::max(0.0, scale * image.rgb[i]), 1.0);
+    encoded[i] = static_cast<std::uint8_t>(std::lround(255.0 * srgb_encode(exposed)));
+  }
+  return encoded;
+}
+
+}  // namespace
+
+bool is_image_path(const std::string& path) { return format_of(path) != ImageFormat::kNone; }
+
+void write_image(const std::string& path, const Image& image, double exposure_stops) {
+  const ImageFormat format = format_of(path);
+  if (format == ImageFormat::kNone) {
+    throw std::runtime_error(path + ": unknown image format (use .exr or .png)");
+  }
+  const std::size_t expected_values = 3 * static_cast<std::size_t>(std::max(image.width, 0)) *
+                                      static_cast<std::size_t>(std::max(image.height, 0));
+  if (image.width < 1 || image.height < 1 || image.rgb.size() != expected_values) {
+    throw std::runtime_error(path + ": cannot write a " + std::to_string(image.width) + "x" +
+                             std::to_string(image.height) + " image from " +
+                             std::to_string(image.rgb.size()) + " values");
+  }
+
+  std::vector<std::uint8_t> encoded;
+  if (format == ImageFormat::kPng) encoded = tone_map(image, exposure_stops);
+  const OIIO::TypeDesc type =
+      format == ImageFormat::kPng ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT;
+  const void* pixels = format == ImageFormat::kPng ? static_cast<const void*>(encoded.data())
+                                                   : static_cast<const void*>(image.rgb.data());
+
+  // Declared first so that it is destroyed last: the writer must close the temporary file before
+  // an uncommitted AtomicFile removes it.
+  AtomicFile file(path);
+  const auto out = OIIO::ImageOutput::create(file.temporary_path());
+  if (!out) throw std::runtime_error(path + ": cannot write: " + OIIO::geterror());
+  const OIIO::ImageSpec spec(image.width, image.height, 3, type);
+  if (!out->open(file.temporary_path(), spec) || !out->write_image(type, pixels) || !out->close()) {
+    throw std::runtime_error(path + ": cannot write: " + out->geterror());
+  }
+  file.commit();
+}
+
+}  // namespace radiosity

@@ -1,0 +1,36 @@
+// DeviceScene: the mesh, its materials and the polygon BVH uploaded as flat device buffers.
+#pragma once
+
+#include <vector>
+
+#include "cl/runtime.h"
+#include "mesh/mesh.h"
+#include "solve/cpu/problem.h"
+#include "visibility/bvh.h"
+
+namespace radiosity {
+
+class DeviceScene {
+ public:
+  // bvh may be null when nothing occludes; the kernels then get empty BVH buffers.
+  DeviceScene(ClRuntime& runtime, const RadiosityProblem& problem, const PolygonBvh* bvh);
+
+  int size() const { return size_; }
+  // Binds the MESH_ARGS of common.cl at `first` and the BVH_ARGS after them; returns the next
+  // free argument index.
+  int bind_geometry(cl::Kernel& kernel, int first) const;
+
+  cl::Buffer emission, reflectance, areas;  // float4, float4, float per element
+  size_t bytes_uploaded = 0;
+
+ private:
+  template <typename T>
+  cl::Buffer upload(ClRuntime& runtime, const std::vector<T>& values, const char* what);
+
+  int size_ = 0;
+  cl::Buffer corners_, corner_counts_, normals_, centroids_, surfaces_;
+  cl::Buffer node_lower_, node_upper_, node_links_, primitive_order_;
+  cl::Buffer polygon_faces_, face_planes_, face_edges_, edge_planes_;
+};
+
+}  // namespace radiosity

@@ -1,0 +1,279 @@
+// The OpenCL backend: full-matrix Jacobi and progressive refinement on any OpenCL 1.2 device.
+#include "solve/opencl/opencl_solver.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "cl/kernel_source.h"
+#include "solve/opencl/device_scene.h"
+
+namespace radiosity {
+
+namespace {
+
+// Work-group sizes; each kernel file has the same default and takes them as -D defines.
+constexpr int kGroupSize = 256;
+// Matrix entries per form-factor launch: bands keep single launches short (display watchdogs).
+constexpr size_t kEntriesPerLaunch = size_t(1) << 24;
+// Progressive refinement checks convergence (one 4-byte read) every this many shots.
+constexpr int kShotsPerCheck = 16;
+
+std::string group_options() {
+  const std::string g = std::to_string(kGroupSize);
+  return "-cl-std=CL1.2 -DSWEEP_GROUP_SIZE=" + g + " -DREDUCE_GROUP_SIZE=" + g +
+         " -DSELECT_GROUP_SIZE=" + g;
+}
+
+cl::Kernel make_kernel(const cl::Program& program, const char* name) {
+  cl_int status = CL_SUCCESS;
+  cl::Kernel kernel(program, name, &status);
+  CL_CHECK(status);
+  return kernel;
+}
+
+size_t round_up(size_t value, size_t multiple) { return (value + multiple - 1) / multiple * multiple; }
+
+// Sums `count` floats on the device by the fixed tree of reduce.cl; reads back one number.
+class DeviceSum {
+ public:
+  DeviceSum(ClRuntime& runtime, size_t count) : runtime_(runtime) {
+    const cl::Program program = runtime.build("reduce", program_source("reduce.cl"), group_options());
+    kernel_ = make_kernel(program, "reduce_sum");
+    const size_t groups = std::max<size_t>(1, (count + 2 * kGroupSize - 1) / (2 * kGroupSize));
+    scratch_[0] = runtime.allocate(groups * sizeof(float), "reduction scratch");
+    scratch_[1] = runtime.allocate(groups * sizeof(float), "reduction scratch");
+  }
+
+  double operator()(const cl::Buffer& values, size_t count) {
+    const cl::Buffer* input = &values;
+    int target = 0;
+    do {
+      const size_t groups = std::max<size_t>(1, (count + 2 * kGroupSize - 1) / (2 * kGroupSize));
+      CL_CHECK(kernel_.setArg(0, static_cast<cl_int>(count)));
+      CL_CHECK(kernel_.setArg(1, *input));
+      CL_CHECK(kernel_.setArg(2, scratch_[target]));
+      runtime_.launch(kernel_, "reduce_sum", cl::NDRange(groups * kGroupSize), cl::NDRange(kGroupSize));
+      input = &scratch_[target];
+      target ^= 1;
+      count = groups;
+    } while (count > 1);
+    float sum = 0.0f;
+    CL_CHECK(runtime_.queue().enqueueReadBuffer(*input, CL_TRUE, 0, sizeof sum, &sum));
+    return sum;
+  }
+
+ private:
+  ClRuntime& runtime_;
+  cl::Kernel kernel_;
+  cl::Buffer scratch_[2];
+};
+
+void set_form_factor_args(cl::Kernel& kernel, int first, const SolveSettings& settings, int rays) {
+  CL_CHECK(kernel.setArg(first, static_cast<cl_int>(settings.form_factor.kind)));
+  CL_CHECK(kernel.setArg(first + 1, static_cast<cl_int>(settings.form_factor.receiver_samples)));
+  CL_CHECK(kernel.setArg(first + 2, static_cast<cl_int>(rays)));
+}
+
+double kernel_seconds(ClRuntime& runtime, std::initializer_list<const char*> names) {
+  double sum = 0.0;
+  const auto& totals = runtime.profiler().totals();
+  for (const char* name : names) {
+    const auto found = totals.find(name);
+    if (found != totals.end()) sum += found->second.seconds;
+  }
+  return sum;
+}
+
+Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem,
+                             const DeviceScene& scene, int rays, const SolveSettings& settings) {
+  const size_t n = problem.size();
+  const size_t stride = padded_row_length(n);
+  cl::Buffer matrix = runtime.allocate(n * stride * sizeof(float),
+                                       "the form-factor matrix of " + std::to_string(n) +
+                                           " elements (use --method progressive, which needs none)");
+  const cl::Program ff_program =
+      runtime.build("formfactor_matrix", program_source("formfactor_matrix.cl"), group_options());
+  cl::Kernel ff = make_kernel(ff_program, "formfactor_matrix");
+  CL_CHECK(ff.setArg(0, static_cast<cl_int>(n)));
+  CL_CHECK(ff.setArg(1, static_cast<cl_int>(stride)));
+  set_form_factor_args(ff, 4, settings, rays);
+  int next = scene.bind_geometry(ff, 7);
+  CL_CHECK(ff.setArg(next, matrix));
+  const size_t band = std::max<size_t>(1, kEntriesPerLaunch / stride);
+  const size_t width = round_up(stride, 64);
+  for (size_t row = 0; row < n; row += band) {
+    const size_t end = std::min(n, row + band);
+    CL_CHECK(ff.setArg(2, static_cast<cl_int>(row)));
+    CL_CHECK(ff.setArg(3, static_cast<cl_int>(end)));
+    runtime.launch(ff, "formfactor_matrix", cl::NDRange(width, end - row), cl::NDRange(64, 1));
+    if (settings.progress) {
+      CL_CHECK(runtime.queue().finish());
+      settings.progress("form factors: row " + std::to_string(end) + " of " + std::to_string(n));
+    }
+  }
+
+  // B as three padded channel arrays, so a sweep reads K and B as float4 along the row.
+  std::vector<float> channels[3];
+  for (int c = 0; c < 3; ++c) {
+    channels[c].assign(stride, 0.0f);
+    for (size_t i = 0; i < n; ++i) channels[c][i] = static_cast<float>(problem.emission[i][c]);
+  }
+  cl::Buffer b[2][3];
+  for (auto& set : b) {
+    for (int c = 0; c < 3; ++c) {
+      set[c] = runtime.allocate(stride * sizeof(float), "radiosity");
+      CL_CHECK(runtime.queue().enqueueWriteBuffer(set[c], CL_TRUE, 0, stride * sizeof(float),
+                                                  channels[c].data()));
+    }
+  }
+  cl::Buffer change = runtime.allocate(n * sizeof(float), "per-element change");
+  const cl::Program sweep_program = runtime.build("jacobi", program_source("jacobi.cl"), group_options());
+  cl::Kernel sweep = make_kernel(sweep_program, "jacobi_sweep");
+  CL_CHECK(sweep.setArg(0, static_cast<cl_int>(n)));
+  CL_CHECK(sweep.setArg(1, static_cast<cl_int>(stride)));
+  CL_CHECK(sweep.setArg(2, matrix));
+  CL_CHECK(sweep.setArg(6, scene.emission));
+  CL_CHECK(sweep.setArg(7, scene.reflectance));
+  CL_CHECK(sweep.setArg(8, scene.areas));
+  CL_CHECK(sweep.setArg(12, change));
+  DeviceSum sum(runtime, n);
+
+  const int max_sweeps = settings.max_iterations > 0 ? settings.max_iterations : kDefaultMaxSweeps;
+  Solution solution;
+  int current = 0;
+  while (solution.iterations < max_sweeps) {
+    for (int c = 0; c < 3; ++c) {
+      CL_CHECK(sweep.setArg(3 + c, b[current][c]));
+      CL_CHECK(sweep.setArg(9 + c, b[current ^ 1][c]));
+    }
+    runtime.launch(sweep, "jacobi_sweep", cl::NDRange(n * kGroupSize), cl::NDRange(kGroupSize));
+    current ^= 1;
+    ++solution.iterations;
+    solution.residual = problem.emitted_power() > 0.0 ? sum(change, n) / problem.emitted_power() : 0.0;
+    if (settings.progress) {
+      char line[96];
+      std::snprintf(line, sizeof line, "jacobi: sweep %d, residual %.3e", solution.iterations,
+                    solution.residual);
+      settings.progress(line);
+    }
+    if (solution.residual <= settings.tolerance) {
+      solution.converged = true;
+      break;
+    }
+  }
+  for (int c = 0; c < 3; ++c) {
+    CL_CHECK(runtime.queue().enqueueReadBuffer(b[current][c], CL_TRUE, 0, n * sizeof(float),
+                                               channels[c].data()));
+  }
+  solution.radiosity.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    solution.radiosity[i] = glm::dvec3(channels[0][i], channels[1][i], channels[2][i]);
+  }
+  solution.timings_s["form_factors"] = kernel_seconds(runtime, {"formfactor_matrix"});
+  solution.timings_s["solve"] = kernel_seconds(runtime, {"jacobi_sweep", "reduce_sum"});
+  return solution;
+}
+
+Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& problem,
+                                  const DeviceScene& scene, int rays,
+                                  const SolveSettings& settings) {
+  const size_t n = problem.size();
+  std::vector<cl_float4> initial(n);
+  for (size_t i = 0; i < n; ++i) {
+    const glm::dvec3& e = problem.emission[i];
+    initial[i] = {{static_cast<float>(e.x), static_cast<float>(e.y), static_cast<float>(e.z), 0.0f}};
+  }
+  cl::Buffer radiosity = runtime.allocate(n * sizeof(cl_float4), "radiosity");
+  cl::Buffer unshot = runtime.allocate(n * sizeof(cl_float4), "unshot radiosity");
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(radiosity, CL_TRUE, 0, n * sizeof(cl_float4), initial.data()));
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(unshot, CL_TRUE, 0, n * sizeof(cl_float4), initial.data()));
+  const size_t groups = std::min<size_t>(kGroupSize, (n + kGroupSize - 1) / kGroupSize);
+  cl::Buffer group_power = runtime.allocate(groups * sizeof(float), "shooter selection");
+  cl::Buffer group_index = runtime.allocate(groups * sizeof(int), "shooter selection");
+  cl::Buffer shooter = runtime.allocate(sizeof(int), "shooter");
+  cl::Buffer shot = runtime.allocate(sizeof(cl_float4), "shot radiosity");
+  cl::Buffer power = runtime.allocate(n * sizeof(float), "unshot power");
+
+  const cl::Program program =
+      runtime.build("progressive", program_source("progressive.cl"), group_options());
+  cl::Kernel select_groups = make_kernel(program, "select_in_groups");
+  CL_CHECK(select_groups.setArg(0, static_cast<cl_int>(n)));
+  CL_CHECK(select_groups.setArg(1, unshot));
+  CL_CHECK(select_groups.setArg(2, scene.areas));
+  CL_CHECK(select_groups.setArg(3, group_power));
+  CL_CHECK(select_groups.setArg(4, group_index));
+  cl::Kernel select = make_kernel(program, "select_shooter");
+  CL_CHECK(select.setArg(0, static_cast<cl_int>(groups)));
+  CL_CHECK(select.setArg(1, group_power));
+  CL_CHECK(select.setArg(2, group_index));
+  CL_CHECK(select.setArg(3, unshot));
+  CL_CHECK(select.setArg(4, shooter));
+  CL_CHECK(select.setArg(5, shot));
+  cl::Kernel shoot = make_kernel(program, "shoot");
+  CL_CHECK(shoot.setArg(0, static_cast<cl_int>(n)));
+  set_form_factor_args(shoot, 1, settings, rays);
+  int next = scene.bind_geometry(shoot, 4);
+  for (const cl::Buffer* buffer : std::initializer_list<const cl::Buffer*>{
+           &scene.reflectance, &shooter, &shot, &radiosity, &unshot}) {
+    CL_CHECK(shoot.setArg(next++, *buffer));
+  }
+  cl::Kernel weigh = make_kernel(program, "unshot_power");
+  CL_CHECK(weigh.setArg(0, static_cast<cl_int>(n)));
+  CL_CHECK(weigh.setArg(1, unshot));
+  CL_CHECK(weigh.setArg(2, scene.areas));
+  CL_CHECK(weigh.setArg(3, power));
+  DeviceSum sum(runtime, n);
+  const auto unshot_fraction = [&] {
+    runtime.launch(weigh, "unshot_power", cl::NDRange(round_up(n, kGroupSize)), cl::NDRange(kGroupSize));
+    return problem.emitted_power() > 0.0 ? sum(power, n) / problem.emitted_power() : 0.0;
+  };
+
+  const long long max_shots = settings.max_iterations > 0
+                                  ? settings.max_iterations
+                                  : static_cast<long long>(kDefaultMaxShotsPerElement) * n;
+  Solution solution;
+  while (true) {
+    if (solution.iterations % kShotsPerCheck == 0 || solution.iterations >= max_shots) {
+      solution.residual = unshot_fraction();
+      if (settings.progress) {
+        char line[96];
+        std::snprintf(line, sizeof line, "progressive: shot %d, unshot %.3e", solution.iterations,
+                      solution.residual);
+        settings.progress(line);
+      }
+      if (solution.residual <= settings.tolerance) {
+        solution.converged = true;
+        break;
+      }
+      if (solution.iterations >= max_shots) break;
+    }
+    runtime.launch(select_groups, "select_in_groups", cl::NDRange(groups * kGroupSize), cl::NDRange(kGroupSize));
+    runtime.launch(select, "select_shooter", cl::NDRange(kGroupSize), cl::NDRange(kGroupSize));
+    runtime.launch(shoot, "shoot", cl::NDRange(round_up(n, 64)), cl::NDRange(64));
+    ++solution.iterations;
+  }
+  std::vector<cl_float4> result(n);
+  CL_CHECK(runtime.queue().enqueueReadBuffer(radiosity, CL_TRUE, 0, n * sizeof(cl_float4), result.data()));
+  solution.radiosity.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    solution.radiosity[i] = glm::dvec3(result[i].s[0], result[i].s[1], result[i].s[2]);
+  }
+  solution.timings_s["form_factors"] = kernel_seconds(runtime, {"shoot"});
+  solution.timings_s["solve"] = kernel_seconds(
+      runtime, {"select_in_groups", "select_shooter", "unshot_power", "reduce_sum"});
+  return solution;
+}
+
+}  // namespace
+
+Solution solve_opencl(ClRuntime& runtime, const RadiosityProblem& problem, const PolygonBvh* bvh,
+                      const SolveSettings& settings) {
+  const int rays = bvh ? settings.visibility_rays : 0;
+  const DeviceScene scene(runtime, problem, bvh);
+  if (settings.method == Method::progressive) {
+    return solve_progressive_opencl(runtime, problem, scene, rays, settings);
+  }
+  return solve_jacobi_opencl(runtime, problem, scene, rays, settings);
+}
+
+}  // namespace radiosity

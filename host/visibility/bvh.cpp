@@ -1,0 +1,255 @@
+// PolygonBvh: median-split build over polygon centroids and stack-based any-hit/closest-hit rays.
+#include "visibility/bvh.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <limits>
+#include <numeric>
+
+#include "mesh/polygon_geometry.h"
+
+namespace radiosity {
+
+namespace {
+
+constexpr int kMaxLeafPolygons = 4;
+// Median splits halve every range, so the depth stays below log2 of any int-sized polygon count.
+constexpr int kTraversalStackSize = 64;
+// Fraction of the segment left out at each end in occluded(), so the end points' own surfaces
+// and their touching neighbours do not count as blockers.
+constexpr double kSegmentEndMargin = 1e-6;
+// Polygons are grown past their edges by this fraction of their bounding-box diagonal, so that a
+// ray through an edge shared by two polygons cannot slip between them by rounding.
+constexpr double kEdgeSlackFraction = 1e-9;
+
+glm::dvec3 vertex_mean(const std::vector<glm::dvec3>& vertices) {
+  glm::dvec3 sum(0.0);
+  for (const glm::dvec3& v : vertices) sum += v;
+  return sum / static_cast<double>(vertices.size());
+}
+
+// Validation lets vertices leave the plane a little (measured scenes are warped).
+double distance_from_mean_plane(const std::vector<glm::dvec3>& vertices) {
+  const glm::dvec3 normal = polygon_normal(vertices);
+  const glm::dvec3 mean = vertex_mean(vertices);
+  double distance = 0.0;
+  for (const glm::dvec3& v : vertices) {
+    distance = std::max(distance, std::abs(glm::dot(normal, v - mean)));
+  }
+  return distance;
+}
+
+struct Ray {
+  Ray(const glm::dvec3& o, const glm::dvec3& d) : origin(o), direction(d) {
+    for (int axis = 0; axis < 3; ++axis) {
+      inverse_direction[axis] = d[axis] != 0.0 ? 1.0 / d[axis] : 0.0;
+    }
+  }
+  glm::dvec3 origin;
+  glm::dvec3 direction;
+  glm::dvec3 inverse_direction;  // 0 on axes the ray does not move along
+};
+
+// Slab test against [t_lo, t_hi]; an axis with zero direction is a containment test, which also
+// avoids the 0 * inf = NaN of the usual formula when the origin lies on a slab plane.
+bool ray_hits_box(const Ray& ray, const BvhNode& node, double t_lo, double t_hi) {
+  for (int axis = 0; axis < 3; ++axis) {
+    const double o = ray.origin[axis];
+    if (ray.direction[axis] == 0.0) {
+      if (o < node.lower[axis] || o > node.upper[axis]) return false;
+      continue;
+    }
+    double t_near = (node.lower[axis] - o) * ray.inverse_direction[axis];
+    double t_far = (node.upper[axis] - o) * ray.inverse_direction[axis];
+    if (t_near > t_far) std::swap(t_near, t_far);
+    t_lo = std::max(t_lo, t_near);
+    t_hi = std::min(t_hi, t_far);
+    if (t_lo > t_hi) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+PolygonBvh::PolygonBvh(const std::vector<Polygon>& polygons) {
+  const int count = static_cast<int>(polygons.size());
+  std::vector<glm::dvec3> centroids(count), lowers(count), uppers(count);
+  first_face_.reserve(count + 1);
+  for (int p = 0; p < count; ++p) {
+    const std::vector<glm::dvec3>& vertices = polygons[p].vertices;
+    glm::dvec3 lower(std::numeric_limits<double>::infinity());
+    glm::dvec3 upper(-std::numeric_limits<double>::infinity());
+    for (const glm::dvec3& v : vertices) {
+      lower = glm::min(lower, v);
+      upper = glm::max(upper, v);
+    }
+    const double slack = kEdgeSlackFraction * glm::length(upper - lower);
+    lowers[p] = lower - slack;
+    uppers[p] = upper + slack;
+    centroids[p] = vertex_mean(vertices);
+
+    first_face_.push_back(static_cast<int>(faces_.size()));
+    if (distance_from_mean_plane(vertices) <= slack) {
+      add_face(vertices, slack);
+    } else {
+      for (size_t k = 1; k + 1 < vertices.size(); ++k) {
+        add_face({vertices[0], vertices[k], vertices[k + 1]}, slack);
+      }
+    }
+  }
+  first_face_.push_back(static_cast<int>(faces_.size()));
+
+  order_.resize(count);
+  std::iota(order_.begin(), order_.end(), 0);
+  if (count > 0) {
+    nodes_.reserve(2 * count);
+    build(0, count, centroids, lowers, uppers);
+  }
+}
+
+void PolygonBvh::add_face(const std::vector<glm::dvec3>& corners, double edge_slack) {
+  Face face;
+  face.normal = polygon_normal(corners);
+  face.offset = glm::dot(face.normal, vertex_mean(corners));
+  face.first_edge = static_cast<int>(edges_.size());
+  face.edge_count = static_cast<int>(corners.size());
+  for (size_t i = 0; i < corners.size(); ++i) {
+    const glm::dvec3& from = corners[i];
+    const glm::dvec3& to = corners[(i + 1) % corners.size()];
+    // Counter-clockwise about the normal, so normal x edge points into the polygon.
+    glm::dvec3 inward = glm::cross(face.normal, to - from);
+    const double length = glm::length(inward);
+    if (length > 0.0) inward /= length;
+    edges_.push_back({inward, glm::dot(inward, from) - edge_slack});
+  }
+  faces_.push_back(face);
+}
+
+int PolygonBvh::build(int begin, int end, const std::vector<glm::dvec3>& centroids,
+                      const std::vector<glm::dvec3>& lowers,
+                      const std::vector<glm::dvec3>& uppers) {
+  const int index = static_cast<int>(nodes_.size());
+  nodes_.emplace_back();
+  BvhNode node;
+  node.lower = glm::dvec3(std::numeric_limits<double>::infinity());
+  node.upper = glm::dvec3(-std::numeric_limits<double>::infinity());
+  glm::dvec3 centroid_lower = node.lower;
+  glm::dvec3 centroid_upper = node.upper;
+  for (int i = begin; i < end; ++i) {
+    const int p = order_[i];
+    node.lower = glm::min(node.lower, lowers[p]);
+    node.upper = glm::max(node.upper, uppers[p]);
+    centroid_lower = glm::min(centroid_lower, centroids[p]);
+    centroid_upper = glm::max(centroid_upper, centroids[p]);
+  }
+
+  if (end - begin <= kMaxLeafPolygons) {
+    node.first = begin;
+    node.count = end - begin;
+    nodes_[index] = node;
+    return index;
+  }
+
+  const glm::dvec3 extent = centroid_upper - centroid_lower;
+  const int axis =
+      extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
+  const int middle = begin + (end - begin) / 2;
+  std::nth_element(order_.begin() + begin, order_.begin() + middle, order_.begin() + end,
+                   [&](int a, int b) { return centroids[a][axis] < centroids[b][axis]; });
+  build(begin, middle, centroids, lowers, uppers);
+  node.first = build(middle, end, centroids, lowers, uppers);
+  node.count = 0;
+  nodes_[index] = node;
+  return index;
+}
+
+std::optional<double> PolygonBvh::intersect(int p, const glm::dvec3& origin,
+                                            const glm::dvec3& direction, double t_lo,
+                                            double t_hi) const {
+  std::optional<double> nearest;
+  for (int f = first_face_[p]; f < first_face_[p + 1]; ++f) {
+    const Face& face = faces_[f];
+    const double approach = glm::dot(face.normal, direction);
+    if (approach == 0.0) continue;  // parallel to the plane (or a degenerate face)
+    const double t = (face.offset - glm::dot(face.normal, origin)) / approach;
+    if (t < t_lo || t > t_hi || (nearest && t >= *nearest)) continue;
+    const glm::dvec3 point = origin + t * direction;
+    bool inside = true;
+    for (int e = face.first_edge; inside && e < face.first_edge + face.edge_count; ++e) {
+      inside = glm::dot(edges_[e].inward, point) >= edges_[e].offset;
+    }
+    if (inside) nearest = t;
+  }
+  return nearest;
+}
+
+bool PolygonBvh::occluded(const glm::dvec3& a, const glm::dvec3& b, int skip_a, int skip_b) const {
+  if (nodes_.empty()) return false;
+  const Ray ray(a, b - a);
+  const double t_lo = kSegmentEndMargin;
+  const double t_hi = 1.0 - kSegmentEndMargin;
+  std::array<int, kTraversalStackSize> stack;
+  int depth = 0;
+  stack[depth++] = 0;
+  while (depth > 0) {
+    const BvhNode& node = nodes_[stack[--depth]];
+    if (!ray_hits_box(ray, node, t_lo, t_hi)) continue;
+    if (node.count == 0) {
+      const int left = static_cast<int>(&node - nodes_.data()) + 1;
+      stack[depth++] = node.first;
+      stack[depth++] = left;
+      continue;
+    }
+    for (int i = node.first; i < node.first + node.count; ++i) {
+      const int p = order_[i];
+      if (p == skip_a || p == skip_b) continue;
+      if (intersect(p, ray.origin, ray.direction, t_lo, t_hi)) return true;
+    }
+  }
+  return false;
+}
+
+PolygonBvh::Hit PolygonBvh::closest(const glm::dvec3& origin, const glm::dvec3& direction,
+                                    double t_min, double t_max, int skip) const {
+  Hit hit;
+  if (nodes_.empty()) return hit;
+  const Ray ray(origin, direction);
+  double t_best = t_max;
+  std::array<int, kTraversalStackSize> stack;
+  int depth = 0;
+  stack[depth++] = 0;
+  while (depth > 0) {
+    const int index = stack[--depth];
+    const BvhNode& node = nodes_[index];
+    // Rechecked on pop: the box may have been pushed before a nearer hit shrank t_best.
+    if (!ray_hits_box(ray, node, t_min, t_best)) continue;
+    if (node.count == 0) {
+      int near = index + 1;
+      int far = node.first;
+      // Visiting the child whose centre lies first along the ray finds near hits early, and the
+      // shrunken t_best then prunes the other.
+      if (glm::dot(nodes_[far].lower + nodes_[far].upper - nodes_[near].lower - nodes_[near].upper,
+                   direction) < 0.0) {
+        std::swap(near, far);
+      }
+      stack[depth++] = far;
+      stack[depth++] = near;
+      continue;
+    }
+    for (int i = node.first; i < node.first + node.count; ++i) {
+      const int p = order_[i];
+      if (p == skip) continue;
+      const std::optional<double> t = intersect(p, ray.origin, ray.direction, t_min, t_best);
+      if (t && *t > t_min && *t < t_best) {
+        t_best = *t;
+        hit.polygon = p;
+        hit.t = *t;
+      }
+    }
+  }
+  return hit;
+}
+
+}  // namespace radiosity

@@ -1,0 +1,23 @@
+// Deterministic sums: a fixed-shape tree per work-group, then again over the group sums.
+
+#ifndef REDUCE_GROUP_SIZE
+#define REDUCE_GROUP_SIZE 256
+#endif
+
+// Each group adds REDUCE_GROUP_SIZE * 2 consecutive values pairwise; the result of the same
+// input is the same bits on the same device, whatever the scheduling.
+__kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void reduce_sum(
+    int count, __global const float* values, __global float* group_sums) {
+  __local float partial[REDUCE_GROUP_SIZE];
+  int local_id = get_local_id(0);
+  int first = get_group_id(0) * REDUCE_GROUP_SIZE * 2 + local_id;
+  float a = first < count ? values[first] : 0.0f;
+  float b = first + REDUCE_GROUP_SIZE < count ? values[first + REDUCE_GROUP_SIZE] : 0.0f;
+  partial[local_id] = a + b;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
+    if (local_id < span) partial[local_id] += partial[local_id + span];
+    barrier(CLK_LOCAL_MEM_FENCE);
+  }
+  if (local_id == 0) group_sums[get_group_id(0)] = partial[0];
+}
