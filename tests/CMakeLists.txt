@@ -1,5 +1,4 @@
 # The tests: GoogleTest, one executable, every case registered with ctest.
-find_package(GTest REQUIRED)
 include(GoogleTest)
 
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
