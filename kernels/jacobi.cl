@@ -1,4 +1,4 @@
-// One Jacobi sweep, B' = E + rho K B: a work-group per row, float4 reads along the row and a
+// One Jacobi sweep, B' = E + rho K B, over the rows of one matrix band: a work-group per row, float4 reads along the row and a
 // fixed tree in local memory, so each row's sum has the same order on every run.
 
 #ifndef SWEEP_GROUP_SIZE
@@ -6,15 +6,17 @@
 #endif
 
 __kernel __attribute__((reqd_work_group_size(SWEEP_GROUP_SIZE, 1, 1))) void jacobi_sweep(
-    int n, int row_stride, __global const float* matrix, __global const float* b_red,
+    int n, int row_stride, int band_first_row, __global const float* band,
+    __global const float* b_red,
     __global const float* b_green, __global const float* b_blue,
     __global const float4* emission, __global const float4* reflectance,
     __global const float* areas, __global float* next_red, __global float* next_green,
     __global float* next_blue, __global float* weighted_change) {
   __local float3 partial[SWEEP_GROUP_SIZE];
-  int row = get_group_id(0);
+  int band_row = get_group_id(0);
+  int row = band_first_row + band_row;
   int local_id = get_local_id(0);
-  __global const float4* k = (__global const float4*)(matrix + (size_t)row * row_stride);
+  __global const float4* k = (__global const float4*)(band + (size_t)band_row * row_stride);
   __global const float4* red = (__global const float4*)b_red;
   __global const float4* green = (__global const float4*)b_green;
   __global const float4* blue = (__global const float4*)b_blue;

@@ -40,13 +40,20 @@ std::string read_binary(const std::string& path) {
   return bytes.str();
 }
 
-// The device's memory as the allocator sees it; RADIOSITY_DEVICE_MEMORY_LIMIT (bytes) can lower
-// it, to exercise the out-of-memory path on any machine.
-cl_ulong memory_limit(cl_ulong reported) {
+// The device's memory as the allocator sees it. RADIOSITY_DEVICE_MEMORY_LIMIT=TOTAL[,BUFFER]
+// (bytes) can lower the total and the largest single buffer, to exercise the out-of-memory and
+// the several-buffer paths on any machine.
+void apply_memory_limit(DeviceEntry& device) {
   const char* limit = std::getenv("RADIOSITY_DEVICE_MEMORY_LIMIT");
-  if (!limit || !*limit) return reported;
-  const unsigned long long value = std::strtoull(limit, nullptr, 10);
-  return value > 0 && value < reported ? value : reported;
+  if (!limit || !*limit) return;
+  char* end = nullptr;
+  const unsigned long long total = std::strtoull(limit, &end, 10);
+  if (total > 0 && total < device.global_memory) device.global_memory = total;
+  if (end && *end == ',') {
+    const unsigned long long buffer = std::strtoull(end + 1, nullptr, 10);
+    if (buffer > 0 && buffer < device.max_allocation) device.max_allocation = buffer;
+  }
+  device.max_allocation = std::min(device.max_allocation, device.global_memory);
 }
 
 }  // namespace
@@ -57,8 +64,7 @@ ClRuntime::ClRuntime(const DeviceEntry& device) : device_(device) {
   CL_CHECK(status);
   queue_ = cl::CommandQueue(context_, device_.device, CL_QUEUE_PROFILING_ENABLE, &status);
   CL_CHECK(status);
-  device_.global_memory = memory_limit(device_.global_memory);
-  device_.max_allocation = std::min(device_.max_allocation, device_.global_memory);
+  apply_memory_limit(device_);
 }
 
 cl::Program ClRuntime::build(const std::string& name, const std::string& source,

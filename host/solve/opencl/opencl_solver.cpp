@@ -5,6 +5,8 @@
 #include <cstdio>
 
 #include "cl/kernel_source.h"
+#include "scene/input_error.h"
+#include "solve/memory.h"
 #include "solve/opencl/device_scene.h"
 
 namespace radiosity {
@@ -68,6 +70,37 @@ class DeviceSum {
   cl::Buffer scratch_[2];
 };
 
+// The gather matrix in row bands, each within the device's largest single allocation.
+struct MatrixBand {
+  cl::Buffer buffer;
+  size_t first_row = 0, end_row = 0;
+};
+
+std::vector<MatrixBand> allocate_matrix(ClRuntime& runtime, size_t n, size_t stride) {
+  const size_t row_bytes = stride * sizeof(float);
+  const std::string what = "the form-factor matrix of " + std::to_string(n) + " elements";
+  const DeviceEntry& device = runtime.device();
+  // The vectors of a sweep take a few n-sized buffers besides the matrix.
+  const size_t needed = n * row_bytes + 16 * n * sizeof(cl_float4);
+  if (needed > device.global_memory) {
+    throw InputError("opencl", what + " needs " + format_bytes(static_cast<double>(needed)) +
+                                   ", but " + device.name + " has " +
+                                   format_bytes(static_cast<double>(device.global_memory)) +
+                                   "; use --method progressive, which needs no matrix, or a "
+                                   "larger --max-edge");
+  }
+  const size_t rows_per_band = std::max<size_t>(1, device.max_allocation / row_bytes);
+  std::vector<MatrixBand> bands;
+  for (size_t row = 0; row < n; row += rows_per_band) {
+    MatrixBand band;
+    band.first_row = row;
+    band.end_row = std::min(n, row + rows_per_band);
+    band.buffer = runtime.allocate((band.end_row - row) * row_bytes, what);
+    bands.push_back(band);
+  }
+  return bands;
+}
+
 void set_form_factor_args(cl::Kernel& kernel, int first, const SolveSettings& settings, int rays) {
   CL_CHECK(kernel.setArg(first, static_cast<cl_int>(settings.form_factor.kind)));
   CL_CHECK(kernel.setArg(first + 1, static_cast<cl_int>(settings.form_factor.receiver_samples)));
@@ -88,27 +121,29 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
                              const DeviceScene& scene, int rays, const SolveSettings& settings) {
   const size_t n = problem.size();
   const size_t stride = padded_row_length(n);
-  cl::Buffer matrix = runtime.allocate(n * stride * sizeof(float),
-                                       "the form-factor matrix of " + std::to_string(n) +
-                                           " elements (use --method progressive, which needs none)");
+  const std::vector<MatrixBand> bands = allocate_matrix(runtime, n, stride);
   const cl::Program ff_program =
       runtime.build("formfactor_matrix", program_source("formfactor_matrix.cl"), group_options());
   cl::Kernel ff = make_kernel(ff_program, "formfactor_matrix");
   CL_CHECK(ff.setArg(0, static_cast<cl_int>(n)));
   CL_CHECK(ff.setArg(1, static_cast<cl_int>(stride)));
   set_form_factor_args(ff, 4, settings, rays);
-  int next = scene.bind_geometry(ff, 7);
-  CL_CHECK(ff.setArg(next, matrix));
-  const size_t band = std::max<size_t>(1, kEntriesPerLaunch / stride);
+  const int matrix_arg = scene.bind_geometry(ff, 7);
+  // Launches of at most kEntriesPerLaunch entries, inside one band each.
+  const size_t rows_per_launch = std::max<size_t>(1, kEntriesPerLaunch / stride);
   const size_t width = round_up(stride, 64);
-  for (size_t row = 0; row < n; row += band) {
-    const size_t end = std::min(n, row + band);
-    CL_CHECK(ff.setArg(2, static_cast<cl_int>(row)));
-    CL_CHECK(ff.setArg(3, static_cast<cl_int>(end)));
-    runtime.launch(ff, "formfactor_matrix", cl::NDRange(width, end - row), cl::NDRange(64, 1));
-    if (settings.progress) {
-      CL_CHECK(runtime.queue().finish());
-      settings.progress("form factors: row " + std::to_string(end) + " of " + std::to_string(n));
+  for (const MatrixBand& band : bands) {
+    CL_CHECK(ff.setArg(matrix_arg, band.buffer));
+    CL_CHECK(ff.setArg(matrix_arg + 1, static_cast<cl_int>(band.first_row)));
+    for (size_t row = band.first_row; row < band.end_row; row += rows_per_launch) {
+      const size_t end = std::min(band.end_row, row + rows_per_launch);
+      CL_CHECK(ff.setArg(2, static_cast<cl_int>(row)));
+      CL_CHECK(ff.setArg(3, static_cast<cl_int>(end)));
+      runtime.launch(ff, "formfactor_matrix", cl::NDRange(width, end - row), cl::NDRange(64, 1));
+      if (settings.progress) {
+        CL_CHECK(runtime.queue().finish());
+        settings.progress("form factors: row " + std::to_string(end) + " of " + std::to_string(n));
+      }
     }
   }
 
@@ -131,11 +166,10 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
   cl::Kernel sweep = make_kernel(sweep_program, "jacobi_sweep");
   CL_CHECK(sweep.setArg(0, static_cast<cl_int>(n)));
   CL_CHECK(sweep.setArg(1, static_cast<cl_int>(stride)));
-  CL_CHECK(sweep.setArg(2, matrix));
-  CL_CHECK(sweep.setArg(6, scene.emission));
-  CL_CHECK(sweep.setArg(7, scene.reflectance));
-  CL_CHECK(sweep.setArg(8, scene.areas));
-  CL_CHECK(sweep.setArg(12, change));
+  CL_CHECK(sweep.setArg(7, scene.emission));
+  CL_CHECK(sweep.setArg(8, scene.reflectance));
+  CL_CHECK(sweep.setArg(9, scene.areas));
+  CL_CHECK(sweep.setArg(13, change));
   DeviceSum sum(runtime, n);
 
   const int max_sweeps = settings.max_iterations > 0 ? settings.max_iterations : kDefaultMaxSweeps;
@@ -143,10 +177,15 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
   int current = 0;
   while (solution.iterations < max_sweeps) {
     for (int c = 0; c < 3; ++c) {
-      CL_CHECK(sweep.setArg(3 + c, b[current][c]));
-      CL_CHECK(sweep.setArg(9 + c, b[current ^ 1][c]));
+      CL_CHECK(sweep.setArg(4 + c, b[current][c]));
+      CL_CHECK(sweep.setArg(10 + c, b[current ^ 1][c]));
     }
-    runtime.launch(sweep, "jacobi_sweep", cl::NDRange(n * kGroupSize), cl::NDRange(kGroupSize));
+    for (const MatrixBand& band : bands) {
+      CL_CHECK(sweep.setArg(2, static_cast<cl_int>(band.first_row)));
+      CL_CHECK(sweep.setArg(3, band.buffer));
+      runtime.launch(sweep, "jacobi_sweep",
+                     cl::NDRange((band.end_row - band.first_row) * kGroupSize), cl::NDRange(kGroupSize));
+    }
     current ^= 1;
     ++solution.iterations;
     solution.residual = problem.emitted_power() > 0.0 ? sum(change, n) / problem.emitted_power() : 0.0;
