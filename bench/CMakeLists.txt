@@ -1,4 +1,8 @@
-# Benchmarks and validation tools: the reference path tracer and the image comparison.
+# Benchmarks and validation tools: the CPU-vs-OpenCL benchmark, the reference path tracer and the
+# image comparison (the last two need OpenImageIO).
+add_executable(benchmark benchmark.cpp)
+target_link_libraries(benchmark PRIVATE radiosity_core CLI11::CLI11)
+
 if(OpenImageIO_FOUND)
   add_executable(pathtrace pathtrace.cpp)
   target_link_libraries(pathtrace PRIVATE radiosity_output CLI11::CLI11)

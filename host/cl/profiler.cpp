@@ -20,8 +20,10 @@ void KernelProfiler::collect() {
     CL_CHECK(event.getProfilingInfo(CL_PROFILING_COMMAND_START, &start));
     CL_CHECK(event.getProfilingInfo(CL_PROFILING_COMMAND_END, &end));
     Total& total = totals_[kernel];
+    const double seconds = static_cast<double>(end - start) * 1e-9;
     ++total.launches;
-    total.seconds += static_cast<double>(end - start) * 1e-9;
+    total.seconds += seconds;
+    if (total.first_durations.size() < kMaxDurations) total.first_durations.push_back(seconds);
   }
   pending_.clear();
 }

@@ -14,7 +14,9 @@ class KernelProfiler {
   struct Total {
     long long launches = 0;
     double seconds = 0.0;
+    std::vector<double> first_durations;  // seconds of the first kMaxDurations launches
   };
+  static constexpr size_t kMaxDurations = 10000;
 
   // Keeps the event until collect(); collects by itself every few thousand launches.
   void record(const std::string& kernel, const cl::Event& event);

@@ -69,6 +69,16 @@ ClRuntime::ClRuntime(const DeviceEntry& device) : device_(device) {
 
 cl::Program ClRuntime::build(const std::string& name, const std::string& source,
                              const std::string& options) {
+  const std::string key = options + '\1' + source;
+  const auto built = built_.find(key);
+  if (built != built_.end()) return built->second;
+  const cl::Program program = build_uncached(name, source, options);
+  built_[key] = program;
+  return program;
+}
+
+cl::Program ClRuntime::build_uncached(const std::string& name, const std::string& source,
+                                      const std::string& options) {
   const std::string cached = cache_path(device_, name, source, options);
   cl_int status = CL_SUCCESS;
   cl::Program program;

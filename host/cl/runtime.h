@@ -1,6 +1,7 @@
 // ClRuntime: one device's context and profiling queue, program builds (cached), kernel launches.
 #pragma once
 
+#include <map>
 #include <string>
 
 #include "cl/cl.h"
@@ -22,8 +23,8 @@ class ClRuntime {
   KernelProfiler& profiler() { return profiler_; }
 
   // Builds `source` for this device; a failed build throws with the options and the build log.
-  // With RADIOSITY_KERNEL_CACHE set, binaries are reused when source, options, device and
-  // driver are all the same.
+  // A program built before in this runtime is returned as it is; with RADIOSITY_KERNEL_CACHE
+  // set, binaries on disk are reused when source, options, device and driver are the same.
   cl::Program build(const std::string& name, const std::string& source,
                     const std::string& options);
 
@@ -36,10 +37,14 @@ class ClRuntime {
   cl::Buffer allocate(size_t bytes, const std::string& what, cl_mem_flags flags = CL_MEM_READ_WRITE);
 
  private:
+  cl::Program build_uncached(const std::string& name, const std::string& source,
+                             const std::string& options);
+
   DeviceEntry device_;
   cl::Context context_;
   cl::CommandQueue queue_;
   KernelProfiler profiler_;
+  std::map<std::string, cl::Program> built_;  // by source and options
 };
 
 }  // namespace radiosity
