@@ -162,7 +162,9 @@ int run(int argc, char** argv) {
     const Image image = render(mesh, solution.radiosity, render_options);
     for (const std::string& path : options.images) {
       make_parent_directory(path);
+#if RADIOSITY_HAVE_IMAGES
       write_image(path, image, options.exposure_stops);
+#endif
     }
   }
   solution.timings_s["output"] = seconds_since(output_start);

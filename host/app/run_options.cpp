@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "output/image_file.h"
+#include "output/image_format.h"
 #include "scene/input_error.h"
 
 namespace radiosity {
@@ -124,6 +124,10 @@ CommandLine::CommandLine() : app_("radiosity: diffuse global illumination by the
 }
 
 void CommandLine::check_outputs() const {
+  if (!RADIOSITY_HAVE_IMAGES && !images_.empty()) {
+    throw InputError("--image", "this build has no image output: OpenImageIO was not found when "
+                                "it was built (install libopenimageio-dev and rebuild)");
+  }
   for (const std::string& image : images_) {
     if (!is_image_path(image)) {
       throw InputError("--image", "'" + image + "' must end in .exr or .png");

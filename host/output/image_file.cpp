@@ -1,5 +1,6 @@
 // Image files: EXR keeps linear radiance, PNG is exposed and tone-mapped to 8-bit sRGB.
 #include "output/image_file.h"
+#include "output/image_format.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -22,21 +23,6 @@ namespace {
 constexpr double kKeyPercentile = 0.95;
 constexpr double kKeyValue = 0.9;
 
-enum class ImageFormat { kNone, kExr, kPng };
-
-ImageFormat format_of(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  const auto dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) {
-    return ImageFormat::kNone;
-  }
-  std::string extension = path.substr(dot + 1);
-  std::transform(extension.begin(), extension.end(), extension.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (extension == "exr") return ImageFormat::kExr;
-  if (extension == "png") return ImageFormat::kPng;
-  return ImageFormat::kNone;
-}
 
 double luminance(const float* rgb) { return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]; }
 
@@ -72,10 +58,8 @@ std::vector<std::uint8_t> tone_map(const Image& image, double exposure_stops) {
 
 }  // namespace
 
-bool is_image_path(const std::string& path) { return format_of(path) != ImageFormat::kNone; }
-
 void write_image(const std::string& path, const Image& image, double exposure_stops) {
-  const ImageFormat format = format_of(path);
+  const ImageFormat format = image_format_of(path);
   if (format == ImageFormat::kNone) {
     throw std::runtime_error(path + ": unknown image format (use .exr or .png)");
   }

@@ -3,12 +3,10 @@
 
 #include <string>
 
+#include "output/image_format.h"
 #include "output/render.h"
 
 namespace radiosity {
-
-// True for the extensions write_image accepts (.exr, .png, any case).
-bool is_image_path(const std::string& path);
 
 // Writes atomically (a temporary file renamed into place): on failure no file is left behind.
 // PNG: radiance times 2^exposure_stops times an automatic key (the lit pixels' 95th percentile

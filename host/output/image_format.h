@@ -1,0 +1,17 @@
+// Image file formats by extension, known whether or not this build can write images.
+#pragma once
+
+#include <string>
+
+namespace radiosity {
+
+enum class ImageFormat { kNone, kExr, kPng };
+
+// From the extension, any case: .exr, .png, else kNone.
+ImageFormat image_format_of(const std::string& path);
+
+inline bool is_image_path(const std::string& path) {
+  return image_format_of(path) != ImageFormat::kNone;
+}
+
+}  // namespace radiosity
