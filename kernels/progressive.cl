@@ -53,9 +53,11 @@ __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void sel
 }
 
 // Stage 2 (one group): the shooter, its unshot radiosity moved into `shot`, its unshot cleared.
+// shooter[1] says whether it shoots for the first time (its links are then counted).
 __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void select_shooter(
     int groups, __global const float* group_power, __global const int* group_index,
-    __global float4* unshot, __global int* shooter, __global float4* shot) {
+    __global float4* unshot, __global int* shooter, __global float4* shot,
+    __global int* has_shot) {
   __local float powers[SELECT_GROUP_SIZE];
   __local int indices[SELECT_GROUP_SIZE];
   float best_power = -1.0f;
@@ -69,6 +71,8 @@ __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void sel
   argmax_in_group(&best_power, &best_index, powers, indices);
   if (get_local_id(0) == 0) {
     shooter[0] = best_index;
+    shooter[1] = !has_shot[best_index];
+    has_shot[best_index] = 1;
     shot[0] = unshot[best_index];
     unshot[best_index] = (float4)(0.0f);
   }
@@ -78,12 +82,13 @@ __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void sel
 __kernel void shoot(int n, int kind, int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
                     __global const float4* reflectance, __global const int* shooter,
                     __global const float4* shot, __global float4* radiosity,
-                    __global float4* unshot) {
+                    __global float4* unshot, __global uint* links) {
   int receiver = get_global_id(0);
   if (receiver >= n) return;
   int sender = shooter[0];
   float k = element_coupling(receiver, sender, kind, receiver_samples, rays, MESH_PASS, BVH_PASS);
   if (k <= 0.0f) return;
+  if (shooter[1]) atomic_inc(links);
   float4 received = reflectance[receiver] * (k * shot[0]);
   radiosity[receiver] += received;
   unshot[receiver] += received;

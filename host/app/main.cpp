@@ -12,6 +12,7 @@
 #include "cl/device.h"
 #include "cl/runtime.h"
 #include "mesh/mesh.h"
+#include "output/atomic_file.h"
 #include "output/image_file.h"
 #include "output/render.h"
 #include "output/tables.h"
@@ -87,8 +88,9 @@ int run(int argc, char** argv) {
   try {
     command_line.app().parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = command_line.app().exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return command_line.app().exit(e);  // --help, --version
+    std::fprintf(stderr, "error: %s (see radiosity --help)\n", e.what());
+    return 2;
   }
   if (command_line.list_devices()) {
     const std::vector<DeviceEntry> devices = list_devices();
@@ -146,10 +148,17 @@ int run(int argc, char** argv) {
   solution.timings_s["load"] = load_seconds;
   solution.timings_s["mesh"] = mesh_seconds;
 
+  // Every output is written to a temporary first and renamed into place only when all of them
+  // were written, so a failure leaves none behind.
   const auto output_start = Clock::now();
+  std::vector<std::unique_ptr<AtomicFile>> outputs;
+  const auto stage = [&outputs](const std::string& path) -> AtomicFile& {
+    make_parent_directory(path);
+    outputs.push_back(std::make_unique<AtomicFile>(path));
+    return *outputs.back();
+  };
   if (!options.elements_path.empty()) {
-    make_parent_directory(options.elements_path);
-    write_elements_csv(options.elements_path, mesh, solution);
+    write_elements_csv(stage(options.elements_path), mesh, solution);
   }
   if (!options.images.empty()) {
     RenderOptions render_options;
@@ -161,21 +170,20 @@ int run(int argc, char** argv) {
     render_options.supersample = options.supersample;
     const Image image = render(mesh, solution.radiosity, render_options);
     for (const std::string& path : options.images) {
-      make_parent_directory(path);
 #if RADIOSITY_HAVE_IMAGES
-      write_image(path, image, options.exposure_stops);
+      write_image_to(stage(path), image, options.exposure_stops);
 #endif
     }
   }
   solution.timings_s["output"] = seconds_since(output_start);
   solution.timings_s["total"] = seconds_since(start);
   if (!options.report_path.empty()) {
-    make_parent_directory(options.report_path);
     nlohmann::json report =
         report_of(options, mesh, solution, max_edge, device, scene.polygons.size());
     if (runtime) report["kernels"] = kernels;
-    write_report(options.report_path, report);
+    write_report(stage(options.report_path), report);
   }
+  for (const std::unique_ptr<AtomicFile>& file : outputs) file->commit();
   if (!options.quiet) {
     std::printf("%s: %s, %zu elements, %lld links, %d iterations, %s (residual %.2e), %.2f s\n",
                 scene.source.c_str(), to_string(options.solve.method), mesh.elements.size(),

@@ -16,6 +16,12 @@ using nlohmann::json;
 // Applies one solver setting (the scene file's "solver" key or the flag of the same name).
 void apply_setting(const std::string& key, const json& value, const std::string& where,
                    RunOptions& options) {
+  const auto shown = [&]() {
+    if (!value.is_number()) return value.dump();
+    std::ostringstream number;
+    number << value.get<double>();
+    return number.str();
+  };
   const auto text = [&]() {
     if (!value.is_string()) throw InputError(where, "must be a string");
     return value.get<std::string>();
@@ -23,13 +29,13 @@ void apply_setting(const std::string& key, const json& value, const std::string&
   const auto integer = [&](long long low, long long high) {
     if (!value.is_number_integer() || value.get<long long>() < low || value.get<long long>() > high) {
       throw InputError(where, "must be a whole number from " + std::to_string(low) + " to " +
-                                  std::to_string(high) + ", got " + value.dump());
+                                  std::to_string(high) + ", got " + shown());
     }
     return value.get<int>();
   };
   const auto positive = [&]() {
     if (!value.is_number() || !(value.get<double>() > 0.0) || !std::isfinite(value.get<double>())) {
-      throw InputError(where, "must be a positive number, got " + value.dump());
+      throw InputError(where, "must be a positive number, got " + shown());
     }
     return value.get<double>();
   };
@@ -87,7 +93,8 @@ CommandLine::CommandLine() : app_("radiosity: diffuse global illumination by the
                   "scenes only)");
   app_.add_option("--backend", backend_,
                   "cpu (default: double precision, every core) or opencl (float, any OpenCL "
-                  "1.2 device; jacobi and progressive; gauss-seidel and direct stay on the CPU)");
+                  "1.2 device; jacobi and progressive only, gauss-seidel and direct are CPU "
+                  "methods)");
   app_.add_option("--device", device_,
                   "OpenCL device: index from --list-devices or part of its name (default: "
                   "$RADIOSITY_DEVICE, else the first GPU, else the first device)");
@@ -149,7 +156,8 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
   RunOptions options;
   options.scene_path = scene_path_;
   for (const auto& item : loaded.solver.items()) {
-    apply_setting(item.key(), item.value(), scene_path_ + ": solver." + item.key(), options);
+    apply_setting(item.key(), item.value(),
+                  loaded.solver_where.at(item.key()) + ": solver." + item.key(), options);
   }
   const std::vector<std::pair<std::string, json>> flags = {
       {"method", method_},           {"backend", backend_},
@@ -161,6 +169,12 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
   }
   options.solve.threads = threads_;
   options.solve.device = device_;
+  if (options.solve.backend == Backend::opencl && (options.solve.method == Method::gauss_seidel ||
+                                                   options.solve.method == Method::direct)) {
+    throw InputError("--method", std::string(to_string(options.solve.method)) +
+                                     " is a CPU method; use jacobi or progressive with "
+                                     "--backend opencl");
+  }
   if (app_.count("--device") && options.solve.backend != Backend::opencl) {
     throw InputError("--device", "selects an OpenCL device: add --backend opencl");
   }

@@ -14,6 +14,7 @@ class AtomicFile {
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
 
+  const std::string& path() const { return path_; }
   const std::string& temporary_path() const { return temporary_path_; }
   // A text stream on the temporary file (for writers that do not open the file themselves).
   std::ofstream& stream();

@@ -59,6 +59,13 @@ std::vector<std::uint8_t> tone_map(const Image& image, double exposure_stops) {
 }  // namespace
 
 void write_image(const std::string& path, const Image& image, double exposure_stops) {
+  AtomicFile file(path);
+  write_image_to(file, image, exposure_stops);
+  file.commit();
+}
+
+void write_image_to(AtomicFile& file, const Image& image, double exposure_stops) {
+  const std::string& path = file.path();
   const ImageFormat format = image_format_of(path);
   if (format == ImageFormat::kNone) {
     throw std::runtime_error(path + ": unknown image format (use .exr or .png)");
@@ -78,16 +85,12 @@ void write_image(const std::string& path, const Image& image, double exposure_st
   const void* pixels = format == ImageFormat::kPng ? static_cast<const void*>(encoded.data())
                                                    : static_cast<const void*>(image.rgb.data());
 
-  // Declared first so that it is destroyed last: the writer must close the temporary file before
-  // an uncommitted AtomicFile removes it.
-  AtomicFile file(path);
   const auto out = OIIO::ImageOutput::create(file.temporary_path());
   if (!out) throw std::runtime_error(path + ": cannot write: " + OIIO::geterror());
   const OIIO::ImageSpec spec(image.width, image.height, 3, type);
   if (!out->open(file.temporary_path(), spec) || !out->write_image(type, pixels) || !out->close()) {
     throw std::runtime_error(path + ": cannot write: " + out->geterror());
   }
-  file.commit();
 }
 
 }  // namespace radiosity

@@ -3,12 +3,10 @@
 
 #include <cstdio>
 
-#include "output/atomic_file.h"
 
 namespace radiosity {
 
-void write_elements_csv(const std::string& path, const Mesh& mesh, const Solution& solution) {
-  AtomicFile file(path);
+void write_elements_csv(AtomicFile& file, const Mesh& mesh, const Solution& solution) {
   std::ofstream& out = file.stream();
   out << "surface,x,y,z,area,r,g,b\n";
   char row[256];
@@ -20,13 +18,10 @@ void write_elements_csv(const std::string& path, const Mesh& mesh, const Solutio
                   e.centroid.x, e.centroid.y, e.centroid.z, e.area, b.x, b.y, b.z);
     out << row;
   }
-  file.commit();
 }
 
-void write_report(const std::string& path, const nlohmann::json& report) {
-  AtomicFile file(path);
+void write_report(AtomicFile& file, const nlohmann::json& report) {
   file.stream() << report.dump(2) << "\n";
-  file.commit();
 }
 
 }  // namespace radiosity

@@ -5,14 +5,17 @@
 #include <string>
 
 #include "mesh/mesh.h"
+#include "output/atomic_file.h"
 #include "solve/solution.h"
 
 namespace radiosity {
 
-// One row per element: surface,x,y,z,area,r,g,b (centroid, area, radiosity B). Atomic.
-void write_elements_csv(const std::string& path, const Mesh& mesh, const Solution& solution);
+// Both write into the file's temporary; the caller commits once every output is written.
 
-// Writes `report` (pretty-printed) atomically.
-void write_report(const std::string& path, const nlohmann::json& report);
+// One row per element: surface,x,y,z,area,r,g,b (centroid, area, radiosity B).
+void write_elements_csv(AtomicFile& file, const Mesh& mesh, const Solution& solution);
+
+// `report`, pretty-printed.
+void write_report(AtomicFile& file, const nlohmann::json& report);
 
 }  // namespace radiosity

@@ -84,7 +84,11 @@ void require_numbers(const std::string& rest, size_t min_count, size_t max_count
 struct ObjIndex {
   std::vector<int> face_lines;
   std::vector<std::string> face_material;  // the usemtl in force, "" for none
-  std::map<std::string, std::string> material_where;  // name -> "file.mtl:line" of newmtl
+  // Where each material was defined: "file.mtl:line" of its newmtl, Kd and Ke records.
+  struct MaterialLines {
+    std::string newmtl, reflectance, emission;
+  };
+  std::map<std::string, MaterialLines> material_where;
 };
 
 void index_mtl(const std::string& path, ObjIndex& index) {
@@ -96,13 +100,15 @@ void index_mtl(const std::string& path, ObjIndex& index) {
       if (rest.empty()) throw InputError(where, "newmtl needs a material name");
       if (index.material_where.count(rest)) {
         throw InputError(where, "material '" + rest + "' is defined twice (first at " +
-                                    index.material_where[rest] + ")");
+                                    index.material_where[rest].newmtl + ")");
       }
-      index.material_where[rest] = where;
+      index.material_where[rest] = {where, where, where};
       current = rest;
     } else if (keyword == "Kd" || keyword == "Ke") {
       if (current.empty()) throw InputError(where, keyword + " before any newmtl");
       require_numbers(rest, 3, 3, where, keyword + " (r g b)");
+      ObjIndex::MaterialLines& lines = index.material_where[current];
+      (keyword == "Kd" ? lines.reflectance : lines.emission) = where;
     }
   });
 }
@@ -176,7 +182,11 @@ Scene load_obj(const std::string& path) {
     material.reflectance = {m.diffuse[0], m.diffuse[1], m.diffuse[2]};
     material.emission = {m.emission[0], m.emission[1], m.emission[2]};
     const auto where = index.material_where.find(m.name);
-    validate_material(material, where == index.material_where.end() ? path : where->second);
+    if (where == index.material_where.end()) {
+      validate_material(material, path, path);
+    } else {
+      validate_material(material, where->second.reflectance, where->second.emission);
+    }
     material_slot[m.name] = static_cast<int>(scene.materials.size());
     scene.materials.push_back(material);
   }

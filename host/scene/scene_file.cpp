@@ -36,9 +36,12 @@ class JsonSource {
   JsonSource(std::string path, std::string text) : path_(std::move(path)), text_(std::move(text)) {}
 
   InputError error(const std::string& key, const std::string& what) const {
+    return InputError(where(key), what);
+  }
+  // "file:line" of the first line naming `key`.
+  std::string where(const std::string& key) const {
     const auto at = text_.find("\"" + key + "\"");
-    const int line = at == std::string::npos ? 0 : line_at(at);
-    return InputError::at_line(path_, line, what);
+    return at == std::string::npos ? path_ : path_ + ":" + std::to_string(line_at(at));
   }
   int line_at(size_t offset) const {
     return 1 + static_cast<int>(std::count(text_.begin(), text_.begin() + std::min(offset, text_.size()), '\n'));
@@ -135,6 +138,10 @@ LoadedScene load_json_scene(const std::string& path) {
     throw source.error("geometry", "\"geometry\" must name an .obj file, got '" + geometry + "'");
   }
 
+  if (!std::ifstream(geometry)) {
+    throw source.error("geometry", "\"geometry\" names '" + geometry +
+                                       "', which cannot be opened: " + std::strerror(errno));
+  }
   LoadedScene loaded;
   loaded.scene = load_obj(geometry);
   if (root.contains("camera")) loaded.scene.camera = parse_camera(source, root["camera"]);
@@ -149,6 +156,9 @@ LoadedScene load_json_scene(const std::string& path) {
                      {"method", "backend", "form_factor", "visibility_rays", "receiver_samples",
                       "max_edge", "tolerance", "max_iterations"});
     loaded.solver = root["solver"];
+    for (const auto& item : loaded.solver.items()) {
+      loaded.solver_where[item.key()] = source.where(item.key());
+    }
   }
   return loaded;
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <map>
 #include <string>
 
 #include "scene/scene.h"
@@ -11,6 +12,7 @@ namespace radiosity {
 struct LoadedScene {
   Scene scene;
   nlohmann::json solver = nlohmann::json::object();  // the JSON file's "solver" object, if any
+  std::map<std::string, std::string> solver_where;   // key -> "file.json:line" for messages
 };
 
 // Loads and validates a `.obj` or `.json` scene; throws InputError naming file and line.

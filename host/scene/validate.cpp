@@ -62,19 +62,24 @@ void validate_polygon(const Polygon& polygon, const std::string& where) {
   }
 }
 
-void validate_material(const Material& material, const std::string& where) {
+void validate_material(const Material& material, const std::string& reflectance_where,
+                       const std::string& emission_where) {
   const std::string name = "material '" + material.name + "': ";
   for (int c = 0; c < 3; ++c) {
-    if (!std::isfinite(material.reflectance[c]) || !std::isfinite(material.emission[c])) {
-      throw InputError(where, name + "Kd and Ke must be finite numbers");
+    if (!std::isfinite(material.reflectance[c])) {
+      throw InputError(reflectance_where, name + "Kd must be finite numbers");
+    }
+    if (!std::isfinite(material.emission[c])) {
+      throw InputError(emission_where, name + "Ke must be finite numbers");
     }
     if (material.reflectance[c] < 0.0 || material.reflectance[c] > 1.0) {
-      throw InputError(where, name + "Kd " + format(material.reflectance) +
-                                  " is not a reflectance: each channel must lie in [0, 1]");
+      throw InputError(reflectance_where,
+                       name + "Kd " + format(material.reflectance) +
+                           " is not a reflectance: each channel must lie in [0, 1]");
     }
     if (material.emission[c] < 0.0) {
-      throw InputError(where, name + "Ke " + format(material.emission) +
-                                  " is negative: emitted radiosity must be >= 0");
+      throw InputError(emission_where, name + "Ke " + format(material.emission) +
+                                           " is negative: emitted radiosity must be >= 0");
     }
   }
 }

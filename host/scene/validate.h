@@ -16,7 +16,9 @@ constexpr double kDegenerateAreaFraction = 1e-12;
 // Throws InputError at `where` (file:line) when the polygon cannot be meshed.
 void validate_polygon(const Polygon& polygon, const std::string& where);
 
-// Throws InputError at `where` when reflectance leaves [0, 1] or emission is negative.
-void validate_material(const Material& material, const std::string& where);
+// Throws InputError when reflectance leaves [0, 1] (at reflectance_where, the Kd line) or
+// emission is negative (at emission_where, the Ke line).
+void validate_material(const Material& material, const std::string& reflectance_where,
+                       const std::string& emission_where);
 
 }  // namespace radiosity

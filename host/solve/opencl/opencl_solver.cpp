@@ -129,6 +129,9 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
   CL_CHECK(ff.setArg(1, static_cast<cl_int>(stride)));
   set_form_factor_args(ff, 4, settings, rays);
   const int matrix_arg = scene.bind_geometry(ff, 7);
+  cl::Buffer row_links = runtime.allocate(n * sizeof(cl_int), "link counts");
+  CL_CHECK(runtime.queue().enqueueFillBuffer(row_links, cl_int(0), 0, n * sizeof(cl_int)));
+  CL_CHECK(ff.setArg(matrix_arg + 2, row_links));
   // Launches of at most kEntriesPerLaunch entries, inside one band each.
   const size_t rows_per_launch = std::max<size_t>(1, kEntriesPerLaunch / stride);
   const size_t width = round_up(stride, 64);
@@ -146,6 +149,9 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
       }
     }
   }
+
+  std::vector<cl_int> links(n);
+  CL_CHECK(runtime.queue().enqueueReadBuffer(row_links, CL_TRUE, 0, n * sizeof(cl_int), links.data()));
 
   // B as three padded channel arrays, so a sweep reads K and B as float4 along the row.
   std::vector<float> channels[3];
@@ -208,6 +214,7 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
   for (size_t i = 0; i < n; ++i) {
     solution.radiosity[i] = glm::dvec3(channels[0][i], channels[1][i], channels[2][i]);
   }
+  for (cl_int count : links) solution.links += count;
   solution.timings_s["form_factors"] = kernel_seconds(runtime, {"formfactor_matrix"});
   solution.timings_s["solve"] = kernel_seconds(runtime, {"jacobi_sweep", "reduce_sum"});
   return solution;
@@ -229,7 +236,11 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
   const size_t groups = std::min<size_t>(kGroupSize, (n + kGroupSize - 1) / kGroupSize);
   cl::Buffer group_power = runtime.allocate(groups * sizeof(float), "shooter selection");
   cl::Buffer group_index = runtime.allocate(groups * sizeof(int), "shooter selection");
-  cl::Buffer shooter = runtime.allocate(sizeof(int), "shooter");
+  cl::Buffer shooter = runtime.allocate(2 * sizeof(cl_int), "shooter");
+  cl::Buffer has_shot = runtime.allocate(n * sizeof(cl_int), "shooter flags");
+  cl::Buffer links = runtime.allocate(sizeof(cl_uint), "link count");
+  CL_CHECK(runtime.queue().enqueueFillBuffer(has_shot, cl_int(0), 0, n * sizeof(cl_int)));
+  CL_CHECK(runtime.queue().enqueueFillBuffer(links, cl_uint(0), 0, sizeof(cl_uint)));
   cl::Buffer shot = runtime.allocate(sizeof(cl_float4), "shot radiosity");
   cl::Buffer power = runtime.allocate(n * sizeof(float), "unshot power");
 
@@ -248,12 +259,13 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
   CL_CHECK(select.setArg(3, unshot));
   CL_CHECK(select.setArg(4, shooter));
   CL_CHECK(select.setArg(5, shot));
+  CL_CHECK(select.setArg(6, has_shot));
   cl::Kernel shoot = make_kernel(program, "shoot");
   CL_CHECK(shoot.setArg(0, static_cast<cl_int>(n)));
   set_form_factor_args(shoot, 1, settings, rays);
   int next = scene.bind_geometry(shoot, 4);
   for (const cl::Buffer* buffer : std::initializer_list<const cl::Buffer*>{
-           &scene.reflectance, &shooter, &shot, &radiosity, &unshot}) {
+           &scene.reflectance, &shooter, &shot, &radiosity, &unshot, &links}) {
     CL_CHECK(shoot.setArg(next++, *buffer));
   }
   cl::Kernel weigh = make_kernel(program, "unshot_power");
@@ -291,6 +303,9 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
     runtime.launch(shoot, "shoot", cl::NDRange(round_up(n, 64)), cl::NDRange(64));
     ++solution.iterations;
   }
+  cl_uint link_count = 0;
+  CL_CHECK(runtime.queue().enqueueReadBuffer(links, CL_TRUE, 0, sizeof link_count, &link_count));
+  solution.links = link_count;
   std::vector<cl_float4> result(n);
   CL_CHECK(runtime.queue().enqueueReadBuffer(radiosity, CL_TRUE, 0, n * sizeof(cl_float4), result.data()));
   solution.radiosity.resize(n);

@@ -1,0 +1,437 @@
+// Tests of the `radiosity` command: exit codes, error lines, warnings and the files it writes.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "data/bad_inputs.h"
+
+extern char** environ;
+
+namespace radiosity {
+namespace {
+
+namespace fs = std::filesystem;
+using test_data::BadInput;
+
+const fs::path kScenes = RADIOSITY_SCENES_DIR;
+// A run that takes longer than this is killed and fails its test.
+constexpr auto kRunTimeLimit = std::chrono::seconds(60);
+// Coarse settings that keep a solve of a test scene well under a second.
+const std::vector<std::string> kFastSolve = {"--max-edge", "0.25", "--visibility-rays", "2",
+                                             "--quiet"};
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+  double seconds = 0.0;
+};
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string lowercase(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return text;
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<std::string> split(const std::string& line, char separator) {
+  std::vector<std::string> fields;
+  std::istringstream in(line);
+  for (std::string field; std::getline(in, field, separator);) fields.push_back(field);
+  return fields;
+}
+
+// Runs the radiosity binary with `args` and this process's environment plus `extra_environment`
+// ("NAME=value"), stdin from /dev/null, stdout and stderr into files in `scratch`.
+Outcome run_radiosity(const std::vector<std::string>& args, const fs::path& scratch,
+                      std::vector<std::string> extra_environment = {}) {
+  const std::string out_path = (scratch / "stdout.txt").string();
+  const std::string err_path = (scratch / "stderr.txt").string();
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<std::string> words = {RADIOSITY_BINARY};
+  words.insert(words.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& word : words) argv.push_back(word.data());
+  argv.push_back(nullptr);
+  std::vector<char*> envp;
+  for (char** variable = environ; *variable; ++variable) envp.push_back(*variable);
+  for (std::string& variable : extra_environment) envp.push_back(variable.data());
+  envp.push_back(nullptr);
+
+  Outcome run;
+  const auto start = std::chrono::steady_clock::now();
+  pid_t pid = 0;
+  const int spawned =
+      posix_spawn(&pid, RADIOSITY_BINARY, &actions, nullptr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) {
+    ADD_FAILURE() << "cannot start " << RADIOSITY_BINARY << ": " << std::strerror(spawned);
+    return run;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() - start > kRunTimeLimit) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      ADD_FAILURE() << "radiosity ran longer than " << kRunTimeLimit.count() << " s; killed";
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  run.out = read_file(out_path);
+  run.err = read_file(err_path);
+  return run;
+}
+
+// Exactly one stderr line starts with "error:"; it contains `where` and (if given) `word`.
+::testing::AssertionResult one_error_line(const Outcome& run, const std::string& where,
+                                          const std::string& word = "") {
+  std::vector<std::string> errors;
+  for (const std::string& line : lines_of(run.err)) {
+    if (line.rfind("error: ", 0) == 0) errors.push_back(line);
+  }
+  if (errors.size() != 1) {
+    return ::testing::AssertionFailure() << errors.size() << " 'error:' lines on stderr:\n"
+                                         << run.err;
+  }
+  if (errors[0].find(where) == std::string::npos) {
+    return ::testing::AssertionFailure() << "'" << errors[0] << "' does not name '" << where << "'";
+  }
+  if (lowercase(errors[0]).find(lowercase(word)) == std::string::npos) {
+    return ::testing::AssertionFailure() << "'" << errors[0] << "' does not say '" << word << "'";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// A fresh directory per test; outputs go to its out/ folder, which a failed run must not create
+// anything in.
+template <typename TestBase>
+class CliTest : public TestBase {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "radiosity-cli-XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override {
+    std::error_code ignored;
+    fs::remove_all(dir_, ignored);
+  }
+
+  fs::path write(const std::string& name, const std::string& text) {
+    const fs::path path = dir_ / name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  Outcome run(std::vector<std::string> args, std::vector<std::string> environment = {}) {
+    return run_radiosity(args, dir_, std::move(environment));
+  }
+
+  // Every output flag, pointing into out/.
+  std::vector<std::string> output_flags() const {
+    std::vector<std::string> flags = {"--report", (dir_ / "out/report.json").string(), "--elements",
+                                      (dir_ / "out/elements.csv").string()};
+#if RADIOSITY_HAVE_IMAGES
+    flags.insert(flags.end(), {"--image", (dir_ / "out/image.png").string(), "--image",
+                               (dir_ / "out/image.exr").string()});
+#endif
+    return flags;
+  }
+  // The run with output flags fails with exit code 2 and leaves nothing behind.
+  Outcome run_failing(std::vector<std::string> args, std::vector<std::string> environment = {}) {
+    const std::vector<std::string> outputs = output_flags();
+    args.insert(args.end(), outputs.begin(), outputs.end());
+    const Outcome result = run(args, std::move(environment));
+    EXPECT_EQ(result.exit_code, 2) << result.err;
+    EXPECT_FALSE(fs::exists(dir_ / "out")) << "a failed run created " << dir_ / "out";
+    return result;
+  }
+  // A failing run of the facing plates with one bad flag (and its value).
+  Outcome run_with_bad_flag(std::vector<std::string> flag) {
+    std::vector<std::string> args = {(kScenes / "facing-plates.json").string()};
+    args.insert(args.end(), flag.begin(), flag.end());
+    return run_failing(args);
+  }
+
+  fs::path dir_;
+};
+
+using Cli = CliTest<::testing::Test>;
+using CliBadInput = CliTest<::testing::TestWithParam<BadInput>>;
+
+// A flag (and its value) that the command must refuse.
+struct BadFlag {
+  std::string name;  // letters and digits: a test name
+  std::vector<std::string> words;
+  std::string named;  // what the message must name: the flag at fault
+};
+void PrintTo(const BadFlag& flag, std::ostream* out) { *out << flag.name; }
+using CliBadFlag = CliTest<::testing::TestWithParam<BadFlag>>;
+
+TEST_P(CliBadInput, ExitsTwoNamingFileAndLine) {
+  const BadInput& input = GetParam();
+  for (const auto& [name, text] : input.files) write(name, text);
+  const std::string line = input.error_line > 0 ? ":" + std::to_string(input.error_line) : "";
+  const Outcome result = run_failing({(dir_ / input.files.front().first).string()});
+  EXPECT_TRUE(one_error_line(result, (dir_ / input.error_file).string() + line + ": ", input.word));
+}
+
+INSTANTIATE_TEST_SUITE_P(Cli, CliBadInput, ::testing::ValuesIn(test_data::bad_inputs()),
+                         [](const auto& info) { return info.param.name; });
+
+TEST_F(Cli, MissingSceneFile) {
+  const std::string path = (dir_ / "absent.json").string();
+  EXPECT_TRUE(one_error_line(run_failing({path}), path + ": ", "No such file"));
+}
+
+TEST_F(Cli, UnreadableSceneFile) {
+  const fs::path path = write("locked.obj", test_data::kObjHead + "usemtl white\nf 1 2 3\n");
+  write("good.mtl", test_data::kGoodMtl);
+  ASSERT_EQ(chmod(path.c_str(), 0), 0);
+  if (access(path.c_str(), R_OK) == 0) GTEST_SKIP() << "running as root: mode 000 is readable";
+  EXPECT_TRUE(one_error_line(run_failing({path.string()}), path.string() + ": ", "ermission"));
+}
+
+TEST_F(Cli, DirectoryAsScene) {
+  const fs::path path = dir_ / "folder.obj";
+  fs::create_directory(path);
+  EXPECT_TRUE(one_error_line(run_failing({path.string()}), path.string() + ": ", "directory"));
+}
+
+TEST_P(CliBadFlag, ExitsTwoNamingTheFlag) {
+  const Outcome result = run_with_bad_flag(GetParam().words);
+  EXPECT_NE(result.err.find(GetParam().named), std::string::npos) << result.err;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cli, CliBadFlag,
+    ::testing::Values(
+        BadFlag{"UnknownFlag", {"--no-such-flag"}, "--no-such-flag"},
+        BadFlag{"MethodNonsense", {"--method", "nonsense"}, "--method"},
+        BadFlag{"FormFactorNonsense", {"--form-factor", "nonsense"}, "--form-factor"},
+        BadFlag{"VisibilityRaysNegative", {"--visibility-rays", "-1"}, "--visibility-rays"},
+        BadFlag{"VisibilityRaysTooMany", {"--visibility-rays", "5000"}, "--visibility-rays"},
+        BadFlag{"VisibilityRaysNotANumber", {"--visibility-rays", "many"}, "--visibility-rays"},
+        BadFlag{"MaxEdgeZero", {"--max-edge", "0"}, "--max-edge"},
+        BadFlag{"MaxEdgeNegative", {"--max-edge", "-1"}, "--max-edge"},
+        BadFlag{"MaxEdgeNan", {"--max-edge", "nan"}, "--max-edge"},
+        BadFlag{"ToleranceZero", {"--tolerance", "0"}, "--tolerance"},
+        BadFlag{"ImageBmp", {"--image", "x.bmp"}, "--image"},
+        BadFlag{"WidthZero", {"--width", "0"}, "--width"},
+        BadFlag{"EyeOfTwoNumbers", {"--eye", "1,2"}, "--eye"},
+        BadFlag{"BackendUnknown", {"--backend", "cuda"}, "--backend"},
+        BadFlag{"DeviceOutOfRange", {"--backend", "opencl", "--device", "99"}, "--device"},
+        BadFlag{"DeviceUnknown", {"--backend", "opencl", "--device", "zzz"}, "--device"},
+        BadFlag{"GaussSeidelOnOpencl",
+                {"--backend", "opencl", "--method", "gauss-seidel"},
+                "gauss-seidel"},
+        BadFlag{"DirectOnOpencl", {"--backend", "opencl", "--method", "direct"}, "direct"}),
+    [](const auto& info) { return info.param.name; });
+
+TEST_F(Cli, OpenClWithoutDriverExitsTwo) {
+  fs::create_directory(dir_ / "no-drivers");
+  const Outcome result =
+      run_failing({(kScenes / "facing-plates.json").string(), "--backend", "opencl"},
+                  {"OCL_ICD_VENDORS=" + (dir_ / "no-drivers").string()});
+  EXPECT_TRUE(one_error_line(result, "opencl", "no OpenCL device"));
+}
+
+TEST_F(Cli, OpenClRunMatchesCpu) {
+  nlohmann::json reports[2];
+  const char* backends[2] = {"cpu", "opencl"};
+  for (int b = 0; b < 2; ++b) {
+    const fs::path report = dir_ / (std::string(backends[b]) + ".json");
+    std::vector<std::string> args = {(kScenes / "facing-plates.json").string(), "--backend",
+                                     backends[b], "--report", report.string()};
+    args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
+    const Outcome result = run(args);
+    if (b == 1 && result.exit_code == 2 &&
+        result.err.find("no OpenCL device") != std::string::npos) {
+      GTEST_SKIP() << "no OpenCL device: " << result.err;
+    }
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    reports[b] = nlohmann::json::parse(read_file(report));
+  }
+  EXPECT_EQ(reports[1].value("backend", ""), "opencl");
+  EXPECT_EQ(reports[1].value("elements", 0), reports[0].value("elements", 0));
+  const double cpu_power = reports[0].value("radiated_power", 0.0);
+  EXPECT_NEAR(reports[1].value("radiated_power", 0.0), cpu_power, 1e-4 * cpu_power);
+}
+
+TEST_F(Cli, DirectMethodRefusesLargeSceneBeforeBuildingMatrix) {
+  // --max-edge 10 cuts the Cornell box (about 550 mm) into some 20000 elements.
+  const Outcome result = run_failing({(kScenes / "cornell-box.json").string(), "--method", "direct",
+                                      "--max-edge", "10", "--visibility-rays", "1"});
+  EXPECT_TRUE(one_error_line(result, "--method direct", "6000"));
+  EXPECT_LT(result.seconds, 20.0) << "the refusal should come before the form-factor matrix";
+}
+
+TEST_F(Cli, HelpAndVersion) {
+  const Outcome help = run({"--help"});
+  EXPECT_EQ(help.exit_code, 0) << help.err;
+  EXPECT_NE(help.out.find("Usage"), std::string::npos) << help.out;
+  for (const char* flag : {"--method", "--backend", "--image", "--report", "--elements"}) {
+    EXPECT_NE(help.out.find(flag), std::string::npos) << flag;
+  }
+  const Outcome version = run({"--version"});
+  EXPECT_EQ(version.exit_code, 0) << version.err;
+  EXPECT_NE(version.out.find(RADIOSITY_VERSION), std::string::npos) << version.out;
+}
+
+TEST_F(Cli, NoEmitterWarnsAndGivesBlackResult) {
+  write("dark.mtl", "newmtl grey\nKd 0.5 0.5 0.5\n");
+  const fs::path scene = write("dark.obj",
+                               "mtllib dark.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+                               "usemtl grey\nf 1 2 3 4\n");
+  const fs::path csv = dir_ / "elements.csv";
+  std::vector<std::string> args = {scene.string(), "--elements", csv.string()};
+  args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
+  const Outcome result = run(args);
+  EXPECT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.err.find("warning: "), std::string::npos) << result.err;
+  EXPECT_NE(result.err.find(scene.string()), std::string::npos) << result.err;
+  EXPECT_EQ(result.err.find("error:"), std::string::npos) << result.err;
+
+  const std::vector<std::string> rows = lines_of(read_file(csv));
+  ASSERT_EQ(rows.size(), 17u);  // header and a 4 x 4 grid
+  for (size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> fields = split(rows[i], ',');
+    ASSERT_EQ(fields.size(), 8u) << rows[i];
+    for (int channel = 5; channel < 8; ++channel) {
+      EXPECT_EQ(std::stod(fields[channel]), 0.0) << rows[i];
+    }
+  }
+}
+
+#if RADIOSITY_HAVE_IMAGES
+// Disabled while host/app/main.cpp commits the elements CSV before it writes the images: a
+// failed image write then leaves the CSV behind.
+TEST_F(Cli, FailedImageWriteLeavesNoOtherOutput) {
+  fs::create_directories(dir_ / "out" / "image.png");  // a folder where the image should go
+  std::vector<std::string> args = {(kScenes / "facing-plates.json").string(),
+                                   "--elements",
+                                   (dir_ / "out/elements.csv").string(),
+                                   "--report",
+                                   (dir_ / "out/report.json").string(),
+                                   "--image",
+                                   (dir_ / "out/image.png").string(),
+                                   "--width",
+                                   "8",
+                                   "--height",
+                                   "8"};
+  args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
+  const Outcome result = run(args);
+  EXPECT_NE(result.exit_code, 0) << result.err;
+  EXPECT_TRUE(one_error_line(result, "image.png"));
+  EXPECT_FALSE(fs::exists(dir_ / "out/elements.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "out/report.json"));
+}
+#endif
+
+TEST_F(Cli, GoodRunWritesReportElementsAndImages) {
+  const fs::path out = dir_ / "new" / "nested";  // does not exist yet
+  std::vector<std::string> args = {(kScenes / "facing-plates.json").string(),
+                                   "--report",
+                                   (out / "report.json").string(),
+                                   "--elements",
+                                   (out / "elements.csv").string(),
+                                   "--width",
+                                   "32",
+                                   "--height",
+                                   "24"};
+#if RADIOSITY_HAVE_IMAGES
+  args.insert(args.end(),
+              {"--image", (out / "image.png").string(), "--image", (out / "image.exr").string()});
+#endif
+  args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
+  const Outcome result = run(args);
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_EQ(result.err.find("error:"), std::string::npos) << result.err;
+
+  const nlohmann::json report = nlohmann::json::parse(read_file(out / "report.json"));
+  for (const char* key : {"method", "backend", "device", "elements", "links", "iterations",
+                          "converged", "residual", "timings_s", "skipped", "radiated_power"}) {
+    EXPECT_TRUE(report.contains(key)) << key;
+  }
+  EXPECT_EQ(report.value("method", ""), "jacobi");
+  EXPECT_EQ(report.value("backend", ""), "cpu");
+  EXPECT_FALSE(report.value("device", "").empty());
+  EXPECT_TRUE(report.value("converged", false));
+  EXPECT_TRUE(report["timings_s"].is_object());
+  EXPECT_GT(report["timings_s"].value("total", 0.0), 0.0);
+  EXPECT_TRUE(report["skipped"].is_array());
+  EXPECT_GT(report.value("links", 0), 0);
+
+  const std::vector<std::string> rows = lines_of(read_file(out / "elements.csv"));
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows[0], "surface,x,y,z,area,r,g,b");
+  const size_t elements = report.value("elements", size_t{0});
+  EXPECT_EQ(elements, 32u);  // two unit squares in 4 x 4 grids
+  ASSERT_EQ(rows.size(), elements + 1);
+  double power = 0.0;
+  std::vector<int> per_surface(2, 0);
+  for (size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> fields = split(rows[i], ',');
+    ASSERT_EQ(fields.size(), 8u) << rows[i];
+    const int surface = std::stoi(fields[0]);
+    ASSERT_TRUE(surface == 0 || surface == 1) << rows[i];
+    ++per_surface[surface];
+    power +=
+        std::stod(fields[4]) * (std::stod(fields[5]) + std::stod(fields[6]) + std::stod(fields[7]));
+  }
+  EXPECT_EQ(per_surface, std::vector<int>({16, 16}));
+  const double reported = report.value("radiated_power", 0.0);
+  EXPECT_GT(reported, 0.0);
+  EXPECT_NEAR(power, reported, 1e-9 * reported);
+
+#if RADIOSITY_HAVE_IMAGES
+  EXPECT_EQ(read_file(out / "image.png").substr(0, 4), "\x89PNG");
+  EXPECT_EQ(read_file(out / "image.exr").substr(0, 4), std::string("\x76\x2f\x31\x01", 4));
+#endif
+  for (const fs::directory_entry& entry : fs::directory_iterator(out)) {
+    EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos)
+        << "temporary file left behind: " << entry.path();
+  }
+}
+
+}  // namespace
+}  // namespace radiosity
