@@ -343,8 +343,8 @@ TEST_F(Cli, NoEmitterWarnsAndGivesBlackResult) {
 }
 
 #if RADIOSITY_HAVE_IMAGES
-// Disabled while host/app/main.cpp commits the elements CSV before it writes the images: a
-// failed image write then leaves the CSV behind.
+// An output that cannot be written (here a folder stands where the image should go) stops the
+// run before any other output appears.
 TEST_F(Cli, FailedImageWriteLeavesNoOtherOutput) {
   fs::create_directories(dir_ / "out" / "image.png");  // a folder where the image should go
   std::vector<std::string> args = {(kScenes / "facing-plates.json").string(),

@@ -2,6 +2,7 @@
 #include "app/run_options.h"
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include "output/image_format.h"
@@ -131,6 +132,14 @@ CommandLine::CommandLine() : app_("radiosity: diffuse global illumination by the
 }
 
 void CommandLine::check_outputs() const {
+  std::vector<std::string> outputs = images_;
+  if (!report_.empty()) outputs.push_back(report_);
+  if (!elements_.empty()) outputs.push_back(elements_);
+  for (const std::string& path : outputs) {
+    if (std::filesystem::is_directory(path)) {
+      throw InputError(path, "is a folder; give the path of a file to write");
+    }
+  }
   if (!RADIOSITY_HAVE_IMAGES && !images_.empty()) {
     throw InputError("--image", "this build has no image output: OpenImageIO was not found when "
                                 "it was built (install libopenimageio-dev and rebuild)");

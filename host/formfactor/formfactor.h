@@ -86,9 +86,11 @@ FF_FN ff_real ff_disk(ff_vec3 x_r, ff_vec3 n_r, ff_vec3 x_s, ff_vec3 n_s, ff_rea
 // gamma_k, the angle between r_k and r_k+1, is taken with atan2 (exact near 0 and pi, unlike
 // acos). The polygon is first clipped to the receiver's upper half-space, so parts below the
 // horizon do not count. The corners are counter-clockwise about the sender normal n_s; a sender
-// that faces away from x_r gives 0. Exact for an unoccluded sender.
+// that faces away from x_r gives 0. Exact for an unoccluded sender. At most
+// FF_MAX_POLYGON_CORNERS corners: more give NaN, never a silently wrong number.
 FF_FN ff_real ff_polygon(ff_vec3 x_r, ff_vec3 n_r, const ff_vec3* corners, int corner_count,
                          ff_vec3 n_s) {
+  if (corner_count > FF_MAX_POLYGON_CORNERS) return (ff_real)NAN;
   if (dot(n_s, x_r - corners[0]) <= (ff_real)0) return (ff_real)0;
   ff_vec3 clipped[FF_MAX_CLIPPED_CORNERS];
   int clipped_count = 0;

@@ -149,7 +149,9 @@ Mesh build_mesh(const Scene& scene, double max_edge) {
   mesh.elements.reserve(static_cast<size_t>(expected));
   MeshBuilder builder(mesh);
   for (size_t s = 0; s < scene.polygons.size(); ++s) {
-    const std::vector<glm::dvec3>& v = scene.polygons[s].vertices;
+    // Elements lie in the polygon's plane (validation lets measured polygons warp a little), so
+    // their corners and their normal agree and form factors stay reciprocal.
+    const std::vector<glm::dvec3> v = projected_onto_plane(scene.polygons[s].vertices);
     const glm::dvec3 normal = polygon_normal(v);
     const int surface = static_cast<int>(s);
     if (v.size() == 4) {

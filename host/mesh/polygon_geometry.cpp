@@ -36,6 +36,14 @@ glm::dvec3 polygon_centroid(const std::vector<glm::dvec3>& v) {
   return mean / double(v.size());
 }
 
+std::vector<glm::dvec3> projected_onto_plane(const std::vector<glm::dvec3>& v) {
+  const glm::dvec3 normal = polygon_normal(v);
+  const glm::dvec3 centroid = polygon_centroid(v);
+  std::vector<glm::dvec3> projected;
+  for (const glm::dvec3& p : v) projected.push_back(p - glm::dot(normal, p - centroid) * normal);
+  return projected;
+}
+
 double fan_longest_edge(const std::vector<glm::dvec3>& v) {
   double longest = 0.0;
   for (size_t k = 1; k < v.size(); ++k) {
