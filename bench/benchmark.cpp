@@ -82,7 +82,7 @@ struct Row {
   int iterations = 0;
   bool converged = false;
   double residual = 0.0, form_factor_s = 0.0, solve_s = 0.0, total_s = 0.0, wall_s = 0.0;
-  double sweep_s = 0.0;  // median Jacobi sweep (OpenCL)
+  double sweep_s = 0.0;  // mean Jacobi sweep of a run (OpenCL), median over runs
 };
 
 Row run_case(const Scene& scene, const Mesh& mesh, SolveSettings settings, ClRuntime* runtime,
@@ -103,7 +103,9 @@ Row run_case(const Scene& scene, const Mesh& mesh, SolveSettings settings, ClRun
     total.push_back(runtime ? f + s : seconds);
     wall.push_back(seconds);
     if (runtime && settings.method == Method::jacobi) {
-      sweeps.push_back(median(runtime->profiler().totals().at("jacobi_sweep").first_durations));
+      // A sweep may take one launch per matrix band: its time is the launches' total per sweep.
+      sweeps.push_back(runtime->profiler().totals().at("jacobi_sweep").seconds /
+                       solution.iterations);
     }
     row.iterations = solution.iterations;
     row.converged = solution.converged;
@@ -126,7 +128,7 @@ int run(int argc, char** argv) {
   CLI::App app("benchmark: CPU reference vs OpenCL device, full-matrix and progressive radiosity");
   std::string scene_path = "scenes/cornell-box.json", element_list = "150,1700,20000";
   std::string ray_list = "16", method_list = "jacobi,progressive", device, json_path;
-  int repeats = 3, cpu_repeats = 1, cpu_max_elements = 20000, progressive_shot_cap = 5000;
+  int repeats = 3, cpu_repeats = 1, cpu_max_elements = 25000, progressive_shot_cap = 5000;
   int threads = 0;
   bool skip_cpu = false;
   app.add_option("--scene", scene_path, "scene file (default scenes/cornell-box.json)");
