@@ -55,30 +55,35 @@ FF_FN ff_vec3 ff_point_on(const ff_vec3* corners, int corner_count, ff_real u, f
 
 FF_FN ff_real ff_clamp_unit(ff_real f) { return fmin(fmax(f, (ff_real)0), (ff_real)1); }
 
+// r^2 cos_r cos_s between x_r and x_s and the squared distance r^2 in *r2; 0 when either
+// faces away from the other.
+FF_FN ff_real ff_cosines_times_r2(ff_vec3 x_r, ff_vec3 n_r, ff_vec3 x_s, ff_vec3 n_s,
+                                  ff_real* r2) {
+  ff_vec3 d = x_s - x_r;
+  *r2 = dot(d, d);
+  ff_real cos_r_times_r = dot(n_r, d);
+  ff_real cos_s_times_r = -dot(n_s, d);
+  if (*r2 <= (ff_real)0 || cos_r_times_r <= (ff_real)0 || cos_s_times_r <= (ff_real)0) {
+    return (ff_real)0;
+  }
+  return cos_r_times_r * cos_s_times_r;
+}
+
 // Point to point (thesis eq. 2.30): cos_r cos_s A_s / (pi r^2). Cheap; unbounded as r -> 0, so
 // it is clamped to 1 and is poor for neighbours that share an edge.
 FF_FN ff_real ff_point(ff_vec3 x_r, ff_vec3 n_r, ff_vec3 x_s, ff_vec3 n_s, ff_real area_s) {
-  ff_vec3 d = x_s - x_r;
-  ff_real r2 = dot(d, d);
-  ff_real cos_r_times_r = dot(n_r, d);
-  ff_real cos_s_times_r = -dot(n_s, d);
-  if (r2 <= (ff_real)0 || cos_r_times_r <= (ff_real)0 || cos_s_times_r <= (ff_real)0) {
-    return (ff_real)0;
-  }
-  return ff_clamp_unit(cos_r_times_r * cos_s_times_r * area_s / (FF_PI * r2 * r2));
+  ff_real r2;
+  ff_real cosines = ff_cosines_times_r2(x_r, n_r, x_s, n_s, &r2);
+  return cosines > (ff_real)0 ? ff_clamp_unit(cosines * area_s / (FF_PI * r2 * r2)) : (ff_real)0;
 }
 
 // Disk approximation (Wallace, Elmquist and Haines 1989): the sender as a disk of area A_s
 // facing the receiver, cos_r cos_s A_s / (pi r^2 + A_s). Bounded for close pairs.
 FF_FN ff_real ff_disk(ff_vec3 x_r, ff_vec3 n_r, ff_vec3 x_s, ff_vec3 n_s, ff_real area_s) {
-  ff_vec3 d = x_s - x_r;
-  ff_real r2 = dot(d, d);
-  ff_real cos_r_times_r = dot(n_r, d);
-  ff_real cos_s_times_r = -dot(n_s, d);
-  if (r2 <= (ff_real)0 || cos_r_times_r <= (ff_real)0 || cos_s_times_r <= (ff_real)0) {
-    return (ff_real)0;
-  }
-  return ff_clamp_unit(cos_r_times_r * cos_s_times_r * area_s / (r2 * (FF_PI * r2 + area_s)));
+  ff_real r2;
+  ff_real cosines = ff_cosines_times_r2(x_r, n_r, x_s, n_s, &r2);
+  return cosines > (ff_real)0 ? ff_clamp_unit(cosines * area_s / (r2 * (FF_PI * r2 + area_s)))
+                              : (ff_real)0;
 }
 
 // Analytic point to polygon (Lambert's contour integral; thesis eq. 2.23-2.26): with

@@ -1,9 +1,8 @@
 // Progressive refinement (shooting): the element of largest unshot power shoots to all others.
-#include <cstdio>
-
 #include "solve/cpu/methods.h"
 #include "solve/cpu/parallel_for.h"
 #include "solve/memory.h"
+#include "solve/progress.h"
 
 namespace radiosity {
 
@@ -72,11 +71,9 @@ Solution solve_progressive(const RadiosityProblem& problem, const SolveSettings&
     });
     if (!cache_columns) column.clear();
     ++solution.iterations;
-    if (settings.progress && solution.iterations % 64 == 0) {
-      char line[96];
-      std::snprintf(line, sizeof line, "progressive: shot %d, unshot %.3e", solution.iterations,
-                    solution.residual);
-      settings.progress(line);
+    if (solution.iterations % 64 == 0) {
+      report_progress(settings, "progressive", "shot", solution.iterations, "unshot",
+                      solution.residual);
     }
   }
   solution.radiosity = std::move(b);

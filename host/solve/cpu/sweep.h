@@ -1,10 +1,8 @@
-// Helpers shared by the full-matrix sweeps: the gathered radiosity of one row, progress lines.
+// Helpers shared by the full-matrix sweeps: the gathered radiosity of one row, the sweep loop.
 #pragma once
 
-#include <cstdio>
-#include <string>
-
 #include "solve/cpu/methods.h"
+#include "solve/progress.h"
 
 namespace radiosity {
 
@@ -17,13 +15,27 @@ inline glm::dvec3 gather(const FormFactorMatrix& matrix, size_t i,
   return sum;
 }
 
-inline void report_sweep(const SolveSettings& settings, const char* method,
-                         const Solution& solution) {
-  if (!settings.progress) return;
-  char line[96];
-  std::snprintf(line, sizeof line, "%s: sweep %d, residual %.3e", method, solution.iterations,
-                solution.residual);
-  settings.progress(line);
+// Runs sweep(b, change) until the area-weighted change falls below the tolerance or the cap
+// is reached; `change` receives B_new - B_old of each element.
+template <typename Sweep>
+Solution iterate_sweeps(const RadiosityProblem& problem, const SolveSettings& settings,
+                        const char* method, Sweep sweep) {
+  const int max_sweeps = settings.max_iterations > 0 ? settings.max_iterations : kDefaultMaxSweeps;
+  std::vector<glm::dvec3> b = problem.emission, change(problem.size());
+  Solution solution;
+  while (solution.iterations < max_sweeps) {
+    sweep(b, change);
+    ++solution.iterations;
+    solution.residual = problem.relative_power(change);
+    report_progress(settings, method, "sweep", solution.iterations, "residual",
+                    solution.residual);
+    if (solution.residual <= settings.tolerance) {
+      solution.converged = true;
+      break;
+    }
+  }
+  solution.radiosity = std::move(b);
+  return solution;
 }
 
 }  // namespace radiosity

@@ -2,11 +2,11 @@
 #include "solve/opencl/opencl_solver.h"
 
 #include <algorithm>
-#include <cstdio>
 
 #include "cl/kernel_source.h"
 #include "scene/input_error.h"
 #include "solve/memory.h"
+#include "solve/progress.h"
 #include "solve/opencl/device_scene.h"
 
 namespace radiosity {
@@ -195,12 +195,8 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
     current ^= 1;
     ++solution.iterations;
     solution.residual = problem.emitted_power() > 0.0 ? sum(change, n) / problem.emitted_power() : 0.0;
-    if (settings.progress) {
-      char line[96];
-      std::snprintf(line, sizeof line, "jacobi: sweep %d, residual %.3e", solution.iterations,
+    report_progress(settings, "jacobi", "sweep", solution.iterations, "residual",
                     solution.residual);
-      settings.progress(line);
-    }
     if (solution.residual <= settings.tolerance) {
       solution.converged = true;
       break;
@@ -286,12 +282,8 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
   while (true) {
     if (solution.iterations % kShotsPerCheck == 0 || solution.iterations >= max_shots) {
       solution.residual = unshot_fraction();
-      if (settings.progress) {
-        char line[96];
-        std::snprintf(line, sizeof line, "progressive: shot %d, unshot %.3e", solution.iterations,
+      report_progress(settings, "progressive", "shot", solution.iterations, "unshot",
                       solution.residual);
-        settings.progress(line);
-      }
       if (solution.residual <= settings.tolerance) {
         solution.converged = true;
         break;
