@@ -68,7 +68,8 @@ double copy_bandwidth(ClRuntime& runtime, size_t bytes) {
   CL_CHECK(kernel.setArg(0, from));
   CL_CHECK(kernel.setArg(1, to));
   runtime.profiler().reset();
-  for (int run = 0; run < 11; ++run) runtime.launch(kernel, "copy", cl::NDRange(count), cl::NDRange(256));
+  for (int run = 0; run < 11; ++run)
+    runtime.launch(kernel, "copy", cl::NDRange(count), cl::NDRange(256));
   std::vector<double> durations = runtime.profiler().totals().at("copy").first_durations;
   durations.erase(durations.begin());  // the first launch warms up
   runtime.profiler().reset();
@@ -96,7 +97,8 @@ Row run_case(const Scene& scene, const Mesh& mesh, SolveSettings settings, ClRun
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (run == 0 && runtime) continue;  // warm-up: program builds
-    const double f = solution.timings_s.count("form_factors") ? solution.timings_s.at("form_factors") : 0.0;
+    const double f =
+        solution.timings_s.count("form_factors") ? solution.timings_s.at("form_factors") : 0.0;
     const double s = solution.timings_s.at("solve");
     ff.push_back(f);
     solve_times.push_back(s);
@@ -149,11 +151,15 @@ int run(int argc, char** argv) {
   const Scene scene = load_scene(scene_path).scene;
   ClRuntime runtime(choose_device(device));
   const DeviceEntry& d = runtime.device();
-  const double copy = copy_bandwidth(runtime, std::min<size_t>(d.max_allocation / 2, size_t(1) << 30));
-  const std::string cpu = cpu_model_name() + " (" + std::to_string(thread_count(threads)) + " threads)";
+  const double copy =
+      copy_bandwidth(runtime, std::min<size_t>(d.max_allocation / 2, size_t(1) << 30));
+  const std::string cpu =
+      cpu_model_name() + " (" + std::to_string(thread_count(threads)) + " threads)";
   std::printf("OpenCL device: %s\nCPU: %s\nscene: %s\ncopy bandwidth: %.1f GB/s\n\n",
               d.description().c_str(), cpu.c_str(), scene_path.c_str(), copy * 1e-9);
-  std::printf("| elements | rays | method | backend | form factors s | solve s | iterations | total s | CPU/this | pairs/s | sweep GB/s | sweep/copy |\n");
+  std::printf(
+      "| elements | rays | method | backend | form factors s | solve s | iterations | total s | "
+      "CPU/this | pairs/s | sweep GB/s | sweep/copy |\n");
   std::printf("|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
 
   json rows = json::array();
@@ -168,7 +174,8 @@ int run(int argc, char** argv) {
         settings.visibility_rays = rays;
         settings.threads = threads;
         if (settings.method == Method::progressive) {
-          settings.max_iterations = static_cast<int>(std::min<long long>(100LL * n, progressive_shot_cap));
+          settings.max_iterations =
+              static_cast<int>(std::min<long long>(100LL * n, progressive_shot_cap));
         }
         std::vector<Row> results;
         if (!skip_cpu && n <= static_cast<size_t>(cpu_max_elements)) {
@@ -183,24 +190,38 @@ int run(int argc, char** argv) {
         for (const Row& r : results) {
           const bool jacobi_device = r.backend == "opencl" && r.method == "jacobi";
           const double matrix_bytes = double(n) * padded_row_length(n) * sizeof(float);
-          const double sweep_bandwidth = jacobi_device && r.sweep_s > 0 ? matrix_bytes / r.sweep_s : 0.0;
+          const double sweep_bandwidth =
+              jacobi_device && r.sweep_s > 0 ? matrix_bytes / r.sweep_s : 0.0;
           const double pairs_per_s =
               r.method == "jacobi" && r.form_factor_s > 0 ? double(n) * n / r.form_factor_s : 0.0;
-          std::printf("| %zu | %d | %s | %s | %.4f | %.4f | %d%s | %.4f | %s | %.3g | %s | %s |\n",
-                      n, rays, r.method.c_str(), r.backend.c_str(), r.form_factor_s, r.solve_s,
-                      r.iterations, r.converged ? "" : " (cap)", r.total_s,
-                      cpu_total > 0 ? (std::to_string(cpu_total / r.total_s).substr(0, 6) + "x").c_str() : "-",
-                      pairs_per_s,
-                      jacobi_device ? std::to_string(sweep_bandwidth * 1e-9).substr(0, 7).c_str() : "-",
-                      jacobi_device ? (std::to_string(100 * sweep_bandwidth / copy).substr(0, 5) + "%").c_str() : "-");
+          std::printf(
+              "| %zu | %d | %s | %s | %.4f | %.4f | %d%s | %.4f | %s | %.3g | %s | %s |\n", n, rays,
+              r.method.c_str(), r.backend.c_str(), r.form_factor_s, r.solve_s, r.iterations,
+              r.converged ? "" : " (cap)", r.total_s,
+              cpu_total > 0 ? (std::to_string(cpu_total / r.total_s).substr(0, 6) + "x").c_str()
+                            : "-",
+              pairs_per_s,
+              jacobi_device ? std::to_string(sweep_bandwidth * 1e-9).substr(0, 7).c_str() : "-",
+              jacobi_device
+                  ? (std::to_string(100 * sweep_bandwidth / copy).substr(0, 5) + "%").c_str()
+                  : "-");
           std::fflush(stdout);
-          rows.push_back({{"scene", scene_path}, {"elements", n}, {"visibility_rays", rays},
-                          {"method", r.method}, {"backend", r.backend}, {"device", r.device},
-                          {"form_factor_s", r.form_factor_s}, {"solve_s", r.solve_s},
-                          {"iterations", r.iterations}, {"converged", r.converged},
-                          {"residual", r.residual}, {"total_s", r.total_s}, {"wall_s", r.wall_s},
+          rows.push_back({{"scene", scene_path},
+                          {"elements", n},
+                          {"visibility_rays", rays},
+                          {"method", r.method},
+                          {"backend", r.backend},
+                          {"device", r.device},
+                          {"form_factor_s", r.form_factor_s},
+                          {"solve_s", r.solve_s},
+                          {"iterations", r.iterations},
+                          {"converged", r.converged},
+                          {"residual", r.residual},
+                          {"total_s", r.total_s},
+                          {"wall_s", r.wall_s},
                           {"cpu_over_this", cpu_total > 0 ? cpu_total / r.total_s : 0.0},
-                          {"pairs_per_s", pairs_per_s}, {"sweep_s", r.sweep_s},
+                          {"pairs_per_s", pairs_per_s},
+                          {"sweep_s", r.sweep_s},
                           {"sweep_bytes_per_s", sweep_bandwidth}});
         }
       }
@@ -210,8 +231,11 @@ int run(int argc, char** argv) {
     const std::time_t now = std::time(nullptr);
     char date[32];
     std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
-    const json result = {{"date", date}, {"opencl_device", d.description()}, {"cpu", cpu},
-                         {"copy_bytes_per_s", copy}, {"rows", rows}};
+    const json result = {{"date", date},
+                         {"opencl_device", d.description()},
+                         {"cpu", cpu},
+                         {"copy_bytes_per_s", copy},
+                         {"rows", rows}};
     std::ofstream(json_path) << result.dump(2) << "\n";
   }
   return 0;

@@ -4,32 +4,32 @@
 // and this file in front of it (the host concatenates them), so it builds on its own.
 
 // The argument list of a mesh on the device (structure of arrays, one entry per element).
-#define MESH_ARGS                                                                       \
-  __global const float4 *corners, __global const int *corner_counts,                  \
-      __global const float4 *normals, __global const float4 *centroids,               \
+#define MESH_ARGS                                                       \
+  __global const float4 *corners, __global const int *corner_counts,    \
+      __global const float4 *normals, __global const float4 *centroids, \
       __global const float *areas, __global const int *surfaces
 #define MESH_PASS corners, corner_counts, normals, centroids, areas, surfaces
 
 // The argument list of the BVH over the input polygons (PolygonBvh's flat arrays).
-#define BVH_ARGS                                                                        \
-  __global const float4 *node_lower, __global const float4 *node_upper,               \
-      __global const int2 *node_links, __global const int *primitive_order,           \
-      __global const int *polygon_faces, __global const float4 *face_planes,          \
+#define BVH_ARGS                                                             \
+  __global const float4 *node_lower, __global const float4 *node_upper,      \
+      __global const int2 *node_links, __global const int *primitive_order,  \
+      __global const int *polygon_faces, __global const float4 *face_planes, \
       __global const int2 *face_edges, __global const float4 *edge_planes
-#define BVH_PASS                                                                        \
-  node_lower, node_upper, node_links, primitive_order, polygon_faces, face_planes,    \
-      face_edges, edge_planes
+#define BVH_PASS                                                                               \
+  node_lower, node_upper, node_links, primitive_order, polygon_faces, face_planes, face_edges, \
+      edge_planes
 
 // Must match PolygonBvh: end margin of segments, traversal stack depth.
 #define SEGMENT_END_MARGIN 1e-6f
 #define TRAVERSAL_STACK_SIZE 64
 
-inline void load_corners(__global const float4* corners, int element, ff_vec3* out) {
+inline void load_corners(__global const float4 *corners, int element, ff_vec3 *out) {
   for (int k = 0; k < 4; ++k) out[k] = corners[4 * element + k].xyz;
 }
 
-inline bool ray_hits_box(float3 origin, float3 direction, float4 lower, float4 upper,
-                         float t_lo, float t_hi) {
+inline bool ray_hits_box(float3 origin, float3 direction, float4 lower, float4 upper, float t_lo,
+                         float t_hi) {
   float o[3] = {origin.x, origin.y, origin.z};
   float d[3] = {direction.x, direction.y, direction.z};
   float lo[3] = {lower.x, lower.y, lower.z};
@@ -56,8 +56,8 @@ inline bool ray_hits_box(float3 origin, float3 direction, float4 lower, float4 u
 
 // True when polygon p is crossed by origin + t direction for some t in [t_lo, t_hi].
 inline bool polygon_hit(int p, float3 origin, float3 direction, float t_lo, float t_hi,
-                        __global const int* polygon_faces, __global const float4* face_planes,
-                        __global const int2* face_edges, __global const float4* edge_planes) {
+                        __global const int *polygon_faces, __global const float4 *face_planes,
+                        __global const int2 *face_edges, __global const float4 *edge_planes) {
   for (int f = polygon_faces[p]; f < polygon_faces[p + 1]; ++f) {
     float4 plane = face_planes[f];
     float approach = dot(plane.xyz, direction);
@@ -132,10 +132,10 @@ inline float element_coupling(int receiver, int sender, int kind, int receiver_s
   ff_vec3 receiver_corners[4], sender_corners[4];
   load_corners(corners, receiver, receiver_corners);
   load_corners(corners, sender, sender_corners);
-  float f = ff_element_to_element(receiver_corners, corner_counts[receiver],
-                                  normals[receiver].xyz, centroids[receiver].xyz, sender_corners,
-                                  corner_counts[sender], normals[sender].xyz,
-                                  centroids[sender].xyz, areas[sender], kind, receiver_samples);
+  float f = ff_element_to_element(receiver_corners, corner_counts[receiver], normals[receiver].xyz,
+                                  centroids[receiver].xyz, sender_corners, corner_counts[sender],
+                                  normals[sender].xyz, centroids[sender].xyz, areas[sender], kind,
+                                  receiver_samples);
   if (f > 0.0f && rays > 0) f *= element_visibility(receiver, sender, rays, MESH_PASS, BVH_PASS);
   return f;
 }

@@ -1,5 +1,6 @@
-// One Jacobi sweep, B' = E + rho K B, over the rows of one matrix band: a work-group per row, float4 reads along the row and a
-// fixed tree in local memory, so each row's sum has the same order on every run.
+// One Jacobi sweep, B' = E + rho K B, over the rows of one matrix band: a work-group per row,
+// float4 reads along the row and a fixed tree in local memory, so each row's sum has the same order
+// on every run.
 
 #ifndef SWEEP_GROUP_SIZE
 #define SWEEP_GROUP_SIZE 256
@@ -7,8 +8,7 @@
 
 __kernel __attribute__((reqd_work_group_size(SWEEP_GROUP_SIZE, 1, 1))) void jacobi_sweep(
     int n, int row_stride, int band_first_row, __global const float* band,
-    __global const float* b_red,
-    __global const float* b_green, __global const float* b_blue,
+    __global const float* b_red, __global const float* b_green, __global const float* b_blue,
     __global const float4* emission, __global const float4* reflectance,
     __global const float* areas, __global float* next_red, __global float* next_green,
     __global float* next_blue, __global float* weighted_change) {

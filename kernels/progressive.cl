@@ -10,16 +10,14 @@ inline bool better(float power, int index, float best_power, int best_index) {
   return power > best_power || (power == best_power && index < best_index);
 }
 
-inline void argmax_in_group(float* power, int* index, __local float* powers,
-                            __local int* indices) {
+inline void argmax_in_group(float* power, int* index, __local float* powers, __local int* indices) {
   int local_id = get_local_id(0);
   powers[local_id] = *power;
   indices[local_id] = *index;
   barrier(CLK_LOCAL_MEM_FENCE);
   for (int span = SELECT_GROUP_SIZE / 2; span > 0; span >>= 1) {
-    if (local_id < span &&
-        better(powers[local_id + span], indices[local_id + span], powers[local_id],
-               indices[local_id])) {
+    if (local_id < span && better(powers[local_id + span], indices[local_id + span],
+                                  powers[local_id], indices[local_id])) {
       powers[local_id] = powers[local_id + span];
       indices[local_id] = indices[local_id + span];
     }
@@ -31,8 +29,8 @@ inline void argmax_in_group(float* power, int* index, __local float* powers,
 
 // Stage 1: the best element of each group's strided share of [0, n).
 __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void select_in_groups(
-    int n, __global const float4* unshot, __global const float* areas,
-    __global float* group_power, __global int* group_index) {
+    int n, __global const float4* unshot, __global const float* areas, __global float* group_power,
+    __global int* group_index) {
   __local float powers[SELECT_GROUP_SIZE];
   __local int indices[SELECT_GROUP_SIZE];
   float best_power = -1.0f;
@@ -56,8 +54,7 @@ __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void sel
 // shooter[1] says whether it shoots for the first time (its links are then counted).
 __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void select_shooter(
     int groups, __global const float* group_power, __global const int* group_index,
-    __global float4* unshot, __global int* shooter, __global float4* shot,
-    __global int* has_shot) {
+    __global float4* unshot, __global int* shooter, __global float4* shot, __global int* has_shot) {
   __local float powers[SELECT_GROUP_SIZE];
   __local int indices[SELECT_GROUP_SIZE];
   float best_power = -1.0f;

@@ -1,11 +1,11 @@
-// The OpenCL C++ bindings as this project uses them, and the error check that every call goes through.
+// The OpenCL C++ bindings as this project uses them, and the error check that every call goes
+// through.
 #pragma once
 
 #define CL_HPP_TARGET_OPENCL_VERSION 120
 #define CL_HPP_MINIMUM_OPENCL_VERSION 120
 #define CL_HPP_CL_1_2_DEFAULT_BUILD
 #include <CL/opencl.hpp>
-
 #include <stdexcept>
 #include <string>
 
@@ -29,8 +29,8 @@ class ClError : public std::runtime_error {
 }  // namespace radiosity
 
 // Throws ClError naming the call's text when it does not return CL_SUCCESS.
-#define CL_CHECK(call)                                                       \
-  do {                                                                       \
-    const cl_int cl_check_status_ = (call);                                  \
+#define CL_CHECK(call)                                                                       \
+  do {                                                                                       \
+    const cl_int cl_check_status_ = (call);                                                  \
     if (cl_check_status_ != CL_SUCCESS) throw ::radiosity::ClError(#call, cl_check_status_); \
   } while (0)

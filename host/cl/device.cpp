@@ -77,30 +77,31 @@ DeviceEntry choose_device(const std::string& selector) {
     }
   }
   if (devices.empty()) {
-    throw InputError("opencl", "no OpenCL device found: install an OpenCL driver (for example "
-                               "pocl-opencl-icd) or use --backend cpu");
+    throw InputError("opencl",
+                     "no OpenCL device found: install an OpenCL driver (for example "
+                     "pocl-opencl-icd) or use --backend cpu");
   }
   if (wanted.empty()) {
-    const auto gpu = std::find_if(devices.begin(), devices.end(),
-                                  [](const DeviceEntry& d) { return d.is_gpu; });
+    const auto gpu =
+        std::find_if(devices.begin(), devices.end(), [](const DeviceEntry& d) { return d.is_gpu; });
     return gpu != devices.end() ? *gpu : devices.front();
   }
-  const bool is_index =
-      std::all_of(wanted.begin(), wanted.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
+  const bool is_index = std::all_of(wanted.begin(), wanted.end(), [](char c) {
+    return std::isdigit(static_cast<unsigned char>(c));
+  });
   if (is_index) {
     const long index = std::strtol(wanted.c_str(), nullptr, 10);
     if (index >= 0 && index < static_cast<long>(devices.size())) return devices[index];
-    throw InputError(source, "there is no device " + wanted + "; the devices are:" +
-                                 device_list_text(devices));
+    throw InputError(
+        source, "there is no device " + wanted + "; the devices are:" + device_list_text(devices));
   }
   for (const DeviceEntry& d : devices) {
     if (lowercase(d.platform_name + " " + d.name).find(lowercase(wanted)) != std::string::npos) {
       return d;
     }
   }
-  throw InputError(source, "no device matches '" + wanted + "'; the devices are:" +
-                               device_list_text(devices));
+  throw InputError(
+      source, "no device matches '" + wanted + "'; the devices are:" + device_list_text(devices));
 }
-
 
 }  // namespace radiosity

@@ -84,8 +84,7 @@ cl::Program ClRuntime::build_uncached(const std::string& name, const std::string
   cl::Program program;
   const std::string binary = cached.empty() ? "" : read_binary(cached);
   if (!binary.empty()) {
-    const cl::Program::Binaries binaries{
-        std::vector<unsigned char>(binary.begin(), binary.end())};
+    const cl::Program::Binaries binaries{std::vector<unsigned char>(binary.begin(), binary.end())};
     program = cl::Program(context_, {device_.device}, binaries, nullptr, &status);
     if (status == CL_SUCCESS && program.build({device_.device}, options.c_str()) == CL_SUCCESS) {
       return program;
@@ -95,8 +94,8 @@ cl::Program ClRuntime::build_uncached(const std::string& name, const std::string
   CL_CHECK(status);
   if (program.build({device_.device}, options.c_str()) != CL_SUCCESS) {
     const std::string log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device_.device);
-    throw std::runtime_error("OpenCL program '" + name + "' failed to build for " +
-                             device_.name + " with options '" + options + "':\n" + log);
+    throw std::runtime_error("OpenCL program '" + name + "' failed to build for " + device_.name +
+                             " with options '" + options + "':\n" + log);
   }
   if (!cached.empty()) {
     const std::vector<std::vector<unsigned char>> binaries = program.getInfo<CL_PROGRAM_BINARIES>();
@@ -114,8 +113,8 @@ cl::Program ClRuntime::build_uncached(const std::string& name, const std::string
   return program;
 }
 
-void ClRuntime::launch(const cl::Kernel& kernel, const std::string& name,
-                       const cl::NDRange& global, const cl::NDRange& local) {
+void ClRuntime::launch(const cl::Kernel& kernel, const std::string& name, const cl::NDRange& global,
+                       const cl::NDRange& local) {
   cl::Event event;
   CL_CHECK(queue_.enqueueNDRangeKernel(kernel, cl::NullRange, global, local, nullptr, &event));
   profiler_.record(name, event);
@@ -123,12 +122,11 @@ void ClRuntime::launch(const cl::Kernel& kernel, const std::string& name,
 
 cl::Buffer ClRuntime::allocate(size_t bytes, const std::string& what, cl_mem_flags flags) {
   if (bytes > device_.max_allocation) {
-    throw InputError("opencl", what + " needs " + format_bytes(static_cast<double>(bytes)) +
-                                   " in one buffer, but " + device_.name + " allows " +
-                                   format_bytes(static_cast<double>(device_.max_allocation)) +
-                                   " per buffer (" +
-                                   format_bytes(static_cast<double>(device_.global_memory)) +
-                                   " in all)");
+    throw InputError(
+        "opencl", what + " needs " + format_bytes(static_cast<double>(bytes)) +
+                      " in one buffer, but " + device_.name + " allows " +
+                      format_bytes(static_cast<double>(device_.max_allocation)) + " per buffer (" +
+                      format_bytes(static_cast<double>(device_.global_memory)) + " in all)");
   }
   cl_int status = CL_SUCCESS;
   cl::Buffer buffer(context_, flags, std::max<size_t>(bytes, 16), nullptr, &status);

@@ -25,8 +25,7 @@ class ClRuntime {
   // Builds `source` for this device; a failed build throws with the options and the build log.
   // A program built before in this runtime is returned as it is; with RADIOSITY_KERNEL_CACHE
   // set, binaries on disk are reused when source, options, device and driver are the same.
-  cl::Program build(const std::string& name, const std::string& source,
-                    const std::string& options);
+  cl::Program build(const std::string& name, const std::string& source, const std::string& options);
 
   // Enqueues `kernel` and records its event under `name` for the profile.
   void launch(const cl::Kernel& kernel, const std::string& name, const cl::NDRange& global,
@@ -34,7 +33,8 @@ class ClRuntime {
 
   // A device buffer of `bytes`; throws InputError naming what it is for, the bytes needed and
   // the device's limits when it cannot fit.
-  cl::Buffer allocate(size_t bytes, const std::string& what, cl_mem_flags flags = CL_MEM_READ_WRITE);
+  cl::Buffer allocate(size_t bytes, const std::string& what,
+                      cl_mem_flags flags = CL_MEM_READ_WRITE);
 
  private:
   cl::Program build_uncached(const std::string& name, const std::string& source,

@@ -1,7 +1,6 @@
 // Element-to-element form factors: the shared point formulas evaluated over receiver samples.
 #include "formfactor/element_formfactor.h"
 
-
 #include "formfactor/formfactor.h"
 
 namespace radiosity {

@@ -19,9 +19,9 @@ typedef float3 ff_vec3;
 #endif
 #define FF_FN inline
 #else
+#include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
-#include <cmath>
 namespace radiosity {
 typedef double ff_real;
 typedef glm::dvec3 ff_vec3;
@@ -57,8 +57,7 @@ FF_FN ff_real ff_clamp_unit(ff_real f) { return fmin(fmax(f, (ff_real)0), (ff_re
 
 // r^2 cos_r cos_s between x_r and x_s and the squared distance r^2 in *r2; 0 when either
 // faces away from the other.
-FF_FN ff_real ff_cosines_times_r2(ff_vec3 x_r, ff_vec3 n_r, ff_vec3 x_s, ff_vec3 n_s,
-                                  ff_real* r2) {
+FF_FN ff_real ff_cosines_times_r2(ff_vec3 x_r, ff_vec3 n_r, ff_vec3 x_s, ff_vec3 n_s, ff_real* r2) {
   ff_vec3 d = x_s - x_r;
   *r2 = dot(d, d);
   ff_real cos_r_times_r = dot(n_r, d);
@@ -150,8 +149,8 @@ FF_FN ff_vec3 ff_receiver_sample(const ff_vec3* corners, int corner_count, int n
 
 // F from a point of the receiver to the sender element by the chosen kind.
 FF_FN ff_real ff_point_to_element(ff_vec3 x_r, ff_vec3 n_r, const ff_vec3* sender_corners,
-                                  int sender_count, ff_vec3 sender_normal,
-                                  ff_vec3 sender_centroid, ff_real sender_area, int kind) {
+                                  int sender_count, ff_vec3 sender_normal, ff_vec3 sender_centroid,
+                                  ff_real sender_area, int kind) {
   if (kind == FF_KIND_POINT) {
     return ff_point(x_r, n_r, sender_centroid, sender_normal, sender_area);
   }

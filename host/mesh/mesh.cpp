@@ -42,8 +42,8 @@ class MeshBuilder {
   explicit MeshBuilder(Mesh& mesh) : mesh_(mesh) {}
 
   // Splits triangle (a, b, c) into n^2 triangles on a regular lattice.
-  void add_triangle(int surface, const glm::dvec3& normal, const glm::dvec3& a,
-                    const glm::dvec3& b, const glm::dvec3& c, int n) {
+  void add_triangle(int surface, const glm::dvec3& normal, const glm::dvec3& a, const glm::dvec3& b,
+                    const glm::dvec3& c, int n) {
     const int base = static_cast<int>(mesh_.vertices.size());
     const auto index = [&](int i, int j) { return base + i * (n + 1) - i * (i - 1) / 2 + j; };
     for (int i = 0; i <= n; ++i) {

@@ -47,7 +47,8 @@ std::vector<glm::dvec3> projected_onto_plane(const std::vector<glm::dvec3>& v) {
 double fan_longest_edge(const std::vector<glm::dvec3>& v) {
   double longest = 0.0;
   for (size_t k = 1; k < v.size(); ++k) {
-    longest = std::max({longest, glm::length(v[k] - v[0]), glm::length(v[(k + 1) % v.size()] - v[k])});
+    longest =
+        std::max({longest, glm::length(v[k] - v[0]), glm::length(v[(k + 1) % v.size()] - v[k])});
   }
   return longest;
 }

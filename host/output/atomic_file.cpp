@@ -15,7 +15,8 @@ namespace {
 std::string temporary_name(const std::string& path) {
   const auto slash = path.find_last_of('/');
   const auto dot = path.find_last_of('.');
-  const bool has_extension = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  const bool has_extension =
+      dot != std::string::npos && (slash == std::string::npos || dot > slash);
   const std::string tag = ".partial-" + std::to_string(getpid());
   return has_extension ? path.substr(0, dot) + tag + path.substr(dot) : path + tag;
 }

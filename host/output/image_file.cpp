@@ -1,6 +1,5 @@
 // Image files: EXR keeps linear radiance, PNG is exposed and tone-mapped to 8-bit sRGB.
 #include "output/image_file.h"
-#include "output/image_format.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -13,6 +12,7 @@
 #include <vector>
 
 #include "output/atomic_file.h"
+#include "output/image_format.h"
 
 namespace radiosity {
 
@@ -22,7 +22,6 @@ namespace {
 // bright emitters may clip, the lit surfaces keep their range.
 constexpr double kKeyPercentile = 0.95;
 constexpr double kKeyValue = 0.9;
-
 
 double luminance(const float* rgb) { return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]; }
 

@@ -3,7 +3,6 @@
 
 #include <cstdio>
 
-
 namespace radiosity {
 
 void write_elements_csv(AtomicFile& file, const Mesh& mesh, const Solution& solution) {

@@ -137,8 +137,8 @@ ObjIndex index_obj(const std::string& path, const std::string& text) {
         ++corners;
       }
       if (corners < 3) {
-        throw InputError(where, "face has " + std::to_string(corners) +
-                                    " vertices; a polygon needs at least 3");
+        throw InputError(
+            where, "face has " + std::to_string(corners) + " vertices; a polygon needs at least 3");
       }
       index.face_lines.push_back(line);
       index.face_material.push_back(material);
@@ -150,8 +150,8 @@ ObjIndex index_obj(const std::string& path, const std::string& text) {
       while (names >> name) {
         const std::string mtl = directory_of(path) + name;
         if (!std::ifstream(mtl)) {
-          throw InputError(where, "cannot open material library '" + mtl +
-                                      "': " + std::strerror(errno));
+          throw InputError(where,
+                           "cannot open material library '" + mtl + "': " + std::strerror(errno));
         }
         index_mtl(mtl, index);
       }

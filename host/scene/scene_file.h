@@ -1,8 +1,9 @@
-// Scene files: a Wavefront OBJ (+MTL) or a JSON wrapper that names one and adds camera and settings.
+// Scene files: a Wavefront OBJ (+MTL) or a JSON wrapper that names one and adds camera and
+// settings.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "scene/scene.h"

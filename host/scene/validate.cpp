@@ -23,8 +23,8 @@ void validate_polygon(const Polygon& polygon, const std::string& where) {
   const std::vector<glm::dvec3>& v = polygon.vertices;
   const size_t n = v.size();
   if (n < 3) {
-    throw InputError(where, "face has " + std::to_string(n) +
-                                " vertices; a polygon needs at least 3");
+    throw InputError(where,
+                     "face has " + std::to_string(n) + " vertices; a polygon needs at least 3");
   }
   double diameter = 0.0;
   for (size_t a = 0; a < n; ++a) {

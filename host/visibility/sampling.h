@@ -34,7 +34,8 @@ VS_FN vs_u64 vs_pair_seed(vs_u32 a, vs_u32 b) {
 
 // A uniform number in [0, 1) with 24 bits: stream `stream` of the pair, draw `k`.
 VS_FN float vs_uniform(vs_u64 seed, vs_u32 stream, vs_u32 k) {
-  vs_u64 counter = seed * 0x9e3779b97f4a7c15UL + ((vs_u64)k * 8 + stream + 1) * 0xd1b54a32d192ed03UL;
+  vs_u64 counter =
+      seed * 0x9e3779b97f4a7c15UL + ((vs_u64)k * 8 + stream + 1) * 0xd1b54a32d192ed03UL;
   return (float)(vs_mix(counter) >> 40) * (1.0f / 16777216.0f);
 }
 

@@ -52,7 +52,8 @@ Solution solve_direct(const RadiosityProblem& problem, const FormFactorMatrix& m
     std::vector<double> system(n * n), rhs(n);
     for (size_t i = 0; i < n; ++i) {
       for (size_t j = 0; j < n; ++j) {
-        system[i * n + j] = (i == j ? 1.0 : 0.0) - problem.reflectance[i][channel] * matrix.at(i, j);
+        system[i * n + j] =
+            (i == j ? 1.0 : 0.0) - problem.reflectance[i][channel] * matrix.at(i, j);
       }
       rhs[i] = problem.emission[i][channel];
     }

@@ -10,8 +10,8 @@ Solution solve_gauss_seidel(const RadiosityProblem& problem, const FormFactorMat
                         [&](std::vector<glm::dvec3>& b, std::vector<glm::dvec3>& change) {
                           // Sequential by nature: row i reads rows < i of this sweep.
                           for (size_t i = 0; i < b.size(); ++i) {
-                            const glm::dvec3 updated = problem.emission[i] +
-                                                       problem.reflectance[i] * gather(matrix, i, b);
+                            const glm::dvec3 updated =
+                                problem.emission[i] + problem.reflectance[i] * gather(matrix, i, b);
                             change[i] = updated - b[i];
                             b[i] = updated;
                           }

@@ -29,8 +29,8 @@ double RadiosityProblem::relative_power(const std::vector<glm::dvec3>& per_eleme
 }
 
 double RadiosityProblem::coupling(size_t receiver, size_t sender) const {
-  const double f = element_form_factor(mesh, mesh.elements[receiver], mesh.elements[sender],
-                                       form_factor);
+  const double f =
+      element_form_factor(mesh, mesh.elements[receiver], mesh.elements[sender], form_factor);
   if (f <= 0.0 || !visibility) return f;
   return f * visibility->between(static_cast<int>(receiver), static_cast<int>(sender));
 }

@@ -32,8 +32,7 @@ Solution solve_progressive(const RadiosityProblem& problem, const SolveSettings&
   const long long max_shots = settings.max_iterations > 0
                                   ? settings.max_iterations
                                   : static_cast<long long>(kDefaultMaxShotsPerElement) * n;
-  const bool cache_columns =
-      n * n * sizeof(double) <= kColumnCacheShare * available_memory_bytes();
+  const bool cache_columns = n * n * sizeof(double) <= kColumnCacheShare * available_memory_bytes();
   std::vector<std::vector<double>> cached(cache_columns ? n : 0);
   std::vector<double> scratch;
 

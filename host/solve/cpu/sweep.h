@@ -27,8 +27,7 @@ Solution iterate_sweeps(const RadiosityProblem& problem, const SolveSettings& se
     sweep(b, change);
     ++solution.iterations;
     solution.residual = problem.relative_power(change);
-    report_progress(settings, method, "sweep", solution.iterations, "residual",
-                    solution.residual);
+    report_progress(settings, method, "sweep", solution.iterations, "residual", solution.residual);
     if (solution.residual <= settings.tolerance) {
       solution.converged = true;
       break;

@@ -23,8 +23,7 @@ cl::Buffer DeviceScene::upload(ClRuntime& runtime, const std::vector<T>& values,
   return buffer;
 }
 
-DeviceScene::DeviceScene(ClRuntime& runtime, const RadiosityProblem& problem,
-                         const PolygonBvh* bvh)
+DeviceScene::DeviceScene(ClRuntime& runtime, const RadiosityProblem& problem, const PolygonBvh* bvh)
     : size_(static_cast<int>(problem.size())) {
   const Mesh& mesh = problem.mesh;
   std::vector<cl_float4> corners, normals, centroids, emission_values, reflectance_values;
@@ -32,7 +31,8 @@ DeviceScene::DeviceScene(ClRuntime& runtime, const RadiosityProblem& problem,
   std::vector<cl_float> area_values;
   for (size_t i = 0; i < mesh.elements.size(); ++i) {
     const Element& e = mesh.elements[i];
-    for (int k = 0; k < 4; ++k) corners.push_back(float4_of(mesh.corner(e, std::min(k, e.corner_count - 1))));
+    for (int k = 0; k < 4; ++k)
+      corners.push_back(float4_of(mesh.corner(e, std::min(k, e.corner_count - 1))));
     corner_counts.push_back(e.corner_count);
     normals.push_back(float4_of(e.normal));
     centroids.push_back(float4_of(e.centroid));
@@ -83,8 +83,8 @@ int DeviceScene::bind_geometry(cl::Kernel& kernel, int first) const {
   int index = first;
   for (const cl::Buffer* buffer :
        {&corners_, &corner_counts_, &normals_, &centroids_, &areas, &surfaces_, &node_lower_,
-        &node_upper_, &node_links_, &primitive_order_, &polygon_faces_, &face_planes_,
-        &face_edges_, &edge_planes_}) {
+        &node_upper_, &node_links_, &primitive_order_, &polygon_faces_, &face_planes_, &face_edges_,
+        &edge_planes_}) {
     CL_CHECK(kernel.setArg(index++, *buffer));
   }
   return index;
