@@ -1,0 +1,1354 @@
+// Tests of the OpenCL backend: kernels against double CPU references, solves, devices, limits.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <spawn.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <glm/geometric.hpp>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "cl/device.h"
+#include "cl/kernel_source.h"
+#include "cl/runtime.h"
+#include "formfactor/element_formfactor.h"
+#include "mesh/mesh.h"
+#include "scene/input_error.h"
+#include "scene/scene.h"
+#include "scene/scene_file.h"
+#include "solve/cpu/problem.h"
+#include "solve/memory.h"
+#include "solve/opencl/device_scene.h"
+#include "solve/opencl/opencl_solver.h"
+#include "solve/settings.h"
+#include "solve/solution.h"
+#include "solve/solver.h"
+#include "visibility/bvh.h"
+#include "visibility/visibility.h"
+
+extern char** environ;
+
+namespace radiosity {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The build options and work-group sizes of opencl_solver.cpp, which the kernels require.
+const std::string kGroupOptions =
+    "-cl-std=CL1.2 -DSWEEP_GROUP_SIZE=256 -DREDUCE_GROUP_SIZE=256 -DSELECT_GROUP_SIZE=256";
+constexpr size_t kGroupSize = 256;
+constexpr size_t kFormFactorGroupWidth = 64;
+constexpr size_t kShootGroupSize = 64;
+
+constexpr const char* kMemoryLimitVariable = "RADIOSITY_DEVICE_MEMORY_LIMIT";
+// Variables that change what every test here sees; each test starts with them unset.
+const char* const kRuntimeVariables[] = {kMemoryLimitVariable, kKernelDirectoryVariable,
+                                         kProgramCacheVariable};
+
+const float kPoison = std::numeric_limits<float>::quiet_NaN();
+constexpr cl_int kIntPoison = -123456789;
+
+// Sets (or, with nullopt, removes) an environment variable and restores it when destroyed.
+class ScopedEnvironment {
+ public:
+  ScopedEnvironment(const char* name, const std::optional<std::string>& value) : name_(name) {
+    if (const char* old = std::getenv(name)) previous_ = old;
+    if (value) {
+      setenv(name, value->c_str(), 1);
+    } else {
+      unsetenv(name);
+    }
+  }
+  ~ScopedEnvironment() {
+    if (previous_) {
+      setenv(name_.c_str(), previous_->c_str(), 1);
+    } else {
+      unsetenv(name_.c_str());
+    }
+  }
+  ScopedEnvironment(const ScopedEnvironment&) = delete;
+  ScopedEnvironment& operator=(const ScopedEnvironment&) = delete;
+
+ private:
+  std::string name_;
+  std::optional<std::string> previous_;
+};
+
+// A fresh directory, removed with its contents when destroyed.
+class TemporaryDirectory {
+ public:
+  TemporaryDirectory() {
+    std::string pattern = (fs::temp_directory_path() / "radiosity-opencl-XXXXXX").string();
+    if (mkdtemp(pattern.data())) path_ = pattern;
+  }
+  ~TemporaryDirectory() {
+    std::error_code ignored;
+    if (!path_.empty()) fs::remove_all(path_, ignored);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// Uniform numbers from mt19937's exactly specified output (the standard distributions differ
+// between libraries), so a seed gives the same inputs everywhere.
+class Random {
+ public:
+  explicit Random(uint32_t seed) : engine_(seed) {}
+  double uniform() { return static_cast<double>(engine_() >> 8) * (1.0 / 16777216.0); }
+  double uniform(double low, double high) { return low + (high - low) * uniform(); }
+  size_t below(size_t n) { return static_cast<size_t>(uniform() * static_cast<double>(n)); }
+  glm::dvec3 direction() {
+    while (true) {
+      const glm::dvec3 v(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+      const double length = glm::length(v);
+      if (length > 0.1 && length <= 1.0) return v / length;
+    }
+  }
+
+ private:
+  std::mt19937 engine_;
+};
+
+// Never destroyed: OpenCL drivers may already be unloading when static destructors run.
+ClRuntime& shared_runtime() {
+  static ClRuntime* runtime = new ClRuntime(choose_device(""));
+  return *runtime;
+}
+
+// Every test skips without a device and runs with the runtime's environment variables unset.
+class OpenClTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (list_devices().empty()) GTEST_SKIP() << "no OpenCL device";
+    for (const char* name : kRuntimeVariables) {
+      cleared_.push_back(std::make_unique<ScopedEnvironment>(name, std::nullopt));
+    }
+  }
+
+ private:
+  std::vector<std::unique_ptr<ScopedEnvironment>> cleared_;
+};
+
+cl::Kernel make_kernel(const cl::Program& program, const char* name) {
+  cl_int status = CL_SUCCESS;
+  cl::Kernel kernel(program, name, &status);
+  CL_CHECK(status);
+  return kernel;
+}
+
+cl::Program build_program(ClRuntime& runtime, const std::string& file) {
+  const std::string name = file.substr(0, file.find('.'));
+  return runtime.build(name, program_source(file), kGroupOptions);
+}
+
+template <typename T>
+cl::Buffer upload(ClRuntime& runtime, const std::vector<T>& values) {
+  cl::Buffer buffer = runtime.allocate(values.size() * sizeof(T), "test input");
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, values.size() * sizeof(T),
+                                              values.data()));
+  return buffer;
+}
+
+template <typename T>
+std::vector<T> download(ClRuntime& runtime, const cl::Buffer& buffer, size_t count) {
+  std::vector<T> values(count);
+  CL_CHECK(runtime.queue().enqueueReadBuffer(buffer, CL_TRUE, 0, count * sizeof(T), values.data()));
+  return values;
+}
+
+// A buffer of `count` values of T, every one `poison`.
+template <typename T>
+cl::Buffer poisoned(ClRuntime& runtime, size_t count, T poison) {
+  cl::Buffer buffer = runtime.allocate(count * sizeof(T), "test output");
+  CL_CHECK(runtime.queue().enqueueFillBuffer(buffer, poison, 0, count * sizeof(T)));
+  return buffer;
+}
+
+cl_float4 float4_of(const glm::dvec3& v, double w = 0.0) {
+  return {{static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z),
+           static_cast<float>(w)}};
+}
+
+bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// ---------------------------------------------------------------------------------------------
+// A random scene: convex planar triangles and quads with random normals, one per cell of a
+// 3 x 3 x 3 grid of unit cells (so no two intersect), and seven large occluders in the centre
+// cell and its face neighbours that hide many pairs partly.
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kGreyMaterial = 0, kRedMaterial = 1, kLightMaterial = 2, kOccluderMaterial = 3;
+
+Polygon random_polygon(Random& random, const glm::dvec3& cell_center, int corner_count,
+                       double radius, int material) {
+  const glm::dvec3 normal = random.direction();
+  const glm::dvec3 helper = std::abs(normal.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+  const glm::dvec3 tangent = glm::normalize(glm::cross(normal, helper));
+  const glm::dvec3 bitangent = glm::cross(normal, tangent);  // tangent x bitangent = normal
+  const glm::dvec3 center =
+      cell_center + glm::dvec3(random.uniform(-0.03, 0.03), random.uniform(-0.03, 0.03),
+                               random.uniform(-0.03, 0.03));
+  const double axis_a = radius, axis_b = radius * random.uniform(0.55, 1.0);
+  // Corners on an ellipse at increasing angles: convex and counter-clockwise about the normal.
+  const double start = random.uniform(0, 2 * kPi);
+  const double step = 2 * kPi / corner_count;
+  Polygon polygon;
+  polygon.material = material;
+  for (int k = 0; k < corner_count; ++k) {
+    const double angle = start + step * (k + random.uniform(-0.3, 0.3));
+    polygon.vertices.push_back(center + axis_a * std::cos(angle) * tangent +
+                               axis_b * std::sin(angle) * bitangent);
+  }
+  return polygon;
+}
+
+Scene random_scene(uint32_t seed, int polygon_count) {
+  Random random(seed);
+  Scene scene;
+  scene.source = "random scene " + std::to_string(seed);
+  scene.materials = {Material{"grey", glm::dvec3(0.5), glm::dvec3(0.0)},
+                     Material{"red", glm::dvec3(0.8, 0.3, 0.2), glm::dvec3(0.0)},
+                     Material{"light", glm::dvec3(0.3), glm::dvec3(5.0, 4.0, 3.0)},
+                     Material{"occluder", glm::dvec3(0.2), glm::dvec3(0.0)}};
+  const std::vector<glm::dvec3> occluder_cells = {{0, 0, 0},  {0, 0, 1},  {0, 1, 0}, {1, 0, 0},
+                                                  {0, 0, -1}, {0, -1, 0}, {-1, 0, 0}};
+  std::vector<glm::dvec3> cells;
+  for (int x = -1; x <= 1; ++x) {
+    for (int y = -1; y <= 1; ++y) {
+      for (int z = -1; z <= 1; ++z) {
+        const glm::dvec3 cell(x, y, z);
+        if (std::find(occluder_cells.begin(), occluder_cells.end(), cell) == occluder_cells.end()) {
+          cells.push_back(cell);
+        }
+      }
+    }
+  }
+  for (size_t i = cells.size(); i > 1; --i) std::swap(cells[i - 1], cells[random.below(i)]);
+  for (const glm::dvec3& cell : occluder_cells) {
+    scene.polygons.push_back(random_polygon(random, cell, 4, 0.45, kOccluderMaterial));
+  }
+  for (int p = 0; p < polygon_count && p < static_cast<int>(cells.size()); ++p) {
+    const int material = p % 4 == 0 ? kLightMaterial : (p % 2 ? kGreyMaterial : kRedMaterial);
+    scene.polygons.push_back(random_polygon(random, cells[p], random.uniform() < 0.5 ? 3 : 4,
+                                            random.uniform(0.2, 0.42), material));
+  }
+  return scene;
+}
+
+// A scene with its mesh and BVH; the mesh has a row length that needs padding (n % 4 != 0).
+struct RandomWorld {
+  RandomWorld(uint32_t seed, int polygon_count, double max_edge)
+      : scene(random_scene(seed, polygon_count)) {
+    mesh = build_mesh(scene, max_edge);
+    // One more small triangle (a single element) until the rows need padding.
+    Random random(seed + 1);
+    for (int extra = 0; mesh.elements.size() % 4 == 0; ++extra) {
+      scene.polygons.push_back(random_polygon(random, glm::dvec3(-1.5 - extra, -1.5, -1.5), 3,
+                                              0.4 * max_edge, kGreyMaterial));
+      mesh = build_mesh(scene, max_edge);
+    }
+    bvh = std::make_unique<PolygonBvh>(scene.polygons);
+  }
+  Scene scene;
+  Mesh mesh;
+  std::unique_ptr<PolygonBvh> bvh;
+};
+
+const RandomWorld& form_factor_world() {
+  static const RandomWorld world(20240611, 20, 0.2);
+  return world;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Comparing gathered factors K = F V from the device with the double CPU reference.
+
+// Float tolerance of one factor: relative, with an absolute floor for factors near zero
+// (the formulas cancel terms of order 1, so float keeps about 1e-7 absolute).
+constexpr double kFactorRelative = 1e-4;
+constexpr double kFactorFloor = 1e-3;
+double factor_tolerance(double k) { return kFactorRelative * std::max(std::abs(k), kFactorFloor); }
+
+// One device factor against the CPU's: agrees, differs only in how many of the visibility
+// rays were blocked (a ray grazing an edge can go either way in float), or is wrong.
+enum class FactorMatch { same, visibility_differs, wrong };
+
+struct FactorComparison {
+  FactorMatch match = FactorMatch::same;
+  int cpu_visible_rays = 0, device_visible_rays = 0;
+};
+
+// `unoccluded` is the CPU's F without visibility and `visibility` the CPU's visible fraction.
+FactorComparison compare_factor(double device, double cpu, double unoccluded, double visibility,
+                                int rays) {
+  FactorComparison result;
+  if (std::isfinite(device) && std::abs(device - cpu) <= factor_tolerance(cpu)) return result;
+  result.match = FactorMatch::wrong;
+  if (rays <= 0 || unoccluded <= 0.0 || !std::isfinite(device)) return result;
+  const long visible = std::lround(device / unoccluded * rays);
+  const double implied = unoccluded * static_cast<double>(visible) / rays;
+  if (visible >= 0 && visible <= rays && std::abs(device - implied) <= factor_tolerance(implied)) {
+    result.match = FactorMatch::visibility_differs;
+    result.cpu_visible_rays = static_cast<int>(std::lround(visibility * rays));
+    result.device_visible_rays = static_cast<int>(visible);
+  }
+  return result;
+}
+
+// Visibility may differ on this share of the pairs that face each other, at most.
+constexpr double kMaxVisibilityMismatchShare = 0.005;
+
+struct FormFactorCase {
+  FormFactorKind kind;
+  int receiver_samples;
+  int rays;
+};
+
+std::string case_name(const ::testing::TestParamInfo<FormFactorCase>& info) {
+  return std::string(to_string(info.param.kind)) + "_samples" +
+         std::to_string(info.param.receiver_samples) + "_rays" + std::to_string(info.param.rays);
+}
+
+class OpenClFormFactorMatrix : public OpenClTest,
+                               public ::testing::WithParamInterface<FormFactorCase> {};
+
+// The matrix in two bands (the second starting at an odd row), each filled by two launches, as
+// the solver splits a matrix that exceeds one buffer or one launch; every entry poisoned first.
+TEST_P(OpenClFormFactorMatrix, EveryEntryMatchesTheCpuCoupling) {
+  const FormFactorCase c = GetParam();
+  const RandomWorld& world = form_factor_world();
+  const FormFactorSettings form_factor{c.kind, c.receiver_samples};
+  std::unique_ptr<ElementVisibility> visibility;
+  if (c.rays > 0) visibility = std::make_unique<ElementVisibility>(world.mesh, *world.bvh, c.rays);
+  const RadiosityProblem problem(world.scene, world.mesh, form_factor, visibility.get());
+  const size_t n = problem.size();
+  const size_t stride = padded_row_length(n);
+  ASSERT_NE(n % 4, 0u) << "the rows should need padding";
+
+  ClRuntime& runtime = shared_runtime();
+  const DeviceScene device_scene(runtime, problem, world.bvh.get());
+  cl::Kernel kernel =
+      make_kernel(build_program(runtime, "formfactor_matrix.cl"), "formfactor_matrix");
+  CL_CHECK(kernel.setArg(0, static_cast<cl_int>(n)));
+  CL_CHECK(kernel.setArg(1, static_cast<cl_int>(stride)));
+  CL_CHECK(kernel.setArg(4, static_cast<cl_int>(c.kind)));
+  CL_CHECK(kernel.setArg(5, static_cast<cl_int>(c.receiver_samples)));
+  CL_CHECK(kernel.setArg(6, static_cast<cl_int>(c.rays)));
+  const int matrix_arg = device_scene.bind_geometry(kernel, 7);
+  cl::Buffer row_links_buffer = runtime.allocate(n * sizeof(cl_int), "link counts");
+  CL_CHECK(runtime.queue().enqueueFillBuffer(row_links_buffer, cl_int(0), 0, n * sizeof(cl_int)));
+  CL_CHECK(kernel.setArg(matrix_arg + 2, row_links_buffer));
+
+  const size_t split = (n / 2) | 1;
+  const size_t band_rows[2][2] = {{0, split}, {split, n}};
+  std::vector<float> matrix(n * stride, 0.0f);
+  for (const auto& rows : band_rows) {
+    const size_t first = rows[0], end = rows[1];
+    cl::Buffer band = poisoned(runtime, (end - first) * stride, kPoison);
+    CL_CHECK(kernel.setArg(matrix_arg, band));
+    CL_CHECK(kernel.setArg(matrix_arg + 1, static_cast<cl_int>(first)));
+    const size_t middle = first + (end - first) / 3;
+    for (const std::pair<size_t, size_t>& launch :
+         {std::make_pair(first, middle), std::make_pair(middle, end)}) {
+      CL_CHECK(kernel.setArg(2, static_cast<cl_int>(launch.first)));
+      CL_CHECK(kernel.setArg(3, static_cast<cl_int>(launch.second)));
+      const size_t width =
+          (stride + kFormFactorGroupWidth - 1) / kFormFactorGroupWidth * kFormFactorGroupWidth;
+      runtime.launch(kernel, "formfactor_matrix", cl::NDRange(width, launch.second - launch.first),
+                     cl::NDRange(kFormFactorGroupWidth, 1));
+    }
+    const std::vector<float> values = download<float>(runtime, band, (end - first) * stride);
+    std::copy(values.begin(), values.end(), matrix.begin() + first * stride);
+  }
+  const std::vector<cl_int> row_links = download<cl_int>(runtime, row_links_buffer, n);
+
+  long long facing_pairs = 0, wrong = 0, visibility_mismatches = 0, unwritten = 0;
+  long long partly_visible = 0;
+  std::ostringstream mismatches;
+  for (size_t i = 0; i < n; ++i) {
+    long long device_links = 0, cpu_links = 0, flips = 0;
+    for (size_t j = 0; j < stride; ++j) {
+      const float device = matrix[i * stride + j];
+      if (std::isnan(device)) {
+        if (++unwritten <= 10) ADD_FAILURE() << "K[" << i << "][" << j << "] was not written";
+        continue;
+      }
+      if (j >= n) {
+        ASSERT_EQ(device, 0.0f) << "padding column " << j << " of row " << i;
+        continue;
+      }
+      device_links += device > 0.0f;
+      const double cpu = problem.coupling(i, j);
+      cpu_links += cpu > 0.0;
+      const double unoccluded = element_form_factor(world.mesh, world.mesh.elements[i],
+                                                    world.mesh.elements[j], form_factor);
+      const double fraction = visibility && unoccluded > 0.0
+                                  ? visibility->between(static_cast<int>(i), static_cast<int>(j))
+                                  : 1.0;
+      facing_pairs += unoccluded > 0.0;
+      partly_visible += fraction > 0.0 && fraction < 1.0;
+      const FactorComparison comparison = compare_factor(device, cpu, unoccluded, fraction, c.rays);
+      if (comparison.match == FactorMatch::wrong) {
+        if (++wrong <= 10) {
+          ADD_FAILURE() << "K[" << i << "][" << j << "]: device " << device << ", cpu " << cpu
+                        << " (unoccluded " << unoccluded << ", visible " << fraction << ")";
+        }
+      } else if (comparison.match == FactorMatch::visibility_differs) {
+        if (++visibility_mismatches <= 20) {  // the count says how many more
+          mismatches << "\n  K[" << i << "][" << j << "]: " << comparison.device_visible_rays
+                     << " of " << c.rays << " rays visible on the device, "
+                     << comparison.cpu_visible_rays << " on the cpu";
+        }
+      }
+      flips += (device > 0.0f) != (cpu > 0.0);
+    }
+    EXPECT_EQ(row_links[i], device_links) << "row " << i << ": links against non-zero entries";
+    EXPECT_LE(std::abs(device_links - cpu_links), flips)
+        << "row " << i << ": device links " << device_links << ", cpu " << cpu_links;
+  }
+  EXPECT_EQ(unwritten, 0) << "entries left NaN";
+  EXPECT_EQ(wrong, 0) << "entries outside the float tolerance";
+  EXPECT_LE(visibility_mismatches, kMaxVisibilityMismatchShare * facing_pairs)
+      << "visibility differs on " << visibility_mismatches << " of " << facing_pairs
+      << " facing pairs:" << mismatches.str();
+  if (visibility_mismatches > 0) {
+    std::printf("visibility differs (grazing rays) on %lld of %lld facing pairs:%s\n",
+                visibility_mismatches, facing_pairs, mismatches.str().c_str());
+  }
+  // The inputs must not be trivial: many facing pairs, and occlusion that is often partial.
+  EXPECT_GT(facing_pairs, static_cast<long long>(n * n / 10));
+  if (c.rays > 0) {
+    EXPECT_GT(partly_visible, facing_pairs / 50);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(OpenCl, OpenClFormFactorMatrix,
+                         ::testing::Values(FormFactorCase{FormFactorKind::point, 1, 0},
+                                           FormFactorCase{FormFactorKind::point, 3, 16},
+                                           FormFactorCase{FormFactorKind::disk, 1, 16},
+                                           FormFactorCase{FormFactorKind::disk, 3, 0},
+                                           FormFactorCase{FormFactorKind::analytic, 1, 0},
+                                           FormFactorCase{FormFactorKind::analytic, 1, 16},
+                                           FormFactorCase{FormFactorKind::analytic, 3, 0},
+                                           FormFactorCase{FormFactorKind::analytic, 3, 16}),
+                         case_name);
+
+// ---------------------------------------------------------------------------------------------
+// jacobi_sweep
+
+using OpenClJacobiSweep = OpenClTest;
+
+// A random dense matrix with positive entries and row sums below 1, random B, E, rho and areas,
+// swept in two bands: next B and the area-weighted change against the sweep in double.
+TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
+  constexpr size_t n = 301;
+  const size_t stride = padded_row_length(n);
+  Random random(31337);
+  std::vector<float> matrix(n * stride, 0.0f);
+  for (size_t i = 0; i < n; ++i) {
+    std::vector<double> raw(n);
+    double raw_sum = 0.0;
+    for (double& k : raw) raw_sum += k = random.uniform(0.0, 1.0);
+    const double row_sum = random.uniform(0.3, 0.97);
+    for (size_t j = 0; j < n; ++j) {
+      matrix[i * stride + j] = static_cast<float>(raw[j] * row_sum / raw_sum);
+    }
+  }
+  std::vector<float> b[3];
+  for (auto& channel : b) {
+    channel.assign(stride, 0.0f);  // the padding is zero, as the solver keeps it
+    for (size_t i = 0; i < n; ++i) channel[i] = static_cast<float>(random.uniform(0.0, 10.0));
+  }
+  std::vector<cl_float4> emission(n), reflectance(n);
+  std::vector<float> areas(n);
+  for (size_t i = 0; i < n; ++i) {
+    emission[i] = float4_of({random.uniform(0, 2), random.uniform(0, 2), random.uniform(0, 2)});
+    reflectance[i] = float4_of({random.uniform(0, 1), random.uniform(0, 1), random.uniform(0, 1)});
+    areas[i] = static_cast<float>(random.uniform(0.1, 2.0));
+  }
+
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel sweep = make_kernel(build_program(runtime, "jacobi.cl"), "jacobi_sweep");
+  const size_t split = 137;
+  const size_t band_rows[2][2] = {{0, split}, {split, n}};
+  cl::Buffer bands[2];
+  for (int k = 0; k < 2; ++k) {
+    bands[k] = upload(runtime, std::vector<float>(matrix.begin() + band_rows[k][0] * stride,
+                                                  matrix.begin() + band_rows[k][1] * stride));
+  }
+  // Kernel arguments do not keep buffers alive: every one is held here until the end.
+  cl::Buffer previous[3], next[3], change = poisoned(runtime, n, kPoison);
+  const cl::Buffer emission_buffer = upload(runtime, emission);
+  const cl::Buffer reflectance_buffer = upload(runtime, reflectance);
+  const cl::Buffer areas_buffer = upload(runtime, areas);
+  CL_CHECK(sweep.setArg(0, static_cast<cl_int>(n)));
+  CL_CHECK(sweep.setArg(1, static_cast<cl_int>(stride)));
+  for (int c = 0; c < 3; ++c) {
+    previous[c] = upload(runtime, b[c]);
+    next[c] = poisoned(runtime, stride, kPoison);
+    CL_CHECK(sweep.setArg(4 + c, previous[c]));
+    CL_CHECK(sweep.setArg(10 + c, next[c]));
+  }
+  CL_CHECK(sweep.setArg(7, emission_buffer));
+  CL_CHECK(sweep.setArg(8, reflectance_buffer));
+  CL_CHECK(sweep.setArg(9, areas_buffer));
+  CL_CHECK(sweep.setArg(13, change));
+
+  // The second band first: the first band's rows must stay untouched until their own launch.
+  for (const int k : {1, 0}) {
+    CL_CHECK(sweep.setArg(2, static_cast<cl_int>(band_rows[k][0])));
+    CL_CHECK(sweep.setArg(3, bands[k]));
+    runtime.launch(sweep, "jacobi_sweep",
+                   cl::NDRange((band_rows[k][1] - band_rows[k][0]) * kGroupSize),
+                   cl::NDRange(kGroupSize));
+    if (k == 1) {
+      const std::vector<float> red = download<float>(runtime, next[0], stride);
+      for (size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(std::isnan(red[i]), i < split) << "row " << i << " after the second band only";
+      }
+    }
+  }
+  std::vector<float> device_next[3];
+  for (int c = 0; c < 3; ++c) device_next[c] = download<float>(runtime, next[c], stride);
+  const std::vector<float> device_change = download<float>(runtime, change, n);
+
+  // Float sums of a few hundred positive terms: a few 1e-7 relative.
+  constexpr double kRelative = 1e-5;
+  for (size_t i = 0; i < n; ++i) {
+    double change_scale = 0.0, cpu_change = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      double gathered = 0.0;
+      for (size_t j = 0; j < n; ++j) gathered += double(matrix[i * stride + j]) * b[c][j];
+      const double cpu = double(emission[i].s[c]) + double(reflectance[i].s[c]) * gathered;
+      ASSERT_NEAR(device_next[c][i], cpu, kRelative * cpu) << "row " << i << ", channel " << c;
+      cpu_change += std::abs(cpu - b[c][i]);
+      change_scale += std::abs(cpu) + std::abs(b[c][i]);
+    }
+    cpu_change *= areas[i];
+    ASSERT_NEAR(device_change[i], cpu_change, kRelative * areas[i] * change_scale) << "row " << i;
+  }
+  for (int c = 0; c < 3; ++c) {
+    for (size_t i = n; i < stride; ++i) {
+      EXPECT_TRUE(std::isnan(device_next[c][i])) << "padding " << i << " of B was written";
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// reduce_sum
+
+// The solver's DeviceSum: one reduce_sum launch per level until one value is left.
+float device_sum(ClRuntime& runtime, cl::Kernel& kernel, const cl::Buffer& values, size_t count,
+                 cl::Buffer (&scratch)[2]) {
+  const cl::Buffer* input = &values;
+  int target = 0;
+  do {
+    const size_t groups = std::max<size_t>(1, (count + 2 * kGroupSize - 1) / (2 * kGroupSize));
+    CL_CHECK(kernel.setArg(0, static_cast<cl_int>(count)));
+    CL_CHECK(kernel.setArg(1, *input));
+    CL_CHECK(kernel.setArg(2, scratch[target]));
+    runtime.launch(kernel, "reduce_sum", cl::NDRange(groups * kGroupSize), cl::NDRange(kGroupSize));
+    input = &scratch[target];
+    target ^= 1;
+    count = groups;
+  } while (count > 1);
+  return download<float>(runtime, *input, 1)[0];
+}
+
+// reduce.cl's tree of float additions, on the host. OpenCL rounds float addition correctly
+// and the kernel is built without fast-math, so every device must give these bits.
+float tree_sum(std::vector<float> values) {
+  do {
+    const size_t groups =
+        std::max<size_t>(1, (values.size() + 2 * kGroupSize - 1) / (2 * kGroupSize));
+    std::vector<float> sums(groups);
+    for (size_t g = 0; g < groups; ++g) {
+      float partial[kGroupSize];
+      for (size_t l = 0; l < kGroupSize; ++l) {
+        const size_t first = g * 2 * kGroupSize + l;
+        const float a = first < values.size() ? values[first] : 0.0f;
+        const float b = first + kGroupSize < values.size() ? values[first + kGroupSize] : 0.0f;
+        partial[l] = a + b;
+      }
+      for (size_t span = kGroupSize / 2; span > 0; span >>= 1) {
+        for (size_t l = 0; l < span; ++l) partial[l] += partial[l + span];
+      }
+      sums[g] = partial[0];
+    }
+    values = std::move(sums);
+  } while (values.size() > 1);
+  return values[0];
+}
+
+using OpenClReduceSum = OpenClTest;
+
+TEST_F(OpenClReduceSum, MatchesTheDoubleSumAndRepeatsBitForBit) {
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel kernel = make_kernel(build_program(runtime, "reduce.cl"), "reduce_sum");
+  Random random(4242);
+  for (const size_t count : {1, 255, 256, 257, 511, 512, 513, 100000}) {
+    // Positive, as the sums of the solver are, over 16 binary orders of magnitude.
+    std::vector<float> values(count);
+    double cpu = 0.0;
+    for (float& v : values) {
+      v = static_cast<float>(random.uniform(0.001, 1.0) * std::exp2(random.uniform(-8, 8)));
+      cpu += v;
+    }
+    const cl::Buffer input = upload(runtime, values);
+    const size_t groups = std::max<size_t>(1, (count + 2 * kGroupSize - 1) / (2 * kGroupSize));
+    float sums[2];
+    for (float& sum : sums) {
+      cl::Buffer scratch[2] = {poisoned(runtime, groups, kPoison),
+                               poisoned(runtime, groups, kPoison)};
+      sum = device_sum(runtime, kernel, input, count, scratch);
+    }
+    EXPECT_NEAR(sums[0], cpu, 1e-5 * cpu) << count << " values";
+    EXPECT_TRUE(same_bits(sums[0], sums[1]))
+        << count << " values: " << sums[0] << " then " << sums[1];
+    const float host_tree = tree_sum(values);
+    EXPECT_TRUE(same_bits(sums[0], host_tree))
+        << count << " values: device " << sums[0] << ", the same tree on the host " << host_tree;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// select_in_groups + select_shooter
+
+// The CPU's choice: the largest A (r + g + b), the lowest index among equals.
+int cpu_shooter(const std::vector<cl_float4>& unshot, const std::vector<float>& areas) {
+  int best = 0;
+  double best_power = -1.0;
+  for (size_t i = 0; i < unshot.size(); ++i) {
+    const cl_float4& u = unshot[i];
+    const double power = double(areas[i]) * (double(u.s[0]) + double(u.s[1]) + double(u.s[2]));
+    if (power > best_power) {
+      best_power = power;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+using OpenClSelectShooter = OpenClTest;
+
+TEST_F(OpenClSelectShooter, PicksTheLargestUnshotPowerAndMovesItToShot) {
+  ClRuntime& runtime = shared_runtime();
+  const cl::Program program = build_program(runtime, "progressive.cl");
+  cl::Kernel select_groups = make_kernel(program, "select_in_groups");
+  cl::Kernel select = make_kernel(program, "select_shooter");
+  struct Tie {
+    int low, high;
+    float power_scale;
+  };
+  struct SelectCase {
+    size_t n;
+    std::vector<Tie> ties;
+    int shot_before;  // has_shot is 1 here from the start
+  };
+  // With 70000 elements the 256 groups of 256 work-items stride over the array: 65541 is
+  // work-item 5 of group 0 and 300 is in group 1, so the tie crosses groups against the index
+  // order; 7 and 65543 are both work-item 7's.
+  const SelectCase cases[] = {{1000, {{300, 301, 4.0f}, {5, 999, 3.0f}}, 301},
+                              {70000, {{300, 65541, 4.0f}, {7, 65543, 3.0f}}, 65541}};
+  Random random(99);
+  for (const SelectCase& c : cases) {
+    const size_t n = c.n;
+    const size_t groups = std::min(kGroupSize, (n + kGroupSize - 1) / kGroupSize);
+    std::vector<cl_float4> unshot(n);
+    std::vector<float> areas(n);
+    for (size_t i = 0; i < n; ++i) {
+      unshot[i] =
+          float4_of({random.uniform(), random.uniform(), random.uniform()}, random.uniform());
+      areas[i] = static_cast<float>(random.uniform(0.5, 1.5));
+    }
+    // Random powers are below 4.5; the ties are above, so they are picked first.
+    for (const Tie& tie : c.ties) {
+      for (const int i : {tie.low, tie.high}) {
+        unshot[i] = {{tie.power_scale, tie.power_scale, tie.power_scale, 0.0f}};
+        areas[i] = 1.25f;
+      }
+    }
+    std::vector<cl_int> has_shot(n, 0);
+    has_shot[c.shot_before] = 1;
+    cl::Buffer unshot_buffer = upload(runtime, unshot);
+    cl::Buffer has_shot_buffer = upload(runtime, has_shot);
+    const cl::Buffer areas_buffer = upload(runtime, areas);
+    cl::Buffer group_power = runtime.allocate(groups * sizeof(float), "group powers");
+    cl::Buffer group_index = runtime.allocate(groups * sizeof(cl_int), "group indices");
+    cl::Buffer shooter = runtime.allocate(2 * sizeof(cl_int), "shooter");
+    cl::Buffer shot = runtime.allocate(sizeof(cl_float4), "shot");
+    CL_CHECK(select_groups.setArg(0, static_cast<cl_int>(n)));
+    CL_CHECK(select_groups.setArg(1, unshot_buffer));
+    CL_CHECK(select_groups.setArg(2, areas_buffer));
+    CL_CHECK(select_groups.setArg(3, group_power));
+    CL_CHECK(select_groups.setArg(4, group_index));
+    CL_CHECK(select.setArg(0, static_cast<cl_int>(groups)));
+    CL_CHECK(select.setArg(1, group_power));
+    CL_CHECK(select.setArg(2, group_index));
+    CL_CHECK(select.setArg(3, unshot_buffer));
+    CL_CHECK(select.setArg(4, shooter));
+    CL_CHECK(select.setArg(5, shot));
+    CL_CHECK(select.setArg(6, has_shot_buffer));
+    const std::vector<int> expected_order = {c.ties[0].low, c.ties[0].high, c.ties[1].low,
+                                             c.ties[1].high};
+    for (size_t round = 0; round < expected_order.size() + 2; ++round) {
+      const std::string what = std::to_string(n) + " elements, round " + std::to_string(round);
+      const int expected = cpu_shooter(unshot, areas);
+      if (round < expected_order.size()) {
+        ASSERT_EQ(expected, expected_order[round]) << what;
+      }
+      CL_CHECK(runtime.queue().enqueueFillBuffer(group_power, kPoison, 0, groups * sizeof(float)));
+      CL_CHECK(
+          runtime.queue().enqueueFillBuffer(group_index, kIntPoison, 0, groups * sizeof(cl_int)));
+      CL_CHECK(runtime.queue().enqueueFillBuffer(shooter, kIntPoison, 0, 2 * sizeof(cl_int)));
+      CL_CHECK(runtime.queue().enqueueFillBuffer(shot, kPoison, 0, sizeof(cl_float4)));
+      runtime.launch(select_groups, "select_in_groups", cl::NDRange(groups * kGroupSize),
+                     cl::NDRange(kGroupSize));
+      runtime.launch(select, "select_shooter", cl::NDRange(kGroupSize), cl::NDRange(kGroupSize));
+      const std::vector<cl_int> chosen = download<cl_int>(runtime, shooter, 2);
+      const cl_float4 device_shot = download<cl_float4>(runtime, shot, 1)[0];
+      const std::vector<cl_float4> device_unshot = download<cl_float4>(runtime, unshot_buffer, n);
+      const std::vector<cl_int> device_has_shot = download<cl_int>(runtime, has_shot_buffer, n);
+      ASSERT_EQ(chosen[0], expected) << what;
+      EXPECT_EQ(chosen[1], has_shot[expected] ? 0 : 1) << what << ": shooter[1], first shot";
+      has_shot[expected] = 1;
+      const cl_float4 old = unshot[expected];
+      unshot[expected] = {{0.0f, 0.0f, 0.0f, 0.0f}};
+      for (int k = 0; k < 4; ++k) {
+        EXPECT_TRUE(same_bits(device_shot.s[k], old.s[k]))
+            << what << ": shot[" << k << "] " << device_shot.s[k] << ", unshot was " << old.s[k];
+      }
+      for (size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(device_has_shot[i], has_shot[i]) << what << ", has_shot of " << i;
+        for (int k = 0; k < 4; ++k) {
+          ASSERT_TRUE(same_bits(device_unshot[i].s[k], unshot[i].s[k]))
+              << what << ", unshot[" << i << "][" << k << "]: device " << device_unshot[i].s[k]
+              << ", expected " << unshot[i].s[k];
+        }
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// shoot and unshot_power
+
+using OpenClShoot = OpenClTest;
+
+TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
+  const RandomWorld world(555, 10, 0.25);
+  constexpr int kRays = 16;
+  const ElementVisibility visibility(world.mesh, *world.bvh, kRays);
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel shoot = make_kernel(build_program(runtime, "progressive.cl"), "shoot");
+  Random random(2718);
+  for (const FormFactorSettings form_factor : {FormFactorSettings{FormFactorKind::analytic, 1},
+                                               FormFactorSettings{FormFactorKind::disk, 3}}) {
+    const RadiosityProblem problem(world.scene, world.mesh, form_factor, &visibility);
+    const size_t n = problem.size();
+    const DeviceScene device_scene(runtime, problem, world.bvh.get());
+    std::vector<cl_float4> radiosity(n), unshot(n);
+    for (size_t i = 0; i < n; ++i) {
+      radiosity[i] =
+          float4_of({random.uniform(0, 0.05), random.uniform(0, 0.05), random.uniform(0, 0.05)});
+      unshot[i] =
+          float4_of({random.uniform(0, 0.05), random.uniform(0, 0.05), random.uniform(0, 0.05)});
+    }
+    cl::Buffer radiosity_buffer = upload(runtime, radiosity);
+    cl::Buffer unshot_buffer = upload(runtime, unshot);
+    cl::Buffer links = upload(runtime, std::vector<cl_uint>{17});
+    cl::Buffer shooter = runtime.allocate(2 * sizeof(cl_int), "shooter");
+    cl::Buffer shot = runtime.allocate(sizeof(cl_float4), "shot");
+    CL_CHECK(shoot.setArg(0, static_cast<cl_int>(n)));
+    CL_CHECK(shoot.setArg(1, static_cast<cl_int>(form_factor.kind)));
+    CL_CHECK(shoot.setArg(2, static_cast<cl_int>(form_factor.receiver_samples)));
+    CL_CHECK(shoot.setArg(3, static_cast<cl_int>(kRays)));
+    int next = device_scene.bind_geometry(shoot, 4);
+    for (const cl::Buffer* buffer :
+         std::initializer_list<const cl::Buffer*>{&device_scene.reflectance, &shooter, &shot,
+                                                  &radiosity_buffer, &unshot_buffer, &links}) {
+      CL_CHECK(shoot.setArg(next++, *buffer));
+    }
+    cl_uint link_count = 17;
+    long long receivers = 0;
+    for (int round = 0; round < 4; ++round) {
+      const int sender = static_cast<int>(random.below(n));
+      const int first_shot = round % 2 == 0;
+      const cl_float4 shot_value =
+          float4_of({random.uniform(1, 5), random.uniform(1, 5), random.uniform(1, 5)});
+      const std::string what =
+          std::string(to_string(form_factor.kind)) + ", shooter " + std::to_string(sender);
+      CL_CHECK(runtime.queue().enqueueWriteBuffer(shooter, CL_TRUE, 0, 2 * sizeof(cl_int),
+                                                  std::vector<cl_int>{sender, first_shot}.data()));
+      CL_CHECK(
+          runtime.queue().enqueueWriteBuffer(shot, CL_TRUE, 0, sizeof shot_value, &shot_value));
+      runtime.launch(shoot, "shoot",
+                     cl::NDRange((n + kShootGroupSize - 1) / kShootGroupSize * kShootGroupSize),
+                     cl::NDRange(kShootGroupSize));
+      const std::vector<cl_float4> new_radiosity =
+          download<cl_float4>(runtime, radiosity_buffer, n);
+      const std::vector<cl_float4> new_unshot = download<cl_float4>(runtime, unshot_buffer, n);
+      const cl_uint new_links = download<cl_uint>(runtime, links, 1)[0];
+      long long cpu_links = 0, flips = 0, device_links = 0;
+      for (size_t j = 0; j < n; ++j) {
+        const double cpu = problem.coupling(j, sender);
+        const double unoccluded = element_form_factor(world.mesh, world.mesh.elements[j],
+                                                      world.mesh.elements[sender], form_factor);
+        const double fraction =
+            unoccluded > 0.0 ? visibility.between(static_cast<int>(j), sender) : 1.0;
+        cpu_links += cpu > 0.0;
+        bool received = false, visibility_differs = false;
+        for (const auto& [before, after, name] :
+             {std::make_tuple(&radiosity, &new_radiosity, "radiosity"),
+              std::make_tuple(&unshot, &new_unshot, "unshot")}) {
+          // The factor the device used, from the largest channel of what it added.
+          int c = 0;
+          for (int k = 1; k < 3; ++k) {
+            const double weight_k = problem.reflectance[j][k] * shot_value.s[k];
+            if (weight_k > problem.reflectance[j][c] * shot_value.s[c]) c = k;
+          }
+          const double weight = problem.reflectance[j][c] * shot_value.s[c];
+          const double device_factor = (double((*after)[j].s[c]) - (*before)[j].s[c]) / weight;
+          const FactorComparison comparison =
+              compare_factor(device_factor, cpu, unoccluded, fraction, kRays);
+          ASSERT_NE(comparison.match, FactorMatch::wrong)
+              << what << ", receiver " << j << ", " << name << ": device factor " << device_factor
+              << ", cpu " << cpu;
+          visibility_differs |= comparison.match == FactorMatch::visibility_differs;
+          received |= !same_bits((*after)[j].s[c], (*before)[j].s[c]);
+          for (int k = 0; k < 3; ++k) {
+            // Every channel gets the same factor: rho_k K shot_k added.
+            const double expected =
+                (*before)[j].s[k] + device_factor * problem.reflectance[j][k] * shot_value.s[k];
+            ASSERT_NEAR((*after)[j].s[k], expected, 1e-6 * (std::abs(expected) + 1e-3))
+                << what << ", receiver " << j << ", " << name << " channel " << k;
+          }
+          EXPECT_TRUE(same_bits((*after)[j].s[3], (*before)[j].s[3])) << "w of " << name;
+        }
+        device_links += received;
+        flips += visibility_differs;
+      }
+      receivers += cpu_links;
+      const cl_uint added = new_links - link_count;
+      if (first_shot) {
+        EXPECT_LE(std::abs(static_cast<long long>(added) - cpu_links), flips)
+            << what << ": links added " << added << ", cpu " << cpu_links;
+        EXPECT_GE(added, device_links) << what << ": links added against receivers that changed";
+      } else {
+        EXPECT_EQ(added, 0u) << what << ": a repeated shooter counted links";
+      }
+      link_count = new_links;
+      radiosity = new_radiosity;
+      unshot = new_unshot;
+    }
+    EXPECT_GT(receivers, static_cast<long long>(n / 4)) << "too few receivers to test";
+  }
+}
+
+TEST_F(OpenClShoot, UnshotPowerIsAreaTimesChannelSum) {
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel weigh = make_kernel(build_program(runtime, "progressive.cl"), "unshot_power");
+  constexpr size_t n = 1000;  // not a multiple of the group size: the tail must stay untouched
+  const size_t launched = (n + kGroupSize - 1) / kGroupSize * kGroupSize;
+  Random random(161803);
+  std::vector<cl_float4> unshot(launched);
+  std::vector<float> areas(launched);
+  for (size_t i = 0; i < launched; ++i) {
+    unshot[i] = float4_of({random.uniform(0, 3), random.uniform(0, 3), random.uniform(0, 3)},
+                          random.uniform(0, 100));
+    areas[i] = static_cast<float>(random.uniform(0.01, 2.0));
+  }
+  cl::Buffer power = poisoned(runtime, launched, kPoison);
+  CL_CHECK(weigh.setArg(0, static_cast<cl_int>(n)));
+  const cl::Buffer unshot_buffer = upload(runtime, unshot);
+  const cl::Buffer areas_buffer = upload(runtime, areas);
+  CL_CHECK(weigh.setArg(1, unshot_buffer));
+  CL_CHECK(weigh.setArg(2, areas_buffer));
+  CL_CHECK(weigh.setArg(3, power));
+  runtime.launch(weigh, "unshot_power", cl::NDRange(launched), cl::NDRange(kGroupSize));
+  const std::vector<float> device = download<float>(runtime, power, launched);
+  for (size_t i = 0; i < launched; ++i) {
+    if (i >= n) {
+      ASSERT_TRUE(std::isnan(device[i])) << "entry " << i << " past n was written";
+      continue;
+    }
+    const double cpu = double(areas[i]) *
+                       (double(unshot[i].s[0]) + double(unshot[i].s[1]) + double(unshot[i].s[2]));
+    ASSERT_NEAR(device[i], cpu, 1e-6 * cpu) << "element " << i;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Whole solves: the OpenCL backend against the CPU backend.
+
+Scene scene_file(const std::string& name) {
+  return load_obj(std::string(RADIOSITY_SCENES_DIR) + "/" + name);
+}
+
+struct SolveCase {
+  const char* file;
+  double max_edge;
+};
+const SolveCase kSolveCases[] = {
+    {"thesis-box.obj", 0.2}, {"occluder.obj", 0.5}, {"cornell-box.obj", 100.0}};
+
+SolveSettings solve_settings(Method method, Backend backend, double tolerance) {
+  SolveSettings settings;
+  settings.method = method;
+  settings.backend = backend;
+  settings.tolerance = tolerance;
+  settings.visibility_rays = 16;
+  return settings;
+}
+
+struct RadiosityDifference {
+  double max = 0.0, mean = 0.0;
+  size_t worst = 0;
+  int compared = 0;
+};
+
+// Relative difference per channel where the reference is above 1e-3 of its brightest value.
+RadiosityDifference difference(const std::vector<glm::dvec3>& actual,
+                               const std::vector<glm::dvec3>& reference) {
+  double brightest = 0.0;
+  for (const glm::dvec3& b : reference) brightest = std::max({brightest, b.x, b.y, b.z});
+  RadiosityDifference d;
+  double sum = 0.0;
+  for (size_t i = 0; i < reference.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      if (reference[i][c] <= 1e-3 * brightest) continue;
+      const double relative = std::abs(actual[i][c] - reference[i][c]) / reference[i][c];
+      sum += relative;
+      ++d.compared;
+      if (relative > d.max) {
+        d.max = relative;
+        d.worst = i;
+      }
+    }
+  }
+  d.mean = d.compared > 0 ? sum / d.compared : 0.0;
+  return d;
+}
+
+using OpenClSolve = OpenClTest;
+
+TEST_F(OpenClSolve, JacobiMatchesTheCpuBackend) {
+  for (const SolveCase& c : kSolveCases) {
+    const Scene scene = scene_file(c.file);
+    const Mesh mesh = build_mesh(scene, c.max_edge);
+    ASSERT_GE(mesh.elements.size(), 100u) << c.file;
+    ASSERT_LE(mesh.elements.size(), 300u) << c.file;
+    const Solution cpu = solve(scene, mesh, solve_settings(Method::jacobi, Backend::cpu, 1e-6));
+    const Solution device = solve(
+        scene, mesh, solve_settings(Method::jacobi, Backend::opencl, 1e-6), &shared_runtime());
+    ASSERT_TRUE(cpu.converged) << c.file;
+    EXPECT_TRUE(device.converged) << c.file;
+    EXPECT_NEAR(device.iterations, cpu.iterations, 1) << c.file;
+    EXPECT_NEAR(device.links, cpu.links, 4) << c.file << ": links (a few rays may graze)";
+    ASSERT_EQ(device.radiosity.size(), cpu.radiosity.size());
+    const RadiosityDifference d = difference(device.radiosity, cpu.radiosity);
+    EXPECT_GT(d.compared, 0) << c.file;
+    EXPECT_LE(d.max, 1e-4) << c.file << ": element " << d.worst << ", device "
+                           << device.radiosity[d.worst].x << " " << device.radiosity[d.worst].y
+                           << " " << device.radiosity[d.worst].z << ", cpu "
+                           << cpu.radiosity[d.worst].x << " " << cpu.radiosity[d.worst].y << " "
+                           << cpu.radiosity[d.worst].z;
+  }
+}
+
+// Shooter order can differ where two unshot powers are equal in float but not in double, so
+// the answers agree to the convergence tolerance rather than to float rounding.
+TEST_F(OpenClSolve, ProgressiveMatchesTheCpuBackend) {
+  // The device checks convergence every few shots, so it may shoot up to that many more.
+  constexpr int kShotsPerCheck = 16;
+  for (const SolveCase& c : kSolveCases) {
+    const Scene scene = scene_file(c.file);
+    const Mesh mesh = build_mesh(scene, c.max_edge);
+    const Solution cpu =
+        solve(scene, mesh, solve_settings(Method::progressive, Backend::cpu, 1e-5));
+    const Solution device = solve(
+        scene, mesh, solve_settings(Method::progressive, Backend::opencl, 1e-5), &shared_runtime());
+    ASSERT_TRUE(cpu.converged) << c.file;
+    EXPECT_TRUE(device.converged) << c.file;
+    EXPECT_LE(device.residual, 1e-5) << c.file;
+    EXPECT_NEAR(device.iterations, cpu.iterations, kShotsPerCheck) << c.file;
+    EXPECT_NEAR(device.links, cpu.links, 4) << c.file << ": links (a few rays may graze)";
+    const RadiosityDifference d = difference(device.radiosity, cpu.radiosity);
+    EXPECT_GT(d.compared, 0) << c.file;
+    EXPECT_LE(d.max, 2e-3) << c.file << ": element " << d.worst << ", device "
+                           << device.radiosity[d.worst].x << ", cpu " << cpu.radiosity[d.worst].x;
+    EXPECT_LE(d.mean, 2e-4) << c.file;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Devices: listing and choosing.
+
+std::string lowercase(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+
+std::string uppercase(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return text;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// The InputError message of `choose`, or "" (and a failure) when it throws none.
+template <typename Choose>
+std::string input_error_of(Choose choose) {
+  try {
+    choose();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError";
+  return "";
+}
+
+::testing::AssertionResult lists_every_device(const std::string& message,
+                                              const std::vector<DeviceEntry>& devices) {
+  for (const DeviceEntry& d : devices) {
+    if (!contains(message, std::to_string(d.index) + ": " + d.description())) {
+      return ::testing::AssertionFailure()
+             << "'" << message << "' does not list " << d.index << ": " << d.description();
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+using OpenClDevices = OpenClTest;
+
+TEST_F(OpenClDevices, ListedInOrderWithNamesAndMemory) {
+  const std::vector<DeviceEntry> devices = list_devices();
+  ASSERT_FALSE(devices.empty());
+  for (size_t i = 0; i < devices.size(); ++i) {
+    EXPECT_EQ(devices[i].index, static_cast<int>(i));
+    EXPECT_FALSE(devices[i].name.empty()) << i;
+    EXPECT_FALSE(devices[i].platform_name.empty()) << i;
+    EXPECT_TRUE(contains(devices[i].description(), devices[i].name)) << devices[i].description();
+    EXPECT_TRUE(contains(devices[i].description(), devices[i].platform_name))
+        << devices[i].description();
+    EXPECT_GT(devices[i].global_memory, 0u) << i;
+    EXPECT_GT(devices[i].max_allocation, 0u) << i;
+    EXPECT_LE(devices[i].max_allocation, devices[i].global_memory) << i;
+    EXPECT_GT(devices[i].compute_units, 0u) << i;
+  }
+}
+
+TEST_F(OpenClDevices, ChosenByIndexOrCaseInsensitiveName) {
+  const ScopedEnvironment no_device_variable(kDeviceEnvironmentVariable, std::nullopt);
+  const std::vector<DeviceEntry> devices = list_devices();
+  ASSERT_FALSE(devices.empty());
+  EXPECT_EQ(choose_device("0").index, 0);
+  EXPECT_EQ(choose_device(std::to_string(devices.size() - 1)).index,
+            static_cast<int>(devices.size() - 1));
+  // Without a selector: the first GPU, else the first device.
+  const auto gpu =
+      std::find_if(devices.begin(), devices.end(), [](const DeviceEntry& d) { return d.is_gpu; });
+  EXPECT_EQ(choose_device("").index, gpu != devices.end() ? gpu->index : 0);
+  for (const DeviceEntry& d : devices) {
+    // A middle part of the device name in the other case, and the platform name in lower case.
+    const std::string name_part = d.name.size() > 4 ? d.name.substr(1, d.name.size() - 2) : d.name;
+    for (const std::string& selector : {uppercase(name_part), lowercase(d.platform_name)}) {
+      const DeviceEntry chosen = choose_device(selector);
+      // The first device that matches, which is this one or one listed before it.
+      EXPECT_LE(chosen.index, d.index) << selector;
+      EXPECT_TRUE(
+          contains(lowercase(chosen.platform_name + " " + chosen.name), lowercase(selector)))
+          << "'" << selector << "' chose " << chosen.description();
+    }
+  }
+}
+
+TEST_F(OpenClDevices, UnknownNameOrIndexThrowsAListOfTheDevices) {
+  const ScopedEnvironment no_device_variable(kDeviceEnvironmentVariable, std::nullopt);
+  const std::vector<DeviceEntry> devices = list_devices();
+  const std::string unknown = input_error_of([] { choose_device("no-such-device-anywhere"); });
+  EXPECT_TRUE(contains(unknown, "no-such-device-anywhere")) << unknown;
+  EXPECT_TRUE(lists_every_device(unknown, devices));
+  const std::string past_end = std::to_string(devices.size());
+  const std::string out_of_range = input_error_of([&] { choose_device(past_end); });
+  EXPECT_TRUE(contains(out_of_range, past_end)) << out_of_range;
+  EXPECT_TRUE(lists_every_device(out_of_range, devices));
+  const std::string huge = input_error_of([] { choose_device("99999999999999999999999"); });
+  EXPECT_TRUE(lists_every_device(huge, devices));
+}
+
+TEST_F(OpenClDevices, EnvironmentVariableChoosesWhenNoSelectorIsGiven) {
+  const std::vector<DeviceEntry> devices = list_devices();
+  const int last = static_cast<int>(devices.size()) - 1;
+  {
+    const ScopedEnvironment variable(kDeviceEnvironmentVariable, std::to_string(last));
+    EXPECT_EQ(choose_device("").index, last);
+    EXPECT_EQ(choose_device("0").index, 0) << "a selector wins over " << kDeviceEnvironmentVariable;
+  }
+  {
+    const ScopedEnvironment variable(kDeviceEnvironmentVariable, uppercase(devices[last].name));
+    const DeviceEntry chosen = choose_device("");
+    EXPECT_TRUE(contains(lowercase(chosen.platform_name + " " + chosen.name),
+                         lowercase(devices[last].name)))
+        << chosen.description();
+  }
+  {
+    const ScopedEnvironment variable(kDeviceEnvironmentVariable, "no-such-device-anywhere");
+    const std::string message = input_error_of([] { choose_device(""); });
+    EXPECT_TRUE(contains(message, kDeviceEnvironmentVariable)) << message;
+    EXPECT_TRUE(lists_every_device(message, devices));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Device memory: refused with the numbers, or the matrix split into bands.
+
+// A runtime on the default device that sees RADIOSITY_DEVICE_MEMORY_LIMIT=limit.
+std::unique_ptr<ClRuntime> runtime_with_memory_limit(const std::string& limit) {
+  const ScopedEnvironment variable(kMemoryLimitVariable, limit);
+  return std::make_unique<ClRuntime>(choose_device(""));
+}
+
+// The number of MiB after `word` in `message` ("needs 3.7 MiB"), or -1.
+double mebibytes_after(const std::string& message, const std::string& word) {
+  const size_t at = message.find(word);
+  if (at == std::string::npos) return -1.0;
+  double value = -1.0;
+  char unit[8] = {};
+  if (std::sscanf(message.c_str() + at + word.size(), "%lf %7s", &value, unit) != 2) return -1.0;
+  const std::string units(unit);
+  if (units.rfind("GiB", 0) == 0) return value * 1024;
+  return units.rfind("MiB", 0) == 0 ? value : -1.0;
+}
+
+using OpenClMemory = OpenClTest;
+
+TEST_F(OpenClMemory, AMatrixLargerThanTheDeviceIsRefusedWithTheNumbers) {
+  const Scene scene = scene_file("cornell-box.obj");
+  const Mesh mesh = build_mesh(scene, default_max_edge(scene));
+  const size_t n = mesh.elements.size();
+  const double matrix_mebibytes = double(n) * padded_row_length(n) * sizeof(float) / (1 << 20);
+  constexpr size_t kLimit = 1'500'000;
+  ASSERT_GT(matrix_mebibytes, 2.0 * kLimit / (1 << 20)) << n << " elements";
+  const std::unique_ptr<ClRuntime> runtime = runtime_with_memory_limit(std::to_string(kLimit));
+  EXPECT_EQ(runtime->device().global_memory, kLimit);
+  const std::string message = input_error_of([&] {
+    solve(scene, mesh, solve_settings(Method::jacobi, Backend::opencl, 1e-4), runtime.get());
+  });
+  EXPECT_TRUE(contains(message, runtime->device().name)) << message;
+  EXPECT_TRUE(contains(message, "has " + format_bytes(kLimit))) << message;
+  EXPECT_GE(mebibytes_after(message, "needs "), matrix_mebibytes - 0.05) << message;
+}
+
+TEST_F(OpenClMemory, AMatrixInSeveralBandsGivesTheSameBits) {
+  const Scene scene = scene_file("cornell-box.obj");
+  const Mesh mesh = build_mesh(scene, 100.0);
+  const size_t n = mesh.elements.size();
+  constexpr size_t kBands = 3;
+  const size_t band_bytes = padded_row_length(n) * sizeof(float) * ((n + kBands - 1) / kBands);
+  const std::unique_ptr<ClRuntime> banded =
+      runtime_with_memory_limit("100000000," + std::to_string(band_bytes));
+  ASSERT_EQ(banded->device().max_allocation, band_bytes);
+  const std::unique_ptr<ClRuntime> whole = std::make_unique<ClRuntime>(choose_device(""));
+  ASSERT_GE(whole->device().max_allocation, n * padded_row_length(n) * sizeof(float));
+  const SolveSettings settings = solve_settings(Method::jacobi, Backend::opencl, 1e-6);
+  const Solution in_bands = solve(scene, mesh, settings, banded.get());
+  const Solution in_one = solve(scene, mesh, settings, whole.get());
+  const auto& totals = banded->profiler().totals();
+  EXPECT_EQ(totals.at("formfactor_matrix").launches, static_cast<long long>(kBands));
+  EXPECT_EQ(totals.at("jacobi_sweep").launches,
+            static_cast<long long>(kBands) * in_bands.iterations);
+  EXPECT_EQ(whole->profiler().totals().at("formfactor_matrix").launches, 1);
+  EXPECT_EQ(in_bands.iterations, in_one.iterations);
+  EXPECT_EQ(in_bands.links, in_one.links);
+  EXPECT_TRUE(
+      same_bits(static_cast<float>(in_bands.residual), static_cast<float>(in_one.residual)));
+  ASSERT_EQ(in_bands.radiosity.size(), in_one.radiosity.size());
+  for (size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_EQ(in_bands.radiosity[i][c], in_one.radiosity[i][c])
+          << "element " << i << ", channel " << c;
+    }
+  }
+}
+
+struct CommandOutcome {
+  int exit_code = -1;
+  std::string err;
+};
+
+// Runs the radiosity binary with this process's environment; stderr into `scratch`.
+CommandOutcome run_radiosity(std::vector<std::string> args, const fs::path& scratch) {
+  const std::string err_path = (scratch / "stderr.txt").string();
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  args.insert(args.begin(), RADIOSITY_BINARY);
+  std::vector<char*> argv;
+  for (std::string& word : args) argv.push_back(word.data());
+  argv.push_back(nullptr);
+  CommandOutcome outcome;
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, RADIOSITY_BINARY, &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) {
+    ADD_FAILURE() << "cannot start " << RADIOSITY_BINARY << ": " << std::strerror(spawned);
+    return outcome;
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  std::ifstream in(err_path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  outcome.err = text.str();
+  return outcome;
+}
+
+TEST_F(OpenClMemory, TheCommandLineExitsWithTheMessageAndWritesNoReport) {
+  const TemporaryDirectory scratch;
+  ASSERT_FALSE(scratch.path().empty());
+  const fs::path report = scratch.path() / "r.json";
+  const ScopedEnvironment limit(kMemoryLimitVariable, "1000000");
+  const CommandOutcome run = run_radiosity({std::string(RADIOSITY_SCENES_DIR) + "/cornell-box.json",
+                                            "--backend", "opencl", "--report", report.string()},
+                                           scratch.path());
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_TRUE(contains(run.err, "error: ")) << run.err;
+  EXPECT_GT(mebibytes_after(run.err, "needs "), 1.0) << run.err;
+  EXPECT_TRUE(contains(run.err, "has " + format_bytes(1000000))) << run.err;
+  EXPECT_FALSE(fs::exists(report)) << "a failed run wrote " << report;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Program builds: failures with the log, and the binary cache on disk.
+
+using OpenClProgramBuild = OpenClTest;
+
+TEST_F(OpenClProgramBuild, AFailedBuildThrowsWithTheLogAndTheOptions) {
+  const TemporaryDirectory kernels;
+  ASSERT_FALSE(kernels.path().empty());
+  std::ofstream(kernels.path() / "jacobi.cl")
+      << "__kernel void jacobi_sweep(__global float* b) { b[0] = undeclared_in_broken_kernel; }\n";
+  const ScopedEnvironment directory(kKernelDirectoryVariable, kernels.path().string());
+  const std::string source = program_source("jacobi.cl");
+  ASSERT_TRUE(contains(source, "undeclared_in_broken_kernel")) << "the folder was not read";
+  std::string message;
+  try {
+    shared_runtime().build("jacobi", source, kGroupOptions);
+    ADD_FAILURE() << "the broken program built";
+  } catch (const std::runtime_error& e) {
+    message = e.what();
+  }
+  EXPECT_TRUE(contains(message, "jacobi")) << message;
+  EXPECT_TRUE(contains(message, kGroupOptions)) << message;
+  EXPECT_TRUE(contains(message, "undeclared_in_broken_kernel")) << "no build log in: " << message;
+  // A solve that needs the program fails the same way.
+  const Scene scene = scene_file("thesis-box.obj");
+  const Mesh mesh = build_mesh(scene, 0.25);
+  try {
+    solve(scene, mesh, solve_settings(Method::jacobi, Backend::opencl, 1e-4), &shared_runtime());
+    ADD_FAILURE() << "the solve ran with a broken program";
+  } catch (const std::runtime_error& e) {
+    EXPECT_TRUE(contains(e.what(), "undeclared_in_broken_kernel")) << e.what();
+  }
+}
+
+std::map<std::string, fs::file_time_type> cache_files(const fs::path& directory) {
+  std::map<std::string, fs::file_time_type> files;
+  for (const fs::directory_entry& entry : fs::directory_iterator(directory)) {
+    files[entry.path().filename().string()] = entry.last_write_time();
+  }
+  return files;
+}
+
+std::string file_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void expect_same_bits(const Solution& actual, const Solution& expected, const std::string& what) {
+  EXPECT_EQ(actual.iterations, expected.iterations) << what;
+  ASSERT_EQ(actual.radiosity.size(), expected.radiosity.size()) << what;
+  for (size_t i = 0; i < actual.radiosity.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_EQ(actual.radiosity[i][c], expected.radiosity[i][c]) << what << ", element " << i;
+    }
+  }
+}
+
+TEST_F(OpenClProgramBuild, BinariesAreCachedOnDiskAndReused) {
+  const TemporaryDirectory cache;
+  ASSERT_FALSE(cache.path().empty());
+  const ScopedEnvironment variable(kProgramCacheVariable, cache.path().string());
+  const Scene scene = scene_file("thesis-box.obj");
+  const Mesh mesh = build_mesh(scene, 0.25);
+  const SolveSettings settings = solve_settings(Method::jacobi, Backend::opencl, 1e-5);
+  const Solution first =
+      solve(scene, mesh, settings, std::make_unique<ClRuntime>(choose_device("")).get());
+
+  std::map<std::string, fs::file_time_type> files = cache_files(cache.path());
+  for (const char* program : {"formfactor_matrix-", "jacobi-", "reduce-"}) {
+    const auto found = std::find_if(files.begin(), files.end(), [&](const auto& file) {
+      return file.first.rfind(program, 0) == 0 && file.first.size() > 4 &&
+             file.first.substr(file.first.size() - 4) == ".bin";
+    });
+    ASSERT_NE(found, files.end()) << "no " << program << "*.bin in " << cache.path();
+    EXPECT_GT(fs::file_size(cache.path() / found->first), 0u) << found->first;
+  }
+  for (const auto& [name, time] : files) {
+    EXPECT_FALSE(contains(name, ".partial")) << name << " left behind";
+  }
+  // Files dated a day back keep that date when they are read, not when they are rebuilt.
+  const fs::file_time_type day_ago = fs::file_time_type::clock::now() - std::chrono::hours(24);
+  for (auto& [name, time] : files) {
+    fs::last_write_time(cache.path() / name, day_ago);
+    time = fs::last_write_time(cache.path() / name);
+  }
+  const Solution cached =
+      solve(scene, mesh, settings, std::make_unique<ClRuntime>(choose_device("")).get());
+  expect_same_bits(cached, first, "from the cached binaries");
+  EXPECT_EQ(cache_files(cache.path()), files) << "the cached binaries were rebuilt";
+
+  // A damaged binary is rebuilt from source and replaced.
+  const auto jacobi = std::find_if(files.begin(), files.end(), [](const auto& file) {
+    return file.first.rfind("jacobi-", 0) == 0;
+  });
+  const fs::path damaged = cache.path() / jacobi->first;
+  const std::string garbage = "not a program binary";
+  std::ofstream(damaged, std::ios::binary | std::ios::trunc) << garbage;
+  const Solution rebuilt =
+      solve(scene, mesh, settings, std::make_unique<ClRuntime>(choose_device("")).get());
+  expect_same_bits(rebuilt, first, "after rebuilding a damaged binary");
+  EXPECT_NE(file_text(damaged), garbage) << "the damaged binary was not replaced";
+}
+
+}  // namespace
+}  // namespace radiosity
