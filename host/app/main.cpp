@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <new>
+#include <optional>
 
 #include "app/run_options.h"
 #include "app/status_line.h"
@@ -38,8 +39,10 @@ void make_parent_directory(const std::string& path) {
   if (error) throw std::runtime_error(path + ": cannot create directory: " + error.message());
 }
 
+// `max_edge` is unset for hierarchical radiosity, which makes its elements by refinement.
 nlohmann::json report_of(const RunOptions& options, const Mesh& mesh, const Solution& solution,
-                         double max_edge, const std::string& device, size_t surfaces) {
+                         std::optional<double> max_edge, const std::string& device,
+                         size_t surfaces) {
   nlohmann::json skipped = nlohmann::json::array();
   for (const SkippedEffect& s : solution.skipped) {
     skipped.push_back({{"effect", s.effect}, {"reason", s.reason}});
@@ -66,10 +69,37 @@ nlohmann::json report_of(const RunOptions& options, const Mesh& mesh, const Solu
           {"form_factor", to_string(s.form_factor.kind)},
           {"receiver_samples", s.form_factor.receiver_samples},
           {"visibility_rays", s.visibility_rays},
-          {"max_edge", max_edge},
+          {"max_edge", max_edge ? nlohmann::json(*max_edge) : nlohmann::json()},
           {"radiated_power", radiated},
           {"timings_s", solution.timings_s},
           {"skipped", skipped}};
+}
+
+// What hierarchical radiosity adds to the report: its tree, its settings and each iteration.
+void add_hierarchy_report(nlohmann::json& report, const HierarchicalSettings& settings,
+                          const HierarchyStats& stats) {
+  report["nodes"] = stats.nodes;
+  report["leaves"] = stats.leaves;
+  report["depth"] = stats.depth;
+  report["initial_links"] = stats.initial_links;
+  report["eps"] = settings.eps;
+  report["min_area"] = settings.min_area;
+  report["max_depth"] = settings.max_depth;
+  nlohmann::json iterations = nlohmann::json::array();
+  for (const IterationStats& it : stats.iterations) {
+    iterations.push_back({{"links_added", it.links_added},
+                          {"links", it.links},
+                          {"leaves", it.leaves},
+                          {"refine_rounds", it.refine_rounds},
+                          {"residual", it.residual},
+                          {"seconds",
+                           {{"refine", it.refine_s},
+                            {"form_factors", it.form_factors_s},
+                            {"visibility", it.visibility_s},
+                            {"gather", it.gather_s},
+                            {"push_pull", it.push_pull_s}}}});
+  }
+  report["per_iteration"] = iterations;
 }
 
 // The per-kernel table of --profile: launches, device time, share of the total.
@@ -131,12 +161,23 @@ int run(int argc, char** argv) {
   StatusLine status(!options.quiet && isatty(STDERR_FILENO));
   options.solve.progress = [&status](const std::string& line) { status.show(line); };
 
-  const auto mesh_start = Clock::now();
-  const double max_edge = options.max_edge.value_or(default_max_edge(scene));
-  const Mesh mesh = build_mesh(scene, max_edge);
-  const double mesh_seconds = seconds_since(mesh_start);
-
-  Solution solution = solve(scene, mesh, options.solve, runtime.get());
+  Mesh mesh;
+  Solution solution;
+  std::optional<double> max_edge;
+  std::optional<HierarchyStats> hierarchy;
+  if (options.solve.method == Method::hierarchical) {
+    HierarchicalResult result = solve_hierarchical(scene, options.solve);
+    mesh = std::move(result.leaves);
+    solution = std::move(result.solution);
+    hierarchy = std::move(result.stats);
+  } else {
+    const auto mesh_start = Clock::now();
+    max_edge = options.max_edge.value_or(default_max_edge(scene));
+    mesh = build_mesh(scene, *max_edge);
+    const double mesh_seconds = seconds_since(mesh_start);
+    solution = solve(scene, mesh, options.solve, runtime.get());
+    solution.timings_s["mesh"] = mesh_seconds;
+  }
   status.clear();
   nlohmann::json kernels = nlohmann::json::object();
   if (runtime) {
@@ -146,7 +187,6 @@ int run(int argc, char** argv) {
     if (options.profile) print_profile(runtime->profiler());
   }
   solution.timings_s["load"] = load_seconds;
-  solution.timings_s["mesh"] = mesh_seconds;
 
   // Every output is written to a temporary first and renamed into place only when all of them
   // were written, so a failure leaves none behind.
@@ -181,6 +221,7 @@ int run(int argc, char** argv) {
     nlohmann::json report =
         report_of(options, mesh, solution, max_edge, device, scene.polygons.size());
     if (runtime) report["kernels"] = kernels;
+    if (hierarchy) add_hierarchy_report(report, options.solve.hierarchical, *hierarchy);
     write_report(stage(options.report_path), report);
   }
   for (const std::unique_ptr<AtomicFile>& file : outputs) file->commit();

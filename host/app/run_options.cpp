@@ -44,7 +44,7 @@ void apply_setting(const std::string& key, const json& value, const std::string&
   if (key == "method") {
     if (!parse_method(text(), &s.method)) {
       throw InputError(where, "unknown method '" + text() +
-                                  "' (jacobi, gauss-seidel, progressive, direct)");
+                                  "' (jacobi, gauss-seidel, progressive, direct, hierarchical)");
     }
   } else if (key == "backend") {
     if (!parse_backend(text(), &s.backend)) {
@@ -64,6 +64,12 @@ void apply_setting(const std::string& key, const json& value, const std::string&
     options.max_edge = positive();
   } else if (key == "tolerance") {
     s.tolerance = positive();
+  } else if (key == "eps") {
+    s.hierarchical.eps = positive();
+  } else if (key == "min_area") {
+    s.hierarchical.min_area = positive();
+  } else if (key == "max_depth") {
+    s.hierarchical.max_depth = integer(0, kMaxDepthLimit);
   }
 }
 
@@ -90,8 +96,8 @@ CommandLine::CommandLine() : app_("radiosity: diffuse global illumination by the
   app_.set_version_flag("--version", std::string("radiosity ") + RADIOSITY_VERSION);
   app_.add_option("scene", scene_path_, "Scene file: .obj (with its .mtl) or .json");
   app_.add_option("--method", method_,
-                  "jacobi (default), gauss-seidel, progressive or direct (dense LU, small "
-                  "scenes only)");
+                  "jacobi (default), gauss-seidel, progressive, direct (dense LU, small scenes "
+                  "only) or hierarchical (HSA91 quadtrees and links, CPU only)");
   app_.add_option("--backend", backend_,
                   "cpu (default: double precision, every core) or opencl (float, any OpenCL "
                   "1.2 device; jacobi and progressive only, gauss-seidel and direct are CPU "
@@ -108,11 +114,20 @@ CommandLine::CommandLine() : app_("radiosity: diffuse global illumination by the
   app_.add_option("--visibility-rays", visibility_rays_,
                   "rays per element pair for occlusion (default 16; 0: no occlusion test)");
   app_.add_option("--max-edge", max_edge_,
-                  "longest element edge (default: 1/20 of the scene's bounding-box diagonal)");
+                  "longest element edge (default: 1/20 of the scene's bounding-box diagonal; "
+                  "hierarchical refines the input polygons instead)");
+  app_.add_option("--eps", eps_,
+                  "hierarchical: refine links carrying more than this fraction of the emitted "
+                  "power (default 1e-4)");
+  app_.add_option("--min-area", min_area_,
+                  "hierarchical: smallest element as a fraction of the total area (default 1e-5)");
+  app_.add_option("--max-depth", max_depth_,
+                  "hierarchical: levels below each input polygon (default 9)");
   app_.add_option("--tolerance", tolerance_,
                   "stop when unconverged power / emitted power falls below this (default 1e-4)");
   app_.add_option("--max-iterations", max_iterations_,
-                  "cap on sweeps (default 1000) or progressive shots (default 100 per element)");
+                  "cap on sweeps (default 1000), progressive shots (default 100 per element) or "
+                  "hierarchical iterations (default 100)");
   app_.add_option("--threads", threads_, "worker threads (default: all)");
   app_.add_option("--image", images_, "image file(s): .exr (linear radiance) or .png (sRGB)");
   app_.add_option("--width", width_, "image width in pixels (default 512)");
@@ -172,7 +187,9 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
       {"method", method_},           {"backend", backend_},
       {"form_factor", form_factor_}, {"visibility_rays", visibility_rays_},
       {"receiver_samples", receiver_samples_}, {"max_edge", max_edge_},
-      {"tolerance", tolerance_},     {"max_iterations", max_iterations_}};
+      {"tolerance", tolerance_},     {"max_iterations", max_iterations_},
+      {"eps", eps_},                 {"min_area", min_area_},
+      {"max_depth", max_depth_}};
   for (const auto& [key, value] : flags) {
     if (app_.count(flag_of(key))) apply_setting(key, value, flag_of(key), options);
   }
@@ -183,6 +200,9 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
     throw InputError("--method", std::string(to_string(options.solve.method)) +
                                      " is a CPU method; use jacobi or progressive with "
                                      "--backend opencl");
+  }
+  if (options.solve.backend == Backend::opencl && options.solve.method == Method::hierarchical) {
+    throw InputError("--method", "hierarchical runs on the CPU in this version; use --backend cpu");
   }
   if (app_.count("--device") && options.solve.backend != Backend::opencl) {
     throw InputError("--device", "selects an OpenCL device: add --backend opencl");

@@ -13,12 +13,15 @@ const char* to_string(Method method) {
       return "progressive";
     case Method::direct:
       return "direct";
+    case Method::hierarchical:
+      return "hierarchical";
   }
   return "?";
 }
 
 bool parse_method(const std::string& name, Method* method) {
-  for (Method m : {Method::jacobi, Method::gauss_seidel, Method::progressive, Method::direct}) {
+  for (Method m : {Method::jacobi, Method::gauss_seidel, Method::progressive, Method::direct,
+                   Method::hierarchical}) {
     if (name == to_string(m)) {
       *method = m;
       return true;

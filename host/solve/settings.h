@@ -9,7 +9,7 @@
 
 namespace radiosity {
 
-enum class Method { jacobi, gauss_seidel, progressive, direct };
+enum class Method { jacobi, gauss_seidel, progressive, direct, hierarchical };
 enum class Backend { cpu, opencl };
 
 const char* to_string(Method method);
@@ -27,12 +27,39 @@ constexpr int kDefaultMaxShotsPerElement = 100;
 // The direct dense solve is O(n^3): a check for small scenes, refused above this size.
 constexpr int kMaxDirectElements = 6000;
 
+// Hierarchical radiosity (HSA91). The thresholds are scale-free: they keep their meaning when a
+// scene's units or light are scaled, so the thesis's values (depth 9, eps 0.0003 and minimum
+// area 0.0002 in its unit box, whose light is not given) become fractions of the scene's own
+// power and area.
+// A link is refined while the power it carries, B_s F A_r, exceeds this fraction of the total
+// emitted power sum(A E) (both summed over the channels).
+constexpr double kDefaultRefineEpsilon = 1e-4;
+// Partly occluded links are refined down to this fraction of the refine epsilon (thesis Alg. 6:
+// BFA_EPSILON below BFA_MAX): shadow edges get finer elements than smooth light, yet links that
+// carry next to nothing are not refined for their shadows.
+constexpr double kShadowEpsilonFraction = 1.0 / 16.0;
+// No element is made smaller than this fraction of the scene's total area.
+constexpr double kDefaultMinAreaFraction = 1e-5;
+// Levels below a root polygon (the thesis's 9: up to 4^9 leaves per root).
+constexpr int kDefaultMaxDepth = 9;
+// The deepest --max-depth accepted: 4^15 leaves per root are far beyond any memory.
+constexpr int kMaxDepthLimit = 15;
+// Iterations (refine, gather, push/pull) when the user gives no cap.
+constexpr int kDefaultMaxHierarchicalIterations = 100;
+
+struct HierarchicalSettings {
+  double eps = kDefaultRefineEpsilon;         // fraction of the emitted power
+  double min_area = kDefaultMinAreaFraction;  // fraction of the total area
+  int max_depth = kDefaultMaxDepth;
+};
+
 struct SolveSettings {
   Method method = Method::jacobi;
   Backend backend = Backend::cpu;
   std::string device;  // OpenCL device: index or name part; empty: RADIOSITY_DEVICE or default
   FormFactorSettings form_factor;
   int visibility_rays = kDefaultVisibilityRays;  // 0: no occlusion test
+  HierarchicalSettings hierarchical;
   double tolerance = kDefaultTolerance;
   int max_iterations = 0;  // 0: the method's default cap
   int threads = 0;         // 0: every hardware thread

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "mesh/mesh.h"
+
 namespace radiosity {
 
 // An effect the scene did not call for, so the solver left it out, and why.
@@ -22,6 +24,37 @@ struct Solution {
   long long links = 0;    // interacting element pairs (non-zero form factors)
   std::map<std::string, double> timings_s;
   std::vector<SkippedEffect> skipped;
+};
+
+// One iteration of hierarchical radiosity: refine (until no link wants it), gather, push/pull.
+struct IterationStats {
+  long long links_added = 0;  // links made by refinement (kept after their visibility test)
+  long long links = 0;        // links after refinement
+  long long leaves = 0;
+  int refine_rounds = 0;  // passes over the new links until none was refined
+  double residual = 0.0;  // change of B, as Solution::residual
+  // Wall-clock seconds per phase. refine: oracle decisions, splitting nodes, moving links;
+  // form_factors: making the new links and their F; visibility: their rays.
+  double refine_s = 0.0;
+  double form_factors_s = 0.0;
+  double visibility_s = 0.0;
+  double gather_s = 0.0;
+  double push_pull_s = 0.0;
+};
+
+struct HierarchyStats {
+  long long nodes = 0;
+  long long leaves = 0;
+  int depth = 0;  // the deepest level reached (roots are level 0)
+  long long initial_links = 0;
+  std::vector<IterationStats> iterations;
+};
+
+// Hierarchical radiosity makes its own elements: the leaves, with B in solution.radiosity.
+struct HierarchicalResult {
+  Mesh leaves;
+  Solution solution;
+  HierarchyStats stats;
 };
 
 }  // namespace radiosity

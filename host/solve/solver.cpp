@@ -3,8 +3,12 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 
+#include "mesh/hierarchy.h"
 #include "scene/input_error.h"
+#include "solve/cpu/hierarchical.h"
 #include "solve/cpu/methods.h"
 #include "solve/opencl/opencl_solver.h"
 #include "visibility/bvh.h"
@@ -17,6 +21,32 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The BVH for occlusion tests, or null (with the reason in `skipped`) when none is needed.
+std::unique_ptr<PolygonBvh> occlusion_bvh(const Scene& scene, const SolveSettings& settings,
+                                          std::vector<SkippedEffect>& skipped) {
+  if (settings.visibility_rays == 0) {
+    skipped.push_back({"visibility", "--visibility-rays 0: no occlusion test"});
+    return nullptr;
+  }
+  if (!polygons_can_occlude(scene)) {
+    skipped.push_back({"visibility", "no polygon can hide one from another (convex enclosure)"});
+    return nullptr;
+  }
+  return std::make_unique<PolygonBvh>(scene.polygons);
+}
+
+// Why B = E exactly, when no light can be carried or no surface carries it.
+std::optional<SkippedEffect> no_interreflection(const Scene& scene) {
+  bool reflects = false, emits = false;
+  for (const Polygon& p : scene.polygons) {
+    const Material& m = scene.material_of(p);
+    reflects |= m.reflectance.x > 0.0 || m.reflectance.y > 0.0 || m.reflectance.z > 0.0;
+    emits |= m.emits();
+  }
+  if (reflects && emits) return std::nullopt;
+  return SkippedEffect{"interreflection", emits ? "every reflectance is zero" : "nothing emits"};
+}
+
 }  // namespace
 
 Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settings,
@@ -27,6 +57,9 @@ Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settin
                                              " method runs on the CPU only; use jacobi or "
                                              "progressive on OpenCL");
   }
+  if (settings.method == Method::hierarchical) {
+    throw std::logic_error("hierarchical radiosity makes its own elements: use solve_hierarchical");
+  }
   if (settings.method == Method::direct && mesh.elements.size() > kMaxDirectElements) {
     throw InputError("--method direct",
                      "the direct solve is for checks on small scenes: " +
@@ -34,29 +67,15 @@ Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settin
                          std::to_string(kMaxDirectElements) + "; use jacobi or gauss-seidel");
   }
   std::vector<SkippedEffect> skipped;
-  std::unique_ptr<PolygonBvh> bvh;
+  const std::unique_ptr<PolygonBvh> bvh = occlusion_bvh(scene, settings, skipped);
   std::unique_ptr<ElementVisibility> visibility;
-  if (settings.visibility_rays == 0) {
-    skipped.push_back({"visibility", "--visibility-rays 0: no occlusion test"});
-  } else if (!polygons_can_occlude(scene)) {
-    skipped.push_back({"visibility", "no polygon can hide one from another (convex enclosure)"});
-  } else {
-    bvh = std::make_unique<PolygonBvh>(scene.polygons);
-    visibility = std::make_unique<ElementVisibility>(mesh, *bvh, settings.visibility_rays);
-  }
-  bool reflects = false, emits = false;
-  for (const Polygon& p : scene.polygons) {
-    const Material& m = scene.material_of(p);
-    reflects |= m.reflectance.x > 0.0 || m.reflectance.y > 0.0 || m.reflectance.z > 0.0;
-    emits |= m.emits();
-  }
+  if (bvh) visibility = std::make_unique<ElementVisibility>(mesh, *bvh, settings.visibility_rays);
 
   const RadiosityProblem problem(scene, mesh, settings.form_factor, visibility.get());
   const auto start = std::chrono::steady_clock::now();
   Solution solution;
-  if (!reflects || !emits) {
-    // B = E exactly: no light to carry, or no surface to carry it.
-    skipped.push_back({"interreflection", emits ? "every reflectance is zero" : "nothing emits"});
+  if (const std::optional<SkippedEffect> no_light = no_interreflection(scene)) {
+    skipped.push_back(*no_light);
     solution.radiosity = problem.emission;
     solution.converged = true;
   } else if (settings.backend == Backend::opencl) {
@@ -82,6 +101,27 @@ Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settin
   }
   solution.skipped = std::move(skipped);
   return solution;
+}
+
+HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& settings) {
+  if (settings.backend != Backend::cpu) {
+    throw InputError("--backend opencl", "hierarchical runs on the CPU in this version");
+  }
+  std::vector<SkippedEffect> skipped;
+  const std::unique_ptr<PolygonBvh> bvh = occlusion_bvh(scene, settings, skipped);
+  HierarchicalResult result;
+  if (const std::optional<SkippedEffect> no_light = no_interreflection(scene)) {
+    skipped.push_back(*no_light);
+    const Hierarchy roots(scene);
+    result.leaves = leaf_mesh(roots);
+    result.solution.radiosity = leaf_radiosity(roots);
+    result.solution.converged = true;
+    result.stats.nodes = result.stats.leaves = static_cast<long long>(roots.size());
+  } else {
+    result = solve_hierarchical_cpu(scene, bvh.get(), settings);
+  }
+  result.solution.skipped = std::move(skipped);
+  return result;
 }
 
 }  // namespace radiosity

@@ -15,4 +15,8 @@ namespace radiosity {
 Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settings,
                ClRuntime* runtime = nullptr);
 
+// Method::hierarchical: makes its own elements from the scene's polygons (the leaves of the
+// refined quadtrees) and solves on them. CPU only in this version (InputError otherwise).
+HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& settings);
+
 }  // namespace radiosity

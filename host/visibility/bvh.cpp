@@ -211,6 +211,14 @@ bool PolygonBvh::occluded(const glm::dvec3& a, const glm::dvec3& b, int skip_a, 
   return false;
 }
 
+bool PolygonBvh::occluded_by_any(const glm::dvec3& a, const glm::dvec3& b, const int* polygons,
+                                 int count) const {
+  for (int i = 0; i < count; ++i) {
+    if (intersect(polygons[i], a, b - a, kSegmentEndMargin, 1.0 - kSegmentEndMargin)) return true;
+  }
+  return false;
+}
+
 PolygonBvh::Hit PolygonBvh::closest(const glm::dvec3& origin, const glm::dvec3& direction,
                                     double t_min, double t_max, int skip) const {
   Hit hit;

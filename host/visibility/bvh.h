@@ -24,6 +24,10 @@ class PolygonBvh {
   // True when the segment from a to b, less a relative margin at both ends, crosses a polygon
   // other than skip_a and skip_b (the polygons the end points lie on; -1 skips none).
   bool occluded(const glm::dvec3& a, const glm::dvec3& b, int skip_a, int skip_b) const;
+  // The same test against the listed polygons only: occluded() when they hold every polygon
+  // other than skip_a and skip_b that the segment can cross (a caller's culled candidates).
+  bool occluded_by_any(const glm::dvec3& a, const glm::dvec3& b, const int* polygons,
+                       int count) const;
 
   struct Hit {
     int polygon = -1;  // -1: nothing hit

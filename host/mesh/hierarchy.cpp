@@ -1,0 +1,119 @@
+// Hierarchy: the quadtrees of hierarchical radiosity, nodes in flat arrays, links per receiver.
+#include "mesh/hierarchy.h"
+
+#include <algorithm>
+
+#include "mesh/hierarchy_geometry.h"
+#include "mesh/polygon_geometry.h"
+
+namespace radiosity {
+
+Hierarchy::Hierarchy(const Scene& scene) {
+  for (size_t s = 0; s < scene.polygons.size(); ++s) {
+    const Polygon& polygon = scene.polygons[s];
+    const Material& material = scene.material_of(polygon);
+    // Nodes lie in the polygon's plane (validation lets measured polygons warp a little), so
+    // their corners and their normal agree, as the uniform mesh's elements do.
+    const std::vector<glm::dvec3> v = projected_onto_plane(polygon.vertices);
+    const glm::dvec3 plane_normal = polygon_normal(v);
+    const int root_surface = static_cast<int>(s);
+    if (v.size() <= 4) {
+      append(v.data(), static_cast<int>(v.size()), -1, root_surface, plane_normal,
+             material.reflectance, material.emission, material.emission, 0);
+      continue;
+    }
+    for (size_t k = 1; k + 1 < v.size(); ++k) {
+      const glm::dvec3 fan[3] = {v[0], v[k], v[k + 1]};
+      append(fan, 3, -1, root_surface, plane_normal, material.reflectance, material.emission,
+             material.emission, 0);
+    }
+  }
+  root_count = static_cast<int>(size());
+}
+
+void Hierarchy::append(const glm::dvec3* node_corners, int count, int parent_node, int root_surface,
+                       glm::dvec3 node_normal, glm::dvec3 rho, glm::dvec3 e, glm::dvec3 b,
+                       int node_level) {
+  std::array<glm::dvec3, 4> c{};
+  for (int k = 0; k < count; ++k) c[k] = node_corners[k];
+  corners.push_back(c);
+  corner_count.push_back(count);
+  normal.push_back(node_normal);
+  centroid.push_back(hr_centroid(c.data(), count));
+  area.push_back(hr_area(c.data(), count));
+  reflectance.push_back(rho);
+  emission.push_back(e);
+  radiosity.push_back(b);
+  gathered.push_back(glm::dvec3(0.0));
+  parent.push_back(parent_node);
+  first_child.push_back(-1);
+  level.push_back(node_level);
+  surface.push_back(root_surface);
+  links.emplace_back();
+}
+
+void Hierarchy::reserve(size_t count) {
+  if (count <= area.capacity()) return;
+  const size_t capacity = std::max(count, 2 * area.capacity());
+  corners.reserve(capacity);
+  corner_count.reserve(capacity);
+  normal.reserve(capacity);
+  centroid.reserve(capacity);
+  area.reserve(capacity);
+  reflectance.reserve(capacity);
+  emission.reserve(capacity);
+  radiosity.reserve(capacity);
+  gathered.reserve(capacity);
+  parent.reserve(capacity);
+  first_child.reserve(capacity);
+  level.reserve(capacity);
+  surface.reserve(capacity);
+  links.reserve(capacity);
+}
+
+void Hierarchy::split(int node) {
+  const int first = static_cast<int>(size());
+  const int count = corner_count[node];
+  const std::array<glm::dvec3, 4> parent_corners = corners[node];
+  for (int child = 0; child < HR_CHILD_COUNT; ++child) {
+    glm::dvec3 child_corners[4] = {};
+    hr_child_corners(parent_corners.data(), count, child, child_corners);
+    append(child_corners, count, node, surface[node], normal[node], reflectance[node],
+           emission[node], radiosity[node], level[node] + 1);
+  }
+  first_child[node] = first;
+}
+
+Mesh leaf_mesh(const Hierarchy& hierarchy) {
+  Mesh mesh;
+  const size_t leaves = static_cast<size_t>(
+      std::count(hierarchy.first_child.begin(), hierarchy.first_child.end(), -1));
+  mesh.elements.reserve(leaves);
+  mesh.vertices.reserve(4 * leaves);
+  for (size_t n = 0; n < hierarchy.size(); ++n) {
+    const int node = static_cast<int>(n);
+    if (!hierarchy.is_leaf(node)) continue;
+    Element e;
+    e.surface = hierarchy.surface[node];
+    e.corner_count = hierarchy.corner_count[node];
+    for (int k = 0; k < e.corner_count; ++k) {
+      e.corners[k] = static_cast<int>(mesh.vertices.size());
+      mesh.vertices.push_back(hierarchy.corners[node][k]);
+    }
+    e.centroid = hierarchy.centroid[node];
+    e.normal = hierarchy.normal[node];
+    e.area = hierarchy.area[node];
+    mesh.elements.push_back(e);
+  }
+  return mesh;
+}
+
+std::vector<glm::dvec3> leaf_radiosity(const Hierarchy& hierarchy) {
+  std::vector<glm::dvec3> b;
+  for (size_t n = 0; n < hierarchy.size(); ++n) {
+    if (hierarchy.is_leaf(static_cast<int>(n))) b.push_back(hierarchy.radiosity[n]);
+  }
+  return b;
+}
+
+}  // namespace radiosity

@@ -1,0 +1,68 @@
+// Hierarchy: the quadtrees of hierarchical radiosity, nodes in flat arrays, links per receiver.
+#pragma once
+
+#include <array>
+#include <glm/vec3.hpp>
+#include <vector>
+
+#include "mesh/mesh.h"
+#include "scene/scene.h"
+
+namespace radiosity {
+
+// A gather link: its receiver (the node whose list holds it) gathers B of `sender` through it.
+struct HierarchyLink {
+  int sender = 0;
+  float visibility = 1.0f;   // unoccluded fraction of the rays, a multiple of 1 / rays
+  double form_factor = 0.0;  // F from the receiver to the sender, without occlusion
+};
+
+// Nodes in structure-of-arrays vectors indexed by node id, as a device would hold them. The
+// roots come first: one per input triangle or quad, one per fan triangle of an n-gon (from its
+// first vertex). A node's four children are contiguous and come after it, so a pass in id order
+// meets every parent before its children.
+struct Hierarchy {
+  explicit Hierarchy(const Scene& scene);
+
+  size_t size() const { return area.size(); }
+  bool is_leaf(int node) const { return first_child[node] < 0; }
+  // Room for `count` nodes, growing geometrically, so a round of splits moves the arrays at
+  // most once.
+  void reserve(size_t count);
+  // Appends the four children of leaf `node` (cut at the edge midpoints, mesh/hierarchy_geometry.h)
+  // with its material, its radiosity as their first estimate and no links.
+  void split(int node);
+
+  int root_count = 0;
+  // Geometry.
+  std::vector<std::array<glm::dvec3, 4>> corners;  // counter-clockwise about the normal
+  std::vector<int> corner_count;                   // 3 or 4
+  std::vector<glm::dvec3> normal;                  // the plane normal of the root polygon
+  std::vector<glm::dvec3> centroid;
+  std::vector<double> area;
+  // Material and radiosity, per RGB channel.
+  std::vector<glm::dvec3> reflectance;
+  std::vector<glm::dvec3> emission;
+  std::vector<glm::dvec3> radiosity;  // B: at a leaf E + gathered from above, else the children's
+                                      // area-weighted mean
+  std::vector<glm::dvec3> gathered;   // Bg: rho * sum of F V B_s over the node's own links
+  // Tree.
+  std::vector<int> parent;       // -1 for a root
+  std::vector<int> first_child;  // -1 for a leaf
+  std::vector<int> level;        // 0 for a root
+  std::vector<int> surface;      // the input polygon of the root
+  // Gather links, per receiver node.
+  std::vector<std::vector<HierarchyLink>> links;
+
+ private:
+  // By value: the arguments may come from the arrays that grow.
+  void append(const glm::dvec3* node_corners, int count, int parent_node, int root_surface,
+              glm::dvec3 node_normal, glm::dvec3 rho, glm::dvec3 e, glm::dvec3 b, int node_level);
+};
+
+// The leaves as a mesh, in node order: one element per leaf, with its own copy of its corners.
+Mesh leaf_mesh(const Hierarchy& hierarchy);
+// B of the leaves in the order of leaf_mesh.
+std::vector<glm::dvec3> leaf_radiosity(const Hierarchy& hierarchy);
+
+}  // namespace radiosity

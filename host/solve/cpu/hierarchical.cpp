@@ -1,0 +1,566 @@
+// Hierarchical radiosity on the CPU (HSA91 with visibility): initial linking, then refine with
+// the BF oracle, gather and push/pull until B settles.
+#include "solve/cpu/hierarchical.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <limits>
+#include <memory>
+
+#include "mesh/hierarchy_geometry.h"
+#include "mesh/polygon_geometry.h"
+#include "solve/cpu/parallel_for.h"
+#include "solve/hierarchical_link.h"
+#include "solve/progress.h"
+#include "visibility/sampling.h"
+
+namespace radiosity {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Nodes per chunk that parallel_for hands out: few where a node may make many links (form
+// factors, rays), many where a node's work is a short loop.
+constexpr size_t kLinkingChunk = 8;
+constexpr size_t kLoopChunk = 256;
+
+// Occluder tests are widened by this fraction of the scene's bounding-box diagonal: a polygon
+// that comes this close to the region between two nodes is tested with rays. Far above
+// rounding, and above the slack by which the BVH grows polygons past their edges.
+constexpr double kShaftSlackFraction = 1e-6;
+
+// The BVH's traversal stack bound (median splits keep its depth below 64).
+constexpr int kBoxQueryStackSize = 64;
+
+// Rays of a link are tested against its culled candidate occluders when they are at most this
+// many, and through the whole BVH otherwise.
+constexpr int kMaxBlockers = 32;
+
+double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
+
+struct Box {
+  glm::dvec3 lower{std::numeric_limits<double>::infinity()};
+  glm::dvec3 upper{-std::numeric_limits<double>::infinity()};
+  void include(const glm::dvec3& p) {
+    lower = glm::min(lower, p);
+    upper = glm::max(upper, p);
+  }
+  bool overlaps(const glm::dvec3& other_lower, const glm::dvec3& other_upper) const {
+    return lower.x <= other_upper.x && other_lower.x <= upper.x && lower.y <= other_upper.y &&
+           other_lower.y <= upper.y && lower.z <= other_upper.z && other_lower.z <= upper.z;
+  }
+};
+
+// A polygon as a possible occluder: its bounding box and its plane, thick enough to hold a
+// warped polygon's vertices.
+struct Occluder {
+  Box box;
+  glm::dvec3 normal{0.0};
+  double offset = 0.0;  // dot(normal, x) on the plane
+  double thickness = 0.0;
+};
+
+// Form factors and visibility of links between the nodes of one hierarchy.
+class LinkEvaluator {
+ public:
+  LinkEvaluator(const Scene& scene, const Hierarchy& hierarchy, const PolygonBvh* bvh,
+                const SolveSettings& settings)
+      : h_(hierarchy),
+        bvh_(bvh),
+        kind_(static_cast<int>(settings.form_factor.kind)),
+        samples_(settings.form_factor.receiver_samples),
+        rays_(settings.visibility_rays) {
+    Box scene_box;
+    for (const Polygon& p : scene.polygons) {
+      for (const glm::dvec3& v : p.vertices) scene_box.include(v);
+    }
+    const double slack = kShaftSlackFraction * glm::length(scene_box.upper - scene_box.lower);
+    for (const Polygon& p : scene.polygons) {
+      Occluder o;
+      o.normal = polygon_normal(p.vertices);
+      o.offset = glm::dot(o.normal, polygon_centroid(p.vertices));
+      for (const glm::dvec3& v : p.vertices) {
+        o.box.include(v);
+        o.thickness = std::max(o.thickness, std::abs(glm::dot(o.normal, v) - o.offset));
+      }
+      o.box.lower -= slack;
+      o.box.upper += slack;
+      o.thickness += slack;
+      occluders_.push_back(o);
+    }
+    slack_ = slack;
+  }
+
+  // F from receiver to sender, unoccluded (hr_link_form_factor).
+  double form_factor(int receiver, int sender) const {
+    return hr_link_form_factor(h_.corners[receiver].data(), h_.corner_count[receiver],
+                               h_.normal[receiver], h_.centroid[receiver], h_.area[receiver],
+                               h_.corners[sender].data(), h_.corner_count[sender],
+                               h_.normal[sender], h_.centroid[sender], h_.area[sender], kind_,
+                               samples_);
+  }
+
+  // The unblocked fraction of the rays between stratified points of nodes a and b that count
+  // (hr_ray_counts; all of them when none does), the same for (a, b) and (b, a): side 0 of the
+  // pair is the lower id, the seed the unordered pair of ids.
+  float visibility(int a, int b) const {
+    if (!bvh_) return 1.0f;
+    const int low = std::min(a, b);
+    const int high = std::max(a, b);
+    std::array<int, kMaxBlockers> blockers;
+    const int count = possible_blockers(low, high, blockers);
+    if (count == 0) return 1.0f;
+    const double tolerance = HR_PLANE_TOLERANCE * std::sqrt(std::max(h_.area[low], h_.area[high]));
+    const vs_u64 seed = vs_pair_seed(static_cast<vs_u32>(low), static_cast<vs_u32>(high));
+    const vs_u32 n = static_cast<vs_u32>(rays_);
+    int unblocked = 0, counted = 0, unblocked_counted = 0;
+    for (vs_u32 k = 0; k < n; ++k) {
+      float u_low, v_low, u_high, v_high;
+      vs_sample_uv(seed, 0, k, n, &u_low, &v_low);
+      vs_sample_uv(seed, 1, k, n, &u_high, &v_high);
+      const glm::dvec3 from =
+          ff_point_on(h_.corners[low].data(), h_.corner_count[low], u_low, v_low);
+      const glm::dvec3 to =
+          ff_point_on(h_.corners[high].data(), h_.corner_count[high], u_high, v_high);
+      const bool open = !blocked(from, to, low, high, blockers, count);
+      unblocked += open;
+      if (hr_ray_counts(from, h_.normal[low], h_.centroid[low], to, h_.normal[high],
+                        h_.centroid[high], tolerance)) {
+        ++counted;
+        unblocked_counted += open;
+      }
+    }
+    return counted > 0 ? static_cast<float>(unblocked_counted) / static_cast<float>(counted)
+                       : static_cast<float>(unblocked) / static_cast<float>(rays_);
+  }
+
+ private:
+  // Whether the segment crosses a polygon other than those of nodes a and b, given the
+  // `count` candidates of possible_blockers (which it reorders).
+  bool blocked(const glm::dvec3& from, const glm::dvec3& to, int a, int b,
+               std::array<int, kMaxBlockers>& candidates, int count) const {
+    if (count > kMaxBlockers) return bvh_->occluded(from, to, h_.surface[a], h_.surface[b]);
+    for (int i = 0; i < count; ++i) {
+      if (bvh_->occluded_by_any(from, to, &candidates[i], 1)) {
+        // Neighbouring rays tend to hit the same polygon: it goes first.
+        std::swap(candidates[0], candidates[i]);
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // Lists in `out` the polygons other than the two nodes' own that may cross a segment between
+  // them, and returns their number (above kMaxBlockers: too many to list, test them all). Such
+  // a segment lies in the convex hull of the nodes' corners, so a polygon cannot cross it when
+  // it misses the hull's bounding box or when its plane has every corner on one side. Exact in
+  // that direction: rays find nothing in the polygons left out.
+  int possible_blockers(int a, int b, std::array<int, kMaxBlockers>& out) const {
+    std::array<glm::dvec3, 8> points;
+    int count = 0;
+    Box box;
+    for (int node : {a, b}) {
+      for (int k = 0; k < h_.corner_count[node]; ++k) {
+        points[count++] = h_.corners[node][k];
+        box.include(h_.corners[node][k]);
+      }
+    }
+    const auto separates = [&](const Occluder& o) {
+      int above = 0, below = 0;
+      for (int k = 0; k < count; ++k) {
+        const double height = glm::dot(o.normal, points[k]) - o.offset;
+        above += height > o.thickness;
+        below += height < -o.thickness;
+      }
+      return above == count || below == count;
+    };
+    const int skip_a = h_.surface[a];
+    const int skip_b = h_.surface[b];
+    const std::vector<BvhNode>& nodes = bvh_->nodes();
+    const std::vector<int>& order = bvh_->primitive_order();
+    int found = 0;
+    std::array<int, kBoxQueryStackSize> stack;
+    int depth = 0;
+    if (!nodes.empty()) stack[depth++] = 0;
+    while (depth > 0) {
+      const int index = stack[--depth];
+      const BvhNode& node = nodes[index];
+      if (!box.overlaps(node.lower - slack_, node.upper + slack_)) continue;
+      if (node.count == 0) {
+        stack[depth++] = node.first;
+        stack[depth++] = index + 1;
+        continue;
+      }
+      for (int i = node.first; i < node.first + node.count; ++i) {
+        const int p = order[i];
+        if (p == skip_a || p == skip_b) continue;
+        const Occluder& o = occluders_[p];
+        if (!box.overlaps(o.box.lower, o.box.upper) || separates(o)) continue;
+        if (found == kMaxBlockers) return kMaxBlockers + 1;
+        out[found++] = p;
+      }
+    }
+    return found;
+  }
+
+  const Hierarchy& h_;
+  const PolygonBvh* bvh_;
+  int kind_;
+  int samples_;
+  int rays_;
+  std::vector<Occluder> occluders_;
+  double slack_ = 0.0;
+};
+
+// The refinement thresholds in the scene's units.
+struct Thresholds {
+  double eps = 0.0;         // power B_s F A_r above which a link is refined
+  double shadow_eps = 0.0;  // the same for a partly occluded link
+  double min_area = 0.0;
+  int max_depth = 0;
+};
+
+// Refinement and linking. Every pass runs over receivers in parallel and writes only the lists
+// of its own receivers, and new nodes are numbered in a serial pass in id order, so the
+// hierarchy and its links are the same whatever the threads do.
+class Refiner {
+ public:
+  Refiner(Hierarchy& hierarchy, const LinkEvaluator& evaluator, const Thresholds& thresholds,
+          int threads)
+      : h_(hierarchy), evaluator_(evaluator), limits_(thresholds), threads_(threads) {}
+
+  // Links every pair of roots that can exchange light (F > 0) and see each other (V > 0).
+  // Returns the number of links.
+  long long link_roots() {
+    std::vector<int> roots(h_.root_count);
+    for (int r = 0; r < h_.root_count; ++r) roots[r] = r;
+    first_new_.assign(h_.size(), 0);
+    parallel_for(roots.size(), threads_, kLinkingChunk, [&](size_t begin, size_t end) {
+      for (size_t r = begin; r < end; ++r) {
+        for (int s = 0; s < h_.root_count; ++s) {
+          if (s != static_cast<int>(r)) add_link(h_.links[r], static_cast<int>(r), s);
+        }
+      }
+    });
+    return test_visibility(roots);
+  }
+
+  // Refines against the current B until no link wants it: each round decides the links not yet
+  // decided (all of them in the first round, then the ones the round before made), splits the
+  // nodes they ask for and replaces each refined link by the four links of the split side.
+  void refine(IterationStats& stats) {
+    const auto refine_start = Clock::now();
+    std::vector<int> pending;
+    for (size_t n = 0; n < h_.size(); ++n) {
+      if (!h_.links[n].empty()) pending.push_back(static_cast<int>(n));
+    }
+    first_new_.assign(h_.size(), 0);
+    pushes_down_.assign(h_.size(), 0);
+    expands_.assign(h_.size(), 0);
+    while (!pending.empty()) {
+      if (!decide(pending)) break;
+      ++stats.refine_rounds;
+      const std::vector<int> changed = split_and_collect(pending);
+
+      const auto form_factor_start = Clock::now();
+      relink(changed);
+      stats.form_factors_s += seconds_since(form_factor_start);
+
+      const auto visibility_start = Clock::now();
+      stats.links_added += test_visibility(changed);
+      stats.visibility_s += seconds_since(visibility_start);
+      for (int node : pending) pushes_down_[node] = expands_[node] = 0;
+      pending = changed;
+    }
+    stats.refine_s = seconds_since(refine_start) - stats.form_factors_s - stats.visibility_s;
+  }
+
+ private:
+  bool splittable(int node) const {
+    return !h_.is_leaf(node) ||
+           hr_may_split(h_.level[node], h_.area[node], limits_.max_depth, limits_.min_area);
+  }
+
+  int decision(int receiver, const HierarchyLink& link) const {
+    const int sender = link.sender;
+    return hr_refine(channel_sum(h_.radiosity[sender]), channel_sum(h_.emission[sender]) > 0.0,
+                     link.form_factor, link.visibility, h_.area[receiver], h_.area[sender],
+                     splittable(receiver), splittable(sender), limits_.eps, limits_.shadow_eps);
+  }
+
+  // Pass 1: the oracle on every undecided link of the pending receivers. Marks the leaves to
+  // split and the receivers whose lists change. Returns whether any link is refined.
+  bool decide(const std::vector<int>& pending) {
+    split_wanted_ = std::make_unique<std::atomic<unsigned char>[]>(h_.size());
+    std::atomic<long long> refined{0};
+    parallel_for(pending.size(), threads_, kLoopChunk, [&](size_t begin, size_t end) {
+      long long found = 0;
+      for (size_t i = begin; i < end; ++i) {
+        const int r = pending[i];
+        const std::vector<HierarchyLink>& links = h_.links[r];
+        for (size_t k = first_new_[r]; k < links.size(); ++k) {
+          const int d = decision(r, links[k]);
+          if (d == HR_SPLIT_RECEIVER) {
+            pushes_down_[r] = 1;
+            if (h_.is_leaf(r)) split_wanted_[r].store(1, std::memory_order_relaxed);
+          } else if (d == HR_SPLIT_SENDER) {
+            expands_[r] = 1;
+            if (h_.is_leaf(links[k].sender)) {
+              split_wanted_[links[k].sender].store(1, std::memory_order_relaxed);
+            }
+          }
+          found += d != HR_KEEP;
+        }
+      }
+      refined += found;
+    });
+    return refined > 0;
+  }
+
+  // Pass 2 (serial, in id order, so node ids do not depend on the threads): splits the marked
+  // leaves, and lists the receivers whose lists change: those with refined links and the
+  // children that inherit links from a refined parent.
+  std::vector<int> split_and_collect(const std::vector<int>& pending) {
+    const size_t before = h_.size();
+    size_t splits = 0;
+    for (size_t n = 0; n < before; ++n) splits += split_wanted_[n].load(std::memory_order_relaxed);
+    h_.reserve(before + HR_CHILD_COUNT * splits);
+    for (size_t n = 0; n < before; ++n) {
+      if (split_wanted_[n].load(std::memory_order_relaxed)) h_.split(static_cast<int>(n));
+    }
+    first_new_.resize(h_.size(), 0);
+    pushes_down_.resize(h_.size(), 0);
+    expands_.resize(h_.size(), 0);
+    listed_.resize(h_.size(), 0);
+    std::vector<int> changed;
+    const auto add = [&](int node) {
+      if (!listed_[node]) changed.push_back(node);
+      listed_[node] = 1;
+    };
+    for (int r : pending) {
+      if (pushes_down_[r] || expands_[r]) add(r);
+      if (pushes_down_[r]) {
+        for (int c = 0; c < HR_CHILD_COUNT; ++c) add(h_.first_child[r] + c);
+      }
+    }
+    for (int node : changed) listed_[node] = 0;
+    return changed;
+  }
+
+  // Appends the link receiver <- sender with its form factor when light can pass (F > 0); its
+  // visibility is tested later, by test_visibility.
+  void add_link(std::vector<HierarchyLink>& list, int receiver, int sender) const {
+    const double f = evaluator_.form_factor(receiver, sender);
+    if (f > 0.0) list.push_back({sender, 1.0f, f});
+  }
+
+  // Pass 3: new lists for the changed receivers, from the old ones (read only): the links kept,
+  // then those to the children of split senders, then those the parent pushes down to this
+  // child. The new ones start at first_new_.
+  void relink(const std::vector<int>& changed) {
+    std::vector<std::vector<HierarchyLink>> next(changed.size());
+    std::vector<size_t> kept(changed.size());
+    parallel_for(changed.size(), threads_, kLinkingChunk, [&](size_t begin, size_t end) {
+      std::vector<int> decisions;
+      for (size_t j = begin; j < end; ++j) {
+        const int r = changed[j];
+        const std::vector<HierarchyLink>& own = h_.links[r];
+        std::vector<HierarchyLink>& out = next[j];
+        out.reserve(own.size());
+        const size_t first = first_new_[r];
+        out.insert(out.end(), own.begin(), own.begin() + first);
+        decisions.clear();
+        for (size_t k = first; k < own.size(); ++k) {
+          decisions.push_back(decision(r, own[k]));
+          if (decisions.back() == HR_KEEP) out.push_back(own[k]);
+        }
+        kept[j] = out.size();
+        for (size_t k = first; k < own.size(); ++k) {
+          if (decisions[k - first] != HR_SPLIT_SENDER) continue;
+          const int children = h_.first_child[own[k].sender];
+          for (int c = 0; c < HR_CHILD_COUNT; ++c) add_link(out, r, children + c);
+        }
+        const int p = h_.parent[r];
+        if (p < 0 || !pushes_down_[p]) continue;
+        const std::vector<HierarchyLink>& inherited = h_.links[p];
+        for (size_t k = first_new_[p]; k < inherited.size(); ++k) {
+          if (decision(p, inherited[k]) == HR_SPLIT_RECEIVER) add_link(out, r, inherited[k].sender);
+        }
+      }
+    });
+    for (size_t j = 0; j < changed.size(); ++j) {
+      h_.links[changed[j]].swap(next[j]);
+      first_new_[changed[j]] = kept[j];
+    }
+  }
+
+  // Pass 4: rays for the new links of the given receivers; fully occluded links are dropped.
+  // Returns the number of new links kept.
+  long long test_visibility(const std::vector<int>& receivers) {
+    std::atomic<long long> added{0};
+    parallel_for(receivers.size(), threads_, kLinkingChunk, [&](size_t begin, size_t end) {
+      long long found = 0;
+      for (size_t j = begin; j < end; ++j) {
+        const int r = receivers[j];
+        std::vector<HierarchyLink>& links = h_.links[r];
+        size_t kept = first_new_[r];
+        for (size_t k = first_new_[r]; k < links.size(); ++k) {
+          HierarchyLink link = links[k];
+          link.visibility = evaluator_.visibility(r, link.sender);
+          if (link.visibility > 0.0f) links[kept++] = link;
+        }
+        found += static_cast<long long>(kept - first_new_[r]);
+        links.resize(kept);
+      }
+      added += found;
+    });
+    return added;
+  }
+
+  Hierarchy& h_;
+  const LinkEvaluator& evaluator_;
+  Thresholds limits_;
+  int threads_;
+  // Per node, for the current round: where the undecided links start, whether refined links
+  // push down to the children or expand to a sender's children, whether the node is to split.
+  std::vector<size_t> first_new_;
+  std::vector<unsigned char> pushes_down_;
+  std::vector<unsigned char> expands_;
+  std::vector<unsigned char> listed_;
+  std::unique_ptr<std::atomic<unsigned char>[]> split_wanted_;
+};
+
+long long link_count(const Hierarchy& h) {
+  long long count = 0;
+  for (const std::vector<HierarchyLink>& links : h.links) count += links.size();
+  return count;
+}
+
+long long leaf_count(const Hierarchy& h) {
+  long long count = 0;
+  for (int first : h.first_child) count += first < 0;
+  return count;
+}
+
+}  // namespace
+
+void gather(Hierarchy& h, int threads) {
+  parallel_for(h.size(), threads, kLoopChunk, [&](size_t begin, size_t end) {
+    for (size_t r = begin; r < end; ++r) {
+      glm::dvec3 sum(0.0);
+      for (const HierarchyLink& link : h.links[r]) {
+        sum += (link.form_factor * link.visibility) * h.radiosity[link.sender];
+      }
+      h.gathered[r] = h.reflectance[r] * sum;
+    }
+  });
+}
+
+double push_pull(Hierarchy& h) {
+  // Push: parents come before their children, so one pass in id order accumulates Bg down.
+  for (size_t n = 0; n < h.size(); ++n) {
+    if (h.parent[n] >= 0) h.gathered[n] += h.gathered[h.parent[n]];
+  }
+  // Pull: children come after their parents, so one pass in reverse order averages B up.
+  double change = 0.0;
+  for (size_t i = h.size(); i-- > 0;) {
+    const int first = h.first_child[i];
+    if (first < 0) {
+      const glm::dvec3 b = h.emission[i] + h.gathered[i];
+      change += h.area[i] * channel_sum(glm::abs(b - h.radiosity[i]));
+      h.radiosity[i] = b;
+      continue;
+    }
+    glm::dvec3 power(0.0);
+    double area = 0.0;
+    for (int c = first; c < first + HR_CHILD_COUNT; ++c) {
+      power += h.area[c] * h.radiosity[c];
+      area += h.area[c];
+    }
+    h.radiosity[i] = power / area;
+  }
+  return change;
+}
+
+HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* bvh,
+                                          const SolveSettings& settings) {
+  const auto start = Clock::now();
+  Hierarchy h(scene);
+  double emitted_power = 0.0, total_area = 0.0;
+  for (int r = 0; r < h.root_count; ++r) {
+    emitted_power += h.area[r] * channel_sum(h.emission[r]);
+    total_area += h.area[r];
+  }
+  const HierarchicalSettings& hs = settings.hierarchical;
+  Thresholds thresholds;
+  thresholds.eps = hs.eps * emitted_power;
+  thresholds.shadow_eps = thresholds.eps * kShadowEpsilonFraction;
+  thresholds.min_area = hs.min_area * total_area;
+  thresholds.max_depth = hs.max_depth;
+
+  const LinkEvaluator evaluator(scene, h, bvh, settings);
+  Refiner refiner(h, evaluator, thresholds, settings.threads);
+  HierarchicalResult result;
+  Solution& solution = result.solution;
+  HierarchyStats& stats = result.stats;
+  const auto linking_start = Clock::now();
+  stats.initial_links = refiner.link_roots();
+  solution.timings_s["initial_linking"] = seconds_since(linking_start);
+
+  const int max_iterations =
+      settings.max_iterations > 0 ? settings.max_iterations : kDefaultMaxHierarchicalIterations;
+  while (solution.iterations < max_iterations) {
+    IterationStats iteration;
+    refiner.refine(iteration);
+    const auto gather_start = Clock::now();
+    gather(h, settings.threads);
+    iteration.gather_s = seconds_since(gather_start);
+    const auto push_pull_start = Clock::now();
+    const double change = push_pull(h);
+    iteration.push_pull_s = seconds_since(push_pull_start);
+
+    iteration.residual = emitted_power > 0.0 ? change / emitted_power : 0.0;
+    iteration.links = link_count(h);
+    iteration.leaves = leaf_count(h);
+    stats.iterations.push_back(iteration);
+    ++solution.iterations;
+    solution.residual = iteration.residual;
+    report_progress(settings, "hierarchical", "iteration", solution.iterations, "residual",
+                    solution.residual);
+    if (solution.residual <= settings.tolerance) {
+      solution.converged = true;
+      break;
+    }
+  }
+
+  for (const char* phase : {"refine", "form_factors", "visibility", "gather", "push_pull"}) {
+    solution.timings_s[phase] = 0.0;
+  }
+  for (const IterationStats& it : stats.iterations) {
+    solution.timings_s["refine"] += it.refine_s;
+    solution.timings_s["form_factors"] += it.form_factors_s;
+    solution.timings_s["visibility"] += it.visibility_s;
+    solution.timings_s["gather"] += it.gather_s;
+    solution.timings_s["push_pull"] += it.push_pull_s;
+  }
+  stats.nodes = static_cast<long long>(h.size());
+  stats.leaves = leaf_count(h);
+  stats.depth = h.level.empty() ? 0 : *std::max_element(h.level.begin(), h.level.end());
+  solution.links = link_count(h);
+  result.leaves = leaf_mesh(h);
+  solution.radiosity = leaf_radiosity(h);
+  solution.timings_s["solve"] = seconds_since(start);
+  return result;
+}
+
+}  // namespace radiosity

@@ -1,0 +1,103 @@
+// Per-link formulas of hierarchical radiosity (the form factor of a link, the refinement
+// oracle), written once in the common subset of C++ and OpenCL C.
+//
+// The CPU solver (solve/cpu/hierarchical.cpp) and the kernels of a device version evaluate the
+// same expressions, so they decide the same refinements. The including code provides ff_real,
+// ff_vec3 and FF_FN (formfactor.h, which kernels receive first).
+#ifndef RADIOSITY_HIERARCHICAL_LINK_H
+#define RADIOSITY_HIERARCHICAL_LINK_H
+
+#ifndef __OPENCL_VERSION__
+#include "formfactor/formfactor.h"
+namespace radiosity {
+#endif
+
+// A corner closer than this fraction of the larger node's side (square root of its area) to the
+// other node's plane lies on that plane: corners on an edge two polygons share are rounded to
+// either side of it, and must not make the pair straddle.
+#define HR_PLANE_TOLERANCE ((ff_real)1e-6)
+
+// True when every corner of `a` lies in front of (or on) the plane through `point` with unit
+// normal `normal`, up to `tolerance`.
+FF_FN int hr_all_in_front(const ff_vec3* a, int a_count, ff_vec3 normal, ff_vec3 point,
+                          ff_real tolerance) {
+  for (int k = 0; k < a_count; ++k) {
+    if (dot(normal, a[k] - point) < -tolerance) return 0;
+  }
+  return 1;
+}
+
+// F from receiver node to sender node, without occlusion. The formula of `kind` at the
+// receiver's samples (ff_element_to_element) when each node lies wholly in front of the other.
+// When one straddles the other's plane, a one-point estimate is blind to the part it cannot
+// see (a receiver centroid behind the sender's plane gives 0 for a pair that exchanges light),
+// so the larger of two one-point estimates is taken: at the receiver, and at the sender turned
+// around by reciprocity (A_r F_rs = A_s F_sr). 0 for pairs that cannot exchange light at all.
+FF_FN ff_real hr_link_form_factor(const ff_vec3* r_corners, int r_count, ff_vec3 r_normal,
+                                  ff_vec3 r_centroid, ff_real r_area, const ff_vec3* s_corners,
+                                  int s_count, ff_vec3 s_normal, ff_vec3 s_centroid, ff_real s_area,
+                                  int kind, int samples) {
+  ff_real direct = ff_element_to_element(r_corners, r_count, r_normal, r_centroid, s_corners,
+                                         s_count, s_normal, s_centroid, s_area, kind, samples);
+  ff_real tolerance = HR_PLANE_TOLERANCE * sqrt(fmax(r_area, s_area));
+  if (hr_all_in_front(s_corners, s_count, r_normal, r_centroid, tolerance) &&
+      hr_all_in_front(r_corners, r_count, s_normal, s_centroid, tolerance)) {
+    return direct;
+  }
+  ff_real reverse = ff_element_to_element(s_corners, s_count, s_normal, s_centroid, r_corners,
+                                          r_count, r_normal, r_centroid, r_area, kind, samples);
+  return ff_clamp_unit(fmax(direct, reverse * s_area / r_area));
+}
+
+// Whether a visibility ray from x_a on node a to x_b on node b counts: each end lies in front of
+// (or on) the other node's plane. F already leaves out what lies behind a plane (the
+// horizon-clipped formula), so the rays estimate only how much of what faces is unblocked;
+// counting rays to the back of a straddling node, which the node's own solid blocks, would take
+// the horizon off twice.
+FF_FN int hr_ray_counts(ff_vec3 x_a, ff_vec3 n_a, ff_vec3 c_a, ff_vec3 x_b, ff_vec3 n_b,
+                        ff_vec3 c_b, ff_real tolerance) {
+  return dot(n_b, x_a - c_b) >= -tolerance && dot(n_a, x_b - c_a) >= -tolerance;
+}
+
+// Whether a leaf may be split: above the depth limit, and its children (a quarter of its area
+// on average) not below the smallest area allowed.
+FF_FN int hr_may_split(int level, ff_real area, int max_depth, ff_real min_area) {
+  return level < max_depth && area * (ff_real)0.25 >= min_area;
+}
+
+// Decisions of the refinement oracle.
+#define HR_KEEP 0
+#define HR_SPLIT_RECEIVER 1
+#define HR_SPLIT_SENDER 2
+
+// The BF oracle (HSA91; thesis Alg. 6 and 7): a link carries B_s F A_r of power before
+// occlusion (B_s the sender's radiosity summed over channels, F the link's unoccluded form
+// factor). It is refined when that exceeds `eps`, or `shadow_eps` (smaller) when it is partly
+// occluded: the rays then say how much arrives but not where, and only smaller nodes resolve the
+// shadow edge. The larger node is split (HSA91: the one that subtends the larger solid angle
+// seen from the other), except that a link from an emitter splits its receiver (the thesis's
+// oracle shader, 10.2.3): an emitter's B is nearly uniform and the analytic form factor takes
+// the whole emitter exactly from any receiver point, so only the receiver's side varies. The
+// other node is split when the chosen one may not be; *_splittable are 1 for a node that has
+// children or may get them (hr_may_split).
+FF_FN int hr_refine(ff_real sender_radiosity, int sender_emits, ff_real form_factor,
+                    ff_real visibility, ff_real receiver_area, ff_real sender_area,
+                    int receiver_splittable, int sender_splittable, ff_real eps,
+                    ff_real shadow_eps) {
+  ff_real power = sender_radiosity * form_factor * receiver_area;
+  if (power <= (visibility < (ff_real)1 ? shadow_eps : eps)) return HR_KEEP;
+  if (sender_emits || receiver_area >= sender_area) {
+    if (receiver_splittable) return HR_SPLIT_RECEIVER;
+    if (sender_splittable) return HR_SPLIT_SENDER;
+  } else {
+    if (sender_splittable) return HR_SPLIT_SENDER;
+    if (receiver_splittable) return HR_SPLIT_RECEIVER;
+  }
+  return HR_KEEP;
+}
+
+#ifndef __OPENCL_VERSION__
+}  // namespace radiosity
+#endif
+
+#endif  // RADIOSITY_HIERARCHICAL_LINK_H

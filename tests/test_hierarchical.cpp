@@ -1,0 +1,421 @@
+// Tests of hierarchical radiosity: quadtree geometry, the oracle, push/pull, convergence to the
+// fine-mesh solution, furnaces, link growth, shadow refinement, determinism and the CLI.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "mesh/hierarchy.h"
+#include "mesh/hierarchy_geometry.h"
+#include "mesh/mesh.h"
+#include "scene/input_error.h"
+#include "scene/scene.h"
+#include "scene/scene_file.h"
+#include "solve/cpu/hierarchical.h"
+#include "solve/hierarchical_link.h"
+#include "solve/settings.h"
+#include "solve/solution.h"
+#include "solve/solver.h"
+
+namespace radiosity {
+namespace {
+
+namespace fs = std::filesystem;
+
+Scene scene_file(const std::string& name) {
+  return load_obj(std::string(RADIOSITY_SCENES_DIR) + "/" + name);
+}
+
+SolveSettings hierarchical_settings(double eps, double min_area = kDefaultMinAreaFraction) {
+  SolveSettings settings;
+  settings.method = Method::hierarchical;
+  settings.tolerance = 1e-6;
+  settings.hierarchical.eps = eps;
+  settings.hierarchical.min_area = min_area;
+  return settings;
+}
+
+double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
+
+// sum A B over the elements, per channel.
+glm::dvec3 power_of(const Mesh& mesh, const std::vector<glm::dvec3>& b) {
+  glm::dvec3 sum(0.0);
+  for (size_t i = 0; i < mesh.elements.size(); ++i) sum += mesh.elements[i].area * b[i];
+  return sum;
+}
+
+bool contains(const Mesh& mesh, const Element& e, const glm::dvec3& point) {
+  const double tolerance = 1e-9 * std::sqrt(e.area);
+  for (int k = 0; k < e.corner_count; ++k) {
+    const glm::dvec3 a = mesh.corner(e, k);
+    const glm::dvec3 b = mesh.corner(e, (k + 1) % e.corner_count);
+    if (glm::dot(glm::cross(b - a, point - a), e.normal) < -tolerance * glm::length(b - a)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The relative L1 distance of a piecewise-constant solution from a reference on another mesh,
+// sampled at the reference's element centroids: sum A |B - B_ref| / sum A B_ref (channel sums).
+double l1_error(const Mesh& mesh, const std::vector<glm::dvec3>& b, const Mesh& reference,
+                const std::vector<glm::dvec3>& b_reference) {
+  double error = 0.0, total = 0.0;
+  for (size_t i = 0; i < reference.elements.size(); ++i) {
+    const Element& r = reference.elements[i];
+    size_t found = mesh.elements.size();
+    for (size_t j = 0; j < mesh.elements.size() && found == mesh.elements.size(); ++j) {
+      const Element& e = mesh.elements[j];
+      if (e.surface == r.surface && contains(mesh, e, r.centroid)) found = j;
+    }
+    EXPECT_LT(found, mesh.elements.size()) << "no leaf holds reference element " << i;
+    if (found == mesh.elements.size()) return INFINITY;
+    for (int c = 0; c < 3; ++c) error += r.area * std::abs(b[found][c] - b_reference[i][c]);
+    total += r.area * channel_sum(b_reference[i]);
+  }
+  return error / total;
+}
+
+TEST(HierarchyGeometry, ChildrenTileTheParent) {
+  const glm::dvec3 quad[4] = {{0, 0, 0}, {2, 0, 0}, {2.5, 1, 0}, {-0.5, 1.5, 0}};
+  const glm::dvec3 triangle[3] = {{0, 0, 0}, {3, 0, 1}, {1, 2, 0}};
+  for (int count : {3, 4}) {
+    const glm::dvec3* corners = count == 4 ? quad : triangle;
+    const double area = hr_area(corners, count);
+    double child_area = 0.0;
+    glm::dvec3 moment(0.0);
+    for (int child = 0; child < HR_CHILD_COUNT; ++child) {
+      glm::dvec3 c[4] = {};
+      hr_child_corners(corners, count, child, c);
+      const double a = hr_area(c, count);
+      child_area += a;
+      moment += a * hr_centroid(c, count);
+      // Same orientation as the parent.
+      const glm::dvec3 n = glm::cross(c[1] - c[0], c[2] - c[0]);
+      EXPECT_GT(glm::dot(n, glm::cross(corners[1] - corners[0], corners[2] - corners[0])), 0.0);
+    }
+    EXPECT_NEAR(child_area, area, 1e-12 * area) << count << " corners";
+    const glm::dvec3 centroid = hr_centroid(corners, count);
+    EXPECT_NEAR(glm::length(moment / child_area - centroid), 0.0, 1e-12) << count << " corners";
+  }
+  EXPECT_NEAR(hr_area(triangle, 3), 0.5 * glm::length(glm::cross(triangle[1], triangle[2])), 1e-12);
+}
+
+TEST(HierarchicalOracle, RefinesBySplittingTheRightSide) {
+  const double eps = 1.0, shadow_eps = 0.1;
+  // B F A = 0.5 <= eps: kept when fully visible, refined when partly occluded.
+  EXPECT_EQ(hr_refine(1.0, 0, 0.5, 1.0, 1.0, 1.0, 1, 1, eps, shadow_eps), HR_KEEP);
+  EXPECT_EQ(hr_refine(1.0, 0, 0.5, 0.5, 1.0, 1.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
+  EXPECT_EQ(hr_refine(1.0, 0, 0.05, 0.5, 1.0, 1.0, 1, 1, eps, shadow_eps), HR_KEEP);
+  // The larger side splits; a link from an emitter splits its receiver.
+  EXPECT_EQ(hr_refine(10.0, 0, 0.5, 1.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_SENDER);
+  EXPECT_EQ(hr_refine(10.0, 0, 0.5, 1.0, 4.0, 1.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
+  EXPECT_EQ(hr_refine(10.0, 1, 0.5, 1.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
+  // The other side when the chosen one may not split; neither at the limits.
+  EXPECT_EQ(hr_refine(10.0, 1, 0.5, 1.0, 1.0, 4.0, 0, 1, eps, shadow_eps), HR_SPLIT_SENDER);
+  EXPECT_EQ(hr_refine(10.0, 0, 0.5, 1.0, 1.0, 4.0, 0, 0, eps, shadow_eps), HR_KEEP);
+  EXPECT_TRUE(hr_may_split(0, 4.0, 9, 1.0));
+  EXPECT_FALSE(hr_may_split(0, 3.9, 9, 1.0));
+  EXPECT_FALSE(hr_may_split(9, 100.0, 9, 1.0));
+}
+
+TEST(HierarchicalPushPull, ConservesPowerAndPushesGatheredLightDown) {
+  Hierarchy h(scene_file("thesis-box.obj"));
+  // A few levels on some roots, unevenly.
+  h.split(0);
+  h.split(h.first_child[0] + 2);
+  h.split(h.first_child[h.first_child[0] + 2]);
+  h.split(3);
+  for (size_t n = 0; n < h.size(); ++n) {
+    h.gathered[n] = glm::dvec3(0.1 * (n % 5), 0.05 * (n % 3), 0.2);
+    h.radiosity[n] = glm::dvec3(0.3 * (n % 2));
+  }
+  const std::vector<glm::dvec3> gathered = h.gathered;
+  const std::vector<glm::dvec3> before = h.radiosity;
+  const double change = push_pull(h);
+
+  double expected_change = 0.0;
+  glm::dvec3 leaf_power(0.0), root_power(0.0);
+  for (size_t n = 0; n < h.size(); ++n) {
+    const int node = static_cast<int>(n);
+    if (node < h.root_count) root_power += h.area[n] * h.radiosity[n];
+    if (!h.is_leaf(node)) continue;
+    glm::dvec3 from_above(0.0);
+    for (int a = node; a >= 0; a = h.parent[a]) from_above += gathered[a];
+    const glm::dvec3 expected = h.emission[n] + from_above;
+    for (int c = 0; c < 3; ++c) ASSERT_NEAR(h.radiosity[n][c], expected[c], 1e-12) << n;
+    leaf_power += h.area[n] * h.radiosity[n];
+    expected_change += h.area[n] * channel_sum(glm::abs(h.radiosity[n] - before[n]));
+  }
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(leaf_power[c], root_power[c], 1e-12 * leaf_power[c]) << "channel " << c;
+  }
+  EXPECT_NEAR(change, expected_change, 1e-12 * expected_change);
+}
+
+TEST(HierarchicalPushPull, GatherSumsOverOwnLinks) {
+  Hierarchy h(scene_file("thesis-box.obj"));
+  h.radiosity[1] = glm::dvec3(2.0, 4.0, 6.0);
+  h.radiosity[2] = glm::dvec3(1.0);
+  h.links[0] = {{1, 0.5f, 0.25}, {2, 1.0f, 0.1}};
+  gather(h, 2);
+  const glm::dvec3 expected = h.reflectance[0] * (0.125 * h.radiosity[1] + 0.1 * h.radiosity[2]);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(h.gathered[0][c], expected[c], 1e-15);
+  EXPECT_EQ(h.gathered[1], glm::dvec3(0.0));
+}
+
+TEST(HierarchicalConvergence, ApproachesTheFineMeshSolutionAsEpsShrinks) {
+  // The thesis's box: its two lights hang off their walls and shadow them, so visibility is on.
+  const Scene scene = scene_file("thesis-box.obj");
+  const Mesh fine = build_mesh(scene, 1.0 / 16.0);
+  SolveSettings jacobi;
+  jacobi.method = Method::jacobi;
+  jacobi.tolerance = 1e-7;
+  const Solution reference = solve(scene, fine, jacobi);
+  ASSERT_TRUE(reference.converged);
+
+  std::vector<double> errors;
+  for (double eps : {1e-2, 1e-3, 1e-4}) {
+    const HierarchicalResult hr = solve_hierarchical(scene, hierarchical_settings(eps));
+    ASSERT_TRUE(hr.solution.converged) << eps;
+    errors.push_back(l1_error(hr.leaves, hr.solution.radiosity, fine, reference.radiosity));
+    std::printf("eps %g: %lld leaves, %lld links, L1 error %.4f\n", eps, hr.stats.leaves,
+                hr.solution.links, errors.back());
+  }
+  for (size_t i = 1; i < errors.size(); ++i) EXPECT_LT(errors[i], errors[i - 1]) << i;
+  EXPECT_LT(errors.back(), 0.5 * errors.front());
+  EXPECT_LT(errors.back(), 0.025);
+}
+
+TEST(HierarchicalFurnace, UniformEmissionGivesEOverOneMinusRho) {
+  // Six faces emitting E = 1 with rho = 0.5: B = E / (1 - rho) = 2 everywhere.
+  const Scene scene = scene_file("furnace-cube.obj");
+  const HierarchicalResult hr = solve_hierarchical(scene, hierarchical_settings(1e-4));
+  EXPECT_TRUE(hr.solution.converged);
+  EXPECT_GT(hr.stats.leaves, 6);
+  const glm::dvec3 power = power_of(hr.leaves, hr.solution.radiosity);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(power[c], 6.0 * 2.0, 0.01 * 12.0) << "channel " << c;
+  // A leaf also gathers through its ancestors' links, whose F was taken at their centroids, so
+  // its own row of factors sums to 1 only roughly.
+  for (const glm::dvec3& b : hr.solution.radiosity) ASSERT_NEAR(b.x, 2.0, 0.05);
+}
+
+TEST(HierarchicalFurnace, OneEmittingFaceConservesPower) {
+  // A closed box with only its first face lit: sum(A B) = sum(A E) / (1 - rho).
+  const Scene furnace = scene_file("furnace-cube.obj");
+  Scene scene;
+  scene.polygons = furnace.polygons;
+  scene.materials.push_back(Material{"wall", glm::dvec3(0.5), glm::dvec3(0.0)});
+  scene.materials.push_back(Material{"lamp", glm::dvec3(0.5), glm::dvec3(1.0, 2.0, 3.0)});
+  for (Polygon& p : scene.polygons) p.material = 0;
+  scene.polygons[0].material = 1;
+  const HierarchicalResult hr = solve_hierarchical(scene, hierarchical_settings(1e-4));
+  EXPECT_TRUE(hr.solution.converged);
+  const glm::dvec3 power = power_of(hr.leaves, hr.solution.radiosity);
+  const glm::dvec3 expected = glm::dvec3(1.0, 2.0, 3.0) / (1 - 0.5);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(power[c], expected[c], 0.01 * expected[c]) << "channel " << c;
+  }
+}
+
+TEST(HierarchicalLinks, GrowNoFasterThanTheLeaves) {
+  // At one eps, smaller minimum areas give more leaves. Links grow at most in proportion
+  // (HSA91: O(n) links for n leaves), not with the square as the pairs of a uniform mesh do:
+  // once eps rather than the minimum area stops refinement, new leaves come with few links.
+  const Scene scene = scene_file("thesis-box.obj");
+  std::vector<double> leaves, links;
+  for (double min_area : {1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5}) {
+    const HierarchicalResult hr = solve_hierarchical(scene, hierarchical_settings(1e-4, min_area));
+    leaves.push_back(static_cast<double>(hr.stats.leaves));
+    links.push_back(static_cast<double>(hr.solution.links));
+  }
+  // Least-squares fits: links = a leaves + b, and log links = k log leaves + c.
+  const auto fit = [](const std::vector<double>& x, const std::vector<double>& y) {
+    const double n = static_cast<double>(x.size());
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (size_t i = 0; i < x.size(); ++i) {
+      sx += x[i];
+      sy += y[i];
+      sxx += x[i] * x[i];
+      sxy += x[i] * y[i];
+    }
+    const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    return std::make_pair(slope, (sy - slope * sx) / n);
+  };
+  std::vector<double> log_leaves, log_links;
+  for (size_t i = 0; i < leaves.size(); ++i) {
+    log_leaves.push_back(std::log(leaves[i]));
+    log_links.push_back(std::log(links[i]));
+    std::printf("%8.0f leaves %8.0f links (%.1f per leaf)\n", leaves[i], links[i],
+                links[i] / leaves[i]);
+  }
+  const auto [a, b] = fit(leaves, links);
+  const double exponent = fit(log_leaves, log_links).first;
+  std::printf("fit: links = %.2f * leaves + %.0f; links ~ leaves^%.2f\n", a, b, exponent);
+  EXPECT_GT(leaves.back(), 50 * leaves.front());
+  EXPECT_LT(exponent, 1.0);
+  for (size_t i = 0; i < leaves.size(); ++i) {
+    EXPECT_LT(links[i] / leaves[i], 2.0 * links.front() / leaves.front()) << leaves[i];
+  }
+}
+
+TEST(HierarchicalVisibility, ShadowEdgesGetFinerLeaves) {
+  // occluder.obj: a 1 x 1 light 3 above the floor, a 1 x 1 occluder halfway. The umbra is
+  // |x|, |z| < 0.5 on the floor, the penumbra reaches out to 1.5, beyond is full light.
+  const Scene scene = scene_file("occluder.obj");
+  constexpr int kFloor = 0;
+  const auto mean_area = [&](const HierarchicalResult& hr, double from, double to) {
+    double area = 0.0;
+    int count = 0;
+    for (const Element& e : hr.leaves.elements) {
+      const double r = std::max(std::abs(e.centroid.x), std::abs(e.centroid.z));
+      if (e.surface == kFloor && r > from && r < to) {
+        area += e.area;
+        ++count;
+      }
+    }
+    EXPECT_GT(count, 0);
+    return area / count;
+  };
+  const HierarchicalResult shadowed = solve_hierarchical(scene, hierarchical_settings(1e-3));
+  const double penumbra = mean_area(shadowed, 0.6, 1.4);
+  const double lit = mean_area(shadowed, 1.6, 2.4);
+  std::printf("mean floor leaf: %.5f in the penumbra, %.5f in full light\n", penumbra, lit);
+  EXPECT_LT(penumbra, 0.25 * lit);
+
+  SolveSettings unoccluded_settings = hierarchical_settings(1e-3);
+  unoccluded_settings.visibility_rays = 0;
+  const HierarchicalResult unoccluded = solve_hierarchical(scene, unoccluded_settings);
+  // Without visibility the same region refines like its neighbours.
+  EXPECT_GT(mean_area(unoccluded, 0.6, 1.4), 2.0 * penumbra);
+  EXPECT_GT(shadowed.stats.leaves, unoccluded.stats.leaves);
+}
+
+TEST(HierarchicalDeterminism, RunsRepeatBitForBit) {
+  const Scene scene = scene_file("occluder.obj");
+  SolveSettings settings = hierarchical_settings(1e-3);
+  const HierarchicalResult first = solve_hierarchical(scene, settings);
+  const HierarchicalResult second = solve_hierarchical(scene, settings);
+  settings.threads = 1;
+  const HierarchicalResult one_thread = solve_hierarchical(scene, settings);
+  for (const HierarchicalResult* other : {&second, &one_thread}) {
+    ASSERT_EQ(first.leaves.elements.size(), other->leaves.elements.size());
+    EXPECT_EQ(first.solution.links, other->solution.links);
+    EXPECT_EQ(first.solution.iterations, other->solution.iterations);
+    for (size_t i = 0; i < first.leaves.elements.size(); ++i) {
+      ASSERT_EQ(first.leaves.elements[i].centroid, other->leaves.elements[i].centroid) << i;
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_EQ(first.solution.radiosity[i][c], other->solution.radiosity[i][c]) << i;
+      }
+    }
+  }
+}
+
+TEST(HierarchicalSolve, ReportsSkippedVisibilityAndStatistics) {
+  const HierarchicalResult convex =
+      solve_hierarchical(scene_file("furnace-cube.obj"), hierarchical_settings(1e-3));
+  ASSERT_EQ(convex.solution.skipped.size(), 1u);
+  EXPECT_EQ(convex.solution.skipped[0].effect, "visibility");
+
+  const HierarchicalResult hr =
+      solve_hierarchical(scene_file("occluder.obj"), hierarchical_settings(1e-3));
+  EXPECT_TRUE(hr.solution.skipped.empty());
+  EXPECT_EQ(hr.stats.leaves, static_cast<long long>(hr.leaves.elements.size()));
+  EXPECT_GT(hr.stats.nodes, hr.stats.leaves);
+  EXPECT_GT(hr.stats.depth, 0);
+  ASSERT_EQ(hr.stats.iterations.size(), static_cast<size_t>(hr.solution.iterations));
+  EXPECT_GT(hr.stats.iterations.front().links_added, 0);
+  EXPECT_EQ(hr.stats.iterations.back().links, hr.solution.links);
+  EXPECT_EQ(hr.stats.iterations.back().leaves, hr.stats.leaves);
+
+  SolveSettings opencl = hierarchical_settings(1e-3);
+  opencl.backend = Backend::opencl;
+  EXPECT_THROW(solve_hierarchical(scene_file("occluder.obj"), opencl), InputError);
+}
+
+class HierarchicalCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("radiosity_hierarchical_" +
+            std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // The exit code of the radiosity binary run with `args`; stderr goes to err.txt.
+  int run(const std::string& args) {
+    const std::string command = std::string(RADIOSITY_BINARY) + " " + args + " > " +
+                                (dir_ / "out.txt").string() + " 2> " + (dir_ / "err.txt").string() +
+                                " < /dev/null";
+    const int status = std::system(command.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::string read(const std::string& name) {
+    std::ifstream in(dir_ / name);
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(HierarchicalCli, WritesTheHierarchyToTheReport) {
+  const std::string scene = std::string(RADIOSITY_SCENES_DIR) + "/occluder.json";
+  ASSERT_EQ(run(scene + " --method hierarchical --eps 1e-3 --min-area 1e-4 --max-depth 6 " +
+                "--quiet --report " + (dir_ / "report.json").string() + " --elements " +
+                (dir_ / "elements.csv").string()),
+            0)
+      << read("err.txt");
+  const nlohmann::json report = nlohmann::json::parse(read("report.json"));
+  EXPECT_EQ(report.value("method", ""), "hierarchical");
+  for (const char* key : {"nodes", "leaves", "depth", "links", "per_iteration", "elements"}) {
+    EXPECT_TRUE(report.contains(key)) << key;
+  }
+  EXPECT_EQ(report.value("eps", 0.0), 1e-3);
+  EXPECT_EQ(report.value("min_area", 0.0), 1e-4);
+  EXPECT_EQ(report.value("max_depth", 0), 6);
+  EXPECT_LE(report.value("depth", 99), 6);
+  EXPECT_EQ(report.value("leaves", 0), report.value("elements", -1));
+  const nlohmann::json& iterations = report["per_iteration"];
+  ASSERT_TRUE(iterations.is_array());
+  ASSERT_EQ(iterations.size(), report.value("iterations", size_t{0}));
+  for (const char* key : {"links_added", "links", "leaves", "seconds"}) {
+    EXPECT_TRUE(iterations[0].contains(key)) << key;
+  }
+  for (const char* phase : {"refine", "form_factors", "visibility", "gather", "push_pull"}) {
+    EXPECT_TRUE(iterations[0]["seconds"].contains(phase)) << phase;
+    EXPECT_TRUE(report["timings_s"].contains(phase)) << phase;
+  }
+  std::istringstream rows(read("elements.csv"));
+  int lines = 0;
+  for (std::string line; std::getline(rows, line);) ++lines;
+  EXPECT_EQ(lines, report.value("leaves", 0) + 1);
+}
+
+TEST_F(HierarchicalCli, RefusesOpenClAndBadSettings) {
+  const std::string scene = std::string(RADIOSITY_SCENES_DIR) + "/occluder.json";
+  EXPECT_EQ(run(scene + " --method hierarchical --backend opencl"), 2);
+  EXPECT_NE(read("err.txt").find("hierarchical runs on the CPU in this version"), std::string::npos)
+      << read("err.txt");
+  EXPECT_EQ(run(scene + " --method hierarchical --eps -1"), 2);
+  EXPECT_NE(read("err.txt").find("--eps"), std::string::npos) << read("err.txt");
+  EXPECT_EQ(run(scene + " --method hierarchical --max-depth 99"), 2);
+  EXPECT_NE(read("err.txt").find("--max-depth"), std::string::npos) << read("err.txt");
+}
+
+}  // namespace
+}  // namespace radiosity
