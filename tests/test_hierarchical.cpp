@@ -1,6 +1,10 @@
 // Tests of hierarchical radiosity: quadtree geometry, the oracle, push/pull, convergence to the
 // fine-mesh solution, furnaces, link growth, shadow refinement, determinism and the CLI.
 #include <gtest/gtest.h>
+
+#if RADIOSITY_HAVE_IMAGES
+#include <OpenImageIO/imageio.h>
+#endif
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -415,7 +419,36 @@ TEST_F(HierarchicalCli, RefusesOpenClAndBadSettings) {
   EXPECT_NE(read("err.txt").find("--eps"), std::string::npos) << read("err.txt");
   EXPECT_EQ(run(scene + " --method hierarchical --max-depth 99"), 2);
   EXPECT_NE(read("err.txt").find("--max-depth"), std::string::npos) << read("err.txt");
+  EXPECT_EQ(run(scene + " --links-of 3 --image " + (dir_ / "links.png").string()), 2);
+  EXPECT_NE(read("err.txt").find("--links-of"), std::string::npos) << read("err.txt");
+  EXPECT_FALSE(fs::exists(dir_ / "links.png"));
 }
+
+#if RADIOSITY_HAVE_IMAGES
+// Thesis figure 3.10: one leaf's links drawn into the image change the pixels they cross.
+TEST_F(HierarchicalCli, DrawsTheLinksOfOneLeaf) {
+  const std::string scene = std::string(RADIOSITY_SCENES_DIR) + "/occluder.json";
+  const std::string common = scene + " --method hierarchical --eps 1e-2 --width 64 --height 48 " +
+                             "--quiet --image ";
+  ASSERT_EQ(run(common + (dir_ / "plain.exr").string()), 0) << read("err.txt");
+  ASSERT_EQ(run(common + (dir_ / "links.exr").string() + " --links-of 0"), 0) << read("err.txt");
+  ASSERT_EQ(run(common + (dir_ / "none.exr").string() + " --links-of 100000000"), 0);
+  EXPECT_NE(read("err.txt").find("only"), std::string::npos) << read("err.txt");
+  const auto pixels = [&](const char* name) {
+    const auto in = OIIO::ImageInput::open((dir_ / name).string());
+    EXPECT_TRUE(in) << name;
+    std::vector<float> values(64 * 48 * 3);
+    if (in) in->read_image(OIIO::TypeDesc::FLOAT, values.data());
+    return values;
+  };
+  const std::vector<float> plain = pixels("plain.exr");
+  const std::vector<float> links = pixels("links.exr");
+  int changed = 0;
+  for (size_t i = 0; i < plain.size(); ++i) changed += plain[i] != links[i];
+  EXPECT_GT(changed, 20) << "the links should cross many pixels";
+  EXPECT_EQ(plain, pixels("none.exr"));
+}
+#endif
 
 }  // namespace
 }  // namespace radiosity

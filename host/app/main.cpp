@@ -1,6 +1,7 @@
 // The `radiosity` command: load a scene, mesh it, solve, write images, elements and a report.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -102,6 +103,23 @@ void add_hierarchy_report(nlohmann::json& report, const HierarchicalSettings& se
   report["per_iteration"] = iterations;
 }
 
+// Links as lines twice as bright as the mean element, so they stand out without darkening the
+// automatic exposure: green where fully visible, red (nearly hidden) to yellow (nearly visible)
+// where partly.
+std::vector<ColoredSegment> link_lines(const std::vector<LinkSegment>& links,
+                                       const std::vector<glm::dvec3>& radiosity) {
+  double mean = 0.0;
+  for (const glm::dvec3& b : radiosity) mean += std::max({b.x, b.y, b.z}) / radiosity.size();
+  const double radiance = 2.0 * mean / 3.14159265358979323846;
+  std::vector<ColoredSegment> lines;
+  for (const LinkSegment& link : links) {
+    const glm::dvec3 colour =
+        link.visibility >= 1.0 ? glm::dvec3(0.0, 1.0, 0.0) : glm::dvec3(1.0, link.visibility, 0.0);
+    lines.push_back({link.receiver, link.sender, radiance * colour});
+  }
+  return lines;
+}
+
 // The per-kernel table of --profile: launches, device time, share of the total.
 void print_profile(KernelProfiler& profiler) {
   const double total = profiler.total_seconds();
@@ -165,11 +183,18 @@ int run(int argc, char** argv) {
   Solution solution;
   std::optional<double> max_edge;
   std::optional<HierarchyStats> hierarchy;
+  std::vector<LinkSegment> links_of_leaf;
   if (options.solve.method == Method::hierarchical) {
     HierarchicalResult result = solve_hierarchical(scene, options.solve);
     mesh = std::move(result.leaves);
     solution = std::move(result.solution);
     hierarchy = std::move(result.stats);
+    links_of_leaf = std::move(result.links_of_leaf);
+    const int leaf = options.solve.hierarchical.links_of;
+    if (leaf >= static_cast<int>(mesh.elements.size())) {
+      std::fprintf(stderr, "warning: --links-of %d: there are only %zu leaves; no links drawn\n",
+                   leaf, mesh.elements.size());
+    }
   } else {
     const auto mesh_start = Clock::now();
     max_edge = options.max_edge.value_or(default_max_edge(scene));
@@ -208,6 +233,7 @@ int run(int argc, char** argv) {
     render_options.flat = options.flat;
     render_options.wireframe = options.wireframe;
     render_options.supersample = options.supersample;
+    render_options.segments = link_lines(links_of_leaf, solution.radiosity);
     const Image image = render(mesh, solution.radiosity, render_options);
     for (const std::string& path : options.images) {
 #if RADIOSITY_HAVE_IMAGES
@@ -245,7 +271,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "error: out of memory; try a larger --max-edge\n");
+    std::fprintf(stderr,
+                 "error: out of memory; try a larger --max-edge (hierarchical: a larger --eps "
+                 "or --min-area)\n");
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

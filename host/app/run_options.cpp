@@ -123,6 +123,9 @@ CommandLine::CommandLine() : app_("radiosity: diffuse global illumination by the
                   "hierarchical: smallest element as a fraction of the total area (default 1e-5)");
   app_.add_option("--max-depth", max_depth_,
                   "hierarchical: levels below each input polygon (default 9)");
+  app_.add_option("--links-of", links_of_,
+                  "hierarchical: draw the links leaf N (its row in --elements) gathers through, "
+                  "green where fully visible, red to yellow where partly (thesis fig. 3.10)");
   app_.add_option("--tolerance", tolerance_,
                   "stop when unconverged power / emitted power falls below this (default 1e-4)");
   app_.add_option("--max-iterations", max_iterations_,
@@ -194,6 +197,13 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
     if (app_.count(flag_of(key))) apply_setting(key, value, flag_of(key), options);
   }
   options.solve.threads = threads_;
+  if (app_.count("--links-of")) {
+    if (options.solve.method != Method::hierarchical || images_.empty() || links_of_ < 0) {
+      throw InputError("--links-of", "draws a leaf's links into --image: it needs --method "
+                                     "hierarchical, an --image and a leaf number >= 0");
+    }
+    options.solve.hierarchical.links_of = links_of_;
+  }
   options.solve.device = device_;
   if (options.solve.backend == Backend::opencl && (options.solve.method == Method::gauss_seidel ||
                                                    options.solve.method == Method::direct)) {

@@ -50,6 +50,7 @@ class CommandLine {
   int visibility_rays_ = 0, receiver_samples_ = 0, max_iterations_ = 0, threads_ = 0;
   int max_depth_ = 0;
   double max_edge_ = 0.0, tolerance_ = 0.0, eps_ = 0.0, min_area_ = 0.0;
+  int links_of_ = -1;
   std::vector<std::string> images_;
   std::string report_, elements_;
   int width_ = 0, height_ = 0;

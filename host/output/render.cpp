@@ -478,6 +478,29 @@ void run_workers(int workers, const Body& body) {
   for (std::thread& thread : threads) thread.join();
 }
 
+// ---- Lines over the picture ----
+
+// Draws each segment one pixel wide (a DDA over the longer screen axis), after clipping it to
+// the part in front of the near plane.
+void draw_segments(const View& view, const std::vector<ColoredSegment>& segments, Image& image) {
+  for (const ColoredSegment& segment : segments) {
+    glm::dvec3 a = view.to_camera(segment.from), b = view.to_camera(segment.to);
+    if (a.z < view.near && b.z < view.near) continue;
+    if (a.z < view.near) a += (b - a) * ((view.near - a.z) / (b.z - a.z));
+    if (b.z < view.near) b += (a - b) * ((view.near - b.z) / (a.z - b.z));
+    const glm::dvec2 p = view.to_screen(a), q = view.to_screen(b);
+    const double length = std::max(std::abs(q.x - p.x), std::abs(q.y - p.y));
+    const int steps = static_cast<int>(std::min(std::ceil(length), 1e5));
+    for (int k = 0; k <= steps; ++k) {
+      const glm::dvec2 at = steps > 0 ? p + (q - p) * (double(k) / steps) : p;
+      const int x = static_cast<int>(std::floor(at.x)), y = static_cast<int>(std::floor(at.y));
+      if (x < 0 || y < 0 || x >= image.width || y >= image.height) continue;
+      float* pixel = &image.rgb[3 * (static_cast<std::size_t>(y) * image.width + x)];
+      for (int c = 0; c < 3; ++c) pixel[c] = static_cast<float>(segment.radiance[c]);
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<glm::dvec3> vertex_radiosity(const Mesh& mesh,
@@ -564,6 +587,10 @@ Image render(const Mesh& mesh, const std::vector<glm::dvec3>& element_radiosity,
       downsample(samples, supersample, image);
     }
   });
+  if (!options.segments.empty()) {
+    draw_segments(make_view(options.camera, options.width, options.height, view.near),
+                  options.segments, image);
+  }
   return image;
 }
 

@@ -16,6 +16,13 @@ struct Image {
   std::vector<float> rgb;  // 3 * width * height
 };
 
+// A line drawn over the picture, in front of everything (thesis figure 3.10: links).
+struct ColoredSegment {
+  glm::dvec3 from{0.0};
+  glm::dvec3 to{0.0};
+  glm::dvec3 radiance{0.0};  // the line's colour, in the image's units
+};
+
 struct RenderOptions {
   int width = 512;
   int height = 512;
@@ -23,6 +30,7 @@ struct RenderOptions {
   bool flat = false;       // flat: each element its own B; otherwise Gouraud from vertex B
   bool wireframe = false;  // overlay the element edges (thesis figure 7.3)
   int supersample = 3;     // samples per pixel along each axis, box-filtered
+  std::vector<ColoredSegment> segments;
 };
 
 // Radiosity per mesh vertex: the area-weighted mean of the elements that share its position and

@@ -51,6 +51,7 @@ struct HierarchicalSettings {
   double eps = kDefaultRefineEpsilon;         // fraction of the emitted power
   double min_area = kDefaultMinAreaFraction;  // fraction of the total area
   int max_depth = kDefaultMaxDepth;
+  int links_of = -1;  // a leaf (index in the elements file) whose links the result lists
 };
 
 struct SolveSettings {

@@ -51,10 +51,20 @@ struct HierarchyStats {
 };
 
 // Hierarchical radiosity makes its own elements: the leaves, with B in solution.radiosity.
+// A gather link drawn as a segment from the receiving node's centroid to the sender's.
+struct LinkSegment {
+  glm::dvec3 receiver{0.0};
+  glm::dvec3 sender{0.0};
+  double visibility = 1.0;
+};
+
 struct HierarchicalResult {
   Mesh leaves;
   Solution solution;
   HierarchyStats stats;
+  // The links one leaf gathers through (its own and its ancestors'), when
+  // HierarchicalSettings::links_of names a leaf.
+  std::vector<LinkSegment> links_of_leaf;
 };
 
 }  // namespace radiosity

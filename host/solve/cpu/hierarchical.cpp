@@ -492,6 +492,26 @@ double push_pull(Hierarchy& h) {
   return change;
 }
 
+namespace {
+
+// The links leaf number `leaf` (in node order, as leaf_mesh numbers them) gathers through: its
+// own and those of its ancestors. Empty when there is no such leaf.
+std::vector<LinkSegment> links_of_leaf(const Hierarchy& h, int leaf) {
+  std::vector<LinkSegment> segments;
+  int node = -1;
+  for (int n = 0, leaves = 0; n < static_cast<int>(h.size()) && node < 0; ++n) {
+    if (h.is_leaf(n) && leaves++ == leaf) node = n;
+  }
+  for (; node >= 0; node = h.parent[node]) {
+    for (const HierarchyLink& link : h.links[node]) {
+      segments.push_back({h.centroid[node], h.centroid[link.sender], link.visibility});
+    }
+  }
+  return segments;
+}
+
+}  // namespace
+
 HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* bvh,
                                           const SolveSettings& settings) {
   const auto start = Clock::now();
@@ -559,6 +579,7 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
   solution.links = link_count(h);
   result.leaves = leaf_mesh(h);
   solution.radiosity = leaf_radiosity(h);
+  result.links_of_leaf = links_of_leaf(h, hs.links_of);
   solution.timings_s["solve"] = seconds_since(start);
   return result;
 }
