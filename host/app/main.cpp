@@ -84,6 +84,7 @@ void add_hierarchy_report(nlohmann::json& report, const HierarchicalSettings& se
   report["depth"] = stats.depth;
   report["initial_links"] = stats.initial_links;
   report["eps"] = settings.eps;
+  report["shadow_eps"] = settings.shadow_eps;
   report["min_area"] = settings.min_area;
   report["max_depth"] = settings.max_depth;
   nlohmann::json iterations = nlohmann::json::array();

@@ -70,6 +70,11 @@ void apply_setting(const std::string& key, const json& value, const std::string&
     s.hierarchical.min_area = positive();
   } else if (key == "max_depth") {
     s.hierarchical.max_depth = integer(0, kMaxDepthLimit);
+  } else if (key == "shadow_eps") {
+    if (!value.is_number() || !(value.get<double>() >= 0.0 && value.get<double>() <= 1.0)) {
+      throw InputError(where, "must be a number from 0 to 1, got " + shown());
+    }
+    s.hierarchical.shadow_eps = value.get<double>();
   }
 }
 
@@ -123,6 +128,9 @@ CommandLine::CommandLine() : app_("radiosity: diffuse global illumination by the
                   "hierarchical: smallest element as a fraction of the total area (default 1e-5)");
   app_.add_option("--max-depth", max_depth_,
                   "hierarchical: levels below each input polygon (default 9)");
+  app_.add_option("--shadow-eps", shadow_eps_,
+                  "hierarchical: partly occluded links refine down to this fraction of --eps "
+                  "(default 1/16; 0: down to --min-area and --max-depth)");
   app_.add_option("--links-of", links_of_,
                   "hierarchical: draw the links leaf N (its row in --elements) gathers through, "
                   "green where fully visible, red to yellow where partly (thesis fig. 3.10)");
@@ -192,7 +200,7 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
       {"receiver_samples", receiver_samples_}, {"max_edge", max_edge_},
       {"tolerance", tolerance_},     {"max_iterations", max_iterations_},
       {"eps", eps_},                 {"min_area", min_area_},
-      {"max_depth", max_depth_}};
+      {"max_depth", max_depth_},     {"shadow_eps", shadow_eps_}};
   for (const auto& [key, value] : flags) {
     if (app_.count(flag_of(key))) apply_setting(key, value, flag_of(key), options);
   }

@@ -51,6 +51,7 @@ class CommandLine {
   int max_depth_ = 0;
   double max_edge_ = 0.0, tolerance_ = 0.0, eps_ = 0.0, min_area_ = 0.0;
   int links_of_ = -1;
+  double shadow_eps_ = 0.0;
   std::vector<std::string> images_;
   std::string report_, elements_;
   int width_ = 0, height_ = 0;

@@ -154,7 +154,8 @@ LoadedScene load_json_scene(const std::string& path) {
   if (root.contains("solver")) {
     source.only_keys(root["solver"], "solver",
                      {"method", "backend", "form_factor", "visibility_rays", "receiver_samples",
-                      "max_edge", "tolerance", "max_iterations", "eps", "min_area", "max_depth"});
+                      "max_edge", "tolerance", "max_iterations", "eps", "min_area", "max_depth",
+                      "shadow_eps"});
     loaded.solver = root["solver"];
     for (const auto& item : loaded.solver.items()) {
       loaded.solver_where[item.key()] = source.where(item.key());

@@ -36,7 +36,8 @@ constexpr int kMaxDirectElements = 6000;
 constexpr double kDefaultRefineEpsilon = 1e-4;
 // Partly occluded links are refined down to this fraction of the refine epsilon (thesis Alg. 6:
 // BFA_EPSILON below BFA_MAX): shadow edges get finer elements than smooth light, yet links that
-// carry next to nothing are not refined for their shadows.
+// carry next to nothing are not refined for their shadows. 0 (--shadow-eps 0) refines every
+// partly occluded link down to the limits (min area, max depth).
 constexpr double kShadowEpsilonFraction = 1.0 / 16.0;
 // No element is made smaller than this fraction of the scene's total area.
 constexpr double kDefaultMinAreaFraction = 1e-5;
@@ -50,6 +51,7 @@ constexpr int kDefaultMaxHierarchicalIterations = 100;
 struct HierarchicalSettings {
   double eps = kDefaultRefineEpsilon;         // fraction of the emitted power
   double min_area = kDefaultMinAreaFraction;  // fraction of the total area
+  double shadow_eps = kShadowEpsilonFraction;  // fraction of eps for partly occluded links
   int max_depth = kDefaultMaxDepth;
   int links_of = -1;  // a leaf (index in the elements file) whose links the result lists
 };

@@ -524,7 +524,7 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
   const HierarchicalSettings& hs = settings.hierarchical;
   Thresholds thresholds;
   thresholds.eps = hs.eps * emitted_power;
-  thresholds.shadow_eps = thresholds.eps * kShadowEpsilonFraction;
+  thresholds.shadow_eps = thresholds.eps * hs.shadow_eps;
   thresholds.min_area = hs.min_area * total_area;
   thresholds.max_depth = hs.max_depth;
 
