@@ -428,8 +428,8 @@ TEST_F(HierarchicalCli, RefusesOpenClAndBadSettings) {
 // Thesis figure 3.10: one leaf's links drawn into the image change the pixels they cross.
 TEST_F(HierarchicalCli, DrawsTheLinksOfOneLeaf) {
   const std::string scene = std::string(RADIOSITY_SCENES_DIR) + "/occluder.json";
-  const std::string common = scene + " --method hierarchical --eps 1e-2 --width 64 --height 48 " +
-                             "--quiet --image ";
+  const std::string common =
+      scene + " --method hierarchical --eps 1e-2 --width 64 --height 48 " + "--quiet --image ";
   ASSERT_EQ(run(common + (dir_ / "plain.exr").string()), 0) << read("err.txt");
   ASSERT_EQ(run(common + (dir_ / "links.exr").string() + " --links-of 0"), 0) << read("err.txt");
   ASSERT_EQ(run(common + (dir_ / "none.exr").string() + " --links-of 100000000"), 0);

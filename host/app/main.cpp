@@ -126,8 +126,8 @@ void print_profile(KernelProfiler& profiler) {
   const double total = profiler.total_seconds();
   std::fprintf(stderr, "%-20s %10s %12s %7s\n", "kernel", "launches", "device ms", "share");
   for (const auto& [name, t] : profiler.totals()) {
-    std::fprintf(stderr, "%-20s %10lld %12.3f %6.1f%%\n", name.c_str(), t.launches,
-                 t.seconds * 1e3, total > 0.0 ? 100.0 * t.seconds / total : 0.0);
+    std::fprintf(stderr, "%-20s %10lld %12.3f %6.1f%%\n", name.c_str(), t.launches, t.seconds * 1e3,
+                 total > 0.0 ? 100.0 * t.seconds / total : 0.0);
   }
 }
 
@@ -172,8 +172,8 @@ int run(int argc, char** argv) {
     runtime = std::make_unique<ClRuntime>(choose_device(options.solve.device));
     device = runtime->device().description();
   } else {
-    device = cpu_model_name() + ", " + std::to_string(thread_count(options.solve.threads)) +
-             " threads";
+    device =
+        cpu_model_name() + ", " + std::to_string(thread_count(options.solve.threads)) + " threads";
   }
   if (!options.quiet) std::fprintf(stderr, "device: %s\n", device.c_str());
 

@@ -28,7 +28,8 @@ void apply_setting(const std::string& key, const json& value, const std::string&
     return value.get<std::string>();
   };
   const auto integer = [&](long long low, long long high) {
-    if (!value.is_number_integer() || value.get<long long>() < low || value.get<long long>() > high) {
+    if (!value.is_number_integer() || value.get<long long>() < low ||
+        value.get<long long>() > high) {
       throw InputError(where, "must be a whole number from " + std::to_string(low) + " to " +
                                   std::to_string(high) + ", got " + shown());
     }
@@ -97,7 +98,8 @@ glm::dvec3 parse_vector(const std::string& flag, const std::string& text) {
 
 }  // namespace
 
-CommandLine::CommandLine() : app_("radiosity: diffuse global illumination by the radiosity method") {
+CommandLine::CommandLine()
+    : app_("radiosity: diffuse global illumination by the radiosity method") {
   app_.set_version_flag("--version", std::string("radiosity ") + RADIOSITY_VERSION);
   app_.add_option("scene", scene_path_, "Scene file: .obj (with its .mtl) or .json");
   app_.add_option("--method", method_,
@@ -152,8 +154,7 @@ CommandLine::CommandLine() : app_("radiosity: diffuse global illumination by the
   app_.add_option("--exposure", exposure_, "PNG exposure in stops over the automatic one");
   app_.add_option("--supersample", supersample_, "samples per pixel along each axis (default 3)");
   app_.add_option("--report", report_, "write a JSON report of the run");
-  app_.add_option("--elements", elements_,
-                  "write a CSV of the elements: surface,x,y,z,area,r,g,b");
+  app_.add_option("--elements", elements_, "write a CSV of the elements: surface,x,y,z,area,r,g,b");
   app_.add_flag("--quiet", quiet_, "no progress line and no summary");
 }
 
@@ -167,8 +168,9 @@ void CommandLine::check_outputs() const {
     }
   }
   if (!RADIOSITY_HAVE_IMAGES && !images_.empty()) {
-    throw InputError("--image", "this build has no image output: OpenImageIO was not found when "
-                                "it was built (install libopenimageio-dev and rebuild)");
+    throw InputError("--image",
+                     "this build has no image output: OpenImageIO was not found when "
+                     "it was built (install libopenimageio-dev and rebuild)");
   }
   for (const std::string& image : images_) {
     if (!is_image_path(image)) {
@@ -194,27 +196,33 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
     apply_setting(item.key(), item.value(),
                   loaded.solver_where.at(item.key()) + ": solver." + item.key(), options);
   }
-  const std::vector<std::pair<std::string, json>> flags = {
-      {"method", method_},           {"backend", backend_},
-      {"form_factor", form_factor_}, {"visibility_rays", visibility_rays_},
-      {"receiver_samples", receiver_samples_}, {"max_edge", max_edge_},
-      {"tolerance", tolerance_},     {"max_iterations", max_iterations_},
-      {"eps", eps_},                 {"min_area", min_area_},
-      {"max_depth", max_depth_},     {"shadow_eps", shadow_eps_}};
+  const std::vector<std::pair<std::string, json>> flags = {{"method", method_},
+                                                           {"backend", backend_},
+                                                           {"form_factor", form_factor_},
+                                                           {"visibility_rays", visibility_rays_},
+                                                           {"receiver_samples", receiver_samples_},
+                                                           {"max_edge", max_edge_},
+                                                           {"tolerance", tolerance_},
+                                                           {"max_iterations", max_iterations_},
+                                                           {"eps", eps_},
+                                                           {"min_area", min_area_},
+                                                           {"max_depth", max_depth_},
+                                                           {"shadow_eps", shadow_eps_}};
   for (const auto& [key, value] : flags) {
     if (app_.count(flag_of(key))) apply_setting(key, value, flag_of(key), options);
   }
   options.solve.threads = threads_;
   if (app_.count("--links-of")) {
     if (options.solve.method != Method::hierarchical || images_.empty() || links_of_ < 0) {
-      throw InputError("--links-of", "draws a leaf's links into --image: it needs --method "
-                                     "hierarchical, an --image and a leaf number >= 0");
+      throw InputError("--links-of",
+                       "draws a leaf's links into --image: it needs --method "
+                       "hierarchical, an --image and a leaf number >= 0");
     }
     options.solve.hierarchical.links_of = links_of_;
   }
   options.solve.device = device_;
-  if (options.solve.backend == Backend::opencl && (options.solve.method == Method::gauss_seidel ||
-                                                   options.solve.method == Method::direct)) {
+  if (options.solve.backend == Backend::opencl &&
+      (options.solve.method == Method::gauss_seidel || options.solve.method == Method::direct)) {
     throw InputError("--method", std::string(to_string(options.solve.method)) +
                                      " is a CPU method; use jacobi or progressive with "
                                      "--backend opencl");
@@ -253,8 +261,9 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
     }
   }
   if (!images_.empty() && !options.camera) {
-    throw InputError(scene_path_, "an image needs a camera: the scene has none, give --eye and "
-                                  "--target (or use a JSON scene with \"camera\")");
+    throw InputError(scene_path_,
+                     "an image needs a camera: the scene has none, give --eye and "
+                     "--target (or use a JSON scene with \"camera\")");
   }
   options.images = images_;
   options.report_path = report_;

@@ -5,31 +5,18 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "scene/input_error.h"
 #include "scene/scene_file.h"
+#include "scene/text_file.h"
 #include "scene/validate.h"
 
 namespace radiosity {
 
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::error_code ignored;
-  if (std::filesystem::is_directory(path, ignored)) {
-    throw InputError(path, "is a directory, not a file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, std::string("cannot open file: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(path, "cannot read file");
-  return text.str();
-}
 
 std::string directory_of(const std::string& path) {
   const auto slash = path.find_last_of('/');
@@ -92,7 +79,7 @@ struct ObjIndex {
 };
 
 void index_mtl(const std::string& path, ObjIndex& index) {
-  const std::string text = read_text(path);
+  const std::string text = read_text_file(path);
   std::string current;
   for_each_record(text, [&](int line, const std::string& keyword, const std::string& rest) {
     const std::string where = path + ":" + std::to_string(line);
@@ -163,7 +150,7 @@ ObjIndex index_obj(const std::string& path, const std::string& text) {
 }  // namespace
 
 Scene load_obj(const std::string& path) {
-  const std::string text = read_text(path);
+  const std::string text = read_text_file(path);
   const ObjIndex index = index_obj(path, text);
   if (index.face_lines.empty()) throw InputError(path, "no faces (f records) in the file");
 

@@ -1,16 +1,17 @@
-// Scene files: a Wavefront OBJ (+MTL) or a JSON wrapper that names one and adds camera and settings.
+// Scene files: a Wavefront OBJ (+MTL) or a JSON wrapper that names one and adds camera and
+// settings.
 #include "scene/scene_file.h"
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 
 #include "scene/input_error.h"
+#include "scene/text_file.h"
 
 namespace radiosity {
 
@@ -44,23 +45,27 @@ class JsonSource {
     return at == std::string::npos ? path_ : path_ + ":" + std::to_string(line_at(at));
   }
   int line_at(size_t offset) const {
-    return 1 + static_cast<int>(std::count(text_.begin(), text_.begin() + std::min(offset, text_.size()), '\n'));
+    return 1 + static_cast<int>(
+                   std::count(text_.begin(), text_.begin() + std::min(offset, text_.size()), '\n'));
   }
 
-  void only_keys(const json& object, const std::string& name, const std::set<std::string>& allowed) const {
+  void only_keys(const json& object, const std::string& name,
+                 const std::set<std::string>& allowed) const {
     if (!object.is_object()) throw error(name, "'" + name + "' must be an object");
     for (const auto& item : object.items()) {
       if (!allowed.count(item.key())) {
         std::string list;
         for (const std::string& k : allowed) list += (list.empty() ? "" : ", ") + k;
-        throw error(item.key(), "unknown key '" + item.key() + "' in '" + name + "' (allowed: " + list + ")");
+        throw error(item.key(),
+                    "unknown key '" + item.key() + "' in '" + name + "' (allowed: " + list + ")");
       }
     }
   }
 
   glm::dvec3 vector3(const json& object, const std::string& key) const {
     const json& v = object.at(key);
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
+    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
+        !v[2].is_number()) {
       throw error(key, "'" + key + "' must be an array of three numbers");
     }
     return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
@@ -70,7 +75,8 @@ class JsonSource {
     const json& v = object.at(key);
     if (!v.is_number() || !(v.get<double>() > low && v.get<double>() < high)) {
       std::ostringstream what;
-      what << "'" << key << "' must be a number between " << low << " and " << high << " (exclusive)";
+      what << "'" << key << "' must be a number between " << low << " and " << high
+           << " (exclusive)";
       throw error(key, what.str());
     }
     return v.get<double>();
@@ -93,7 +99,8 @@ class JsonSource {
 Camera parse_camera(const JsonSource& source, const json& object) {
   source.only_keys(object, "camera", {"eye", "target", "up", "fov_deg"});
   for (const char* key : {"eye", "target"}) {
-    if (!object.contains(key)) throw source.error("camera", std::string("camera needs '") + key + "'");
+    if (!object.contains(key))
+      throw source.error("camera", std::string("camera needs '") + key + "'");
   }
   Camera camera;
   camera.eye = source.vector3(object, "eye");
@@ -105,23 +112,17 @@ Camera parse_camera(const JsonSource& source, const json& object) {
   const glm::dvec3 side(forward.y * camera.up.z - forward.z * camera.up.y,
                         forward.z * camera.up.x - forward.x * camera.up.z,
                         forward.x * camera.up.y - forward.y * camera.up.x);
-  if (side == glm::dvec3(0.0)) throw source.error("up", "camera up is parallel to the view direction");
+  if (side == glm::dvec3(0.0))
+    throw source.error("up", "camera up is parallel to the view direction");
   return camera;
 }
 
 LoadedScene load_json_scene(const std::string& path) {
-  std::error_code ignored;
-  if (std::filesystem::is_directory(path, ignored)) {
-    throw InputError(path, "is a directory, not a file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, std::string("cannot open file: ") + std::strerror(errno));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  const JsonSource source(path, buffer.str());
+  const std::string text = read_text_file(path);
+  const JsonSource source(path, text);
   json root;
   try {
-    root = json::parse(buffer.str());
+    root = json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError::at_line(path, source.line_at(e.byte > 0 ? e.byte - 1 : 0),
                               std::string("not valid JSON: ") + e.what());
@@ -148,14 +149,16 @@ LoadedScene load_json_scene(const std::string& path) {
   if (root.contains("image")) {
     const json& image = root["image"];
     source.only_keys(image, "image", {"width", "height"});
-    if (image.contains("width")) loaded.scene.image_width = source.integer(image, "width", 1, kMaxImageSide);
-    if (image.contains("height")) loaded.scene.image_height = source.integer(image, "height", 1, kMaxImageSide);
+    if (image.contains("width"))
+      loaded.scene.image_width = source.integer(image, "width", 1, kMaxImageSide);
+    if (image.contains("height"))
+      loaded.scene.image_height = source.integer(image, "height", 1, kMaxImageSide);
   }
   if (root.contains("solver")) {
-    source.only_keys(root["solver"], "solver",
-                     {"method", "backend", "form_factor", "visibility_rays", "receiver_samples",
-                      "max_edge", "tolerance", "max_iterations", "eps", "min_area", "max_depth",
-                      "shadow_eps"});
+    source.only_keys(
+        root["solver"], "solver",
+        {"method", "backend", "form_factor", "visibility_rays", "receiver_samples", "max_edge",
+         "tolerance", "max_iterations", "eps", "min_area", "max_depth", "shadow_eps"});
     loaded.solver = root["solver"];
     for (const auto& item : loaded.solver.items()) {
       loaded.solver_where[item.key()] = source.where(item.key());

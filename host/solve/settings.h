@@ -49,8 +49,8 @@ constexpr int kMaxDepthLimit = 15;
 constexpr int kDefaultMaxHierarchicalIterations = 100;
 
 struct HierarchicalSettings {
-  double eps = kDefaultRefineEpsilon;         // fraction of the emitted power
-  double min_area = kDefaultMinAreaFraction;  // fraction of the total area
+  double eps = kDefaultRefineEpsilon;          // fraction of the emitted power
+  double min_area = kDefaultMinAreaFraction;   // fraction of the total area
   double shadow_eps = kShadowEpsilonFraction;  // fraction of eps for partly occluded links
   int max_depth = kDefaultMaxDepth;
   int links_of = -1;  // a leaf (index in the elements file) whose links the result lists

@@ -6,8 +6,8 @@
 #include "cl/kernel_source.h"
 #include "scene/input_error.h"
 #include "solve/memory.h"
-#include "solve/progress.h"
 #include "solve/opencl/device_scene.h"
+#include "solve/progress.h"
 
 namespace radiosity {
 
@@ -33,13 +33,16 @@ cl::Kernel make_kernel(const cl::Program& program, const char* name) {
   return kernel;
 }
 
-size_t round_up(size_t value, size_t multiple) { return (value + multiple - 1) / multiple * multiple; }
+size_t round_up(size_t value, size_t multiple) {
+  return (value + multiple - 1) / multiple * multiple;
+}
 
 // Sums `count` floats on the device by the fixed tree of reduce.cl; reads back one number.
 class DeviceSum {
  public:
   DeviceSum(ClRuntime& runtime, size_t count) : runtime_(runtime) {
-    const cl::Program program = runtime.build("reduce", program_source("reduce.cl"), group_options());
+    const cl::Program program =
+        runtime.build("reduce", program_source("reduce.cl"), group_options());
     kernel_ = make_kernel(program, "reduce_sum");
     const size_t groups = std::max<size_t>(1, (count + 2 * kGroupSize - 1) / (2 * kGroupSize));
     scratch_[0] = runtime.allocate(groups * sizeof(float), "reduction scratch");
@@ -54,7 +57,8 @@ class DeviceSum {
       CL_CHECK(kernel_.setArg(0, static_cast<cl_int>(count)));
       CL_CHECK(kernel_.setArg(1, *input));
       CL_CHECK(kernel_.setArg(2, scratch_[target]));
-      runtime_.launch(kernel_, "reduce_sum", cl::NDRange(groups * kGroupSize), cl::NDRange(kGroupSize));
+      runtime_.launch(kernel_, "reduce_sum", cl::NDRange(groups * kGroupSize),
+                      cl::NDRange(kGroupSize));
       input = &scratch_[target];
       target ^= 1;
       count = groups;
@@ -151,7 +155,8 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
   }
 
   std::vector<cl_int> links(n);
-  CL_CHECK(runtime.queue().enqueueReadBuffer(row_links, CL_TRUE, 0, n * sizeof(cl_int), links.data()));
+  CL_CHECK(
+      runtime.queue().enqueueReadBuffer(row_links, CL_TRUE, 0, n * sizeof(cl_int), links.data()));
 
   // B as three padded channel arrays, so a sweep reads K and B as float4 along the row.
   std::vector<float> channels[3];
@@ -168,7 +173,8 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
     }
   }
   cl::Buffer change = runtime.allocate(n * sizeof(float), "per-element change");
-  const cl::Program sweep_program = runtime.build("jacobi", program_source("jacobi.cl"), group_options());
+  const cl::Program sweep_program =
+      runtime.build("jacobi", program_source("jacobi.cl"), group_options());
   cl::Kernel sweep = make_kernel(sweep_program, "jacobi_sweep");
   CL_CHECK(sweep.setArg(0, static_cast<cl_int>(n)));
   CL_CHECK(sweep.setArg(1, static_cast<cl_int>(stride)));
@@ -190,11 +196,13 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
       CL_CHECK(sweep.setArg(2, static_cast<cl_int>(band.first_row)));
       CL_CHECK(sweep.setArg(3, band.buffer));
       runtime.launch(sweep, "jacobi_sweep",
-                     cl::NDRange((band.end_row - band.first_row) * kGroupSize), cl::NDRange(kGroupSize));
+                     cl::NDRange((band.end_row - band.first_row) * kGroupSize),
+                     cl::NDRange(kGroupSize));
     }
     current ^= 1;
     ++solution.iterations;
-    solution.residual = problem.emitted_power() > 0.0 ? sum(change, n) / problem.emitted_power() : 0.0;
+    solution.residual =
+        problem.emitted_power() > 0.0 ? sum(change, n) / problem.emitted_power() : 0.0;
     report_progress(settings, "jacobi", "sweep", solution.iterations, "residual",
                     solution.residual);
     if (solution.residual <= settings.tolerance) {
@@ -223,12 +231,15 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
   std::vector<cl_float4> initial(n);
   for (size_t i = 0; i < n; ++i) {
     const glm::dvec3& e = problem.emission[i];
-    initial[i] = {{static_cast<float>(e.x), static_cast<float>(e.y), static_cast<float>(e.z), 0.0f}};
+    initial[i] = {
+        {static_cast<float>(e.x), static_cast<float>(e.y), static_cast<float>(e.z), 0.0f}};
   }
   cl::Buffer radiosity = runtime.allocate(n * sizeof(cl_float4), "radiosity");
   cl::Buffer unshot = runtime.allocate(n * sizeof(cl_float4), "unshot radiosity");
-  CL_CHECK(runtime.queue().enqueueWriteBuffer(radiosity, CL_TRUE, 0, n * sizeof(cl_float4), initial.data()));
-  CL_CHECK(runtime.queue().enqueueWriteBuffer(unshot, CL_TRUE, 0, n * sizeof(cl_float4), initial.data()));
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(radiosity, CL_TRUE, 0, n * sizeof(cl_float4),
+                                              initial.data()));
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(unshot, CL_TRUE, 0, n * sizeof(cl_float4),
+                                              initial.data()));
   const size_t groups = std::min<size_t>(kGroupSize, (n + kGroupSize - 1) / kGroupSize);
   cl::Buffer group_power = runtime.allocate(groups * sizeof(float), "shooter selection");
   cl::Buffer group_index = runtime.allocate(groups * sizeof(int), "shooter selection");
@@ -271,7 +282,8 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
   CL_CHECK(weigh.setArg(3, power));
   DeviceSum sum(runtime, n);
   const auto unshot_fraction = [&] {
-    runtime.launch(weigh, "unshot_power", cl::NDRange(round_up(n, kGroupSize)), cl::NDRange(kGroupSize));
+    runtime.launch(weigh, "unshot_power", cl::NDRange(round_up(n, kGroupSize)),
+                   cl::NDRange(kGroupSize));
     return problem.emitted_power() > 0.0 ? sum(power, n) / problem.emitted_power() : 0.0;
   };
 
@@ -290,7 +302,8 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
       }
       if (solution.iterations >= max_shots) break;
     }
-    runtime.launch(select_groups, "select_in_groups", cl::NDRange(groups * kGroupSize), cl::NDRange(kGroupSize));
+    runtime.launch(select_groups, "select_in_groups", cl::NDRange(groups * kGroupSize),
+                   cl::NDRange(kGroupSize));
     runtime.launch(select, "select_shooter", cl::NDRange(kGroupSize), cl::NDRange(kGroupSize));
     runtime.launch(shoot, "shoot", cl::NDRange(round_up(n, 64)), cl::NDRange(64));
     ++solution.iterations;
@@ -299,14 +312,15 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
   CL_CHECK(runtime.queue().enqueueReadBuffer(links, CL_TRUE, 0, sizeof link_count, &link_count));
   solution.links = link_count;
   std::vector<cl_float4> result(n);
-  CL_CHECK(runtime.queue().enqueueReadBuffer(radiosity, CL_TRUE, 0, n * sizeof(cl_float4), result.data()));
+  CL_CHECK(runtime.queue().enqueueReadBuffer(radiosity, CL_TRUE, 0, n * sizeof(cl_float4),
+                                             result.data()));
   solution.radiosity.resize(n);
   for (size_t i = 0; i < n; ++i) {
     solution.radiosity[i] = glm::dvec3(result[i].s[0], result[i].s[1], result[i].s[2]);
   }
   solution.timings_s["form_factors"] = kernel_seconds(runtime, {"shoot"});
-  solution.timings_s["solve"] = kernel_seconds(
-      runtime, {"select_in_groups", "select_shooter", "unshot_power", "reduce_sum"});
+  solution.timings_s["solve"] =
+      kernel_seconds(runtime, {"select_in_groups", "select_shooter", "unshot_power", "reduce_sum"});
   return solution;
 }
 
