@@ -68,8 +68,11 @@ Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settin
   }
   std::vector<SkippedEffect> skipped;
   const std::unique_ptr<PolygonBvh> bvh = occlusion_bvh(scene, settings, skipped);
+  // The OpenCL backend traces its rays on the device from the BVH alone.
   std::unique_ptr<ElementVisibility> visibility;
-  if (bvh) visibility = std::make_unique<ElementVisibility>(mesh, *bvh, settings.visibility_rays);
+  if (bvh && settings.backend == Backend::cpu) {
+    visibility = std::make_unique<ElementVisibility>(mesh, *bvh, settings.visibility_rays);
+  }
 
   const RadiosityProblem problem(scene, mesh, settings.form_factor, visibility.get());
   const auto start = std::chrono::steady_clock::now();
