@@ -410,11 +410,8 @@ TEST_F(HierarchicalCli, WritesTheHierarchyToTheReport) {
   EXPECT_EQ(lines, report.value("leaves", 0) + 1);
 }
 
-TEST_F(HierarchicalCli, RefusesOpenClAndBadSettings) {
+TEST_F(HierarchicalCli, RefusesBadSettings) {
   const std::string scene = std::string(RADIOSITY_SCENES_DIR) + "/occluder.json";
-  EXPECT_EQ(run(scene + " --method hierarchical --backend opencl"), 2);
-  EXPECT_NE(read("err.txt").find("hierarchical runs on the CPU in this version"), std::string::npos)
-      << read("err.txt");
   EXPECT_EQ(run(scene + " --method hierarchical --eps -1"), 2);
   EXPECT_NE(read("err.txt").find("--eps"), std::string::npos) << read("err.txt");
   EXPECT_EQ(run(scene + " --method hierarchical --max-depth 99"), 2);

@@ -83,6 +83,9 @@ void add_hierarchy_report(nlohmann::json& report, const HierarchicalSettings& se
   report["leaves"] = stats.leaves;
   report["depth"] = stats.depth;
   report["initial_links"] = stats.initial_links;
+  report["setup_bytes"] = stats.setup_bytes;
+  report["result_bytes"] = stats.result_bytes;
+  report["capacity_growths"] = stats.capacity_growths;
   report["eps"] = settings.eps;
   report["shadow_eps"] = settings.shadow_eps;
   report["min_area"] = settings.min_area;
@@ -94,6 +97,7 @@ void add_hierarchy_report(nlohmann::json& report, const HierarchicalSettings& se
                           {"leaves", it.leaves},
                           {"refine_rounds", it.refine_rounds},
                           {"residual", it.residual},
+                          {"transfer_bytes", it.transfer_bytes},
                           {"seconds",
                            {{"refine", it.refine_s},
                             {"form_factors", it.form_factors_s},
@@ -186,7 +190,7 @@ int run(int argc, char** argv) {
   std::optional<HierarchyStats> hierarchy;
   std::vector<LinkSegment> links_of_leaf;
   if (options.solve.method == Method::hierarchical) {
-    HierarchicalResult result = solve_hierarchical(scene, options.solve);
+    HierarchicalResult result = solve_hierarchical(scene, options.solve, runtime.get());
     mesh = std::move(result.leaves);
     solution = std::move(result.solution);
     hierarchy = std::move(result.stats);

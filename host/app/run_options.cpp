@@ -104,7 +104,7 @@ CommandLine::CommandLine()
   app_.add_option("scene", scene_path_, "Scene file: .obj (with its .mtl) or .json");
   app_.add_option("--method", method_,
                   "jacobi (default), gauss-seidel, progressive, direct (dense LU, small scenes "
-                  "only) or hierarchical (HSA91 quadtrees and links, CPU only)");
+                  "only) or hierarchical (HSA91 quadtrees and links)");
   app_.add_option("--backend", backend_,
                   "cpu (default: double precision, every core) or opencl (float, any OpenCL "
                   "1.2 device; jacobi and progressive only, gauss-seidel and direct are CPU "
@@ -226,9 +226,6 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
     throw InputError("--method", std::string(to_string(options.solve.method)) +
                                      " is a CPU method; use jacobi or progressive with "
                                      "--backend opencl");
-  }
-  if (options.solve.backend == Backend::opencl && options.solve.method == Method::hierarchical) {
-    throw InputError("--method", "hierarchical runs on the CPU in this version; use --backend cpu");
   }
   if (app_.count("--device") && options.solve.backend != Backend::opencl) {
     throw InputError("--device", "selects an OpenCL device: add --backend opencl");

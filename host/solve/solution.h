@@ -40,6 +40,9 @@ struct IterationStats {
   double visibility_s = 0.0;
   double gather_s = 0.0;
   double push_pull_s = 0.0;
+  // OpenCL: bytes read from or written to the device in the iteration (counts and the change
+  // of B; never per-node or per-link data). 0 on the CPU.
+  long long transfer_bytes = 0;
 };
 
 struct HierarchyStats {
@@ -48,6 +51,12 @@ struct HierarchyStats {
   int depth = 0;  // the deepest level reached (roots are level 0)
   long long initial_links = 0;
   std::vector<IterationStats> iterations;
+  // OpenCL: bytes moved before the first iteration (roots, BVH, initial linking's counts) and
+  // after the last (the tree and B, to rebuild the leaves on the host); times the device grew
+  // its node or link arrays.
+  long long setup_bytes = 0;
+  long long result_bytes = 0;
+  int capacity_growths = 0;
 };
 
 // Hierarchical radiosity makes its own elements: the leaves, with B in solution.radiosity.

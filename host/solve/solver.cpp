@@ -10,6 +10,7 @@
 #include "scene/input_error.h"
 #include "solve/cpu/hierarchical.h"
 #include "solve/cpu/methods.h"
+#include "solve/opencl/hierarchical_opencl.h"
 #include "solve/opencl/opencl_solver.h"
 #include "visibility/bvh.h"
 
@@ -106,10 +107,8 @@ Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settin
   return solution;
 }
 
-HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& settings) {
-  if (settings.backend != Backend::cpu) {
-    throw InputError("--backend opencl", "hierarchical runs on the CPU in this version");
-  }
+HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& settings,
+                                      ClRuntime* runtime) {
   std::vector<SkippedEffect> skipped;
   const std::unique_ptr<PolygonBvh> bvh = occlusion_bvh(scene, settings, skipped);
   HierarchicalResult result;
@@ -120,6 +119,9 @@ HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& s
     result.solution.radiosity = leaf_radiosity(roots);
     result.solution.converged = true;
     result.stats.nodes = result.stats.leaves = static_cast<long long>(roots.size());
+  } else if (settings.backend == Backend::opencl) {
+    if (!runtime) throw std::logic_error("the OpenCL backend needs a runtime");
+    result = solve_hierarchical_opencl(*runtime, scene, bvh.get(), settings);
   } else {
     result = solve_hierarchical_cpu(scene, bvh.get(), settings);
   }

@@ -16,7 +16,8 @@ Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settin
                ClRuntime* runtime = nullptr);
 
 // Method::hierarchical: makes its own elements from the scene's polygons (the leaves of the
-// refined quadtrees) and solves on them. CPU only in this version (InputError otherwise).
-HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& settings);
+// refined quadtrees) and solves on them, on the CPU or (Backend::opencl) on `runtime`'s device.
+HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& settings,
+                                      ClRuntime* runtime = nullptr);
 
 }  // namespace radiosity

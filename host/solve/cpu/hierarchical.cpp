@@ -492,10 +492,6 @@ double push_pull(Hierarchy& h) {
   return change;
 }
 
-namespace {
-
-// The links leaf number `leaf` (in node order, as leaf_mesh numbers them) gathers through: its
-// own and those of its ancestors. Empty when there is no such leaf.
 std::vector<LinkSegment> links_of_leaf(const Hierarchy& h, int leaf) {
   std::vector<LinkSegment> segments;
   int node = -1;
@@ -509,8 +505,6 @@ std::vector<LinkSegment> links_of_leaf(const Hierarchy& h, int leaf) {
   }
   return segments;
 }
-
-}  // namespace
 
 HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* bvh,
                                           const SolveSettings& settings) {

@@ -24,4 +24,8 @@ void gather(Hierarchy& hierarchy, int threads);
 // leaves, sum A |B_new - B_old| summed over the channels.
 double push_pull(Hierarchy& hierarchy);
 
+// The links leaf number `leaf` (in node order, as leaf_mesh numbers them) gathers through: its
+// own and those of its ancestors. Empty when there is no such leaf.
+std::vector<LinkSegment> links_of_leaf(const Hierarchy& hierarchy, int leaf);
+
 }  // namespace radiosity

@@ -6,6 +6,7 @@
 #include "cl/runtime.h"
 #include "mesh/mesh.h"
 #include "solve/cpu/problem.h"
+#include "solve/opencl/device_bvh.h"
 #include "visibility/bvh.h"
 
 namespace radiosity {
@@ -24,13 +25,9 @@ class DeviceScene {
   size_t bytes_uploaded = 0;
 
  private:
-  template <typename T>
-  cl::Buffer upload(ClRuntime& runtime, const std::vector<T>& values, const char* what);
-
   int size_ = 0;
+  DeviceBvh bvh_;
   cl::Buffer corners_, corner_counts_, normals_, centroids_, surfaces_;
-  cl::Buffer node_lower_, node_upper_, node_links_, primitive_order_;
-  cl::Buffer polygon_faces_, face_planes_, face_edges_, edge_planes_;
 };
 
 }  // namespace radiosity

@@ -7,72 +7,18 @@
 #include "scene/input_error.h"
 #include "solve/memory.h"
 #include "solve/opencl/device_scene.h"
+#include "solve/opencl/device_sum.h"
+#include "solve/opencl/kernel_setup.h"
 #include "solve/progress.h"
 
 namespace radiosity {
 
 namespace {
 
-// Work-group sizes; each kernel file has the same default and takes them as -D defines.
-constexpr int kGroupSize = 256;
 // Matrix entries per form-factor launch: bands keep single launches short (display watchdogs).
 constexpr size_t kEntriesPerLaunch = size_t(1) << 24;
 // Progressive refinement checks convergence (one 4-byte read) every this many shots.
 constexpr int kShotsPerCheck = 16;
-
-std::string group_options() {
-  const std::string g = std::to_string(kGroupSize);
-  return "-cl-std=CL1.2 -DSWEEP_GROUP_SIZE=" + g + " -DREDUCE_GROUP_SIZE=" + g +
-         " -DSELECT_GROUP_SIZE=" + g;
-}
-
-cl::Kernel make_kernel(const cl::Program& program, const char* name) {
-  cl_int status = CL_SUCCESS;
-  cl::Kernel kernel(program, name, &status);
-  CL_CHECK(status);
-  return kernel;
-}
-
-size_t round_up(size_t value, size_t multiple) {
-  return (value + multiple - 1) / multiple * multiple;
-}
-
-// Sums `count` floats on the device by the fixed tree of reduce.cl; reads back one number.
-class DeviceSum {
- public:
-  DeviceSum(ClRuntime& runtime, size_t count) : runtime_(runtime) {
-    const cl::Program program =
-        runtime.build("reduce", program_source("reduce.cl"), group_options());
-    kernel_ = make_kernel(program, "reduce_sum");
-    const size_t groups = std::max<size_t>(1, (count + 2 * kGroupSize - 1) / (2 * kGroupSize));
-    scratch_[0] = runtime.allocate(groups * sizeof(float), "reduction scratch");
-    scratch_[1] = runtime.allocate(groups * sizeof(float), "reduction scratch");
-  }
-
-  double operator()(const cl::Buffer& values, size_t count) {
-    const cl::Buffer* input = &values;
-    int target = 0;
-    do {
-      const size_t groups = std::max<size_t>(1, (count + 2 * kGroupSize - 1) / (2 * kGroupSize));
-      CL_CHECK(kernel_.setArg(0, static_cast<cl_int>(count)));
-      CL_CHECK(kernel_.setArg(1, *input));
-      CL_CHECK(kernel_.setArg(2, scratch_[target]));
-      runtime_.launch(kernel_, "reduce_sum", cl::NDRange(groups * kGroupSize),
-                      cl::NDRange(kGroupSize));
-      input = &scratch_[target];
-      target ^= 1;
-      count = groups;
-    } while (count > 1);
-    float sum = 0.0f;
-    CL_CHECK(runtime_.queue().enqueueReadBuffer(*input, CL_TRUE, 0, sizeof sum, &sum));
-    return sum;
-  }
-
- private:
-  ClRuntime& runtime_;
-  cl::Kernel kernel_;
-  cl::Buffer scratch_[2];
-};
 
 // The gather matrix in row bands, each within the device's largest single allocation.
 struct MatrixBand {

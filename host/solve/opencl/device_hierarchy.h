@@ -1,0 +1,59 @@
+// DeviceHierarchy: the nodes and links of hierarchical radiosity in device buffers
+// (structure of arrays, DESIGN.md section 4), with the scratch arrays of a refine round.
+#pragma once
+
+#include "cl/runtime.h"
+#include "mesh/hierarchy.h"
+#include "solve/opencl/device_array.h"
+
+namespace radiosity {
+
+// The links, grouped by receiver (node n's are [link_begin[n], + link_count[n])).
+struct DeviceLinks {
+  DeviceLinks();
+  DeviceArray receivers, senders, form_factors, visibilities;
+  DeviceArray fresh;  // uchar: not yet decided by the oracle in this iteration
+};
+
+struct DeviceHierarchy {
+  DeviceHierarchy();
+
+  // Uploads the roots of `roots` (a hierarchy without splits) and sets node_count.
+  void upload_roots(ClRuntime& runtime, const Hierarchy& roots);
+
+  // Room for `count` nodes, keeping the first node_count. Returns whether any array moved.
+  bool reserve_nodes(ClRuntime& runtime, size_t count);
+  // Room for `count` links in the current arrays, keeping the first link_count, and for the
+  // per-link scratch of a round.
+  bool reserve_links(ClRuntime& runtime, size_t count);
+  // Room for `count` links in the next arrays (written from scratch).
+  bool reserve_next_links(ClRuntime& runtime, size_t count);
+  // Room for `count` candidate links.
+  bool reserve_candidates(ClRuntime& runtime, size_t count);
+
+  size_t node_count = 0;
+  size_t link_count = 0;
+  size_t bytes_uploaded = 0;
+
+  // Nodes: geometry as MESH_ARGS of common.cl, then material, radiosity and the tree.
+  DeviceArray corners;  // 4 float4 per node, a triangle's last corner repeated
+  DeviceArray corner_counts, normals, centroids, areas, surfaces;
+  DeviceArray reflectance, emission, radiosity, gathered;  // float4
+  DeviceArray parents, first_child, levels;
+  // Link segments, now and after the round (starts as a prefix sum: node_count + 1 values).
+  DeviceArray link_begin, link_count_of, next_begin, next_count;
+  // Per-node scratch: leaves to split and their prefix sum (node_count + 1), level lists, change.
+  DeviceArray split_wanted, split_slots, level_nodes, change;
+
+  DeviceLinks links, next_links;
+  // Per-link scratch: the oracle's decisions, refined flags and their prefix sum (+1), and the
+  // counts of count_placements with their prefix sums (+1).
+  DeviceArray decisions, refined, refined_slots, own_counts, own_slots, child_counts, child_slots;
+
+  // Candidate links of a round (or the root pairs) with their F and V; flags and slots for
+  // compacting the root pairs.
+  DeviceArray candidate_receivers, candidate_senders, candidate_form_factors,
+      candidate_visibilities, candidate_flags, candidate_slots;
+};
+
+}  // namespace radiosity

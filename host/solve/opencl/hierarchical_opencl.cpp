@@ -1,0 +1,504 @@
+// Hierarchical radiosity on an OpenCL device (DESIGN.md section 4): refine rounds, gather and
+// level-wise push/pull on the flattened hierarchy buffers of DeviceHierarchy. Per refine round
+// the host reads two small groups of counts (to allocate and to stop), per iteration the level
+// sizes and one number for convergence; the tree and B come back once at the end.
+#include "solve/opencl/hierarchical_opencl.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "cl/kernel_source.h"
+#include "mesh/hierarchy_geometry.h"
+#include "solve/cpu/hierarchical.h"
+#include "solve/opencl/device_bvh.h"
+#include "solve/opencl/device_hierarchy.h"
+#include "solve/opencl/device_scan.h"
+#include "solve/opencl/device_sum.h"
+#include "solve/opencl/kernel_setup.h"
+#include "solve/progress.h"
+
+namespace radiosity {
+
+namespace {
+
+double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
+
+// Kernels by the phase of IterationStats their device time counts in.
+const char* const kRefineKernels[] = {"decide_links",
+                                      "prefix_sum",
+                                      "split_nodes",
+                                      "make_candidates",
+                                      "count_placements",
+                                      "size_segments",
+                                      "scatter_links",
+                                      "fill",
+                                      "copy"};
+const char* const kFormFactorKernels[] = {"candidate_form_factors"};
+const char* const kVisibilityKernels[] = {"candidate_visibility"};
+const char* const kGatherKernels[] = {"gather_links"};
+const char* const kPushPullKernels[] = {"count_levels", "start_levels", "bucket_levels",
+                                        "push_level",   "pull_level",   "reduce_sum"};
+
+template <size_t N>
+double phase_seconds(KernelProfiler& profiler, const char* const (&names)[N]) {
+  double sum = 0.0;
+  const auto& totals = profiler.totals();
+  for (const char* name : names) {
+    const auto found = totals.find(name);
+    if (found != totals.end()) sum += found->second.seconds;
+  }
+  return sum;
+}
+
+// Device seconds of every phase so far; an iteration's are the difference of two readings.
+struct PhaseClock {
+  double refine = 0.0, form_factors = 0.0, visibility = 0.0, gather = 0.0, push_pull = 0.0;
+
+  static PhaseClock read(KernelProfiler& profiler) {
+    profiler.collect();
+    return {phase_seconds(profiler, kRefineKernels), phase_seconds(profiler, kFormFactorKernels),
+            phase_seconds(profiler, kVisibilityKernels), phase_seconds(profiler, kGatherKernels),
+            phase_seconds(profiler, kPushPullKernels)};
+  }
+};
+
+// The refinement thresholds in the scene's units, as the CPU solver derives them.
+struct Thresholds {
+  float eps = 0.0f;
+  float shadow_eps = 0.0f;
+  float min_area = 0.0f;
+  int max_depth = 0;
+};
+
+size_t groups_for(size_t count) { return round_up(std::max<size_t>(count, 1), kGroupSize); }
+
+class HierarchySolver {
+ public:
+  HierarchySolver(ClRuntime& runtime, const Scene& scene, const PolygonBvh* bvh,
+                  const SolveSettings& settings, const DeviceHierarchyCapacity& capacity)
+      : runtime_(runtime),
+        settings_(settings),
+        rays_(bvh ? settings.visibility_rays : 0),
+        roots_(scene),
+        bvh_(runtime, bvh),
+        scan_(runtime, 1),
+        scan4_(runtime, 4),
+        sum_(runtime, capacity.nodes),
+        counts_(runtime.allocate(8 * sizeof(cl_uint), "counts")) {
+    const std::string options = group_options();
+    const cl::Program refine =
+        runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
+    const cl::Program links =
+        runtime.build("hierarchy_links", program_source("hierarchy_links.cl"), options);
+    const cl::Program solve =
+        runtime.build("hierarchy_solve", program_source("hierarchy_solve.cl"), options);
+    for (const char* name : {"decide_links", "split_nodes", "make_candidates", "count_placements",
+                             "scatter_links", "size_segments", "make_root_pairs", "flag_surviving",
+                             "compact_root_links", "place_root_segments"}) {
+      kernels_[name] = make_kernel(refine, name);
+    }
+    for (const char* name : {"candidate_form_factors", "candidate_visibility"}) {
+      kernels_[name] = make_kernel(links, name);
+    }
+    for (const char* name : {"gather_links", "count_levels", "start_levels", "bucket_levels",
+                             "push_level", "pull_level"}) {
+      kernels_[name] = make_kernel(solve, name);
+    }
+    level_sizes_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level sizes");
+    level_starts_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level starts");
+
+    for (int r = 0; r < roots_.root_count; ++r) {
+      emitted_power_ += roots_.area[r] * channel_sum(roots_.emission[r]);
+      total_area_ += roots_.area[r];
+    }
+    const HierarchicalSettings& hs = settings.hierarchical;
+    limits_.eps = static_cast<float>(hs.eps * emitted_power_);
+    limits_.shadow_eps = static_cast<float>(hs.eps * emitted_power_ * hs.shadow_eps);
+    limits_.min_area = static_cast<float>(hs.min_area * total_area_);
+    limits_.max_depth = hs.max_depth;
+
+    grow(h_.reserve_nodes(runtime, std::max<size_t>(capacity.nodes, roots_.size())));
+    grow(h_.reserve_links(runtime, std::max<size_t>(capacity.links, 1)));
+    h_.upload_roots(runtime, roots_);
+    transferred_ += h_.bytes_uploaded + bvh_.bytes_uploaded;
+  }
+
+  HierarchicalResult solve() {
+    HierarchicalResult result;
+    Solution& solution = result.solution;
+    HierarchyStats& stats = result.stats;
+    KernelProfiler& profiler = runtime_.profiler();
+    profiler.collect();
+    const double device_start = profiler.total_seconds();
+    stats.initial_links = link_roots();
+    PhaseClock before = PhaseClock::read(profiler);
+    solution.timings_s["initial_linking"] = profiler.total_seconds() - device_start;
+    stats.setup_bytes = take_transferred();
+
+    const int max_iterations =
+        settings_.max_iterations > 0 ? settings_.max_iterations : kDefaultMaxHierarchicalIterations;
+    size_t levels_listed_for = 0;
+    while (solution.iterations < max_iterations) {
+      IterationStats iteration;
+      refine(iteration);
+      launch("gather_links", h_.node_count, cl_int(h_.node_count), h_.link_begin.buffer(),
+             h_.link_count_of.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
+             h_.links.visibilities.buffer(), h_.radiosity.buffer(), h_.reflectance.buffer(),
+             h_.gathered.buffer());
+      if (levels_listed_for != h_.node_count) {
+        list_levels();
+        levels_listed_for = h_.node_count;
+      }
+      const double change = push_pull();
+      iteration.residual = emitted_power_ > 0.0 ? change / emitted_power_ : 0.0;
+      iteration.links = static_cast<long long>(h_.link_count);
+      iteration.leaves = leaves();
+      const PhaseClock after = PhaseClock::read(profiler);
+      iteration.refine_s = after.refine - before.refine;
+      iteration.form_factors_s = after.form_factors - before.form_factors;
+      iteration.visibility_s = after.visibility - before.visibility;
+      iteration.gather_s = after.gather - before.gather;
+      iteration.push_pull_s = after.push_pull - before.push_pull;
+      before = after;
+      iteration.transfer_bytes = take_transferred();
+      stats.iterations.push_back(iteration);
+      ++solution.iterations;
+      solution.residual = iteration.residual;
+      report_progress(settings_, "hierarchical", "iteration", solution.iterations, "residual",
+                      solution.residual);
+      if (solution.residual <= settings_.tolerance) {
+        solution.converged = true;
+        break;
+      }
+    }
+    for (const char* phase : {"refine", "form_factors", "visibility", "gather", "push_pull"}) {
+      solution.timings_s[phase] = 0.0;
+    }
+    for (const IterationStats& it : stats.iterations) {
+      solution.timings_s["refine"] += it.refine_s;
+      solution.timings_s["form_factors"] += it.form_factors_s;
+      solution.timings_s["visibility"] += it.visibility_s;
+      solution.timings_s["gather"] += it.gather_s;
+      solution.timings_s["push_pull"] += it.push_pull_s;
+    }
+    // Device time from the first link to convergence, without program builds or the download.
+    solution.timings_s["device"] = profiler.total_seconds() - device_start;
+
+    const Hierarchy hierarchy = download(settings_.hierarchical.links_of >= 0);
+    stats.result_bytes = take_transferred();
+    stats.nodes = static_cast<long long>(hierarchy.size());
+    stats.leaves = leaves();
+    stats.depth = *std::max_element(hierarchy.level.begin(), hierarchy.level.end());
+    stats.capacity_growths = growths_;
+    solution.links = static_cast<long long>(h_.link_count);
+    result.leaves = leaf_mesh(hierarchy);
+    solution.radiosity = leaf_radiosity(hierarchy);
+    result.links_of_leaf = links_of_leaf(hierarchy, settings_.hierarchical.links_of);
+    return result;
+  }
+
+ private:
+  // Levels the per-level lists hold: roots and kMaxDepthLimit levels below, rounded up.
+  static constexpr int kMaxLevels = 16;
+  static_assert(kMaxDepthLimit < kMaxLevels);
+
+  // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
+  template <typename... Args>
+  void launch(const char* name, size_t count, const Args&... args) {
+    cl::Kernel& kernel = kernels_.at(name);
+    set_args(kernel, 0, args...);
+    runtime_.launch(kernel, name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
+  }
+
+  void grow(bool moved) { growths_ += moved; }
+
+  long long take_transferred() { return static_cast<long long>(std::exchange(transferred_, 0)); }
+
+  long long leaves() const { return roots_.root_count + 3 * splits_; }
+
+  void fill(const cl::Buffer& buffer, cl_uint value, size_t count) {
+    if (count == 0) return;
+    cl::Event event;
+    CL_CHECK(runtime_.queue().enqueueFillBuffer(buffer, value, 0, count * sizeof(cl_uint), nullptr,
+                                                &event));
+    runtime_.profiler().record("fill", event);
+  }
+
+  void fill_bytes(const cl::Buffer& buffer, cl_uchar value, size_t count) {
+    if (count == 0) return;
+    cl::Event event;
+    CL_CHECK(runtime_.queue().enqueueFillBuffer(buffer, value, 0, count, nullptr, &event));
+    runtime_.profiler().record("fill", event);
+  }
+
+  // Copies `values` uints at `offset` (in uints) of `source` into counts_ from `slot`.
+  void stage_count(const cl::Buffer& source, size_t offset, size_t slot, size_t values = 1) {
+    cl::Event event;
+    CL_CHECK(runtime_.queue().enqueueCopyBuffer(source, counts_, offset * sizeof(cl_uint),
+                                                slot * sizeof(cl_uint), values * sizeof(cl_uint),
+                                                nullptr, &event));
+    runtime_.profiler().record("copy", event);
+  }
+
+  // Reads counts_[0, n), the only per-round traffic.
+  std::array<cl_uint, 8> read_counts(size_t n) {
+    std::array<cl_uint, 8> values{};
+    CL_CHECK(runtime_.queue().enqueueReadBuffer(counts_, CL_TRUE, 0, n * sizeof(cl_uint),
+                                                values.data()));
+    transferred_ += n * sizeof(cl_uint);
+    return values;
+  }
+
+  // F for candidates [0, count), then V for those with F > 0.
+  void evaluate_candidates(size_t count) {
+    cl::Kernel& ff = kernels_.at("candidate_form_factors");
+    int next = set_args(ff, 0, cl_int(count), h_.candidate_receivers.buffer(),
+                        h_.candidate_senders.buffer(),
+                        cl_int(static_cast<int>(settings_.form_factor.kind)),
+                        cl_int(settings_.form_factor.receiver_samples));
+    next = bind_nodes(ff, next);
+    set_args(ff, next, h_.candidate_form_factors.buffer());
+    runtime_.launch(ff, "candidate_form_factors", cl::NDRange(groups_for(count)),
+                    cl::NDRange(kGroupSize));
+    cl::Kernel& v = kernels_.at("candidate_visibility");
+    next =
+        set_args(v, 0, cl_int(count), h_.candidate_receivers.buffer(),
+                 h_.candidate_senders.buffer(), h_.candidate_form_factors.buffer(), cl_int(rays_));
+    next = bvh_.bind(v, bind_nodes(v, next));
+    set_args(v, next, h_.candidate_visibilities.buffer());
+    runtime_.launch(v, "candidate_visibility", cl::NDRange(groups_for(count)),
+                    cl::NDRange(kGroupSize));
+  }
+
+  // The node arrays as MESH_ARGS.
+  int bind_nodes(cl::Kernel& kernel, int first) {
+    return set_args(kernel, first, h_.corners.buffer(), h_.corner_counts.buffer(),
+                    h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(),
+                    h_.surfaces.buffer());
+  }
+
+  // Links every pair of roots that can exchange light and see each other; returns their number.
+  long long link_roots() {
+    const size_t roots = static_cast<size_t>(roots_.root_count);
+    const size_t pairs = roots * roots;
+    grow(h_.reserve_candidates(runtime_, pairs));
+    launch("make_root_pairs", pairs, cl_int(roots), h_.candidate_receivers.buffer(),
+           h_.candidate_senders.buffer());
+    evaluate_candidates(pairs);
+    launch("flag_surviving", pairs, cl_int(pairs), h_.candidate_form_factors.buffer(),
+           h_.candidate_visibilities.buffer(), h_.candidate_flags.buffer());
+    scan_(h_.candidate_flags, h_.candidate_slots, pairs);
+    stage_count(h_.candidate_slots, pairs, 0);
+    const size_t links = read_counts(1)[0];
+    grow(h_.reserve_links(runtime_, links));
+    launch("compact_root_links", pairs, cl_int(pairs), h_.candidate_receivers.buffer(),
+           h_.candidate_senders.buffer(), h_.candidate_form_factors.buffer(),
+           h_.candidate_visibilities.buffer(), h_.candidate_slots.buffer(),
+           h_.links.receivers.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
+           h_.links.visibilities.buffer(), h_.links.fresh.buffer());
+    launch("place_root_segments", roots, cl_int(roots), h_.candidate_slots.buffer(),
+           h_.link_begin.buffer(), h_.link_count_of.buffer());
+    h_.link_count = links;
+    return static_cast<long long>(links);
+  }
+
+  // Refine rounds until the oracle keeps every link: all links are undecided at first, then
+  // only the ones the round before made.
+  void refine(IterationStats& stats) {
+    fill_bytes(h_.links.fresh, 1, h_.link_count);
+    while (h_.link_count > 0) {
+      const size_t n = h_.node_count, l = h_.link_count;
+      fill(h_.split_wanted, 0, n);
+      launch("decide_links", l, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
+             h_.links.form_factors.buffer(), h_.links.visibilities.buffer(),
+             h_.links.fresh.buffer(), h_.radiosity.buffer(), h_.emission.buffer(),
+             h_.areas.buffer(), h_.levels.buffer(), h_.first_child.buffer(), limits_.eps,
+             limits_.shadow_eps, limits_.min_area, cl_int(limits_.max_depth), h_.decisions.buffer(),
+             h_.refined.buffer(), h_.split_wanted.buffer());
+      scan_(h_.refined, h_.refined_slots, l);
+      scan_(h_.split_wanted, h_.split_slots, n);
+      stage_count(h_.refined_slots, l, 0);
+      stage_count(h_.split_slots, n, 1);
+      const std::array<cl_uint, 8> decided = read_counts(2);
+      const size_t refined = decided[0], splits = decided[1];
+      if (refined == 0) break;
+      ++stats.refine_rounds;
+
+      const size_t nodes = n + HR_CHILD_COUNT * splits;
+      grow(h_.reserve_nodes(runtime_, nodes));
+      launch("split_nodes", n, cl_int(n), h_.split_wanted.buffer(), h_.split_slots.buffer(),
+             h_.corners.buffer(), h_.corner_counts.buffer(), h_.normals.buffer(),
+             h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
+             h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
+             h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
+             h_.link_begin.buffer(), h_.link_count_of.buffer());
+      h_.node_count = nodes;
+      splits_ += static_cast<long long>(splits);
+
+      const size_t candidates = HR_CHILD_COUNT * refined;
+      grow(h_.reserve_candidates(runtime_, candidates));
+      launch("make_candidates", l, cl_int(l), h_.links.receivers.buffer(),
+             h_.links.senders.buffer(), h_.decisions.buffer(), h_.refined_slots.buffer(),
+             h_.first_child.buffer(), h_.candidate_receivers.buffer(),
+             h_.candidate_senders.buffer());
+      evaluate_candidates(candidates);
+
+      launch("count_placements", l, cl_int(l), h_.decisions.buffer(), h_.refined_slots.buffer(),
+             h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer(),
+             h_.own_counts.buffer(), h_.child_counts.buffer());
+      scan_(h_.own_counts, h_.own_slots, l);
+      scan4_(h_.child_counts, h_.child_slots, l);
+      launch("size_segments", nodes, cl_int(nodes), h_.parents.buffer(), h_.first_child.buffer(),
+             h_.own_slots.buffer(), h_.child_slots.buffer(), h_.link_begin.buffer(),
+             h_.link_count_of.buffer(), h_.next_count.buffer());
+      // The sizes are non-negative ints, so they scan as uints, into the next segment starts.
+      scan_(h_.next_count, h_.next_begin, nodes);
+      stage_count(h_.next_begin, nodes, 0);
+      const size_t next_links = read_counts(1)[0];
+
+      grow(h_.reserve_next_links(runtime_, next_links));
+      launch("scatter_links", l, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
+             h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.decisions.buffer(),
+             h_.refined_slots.buffer(), h_.first_child.buffer(), h_.candidate_receivers.buffer(),
+             h_.candidate_senders.buffer(), h_.candidate_form_factors.buffer(),
+             h_.candidate_visibilities.buffer(), h_.own_slots.buffer(), h_.child_slots.buffer(),
+             h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.next_begin.buffer(),
+             h_.next_links.receivers.buffer(), h_.next_links.senders.buffer(),
+             h_.next_links.form_factors.buffer(), h_.next_links.visibilities.buffer(),
+             h_.next_links.fresh.buffer());
+      std::swap(h_.links, h_.next_links);
+      std::swap(h_.link_begin, h_.next_begin);
+      std::swap(h_.link_count_of, h_.next_count);
+      stats.links_added += static_cast<long long>(next_links) - static_cast<long long>(l - refined);
+      h_.link_count = next_links;
+      grow(h_.reserve_links(runtime_, next_links));
+    }
+  }
+
+  // Per-level node lists for push/pull; reads back the level sizes (launch sizes).
+  void list_levels() {
+    const size_t n = h_.node_count;
+    fill(level_sizes_, 0, kMaxLevels);
+    launch("count_levels", n, cl_int(n), h_.levels.buffer(), level_sizes_);
+    cl::Kernel& start = kernels_.at("start_levels");
+    set_args(start, 0, cl_int(kMaxLevels), level_sizes_, level_starts_);
+    runtime_.launch(start, "start_levels", cl::NDRange(1));
+    launch("bucket_levels", n, cl_int(n), h_.levels.buffer(), level_starts_,
+           h_.level_nodes.buffer());
+    std::array<cl_uint, kMaxLevels> sizes{};
+    CL_CHECK(
+        runtime_.queue().enqueueReadBuffer(level_sizes_, CL_TRUE, 0, sizeof sizes, sizes.data()));
+    transferred_ += sizeof sizes;
+    level_first_.clear();
+    level_size_.clear();
+    size_t first = 0;
+    for (cl_uint size : sizes) {
+      if (size == 0) break;
+      level_first_.push_back(first);
+      level_size_.push_back(size);
+      first += size;
+    }
+  }
+
+  // Push Bg down level by level, pull B up level by level; returns the change of B over the
+  // leaves (one number read back).
+  double push_pull() {
+    for (size_t l = 1; l < level_size_.size(); ++l) {
+      launch("push_level", level_size_[l], cl_int(level_first_[l]), cl_int(level_size_[l]),
+             h_.level_nodes.buffer(), h_.parents.buffer(), h_.gathered.buffer());
+    }
+    for (size_t l = level_size_.size(); l-- > 0;) {
+      launch("pull_level", level_size_[l], cl_int(level_first_[l]), cl_int(level_size_[l]),
+             h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
+             h_.emission.buffer(), h_.gathered.buffer(), h_.radiosity.buffer(), h_.change.buffer());
+    }
+    transferred_ += sizeof(cl_float);
+    return sum_(h_.change, h_.node_count);
+  }
+
+  // The tree and B read back, and the leaves' geometry rebuilt on the host in double by
+  // replaying the splits in the order their children were numbered (so the node ids agree);
+  // the links too when `with_links`.
+  Hierarchy download(bool with_links) {
+    const size_t n = h_.node_count;
+    std::vector<cl_int> first_child(n);
+    std::vector<cl_float4> radiosity(n);
+    cl::CommandQueue& queue = runtime_.queue();
+    CL_CHECK(queue.enqueueReadBuffer(h_.first_child, CL_TRUE, 0, n * sizeof(cl_int),
+                                     first_child.data()));
+    CL_CHECK(
+        queue.enqueueReadBuffer(h_.radiosity, CL_TRUE, 0, n * sizeof(cl_float4), radiosity.data()));
+    transferred_ += n * (sizeof(cl_int) + sizeof(cl_float4));
+    std::vector<std::pair<int, int>> splits;  // (first child, node)
+    for (size_t i = 0; i < n; ++i) {
+      if (first_child[i] >= 0) splits.emplace_back(first_child[i], static_cast<int>(i));
+    }
+    std::sort(splits.begin(), splits.end());
+    Hierarchy hierarchy = roots_;
+    hierarchy.reserve(n);
+    for (const auto& [child, node] : splits) {
+      hierarchy.split(node);
+      if (hierarchy.first_child[node] != child) {
+        throw std::logic_error("device children are not numbered in split order");
+      }
+    }
+    for (size_t i = 0; i < n; ++i) {
+      hierarchy.radiosity[i] = glm::dvec3(radiosity[i].s[0], radiosity[i].s[1], radiosity[i].s[2]);
+    }
+    if (with_links) {
+      const size_t l = h_.link_count;
+      std::vector<cl_int> receivers(l), senders(l);
+      std::vector<cl_float> form_factors(l), visibilities(l);
+      CL_CHECK(queue.enqueueReadBuffer(h_.links.receivers, CL_TRUE, 0, l * sizeof(cl_int),
+                                       receivers.data()));
+      CL_CHECK(queue.enqueueReadBuffer(h_.links.senders, CL_TRUE, 0, l * sizeof(cl_int),
+                                       senders.data()));
+      CL_CHECK(queue.enqueueReadBuffer(h_.links.form_factors, CL_TRUE, 0, l * sizeof(cl_float),
+                                       form_factors.data()));
+      CL_CHECK(queue.enqueueReadBuffer(h_.links.visibilities, CL_TRUE, 0, l * sizeof(cl_float),
+                                       visibilities.data()));
+      transferred_ += l * 16;
+      for (size_t k = 0; k < l; ++k) {
+        hierarchy.links[receivers[k]].push_back({senders[k], visibilities[k], form_factors[k]});
+      }
+    }
+    return hierarchy;
+  }
+
+  ClRuntime& runtime_;
+  const SolveSettings& settings_;
+  int rays_;
+  Hierarchy roots_;
+  DeviceBvh bvh_;
+  DeviceScan scan_, scan4_;
+  DeviceSum sum_;
+  DeviceHierarchy h_;
+  cl::Buffer counts_, level_sizes_, level_starts_;
+  std::map<std::string, cl::Kernel> kernels_;
+  Thresholds limits_;
+  double emitted_power_ = 0.0, total_area_ = 0.0;
+  long long splits_ = 0;
+  int growths_ = 0;
+  size_t transferred_ = 0;
+  std::vector<size_t> level_first_, level_size_;
+};
+
+}  // namespace
+
+HierarchicalResult solve_hierarchical_opencl(ClRuntime& runtime, const Scene& scene,
+                                             const PolygonBvh* bvh, const SolveSettings& settings,
+                                             const DeviceHierarchyCapacity& capacity) {
+  const auto start = std::chrono::steady_clock::now();
+  HierarchySolver solver(runtime, scene, bvh, settings, capacity);
+  HierarchicalResult result = solver.solve();
+  result.solution.timings_s["solve"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace radiosity

@@ -1,0 +1,26 @@
+// Hierarchical radiosity on an OpenCL device: the hierarchy lives in device buffers from the
+// first link to the result; the host decides and allocates, reading back only counts.
+#pragma once
+
+#include "cl/runtime.h"
+#include "scene/scene.h"
+#include "solve/settings.h"
+#include "solve/solution.h"
+#include "visibility/bvh.h"
+
+namespace radiosity {
+
+// Capacities the device arrays start with; they grow geometrically from there.
+struct DeviceHierarchyCapacity {
+  size_t nodes = size_t(1) << 14;
+  size_t links = size_t(1) << 16;
+};
+
+// The same hierarchy, links and radiosity as solve_hierarchical_cpu (up to float rounding),
+// computed in float on the device. `bvh` null: nothing occludes. Throws InputError when the
+// device cannot hold the hierarchy.
+HierarchicalResult solve_hierarchical_opencl(ClRuntime& runtime, const Scene& scene,
+                                             const PolygonBvh* bvh, const SolveSettings& settings,
+                                             const DeviceHierarchyCapacity& capacity = {});
+
+}  // namespace radiosity

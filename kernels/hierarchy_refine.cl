@@ -1,0 +1,264 @@
+// One refine round of hierarchical radiosity on flattened hierarchy buffers
+// (host/solve/opencl/hierarchical_opencl.cpp runs them; DESIGN.md section 4).
+//
+// Nodes are structure-of-arrays buffers indexed by node id, a node's four children contiguous.
+// Links are arrays grouped by receiver: node n's links are [link_begin[n], +link_count[n]).
+// A round: decide_links flags links and leaves; prefix sums give child and candidate slots;
+// split_nodes writes the children; make_candidates the four links that replace each refined one
+// (their form factors and rays in hierarchy_links.cl); count_placements, size_segments and
+// three more prefix sums give every surviving link its slot in the next arrays, again grouped
+// by receiver; scatter_links writes them. The same decisions as the CPU (solve/cpu/hierarchical.cpp),
+// from the same formulas (solve/hierarchical_link.h, mesh/hierarchy_geometry.h).
+
+// Node arrays a round reads and split_nodes extends.
+#define NODE_ARGS                                                                           \
+  __global float4 *node_corners, __global int *node_corner_counts,                          \
+      __global float4 *node_normals, __global float4 *node_centroids,                       \
+      __global float *node_areas, __global int *node_surfaces, __global float4 *reflectance, \
+      __global float4 *emission, __global float4 *radiosity, __global float4 *gathered,      \
+      __global int *parents, __global int *first_child, __global int *levels
+
+inline float channel_sum(float4 v) { return v.x + v.y + v.z; }
+
+// hr_may_split, or the node has children already.
+inline int node_splittable(int node, __global const int *first_child, __global const int *levels,
+                           __global const float *areas, int max_depth, float min_area) {
+  return first_child[node] >= 0 || hr_may_split(levels[node], areas[node], max_depth, min_area);
+}
+
+// The oracle on every undecided (fresh) link; decided links are kept. Leaves to split get
+// split_wanted 1 (every writer stores the same value, so the races are benign).
+__kernel void decide_links(int link_count, __global const int *receivers,
+                           __global const int *senders, __global const float *form_factors,
+                           __global const float *visibilities, __global const uchar *fresh,
+                           __global const float4 *radiosity, __global const float4 *emission,
+                           __global const float *areas, __global const int *levels,
+                           __global const int *first_child, float eps, float shadow_eps,
+                           float min_area, int max_depth, __global uchar *decisions,
+                           __global uint *refined, __global uint *split_wanted) {
+  int k = get_global_id(0);
+  if (k >= link_count) return;
+  int decision = HR_KEEP;
+  if (fresh[k]) {
+    int r = receivers[k];
+    int s = senders[k];
+    decision = hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0f,
+                         form_factors[k], visibilities[k], areas[r], areas[s],
+                         node_splittable(r, first_child, levels, areas, max_depth, min_area),
+                         node_splittable(s, first_child, levels, areas, max_depth, min_area), eps,
+                         shadow_eps);
+    if (decision == HR_SPLIT_RECEIVER && first_child[r] < 0) split_wanted[r] = 1;
+    if (decision == HR_SPLIT_SENDER && first_child[s] < 0) split_wanted[s] = 1;
+  }
+  decisions[k] = (uchar)decision;
+  refined[k] = decision != HR_KEEP;
+}
+
+// The four children of each leaf with split_wanted, at node_count + 4 * split_slots[n] (the
+// exclusive prefix sum of split_wanted), so they are numbered in parent order as on the CPU.
+// Each starts with its parent's radiosity and no links.
+__kernel void split_nodes(int node_count, __global const uint *split_wanted,
+                          __global const uint *split_slots, NODE_ARGS, __global int *link_begin,
+                          __global int *link_count) {
+  int n = get_global_id(0);
+  if (n >= node_count || !split_wanted[n]) return;
+  int first = node_count + HR_CHILD_COUNT * (int)split_slots[n];
+  first_child[n] = first;
+  int count = node_corner_counts[n];
+  float3 corners[4];
+  for (int k = 0; k < 4; ++k) corners[k] = node_corners[4 * n + k].xyz;
+  for (int c = 0; c < HR_CHILD_COUNT; ++c) {
+    int child = first + c;
+    float3 child_corners[4];
+    hr_child_corners(corners, count, c, child_corners);
+    for (int k = 0; k < 4; ++k) {
+      node_corners[4 * child + k] = (float4)(child_corners[min(k, count - 1)], 0.0f);
+    }
+    node_corner_counts[child] = count;
+    node_normals[child] = node_normals[n];
+    node_centroids[child] = (float4)(hr_centroid(child_corners, count), 0.0f);
+    node_areas[child] = hr_area(child_corners, count);
+    node_surfaces[child] = node_surfaces[n];
+    reflectance[child] = reflectance[n];
+    emission[child] = emission[n];
+    radiosity[child] = radiosity[n];
+    gathered[child] = (float4)(0.0f);
+    parents[child] = n;
+    first_child[child] = -1;
+    levels[child] = levels[n] + 1;
+    link_begin[child] = 0;
+    link_count[child] = 0;
+  }
+}
+
+// The four candidate links of each refined link, at 4 * refined_slots[k]: to the sender's
+// children (split sender) or from the receiver's children (split receiver).
+__kernel void make_candidates(int link_count, __global const int *receivers,
+                              __global const int *senders, __global const uchar *decisions,
+                              __global const uint *refined_slots, __global const int *first_child,
+                              __global int *candidate_receivers, __global int *candidate_senders) {
+  int k = get_global_id(0);
+  if (k >= link_count || decisions[k] == HR_KEEP) return;
+  int r = receivers[k];
+  int s = senders[k];
+  int slot = HR_CHILD_COUNT * (int)refined_slots[k];
+  for (int c = 0; c < HR_CHILD_COUNT; ++c) {
+    bool to_children = decisions[k] == HR_SPLIT_SENDER;
+    candidate_receivers[slot + c] = to_children ? r : first_child[r] + c;
+    candidate_senders[slot + c] = to_children ? first_child[s] + c : s;
+  }
+}
+
+inline bool candidate_kept(int candidate, __global const float *form_factors,
+                           __global const float *visibilities) {
+  return form_factors[candidate] > 0.0f && visibilities[candidate] > 0.0f;
+}
+
+// How many links each old link leaves in its receiver's next segment (itself when kept, its
+// surviving candidates when its sender split), and, when its receiver is split, which of its
+// four candidates survive (one count per child).
+__kernel void count_placements(int link_count, __global const uchar *decisions,
+                               __global const uint *refined_slots,
+                               __global const float *candidate_form_factors,
+                               __global const float *candidate_visibilities,
+                               __global uint *own_counts, __global uint4 *child_counts) {
+  int k = get_global_id(0);
+  if (k >= link_count) return;
+  int decision = decisions[k];
+  uint4 survives = (uint4)(0);
+  if (decision != HR_KEEP) {
+    int slot = HR_CHILD_COUNT * (int)refined_slots[k];
+    survives = (uint4)(candidate_kept(slot, candidate_form_factors, candidate_visibilities),
+                       candidate_kept(slot + 1, candidate_form_factors, candidate_visibilities),
+                       candidate_kept(slot + 2, candidate_form_factors, candidate_visibilities),
+                       candidate_kept(slot + 3, candidate_form_factors, candidate_visibilities));
+  }
+  own_counts[k] = decision == HR_KEEP
+                      ? 1u
+                      : (decision == HR_SPLIT_SENDER ? survives.x + survives.y + survives.z +
+                                                           survives.w
+                                                     : 0u);
+  child_counts[k] = decision == HR_SPLIT_RECEIVER ? survives : (uint4)(0);
+}
+
+inline uint component(uint4 v, int c) {
+  return c == 0 ? v.x : (c == 1 ? v.y : (c == 2 ? v.z : v.w));
+}
+
+// How many of the next links node n keeps or gains in its own segment (own_slots over its old
+// segment [begin, begin + count)).
+inline uint own_size(int begin, int count, __global const uint *own_slots) {
+  return own_slots[begin + count] - own_slots[begin];
+}
+
+// Every node's next segment: its own links (kept, or to a split sender's children), then those
+// its parent's split-receiver links push down to it (child_counts over the parent's segment).
+// The next segment starts are the prefix sum of these sizes.
+__kernel void size_segments(int node_count, __global const int *parents,
+                            __global const int *first_child, __global const uint *own_slots,
+                            __global const uint4 *child_slots, __global const int *link_begin,
+                            __global const int *link_count_of, __global int *next_count) {
+  int n = get_global_id(0);
+  if (n >= node_count) return;
+  uint size = own_size(link_begin[n], link_count_of[n], own_slots);
+  int p = parents[n];
+  if (p >= 0) {
+    int begin = link_begin[p];
+    int end = begin + link_count_of[p];
+    size += component(child_slots[end] - child_slots[begin], n - first_child[p]);
+  }
+  next_count[n] = (int)size;
+}
+
+// Writes the next link arrays, grouped by receiver in node order: a receiver's kept links and
+// its links to split senders' children in old order, then the links pushed down from its
+// parent in the parent's order. New links are fresh: the next round decides them.
+__kernel void scatter_links(int link_count, __global const int *receivers,
+                            __global const int *senders, __global const float *form_factors,
+                            __global const float *visibilities, __global const uchar *decisions,
+                            __global const uint *refined_slots, __global const int *first_child,
+                            __global const int *candidate_receivers,
+                            __global const int *candidate_senders,
+                            __global const float *candidate_form_factors,
+                            __global const float *candidate_visibilities,
+                            __global const uint *own_slots, __global const uint4 *child_slots,
+                            __global const int *link_begin, __global const int *link_count_of,
+                            __global const int *next_begin, __global int *next_receivers,
+                            __global int *next_senders, __global float *next_form_factors,
+                            __global float *next_visibilities, __global uchar *next_fresh) {
+  int k = get_global_id(0);
+  if (k >= link_count) return;
+  int decision = decisions[k];
+  int r = receivers[k];
+  int begin = link_begin[r];
+  uint slot = (uint)next_begin[r] + own_slots[k] - own_slots[begin];
+  if (decision == HR_KEEP) {
+    next_receivers[slot] = r;
+    next_senders[slot] = senders[k];
+    next_form_factors[slot] = form_factors[k];
+    next_visibilities[slot] = visibilities[k];
+    next_fresh[slot] = 0;
+    return;
+  }
+  int first_candidate = HR_CHILD_COUNT * (int)refined_slots[k];
+  for (int c = 0; c < HR_CHILD_COUNT; ++c) {
+    int candidate = first_candidate + c;
+    if (!candidate_kept(candidate, candidate_form_factors, candidate_visibilities)) continue;
+    uint target;
+    if (decision == HR_SPLIT_SENDER) {
+      target = slot++;
+    } else {
+      int child = first_child[r] + c;
+      target = (uint)next_begin[child] +
+               own_size(link_begin[child], link_count_of[child], own_slots) +
+               component(child_slots[k] - child_slots[begin], c);
+    }
+    next_receivers[target] = candidate_receivers[candidate];
+    next_senders[target] = candidate_senders[candidate];
+    next_form_factors[target] = candidate_form_factors[candidate];
+    next_visibilities[target] = candidate_visibilities[candidate];
+    next_fresh[target] = 1;
+  }
+}
+
+// Initial linking: candidate i = r * root_count + s for every ordered pair of roots (r == s
+// gets no form factor and does not survive).
+__kernel void make_root_pairs(int root_count, __global int *candidate_receivers,
+                              __global int *candidate_senders) {
+  int i = get_global_id(0);
+  if (i >= root_count * root_count) return;
+  candidate_receivers[i] = i / root_count;
+  candidate_senders[i] = i % root_count;
+}
+
+__kernel void flag_surviving(int count, __global const float *candidate_form_factors,
+                             __global const float *candidate_visibilities, __global uint *flags) {
+  int i = get_global_id(0);
+  if (i < count) flags[i] = candidate_kept(i, candidate_form_factors, candidate_visibilities);
+}
+
+// The surviving root pairs, compacted in pair order (so grouped by receiver), all fresh.
+__kernel void compact_root_links(int count, __global const int *candidate_receivers,
+                                 __global const int *candidate_senders,
+                                 __global const float *candidate_form_factors,
+                                 __global const float *candidate_visibilities,
+                                 __global const uint *slots, __global int *next_receivers,
+                                 __global int *next_senders, __global float *next_form_factors,
+                                 __global float *next_visibilities, __global uchar *next_fresh) {
+  int i = get_global_id(0);
+  if (i >= count || !candidate_kept(i, candidate_form_factors, candidate_visibilities)) return;
+  uint slot = slots[i];
+  next_receivers[slot] = candidate_receivers[i];
+  next_senders[slot] = candidate_senders[i];
+  next_form_factors[slot] = candidate_form_factors[i];
+  next_visibilities[slot] = candidate_visibilities[i];
+  next_fresh[slot] = 1;
+}
+
+__kernel void place_root_segments(int root_count, __global const uint *slots,
+                                  __global int *link_begin, __global int *link_count) {
+  int r = get_global_id(0);
+  if (r >= root_count) return;
+  link_begin[r] = (int)slots[r * root_count];
+  link_count[r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
+}

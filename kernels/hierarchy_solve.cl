@@ -1,0 +1,81 @@
+// Gather and push/pull of hierarchical radiosity on the flattened hierarchy buffers (the CPU's
+// gather and push_pull in solve/cpu/hierarchical.cpp).
+
+// Bg of every node: rho times the sum of F V B_s over its segment of the links, in link order:
+// a segmented reduction, one work-item per receiver, the same bits on every run.
+__kernel void gather_links(int node_count, __global const int *link_begin,
+                           __global const int *link_count, __global const int *senders,
+                           __global const float *form_factors, __global const float *visibilities,
+                           __global const float4 *radiosity, __global const float4 *reflectance,
+                           __global float4 *gathered) {
+  int n = get_global_id(0);
+  if (n >= node_count) return;
+  float4 sum = (float4)(0.0f);
+  int end = link_begin[n] + link_count[n];
+  for (int k = link_begin[n]; k < end; ++k) {
+    sum += (form_factors[k] * visibilities[k]) * radiosity[senders[k]];
+  }
+  gathered[n] = reflectance[n] * sum;
+}
+
+// Per-level node lists: count the nodes of each level, then (one work-item) turn the counts
+// into starts, then bucket the nodes. The order inside a level is free: push and pull write
+// only their own node and read only nodes of other levels.
+__kernel void count_levels(int node_count, __global const int *levels,
+                           __global uint *level_sizes) {
+  int n = get_global_id(0);
+  if (n < node_count) atomic_inc(&level_sizes[levels[n]]);
+}
+
+__kernel void start_levels(int level_count, __global const uint *level_sizes,
+                           __global uint *level_cursors) {
+  if (get_global_id(0) != 0) return;
+  uint start = 0;
+  for (int l = 0; l < level_count; ++l) {
+    level_cursors[l] = start;
+    start += level_sizes[l];
+  }
+}
+
+__kernel void bucket_levels(int node_count, __global const int *levels,
+                            __global uint *level_cursors, __global int *level_nodes) {
+  int n = get_global_id(0);
+  if (n < node_count) level_nodes[atomic_inc(&level_cursors[levels[n]])] = n;
+}
+
+// Push, one level (below the roots) per launch from the top: Bg accumulates down the tree.
+__kernel void push_level(int first, int count, __global const int *level_nodes,
+                         __global const int *parents, __global float4 *gathered) {
+  int i = get_global_id(0);
+  if (i >= count) return;
+  int n = level_nodes[first + i];
+  gathered[n] += gathered[parents[n]];
+}
+
+// Pull, one level per launch from the deepest: a leaf's B becomes E plus its pushed Bg, an
+// interior node's the area-weighted mean of its children's. `change` gets A |B_new - B_old|
+// summed over the channels at leaves, 0 elsewhere.
+__kernel void pull_level(int first, int count, __global const int *level_nodes,
+                         __global const int *first_child, __global const float *areas,
+                         __global const float4 *emission, __global const float4 *gathered,
+                         __global float4 *radiosity, __global float *change) {
+  int i = get_global_id(0);
+  if (i >= count) return;
+  int n = level_nodes[first + i];
+  int child = first_child[n];
+  if (child < 0) {
+    float4 b = emission[n] + gathered[n];
+    float4 difference = fabs(b - radiosity[n]);
+    change[n] = areas[n] * (difference.x + difference.y + difference.z);
+    radiosity[n] = b;
+    return;
+  }
+  float4 power = (float4)(0.0f);
+  float area = 0.0f;
+  for (int c = child; c < child + HR_CHILD_COUNT; ++c) {
+    power += areas[c] * radiosity[c];
+    area += areas[c];
+  }
+  radiosity[n] = power / area;
+  change[n] = 0.0f;
+}

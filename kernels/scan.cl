@@ -1,0 +1,68 @@
+// Exclusive prefix sums of SCAN_TYPE values (uint, or uint4 for four counts at once): the slots
+// that compaction and child creation write to. Integer sums, so any order gives the same bits.
+//
+// A scan of `count` values is scan_blocks over blocks of 2 * SCAN_GROUP_SIZE, the same scan
+// over the block totals, then add_block_offsets (host/solve/opencl/device_scan.cpp).
+
+#ifndef SCAN_GROUP_SIZE
+#define SCAN_GROUP_SIZE 256
+#endif
+#ifndef SCAN_TYPE
+#define SCAN_TYPE uint
+#endif
+
+#define SCAN_BLOCK (2 * SCAN_GROUP_SIZE)
+
+// Scans each block in local memory (Blelloch's up-sweep and down-sweep) into `out` and writes
+// its total to block_totals[group].
+__kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_blocks(
+    uint count, __global const SCAN_TYPE *in, __global SCAN_TYPE *out,
+    __global SCAN_TYPE *block_totals) {
+  __local SCAN_TYPE block[SCAN_BLOCK];
+  uint local_id = get_local_id(0);
+  uint base = get_group_id(0) * SCAN_BLOCK;
+  uint first = base + local_id;
+  uint second = first + SCAN_GROUP_SIZE;
+  block[local_id] = first < count ? in[first] : (SCAN_TYPE)0;
+  block[local_id + SCAN_GROUP_SIZE] = second < count ? in[second] : (SCAN_TYPE)0;
+  for (uint stride = 1; stride < SCAN_BLOCK; stride <<= 1) {
+    barrier(CLK_LOCAL_MEM_FENCE);
+    uint i = (local_id + 1) * 2 * stride - 1;
+    if (i < SCAN_BLOCK) block[i] += block[i - stride];
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (local_id == 0) {
+    block_totals[get_group_id(0)] = block[SCAN_BLOCK - 1];
+    block[SCAN_BLOCK - 1] = (SCAN_TYPE)0;
+  }
+  for (uint stride = SCAN_GROUP_SIZE; stride > 0; stride >>= 1) {
+    barrier(CLK_LOCAL_MEM_FENCE);
+    uint i = (local_id + 1) * 2 * stride - 1;
+    if (i < SCAN_BLOCK) {
+      SCAN_TYPE left = block[i - stride];
+      block[i - stride] = block[i];
+      block[i] += left;
+    }
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (first < count) out[first] = block[local_id];
+  if (second < count) out[second] = block[local_id + SCAN_GROUP_SIZE];
+}
+
+// Adds each block's offset (the exclusive scan of the block totals, with the grand total after
+// the last) and writes the grand total to out[count].
+__kernel void add_block_offsets(uint count, __global SCAN_TYPE *out,
+                                __global const SCAN_TYPE *block_offsets) {
+  uint i = get_global_id(0);
+  if (i < count) {
+    out[i] += block_offsets[i / SCAN_BLOCK];
+  } else if (i == count) {
+    out[count] = block_offsets[(count + SCAN_BLOCK - 1) / SCAN_BLOCK];
+  }
+}
+
+// The grand total of a scan that fits one block.
+__kernel void copy_total(uint count, __global SCAN_TYPE *out,
+                         __global const SCAN_TYPE *block_totals) {
+  if (get_global_id(0) == 0) out[count] = block_totals[0];
+}
