@@ -3,6 +3,8 @@
 
 #include <initializer_list>
 
+#include "scene/input_error.h"
+#include "solve/memory.h"
 #include "solve/opencl/device_upload.h"
 
 namespace radiosity {
@@ -31,48 +33,62 @@ void write(ClRuntime& runtime, DeviceArray& array, const std::vector<T>& values,
 
 }  // namespace
 
-DeviceLinks::DeviceLinks()
-    : receivers(kInt, "link receivers"),
-      senders(kInt, "link senders"),
-      form_factors(kFloat, "link form factors"),
-      visibilities(kFloat, "link visibilities"),
-      fresh(1, "link flags") {}
+DeviceLinks::DeviceLinks(DeviceMemoryBudget& budget)
+    : receivers(kInt, "link receivers", budget),
+      senders(kInt, "link senders", budget),
+      form_factors(kFloat, "link form factors", budget),
+      visibilities(kFloat, "link visibilities", budget),
+      fresh(1, "link flags", budget) {}
 
-DeviceHierarchy::DeviceHierarchy()
-    : corners(4 * kFloat4, "node corners"),
-      corner_counts(kInt, "node corner counts"),
-      normals(kFloat4, "node normals"),
-      centroids(kFloat4, "node centroids"),
-      areas(kFloat, "node areas"),
-      surfaces(kInt, "node surfaces"),
-      reflectance(kFloat4, "node reflectance"),
-      emission(kFloat4, "node emission"),
-      radiosity(kFloat4, "node radiosity"),
-      gathered(kFloat4, "node gathered radiosity"),
-      parents(kInt, "node parents"),
-      first_child(kInt, "node children"),
-      levels(kInt, "node levels"),
-      link_begin(kInt, "node link segments"),
-      link_count_of(kInt, "node link segments"),
-      next_begin(kInt, "node link segments"),
-      next_count(kInt, "node link segments"),
-      split_wanted(kInt, "split flags"),
-      split_slots(kInt, "split slots"),
-      level_nodes(kInt, "level lists"),
-      change(kFloat, "per-node change"),
-      decisions(1, "oracle decisions"),
-      refined(kInt, "refined flags"),
-      refined_slots(kInt, "candidate slots"),
-      own_counts(kInt, "link placements"),
-      own_slots(kInt, "link placements"),
-      child_counts(4 * kInt, "link placements"),
-      child_slots(4 * kInt, "link placements"),
-      candidate_receivers(kInt, "candidate links"),
-      candidate_senders(kInt, "candidate links"),
-      candidate_form_factors(kFloat, "candidate links"),
-      candidate_visibilities(kFloat, "candidate links"),
-      candidate_flags(kInt, "candidate links"),
-      candidate_slots(kInt, "candidate links") {}
+DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
+    : corners(4 * kFloat4, "node corners", budget),
+      corner_counts(kInt, "node corner counts", budget),
+      normals(kFloat4, "node normals", budget),
+      centroids(kFloat4, "node centroids", budget),
+      areas(kFloat, "node areas", budget),
+      surfaces(kInt, "node surfaces", budget),
+      reflectance(kFloat4, "node reflectance", budget),
+      emission(kFloat4, "node emission", budget),
+      radiosity(kFloat4, "node radiosity", budget),
+      gathered(kFloat4, "node gathered radiosity", budget),
+      parents(kInt, "node parents", budget),
+      first_child(kInt, "node children", budget),
+      levels(kInt, "node levels", budget),
+      link_begin(kInt, "node link segments", budget),
+      link_count_of(kInt, "node link segments", budget),
+      next_begin(kInt, "node link segments", budget),
+      next_count(kInt, "node link segments", budget),
+      split_wanted(kInt, "split flags", budget),
+      split_slots(kInt, "split slots", budget),
+      level_nodes(kInt, "level lists", budget),
+      change(kFloat, "per-node change", budget),
+      links(budget),
+      next_links(budget),
+      decisions(1, "oracle decisions", budget),
+      refined(kInt, "refined flags", budget),
+      refined_slots(kInt, "candidate slots", budget),
+      own_counts(kInt, "link placements", budget),
+      own_slots(kInt, "link placements", budget),
+      child_counts(4 * kInt, "link placements", budget),
+      child_slots(4 * kInt, "link placements", budget),
+      candidate_receivers(kInt, "candidate links", budget),
+      candidate_senders(kInt, "candidate links", budget),
+      candidate_form_factors(kFloat, "candidate links", budget),
+      candidate_visibilities(kFloat, "candidate links", budget),
+      candidate_flags(kInt, "candidate links", budget),
+      candidate_slots(kInt, "candidate links", budget) {
+  const DeviceEntry& device = runtime.device();
+  budget.limit = device.global_memory;
+  budget.refuse = [this, name = device.name, total = device.global_memory](
+                      size_t needed, const std::string& what) {
+    throw InputError("opencl", "the hierarchy of " + std::to_string(node_count) + " nodes and " +
+                                   std::to_string(link_count) + " links needs " +
+                                   format_bytes(static_cast<double>(needed)) +
+                                   " of device memory to grow its " + what + ", but " + name +
+                                   " has " + format_bytes(static_cast<double>(total)) +
+                                   "; use a larger --eps, --min-area or a smaller --max-depth");
+  };
+}
 
 void DeviceHierarchy::upload_roots(ClRuntime& runtime, const Hierarchy& roots) {
   const size_t n = roots.size();

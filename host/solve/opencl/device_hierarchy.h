@@ -10,13 +10,17 @@ namespace radiosity {
 
 // The links, grouped by receiver (node n's are [link_begin[n], + link_count[n])).
 struct DeviceLinks {
-  DeviceLinks();
+  explicit DeviceLinks(DeviceMemoryBudget& budget);
   DeviceArray receivers, senders, form_factors, visibilities;
   DeviceArray fresh;  // uchar: not yet decided by the oracle in this iteration
 };
 
+// Throws InputError, naming the nodes, links and bytes, when growing would take more than the
+// device's global memory.
 struct DeviceHierarchy {
-  DeviceHierarchy();
+  explicit DeviceHierarchy(ClRuntime& runtime);
+  DeviceHierarchy(const DeviceHierarchy&) = delete;
+  DeviceHierarchy& operator=(const DeviceHierarchy&) = delete;
 
   // Uploads the roots of `roots` (a hierarchy without splits) and sets node_count.
   void upload_roots(ClRuntime& runtime, const Hierarchy& roots);
@@ -34,6 +38,8 @@ struct DeviceHierarchy {
   size_t node_count = 0;
   size_t link_count = 0;
   size_t bytes_uploaded = 0;
+  // Declared before the arrays, which hold a pointer to it.
+  DeviceMemoryBudget budget;
 
   // Nodes: geometry as MESH_ARGS of common.cl, then material, radiosity and the tree.
   DeviceArray corners;  // 4 float4 per node, a triangle's last corner repeated

@@ -89,6 +89,7 @@ class HierarchySolver {
         scan_(runtime, 1),
         scan4_(runtime, 4),
         sum_(runtime, capacity.nodes),
+        h_(runtime),
         counts_(runtime.allocate(8 * sizeof(cl_uint), "counts")) {
     const std::string options = group_options();
     const cl::Program refine =
