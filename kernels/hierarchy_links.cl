@@ -36,7 +36,7 @@ inline float node_visibility(int a, int b, int rays, MESH_ARGS, BVH_ARGS) {
   int low_count = corner_counts[low], high_count = corner_counts[high];
   float3 low_normal = normals[low].xyz, high_normal = normals[high].xyz;
   float3 low_centroid = centroids[low].xyz, high_centroid = centroids[high].xyz;
-  float tolerance = HR_PLANE_TOLERANCE * sqrt(fmax(areas[low], areas[high]));
+  float tolerance = hr_plane_tolerance(low_centroid, areas[low], high_centroid, areas[high]);
   vs_u64 seed = vs_pair_seed((vs_u32)low, (vs_u32)high);
   int unblocked = 0, counted = 0, unblocked_counted = 0;
   for (int k = 0; k < rays; ++k) {

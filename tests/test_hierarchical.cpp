@@ -341,10 +341,6 @@ TEST(HierarchicalSolve, ReportsSkippedVisibilityAndStatistics) {
   EXPECT_GT(hr.stats.iterations.front().links_added, 0);
   EXPECT_EQ(hr.stats.iterations.back().links, hr.solution.links);
   EXPECT_EQ(hr.stats.iterations.back().leaves, hr.stats.leaves);
-
-  SolveSettings opencl = hierarchical_settings(1e-3);
-  opencl.backend = Backend::opencl;
-  EXPECT_THROW(solve_hierarchical(scene_file("occluder.obj"), opencl), InputError);
 }
 
 class HierarchicalCli : public ::testing::Test {

@@ -16,6 +16,18 @@ namespace radiosity {
 // other node's plane lies on that plane: corners on an edge two polygons share are rounded to
 // either side of it, and must not make the pair straddle.
 #define HR_PLANE_TOLERANCE ((ff_real)1e-6)
+// The same in units of the coordinates' magnitude: a device that holds nodes in float rounds a
+// corner on a shared edge by about 1e-7 of its distance from the origin (and its normal by
+// 1e-7), far beyond 1e-6 of a small node's side; this keeps such corners on the plane for both
+// precisions, so the CPU and the device take the same branch.
+#define HR_ROUNDING_TOLERANCE ((ff_real)1e-5)
+
+// The tolerance of the plane tests between two nodes (centroids c, areas A).
+FF_FN ff_real hr_plane_tolerance(ff_vec3 c_a, ff_real area_a, ff_vec3 c_b, ff_real area_b) {
+  ff_real side = sqrt(fmax(area_a, area_b));
+  return HR_PLANE_TOLERANCE * side +
+         HR_ROUNDING_TOLERANCE * (fmax(length(c_a), length(c_b)) + side);
+}
 
 // True when every corner of `a` lies in front of (or on) the plane through `point` with unit
 // normal `normal`, up to `tolerance`.
@@ -39,7 +51,7 @@ FF_FN ff_real hr_link_form_factor(const ff_vec3* r_corners, int r_count, ff_vec3
                                   int kind, int samples) {
   ff_real direct = ff_element_to_element(r_corners, r_count, r_normal, r_centroid, s_corners,
                                          s_count, s_normal, s_centroid, s_area, kind, samples);
-  ff_real tolerance = HR_PLANE_TOLERANCE * sqrt(fmax(r_area, s_area));
+  ff_real tolerance = hr_plane_tolerance(r_centroid, r_area, s_centroid, s_area);
   if (hr_all_in_front(s_corners, s_count, r_normal, r_centroid, tolerance) &&
       hr_all_in_front(r_corners, r_count, s_normal, s_centroid, tolerance)) {
     return direct;

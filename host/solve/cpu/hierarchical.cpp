@@ -120,7 +120,8 @@ class LinkEvaluator {
     std::array<int, kMaxBlockers> blockers;
     const int count = possible_blockers(low, high, blockers);
     if (count == 0) return 1.0f;
-    const double tolerance = HR_PLANE_TOLERANCE * std::sqrt(std::max(h_.area[low], h_.area[high]));
+    const double tolerance =
+        hr_plane_tolerance(h_.centroid[low], h_.area[low], h_.centroid[high], h_.area[high]);
     const vs_u64 seed = vs_pair_seed(static_cast<vs_u32>(low), static_cast<vs_u32>(high));
     const vs_u32 n = static_cast<vs_u32>(rays_);
     int unblocked = 0, counted = 0, unblocked_counted = 0;

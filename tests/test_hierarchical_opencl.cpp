@@ -1,0 +1,201 @@
+// Whole hierarchical solves on the OpenCL device against the CPU version: the same hierarchy,
+// the same radiosity, the same bits run after run and whatever the initial capacity, only
+// counts moving per iteration, and a clear error when the device is too small.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "cl/device.h"
+#include "cl/runtime.h"
+#include "opencl_test_support.h"
+#include "scene/input_error.h"
+#include "scene/scene.h"
+#include "scene/scene_file.h"
+#include "solve/opencl/hierarchical_opencl.h"
+#include "solve/settings.h"
+#include "solve/solution.h"
+#include "solve/solver.h"
+#include "visibility/bvh.h"
+
+namespace radiosity {
+namespace {
+
+using namespace test_support;
+
+Scene scene_file(const std::string& name) {
+  return load_obj(std::string(RADIOSITY_SCENES_DIR) + "/" + name);
+}
+
+SolveSettings hierarchical_settings(Backend backend, double eps = kDefaultRefineEpsilon) {
+  SolveSettings settings;
+  settings.method = Method::hierarchical;
+  settings.backend = backend;
+  settings.tolerance = 1e-5;
+  settings.hierarchical.eps = eps;
+  return settings;
+}
+
+HierarchicalResult solve_on(Backend backend, const Scene& scene, double eps) {
+  return solve_hierarchical(scene, hierarchical_settings(backend, eps),
+                            backend == Backend::opencl ? &shared_runtime() : nullptr);
+}
+
+double largest_channel(const std::vector<glm::dvec3>& b) {
+  double largest = 0.0;
+  for (const glm::dvec3& v : b) largest = std::max({largest, v.x, v.y, v.z});
+  return largest;
+}
+
+// The largest relative difference of leaf radiosity over the channels above 1e-3 of the
+// largest (below that, the float rounding of sums dominates a relative measure).
+double worst_relative_difference(const std::vector<glm::dvec3>& expected,
+                                 const std::vector<glm::dvec3>& actual) {
+  const double floor = 1e-3 * largest_channel(expected);
+  double worst = 0.0;
+  for (size_t i = 0; i < expected.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      if (expected[i][c] <= floor) continue;
+      worst = std::max(worst, std::abs(actual[i][c] - expected[i][c]) / expected[i][c]);
+    }
+  }
+  return worst;
+}
+
+// The device must make exactly the CPU's hierarchy on these. In principle a link whose power
+// B_s F A_r lies within float rounding (about 1e-6) of eps could be refined on one side and kept
+// on the other; none of these runs has one.
+struct SceneCase {
+  const char* name;
+  const char* file;
+  double eps;
+};
+
+class HierarchicalOpenCl : public OpenClTest, public ::testing::WithParamInterface<SceneCase> {};
+
+TEST_P(HierarchicalOpenCl, MatchesTheCpuHierarchyAndRadiosity) {
+  const SceneCase& c = GetParam();
+  const Scene scene = scene_file(c.file);
+  const HierarchicalResult cpu = solve_on(Backend::cpu, scene, c.eps);
+  const HierarchicalResult gpu = solve_on(Backend::opencl, scene, c.eps);
+  ASSERT_TRUE(cpu.solution.converged);
+  ASSERT_TRUE(gpu.solution.converged);
+  EXPECT_EQ(gpu.stats.nodes, cpu.stats.nodes);
+  ASSERT_EQ(gpu.stats.leaves, cpu.stats.leaves);
+  EXPECT_EQ(gpu.stats.depth, cpu.stats.depth);
+  EXPECT_EQ(gpu.stats.initial_links, cpu.stats.initial_links);
+  EXPECT_EQ(gpu.solution.links, cpu.solution.links);
+  ASSERT_EQ(gpu.solution.radiosity.size(), cpu.solution.radiosity.size());
+  for (size_t i = 0; i < cpu.leaves.elements.size(); ++i) {
+    ASSERT_LT(glm::length(gpu.leaves.elements[i].centroid - cpu.leaves.elements[i].centroid), 1e-12)
+        << "leaf " << i;
+  }
+  EXPECT_LE(worst_relative_difference(cpu.solution.radiosity, gpu.solution.radiosity), 1e-4);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, HierarchicalOpenCl,
+    ::testing::Values(SceneCase{"occluder", "occluder.obj", kDefaultRefineEpsilon},
+                      SceneCase{"thesis_box", "thesis-box.obj", kDefaultRefineEpsilon},
+                      SceneCase{"furnace_cube", "furnace-cube.obj", kDefaultRefineEpsilon},
+                      SceneCase{"cornell_box", "cornell-box.obj", kDefaultRefineEpsilon},
+                      SceneCase{"cornell_box_finer", "cornell-box.obj", 5e-5}),
+    [](const ::testing::TestParamInfo<SceneCase>& info) { return std::string(info.param.name); });
+
+class HierarchicalOpenClSolve : public OpenClTest {};
+
+// Every array starts with room for one element, so nearly every round grows some: the result
+// must be the same bits as with room to spare.
+TEST_F(HierarchicalOpenClSolve, GrowsFromTinyCapacityToTheSameBits) {
+  const Scene scene = scene_file("occluder.obj");
+  const PolygonBvh bvh(scene.polygons);
+  const SolveSettings settings = hierarchical_settings(Backend::opencl, 1e-3);
+  const HierarchicalResult roomy =
+      solve_hierarchical_opencl(shared_runtime(), scene, &bvh, settings, {1 << 20, 1 << 22});
+  const HierarchicalResult tiny =
+      solve_hierarchical_opencl(shared_runtime(), scene, &bvh, settings, {1, 1});
+  EXPECT_GT(tiny.stats.capacity_growths, roomy.stats.capacity_growths);
+  EXPECT_GE(tiny.stats.capacity_growths, 10);
+  EXPECT_EQ(tiny.stats.nodes, roomy.stats.nodes);
+  EXPECT_EQ(tiny.solution.links, roomy.solution.links);
+  EXPECT_EQ(tiny.solution.iterations, roomy.solution.iterations);
+  ASSERT_EQ(tiny.solution.radiosity.size(), roomy.solution.radiosity.size());
+  for (size_t i = 0; i < tiny.solution.radiosity.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_TRUE(same_bits(static_cast<float>(tiny.solution.radiosity[i][c]),
+                            static_cast<float>(roomy.solution.radiosity[i][c])))
+          << "leaf " << i;
+    }
+  }
+}
+
+TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsTwice) {
+  const Scene scene = scene_file("cornell-box.obj");
+  const HierarchicalResult first = solve_on(Backend::opencl, scene, 1e-3);
+  const HierarchicalResult second = solve_on(Backend::opencl, scene, 1e-3);
+  ASSERT_EQ(first.solution.radiosity.size(), second.solution.radiosity.size());
+  EXPECT_EQ(first.solution.links, second.solution.links);
+  EXPECT_EQ(first.solution.residual, second.solution.residual);
+  for (size_t i = 0; i < first.solution.radiosity.size(); ++i) {
+    ASSERT_EQ(first.solution.radiosity[i], second.solution.radiosity[i]) << "leaf " << i;
+  }
+}
+
+// Per iteration only counts cross: per refine round 12 bytes, per iteration the level sizes
+// and the change of B. The tree and B cross once at the end.
+TEST_F(HierarchicalOpenClSolve, MovesOnlyCountsPerIteration) {
+  const Scene scene = scene_file("cornell-box.obj");
+  const HierarchicalResult result = solve_on(Backend::opencl, scene, kDefaultRefineEpsilon);
+  ASSERT_FALSE(result.stats.iterations.empty());
+  for (const IterationStats& it : result.stats.iterations) {
+    EXPECT_GT(it.transfer_bytes, 0);
+    EXPECT_LE(it.transfer_bytes, 12 * (it.refine_rounds + 1) + 4 * 16 + 4)
+        << it.refine_rounds << " rounds";
+  }
+  // first_child (4 bytes) and B (16 bytes) per node.
+  EXPECT_EQ(result.stats.result_bytes, 20 * result.stats.nodes);
+  EXPECT_GT(result.stats.setup_bytes, 0);
+}
+
+TEST_F(HierarchicalOpenClSolve, ReportsADeviceTooSmallForTheHierarchy) {
+  const ScopedEnvironment limit(kMemoryLimitVariable, "6000000");
+  ClRuntime small(choose_device(""));
+  const Scene scene = scene_file("occluder.obj");
+  try {
+    solve_hierarchical(scene, hierarchical_settings(Backend::opencl), &small);
+    FAIL() << "no error for a device of 6 MB";
+  } catch (const InputError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("device memory"), std::string::npos) << message;
+    EXPECT_NE(message.find("nodes"), std::string::npos) << message;
+    EXPECT_NE(message.find("--eps"), std::string::npos) << message;
+  }
+}
+
+TEST_F(HierarchicalOpenClSolve, RunsFromTheCommandLine) {
+  const TemporaryDirectory dir;
+  const std::string report = (dir.path() / "report.json").string();
+  const std::string command = std::string(RADIOSITY_BINARY) + " " + RADIOSITY_SCENES_DIR +
+                              "/occluder.json --method hierarchical --backend opencl --eps 1e-3 " +
+                              "--quiet --report " + report + " > /dev/null 2>&1";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+  std::ifstream in(report);
+  const nlohmann::json json = nlohmann::json::parse(in);
+  EXPECT_EQ(json.value("backend", ""), "opencl");
+  EXPECT_GT(json.value("leaves", 0), 0);
+  EXPECT_GT(json.value("result_bytes", 0), 0);
+  ASSERT_TRUE(json["per_iteration"].is_array());
+  EXPECT_TRUE(json["per_iteration"][0].contains("transfer_bytes"));
+}
+
+}  // namespace
+}  // namespace radiosity
