@@ -1,7 +1,10 @@
-# Benchmarks and validation tools: the CPU-vs-OpenCL benchmark, the reference path tracer and the
-# image comparison (the last two need OpenImageIO).
+# Benchmarks and validation tools: the CPU-vs-OpenCL benchmarks (full-matrix and progressive;
+# hierarchical), the reference path tracer and the image comparison (the last two need
+# OpenImageIO).
 add_executable(benchmark benchmark.cpp)
 target_link_libraries(benchmark PRIVATE radiosity_core CLI11::CLI11)
+add_executable(hierarchical_benchmark hierarchical_benchmark.cpp)
+target_link_libraries(hierarchical_benchmark PRIVATE radiosity_core CLI11::CLI11)
 
 if(OpenImageIO_FOUND)
   add_executable(pathtrace pathtrace.cpp)

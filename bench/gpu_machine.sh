@@ -7,8 +7,8 @@ for f in .gpu/*.deb; do dpkg -x "$f" /tmp/gpu; done
 export LD_LIBRARY_PATH=/tmp/gpu/usr/lib/x86_64-linux-gnu CPATH=/tmp/gpu/usr/include
 export LIBRARY_PATH=$LD_LIBRARY_PATH CMAKE_PREFIX_PATH=/tmp/gpu/usr
 mkdir -p /etc/OpenCL/vendors && echo libnvidia-opencl.so.1 > /etc/OpenCL/vendors/nvidia.icd
-if [ ! -x build-gpu/bench/benchmark ] || [ -n "${REBUILD:-}" ]; then
+if [ ! -x build-gpu/bench/hierarchical_benchmark ] || [ -n "${REBUILD:-}" ]; then
   cmake -S . -B build-gpu -G Ninja -DRADIOSITY_TESTS=OFF > build-gpu.log 2>&1 || { cat build-gpu.log; exit 1; }
-  cmake --build build-gpu -j 16 --target benchmark radiosity >> build-gpu.log 2>&1 || { tail -50 build-gpu.log; exit 1; }
+  cmake --build build-gpu -j 16 --target benchmark hierarchical_benchmark radiosity >> build-gpu.log 2>&1 || { tail -50 build-gpu.log; exit 1; }
 fi
 "$@"

@@ -1,0 +1,301 @@
+// The hierarchical benchmark: hierarchical radiosity on the CPU reference and on an OpenCL
+// device, converged, on the same scene and settings in one process, as a Markdown table.
+//
+// Each case (refinement settings that give a number of leaves) runs on the CPU (wall clock,
+// median of --cpu-repeats) and on the device after a warm-up run that builds the programs
+// (median of --repeats; device time from profiling events, and the wall clock of the whole
+// solve including the host's round trips and the final download). The rows give the per-phase
+// device times, the leaves and links of both, the host-device bytes per iteration and how far
+// the device's leaf radiosity is from the CPU's.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cl/device.h"
+#include "cl/runtime.h"
+#include "scene/input_error.h"
+#include "scene/scene_file.h"
+#include "solve/cpu/cpu_info.h"
+#include "solve/cpu/parallel_for.h"
+#include "solve/settings.h"
+#include "solve/solution.h"
+#include "solve/solver.h"
+
+namespace radiosity {
+namespace {
+
+using nlohmann::json;
+
+const char* const kPhases[] = {"refine", "form_factors", "visibility", "gather", "push_pull"};
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const size_t m = values.size() / 2;
+  return values.size() % 2 ? values[m] : 0.5 * (values[m - 1] + values[m]);
+}
+
+// Refinement settings of one row.
+struct Case {
+  std::string name;
+  double eps = kDefaultRefineEpsilon;
+  double min_area = kDefaultMinAreaFraction;
+  int max_depth = kDefaultMaxDepth;
+};
+
+// "name:eps:min_area:max_depth;..." (min_area and max_depth may be left out).
+std::vector<Case> parse_cases(const std::string& text) {
+  std::vector<Case> cases;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ';');) {
+    if (item.empty()) continue;
+    std::stringstream fields(item);
+    std::vector<std::string> parts;
+    for (std::string part; std::getline(fields, part, ':');) parts.push_back(part);
+    if (parts.size() < 2 || parts.size() > 4) {
+      throw InputError("--cases", "'" + item + "' is not name:eps[:min_area[:max_depth]]");
+    }
+    Case c;
+    c.name = parts[0];
+    c.eps = std::stod(parts[1]);
+    if (parts.size() > 2) c.min_area = std::stod(parts[2]);
+    if (parts.size() > 3) c.max_depth = std::stoi(parts[3]);
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+// The scaling series: eps halving `steps` times from `first`, at a fine area limit and depth,
+// so the leaves roughly double from one row to the next.
+std::vector<Case> series_cases(double first, int steps) {
+  std::vector<Case> cases;
+  for (int i = 0; i < steps; ++i) {
+    Case c;
+    c.eps = first / std::pow(2.0, i);
+    c.min_area = 1e-8;
+    c.max_depth = 13;
+    char name[32];
+    std::snprintf(name, sizeof name, "series %d", i + 1);
+    c.name = name;
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+struct Run {
+  HierarchicalResult result;
+  double wall_s = 0.0;                    // median of solve wall clock
+  double device_s = 0.0;                  // OpenCL: median of device time
+  std::map<std::string, double> phase_s;  // medians
+};
+
+Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runtime, int repeats) {
+  if (runtime) solve_hierarchical(scene, settings, runtime);  // warm-up: program builds
+  Run run;
+  std::vector<double> walls, devices;
+  std::map<std::string, std::vector<double>> phases;
+  for (int i = 0; i < std::max(1, repeats); ++i) {
+    run.result = solve_hierarchical(scene, settings, runtime);
+    const auto& t = run.result.solution.timings_s;
+    walls.push_back(t.at("solve"));
+    if (runtime) devices.push_back(t.at("device"));
+    for (const char* phase : kPhases) phases[phase].push_back(t.at(phase));
+  }
+  run.wall_s = median(walls);
+  run.device_s = median(devices);
+  for (auto& [phase, values] : phases) run.phase_s[phase] = median(values);
+  return run;
+}
+
+// How far the device's leaf radiosity is from the CPU's, over channels above 1e-3 of the
+// largest: the worst and the median relative difference, and the fraction of leaves within 1e-4.
+struct Agreement {
+  bool same_leaves = false;
+  double worst = 0.0, median = 0.0, within = 0.0;
+};
+
+Agreement compare(const HierarchicalResult& cpu, const HierarchicalResult& device) {
+  Agreement a;
+  const auto& expected = cpu.solution.radiosity;
+  const auto& actual = device.solution.radiosity;
+  a.same_leaves = expected.size() == actual.size();
+  if (!a.same_leaves) return a;
+  double largest = 0.0;
+  for (const glm::dvec3& b : expected) largest = std::max({largest, b.x, b.y, b.z});
+  std::vector<double> differences;
+  size_t within = 0;
+  for (size_t i = 0; i < expected.size(); ++i) {
+    double leaf = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      if (expected[i][c] <= 1e-3 * largest) continue;
+      leaf = std::max(leaf, std::abs(actual[i][c] - expected[i][c]) / expected[i][c]);
+    }
+    differences.push_back(leaf);
+    within += leaf <= 1e-4;
+  }
+  a.worst = differences.empty() ? 0.0 : *std::max_element(differences.begin(), differences.end());
+  a.median = median(differences);
+  a.within = expected.empty() ? 1.0 : double(within) / double(expected.size());
+  return a;
+}
+
+json phase_json(const Run& run) {
+  json phases = json::object();
+  for (const auto& [phase, seconds] : run.phase_s) phases[phase] = seconds;
+  return phases;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app("hierarchical_benchmark: hierarchical radiosity, CPU reference vs OpenCL device");
+  std::string scene_path = "scenes/cornell-box.json", device, json_path;
+  std::string case_list = "1.7k:3.5e-3;75k:4.2e-5:1e-6;1M:3.3e-6:4e-8:12";
+  double series_first = 0.0;
+  int series_steps = 0, repeats = 5, cpu_repeats = 3, threads = 0, rays = kDefaultVisibilityRays;
+  long long cpu_max_leaves = 2000000;
+  app.add_option("--scene", scene_path, "scene file (default scenes/cornell-box.json)");
+  app.add_option("--cases", case_list,
+                 "name:eps[:min_area[:max_depth]];... (default: about 1,700, 75,000 and "
+                 "1,000,000 leaves on the Cornell box)");
+  app.add_option("--series", series_first, "also a scaling series: eps halving from this one");
+  app.add_option("--series-steps", series_steps, "rows of the scaling series");
+  app.add_option("--visibility-rays", rays, "rays per link (0: no occlusion)");
+  app.add_option("--device", device, "OpenCL device (index or name part)");
+  app.add_option("--repeats", repeats, "timed OpenCL runs after the warm-up (median)");
+  app.add_option("--cpu-repeats", cpu_repeats, "timed CPU runs (median)");
+  app.add_option("--cpu-max-leaves", cpu_max_leaves,
+                 "after a CPU run above this many leaves, later cases run on OpenCL only");
+  app.add_option("--threads", threads, "CPU threads (default: all)");
+  app.add_option("--json", json_path, "write the rows as JSON");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<Case> cases = parse_cases(case_list);
+  if (series_steps > 0) {
+    const std::vector<Case> series = series_cases(series_first, series_steps);
+    cases.insert(cases.end(), series.begin(), series.end());
+  }
+  const Scene scene = load_scene(scene_path).scene;
+  ClRuntime runtime(choose_device(device));
+  const DeviceEntry& d = runtime.device();
+  const std::string cpu =
+      cpu_model_name() + " (" + std::to_string(thread_count(threads)) + " threads)";
+  std::printf("OpenCL device: %s\nCPU: %s\nscene: %s, %d visibility rays\n\n",
+              d.description().c_str(), cpu.c_str(), scene_path.c_str(), rays);
+  std::printf(
+      "| case | eps | leaves | links (CPU) | iterations | CPU s | device wall s | device s | "
+      "CPU/device | refine | form factors | visibility | gather | push/pull | bytes/iteration "
+      "| result bytes | leaves within 1e-4 | worst rel. |\n");
+  std::printf(
+      "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+      "---:|\n");
+
+  json rows = json::array();
+  bool cpu_allowed = true;
+  for (const Case& c : cases) {
+    SolveSettings settings;
+    settings.method = Method::hierarchical;
+    settings.visibility_rays = rays;
+    settings.threads = threads;
+    settings.hierarchical.eps = c.eps;
+    settings.hierarchical.min_area = c.min_area;
+    settings.hierarchical.max_depth = c.max_depth;
+    settings.backend = Backend::opencl;
+    const Run gpu = run_case(scene, settings, &runtime, repeats);
+    const IterationStats* heaviest = nullptr;
+    for (const IterationStats& it : gpu.result.stats.iterations) {
+      if (!heaviest || it.transfer_bytes > heaviest->transfer_bytes) heaviest = &it;
+    }
+    long long total_transfer = 0;
+    for (const IterationStats& it : gpu.result.stats.iterations)
+      total_transfer += it.transfer_bytes;
+    const size_t iterations = gpu.result.stats.iterations.size();
+
+    Run reference;
+    bool has_cpu = false;
+    if (cpu_allowed) {
+      settings.backend = Backend::cpu;
+      reference = run_case(scene, settings, nullptr, cpu_repeats);
+      has_cpu = true;
+      cpu_allowed = reference.result.stats.leaves <= cpu_max_leaves;
+    }
+    const Agreement agreement = has_cpu ? compare(reference.result, gpu.result) : Agreement{};
+    const auto& g = gpu.phase_s;
+    std::printf(
+        "| %s | %.3g | %lld | %lld (%s) | %d | %s | %.4f | %.4f | %s | %.4f | %.4f | %.4f | %.4f "
+        "| %.4f | %.0f (max %lld) | %lld | %s | %s |\n",
+        c.name.c_str(), c.eps, gpu.result.stats.leaves, gpu.result.solution.links,
+        has_cpu ? std::to_string(reference.result.solution.links).c_str() : "-",
+        gpu.result.solution.iterations,
+        has_cpu ? std::to_string(reference.wall_s).substr(0, 7).c_str() : "-", gpu.wall_s,
+        gpu.device_s,
+        has_cpu ? (std::to_string(reference.wall_s / gpu.wall_s).substr(0, 6) + "x").c_str() : "-",
+        g.at("refine"), g.at("form_factors"), g.at("visibility"), g.at("gather"), g.at("push_pull"),
+        iterations ? double(total_transfer) / iterations : 0.0,
+        heaviest ? heaviest->transfer_bytes : 0, gpu.result.stats.result_bytes,
+        has_cpu ? (std::to_string(100 * agreement.within).substr(0, 6) + "%").c_str() : "-",
+        has_cpu ? std::to_string(agreement.worst).substr(0, 8).c_str() : "-");
+    std::fflush(stdout);
+
+    json row = {{"case", c.name},
+                {"scene", scene_path},
+                {"eps", c.eps},
+                {"min_area", c.min_area},
+                {"max_depth", c.max_depth},
+                {"visibility_rays", rays},
+                {"leaves", gpu.result.stats.leaves},
+                {"nodes", gpu.result.stats.nodes},
+                {"links", gpu.result.solution.links},
+                {"iterations", gpu.result.solution.iterations},
+                {"converged", gpu.result.solution.converged},
+                {"device_wall_s", gpu.wall_s},
+                {"device_s", gpu.device_s},
+                {"device_phase_s", phase_json(gpu)},
+                {"transfer_bytes_per_iteration", iterations ? total_transfer / iterations : 0},
+                {"transfer_bytes_max_iteration", heaviest ? heaviest->transfer_bytes : 0},
+                {"setup_bytes", gpu.result.stats.setup_bytes},
+                {"result_bytes", gpu.result.stats.result_bytes},
+                {"capacity_growths", gpu.result.stats.capacity_growths}};
+    if (has_cpu) {
+      row["cpu_leaves"] = reference.result.stats.leaves;
+      row["cpu_links"] = reference.result.solution.links;
+      row["cpu_wall_s"] = reference.wall_s;
+      row["cpu_phase_s"] = phase_json(reference);
+      row["cpu_over_device"] = reference.wall_s / gpu.wall_s;
+      row["same_leaves"] = agreement.same_leaves;
+      row["leaves_within_1e-4"] = agreement.within;
+      row["median_relative_difference"] = agreement.median;
+      row["worst_relative_difference"] = agreement.worst;
+    }
+    rows.push_back(row);
+  }
+  if (!json_path.empty()) {
+    const std::time_t now = std::time(nullptr);
+    char date[32];
+    std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
+    const json result = {
+        {"date", date}, {"opencl_device", d.description()}, {"cpu", cpu}, {"rows", rows}};
+    std::ofstream(json_path) << result.dump(2) << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace radiosity
+
+int main(int argc, char** argv) {
+  try {
+    return radiosity::run(argc, argv);
+  } catch (const radiosity::InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
