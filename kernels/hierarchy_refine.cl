@@ -27,8 +27,12 @@ inline int node_splittable(int node, __global const int *first_child, __global c
 }
 
 // The oracle on every undecided (fresh) link; decided links are kept. Leaves to split get
-// split_wanted 1 (every writer stores the same value, so the races are benign).
-__kernel void decide_links(int link_count, __global const int *receivers,
+// split_wanted 1 (every writer stores the same value, so the races are benign). The host knows
+// only a bound on the links (its last count plus what the last round could add); the count is
+// link_begin[node_count], the total of the prefix sum that placed them, and the flags past it
+// are cleared so a prefix sum over the bound is exact.
+__kernel void decide_links(int link_bound, int node_count, __global const int *link_begin,
+                           __global const int *receivers,
                            __global const int *senders, __global const float *form_factors,
                            __global const float *visibilities, __global const uchar *fresh,
                            __global const float4 *radiosity, __global const float4 *emission,
@@ -37,9 +41,9 @@ __kernel void decide_links(int link_count, __global const int *receivers,
                            float min_area, int max_depth, __global uchar *decisions,
                            __global uint *refined, __global uint *split_wanted) {
   int k = get_global_id(0);
-  if (k >= link_count) return;
+  if (k >= link_bound) return;
   int decision = HR_KEEP;
-  if (fresh[k]) {
+  if (k < link_begin[node_count] && fresh[k]) {
     int r = receivers[k];
     int s = senders[k];
     decision = hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0f,
@@ -56,14 +60,17 @@ __kernel void decide_links(int link_count, __global const int *receivers,
 
 // The four children of each leaf with split_wanted, at node_count + 4 * split_slots[n] (the
 // exclusive prefix sum of split_wanted), so they are numbered in parent order as on the CPU.
-// Each starts with its parent's radiosity and no links.
-__kernel void split_nodes(int node_count, __global const uint *split_wanted,
+// Each starts with its parent's radiosity and no links; the flags are left cleared for the
+// next round, and level_sizes counts the children.
+__kernel void split_nodes(int node_count, __global uint *split_wanted,
                           __global const uint *split_slots, NODE_ARGS, __global int *link_begin,
-                          __global int *link_count) {
+                          __global int *link_count, __global uint *level_sizes) {
   int n = get_global_id(0);
   if (n >= node_count || !split_wanted[n]) return;
+  split_wanted[n] = 0;
   int first = node_count + HR_CHILD_COUNT * (int)split_slots[n];
   first_child[n] = first;
+  atomic_add(&level_sizes[levels[n] + 1], (uint)HR_CHILD_COUNT);
   int count = node_corner_counts[n];
   float3 corners[4];
   for (int k = 0; k < 4; ++k) corners[k] = node_corners[4 * n + k].xyz;
@@ -88,6 +95,7 @@ __kernel void split_nodes(int node_count, __global const uint *split_wanted,
     levels[child] = levels[n] + 1;
     link_begin[child] = 0;
     link_count[child] = 0;
+    split_wanted[child] = 0;
   }
 }
 
@@ -255,10 +263,24 @@ __kernel void compact_root_links(int count, __global const int *candidate_receiv
   next_fresh[slot] = 1;
 }
 
+// The roots' segments, and the link count after them (as the prefix sums of a round leave it).
 __kernel void place_root_segments(int root_count, __global const uint *slots,
                                   __global int *link_begin, __global int *link_count) {
   int r = get_global_id(0);
-  if (r >= root_count) return;
+  if (r > root_count) return;
   link_begin[r] = (int)slots[r * root_count];
-  link_count[r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
+  if (r < root_count) link_count[r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
+}
+
+// The counts a round's host side reads, in one buffer: links refined, leaves to split, links
+// there are, and the nodes of each of `level_count` levels.
+__kernel void collect_counts(int link_bound, int node_count, int level_count,
+                             __global const uint *refined_slots, __global const uint *split_slots,
+                             __global const int *link_begin, __global const uint *level_sizes,
+                             __global uint *counts) {
+  int i = get_global_id(0);
+  if (i == 0) counts[0] = refined_slots[link_bound];
+  if (i == 1) counts[1] = split_slots[node_count];
+  if (i == 2) counts[2] = (uint)link_begin[node_count];
+  if (i < level_count) counts[3 + i] = level_sizes[i];
 }

@@ -18,15 +18,9 @@ __kernel void gather_links(int node_count, __global const int *link_begin,
   gathered[n] = reflectance[n] * sum;
 }
 
-// Per-level node lists: count the nodes of each level, then (one work-item) turn the counts
-// into starts, then bucket the nodes. The order inside a level is free: push and pull write
-// only their own node and read only nodes of other levels.
-__kernel void count_levels(int node_count, __global const int *levels,
-                           __global uint *level_sizes) {
-  int n = get_global_id(0);
-  if (n < node_count) atomic_inc(&level_sizes[levels[n]]);
-}
-
+// Per-level node lists: starts from the level sizes (which split_nodes keeps), then the nodes
+// bucketed. The order inside a level is free: push and pull write only their own node and
+// read only nodes of other levels.
 __kernel void start_levels(int level_count, __global const uint *level_sizes,
                            __global uint *level_cursors) {
   if (get_global_id(0) != 0) return;

@@ -148,15 +148,15 @@ TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsTwice) {
   }
 }
 
-// Per iteration only counts cross: per refine round 12 bytes, per iteration the level sizes
-// and the change of B. The tree and B cross once at the end.
+// Per iteration only counts cross: per refine round (and the one that finds nothing to refine)
+// one read of 19 counts (links refined, leaves split, links, 16 level sizes), then the change
+// of B. The tree and B cross once at the end.
 TEST_F(HierarchicalOpenClSolve, MovesOnlyCountsPerIteration) {
   const Scene scene = scene_file("cornell-box.obj");
   const HierarchicalResult result = solve_on(Backend::opencl, scene, kDefaultRefineEpsilon);
   ASSERT_FALSE(result.stats.iterations.empty());
   for (const IterationStats& it : result.stats.iterations) {
-    EXPECT_GT(it.transfer_bytes, 0);
-    EXPECT_LE(it.transfer_bytes, 12 * (it.refine_rounds + 1) + 4 * 16 + 4)
+    EXPECT_EQ(it.transfer_bytes, 19 * 4 * (it.refine_rounds + 1) + 4)
         << it.refine_rounds << " rounds";
   }
   // first_child (4 bytes) and B (16 bytes) per node.

@@ -41,8 +41,8 @@ const char* const kRefineKernels[] = {"decide_links",
 const char* const kFormFactorKernels[] = {"candidate_form_factors"};
 const char* const kVisibilityKernels[] = {"candidate_visibility"};
 const char* const kGatherKernels[] = {"gather_links"};
-const char* const kPushPullKernels[] = {"count_levels", "start_levels", "bucket_levels",
-                                        "push_level",   "pull_level",   "reduce_sum"};
+const char* const kPushPullKernels[] = {"start_levels", "bucket_levels", "push_level", "pull_level",
+                                        "reduce_sum"};
 
 template <size_t N>
 double phase_seconds(KernelProfiler& profiler, const char* const (&names)[N]) {
@@ -90,7 +90,7 @@ class HierarchySolver {
         scan4_(runtime, 4),
         sum_(runtime, capacity.nodes),
         h_(runtime),
-        counts_(runtime.allocate(8 * sizeof(cl_uint), "counts")) {
+        counts_(runtime.allocate((3 + kMaxLevels) * sizeof(cl_uint), "counts")) {
     const std::string options = group_options();
     const cl::Program refine =
         runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
@@ -100,18 +100,23 @@ class HierarchySolver {
         runtime.build("hierarchy_solve", program_source("hierarchy_solve.cl"), options);
     for (const char* name : {"decide_links", "split_nodes", "make_candidates", "count_placements",
                              "scatter_links", "size_segments", "make_root_pairs", "flag_surviving",
-                             "compact_root_links", "place_root_segments"}) {
+                             "compact_root_links", "place_root_segments", "collect_counts"}) {
       kernels_[name] = make_kernel(refine, name);
     }
     for (const char* name : {"candidate_form_factors", "candidate_visibility"}) {
       kernels_[name] = make_kernel(links, name);
     }
-    for (const char* name : {"gather_links", "count_levels", "start_levels", "bucket_levels",
-                             "push_level", "pull_level"}) {
+    for (const char* name :
+         {"gather_links", "start_levels", "bucket_levels", "push_level", "pull_level"}) {
       kernels_[name] = make_kernel(solve, name);
     }
     level_sizes_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level sizes");
     level_starts_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level starts");
+    std::vector<cl_uint> root_level(kMaxLevels, 0);
+    root_level[0] = static_cast<cl_uint>(roots_.size());
+    CL_CHECK(runtime.queue().enqueueWriteBuffer(level_sizes_, CL_TRUE, 0,
+                                                kMaxLevels * sizeof(cl_uint), root_level.data()));
+    transferred_ += kMaxLevels * sizeof(cl_uint);
 
     for (int r = 0; r < roots_.root_count; ++r) {
       emitted_power_ += roots_.area[r] * channel_sum(roots_.emission[r]);
@@ -126,6 +131,7 @@ class HierarchySolver {
     grow(h_.reserve_nodes(runtime, std::max<size_t>(capacity.nodes, roots_.size())));
     grow(h_.reserve_links(runtime, std::max<size_t>(capacity.links, 1)));
     h_.upload_roots(runtime, roots_);
+    fill(h_.split_wanted, 0, roots_.size());
     transferred_ += h_.bytes_uploaded + bvh_.bytes_uploaded;
   }
 
@@ -237,24 +243,6 @@ class HierarchySolver {
     runtime_.profiler().record("fill", event);
   }
 
-  // Copies `values` uints at `offset` (in uints) of `source` into counts_ from `slot`.
-  void stage_count(const cl::Buffer& source, size_t offset, size_t slot, size_t values = 1) {
-    cl::Event event;
-    CL_CHECK(runtime_.queue().enqueueCopyBuffer(source, counts_, offset * sizeof(cl_uint),
-                                                slot * sizeof(cl_uint), values * sizeof(cl_uint),
-                                                nullptr, &event));
-    runtime_.profiler().record("copy", event);
-  }
-
-  // Reads counts_[0, n), the only per-round traffic.
-  std::array<cl_uint, 8> read_counts(size_t n) {
-    std::array<cl_uint, 8> values{};
-    CL_CHECK(runtime_.queue().enqueueReadBuffer(counts_, CL_TRUE, 0, n * sizeof(cl_uint),
-                                                values.data()));
-    transferred_ += n * sizeof(cl_uint);
-    return values;
-  }
-
   // F for candidates [0, count), then V for those with F > 0.
   void evaluate_candidates(size_t count) {
     cl::Kernel& ff = kernels_.at("candidate_form_factors");
@@ -294,39 +282,42 @@ class HierarchySolver {
     launch("flag_surviving", pairs, cl_int(pairs), h_.candidate_form_factors.buffer(),
            h_.candidate_visibilities.buffer(), h_.candidate_flags.buffer());
     scan_(h_.candidate_flags, h_.candidate_slots, pairs);
-    stage_count(h_.candidate_slots, pairs, 0);
-    const size_t links = read_counts(1)[0];
+    cl_uint links = 0;
+    CL_CHECK(runtime_.queue().enqueueReadBuffer(h_.candidate_slots, CL_TRUE,
+                                                pairs * sizeof(cl_uint), sizeof links, &links));
+    transferred_ += sizeof links;
     grow(h_.reserve_links(runtime_, links));
     launch("compact_root_links", pairs, cl_int(pairs), h_.candidate_receivers.buffer(),
            h_.candidate_senders.buffer(), h_.candidate_form_factors.buffer(),
            h_.candidate_visibilities.buffer(), h_.candidate_slots.buffer(),
            h_.links.receivers.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
            h_.links.visibilities.buffer(), h_.links.fresh.buffer());
-    launch("place_root_segments", roots, cl_int(roots), h_.candidate_slots.buffer(),
+    launch("place_root_segments", roots + 1, cl_int(roots), h_.candidate_slots.buffer(),
            h_.link_begin.buffer(), h_.link_count_of.buffer());
     h_.link_count = links;
     return static_cast<long long>(links);
   }
 
   // Refine rounds until the oracle keeps every link: all links are undecided at first, then
-  // only the ones the round before made.
+  // only the ones the round before made. One read per round: the links refined, the leaves to
+  // split, the exact link count (until then the host holds a bound) and the level sizes.
   void refine(IterationStats& stats) {
     fill_bytes(h_.links.fresh, 1, h_.link_count);
+    long long kept_before = static_cast<long long>(h_.link_count);
     while (h_.link_count > 0) {
-      const size_t n = h_.node_count, l = h_.link_count;
-      fill(h_.split_wanted, 0, n);
-      launch("decide_links", l, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
-             h_.links.form_factors.buffer(), h_.links.visibilities.buffer(),
-             h_.links.fresh.buffer(), h_.radiosity.buffer(), h_.emission.buffer(),
-             h_.areas.buffer(), h_.levels.buffer(), h_.first_child.buffer(), limits_.eps,
-             limits_.shadow_eps, limits_.min_area, cl_int(limits_.max_depth), h_.decisions.buffer(),
-             h_.refined.buffer(), h_.split_wanted.buffer());
-      scan_(h_.refined, h_.refined_slots, l);
+      const size_t n = h_.node_count, bound = h_.link_count;
+      launch("decide_links", bound, cl_int(bound), cl_int(n), h_.link_begin.buffer(),
+             h_.links.receivers.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
+             h_.links.visibilities.buffer(), h_.links.fresh.buffer(), h_.radiosity.buffer(),
+             h_.emission.buffer(), h_.areas.buffer(), h_.levels.buffer(), h_.first_child.buffer(),
+             limits_.eps, limits_.shadow_eps, limits_.min_area, cl_int(limits_.max_depth),
+             h_.decisions.buffer(), h_.refined.buffer(), h_.split_wanted.buffer());
+      scan_(h_.refined, h_.refined_slots, bound);
       scan_(h_.split_wanted, h_.split_slots, n);
-      stage_count(h_.refined_slots, l, 0);
-      stage_count(h_.split_slots, n, 1);
-      const std::array<cl_uint, 8> decided = read_counts(2);
-      const size_t refined = decided[0], splits = decided[1];
+      const RoundCounts counts = read_round_counts(bound);
+      const size_t l = counts.links, refined = counts.refined, splits = counts.splits;
+      h_.link_count = l;
+      stats.links_added += static_cast<long long>(l) - kept_before;
       if (refined == 0) break;
       ++stats.refine_rounds;
 
@@ -337,7 +328,7 @@ class HierarchySolver {
              h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
              h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
              h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
-             h_.link_begin.buffer(), h_.link_count_of.buffer());
+             h_.link_begin.buffer(), h_.link_count_of.buffer(), level_sizes_);
       h_.node_count = nodes;
       splits_ += static_cast<long long>(splits);
 
@@ -357,12 +348,13 @@ class HierarchySolver {
       launch("size_segments", nodes, cl_int(nodes), h_.parents.buffer(), h_.first_child.buffer(),
              h_.own_slots.buffer(), h_.child_slots.buffer(), h_.link_begin.buffer(),
              h_.link_count_of.buffer(), h_.next_count.buffer());
-      // The sizes are non-negative ints, so they scan as uints, into the next segment starts.
+      // The sizes are non-negative ints, so they scan as uints, into the next segment starts
+      // (the total, the next link count, lands at next_begin[nodes]).
       scan_(h_.next_count, h_.next_begin, nodes);
-      stage_count(h_.next_begin, nodes, 0);
-      const size_t next_links = read_counts(1)[0];
 
-      grow(h_.reserve_next_links(runtime_, next_links));
+      // Each refined link leaves at most four in its place.
+      const size_t next_bound = l + (HR_CHILD_COUNT - 1) * refined;
+      grow(h_.reserve_next_links(runtime_, next_bound));
       launch("scatter_links", l, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
              h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.decisions.buffer(),
              h_.refined_slots.buffer(), h_.first_child.buffer(), h_.candidate_receivers.buffer(),
@@ -375,30 +367,40 @@ class HierarchySolver {
       std::swap(h_.links, h_.next_links);
       std::swap(h_.link_begin, h_.next_begin);
       std::swap(h_.link_count_of, h_.next_count);
-      stats.links_added += static_cast<long long>(next_links) - static_cast<long long>(l - refined);
-      h_.link_count = next_links;
-      grow(h_.reserve_links(runtime_, next_links));
+      kept_before = static_cast<long long>(l - refined);
+      h_.link_count = next_bound;
+      grow(h_.reserve_links(runtime_, next_bound));
     }
   }
 
-  // Per-level node lists for push/pull; reads back the level sizes (launch sizes).
+  struct RoundCounts {
+    size_t refined = 0, splits = 0, links = 0;
+  };
+
+  // The one read of a round; keeps the level sizes for push/pull.
+  RoundCounts read_round_counts(size_t link_bound) {
+    launch("collect_counts", 3 + kMaxLevels, cl_int(link_bound), cl_int(h_.node_count),
+           cl_int(kMaxLevels), h_.refined_slots.buffer(), h_.split_slots.buffer(),
+           h_.link_begin.buffer(), level_sizes_, counts_);
+    std::array<cl_uint, 3 + kMaxLevels> values{};
+    CL_CHECK(runtime_.queue().enqueueReadBuffer(counts_, CL_TRUE, 0, sizeof values, values.data()));
+    transferred_ += sizeof values;
+    level_sizes_read_.assign(values.begin() + 3, values.end());
+    return {values[0], values[1], values[2]};
+  }
+
+  // Per-level node lists for push/pull, from the level sizes the last round read.
   void list_levels() {
     const size_t n = h_.node_count;
-    fill(level_sizes_, 0, kMaxLevels);
-    launch("count_levels", n, cl_int(n), h_.levels.buffer(), level_sizes_);
     cl::Kernel& start = kernels_.at("start_levels");
     set_args(start, 0, cl_int(kMaxLevels), level_sizes_, level_starts_);
     runtime_.launch(start, "start_levels", cl::NDRange(1));
     launch("bucket_levels", n, cl_int(n), h_.levels.buffer(), level_starts_,
            h_.level_nodes.buffer());
-    std::array<cl_uint, kMaxLevels> sizes{};
-    CL_CHECK(
-        runtime_.queue().enqueueReadBuffer(level_sizes_, CL_TRUE, 0, sizeof sizes, sizes.data()));
-    transferred_ += sizeof sizes;
     level_first_.clear();
     level_size_.clear();
     size_t first = 0;
-    for (cl_uint size : sizes) {
+    for (cl_uint size : level_sizes_read_) {
       if (size == 0) break;
       level_first_.push_back(first);
       level_size_.push_back(size);
@@ -486,6 +488,7 @@ class HierarchySolver {
   long long splits_ = 0;
   int growths_ = 0;
   size_t transferred_ = 0;
+  std::vector<cl_uint> level_sizes_read_;
   std::vector<size_t> level_first_, level_size_;
 };
 

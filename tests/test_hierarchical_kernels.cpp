@@ -1,0 +1,1313 @@
+// Tests of the device hierarchical-radiosity kernels one at a time (prefix sums, the oracle,
+// splits, candidate links, the compaction of a refine round, gather, push/pull), each against a
+// double CPU reference on random inputs.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <glm/geometric.hpp>
+#include <numeric>
+#include <ostream>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "mesh/hierarchy.h"
+#include "mesh/hierarchy_geometry.h"
+#include "opencl_test_support.h"
+#include "scene/scene.h"
+#include "solve/cpu/hierarchical.h"
+#include "solve/hierarchical_link.h"
+#include "solve/opencl/device_bvh.h"
+#include "solve/opencl/device_scan.h"
+#include "solve/opencl/kernel_setup.h"
+#include "visibility/bvh.h"
+#include "visibility/sampling.h"
+
+namespace radiosity {
+namespace {
+
+using namespace test_support;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr cl_uint kUintPoison = 0xDEADBEEFu;
+constexpr cl_uchar kBytePoison = 0xAB;
+
+// Sets the arguments in order and launches over `count` work-items in groups of kGroupSize, as
+// hierarchical_opencl.cpp does.
+template <typename... Args>
+void launch(cl::Kernel& kernel, size_t count, const Args&... args) {
+  set_args(kernel, 0, args...);
+  shared_runtime().launch(kernel, "test",
+                          cl::NDRange(round_up(std::max<size_t>(count, 1), kGroupSize)),
+                          cl::NDRange(kGroupSize));
+}
+
+glm::dvec3 dvec3_of(const cl_float4& v) { return glm::dvec3(v.s[0], v.s[1], v.s[2]); }
+
+cl_float4 poison4() { return {{kPoison, kPoison, kPoison, kPoison}}; }
+
+uint32_t bits_of(float f) {
+  uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  return bits;
+}
+
+bool same_bits4(const cl_float4& a, const cl_float4& b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Inputs: random planar polygons and random quadtrees over them.
+
+constexpr int kGreyMaterial = 0, kRedMaterial = 1, kLightMaterial = 2, kOccluderMaterial = 3;
+
+// A convex planar polygon with a random normal: corners on an ellipse at increasing angles, so
+// counter-clockwise about the normal.
+Polygon random_polygon(Random& random, const glm::dvec3& center, int corner_count, double radius,
+                       int material) {
+  const glm::dvec3 normal = random.direction();
+  const glm::dvec3 helper = std::abs(normal.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+  const glm::dvec3 tangent = glm::normalize(glm::cross(normal, helper));
+  const glm::dvec3 bitangent = glm::cross(normal, tangent);
+  const double axis_a = radius, axis_b = radius * random.uniform(0.55, 1.0);
+  const double start = random.uniform(0, 2 * kPi);
+  const double step = 2 * kPi / corner_count;
+  Polygon polygon;
+  polygon.material = material;
+  for (int k = 0; k < corner_count; ++k) {
+    const double angle = start + step * (k + random.uniform(-0.3, 0.3));
+    polygon.vertices.push_back(center + axis_a * std::cos(angle) * tangent +
+                               axis_b * std::sin(angle) * bitangent);
+  }
+  return polygon;
+}
+
+// Triangles and quads, one per cell of a 3 x 3 x 3 grid of unit cells around the origin (so
+// none intersect and every coordinate is below 1.5 in magnitude), the cells of the centre cross
+// holding seven large quads that hide many pairs partly.
+Scene grid_scene(uint32_t seed) {
+  Random random(seed);
+  Scene scene;
+  scene.source = "grid scene " + std::to_string(seed);
+  scene.materials = {Material{"grey", glm::dvec3(0.5), glm::dvec3(0.0)},
+                     Material{"red", glm::dvec3(0.8, 0.3, 0.2), glm::dvec3(0.0)},
+                     Material{"light", glm::dvec3(0.3), glm::dvec3(5.0, 4.0, 3.0)},
+                     Material{"occluder", glm::dvec3(0.2), glm::dvec3(0.0)}};
+  int p = 0;
+  for (int x = -1; x <= 1; ++x) {
+    for (int y = -1; y <= 1; ++y) {
+      for (int z = -1; z <= 1; ++z) {
+        const glm::dvec3 cell(x, y, z);
+        if (std::abs(x) + std::abs(y) + std::abs(z) <= 1) {
+          scene.polygons.push_back(random_polygon(random, cell, 4, 0.45, kOccluderMaterial));
+          continue;
+        }
+        const int material = p % 4 == 0 ? kLightMaterial : (p % 2 ? kGreyMaterial : kRedMaterial);
+        ++p;
+        scene.polygons.push_back(random_polygon(random, cell, random.uniform() < 0.5 ? 3 : 4,
+                                                random.uniform(0.25, 0.42), material));
+      }
+    }
+  }
+  return scene;
+}
+
+// Splits `splits` random leaves above `max_level`; children are numbered after their parents,
+// as both solvers number them.
+void split_randomly(Hierarchy& h, Random& random, int splits, int max_level) {
+  for (int done = 0; done < splits;) {
+    const int n = static_cast<int>(random.below(h.size()));
+    if (!h.is_leaf(n) || h.level[n] >= max_level) continue;
+    h.split(n);
+    ++done;
+  }
+}
+
+// The node arrays of a hierarchy as the device holds them (DeviceHierarchy::upload_roots, for
+// every node): float values, 4 corners per node with a triangle's last corner repeated.
+struct NodeValues {
+  std::vector<cl_float4> corners, normals, centroids, reflectance, emission, radiosity, gathered;
+  std::vector<cl_int> corner_counts, surfaces, parents, first_child, levels;
+  std::vector<cl_float> areas;
+
+  size_t size() const { return areas.size(); }
+
+  // Room for nodes up to `count`, poisoned.
+  void pad_to(size_t count) {
+    corners.resize(4 * count, poison4());
+    for (auto* v : {&normals, &centroids, &reflectance, &emission, &radiosity, &gathered}) {
+      v->resize(count, poison4());
+    }
+    for (auto* v : {&corner_counts, &surfaces, &parents, &first_child, &levels}) {
+      v->resize(count, kIntPoison);
+    }
+    areas.resize(count, kPoison);
+  }
+};
+
+NodeValues node_values(const Hierarchy& h) {
+  NodeValues v;
+  for (size_t n = 0; n < h.size(); ++n) {
+    const int count = h.corner_count[n];
+    for (int k = 0; k < 4; ++k) {
+      v.corners.push_back(float4_of(h.corners[n][std::min(k, count - 1)]));
+    }
+    v.corner_counts.push_back(count);
+    v.normals.push_back(float4_of(h.normal[n]));
+    v.centroids.push_back(float4_of(h.centroid[n]));
+    v.areas.push_back(static_cast<float>(h.area[n]));
+    v.surfaces.push_back(h.surface[n]);
+    v.reflectance.push_back(float4_of(h.reflectance[n]));
+    v.emission.push_back(float4_of(h.emission[n]));
+    v.radiosity.push_back(float4_of(h.radiosity[n]));
+    v.gathered.push_back(float4_of(h.gathered[n]));
+    v.parents.push_back(h.parent[n]);
+    v.first_child.push_back(h.first_child[n]);
+    v.levels.push_back(h.level[n]);
+  }
+  return v;
+}
+
+// The node arrays on the device, in the order of NODE_ARGS (hierarchy_refine.cl).
+struct NodeBuffers {
+  NodeBuffers(ClRuntime& runtime, const NodeValues& v)
+      : corners(upload(runtime, v.corners)),
+        corner_counts(upload(runtime, v.corner_counts)),
+        normals(upload(runtime, v.normals)),
+        centroids(upload(runtime, v.centroids)),
+        areas(upload(runtime, v.areas)),
+        surfaces(upload(runtime, v.surfaces)),
+        reflectance(upload(runtime, v.reflectance)),
+        emission(upload(runtime, v.emission)),
+        radiosity(upload(runtime, v.radiosity)),
+        gathered(upload(runtime, v.gathered)),
+        parents(upload(runtime, v.parents)),
+        first_child(upload(runtime, v.first_child)),
+        levels(upload(runtime, v.levels)) {}
+
+  // MESH_ARGS of common.cl from argument `first`; returns the next free index.
+  int bind_mesh(cl::Kernel& kernel, int first) const {
+    return set_args(kernel, first, corners, corner_counts, normals, centroids, areas, surfaces);
+  }
+
+  NodeValues download_all(ClRuntime& runtime, size_t count) const {
+    NodeValues v;
+    v.corners = download<cl_float4>(runtime, corners, 4 * count);
+    v.corner_counts = download<cl_int>(runtime, corner_counts, count);
+    v.normals = download<cl_float4>(runtime, normals, count);
+    v.centroids = download<cl_float4>(runtime, centroids, count);
+    v.areas = download<cl_float>(runtime, areas, count);
+    v.surfaces = download<cl_int>(runtime, surfaces, count);
+    v.reflectance = download<cl_float4>(runtime, reflectance, count);
+    v.emission = download<cl_float4>(runtime, emission, count);
+    v.radiosity = download<cl_float4>(runtime, radiosity, count);
+    v.gathered = download<cl_float4>(runtime, gathered, count);
+    v.parents = download<cl_int>(runtime, parents, count);
+    v.first_child = download<cl_int>(runtime, first_child, count);
+    v.levels = download<cl_int>(runtime, levels, count);
+    return v;
+  }
+
+  cl::Buffer corners, corner_counts, normals, centroids, areas, surfaces, reflectance, emission,
+      radiosity, gathered, parents, first_child, levels;
+};
+
+// A node's geometry as the device sees it (the float values), in double for the references.
+struct NodeGeometry {
+  std::array<glm::dvec3, 4> corners;
+  int count = 0;
+  glm::dvec3 normal, centroid;
+  double area = 0.0;
+  int surface = 0;
+};
+
+NodeGeometry geometry_of(const NodeValues& v, size_t n) {
+  NodeGeometry g;
+  for (int k = 0; k < 4; ++k) g.corners[k] = dvec3_of(v.corners[4 * n + k]);
+  g.count = v.corner_counts[n];
+  g.normal = dvec3_of(v.normals[n]);
+  g.centroid = dvec3_of(v.centroids[n]);
+  g.area = v.areas[n];
+  g.surface = v.surfaces[n];
+  return g;
+}
+
+// Index of the first element where a and b differ, or -1.
+template <typename T>
+long first_difference(const std::vector<T>& a, const std::vector<T>& b) {
+  const auto found = std::mismatch(a.begin(), a.end(), b.begin(), b.end());
+  return found.first == a.end() && found.second == b.end() ? -1 : found.first - a.begin();
+}
+
+using HierarchicalKernel = OpenClTest;
+
+// ---------------------------------------------------------------------------------------------
+// Prefix sums (scan.cl through DeviceScan)
+
+// Random counts, many of them zero, as flags and link counts are. Sizes around one block of
+// 2 * kGroupSize, 512 * 512 (two levels of block totals, exactly), above it (three levels), and
+// a small one again on the grown scratch buffers of the same DeviceScan.
+// The sums are of integers, so the device must give exactly std::exclusive_scan's values, the
+// same on a second run, and write nothing past out[count].
+TEST_F(HierarchicalKernel, PrefixSumsMatchExclusiveScan) {
+  ClRuntime& runtime = shared_runtime();
+  Random random(1001);
+  const size_t counts[] = {0, 1, 511, 512, 513, 262144, 262145, 700001, 1000};
+  for (const int lanes : {1, 4}) {
+    DeviceScan scan(runtime, lanes);
+    for (const size_t count : counts) {
+      SCOPED_TRACE("lanes " + std::to_string(lanes) + ", count " + std::to_string(count));
+      // Count 0 still gets one value, which the scan must not read.
+      std::vector<cl_uint> in(std::max<size_t>(count, 1) * lanes);
+      for (size_t i = 0; i < in.size(); ++i) {
+        const bool flag = lanes == 4 && i % 4 == 0;  // lane 0 of uint4: 0/1 flags
+        in[i] =
+            random.uniform() < 0.3 ? 0u : static_cast<cl_uint>(flag ? 1 : 1 + random.below(2000));
+      }
+      // The exclusive scan of each lane, over count + 1 values whose last one is ignored, so
+      // the last output is the total.
+      std::vector<cl_uint> expected((count + 2) * lanes, kUintPoison);
+      for (int lane = 0; lane < lanes; ++lane) {
+        std::vector<uint64_t> values(count + 1, 0), sums(count + 1);
+        for (size_t i = 0; i < count; ++i) values[i] = in[i * lanes + lane];
+        std::exclusive_scan(values.begin(), values.end(), sums.begin(), uint64_t{0});
+        ASSERT_LT(sums[count], uint64_t{1} << 32) << "the inputs must not overflow uint";
+        for (size_t i = 0; i <= count; ++i) expected[i * lanes + lane] = cl_uint(sums[i]);
+      }
+      const cl::Buffer in_buffer = upload(runtime, in);
+      std::vector<cl_uint> results[2];
+      for (std::vector<cl_uint>& result : results) {
+        // One value more than the scan owns: it must stay poisoned.
+        const cl::Buffer out = poisoned(runtime, (count + 2) * lanes, kUintPoison);
+        scan(in_buffer, out, count);
+        result = download<cl_uint>(runtime, out, (count + 2) * lanes);
+      }
+      const long wrong = first_difference(results[0], expected);
+      EXPECT_EQ(wrong, -1) << "value " << wrong << ": " << results[0][wrong] << ", expected "
+                           << expected[wrong];
+      for (int lane = 0; lane < lanes; ++lane) {
+        EXPECT_EQ(results[0][count * lanes + lane], expected[count * lanes + lane])
+            << "the total of lane " << lane;
+      }
+      EXPECT_EQ(first_difference(results[1], results[0]), -1) << "the second run differs";
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// decide_links
+
+// Random links between random nodes: B and E per channel (a fifth of the nodes emit), F
+// log-uniform, V 1 or partial, areas log-uniform around min_area, levels up to max_depth, a
+// third of the nodes with children already, a sixth of the links decided before (not fresh).
+// Decisions, refined flags and split_wanted against hr_refine in double on the same (float)
+// values. Links whose power lies within 1e-4 of their threshold are drawn again: the kernel's
+// float power differs from the double one by a few 1e-7 relative, and must not tie. The launch
+// covers a bound beyond the link count (link_begin[node_count]); the links past it are stale
+// and must come out kept, with refined 0, naming no leaf.
+TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
+  constexpr int kNodes = 400, kLinks = 6000, kCounted = 5500, kMaxDepth = 6;
+  constexpr float kEps = 3e-3f, kShadowEps = 5e-4f, kMinArea = 0.01f;
+  Random random(2002);
+  std::vector<cl_float4> radiosity(kNodes), emission(kNodes);
+  std::vector<cl_float> areas(kNodes);
+  std::vector<cl_int> levels(kNodes), first_child(kNodes);
+  for (int n = 0; n < kNodes; ++n) {
+    radiosity[n] =
+        float4_of({random.uniform(0.1, 5), random.uniform(0.1, 5), random.uniform(0.1, 5)});
+    emission[n] = random.uniform() < 0.2
+                      ? float4_of({random.uniform(0.5, 5), 0.0, random.uniform(0, 2)})
+                      : float4_of(glm::dvec3(0.0));
+    areas[n] = static_cast<float>(std::pow(10.0, random.uniform(-3, 0)));
+    levels[n] = static_cast<int>(random.below(kMaxDepth + 1));
+    first_child[n] = random.uniform() < 0.3 ? static_cast<int>(random.below(kNodes)) : -1;
+  }
+  const auto channel_sum = [](const cl_float4& v) { return double(v.s[0]) + v.s[1] + v.s[2]; };
+  const auto splittable = [&](int n) {
+    return first_child[n] >= 0 || hr_may_split(levels[n], double(areas[n]), kMaxDepth, kMinArea);
+  };
+  std::vector<cl_int> receivers(kLinks), senders(kLinks);
+  std::vector<cl_float> form_factors(kLinks), visibilities(kLinks);
+  std::vector<cl_uchar> fresh(kLinks);
+  for (int k = 0; k < kLinks; ++k) {
+    const int r = static_cast<int>(random.below(kNodes));
+    const int s = (r + 1 + static_cast<int>(random.below(kNodes - 1))) % kNodes;
+    receivers[k] = r;
+    senders[k] = s;
+    visibilities[k] =
+        random.uniform() < 0.6 ? 1.0f : static_cast<float>(random.uniform(0.05, 0.95));
+    fresh[k] = random.uniform() < 5.0 / 6.0;
+    const double threshold = visibilities[k] < 1.0f ? kShadowEps : kEps;
+    double power;
+    do {
+      form_factors[k] = static_cast<float>(std::pow(10.0, random.uniform(-4, -0.3)));
+      power = channel_sum(radiosity[s]) * form_factors[k] * double(areas[r]);
+    } while (std::abs(power - threshold) <= 1e-4 * threshold);
+  }
+
+  std::vector<cl_uchar> expected_decisions(kLinks);
+  std::vector<cl_uint> expected_split(kNodes, 0);
+  int counts[3] = {}, shadow_refined = 0, unfresh_would_refine = 0;
+  for (int k = 0; k < kLinks; ++k) {
+    const int r = receivers[k], s = senders[k];
+    const int d =
+        hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0,
+                  double(form_factors[k]), double(visibilities[k]), double(areas[r]),
+                  double(areas[s]), splittable(r), splittable(s), double(kEps), double(kShadowEps));
+    if (k >= kCounted) {
+      expected_decisions[k] = HR_KEEP;
+      continue;
+    }
+    if (!fresh[k]) {
+      unfresh_would_refine += d != HR_KEEP;
+      expected_decisions[k] = HR_KEEP;
+      ++counts[HR_KEEP];
+      continue;
+    }
+    expected_decisions[k] = static_cast<cl_uchar>(d);
+    ++counts[d];
+    const double power = channel_sum(radiosity[s]) * form_factors[k] * double(areas[r]);
+    shadow_refined += d != HR_KEEP && power <= kEps;
+    if (d == HR_SPLIT_RECEIVER && first_child[r] < 0) expected_split[r] = 1;
+    if (d == HR_SPLIT_SENDER && first_child[s] < 0) expected_split[s] = 1;
+  }
+  // Every branch of the oracle is taken.
+  for (int d = 0; d < 3; ++d) EXPECT_GT(counts[d], kLinks / 20) << "decision " << d;
+  EXPECT_GT(shadow_refined, 20) << "partly occluded links refined below eps";
+  EXPECT_GT(unfresh_would_refine, 20) << "decided links the oracle would refine";
+
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel decide = make_kernel(build_program(runtime, "hierarchy_refine.cl"), "decide_links");
+  const cl::Buffer receivers_buffer = upload(runtime, receivers);
+  const cl::Buffer senders_buffer = upload(runtime, senders);
+  const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
+  const cl::Buffer visibilities_buffer = upload(runtime, visibilities);
+  const cl::Buffer fresh_buffer = upload(runtime, fresh);
+  const cl::Buffer radiosity_buffer = upload(runtime, radiosity);
+  const cl::Buffer emission_buffer = upload(runtime, emission);
+  const cl::Buffer areas_buffer = upload(runtime, areas);
+  const cl::Buffer levels_buffer = upload(runtime, levels);
+  const cl::Buffer first_child_buffer = upload(runtime, first_child);
+  const cl::Buffer decisions = poisoned(runtime, kLinks, kBytePoison);
+  const cl::Buffer refined = poisoned(runtime, kLinks, kUintPoison);
+  // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
+  const cl::Buffer split_wanted = poisoned(runtime, kNodes, cl_uint(0));
+  std::vector<cl_int> link_begin(kNodes + 1, kIntPoison);
+  link_begin[kNodes] = kCounted;
+  const cl::Buffer link_begin_buffer = upload(runtime, link_begin);
+  launch(decide, kLinks, cl_int(kLinks), cl_int(kNodes), link_begin_buffer, receivers_buffer,
+         senders_buffer, form_factors_buffer, visibilities_buffer, fresh_buffer, radiosity_buffer,
+         emission_buffer, areas_buffer, levels_buffer, first_child_buffer, kEps, kShadowEps,
+         kMinArea, cl_int(kMaxDepth), decisions, refined, split_wanted);
+  const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
+  const std::vector<cl_uint> device_refined = download<cl_uint>(runtime, refined, kLinks);
+  const std::vector<cl_uint> device_split = download<cl_uint>(runtime, split_wanted, kNodes);
+
+  int wrong = 0;
+  for (int k = 0; k < kLinks && wrong < 10; ++k) {
+    const bool ok = device_decisions[k] == expected_decisions[k] &&
+                    device_refined[k] == cl_uint(expected_decisions[k] != HR_KEEP);
+    if (!ok) {
+      ++wrong;
+      ADD_FAILURE() << "link " << k << " (" << receivers[k] << " <- " << senders[k] << ", fresh "
+                    << int(fresh[k]) << "): decision " << int(device_decisions[k]) << " refined "
+                    << device_refined[k] << ", expected " << int(expected_decisions[k]);
+    }
+  }
+  const long split_wrong = first_difference(device_split, expected_split);
+  EXPECT_EQ(split_wrong, -1) << "split_wanted of node " << split_wrong << ": "
+                             << device_split[split_wrong] << ", expected "
+                             << expected_split[split_wrong];
+  EXPECT_GT(std::accumulate(expected_split.begin(), expected_split.end(), 0u), 20u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// split_nodes
+
+// A random hierarchy (27 roots, some split up to level 2) with random B and Bg; a random 40% of
+// its leaves split on the device, at the exclusive prefix sum of the flags, and the same leaves
+// by Hierarchy::split in id order. The device children come from float parents, the CPU's from
+// double ones: coordinates (below 2 in magnitude) agree within 1e-6, about 8 float ulps after a
+// few midpoints; areas within that times the perimeter (how far an area moves when its corners
+// move that far). Everything copied from the parent is copied bit for bit; other nodes keep
+// their values.
+TEST_F(HierarchicalKernel, SplitNodesMatchesHierarchySplit) {
+  constexpr double kCoordinateTolerance = 1e-6;
+  Random random(3003);
+  Hierarchy h(grid_scene(3003));
+  split_randomly(h, random, 20, 2);
+  for (size_t n = 0; n < h.size(); ++n) {
+    h.radiosity[n] =
+        glm::dvec3{random.uniform(0.1, 3), random.uniform(0.1, 3), random.uniform(0.1, 3)};
+    h.gathered[n] =
+        glm::dvec3{random.uniform(0.1, 1), random.uniform(0.1, 1), random.uniform(0.1, 1)};
+  }
+  const size_t node_count = h.size();
+  std::vector<cl_uint> split_wanted(node_count), split_slots(node_count + 1, 0);
+  for (size_t n = 0; n < node_count; ++n) {
+    split_wanted[n] = h.is_leaf(static_cast<int>(n)) && random.uniform() < 0.4;
+  }
+  std::exclusive_scan(split_wanted.begin(), split_wanted.end(), split_slots.begin(), 0u);
+  const size_t splits = split_slots[node_count - 1] + split_wanted[node_count - 1];
+  split_slots[node_count] = static_cast<cl_uint>(splits);
+  ASSERT_GT(splits, 10u);
+  const size_t capacity = node_count + HR_CHILD_COUNT * splits;
+  // Room for one more split past the children, which must stay poisoned.
+  const size_t allocated = capacity + HR_CHILD_COUNT;
+
+  NodeValues before = node_values(h);
+  before.pad_to(allocated);
+  std::vector<cl_int> link_begin(allocated, kIntPoison), link_count(allocated, kIntPoison);
+  for (size_t n = 0; n < node_count; ++n) {
+    link_begin[n] = static_cast<int>(1000 + n);
+    link_count[n] = static_cast<int>(n % 7);
+  }
+
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel split = make_kernel(build_program(runtime, "hierarchy_refine.cl"), "split_nodes");
+  const NodeBuffers nodes(runtime, before);
+  const cl::Buffer slots_buffer = upload(runtime, split_slots);
+  const cl::Buffer link_begin_buffer = upload(runtime, link_begin);
+  const cl::Buffer link_count_buffer = upload(runtime, link_count);
+  // The nodes per level before the round; the kernel adds the children it makes.
+  constexpr int kLevels = 8;
+  std::vector<cl_uint> level_sizes(kLevels, 0);
+  for (size_t n = 0; n < node_count; ++n) ++level_sizes[h.level[n]];
+  const cl::Buffer level_sizes_buffer = upload(runtime, level_sizes);
+  // split_wanted is read and cleared, with room for the children's flags after it.
+  std::vector<cl_uint> wanted_and_room = split_wanted;
+  wanted_and_room.resize(allocated, kUintPoison);
+  const cl::Buffer wanted_buffer = upload(runtime, wanted_and_room);
+  launch(split, node_count, cl_int(node_count), wanted_buffer, slots_buffer, nodes.corners,
+         nodes.corner_counts, nodes.normals, nodes.centroids, nodes.areas, nodes.surfaces,
+         nodes.reflectance, nodes.emission, nodes.radiosity, nodes.gathered, nodes.parents,
+         nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer, level_sizes_buffer);
+  const std::vector<cl_uint> wanted_after = download<cl_uint>(runtime, wanted_buffer, allocated);
+  const std::vector<cl_uint> sizes_after = download<cl_uint>(runtime, level_sizes_buffer, kLevels);
+  const NodeValues after = nodes.download_all(runtime, allocated);
+  const std::vector<cl_int> begin_after = download<cl_int>(runtime, link_begin_buffer, allocated);
+  const std::vector<cl_int> count_after = download<cl_int>(runtime, link_count_buffer, allocated);
+  for (size_t n = capacity; n < allocated; ++n) {
+    EXPECT_EQ(after.parents[n], kIntPoison) << "node " << n << " past the children was written";
+    EXPECT_EQ(begin_after[n], kIntPoison) << "node " << n << " past the children was written";
+  }
+
+  Hierarchy reference = h;
+  for (size_t n = 0; n < node_count; ++n) {
+    if (split_wanted[n]) reference.split(static_cast<int>(n));
+  }
+  ASSERT_EQ(reference.size(), capacity);
+  std::vector<cl_uint> expected_sizes(kLevels, 0);
+  for (size_t n = 0; n < capacity; ++n) ++expected_sizes[reference.level[n]];
+  EXPECT_EQ(sizes_after, expected_sizes) << "nodes per level after the splits";
+  for (size_t n = 0; n < capacity; ++n) {
+    ASSERT_EQ(wanted_after[n], 0u) << "split flag of node " << n << " left for the next round";
+  }
+  EXPECT_EQ(wanted_after[capacity], kUintPoison) << "a flag past the children was written";
+
+  // The old nodes: only the first child of a split one changes.
+  for (size_t n = 0; n < node_count; ++n) {
+    SCOPED_TRACE("old node " + std::to_string(n));
+    EXPECT_EQ(after.first_child[n], reference.first_child[n]);
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_TRUE(same_bits4(after.corners[4 * n + k], before.corners[4 * n + k]))
+          << "corner " << k;
+    }
+    EXPECT_EQ(after.corner_counts[n], before.corner_counts[n]);
+    EXPECT_TRUE(same_bits4(after.normals[n], before.normals[n]));
+    EXPECT_TRUE(same_bits4(after.centroids[n], before.centroids[n]));
+    EXPECT_TRUE(same_bits(after.areas[n], before.areas[n]));
+    EXPECT_EQ(after.surfaces[n], before.surfaces[n]);
+    EXPECT_TRUE(same_bits4(after.reflectance[n], before.reflectance[n]));
+    EXPECT_TRUE(same_bits4(after.emission[n], before.emission[n]));
+    EXPECT_TRUE(same_bits4(after.radiosity[n], before.radiosity[n]));
+    EXPECT_TRUE(same_bits4(after.gathered[n], before.gathered[n]));
+    EXPECT_EQ(after.parents[n], before.parents[n]);
+    EXPECT_EQ(after.levels[n], before.levels[n]);
+    EXPECT_EQ(begin_after[n], link_begin[n]);
+    EXPECT_EQ(count_after[n], link_count[n]);
+    if (HasFailure()) return;
+  }
+  // The children.
+  for (size_t n = node_count; n < capacity; ++n) {
+    SCOPED_TRACE("child " + std::to_string(n));
+    const int p = reference.parent[n];
+    ASSERT_EQ(after.parents[n], p);
+    const int count = reference.corner_count[n];
+    EXPECT_EQ(after.corner_counts[n], count);
+    double perimeter = 0.0;
+    for (int k = 0; k < count; ++k) {
+      perimeter += glm::length(reference.corners[n][(k + 1) % count] - reference.corners[n][k]);
+    }
+    for (int k = 0; k < 4; ++k) {
+      const glm::dvec3 expected = reference.corners[n][std::min(k, count - 1)];
+      const cl_float4 device = after.corners[4 * n + k];
+      EXPECT_LE(glm::length(dvec3_of(device) - expected), kCoordinateTolerance) << "corner " << k;
+      EXPECT_EQ(device.s[3], 0.0f);
+    }
+    if (count == 3) {
+      EXPECT_TRUE(same_bits4(after.corners[4 * n + 3], after.corners[4 * n + 2]))
+          << "a triangle repeats its last corner";
+    }
+    EXPECT_LE(glm::length(dvec3_of(after.centroids[n]) - reference.centroid[n]),
+              kCoordinateTolerance);
+    EXPECT_NEAR(after.areas[n], reference.area[n], kCoordinateTolerance * perimeter);
+    EXPECT_TRUE(same_bits4(after.normals[n], before.normals[p]));
+    EXPECT_EQ(after.surfaces[n], reference.surface[n]);
+    EXPECT_TRUE(same_bits4(after.reflectance[n], before.reflectance[p]));
+    EXPECT_TRUE(same_bits4(after.emission[n], before.emission[p]));
+    EXPECT_TRUE(same_bits4(after.radiosity[n], before.radiosity[p]));
+    const cl_float4 zero = {{0.0f, 0.0f, 0.0f, 0.0f}};
+    EXPECT_TRUE(same_bits4(after.gathered[n], zero));
+    EXPECT_EQ(after.first_child[n], -1);
+    EXPECT_EQ(after.levels[n], reference.level[n]);
+    EXPECT_EQ(begin_after[n], 0);
+    EXPECT_EQ(count_after[n], 0);
+    if (HasFailure()) return;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// candidate_form_factors, candidate_visibility
+
+// Nodes of a random hierarchy over the grid scene (split up to level 2) and about `pairs` random
+// pairs of them on different surfaces, 1% of them a node with itself.
+struct CandidateCase {
+  CandidateCase(uint32_t seed, int pairs) : scene(grid_scene(seed)), h(scene) {
+    Random random(seed);
+    split_randomly(h, random, 40, 2);
+    values = node_values(h);
+    for (size_t n = 0; n < h.size(); ++n) geometry.push_back(geometry_of(values, n));
+    for (int i = 0; i < pairs; ++i) {
+      const int r = static_cast<int>(random.below(h.size()));
+      const int s = static_cast<int>(random.below(h.size()));
+      if (i % 100 == 0 || geometry[r].surface != geometry[s].surface) {
+        receivers.push_back(r);
+        senders.push_back(i % 100 == 0 ? r : s);
+      }
+    }
+  }
+  Scene scene;
+  Hierarchy h;
+  NodeValues values;
+  std::vector<NodeGeometry> geometry;
+  std::vector<cl_int> receivers, senders;
+};
+
+// Whether hr_link_form_factor's straddle test (corners against the other plane, with
+// HR_PLANE_TOLERANCE) is within 1e-5 of flipping: float dot products of coordinates below 2 are
+// good to about 1e-6, and the two branches give different values, so such pairs are left out.
+bool straddle_test_is_close(const NodeGeometry& r, const NodeGeometry& s) {
+  const double tolerance = HR_PLANE_TOLERANCE * std::sqrt(std::max(r.area, s.area));
+  for (const auto& [a, b] : {std::make_pair(&r, &s), std::make_pair(&s, &r)}) {
+    for (int k = 0; k < b->count; ++k) {
+      const double height = glm::dot(a->normal, b->corners[k] - a->centroid);
+      if (std::abs(height + tolerance) < 1e-5) return true;
+    }
+  }
+  return false;
+}
+
+bool straddles(const NodeGeometry& r, const NodeGeometry& s) {
+  const double tolerance = HR_PLANE_TOLERANCE * std::sqrt(std::max(r.area, s.area));
+  return !hr_all_in_front(s.corners.data(), s.count, r.normal, r.centroid, tolerance) ||
+         !hr_all_in_front(r.corners.data(), r.count, s.normal, s.centroid, tolerance);
+}
+
+// F of every pair against hr_link_form_factor in double on the same float geometry, for each
+// kind and a few receiver sample counts. The formulas cancel terms of order 1, so float keeps
+// about 1e-7 absolute: relative 1e-4 with a floor of 1e-3 (the tolerance of test_opencl.cpp's
+// form-factor matrix, whose formulas these are), the floor times A_s / A_r for straddling pairs,
+// whose estimate from the sender is scaled by that (and its error with it). A node and itself
+// gets exactly 0.
+TEST_F(HierarchicalKernel, CandidateFormFactorsMatchTheDoubleFormula) {
+  constexpr double kRelative = 1e-4, kFloor = 1e-3;
+  const CandidateCase c(4004, 3000);
+  std::vector<cl_int> receivers, senders;
+  for (size_t i = 0; i < c.receivers.size(); ++i) {
+    if (straddle_test_is_close(c.geometry[c.receivers[i]], c.geometry[c.senders[i]])) continue;
+    receivers.push_back(c.receivers[i]);
+    senders.push_back(c.senders[i]);
+  }
+  const size_t count = receivers.size();
+  ASSERT_GT(count, 2000u);
+
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel kernel =
+      make_kernel(build_program(runtime, "hierarchy_links.cl"), "candidate_form_factors");
+  const NodeBuffers nodes(runtime, c.values);
+  const cl::Buffer receivers_buffer = upload(runtime, receivers);
+  const cl::Buffer senders_buffer = upload(runtime, senders);
+  for (const int kind : {FF_KIND_POINT, FF_KIND_DISK, FF_KIND_ANALYTIC}) {
+    for (const int samples : {1, 2, 3}) {
+      SCOPED_TRACE("kind " + std::to_string(kind) + ", samples " + std::to_string(samples));
+      const cl::Buffer form_factors = poisoned(runtime, count, kPoison);
+      int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer, cl_int(kind),
+                          cl_int(samples));
+      set_args(kernel, nodes.bind_mesh(kernel, next), form_factors);
+      runtime.launch(kernel, "test", cl::NDRange(round_up(count, kGroupSize)),
+                     cl::NDRange(kGroupSize));
+      const std::vector<cl_float> device = download<cl_float>(runtime, form_factors, count);
+      int wrong = 0, positive = 0, straddling = 0;
+      for (size_t i = 0; i < count && wrong < 10; ++i) {
+        const NodeGeometry& r = c.geometry[receivers[i]];
+        const NodeGeometry& s = c.geometry[senders[i]];
+        double expected = 0.0;
+        if (receivers[i] != senders[i]) {
+          expected = hr_link_form_factor(r.corners.data(), r.count, r.normal, r.centroid, r.area,
+                                         s.corners.data(), s.count, s.normal, s.centroid, s.area,
+                                         kind, samples);
+        }
+        const bool straddling_pair = straddles(r, s);
+        positive += expected > 0.0;
+        straddling += expected > 0.0 && straddling_pair;
+        const double floor = kFloor * (straddling_pair ? std::max(1.0, s.area / r.area) : 1.0);
+        const bool ok =
+            receivers[i] == senders[i]
+                ? same_bits(device[i], 0.0f)
+                : std::abs(device[i] - expected) <= kRelative * std::max(std::abs(expected), floor);
+        if (!ok) {
+          ++wrong;
+          ADD_FAILURE() << "pair " << i << " (" << receivers[i] << " <- " << senders[i]
+                        << "): device " << device[i] << ", expected " << expected;
+        }
+      }
+      // Not trivial: many pairs exchange light, some through the straddling branch.
+      EXPECT_GT(positive, static_cast<int>(count / 5));
+      EXPECT_GT(straddling, 20);
+    }
+  }
+}
+
+// Without rays nothing occludes: V is 1 exactly where F > 0 and 0 elsewhere.
+TEST_F(HierarchicalKernel, CandidateVisibilityWithoutRaysFollowsTheFormFactor) {
+  const CandidateCase c(5005, 3000);
+  const size_t count = c.receivers.size();
+  Random random(5005);
+  std::vector<cl_float> form_factors(count);
+  for (cl_float& f : form_factors) {
+    f = random.uniform() < 0.3 ? 0.0f : static_cast<float>(random.uniform(1e-6, 0.5));
+  }
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel kernel =
+      make_kernel(build_program(runtime, "hierarchy_links.cl"), "candidate_visibility");
+  const NodeBuffers nodes(runtime, c.values);
+  const DeviceBvh no_bvh(runtime, nullptr);
+  const cl::Buffer receivers_buffer = upload(runtime, c.receivers);
+  const cl::Buffer senders_buffer = upload(runtime, c.senders);
+  const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
+  const cl::Buffer visibilities = poisoned(runtime, count, kPoison);
+  int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer,
+                      form_factors_buffer, cl_int(0));
+  set_args(kernel, no_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), visibilities);
+  runtime.launch(kernel, "test", cl::NDRange(round_up(count, kGroupSize)), cl::NDRange(kGroupSize));
+  const std::vector<cl_float> device = download<cl_float>(runtime, visibilities, count);
+  for (size_t i = 0; i < count; ++i) {
+    ASSERT_TRUE(same_bits(device[i], form_factors[i] > 0.0f ? 1.0f : 0.0f))
+        << "pair " << i << ": F " << form_factors[i] << ", V " << device[i];
+  }
+}
+
+// A ray whose outcome float arithmetic may flip: an end within kFragileDistance of the other
+// node's plane (less HR_PLANE_TOLERANCE, hr_ray_counts' test), or the segment within
+// kFragileDistance of crossing a polygon's edge. Float positions of coordinates below 2 are good
+// to a few 1e-7, far inside that distance.
+constexpr double kFragileDistance = 1e-5;
+
+double distance_to_segment(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b) {
+  const glm::dvec3 ab = b - a;
+  const double t = std::clamp(glm::dot(p - a, ab) / glm::dot(ab, ab), 0.0, 1.0);
+  return glm::length(p - (a + t * ab));
+}
+
+bool fragile_ray(const glm::dvec3& from, const glm::dvec3& to, const NodeGeometry& low,
+                 const NodeGeometry& high, double tolerance, const Scene& scene) {
+  if (std::abs(glm::dot(high.normal, from - high.centroid) + tolerance) < kFragileDistance ||
+      std::abs(glm::dot(low.normal, to - low.centroid) + tolerance) < kFragileDistance) {
+    return true;
+  }
+  const glm::dvec3 direction = to - from;
+  for (size_t p = 0; p < scene.polygons.size(); ++p) {
+    if (static_cast<int>(p) == low.surface || static_cast<int>(p) == high.surface) continue;
+    const std::vector<glm::dvec3>& v = scene.polygons[p].vertices;
+    const glm::dvec3 normal = glm::normalize(glm::cross(v[1] - v[0], v[2] - v[0]));
+    const double approach = glm::dot(normal, direction);
+    if (approach == 0.0) continue;
+    const double t = glm::dot(normal, v[0] - from) / approach;
+    if (t < -kFragileDistance || t > 1.0 + kFragileDistance) continue;
+    const glm::dvec3 hit = from + t * direction;
+    for (size_t k = 0; k < v.size(); ++k) {
+      if (distance_to_segment(hit, v[k], v[(k + 1) % v.size()]) < kFragileDistance) return true;
+    }
+  }
+  return false;
+}
+
+// The rays between nodes a and b as node_visibility of hierarchy_links.cl (and
+// LinkEvaluator::visibility of the CPU solver, without its culling) casts them, in double
+// through PolygonBvh, on the same float geometry and the same sample points.
+struct RayCount {
+  float visibility = 0.0f;  // the unblocked fraction of the counted rays (of all when none is)
+  int counted = 0;          // rays with each end in front of the other node's plane
+  bool counting_matters = false;  // the fraction of all rays would differ
+  bool fragile = false;           // some ray is
+};
+
+RayCount reference_visibility(const std::vector<NodeGeometry>& g, const PolygonBvh& bvh,
+                              const Scene& scene, int a, int b, int rays) {
+  const NodeGeometry& low = g[std::min(a, b)];
+  const NodeGeometry& high = g[std::max(a, b)];
+  const double tolerance = HR_PLANE_TOLERANCE * std::sqrt(std::max(low.area, high.area));
+  const vs_u64 seed = vs_pair_seed(static_cast<vs_u32>(a), static_cast<vs_u32>(b));
+  const vs_u32 n = static_cast<vs_u32>(rays);
+  RayCount result;
+  int unblocked = 0, unblocked_counted = 0;
+  for (vs_u32 k = 0; k < n; ++k) {
+    float u_low, v_low, u_high, v_high;
+    vs_sample_uv(seed, 0, k, n, &u_low, &v_low);
+    vs_sample_uv(seed, 1, k, n, &u_high, &v_high);
+    const glm::dvec3 from = ff_point_on(low.corners.data(), low.count, u_low, v_low);
+    const glm::dvec3 to = ff_point_on(high.corners.data(), high.count, u_high, v_high);
+    const bool open = !bvh.occluded(from, to, low.surface, high.surface);
+    unblocked += open;
+    if (hr_ray_counts(from, low.normal, low.centroid, to, high.normal, high.centroid, tolerance)) {
+      ++result.counted;
+      unblocked_counted += open;
+    }
+    result.fragile |= fragile_ray(from, to, low, high, tolerance, scene);
+  }
+  const float all = static_cast<float>(unblocked) / static_cast<float>(rays);
+  result.visibility = result.counted > 0 ? static_cast<float>(unblocked_counted) /
+                                               static_cast<float>(result.counted)
+                                         : all;
+  result.counting_matters = result.visibility != all;
+  return result;
+}
+
+// With a BVH over the grid scene (whose centre quads hide many pairs partly), V of random pairs
+// against the same rays in double. F is the pair's own where it is positive; pairs that cannot
+// exchange light get F 0.25 (the kernel traces any pair with F > 0, and these are the ones
+// whose rays do not all count), and a sixth of all pairs F 0, which must give V 0. V must be
+// the same fraction exactly, except on pairs with a fragile ray (fragile_ray), which must be
+// rare.
+TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
+  constexpr int kRays = 16;
+  const CandidateCase c(6006, 12000);
+  const PolygonBvh bvh(c.scene.polygons);
+  Random random(6006);
+  std::vector<cl_int> receivers, senders;
+  std::vector<cl_float> form_factors;
+  for (size_t i = 0; i < c.receivers.size(); ++i) {
+    if (c.receivers[i] == c.senders[i]) continue;
+    const NodeGeometry& r = c.geometry[c.receivers[i]];
+    const NodeGeometry& s = c.geometry[c.senders[i]];
+    const double f = hr_link_form_factor(r.corners.data(), r.count, r.normal, r.centroid, r.area,
+                                         s.corners.data(), s.count, s.normal, s.centroid, s.area,
+                                         FF_KIND_ANALYTIC, 1);
+    receivers.push_back(c.receivers[i]);
+    senders.push_back(c.senders[i]);
+    form_factors.push_back(
+        random.uniform() < 1.0 / 6.0 ? 0.0f : (f > 0.0 ? static_cast<float>(f) : 0.25f));
+  }
+  const size_t count = receivers.size();
+
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel kernel =
+      make_kernel(build_program(runtime, "hierarchy_links.cl"), "candidate_visibility");
+  const NodeBuffers nodes(runtime, c.values);
+  const DeviceBvh device_bvh(runtime, &bvh);
+  const cl::Buffer receivers_buffer = upload(runtime, receivers);
+  const cl::Buffer senders_buffer = upload(runtime, senders);
+  const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
+  const cl::Buffer visibilities = poisoned(runtime, count, kPoison);
+  int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer,
+                      form_factors_buffer, cl_int(kRays));
+  set_args(kernel, device_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), visibilities);
+  runtime.launch(kernel, "test", cl::NDRange(round_up(count, kGroupSize)), cl::NDRange(kGroupSize));
+  const std::vector<cl_float> device = download<cl_float>(runtime, visibilities, count);
+
+  int traced = 0, fragile = 0, wrong = 0, partial = 0, hidden = 0, some_counted = 0,
+      none_counted = 0, counting_matters = 0;
+  for (size_t i = 0; i < count && wrong < 10; ++i) {
+    if (form_factors[i] == 0.0f) {
+      ASSERT_TRUE(same_bits(device[i], 0.0f)) << "pair " << i << " has F 0 but V " << device[i];
+      continue;
+    }
+    ++traced;
+    const RayCount expected =
+        reference_visibility(c.geometry, bvh, c.scene, receivers[i], senders[i], kRays);
+    ASSERT_TRUE(device[i] >= 0.0f && device[i] <= 1.0f) << "pair " << i << ": V " << device[i];
+    if (expected.fragile) {
+      ++fragile;
+      continue;
+    }
+    partial += expected.visibility > 0.0f && expected.visibility < 1.0f;
+    hidden += expected.visibility == 0.0f;
+    some_counted += expected.counted > 0 && expected.counted < kRays;
+    none_counted += expected.counted == 0;
+    counting_matters += expected.counting_matters;
+    if (!same_bits(device[i], expected.visibility)) {
+      ++wrong;
+      ADD_FAILURE() << "pair " << i << " (" << receivers[i] << ", " << senders[i] << "): device "
+                    << device[i] << ", double " << expected.visibility << " (" << expected.counted
+                    << " of " << kRays << " rays counted)";
+    }
+  }
+  EXPECT_LE(fragile, traced / 100);
+  // Not trivial: partly and wholly hidden pairs, pairs whose rays count in part or not at all.
+  EXPECT_GT(partial, traced / 20);
+  EXPECT_GT(hidden, traced / 50);
+  EXPECT_GT(some_counted, traced / 20);
+  EXPECT_GT(none_counted, traced / 20);
+  EXPECT_GE(counting_matters, 5);
+}
+
+// ---------------------------------------------------------------------------------------------
+// One refine round's compaction: make_candidates, count_placements, the scans of own and child
+// counts, size_segments, the scan of the segment sizes, scatter_links.
+
+// A link in the next arrays; F and V by their bits, since they are copied, not computed.
+struct PlacedLink {
+  int receiver = 0, sender = 0;
+  uint32_t form_factor = 0, visibility = 0;
+  int fresh = 0;
+  auto key() const { return std::tie(receiver, sender, form_factor, visibility, fresh); }
+  bool operator<(const PlacedLink& o) const { return key() < o.key(); }
+  bool operator==(const PlacedLink& o) const { return key() == o.key(); }
+};
+
+std::ostream& operator<<(std::ostream& out, const PlacedLink& l) {
+  float f, v;
+  std::memcpy(&f, &l.form_factor, sizeof f);
+  std::memcpy(&v, &l.visibility, sizeof v);
+  return out << "(" << l.receiver << " <- " << l.sender << ", F " << f << ", V " << v << ", fresh "
+             << l.fresh << ")";
+}
+
+// A forest as parents and first children, children contiguous after their parents.
+struct Tree {
+  explicit Tree(int roots) : parent(roots, -1), first_child(roots, -1) {}
+  int size() const { return static_cast<int>(parent.size()); }
+  bool is_leaf(int n) const { return first_child[n] < 0; }
+  void split(int n) {
+    first_child[n] = size();
+    for (int c = 0; c < HR_CHILD_COUNT; ++c) {
+      parent.push_back(n);
+      first_child.push_back(-1);
+    }
+  }
+  std::vector<int> parent, first_child;
+};
+
+// The state after decide_links, the scan of the refined flags and split_nodes of a round, with
+// F and V of the candidates as candidate_form_factors and candidate_visibility would leave
+// them: a random forest of several levels (150 roots, 120 earlier splits), up to 12 links per
+// old node to random old senders, a third of the old leaves split in this round, and random
+// decisions that name only nodes with children (old ones, or those split now). About a third
+// of the candidates have F 0 or V 0, so they do not survive.
+struct RoundCase {
+  explicit RoundCase(uint32_t seed) : tree(150) {
+    Random random(seed);
+    tree.split(0);  // parent 0 is a parent like any other
+    for (int done = 1; done < 120;) {
+      const int n = static_cast<int>(random.below(tree.size()));
+      if (tree.is_leaf(n)) {
+        tree.split(n);
+        ++done;
+      }
+    }
+    old_nodes = tree.size();
+    for (int n = 0; n < old_nodes; ++n) {
+      link_begin.push_back(static_cast<int>(receivers.size()));
+      const int count = static_cast<int>(random.below(13));
+      link_count.push_back(count);
+      for (int j = 0; j < count; ++j) {
+        const int s = (n + 1 + static_cast<int>(random.below(old_nodes - 1))) % old_nodes;
+        receivers.push_back(n);
+        senders.push_back(s);
+        form_factors.push_back(static_cast<float>(random.uniform(0.01, 0.5)));
+        visibilities.push_back(
+            random.uniform() < 0.6 ? 1.0f : static_cast<float>(random.uniform(0.1, 0.9)));
+      }
+    }
+    for (int n = 0; n < old_nodes; ++n) {
+      if (tree.is_leaf(n) && random.uniform() < 1.0 / 3.0) tree.split(n);
+    }
+    // split_nodes gives the new children empty segments at 0.
+    link_begin.resize(tree.size(), 0);
+    link_count.resize(tree.size(), 0);
+    const size_t links = receivers.size();
+    refined_slots.assign(links + 1, 0);
+    for (size_t k = 0; k < links; ++k) {
+      std::vector<int> splits;
+      if (!tree.is_leaf(receivers[k])) splits.push_back(HR_SPLIT_RECEIVER);
+      if (!tree.is_leaf(senders[k])) splits.push_back(HR_SPLIT_SENDER);
+      const bool keep = splits.empty() || random.uniform() < 0.3;
+      decisions.push_back(
+          static_cast<cl_uchar>(keep ? HR_KEEP : splits[random.below(splits.size())]));
+      refined_slots[k + 1] = refined_slots[k] + (decisions[k] != HR_KEEP);
+    }
+    for (cl_uint c = 0; c < HR_CHILD_COUNT * refined_slots[links]; ++c) {
+      candidate_form_factors.push_back(
+          random.uniform() < 0.2 ? 0.0f : static_cast<float>(random.uniform(0.001, 0.3)));
+      candidate_visibilities.push_back(
+          random.uniform() < 0.2
+              ? 0.0f
+              : (random.uniform() < 0.5 ? 1.0f : static_cast<float>(random.uniform(0.1, 0.9))));
+    }
+  }
+  size_t links() const { return receivers.size(); }
+  size_t candidates() const { return candidate_form_factors.size(); }
+
+  Tree tree;
+  int old_nodes = 0;
+  std::vector<cl_int> link_begin, link_count, receivers, senders;
+  std::vector<cl_float> form_factors, visibilities, candidate_form_factors, candidate_visibilities;
+  std::vector<cl_uchar> decisions;
+  std::vector<cl_uint> refined_slots;
+};
+
+// The CPU rule of a round (Refiner::relink): a node's next segment holds its kept links and, for
+// each of its links that splits the sender, the surviving links to the sender's children (its
+// own links), then the surviving links its parent's split-receiver links push down to it.
+struct ExpectedRound {
+  explicit ExpectedRound(const RoundCase& c)
+      : candidate_receivers(c.candidates()),
+        candidate_senders(c.candidates()),
+        own(c.tree.size()),
+        pushed(c.tree.size()) {
+    const auto survives = [&](size_t candidate) {
+      return c.candidate_form_factors[candidate] > 0.0f &&
+             c.candidate_visibilities[candidate] > 0.0f;
+    };
+    const auto placed = [&](int receiver, size_t candidate) {
+      return PlacedLink{receiver, candidate_senders[candidate],
+                        bits_of(c.candidate_form_factors[candidate]),
+                        bits_of(c.candidate_visibilities[candidate]), 1};
+    };
+    for (size_t k = 0; k < c.links(); ++k) {
+      const int r = c.receivers[k], s = c.senders[k];
+      own_counts.push_back(c.decisions[k] == HR_KEEP);
+      child_counts.insert(child_counts.end(), HR_CHILD_COUNT, 0u);
+      if (c.decisions[k] == HR_KEEP) {
+        own[r].push_back({r, s, bits_of(c.form_factors[k]), bits_of(c.visibilities[k]), 0});
+        continue;
+      }
+      for (int child = 0; child < HR_CHILD_COUNT; ++child) {
+        const size_t candidate = HR_CHILD_COUNT * c.refined_slots[k] + child;
+        const bool split_sender = c.decisions[k] == HR_SPLIT_SENDER;
+        candidate_receivers[candidate] = split_sender ? r : c.tree.first_child[r] + child;
+        candidate_senders[candidate] = split_sender ? c.tree.first_child[s] + child : s;
+        if (!survives(candidate)) continue;
+        if (split_sender) {
+          ++own_counts.back();
+          own[r].push_back(placed(r, candidate));
+        } else {
+          ++child_counts[HR_CHILD_COUNT * k + child];
+          pushed[candidate_receivers[candidate]].push_back(
+              placed(candidate_receivers[candidate], candidate));
+        }
+      }
+    }
+    for (auto* lists : {&own, &pushed}) {
+      for (std::vector<PlacedLink>& list : *lists) std::sort(list.begin(), list.end());
+    }
+  }
+  std::vector<cl_int> candidate_receivers, candidate_senders;
+  std::vector<cl_uint> own_counts, child_counts;  // child_counts: 4 per link
+  std::vector<std::vector<PlacedLink>> own, pushed;
+};
+
+// The chain on the device, checked at each step against ExpectedRound: the candidates, the
+// placement counts, the segment sizes, and the next link arrays, whose segments
+// [next_begin[n], + next_count[n]) are contiguous, hold only links received by n, and hold the
+// multiset of n's own links followed by the multiset of those pushed down to it; kept links
+// keep F and V and are not fresh, new ones carry their candidate's F and V and are fresh.
+TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
+  const RoundCase c(7007);
+  const ExpectedRound expected(c);
+  const size_t links = c.links(), nodes = c.tree.size(), candidates = c.candidates();
+  // Several scan blocks, every decision, and children that have links of their own and also
+  // get links pushed down from their parent.
+  ASSERT_GT(links, 2 * 512u);
+  int keeps = 0, sender_splits = 0, receiver_splits = 0, mixed = 0;
+  for (cl_uchar d : c.decisions) {
+    keeps += d == HR_KEEP;
+    sender_splits += d == HR_SPLIT_SENDER;
+    receiver_splits += d == HR_SPLIT_RECEIVER;
+  }
+  for (size_t n = 0; n < nodes; ++n) {
+    mixed += !expected.own[n].empty() && !expected.pushed[n].empty();
+  }
+  ASSERT_GT(keeps, 100);
+  ASSERT_GT(sender_splits, 100);
+  ASSERT_GT(receiver_splits, 100);
+  ASSERT_GT(mixed, 20);
+
+  ClRuntime& runtime = shared_runtime();
+  const cl::Program program = build_program(runtime, "hierarchy_refine.cl");
+  cl::Kernel make_candidates = make_kernel(program, "make_candidates");
+  cl::Kernel count_placements = make_kernel(program, "count_placements");
+  cl::Kernel size_segments = make_kernel(program, "size_segments");
+  cl::Kernel scatter_links = make_kernel(program, "scatter_links");
+  DeviceScan scan(runtime, 1), scan4(runtime, 4);
+
+  const cl::Buffer receivers = upload(runtime, c.receivers);
+  const cl::Buffer senders = upload(runtime, c.senders);
+  const cl::Buffer form_factors = upload(runtime, c.form_factors);
+  const cl::Buffer visibilities = upload(runtime, c.visibilities);
+  const cl::Buffer decisions = upload(runtime, c.decisions);
+  const cl::Buffer refined_slots = upload(runtime, c.refined_slots);
+  const cl::Buffer parents = upload(runtime, c.tree.parent);
+  const cl::Buffer first_child = upload(runtime, c.tree.first_child);
+  const cl::Buffer link_begin = upload(runtime, c.link_begin);
+  const cl::Buffer link_count = upload(runtime, c.link_count);
+
+  const cl::Buffer candidate_receivers = poisoned(runtime, candidates, kIntPoison);
+  const cl::Buffer candidate_senders = poisoned(runtime, candidates, kIntPoison);
+  launch(make_candidates, links, cl_int(links), receivers, senders, decisions, refined_slots,
+         first_child, candidate_receivers, candidate_senders);
+  EXPECT_EQ(download<cl_int>(runtime, candidate_receivers, candidates),
+            expected.candidate_receivers);
+  EXPECT_EQ(download<cl_int>(runtime, candidate_senders, candidates), expected.candidate_senders);
+
+  const cl::Buffer candidate_form_factors = upload(runtime, c.candidate_form_factors);
+  const cl::Buffer candidate_visibilities = upload(runtime, c.candidate_visibilities);
+  const cl::Buffer own_counts = poisoned(runtime, links, kUintPoison);
+  const cl::Buffer child_counts = poisoned(runtime, HR_CHILD_COUNT * links, kUintPoison);
+  launch(count_placements, links, cl_int(links), decisions, refined_slots, candidate_form_factors,
+         candidate_visibilities, own_counts, child_counts);
+  EXPECT_EQ(download<cl_uint>(runtime, own_counts, links), expected.own_counts);
+  EXPECT_EQ(download<cl_uint>(runtime, child_counts, HR_CHILD_COUNT * links),
+            expected.child_counts);
+
+  const cl::Buffer own_slots = poisoned(runtime, links + 1, kUintPoison);
+  const cl::Buffer child_slots = poisoned(runtime, HR_CHILD_COUNT * (links + 1), kUintPoison);
+  scan(own_counts, own_slots, links);
+  scan4(child_counts, child_slots, links);
+  const cl::Buffer next_count = poisoned(runtime, nodes, kIntPoison);
+  launch(size_segments, nodes, cl_int(nodes), parents, first_child, own_slots, child_slots,
+         link_begin, link_count, next_count);
+  const std::vector<cl_int> sizes = download<cl_int>(runtime, next_count, nodes);
+  for (size_t n = 0; n < nodes; ++n) {
+    ASSERT_EQ(sizes[n], static_cast<int>(expected.own[n].size() + expected.pushed[n].size()))
+        << "next segment size of node " << n;
+  }
+  const cl::Buffer next_begin = poisoned(runtime, nodes + 1, kIntPoison);
+  scan(next_count, next_begin, nodes);
+  const std::vector<cl_int> begins = download<cl_int>(runtime, next_begin, nodes + 1);
+  const size_t total = begins[nodes];
+  ASSERT_EQ(total, static_cast<size_t>(std::accumulate(sizes.begin(), sizes.end(), 0)));
+
+  const cl::Buffer next_receivers = poisoned(runtime, total, kIntPoison);
+  const cl::Buffer next_senders = poisoned(runtime, total, kIntPoison);
+  const cl::Buffer next_form_factors = poisoned(runtime, total, kPoison);
+  const cl::Buffer next_visibilities = poisoned(runtime, total, kPoison);
+  const cl::Buffer next_fresh = poisoned(runtime, total, kBytePoison);
+  launch(scatter_links, links, cl_int(links), receivers, senders, form_factors, visibilities,
+         decisions, refined_slots, first_child, candidate_receivers, candidate_senders,
+         candidate_form_factors, candidate_visibilities, own_slots, child_slots, link_begin,
+         link_count, next_begin, next_receivers, next_senders, next_form_factors, next_visibilities,
+         next_fresh);
+  const std::vector<cl_int> r = download<cl_int>(runtime, next_receivers, total);
+  const std::vector<cl_int> s = download<cl_int>(runtime, next_senders, total);
+  const std::vector<cl_float> f = download<cl_float>(runtime, next_form_factors, total);
+  const std::vector<cl_float> v = download<cl_float>(runtime, next_visibilities, total);
+  const std::vector<cl_uchar> fresh = download<cl_uchar>(runtime, next_fresh, total);
+  for (size_t n = 0; n < nodes; ++n) {
+    SCOPED_TRACE("node " + std::to_string(n));
+    ASSERT_EQ(begins[n + 1] - begins[n], sizes[n]);
+    std::vector<PlacedLink> segment;
+    for (int k = begins[n]; k < begins[n + 1]; ++k) {
+      segment.push_back({r[k], s[k], bits_of(f[k]), bits_of(v[k]), fresh[k]});
+    }
+    const auto middle = segment.begin() + expected.own[n].size();
+    std::vector<PlacedLink> own(segment.begin(), middle), pushed(middle, segment.end());
+    std::sort(own.begin(), own.end());
+    std::sort(pushed.begin(), pushed.end());
+    ASSERT_EQ(own, expected.own[n]) << "the node's own links, first";
+    ASSERT_EQ(pushed, expected.pushed[n]) << "the links pushed down from its parent, after them";
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// gather_links
+
+// Random segments (laid out in a random order of the nodes, some empty, up to 40 links), F, V,
+// B and rho, against gather() of the CPU solver on the same float values. Sums of up to 40
+// positive float terms: within 40 ulps, 1e-5 relative. A second run gives the same bits.
+TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
+  constexpr double kRelative = 1e-5;
+  Random random(8008);
+  Hierarchy h(grid_scene(8008));
+  split_randomly(h, random, 150, 4);
+  const size_t nodes = h.size();
+  std::vector<cl_float4> radiosity(nodes), reflectance(nodes);
+  for (size_t n = 0; n < nodes; ++n) {
+    radiosity[n] = float4_of({random.uniform(0, 5), random.uniform(0, 5), random.uniform(0, 5)});
+    reflectance[n] =
+        float4_of({random.uniform(0.05, 1), random.uniform(0.05, 1), random.uniform(0.05, 1)});
+    h.radiosity[n] = dvec3_of(radiosity[n]);
+    h.reflectance[n] = dvec3_of(reflectance[n]);
+  }
+  std::vector<size_t> order(nodes);
+  std::iota(order.begin(), order.end(), size_t{0});
+  for (size_t i = nodes; i > 1; --i) std::swap(order[i - 1], order[random.below(i)]);
+  std::vector<cl_int> link_begin(nodes), link_count(nodes), senders;
+  std::vector<cl_float> form_factors, visibilities;
+  for (const size_t n : order) {
+    link_begin[n] = static_cast<int>(senders.size());
+    link_count[n] = random.uniform() < 0.1 ? 0 : static_cast<int>(1 + random.below(40));
+    for (int j = 0; j < link_count[n]; ++j) {
+      const int s = static_cast<int>(random.below(nodes));
+      const float f = static_cast<float>(random.uniform(1e-4, 0.3));
+      const float v = random.uniform() < 0.6 ? 1.0f : static_cast<float>(random.uniform(0.05, 1));
+      senders.push_back(s);
+      form_factors.push_back(f);
+      visibilities.push_back(v);
+      h.links[n].push_back({s, v, double(f)});
+    }
+  }
+  gather(h, 1);
+
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel kernel = make_kernel(build_program(runtime, "hierarchy_solve.cl"), "gather_links");
+  const cl::Buffer begin_buffer = upload(runtime, link_begin);
+  const cl::Buffer count_buffer = upload(runtime, link_count);
+  const cl::Buffer senders_buffer = upload(runtime, senders);
+  const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
+  const cl::Buffer visibilities_buffer = upload(runtime, visibilities);
+  const cl::Buffer radiosity_buffer = upload(runtime, radiosity);
+  const cl::Buffer reflectance_buffer = upload(runtime, reflectance);
+  std::vector<cl_float4> runs[2];
+  for (std::vector<cl_float4>& run : runs) {
+    const cl::Buffer gathered = poisoned(runtime, nodes, cl_float4(poison4()));
+    launch(kernel, nodes, cl_int(nodes), begin_buffer, count_buffer, senders_buffer,
+           form_factors_buffer, visibilities_buffer, radiosity_buffer, reflectance_buffer,
+           gathered);
+    run = download<cl_float4>(runtime, gathered, nodes);
+  }
+  for (size_t n = 0; n < nodes; ++n) {
+    for (int c = 0; c < 3; ++c) {
+      const double cpu = h.gathered[n][c];
+      ASSERT_NEAR(runs[0][n].s[c], cpu, kRelative * cpu) << "node " << n << ", channel " << c;
+      if (link_count[n] == 0) {
+        ASSERT_TRUE(same_bits(runs[0][n].s[c], 0.0f)) << "node " << n << " has no links";
+      }
+    }
+    ASSERT_TRUE(same_bits4(runs[1][n], runs[0][n])) << "node " << n << " differs on the second run";
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// start_levels, bucket_levels, push_level, pull_level
+
+// A random hierarchy of 7 levels with random Bg and old B, emitters among its surfaces: the
+// level lists made from its level sizes (which split_nodes keeps) hold each level's nodes, and push
+// then pull level by level give B, Bg and the change of push_pull() on the CPU (on the same float
+// values). Leaf B is E plus at most 7 Bg, interior B area-weighted means through at most 6 levels,
+// all of positive terms: 1e-5 relative (some 30 float roundings). The change per leaf A sum |B_new
+// - B_old| may cancel, so its tolerance is 1e-5 of A sum (B_new + B_old).
+TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
+  constexpr double kRelative = 1e-5;
+  constexpr int kLevelCount = 16;  // as hierarchical_opencl.cpp lists them
+  Random random(9009);
+  Hierarchy h(grid_scene(9009));
+  split_randomly(h, random, 300, 6);
+  const size_t nodes = h.size();
+  for (size_t n = 0; n < nodes; ++n) {
+    h.gathered[n] = glm::dvec3{random.uniform(0, 1), random.uniform(0, 1), random.uniform(0, 1)};
+    h.radiosity[n] = glm::dvec3{random.uniform(0, 3), random.uniform(0, 3), random.uniform(0, 3)};
+  }
+  // The CPU reference on the values the device gets.
+  const NodeValues values = node_values(h);
+  for (size_t n = 0; n < nodes; ++n) {
+    h.area[n] = values.areas[n];
+    h.emission[n] = dvec3_of(values.emission[n]);
+    h.gathered[n] = dvec3_of(values.gathered[n]);
+    h.radiosity[n] = dvec3_of(values.radiosity[n]);
+  }
+  const std::vector<glm::dvec3> old_radiosity = h.radiosity;
+  const double cpu_change = push_pull(h);
+  const int depth = *std::max_element(h.level.begin(), h.level.end());
+  ASSERT_GE(depth, 5);
+  const size_t dark = std::count(h.emission.begin(), h.emission.end(), glm::dvec3(0.0));
+  ASSERT_TRUE(dark > 0 && dark < nodes) << "emitters and non-emitters";
+
+  ClRuntime& runtime = shared_runtime();
+  const cl::Program program = build_program(runtime, "hierarchy_solve.cl");
+  cl::Kernel start_levels = make_kernel(program, "start_levels");
+  cl::Kernel bucket_levels = make_kernel(program, "bucket_levels");
+  cl::Kernel push_level = make_kernel(program, "push_level");
+  cl::Kernel pull_level = make_kernel(program, "pull_level");
+  const NodeBuffers buffers(runtime, values);
+  std::vector<cl_uint> sizes(kLevelCount, 0);
+  for (size_t n = 0; n < nodes; ++n) ++sizes[h.level[n]];
+  const cl::Buffer level_sizes = upload(runtime, sizes);
+  const cl::Buffer level_cursors = poisoned(runtime, kLevelCount, kUintPoison);
+  const cl::Buffer level_nodes = poisoned(runtime, nodes, kIntPoison);
+  const cl::Buffer change = poisoned(runtime, nodes, kPoison);
+  set_args(start_levels, 0, cl_int(kLevelCount), level_sizes, level_cursors);
+  runtime.launch(start_levels, "test", cl::NDRange(1));
+  const std::vector<cl_uint> starts = download<cl_uint>(runtime, level_cursors, kLevelCount);
+  launch(bucket_levels, nodes, cl_int(nodes), buffers.levels, level_cursors, level_nodes);
+  const std::vector<cl_int> listed = download<cl_int>(runtime, level_nodes, nodes);
+
+  cl_uint start = 0;
+  for (int l = 0; l < kLevelCount; ++l) {
+    std::vector<cl_int> expected;
+    for (size_t n = 0; n < nodes; ++n) {
+      if (h.level[n] == l) expected.push_back(static_cast<int>(n));
+    }
+    ASSERT_EQ(sizes[l], expected.size()) << "level " << l;
+    ASSERT_EQ(starts[l], start) << "level " << l;
+    std::vector<cl_int> got(listed.begin() + start, listed.begin() + start + sizes[l]);
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got, expected) << "the nodes of level " << l;
+    start += sizes[l];
+  }
+
+  for (int l = 1; l <= depth; ++l) {
+    launch(push_level, sizes[l], cl_int(starts[l]), cl_int(sizes[l]), level_nodes, buffers.parents,
+           buffers.gathered);
+  }
+  for (int l = depth; l >= 0; --l) {
+    launch(pull_level, sizes[l], cl_int(starts[l]), cl_int(sizes[l]), level_nodes,
+           buffers.first_child, buffers.areas, buffers.emission, buffers.gathered,
+           buffers.radiosity, change);
+  }
+  const std::vector<cl_float4> gathered = download<cl_float4>(runtime, buffers.gathered, nodes);
+  const std::vector<cl_float4> radiosity = download<cl_float4>(runtime, buffers.radiosity, nodes);
+  const std::vector<cl_float> changes = download<cl_float>(runtime, change, nodes);
+  double device_change = 0.0, change_tolerance = 0.0;
+  for (size_t n = 0; n < nodes; ++n) {
+    SCOPED_TRACE("node " + std::to_string(n));
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_NEAR(gathered[n].s[c], h.gathered[n][c], kRelative * h.gathered[n][c]) << c;
+      ASSERT_NEAR(radiosity[n].s[c], h.radiosity[n][c], kRelative * h.radiosity[n][c]) << c;
+    }
+    if (!h.is_leaf(static_cast<int>(n))) {
+      ASSERT_TRUE(same_bits(changes[n], 0.0f)) << "interior change " << changes[n];
+      continue;
+    }
+    double expected = 0.0, scale = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      expected += std::abs(h.radiosity[n][c] - old_radiosity[n][c]);
+      scale += h.radiosity[n][c] + old_radiosity[n][c];
+    }
+    expected *= h.area[n];
+    scale *= kRelative * h.area[n];
+    ASSERT_NEAR(changes[n], expected, scale) << "leaf change";
+    device_change += changes[n];
+    change_tolerance += scale;
+  }
+  EXPECT_NEAR(device_change, cpu_change, change_tolerance);
+}
+
+}  // namespace
+}  // namespace radiosity
