@@ -14,9 +14,9 @@
 #define SCAN_BLOCK (2 * SCAN_GROUP_SIZE)
 
 // Scans each block in local memory (Blelloch's up-sweep and down-sweep) into `out` and writes
-// its total to block_totals[group].
+// its total to block_totals[group]; a scan of one block (`single`) writes it to out[count].
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_blocks(
-    uint count, __global const SCAN_TYPE *in, __global SCAN_TYPE *out,
+    uint count, int single, __global const SCAN_TYPE *in, __global SCAN_TYPE *out,
     __global SCAN_TYPE *block_totals) {
   __local SCAN_TYPE block[SCAN_BLOCK];
   uint local_id = get_local_id(0);
@@ -32,7 +32,11 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_
   }
   barrier(CLK_LOCAL_MEM_FENCE);
   if (local_id == 0) {
-    block_totals[get_group_id(0)] = block[SCAN_BLOCK - 1];
+    if (single) {
+      out[count] = block[SCAN_BLOCK - 1];
+    } else {
+      block_totals[get_group_id(0)] = block[SCAN_BLOCK - 1];
+    }
     block[SCAN_BLOCK - 1] = (SCAN_TYPE)0;
   }
   for (uint stride = SCAN_GROUP_SIZE; stride > 0; stride >>= 1) {
@@ -59,10 +63,4 @@ __kernel void add_block_offsets(uint count, __global SCAN_TYPE *out,
   } else if (i == count) {
     out[count] = block_offsets[(count + SCAN_BLOCK - 1) / SCAN_BLOCK];
   }
-}
-
-// The grand total of a scan that fits one block.
-__kernel void copy_total(uint count, __global SCAN_TYPE *out,
-                         __global const SCAN_TYPE *block_totals) {
-  if (get_global_id(0) == 0) out[count] = block_totals[0];
 }

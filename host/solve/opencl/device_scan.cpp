@@ -22,7 +22,6 @@ DeviceScan::DeviceScan(ClRuntime& runtime, int lanes)
       runtime.build("scan", program_source("scan.cl"), group_options() + " -DSCAN_TYPE=" + type);
   scan_blocks_ = make_kernel(program, "scan_blocks");
   add_block_offsets_ = make_kernel(program, "add_block_offsets");
-  copy_total_ = make_kernel(program, "copy_total");
 }
 
 void DeviceScan::operator()(const cl::Buffer& in, const cl::Buffer& out, size_t count) {
@@ -39,14 +38,10 @@ void DeviceScan::scan(const cl::Buffer& in, const cl::Buffer& out, size_t count,
     level.offsets = runtime_.allocate(level.capacity * value_bytes_, "prefix-sum block offsets");
   }
   const cl_uint n = static_cast<cl_uint>(count);
-  set_args(scan_blocks_, 0, n, in, out, level.totals);
+  set_args(scan_blocks_, 0, n, cl_int(blocks == 1), in, out, level.totals);
   runtime_.launch(scan_blocks_, "prefix_sum", cl::NDRange(blocks * kGroupSize),
                   cl::NDRange(kGroupSize));
-  if (blocks == 1) {
-    set_args(copy_total_, 0, n, out, level.totals);
-    runtime_.launch(copy_total_, "prefix_sum", cl::NDRange(1));
-    return;
-  }
+  if (blocks == 1) return;
   // The recursion may grow levels_ (moving `level`): keep the handles.
   const cl::Buffer totals = level.totals, offsets = level.offsets;
   scan(totals, offsets, blocks, depth + 1);

@@ -26,7 +26,7 @@ class DeviceScan {
 
   ClRuntime& runtime_;
   size_t value_bytes_;
-  cl::Kernel scan_blocks_, add_block_offsets_, copy_total_;
+  cl::Kernel scan_blocks_, add_block_offsets_;
   std::vector<Level> levels_;
 };
 
