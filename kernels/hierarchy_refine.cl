@@ -6,7 +6,7 @@
 // A round: decide_links flags links and leaves; prefix sums give child and candidate slots;
 // split_nodes writes the children; make_candidates the four links that replace each refined one
 // (their form factors and rays in hierarchy_links.cl); count_placements, size_segments and
-// three more prefix sums give every surviving link its slot in the next arrays, again grouped
+// two more prefix sums give every surviving link its slot in the next arrays, again grouped
 // by receiver; scatter_links writes them. The same decisions as the CPU (solve/cpu/hierarchical.cpp),
 // from the same formulas (solve/hierarchical_link.h, mesh/hierarchy_geometry.h).
 
@@ -122,58 +122,60 @@ inline bool candidate_kept(int candidate, __global const float *form_factors,
   return form_factors[candidate] > 0.0f && visibilities[candidate] > 0.0f;
 }
 
-// How many links each old link leaves in its receiver's next segment (itself when kept, its
-// surviving candidates when its sender split), and, when its receiver is split, which of its
-// four candidates survive (one count per child).
+// A link's placement counts, one prefix sum for all: s0 how many links it leaves in its
+// receiver's next segment (itself when kept, its surviving candidates when its sender split),
+// s1 to s4 which of its four candidates survive when its receiver is split (one per child).
+inline uint own_part(uint8 v) { return v.s0; }
+
+inline uint child_part(uint8 v, int c) {
+  return c == 0 ? v.s1 : (c == 1 ? v.s2 : (c == 2 ? v.s3 : v.s4));
+}
+
 __kernel void count_placements(int link_count, __global const uchar *decisions,
                                __global const uint *refined_slots,
                                __global const float *candidate_form_factors,
                                __global const float *candidate_visibilities,
-                               __global uint *own_counts, __global uint4 *child_counts) {
+                               __global uint8 *placements) {
   int k = get_global_id(0);
   if (k >= link_count) return;
   int decision = decisions[k];
-  uint4 survives = (uint4)(0);
+  uint survives[HR_CHILD_COUNT] = {0, 0, 0, 0};
   if (decision != HR_KEEP) {
     int slot = HR_CHILD_COUNT * (int)refined_slots[k];
-    survives = (uint4)(candidate_kept(slot, candidate_form_factors, candidate_visibilities),
-                       candidate_kept(slot + 1, candidate_form_factors, candidate_visibilities),
-                       candidate_kept(slot + 2, candidate_form_factors, candidate_visibilities),
-                       candidate_kept(slot + 3, candidate_form_factors, candidate_visibilities));
+    for (int c = 0; c < HR_CHILD_COUNT; ++c) {
+      survives[c] = candidate_kept(slot + c, candidate_form_factors, candidate_visibilities);
+    }
   }
-  own_counts[k] = decision == HR_KEEP
-                      ? 1u
-                      : (decision == HR_SPLIT_SENDER ? survives.x + survives.y + survives.z +
-                                                           survives.w
-                                                     : 0u);
-  child_counts[k] = decision == HR_SPLIT_RECEIVER ? survives : (uint4)(0);
+  uint own = decision == HR_KEEP ? 1u : 0u;
+  if (decision == HR_SPLIT_SENDER) own = survives[0] + survives[1] + survives[2] + survives[3];
+  bool pushed = decision == HR_SPLIT_RECEIVER;
+  placements[k] = (uint8)(own, pushed ? survives[0] : 0u, pushed ? survives[1] : 0u,
+                          pushed ? survives[2] : 0u, pushed ? survives[3] : 0u, 0u, 0u, 0u);
 }
 
-inline uint component(uint4 v, int c) {
-  return c == 0 ? v.x : (c == 1 ? v.y : (c == 2 ? v.z : v.w));
-}
-
-// How many of the next links node n keeps or gains in its own segment (own_slots over its old
-// segment [begin, begin + count)).
-inline uint own_size(int begin, int count, __global const uint *own_slots) {
-  return own_slots[begin + count] - own_slots[begin];
+// How many of the next links node n keeps or gains in its own segment (its old segment
+// [begin, begin + count) in the placement prefix sums).
+inline uint own_size(int begin, int count, __global const uint8 *placement_slots) {
+  return own_part(placement_slots[begin + count]) - own_part(placement_slots[begin]);
 }
 
 // Every node's next segment: its own links (kept, or to a split sender's children), then those
-// its parent's split-receiver links push down to it (child_counts over the parent's segment).
-// The next segment starts are the prefix sum of these sizes.
+// its parent's split-receiver links push down to it (its child part over the parent's
+// segment). The next segment starts are the prefix sum of these sizes.
 __kernel void size_segments(int node_count, __global const int *parents,
-                            __global const int *first_child, __global const uint *own_slots,
-                            __global const uint4 *child_slots, __global const int *link_begin,
-                            __global const int *link_count_of, __global int *next_count) {
+                            __global const int *first_child,
+                            __global const uint8 *placement_slots,
+                            __global const int *link_begin, __global const int *link_count_of,
+                            __global int *next_count) {
   int n = get_global_id(0);
   if (n >= node_count) return;
-  uint size = own_size(link_begin[n], link_count_of[n], own_slots);
+  uint size = own_size(link_begin[n], link_count_of[n], placement_slots);
   int p = parents[n];
   if (p >= 0) {
     int begin = link_begin[p];
     int end = begin + link_count_of[p];
-    size += component(child_slots[end] - child_slots[begin], n - first_child[p]);
+    int c = n - first_child[p];
+    size += child_part(placement_slots[end], c) - child_part(placement_slots[begin], c);
   }
   next_count[n] = (int)size;
 }
@@ -189,7 +191,7 @@ __kernel void scatter_links(int link_count, __global const int *receivers,
                             __global const int *candidate_senders,
                             __global const float *candidate_form_factors,
                             __global const float *candidate_visibilities,
-                            __global const uint *own_slots, __global const uint4 *child_slots,
+                            __global const uint8 *placement_slots,
                             __global const int *link_begin, __global const int *link_count_of,
                             __global const int *next_begin, __global int *next_receivers,
                             __global int *next_senders, __global float *next_form_factors,
@@ -199,7 +201,9 @@ __kernel void scatter_links(int link_count, __global const int *receivers,
   int decision = decisions[k];
   int r = receivers[k];
   int begin = link_begin[r];
-  uint slot = (uint)next_begin[r] + own_slots[k] - own_slots[begin];
+  uint8 placed_before = placement_slots[k];
+  uint8 segment_start = placement_slots[begin];
+  uint slot = (uint)next_begin[r] + own_part(placed_before) - own_part(segment_start);
   if (decision == HR_KEEP) {
     next_receivers[slot] = r;
     next_senders[slot] = senders[k];
@@ -218,8 +222,8 @@ __kernel void scatter_links(int link_count, __global const int *receivers,
     } else {
       int child = first_child[r] + c;
       target = (uint)next_begin[child] +
-               own_size(link_begin[child], link_count_of[child], own_slots) +
-               component(child_slots[k] - child_slots[begin], c);
+               own_size(link_begin[child], link_count_of[child], placement_slots) +
+               child_part(placed_before, c) - child_part(segment_start, c);
     }
     next_receivers[target] = candidate_receivers[candidate];
     next_senders[target] = candidate_senders[candidate];

@@ -1,5 +1,6 @@
-// Exclusive prefix sums of SCAN_TYPE values (uint, or uint4 for four counts at once): the slots
-// that compaction and child creation write to. Integer sums, so any order gives the same bits.
+// Exclusive prefix sums of SCAN_TYPE values (uint, or uint4 / uint8 for several counts at
+// once): the slots that compaction and child creation write to. Integer sums, so any order
+// gives the same bits.
 //
 // A scan of `count` values is scan_blocks over blocks of 2 * SCAN_GROUP_SIZE, the same scan
 // over the block totals, then add_block_offsets (host/solve/opencl/device_scan.cpp).

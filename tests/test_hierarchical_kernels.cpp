@@ -992,8 +992,9 @@ struct ExpectedRound {
     };
     for (size_t k = 0; k < c.links(); ++k) {
       const int r = c.receivers[k], s = c.senders[k];
-      own_counts.push_back(c.decisions[k] == HR_KEEP);
-      child_counts.insert(child_counts.end(), HR_CHILD_COUNT, 0u);
+      // s0 own, s1-s4 pushed to child 0-3, s5-s7 unused.
+      placements.push_back(c.decisions[k] == HR_KEEP);
+      placements.insert(placements.end(), 7, 0u);
       if (c.decisions[k] == HR_KEEP) {
         own[r].push_back({r, s, bits_of(c.form_factors[k]), bits_of(c.visibilities[k]), 0});
         continue;
@@ -1005,10 +1006,10 @@ struct ExpectedRound {
         candidate_senders[candidate] = split_sender ? c.tree.first_child[s] + child : s;
         if (!survives(candidate)) continue;
         if (split_sender) {
-          ++own_counts.back();
+          ++placements[8 * k];
           own[r].push_back(placed(r, candidate));
         } else {
-          ++child_counts[HR_CHILD_COUNT * k + child];
+          ++placements[8 * k + 1 + child];
           pushed[candidate_receivers[candidate]].push_back(
               placed(candidate_receivers[candidate], candidate));
         }
@@ -1019,7 +1020,7 @@ struct ExpectedRound {
     }
   }
   std::vector<cl_int> candidate_receivers, candidate_senders;
-  std::vector<cl_uint> own_counts, child_counts;  // child_counts: 4 per link
+  std::vector<cl_uint> placements;  // 8 per link, as count_placements writes its uint8
   std::vector<std::vector<PlacedLink>> own, pushed;
 };
 
@@ -1055,7 +1056,7 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   cl::Kernel count_placements = make_kernel(program, "count_placements");
   cl::Kernel size_segments = make_kernel(program, "size_segments");
   cl::Kernel scatter_links = make_kernel(program, "scatter_links");
-  DeviceScan scan(runtime, 1), scan4(runtime, 4);
+  DeviceScan scan(runtime, 1), scan8(runtime, 8);
 
   const cl::Buffer receivers = upload(runtime, c.receivers);
   const cl::Buffer senders = upload(runtime, c.senders);
@@ -1078,21 +1079,16 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
 
   const cl::Buffer candidate_form_factors = upload(runtime, c.candidate_form_factors);
   const cl::Buffer candidate_visibilities = upload(runtime, c.candidate_visibilities);
-  const cl::Buffer own_counts = poisoned(runtime, links, kUintPoison);
-  const cl::Buffer child_counts = poisoned(runtime, HR_CHILD_COUNT * links, kUintPoison);
+  const cl::Buffer placements = poisoned(runtime, 8 * links, kUintPoison);
   launch(count_placements, links, cl_int(links), decisions, refined_slots, candidate_form_factors,
-         candidate_visibilities, own_counts, child_counts);
-  EXPECT_EQ(download<cl_uint>(runtime, own_counts, links), expected.own_counts);
-  EXPECT_EQ(download<cl_uint>(runtime, child_counts, HR_CHILD_COUNT * links),
-            expected.child_counts);
+         candidate_visibilities, placements);
+  EXPECT_EQ(download<cl_uint>(runtime, placements, 8 * links), expected.placements);
 
-  const cl::Buffer own_slots = poisoned(runtime, links + 1, kUintPoison);
-  const cl::Buffer child_slots = poisoned(runtime, HR_CHILD_COUNT * (links + 1), kUintPoison);
-  scan(own_counts, own_slots, links);
-  scan4(child_counts, child_slots, links);
+  const cl::Buffer placement_slots = poisoned(runtime, 8 * (links + 1), kUintPoison);
+  scan8(placements, placement_slots, links);
   const cl::Buffer next_count = poisoned(runtime, nodes, kIntPoison);
-  launch(size_segments, nodes, cl_int(nodes), parents, first_child, own_slots, child_slots,
-         link_begin, link_count, next_count);
+  launch(size_segments, nodes, cl_int(nodes), parents, first_child, placement_slots, link_begin,
+         link_count, next_count);
   const std::vector<cl_int> sizes = download<cl_int>(runtime, next_count, nodes);
   for (size_t n = 0; n < nodes; ++n) {
     ASSERT_EQ(sizes[n], static_cast<int>(expected.own[n].size() + expected.pushed[n].size()))
@@ -1111,8 +1107,8 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   const cl::Buffer next_fresh = poisoned(runtime, total, kBytePoison);
   launch(scatter_links, links, cl_int(links), receivers, senders, form_factors, visibilities,
          decisions, refined_slots, first_child, candidate_receivers, candidate_senders,
-         candidate_form_factors, candidate_visibilities, own_slots, child_slots, link_begin,
-         link_count, next_begin, next_receivers, next_senders, next_form_factors, next_visibilities,
+         candidate_form_factors, candidate_visibilities, placement_slots, link_begin, link_count,
+         next_begin, next_receivers, next_senders, next_form_factors, next_visibilities,
          next_fresh);
   const std::vector<cl_int> r = download<cl_int>(runtime, next_receivers, total);
   const std::vector<cl_int> s = download<cl_int>(runtime, next_senders, total);

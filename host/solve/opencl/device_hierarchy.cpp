@@ -67,10 +67,8 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
       decisions(1, "oracle decisions", budget),
       refined(kInt, "refined flags", budget),
       refined_slots(kInt, "candidate slots", budget),
-      own_counts(kInt, "link placements", budget),
-      own_slots(kInt, "link placements", budget),
-      child_counts(4 * kInt, "link placements", budget),
-      child_slots(4 * kInt, "link placements", budget),
+      placements(8 * kInt, "link placements", budget),
+      placement_slots(8 * kInt, "link placements", budget),
       candidate_receivers(kInt, "candidate links", budget),
       candidate_senders(kInt, "candidate links", budget),
       candidate_form_factors(kFloat, "candidate links", budget),
@@ -147,8 +145,8 @@ bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {
       runtime,
       {&links.receivers, &links.senders, &links.form_factors, &links.visibilities, &links.fresh},
       count, link_count);
-  moved |= reserve_all(runtime, {&decisions, &refined, &own_counts, &child_counts}, count, 0);
-  moved |= reserve_all(runtime, {&refined_slots, &own_slots, &child_slots}, count + 1, 0);
+  moved |= reserve_all(runtime, {&decisions, &refined, &placements}, count, 0);
+  moved |= reserve_all(runtime, {&refined_slots, &placement_slots}, count + 1, 0);
   return moved;
 }
 

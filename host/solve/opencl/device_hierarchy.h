@@ -53,8 +53,8 @@ struct DeviceHierarchy {
 
   DeviceLinks links, next_links;
   // Per-link scratch: the oracle's decisions, refined flags and their prefix sum (+1), and the
-  // counts of count_placements with their prefix sums (+1).
-  DeviceArray decisions, refined, refined_slots, own_counts, own_slots, child_counts, child_slots;
+  // placement counts (uint8) of count_placements with their prefix sum (+1).
+  DeviceArray decisions, refined, refined_slots, placements, placement_slots;
 
   // Candidate links of a round (or the root pairs) with their F and V; flags and slots for
   // compacting the root pairs.

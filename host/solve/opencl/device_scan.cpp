@@ -1,4 +1,4 @@
-// DeviceScan: exclusive prefix sums of uint or uint4 arrays on the device (scan.cl).
+// DeviceScan: exclusive prefix sums of uint, uint4 or uint8 arrays on the device (scan.cl).
 #include "solve/opencl/device_scan.h"
 
 #include <algorithm>
@@ -17,7 +17,7 @@ constexpr size_t kBlock = 2 * kGroupSize;
 
 DeviceScan::DeviceScan(ClRuntime& runtime, int lanes)
     : runtime_(runtime), value_bytes_(lanes * sizeof(cl_uint)) {
-  const std::string type = lanes == 4 ? "uint4" : "uint";
+  const std::string type = lanes == 1 ? "uint" : "uint" + std::to_string(lanes);
   const cl::Program program =
       runtime.build("scan", program_source("scan.cl"), group_options() + " -DSCAN_TYPE=" + type);
   scan_blocks_ = make_kernel(program, "scan_blocks");

@@ -1,4 +1,4 @@
-// DeviceScan: exclusive prefix sums of uint or uint4 arrays on the device (scan.cl).
+// DeviceScan: exclusive prefix sums of uint, uint4 or uint8 arrays on the device (scan.cl).
 #pragma once
 
 #include <vector>
@@ -9,7 +9,7 @@ namespace radiosity {
 
 class DeviceScan {
  public:
-  // `lanes` 1: uint values; 4: uint4 values (four independent sums at once).
+  // `lanes` 1: uint values; 4 or 8: uint4 or uint8 values (independent sums at once).
   DeviceScan(ClRuntime& runtime, int lanes);
 
   // out[i] = in[0] + ... + in[i - 1] for i <= count, so out[count] is the total; `out` holds

@@ -87,7 +87,7 @@ class HierarchySolver {
         roots_(scene),
         bvh_(runtime, bvh),
         scan_(runtime, 1),
-        scan4_(runtime, 4),
+        scan8_(runtime, 8),
         sum_(runtime, capacity.nodes),
         h_(runtime),
         counts_(runtime.allocate((3 + kMaxLevels) * sizeof(cl_uint), "counts")) {
@@ -342,12 +342,11 @@ class HierarchySolver {
 
       launch("count_placements", l, cl_int(l), h_.decisions.buffer(), h_.refined_slots.buffer(),
              h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer(),
-             h_.own_counts.buffer(), h_.child_counts.buffer());
-      scan_(h_.own_counts, h_.own_slots, l);
-      scan4_(h_.child_counts, h_.child_slots, l);
+             h_.placements.buffer());
+      scan8_(h_.placements, h_.placement_slots, l);
       launch("size_segments", nodes, cl_int(nodes), h_.parents.buffer(), h_.first_child.buffer(),
-             h_.own_slots.buffer(), h_.child_slots.buffer(), h_.link_begin.buffer(),
-             h_.link_count_of.buffer(), h_.next_count.buffer());
+             h_.placement_slots.buffer(), h_.link_begin.buffer(), h_.link_count_of.buffer(),
+             h_.next_count.buffer());
       // The sizes are non-negative ints, so they scan as uints, into the next segment starts
       // (the total, the next link count, lands at next_begin[nodes]).
       scan_(h_.next_count, h_.next_begin, nodes);
@@ -359,7 +358,7 @@ class HierarchySolver {
              h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.decisions.buffer(),
              h_.refined_slots.buffer(), h_.first_child.buffer(), h_.candidate_receivers.buffer(),
              h_.candidate_senders.buffer(), h_.candidate_form_factors.buffer(),
-             h_.candidate_visibilities.buffer(), h_.own_slots.buffer(), h_.child_slots.buffer(),
+             h_.candidate_visibilities.buffer(), h_.placement_slots.buffer(),
              h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.next_begin.buffer(),
              h_.next_links.receivers.buffer(), h_.next_links.senders.buffer(),
              h_.next_links.form_factors.buffer(), h_.next_links.visibilities.buffer(),
@@ -478,7 +477,7 @@ class HierarchySolver {
   int rays_;
   Hierarchy roots_;
   DeviceBvh bvh_;
-  DeviceScan scan_, scan4_;
+  DeviceScan scan_, scan8_;
   DeviceSum sum_;
   DeviceHierarchy h_;
   cl::Buffer counts_, level_sizes_, level_starts_;
