@@ -4,9 +4,10 @@
 // Each case (refinement settings that give a number of leaves) runs on the CPU (wall clock,
 // median of --cpu-repeats) and on the device after a warm-up run that builds the programs
 // (median of --repeats; device time from profiling events, and the wall clock of the whole
-// solve including the host's round trips and the final download). The rows give the per-phase
-// device times, the leaves and links of both, the host-device bytes per iteration and how far
-// the device's leaf radiosity is from the CPU's.
+// solve including the host's round trips and the final download, with events and again
+// without them). CPU/device compares wall clocks, the device's without events. The rows give the
+// per-phase device times, the leaves and links of both, the host-device bytes per iteration and how
+// far the device's leaf radiosity is from the CPU's.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
@@ -93,6 +94,7 @@ struct Run {
   HierarchicalResult result;
   double wall_s = 0.0;                    // median of solve wall clock
   double device_s = 0.0;                  // OpenCL: median of device time
+  double unprofiled_wall_s = 0.0;         // OpenCL: median wall clock with no profiling events
   std::map<std::string, double> phase_s;  // medians
 };
 
@@ -110,6 +112,17 @@ Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runti
   }
   run.wall_s = median(walls);
   run.device_s = median(devices);
+  if (runtime) {
+    // Events cost the host time on some drivers: the same runs without them, wall clock only.
+    runtime->set_profiling(false);
+    std::vector<double> unprofiled;
+    for (int i = 0; i < std::max(1, repeats); ++i) {
+      unprofiled.push_back(
+          solve_hierarchical(scene, settings, runtime).solution.timings_s.at("solve"));
+    }
+    runtime->set_profiling(true);
+    run.unprofiled_wall_s = median(unprofiled);
+  }
   for (auto& [phase, values] : phases) run.phase_s[phase] = median(values);
   return run;
 }
@@ -188,12 +201,13 @@ int run(int argc, char** argv) {
   std::printf("OpenCL device: %s\nCPU: %s\nscene: %s, %d visibility rays\n\n",
               d.description().c_str(), cpu.c_str(), scene_path.c_str(), rays);
   std::printf(
-      "| case | eps | leaves | links (CPU) | iterations | CPU s | device wall s | device s | "
-      "CPU/device | refine | form factors | visibility | gather | push/pull | bytes/iteration "
+      "| case | eps | leaves | links (CPU) | iterations | CPU s | device wall s | without events s "
+      "| device s | CPU/device | refine | form factors | visibility | gather | push/pull | "
+      "bytes/iteration "
       "| result bytes | leaves within 1e-4 | worst rel. |\n");
   std::printf(
       "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
-      "---:|\n");
+      "---:|---:|\n");
 
   json rows = json::array();
   bool cpu_allowed = true;
@@ -227,14 +241,17 @@ int run(int argc, char** argv) {
     const Agreement agreement = has_cpu ? compare(reference.result, gpu.result) : Agreement{};
     const auto& g = gpu.phase_s;
     std::printf(
-        "| %s | %.3g | %lld | %lld (%s) | %d | %s | %.4f | %.4f | %s | %.4f | %.4f | %.4f | %.4f "
+        "| %s | %.3g | %lld | %lld (%s) | %d | %s | %.4f | %.4f | %.4f | %s | %.4f | %.4f | %.4f | "
+        "%.4f "
         "| %.4f | %.0f (max %lld) | %lld | %s | %s |\n",
         c.name.c_str(), c.eps, gpu.result.stats.leaves, gpu.result.solution.links,
         has_cpu ? std::to_string(reference.result.solution.links).c_str() : "-",
         gpu.result.solution.iterations,
         has_cpu ? std::to_string(reference.wall_s).substr(0, 7).c_str() : "-", gpu.wall_s,
-        gpu.device_s,
-        has_cpu ? (std::to_string(reference.wall_s / gpu.wall_s).substr(0, 6) + "x").c_str() : "-",
+        gpu.unprofiled_wall_s, gpu.device_s,
+        has_cpu
+            ? (std::to_string(reference.wall_s / gpu.unprofiled_wall_s).substr(0, 6) + "x").c_str()
+            : "-",
         g.at("refine"), g.at("form_factors"), g.at("visibility"), g.at("gather"), g.at("push_pull"),
         iterations ? double(total_transfer) / iterations : 0.0,
         heaviest ? heaviest->transfer_bytes : 0, gpu.result.stats.result_bytes,
@@ -254,6 +271,7 @@ int run(int argc, char** argv) {
                 {"iterations", gpu.result.solution.iterations},
                 {"converged", gpu.result.solution.converged},
                 {"device_wall_s", gpu.wall_s},
+                {"device_wall_without_events_s", gpu.unprofiled_wall_s},
                 {"device_s", gpu.device_s},
                 {"device_phase_s", phase_json(gpu)},
                 {"transfer_bytes_per_iteration", iterations ? total_transfer / iterations : 0},
@@ -266,7 +284,7 @@ int run(int argc, char** argv) {
       row["cpu_links"] = reference.result.solution.links;
       row["cpu_wall_s"] = reference.wall_s;
       row["cpu_phase_s"] = phase_json(reference);
-      row["cpu_over_device"] = reference.wall_s / gpu.wall_s;
+      row["cpu_over_device"] = reference.wall_s / gpu.unprofiled_wall_s;
       row["same_leaves"] = agreement.same_leaves;
       row["leaves_within_1e-4"] = agreement.within;
       row["median_relative_difference"] = agreement.median;

@@ -27,9 +27,12 @@ class ClRuntime {
   // set, binaries on disk are reused when source, options, device and driver are the same.
   cl::Program build(const std::string& name, const std::string& source, const std::string& options);
 
-  // Enqueues `kernel` and records its event under `name` for the profile.
+  // Enqueues `kernel` and records its event under `name` for the profile (unless profiling is
+  // off: then no event is made, which is cheaper on some drivers).
   void launch(const cl::Kernel& kernel, const std::string& name, const cl::NDRange& global,
               const cl::NDRange& local = cl::NullRange);
+  bool profiling() const { return profiling_; }
+  void set_profiling(bool on) { profiling_ = on; }
 
   // A device buffer of `bytes`; throws InputError naming what it is for, the bytes needed and
   // the device's limits when it cannot fit.
@@ -44,6 +47,7 @@ class ClRuntime {
   cl::Context context_;
   cl::CommandQueue queue_;
   KernelProfiler profiler_;
+  bool profiling_ = true;
   std::map<std::string, cl::Program> built_;  // by source and options
 };
 

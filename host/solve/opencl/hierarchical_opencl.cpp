@@ -131,7 +131,7 @@ class HierarchySolver {
     grow(h_.reserve_nodes(runtime, std::max<size_t>(capacity.nodes, roots_.size())));
     grow(h_.reserve_links(runtime, std::max<size_t>(capacity.links, 1)));
     h_.upload_roots(runtime, roots_);
-    fill(h_.split_wanted, 0, roots_.size());
+    fill(h_.split_wanted.buffer(), cl_uint(0), roots_.size());
     transferred_ += h_.bytes_uploaded + bvh_.bytes_uploaded;
   }
 
@@ -228,18 +228,16 @@ class HierarchySolver {
 
   long long leaves() const { return roots_.root_count + 3 * splits_; }
 
-  void fill(const cl::Buffer& buffer, cl_uint value, size_t count) {
+  template <typename T>
+  void fill(const cl::Buffer& buffer, T value, size_t count) {
     if (count == 0) return;
+    if (!runtime_.profiling()) {
+      CL_CHECK(runtime_.queue().enqueueFillBuffer(buffer, value, 0, count * sizeof(T)));
+      return;
+    }
     cl::Event event;
-    CL_CHECK(runtime_.queue().enqueueFillBuffer(buffer, value, 0, count * sizeof(cl_uint), nullptr,
-                                                &event));
-    runtime_.profiler().record("fill", event);
-  }
-
-  void fill_bytes(const cl::Buffer& buffer, cl_uchar value, size_t count) {
-    if (count == 0) return;
-    cl::Event event;
-    CL_CHECK(runtime_.queue().enqueueFillBuffer(buffer, value, 0, count, nullptr, &event));
+    CL_CHECK(
+        runtime_.queue().enqueueFillBuffer(buffer, value, 0, count * sizeof(T), nullptr, &event));
     runtime_.profiler().record("fill", event);
   }
 
@@ -302,7 +300,7 @@ class HierarchySolver {
   // only the ones the round before made. One read per round: the links refined, the leaves to
   // split, the exact link count (until then the host holds a bound) and the level sizes.
   void refine(IterationStats& stats) {
-    fill_bytes(h_.links.fresh, 1, h_.link_count);
+    fill(h_.links.fresh.buffer(), cl_uchar(1), h_.link_count);
     long long kept_before = static_cast<long long>(h_.link_count);
     while (h_.link_count > 0) {
       const size_t n = h_.node_count, bound = h_.link_count;
