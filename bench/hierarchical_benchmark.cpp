@@ -96,10 +96,14 @@ struct Run {
   double device_s = 0.0;                  // OpenCL: median of device time
   double unprofiled_wall_s = 0.0;         // OpenCL: median wall clock with no profiling events
   std::map<std::string, double> phase_s;  // medians
+  json kernels = json::object();          // OpenCL: launches and device seconds per solve
 };
 
 Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runtime, int repeats) {
-  if (runtime) solve_hierarchical(scene, settings, runtime);  // warm-up: program builds
+  if (runtime) {
+    solve_hierarchical(scene, settings, runtime);  // warm-up: program builds
+    runtime->profiler().reset();
+  }
   Run run;
   std::vector<double> walls, devices;
   std::map<std::string, std::vector<double>> phases;
@@ -113,6 +117,11 @@ Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runti
   run.wall_s = median(walls);
   run.device_s = median(devices);
   if (runtime) {
+    const double solves = std::max(1, repeats);
+    for (const auto& [name, total] : runtime->profiler().totals()) {
+      run.kernels[name] = {{"launches", total.launches / solves},
+                           {"seconds", total.seconds / solves}};
+    }
     // Events cost the host time on some drivers: the same runs without them, wall clock only.
     runtime->set_profiling(false);
     std::vector<double> unprofiled;
@@ -278,7 +287,8 @@ int run(int argc, char** argv) {
                 {"transfer_bytes_max_iteration", heaviest ? heaviest->transfer_bytes : 0},
                 {"setup_bytes", gpu.result.stats.setup_bytes},
                 {"result_bytes", gpu.result.stats.result_bytes},
-                {"capacity_growths", gpu.result.stats.capacity_growths}};
+                {"capacity_growths", gpu.result.stats.capacity_growths},
+                {"device_kernels", gpu.kernels}};
     if (has_cpu) {
       row["cpu_leaves"] = reference.result.stats.leaves;
       row["cpu_links"] = reference.result.solution.links;
