@@ -10,6 +10,7 @@
 // far the device's leaf radiosity is from the CPU's.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -20,6 +21,7 @@
 #include <vector>
 
 #include "cl/device.h"
+#include "cl/kernel_source.h"
 #include "cl/runtime.h"
 #include "scene/input_error.h"
 #include "scene/scene_file.h"
@@ -168,6 +170,54 @@ Agreement compare(const HierarchicalResult& cpu, const HierarchicalResult& devic
   return a;
 }
 
+// What one small launch and one blocking 4-byte read cost on this device, host wall clock: the
+// floor under a solve that is a long chain of small steps. Launches of a 256-work-item copy,
+// with profiling events and without, then reads.
+struct LaunchCost {
+  double with_events_s = 0.0, without_events_s = 0.0, read_s = 0.0;
+};
+
+LaunchCost launch_cost(ClRuntime& runtime) {
+  constexpr int kLaunches = 2000, kReads = 200;
+  cl::Buffer from = runtime.allocate(256 * sizeof(cl_float4), "launch probe");
+  cl::Buffer to = runtime.allocate(256 * sizeof(cl_float4), "launch probe");
+  CL_CHECK(runtime.queue().enqueueFillBuffer(from, cl_float(1.0f), 0, 256 * sizeof(cl_float4)));
+  const cl::Program program = runtime.build("copy", kernel_file("copy.cl"), "-cl-std=CL1.2");
+  cl_int status = CL_SUCCESS;
+  cl::Kernel kernel(program, "copy_float4", &status);
+  CL_CHECK(status);
+  CL_CHECK(kernel.setArg(0, from));
+  CL_CHECK(kernel.setArg(1, to));
+  const auto per_launch = [&](bool events) {
+    runtime.set_profiling(events);
+    CL_CHECK(runtime.queue().finish());
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < kLaunches; ++i) {
+      runtime.launch(kernel, "launch probe", cl::NDRange(256), cl::NDRange(256));
+    }
+    CL_CHECK(runtime.queue().finish());
+    runtime.profiler().collect();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    runtime.set_profiling(true);
+    return seconds / kLaunches;
+  };
+  LaunchCost cost;
+  per_launch(true);  // warm-up
+  cost.with_events_s = per_launch(true);
+  cost.without_events_s = per_launch(false);
+  float value = 0.0f;
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < kReads; ++i) {
+    runtime.launch(kernel, "launch probe", cl::NDRange(256), cl::NDRange(256));
+    CL_CHECK(runtime.queue().enqueueReadBuffer(to, CL_TRUE, 0, sizeof value, &value));
+  }
+  cost.read_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kReads;
+  runtime.profiler().reset();
+  return cost;
+}
+
 json phase_json(const Run& run) {
   json phases = json::object();
   for (const auto& [phase, seconds] : run.phase_s) phases[phase] = seconds;
@@ -207,8 +257,12 @@ int run(int argc, char** argv) {
   const DeviceEntry& d = runtime.device();
   const std::string cpu =
       cpu_model_name() + " (" + std::to_string(thread_count(threads)) + " threads)";
-  std::printf("OpenCL device: %s\nCPU: %s\nscene: %s, %d visibility rays\n\n",
-              d.description().c_str(), cpu.c_str(), scene_path.c_str(), rays);
+  const LaunchCost cost = launch_cost(runtime);
+  std::printf(
+      "OpenCL device: %s\nCPU: %s\nscene: %s, %d visibility rays\nsmall launch: %.1f us with "
+      "events, %.1f us without; launch + blocking read: %.1f us\n\n",
+      d.description().c_str(), cpu.c_str(), scene_path.c_str(), rays, cost.with_events_s * 1e6,
+      cost.without_events_s * 1e6, cost.read_s * 1e6);
   std::printf(
       "| case | eps | leaves | links (CPU) | iterations | CPU s | device wall s | without events s "
       "| device s | CPU/device | refine | form factors | visibility | gather | push/pull | "
@@ -306,8 +360,13 @@ int run(int argc, char** argv) {
     const std::time_t now = std::time(nullptr);
     char date[32];
     std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
-    const json result = {
-        {"date", date}, {"opencl_device", d.description()}, {"cpu", cpu}, {"rows", rows}};
+    const json result = {{"date", date},
+                         {"opencl_device", d.description()},
+                         {"cpu", cpu},
+                         {"launch_s_with_events", cost.with_events_s},
+                         {"launch_s_without_events", cost.without_events_s},
+                         {"launch_and_read_s", cost.read_s},
+                         {"rows", rows}};
     std::ofstream(json_path) << result.dump(2) << "\n";
   }
   return 0;
