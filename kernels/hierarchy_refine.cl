@@ -3,12 +3,14 @@
 //
 // Nodes are structure-of-arrays buffers indexed by node id, a node's four children contiguous.
 // Links are arrays grouped by receiver: node n's links are [link_begin[n], +link_count[n]).
-// A round: decide_links flags links and leaves; prefix sums give child and candidate slots;
-// split_nodes writes the children; make_candidates the four links that replace each refined one
-// (their form factors and rays in hierarchy_links.cl); count_placements, size_segments and
-// two more prefix sums give every surviving link its slot in the next arrays, again grouped
-// by receiver; scatter_links writes them. The same decisions as the CPU (solve/cpu/hierarchical.cpp),
-// from the same formulas (solve/hierarchical_link.h, mesh/hierarchy_geometry.h).
+// A round: decide_links flags leaves and gives each refined link a candidate slot (an integer
+// atomic: the slots' order is free, since prefix sums decide later where the replacements
+// land); a prefix sum of the flags gives child slots; split_nodes writes the children;
+// make_candidates the four links that replace each refined one (their form factors and rays in
+// hierarchy_links.cl); count_placements, size_segments and two more prefix sums give every
+// surviving link its slot in the next arrays, again grouped by receiver; scatter_links writes
+// them. The same decisions as the CPU (solve/cpu/hierarchical.cpp), from the same formulas
+// (solve/hierarchical_link.h, mesh/hierarchy_geometry.h).
 
 // Node arrays a round reads and split_nodes extends.
 #define NODE_ARGS                                                                           \
@@ -29,8 +31,8 @@ inline int node_splittable(int node, __global const int *first_child, __global c
 // The oracle on every undecided (fresh) link; decided links are kept. Leaves to split get
 // split_wanted 1 (every writer stores the same value, so the races are benign). The host knows
 // only a bound on the links (its last count plus what the last round could add); the count is
-// link_begin[node_count], the total of the prefix sum that placed them, and the flags past it
-// are cleared so a prefix sum over the bound is exact.
+// link_begin[node_count], the total of the prefix sum that placed them; the links past it are
+// kept.
 __kernel void decide_links(int link_bound, int node_count, __global const int *link_begin,
                            __global const int *receivers,
                            __global const int *senders, __global const float *form_factors,
@@ -39,7 +41,8 @@ __kernel void decide_links(int link_bound, int node_count, __global const int *l
                            __global const float *areas, __global const int *levels,
                            __global const int *first_child, float eps, float shadow_eps,
                            float min_area, int max_depth, __global uchar *decisions,
-                           __global uint *refined, __global uint *split_wanted) {
+                           __global uint *refined_slots, __global uint *refine_count,
+                           __global uint *split_wanted) {
   int k = get_global_id(0);
   if (k >= link_bound) return;
   int decision = HR_KEEP;
@@ -55,7 +58,7 @@ __kernel void decide_links(int link_bound, int node_count, __global const int *l
     if (decision == HR_SPLIT_SENDER && first_child[s] < 0) split_wanted[s] = 1;
   }
   decisions[k] = (uchar)decision;
-  refined[k] = decision != HR_KEEP;
+  if (decision != HR_KEEP) refined_slots[k] = atomic_inc(refine_count);
 }
 
 // The four children of each leaf with split_wanted, at node_count + 4 * split_slots[n] (the
@@ -276,14 +279,17 @@ __kernel void place_root_segments(int root_count, __global const uint *slots,
   if (r < root_count) link_count[r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
 }
 
-// The counts a round's host side reads, in one buffer: links refined, leaves to split, links
-// there are, and the nodes of each of `level_count` levels.
-__kernel void collect_counts(int link_bound, int node_count, int level_count,
-                             __global const uint *refined_slots, __global const uint *split_slots,
-                             __global const int *link_begin, __global const uint *level_sizes,
-                             __global uint *counts) {
+// The counts a round's host side reads, in one buffer: links refined (and the counter reset
+// for the next round), leaves to split, links there are, and the nodes of each of
+// `level_count` levels.
+__kernel void collect_counts(int node_count, int level_count, __global uint *refine_count,
+                             __global const uint *split_slots, __global const int *link_begin,
+                             __global const uint *level_sizes, __global uint *counts) {
   int i = get_global_id(0);
-  if (i == 0) counts[0] = refined_slots[link_bound];
+  if (i == 0) {
+    counts[0] = *refine_count;
+    *refine_count = 0;
+  }
   if (i == 1) counts[1] = split_slots[node_count];
   if (i == 2) counts[2] = (uint)link_begin[node_count];
   if (i < level_count) counts[3 + i] = level_sizes[i];

@@ -394,7 +394,8 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   const cl::Buffer levels_buffer = upload(runtime, levels);
   const cl::Buffer first_child_buffer = upload(runtime, first_child);
   const cl::Buffer decisions = poisoned(runtime, kLinks, kBytePoison);
-  const cl::Buffer refined = poisoned(runtime, kLinks, kUintPoison);
+  const cl::Buffer refined_slots = poisoned(runtime, kLinks, kUintPoison);
+  const cl::Buffer refine_count = upload(runtime, std::vector<cl_uint>{0});
   // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
   const cl::Buffer split_wanted = poisoned(runtime, kNodes, cl_uint(0));
   std::vector<cl_int> link_begin(kNodes + 1, kIntPoison);
@@ -403,21 +404,32 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   launch(decide, kLinks, cl_int(kLinks), cl_int(kNodes), link_begin_buffer, receivers_buffer,
          senders_buffer, form_factors_buffer, visibilities_buffer, fresh_buffer, radiosity_buffer,
          emission_buffer, areas_buffer, levels_buffer, first_child_buffer, kEps, kShadowEps,
-         kMinArea, cl_int(kMaxDepth), decisions, refined, split_wanted);
+         kMinArea, cl_int(kMaxDepth), decisions, refined_slots, refine_count, split_wanted);
   const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
-  const std::vector<cl_uint> device_refined = download<cl_uint>(runtime, refined, kLinks);
+  const std::vector<cl_uint> device_slots = download<cl_uint>(runtime, refined_slots, kLinks);
+  const cl_uint device_count = download<cl_uint>(runtime, refine_count, 1)[0];
   const std::vector<cl_uint> device_split = download<cl_uint>(runtime, split_wanted, kNodes);
 
+  // Refined links get the slots 0 .. count - 1, one each, in any order; kept links none.
   int wrong = 0;
+  std::vector<int> slot_users(kLinks, 0);
+  cl_uint refined_links = 0;
   for (int k = 0; k < kLinks && wrong < 10; ++k) {
-    const bool ok = device_decisions[k] == expected_decisions[k] &&
-                    device_refined[k] == cl_uint(expected_decisions[k] != HR_KEEP);
-    if (!ok) {
+    const bool refined = expected_decisions[k] != HR_KEEP;
+    refined_links += refined;
+    const bool slot_ok =
+        refined ? device_slots[k] < cl_uint(kLinks) : device_slots[k] == kUintPoison;
+    if (refined && slot_ok) ++slot_users[device_slots[k]];
+    if (device_decisions[k] != expected_decisions[k] || !slot_ok) {
       ++wrong;
       ADD_FAILURE() << "link " << k << " (" << receivers[k] << " <- " << senders[k] << ", fresh "
-                    << int(fresh[k]) << "): decision " << int(device_decisions[k]) << " refined "
-                    << device_refined[k] << ", expected " << int(expected_decisions[k]);
+                    << int(fresh[k]) << "): decision " << int(device_decisions[k]) << " slot "
+                    << device_slots[k] << ", expected " << int(expected_decisions[k]);
     }
+  }
+  EXPECT_EQ(device_count, refined_links);
+  for (cl_uint slot = 0; slot < refined_links; ++slot) {
+    ASSERT_EQ(slot_users[slot], 1) << "candidate slot " << slot;
   }
   const long split_wrong = first_difference(device_split, expected_split);
   EXPECT_EQ(split_wrong, -1) << "split_wanted of node " << split_wrong << ": "

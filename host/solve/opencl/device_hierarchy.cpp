@@ -65,7 +65,6 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
       links(budget),
       next_links(budget),
       decisions(1, "oracle decisions", budget),
-      refined(kInt, "refined flags", budget),
       refined_slots(kInt, "candidate slots", budget),
       placements(8 * kInt, "link placements", budget),
       placement_slots(8 * kInt, "link placements", budget),
@@ -145,8 +144,8 @@ bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {
       runtime,
       {&links.receivers, &links.senders, &links.form_factors, &links.visibilities, &links.fresh},
       count, link_count);
-  moved |= reserve_all(runtime, {&decisions, &refined, &placements}, count, 0);
-  moved |= reserve_all(runtime, {&refined_slots, &placement_slots}, count + 1, 0);
+  moved |= reserve_all(runtime, {&decisions, &refined_slots, &placements}, count, 0);
+  moved |= placement_slots.reserve(runtime, count + 1, 0);
   return moved;
 }
 

@@ -90,7 +90,8 @@ class HierarchySolver {
         scan8_(runtime, 8),
         sum_(runtime, capacity.nodes),
         h_(runtime),
-        counts_(runtime.allocate((3 + kMaxLevels) * sizeof(cl_uint), "counts")) {
+        counts_(runtime.allocate((3 + kMaxLevels) * sizeof(cl_uint), "counts")),
+        refine_count_(runtime.allocate(sizeof(cl_uint), "refined links")) {
     const std::string options = group_options();
     const cl::Program refine =
         runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
@@ -132,6 +133,7 @@ class HierarchySolver {
     grow(h_.reserve_links(runtime, std::max<size_t>(capacity.links, 1)));
     h_.upload_roots(runtime, roots_);
     fill(h_.split_wanted.buffer(), cl_uint(0), roots_.size());
+    fill(refine_count_, cl_uint(0), 1);
     transferred_ += h_.bytes_uploaded + bvh_.bytes_uploaded;
   }
 
@@ -309,10 +311,10 @@ class HierarchySolver {
              h_.links.visibilities.buffer(), h_.links.fresh.buffer(), h_.radiosity.buffer(),
              h_.emission.buffer(), h_.areas.buffer(), h_.levels.buffer(), h_.first_child.buffer(),
              limits_.eps, limits_.shadow_eps, limits_.min_area, cl_int(limits_.max_depth),
-             h_.decisions.buffer(), h_.refined.buffer(), h_.split_wanted.buffer());
-      scan_(h_.refined, h_.refined_slots, bound);
+             h_.decisions.buffer(), h_.refined_slots.buffer(), refine_count_,
+             h_.split_wanted.buffer());
       scan_(h_.split_wanted, h_.split_slots, n);
-      const RoundCounts counts = read_round_counts(bound);
+      const RoundCounts counts = read_round_counts();
       const size_t l = counts.links, refined = counts.refined, splits = counts.splits;
       h_.link_count = l;
       stats.links_added += static_cast<long long>(l) - kept_before;
@@ -375,10 +377,9 @@ class HierarchySolver {
   };
 
   // The one read of a round; keeps the level sizes for push/pull.
-  RoundCounts read_round_counts(size_t link_bound) {
-    launch("collect_counts", 3 + kMaxLevels, cl_int(link_bound), cl_int(h_.node_count),
-           cl_int(kMaxLevels), h_.refined_slots.buffer(), h_.split_slots.buffer(),
-           h_.link_begin.buffer(), level_sizes_, counts_);
+  RoundCounts read_round_counts() {
+    launch("collect_counts", 3 + kMaxLevels, cl_int(h_.node_count), cl_int(kMaxLevels),
+           refine_count_, h_.split_slots.buffer(), h_.link_begin.buffer(), level_sizes_, counts_);
     std::array<cl_uint, 3 + kMaxLevels> values{};
     CL_CHECK(runtime_.queue().enqueueReadBuffer(counts_, CL_TRUE, 0, sizeof values, values.data()));
     transferred_ += sizeof values;
@@ -478,7 +479,7 @@ class HierarchySolver {
   DeviceScan scan_, scan8_;
   DeviceSum sum_;
   DeviceHierarchy h_;
-  cl::Buffer counts_, level_sizes_, level_starts_;
+  cl::Buffer counts_, refine_count_, level_sizes_, level_starts_;
   std::map<std::string, cl::Kernel> kernels_;
   Thresholds limits_;
   double emitted_power_ = 0.0, total_area_ = 0.0;
