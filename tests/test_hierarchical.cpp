@@ -90,6 +90,36 @@ double l1_error(const Mesh& mesh, const std::vector<glm::dvec3>& b, const Mesh& 
   return error / total;
 }
 
+// The leaves rebuilt from the roots and the first-child array alone (what a device hands back)
+// are the leaves of the hierarchy itself, bit for bit, in the same order.
+TEST(HierarchyGeometry, LeavesFromTheTreeAloneMatchTheHierarchy) {
+  const Scene scene = scene_file("thesis-box.obj");
+  const Hierarchy roots(scene);
+  Hierarchy h = roots;
+  // Splits in an order that is not id order: each round splits every third leaf from the end.
+  for (int round = 0; round < 6; ++round) {
+    const int size = static_cast<int>(h.size());
+    for (int n = size - 1; n >= 0; n -= 2) {
+      if (h.is_leaf(n)) h.split(n);
+    }
+  }
+  ASSERT_GT(h.size(), 200u);
+  const Mesh expected = leaf_mesh(h);
+  const Mesh actual = leaf_mesh(roots, h.first_child);
+  ASSERT_EQ(actual.elements.size(), expected.elements.size());
+  ASSERT_EQ(actual.vertices, expected.vertices);
+  for (size_t i = 0; i < expected.elements.size(); ++i) {
+    const Element& a = actual.elements[i];
+    const Element& e = expected.elements[i];
+    ASSERT_EQ(a.surface, e.surface) << i;
+    ASSERT_EQ(a.corner_count, e.corner_count) << i;
+    ASSERT_EQ(a.corners, e.corners) << i;
+    ASSERT_EQ(a.centroid, e.centroid) << i;
+    ASSERT_EQ(a.normal, e.normal) << i;
+    ASSERT_EQ(a.area, e.area) << i;
+  }
+}
+
 TEST(HierarchyGeometry, ChildrenTileTheParent) {
   const glm::dvec3 quad[4] = {{0, 0, 0}, {2, 0, 0}, {2.5, 1, 0}, {-0.5, 1.5, 0}};
   const glm::dvec3 triangle[3] = {{0, 0, 0}, {3, 0, 1}, {1, 2, 0}};

@@ -108,6 +108,64 @@ Mesh leaf_mesh(const Hierarchy& hierarchy) {
   return mesh;
 }
 
+Mesh leaf_mesh(const Hierarchy& roots, const std::vector<int>& first_child) {
+  const size_t n = first_child.size();
+  // Children come after their parents, so one pass in id order finds every node's root.
+  std::vector<int> root_of(n, -1);
+  for (int r = 0; r < roots.root_count; ++r) root_of[r] = r;
+  for (size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < HR_CHILD_COUNT && first_child[i] >= 0; ++c) {
+      root_of[first_child[i] + c] = root_of[i];
+    }
+  }
+  // Each leaf's element and first vertex, in id order.
+  std::vector<int> element_of(n, -1);
+  std::vector<int> first_vertex(n, 0);
+  size_t leaves = 0, vertices = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (first_child[i] >= 0) continue;
+    element_of[i] = static_cast<int>(leaves++);
+    first_vertex[i] = static_cast<int>(vertices);
+    vertices += roots.corner_count[root_of[i]];
+  }
+  Mesh mesh;
+  mesh.elements.resize(leaves);
+  mesh.vertices.resize(vertices);
+  // Depth first from each root, cutting corners as Hierarchy::split does.
+  struct Pending {
+    int node;
+    std::array<glm::dvec3, 4> corners;
+  };
+  std::vector<Pending> stack;
+  for (int r = 0; r < roots.root_count; ++r) {
+    const int count = roots.corner_count[r];
+    stack.push_back({r, roots.corners[r]});
+    while (!stack.empty()) {
+      const Pending top = stack.back();
+      stack.pop_back();
+      if (first_child[top.node] >= 0) {
+        for (int c = HR_CHILD_COUNT; c-- > 0;) {
+          Pending child{first_child[top.node] + c, {}};
+          hr_child_corners(top.corners.data(), count, c, child.corners.data());
+          stack.push_back(child);
+        }
+        continue;
+      }
+      Element& e = mesh.elements[element_of[top.node]];
+      e.surface = roots.surface[r];
+      e.corner_count = count;
+      for (int k = 0; k < count; ++k) {
+        e.corners[k] = first_vertex[top.node] + k;
+        mesh.vertices[e.corners[k]] = top.corners[k];
+      }
+      e.centroid = hr_centroid(top.corners.data(), count);
+      e.normal = roots.normal[r];
+      e.area = hr_area(top.corners.data(), count);
+    }
+  }
+  return mesh;
+}
+
 std::vector<glm::dvec3> leaf_radiosity(const Hierarchy& hierarchy) {
   std::vector<glm::dvec3> b;
   for (size_t n = 0; n < hierarchy.size(); ++n) {

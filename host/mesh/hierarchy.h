@@ -62,6 +62,10 @@ struct Hierarchy {
 
 // The leaves as a mesh, in node order: one element per leaf, with its own copy of its corners.
 Mesh leaf_mesh(const Hierarchy& hierarchy);
+// The same for the tree that `first_child` gives over the roots of `roots` (a hierarchy not yet
+// split), its nodes numbered as Hierarchy::split would number them: the leaves' corners come
+// from their roots' by the same cuts, without building the interior nodes.
+Mesh leaf_mesh(const Hierarchy& roots, const std::vector<int>& first_child);
 // B of the leaves in the order of leaf_mesh.
 std::vector<glm::dvec3> leaf_radiosity(const Hierarchy& hierarchy);
 

@@ -26,6 +26,12 @@ namespace radiosity {
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
 double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 
 // Kernels by the phase of IterationStats their device time counts in.
@@ -141,6 +147,7 @@ class HierarchySolver {
     HierarchicalResult result;
     Solution& solution = result.solution;
     HierarchyStats& stats = result.stats;
+    const auto iterate_start = Clock::now();
     KernelProfiler& profiler = runtime_.profiler();
     profiler.collect();
     const double device_start = profiler.total_seconds();
@@ -198,16 +205,25 @@ class HierarchySolver {
     // Device time from the first link to convergence, without program builds or the download.
     solution.timings_s["device"] = profiler.total_seconds() - device_start;
 
-    const Hierarchy hierarchy = download(settings_.hierarchical.links_of >= 0);
-    stats.result_bytes = take_transferred();
-    stats.nodes = static_cast<long long>(hierarchy.size());
+    solution.timings_s["iterate"] = seconds_since(iterate_start);
+    const auto result_start = Clock::now();
+    const std::vector<int> first_child = download_tree();
+    const std::vector<glm::dvec3> radiosity = download_radiosity();
+    stats.nodes = static_cast<long long>(h_.node_count);
     stats.leaves = leaves();
-    stats.depth = *std::max_element(hierarchy.level.begin(), hierarchy.level.end());
     stats.capacity_growths = growths_;
     solution.links = static_cast<long long>(h_.link_count);
-    result.leaves = leaf_mesh(hierarchy);
-    solution.radiosity = leaf_radiosity(hierarchy);
-    result.links_of_leaf = links_of_leaf(hierarchy, settings_.hierarchical.links_of);
+    result.leaves = leaf_mesh(roots_, first_child);
+    for (size_t i = 0; i < first_child.size(); ++i) {
+      if (first_child[i] < 0) solution.radiosity.push_back(radiosity[i]);
+    }
+    stats.depth = level_size_.empty() ? 0 : static_cast<int>(level_size_.size()) - 1;
+    if (settings_.hierarchical.links_of >= 0) {
+      result.links_of_leaf =
+          links_of_leaf(replay(first_child, radiosity), settings_.hierarchical.links_of);
+    }
+    stats.result_bytes = take_transferred();
+    solution.timings_s["result"] = seconds_since(result_start);
     return result;
   }
 
@@ -422,51 +438,62 @@ class HierarchySolver {
     return sum_(h_.change, h_.node_count);
   }
 
-  // The tree and B read back, and the leaves' geometry rebuilt on the host in double by
-  // replaying the splits in the order their children were numbered (so the node ids agree);
-  // the links too when `with_links`.
-  Hierarchy download(bool with_links) {
+  // The tree (first child of every node), read back.
+  std::vector<int> download_tree() {
     const size_t n = h_.node_count;
     std::vector<cl_int> first_child(n);
-    std::vector<cl_float4> radiosity(n);
-    cl::CommandQueue& queue = runtime_.queue();
-    CL_CHECK(queue.enqueueReadBuffer(h_.first_child, CL_TRUE, 0, n * sizeof(cl_int),
-                                     first_child.data()));
-    CL_CHECK(
-        queue.enqueueReadBuffer(h_.radiosity, CL_TRUE, 0, n * sizeof(cl_float4), radiosity.data()));
-    transferred_ += n * (sizeof(cl_int) + sizeof(cl_float4));
-    std::vector<std::pair<int, int>> splits;  // (first child, node)
+    CL_CHECK(runtime_.queue().enqueueReadBuffer(h_.first_child, CL_TRUE, 0, n * sizeof(cl_int),
+                                                first_child.data()));
+    transferred_ += n * sizeof(cl_int);
+    return std::vector<int>(first_child.begin(), first_child.end());
+  }
+
+  // B of every node, read back.
+  std::vector<glm::dvec3> download_radiosity() {
+    const size_t n = h_.node_count;
+    std::vector<cl_float4> values(n);
+    CL_CHECK(runtime_.queue().enqueueReadBuffer(h_.radiosity, CL_TRUE, 0, n * sizeof(cl_float4),
+                                                values.data()));
+    transferred_ += n * sizeof(cl_float4);
+    std::vector<glm::dvec3> radiosity(n);
     for (size_t i = 0; i < n; ++i) {
+      radiosity[i] = glm::dvec3(values[i].s[0], values[i].s[1], values[i].s[2]);
+    }
+    return radiosity;
+  }
+
+  // The whole hierarchy with its links on the host (for --links-of): the splits replayed in
+  // the order their children were numbered, so the node ids agree, then the links read back.
+  Hierarchy replay(const std::vector<int>& first_child, const std::vector<glm::dvec3>& radiosity) {
+    std::vector<std::pair<int, int>> splits;  // (first child, node)
+    for (size_t i = 0; i < first_child.size(); ++i) {
       if (first_child[i] >= 0) splits.emplace_back(first_child[i], static_cast<int>(i));
     }
     std::sort(splits.begin(), splits.end());
     Hierarchy hierarchy = roots_;
-    hierarchy.reserve(n);
+    hierarchy.reserve(first_child.size());
     for (const auto& [child, node] : splits) {
       hierarchy.split(node);
       if (hierarchy.first_child[node] != child) {
         throw std::logic_error("device children are not numbered in split order");
       }
     }
-    for (size_t i = 0; i < n; ++i) {
-      hierarchy.radiosity[i] = glm::dvec3(radiosity[i].s[0], radiosity[i].s[1], radiosity[i].s[2]);
-    }
-    if (with_links) {
-      const size_t l = h_.link_count;
-      std::vector<cl_int> receivers(l), senders(l);
-      std::vector<cl_float> form_factors(l), visibilities(l);
-      CL_CHECK(queue.enqueueReadBuffer(h_.links.receivers, CL_TRUE, 0, l * sizeof(cl_int),
-                                       receivers.data()));
-      CL_CHECK(queue.enqueueReadBuffer(h_.links.senders, CL_TRUE, 0, l * sizeof(cl_int),
-                                       senders.data()));
-      CL_CHECK(queue.enqueueReadBuffer(h_.links.form_factors, CL_TRUE, 0, l * sizeof(cl_float),
-                                       form_factors.data()));
-      CL_CHECK(queue.enqueueReadBuffer(h_.links.visibilities, CL_TRUE, 0, l * sizeof(cl_float),
-                                       visibilities.data()));
-      transferred_ += l * 16;
-      for (size_t k = 0; k < l; ++k) {
-        hierarchy.links[receivers[k]].push_back({senders[k], visibilities[k], form_factors[k]});
-      }
+    hierarchy.radiosity = radiosity;
+    const size_t l = h_.link_count;
+    std::vector<cl_int> receivers(l), senders(l);
+    std::vector<cl_float> form_factors(l), visibilities(l);
+    cl::CommandQueue& queue = runtime_.queue();
+    CL_CHECK(queue.enqueueReadBuffer(h_.links.receivers, CL_TRUE, 0, l * sizeof(cl_int),
+                                     receivers.data()));
+    CL_CHECK(
+        queue.enqueueReadBuffer(h_.links.senders, CL_TRUE, 0, l * sizeof(cl_int), senders.data()));
+    CL_CHECK(queue.enqueueReadBuffer(h_.links.form_factors, CL_TRUE, 0, l * sizeof(cl_float),
+                                     form_factors.data()));
+    CL_CHECK(queue.enqueueReadBuffer(h_.links.visibilities, CL_TRUE, 0, l * sizeof(cl_float),
+                                     visibilities.data()));
+    transferred_ += l * 16;
+    for (size_t k = 0; k < l; ++k) {
+      hierarchy.links[receivers[k]].push_back({senders[k], visibilities[k], form_factors[k]});
     }
     return hierarchy;
   }
@@ -495,11 +522,14 @@ class HierarchySolver {
 HierarchicalResult solve_hierarchical_opencl(ClRuntime& runtime, const Scene& scene,
                                              const PolygonBvh* bvh, const SolveSettings& settings,
                                              const DeviceHierarchyCapacity& capacity) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   HierarchySolver solver(runtime, scene, bvh, settings, capacity);
+  const double setup_seconds = seconds_since(start);
   HierarchicalResult result = solver.solve();
-  result.solution.timings_s["solve"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // setup: programs (built once per runtime), buffers, roots and BVH; iterate: initial linking
+  // to convergence; result: the download and the leaves rebuilt on the host.
+  result.solution.timings_s["setup"] = setup_seconds;
+  result.solution.timings_s["solve"] = seconds_since(start);
   return result;
 }
 
