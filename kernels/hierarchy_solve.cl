@@ -21,20 +21,38 @@ __kernel void gather_links(int node_count, __global const int *link_begin,
 // Per-level node lists: starts from the level sizes (which split_nodes keeps), then the nodes
 // bucketed. The order inside a level is free: push and pull write only their own node and
 // read only nodes of other levels.
-__kernel void start_levels(int level_count, __global const uint *level_sizes,
-                           __global uint *level_cursors) {
+#ifndef LEVEL_COUNT
+#define LEVEL_COUNT 16
+#endif
+
+__kernel void start_levels(__global const uint *level_sizes, __global uint *level_cursors) {
   if (get_global_id(0) != 0) return;
   uint start = 0;
-  for (int l = 0; l < level_count; ++l) {
+  for (int l = 0; l < LEVEL_COUNT; ++l) {
     level_cursors[l] = start;
     start += level_sizes[l];
   }
 }
 
+// Each work-group counts its nodes per level in local memory, takes one range per level from
+// the global cursors, and writes its nodes there: one global atomic per group and level
+// rather than one per node, which would all meet on a few counters.
 __kernel void bucket_levels(int node_count, __global const int *levels,
                             __global uint *level_cursors, __global int *level_nodes) {
+  __local uint group_counts[LEVEL_COUNT];
+  __local uint group_bases[LEVEL_COUNT];
+  int local_id = get_local_id(0);
   int n = get_global_id(0);
-  if (n < node_count) level_nodes[atomic_inc(&level_cursors[levels[n]])] = n;
+  if (local_id < LEVEL_COUNT) group_counts[local_id] = 0;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  int level = n < node_count ? levels[n] : -1;
+  uint rank = level >= 0 ? atomic_inc(&group_counts[level]) : 0;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (local_id < LEVEL_COUNT && group_counts[local_id] > 0) {
+    group_bases[local_id] = atomic_add(&level_cursors[local_id], group_counts[local_id]);
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (level >= 0) level_nodes[group_bases[level] + rank] = n;
 }
 
 // Push, one level (below the roots) per launch from the top: Bg accumulates down the tree.

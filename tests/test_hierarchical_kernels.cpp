@@ -1260,7 +1260,7 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   const cl::Buffer level_cursors = poisoned(runtime, kLevelCount, kUintPoison);
   const cl::Buffer level_nodes = poisoned(runtime, nodes, kIntPoison);
   const cl::Buffer change = poisoned(runtime, nodes, kPoison);
-  set_args(start_levels, 0, cl_int(kLevelCount), level_sizes, level_cursors);
+  set_args(start_levels, 0, level_sizes, level_cursors);
   runtime.launch(start_levels, "test", cl::NDRange(1));
   const std::vector<cl_uint> starts = download<cl_uint>(runtime, level_cursors, kLevelCount);
   launch(bucket_levels, nodes, cl_int(nodes), buffers.levels, level_cursors, level_nodes);

@@ -98,7 +98,7 @@ class HierarchySolver {
         h_(runtime),
         counts_(runtime.allocate((3 + kMaxLevels) * sizeof(cl_uint), "counts")),
         refine_count_(runtime.allocate(sizeof(cl_uint), "refined links")) {
-    const std::string options = group_options();
+    const std::string options = group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels);
     const cl::Program refine =
         runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
     const cl::Program links =
@@ -407,7 +407,7 @@ class HierarchySolver {
   void list_levels() {
     const size_t n = h_.node_count;
     cl::Kernel& start = kernels_.at("start_levels");
-    set_args(start, 0, cl_int(kMaxLevels), level_sizes_, level_starts_);
+    set_args(start, 0, level_sizes_, level_starts_);
     runtime_.launch(start, "start_levels", cl::NDRange(1));
     launch("bucket_levels", n, cl_int(n), h_.levels.buffer(), level_starts_,
            h_.level_nodes.buffer());
