@@ -99,6 +99,7 @@ struct Run {
   double unprofiled_wall_s = 0.0;         // OpenCL: median wall clock with no profiling events
   std::map<std::string, double> phase_s;  // medians
   json kernels = json::object();          // OpenCL: launches and device seconds per solve
+  json stage_s = json::object();          // OpenCL without events: setup, iterate, result
 };
 
 Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runtime, int repeats) {
@@ -127,12 +128,15 @@ Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runti
     // Events cost the host time on some drivers: the same runs without them, wall clock only.
     runtime->set_profiling(false);
     std::vector<double> unprofiled;
+    std::map<std::string, std::vector<double>> stages;
     for (int i = 0; i < std::max(1, repeats); ++i) {
-      unprofiled.push_back(
-          solve_hierarchical(scene, settings, runtime).solution.timings_s.at("solve"));
+      const auto& t = solve_hierarchical(scene, settings, runtime).solution.timings_s;
+      unprofiled.push_back(t.at("solve"));
+      for (const char* stage : {"setup", "iterate", "result"}) stages[stage].push_back(t.at(stage));
     }
     runtime->set_profiling(true);
     run.unprofiled_wall_s = median(unprofiled);
+    for (auto& [stage, values] : stages) run.stage_s[stage] = median(values);
   }
   for (auto& [phase, values] : phases) run.phase_s[phase] = median(values);
   return run;
@@ -335,6 +339,7 @@ int run(int argc, char** argv) {
                 {"converged", gpu.result.solution.converged},
                 {"device_wall_s", gpu.wall_s},
                 {"device_wall_without_events_s", gpu.unprofiled_wall_s},
+                {"device_stages_without_events_s", gpu.stage_s},
                 {"device_s", gpu.device_s},
                 {"device_phase_s", phase_json(gpu)},
                 {"transfer_bytes_per_iteration", iterations ? total_transfer / iterations : 0},
