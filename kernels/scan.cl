@@ -2,8 +2,10 @@
 // once): the slots that compaction and child creation write to. Integer sums, so any order
 // gives the same bits.
 //
-// A scan of `count` values is scan_blocks over blocks of 2 * SCAN_GROUP_SIZE, the same scan
-// over the block totals, then add_block_offsets (host/solve/opencl/device_scan.cpp).
+// A scan of `count` values is scan_blocks over blocks of 2 * SCAN_GROUP_SIZE, then either
+// add_block_prefix (up to SCAN_DIRECT_BLOCKS blocks: each group sums the totals before its own)
+// or the same scan over the block totals and add_block_offsets
+// (host/solve/opencl/device_scan.cpp).
 
 #ifndef SCAN_GROUP_SIZE
 #define SCAN_GROUP_SIZE 256
@@ -65,3 +67,27 @@ __kernel void add_block_offsets(uint count, __global SCAN_TYPE *out,
     out[count] = block_offsets[(count + SCAN_BLOCK - 1) / SCAN_BLOCK];
   }
 }
+
+// Adds to each block the sum of the block totals before it, which its group adds up itself
+// (few blocks: cheaper than a launch), and writes the grand total to out[count].
+__kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void add_block_prefix(
+    uint count, uint blocks, __global SCAN_TYPE *out, __global const SCAN_TYPE *block_totals) {
+  __local SCAN_TYPE partial[SCAN_GROUP_SIZE];
+  uint local_id = get_local_id(0);
+  uint group = get_group_id(0);
+  SCAN_TYPE sum = (SCAN_TYPE)0;
+  for (uint b = local_id; b < group; b += SCAN_GROUP_SIZE) sum += block_totals[b];
+  partial[local_id] = sum;
+  for (uint span = SCAN_GROUP_SIZE / 2; span > 0; span >>= 1) {
+    barrier(CLK_LOCAL_MEM_FENCE);
+    if (local_id < span) partial[local_id] += partial[local_id + span];
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  SCAN_TYPE offset = partial[0];
+  uint first = group * SCAN_BLOCK + local_id;
+  uint second = first + SCAN_GROUP_SIZE;
+  if (first < count) out[first] += offset;
+  if (second < count) out[second] += offset;
+  if (group == blocks - 1 && local_id == 0) out[count] = offset + block_totals[group];
+}
+

@@ -250,15 +250,16 @@ using HierarchicalKernel = OpenClTest;
 // Prefix sums (scan.cl through DeviceScan)
 
 // Random counts, many of them zero, as flags and link counts are. Sizes around one block of
-// 2 * kGroupSize, 512 * 512 (two levels of block totals, exactly), above it (three levels), and
-// a small one again on the grown scratch buffers of the same DeviceScan.
+// 2 * kGroupSize, several blocks whose groups add up the totals before them (up to 2048
+// blocks), beyond that (the totals scanned again), and a small one again on the grown scratch
+// buffers of the same DeviceScan; uint, uint4 and uint8 values.
 // The sums are of integers, so the device must give exactly std::exclusive_scan's values, the
 // same on a second run, and write nothing past out[count].
 TEST_F(HierarchicalKernel, PrefixSumsMatchExclusiveScan) {
   ClRuntime& runtime = shared_runtime();
   Random random(1001);
-  const size_t counts[] = {0, 1, 511, 512, 513, 262144, 262145, 700001, 1000};
-  for (const int lanes : {1, 4}) {
+  const size_t counts[] = {0, 1, 511, 512, 513, 262145, 1048576, 1048577, 1000};
+  for (const int lanes : {1, 4, 8}) {
     DeviceScan scan(runtime, lanes);
     for (const size_t count : counts) {
       SCOPED_TRACE("lanes " + std::to_string(lanes) + ", count " + std::to_string(count));

@@ -12,6 +12,9 @@ namespace {
 
 // Values per block of scan_blocks: two per work-item.
 constexpr size_t kBlock = 2 * kGroupSize;
+// Up to this many blocks, each group of add_block_prefix sums the totals before its block
+// (at most this many reads per group) instead of a recursive scan of them (more launches).
+constexpr size_t kDirectBlocks = 2048;
 
 }  // namespace
 
@@ -22,6 +25,7 @@ DeviceScan::DeviceScan(ClRuntime& runtime, int lanes)
       runtime.build("scan", program_source("scan.cl"), group_options() + " -DSCAN_TYPE=" + type);
   scan_blocks_ = make_kernel(program, "scan_blocks");
   add_block_offsets_ = make_kernel(program, "add_block_offsets");
+  add_block_prefix_ = make_kernel(program, "add_block_prefix");
 }
 
 void DeviceScan::operator()(const cl::Buffer& in, const cl::Buffer& out, size_t count) {
@@ -42,6 +46,12 @@ void DeviceScan::scan(const cl::Buffer& in, const cl::Buffer& out, size_t count,
   runtime_.launch(scan_blocks_, "prefix_sum", cl::NDRange(blocks * kGroupSize),
                   cl::NDRange(kGroupSize));
   if (blocks == 1) return;
+  if (blocks <= kDirectBlocks) {
+    set_args(add_block_prefix_, 0, n, cl_uint(blocks), out, level.totals);
+    runtime_.launch(add_block_prefix_, "prefix_sum", cl::NDRange(blocks * kGroupSize),
+                    cl::NDRange(kGroupSize));
+    return;
+  }
   // The recursion may grow levels_ (moving `level`): keep the handles.
   const cl::Buffer totals = level.totals, offsets = level.offsets;
   scan(totals, offsets, blocks, depth + 1);

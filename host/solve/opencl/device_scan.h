@@ -26,7 +26,7 @@ class DeviceScan {
 
   ClRuntime& runtime_;
   size_t value_bytes_;
-  cl::Kernel scan_blocks_, add_block_offsets_;
+  cl::Kernel scan_blocks_, add_block_offsets_, add_block_prefix_;
   std::vector<Level> levels_;
 };
 
