@@ -1,7 +1,7 @@
 // Hierarchical radiosity on an OpenCL device (DESIGN.md section 4): refine rounds, gather and
 // level-wise push/pull on the flattened hierarchy buffers of DeviceHierarchy. Per refine round
-// the host reads two small groups of counts (to allocate and to stop), per iteration the level
-// sizes and one number for convergence; the tree and B come back once at the end.
+// the host reads one small group of counts (to allocate and to stop), per iteration one number
+// for convergence; the tree and B come back once at the end.
 #include "solve/opencl/hierarchical_opencl.h"
 
 #include <algorithm>
@@ -35,15 +35,9 @@ double seconds_since(Clock::time_point start) {
 double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 
 // Kernels by the phase of IterationStats their device time counts in.
-const char* const kRefineKernels[] = {"decide_links",
-                                      "prefix_sum",
-                                      "split_nodes",
-                                      "make_candidates",
-                                      "count_placements",
-                                      "size_segments",
-                                      "scatter_links",
-                                      "fill",
-                                      "copy"};
+const char* const kRefineKernels[] = {"decide_links",    "prefix_sum",       "split_nodes",
+                                      "make_candidates", "count_placements", "size_segments",
+                                      "scatter_links",   "collect_counts",   "fill"};
 const char* const kFormFactorKernels[] = {"candidate_form_factors"};
 const char* const kVisibilityKernels[] = {"candidate_visibility"};
 const char* const kGatherKernels[] = {"gather_links"};
