@@ -3,26 +3,20 @@
 // (common.cl), which the node arrays match. The formulas are the CPU's (LinkEvaluator in
 // solve/cpu/hierarchical.cpp): hr_link_form_factor and the rays of hr_ray_counts.
 
-// F from receiver to sender without occlusion (0 for a node and itself).
-__kernel void candidate_form_factors(int count, __global const int *candidate_receivers,
-                                     __global const int *candidate_senders, int kind,
-                                     int receiver_samples, MESH_ARGS,
-                                     __global float *form_factors) {
-  int i = get_global_id(0);
-  if (i >= count) return;
-  int r = candidate_receivers[i];
-  int s = candidate_senders[i];
-  if (r == s) {
-    form_factors[i] = 0.0f;
-    return;
-  }
-  ff_vec3 r_corners[4], s_corners[4];
-  load_corners(corners, r, r_corners);
-  load_corners(corners, s, s_corners);
-  form_factors[i] = hr_link_form_factor(
-      r_corners, corner_counts[r], normals[r].xyz, centroids[r].xyz, areas[r], s_corners,
-      corner_counts[s], normals[s].xyz, centroids[s].xyz, areas[s], kind, receiver_samples);
-}
+// V of a candidate whose rays are still to be cast: candidate_form_factors leaves it,
+// candidate_visibility replaces it.
+#define VISIBILITY_UNTRACED (-1.0f)
+
+// Lanes that cast one candidate's rays together (lane k casts rays k, k + RAY_LANES, ...): a
+// round of a few hundred candidates still fills the device, and a candidate's rays, which start
+// and end on the same two nodes, traverse the BVH side by side.
+#ifndef RAY_LANES
+#define RAY_LANES 16
+#endif
+#ifndef RAY_GROUP_SIZE
+#define RAY_GROUP_SIZE 256
+#endif
+#define RAY_CANDIDATES_PER_GROUP (RAY_GROUP_SIZE / RAY_LANES)
 
 // Whether a polygon other than the two nodes' own may cross a segment between them. Such a
 // segment lies in the convex hull of the nodes' corners, so a polygon cannot cross it when its
@@ -73,10 +67,48 @@ inline bool may_be_blocked(const float3 *points, int point_count, int skip_a, in
   return false;
 }
 
-// The unblocked fraction of `rays` segments between stratified points of nodes a and b that
-// count (each end in front of the other node's plane; all of them when none does). Side 0 is
-// the lower id and the seed the unordered pair, so (a, b) and (b, a) agree.
-inline float node_visibility(int a, int b, int rays, MESH_ARGS, BVH_ARGS) {
+// F from receiver to sender without occlusion (0 for a node and itself), and V where no ray
+// is needed: 0 where F is 0, 1 where nothing can block the pair (or rays is 0), otherwise
+// VISIBILITY_UNTRACED for candidate_visibility.
+__kernel void candidate_form_factors(int count, __global const int *candidate_receivers,
+                                     __global const int *candidate_senders, int kind,
+                                     int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
+                                     __global float *form_factors,
+                                     __global float *visibilities) {
+  int i = get_global_id(0);
+  if (i >= count) return;
+  int r = candidate_receivers[i];
+  int s = candidate_senders[i];
+  if (r == s) {
+    form_factors[i] = 0.0f;
+    visibilities[i] = 0.0f;
+    return;
+  }
+  ff_vec3 r_corners[4], s_corners[4];
+  load_corners(corners, r, r_corners);
+  load_corners(corners, s, s_corners);
+  int r_count = corner_counts[r], s_count = corner_counts[s];
+  float f = hr_link_form_factor(r_corners, r_count, normals[r].xyz, centroids[r].xyz, areas[r],
+                                s_corners, s_count, normals[s].xyz, centroids[s].xyz, areas[s],
+                                kind, receiver_samples);
+  float v = 0.0f;
+  if (f > 0.0f) {
+    float3 hull[8];
+    for (int k = 0; k < r_count; ++k) hull[k] = r_corners[k];
+    for (int k = 0; k < s_count; ++k) hull[r_count + k] = s_corners[k];
+    bool blockable = rays > 0 && may_be_blocked(hull, r_count + s_count, surfaces[r],
+                                                surfaces[s], BVH_PASS);
+    v = blockable ? VISIBILITY_UNTRACED : 1.0f;
+  }
+  form_factors[i] = f;
+  visibilities[i] = v;
+}
+
+// Lane `lane`'s share of the `rays` segments between stratified points of nodes a and b: how
+// many are unblocked, how many count (each end in front of the other node's plane), and how
+// many of those are unblocked. Side 0 is the lower id and the seed the unordered pair, so
+// (a, b) and (b, a) cast the same rays.
+inline int3 lane_ray_tally(int a, int b, int rays, int lane, MESH_ARGS, BVH_ARGS) {
   int low = min(a, b);
   int high = max(a, b);
   ff_vec3 low_corners[4], high_corners[4];
@@ -85,43 +117,53 @@ inline float node_visibility(int a, int b, int rays, MESH_ARGS, BVH_ARGS) {
   int low_count = corner_counts[low], high_count = corner_counts[high];
   float3 low_normal = normals[low].xyz, high_normal = normals[high].xyz;
   float3 low_centroid = centroids[low].xyz, high_centroid = centroids[high].xyz;
-  float3 hull[8];
-  for (int k = 0; k < low_count; ++k) hull[k] = low_corners[k];
-  for (int k = 0; k < high_count; ++k) hull[low_count + k] = high_corners[k];
-  if (!may_be_blocked(hull, low_count + high_count, surfaces[low], surfaces[high], BVH_PASS)) {
-    return 1.0f;
-  }
   float tolerance = hr_plane_tolerance(low_centroid, areas[low], high_centroid, areas[high]);
   vs_u64 seed = vs_pair_seed((vs_u32)low, (vs_u32)high);
-  int unblocked = 0, counted = 0, unblocked_counted = 0;
-  for (int k = 0; k < rays; ++k) {
+  int3 tally = (int3)(0);
+  for (int k = lane; k < rays; k += RAY_LANES) {
     float u_low, v_low, u_high, v_high;
     vs_sample_uv(seed, 0, (vs_u32)k, (vs_u32)rays, &u_low, &v_low);
     vs_sample_uv(seed, 1, (vs_u32)k, (vs_u32)rays, &u_high, &v_high);
     float3 from = ff_point_on(low_corners, low_count, u_low, v_low);
     float3 to = ff_point_on(high_corners, high_count, u_high, v_high);
     int open = !segment_occluded(from, to, surfaces[low], surfaces[high], BVH_PASS);
-    unblocked += open;
-    if (hr_ray_counts(from, low_normal, low_centroid, to, high_normal, high_centroid, tolerance)) {
-      ++counted;
-      unblocked_counted += open;
-    }
+    int counts =
+        hr_ray_counts(from, low_normal, low_centroid, to, high_normal, high_centroid, tolerance);
+    tally += (int3)(open, counts, open & counts);
   }
-  return counted > 0 ? (float)unblocked_counted / (float)counted : (float)unblocked / (float)rays;
+  return tally;
 }
 
-// Visibility of each candidate that can exchange light (F > 0); rays 0: nothing occludes.
+// V of each candidate left VISIBILITY_UNTRACED: the unblocked fraction of the rays that count
+// (of all rays when none does). RAY_LANES work-items per candidate, launched in groups of
+// RAY_GROUP_SIZE; the lanes' integer tallies are summed in local memory, so the order of the
+// atomics does not matter.
 __kernel void candidate_visibility(int count, __global const int *candidate_receivers,
-                                   __global const int *candidate_senders,
-                                   __global const float *form_factors, int rays, MESH_ARGS,
+                                   __global const int *candidate_senders, int rays, MESH_ARGS,
                                    BVH_ARGS, __global float *visibilities) {
-  int i = get_global_id(0);
-  if (i >= count) return;
-  float v = 0.0f;
-  if (form_factors[i] > 0.0f) {
-    v = rays > 0 ? node_visibility(candidate_receivers[i], candidate_senders[i], rays, MESH_PASS,
-                                   BVH_PASS)
-                 : 1.0f;
+  __local int unblocked[RAY_CANDIDATES_PER_GROUP];
+  __local int counted[RAY_CANDIDATES_PER_GROUP];
+  __local int unblocked_counted[RAY_CANDIDATES_PER_GROUP];
+  int lane = get_local_id(0) % RAY_LANES;
+  int slot = get_local_id(0) / RAY_LANES;
+  int i = get_group_id(0) * RAY_CANDIDATES_PER_GROUP + slot;
+  bool traced = i < count && visibilities[i] == VISIBILITY_UNTRACED;
+  if (lane == 0) {
+    unblocked[slot] = 0;
+    counted[slot] = 0;
+    unblocked_counted[slot] = 0;
   }
-  visibilities[i] = v;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (traced) {
+    int3 tally = lane_ray_tally(candidate_receivers[i], candidate_senders[i], rays, lane,
+                                MESH_PASS, BVH_PASS);
+    atomic_add(&unblocked[slot], tally.x);
+    atomic_add(&counted[slot], tally.y);
+    atomic_add(&unblocked_counted[slot], tally.z);
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (traced && lane == 0) {
+    visibilities[i] = counted[slot] > 0 ? (float)unblocked_counted[slot] / (float)counted[slot]
+                                        : (float)unblocked[slot] / (float)rays;
+  }
 }

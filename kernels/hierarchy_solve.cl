@@ -19,8 +19,8 @@ __kernel void gather_links(int node_count, __global const int *link_begin,
 }
 
 // Per-level node lists: starts from the level sizes (which split_nodes keeps), then the nodes
-// bucketed. The order inside a level is free: push and pull write only their own node and
-// read only nodes of other levels.
+// bucketed. The order inside a level is free: pull writes only its own node and reads only
+// nodes of the level below.
 #ifndef LEVEL_COUNT
 #define LEVEL_COUNT 16
 #endif
@@ -55,33 +55,47 @@ __kernel void bucket_levels(int node_count, __global const int *levels,
   if (level >= 0) level_nodes[group_bases[level] + rank] = n;
 }
 
-// Push, one level (below the roots) per launch from the top: Bg accumulates down the tree.
-__kernel void push_level(int first, int count, __global const int *level_nodes,
-                         __global const int *parents, __global float4 *gathered) {
-  int i = get_global_id(0);
-  if (i >= count) return;
-  int n = level_nodes[first + i];
-  gathered[n] += gathered[parents[n]];
+// Push and the leaves' part of pull in one launch: a leaf's B becomes E plus its Bg with every
+// ancestor's added, summed from the root down (as pushing level by level would, so the same
+// bits); `change` gets A |B_new - B_old| summed over the channels at leaves, 0 elsewhere. Only
+// leaves use the pushed Bg, so no node's Bg is written.
+__kernel void pull_leaves(int node_count, __global const int *parents,
+                          __global const int *first_child, __global const float *areas,
+                          __global const float4 *emission, __global const float4 *gathered,
+                          __global float4 *radiosity, __global float *change) {
+  int n = get_global_id(0);
+  if (n >= node_count) return;
+  if (first_child[n] >= 0) {
+    change[n] = 0.0f;
+    return;
+  }
+  int ancestors[LEVEL_COUNT];
+  int depth = 0;
+  for (int p = parents[n]; p >= 0 && depth < LEVEL_COUNT; p = parents[p]) ancestors[depth++] = p;
+  float4 pushed = (float4)(0.0f);
+  if (depth > 0) {
+    pushed = gathered[ancestors[depth - 1]];
+    for (int k = depth - 2; k >= 0; --k) pushed = gathered[ancestors[k]] + pushed;
+    pushed = gathered[n] + pushed;
+  } else {
+    pushed = gathered[n];
+  }
+  float4 b = emission[n] + pushed;
+  float4 difference = fabs(b - radiosity[n]);
+  change[n] = areas[n] * (difference.x + difference.y + difference.z);
+  radiosity[n] = b;
 }
 
-// Pull, one level per launch from the deepest: a leaf's B becomes E plus its pushed Bg, an
-// interior node's the area-weighted mean of its children's. `change` gets A |B_new - B_old|
-// summed over the channels at leaves, 0 elsewhere.
+// Pull of the interior nodes, one level per launch from the deepest up (after pull_leaves): B
+// becomes the area-weighted mean of the children's.
 __kernel void pull_level(int first, int count, __global const int *level_nodes,
                          __global const int *first_child, __global const float *areas,
-                         __global const float4 *emission, __global const float4 *gathered,
-                         __global float4 *radiosity, __global float *change) {
+                         __global float4 *radiosity) {
   int i = get_global_id(0);
   if (i >= count) return;
   int n = level_nodes[first + i];
   int child = first_child[n];
-  if (child < 0) {
-    float4 b = emission[n] + gathered[n];
-    float4 difference = fabs(b - radiosity[n]);
-    change[n] = areas[n] * (difference.x + difference.y + difference.z);
-    radiosity[n] = b;
-    return;
-  }
+  if (child < 0) return;
   float4 power = (float4)(0.0f);
   float area = 0.0f;
   for (int c = child; c < child + HR_CHILD_COUNT; ++c) {
@@ -89,5 +103,4 @@ __kernel void pull_level(int first, int count, __global const int *level_nodes,
     area += areas[c];
   }
   radiosity[n] = power / area;
-  change[n] = 0.0f;
 }

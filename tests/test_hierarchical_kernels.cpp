@@ -20,6 +20,7 @@
 #include "mesh/hierarchy_geometry.h"
 #include "opencl_test_support.h"
 #include "scene/scene.h"
+#include "scene/scene_file.h"
 #include "solve/cpu/hierarchical.h"
 #include "solve/hierarchical_link.h"
 #include "solve/opencl/device_bvh.h"
@@ -588,12 +589,15 @@ TEST_F(HierarchicalKernel, SplitNodesMatchesHierarchySplit) {
 // ---------------------------------------------------------------------------------------------
 // candidate_form_factors, candidate_visibility
 
-// Nodes of a random hierarchy over the grid scene (split up to level 2) and about `pairs` random
-// pairs of them on different surfaces, 1% of them a node with itself.
+// Nodes of a random hierarchy over a scene (unless given, the grid scene with 40 splits up to
+// level 2) and about `pairs` random pairs of them on different surfaces, 1% of them a node with
+// itself.
 struct CandidateCase {
-  CandidateCase(uint32_t seed, int pairs) : scene(grid_scene(seed)), h(scene) {
+  CandidateCase(uint32_t seed, int pairs) : CandidateCase(grid_scene(seed), seed, pairs, 40, 2) {}
+  CandidateCase(Scene pair_scene, uint32_t seed, int pairs, int splits, int max_level)
+      : scene(std::move(pair_scene)), h(scene) {
     Random random(seed);
-    split_randomly(h, random, 40, 2);
+    split_randomly(h, random, splits, max_level);
     values = node_values(h);
     for (size_t n = 0; n < h.size(); ++n) geometry.push_back(geometry_of(values, n));
     for (int i = 0; i < pairs; ++i) {
@@ -632,8 +636,12 @@ bool straddles(const NodeGeometry& r, const NodeGeometry& s) {
          !hr_all_in_front(r.corners.data(), r.count, s.normal, s.centroid, tolerance);
 }
 
+// V that candidate_form_factors leaves for candidate_visibility (VISIBILITY_UNTRACED of
+// hierarchy_links.cl).
+constexpr float kVisibilityUntraced = -1.0f;
+
 // F of every pair against hr_link_form_factor in double on the same float geometry, for each
-// kind and a few receiver sample counts. The formulas cancel terms of order 1, so float keeps
+// kind and a few receiver sample counts; without rays V is 1 exactly where F > 0, 0 elsewhere. The formulas cancel terms of order 1, so float keeps
 // about 1e-7 absolute: relative 1e-4 with a floor of 1e-3 (the tolerance of test_opencl.cpp's
 // form-factor matrix, whose formulas these are), the floor times A_s / A_r for straddling pairs,
 // whose estimate from the sender is scaled by that (and its error with it). A node and itself
@@ -654,20 +662,26 @@ TEST_F(HierarchicalKernel, CandidateFormFactorsMatchTheDoubleFormula) {
   cl::Kernel kernel =
       make_kernel(build_program(runtime, "hierarchy_links.cl"), "candidate_form_factors");
   const NodeBuffers nodes(runtime, c.values);
+  const DeviceBvh no_bvh(runtime, nullptr);
   const cl::Buffer receivers_buffer = upload(runtime, receivers);
   const cl::Buffer senders_buffer = upload(runtime, senders);
   for (const int kind : {FF_KIND_POINT, FF_KIND_DISK, FF_KIND_ANALYTIC}) {
     for (const int samples : {1, 2, 3}) {
       SCOPED_TRACE("kind " + std::to_string(kind) + ", samples " + std::to_string(samples));
       const cl::Buffer form_factors = poisoned(runtime, count, kPoison);
+      const cl::Buffer visibilities = poisoned(runtime, count, kPoison);
       int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer, cl_int(kind),
-                          cl_int(samples));
-      set_args(kernel, nodes.bind_mesh(kernel, next), form_factors);
+                          cl_int(samples), cl_int(0));
+      set_args(kernel, no_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), form_factors,
+               visibilities);
       runtime.launch(kernel, "test", cl::NDRange(round_up(count, kGroupSize)),
                      cl::NDRange(kGroupSize));
       const std::vector<cl_float> device = download<cl_float>(runtime, form_factors, count);
+      const std::vector<cl_float> device_v = download<cl_float>(runtime, visibilities, count);
       int wrong = 0, positive = 0, straddling = 0;
       for (size_t i = 0; i < count && wrong < 10; ++i) {
+        ASSERT_TRUE(same_bits(device_v[i], device[i] > 0.0f ? 1.0f : 0.0f))
+            << "pair " << i << ": F " << device[i] << ", V " << device_v[i];
         const NodeGeometry& r = c.geometry[receivers[i]];
         const NodeGeometry& s = c.geometry[senders[i]];
         double expected = 0.0;
@@ -694,35 +708,6 @@ TEST_F(HierarchicalKernel, CandidateFormFactorsMatchTheDoubleFormula) {
       EXPECT_GT(positive, static_cast<int>(count / 5));
       EXPECT_GT(straddling, 20);
     }
-  }
-}
-
-// Without rays nothing occludes: V is 1 exactly where F > 0 and 0 elsewhere.
-TEST_F(HierarchicalKernel, CandidateVisibilityWithoutRaysFollowsTheFormFactor) {
-  const CandidateCase c(5005, 3000);
-  const size_t count = c.receivers.size();
-  Random random(5005);
-  std::vector<cl_float> form_factors(count);
-  for (cl_float& f : form_factors) {
-    f = random.uniform() < 0.3 ? 0.0f : static_cast<float>(random.uniform(1e-6, 0.5));
-  }
-  ClRuntime& runtime = shared_runtime();
-  cl::Kernel kernel =
-      make_kernel(build_program(runtime, "hierarchy_links.cl"), "candidate_visibility");
-  const NodeBuffers nodes(runtime, c.values);
-  const DeviceBvh no_bvh(runtime, nullptr);
-  const cl::Buffer receivers_buffer = upload(runtime, c.receivers);
-  const cl::Buffer senders_buffer = upload(runtime, c.senders);
-  const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
-  const cl::Buffer visibilities = poisoned(runtime, count, kPoison);
-  int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer,
-                      form_factors_buffer, cl_int(0));
-  set_args(kernel, no_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), visibilities);
-  runtime.launch(kernel, "test", cl::NDRange(round_up(count, kGroupSize)), cl::NDRange(kGroupSize));
-  const std::vector<cl_float> device = download<cl_float>(runtime, visibilities, count);
-  for (size_t i = 0; i < count; ++i) {
-    ASSERT_TRUE(same_bits(device[i], form_factors[i] > 0.0f ? 1.0f : 0.0f))
-        << "pair " << i << ": F " << form_factors[i] << ", V " << device[i];
   }
 }
 
@@ -802,82 +787,134 @@ RayCount reference_visibility(const std::vector<NodeGeometry>& g, const PolygonB
   return result;
 }
 
-// With a BVH over the grid scene (whose centre quads hide many pairs partly), V of random pairs
-// against the same rays in double. F is the pair's own where it is positive; pairs that cannot
-// exchange light get F 0.25 (the kernel traces any pair with F > 0, and these are the ones
-// whose rays do not all count), and a sixth of all pairs F 0, which must give V 0. V must be
-// the same fraction exactly, except on pairs with a fragile ray (fragile_ray), which must be
-// rare.
-TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
-  constexpr int kRays = 16;
-  const CandidateCase c(6006, 12000);
-  const PolygonBvh bvh(c.scene.polygons);
-  Random random(6006);
-  std::vector<cl_int> receivers, senders;
-  std::vector<cl_float> form_factors;
-  for (size_t i = 0; i < c.receivers.size(); ++i) {
-    if (c.receivers[i] == c.senders[i]) continue;
-    const NodeGeometry& r = c.geometry[c.receivers[i]];
-    const NodeGeometry& s = c.geometry[c.senders[i]];
-    const double f = hr_link_form_factor(r.corners.data(), r.count, r.normal, r.centroid, r.area,
-                                         s.corners.data(), s.count, s.normal, s.centroid, s.area,
-                                         FF_KIND_ANALYTIC, 1);
-    receivers.push_back(c.receivers[i]);
-    senders.push_back(c.senders[i]);
-    form_factors.push_back(
-        random.uniform() < 1.0 / 6.0 ? 0.0f : (f > 0.0 ? static_cast<float>(f) : 0.25f));
+// The pairs of CandidateCase between different nodes, and the BVH of its scene.
+struct TracedCase {
+  explicit TracedCase(CandidateCase pairs) : c(std::move(pairs)), bvh(c.scene.polygons) {
+    for (size_t i = 0; i < c.receivers.size(); ++i) {
+      if (c.receivers[i] == c.senders[i]) continue;
+      receivers.push_back(c.receivers[i]);
+      senders.push_back(c.senders[i]);
+    }
   }
-  const size_t count = receivers.size();
+  size_t count() const { return receivers.size(); }
+  CandidateCase c;
+  PolygonBvh bvh;
+  std::vector<cl_int> receivers, senders;
+};
 
+// With a BVH, candidate_form_factors leaves rays only where some polygon may block the pair: a
+// pair it gives V 1 without rays has every ray of the double reference unblocked. Between
+// nodes down to level 6 of the Cornell box (walls and two blocks) both kinds occur (random
+// pairs of such nodes are rarely clear of both blocks: a few percent).
+TEST_F(HierarchicalKernel, CandidateFormFactorsLeaveRaysWherePolygonsMayBlock) {
+  constexpr int kRays = 16;
+  const TracedCase t(CandidateCase(
+      load_obj(std::string(RADIOSITY_SCENES_DIR) + "/cornell-box.obj"), 7007, 12000,
+      3000, 6));
+  const size_t count = t.count();
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel kernel =
+      make_kernel(build_program(runtime, "hierarchy_links.cl"), "candidate_form_factors");
+  const NodeBuffers nodes(runtime, t.c.values);
+  const DeviceBvh device_bvh(runtime, &t.bvh);
+  const cl::Buffer receivers_buffer = upload(runtime, t.receivers);
+  const cl::Buffer senders_buffer = upload(runtime, t.senders);
+  const cl::Buffer form_factors = poisoned(runtime, count, kPoison);
+  const cl::Buffer visibilities = poisoned(runtime, count, kPoison);
+  int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer,
+                      cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
+  set_args(kernel, device_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), form_factors,
+           visibilities);
+  runtime.launch(kernel, "test", cl::NDRange(round_up(count, kGroupSize)), cl::NDRange(kGroupSize));
+  const std::vector<cl_float> f = download<cl_float>(runtime, form_factors, count);
+  const std::vector<cl_float> v = download<cl_float>(runtime, visibilities, count);
+  int culled = 0, traced = 0;
+  for (size_t i = 0; i < count; ++i) {
+    if (!(f[i] > 0.0f)) {
+      ASSERT_TRUE(same_bits(v[i], 0.0f)) << "pair " << i << ": F " << f[i] << ", V " << v[i];
+      continue;
+    }
+    if (same_bits(v[i], kVisibilityUntraced)) {
+      ++traced;
+      continue;
+    }
+    ASSERT_TRUE(same_bits(v[i], 1.0f)) << "pair " << i << ": V " << v[i];
+    ++culled;
+    const RayCount expected =
+        reference_visibility(t.c.geometry, t.bvh, t.c.scene, t.receivers[i], t.senders[i], kRays);
+    ASSERT_TRUE(expected.fragile || expected.visibility == 1.0f)
+        << "pair " << i << " (" << t.receivers[i] << ", " << t.senders[i]
+        << ") left without rays, but the double rays give V " << expected.visibility;
+  }
+  EXPECT_GT(culled, static_cast<int>(count / 100));
+  EXPECT_GT(traced, static_cast<int>(count / 20));
+}
+
+// V of the pairs left VISIBILITY_UNTRACED against the same rays in double (the grid scene's
+// centre quads hide many pairs partly), for ray counts below, at and above the lanes per
+// candidate (kRayLanes). Every pair is left untraced but a sixth,
+// which must keep its V; pairs that cannot exchange light are traced too (their rays do not all
+// count). V must be the same fraction exactly, except on pairs with a fragile ray (fragile_ray),
+// which must be rare.
+TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
+  const TracedCase t(CandidateCase(6006, 12000));
+  const size_t count = t.count();
+  Random random(6006);
+  std::vector<cl_float> given(count);
+  for (cl_float& v : given) v = random.uniform() < 1.0 / 6.0 ? 0.5f : kVisibilityUntraced;
   ClRuntime& runtime = shared_runtime();
   cl::Kernel kernel =
       make_kernel(build_program(runtime, "hierarchy_links.cl"), "candidate_visibility");
-  const NodeBuffers nodes(runtime, c.values);
-  const DeviceBvh device_bvh(runtime, &bvh);
-  const cl::Buffer receivers_buffer = upload(runtime, receivers);
-  const cl::Buffer senders_buffer = upload(runtime, senders);
-  const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
-  const cl::Buffer visibilities = poisoned(runtime, count, kPoison);
-  int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer,
-                      form_factors_buffer, cl_int(kRays));
-  set_args(kernel, device_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), visibilities);
-  runtime.launch(kernel, "test", cl::NDRange(round_up(count, kGroupSize)), cl::NDRange(kGroupSize));
-  const std::vector<cl_float> device = download<cl_float>(runtime, visibilities, count);
+  const NodeBuffers nodes(runtime, t.c.values);
+  const DeviceBvh device_bvh(runtime, &t.bvh);
+  const cl::Buffer receivers_buffer = upload(runtime, t.receivers);
+  const cl::Buffer senders_buffer = upload(runtime, t.senders);
+  for (const int rays : {5, kRayLanes, 37}) {
+    SCOPED_TRACE(std::to_string(rays) + " rays");
+    const cl::Buffer visibilities = upload(runtime, given);
+    int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer, cl_int(rays));
+    set_args(kernel, device_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), visibilities);
+    runtime.launch(kernel, "test", cl::NDRange(round_up(count * kRayLanes, kGroupSize)),
+                   cl::NDRange(kGroupSize));
+    const std::vector<cl_float> device = download<cl_float>(runtime, visibilities, count);
 
-  int traced = 0, fragile = 0, wrong = 0, partial = 0, hidden = 0, some_counted = 0,
-      none_counted = 0, counting_matters = 0;
-  for (size_t i = 0; i < count && wrong < 10; ++i) {
-    if (form_factors[i] == 0.0f) {
-      ASSERT_TRUE(same_bits(device[i], 0.0f)) << "pair " << i << " has F 0 but V " << device[i];
-      continue;
+    int traced = 0, fragile = 0, wrong = 0, partial = 0, hidden = 0, some_counted = 0,
+        none_counted = 0, counting_matters = 0;
+    for (size_t i = 0; i < count && wrong < 10; ++i) {
+      if (!same_bits(given[i], kVisibilityUntraced)) {
+        ASSERT_TRUE(same_bits(device[i], given[i])) << "pair " << i << " not to trace has V "
+                                                    << device[i];
+        continue;
+      }
+      ++traced;
+      const RayCount expected =
+          reference_visibility(t.c.geometry, t.bvh, t.c.scene, t.receivers[i], t.senders[i], rays);
+      ASSERT_TRUE(device[i] >= 0.0f && device[i] <= 1.0f) << "pair " << i << ": V " << device[i];
+      if (expected.fragile) {
+        ++fragile;
+        continue;
+      }
+      partial += expected.visibility > 0.0f && expected.visibility < 1.0f;
+      hidden += expected.visibility == 0.0f;
+      some_counted += expected.counted > 0 && expected.counted < rays;
+      none_counted += expected.counted == 0;
+      counting_matters += expected.counting_matters;
+      if (!same_bits(device[i], expected.visibility)) {
+        ++wrong;
+        ADD_FAILURE() << "pair " << i << " (" << t.receivers[i] << ", " << t.senders[i]
+                      << "): device " << device[i] << ", double " << expected.visibility << " ("
+                      << expected.counted << " of " << rays << " rays counted)";
+      }
     }
-    ++traced;
-    const RayCount expected =
-        reference_visibility(c.geometry, bvh, c.scene, receivers[i], senders[i], kRays);
-    ASSERT_TRUE(device[i] >= 0.0f && device[i] <= 1.0f) << "pair " << i << ": V " << device[i];
-    if (expected.fragile) {
-      ++fragile;
-      continue;
-    }
-    partial += expected.visibility > 0.0f && expected.visibility < 1.0f;
-    hidden += expected.visibility == 0.0f;
-    some_counted += expected.counted > 0 && expected.counted < kRays;
-    none_counted += expected.counted == 0;
-    counting_matters += expected.counting_matters;
-    if (!same_bits(device[i], expected.visibility)) {
-      ++wrong;
-      ADD_FAILURE() << "pair " << i << " (" << receivers[i] << ", " << senders[i] << "): device "
-                    << device[i] << ", double " << expected.visibility << " (" << expected.counted
-                    << " of " << kRays << " rays counted)";
-    }
+    EXPECT_LE(fragile, traced / 100);
+    if (rays != kRayLanes) continue;
+    // Not trivial: partly and wholly hidden pairs, pairs whose rays count in part or not at all.
+    EXPECT_GT(partial, traced / 20);
+    EXPECT_GT(hidden, traced / 50);
+    EXPECT_GT(some_counted, traced / 20);
+    EXPECT_GT(none_counted, traced / 20);
+    EXPECT_GE(counting_matters, 5);
   }
-  EXPECT_LE(fragile, traced / 100);
-  // Not trivial: partly and wholly hidden pairs, pairs whose rays count in part or not at all.
-  EXPECT_GT(partial, traced / 20);
-  EXPECT_GT(hidden, traced / 50);
-  EXPECT_GT(some_counted, traced / 20);
-  EXPECT_GT(none_counted, traced / 20);
-  EXPECT_GE(counting_matters, 5);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1214,12 +1251,12 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// start_levels, bucket_levels, push_level, pull_level
+// start_levels, bucket_levels, pull_leaves, pull_level
 
 // A random hierarchy of 7 levels with random Bg and old B, emitters among its surfaces: the
-// level lists made from its level sizes (which split_nodes keeps) hold each level's nodes, and push
-// then pull level by level give B, Bg and the change of push_pull() on the CPU (on the same float
-// values). Leaf B is E plus at most 7 Bg, interior B area-weighted means through at most 6 levels,
+// level lists made from its level sizes (which split_nodes keeps) hold each level's nodes, and
+// pull_leaves (the push folded in) then pull_level over the interior levels give B and the
+// change of push_pull() on the CPU (on the same float values). Leaf B is E plus at most 7 Bg, interior B area-weighted means through at most 6 levels,
 // all of positive terms: 1e-5 relative (some 30 float roundings). The change per leaf A sum |B_new
 // - B_old| may cancel, so its tolerance is 1e-5 of A sum (B_new + B_old).
 TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
@@ -1252,7 +1289,7 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   const cl::Program program = build_program(runtime, "hierarchy_solve.cl");
   cl::Kernel start_levels = make_kernel(program, "start_levels");
   cl::Kernel bucket_levels = make_kernel(program, "bucket_levels");
-  cl::Kernel push_level = make_kernel(program, "push_level");
+  cl::Kernel pull_leaves = make_kernel(program, "pull_leaves");
   cl::Kernel pull_level = make_kernel(program, "pull_level");
   const NodeBuffers buffers(runtime, values);
   std::vector<cl_uint> sizes(kLevelCount, 0);
@@ -1281,23 +1318,18 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     start += sizes[l];
   }
 
-  for (int l = 1; l <= depth; ++l) {
-    launch(push_level, sizes[l], cl_int(starts[l]), cl_int(sizes[l]), level_nodes, buffers.parents,
-           buffers.gathered);
-  }
-  for (int l = depth; l >= 0; --l) {
+  launch(pull_leaves, nodes, cl_int(nodes), buffers.parents, buffers.first_child, buffers.areas,
+         buffers.emission, buffers.gathered, buffers.radiosity, change);
+  for (int l = depth - 1; l >= 0; --l) {
     launch(pull_level, sizes[l], cl_int(starts[l]), cl_int(sizes[l]), level_nodes,
-           buffers.first_child, buffers.areas, buffers.emission, buffers.gathered,
-           buffers.radiosity, change);
+           buffers.first_child, buffers.areas, buffers.radiosity);
   }
-  const std::vector<cl_float4> gathered = download<cl_float4>(runtime, buffers.gathered, nodes);
   const std::vector<cl_float4> radiosity = download<cl_float4>(runtime, buffers.radiosity, nodes);
   const std::vector<cl_float> changes = download<cl_float>(runtime, change, nodes);
   double device_change = 0.0, change_tolerance = 0.0;
   for (size_t n = 0; n < nodes; ++n) {
     SCOPED_TRACE("node " + std::to_string(n));
     for (int c = 0; c < 3; ++c) {
-      ASSERT_NEAR(gathered[n].s[c], h.gathered[n][c], kRelative * h.gathered[n][c]) << c;
       ASSERT_NEAR(radiosity[n].s[c], h.radiosity[n][c], kRelative * h.radiosity[n][c]) << c;
     }
     if (!h.is_leaf(static_cast<int>(n))) {

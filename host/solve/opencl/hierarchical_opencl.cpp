@@ -41,7 +41,7 @@ const char* const kRefineKernels[] = {"decide_links",    "prefix_sum",       "sp
 const char* const kFormFactorKernels[] = {"candidate_form_factors"};
 const char* const kVisibilityKernels[] = {"candidate_visibility"};
 const char* const kGatherKernels[] = {"gather_links"};
-const char* const kPushPullKernels[] = {"start_levels", "bucket_levels", "push_level", "pull_level",
+const char* const kPushPullKernels[] = {"start_levels", "bucket_levels", "pull_leaves", "pull_level",
                                         "reduce_sum"};
 
 template <size_t N>
@@ -77,6 +77,9 @@ struct Thresholds {
 
 size_t groups_for(size_t count) { return round_up(std::max<size_t>(count, 1), kGroupSize); }
 
+// Work-items for `count` candidates of candidate_visibility, kRayLanes each.
+size_t ray_groups_for(size_t count) { return groups_for(count * kRayLanes); }
+
 class HierarchySolver {
  public:
   HierarchySolver(ClRuntime& runtime, const Scene& scene, const PolygonBvh* bvh,
@@ -108,7 +111,7 @@ class HierarchySolver {
       kernels_[name] = make_kernel(links, name);
     }
     for (const char* name :
-         {"gather_links", "start_levels", "bucket_levels", "push_level", "pull_level"}) {
+         {"gather_links", "start_levels", "bucket_levels", "pull_leaves", "pull_level"}) {
       kernels_[name] = make_kernel(solve, name);
     }
     level_sizes_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level sizes");
@@ -253,24 +256,25 @@ class HierarchySolver {
     runtime_.profiler().record("fill", event);
   }
 
-  // F for candidates [0, count), then V for those with F > 0.
+  // F for candidates [0, count) and V: without rays where nothing can block the pair, then
+  // by rays for the others.
   void evaluate_candidates(size_t count) {
     cl::Kernel& ff = kernels_.at("candidate_form_factors");
     int next = set_args(ff, 0, cl_int(count), h_.candidate_receivers.buffer(),
                         h_.candidate_senders.buffer(),
                         cl_int(static_cast<int>(settings_.form_factor.kind)),
-                        cl_int(settings_.form_factor.receiver_samples));
-    next = bind_nodes(ff, next);
-    set_args(ff, next, h_.candidate_form_factors.buffer());
+                        cl_int(settings_.form_factor.receiver_samples), cl_int(rays_));
+    next = bvh_.bind(ff, bind_nodes(ff, next));
+    set_args(ff, next, h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer());
     runtime_.launch(ff, "candidate_form_factors", cl::NDRange(groups_for(count)),
                     cl::NDRange(kGroupSize));
+    if (rays_ == 0) return;
     cl::Kernel& v = kernels_.at("candidate_visibility");
-    next =
-        set_args(v, 0, cl_int(count), h_.candidate_receivers.buffer(),
-                 h_.candidate_senders.buffer(), h_.candidate_form_factors.buffer(), cl_int(rays_));
+    next = set_args(v, 0, cl_int(count), h_.candidate_receivers.buffer(),
+                    h_.candidate_senders.buffer(), cl_int(rays_));
     next = bvh_.bind(v, bind_nodes(v, next));
     set_args(v, next, h_.candidate_visibilities.buffer());
-    runtime_.launch(v, "candidate_visibility", cl::NDRange(groups_for(count)),
+    runtime_.launch(v, "candidate_visibility", cl::NDRange(ray_groups_for(count)),
                     cl::NDRange(kGroupSize));
   }
 
@@ -416,17 +420,17 @@ class HierarchySolver {
     }
   }
 
-  // Push Bg down level by level, pull B up level by level; returns the change of B over the
-  // leaves (one number read back).
+  // Push Bg down and pull B up: the leaves in one launch, then the interior nodes level by
+  // level from the deepest; returns the change of B over the leaves (one number read back).
   double push_pull() {
-    for (size_t l = 1; l < level_size_.size(); ++l) {
-      launch("push_level", level_size_[l], cl_int(level_first_[l]), cl_int(level_size_[l]),
-             h_.level_nodes.buffer(), h_.parents.buffer(), h_.gathered.buffer());
-    }
-    for (size_t l = level_size_.size(); l-- > 0;) {
+    launch("pull_leaves", h_.node_count, cl_int(h_.node_count), h_.parents.buffer(),
+           h_.first_child.buffer(), h_.areas.buffer(), h_.emission.buffer(), h_.gathered.buffer(),
+           h_.radiosity.buffer(), h_.change.buffer());
+    // The deepest level holds only leaves.
+    for (size_t l = level_size_.size() - 1; l-- > 0;) {
       launch("pull_level", level_size_[l], cl_int(level_first_[l]), cl_int(level_size_[l]),
              h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
-             h_.emission.buffer(), h_.gathered.buffer(), h_.radiosity.buffer(), h_.change.buffer());
+             h_.radiosity.buffer());
     }
     transferred_ += sizeof(cl_float);
     return sum_(h_.change, h_.node_count);

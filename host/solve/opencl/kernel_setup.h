@@ -10,11 +10,14 @@ namespace radiosity {
 // Work-group size of the kernels that need one; each kernel file has the same default and takes
 // it as -D defines (group_options).
 constexpr int kGroupSize = 256;
+// Work-items that cast one candidate link's visibility rays together (kernels/hierarchy_links.cl).
+constexpr int kRayLanes = 16;
 
 inline std::string group_options() {
   const std::string g = std::to_string(kGroupSize);
   return "-cl-std=CL1.2 -DSWEEP_GROUP_SIZE=" + g + " -DREDUCE_GROUP_SIZE=" + g +
-         " -DSELECT_GROUP_SIZE=" + g + " -DSCAN_GROUP_SIZE=" + g;
+         " -DSELECT_GROUP_SIZE=" + g + " -DSCAN_GROUP_SIZE=" + g + " -DRAY_GROUP_SIZE=" + g +
+         " -DRAY_LANES=" + std::to_string(kRayLanes);
 }
 
 inline cl::Kernel make_kernel(const cl::Program& program, const char* name) {
