@@ -99,7 +99,7 @@ struct Run {
   double unprofiled_wall_s = 0.0;         // OpenCL: median wall clock with no profiling events
   std::map<std::string, double> phase_s;  // medians
   json kernels = json::object();          // OpenCL: launches and device seconds per solve
-  json stage_s = json::object();          // OpenCL without events: setup, iterate, result
+  json stage_s = json::object();  // OpenCL without events: setup, iterate (waiting), result
 };
 
 Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runtime, int repeats) {
@@ -132,7 +132,9 @@ Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runti
     for (int i = 0; i < std::max(1, repeats); ++i) {
       const auto& t = solve_hierarchical(scene, settings, runtime).solution.timings_s;
       unprofiled.push_back(t.at("solve"));
-      for (const char* stage : {"setup", "iterate", "result"}) stages[stage].push_back(t.at(stage));
+      for (const char* stage : {"setup", "iterate", "waiting", "result"}) {
+        stages[stage].push_back(t.at(stage));
+      }
     }
     runtime->set_profiling(true);
     run.unprofiled_wall_s = median(unprofiled);

@@ -203,6 +203,8 @@ class HierarchySolver {
     solution.timings_s["device"] = profiler.total_seconds() - device_start;
 
     solution.timings_s["iterate"] = seconds_since(iterate_start);
+    // Of which the host waited for the device in its reads (the rest it spent issuing work).
+    solution.timings_s["waiting"] = waiting_s_;
     const auto result_start = Clock::now();
     const std::vector<int> first_child = download_tree();
     const std::vector<glm::dvec3> radiosity = download_radiosity();
@@ -395,7 +397,9 @@ class HierarchySolver {
     launch("collect_counts", 3 + kMaxLevels, cl_int(h_.node_count), cl_int(kMaxLevels),
            refine_count_, h_.split_slots.buffer(), h_.link_begin.buffer(), level_sizes_, counts_);
     std::array<cl_uint, 3 + kMaxLevels> values{};
+    const auto wait_start = Clock::now();
     CL_CHECK(runtime_.queue().enqueueReadBuffer(counts_, CL_TRUE, 0, sizeof values, values.data()));
+    waiting_s_ += seconds_since(wait_start);
     transferred_ += sizeof values;
     level_sizes_read_.assign(values.begin() + 3, values.end());
     return {values[0], values[1], values[2]};
@@ -433,7 +437,10 @@ class HierarchySolver {
              h_.radiosity.buffer());
     }
     transferred_ += sizeof(cl_float);
-    return sum_(h_.change, h_.node_count);
+    const auto wait_start = Clock::now();
+    const double change = sum_(h_.change, h_.node_count);
+    waiting_s_ += seconds_since(wait_start);
+    return change;
   }
 
   // The tree (first child of every node), read back.
@@ -507,7 +514,7 @@ class HierarchySolver {
   cl::Buffer counts_, refine_count_, level_sizes_, level_starts_;
   std::map<std::string, cl::Kernel> kernels_;
   Thresholds limits_;
-  double emitted_power_ = 0.0, total_area_ = 0.0;
+  double emitted_power_ = 0.0, total_area_ = 0.0, waiting_s_ = 0.0;
   long long splits_ = 0;
   int growths_ = 0;
   size_t transferred_ = 0;
