@@ -178,9 +178,9 @@ Agreement compare(const HierarchicalResult& cpu, const HierarchicalResult& devic
 
 // What one small launch and one blocking 4-byte read cost on this device, host wall clock: the
 // floor under a solve that is a long chain of small steps. Launches of a 256-work-item copy,
-// with profiling events and without, then reads.
+// with profiling events and without, then reads, and what setting one buffer argument costs.
 struct LaunchCost {
-  double with_events_s = 0.0, without_events_s = 0.0, read_s = 0.0;
+  double with_events_s = 0.0, without_events_s = 0.0, read_s = 0.0, set_arg_s = 0.0;
 };
 
 LaunchCost launch_cost(ClRuntime& runtime) {
@@ -220,6 +220,11 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   }
   cost.read_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kReads;
+  constexpr int kSets = 20000;
+  const auto set_start = std::chrono::steady_clock::now();
+  for (int i = 0; i < kSets; ++i) CL_CHECK(kernel.setArg(1, i % 2 ? from : to));
+  cost.set_arg_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - set_start).count() / kSets;
   runtime.profiler().reset();
   return cost;
 }
@@ -266,9 +271,10 @@ int run(int argc, char** argv) {
   const LaunchCost cost = launch_cost(runtime);
   std::printf(
       "OpenCL device: %s\nCPU: %s\nscene: %s, %d visibility rays\nsmall launch: %.1f us with "
-      "events, %.1f us without; launch + blocking read: %.1f us\n\n",
+      "events, %.1f us without; launch + blocking read: %.1f us; setting a buffer argument: "
+      "%.2f us\n\n",
       d.description().c_str(), cpu.c_str(), scene_path.c_str(), rays, cost.with_events_s * 1e6,
-      cost.without_events_s * 1e6, cost.read_s * 1e6);
+      cost.without_events_s * 1e6, cost.read_s * 1e6, cost.set_arg_s * 1e6);
   std::printf(
       "| case | eps | leaves | links (CPU) | iterations | CPU s | device wall s | without events s "
       "| device s | CPU/device | refine | form factors | visibility | gather | push/pull | "
@@ -373,6 +379,7 @@ int run(int argc, char** argv) {
                          {"launch_s_with_events", cost.with_events_s},
                          {"launch_s_without_events", cost.without_events_s},
                          {"launch_and_read_s", cost.read_s},
+                         {"set_buffer_argument_s", cost.set_arg_s},
                          {"rows", rows}};
     std::ofstream(json_path) << result.dump(2) << "\n";
   }

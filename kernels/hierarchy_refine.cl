@@ -5,7 +5,8 @@
 // Links are arrays grouped by receiver: node n's links are [link_begin[n], +link_count[n]).
 // A round: decide_links flags leaves and gives each refined link a candidate slot (an integer
 // atomic: the slots' order is free, since prefix sums decide later where the replacements
-// land); a prefix sum of the flags gives child slots; split_nodes writes the children;
+// land); collect_counts gathers what the host reads; a prefix sum of the flags gives child
+// slots; split_nodes writes the children;
 // make_candidates the four links that replace each refined one (their form factors and rays in
 // hierarchy_links.cl); count_placements, size_segments and two more prefix sums give every
 // surviving link its slot in the next arrays, again grouped by receiver; scatter_links writes
@@ -28,25 +29,26 @@ inline int node_splittable(int node, __global const int *first_child, __global c
   return first_child[node] >= 0 || hr_may_split(levels[node], areas[node], max_depth, min_area);
 }
 
-// The oracle on every undecided (fresh) link; decided links are kept. Leaves to split get
-// split_wanted 1 (every writer stores the same value, so the races are benign). The host knows
-// only a bound on the links (its last count plus what the last round could add); the count is
-// link_begin[node_count], the total of the prefix sum that placed them; the links past it are
-// kept.
+// The oracle on every undecided link (all of them with all_fresh, the first round of an
+// iteration; else the fresh ones); decided links are kept. Leaves to split get split_wanted 1,
+// and the first link to flag a leaf counts it in counters[1]; each refined link takes a slot from
+// counters[0]. The host knows only a bound on the links (its last count plus what the last round
+// could add); the count is link_begin[node_count], the total of the prefix sum that placed them;
+// the links past it are kept.
 __kernel void decide_links(int link_bound, int node_count, __global const int *link_begin,
                            __global const int *receivers,
                            __global const int *senders, __global const float *form_factors,
-                           __global const float *visibilities, __global const uchar *fresh,
-                           __global const float4 *radiosity, __global const float4 *emission,
-                           __global const float *areas, __global const int *levels,
-                           __global const int *first_child, float eps, float shadow_eps,
-                           float min_area, int max_depth, __global uchar *decisions,
-                           __global uint *refined_slots, __global uint *refine_count,
-                           __global uint *split_wanted) {
+                           __global const float *visibilities, int all_fresh,
+                           __global const uchar *fresh, __global const float4 *radiosity,
+                           __global const float4 *emission, __global const float *areas,
+                           __global const int *levels, __global const int *first_child, float eps,
+                           float shadow_eps, float min_area, int max_depth,
+                           __global uchar *decisions, __global uint *refined_slots,
+                           __global uint *counters, __global uint *split_wanted) {
   int k = get_global_id(0);
   if (k >= link_bound) return;
   int decision = HR_KEEP;
-  if (k < link_begin[node_count] && fresh[k]) {
+  if (k < link_begin[node_count] && (all_fresh || fresh[k])) {
     int r = receivers[k];
     int s = senders[k];
     decision = hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0f,
@@ -54,11 +56,13 @@ __kernel void decide_links(int link_bound, int node_count, __global const int *l
                          node_splittable(r, first_child, levels, areas, max_depth, min_area),
                          node_splittable(s, first_child, levels, areas, max_depth, min_area), eps,
                          shadow_eps);
-    if (decision == HR_SPLIT_RECEIVER && first_child[r] < 0) split_wanted[r] = 1;
-    if (decision == HR_SPLIT_SENDER && first_child[s] < 0) split_wanted[s] = 1;
+    int leaf = -1;
+    if (decision == HR_SPLIT_RECEIVER && first_child[r] < 0) leaf = r;
+    if (decision == HR_SPLIT_SENDER && first_child[s] < 0) leaf = s;
+    if (leaf >= 0 && atomic_xchg(&split_wanted[leaf], 1u) == 0u) atomic_inc(&counters[1]);
   }
   decisions[k] = (uchar)decision;
-  if (decision != HR_KEEP) refined_slots[k] = atomic_inc(refine_count);
+  if (decision != HR_KEEP) refined_slots[k] = atomic_inc(&counters[0]);
 }
 
 // The four children of each leaf with split_wanted, at node_count + 4 * split_slots[n] (the
@@ -279,18 +283,17 @@ __kernel void place_root_segments(int root_count, __global const uint *slots,
   if (r < root_count) link_count[r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
 }
 
-// The counts a round's host side reads, in one buffer: links refined (and the counter reset
-// for the next round), leaves to split, links there are, and the nodes of each of
+// The counts a round's host side reads, in one buffer: links refined and leaves to split
+// (decide_links' counters, reset for the next round), links there are, and the nodes of each of
 // `level_count` levels.
-__kernel void collect_counts(int node_count, int level_count, __global uint *refine_count,
-                             __global const uint *split_slots, __global const int *link_begin,
-                             __global const uint *level_sizes, __global uint *counts) {
+__kernel void collect_counts(int node_count, int level_count, __global uint *counters,
+                             __global const int *link_begin, __global const uint *level_sizes,
+                             __global uint *counts) {
   int i = get_global_id(0);
-  if (i == 0) {
-    counts[0] = *refine_count;
-    *refine_count = 0;
+  if (i < 2) {
+    counts[i] = counters[i];
+    counters[i] = 0;
   }
-  if (i == 1) counts[1] = split_slots[node_count];
   if (i == 2) counts[2] = (uint)link_begin[node_count];
   if (i < level_count) counts[3 + i] = level_sizes[i];
 }

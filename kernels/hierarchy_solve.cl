@@ -86,9 +86,23 @@ __kernel void pull_leaves(int node_count, __global const int *parents,
   radiosity[n] = b;
 }
 
-// Pull of the interior nodes, one level per launch from the deepest up (after pull_leaves): B
-// becomes the area-weighted mean of the children's.
-__kernel void pull_level(int first, int count, __global const int *level_nodes,
+// The area-weighted mean of the children's B.
+inline float4 children_mean(int first, __global const float *areas,
+                            __global const float4 *radiosity) {
+  float4 power = (float4)(0.0f);
+  float area = 0.0f;
+  for (int c = first; c < first + HR_CHILD_COUNT; ++c) {
+    power += areas[c] * radiosity[c];
+    area += areas[c];
+  }
+  return power / area;
+}
+
+// Pull of the interior nodes after pull_leaves, from the deepest level up: B becomes the
+// area-weighted mean of the children's. With two_levels, the interior children first (from
+// theirs, one level deeper), so a launch covers two levels; each child has one parent, so no
+// two work-items write the same node.
+__kernel void pull_level(int first, int count, int two_levels, __global const int *level_nodes,
                          __global const int *first_child, __global const float *areas,
                          __global float4 *radiosity) {
   int i = get_global_id(0);
@@ -96,11 +110,10 @@ __kernel void pull_level(int first, int count, __global const int *level_nodes,
   int n = level_nodes[first + i];
   int child = first_child[n];
   if (child < 0) return;
-  float4 power = (float4)(0.0f);
-  float area = 0.0f;
-  for (int c = child; c < child + HR_CHILD_COUNT; ++c) {
-    power += areas[c] * radiosity[c];
-    area += areas[c];
+  if (two_levels) {
+    for (int c = child; c < child + HR_CHILD_COUNT; ++c) {
+      if (first_child[c] >= 0) radiosity[c] = children_mean(first_child[c], areas, radiosity);
+    }
   }
-  radiosity[n] = power / area;
+  radiosity[n] = children_mean(child, areas, radiosity);
 }

@@ -311,7 +311,8 @@ TEST_F(HierarchicalKernel, PrefixSumsMatchExclusiveScan) {
 // values. Links whose power lies within 1e-4 of their threshold are drawn again: the kernel's
 // float power differs from the double one by a few 1e-7 relative, and must not tie. The launch
 // covers a bound beyond the link count (link_begin[node_count]); the links past it are stale
-// and must come out kept, with refined 0, naming no leaf.
+// and must come out kept, with refined 0, naming no leaf. Once deciding the fresh links, once
+// all of them (the first round of an iteration); the leaves to split are counted once each.
 TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   constexpr int kNodes = 400, kLinks = 6000, kCounted = 5500, kMaxDepth = 6;
   constexpr float kEps = 3e-3f, kShadowEps = 5e-4f, kMinArea = 0.01f;
@@ -352,37 +353,6 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
     } while (std::abs(power - threshold) <= 1e-4 * threshold);
   }
 
-  std::vector<cl_uchar> expected_decisions(kLinks);
-  std::vector<cl_uint> expected_split(kNodes, 0);
-  int counts[3] = {}, shadow_refined = 0, unfresh_would_refine = 0;
-  for (int k = 0; k < kLinks; ++k) {
-    const int r = receivers[k], s = senders[k];
-    const int d =
-        hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0,
-                  double(form_factors[k]), double(visibilities[k]), double(areas[r]),
-                  double(areas[s]), splittable(r), splittable(s), double(kEps), double(kShadowEps));
-    if (k >= kCounted) {
-      expected_decisions[k] = HR_KEEP;
-      continue;
-    }
-    if (!fresh[k]) {
-      unfresh_would_refine += d != HR_KEEP;
-      expected_decisions[k] = HR_KEEP;
-      ++counts[HR_KEEP];
-      continue;
-    }
-    expected_decisions[k] = static_cast<cl_uchar>(d);
-    ++counts[d];
-    const double power = channel_sum(radiosity[s]) * form_factors[k] * double(areas[r]);
-    shadow_refined += d != HR_KEEP && power <= kEps;
-    if (d == HR_SPLIT_RECEIVER && first_child[r] < 0) expected_split[r] = 1;
-    if (d == HR_SPLIT_SENDER && first_child[s] < 0) expected_split[s] = 1;
-  }
-  // Every branch of the oracle is taken.
-  for (int d = 0; d < 3; ++d) EXPECT_GT(counts[d], kLinks / 20) << "decision " << d;
-  EXPECT_GT(shadow_refined, 20) << "partly occluded links refined below eps";
-  EXPECT_GT(unfresh_would_refine, 20) << "decided links the oracle would refine";
-
   ClRuntime& runtime = shared_runtime();
   cl::Kernel decide = make_kernel(build_program(runtime, "hierarchy_refine.cl"), "decide_links");
   const cl::Buffer receivers_buffer = upload(runtime, receivers);
@@ -395,49 +365,91 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   const cl::Buffer areas_buffer = upload(runtime, areas);
   const cl::Buffer levels_buffer = upload(runtime, levels);
   const cl::Buffer first_child_buffer = upload(runtime, first_child);
-  const cl::Buffer decisions = poisoned(runtime, kLinks, kBytePoison);
-  const cl::Buffer refined_slots = poisoned(runtime, kLinks, kUintPoison);
-  const cl::Buffer refine_count = upload(runtime, std::vector<cl_uint>{0});
-  // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
-  const cl::Buffer split_wanted = poisoned(runtime, kNodes, cl_uint(0));
   std::vector<cl_int> link_begin(kNodes + 1, kIntPoison);
   link_begin[kNodes] = kCounted;
   const cl::Buffer link_begin_buffer = upload(runtime, link_begin);
-  launch(decide, kLinks, cl_int(kLinks), cl_int(kNodes), link_begin_buffer, receivers_buffer,
-         senders_buffer, form_factors_buffer, visibilities_buffer, fresh_buffer, radiosity_buffer,
-         emission_buffer, areas_buffer, levels_buffer, first_child_buffer, kEps, kShadowEps,
-         kMinArea, cl_int(kMaxDepth), decisions, refined_slots, refine_count, split_wanted);
-  const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
-  const std::vector<cl_uint> device_slots = download<cl_uint>(runtime, refined_slots, kLinks);
-  const cl_uint device_count = download<cl_uint>(runtime, refine_count, 1)[0];
-  const std::vector<cl_uint> device_split = download<cl_uint>(runtime, split_wanted, kNodes);
 
-  // Refined links get the slots 0 .. count - 1, one each, in any order; kept links none.
-  int wrong = 0;
-  std::vector<int> slot_users(kLinks, 0);
-  cl_uint refined_links = 0;
-  for (int k = 0; k < kLinks && wrong < 10; ++k) {
-    const bool refined = expected_decisions[k] != HR_KEEP;
-    refined_links += refined;
-    const bool slot_ok =
-        refined ? device_slots[k] < cl_uint(kLinks) : device_slots[k] == kUintPoison;
-    if (refined && slot_ok) ++slot_users[device_slots[k]];
-    if (device_decisions[k] != expected_decisions[k] || !slot_ok) {
-      ++wrong;
-      ADD_FAILURE() << "link " << k << " (" << receivers[k] << " <- " << senders[k] << ", fresh "
-                    << int(fresh[k]) << "): decision " << int(device_decisions[k]) << " slot "
-                    << device_slots[k] << ", expected " << int(expected_decisions[k]);
+  for (const int all_fresh : {0, 1}) {
+    SCOPED_TRACE(all_fresh ? "all links undecided" : "the fresh links undecided");
+    std::vector<cl_uchar> expected_decisions(kLinks);
+    std::vector<cl_uint> expected_split(kNodes, 0);
+    int counts[3] = {}, shadow_refined = 0, unfresh_would_refine = 0;
+    for (int k = 0; k < kLinks; ++k) {
+      const int r = receivers[k], s = senders[k];
+      const int d = hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0,
+                              double(form_factors[k]), double(visibilities[k]), double(areas[r]),
+                              double(areas[s]), splittable(r), splittable(s), double(kEps),
+                              double(kShadowEps));
+      if (k >= kCounted) {
+        expected_decisions[k] = HR_KEEP;
+        continue;
+      }
+      if (!all_fresh && !fresh[k]) {
+        unfresh_would_refine += d != HR_KEEP;
+        expected_decisions[k] = HR_KEEP;
+        ++counts[HR_KEEP];
+        continue;
+      }
+      expected_decisions[k] = static_cast<cl_uchar>(d);
+      ++counts[d];
+      const double power = channel_sum(radiosity[s]) * form_factors[k] * double(areas[r]);
+      shadow_refined += d != HR_KEEP && power <= kEps;
+      if (d == HR_SPLIT_RECEIVER && first_child[r] < 0) expected_split[r] = 1;
+      if (d == HR_SPLIT_SENDER && first_child[s] < 0) expected_split[s] = 1;
     }
+    // Every branch of the oracle is taken.
+    for (int d = 0; d < 3; ++d) EXPECT_GT(counts[d], kLinks / 20) << "decision " << d;
+    EXPECT_GT(shadow_refined, 20) << "partly occluded links refined below eps";
+    if (!all_fresh) {
+      EXPECT_GT(unfresh_would_refine, 20) << "decided links the oracle would refine";
+    }
+
+    const cl::Buffer decisions = poisoned(runtime, kLinks, kBytePoison);
+    const cl::Buffer refined_slots = poisoned(runtime, kLinks, kUintPoison);
+    const cl::Buffer counters = upload(runtime, std::vector<cl_uint>{0, 0});
+    // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
+    const cl::Buffer split_wanted = poisoned(runtime, kNodes, cl_uint(0));
+    launch(decide, kLinks, cl_int(kLinks), cl_int(kNodes), link_begin_buffer, receivers_buffer,
+           senders_buffer, form_factors_buffer, visibilities_buffer, cl_int(all_fresh),
+           fresh_buffer, radiosity_buffer, emission_buffer, areas_buffer, levels_buffer,
+           first_child_buffer, kEps, kShadowEps, kMinArea, cl_int(kMaxDepth), decisions,
+           refined_slots, counters, split_wanted);
+    const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
+    const std::vector<cl_uint> device_slots = download<cl_uint>(runtime, refined_slots, kLinks);
+    const std::vector<cl_uint> device_counters = download<cl_uint>(runtime, counters, 2);
+    const std::vector<cl_uint> device_split = download<cl_uint>(runtime, split_wanted, kNodes);
+
+    // Refined links get the slots 0 .. count - 1, one each, in any order; kept links none.
+    int wrong = 0;
+    std::vector<int> slot_users(kLinks, 0);
+    cl_uint refined_links = 0;
+    for (int k = 0; k < kLinks && wrong < 10; ++k) {
+      const bool refined = expected_decisions[k] != HR_KEEP;
+      refined_links += refined;
+      const bool slot_ok =
+          refined ? device_slots[k] < cl_uint(kLinks) : device_slots[k] == kUintPoison;
+      if (refined && slot_ok) ++slot_users[device_slots[k]];
+      if (device_decisions[k] != expected_decisions[k] || !slot_ok) {
+        ++wrong;
+        ADD_FAILURE() << "link " << k << " (" << receivers[k] << " <- " << senders[k]
+                      << ", fresh " << int(fresh[k]) << "): decision "
+                      << int(device_decisions[k]) << " slot " << device_slots[k]
+                      << ", expected " << int(expected_decisions[k]);
+      }
+    }
+    EXPECT_EQ(device_counters[0], refined_links);
+    for (cl_uint slot = 0; slot < refined_links; ++slot) {
+      ASSERT_EQ(slot_users[slot], 1) << "candidate slot " << slot;
+    }
+    const long split_wrong = first_difference(device_split, expected_split);
+    EXPECT_EQ(split_wrong, -1) << "split_wanted of node " << split_wrong << ": "
+                               << device_split[split_wrong] << ", expected "
+                               << expected_split[split_wrong];
+    // Each flagged leaf counted once, however many links flag it.
+    const cl_uint leaves = std::accumulate(expected_split.begin(), expected_split.end(), 0u);
+    EXPECT_EQ(device_counters[1], leaves);
+    EXPECT_GT(leaves, 20u);
   }
-  EXPECT_EQ(device_count, refined_links);
-  for (cl_uint slot = 0; slot < refined_links; ++slot) {
-    ASSERT_EQ(slot_users[slot], 1) << "candidate slot " << slot;
-  }
-  const long split_wrong = first_difference(device_split, expected_split);
-  EXPECT_EQ(split_wrong, -1) << "split_wanted of node " << split_wrong << ": "
-                             << device_split[split_wrong] << ", expected "
-                             << expected_split[split_wrong];
-  EXPECT_GT(std::accumulate(expected_split.begin(), expected_split.end(), 0u), 20u);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1255,8 +1267,8 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
 
 // A random hierarchy of 7 levels with random Bg and old B, emitters among its surfaces: the
 // level lists made from its level sizes (which split_nodes keeps) hold each level's nodes, and
-// pull_leaves (the push folded in) then pull_level over the interior levels give B and the
-// change of push_pull() on the CPU (on the same float values). Leaf B is E plus at most 7 Bg, interior B area-weighted means through at most 6 levels,
+// pull_leaves (the push folded in) then pull_level over the interior levels (one and two per
+// launch) give B and the change of push_pull() on the CPU (on the same float values). Leaf B is E plus at most 7 Bg, interior B area-weighted means through at most 6 levels,
 // all of positive terms: 1e-5 relative (some 30 float roundings). The change per leaf A sum |B_new
 // - B_old| may cancel, so its tolerance is 1e-5 of A sum (B_new + B_old).
 TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
@@ -1320,10 +1332,16 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
 
   launch(pull_leaves, nodes, cl_int(nodes), buffers.parents, buffers.first_child, buffers.areas,
          buffers.emission, buffers.gathered, buffers.radiosity, change);
-  for (int l = depth - 1; l >= 0; --l) {
-    launch(pull_level, sizes[l], cl_int(starts[l]), cl_int(sizes[l]), level_nodes,
-           buffers.first_child, buffers.areas, buffers.radiosity);
-  }
+  // The deepest interior level alone, then two levels per launch, the last one alone if left.
+  const auto pull = [&](int level, bool two_levels) {
+    launch(pull_level, sizes[level], cl_int(starts[level]), cl_int(sizes[level]),
+           cl_int(two_levels), level_nodes, buffers.first_child, buffers.areas,
+           buffers.radiosity);
+  };
+  pull(depth - 1, false);
+  int interior = depth - 1;
+  for (; interior >= 2; interior -= 2) pull(interior - 2, true);
+  if (interior == 1) pull(0, false);
   const std::vector<cl_float4> radiosity = download<cl_float4>(runtime, buffers.radiosity, nodes);
   const std::vector<cl_float> changes = download<cl_float>(runtime, change, nodes);
   double device_change = 0.0, change_tolerance = 0.0;

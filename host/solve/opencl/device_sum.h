@@ -2,6 +2,7 @@
 #pragma once
 
 #include "cl/runtime.h"
+#include "solve/opencl/kernel_setup.h"
 
 namespace radiosity {
 
@@ -17,7 +18,7 @@ class DeviceSum {
   void reserve(size_t count);
 
   ClRuntime& runtime_;
-  cl::Kernel kernel_;
+  CachedKernel kernel_;
   size_t capacity_ = 0;
   cl::Buffer scratch_[2];
 };

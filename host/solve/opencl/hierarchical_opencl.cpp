@@ -94,7 +94,7 @@ class HierarchySolver {
         sum_(runtime, capacity.nodes),
         h_(runtime),
         counts_(runtime.allocate((3 + kMaxLevels) * sizeof(cl_uint), "counts")),
-        refine_count_(runtime.allocate(sizeof(cl_uint), "refined links")) {
+        round_counters_(runtime.allocate(2 * sizeof(cl_uint), "refine round counters")) {
     const std::string options = group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels);
     const cl::Program refine =
         runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
@@ -105,14 +105,14 @@ class HierarchySolver {
     for (const char* name : {"decide_links", "split_nodes", "make_candidates", "count_placements",
                              "scatter_links", "size_segments", "make_root_pairs", "flag_surviving",
                              "compact_root_links", "place_root_segments", "collect_counts"}) {
-      kernels_[name] = make_kernel(refine, name);
+      kernels_[name] = CachedKernel(make_kernel(refine, name));
     }
     for (const char* name : {"candidate_form_factors", "candidate_visibility"}) {
-      kernels_[name] = make_kernel(links, name);
+      kernels_[name] = CachedKernel(make_kernel(links, name));
     }
     for (const char* name :
          {"gather_links", "start_levels", "bucket_levels", "pull_leaves", "pull_level"}) {
-      kernels_[name] = make_kernel(solve, name);
+      kernels_[name] = CachedKernel(make_kernel(solve, name));
     }
     level_sizes_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level sizes");
     level_starts_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level starts");
@@ -136,7 +136,7 @@ class HierarchySolver {
     grow(h_.reserve_links(runtime, std::max<size_t>(capacity.links, 1)));
     h_.upload_roots(runtime, roots_);
     fill(h_.split_wanted.buffer(), cl_uint(0), roots_.size());
-    fill(refine_count_, cl_uint(0), 1);
+    fill(round_counters_, cl_uint(0), 2);
     transferred_ += h_.bytes_uploaded + bvh_.bytes_uploaded;
   }
 
@@ -234,9 +234,9 @@ class HierarchySolver {
   // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
   template <typename... Args>
   void launch(const char* name, size_t count, const Args&... args) {
-    cl::Kernel& kernel = kernels_.at(name);
+    CachedKernel& kernel = kernels_.at(name);
     set_args(kernel, 0, args...);
-    runtime_.launch(kernel, name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
+    runtime_.launch(kernel.kernel(), name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
   }
 
   void grow(bool moved) { growths_ += moved; }
@@ -261,27 +261,27 @@ class HierarchySolver {
   // F for candidates [0, count) and V: without rays where nothing can block the pair, then
   // by rays for the others.
   void evaluate_candidates(size_t count) {
-    cl::Kernel& ff = kernels_.at("candidate_form_factors");
+    CachedKernel& ff = kernels_.at("candidate_form_factors");
     int next = set_args(ff, 0, cl_int(count), h_.candidate_receivers.buffer(),
                         h_.candidate_senders.buffer(),
                         cl_int(static_cast<int>(settings_.form_factor.kind)),
                         cl_int(settings_.form_factor.receiver_samples), cl_int(rays_));
     next = bvh_.bind(ff, bind_nodes(ff, next));
     set_args(ff, next, h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer());
-    runtime_.launch(ff, "candidate_form_factors", cl::NDRange(groups_for(count)),
+    runtime_.launch(ff.kernel(), "candidate_form_factors", cl::NDRange(groups_for(count)),
                     cl::NDRange(kGroupSize));
     if (rays_ == 0) return;
-    cl::Kernel& v = kernels_.at("candidate_visibility");
+    CachedKernel& v = kernels_.at("candidate_visibility");
     next = set_args(v, 0, cl_int(count), h_.candidate_receivers.buffer(),
                     h_.candidate_senders.buffer(), cl_int(rays_));
     next = bvh_.bind(v, bind_nodes(v, next));
     set_args(v, next, h_.candidate_visibilities.buffer());
-    runtime_.launch(v, "candidate_visibility", cl::NDRange(ray_groups_for(count)),
+    runtime_.launch(v.kernel(), "candidate_visibility", cl::NDRange(ray_groups_for(count)),
                     cl::NDRange(kGroupSize));
   }
 
   // The node arrays as MESH_ARGS.
-  int bind_nodes(cl::Kernel& kernel, int first) {
+  int bind_nodes(CachedKernel& kernel, int first) {
     return set_args(kernel, first, h_.corners.buffer(), h_.corner_counts.buffer(),
                     h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(),
                     h_.surfaces.buffer());
@@ -318,18 +318,16 @@ class HierarchySolver {
   // only the ones the round before made. One read per round: the links refined, the leaves to
   // split, the exact link count (until then the host holds a bound) and the level sizes.
   void refine(IterationStats& stats) {
-    fill(h_.links.fresh.buffer(), cl_uchar(1), h_.link_count);
     long long kept_before = static_cast<long long>(h_.link_count);
-    while (h_.link_count > 0) {
+    for (int all_fresh = 1; h_.link_count > 0; all_fresh = 0) {
       const size_t n = h_.node_count, bound = h_.link_count;
       launch("decide_links", bound, cl_int(bound), cl_int(n), h_.link_begin.buffer(),
              h_.links.receivers.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
-             h_.links.visibilities.buffer(), h_.links.fresh.buffer(), h_.radiosity.buffer(),
-             h_.emission.buffer(), h_.areas.buffer(), h_.levels.buffer(), h_.first_child.buffer(),
-             limits_.eps, limits_.shadow_eps, limits_.min_area, cl_int(limits_.max_depth),
-             h_.decisions.buffer(), h_.refined_slots.buffer(), refine_count_,
-             h_.split_wanted.buffer());
-      scan_(h_.split_wanted, h_.split_slots, n);
+             h_.links.visibilities.buffer(), cl_int(all_fresh), h_.links.fresh.buffer(),
+             h_.radiosity.buffer(), h_.emission.buffer(), h_.areas.buffer(), h_.levels.buffer(),
+             h_.first_child.buffer(), limits_.eps, limits_.shadow_eps, limits_.min_area,
+             cl_int(limits_.max_depth), h_.decisions.buffer(), h_.refined_slots.buffer(),
+             round_counters_, h_.split_wanted.buffer());
       const RoundCounts counts = read_round_counts();
       const size_t l = counts.links, refined = counts.refined, splits = counts.splits;
       h_.link_count = l;
@@ -337,6 +335,7 @@ class HierarchySolver {
       if (refined == 0) break;
       ++stats.refine_rounds;
 
+      scan_(h_.split_wanted, h_.split_slots, n);
       const size_t nodes = n + HR_CHILD_COUNT * splits;
       grow(h_.reserve_nodes(runtime_, nodes));
       launch("split_nodes", n, cl_int(n), h_.split_wanted.buffer(), h_.split_slots.buffer(),
@@ -395,7 +394,7 @@ class HierarchySolver {
   // The one read of a round; keeps the level sizes for push/pull.
   RoundCounts read_round_counts() {
     launch("collect_counts", 3 + kMaxLevels, cl_int(h_.node_count), cl_int(kMaxLevels),
-           refine_count_, h_.split_slots.buffer(), h_.link_begin.buffer(), level_sizes_, counts_);
+           round_counters_, h_.link_begin.buffer(), level_sizes_, counts_);
     std::array<cl_uint, 3 + kMaxLevels> values{};
     const auto wait_start = Clock::now();
     CL_CHECK(runtime_.queue().enqueueReadBuffer(counts_, CL_TRUE, 0, sizeof values, values.data()));
@@ -408,9 +407,9 @@ class HierarchySolver {
   // Per-level node lists for push/pull, from the level sizes the last round read.
   void list_levels() {
     const size_t n = h_.node_count;
-    cl::Kernel& start = kernels_.at("start_levels");
+    CachedKernel& start = kernels_.at("start_levels");
     set_args(start, 0, level_sizes_, level_starts_);
-    runtime_.launch(start, "start_levels", cl::NDRange(1));
+    runtime_.launch(start.kernel(), "start_levels", cl::NDRange(1));
     launch("bucket_levels", n, cl_int(n), h_.levels.buffer(), level_starts_,
            h_.level_nodes.buffer());
     level_first_.clear();
@@ -424,17 +423,20 @@ class HierarchySolver {
     }
   }
 
-  // Push Bg down and pull B up: the leaves in one launch, then the interior nodes level by
-  // level from the deepest; returns the change of B over the leaves (one number read back).
+  // Push Bg down and pull B up: the leaves in one launch, then the interior nodes two levels
+  // per launch from the deepest; returns the change of B over the leaves (one number read back).
   double push_pull() {
     launch("pull_leaves", h_.node_count, cl_int(h_.node_count), h_.parents.buffer(),
            h_.first_child.buffer(), h_.areas.buffer(), h_.emission.buffer(), h_.gathered.buffer(),
            h_.radiosity.buffer(), h_.change.buffer());
-    // The deepest level holds only leaves.
-    for (size_t l = level_size_.size() - 1; l-- > 0;) {
+    // The deepest level holds only leaves; the interior levels go two per launch.
+    for (size_t interior = level_size_.size() - 1; interior > 0;) {
+      const bool two = interior >= 2;
+      const size_t l = interior - (two ? 2 : 1);
       launch("pull_level", level_size_[l], cl_int(level_first_[l]), cl_int(level_size_[l]),
-             h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
+             cl_int(two), h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
              h_.radiosity.buffer());
+      interior = l;
     }
     transferred_ += sizeof(cl_float);
     const auto wait_start = Clock::now();
@@ -511,8 +513,8 @@ class HierarchySolver {
   DeviceScan scan_, scan8_;
   DeviceSum sum_;
   DeviceHierarchy h_;
-  cl::Buffer counts_, refine_count_, level_sizes_, level_starts_;
-  std::map<std::string, cl::Kernel> kernels_;
+  cl::Buffer counts_, round_counters_, level_sizes_, level_starts_;
+  std::map<std::string, CachedKernel> kernels_;
   Thresholds limits_;
   double emitted_power_ = 0.0, total_area_ = 0.0, waiting_s_ = 0.0;
   long long splits_ = 0;
