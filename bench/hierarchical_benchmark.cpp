@@ -180,7 +180,8 @@ Agreement compare(const HierarchicalResult& cpu, const HierarchicalResult& devic
 // floor under a solve that is a long chain of small steps. Launches of a 256-work-item copy,
 // with profiling events and without, then reads, and what setting one buffer argument costs.
 struct LaunchCost {
-  double with_events_s = 0.0, without_events_s = 0.0, read_s = 0.0, set_arg_s = 0.0;
+  double with_events_s = 0.0, without_events_s = 0.0, read_s = 0.0, pinned_read_s = 0.0,
+         set_arg_s = 0.0;
 };
 
 LaunchCost launch_cost(ClRuntime& runtime) {
@@ -212,14 +213,27 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   per_launch(true);  // warm-up
   cost.with_events_s = per_launch(true);
   cost.without_events_s = per_launch(false);
+  // Reads into ordinary host memory, and into memory the driver allocated (and may pin).
+  const auto launch_and_read = [&](float* value) {
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < kReads; ++i) {
+      runtime.launch(kernel, "launch probe", cl::NDRange(256), cl::NDRange(256));
+      CL_CHECK(runtime.queue().enqueueReadBuffer(to, CL_TRUE, 0, sizeof *value, value));
+    }
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
+           kReads;
+  };
   float value = 0.0f;
-  const auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < kReads; ++i) {
-    runtime.launch(kernel, "launch probe", cl::NDRange(256), cl::NDRange(256));
-    CL_CHECK(runtime.queue().enqueueReadBuffer(to, CL_TRUE, 0, sizeof value, &value));
-  }
-  cost.read_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kReads;
+  cost.read_s = launch_and_read(&value);
+  cl::Buffer host = runtime.allocate(sizeof(float), "launch probe",
+                                     CL_MEM_ALLOC_HOST_PTR | CL_MEM_READ_WRITE);
+  cl_int map_status = CL_SUCCESS;
+  auto* pinned = static_cast<float*>(runtime.queue().enqueueMapBuffer(
+      host, CL_TRUE, CL_MAP_READ | CL_MAP_WRITE, 0, sizeof(float), nullptr, nullptr, &map_status));
+  CL_CHECK(map_status);
+  cost.pinned_read_s = launch_and_read(pinned);
+  CL_CHECK(runtime.queue().enqueueUnmapMemObject(host, pinned));
+  CL_CHECK(runtime.queue().finish());
   constexpr int kSets = 20000;
   const auto set_start = std::chrono::steady_clock::now();
   for (int i = 0; i < kSets; ++i) CL_CHECK(kernel.setArg(1, i % 2 ? from : to));
@@ -271,10 +285,11 @@ int run(int argc, char** argv) {
   const LaunchCost cost = launch_cost(runtime);
   std::printf(
       "OpenCL device: %s\nCPU: %s\nscene: %s, %d visibility rays\nsmall launch: %.1f us with "
-      "events, %.1f us without; launch + blocking read: %.1f us; setting a buffer argument: "
-      "%.2f us\n\n",
+      "events, %.1f us without; launch + blocking read: %.1f us (%.1f us into driver memory); "
+      "setting a buffer argument: %.2f us\n\n",
       d.description().c_str(), cpu.c_str(), scene_path.c_str(), rays, cost.with_events_s * 1e6,
-      cost.without_events_s * 1e6, cost.read_s * 1e6, cost.set_arg_s * 1e6);
+      cost.without_events_s * 1e6, cost.read_s * 1e6, cost.pinned_read_s * 1e6,
+      cost.set_arg_s * 1e6);
   std::printf(
       "| case | eps | leaves | links (CPU) | iterations | CPU s | device wall s | without events s "
       "| device s | CPU/device | refine | form factors | visibility | gather | push/pull | "
@@ -379,6 +394,7 @@ int run(int argc, char** argv) {
                          {"launch_s_with_events", cost.with_events_s},
                          {"launch_s_without_events", cost.without_events_s},
                          {"launch_and_read_s", cost.read_s},
+                         {"launch_and_read_mapped_s", cost.pinned_read_s},
                          {"set_buffer_argument_s", cost.set_arg_s},
                          {"rows", rows}};
     std::ofstream(json_path) << result.dump(2) << "\n";

@@ -107,8 +107,8 @@ CommandLine::CommandLine()
                   "only) or hierarchical (HSA91 quadtrees and links)");
   app_.add_option("--backend", backend_,
                   "cpu (default: double precision, every core) or opencl (float, any OpenCL "
-                  "1.2 device; jacobi and progressive only, gauss-seidel and direct are CPU "
-                  "methods)");
+                  "1.2 device; jacobi, progressive and hierarchical; gauss-seidel and direct "
+                  "are CPU methods)");
   app_.add_option("--device", device_,
                   "OpenCL device: index from --list-devices or part of its name (default: "
                   "$RADIOSITY_DEVICE, else the first GPU, else the first device)");
