@@ -1,21 +1,39 @@
 // Gather and push/pull of hierarchical radiosity on the flattened hierarchy buffers (the CPU's
 // gather and push_pull in solve/cpu/hierarchical.cpp).
 
-// Bg of every node: rho times the sum of F V B_s over its segment of the links, in link order:
-// a segmented reduction, one work-item per receiver, the same bits on every run.
-__kernel void gather_links(int node_count, __global const int *link_begin,
-                           __global const int *link_count, __global const int *senders,
-                           __global const float *form_factors, __global const float *visibilities,
-                           __global const float4 *radiosity, __global const float4 *reflectance,
-                           __global float4 *gathered) {
-  int n = get_global_id(0);
-  if (n >= node_count) return;
+#ifndef GATHER_GROUP_SIZE
+#define GATHER_GROUP_SIZE 256
+#endif
+#ifndef GATHER_LANES
+#define GATHER_LANES 8
+#endif
+
+// Bg of every node: rho times the sum of F V B_s over its segment of the links, GATHER_LANES
+// work-items per node: lane j sums links j, j + GATHER_LANES, ... in order, then the lanes' sums
+// are added in a fixed tree. The same bits on every run, and a node with many links (a root
+// linked to every other) does not hold up the launch.
+__kernel __attribute__((reqd_work_group_size(GATHER_GROUP_SIZE, 1, 1))) void gather_links(
+    int node_count, __global const int *link_begin, __global const int *link_count,
+    __global const int *senders, __global const float *form_factors,
+    __global const float *visibilities, __global const float4 *radiosity,
+    __global const float4 *reflectance, __global float4 *gathered) {
+  __local float4 partial[GATHER_GROUP_SIZE];
+  int local_id = get_local_id(0);
+  int lane = local_id % GATHER_LANES;
+  int n = get_global_id(0) / GATHER_LANES;
   float4 sum = (float4)(0.0f);
-  int end = link_begin[n] + link_count[n];
-  for (int k = link_begin[n]; k < end; ++k) {
-    sum += (form_factors[k] * visibilities[k]) * radiosity[senders[k]];
+  if (n < node_count) {
+    int end = link_begin[n] + link_count[n];
+    for (int k = link_begin[n] + lane; k < end; k += GATHER_LANES) {
+      sum += (form_factors[k] * visibilities[k]) * radiosity[senders[k]];
+    }
   }
-  gathered[n] = reflectance[n] * sum;
+  partial[local_id] = sum;
+  for (int span = GATHER_LANES / 2; span > 0; span >>= 1) {
+    barrier(CLK_LOCAL_MEM_FENCE);
+    if (lane < span) partial[local_id] += partial[local_id + span];
+  }
+  if (lane == 0 && n < node_count) gathered[n] = reflectance[n] * partial[local_id];
 }
 
 // Per-level node lists: starts from the level sizes (which split_nodes keeps), then the nodes

@@ -1196,9 +1196,11 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
 // ---------------------------------------------------------------------------------------------
 // gather_links
 
-// Random segments (laid out in a random order of the nodes, some empty, up to 40 links), F, V,
-// B and rho, against gather() of the CPU solver on the same float values. Sums of up to 40
-// positive float terms: within 40 ulps, 1e-5 relative. A second run gives the same bits.
+// Random segments (laid out in a random order of the nodes, some empty, most up to 40 links, a
+// few up to 200: longer than the lanes of a node many times over), F, V, B and rho, against
+// gather() of the CPU solver on the same float values. Sums of positive float terms, each lane
+// adding at most 25 and the lanes' sums a tree of depth 3: within some 30 ulps, 1e-5 relative.
+// A second run gives the same bits.
 TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
   constexpr double kRelative = 1e-5;
   Random random(8008);
@@ -1220,7 +1222,9 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
   std::vector<cl_float> form_factors, visibilities;
   for (const size_t n : order) {
     link_begin[n] = static_cast<int>(senders.size());
-    link_count[n] = random.uniform() < 0.1 ? 0 : static_cast<int>(1 + random.below(40));
+    const double kind = random.uniform();
+    link_count[n] = kind < 0.1 ? 0
+                               : static_cast<int>(1 + random.below(kind < 0.97 ? 40 : 200));
     for (int j = 0; j < link_count[n]; ++j) {
       const int s = static_cast<int>(random.below(nodes));
       const float f = static_cast<float>(random.uniform(1e-4, 0.3));
@@ -1245,9 +1249,9 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
   std::vector<cl_float4> runs[2];
   for (std::vector<cl_float4>& run : runs) {
     const cl::Buffer gathered = poisoned(runtime, nodes, cl_float4(poison4()));
-    launch(kernel, nodes, cl_int(nodes), begin_buffer, count_buffer, senders_buffer,
-           form_factors_buffer, visibilities_buffer, radiosity_buffer, reflectance_buffer,
-           gathered);
+    launch(kernel, nodes * kGatherLanes, cl_int(nodes), begin_buffer, count_buffer,
+           senders_buffer, form_factors_buffer, visibilities_buffer, radiosity_buffer,
+           reflectance_buffer, gathered);
     run = download<cl_float4>(runtime, gathered, nodes);
   }
   for (size_t n = 0; n < nodes; ++n) {

@@ -159,7 +159,8 @@ class HierarchySolver {
     while (solution.iterations < max_iterations) {
       IterationStats iteration;
       refine(iteration);
-      launch("gather_links", h_.node_count, cl_int(h_.node_count), h_.link_begin.buffer(),
+      launch("gather_links", h_.node_count * kGatherLanes, cl_int(h_.node_count),
+             h_.link_begin.buffer(),
              h_.link_count_of.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
              h_.links.visibilities.buffer(), h_.radiosity.buffer(), h_.reflectance.buffer(),
              h_.gathered.buffer());

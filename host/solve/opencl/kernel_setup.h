@@ -16,12 +16,15 @@ namespace radiosity {
 constexpr int kGroupSize = 256;
 // Work-items that cast one candidate link's visibility rays together (kernels/hierarchy_links.cl).
 constexpr int kRayLanes = 16;
+// Work-items that sum one node's links together in the gather (kernels/hierarchy_solve.cl).
+constexpr int kGatherLanes = 8;
 
 inline std::string group_options() {
   const std::string g = std::to_string(kGroupSize);
   return "-cl-std=CL1.2 -DSWEEP_GROUP_SIZE=" + g + " -DREDUCE_GROUP_SIZE=" + g +
          " -DSELECT_GROUP_SIZE=" + g + " -DSCAN_GROUP_SIZE=" + g + " -DRAY_GROUP_SIZE=" + g +
-         " -DRAY_LANES=" + std::to_string(kRayLanes);
+         " -DRAY_LANES=" + std::to_string(kRayLanes) + " -DGATHER_GROUP_SIZE=" + g +
+         " -DGATHER_LANES=" + std::to_string(kGatherLanes);
 }
 
 inline cl::Kernel make_kernel(const cl::Program& program, const char* name) {
