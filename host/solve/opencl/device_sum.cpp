@@ -17,7 +17,8 @@ size_t group_count(size_t count) {
 
 }  // namespace
 
-DeviceSum::DeviceSum(ClRuntime& runtime, size_t count) : runtime_(runtime) {
+DeviceSum::DeviceSum(ClRuntime& runtime, size_t count)
+    : runtime_(runtime), result_(runtime, sizeof(float)) {
   const cl::Program program = runtime.build("reduce", program_source("reduce.cl"), group_options());
   kernel_ = CachedKernel(make_kernel(program, "reduce_sum"));
   reserve(count);
@@ -45,9 +46,7 @@ double DeviceSum::operator()(const cl::Buffer& values, size_t count) {
     target ^= 1;
     count = groups;
   } while (count > 1);
-  float sum = 0.0f;
-  CL_CHECK(runtime_.queue().enqueueReadBuffer(*input, CL_TRUE, 0, sizeof sum, &sum));
-  return sum;
+  return *result_.read<float>(*input, sizeof(float));
 }
 
 }  // namespace radiosity

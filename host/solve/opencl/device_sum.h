@@ -2,6 +2,7 @@
 #pragma once
 
 #include "cl/runtime.h"
+#include "solve/opencl/host_readback.h"
 #include "solve/opencl/kernel_setup.h"
 
 namespace radiosity {
@@ -19,6 +20,7 @@ class DeviceSum {
 
   ClRuntime& runtime_;
   CachedKernel kernel_;
+  HostReadback result_;
   size_t capacity_ = 0;
   cl::Buffer scratch_[2];
 };

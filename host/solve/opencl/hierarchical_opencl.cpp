@@ -19,6 +19,7 @@
 #include "solve/opencl/device_hierarchy.h"
 #include "solve/opencl/device_scan.h"
 #include "solve/opencl/device_sum.h"
+#include "solve/opencl/host_readback.h"
 #include "solve/opencl/kernel_setup.h"
 #include "solve/progress.h"
 
@@ -94,7 +95,8 @@ class HierarchySolver {
         sum_(runtime, capacity.nodes),
         h_(runtime),
         counts_(runtime.allocate((3 + kMaxLevels) * sizeof(cl_uint), "counts")),
-        round_counters_(runtime.allocate(2 * sizeof(cl_uint), "refine round counters")) {
+        round_counters_(runtime.allocate(2 * sizeof(cl_uint), "refine round counters")),
+        counts_read_(runtime, (3 + kMaxLevels) * sizeof(cl_uint)) {
     const std::string options = group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels);
     const cl::Program refine =
         runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
@@ -396,12 +398,12 @@ class HierarchySolver {
   RoundCounts read_round_counts() {
     launch("collect_counts", 3 + kMaxLevels, cl_int(h_.node_count), cl_int(kMaxLevels),
            round_counters_, h_.link_begin.buffer(), level_sizes_, counts_);
-    std::array<cl_uint, 3 + kMaxLevels> values{};
+    constexpr size_t kCounts = 3 + kMaxLevels;
     const auto wait_start = Clock::now();
-    CL_CHECK(runtime_.queue().enqueueReadBuffer(counts_, CL_TRUE, 0, sizeof values, values.data()));
+    const cl_uint* values = counts_read_.read<cl_uint>(counts_, kCounts * sizeof(cl_uint));
     waiting_s_ += seconds_since(wait_start);
-    transferred_ += sizeof values;
-    level_sizes_read_.assign(values.begin() + 3, values.end());
+    transferred_ += kCounts * sizeof(cl_uint);
+    level_sizes_read_.assign(values + 3, values + kCounts);
     return {values[0], values[1], values[2]};
   }
 
@@ -515,6 +517,7 @@ class HierarchySolver {
   DeviceSum sum_;
   DeviceHierarchy h_;
   cl::Buffer counts_, round_counters_, level_sizes_, level_starts_;
+  HostReadback counts_read_;
   std::map<std::string, CachedKernel> kernels_;
   Thresholds limits_;
   double emitted_power_ = 0.0, total_area_ = 0.0, waiting_s_ = 0.0;
