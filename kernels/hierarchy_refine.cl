@@ -5,13 +5,23 @@
 // Links are arrays grouped by receiver: node n's links are [link_begin[n], +link_count[n]).
 // A round: decide_links flags leaves and gives each refined link a candidate slot (an integer
 // atomic: the slots' order is free, since prefix sums decide later where the replacements
-// land); collect_counts gathers what the host reads; a prefix sum of the flags gives child
-// slots; split_nodes writes the children;
+// land), and the host reads the round's counts; a prefix sum of the flags gives child slots; split_nodes writes the children;
 // make_candidates the four links that replace each refined one (their form factors and rays in
 // hierarchy_links.cl); count_placements, size_segments and two more prefix sums give every
 // surviving link its slot in the next arrays, again grouped by receiver; scatter_links writes
 // them. The same decisions as the CPU (solve/cpu/hierarchical.cpp), from the same formulas
 // (solve/hierarchical_link.h, mesh/hierarchy_geometry.h).
+
+// The round's counts, one buffer the kernels keep current so that the host reads it as it is:
+// [0] links refined and [1] leaves to split (decide_links counts them; scatter_links resets
+// them), [2] the links there are (scatter_links, place_root_segments), then the node count of
+// each level from ROUND_LEVELS_AT (split_nodes adds the children).
+#define ROUND_REFINED 0
+#define ROUND_SPLITS 1
+#define ROUND_LINKS 2
+#ifndef ROUND_LEVELS_AT
+#define ROUND_LEVELS_AT 3
+#endif
 
 // Node arrays a round reads and split_nodes extends.
 #define NODE_ARGS                                                                           \
@@ -31,8 +41,8 @@ inline int node_splittable(int node, __global const int *first_child, __global c
 
 // The oracle on every undecided link (all of them with all_fresh, the first round of an
 // iteration; else the fresh ones); decided links are kept. Leaves to split get split_wanted 1,
-// and the first link to flag a leaf counts it in counters[1]; each refined link takes a slot from
-// counters[0]. The host knows only a bound on the links (its last count plus what the last round
+// and the first link to flag a leaf counts it; each refined link takes a slot from the count of
+// refined links (round_counts). The host knows only a bound on the links (its last count plus what the last round
 // could add); the count is link_begin[node_count], the total of the prefix sum that placed them;
 // the links past it are kept.
 __kernel void decide_links(int link_bound, int node_count, __global const int *link_begin,
@@ -44,7 +54,7 @@ __kernel void decide_links(int link_bound, int node_count, __global const int *l
                            __global const int *levels, __global const int *first_child, float eps,
                            float shadow_eps, float min_area, int max_depth,
                            __global uchar *decisions, __global uint *refined_slots,
-                           __global uint *counters, __global uint *split_wanted) {
+                           __global uint *round_counts, __global uint *split_wanted) {
   int k = get_global_id(0);
   if (k >= link_bound) return;
   int decision = HR_KEEP;
@@ -59,25 +69,27 @@ __kernel void decide_links(int link_bound, int node_count, __global const int *l
     int leaf = -1;
     if (decision == HR_SPLIT_RECEIVER && first_child[r] < 0) leaf = r;
     if (decision == HR_SPLIT_SENDER && first_child[s] < 0) leaf = s;
-    if (leaf >= 0 && atomic_xchg(&split_wanted[leaf], 1u) == 0u) atomic_inc(&counters[1]);
+    if (leaf >= 0 && atomic_xchg(&split_wanted[leaf], 1u) == 0u) {
+      atomic_inc(&round_counts[ROUND_SPLITS]);
+    }
   }
   decisions[k] = (uchar)decision;
-  if (decision != HR_KEEP) refined_slots[k] = atomic_inc(&counters[0]);
+  if (decision != HR_KEEP) refined_slots[k] = atomic_inc(&round_counts[ROUND_REFINED]);
 }
 
 // The four children of each leaf with split_wanted, at node_count + 4 * split_slots[n] (the
 // exclusive prefix sum of split_wanted), so they are numbered in parent order as on the CPU.
 // Each starts with its parent's radiosity and no links; the flags are left cleared for the
-// next round, and level_sizes counts the children.
+// next round, and the level sizes of round_counts count the children.
 __kernel void split_nodes(int node_count, __global uint *split_wanted,
                           __global const uint *split_slots, NODE_ARGS, __global int *link_begin,
-                          __global int *link_count, __global uint *level_sizes) {
+                          __global int *link_count, __global uint *round_counts) {
   int n = get_global_id(0);
   if (n >= node_count || !split_wanted[n]) return;
   split_wanted[n] = 0;
   int first = node_count + HR_CHILD_COUNT * (int)split_slots[n];
   first_child[n] = first;
-  atomic_add(&level_sizes[levels[n] + 1], (uint)HR_CHILD_COUNT);
+  atomic_add(&round_counts[ROUND_LEVELS_AT + levels[n] + 1], (uint)HR_CHILD_COUNT);
   int count = node_corner_counts[n];
   float3 corners[4];
   for (int k = 0; k < 4; ++k) corners[k] = node_corners[4 * n + k].xyz;
@@ -189,7 +201,8 @@ __kernel void size_segments(int node_count, __global const int *parents,
 
 // Writes the next link arrays, grouped by receiver in node order: a receiver's kept links and
 // its links to split senders' children in old order, then the links pushed down from its
-// parent in the parent's order. New links are fresh: the next round decides them.
+// parent in the parent's order. New links are fresh: the next round decides them. The first
+// work-item leaves the next link count in round_counts and resets the round's counters.
 __kernel void scatter_links(int link_count, __global const int *receivers,
                             __global const int *senders, __global const float *form_factors,
                             __global const float *visibilities, __global const uchar *decisions,
@@ -202,8 +215,14 @@ __kernel void scatter_links(int link_count, __global const int *receivers,
                             __global const int *link_begin, __global const int *link_count_of,
                             __global const int *next_begin, __global int *next_receivers,
                             __global int *next_senders, __global float *next_form_factors,
-                            __global float *next_visibilities, __global uchar *next_fresh) {
+                            __global float *next_visibilities, __global uchar *next_fresh,
+                            int next_node_count, __global uint *round_counts) {
   int k = get_global_id(0);
+  if (k == 0) {
+    round_counts[ROUND_REFINED] = 0;
+    round_counts[ROUND_SPLITS] = 0;
+    round_counts[ROUND_LINKS] = (uint)next_begin[next_node_count];
+  }
   if (k >= link_count) return;
   int decision = decisions[k];
   int r = receivers[k];
@@ -274,26 +293,14 @@ __kernel void compact_root_links(int count, __global const int *candidate_receiv
   next_fresh[slot] = 1;
 }
 
-// The roots' segments, and the link count after them (as the prefix sums of a round leave it).
+// The roots' segments, and the link count after them (as the prefix sums of a round leave it,
+// and in round_counts).
 __kernel void place_root_segments(int root_count, __global const uint *slots,
-                                  __global int *link_begin, __global int *link_count) {
+                                  __global int *link_begin, __global int *link_count,
+                                  __global uint *round_counts) {
   int r = get_global_id(0);
   if (r > root_count) return;
   link_begin[r] = (int)slots[r * root_count];
+  if (r == root_count) round_counts[ROUND_LINKS] = slots[root_count * root_count];
   if (r < root_count) link_count[r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
-}
-
-// The counts a round's host side reads, in one buffer: links refined and leaves to split
-// (decide_links' counters, reset for the next round), links there are, and the nodes of each of
-// `level_count` levels.
-__kernel void collect_counts(int node_count, int level_count, __global uint *counters,
-                             __global const int *link_begin, __global const uint *level_sizes,
-                             __global uint *counts) {
-  int i = get_global_id(0);
-  if (i < 2) {
-    counts[i] = counters[i];
-    counters[i] = 0;
-  }
-  if (i == 2) counts[2] = (uint)link_begin[node_count];
-  if (i < level_count) counts[3 + i] = level_sizes[i];
 }

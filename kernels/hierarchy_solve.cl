@@ -43,12 +43,17 @@ __kernel __attribute__((reqd_work_group_size(GATHER_GROUP_SIZE, 1, 1))) void gat
 #define LEVEL_COUNT 16
 #endif
 
-__kernel void start_levels(__global const uint *level_sizes, __global uint *level_cursors) {
+#ifndef ROUND_LEVELS_AT
+#define ROUND_LEVELS_AT 3
+#endif
+
+// The level sizes are those of the refine rounds' counts (hierarchy_refine.cl).
+__kernel void start_levels(__global const uint *round_counts, __global uint *level_cursors) {
   if (get_global_id(0) != 0) return;
   uint start = 0;
   for (int l = 0; l < LEVEL_COUNT; ++l) {
     level_cursors[l] = start;
-    start += level_sizes[l];
+    start += round_counts[ROUND_LEVELS_AT + l];
   }
 }
 

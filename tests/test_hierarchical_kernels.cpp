@@ -37,6 +37,8 @@ using namespace test_support;
 constexpr double kPi = 3.14159265358979323846;
 constexpr cl_uint kUintPoison = 0xDEADBEEFu;
 constexpr cl_uchar kBytePoison = 0xAB;
+// Where the level sizes start in a refine round's counts (ROUND_LEVELS_AT of the kernels).
+constexpr int kRoundLevelsAt = 3;
 
 // Sets the arguments in order and launches over `count` work-items in groups of kGroupSize, as
 // hierarchical_opencl.cpp does.
@@ -500,11 +502,13 @@ TEST_F(HierarchicalKernel, SplitNodesMatchesHierarchySplit) {
   const cl::Buffer slots_buffer = upload(runtime, split_slots);
   const cl::Buffer link_begin_buffer = upload(runtime, link_begin);
   const cl::Buffer link_count_buffer = upload(runtime, link_count);
-  // The nodes per level before the round; the kernel adds the children it makes.
+  // The round's counts: three the kernel leaves alone, then the nodes per level before the
+  // round, to which the kernel adds the children it makes.
   constexpr int kLevels = 8;
-  std::vector<cl_uint> level_sizes(kLevels, 0);
-  for (size_t n = 0; n < node_count; ++n) ++level_sizes[h.level[n]];
-  const cl::Buffer level_sizes_buffer = upload(runtime, level_sizes);
+  std::vector<cl_uint> round_counts(kRoundLevelsAt + kLevels, 0);
+  for (int i = 0; i < kRoundLevelsAt; ++i) round_counts[i] = 1000 + i;
+  for (size_t n = 0; n < node_count; ++n) ++round_counts[kRoundLevelsAt + h.level[n]];
+  const cl::Buffer round_counts_buffer = upload(runtime, round_counts);
   // split_wanted is read and cleared, with room for the children's flags after it.
   std::vector<cl_uint> wanted_and_room = split_wanted;
   wanted_and_room.resize(allocated, kUintPoison);
@@ -512,9 +516,13 @@ TEST_F(HierarchicalKernel, SplitNodesMatchesHierarchySplit) {
   launch(split, node_count, cl_int(node_count), wanted_buffer, slots_buffer, nodes.corners,
          nodes.corner_counts, nodes.normals, nodes.centroids, nodes.areas, nodes.surfaces,
          nodes.reflectance, nodes.emission, nodes.radiosity, nodes.gathered, nodes.parents,
-         nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer, level_sizes_buffer);
+         nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer,
+         round_counts_buffer);
   const std::vector<cl_uint> wanted_after = download<cl_uint>(runtime, wanted_buffer, allocated);
-  const std::vector<cl_uint> sizes_after = download<cl_uint>(runtime, level_sizes_buffer, kLevels);
+  const std::vector<cl_uint> counts_after =
+      download<cl_uint>(runtime, round_counts_buffer, kRoundLevelsAt + kLevels);
+  const std::vector<cl_uint> sizes_after(counts_after.begin() + kRoundLevelsAt, counts_after.end());
+  for (int i = 0; i < kRoundLevelsAt; ++i) EXPECT_EQ(counts_after[i], round_counts[i]);
   const NodeValues after = nodes.download_all(runtime, allocated);
   const std::vector<cl_int> begin_after = download<cl_int>(runtime, link_begin_buffer, allocated);
   const std::vector<cl_int> count_after = download<cl_int>(runtime, link_count_buffer, allocated);
@@ -1167,11 +1175,15 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   const cl::Buffer next_form_factors = poisoned(runtime, total, kPoison);
   const cl::Buffer next_visibilities = poisoned(runtime, total, kPoison);
   const cl::Buffer next_fresh = poisoned(runtime, total, kBytePoison);
+  const cl::Buffer round_counts = upload(runtime, std::vector<cl_uint>{17, 5, kUintPoison, 9});
   launch(scatter_links, links, cl_int(links), receivers, senders, form_factors, visibilities,
          decisions, refined_slots, first_child, candidate_receivers, candidate_senders,
          candidate_form_factors, candidate_visibilities, placement_slots, link_begin, link_count,
          next_begin, next_receivers, next_senders, next_form_factors, next_visibilities,
-         next_fresh);
+         next_fresh, cl_int(nodes), round_counts);
+  // The counters reset for the next round, the next link count, the level sizes untouched.
+  EXPECT_EQ(download<cl_uint>(runtime, round_counts, 4),
+            (std::vector<cl_uint>{0, 0, static_cast<cl_uint>(total), 9}));
   const std::vector<cl_int> r = download<cl_int>(runtime, next_receivers, total);
   const std::vector<cl_int> s = download<cl_int>(runtime, next_senders, total);
   const std::vector<cl_float> f = download<cl_float>(runtime, next_form_factors, total);
@@ -1310,7 +1322,9 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   const NodeBuffers buffers(runtime, values);
   std::vector<cl_uint> sizes(kLevelCount, 0);
   for (size_t n = 0; n < nodes; ++n) ++sizes[h.level[n]];
-  const cl::Buffer level_sizes = upload(runtime, sizes);
+  std::vector<cl_uint> round_counts(kRoundLevelsAt, 7);
+  round_counts.insert(round_counts.end(), sizes.begin(), sizes.end());
+  const cl::Buffer level_sizes = upload(runtime, round_counts);
   const cl::Buffer level_cursors = poisoned(runtime, kLevelCount, kUintPoison);
   const cl::Buffer level_nodes = poisoned(runtime, nodes, kIntPoison);
   const cl::Buffer change = poisoned(runtime, nodes, kPoison);

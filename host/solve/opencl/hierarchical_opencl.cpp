@@ -38,7 +38,7 @@ double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 // Kernels by the phase of IterationStats their device time counts in.
 const char* const kRefineKernels[] = {"decide_links",    "prefix_sum",       "split_nodes",
                                       "make_candidates", "count_placements", "size_segments",
-                                      "scatter_links",   "collect_counts",   "fill"};
+                                      "scatter_links",   "fill"};
 const char* const kFormFactorKernels[] = {"candidate_form_factors"};
 const char* const kVisibilityKernels[] = {"candidate_visibility"};
 const char* const kGatherKernels[] = {"gather_links"};
@@ -94,10 +94,10 @@ class HierarchySolver {
         scan8_(runtime, 8),
         sum_(runtime, capacity.nodes),
         h_(runtime),
-        counts_(runtime.allocate((3 + kMaxLevels) * sizeof(cl_uint), "counts")),
-        round_counters_(runtime.allocate(2 * sizeof(cl_uint), "refine round counters")),
-        counts_read_(runtime, (3 + kMaxLevels) * sizeof(cl_uint)) {
-    const std::string options = group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels);
+        round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")),
+        round_counts_read_(runtime, kRoundCounts * sizeof(cl_uint)) {
+    const std::string options = group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels) +
+                                " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt);
     const cl::Program refine =
         runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
     const cl::Program links =
@@ -106,7 +106,7 @@ class HierarchySolver {
         runtime.build("hierarchy_solve", program_source("hierarchy_solve.cl"), options);
     for (const char* name : {"decide_links", "split_nodes", "make_candidates", "count_placements",
                              "scatter_links", "size_segments", "make_root_pairs", "flag_surviving",
-                             "compact_root_links", "place_root_segments", "collect_counts"}) {
+                             "compact_root_links", "place_root_segments"}) {
       kernels_[name] = CachedKernel(make_kernel(refine, name));
     }
     for (const char* name : {"candidate_form_factors", "candidate_visibility"}) {
@@ -116,13 +116,12 @@ class HierarchySolver {
          {"gather_links", "start_levels", "bucket_levels", "pull_leaves", "pull_level"}) {
       kernels_[name] = CachedKernel(make_kernel(solve, name));
     }
-    level_sizes_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level sizes");
     level_starts_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level starts");
-    std::vector<cl_uint> root_level(kMaxLevels, 0);
-    root_level[0] = static_cast<cl_uint>(roots_.size());
-    CL_CHECK(runtime.queue().enqueueWriteBuffer(level_sizes_, CL_TRUE, 0,
-                                                kMaxLevels * sizeof(cl_uint), root_level.data()));
-    transferred_ += kMaxLevels * sizeof(cl_uint);
+    std::vector<cl_uint> counts(kRoundCounts, 0);
+    counts[kRoundLevelsAt] = static_cast<cl_uint>(roots_.size());
+    CL_CHECK(runtime.queue().enqueueWriteBuffer(round_counts_, CL_TRUE, 0,
+                                                kRoundCounts * sizeof(cl_uint), counts.data()));
+    transferred_ += kRoundCounts * sizeof(cl_uint);
 
     for (int r = 0; r < roots_.root_count; ++r) {
       emitted_power_ += roots_.area[r] * channel_sum(roots_.emission[r]);
@@ -138,7 +137,6 @@ class HierarchySolver {
     grow(h_.reserve_links(runtime, std::max<size_t>(capacity.links, 1)));
     h_.upload_roots(runtime, roots_);
     fill(h_.split_wanted.buffer(), cl_uint(0), roots_.size());
-    fill(round_counters_, cl_uint(0), 2);
     transferred_ += h_.bytes_uploaded + bvh_.bytes_uploaded;
   }
 
@@ -233,6 +231,10 @@ class HierarchySolver {
   // Levels the per-level lists hold: roots and kMaxDepthLimit levels below, rounded up.
   static constexpr int kMaxLevels = 16;
   static_assert(kMaxDepthLimit < kMaxLevels);
+  // The round's counts (kernels/hierarchy_refine.cl): links refined, leaves to split, links,
+  // then the level sizes.
+  static constexpr int kRoundLevelsAt = 3;
+  static constexpr int kRoundCounts = kRoundLevelsAt + kMaxLevels;
 
   // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
   template <typename... Args>
@@ -312,7 +314,7 @@ class HierarchySolver {
            h_.links.receivers.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
            h_.links.visibilities.buffer(), h_.links.fresh.buffer());
     launch("place_root_segments", roots + 1, cl_int(roots), h_.candidate_slots.buffer(),
-           h_.link_begin.buffer(), h_.link_count_of.buffer());
+           h_.link_begin.buffer(), h_.link_count_of.buffer(), round_counts_);
     h_.link_count = links;
     return static_cast<long long>(links);
   }
@@ -330,7 +332,7 @@ class HierarchySolver {
              h_.radiosity.buffer(), h_.emission.buffer(), h_.areas.buffer(), h_.levels.buffer(),
              h_.first_child.buffer(), limits_.eps, limits_.shadow_eps, limits_.min_area,
              cl_int(limits_.max_depth), h_.decisions.buffer(), h_.refined_slots.buffer(),
-             round_counters_, h_.split_wanted.buffer());
+             round_counts_, h_.split_wanted.buffer());
       const RoundCounts counts = read_round_counts();
       const size_t l = counts.links, refined = counts.refined, splits = counts.splits;
       h_.link_count = l;
@@ -346,7 +348,7 @@ class HierarchySolver {
              h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
              h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
              h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
-             h_.link_begin.buffer(), h_.link_count_of.buffer(), level_sizes_);
+             h_.link_begin.buffer(), h_.link_count_of.buffer(), round_counts_);
       h_.node_count = nodes;
       splits_ += static_cast<long long>(splits);
 
@@ -380,7 +382,7 @@ class HierarchySolver {
              h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.next_begin.buffer(),
              h_.next_links.receivers.buffer(), h_.next_links.senders.buffer(),
              h_.next_links.form_factors.buffer(), h_.next_links.visibilities.buffer(),
-             h_.next_links.fresh.buffer());
+             h_.next_links.fresh.buffer(), cl_int(nodes), round_counts_);
       std::swap(h_.links, h_.next_links);
       std::swap(h_.link_begin, h_.next_begin);
       std::swap(h_.link_count_of, h_.next_count);
@@ -394,16 +396,14 @@ class HierarchySolver {
     size_t refined = 0, splits = 0, links = 0;
   };
 
-  // The one read of a round; keeps the level sizes for push/pull.
+  // The one read of a round (the counts the kernels keep); keeps the level sizes for push/pull.
   RoundCounts read_round_counts() {
-    launch("collect_counts", 3 + kMaxLevels, cl_int(h_.node_count), cl_int(kMaxLevels),
-           round_counters_, h_.link_begin.buffer(), level_sizes_, counts_);
-    constexpr size_t kCounts = 3 + kMaxLevels;
     const auto wait_start = Clock::now();
-    const cl_uint* values = counts_read_.read<cl_uint>(counts_, kCounts * sizeof(cl_uint));
+    const cl_uint* values =
+        round_counts_read_.read<cl_uint>(round_counts_, kRoundCounts * sizeof(cl_uint));
     waiting_s_ += seconds_since(wait_start);
-    transferred_ += kCounts * sizeof(cl_uint);
-    level_sizes_read_.assign(values + 3, values + kCounts);
+    transferred_ += kRoundCounts * sizeof(cl_uint);
+    level_sizes_read_.assign(values + kRoundLevelsAt, values + kRoundCounts);
     return {values[0], values[1], values[2]};
   }
 
@@ -411,7 +411,7 @@ class HierarchySolver {
   void list_levels() {
     const size_t n = h_.node_count;
     CachedKernel& start = kernels_.at("start_levels");
-    set_args(start, 0, level_sizes_, level_starts_);
+    set_args(start, 0, round_counts_, level_starts_);
     runtime_.launch(start.kernel(), "start_levels", cl::NDRange(1));
     launch("bucket_levels", n, cl_int(n), h_.levels.buffer(), level_starts_,
            h_.level_nodes.buffer());
@@ -516,8 +516,8 @@ class HierarchySolver {
   DeviceScan scan_, scan8_;
   DeviceSum sum_;
   DeviceHierarchy h_;
-  cl::Buffer counts_, round_counters_, level_sizes_, level_starts_;
-  HostReadback counts_read_;
+  cl::Buffer round_counts_, level_starts_;
+  HostReadback round_counts_read_;
   std::map<std::string, CachedKernel> kernels_;
   Thresholds limits_;
   double emitted_power_ = 0.0, total_area_ = 0.0, waiting_s_ = 0.0;
