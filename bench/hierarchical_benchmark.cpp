@@ -99,7 +99,7 @@ struct Run {
   double unprofiled_wall_s = 0.0;         // OpenCL: median wall clock with no profiling events
   std::map<std::string, double> phase_s;  // medians
   json kernels = json::object();          // OpenCL: launches and device seconds per solve
-  json stage_s = json::object();  // OpenCL without events: setup, iterate (waiting), result
+  json stage_s = json::object();          // OpenCL without events: setup, iterate (waiting), result
 };
 
 Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runtime, int repeats) {
@@ -220,13 +220,12 @@ LaunchCost launch_cost(ClRuntime& runtime) {
       runtime.launch(kernel, "launch probe", cl::NDRange(256), cl::NDRange(256));
       CL_CHECK(runtime.queue().enqueueReadBuffer(to, CL_TRUE, 0, sizeof *value, value));
     }
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
-           kReads;
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kReads;
   };
   float value = 0.0f;
   cost.read_s = launch_and_read(&value);
-  cl::Buffer host = runtime.allocate(sizeof(float), "launch probe",
-                                     CL_MEM_ALLOC_HOST_PTR | CL_MEM_READ_WRITE);
+  cl::Buffer host =
+      runtime.allocate(sizeof(float), "launch probe", CL_MEM_ALLOC_HOST_PTR | CL_MEM_READ_WRITE);
   cl_int map_status = CL_SUCCESS;
   auto* pinned = static_cast<float*>(runtime.queue().enqueueMapBuffer(
       host, CL_TRUE, CL_MAP_READ | CL_MAP_WRITE, 0, sizeof(float), nullptr, nullptr, &map_status));

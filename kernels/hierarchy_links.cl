@@ -67,18 +67,12 @@ inline bool may_be_blocked(const float3 *points, int point_count, int skip_a, in
   return false;
 }
 
-// F from receiver to sender without occlusion (0 for a node and itself), and V where no ray
-// is needed: 0 where F is 0, 1 where nothing can block the pair (or rays is 0), otherwise
+// F from receiver r to sender s without occlusion (0 for a node and itself), and V where no
+// ray is needed: 0 where F is 0, 1 where nothing can block the pair (or rays is 0), otherwise
 // VISIBILITY_UNTRACED for candidate_visibility.
-__kernel void candidate_form_factors(int count, __global const int *candidate_receivers,
-                                     __global const int *candidate_senders, int kind,
-                                     int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
-                                     __global float *form_factors,
-                                     __global float *visibilities) {
-  int i = get_global_id(0);
-  if (i >= count) return;
-  int r = candidate_receivers[i];
-  int s = candidate_senders[i];
+inline void evaluate_candidate(int i, int r, int s, int kind, int receiver_samples, int rays,
+                               MESH_ARGS, BVH_ARGS, __global float *form_factors,
+                               __global float *visibilities) {
   if (r == s) {
     form_factors[i] = 0.0f;
     visibilities[i] = 0.0f;
@@ -102,6 +96,48 @@ __kernel void candidate_form_factors(int count, __global const int *candidate_re
   }
   form_factors[i] = f;
   visibilities[i] = v;
+}
+
+// evaluate_candidate for given pairs (the root pairs of the initial linking).
+__kernel void candidate_form_factors(int count, __global const int *candidate_receivers,
+                                     __global const int *candidate_senders, int kind,
+                                     int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
+                                     __global float *form_factors,
+                                     __global float *visibilities) {
+  int i = get_global_id(0);
+  if (i >= count) return;
+  evaluate_candidate(i, candidate_receivers[i], candidate_senders[i], kind, receiver_samples,
+                     rays, MESH_PASS, BVH_PASS, form_factors, visibilities);
+}
+
+// The four links that replace each refined link, candidate 4 slot + c for the link of that
+// slot (refined_links): to the sender's child c (split sender) or from the receiver's child c
+// (split receiver); their pairs are written for the later kernels, then evaluate_candidate.
+__kernel void replacement_form_factors(int count, __global const int *receivers,
+                                       __global const int *senders,
+                                       __global const uchar *decisions,
+                                       __global const int *refined_links,
+                                       __global const int *first_child,
+                                       __global int *candidate_receivers,
+                                       __global int *candidate_senders, int kind,
+                                       int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
+                                       __global float *form_factors,
+                                       __global float *visibilities) {
+  int i = get_global_id(0);
+  if (i >= count) return;
+  int k = refined_links[i / HR_CHILD_COUNT];
+  int c = i % HR_CHILD_COUNT;
+  int r = receivers[k];
+  int s = senders[k];
+  if (decisions[k] == HR_SPLIT_SENDER) {
+    s = first_child[s] + c;
+  } else {
+    r = first_child[r] + c;
+  }
+  candidate_receivers[i] = r;
+  candidate_senders[i] = s;
+  evaluate_candidate(i, r, s, kind, receiver_samples, rays, MESH_PASS, BVH_PASS, form_factors,
+                     visibilities);
 }
 
 // Lane `lane`'s share of the `rays` segments between stratified points of nodes a and b: how

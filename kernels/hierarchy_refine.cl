@@ -5,10 +5,11 @@
 // Links are arrays grouped by receiver: node n's links are [link_begin[n], +link_count[n]).
 // A round: decide_links flags leaves and gives each refined link a candidate slot (an integer
 // atomic: the slots' order is free, since prefix sums decide later where the replacements
-// land), and the host reads the round's counts; a prefix sum of the flags gives child slots; split_nodes writes the children;
-// make_candidates the four links that replace each refined one (their form factors and rays in
-// hierarchy_links.cl); count_placements, size_segments and two more prefix sums give every
-// surviving link its slot in the next arrays, again grouped by receiver; scatter_links writes
+// land), and the host reads the round's counts; a prefix sum of the flags gives child slots;
+// split_nodes writes the children; the four links that replace each refined one get their
+// pairs, form factors and rays in hierarchy_links.cl; count_placements, size_segments and two
+// more prefix sums give every surviving link its slot in the next arrays, again grouped by
+// receiver; scatter_links writes
 // them. The same decisions as the CPU (solve/cpu/hierarchical.cpp), from the same formulas
 // (solve/hierarchical_link.h, mesh/hierarchy_geometry.h).
 
@@ -42,7 +43,7 @@ inline int node_splittable(int node, __global const int *first_child, __global c
 // The oracle on every undecided link (all of them with all_fresh, the first round of an
 // iteration; else the fresh ones); decided links are kept. Leaves to split get split_wanted 1,
 // and the first link to flag a leaf counts it; each refined link takes a slot from the count of
-// refined links (round_counts). The host knows only a bound on the links (its last count plus what the last round
+// refined links (round_counts), and refined_links names it by its slot. The host knows only a bound on the links (its last count plus what the last round
 // could add); the count is link_begin[node_count], the total of the prefix sum that placed them;
 // the links past it are kept.
 __kernel void decide_links(int link_bound, int node_count, __global const int *link_begin,
@@ -54,7 +55,8 @@ __kernel void decide_links(int link_bound, int node_count, __global const int *l
                            __global const int *levels, __global const int *first_child, float eps,
                            float shadow_eps, float min_area, int max_depth,
                            __global uchar *decisions, __global uint *refined_slots,
-                           __global uint *round_counts, __global uint *split_wanted) {
+                           __global int *refined_links, __global uint *round_counts,
+                           __global uint *split_wanted) {
   int k = get_global_id(0);
   if (k >= link_bound) return;
   int decision = HR_KEEP;
@@ -74,7 +76,11 @@ __kernel void decide_links(int link_bound, int node_count, __global const int *l
     }
   }
   decisions[k] = (uchar)decision;
-  if (decision != HR_KEEP) refined_slots[k] = atomic_inc(&round_counts[ROUND_REFINED]);
+  if (decision != HR_KEEP) {
+    uint slot = atomic_inc(&round_counts[ROUND_REFINED]);
+    refined_slots[k] = slot;
+    refined_links[slot] = k;
+  }
 }
 
 // The four children of each leaf with split_wanted, at node_count + 4 * split_slots[n] (the
@@ -115,24 +121,6 @@ __kernel void split_nodes(int node_count, __global uint *split_wanted,
     link_begin[child] = 0;
     link_count[child] = 0;
     split_wanted[child] = 0;
-  }
-}
-
-// The four candidate links of each refined link, at 4 * refined_slots[k]: to the sender's
-// children (split sender) or from the receiver's children (split receiver).
-__kernel void make_candidates(int link_count, __global const int *receivers,
-                              __global const int *senders, __global const uchar *decisions,
-                              __global const uint *refined_slots, __global const int *first_child,
-                              __global int *candidate_receivers, __global int *candidate_senders) {
-  int k = get_global_id(0);
-  if (k >= link_count || decisions[k] == HR_KEEP) return;
-  int r = receivers[k];
-  int s = senders[k];
-  int slot = HR_CHILD_COUNT * (int)refined_slots[k];
-  for (int c = 0; c < HR_CHILD_COUNT; ++c) {
-    bool to_children = decisions[k] == HR_SPLIT_SENDER;
-    candidate_receivers[slot + c] = to_children ? r : first_child[r] + c;
-    candidate_senders[slot + c] = to_children ? first_child[s] + c : s;
   }
 }
 

@@ -408,6 +408,7 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
 
     const cl::Buffer decisions = poisoned(runtime, kLinks, kBytePoison);
     const cl::Buffer refined_slots = poisoned(runtime, kLinks, kUintPoison);
+    const cl::Buffer links_by_slot = poisoned(runtime, kLinks, kIntPoison);
     const cl::Buffer counters = upload(runtime, std::vector<cl_uint>{0, 0});
     // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
     const cl::Buffer split_wanted = poisoned(runtime, kNodes, cl_uint(0));
@@ -415,9 +416,10 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
            senders_buffer, form_factors_buffer, visibilities_buffer, cl_int(all_fresh),
            fresh_buffer, radiosity_buffer, emission_buffer, areas_buffer, levels_buffer,
            first_child_buffer, kEps, kShadowEps, kMinArea, cl_int(kMaxDepth), decisions,
-           refined_slots, counters, split_wanted);
+           refined_slots, links_by_slot, counters, split_wanted);
     const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
     const std::vector<cl_uint> device_slots = download<cl_uint>(runtime, refined_slots, kLinks);
+    const std::vector<cl_int> device_links = download<cl_int>(runtime, links_by_slot, kLinks);
     const std::vector<cl_uint> device_counters = download<cl_uint>(runtime, counters, 2);
     const std::vector<cl_uint> device_split = download<cl_uint>(runtime, split_wanted, kNodes);
 
@@ -433,16 +435,18 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
       if (refined && slot_ok) ++slot_users[device_slots[k]];
       if (device_decisions[k] != expected_decisions[k] || !slot_ok) {
         ++wrong;
-        ADD_FAILURE() << "link " << k << " (" << receivers[k] << " <- " << senders[k]
-                      << ", fresh " << int(fresh[k]) << "): decision "
-                      << int(device_decisions[k]) << " slot " << device_slots[k]
-                      << ", expected " << int(expected_decisions[k]);
+        ADD_FAILURE() << "link " << k << " (" << receivers[k] << " <- " << senders[k] << ", fresh "
+                      << int(fresh[k]) << "): decision " << int(device_decisions[k]) << " slot "
+                      << device_slots[k] << ", expected " << int(expected_decisions[k]);
       }
     }
     EXPECT_EQ(device_counters[0], refined_links);
     for (cl_uint slot = 0; slot < refined_links; ++slot) {
       ASSERT_EQ(slot_users[slot], 1) << "candidate slot " << slot;
+      // The link of each slot, the inverse.
+      ASSERT_EQ(device_slots[device_links[slot]], slot) << "link of candidate slot " << slot;
     }
+    EXPECT_EQ(device_links[refined_links], kIntPoison) << "a slot past the refined links";
     const long split_wrong = first_difference(device_split, expected_split);
     EXPECT_EQ(split_wrong, -1) << "split_wanted of node " << split_wrong << ": "
                                << device_split[split_wrong] << ", expected "
@@ -661,11 +665,11 @@ bool straddles(const NodeGeometry& r, const NodeGeometry& s) {
 constexpr float kVisibilityUntraced = -1.0f;
 
 // F of every pair against hr_link_form_factor in double on the same float geometry, for each
-// kind and a few receiver sample counts; without rays V is 1 exactly where F > 0, 0 elsewhere. The formulas cancel terms of order 1, so float keeps
-// about 1e-7 absolute: relative 1e-4 with a floor of 1e-3 (the tolerance of test_opencl.cpp's
-// form-factor matrix, whose formulas these are), the floor times A_s / A_r for straddling pairs,
-// whose estimate from the sender is scaled by that (and its error with it). A node and itself
-// gets exactly 0.
+// kind and a few receiver sample counts; without rays V is 1 exactly where F > 0, 0 elsewhere. The
+// formulas cancel terms of order 1, so float keeps about 1e-7 absolute: relative 1e-4 with a floor
+// of 1e-3 (the tolerance of test_opencl.cpp's form-factor matrix, whose formulas these are), the
+// floor times A_s / A_r for straddling pairs, whose estimate from the sender is scaled by that (and
+// its error with it). A node and itself gets exactly 0.
 TEST_F(HierarchicalKernel, CandidateFormFactorsMatchTheDoubleFormula) {
   constexpr double kRelative = 1e-4, kFloor = 1e-3;
   const CandidateCase c(4004, 3000);
@@ -729,6 +733,106 @@ TEST_F(HierarchicalKernel, CandidateFormFactorsMatchTheDoubleFormula) {
       EXPECT_GT(straddling, 20);
     }
   }
+}
+
+// Random links of a random hierarchy over the grid scene, a third kept and the others refined
+// (splitting a receiver or a sender that has children), their slots in a random order as the
+// atomic counter hands them out: replacement_form_factors gives candidate 4 slot + c the pair
+// of child c, and the same F and V bits as candidate_form_factors on those pairs. Nothing past
+// the candidates is written.
+TEST_F(HierarchicalKernel, ReplacementFormFactorsReplaceEachRefinedLinkByFour) {
+  constexpr int kRays = 16, kLinks = 3000;
+  Random random(1212);
+  const CandidateCase c(1212, 0);
+  const Hierarchy& h = c.h;
+  std::vector<cl_int> receivers, senders;
+  std::vector<cl_uchar> decisions;
+  std::vector<int> refined;  // the refined links, in slot order
+  while (static_cast<int>(receivers.size()) < kLinks) {
+    const int r = static_cast<int>(random.below(h.size()));
+    const int s = static_cast<int>(random.below(h.size()));
+    if (c.geometry[r].surface == c.geometry[s].surface) continue;
+    std::vector<int> splits;
+    if (!h.is_leaf(r)) splits.push_back(HR_SPLIT_RECEIVER);
+    if (!h.is_leaf(s)) splits.push_back(HR_SPLIT_SENDER);
+    const bool keep = splits.empty() || random.uniform() < 1.0 / 3.0;
+    if (!keep) refined.push_back(static_cast<int>(receivers.size()));
+    receivers.push_back(r);
+    senders.push_back(s);
+    decisions.push_back(
+        static_cast<cl_uchar>(keep ? HR_KEEP : splits[random.below(splits.size())]));
+  }
+  for (size_t i = refined.size(); i > 1; --i) std::swap(refined[i - 1], refined[random.below(i)]);
+  const size_t count = HR_CHILD_COUNT * refined.size();
+  ASSERT_GT(refined.size(), 500u);
+
+  std::vector<cl_int> expected_receivers, expected_senders;
+  int to_children = 0, from_children = 0;
+  for (const int k : refined) {
+    const bool split_sender = decisions[k] == HR_SPLIT_SENDER;
+    to_children += split_sender;
+    from_children += !split_sender;
+    for (int child = 0; child < HR_CHILD_COUNT; ++child) {
+      expected_receivers.push_back(split_sender ? receivers[k]
+                                                : h.first_child[receivers[k]] + child);
+      expected_senders.push_back(split_sender ? h.first_child[senders[k]] + child : senders[k]);
+    }
+  }
+  EXPECT_GT(to_children, 150);
+  EXPECT_GT(from_children, 150);
+
+  ClRuntime& runtime = shared_runtime();
+  const cl::Program program = build_program(runtime, "hierarchy_links.cl");
+  cl::Kernel replacement = make_kernel(program, "replacement_form_factors");
+  cl::Kernel pairs = make_kernel(program, "candidate_form_factors");
+  const NodeBuffers nodes(runtime, c.values);
+  const PolygonBvh bvh(c.scene.polygons);
+  const DeviceBvh device_bvh(runtime, &bvh);
+  const cl::Buffer receivers_buffer = upload(runtime, receivers);
+  const cl::Buffer senders_buffer = upload(runtime, senders);
+  const cl::Buffer decisions_buffer = upload(runtime, decisions);
+  const cl::Buffer refined_buffer =
+      upload(runtime, std::vector<cl_int>(refined.begin(), refined.end()));
+  const cl::Buffer candidate_receivers = poisoned(runtime, count + 1, kIntPoison);
+  const cl::Buffer candidate_senders = poisoned(runtime, count + 1, kIntPoison);
+  const cl::Buffer form_factors = poisoned(runtime, count + 1, kPoison);
+  const cl::Buffer visibilities = poisoned(runtime, count + 1, kPoison);
+  int next = set_args(replacement, 0, cl_int(count), receivers_buffer, senders_buffer,
+                      decisions_buffer, refined_buffer, nodes.first_child, candidate_receivers,
+                      candidate_senders, cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
+  set_args(replacement, device_bvh.bind(replacement, nodes.bind_mesh(replacement, next)),
+           form_factors, visibilities);
+  runtime.launch(replacement, "test", cl::NDRange(round_up(count, kGroupSize)),
+                 cl::NDRange(kGroupSize));
+  const std::vector<cl_int> r = download<cl_int>(runtime, candidate_receivers, count + 1);
+  const std::vector<cl_int> s = download<cl_int>(runtime, candidate_senders, count + 1);
+  const std::vector<cl_float> f = download<cl_float>(runtime, form_factors, count + 1);
+  const std::vector<cl_float> v = download<cl_float>(runtime, visibilities, count + 1);
+  EXPECT_EQ(std::vector<cl_int>(r.begin(), r.end() - 1), expected_receivers);
+  EXPECT_EQ(std::vector<cl_int>(s.begin(), s.end() - 1), expected_senders);
+  EXPECT_EQ(r[count], kIntPoison);
+  EXPECT_TRUE(same_bits(f[count], kPoison) && same_bits(v[count], kPoison));
+
+  const cl::Buffer pair_receivers = upload(runtime, expected_receivers);
+  const cl::Buffer pair_senders = upload(runtime, expected_senders);
+  const cl::Buffer pair_form_factors = poisoned(runtime, count, kPoison);
+  const cl::Buffer pair_visibilities = poisoned(runtime, count, kPoison);
+  next = set_args(pairs, 0, cl_int(count), pair_receivers, pair_senders, cl_int(FF_KIND_ANALYTIC),
+                  cl_int(1), cl_int(kRays));
+  set_args(pairs, device_bvh.bind(pairs, nodes.bind_mesh(pairs, next)), pair_form_factors,
+           pair_visibilities);
+  runtime.launch(pairs, "test", cl::NDRange(round_up(count, kGroupSize)), cl::NDRange(kGroupSize));
+  const std::vector<cl_float> pair_f = download<cl_float>(runtime, pair_form_factors, count);
+  const std::vector<cl_float> pair_v = download<cl_float>(runtime, pair_visibilities, count);
+  int positive = 0;
+  for (size_t i = 0; i < count; ++i) {
+    ASSERT_TRUE(same_bits(f[i], pair_f[i]))
+        << "candidate " << i << ": F " << f[i] << " vs " << pair_f[i];
+    ASSERT_TRUE(same_bits(v[i], pair_v[i]))
+        << "candidate " << i << ": V " << v[i] << " vs " << pair_v[i];
+    positive += f[i] > 0.0f;
+  }
+  EXPECT_GT(positive, static_cast<int>(count / 5));
 }
 
 // A ray whose outcome float arithmetic may flip: an end within kFragileDistance of the other
@@ -828,9 +932,8 @@ struct TracedCase {
 // pairs of such nodes are rarely clear of both blocks: a few percent).
 TEST_F(HierarchicalKernel, CandidateFormFactorsLeaveRaysWherePolygonsMayBlock) {
   constexpr int kRays = 16;
-  const TracedCase t(CandidateCase(
-      load_obj(std::string(RADIOSITY_SCENES_DIR) + "/cornell-box.obj"), 7007, 12000,
-      3000, 6));
+  const TracedCase t(CandidateCase(load_obj(std::string(RADIOSITY_SCENES_DIR) + "/cornell-box.obj"),
+                                   7007, 12000, 3000, 6));
   const size_t count = t.count();
   ClRuntime& runtime = shared_runtime();
   cl::Kernel kernel =
@@ -902,8 +1005,8 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
         none_counted = 0, counting_matters = 0;
     for (size_t i = 0; i < count && wrong < 10; ++i) {
       if (!same_bits(given[i], kVisibilityUntraced)) {
-        ASSERT_TRUE(same_bits(device[i], given[i])) << "pair " << i << " not to trace has V "
-                                                    << device[i];
+        ASSERT_TRUE(same_bits(device[i], given[i]))
+            << "pair " << i << " not to trace has V " << device[i];
         continue;
       }
       ++traced;
@@ -938,8 +1041,8 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// One refine round's compaction: make_candidates, count_placements, the scans of own and child
-// counts, size_segments, the scan of the segment sizes, scatter_links.
+// One refine round's compaction: count_placements, the scans of own and child counts,
+// size_segments, the scan of the segment sizes, scatter_links.
 
 // A link in the next arrays; F and V by their bits, since they are copied, not computed.
 struct PlacedLink {
@@ -1102,7 +1205,7 @@ struct ExpectedRound {
 TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   const RoundCase c(7007);
   const ExpectedRound expected(c);
-  const size_t links = c.links(), nodes = c.tree.size(), candidates = c.candidates();
+  const size_t links = c.links(), nodes = c.tree.size();
   // Several scan blocks, every decision, and children that have links of their own and also
   // get links pushed down from their parent.
   ASSERT_GT(links, 2 * 512u);
@@ -1122,7 +1225,6 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
 
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = build_program(runtime, "hierarchy_refine.cl");
-  cl::Kernel make_candidates = make_kernel(program, "make_candidates");
   cl::Kernel count_placements = make_kernel(program, "count_placements");
   cl::Kernel size_segments = make_kernel(program, "size_segments");
   cl::Kernel scatter_links = make_kernel(program, "scatter_links");
@@ -1139,13 +1241,9 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   const cl::Buffer link_begin = upload(runtime, c.link_begin);
   const cl::Buffer link_count = upload(runtime, c.link_count);
 
-  const cl::Buffer candidate_receivers = poisoned(runtime, candidates, kIntPoison);
-  const cl::Buffer candidate_senders = poisoned(runtime, candidates, kIntPoison);
-  launch(make_candidates, links, cl_int(links), receivers, senders, decisions, refined_slots,
-         first_child, candidate_receivers, candidate_senders);
-  EXPECT_EQ(download<cl_int>(runtime, candidate_receivers, candidates),
-            expected.candidate_receivers);
-  EXPECT_EQ(download<cl_int>(runtime, candidate_senders, candidates), expected.candidate_senders);
+  // The pairs replacement_form_factors gives the candidates (tested on its own).
+  const cl::Buffer candidate_receivers = upload(runtime, expected.candidate_receivers);
+  const cl::Buffer candidate_senders = upload(runtime, expected.candidate_senders);
 
   const cl::Buffer candidate_form_factors = upload(runtime, c.candidate_form_factors);
   const cl::Buffer candidate_visibilities = upload(runtime, c.candidate_visibilities);
@@ -1179,8 +1277,8 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   launch(scatter_links, links, cl_int(links), receivers, senders, form_factors, visibilities,
          decisions, refined_slots, first_child, candidate_receivers, candidate_senders,
          candidate_form_factors, candidate_visibilities, placement_slots, link_begin, link_count,
-         next_begin, next_receivers, next_senders, next_form_factors, next_visibilities,
-         next_fresh, cl_int(nodes), round_counts);
+         next_begin, next_receivers, next_senders, next_form_factors, next_visibilities, next_fresh,
+         cl_int(nodes), round_counts);
   // The counters reset for the next round, the next link count, the level sizes untouched.
   EXPECT_EQ(download<cl_uint>(runtime, round_counts, 4),
             (std::vector<cl_uint>{0, 0, static_cast<cl_uint>(total), 9}));
@@ -1235,8 +1333,7 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
   for (const size_t n : order) {
     link_begin[n] = static_cast<int>(senders.size());
     const double kind = random.uniform();
-    link_count[n] = kind < 0.1 ? 0
-                               : static_cast<int>(1 + random.below(kind < 0.97 ? 40 : 200));
+    link_count[n] = kind < 0.1 ? 0 : static_cast<int>(1 + random.below(kind < 0.97 ? 40 : 200));
     for (int j = 0; j < link_count[n]; ++j) {
       const int s = static_cast<int>(random.below(nodes));
       const float f = static_cast<float>(random.uniform(1e-4, 0.3));
@@ -1261,9 +1358,9 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
   std::vector<cl_float4> runs[2];
   for (std::vector<cl_float4>& run : runs) {
     const cl::Buffer gathered = poisoned(runtime, nodes, cl_float4(poison4()));
-    launch(kernel, nodes * kGatherLanes, cl_int(nodes), begin_buffer, count_buffer,
-           senders_buffer, form_factors_buffer, visibilities_buffer, radiosity_buffer,
-           reflectance_buffer, gathered);
+    launch(kernel, nodes * kGatherLanes, cl_int(nodes), begin_buffer, count_buffer, senders_buffer,
+           form_factors_buffer, visibilities_buffer, radiosity_buffer, reflectance_buffer,
+           gathered);
     run = download<cl_float4>(runtime, gathered, nodes);
   }
   for (size_t n = 0; n < nodes; ++n) {
@@ -1284,8 +1381,9 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
 // A random hierarchy of 7 levels with random Bg and old B, emitters among its surfaces: the
 // level lists made from its level sizes (which split_nodes keeps) hold each level's nodes, and
 // pull_leaves (the push folded in) then pull_level over the interior levels (one and two per
-// launch) give B and the change of push_pull() on the CPU (on the same float values). Leaf B is E plus at most 7 Bg, interior B area-weighted means through at most 6 levels,
-// all of positive terms: 1e-5 relative (some 30 float roundings). The change per leaf A sum |B_new
+// launch) give B and the change of push_pull() on the CPU (on the same float values). Leaf B is E
+// plus at most 7 Bg, interior B area-weighted means through at most 6 levels, all of positive
+// terms: 1e-5 relative (some 30 float roundings). The change per leaf A sum |B_new
 // - B_old| may cancel, so its tolerance is 1e-5 of A sum (B_new + B_old).
 TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   constexpr double kRelative = 1e-5;
@@ -1353,8 +1451,7 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   // The deepest interior level alone, then two levels per launch, the last one alone if left.
   const auto pull = [&](int level, bool two_levels) {
     launch(pull_level, sizes[level], cl_int(starts[level]), cl_int(sizes[level]),
-           cl_int(two_levels), level_nodes, buffers.first_child, buffers.areas,
-           buffers.radiosity);
+           cl_int(two_levels), level_nodes, buffers.first_child, buffers.areas, buffers.radiosity);
   };
   pull(depth - 1, false);
   int interior = depth - 1;

@@ -52,9 +52,10 @@ struct DeviceHierarchy {
   DeviceArray split_wanted, split_slots, level_nodes, change;
 
   DeviceLinks links, next_links;
-  // Per-link scratch: the oracle's decisions, each refined link's candidate slot, and the
-  // placement counts (uint8) of count_placements with their prefix sum (+1).
-  DeviceArray decisions, refined_slots, placements, placement_slots;
+  // Per-link scratch: the oracle's decisions, each refined link's candidate slot (and, by
+  // slot, the refined link), and the placement counts (uint8) of count_placements with their
+  // prefix sum (+1).
+  DeviceArray decisions, refined_slots, refined_links, placements, placement_slots;
 
   // Candidate links of a round (or the root pairs) with their F and V; flags and slots for
   // compacting the root pairs.

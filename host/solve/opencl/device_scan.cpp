@@ -56,8 +56,8 @@ void DeviceScan::scan(const cl::Buffer& in, const cl::Buffer& out, size_t count,
   const cl::Buffer totals = level.totals, offsets = level.offsets;
   scan(totals, offsets, blocks, depth + 1);
   set_args(add_block_offsets_, 0, n, out, offsets);
-  runtime_.launch(add_block_offsets_.kernel(), "prefix_sum", cl::NDRange(round_up(count + 1, kGroupSize)),
-                  cl::NDRange(kGroupSize));
+  runtime_.launch(add_block_offsets_.kernel(), "prefix_sum",
+                  cl::NDRange(round_up(count + 1, kGroupSize)), cl::NDRange(kGroupSize));
 }
 
 }  // namespace radiosity

@@ -36,14 +36,14 @@ double seconds_since(Clock::time_point start) {
 double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 
 // Kernels by the phase of IterationStats their device time counts in.
-const char* const kRefineKernels[] = {"decide_links",    "prefix_sum",       "split_nodes",
-                                      "make_candidates", "count_placements", "size_segments",
-                                      "scatter_links",   "fill"};
-const char* const kFormFactorKernels[] = {"candidate_form_factors"};
+const char* const kRefineKernels[] = {
+    "decide_links",  "prefix_sum",    "split_nodes", "count_placements",
+    "size_segments", "scatter_links", "fill"};
+const char* const kFormFactorKernels[] = {"candidate_form_factors", "replacement_form_factors"};
 const char* const kVisibilityKernels[] = {"candidate_visibility"};
 const char* const kGatherKernels[] = {"gather_links"};
-const char* const kPushPullKernels[] = {"start_levels", "bucket_levels", "pull_leaves", "pull_level",
-                                        "reduce_sum"};
+const char* const kPushPullKernels[] = {"start_levels", "bucket_levels", "pull_leaves",
+                                        "pull_level", "reduce_sum"};
 
 template <size_t N>
 double phase_seconds(KernelProfiler& profiler, const char* const (&names)[N]) {
@@ -104,12 +104,13 @@ class HierarchySolver {
         runtime.build("hierarchy_links", program_source("hierarchy_links.cl"), options);
     const cl::Program solve =
         runtime.build("hierarchy_solve", program_source("hierarchy_solve.cl"), options);
-    for (const char* name : {"decide_links", "split_nodes", "make_candidates", "count_placements",
-                             "scatter_links", "size_segments", "make_root_pairs", "flag_surviving",
-                             "compact_root_links", "place_root_segments"}) {
+    for (const char* name :
+         {"decide_links", "split_nodes", "count_placements", "scatter_links", "size_segments",
+          "make_root_pairs", "flag_surviving", "compact_root_links", "place_root_segments"}) {
       kernels_[name] = CachedKernel(make_kernel(refine, name));
     }
-    for (const char* name : {"candidate_form_factors", "candidate_visibility"}) {
+    for (const char* name :
+         {"candidate_form_factors", "replacement_form_factors", "candidate_visibility"}) {
       kernels_[name] = CachedKernel(make_kernel(links, name));
     }
     for (const char* name :
@@ -160,10 +161,9 @@ class HierarchySolver {
       IterationStats iteration;
       refine(iteration);
       launch("gather_links", h_.node_count * kGatherLanes, cl_int(h_.node_count),
-             h_.link_begin.buffer(),
-             h_.link_count_of.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
-             h_.links.visibilities.buffer(), h_.radiosity.buffer(), h_.reflectance.buffer(),
-             h_.gathered.buffer());
+             h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.links.senders.buffer(),
+             h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.radiosity.buffer(),
+             h_.reflectance.buffer(), h_.gathered.buffer());
       if (levels_listed_for != h_.node_count) {
         list_levels();
         levels_listed_for = h_.node_count;
@@ -263,22 +263,43 @@ class HierarchySolver {
     runtime_.profiler().record("fill", event);
   }
 
-  // F for candidates [0, count) and V: without rays where nothing can block the pair, then
-  // by rays for the others.
-  void evaluate_candidates(size_t count) {
+  // F and V of the root pairs [0, count) in the candidate arrays.
+  void evaluate_root_pairs(size_t count) {
     CachedKernel& ff = kernels_.at("candidate_form_factors");
     int next = set_args(ff, 0, cl_int(count), h_.candidate_receivers.buffer(),
-                        h_.candidate_senders.buffer(),
-                        cl_int(static_cast<int>(settings_.form_factor.kind)),
-                        cl_int(settings_.form_factor.receiver_samples), cl_int(rays_));
+                        h_.candidate_senders.buffer());
+    launch_form_factors(ff, "candidate_form_factors", next, count);
+    trace_candidates(count);
+  }
+
+  // The pairs, F and V of the four replacements of each of `refined` links.
+  void evaluate_replacements(size_t refined) {
+    const size_t count = HR_CHILD_COUNT * refined;
+    CachedKernel& ff = kernels_.at("replacement_form_factors");
+    int next =
+        set_args(ff, 0, cl_int(count), h_.links.receivers.buffer(), h_.links.senders.buffer(),
+                 h_.decisions.buffer(), h_.refined_links.buffer(), h_.first_child.buffer(),
+                 h_.candidate_receivers.buffer(), h_.candidate_senders.buffer());
+    launch_form_factors(ff, "replacement_form_factors", next, count);
+    trace_candidates(count);
+  }
+
+  // The arguments from `next` on that both form-factor kernels share, and the launch: F, and V
+  // where no ray is needed.
+  void launch_form_factors(CachedKernel& ff, const char* name, int next, size_t count) {
+    next = set_args(ff, next, cl_int(static_cast<int>(settings_.form_factor.kind)),
+                    cl_int(settings_.form_factor.receiver_samples), cl_int(rays_));
     next = bvh_.bind(ff, bind_nodes(ff, next));
     set_args(ff, next, h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer());
-    runtime_.launch(ff.kernel(), "candidate_form_factors", cl::NDRange(groups_for(count)),
-                    cl::NDRange(kGroupSize));
+    runtime_.launch(ff.kernel(), name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
+  }
+
+  // V by rays of the candidates [0, count) that the form-factor kernel left untraced.
+  void trace_candidates(size_t count) {
     if (rays_ == 0) return;
     CachedKernel& v = kernels_.at("candidate_visibility");
-    next = set_args(v, 0, cl_int(count), h_.candidate_receivers.buffer(),
-                    h_.candidate_senders.buffer(), cl_int(rays_));
+    int next = set_args(v, 0, cl_int(count), h_.candidate_receivers.buffer(),
+                        h_.candidate_senders.buffer(), cl_int(rays_));
     next = bvh_.bind(v, bind_nodes(v, next));
     set_args(v, next, h_.candidate_visibilities.buffer());
     runtime_.launch(v.kernel(), "candidate_visibility", cl::NDRange(ray_groups_for(count)),
@@ -299,7 +320,7 @@ class HierarchySolver {
     grow(h_.reserve_candidates(runtime_, pairs));
     launch("make_root_pairs", pairs, cl_int(roots), h_.candidate_receivers.buffer(),
            h_.candidate_senders.buffer());
-    evaluate_candidates(pairs);
+    evaluate_root_pairs(pairs);
     launch("flag_surviving", pairs, cl_int(pairs), h_.candidate_form_factors.buffer(),
            h_.candidate_visibilities.buffer(), h_.candidate_flags.buffer());
     scan_(h_.candidate_flags, h_.candidate_slots, pairs);
@@ -332,7 +353,7 @@ class HierarchySolver {
              h_.radiosity.buffer(), h_.emission.buffer(), h_.areas.buffer(), h_.levels.buffer(),
              h_.first_child.buffer(), limits_.eps, limits_.shadow_eps, limits_.min_area,
              cl_int(limits_.max_depth), h_.decisions.buffer(), h_.refined_slots.buffer(),
-             round_counts_, h_.split_wanted.buffer());
+             h_.refined_links.buffer(), round_counts_, h_.split_wanted.buffer());
       const RoundCounts counts = read_round_counts();
       const size_t l = counts.links, refined = counts.refined, splits = counts.splits;
       h_.link_count = l;
@@ -354,11 +375,7 @@ class HierarchySolver {
 
       const size_t candidates = HR_CHILD_COUNT * refined;
       grow(h_.reserve_candidates(runtime_, candidates));
-      launch("make_candidates", l, cl_int(l), h_.links.receivers.buffer(),
-             h_.links.senders.buffer(), h_.decisions.buffer(), h_.refined_slots.buffer(),
-             h_.first_child.buffer(), h_.candidate_receivers.buffer(),
-             h_.candidate_senders.buffer());
-      evaluate_candidates(candidates);
+      evaluate_replacements(refined);
 
       launch("count_placements", l, cl_int(l), h_.decisions.buffer(), h_.refined_slots.buffer(),
              h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer(),

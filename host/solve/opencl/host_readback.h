@@ -12,8 +12,8 @@ class HostReadback {
   HostReadback(ClRuntime& runtime, size_t bytes) : queue_(runtime.queue()) {
     buffer_ = runtime.allocate(bytes, "host readback", CL_MEM_ALLOC_HOST_PTR | CL_MEM_READ_WRITE);
     cl_int status = CL_SUCCESS;
-    data_ = queue_.enqueueMapBuffer(buffer_, CL_TRUE, CL_MAP_READ | CL_MAP_WRITE, 0, bytes,
-                                    nullptr, nullptr, &status);
+    data_ = queue_.enqueueMapBuffer(buffer_, CL_TRUE, CL_MAP_READ | CL_MAP_WRITE, 0, bytes, nullptr,
+                                    nullptr, &status);
     CL_CHECK(status);
   }
   ~HostReadback() {
