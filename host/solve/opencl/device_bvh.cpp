@@ -36,4 +36,13 @@ DeviceBvh::DeviceBvh(ClRuntime& runtime, const PolygonBvh* bvh) {
   edge_planes_ = upload(runtime, edge_planes, "BVH edge planes", bytes);
 }
 
+int DeviceBvh::bind(cl::Kernel& kernel, int first) const {
+  int index = first;
+  for (const cl::Buffer* buffer : {&node_lower_, &node_upper_, &node_links_, &primitive_order_,
+                                   &polygon_faces_, &face_planes_, &face_edges_, &edge_planes_}) {
+    CL_CHECK(kernel.setArg(index++, *buffer));
+  }
+  return index;
+}
+
 }  // namespace radiosity

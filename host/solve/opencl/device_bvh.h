@@ -2,7 +2,6 @@
 #pragma once
 
 #include "cl/runtime.h"
-#include "solve/opencl/kernel_setup.h"
 #include "visibility/bvh.h"
 
 namespace radiosity {
@@ -12,13 +11,8 @@ class DeviceBvh {
   // bvh may be null when nothing occludes; the kernels then get empty buffers.
   DeviceBvh(ClRuntime& runtime, const PolygonBvh* bvh);
 
-  // Binds the BVH_ARGS of common.cl from argument `first` of a cl::Kernel or a CachedKernel;
-  // returns the next free index.
-  template <typename Kernel>
-  int bind(Kernel& kernel, int first) const {
-    return set_args(kernel, first, node_lower_, node_upper_, node_links_, primitive_order_,
-                    polygon_faces_, face_planes_, face_edges_, edge_planes_);
-  }
+  // Binds the BVH_ARGS of common.cl from argument `first`; returns the next free index.
+  int bind(cl::Kernel& kernel, int first) const;
 
   size_t bytes_uploaded = 0;
 

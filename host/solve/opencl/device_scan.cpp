@@ -23,9 +23,9 @@ DeviceScan::DeviceScan(ClRuntime& runtime, int lanes)
   const std::string type = lanes == 1 ? "uint" : "uint" + std::to_string(lanes);
   const cl::Program program =
       runtime.build("scan", program_source("scan.cl"), group_options() + " -DSCAN_TYPE=" + type);
-  scan_blocks_ = CachedKernel(make_kernel(program, "scan_blocks"));
-  add_block_offsets_ = CachedKernel(make_kernel(program, "add_block_offsets"));
-  add_block_prefix_ = CachedKernel(make_kernel(program, "add_block_prefix"));
+  scan_blocks_ = make_kernel(program, "scan_blocks");
+  add_block_offsets_ = make_kernel(program, "add_block_offsets");
+  add_block_prefix_ = make_kernel(program, "add_block_prefix");
 }
 
 void DeviceScan::operator()(const cl::Buffer& in, const cl::Buffer& out, size_t count) {
@@ -43,12 +43,12 @@ void DeviceScan::scan(const cl::Buffer& in, const cl::Buffer& out, size_t count,
   }
   const cl_uint n = static_cast<cl_uint>(count);
   set_args(scan_blocks_, 0, n, cl_int(blocks == 1), in, out, level.totals);
-  runtime_.launch(scan_blocks_.kernel(), "prefix_sum", cl::NDRange(blocks * kGroupSize),
+  runtime_.launch(scan_blocks_, "prefix_sum", cl::NDRange(blocks * kGroupSize),
                   cl::NDRange(kGroupSize));
   if (blocks == 1) return;
   if (blocks <= kDirectBlocks) {
     set_args(add_block_prefix_, 0, n, cl_uint(blocks), out, level.totals);
-    runtime_.launch(add_block_prefix_.kernel(), "prefix_sum", cl::NDRange(blocks * kGroupSize),
+    runtime_.launch(add_block_prefix_, "prefix_sum", cl::NDRange(blocks * kGroupSize),
                     cl::NDRange(kGroupSize));
     return;
   }
@@ -56,8 +56,8 @@ void DeviceScan::scan(const cl::Buffer& in, const cl::Buffer& out, size_t count,
   const cl::Buffer totals = level.totals, offsets = level.offsets;
   scan(totals, offsets, blocks, depth + 1);
   set_args(add_block_offsets_, 0, n, out, offsets);
-  runtime_.launch(add_block_offsets_.kernel(), "prefix_sum",
-                  cl::NDRange(round_up(count + 1, kGroupSize)), cl::NDRange(kGroupSize));
+  runtime_.launch(add_block_offsets_, "prefix_sum", cl::NDRange(round_up(count + 1, kGroupSize)),
+                  cl::NDRange(kGroupSize));
 }
 
 }  // namespace radiosity

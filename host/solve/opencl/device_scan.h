@@ -4,7 +4,6 @@
 #include <vector>
 
 #include "cl/runtime.h"
-#include "solve/opencl/kernel_setup.h"
 
 namespace radiosity {
 
@@ -27,7 +26,7 @@ class DeviceScan {
 
   ClRuntime& runtime_;
   size_t value_bytes_;
-  CachedKernel scan_blocks_, add_block_offsets_, add_block_prefix_;
+  cl::Kernel scan_blocks_, add_block_offsets_, add_block_prefix_;
   std::vector<Level> levels_;
 };
 

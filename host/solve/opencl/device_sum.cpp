@@ -17,10 +17,9 @@ size_t group_count(size_t count) {
 
 }  // namespace
 
-DeviceSum::DeviceSum(ClRuntime& runtime, size_t count)
-    : runtime_(runtime), result_(runtime, sizeof(float)) {
+DeviceSum::DeviceSum(ClRuntime& runtime, size_t count) : runtime_(runtime) {
   const cl::Program program = runtime.build("reduce", program_source("reduce.cl"), group_options());
-  kernel_ = CachedKernel(make_kernel(program, "reduce_sum"));
+  kernel_ = make_kernel(program, "reduce_sum");
   reserve(count);
 }
 
@@ -39,14 +38,18 @@ double DeviceSum::operator()(const cl::Buffer& values, size_t count) {
   int target = 0;
   do {
     const size_t groups = group_count(count);
-    set_args(kernel_, 0, static_cast<cl_int>(count), *input, scratch_[target]);
-    runtime_.launch(kernel_.kernel(), "reduce_sum", cl::NDRange(groups * kGroupSize),
+    CL_CHECK(kernel_.setArg(0, static_cast<cl_int>(count)));
+    CL_CHECK(kernel_.setArg(1, *input));
+    CL_CHECK(kernel_.setArg(2, scratch_[target]));
+    runtime_.launch(kernel_, "reduce_sum", cl::NDRange(groups * kGroupSize),
                     cl::NDRange(kGroupSize));
     input = &scratch_[target];
     target ^= 1;
     count = groups;
   } while (count > 1);
-  return *result_.read<float>(*input, sizeof(float));
+  float sum = 0.0f;
+  CL_CHECK(runtime_.queue().enqueueReadBuffer(*input, CL_TRUE, 0, sizeof sum, &sum));
+  return sum;
 }
 
 }  // namespace radiosity

@@ -2,8 +2,6 @@
 #pragma once
 
 #include "cl/runtime.h"
-#include "solve/opencl/host_readback.h"
-#include "solve/opencl/kernel_setup.h"
 
 namespace radiosity {
 
@@ -19,8 +17,7 @@ class DeviceSum {
   void reserve(size_t count);
 
   ClRuntime& runtime_;
-  CachedKernel kernel_;
-  HostReadback result_;
+  cl::Kernel kernel_;
   size_t capacity_ = 0;
   cl::Buffer scratch_[2];
 };

@@ -19,7 +19,6 @@
 #include "solve/opencl/device_hierarchy.h"
 #include "solve/opencl/device_scan.h"
 #include "solve/opencl/device_sum.h"
-#include "solve/opencl/host_readback.h"
 #include "solve/opencl/kernel_setup.h"
 #include "solve/progress.h"
 
@@ -94,8 +93,7 @@ class HierarchySolver {
         scan8_(runtime, 8),
         sum_(runtime, capacity.nodes),
         h_(runtime),
-        round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")),
-        round_counts_read_(runtime, kRoundCounts * sizeof(cl_uint)) {
+        round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")) {
     const std::string options = group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels) +
                                 " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt);
     const cl::Program refine =
@@ -107,15 +105,15 @@ class HierarchySolver {
     for (const char* name :
          {"decide_links", "split_nodes", "count_placements", "scatter_links", "size_segments",
           "make_root_pairs", "flag_surviving", "compact_root_links", "place_root_segments"}) {
-      kernels_[name] = CachedKernel(make_kernel(refine, name));
+      kernels_[name] = make_kernel(refine, name);
     }
     for (const char* name :
          {"candidate_form_factors", "replacement_form_factors", "candidate_visibility"}) {
-      kernels_[name] = CachedKernel(make_kernel(links, name));
+      kernels_[name] = make_kernel(links, name);
     }
     for (const char* name :
          {"gather_links", "start_levels", "bucket_levels", "pull_leaves", "pull_level"}) {
-      kernels_[name] = CachedKernel(make_kernel(solve, name));
+      kernels_[name] = make_kernel(solve, name);
     }
     level_starts_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level starts");
     std::vector<cl_uint> counts(kRoundCounts, 0);
@@ -239,9 +237,9 @@ class HierarchySolver {
   // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
   template <typename... Args>
   void launch(const char* name, size_t count, const Args&... args) {
-    CachedKernel& kernel = kernels_.at(name);
+    cl::Kernel& kernel = kernels_.at(name);
     set_args(kernel, 0, args...);
-    runtime_.launch(kernel.kernel(), name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
+    runtime_.launch(kernel, name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
   }
 
   void grow(bool moved) { growths_ += moved; }
@@ -265,7 +263,7 @@ class HierarchySolver {
 
   // F and V of the root pairs [0, count) in the candidate arrays.
   void evaluate_root_pairs(size_t count) {
-    CachedKernel& ff = kernels_.at("candidate_form_factors");
+    cl::Kernel& ff = kernels_.at("candidate_form_factors");
     int next = set_args(ff, 0, cl_int(count), h_.candidate_receivers.buffer(),
                         h_.candidate_senders.buffer());
     launch_form_factors(ff, "candidate_form_factors", next, count);
@@ -275,7 +273,7 @@ class HierarchySolver {
   // The pairs, F and V of the four replacements of each of `refined` links.
   void evaluate_replacements(size_t refined) {
     const size_t count = HR_CHILD_COUNT * refined;
-    CachedKernel& ff = kernels_.at("replacement_form_factors");
+    cl::Kernel& ff = kernels_.at("replacement_form_factors");
     int next =
         set_args(ff, 0, cl_int(count), h_.links.receivers.buffer(), h_.links.senders.buffer(),
                  h_.decisions.buffer(), h_.refined_links.buffer(), h_.first_child.buffer(),
@@ -286,28 +284,28 @@ class HierarchySolver {
 
   // The arguments from `next` on that both form-factor kernels share, and the launch: F, and V
   // where no ray is needed.
-  void launch_form_factors(CachedKernel& ff, const char* name, int next, size_t count) {
+  void launch_form_factors(cl::Kernel& ff, const char* name, int next, size_t count) {
     next = set_args(ff, next, cl_int(static_cast<int>(settings_.form_factor.kind)),
                     cl_int(settings_.form_factor.receiver_samples), cl_int(rays_));
     next = bvh_.bind(ff, bind_nodes(ff, next));
     set_args(ff, next, h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer());
-    runtime_.launch(ff.kernel(), name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
+    runtime_.launch(ff, name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
   }
 
   // V by rays of the candidates [0, count) that the form-factor kernel left untraced.
   void trace_candidates(size_t count) {
     if (rays_ == 0) return;
-    CachedKernel& v = kernels_.at("candidate_visibility");
+    cl::Kernel& v = kernels_.at("candidate_visibility");
     int next = set_args(v, 0, cl_int(count), h_.candidate_receivers.buffer(),
                         h_.candidate_senders.buffer(), cl_int(rays_));
     next = bvh_.bind(v, bind_nodes(v, next));
     set_args(v, next, h_.candidate_visibilities.buffer());
-    runtime_.launch(v.kernel(), "candidate_visibility", cl::NDRange(ray_groups_for(count)),
+    runtime_.launch(v, "candidate_visibility", cl::NDRange(ray_groups_for(count)),
                     cl::NDRange(kGroupSize));
   }
 
   // The node arrays as MESH_ARGS.
-  int bind_nodes(CachedKernel& kernel, int first) {
+  int bind_nodes(cl::Kernel& kernel, int first) {
     return set_args(kernel, first, h_.corners.buffer(), h_.corner_counts.buffer(),
                     h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(),
                     h_.surfaces.buffer());
@@ -361,15 +359,19 @@ class HierarchySolver {
       if (refined == 0) break;
       ++stats.refine_rounds;
 
-      scan_(h_.split_wanted, h_.split_slots, n);
+      // Rounds that refine only links of nodes split before make no children.
       const size_t nodes = n + HR_CHILD_COUNT * splits;
-      grow(h_.reserve_nodes(runtime_, nodes));
-      launch("split_nodes", n, cl_int(n), h_.split_wanted.buffer(), h_.split_slots.buffer(),
-             h_.corners.buffer(), h_.corner_counts.buffer(), h_.normals.buffer(),
-             h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
-             h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
-             h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
-             h_.link_begin.buffer(), h_.link_count_of.buffer(), round_counts_);
+      if (splits > 0) {
+        scan_(h_.split_wanted, h_.split_slots, n);
+        grow(h_.reserve_nodes(runtime_, nodes));
+        launch("split_nodes", n, cl_int(n), h_.split_wanted.buffer(), h_.split_slots.buffer(),
+               h_.corners.buffer(), h_.corner_counts.buffer(), h_.normals.buffer(),
+               h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
+               h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
+               h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(),
+               h_.levels.buffer(), h_.link_begin.buffer(), h_.link_count_of.buffer(),
+               round_counts_);
+      }
       h_.node_count = nodes;
       splits_ += static_cast<long long>(splits);
 
@@ -416,20 +418,21 @@ class HierarchySolver {
   // The one read of a round (the counts the kernels keep); keeps the level sizes for push/pull.
   RoundCounts read_round_counts() {
     const auto wait_start = Clock::now();
-    const cl_uint* values =
-        round_counts_read_.read<cl_uint>(round_counts_, kRoundCounts * sizeof(cl_uint));
+    std::array<cl_uint, kRoundCounts> values{};
+    CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_TRUE, 0, sizeof values,
+                                                values.data()));
     waiting_s_ += seconds_since(wait_start);
-    transferred_ += kRoundCounts * sizeof(cl_uint);
-    level_sizes_read_.assign(values + kRoundLevelsAt, values + kRoundCounts);
+    transferred_ += sizeof values;
+    level_sizes_read_.assign(values.begin() + kRoundLevelsAt, values.end());
     return {values[0], values[1], values[2]};
   }
 
   // Per-level node lists for push/pull, from the level sizes the last round read.
   void list_levels() {
     const size_t n = h_.node_count;
-    CachedKernel& start = kernels_.at("start_levels");
+    cl::Kernel& start = kernels_.at("start_levels");
     set_args(start, 0, round_counts_, level_starts_);
-    runtime_.launch(start.kernel(), "start_levels", cl::NDRange(1));
+    runtime_.launch(start, "start_levels", cl::NDRange(1));
     launch("bucket_levels", n, cl_int(n), h_.levels.buffer(), level_starts_,
            h_.level_nodes.buffer());
     level_first_.clear();
@@ -443,18 +446,19 @@ class HierarchySolver {
     }
   }
 
-  // Push Bg down and pull B up: the leaves in one launch, then the interior nodes two levels
-  // per launch from the deepest; returns the change of B over the leaves (one number read back).
+  // Push Bg down and pull B up: the leaves in one launch, then the interior nodes up to three
+  // levels per launch from the deepest; returns the change of B over the leaves (one number read
+  // back).
   double push_pull() {
     launch("pull_leaves", h_.node_count, cl_int(h_.node_count), h_.parents.buffer(),
            h_.first_child.buffer(), h_.areas.buffer(), h_.emission.buffer(), h_.gathered.buffer(),
            h_.radiosity.buffer(), h_.change.buffer());
-    // The deepest level holds only leaves; the interior levels go two per launch.
+    // The deepest level holds only leaves; the interior levels go up to three per launch.
     for (size_t interior = level_size_.size() - 1; interior > 0;) {
-      const bool two = interior >= 2;
-      const size_t l = interior - (two ? 2 : 1);
+      const size_t span = std::min<size_t>(interior, 3);
+      const size_t l = interior - span;
       launch("pull_level", level_size_[l], cl_int(level_first_[l]), cl_int(level_size_[l]),
-             cl_int(two), h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
+             cl_int(span - 1), h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
              h_.radiosity.buffer());
       interior = l;
     }
@@ -534,8 +538,7 @@ class HierarchySolver {
   DeviceSum sum_;
   DeviceHierarchy h_;
   cl::Buffer round_counts_, level_starts_;
-  HostReadback round_counts_read_;
-  std::map<std::string, CachedKernel> kernels_;
+  std::map<std::string, cl::Kernel> kernels_;
   Thresholds limits_;
   double emitted_power_ = 0.0, total_area_ = 0.0, waiting_s_ = 0.0;
   long long splits_ = 0;
