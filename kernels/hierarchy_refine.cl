@@ -15,13 +15,14 @@
 
 // The round's counts, one buffer the kernels keep current so that the host reads it as it is:
 // [0] links refined and [1] leaves to split (decide_links counts them; scatter_links resets
-// them), [2] the links there are (scatter_links, place_root_segments), then the node count of
-// each level from ROUND_LEVELS_AT (split_nodes adds the children).
+// them), [2] the links there are (scatter_links, place_root_segments), [3] the change of B of
+// the last iteration (a float, the host's sum), then the node count of each level from
+// ROUND_LEVELS_AT (split_nodes adds the children).
 #define ROUND_REFINED 0
 #define ROUND_SPLITS 1
 #define ROUND_LINKS 2
 #ifndef ROUND_LEVELS_AT
-#define ROUND_LEVELS_AT 3
+#define ROUND_LEVELS_AT 4
 #endif
 
 // Node arrays a round reads and split_nodes extends.

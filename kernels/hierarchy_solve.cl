@@ -44,7 +44,7 @@ __kernel __attribute__((reqd_work_group_size(GATHER_GROUP_SIZE, 1, 1))) void gat
 #endif
 
 #ifndef ROUND_LEVELS_AT
-#define ROUND_LEVELS_AT 3
+#define ROUND_LEVELS_AT 4
 #endif
 
 // The level sizes are those of the refine rounds' counts (hierarchy_refine.cl).

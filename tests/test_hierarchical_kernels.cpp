@@ -38,7 +38,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr cl_uint kUintPoison = 0xDEADBEEFu;
 constexpr cl_uchar kBytePoison = 0xAB;
 // Where the level sizes start in a refine round's counts (ROUND_LEVELS_AT of the kernels).
-constexpr int kRoundLevelsAt = 3;
+constexpr int kRoundLevelsAt = 4;
 
 // Sets the arguments in order and launches over `count` work-items in groups of kGroupSize, as
 // hierarchical_opencl.cpp does.
@@ -1273,15 +1273,16 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   const cl::Buffer next_form_factors = poisoned(runtime, total, kPoison);
   const cl::Buffer next_visibilities = poisoned(runtime, total, kPoison);
   const cl::Buffer next_fresh = poisoned(runtime, total, kBytePoison);
-  const cl::Buffer round_counts = upload(runtime, std::vector<cl_uint>{17, 5, kUintPoison, 9});
+  const cl::Buffer round_counts = upload(runtime, std::vector<cl_uint>{17, 5, kUintPoison, 8, 9});
   launch(scatter_links, links, cl_int(links), receivers, senders, form_factors, visibilities,
          decisions, refined_slots, first_child, candidate_receivers, candidate_senders,
          candidate_form_factors, candidate_visibilities, placement_slots, link_begin, link_count,
          next_begin, next_receivers, next_senders, next_form_factors, next_visibilities, next_fresh,
          cl_int(nodes), round_counts);
-  // The counters reset for the next round, the next link count, the level sizes untouched.
-  EXPECT_EQ(download<cl_uint>(runtime, round_counts, 4),
-            (std::vector<cl_uint>{0, 0, static_cast<cl_uint>(total), 9}));
+  // The counters reset for the next round, the next link count; the change of B and the level
+  // sizes untouched.
+  EXPECT_EQ(download<cl_uint>(runtime, round_counts, 5),
+            (std::vector<cl_uint>{0, 0, static_cast<cl_uint>(total), 8, 9}));
   const std::vector<cl_int> r = download<cl_int>(runtime, next_receivers, total);
   const std::vector<cl_int> s = download<cl_int>(runtime, next_senders, total);
   const std::vector<cl_float> f = download<cl_float>(runtime, next_form_factors, total);

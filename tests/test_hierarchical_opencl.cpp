@@ -156,8 +156,9 @@ TEST_F(HierarchicalOpenClSolve, MovesOnlyCountsPerIteration) {
   const HierarchicalResult result = solve_on(Backend::opencl, scene, kDefaultRefineEpsilon);
   ASSERT_FALSE(result.stats.iterations.empty());
   for (const IterationStats& it : result.stats.iterations) {
-    EXPECT_EQ(it.transfer_bytes, 19 * 4 * (it.refine_rounds + 1) + 4)
-        << it.refine_rounds << " rounds";
+    // One read of 20 counts after each round, and the one that ends the iteration (the change
+    // of B, with the next iteration's first round).
+    EXPECT_EQ(it.transfer_bytes, 20 * 4 * (it.refine_rounds + 1)) << it.refine_rounds << " rounds";
   }
   // first_child (4 bytes) and B (16 bytes) per node.
   EXPECT_EQ(result.stats.result_bytes, 20 * result.stats.nodes);

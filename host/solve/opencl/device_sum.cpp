@@ -32,7 +32,7 @@ void DeviceSum::reserve(size_t count) {
   }
 }
 
-double DeviceSum::operator()(const cl::Buffer& values, size_t count) {
+const cl::Buffer& DeviceSum::reduce(const cl::Buffer& values, size_t count) {
   reserve(count);
   const cl::Buffer* input = &values;
   int target = 0;
@@ -47,9 +47,19 @@ double DeviceSum::operator()(const cl::Buffer& values, size_t count) {
     target ^= 1;
     count = groups;
   } while (count > 1);
+  return *input;
+}
+
+double DeviceSum::operator()(const cl::Buffer& values, size_t count) {
   float sum = 0.0f;
-  CL_CHECK(runtime_.queue().enqueueReadBuffer(*input, CL_TRUE, 0, sizeof sum, &sum));
+  CL_CHECK(runtime_.queue().enqueueReadBuffer(reduce(values, count), CL_TRUE, 0, sizeof sum, &sum));
   return sum;
+}
+
+void DeviceSum::sum_into(const cl::Buffer& values, size_t count, const cl::Buffer& target,
+                         size_t offset) {
+  CL_CHECK(
+      runtime_.queue().enqueueCopyBuffer(reduce(values, count), target, 0, offset, sizeof(float)));
 }
 
 }  // namespace radiosity

@@ -12,9 +12,13 @@ class DeviceSum {
 
   // The sum of values[0, count), read back as one number (4 bytes).
   double operator()(const cl::Buffer& values, size_t count);
+  // The same sum left on the device, as the float at byte `offset` of `target`.
+  void sum_into(const cl::Buffer& values, size_t count, const cl::Buffer& target, size_t offset);
 
  private:
   void reserve(size_t count);
+  // The reduction passes; returns the scratch buffer whose first float is the sum.
+  const cl::Buffer& reduce(const cl::Buffer& values, size_t count);
 
   ClRuntime& runtime_;
   cl::Kernel kernel_;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstring>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -150,6 +151,7 @@ class HierarchySolver {
     stats.initial_links = link_roots();
     PhaseClock before = PhaseClock::read(profiler);
     solution.timings_s["initial_linking"] = profiler.total_seconds() - device_start;
+    RoundCounts counts = decide_round(true);
     stats.setup_bytes = take_transferred();
 
     const int max_iterations =
@@ -157,7 +159,7 @@ class HierarchySolver {
     size_t levels_listed_for = 0;
     while (solution.iterations < max_iterations) {
       IterationStats iteration;
-      refine(iteration);
+      refine(iteration, counts);
       launch("gather_links", h_.node_count * kGatherLanes, cl_int(h_.node_count),
              h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.links.senders.buffer(),
              h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.radiosity.buffer(),
@@ -166,8 +168,11 @@ class HierarchySolver {
         list_levels();
         levels_listed_for = h_.node_count;
       }
-      const double change = push_pull();
-      iteration.residual = emitted_power_ > 0.0 ? change / emitted_power_ : 0.0;
+      push_pull();
+      // The read that ends the iteration gives the change of B, with the next iteration's first
+      // round already decided (unused if this one converged) unless no iteration may follow.
+      counts = solution.iterations + 1 < max_iterations ? decide_round(true) : read_round_counts();
+      iteration.residual = emitted_power_ > 0.0 ? counts.change / emitted_power_ : 0.0;
       iteration.links = static_cast<long long>(h_.link_count);
       iteration.leaves = leaves();
       const PhaseClock after = PhaseClock::read(profiler);
@@ -230,8 +235,9 @@ class HierarchySolver {
   static constexpr int kMaxLevels = 16;
   static_assert(kMaxDepthLimit < kMaxLevels);
   // The round's counts (kernels/hierarchy_refine.cl): links refined, leaves to split, links,
-  // then the level sizes.
-  static constexpr int kRoundLevelsAt = 3;
+  // the change of B (a float), then the level sizes.
+  static constexpr int kRoundChangeAt = 3;
+  static constexpr int kRoundLevelsAt = 4;
   static constexpr int kRoundCounts = kRoundLevelsAt + kMaxLevels;
 
   // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
@@ -338,25 +344,38 @@ class HierarchySolver {
     return static_cast<long long>(links);
   }
 
-  // Refine rounds until the oracle keeps every link: all links are undecided at first, then
-  // only the ones the round before made. One read per round: the links refined, the leaves to
-  // split, the exact link count (until then the host holds a bound) and the level sizes.
-  void refine(IterationStats& stats) {
+  // What the host reads of a round's counts (the level sizes it keeps aside), and the change of
+  // B the iteration before left with them.
+  struct RoundCounts {
+    size_t refined = 0, splits = 0, links = 0;
+    double change = 0.0;
+  };
+
+  // One round's oracle and the read of its counts: the first round of an iteration decides
+  // every link, a later one the links the round before made.
+  RoundCounts decide_round(bool all_fresh) {
+    const size_t n = h_.node_count, bound = h_.link_count;
+    launch("decide_links", bound, cl_int(bound), cl_int(n), h_.link_begin.buffer(),
+           h_.links.receivers.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
+           h_.links.visibilities.buffer(), cl_int(all_fresh), h_.links.fresh.buffer(),
+           h_.radiosity.buffer(), h_.emission.buffer(), h_.areas.buffer(), h_.levels.buffer(),
+           h_.first_child.buffer(), limits_.eps, limits_.shadow_eps, limits_.min_area,
+           cl_int(limits_.max_depth), h_.decisions.buffer(), h_.refined_slots.buffer(),
+           h_.refined_links.buffer(), round_counts_, h_.split_wanted.buffer());
+    return read_round_counts();
+  }
+
+  // Refine rounds until the oracle keeps every link, from the counts of the iteration's first
+  // round (decided and read). One read per round: the links refined, the leaves to split, the
+  // exact link count (until then the host holds a bound) and the level sizes.
+  void refine(IterationStats& stats, RoundCounts counts) {
     long long kept_before = static_cast<long long>(h_.link_count);
-    for (int all_fresh = 1; h_.link_count > 0; all_fresh = 0) {
-      const size_t n = h_.node_count, bound = h_.link_count;
-      launch("decide_links", bound, cl_int(bound), cl_int(n), h_.link_begin.buffer(),
-             h_.links.receivers.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
-             h_.links.visibilities.buffer(), cl_int(all_fresh), h_.links.fresh.buffer(),
-             h_.radiosity.buffer(), h_.emission.buffer(), h_.areas.buffer(), h_.levels.buffer(),
-             h_.first_child.buffer(), limits_.eps, limits_.shadow_eps, limits_.min_area,
-             cl_int(limits_.max_depth), h_.decisions.buffer(), h_.refined_slots.buffer(),
-             h_.refined_links.buffer(), round_counts_, h_.split_wanted.buffer());
-      const RoundCounts counts = read_round_counts();
+    for (;; counts = decide_round(false)) {
+      const size_t n = h_.node_count;
       const size_t l = counts.links, refined = counts.refined, splits = counts.splits;
       h_.link_count = l;
       stats.links_added += static_cast<long long>(l) - kept_before;
-      if (refined == 0) break;
+      if (refined == 0) return;
       ++stats.refine_rounds;
 
       // Rounds that refine only links of nodes split before make no children.
@@ -411,10 +430,6 @@ class HierarchySolver {
     }
   }
 
-  struct RoundCounts {
-    size_t refined = 0, splits = 0, links = 0;
-  };
-
   // The one read of a round (the counts the kernels keep); keeps the level sizes for push/pull.
   RoundCounts read_round_counts() {
     const auto wait_start = Clock::now();
@@ -424,7 +439,9 @@ class HierarchySolver {
     waiting_s_ += seconds_since(wait_start);
     transferred_ += sizeof values;
     level_sizes_read_.assign(values.begin() + kRoundLevelsAt, values.end());
-    return {values[0], values[1], values[2]};
+    float change = 0.0f;
+    std::memcpy(&change, &values[kRoundChangeAt], sizeof change);
+    return {values[0], values[1], values[2], change};
   }
 
   // Per-level node lists for push/pull, from the level sizes the last round read.
@@ -447,9 +464,9 @@ class HierarchySolver {
   }
 
   // Push Bg down and pull B up: the leaves in one launch, then the interior nodes up to three
-  // levels per launch from the deepest; returns the change of B over the leaves (one number read
-  // back).
-  double push_pull() {
+  // levels per launch from the deepest; the change of B over the leaves is summed into the
+  // round's counts, which the next read brings back.
+  void push_pull() {
     launch("pull_leaves", h_.node_count, cl_int(h_.node_count), h_.parents.buffer(),
            h_.first_child.buffer(), h_.areas.buffer(), h_.emission.buffer(), h_.gathered.buffer(),
            h_.radiosity.buffer(), h_.change.buffer());
@@ -462,11 +479,7 @@ class HierarchySolver {
              h_.radiosity.buffer());
       interior = l;
     }
-    transferred_ += sizeof(cl_float);
-    const auto wait_start = Clock::now();
-    const double change = sum_(h_.change, h_.node_count);
-    waiting_s_ += seconds_since(wait_start);
-    return change;
+    sum_.sum_into(h_.change, h_.node_count, round_counts_, kRoundChangeAt * sizeof(cl_uint));
   }
 
   // The tree (first child of every node), read back.
