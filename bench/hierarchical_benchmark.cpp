@@ -27,6 +27,7 @@
 #include "scene/scene_file.h"
 #include "solve/cpu/cpu_info.h"
 #include "solve/cpu/parallel_for.h"
+#include "solve/opencl/kernel_setup.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "solve/solver.h"
@@ -181,7 +182,7 @@ Agreement compare(const HierarchicalResult& cpu, const HierarchicalResult& devic
 // with profiling events and without, then reads, and what setting one buffer argument costs.
 struct LaunchCost {
   double with_events_s = 0.0, without_events_s = 0.0, read_s = 0.0, pinned_read_s = 0.0,
-         set_arg_s = 0.0;
+         set_arg_s = 0.0, wide_s = 0.0;
 };
 
 LaunchCost launch_cost(ClRuntime& runtime) {
@@ -233,6 +234,38 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   cost.pinned_read_s = launch_and_read(pinned);
   CL_CHECK(runtime.queue().enqueueUnmapMemObject(host, pinned));
   CL_CHECK(runtime.queue().finish());
+  // decide_links over no links: 16 buffer arguments (as the solver's kernels have 5 to 23),
+  // nothing done.
+  const cl::Program refine =
+      runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), group_options());
+  cl::Kernel wide(refine, "decide_links", &status);
+  CL_CHECK(status);
+  std::vector<cl::Buffer> wide_buffers;
+  for (int i = 0; i < 16; ++i) wide_buffers.push_back(runtime.allocate(4096, "launch probe"));
+  int buffer = 0;
+  for (cl_uint index = 0; index < 23; ++index) {
+    const bool scalar = index <= 1 || index == 7 || (index >= 14 && index <= 17);
+    if (!scalar) {
+      CL_CHECK(wide.setArg(index, wide_buffers[buffer++]));
+    } else if (index >= 14 && index <= 16) {
+      CL_CHECK(wide.setArg(index, cl_float(0.0f)));
+    } else {
+      CL_CHECK(wide.setArg(index, cl_int(0)));
+    }
+  }
+  runtime.set_profiling(false);
+  for (int pass = 0; pass < 2; ++pass) {  // the first warms up
+    CL_CHECK(runtime.queue().finish());
+    const auto wide_start = std::chrono::steady_clock::now();
+    for (int i = 0; i < kLaunches; ++i) {
+      runtime.launch(wide, "launch probe", cl::NDRange(256), cl::NDRange(256));
+    }
+    CL_CHECK(runtime.queue().finish());
+    cost.wide_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wide_start).count() /
+        kLaunches;
+  }
+  runtime.set_profiling(true);
   constexpr int kSets = 20000;
   const auto set_start = std::chrono::steady_clock::now();
   for (int i = 0; i < kSets; ++i) CL_CHECK(kernel.setArg(1, i % 2 ? from : to));
@@ -284,10 +317,10 @@ int run(int argc, char** argv) {
   const LaunchCost cost = launch_cost(runtime);
   std::printf(
       "OpenCL device: %s\nCPU: %s\nscene: %s, %d visibility rays\nsmall launch: %.1f us with "
-      "events, %.1f us without; launch + blocking read: %.1f us (%.1f us into driver memory); "
-      "setting a buffer argument: %.2f us\n\n",
+      "events, %.1f us without (%.1f us with 16 buffer arguments); launch + blocking read: %.1f "
+      "us (%.1f us into driver memory); setting a buffer argument: %.2f us\n\n",
       d.description().c_str(), cpu.c_str(), scene_path.c_str(), rays, cost.with_events_s * 1e6,
-      cost.without_events_s * 1e6, cost.read_s * 1e6, cost.pinned_read_s * 1e6,
+      cost.without_events_s * 1e6, cost.wide_s * 1e6, cost.read_s * 1e6, cost.pinned_read_s * 1e6,
       cost.set_arg_s * 1e6);
   std::printf(
       "| case | eps | leaves | links (CPU) | iterations | CPU s | device wall s | without events s "
@@ -392,6 +425,7 @@ int run(int argc, char** argv) {
                          {"cpu", cpu},
                          {"launch_s_with_events", cost.with_events_s},
                          {"launch_s_without_events", cost.without_events_s},
+                         {"launch_s_16_buffer_arguments", cost.wide_s},
                          {"launch_and_read_s", cost.read_s},
                          {"launch_and_read_mapped_s", cost.pinned_read_s},
                          {"set_buffer_argument_s", cost.set_arg_s},

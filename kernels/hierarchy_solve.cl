@@ -122,10 +122,10 @@ inline float4 children_mean(int first, __global const float *areas,
 }
 
 // Pull of the interior nodes after pull_leaves, from the deepest level up: B becomes the
-// area-weighted mean of the children's. With levels_below 1 or 2, the interior descendants that
-// many levels down first (the deepest first, each from its children), so a launch covers up to
-// three levels; each node has one parent, so no two work-items write the same node.
-__kernel void pull_level(int first, int count, int levels_below, __global const int *level_nodes,
+// area-weighted mean of the children's. With two_levels, the interior children first (from
+// theirs, one level deeper), so a launch covers two levels; each child has one parent, so no
+// two work-items write the same node.
+__kernel void pull_level(int first, int count, int two_levels, __global const int *level_nodes,
                          __global const int *first_child, __global const float *areas,
                          __global float4 *radiosity) {
   int i = get_global_id(0);
@@ -133,15 +133,7 @@ __kernel void pull_level(int first, int count, int levels_below, __global const 
   int n = level_nodes[first + i];
   int child = first_child[n];
   if (child < 0) return;
-  if (levels_below >= 2) {
-    for (int c = child; c < child + HR_CHILD_COUNT; ++c) {
-      if (first_child[c] < 0) continue;
-      for (int g = first_child[c]; g < first_child[c] + HR_CHILD_COUNT; ++g) {
-        if (first_child[g] >= 0) radiosity[g] = children_mean(first_child[g], areas, radiosity);
-      }
-    }
-  }
-  if (levels_below >= 1) {
+  if (two_levels) {
     for (int c = child; c < child + HR_CHILD_COUNT; ++c) {
       if (first_child[c] >= 0) radiosity[c] = children_mean(first_child[c], areas, radiosity);
     }

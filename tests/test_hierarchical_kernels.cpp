@@ -1381,11 +1381,11 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
 
 // A random hierarchy of 7 levels with random Bg and old B, emitters among its surfaces: the
 // level lists made from its level sizes (which split_nodes keeps) hold each level's nodes, and
-// pull_leaves (the push folded in) then pull_level over the interior levels (one, then three per
-// launch, then what is left) give B and the change of push_pull() on the CPU (on the same float
-// values). Leaf B is E plus at most 7 Bg, interior B area-weighted means through at most 6
-// levels, all of positive terms: 1e-5 relative (some 30 float roundings). The change per leaf
-// A sum |B_new - B_old| may cancel, so its tolerance is 1e-5 of A sum (B_new + B_old).
+// pull_leaves (the push folded in) then pull_level over the interior levels (one and two per
+// launch) give B and the change of push_pull() on the CPU (on the same float values). Leaf B
+// is E plus at most 7 Bg, interior B area-weighted means through at most 6 levels, all of
+// positive terms: 1e-5 relative (some 30 float roundings). The change per leaf A sum |B_new -
+// B_old| may cancel, so its tolerance is 1e-5 of A sum (B_new + B_old).
 TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   constexpr double kRelative = 1e-5;
   constexpr int kLevelCount = 16;  // as hierarchical_opencl.cpp lists them
@@ -1449,16 +1449,15 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
 
   launch(pull_leaves, nodes, cl_int(nodes), buffers.parents, buffers.first_child, buffers.areas,
          buffers.emission, buffers.gathered, buffers.radiosity, change);
-  // The deepest interior level alone, then three levels per launch, then what is left.
-  const auto pull = [&](int level, int levels_below) {
+  // The deepest interior level alone, then two levels per launch, the last one alone if left.
+  const auto pull = [&](int level, bool two_levels) {
     launch(pull_level, sizes[level], cl_int(starts[level]), cl_int(sizes[level]),
-           cl_int(levels_below), level_nodes, buffers.first_child, buffers.areas,
-           buffers.radiosity);
+           cl_int(two_levels), level_nodes, buffers.first_child, buffers.areas, buffers.radiosity);
   };
-  pull(depth - 1, 0);
+  pull(depth - 1, false);
   int interior = depth - 1;
-  for (; interior >= 3; interior -= 3) pull(interior - 3, 2);
-  if (interior > 0) pull(0, interior - 1);
+  for (; interior >= 2; interior -= 2) pull(interior - 2, true);
+  if (interior == 1) pull(0, false);
   const std::vector<cl_float4> radiosity = download<cl_float4>(runtime, buffers.radiosity, nodes);
   const std::vector<cl_float> changes = download<cl_float>(runtime, change, nodes);
   double device_change = 0.0, change_tolerance = 0.0;

@@ -463,19 +463,20 @@ class HierarchySolver {
     }
   }
 
-  // Push Bg down and pull B up: the leaves in one launch, then the interior nodes up to three
-  // levels per launch from the deepest; the change of B over the leaves is summed into the
+  // Push Bg down and pull B up: the leaves in one launch, then the interior nodes two levels
+  // per launch from the deepest; the change of B over the leaves is summed into the
   // round's counts, which the next read brings back.
   void push_pull() {
     launch("pull_leaves", h_.node_count, cl_int(h_.node_count), h_.parents.buffer(),
            h_.first_child.buffer(), h_.areas.buffer(), h_.emission.buffer(), h_.gathered.buffer(),
            h_.radiosity.buffer(), h_.change.buffer());
-    // The deepest level holds only leaves; the interior levels go up to three per launch.
+    // The deepest level holds only leaves; the interior levels go two per launch (three per
+    // launch measured slower on an H100: the work-items of the top levels run long).
     for (size_t interior = level_size_.size() - 1; interior > 0;) {
-      const size_t span = std::min<size_t>(interior, 3);
-      const size_t l = interior - span;
+      const bool two = interior >= 2;
+      const size_t l = interior - (two ? 2 : 1);
       launch("pull_level", level_size_[l], cl_int(level_first_[l]), cl_int(level_size_[l]),
-             cl_int(span - 1), h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
+             cl_int(two), h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
              h_.radiosity.buffer());
       interior = l;
     }
