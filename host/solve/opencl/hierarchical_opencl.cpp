@@ -1,7 +1,7 @@
 // Hierarchical radiosity on an OpenCL device (DESIGN.md section 4): refine rounds, gather and
 // level-wise push/pull on the flattened hierarchy buffers of DeviceHierarchy. Per refine round
-// the host reads one small group of counts (to allocate and to stop), per iteration one number
-// for convergence; the tree and B come back once at the end.
+// the host reads one small group of counts (to allocate and to stop), the change of B of an
+// iteration (for convergence) coming with them; the tree and B come back once at the end.
 #include "solve/opencl/hierarchical_opencl.h"
 
 #include <algorithm>
