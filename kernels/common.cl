@@ -1,7 +1,8 @@
 // Helpers shared by the kernels: element access, ray casting through the flat BVH, visibility.
 //
-// Every kernel file is compiled with host/formfactor/formfactor.h, host/visibility/sampling.h
-// and this file in front of it (the host concatenates them), so it builds on its own.
+// Every kernel file is compiled with host/formfactor/formfactor.h, host/visibility/sampling.h,
+// the hierarchy headers, this file and block_scan.cl in front of it (the host concatenates
+// them, host/cl/kernel_source.cpp), so it builds on its own.
 
 // The argument list of a mesh on the device (structure of arrays, one entry per element).
 #define MESH_ARGS                                                       \

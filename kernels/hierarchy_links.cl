@@ -90,8 +90,8 @@ inline void evaluate_candidate(int i, int r, int s, int kind, int receiver_sampl
     float3 hull[8];
     for (int k = 0; k < r_count; ++k) hull[k] = r_corners[k];
     for (int k = 0; k < s_count; ++k) hull[r_count + k] = s_corners[k];
-    bool blockable = rays > 0 && may_be_blocked(hull, r_count + s_count, surfaces[r],
-                                                surfaces[s], BVH_PASS);
+    bool blockable =
+        rays > 0 && may_be_blocked(hull, r_count + s_count, surfaces[r], surfaces[s], BVH_PASS);
     v = blockable ? VISIBILITY_UNTRACED : 1.0f;
   }
   form_factors[i] = f;
@@ -102,27 +102,24 @@ inline void evaluate_candidate(int i, int r, int s, int kind, int receiver_sampl
 __kernel void candidate_form_factors(int count, __global const int *candidate_receivers,
                                      __global const int *candidate_senders, int kind,
                                      int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
-                                     __global float *form_factors,
-                                     __global float *visibilities) {
+                                     __global float *form_factors, __global float *visibilities) {
   int i = get_global_id(0);
   if (i >= count) return;
-  evaluate_candidate(i, candidate_receivers[i], candidate_senders[i], kind, receiver_samples,
-                     rays, MESH_PASS, BVH_PASS, form_factors, visibilities);
+  evaluate_candidate(i, candidate_receivers[i], candidate_senders[i], kind, receiver_samples, rays,
+                     MESH_PASS, BVH_PASS, form_factors, visibilities);
 }
 
 // The four links that replace each refined link, candidate 4 slot + c for the link of that
 // slot (refined_links): to the sender's child c (split sender) or from the receiver's child c
 // (split receiver); their pairs are written for the later kernels, then evaluate_candidate.
 __kernel void replacement_form_factors(int count, __global const int *receivers,
-                                       __global const int *senders,
-                                       __global const uchar *decisions,
+                                       __global const int *senders, __global const uchar *decisions,
                                        __global const int *refined_links,
                                        __global const int *first_child,
                                        __global int *candidate_receivers,
                                        __global int *candidate_senders, int kind,
                                        int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
-                                       __global float *form_factors,
-                                       __global float *visibilities) {
+                                       __global float *form_factors, __global float *visibilities) {
   int i = get_global_id(0);
   if (i >= count) return;
   int k = refined_links[i / HR_CHILD_COUNT];
@@ -191,8 +188,8 @@ __kernel void candidate_visibility(int count, __global const int *candidate_rece
   }
   barrier(CLK_LOCAL_MEM_FENCE);
   if (traced) {
-    int3 tally = lane_ray_tally(candidate_receivers[i], candidate_senders[i], rays, lane,
-                                MESH_PASS, BVH_PASS);
+    int3 tally = lane_ray_tally(candidate_receivers[i], candidate_senders[i], rays, lane, MESH_PASS,
+                                BVH_PASS);
     atomic_add(&unblocked[slot], tally.x);
     atomic_add(&counted[slot], tally.y);
     atomic_add(&unblocked_counted[slot], tally.z);

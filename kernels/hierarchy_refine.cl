@@ -7,9 +7,9 @@
 // atomic: the slots' order is free, since prefix sums decide later where the replacements
 // land), and the host reads the round's counts; a prefix sum of the flags gives child slots;
 // split_nodes writes the children; the four links that replace each refined one get their
-// pairs, form factors and rays in hierarchy_links.cl; count_placements, size_segments and two
-// more prefix sums give every surviving link its slot in the next arrays, again grouped by
-// receiver; scatter_links writes
+// pairs, form factors and rays in hierarchy_links.cl; scan_placements and scan_segment_sizes,
+// each a prefix sum whose first pass computes what it sums, give every surviving link its slot
+// in the next arrays, again grouped by receiver; scatter_links writes
 // them. The same decisions as the CPU (solve/cpu/hierarchical.cpp), from the same formulas
 // (solve/hierarchical_link.h, mesh/hierarchy_geometry.h).
 
@@ -26,12 +26,12 @@
 #endif
 
 // Node arrays a round reads and split_nodes extends.
-#define NODE_ARGS                                                                           \
-  __global float4 *node_corners, __global int *node_corner_counts,                          \
-      __global float4 *node_normals, __global float4 *node_centroids,                       \
-      __global float *node_areas, __global int *node_surfaces, __global float4 *reflectance, \
-      __global float4 *emission, __global float4 *radiosity, __global float4 *gathered,      \
-      __global int *parents, __global int *first_child, __global int *levels
+#define NODE_ARGS                                                                                 \
+  __global float4 *node_corners, __global int *node_corner_counts, __global float4 *node_normals, \
+      __global float4 *node_centroids, __global float *node_areas, __global int *node_surfaces,   \
+      __global float4 *reflectance, __global float4 *emission, __global float4 *radiosity,        \
+      __global float4 *gathered, __global int *parents, __global int *first_child,                \
+      __global int *levels
 
 inline float channel_sum(float4 v) { return v.x + v.y + v.z; }
 
@@ -44,20 +44,19 @@ inline int node_splittable(int node, __global const int *first_child, __global c
 // The oracle on every undecided link (all of them with all_fresh, the first round of an
 // iteration; else the fresh ones); decided links are kept. Leaves to split get split_wanted 1,
 // and the first link to flag a leaf counts it; each refined link takes a slot from the count of
-// refined links (round_counts), and refined_links names it by its slot. The host knows only a bound on the links (its last count plus what the last round
-// could add); the count is link_begin[node_count], the total of the prefix sum that placed them;
-// the links past it are kept.
+// refined links (round_counts), and refined_links names it by its slot. The host knows only a bound
+// on the links (its last count plus what the last round could add); the count is
+// link_begin[node_count], the total of the prefix sum that placed them; the links past it are kept.
 __kernel void decide_links(int link_bound, int node_count, __global const int *link_begin,
-                           __global const int *receivers,
-                           __global const int *senders, __global const float *form_factors,
-                           __global const float *visibilities, int all_fresh,
-                           __global const uchar *fresh, __global const float4 *radiosity,
-                           __global const float4 *emission, __global const float *areas,
-                           __global const int *levels, __global const int *first_child, float eps,
-                           float shadow_eps, float min_area, int max_depth,
-                           __global uchar *decisions, __global uint *refined_slots,
-                           __global int *refined_links, __global uint *round_counts,
-                           __global uint *split_wanted) {
+                           __global const int *receivers, __global const int *senders,
+                           __global const float *form_factors, __global const float *visibilities,
+                           int all_fresh, __global const uchar *fresh,
+                           __global const float4 *radiosity, __global const float4 *emission,
+                           __global const float *areas, __global const int *levels,
+                           __global const int *first_child, float eps, float shadow_eps,
+                           float min_area, int max_depth, __global uchar *decisions,
+                           __global uint *refined_slots, __global int *refined_links,
+                           __global uint *round_counts, __global uint *split_wanted) {
   int k = get_global_id(0);
   if (k >= link_bound) return;
   int decision = HR_KEEP;
@@ -139,13 +138,10 @@ inline uint child_part(uint8 v, int c) {
   return c == 0 ? v.s1 : (c == 1 ? v.s2 : (c == 2 ? v.s3 : v.s4));
 }
 
-__kernel void count_placements(int link_count, __global const uchar *decisions,
-                               __global const uint *refined_slots,
-                               __global const float *candidate_form_factors,
-                               __global const float *candidate_visibilities,
-                               __global uint8 *placements) {
-  int k = get_global_id(0);
-  if (k >= link_count) return;
+inline uint8 link_placement(int k, __global const uchar *decisions,
+                            __global const uint *refined_slots,
+                            __global const float *candidate_form_factors,
+                            __global const float *candidate_visibilities) {
   int decision = decisions[k];
   uint survives[HR_CHILD_COUNT] = {0, 0, 0, 0};
   if (decision != HR_KEEP) {
@@ -157,8 +153,33 @@ __kernel void count_placements(int link_count, __global const uchar *decisions,
   uint own = decision == HR_KEEP ? 1u : 0u;
   if (decision == HR_SPLIT_SENDER) own = survives[0] + survives[1] + survives[2] + survives[3];
   bool pushed = decision == HR_SPLIT_RECEIVER;
-  placements[k] = (uint8)(own, pushed ? survives[0] : 0u, pushed ? survives[1] : 0u,
-                          pushed ? survives[2] : 0u, pushed ? survives[3] : 0u, 0u, 0u, 0u);
+  return (uint8)(own, pushed ? survives[0] : 0u, pushed ? survives[1] : 0u,
+                 pushed ? survives[2] : 0u, pushed ? survives[3] : 0u, 0u, 0u, 0u);
+}
+
+// The placements of links [0, link_count), each block of them scanned in the same launch: the
+// first pass of their prefix sum (DeviceScan::finish adds the blocks before).
+__kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_placements(
+    uint link_count, int single, __global const uchar *decisions,
+    __global const uint *refined_slots, __global const float *candidate_form_factors,
+    __global const float *candidate_visibilities, __global uint8 *placement_slots,
+    __global uint8 *block_totals) {
+  __local uint8 block[SCAN_BLOCK];
+  uint local_id = get_local_id(0);
+  uint first = get_group_id(0) * SCAN_BLOCK + local_id;
+  uint second = first + SCAN_GROUP_SIZE;
+  block[local_id] = first < link_count
+                        ? link_placement(first, decisions, refined_slots, candidate_form_factors,
+                                         candidate_visibilities)
+                        : (uint8)(0);
+  block[local_id + SCAN_GROUP_SIZE] =
+      second < link_count ? link_placement(second, decisions, refined_slots, candidate_form_factors,
+                                           candidate_visibilities)
+                          : (uint8)(0);
+  uint8 total = block_scan_uint8(block);
+  STORE_BLOCK_TOTAL(total, single, placement_slots, link_count, block_totals)
+  if (first < link_count) placement_slots[first] = block[local_id];
+  if (second < link_count) placement_slots[second] = block[local_id + SCAN_GROUP_SIZE];
 }
 
 // How many of the next links node n keeps or gains in its own segment (its old segment
@@ -169,14 +190,10 @@ inline uint own_size(int begin, int count, __global const uint8 *placement_slots
 
 // Every node's next segment: its own links (kept, or to a split sender's children), then those
 // its parent's split-receiver links push down to it (its child part over the parent's
-// segment). The next segment starts are the prefix sum of these sizes.
-__kernel void size_segments(int node_count, __global const int *parents,
-                            __global const int *first_child,
-                            __global const uint8 *placement_slots,
-                            __global const int *link_begin, __global const int *link_count_of,
-                            __global int *next_count) {
-  int n = get_global_id(0);
-  if (n >= node_count) return;
+// segment).
+inline uint segment_size(int n, __global const int *parents, __global const int *first_child,
+                         __global const uint8 *placement_slots, __global const int *link_begin,
+                         __global const int *link_count_of) {
   uint size = own_size(link_begin[n], link_count_of[n], placement_slots);
   int p = parents[n];
   if (p >= 0) {
@@ -185,27 +202,52 @@ __kernel void size_segments(int node_count, __global const int *parents,
     int c = n - first_child[p];
     size += child_part(placement_slots[end], c) - child_part(placement_slots[begin], c);
   }
-  next_count[n] = (int)size;
+  return size;
+}
+
+// The next segment sizes of nodes [0, node_count) into next_count, and each block of them
+// scanned in the same launch into next_begin: the first pass of the prefix sum that gives the
+// next segment starts (DeviceScan::finish adds the blocks before; the total, the next link
+// count, lands at next_begin[node_count]).
+__kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_segment_sizes(
+    uint node_count, int single, __global const int *parents, __global const int *first_child,
+    __global const uint8 *placement_slots, __global const int *link_begin,
+    __global const int *link_count_of, __global int *next_count, __global uint *next_begin,
+    __global uint *block_totals) {
+  __local uint block[SCAN_BLOCK];
+  uint local_id = get_local_id(0);
+  uint first = get_group_id(0) * SCAN_BLOCK + local_id;
+  uint second = first + SCAN_GROUP_SIZE;
+  for (int part = 0; part < 2; ++part) {
+    uint n = part ? second : first;
+    uint size = 0;
+    if (n < node_count) {
+      size = segment_size(n, parents, first_child, placement_slots, link_begin, link_count_of);
+      next_count[n] = (int)size;
+    }
+    block[local_id + part * SCAN_GROUP_SIZE] = size;
+  }
+  uint total = block_scan_uint(block);
+  STORE_BLOCK_TOTAL(total, single, next_begin, node_count, block_totals)
+  if (first < node_count) next_begin[first] = block[local_id];
+  if (second < node_count) next_begin[second] = block[local_id + SCAN_GROUP_SIZE];
 }
 
 // Writes the next link arrays, grouped by receiver in node order: a receiver's kept links and
 // its links to split senders' children in old order, then the links pushed down from its
 // parent in the parent's order. New links are fresh: the next round decides them. The first
 // work-item leaves the next link count in round_counts and resets the round's counters.
-__kernel void scatter_links(int link_count, __global const int *receivers,
-                            __global const int *senders, __global const float *form_factors,
-                            __global const float *visibilities, __global const uchar *decisions,
-                            __global const uint *refined_slots, __global const int *first_child,
-                            __global const int *candidate_receivers,
-                            __global const int *candidate_senders,
-                            __global const float *candidate_form_factors,
-                            __global const float *candidate_visibilities,
-                            __global const uint8 *placement_slots,
-                            __global const int *link_begin, __global const int *link_count_of,
-                            __global const int *next_begin, __global int *next_receivers,
-                            __global int *next_senders, __global float *next_form_factors,
-                            __global float *next_visibilities, __global uchar *next_fresh,
-                            int next_node_count, __global uint *round_counts) {
+__kernel void scatter_links(
+    int link_count, __global const int *receivers, __global const int *senders,
+    __global const float *form_factors, __global const float *visibilities,
+    __global const uchar *decisions, __global const uint *refined_slots,
+    __global const int *first_child, __global const int *candidate_receivers,
+    __global const int *candidate_senders, __global const float *candidate_form_factors,
+    __global const float *candidate_visibilities, __global const uint8 *placement_slots,
+    __global const int *link_begin, __global const int *link_count_of,
+    __global const int *next_begin, __global int *next_receivers, __global int *next_senders,
+    __global float *next_form_factors, __global float *next_visibilities,
+    __global uchar *next_fresh, int next_node_count, __global uint *round_counts) {
   int k = get_global_id(0);
   if (k == 0) {
     round_counts[ROUND_REFINED] = 0;

@@ -7,51 +7,23 @@
 // or the same scan over the block totals and add_block_offsets
 // (host/solve/opencl/device_scan.cpp).
 
-#ifndef SCAN_GROUP_SIZE
-#define SCAN_GROUP_SIZE 256
-#endif
 #ifndef SCAN_TYPE
 #define SCAN_TYPE uint
 #endif
 
-#define SCAN_BLOCK (2 * SCAN_GROUP_SIZE)
-
-// Scans each block in local memory (Blelloch's up-sweep and down-sweep) into `out` and writes
-// its total to block_totals[group]; a scan of one block (`single`) writes it to out[count].
+// Scans each block in local memory (block_scan.cl) into `out` and writes its total to
+// block_totals[group]; a scan of one block (`single`) writes it to out[count].
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_blocks(
     uint count, int single, __global const SCAN_TYPE *in, __global SCAN_TYPE *out,
     __global SCAN_TYPE *block_totals) {
   __local SCAN_TYPE block[SCAN_BLOCK];
   uint local_id = get_local_id(0);
-  uint base = get_group_id(0) * SCAN_BLOCK;
-  uint first = base + local_id;
+  uint first = get_group_id(0) * SCAN_BLOCK + local_id;
   uint second = first + SCAN_GROUP_SIZE;
   block[local_id] = first < count ? in[first] : (SCAN_TYPE)0;
   block[local_id + SCAN_GROUP_SIZE] = second < count ? in[second] : (SCAN_TYPE)0;
-  for (uint stride = 1; stride < SCAN_BLOCK; stride <<= 1) {
-    barrier(CLK_LOCAL_MEM_FENCE);
-    uint i = (local_id + 1) * 2 * stride - 1;
-    if (i < SCAN_BLOCK) block[i] += block[i - stride];
-  }
-  barrier(CLK_LOCAL_MEM_FENCE);
-  if (local_id == 0) {
-    if (single) {
-      out[count] = block[SCAN_BLOCK - 1];
-    } else {
-      block_totals[get_group_id(0)] = block[SCAN_BLOCK - 1];
-    }
-    block[SCAN_BLOCK - 1] = (SCAN_TYPE)0;
-  }
-  for (uint stride = SCAN_GROUP_SIZE; stride > 0; stride >>= 1) {
-    barrier(CLK_LOCAL_MEM_FENCE);
-    uint i = (local_id + 1) * 2 * stride - 1;
-    if (i < SCAN_BLOCK) {
-      SCAN_TYPE left = block[i - stride];
-      block[i - stride] = block[i];
-      block[i] += left;
-    }
-  }
-  barrier(CLK_LOCAL_MEM_FENCE);
+  SCAN_TYPE total = BLOCK_SCAN(SCAN_TYPE)(block);
+  STORE_BLOCK_TOTAL(total, single, out, count, block_totals)
   if (first < count) out[first] = block[local_id];
   if (second < count) out[second] = block[local_id + SCAN_GROUP_SIZE];
 }
@@ -90,4 +62,3 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void add_b
   if (second < count) out[second] += offset;
   if (group == blocks - 1 && local_id == 0) out[count] = offset + block_totals[group];
 }
-

@@ -1041,8 +1041,8 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// One refine round's compaction: count_placements, the scans of own and child counts,
-// size_segments, the scan of the segment sizes, scatter_links.
+// One refine round's compaction: scan_placements (the placements and their prefix sum),
+// scan_segment_sizes (the next segment sizes and theirs), scatter_links.
 
 // A link in the next arrays; F and V by their bits, since they are copied, not computed.
 struct PlacedLink {
@@ -1193,7 +1193,7 @@ struct ExpectedRound {
     }
   }
   std::vector<cl_int> candidate_receivers, candidate_senders;
-  std::vector<cl_uint> placements;  // 8 per link, as count_placements writes its uint8
+  std::vector<cl_uint> placements;  // 8 per link, a uint8 each, as scan_placements counts them
   std::vector<std::vector<PlacedLink>> own, pushed;
 };
 
@@ -1225,10 +1225,21 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
 
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = build_program(runtime, "hierarchy_refine.cl");
-  cl::Kernel count_placements = make_kernel(program, "count_placements");
-  cl::Kernel size_segments = make_kernel(program, "size_segments");
+  cl::Kernel scan_placements = make_kernel(program, "scan_placements");
+  cl::Kernel scan_segment_sizes = make_kernel(program, "scan_segment_sizes");
   cl::Kernel scatter_links = make_kernel(program, "scatter_links");
   DeviceScan scan(runtime, 1), scan8(runtime, 8);
+  // A kernel that scans what it computes: its blocks, then DeviceScan::finish.
+  const auto computed_scan = [&](cl::Kernel& kernel, DeviceScan& with, size_t count,
+                                 const cl::Buffer& out) {
+    const size_t blocks = DeviceScan::blocks(count);
+    ASSERT_GT(blocks, 1u) << "the blocks' totals are added";
+    kernel.setArg(0, static_cast<cl_uint>(count));
+    kernel.setArg(1, cl_int(0));
+    kernel.setArg(kernel.getInfo<CL_KERNEL_NUM_ARGS>() - 1, with.block_totals(count));
+    runtime.launch(kernel, "test", cl::NDRange(blocks * kGroupSize), cl::NDRange(kGroupSize));
+    with.finish(out, count);
+  };
 
   const cl::Buffer receivers = upload(runtime, c.receivers);
   const cl::Buffer senders = upload(runtime, c.senders);
@@ -1247,26 +1258,34 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
 
   const cl::Buffer candidate_form_factors = upload(runtime, c.candidate_form_factors);
   const cl::Buffer candidate_visibilities = upload(runtime, c.candidate_visibilities);
-  const cl::Buffer placements = poisoned(runtime, 8 * links, kUintPoison);
-  launch(count_placements, links, cl_int(links), decisions, refined_slots, candidate_form_factors,
-         candidate_visibilities, placements);
-  EXPECT_EQ(download<cl_uint>(runtime, placements, 8 * links), expected.placements);
-
   const cl::Buffer placement_slots = poisoned(runtime, 8 * (links + 1), kUintPoison);
-  scan8(placements, placement_slots, links);
+  set_args(scan_placements, 2, decisions, refined_slots, candidate_form_factors,
+           candidate_visibilities, placement_slots);
+  computed_scan(scan_placements, scan8, links, placement_slots);
+  std::vector<cl_uint> expected_slots(8 * (links + 1), 0);
+  for (size_t k = 0; k < links; ++k) {
+    for (int lane = 0; lane < 8; ++lane) {
+      expected_slots[8 * (k + 1) + lane] =
+          expected_slots[8 * k + lane] + expected.placements[8 * k + lane];
+    }
+  }
+  EXPECT_EQ(download<cl_uint>(runtime, placement_slots, 8 * (links + 1)), expected_slots);
+
   const cl::Buffer next_count = poisoned(runtime, nodes, kIntPoison);
-  launch(size_segments, nodes, cl_int(nodes), parents, first_child, placement_slots, link_begin,
-         link_count, next_count);
+  const cl::Buffer next_begin = poisoned(runtime, nodes + 1, kIntPoison);
+  set_args(scan_segment_sizes, 2, parents, first_child, placement_slots, link_begin, link_count,
+           next_count, next_begin);
+  computed_scan(scan_segment_sizes, scan, nodes, next_begin);
   const std::vector<cl_int> sizes = download<cl_int>(runtime, next_count, nodes);
   for (size_t n = 0; n < nodes; ++n) {
     ASSERT_EQ(sizes[n], static_cast<int>(expected.own[n].size() + expected.pushed[n].size()))
         << "next segment size of node " << n;
   }
-  const cl::Buffer next_begin = poisoned(runtime, nodes + 1, kIntPoison);
-  scan(next_count, next_begin, nodes);
   const std::vector<cl_int> begins = download<cl_int>(runtime, next_begin, nodes + 1);
+  std::vector<cl_int> expected_begins(nodes + 1, 0);
+  std::partial_sum(sizes.begin(), sizes.end(), expected_begins.begin() + 1);
+  ASSERT_EQ(begins, expected_begins) << "the next segment starts, their sum last";
   const size_t total = begins[nodes];
-  ASSERT_EQ(total, static_cast<size_t>(std::accumulate(sizes.begin(), sizes.end(), 0)));
 
   const cl::Buffer next_receivers = poisoned(runtime, total, kIntPoison);
   const cl::Buffer next_senders = poisoned(runtime, total, kIntPoison);

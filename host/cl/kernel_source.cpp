@@ -29,7 +29,7 @@ std::string kernel_file(const std::string& name) {
 std::string program_source(const std::string& kernel_file_name) {
   std::string source;
   for (const char* part : {"formfactor.h", "sampling.h", "hierarchy_geometry.h",
-                           "hierarchical_link.h", "common.cl"}) {
+                           "hierarchical_link.h", "common.cl", "block_scan.cl"}) {
     source += kernel_file(part) + "\n";
   }
   return source + kernel_file(kernel_file_name);

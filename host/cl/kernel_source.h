@@ -12,7 +12,8 @@ constexpr const char* kKernelDirectoryVariable = "RADIOSITY_KERNEL_DIR";
 // The text of one embedded file ("jacobi.cl", "formfactor.h").
 std::string kernel_file(const std::string& name);
 
-// The whole program for one kernel file: the shared headers and common.cl, then the file.
+// The whole program for one kernel file: the shared headers, common.cl and block_scan.cl, then
+// the file.
 std::string program_source(const std::string& kernel_file_name);
 
 }  // namespace radiosity

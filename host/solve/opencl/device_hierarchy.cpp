@@ -67,7 +67,6 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
       decisions(1, "oracle decisions", budget),
       refined_slots(kInt, "candidate slots", budget),
       refined_links(kInt, "refined links", budget),
-      placements(8 * kInt, "link placements", budget),
       placement_slots(8 * kInt, "link placements", budget),
       candidate_receivers(kInt, "candidate links", budget),
       candidate_senders(kInt, "candidate links", budget),
@@ -145,8 +144,7 @@ bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {
       runtime,
       {&links.receivers, &links.senders, &links.form_factors, &links.visibilities, &links.fresh},
       count, link_count);
-  moved |=
-      reserve_all(runtime, {&decisions, &refined_slots, &refined_links, &placements}, count, 0);
+  moved |= reserve_all(runtime, {&decisions, &refined_slots, &refined_links}, count, 0);
   moved |= placement_slots.reserve(runtime, count + 1, 0);
   return moved;
 }

@@ -53,9 +53,8 @@ struct DeviceHierarchy {
 
   DeviceLinks links, next_links;
   // Per-link scratch: the oracle's decisions, each refined link's candidate slot (and, by
-  // slot, the refined link), and the placement counts (uint8) of count_placements with their
-  // prefix sum (+1).
-  DeviceArray decisions, refined_slots, refined_links, placements, placement_slots;
+  // slot, the refined link), and the prefix sum of the placement counts (uint8, +1).
+  DeviceArray decisions, refined_slots, refined_links, placement_slots;
 
   // Candidate links of a round (or the root pairs) with their F and V; flags and slots for
   // compacting the root pairs.

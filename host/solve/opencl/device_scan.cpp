@@ -32,29 +32,48 @@ void DeviceScan::operator()(const cl::Buffer& in, const cl::Buffer& out, size_t 
   scan(in, out, count, 0);
 }
 
-void DeviceScan::scan(const cl::Buffer& in, const cl::Buffer& out, size_t count, size_t depth) {
-  const size_t blocks = std::max<size_t>(1, (count + kBlock - 1) / kBlock);
+size_t DeviceScan::blocks(size_t count) {
+  return std::max<size_t>(1, (count + kBlock - 1) / kBlock);
+}
+
+const cl::Buffer& DeviceScan::block_totals(size_t count) { return level(count, 0).totals; }
+
+void DeviceScan::finish(const cl::Buffer& out, size_t count) { finish(out, count, 0); }
+
+DeviceScan::Level& DeviceScan::level(size_t count, size_t depth) {
+  const size_t block_count = blocks(count);
   if (levels_.size() <= depth) levels_.resize(depth + 1);
   Level& level = levels_[depth];
-  if (level.capacity < blocks + 1) {
-    level.capacity = std::max(blocks + 1, 2 * level.capacity);
+  if (level.capacity < block_count + 1) {
+    level.capacity = std::max(block_count + 1, 2 * level.capacity);
     level.totals = runtime_.allocate(level.capacity * value_bytes_, "prefix-sum block totals");
     level.offsets = runtime_.allocate(level.capacity * value_bytes_, "prefix-sum block offsets");
   }
-  const cl_uint n = static_cast<cl_uint>(count);
-  set_args(scan_blocks_, 0, n, cl_int(blocks == 1), in, out, level.totals);
-  runtime_.launch(scan_blocks_, "prefix_sum", cl::NDRange(blocks * kGroupSize),
+  return level;
+}
+
+void DeviceScan::scan(const cl::Buffer& in, const cl::Buffer& out, size_t count, size_t depth) {
+  const size_t block_count = blocks(count);
+  set_args(scan_blocks_, 0, static_cast<cl_uint>(count), cl_int(block_count == 1), in, out,
+           level(count, depth).totals);
+  runtime_.launch(scan_blocks_, "prefix_sum", cl::NDRange(block_count * kGroupSize),
                   cl::NDRange(kGroupSize));
-  if (blocks == 1) return;
-  if (blocks <= kDirectBlocks) {
-    set_args(add_block_prefix_, 0, n, cl_uint(blocks), out, level.totals);
-    runtime_.launch(add_block_prefix_, "prefix_sum", cl::NDRange(blocks * kGroupSize),
+  finish(out, count, depth);
+}
+
+void DeviceScan::finish(const cl::Buffer& out, size_t count, size_t depth) {
+  const size_t block_count = blocks(count);
+  if (block_count == 1) return;
+  const cl_uint n = static_cast<cl_uint>(count);
+  // The recursion may grow levels_ (moving the level): keep the handles.
+  const cl::Buffer totals = level(count, depth).totals, offsets = level(count, depth).offsets;
+  if (block_count <= kDirectBlocks) {
+    set_args(add_block_prefix_, 0, n, cl_uint(block_count), out, totals);
+    runtime_.launch(add_block_prefix_, "prefix_sum", cl::NDRange(block_count * kGroupSize),
                     cl::NDRange(kGroupSize));
     return;
   }
-  // The recursion may grow levels_ (moving `level`): keep the handles.
-  const cl::Buffer totals = level.totals, offsets = level.offsets;
-  scan(totals, offsets, blocks, depth + 1);
+  scan(totals, offsets, block_count, depth + 1);
   set_args(add_block_offsets_, 0, n, out, offsets);
   runtime_.launch(add_block_offsets_, "prefix_sum", cl::NDRange(round_up(count + 1, kGroupSize)),
                   cl::NDRange(kGroupSize));

@@ -16,13 +16,23 @@ class DeviceScan {
   // count + 1 values. Enqueued only: nothing is read back.
   void operator()(const cl::Buffer& in, const cl::Buffer& out, size_t count);
 
+  // The same in two parts, for kernels that compute the values and scan them in the same launch
+  // (block_scan.cl): they run in `blocks(count)` groups of kGroupSize, scan their block into
+  // `out` and leave its total as STORE_BLOCK_TOTAL does (`single` when there is one block), in
+  // block_totals(count); finish(out, count) then adds the totals before each block.
+  static size_t blocks(size_t count);
+  const cl::Buffer& block_totals(size_t count);
+  void finish(const cl::Buffer& out, size_t count);
+
  private:
   // The block totals and their offsets at each level of the recursion.
   struct Level {
     cl::Buffer totals, offsets;
     size_t capacity = 0;
   };
+  Level& level(size_t count, size_t depth);
   void scan(const cl::Buffer& in, const cl::Buffer& out, size_t count, size_t depth);
+  void finish(const cl::Buffer& out, size_t count, size_t depth);
 
   ClRuntime& runtime_;
   size_t value_bytes_;

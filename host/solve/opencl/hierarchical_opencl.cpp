@@ -37,8 +37,8 @@ double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 
 // Kernels by the phase of IterationStats their device time counts in.
 const char* const kRefineKernels[] = {
-    "decide_links",  "prefix_sum",    "split_nodes", "count_placements",
-    "size_segments", "scatter_links", "fill"};
+    "decide_links",       "prefix_sum",    "split_nodes", "scan_placements",
+    "scan_segment_sizes", "scatter_links", "fill"};
 const char* const kFormFactorKernels[] = {"candidate_form_factors", "replacement_form_factors"};
 const char* const kVisibilityKernels[] = {"candidate_visibility"};
 const char* const kGatherKernels[] = {"gather_links"};
@@ -104,7 +104,7 @@ class HierarchySolver {
     const cl::Program solve =
         runtime.build("hierarchy_solve", program_source("hierarchy_solve.cl"), options);
     for (const char* name :
-         {"decide_links", "split_nodes", "count_placements", "scatter_links", "size_segments",
+         {"decide_links", "split_nodes", "scan_placements", "scatter_links", "scan_segment_sizes",
           "make_root_pairs", "flag_surviving", "compact_root_links", "place_root_segments"}) {
       kernels_[name] = make_kernel(refine, name);
     }
@@ -246,6 +246,20 @@ class HierarchySolver {
     cl::Kernel& kernel = kernels_.at(name);
     set_args(kernel, 0, args...);
     runtime_.launch(kernel, name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
+  }
+
+  // A prefix sum into `out` of `count` values that kernel `name` computes from `inputs` and
+  // scans block by block (block_scan.cl; its arguments: the count, the one-block flag, the
+  // inputs, `out`, the block totals), completed by `scan`.
+  template <typename... Inputs>
+  void computed_scan(const char* name, DeviceScan& scan, size_t count, const cl::Buffer& out,
+                     const Inputs&... inputs) {
+    cl::Kernel& kernel = kernels_.at(name);
+    const size_t blocks = DeviceScan::blocks(count);
+    set_args(kernel, 0, static_cast<cl_uint>(count), cl_int(blocks == 1), inputs..., out,
+             scan.block_totals(count));
+    runtime_.launch(kernel, name, cl::NDRange(blocks * kGroupSize), cl::NDRange(kGroupSize));
+    scan.finish(out, count);
   }
 
   void grow(bool moved) { growths_ += moved; }
@@ -398,16 +412,15 @@ class HierarchySolver {
       grow(h_.reserve_candidates(runtime_, candidates));
       evaluate_replacements(refined);
 
-      launch("count_placements", l, cl_int(l), h_.decisions.buffer(), h_.refined_slots.buffer(),
-             h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer(),
-             h_.placements.buffer());
-      scan8_(h_.placements, h_.placement_slots, l);
-      launch("size_segments", nodes, cl_int(nodes), h_.parents.buffer(), h_.first_child.buffer(),
-             h_.placement_slots.buffer(), h_.link_begin.buffer(), h_.link_count_of.buffer(),
-             h_.next_count.buffer());
-      // The sizes are non-negative ints, so they scan as uints, into the next segment starts
-      // (the total, the next link count, lands at next_begin[nodes]).
-      scan_(h_.next_count, h_.next_begin, nodes);
+      // Each link's placements and their prefix sum; each node's next segment size and the
+      // prefix sum of those, the next segment starts (the total, the next link count, lands at
+      // next_begin[nodes]). The first pass of each computes what it sums.
+      computed_scan("scan_placements", scan8_, l, h_.placement_slots, h_.decisions.buffer(),
+                    h_.refined_slots.buffer(), h_.candidate_form_factors.buffer(),
+                    h_.candidate_visibilities.buffer());
+      computed_scan("scan_segment_sizes", scan_, nodes, h_.next_begin, h_.parents.buffer(),
+                    h_.first_child.buffer(), h_.placement_slots.buffer(), h_.link_begin.buffer(),
+                    h_.link_count_of.buffer(), h_.next_count.buffer());
 
       // Each refined link leaves at most four in its place.
       const size_t next_bound = l + (HR_CHILD_COUNT - 1) * refined;

@@ -1,0 +1,53 @@
+// The exclusive prefix sum of one block of 2 * SCAN_GROUP_SIZE values in local memory, in place
+// (Blelloch's up-sweep and down-sweep), for uint, uint4 and uint8: the prefix sums of scan.cl
+// and the kernels that scan what they compute (hierarchy_refine.cl) share it. Every work-item
+// of the group calls it; it returns the block's total. Integer sums: the same bits in any order.
+
+#ifndef SCAN_GROUP_SIZE
+#define SCAN_GROUP_SIZE 256
+#endif
+#define SCAN_BLOCK (2 * SCAN_GROUP_SIZE)
+
+#define DEFINE_BLOCK_SCAN(T)                                        \
+  inline T block_scan_##T(__local T *block) {                       \
+    uint local_id = get_local_id(0);                                \
+    for (uint stride = 1; stride < SCAN_BLOCK; stride <<= 1) {      \
+      barrier(CLK_LOCAL_MEM_FENCE);                                 \
+      uint i = (local_id + 1) * 2 * stride - 1;                     \
+      if (i < SCAN_BLOCK) block[i] += block[i - stride];            \
+    }                                                               \
+    barrier(CLK_LOCAL_MEM_FENCE);                                   \
+    T total = block[SCAN_BLOCK - 1];                                \
+    barrier(CLK_LOCAL_MEM_FENCE);                                   \
+    if (local_id == 0) block[SCAN_BLOCK - 1] = (T)0;                \
+    for (uint stride = SCAN_GROUP_SIZE; stride > 0; stride >>= 1) { \
+      barrier(CLK_LOCAL_MEM_FENCE);                                 \
+      uint i = (local_id + 1) * 2 * stride - 1;                     \
+      if (i < SCAN_BLOCK) {                                         \
+        T left = block[i - stride];                                 \
+        block[i - stride] = block[i];                               \
+        block[i] += left;                                           \
+      }                                                             \
+    }                                                               \
+    barrier(CLK_LOCAL_MEM_FENCE);                                   \
+    return total;                                                   \
+  }
+
+DEFINE_BLOCK_SCAN(uint)
+DEFINE_BLOCK_SCAN(uint4)
+DEFINE_BLOCK_SCAN(uint8)
+
+// block_scan_T for a type named by a macro (scan.cl's SCAN_TYPE).
+#define BLOCK_SCAN_PASTE(prefix, type) prefix##type
+#define BLOCK_SCAN(type) BLOCK_SCAN_PASTE(block_scan_, type)
+
+// Where a scan of `count` values leaves a block's total: after the values when there is one
+// block (`single`), else in the block totals that the second pass adds (device_scan.cpp).
+#define STORE_BLOCK_TOTAL(total, single, out, count, block_totals) \
+  if (get_local_id(0) == 0) {                                      \
+    if (single) {                                                  \
+      (out)[count] = (total);                                      \
+    } else {                                                       \
+      (block_totals)[get_group_id(0)] = (total);                   \
+    }                                                              \
+  }
