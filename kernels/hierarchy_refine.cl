@@ -9,8 +9,7 @@
 // split_nodes writes the children; the four links that replace each refined one get their
 // pairs, form factors and rays in hierarchy_links.cl; scan_placements and scan_segment_sizes,
 // each a prefix sum whose first pass computes what it sums, give every surviving link its slot
-// in the next arrays, again grouped by receiver; scatter_links writes
-// them. The same decisions as the CPU (solve/cpu/hierarchical.cpp), from the same formulas
+// in the next arrays, again grouped by receiver; scatter_links writes them. The same decisions as the CPU (solve/cpu/hierarchical.cpp), from the same formulas
 // (solve/hierarchical_link.h, mesh/hierarchy_geometry.h).
 
 // The round's counts, one buffer the kernels keep current so that the host reads it as it is:
