@@ -27,7 +27,6 @@
 #include "scene/scene_file.h"
 #include "solve/cpu/cpu_info.h"
 #include "solve/cpu/parallel_for.h"
-#include "solve/opencl/kernel_setup.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "solve/solver.h"
@@ -196,7 +195,16 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   CL_CHECK(status);
   CL_CHECK(kernel.setArg(0, from));
   CL_CHECK(kernel.setArg(1, to));
-  const auto per_launch = [&](bool events) {
+  cl::Kernel wide(program, "copy_float4_beside_buffers", &status);
+  CL_CHECK(status);
+  CL_CHECK(wide.setArg(0, from));
+  CL_CHECK(wide.setArg(1, to));
+  std::vector<cl::Buffer> untouched;
+  for (cl_uint index = 2; index < 16; ++index) {
+    untouched.push_back(runtime.allocate(4096, "launch probe"));
+    CL_CHECK(wide.setArg(index, untouched.back()));
+  }
+  const auto per_launch = [&](cl::Kernel& kernel, bool events) {
     runtime.set_profiling(events);
     CL_CHECK(runtime.queue().finish());
     const auto start = std::chrono::steady_clock::now();
@@ -211,9 +219,11 @@ LaunchCost launch_cost(ClRuntime& runtime) {
     return seconds / kLaunches;
   };
   LaunchCost cost;
-  per_launch(true);  // warm-up
-  cost.with_events_s = per_launch(true);
-  cost.without_events_s = per_launch(false);
+  per_launch(kernel, true);  // warm-up
+  cost.with_events_s = per_launch(kernel, true);
+  cost.without_events_s = per_launch(kernel, false);
+  per_launch(wide, false);  // warm-up
+  cost.wide_s = per_launch(wide, false);
   // Reads into ordinary host memory, and into memory the driver allocated (and may pin).
   const auto launch_and_read = [&](float* value) {
     const auto start = std::chrono::steady_clock::now();
@@ -234,38 +244,6 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   cost.pinned_read_s = launch_and_read(pinned);
   CL_CHECK(runtime.queue().enqueueUnmapMemObject(host, pinned));
   CL_CHECK(runtime.queue().finish());
-  // decide_links over no links: 16 buffer arguments (as the solver's kernels have 5 to 23),
-  // nothing done.
-  const cl::Program refine =
-      runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), group_options());
-  cl::Kernel wide(refine, "decide_links", &status);
-  CL_CHECK(status);
-  std::vector<cl::Buffer> wide_buffers;
-  for (int i = 0; i < 16; ++i) wide_buffers.push_back(runtime.allocate(4096, "launch probe"));
-  int buffer = 0;
-  for (cl_uint index = 0; index < 23; ++index) {
-    const bool scalar = index <= 1 || index == 7 || (index >= 14 && index <= 17);
-    if (!scalar) {
-      CL_CHECK(wide.setArg(index, wide_buffers[buffer++]));
-    } else if (index >= 14 && index <= 16) {
-      CL_CHECK(wide.setArg(index, cl_float(0.0f)));
-    } else {
-      CL_CHECK(wide.setArg(index, cl_int(0)));
-    }
-  }
-  runtime.set_profiling(false);
-  for (int pass = 0; pass < 2; ++pass) {  // the first warms up
-    CL_CHECK(runtime.queue().finish());
-    const auto wide_start = std::chrono::steady_clock::now();
-    for (int i = 0; i < kLaunches; ++i) {
-      runtime.launch(wide, "launch probe", cl::NDRange(256), cl::NDRange(256));
-    }
-    CL_CHECK(runtime.queue().finish());
-    cost.wide_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wide_start).count() /
-        kLaunches;
-  }
-  runtime.set_profiling(true);
   constexpr int kSets = 20000;
   const auto set_start = std::chrono::steady_clock::now();
   for (int i = 0; i < kSets; ++i) CL_CHECK(kernel.setArg(1, i % 2 ? from : to));

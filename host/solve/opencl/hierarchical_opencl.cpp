@@ -290,9 +290,10 @@ class HierarchySolver {
     trace_candidates(count);
   }
 
-  // The pairs, F and V of the four replacements of each of `refined` links.
+  // Room for the four replacements of each of `refined` links, then their pairs, F and V.
   void evaluate_replacements(size_t refined) {
     const size_t count = HR_CHILD_COUNT * refined;
+    grow(h_.reserve_candidates(runtime_, count));
     cl::Kernel& ff = kernels_.at("replacement_form_factors");
     int next =
         set_args(ff, 0, cl_int(count), h_.links.receivers.buffer(), h_.links.senders.buffer(),
@@ -408,8 +409,6 @@ class HierarchySolver {
       h_.node_count = nodes;
       splits_ += static_cast<long long>(splits);
 
-      const size_t candidates = HR_CHILD_COUNT * refined;
-      grow(h_.reserve_candidates(runtime_, candidates));
       evaluate_replacements(refined);
 
       // Each link's placements and their prefix sum; each node's next segment size and the
