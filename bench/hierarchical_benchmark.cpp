@@ -132,7 +132,7 @@ Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runti
     for (int i = 0; i < std::max(1, repeats); ++i) {
       const auto& t = solve_hierarchical(scene, settings, runtime).solution.timings_s;
       unprofiled.push_back(t.at("solve"));
-      for (const char* stage : {"setup", "iterate", "waiting", "result"}) {
+      for (const char* stage : {"setup", "iterate", "waiting", "growing", "result"}) {
         stages[stage].push_back(t.at(stage));
       }
     }
@@ -266,6 +266,7 @@ int run(int argc, char** argv) {
   double series_first = 0.0;
   int series_steps = 0, repeats = 5, cpu_repeats = 3, threads = 0, rays = kDefaultVisibilityRays;
   long long cpu_max_leaves = 2000000;
+  size_t device_nodes = 0, device_links = 0;
   app.add_option("--scene", scene_path, "scene file (default scenes/cornell-box.json)");
   app.add_option("--cases", case_list,
                  "name:eps[:min_area[:max_depth]];... (default: about 1,700, 75,000 and "
@@ -279,6 +280,10 @@ int run(int argc, char** argv) {
   app.add_option("--cpu-max-leaves", cpu_max_leaves,
                  "after a CPU run above this many leaves, later cases run on OpenCL only");
   app.add_option("--threads", threads, "CPU threads (default: all)");
+  app.add_option("--device-nodes", device_nodes,
+                 "nodes the device arrays hold before they first grow (0: the solver's default)");
+  app.add_option("--device-links", device_links,
+                 "links the device arrays hold before they first grow (0: the solver's default)");
   app.add_option("--json", json_path, "write the rows as JSON");
   CLI11_PARSE(app, argc, argv);
 
@@ -319,6 +324,8 @@ int run(int argc, char** argv) {
     settings.hierarchical.eps = c.eps;
     settings.hierarchical.min_area = c.min_area;
     settings.hierarchical.max_depth = c.max_depth;
+    settings.hierarchical.device_nodes = device_nodes;
+    settings.hierarchical.device_links = device_links;
     settings.backend = Backend::opencl;
     const Run gpu = run_case(scene, settings, &runtime, repeats);
     const IterationStats* heaviest = nullptr;

@@ -1,6 +1,7 @@
 // Solver settings: method, backend, form factors, visibility, convergence.
 #pragma once
 
+#include <cstddef>
 #include <functional>
 #include <string>
 
@@ -54,6 +55,8 @@ struct HierarchicalSettings {
   double shadow_eps = kShadowEpsilonFraction;  // fraction of eps for partly occluded links
   int max_depth = kDefaultMaxDepth;
   int links_of = -1;  // a leaf (index in the elements file) whose links the result lists
+  // Nodes and links the OpenCL solver's arrays hold before they first grow (0: its default).
+  size_t device_nodes = 0, device_links = 0;
 };
 
 struct SolveSettings {

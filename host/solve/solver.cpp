@@ -121,7 +121,10 @@ HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& s
     result.stats.nodes = result.stats.leaves = static_cast<long long>(roots.size());
   } else if (settings.backend == Backend::opencl) {
     if (!runtime) throw std::logic_error("the OpenCL backend needs a runtime");
-    result = solve_hierarchical_opencl(*runtime, scene, bvh.get(), settings);
+    DeviceHierarchyCapacity capacity;
+    if (settings.hierarchical.device_nodes > 0) capacity.nodes = settings.hierarchical.device_nodes;
+    if (settings.hierarchical.device_links > 0) capacity.links = settings.hierarchical.device_links;
+    result = solve_hierarchical_opencl(*runtime, scene, bvh.get(), settings, capacity);
   } else {
     result = solve_hierarchical_cpu(scene, bvh.get(), settings);
   }

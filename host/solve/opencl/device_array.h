@@ -1,9 +1,10 @@
 // DeviceArray: a device buffer of fixed-size elements whose capacity grows geometrically,
-// within a memory budget shared by the arrays of one solver.
+// within a memory budget shared by the arrays of one solver. Arrays that grow at the same time
+// share one device allocation, each a sub-buffer of it (reserve_together).
 #pragma once
 
-#include <algorithm>
 #include <functional>
+#include <initializer_list>
 #include <string>
 
 #include "cl/runtime.h"
@@ -18,39 +19,45 @@ struct DeviceMemoryBudget {
   std::function<void(size_t needed, const std::string& what)> refuse;
 };
 
+class DeviceArray;
+
+// Room for `count` elements of `array`, its first `keep` kept.
+struct ArrayRoom {
+  DeviceArray* array;
+  size_t count;
+  size_t keep;
+};
+
+// Grows each array of `rooms` that lacks its room, the grown ones in as few device allocations
+// as the device's largest allocation allows, each a sub-buffer: an allocation and its release
+// cost the host microseconds apiece on some drivers (NVIDIA), a sub-buffer next to nothing.
+// The kept elements are copied on the device, nothing through the host. Returns whether any
+// array moved.
+bool reserve_together(ClRuntime& runtime, std::initializer_list<ArrayRoom> rooms);
+
 class DeviceArray {
  public:
   DeviceArray(size_t element_bytes, std::string what, DeviceMemoryBudget& budget)
       : element_bytes_(element_bytes), what_(std::move(what)), budget_(&budget) {}
 
-  // Room for `count` elements, keeping the first `keep` on the device (a copy there, nothing
-  // through the host). Grows to at least twice the old capacity, so a run of growing rounds
-  // moves each array O(log n) times; takes just `count` when doubling would break the budget.
-  // Returns whether it reallocated.
-  bool reserve(ClRuntime& runtime, size_t count, size_t keep) {
-    if (count <= capacity_) return false;
-    const size_t others = budget_->in_use - capacity_ * element_bytes_;
-    size_t capacity = std::max(count, 2 * capacity_);
-    if (others + capacity * element_bytes_ > budget_->limit) capacity = count;
-    if (others + capacity * element_bytes_ > budget_->limit) {
-      budget_->refuse(others + capacity * element_bytes_, what_);
-    }
-    cl::Buffer grown = runtime.allocate(capacity * element_bytes_, what_);
-    keep = std::min(keep, capacity_);
-    if (keep > 0) {
-      CL_CHECK(runtime.queue().enqueueCopyBuffer(buffer_, grown, 0, 0, keep * element_bytes_));
-    }
-    buffer_ = grown;
-    capacity_ = capacity;
-    budget_->in_use = others + capacity * element_bytes_;
-    return true;
-  }
+  // Room for `count` elements, keeping the first `keep` (see reserve_together).
+  bool reserve(ClRuntime& runtime, size_t count, size_t keep);
 
   const cl::Buffer& buffer() const { return buffer_; }
   operator const cl::Buffer&() const { return buffer_; }
   size_t capacity() const { return capacity_; }
 
  private:
+  friend bool reserve_together(ClRuntime& runtime, std::initializer_list<ArrayRoom> rooms);
+
+  // The capacity a growth to `count` takes, counted in the budget: at least twice the old one,
+  // so a run of growing rounds moves each array O(log n) times; just `count` when doubling
+  // would break the budget.
+  size_t claim(size_t count);
+  // Takes `grown` (of `capacity` elements) as the array, with the first `keep` elements copied
+  // over on the device.
+  void adopt(ClRuntime& runtime, const cl::Buffer& grown, size_t capacity, size_t keep);
+
   size_t element_bytes_;
   std::string what_;
   DeviceMemoryBudget* budget_;

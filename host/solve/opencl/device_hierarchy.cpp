@@ -1,8 +1,6 @@
 // DeviceHierarchy: the nodes and links of hierarchical radiosity in device buffers.
 #include "solve/opencl/device_hierarchy.h"
 
-#include <initializer_list>
-
 #include "scene/input_error.h"
 #include "solve/memory.h"
 #include "solve/opencl/device_upload.h"
@@ -14,13 +12,6 @@ namespace {
 constexpr size_t kInt = sizeof(cl_int);
 constexpr size_t kFloat = sizeof(cl_float);
 constexpr size_t kFloat4 = sizeof(cl_float4);
-
-bool reserve_all(ClRuntime& runtime, std::initializer_list<DeviceArray*> arrays, size_t count,
-                 size_t keep) {
-  bool moved = false;
-  for (DeviceArray* array : arrays) moved |= array->reserve(runtime, count, keep);
-  return moved;
-}
 
 template <typename T>
 void write(ClRuntime& runtime, DeviceArray& array, const std::vector<T>& values,
@@ -126,43 +117,48 @@ void DeviceHierarchy::upload_roots(ClRuntime& runtime, const Hierarchy& roots) {
 }
 
 bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
-  bool moved = reserve_all(
+  const size_t n = node_count;
+  // Growth comes between the round's prefix sum over the split flags and the splits: the
+  // split slots (n + 1 of them) are kept.
+  return reserve_together(
       runtime,
-      {&corners, &corner_counts, &normals, &centroids, &areas, &surfaces, &reflectance, &emission,
-       &radiosity, &gathered, &parents, &first_child, &levels, &link_count_of, &split_wanted},
-      count, node_count);
-  moved |= link_begin.reserve(runtime, count + 1, node_count);
-  moved |= reserve_all(runtime, {&next_count, &level_nodes, &change}, count, 0);
-  moved |= next_begin.reserve(runtime, count + 1, 0);
-  // Growth comes between the round's prefix sum over the split flags and the splits.
-  moved |= split_slots.reserve(runtime, count + 1, node_count + 1);
-  return moved;
+      {{&corners, count, n},        {&corner_counts, count, n},  {&normals, count, n},
+       {&centroids, count, n},      {&areas, count, n},          {&surfaces, count, n},
+       {&reflectance, count, n},    {&emission, count, n},       {&radiosity, count, n},
+       {&gathered, count, n},       {&parents, count, n},        {&first_child, count, n},
+       {&levels, count, n},         {&link_count_of, count, n},  {&split_wanted, count, n},
+       {&link_begin, count + 1, n}, {&next_count, count, 0},     {&level_nodes, count, 0},
+       {&change, count, 0},         {&next_begin, count + 1, 0}, {&split_slots, count + 1, n + 1}});
 }
 
 bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {
-  bool moved = reserve_all(
-      runtime,
-      {&links.receivers, &links.senders, &links.form_factors, &links.visibilities, &links.fresh},
-      count, link_count);
-  moved |= reserve_all(runtime, {&decisions, &refined_slots, &refined_links}, count, 0);
-  moved |= placement_slots.reserve(runtime, count + 1, 0);
-  return moved;
+  const size_t l = link_count;
+  return reserve_together(runtime, {{&links.receivers, count, l},
+                                    {&links.senders, count, l},
+                                    {&links.form_factors, count, l},
+                                    {&links.visibilities, count, l},
+                                    {&links.fresh, count, l},
+                                    {&decisions, count, 0},
+                                    {&refined_slots, count, 0},
+                                    {&refined_links, count, 0},
+                                    {&placement_slots, count + 1, 0}});
 }
 
 bool DeviceHierarchy::reserve_next_links(ClRuntime& runtime, size_t count) {
-  return reserve_all(runtime,
-                     {&next_links.receivers, &next_links.senders, &next_links.form_factors,
-                      &next_links.visibilities, &next_links.fresh},
-                     count, 0);
+  return reserve_together(runtime, {{&next_links.receivers, count, 0},
+                                    {&next_links.senders, count, 0},
+                                    {&next_links.form_factors, count, 0},
+                                    {&next_links.visibilities, count, 0},
+                                    {&next_links.fresh, count, 0}});
 }
 
 bool DeviceHierarchy::reserve_candidates(ClRuntime& runtime, size_t count) {
-  bool moved = reserve_all(runtime,
-                           {&candidate_receivers, &candidate_senders, &candidate_form_factors,
-                            &candidate_visibilities, &candidate_flags},
-                           count, 0);
-  moved |= candidate_slots.reserve(runtime, count + 1, 0);
-  return moved;
+  return reserve_together(runtime, {{&candidate_receivers, count, 0},
+                                    {&candidate_senders, count, 0},
+                                    {&candidate_form_factors, count, 0},
+                                    {&candidate_visibilities, count, 0},
+                                    {&candidate_flags, count, 0},
+                                    {&candidate_slots, count + 1, 0}});
 }
 
 }  // namespace radiosity

@@ -133,8 +133,9 @@ class HierarchySolver {
     limits_.min_area = static_cast<float>(hs.min_area * total_area_);
     limits_.max_depth = hs.max_depth;
 
-    grow(h_.reserve_nodes(runtime, std::max<size_t>(capacity.nodes, roots_.size())));
-    grow(h_.reserve_links(runtime, std::max<size_t>(capacity.links, 1)));
+    grow(
+        [&] { return h_.reserve_nodes(runtime, std::max<size_t>(capacity.nodes, roots_.size())); });
+    grow([&] { return h_.reserve_links(runtime, std::max<size_t>(capacity.links, 1)); });
     h_.upload_roots(runtime, roots_);
     fill(h_.split_wanted.buffer(), cl_uint(0), roots_.size());
     transferred_ += h_.bytes_uploaded + bvh_.bytes_uploaded;
@@ -145,6 +146,7 @@ class HierarchySolver {
     Solution& solution = result.solution;
     HierarchyStats& stats = result.stats;
     const auto iterate_start = Clock::now();
+    growing_s_ = 0.0;  // the constructor's reserves count as setup
     KernelProfiler& profiler = runtime_.profiler();
     profiler.collect();
     const double device_start = profiler.total_seconds();
@@ -209,6 +211,8 @@ class HierarchySolver {
     solution.timings_s["iterate"] = seconds_since(iterate_start);
     // Of which the host waited for the device in its reads (the rest it spent issuing work).
     solution.timings_s["waiting"] = waiting_s_;
+    // And the host time spent growing the arrays' capacity.
+    solution.timings_s["growing"] = growing_s_;
     const auto result_start = Clock::now();
     const std::vector<int> first_child = download_tree();
     const std::vector<glm::dvec3> radiosity = download_radiosity();
@@ -262,7 +266,14 @@ class HierarchySolver {
     scan.finish(out, count);
   }
 
-  void grow(bool moved) { growths_ += moved; }
+  // Runs a reserve (which returns whether any array moved), counting the moves and the host
+  // time they take (allocation of the larger buffers, the copies enqueued).
+  template <typename Reserve>
+  void grow(Reserve reserve) {
+    const auto start = Clock::now();
+    growths_ += reserve();
+    growing_s_ += seconds_since(start);
+  }
 
   long long take_transferred() { return static_cast<long long>(std::exchange(transferred_, 0)); }
 
@@ -293,7 +304,7 @@ class HierarchySolver {
   // Room for the four replacements of each of `refined` links, then their pairs, F and V.
   void evaluate_replacements(size_t refined) {
     const size_t count = HR_CHILD_COUNT * refined;
-    grow(h_.reserve_candidates(runtime_, count));
+    grow([&] { return h_.reserve_candidates(runtime_, count); });
     cl::Kernel& ff = kernels_.at("replacement_form_factors");
     int next =
         set_args(ff, 0, cl_int(count), h_.links.receivers.buffer(), h_.links.senders.buffer(),
@@ -336,7 +347,7 @@ class HierarchySolver {
   long long link_roots() {
     const size_t roots = static_cast<size_t>(roots_.root_count);
     const size_t pairs = roots * roots;
-    grow(h_.reserve_candidates(runtime_, pairs));
+    grow([&] { return h_.reserve_candidates(runtime_, pairs); });
     launch("make_root_pairs", pairs, cl_int(roots), h_.candidate_receivers.buffer(),
            h_.candidate_senders.buffer());
     evaluate_root_pairs(pairs);
@@ -347,7 +358,7 @@ class HierarchySolver {
     CL_CHECK(runtime_.queue().enqueueReadBuffer(h_.candidate_slots, CL_TRUE,
                                                 pairs * sizeof(cl_uint), sizeof links, &links));
     transferred_ += sizeof links;
-    grow(h_.reserve_links(runtime_, links));
+    grow([&] { return h_.reserve_links(runtime_, links); });
     launch("compact_root_links", pairs, cl_int(pairs), h_.candidate_receivers.buffer(),
            h_.candidate_senders.buffer(), h_.candidate_form_factors.buffer(),
            h_.candidate_visibilities.buffer(), h_.candidate_slots.buffer(),
@@ -397,7 +408,7 @@ class HierarchySolver {
       const size_t nodes = n + HR_CHILD_COUNT * splits;
       if (splits > 0) {
         scan_(h_.split_wanted, h_.split_slots, n);
-        grow(h_.reserve_nodes(runtime_, nodes));
+        grow([&] { return h_.reserve_nodes(runtime_, nodes); });
         launch("split_nodes", n, cl_int(n), h_.split_wanted.buffer(), h_.split_slots.buffer(),
                h_.corners.buffer(), h_.corner_counts.buffer(), h_.normals.buffer(),
                h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
@@ -423,7 +434,7 @@ class HierarchySolver {
 
       // Each refined link leaves at most four in its place.
       const size_t next_bound = l + (HR_CHILD_COUNT - 1) * refined;
-      grow(h_.reserve_next_links(runtime_, next_bound));
+      grow([&] { return h_.reserve_next_links(runtime_, next_bound); });
       launch("scatter_links", l, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
              h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.decisions.buffer(),
              h_.refined_slots.buffer(), h_.first_child.buffer(), h_.candidate_receivers.buffer(),
@@ -438,7 +449,7 @@ class HierarchySolver {
       std::swap(h_.link_count_of, h_.next_count);
       kept_before = static_cast<long long>(l - refined);
       h_.link_count = next_bound;
-      grow(h_.reserve_links(runtime_, next_bound));
+      grow([&] { return h_.reserve_links(runtime_, next_bound); });
     }
   }
 
@@ -566,7 +577,7 @@ class HierarchySolver {
   cl::Buffer round_counts_, level_starts_;
   std::map<std::string, cl::Kernel> kernels_;
   Thresholds limits_;
-  double emitted_power_ = 0.0, total_area_ = 0.0, waiting_s_ = 0.0;
+  double emitted_power_ = 0.0, total_area_ = 0.0, waiting_s_ = 0.0, growing_s_ = 0.0;
   long long splits_ = 0;
   int growths_ = 0;
   size_t transferred_ = 0;

@@ -1,0 +1,117 @@
+// Device arrays that grow together in shared allocations: each keeps what it is asked to keep,
+// the grown ones share as few allocations as the device's largest allocation allows, and an
+// array that still has room does not move.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cl/runtime.h"
+#include "opencl_test_support.h"
+#include "solve/opencl/device_array.h"
+
+namespace radiosity {
+namespace {
+
+using namespace test_support;
+
+// `count` distinct values for array `which`, so that a mix-up between arrays shows.
+std::vector<cl_uint> values_of(int which, size_t count) {
+  std::vector<cl_uint> values(count);
+  for (size_t i = 0; i < count; ++i) values[i] = static_cast<cl_uint>(1000003 * which + 7 * i + 1);
+  return values;
+}
+
+DeviceMemoryBudget roomy_budget() {
+  DeviceMemoryBudget budget;
+  budget.limit = size_t(1) << 30;
+  budget.refuse = [](size_t, const std::string& what) { throw std::runtime_error(what); };
+  return budget;
+}
+
+void fill_with(ClRuntime& runtime, DeviceArray& array, const std::vector<cl_uint>& values) {
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(array.buffer(), CL_TRUE, 0,
+                                              values.size() * sizeof(cl_uint), values.data()));
+}
+
+// The allocation a buffer is a sub-buffer of, or the buffer itself.
+cl_mem allocation_of(const DeviceArray& array) {
+  cl_mem parent = nullptr;
+  CL_CHECK(array.buffer().getInfo(CL_MEM_ASSOCIATED_MEMOBJECT, &parent));
+  return parent ? parent : array.buffer()();
+}
+
+class DeviceArrays : public OpenClTest {};
+
+TEST_F(DeviceArrays, GrowTogetherKeepingWhatEachKeeps) {
+  ClRuntime& runtime = shared_runtime();
+  DeviceMemoryBudget budget = roomy_budget();
+  DeviceArray a(sizeof(cl_uint), "a", budget), b(sizeof(cl_uint), "b", budget),
+      c(sizeof(cl_uint), "c", budget), unmoved(sizeof(cl_uint), "unmoved", budget);
+  ASSERT_TRUE(reserve_together(runtime, {{&a, 100, 0}, {&b, 37, 0}, {&c, 5, 0}}));
+  ASSERT_TRUE(unmoved.reserve(runtime, 3000, 0));
+  fill_with(runtime, a, values_of(1, 100));
+  fill_with(runtime, b, values_of(2, 37));
+  fill_with(runtime, c, values_of(3, 5));
+  fill_with(runtime, unmoved, values_of(4, 3000));
+  const cl_mem unmoved_buffer = unmoved.buffer()();
+
+  // a keeps 60 of its 100, b all 37, c nothing; unmoved has room and stays where it is.
+  ASSERT_TRUE(reserve_together(
+      runtime, {{&a, 1000, 60}, {&b, 38, 37}, {&c, 999, 0}, {&unmoved, 2000, 3000}}));
+  EXPECT_GE(a.capacity(), 1000u);
+  EXPECT_GE(b.capacity(), 74u);  // at least doubled
+  EXPECT_GE(c.capacity(), 999u);
+  EXPECT_EQ(unmoved.buffer()(), unmoved_buffer);
+  EXPECT_EQ(allocation_of(a), allocation_of(b));
+  EXPECT_EQ(allocation_of(a), allocation_of(c));
+
+  const std::vector<cl_uint> a_kept = download<cl_uint>(runtime, a.buffer(), 60);
+  const std::vector<cl_uint> a_before = values_of(1, 100);
+  EXPECT_EQ(a_kept, std::vector<cl_uint>(a_before.begin(), a_before.begin() + 60));
+  EXPECT_EQ(download<cl_uint>(runtime, b.buffer(), 37), values_of(2, 37));
+  EXPECT_EQ(download<cl_uint>(runtime, unmoved.buffer(), 3000), values_of(4, 3000));
+
+  // Writing every grown array whole leaves the others as they were: the sub-buffers do not
+  // overlap.
+  fill_with(runtime, c, values_of(5, c.capacity()));
+  fill_with(runtime, a, values_of(6, a.capacity()));
+  EXPECT_EQ(download<cl_uint>(runtime, b.buffer(), 37), values_of(2, 37));
+  EXPECT_EQ(download<cl_uint>(runtime, c.buffer(), c.capacity()), values_of(5, c.capacity()));
+
+  EXPECT_FALSE(reserve_together(runtime, {{&a, 10, 10}, {&b, 1, 1}}));
+}
+
+// With the largest allocation smaller than the growths together, they take several
+// allocations, none larger than allowed, and still keep their elements.
+TEST_F(DeviceArrays, SplitAtTheLargestAllocation) {
+  const ScopedEnvironment limit(kMemoryLimitVariable, "1000000000,300000");
+  ClRuntime runtime(choose_device(""));
+  ASSERT_EQ(runtime.device().max_allocation, 300000u);
+  DeviceMemoryBudget budget = roomy_budget();
+  std::vector<DeviceArray> arrays;
+  arrays.reserve(4);
+  for (int i = 0; i < 4; ++i) arrays.emplace_back(sizeof(cl_uint), "array", budget);
+  const size_t first = 1000, grown = 40000;  // 160,000 bytes each after growing
+  ASSERT_TRUE(reserve_together(runtime, {{&arrays[0], first, 0},
+                                         {&arrays[1], first, 0},
+                                         {&arrays[2], first, 0},
+                                         {&arrays[3], first, 0}}));
+  for (int i = 0; i < 4; ++i) fill_with(runtime, arrays[i], values_of(i, first));
+  ASSERT_TRUE(reserve_together(runtime, {{&arrays[0], grown, first},
+                                         {&arrays[1], grown, first},
+                                         {&arrays[2], grown, first},
+                                         {&arrays[3], grown, first}}));
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(download<cl_uint>(runtime, arrays[i].buffer(), first), values_of(i, first));
+    size_t bytes = 0;
+    CL_CHECK(clGetMemObjectInfo(allocation_of(arrays[i]), CL_MEM_SIZE, sizeof bytes, &bytes,
+                                nullptr));
+    EXPECT_LE(bytes, 300000u);
+  }
+  EXPECT_NE(allocation_of(arrays[0]), allocation_of(arrays[2]));
+}
+
+}  // namespace
+}  // namespace radiosity
