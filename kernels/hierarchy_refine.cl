@@ -2,27 +2,34 @@
 // (host/solve/opencl/hierarchical_opencl.cpp runs them; DESIGN.md section 4).
 //
 // Nodes are structure-of-arrays buffers indexed by node id, a node's four children contiguous.
-// Links are arrays grouped by receiver: node n's links are [link_begin[n], +link_count[n]).
-// A round: decide_links flags leaves and gives each refined link a candidate slot (an integer
-// atomic: the slots' order is free, since prefix sums decide later where the replacements
-// land), and the host reads the round's counts; a prefix sum of the flags gives child slots;
-// split_nodes writes the children; the four links that replace each refined one get their
-// pairs, form factors and rays in hierarchy_links.cl; scan_placements and scan_segment_sizes,
-// each a prefix sum whose first pass computes what it sums, give every surviving link its slot
-// in the next arrays, again grouped by receiver; scatter_links writes them. The same decisions as the CPU (solve/cpu/hierarchical.cpp), from the same formulas
-// (solve/hierarchical_link.h, mesh/hierarchy_geometry.h).
+// Links are arrays grouped by receiver: node n's are [link_begin[n], +link_count[n]).
+// A round starts decided: the oracle has flagged the leaves to split and given each refined
+// link a candidate slot (an integer atomic: the slots' order is free, since prefix sums decide
+// later where the replacements land), and the host has read the round's counts. A prefix sum
+// of the flags gives child slots; split_nodes writes the children; the four links that replace
+// each refined one get their pairs, form factors and rays in hierarchy_links.cl;
+// scan_placements and scan_segment_sizes, each a prefix sum whose first pass computes what it
+// sums, give every surviving link its slot in the next arrays, again grouped by receiver;
+// scatter_links writes them and runs the oracle on the new ones, which decides the next round.
+// decide_links runs it on every link, for the first round of an iteration. The same decisions
+// as the CPU (solve/cpu/hierarchical.cpp), from the same formulas (solve/hierarchical_link.h,
+// mesh/hierarchy_geometry.h).
 
 // The round's counts, one buffer the kernels keep current so that the host reads it as it is:
-// [0] links refined and [1] leaves to split (decide_links counts them; scatter_links resets
-// them), [2] the links there are (scatter_links, place_root_segments), [3] the change of B of
-// the last iteration (a float, the host's sum), then the node count of each level from
-// ROUND_LEVELS_AT (split_nodes adds the children).
-#define ROUND_REFINED 0
-#define ROUND_SPLITS 1
+// [2] the links there are (scatter_links, place_root_segments), [3] the change of B of the last
+// iteration (a float, the host's sum), the node count of each level from ROUND_LEVELS_AT
+// (split_nodes adds the children), and two pairs of counters, at 0 and at ROUND_LEVELS_AT +
+// LEVEL_COUNT: links refined and leaves to split, which the oracle counts. Rounds take the
+// pairs in turn, since scatter_links counts the next round's while it resets its own.
 #define ROUND_LINKS 2
 #ifndef ROUND_LEVELS_AT
 #define ROUND_LEVELS_AT 4
 #endif
+#ifndef LEVEL_COUNT
+#define LEVEL_COUNT 16
+#endif
+#define COUNTER_REFINED 0
+#define COUNTER_SPLITS 1
 
 // Node arrays a round reads and split_nodes extends.
 #define NODE_ARGS                                                                                 \
@@ -40,45 +47,59 @@ inline int node_splittable(int node, __global const int *first_child, __global c
   return first_child[node] >= 0 || hr_may_split(levels[node], areas[node], max_depth, min_area);
 }
 
-// The oracle on every undecided link (all of them with all_fresh, the first round of an
-// iteration; else the fresh ones); decided links are kept. Leaves to split get split_wanted 1,
-// and the first link to flag a leaf counts it; each refined link takes a slot from the count of
-// refined links (round_counts), and refined_links names it by its slot. The host knows only a bound
-// on the links (its last count plus what the last round could add); the count is
-// link_begin[node_count], the total of the prefix sum that placed them; the links past it are kept.
-__kernel void decide_links(int link_bound, int node_count, __global const int *link_begin,
-                           __global const int *receivers, __global const int *senders,
-                           __global const float *form_factors, __global const float *visibilities,
-                           int all_fresh, __global const uchar *fresh,
-                           __global const float4 *radiosity, __global const float4 *emission,
-                           __global const float *areas, __global const int *levels,
-                           __global const int *first_child, float eps, float shadow_eps,
-                           float min_area, int max_depth, __global uchar *decisions,
-                           __global uint *refined_slots, __global int *refined_links,
-                           __global uint *round_counts, __global uint *split_wanted) {
-  int k = get_global_id(0);
-  if (k >= link_bound) return;
-  int decision = HR_KEEP;
-  if (k < link_begin[node_count] && (all_fresh || fresh[k])) {
-    int r = receivers[k];
-    int s = senders[k];
-    decision = hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0f,
-                         form_factors[k], visibilities[k], areas[r], areas[s],
-                         node_splittable(r, first_child, levels, areas, max_depth, min_area),
-                         node_splittable(s, first_child, levels, areas, max_depth, min_area), eps,
-                         shadow_eps);
-    int leaf = -1;
-    if (decision == HR_SPLIT_RECEIVER && first_child[r] < 0) leaf = r;
-    if (decision == HR_SPLIT_SENDER && first_child[s] < 0) leaf = s;
-    if (leaf >= 0 && atomic_xchg(&split_wanted[leaf], 1u) == 0u) {
-      atomic_inc(&round_counts[ROUND_SPLITS]);
-    }
+// What the oracle reads of the nodes, its thresholds, and where it leaves the leaves to split
+// and the counters of the round it decides (`counters`: the first of the pair in round_counts).
+#define ORACLE_ARGS                                                                                \
+  __global const float4 *radiosity, __global const float4 *emission, __global const float *areas, \
+      __global const int *levels, __global const int *first_child, float eps, float shadow_eps,    \
+      float min_area, int max_depth, __global uint *split_wanted, __global uint *round_counts,     \
+      int counters
+#define ORACLE_VALUES                                                                           \
+  radiosity, emission, areas, levels, first_child, eps, shadow_eps, min_area, max_depth,        \
+      split_wanted, round_counts, counters
+
+// The oracle on link `k` (r <- s with F and V), its decision in decisions[k]: a leaf to split
+// gets split_wanted 1, the first link to flag it counting it; a refined link takes a slot from
+// the count of refined links, and refined_links names it by its slot.
+inline void decide(int k, int r, int s, float form_factor, float visibility, ORACLE_ARGS,
+                   __global uchar *decisions, __global uint *refined_slots,
+                   __global int *refined_links) {
+  int decision =
+      hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0f, form_factor,
+                visibility, areas[r], areas[s],
+                node_splittable(r, first_child, levels, areas, max_depth, min_area),
+                node_splittable(s, first_child, levels, areas, max_depth, min_area), eps,
+                shadow_eps);
+  int leaf = -1;
+  if (decision == HR_SPLIT_RECEIVER && first_child[r] < 0) leaf = r;
+  if (decision == HR_SPLIT_SENDER && first_child[s] < 0) leaf = s;
+  if (leaf >= 0 && atomic_xchg(&split_wanted[leaf], 1u) == 0u) {
+    atomic_inc(&round_counts[counters + COUNTER_SPLITS]);
   }
   decisions[k] = (uchar)decision;
   if (decision != HR_KEEP) {
-    uint slot = atomic_inc(&round_counts[ROUND_REFINED]);
+    uint slot = atomic_inc(&round_counts[counters + COUNTER_REFINED]);
     refined_slots[k] = slot;
     refined_links[slot] = k;
+  }
+}
+
+// The oracle on every link: the first round of an iteration (later rounds are decided by
+// scatter_links). The host may know only a bound on the links; the count is
+// link_begin[node_count], the total of the prefix sum that placed them; the links past it are
+// kept.
+__kernel void decide_links(int link_bound, int node_count, __global const int *link_begin,
+                           __global const int *receivers, __global const int *senders,
+                           __global const float *form_factors, __global const float *visibilities,
+                           ORACLE_ARGS, __global uchar *decisions, __global uint *refined_slots,
+                           __global int *refined_links) {
+  int k = get_global_id(0);
+  if (k >= link_bound) return;
+  if (k < link_begin[node_count]) {
+    decide(k, receivers[k], senders[k], form_factors[k], visibilities[k], ORACLE_VALUES,
+           decisions, refined_slots, refined_links);
+  } else {
+    decisions[k] = (uchar)HR_KEEP;
   }
 }
 
@@ -234,41 +255,43 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_
 
 // Writes the next link arrays, grouped by receiver in node order: a receiver's kept links and
 // its links to split senders' children in old order, then the links pushed down from its
-// parent in the parent's order. New links are fresh: the next round decides them. The first
-// work-item leaves the next link count in round_counts and resets the round's counters.
+// parent in the parent's order; and decides the next round, the oracle on the new links (the
+// others are decided and kept) with `counters` for its counts. The first work-item leaves the
+// next link count in round_counts and resets this round's counters (`own_counters`).
 __kernel void scatter_links(
-    int link_count, __global const int *receivers, __global const int *senders,
-    __global const float *form_factors, __global const float *visibilities,
-    __global const uchar *decisions, __global const uint *refined_slots,
-    __global const int *first_child, __global const int *candidate_receivers,
-    __global const int *candidate_senders, __global const float *candidate_form_factors,
-    __global const float *candidate_visibilities, __global const uint8 *placement_slots,
-    __global const int *link_begin, __global const int *link_count_of,
-    __global const int *next_begin, __global int *next_receivers, __global int *next_senders,
-    __global float *next_form_factors, __global float *next_visibilities,
-    __global uchar *next_fresh, int next_node_count, __global uint *round_counts) {
+    int link_count, __global const int *link_receivers, __global const int *link_senders,
+    __global const float *link_form_factors, __global const float *link_visibilities,
+    __global const uchar *link_decisions, __global const uint *link_refined_slots,
+    __global const int *candidate_receivers, __global const int *candidate_senders,
+    __global const float *candidate_form_factors, __global const float *candidate_visibilities,
+    __global const uint8 *placement_slots, __global const int *link_begin,
+    __global const int *link_count_of, __global const int *next_begin,
+    __global int *next_receivers, __global int *next_senders, __global float *next_form_factors,
+    __global float *next_visibilities, int next_node_count, int own_counters, ORACLE_ARGS,
+    __global uchar *next_decisions, __global uint *next_refined_slots,
+    __global int *refined_links) {
   int k = get_global_id(0);
   if (k == 0) {
-    round_counts[ROUND_REFINED] = 0;
-    round_counts[ROUND_SPLITS] = 0;
+    round_counts[own_counters + COUNTER_REFINED] = 0;
+    round_counts[own_counters + COUNTER_SPLITS] = 0;
     round_counts[ROUND_LINKS] = (uint)next_begin[next_node_count];
   }
   if (k >= link_count) return;
-  int decision = decisions[k];
-  int r = receivers[k];
+  int decision = link_decisions[k];
+  int r = link_receivers[k];
   int begin = link_begin[r];
   uint8 placed_before = placement_slots[k];
   uint8 segment_start = placement_slots[begin];
   uint slot = (uint)next_begin[r] + own_part(placed_before) - own_part(segment_start);
   if (decision == HR_KEEP) {
     next_receivers[slot] = r;
-    next_senders[slot] = senders[k];
-    next_form_factors[slot] = form_factors[k];
-    next_visibilities[slot] = visibilities[k];
-    next_fresh[slot] = 0;
+    next_senders[slot] = link_senders[k];
+    next_form_factors[slot] = link_form_factors[k];
+    next_visibilities[slot] = link_visibilities[k];
+    next_decisions[slot] = (uchar)HR_KEEP;
     return;
   }
-  int first_candidate = HR_CHILD_COUNT * (int)refined_slots[k];
+  int first_candidate = HR_CHILD_COUNT * (int)link_refined_slots[k];
   for (int c = 0; c < HR_CHILD_COUNT; ++c) {
     int candidate = first_candidate + c;
     if (!candidate_kept(candidate, candidate_form_factors, candidate_visibilities)) continue;
@@ -281,11 +304,16 @@ __kernel void scatter_links(
                own_size(link_begin[child], link_count_of[child], placement_slots) +
                child_part(placed_before, c) - child_part(segment_start, c);
     }
-    next_receivers[target] = candidate_receivers[candidate];
-    next_senders[target] = candidate_senders[candidate];
-    next_form_factors[target] = candidate_form_factors[candidate];
-    next_visibilities[target] = candidate_visibilities[candidate];
-    next_fresh[target] = 1;
+    int receiver = candidate_receivers[candidate];
+    int sender = candidate_senders[candidate];
+    float form_factor = candidate_form_factors[candidate];
+    float visibility = candidate_visibilities[candidate];
+    next_receivers[target] = receiver;
+    next_senders[target] = sender;
+    next_form_factors[target] = form_factor;
+    next_visibilities[target] = visibility;
+    decide((int)target, receiver, sender, form_factor, visibility, ORACLE_VALUES, next_decisions,
+           next_refined_slots, refined_links);
   }
 }
 
@@ -305,14 +333,14 @@ __kernel void flag_surviving(int count, __global const float *candidate_form_fac
   if (i < count) flags[i] = candidate_kept(i, candidate_form_factors, candidate_visibilities);
 }
 
-// The surviving root pairs, compacted in pair order (so grouped by receiver), all fresh.
+// The surviving root pairs, compacted in pair order (so grouped by receiver).
 __kernel void compact_root_links(int count, __global const int *candidate_receivers,
                                  __global const int *candidate_senders,
                                  __global const float *candidate_form_factors,
                                  __global const float *candidate_visibilities,
                                  __global const uint *slots, __global int *next_receivers,
                                  __global int *next_senders, __global float *next_form_factors,
-                                 __global float *next_visibilities, __global uchar *next_fresh) {
+                                 __global float *next_visibilities) {
   int i = get_global_id(0);
   if (i >= count || !candidate_kept(i, candidate_form_factors, candidate_visibilities)) return;
   uint slot = slots[i];
@@ -320,7 +348,6 @@ __kernel void compact_root_links(int count, __global const int *candidate_receiv
   next_senders[slot] = candidate_senders[i];
   next_form_factors[slot] = candidate_form_factors[i];
   next_visibilities[slot] = candidate_visibilities[i];
-  next_fresh[slot] = 1;
 }
 
 // The roots' segments, and the link count after them (as the prefix sums of a round leave it,

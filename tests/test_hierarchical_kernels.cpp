@@ -39,6 +39,9 @@ constexpr cl_uint kUintPoison = 0xDEADBEEFu;
 constexpr cl_uchar kBytePoison = 0xAB;
 // Where the level sizes start in a refine round's counts (ROUND_LEVELS_AT of the kernels).
 constexpr int kRoundLevelsAt = 4;
+// The levels they count (LEVEL_COUNT of the kernels, by default), after which the second pair
+// of a round's counters lies.
+constexpr int kLevelCount = 16;
 
 // Sets the arguments in order and launches over `count` work-items in groups of kGroupSize, as
 // hierarchical_opencl.cpp does.
@@ -308,13 +311,13 @@ TEST_F(HierarchicalKernel, PrefixSumsMatchExclusiveScan) {
 
 // Random links between random nodes: B and E per channel (a fifth of the nodes emit), F
 // log-uniform, V 1 or partial, areas log-uniform around min_area, levels up to max_depth, a
-// third of the nodes with children already, a sixth of the links decided before (not fresh).
-// Decisions, refined flags and split_wanted against hr_refine in double on the same (float)
-// values. Links whose power lies within 1e-4 of their threshold are drawn again: the kernel's
-// float power differs from the double one by a few 1e-7 relative, and must not tie. The launch
-// covers a bound beyond the link count (link_begin[node_count]); the links past it are stale
-// and must come out kept, with refined 0, naming no leaf. Once deciding the fresh links, once
-// all of them (the first round of an iteration); the leaves to split are counted once each.
+// third of the nodes with children already. Decisions, refined slots and split_wanted against
+// hr_refine in double on the same (float) values. Links whose power lies within 1e-4 of their
+// threshold are drawn again: the kernel's float power differs from the double one by a few
+// 1e-7 relative, and must not tie. The launch covers a bound beyond the link count
+// (link_begin[node_count]); the links past it are stale and must come out kept, with no slot,
+// naming no leaf. The counters are the pair the kernel is told, the leaves to split counted
+// once each; the other pair is left alone.
 TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   constexpr int kNodes = 400, kLinks = 6000, kCounted = 5500, kMaxDepth = 6;
   constexpr float kEps = 3e-3f, kShadowEps = 5e-4f, kMinArea = 0.01f;
@@ -338,7 +341,6 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   };
   std::vector<cl_int> receivers(kLinks), senders(kLinks);
   std::vector<cl_float> form_factors(kLinks), visibilities(kLinks);
-  std::vector<cl_uchar> fresh(kLinks);
   for (int k = 0; k < kLinks; ++k) {
     const int r = static_cast<int>(random.below(kNodes));
     const int s = (r + 1 + static_cast<int>(random.below(kNodes - 1))) % kNodes;
@@ -346,7 +348,6 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
     senders[k] = s;
     visibilities[k] =
         random.uniform() < 0.6 ? 1.0f : static_cast<float>(random.uniform(0.05, 0.95));
-    fresh[k] = random.uniform() < 5.0 / 6.0;
     const double threshold = visibilities[k] < 1.0f ? kShadowEps : kEps;
     double power;
     do {
@@ -361,7 +362,6 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   const cl::Buffer senders_buffer = upload(runtime, senders);
   const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
   const cl::Buffer visibilities_buffer = upload(runtime, visibilities);
-  const cl::Buffer fresh_buffer = upload(runtime, fresh);
   const cl::Buffer radiosity_buffer = upload(runtime, radiosity);
   const cl::Buffer emission_buffer = upload(runtime, emission);
   const cl::Buffer areas_buffer = upload(runtime, areas);
@@ -371,91 +371,83 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   link_begin[kNodes] = kCounted;
   const cl::Buffer link_begin_buffer = upload(runtime, link_begin);
 
-  for (const int all_fresh : {0, 1}) {
-    SCOPED_TRACE(all_fresh ? "all links undecided" : "the fresh links undecided");
-    std::vector<cl_uchar> expected_decisions(kLinks);
-    std::vector<cl_uint> expected_split(kNodes, 0);
-    int counts[3] = {}, shadow_refined = 0, unfresh_would_refine = 0;
-    for (int k = 0; k < kLinks; ++k) {
-      const int r = receivers[k], s = senders[k];
-      const int d = hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0,
-                              double(form_factors[k]), double(visibilities[k]), double(areas[r]),
-                              double(areas[s]), splittable(r), splittable(s), double(kEps),
-                              double(kShadowEps));
-      if (k >= kCounted) {
-        expected_decisions[k] = HR_KEEP;
-        continue;
-      }
-      if (!all_fresh && !fresh[k]) {
-        unfresh_would_refine += d != HR_KEEP;
-        expected_decisions[k] = HR_KEEP;
-        ++counts[HR_KEEP];
-        continue;
-      }
-      expected_decisions[k] = static_cast<cl_uchar>(d);
-      ++counts[d];
-      const double power = channel_sum(radiosity[s]) * form_factors[k] * double(areas[r]);
-      shadow_refined += d != HR_KEEP && power <= kEps;
-      if (d == HR_SPLIT_RECEIVER && first_child[r] < 0) expected_split[r] = 1;
-      if (d == HR_SPLIT_SENDER && first_child[s] < 0) expected_split[s] = 1;
+  std::vector<cl_uchar> expected_decisions(kLinks);
+  std::vector<cl_uint> expected_split(kNodes, 0);
+  int counts[3] = {}, shadow_refined = 0;
+  for (int k = 0; k < kLinks; ++k) {
+    const int r = receivers[k], s = senders[k];
+    const int d =
+        hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0,
+                  double(form_factors[k]), double(visibilities[k]), double(areas[r]),
+                  double(areas[s]), splittable(r), splittable(s), double(kEps), double(kShadowEps));
+    if (k >= kCounted) {
+      expected_decisions[k] = HR_KEEP;
+      continue;
     }
-    // Every branch of the oracle is taken.
-    for (int d = 0; d < 3; ++d) EXPECT_GT(counts[d], kLinks / 20) << "decision " << d;
-    EXPECT_GT(shadow_refined, 20) << "partly occluded links refined below eps";
-    if (!all_fresh) {
-      EXPECT_GT(unfresh_would_refine, 20) << "decided links the oracle would refine";
-    }
-
-    const cl::Buffer decisions = poisoned(runtime, kLinks, kBytePoison);
-    const cl::Buffer refined_slots = poisoned(runtime, kLinks, kUintPoison);
-    const cl::Buffer links_by_slot = poisoned(runtime, kLinks, kIntPoison);
-    const cl::Buffer counters = upload(runtime, std::vector<cl_uint>{0, 0});
-    // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
-    const cl::Buffer split_wanted = poisoned(runtime, kNodes, cl_uint(0));
-    launch(decide, kLinks, cl_int(kLinks), cl_int(kNodes), link_begin_buffer, receivers_buffer,
-           senders_buffer, form_factors_buffer, visibilities_buffer, cl_int(all_fresh),
-           fresh_buffer, radiosity_buffer, emission_buffer, areas_buffer, levels_buffer,
-           first_child_buffer, kEps, kShadowEps, kMinArea, cl_int(kMaxDepth), decisions,
-           refined_slots, links_by_slot, counters, split_wanted);
-    const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
-    const std::vector<cl_uint> device_slots = download<cl_uint>(runtime, refined_slots, kLinks);
-    const std::vector<cl_int> device_links = download<cl_int>(runtime, links_by_slot, kLinks);
-    const std::vector<cl_uint> device_counters = download<cl_uint>(runtime, counters, 2);
-    const std::vector<cl_uint> device_split = download<cl_uint>(runtime, split_wanted, kNodes);
-
-    // Refined links get the slots 0 .. count - 1, one each, in any order; kept links none.
-    int wrong = 0;
-    std::vector<int> slot_users(kLinks, 0);
-    cl_uint refined_links = 0;
-    for (int k = 0; k < kLinks && wrong < 10; ++k) {
-      const bool refined = expected_decisions[k] != HR_KEEP;
-      refined_links += refined;
-      const bool slot_ok =
-          refined ? device_slots[k] < cl_uint(kLinks) : device_slots[k] == kUintPoison;
-      if (refined && slot_ok) ++slot_users[device_slots[k]];
-      if (device_decisions[k] != expected_decisions[k] || !slot_ok) {
-        ++wrong;
-        ADD_FAILURE() << "link " << k << " (" << receivers[k] << " <- " << senders[k] << ", fresh "
-                      << int(fresh[k]) << "): decision " << int(device_decisions[k]) << " slot "
-                      << device_slots[k] << ", expected " << int(expected_decisions[k]);
-      }
-    }
-    EXPECT_EQ(device_counters[0], refined_links);
-    for (cl_uint slot = 0; slot < refined_links; ++slot) {
-      ASSERT_EQ(slot_users[slot], 1) << "candidate slot " << slot;
-      // The link of each slot, the inverse.
-      ASSERT_EQ(device_slots[device_links[slot]], slot) << "link of candidate slot " << slot;
-    }
-    EXPECT_EQ(device_links[refined_links], kIntPoison) << "a slot past the refined links";
-    const long split_wrong = first_difference(device_split, expected_split);
-    EXPECT_EQ(split_wrong, -1) << "split_wanted of node " << split_wrong << ": "
-                               << device_split[split_wrong] << ", expected "
-                               << expected_split[split_wrong];
-    // Each flagged leaf counted once, however many links flag it.
-    const cl_uint leaves = std::accumulate(expected_split.begin(), expected_split.end(), 0u);
-    EXPECT_EQ(device_counters[1], leaves);
-    EXPECT_GT(leaves, 20u);
+    expected_decisions[k] = static_cast<cl_uchar>(d);
+    ++counts[d];
+    const double power = channel_sum(radiosity[s]) * form_factors[k] * double(areas[r]);
+    shadow_refined += d != HR_KEEP && power <= kEps;
+    if (d == HR_SPLIT_RECEIVER && first_child[r] < 0) expected_split[r] = 1;
+    if (d == HR_SPLIT_SENDER && first_child[s] < 0) expected_split[s] = 1;
   }
+  // Every branch of the oracle is taken.
+  for (int d = 0; d < 3; ++d) EXPECT_GT(counts[d], kLinks / 20) << "decision " << d;
+  EXPECT_GT(shadow_refined, 20) << "partly occluded links refined below eps";
+
+  const cl::Buffer decisions = poisoned(runtime, kLinks, kBytePoison);
+  const cl::Buffer refined_slots = poisoned(runtime, kLinks, kUintPoison);
+  const cl::Buffer links_by_slot = poisoned(runtime, kLinks, kIntPoison);
+  // The pair at 2 and 3; 0 and 1 hold the other round's counts.
+  const cl::Buffer counters = upload(runtime, std::vector<cl_uint>{31, 7, 0, 0});
+  // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
+  const cl::Buffer split_wanted = poisoned(runtime, kNodes, cl_uint(0));
+  launch(decide, kLinks, cl_int(kLinks), cl_int(kNodes), link_begin_buffer, receivers_buffer,
+         senders_buffer, form_factors_buffer, visibilities_buffer, radiosity_buffer,
+         emission_buffer, areas_buffer, levels_buffer, first_child_buffer, kEps, kShadowEps,
+         kMinArea, cl_int(kMaxDepth), split_wanted, counters, cl_int(2), decisions, refined_slots,
+         links_by_slot);
+  const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
+  const std::vector<cl_uint> device_slots = download<cl_uint>(runtime, refined_slots, kLinks);
+  const std::vector<cl_int> device_links = download<cl_int>(runtime, links_by_slot, kLinks);
+  const std::vector<cl_uint> all_counters = download<cl_uint>(runtime, counters, 4);
+  EXPECT_EQ(all_counters[0], 31u);
+  EXPECT_EQ(all_counters[1], 7u);
+  const std::vector<cl_uint> device_counters(all_counters.begin() + 2, all_counters.end());
+  const std::vector<cl_uint> device_split = download<cl_uint>(runtime, split_wanted, kNodes);
+
+  // Refined links get the slots 0 .. count - 1, one each, in any order; kept links none.
+  int wrong = 0;
+  std::vector<int> slot_users(kLinks, 0);
+  cl_uint refined_links = 0;
+  for (int k = 0; k < kLinks && wrong < 10; ++k) {
+    const bool refined = expected_decisions[k] != HR_KEEP;
+    refined_links += refined;
+    const bool slot_ok =
+        refined ? device_slots[k] < cl_uint(kLinks) : device_slots[k] == kUintPoison;
+    if (refined && slot_ok) ++slot_users[device_slots[k]];
+    if (device_decisions[k] != expected_decisions[k] || !slot_ok) {
+      ++wrong;
+      ADD_FAILURE() << "link " << k << " (" << receivers[k] << " <- " << senders[k]
+                    << "): decision " << int(device_decisions[k]) << " slot " << device_slots[k]
+                    << ", expected " << int(expected_decisions[k]);
+    }
+  }
+  EXPECT_EQ(device_counters[0], refined_links);
+  for (cl_uint slot = 0; slot < refined_links; ++slot) {
+    ASSERT_EQ(slot_users[slot], 1) << "candidate slot " << slot;
+    // The link of each slot, the inverse.
+    ASSERT_EQ(device_slots[device_links[slot]], slot) << "link of candidate slot " << slot;
+  }
+  EXPECT_EQ(device_links[refined_links], kIntPoison) << "a slot past the refined links";
+  const long split_wrong = first_difference(device_split, expected_split);
+  EXPECT_EQ(split_wrong, -1) << "split_wanted of node " << split_wrong << ": "
+                             << device_split[split_wrong] << ", expected "
+                             << expected_split[split_wrong];
+  // Each flagged leaf counted once, however many links flag it.
+  const cl_uint leaves = std::accumulate(expected_split.begin(), expected_split.end(), 0u);
+  EXPECT_EQ(device_counters[1], leaves);
+  EXPECT_GT(leaves, 20u);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1044,12 +1036,13 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
 // One refine round's compaction: scan_placements (the placements and their prefix sum),
 // scan_segment_sizes (the next segment sizes and theirs), scatter_links.
 
-// A link in the next arrays; F and V by their bits, since they are copied, not computed.
+// A link in the next arrays with the decision of the next round; F and V by their bits, since
+// they are copied, not computed.
 struct PlacedLink {
   int receiver = 0, sender = 0;
   uint32_t form_factor = 0, visibility = 0;
-  int fresh = 0;
-  auto key() const { return std::tie(receiver, sender, form_factor, visibility, fresh); }
+  int decision = HR_KEEP;
+  auto key() const { return std::tie(receiver, sender, form_factor, visibility, decision); }
   bool operator<(const PlacedLink& o) const { return key() < o.key(); }
   bool operator==(const PlacedLink& o) const { return key() == o.key(); }
 };
@@ -1058,8 +1051,8 @@ std::ostream& operator<<(std::ostream& out, const PlacedLink& l) {
   float f, v;
   std::memcpy(&f, &l.form_factor, sizeof f);
   std::memcpy(&v, &l.visibility, sizeof v);
-  return out << "(" << l.receiver << " <- " << l.sender << ", F " << f << ", V " << v << ", fresh "
-             << l.fresh << ")";
+  return out << "(" << l.receiver << " <- " << l.sender << ", F " << f << ", V " << v
+             << ", decision " << l.decision << ")";
 }
 
 // A forest as parents and first children, children contiguous after their parents.
@@ -1082,7 +1075,10 @@ struct Tree {
 // them: a random forest of several levels (150 roots, 120 earlier splits), up to 12 links per
 // old node to random old senders, a third of the old leaves split in this round, and random
 // decisions that name only nodes with children (old ones, or those split now). About a third
-// of the candidates have F 0 or V 0, so they do not survive.
+// of the candidates have F 0 or V 0, so they do not survive. The nodes have random B, E, areas
+// and levels for the oracle on the new links (the next round's), which refines about a third
+// of them; a surviving candidate whose power lies within 1e-4 of its threshold is drawn again,
+// so float and double do not tie.
 struct RoundCase {
   explicit RoundCase(uint32_t seed) : tree(150) {
     Random random(seed);
@@ -1125,24 +1121,76 @@ struct RoundCase {
           static_cast<cl_uchar>(keep ? HR_KEEP : splits[random.below(splits.size())]));
       refined_slots[k + 1] = refined_slots[k] + (decisions[k] != HR_KEEP);
     }
-    for (cl_uint c = 0; c < HR_CHILD_COUNT * refined_slots[links]; ++c) {
-      candidate_form_factors.push_back(
-          random.uniform() < 0.2 ? 0.0f : static_cast<float>(random.uniform(0.001, 0.3)));
-      candidate_visibilities.push_back(
-          random.uniform() < 0.2
-              ? 0.0f
-              : (random.uniform() < 0.5 ? 1.0f : static_cast<float>(random.uniform(0.1, 0.9))));
+    for (int n = 0; n < tree.size(); ++n) {
+      radiosity.push_back(
+          float4_of({random.uniform(0.1, 5), random.uniform(0.1, 5), random.uniform(0.1, 5)}));
+      emission.push_back(random.uniform() < 0.2 ? float4_of({random.uniform(0.5, 5), 0.0, 0.0})
+                                                : float4_of(glm::dvec3(0.0)));
+      areas.push_back(static_cast<float>(std::pow(10.0, random.uniform(-3, 0))));
+      levels.push_back(static_cast<int>(random.below(kMaxDepth + 1)));
     }
+    for (size_t k = 0; k < links; ++k) {
+      if (decisions[k] == HR_KEEP) continue;
+      const int r = receivers[k], s = senders[k];
+      const bool split_sender = decisions[k] == HR_SPLIT_SENDER;
+      for (int child = 0; child < HR_CHILD_COUNT; ++child) {
+        const int receiver = split_sender ? r : tree.first_child[r] + child;
+        const int sender = split_sender ? tree.first_child[s] + child : s;
+        candidate_receivers.push_back(receiver);
+        candidate_senders.push_back(sender);
+        const float visibility =
+            random.uniform() < 0.2
+                ? 0.0f
+                : (random.uniform() < 0.5 ? 1.0f : static_cast<float>(random.uniform(0.1, 0.9)));
+        const double threshold = visibility < 1.0f ? kShadowEps : kEps;
+        float form_factor;
+        do {
+          form_factor =
+              random.uniform() < 0.2 ? 0.0f : static_cast<float>(random.uniform(0.001, 0.3));
+        } while (form_factor > 0.0f &&
+                 std::abs(power(receiver, sender, form_factor) - threshold) <= 1e-4 * threshold);
+        candidate_form_factors.push_back(form_factor);
+        candidate_visibilities.push_back(visibility);
+      }
+    }
+  }
+  // B_s F A_r in double, what the oracle compares with its thresholds.
+  double power(int receiver, int sender, float form_factor) const {
+    const cl_float4& b = radiosity[sender];
+    return (double(b.s[0]) + b.s[1] + b.s[2]) * form_factor * double(areas[receiver]);
+  }
+  // The next round's decision of a new link, by the double oracle.
+  int oracle(int receiver, int sender, float form_factor, float visibility) const {
+    const auto splittable = [&](int n) {
+      return !tree.is_leaf(n) || hr_may_split(levels[n], double(areas[n]), kMaxDepth, kMinArea);
+    };
+    const cl_float4& b = radiosity[sender];
+    const cl_float4& e = emission[sender];
+    return hr_refine(double(b.s[0]) + b.s[1] + b.s[2], double(e.s[0]) + e.s[1] + e.s[2] > 0.0,
+                     double(form_factor), double(visibility), double(areas[receiver]),
+                     double(areas[sender]), splittable(receiver), splittable(sender), double(kEps),
+                     double(kShadowEps));
   }
   size_t links() const { return receivers.size(); }
   size_t candidates() const { return candidate_form_factors.size(); }
 
+  // The oracle's thresholds for the next round.
+  static constexpr float kEps = 0.05f, kShadowEps = 0.01f, kMinArea = 0.01f;
+  static constexpr int kMaxDepth = 6;
+
   Tree tree;
   int old_nodes = 0;
   std::vector<cl_int> link_begin, link_count, receivers, senders;
-  std::vector<cl_float> form_factors, visibilities, candidate_form_factors, candidate_visibilities;
+  std::vector<cl_float> form_factors, visibilities;
   std::vector<cl_uchar> decisions;
   std::vector<cl_uint> refined_slots;
+  std::vector<cl_float4> radiosity, emission;
+  std::vector<cl_float> areas;
+  std::vector<cl_int> levels;
+  // The four candidates of each refined link, at 4 * its slot, as replacement_form_factors
+  // pairs them (tested on its own), with the F and V of the form-factor and visibility kernels.
+  std::vector<cl_int> candidate_receivers, candidate_senders;
+  std::vector<cl_float> candidate_form_factors, candidate_visibilities;
 };
 
 // The CPU rule of a round (Refiner::relink): a node's next segment holds its kept links and, for
@@ -1150,18 +1198,21 @@ struct RoundCase {
 // own links), then the surviving links its parent's split-receiver links push down to it.
 struct ExpectedRound {
   explicit ExpectedRound(const RoundCase& c)
-      : candidate_receivers(c.candidates()),
-        candidate_senders(c.candidates()),
-        own(c.tree.size()),
-        pushed(c.tree.size()) {
+      : own(c.tree.size()), pushed(c.tree.size()), split_wanted(c.tree.size(), 0) {
     const auto survives = [&](size_t candidate) {
       return c.candidate_form_factors[candidate] > 0.0f &&
              c.candidate_visibilities[candidate] > 0.0f;
     };
-    const auto placed = [&](int receiver, size_t candidate) {
-      return PlacedLink{receiver, candidate_senders[candidate],
-                        bits_of(c.candidate_form_factors[candidate]),
-                        bits_of(c.candidate_visibilities[candidate]), 1};
+    // A new link, with the next round's decision; a leaf that decision splits is flagged.
+    const auto placed = [&](size_t candidate) {
+      const int r = c.candidate_receivers[candidate], s = c.candidate_senders[candidate];
+      const float f = c.candidate_form_factors[candidate];
+      const float v = c.candidate_visibilities[candidate];
+      const int decision = c.oracle(r, s, f, v);
+      refined += decision != HR_KEEP;
+      if (decision == HR_SPLIT_RECEIVER && c.tree.is_leaf(r)) split_wanted[r] = 1;
+      if (decision == HR_SPLIT_SENDER && c.tree.is_leaf(s)) split_wanted[s] = 1;
+      return PlacedLink{r, s, bits_of(f), bits_of(v), decision};
     };
     for (size_t k = 0; k < c.links(); ++k) {
       const int r = c.receivers[k], s = c.senders[k];
@@ -1169,22 +1220,18 @@ struct ExpectedRound {
       placements.push_back(c.decisions[k] == HR_KEEP);
       placements.insert(placements.end(), 7, 0u);
       if (c.decisions[k] == HR_KEEP) {
-        own[r].push_back({r, s, bits_of(c.form_factors[k]), bits_of(c.visibilities[k]), 0});
+        own[r].push_back({r, s, bits_of(c.form_factors[k]), bits_of(c.visibilities[k]), HR_KEEP});
         continue;
       }
       for (int child = 0; child < HR_CHILD_COUNT; ++child) {
         const size_t candidate = HR_CHILD_COUNT * c.refined_slots[k] + child;
-        const bool split_sender = c.decisions[k] == HR_SPLIT_SENDER;
-        candidate_receivers[candidate] = split_sender ? r : c.tree.first_child[r] + child;
-        candidate_senders[candidate] = split_sender ? c.tree.first_child[s] + child : s;
         if (!survives(candidate)) continue;
-        if (split_sender) {
+        if (c.decisions[k] == HR_SPLIT_SENDER) {
           ++placements[8 * k];
-          own[r].push_back(placed(r, candidate));
+          own[r].push_back(placed(candidate));
         } else {
           ++placements[8 * k + 1 + child];
-          pushed[candidate_receivers[candidate]].push_back(
-              placed(candidate_receivers[candidate], candidate));
+          pushed[c.candidate_receivers[candidate]].push_back(placed(candidate));
         }
       }
     }
@@ -1192,16 +1239,19 @@ struct ExpectedRound {
       for (std::vector<PlacedLink>& list : *lists) std::sort(list.begin(), list.end());
     }
   }
-  std::vector<cl_int> candidate_receivers, candidate_senders;
   std::vector<cl_uint> placements;  // 8 per link, a uint8 each, as scan_placements counts them
   std::vector<std::vector<PlacedLink>> own, pushed;
+  // The next round's: the new links it refines, and the leaves it splits.
+  cl_uint refined = 0;
+  std::vector<cl_uint> split_wanted;
 };
 
 // The chain on the device, checked at each step against ExpectedRound: the candidates, the
 // placement counts, the segment sizes, and the next link arrays, whose segments
 // [next_begin[n], + next_count[n]) are contiguous, hold only links received by n, and hold the
 // multiset of n's own links followed by the multiset of those pushed down to it; kept links
-// keep F and V and are not fresh, new ones carry their candidate's F and V and are fresh.
+// keep F and V and stay kept, new ones carry their candidate's F and V and the next round's
+// decision, with their refined slots, the leaves to split and the next round's counters.
 TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   const RoundCase c(7007);
   const ExpectedRound expected(c);
@@ -1252,9 +1302,8 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   const cl::Buffer link_begin = upload(runtime, c.link_begin);
   const cl::Buffer link_count = upload(runtime, c.link_count);
 
-  // The pairs replacement_form_factors gives the candidates (tested on its own).
-  const cl::Buffer candidate_receivers = upload(runtime, expected.candidate_receivers);
-  const cl::Buffer candidate_senders = upload(runtime, expected.candidate_senders);
+  const cl::Buffer candidate_receivers = upload(runtime, c.candidate_receivers);
+  const cl::Buffer candidate_senders = upload(runtime, c.candidate_senders);
 
   const cl::Buffer candidate_form_factors = upload(runtime, c.candidate_form_factors);
   const cl::Buffer candidate_visibilities = upload(runtime, c.candidate_visibilities);
@@ -1291,28 +1340,69 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   const cl::Buffer next_senders = poisoned(runtime, total, kIntPoison);
   const cl::Buffer next_form_factors = poisoned(runtime, total, kPoison);
   const cl::Buffer next_visibilities = poisoned(runtime, total, kPoison);
-  const cl::Buffer next_fresh = poisoned(runtime, total, kBytePoison);
-  const cl::Buffer round_counts = upload(runtime, std::vector<cl_uint>{17, 5, kUintPoison, 8, 9});
+  const cl::Buffer next_decisions = poisoned(runtime, total, kBytePoison);
+  const cl::Buffer next_refined_slots = poisoned(runtime, total, kUintPoison);
+  const cl::Buffer refined_links = poisoned(runtime, total, kIntPoison);
+  const cl::Buffer radiosity = upload(runtime, c.radiosity);
+  const cl::Buffer emission = upload(runtime, c.emission);
+  const cl::Buffer areas = upload(runtime, c.areas);
+  const cl::Buffer levels = upload(runtime, c.levels);
+  // The flags are set only; split_nodes leaves them cleared for the round.
+  const cl::Buffer split_wanted = poisoned(runtime, nodes, cl_uint(0));
+  // This round's counters at 0 and 1 (reset), the next round's after the level sizes.
+  constexpr int kNextCounters = kRoundLevelsAt + kLevelCount;
+  std::vector<cl_uint> counts(kNextCounters + 2, 9);
+  counts[0] = 17;
+  counts[1] = 5;
+  counts[2] = kUintPoison;
+  counts[kNextCounters] = counts[kNextCounters + 1] = 0;
+  const cl::Buffer round_counts = upload(runtime, counts);
   launch(scatter_links, links, cl_int(links), receivers, senders, form_factors, visibilities,
-         decisions, refined_slots, first_child, candidate_receivers, candidate_senders,
-         candidate_form_factors, candidate_visibilities, placement_slots, link_begin, link_count,
-         next_begin, next_receivers, next_senders, next_form_factors, next_visibilities, next_fresh,
-         cl_int(nodes), round_counts);
-  // The counters reset for the next round, the next link count; the change of B and the level
-  // sizes untouched.
-  EXPECT_EQ(download<cl_uint>(runtime, round_counts, 5),
-            (std::vector<cl_uint>{0, 0, static_cast<cl_uint>(total), 8, 9}));
+         decisions, refined_slots, candidate_receivers, candidate_senders, candidate_form_factors,
+         candidate_visibilities, placement_slots, link_begin, link_count, next_begin,
+         next_receivers, next_senders, next_form_factors, next_visibilities, cl_int(nodes),
+         cl_int(0), radiosity, emission, areas, levels, first_child, RoundCase::kEps,
+         RoundCase::kShadowEps, RoundCase::kMinArea, cl_int(RoundCase::kMaxDepth), split_wanted,
+         round_counts, cl_int(kNextCounters), next_decisions, next_refined_slots, refined_links);
+  // This round's counters reset, the next link count, the next round's counts; the change of B
+  // and the level sizes untouched.
+  std::vector<cl_uint> expected_counts = counts;
+  expected_counts[0] = expected_counts[1] = 0;
+  expected_counts[2] = static_cast<cl_uint>(total);
+  expected_counts[kNextCounters] = expected.refined;
+  expected_counts[kNextCounters + 1] =
+      std::accumulate(expected.split_wanted.begin(), expected.split_wanted.end(), 0u);
+  EXPECT_EQ(download<cl_uint>(runtime, round_counts, counts.size()), expected_counts);
+  // Every branch of the next round's oracle is taken.
+  EXPECT_GT(expected.refined, 200u);
+  EXPECT_GT(expected_counts[kNextCounters + 1], 50u);
+  EXPECT_EQ(download<cl_uint>(runtime, split_wanted, nodes), expected.split_wanted);
+
   const std::vector<cl_int> r = download<cl_int>(runtime, next_receivers, total);
   const std::vector<cl_int> s = download<cl_int>(runtime, next_senders, total);
   const std::vector<cl_float> f = download<cl_float>(runtime, next_form_factors, total);
   const std::vector<cl_float> v = download<cl_float>(runtime, next_visibilities, total);
-  const std::vector<cl_uchar> fresh = download<cl_uchar>(runtime, next_fresh, total);
+  const std::vector<cl_uchar> d = download<cl_uchar>(runtime, next_decisions, total);
+  // Each refined new link has one of the slots 0 .. refined - 1, and refined_links names it.
+  const std::vector<cl_uint> slots = download<cl_uint>(runtime, next_refined_slots, total);
+  const std::vector<cl_int> by_slot = download<cl_int>(runtime, refined_links, total);
+  std::vector<int> slot_users(expected.refined, 0);
+  for (size_t k = 0; k < total; ++k) {
+    if (d[k] == HR_KEEP) {
+      ASSERT_EQ(slots[k], kUintPoison) << "kept link " << k;
+      continue;
+    }
+    ASSERT_LT(slots[k], expected.refined) << "refined link " << k;
+    ++slot_users[slots[k]];
+    ASSERT_EQ(by_slot[slots[k]], static_cast<int>(k)) << "the link of slot " << slots[k];
+  }
+  for (cl_uint slot = 0; slot < expected.refined; ++slot) ASSERT_EQ(slot_users[slot], 1);
   for (size_t n = 0; n < nodes; ++n) {
     SCOPED_TRACE("node " + std::to_string(n));
     ASSERT_EQ(begins[n + 1] - begins[n], sizes[n]);
     std::vector<PlacedLink> segment;
     for (int k = begins[n]; k < begins[n + 1]; ++k) {
-      segment.push_back({r[k], s[k], bits_of(f[k]), bits_of(v[k]), fresh[k]});
+      segment.push_back({r[k], s[k], bits_of(f[k]), bits_of(v[k]), d[k]});
     }
     const auto middle = segment.begin() + expected.own[n].size();
     std::vector<PlacedLink> own(segment.begin(), middle), pushed(middle, segment.end());

@@ -29,7 +29,8 @@ DeviceLinks::DeviceLinks(DeviceMemoryBudget& budget)
       senders(kInt, "link senders", budget),
       form_factors(kFloat, "link form factors", budget),
       visibilities(kFloat, "link visibilities", budget),
-      fresh(1, "link flags", budget) {}
+      decisions(1, "oracle decisions", budget),
+      refined_slots(kInt, "candidate slots", budget) {}
 
 DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
     : corners(4 * kFloat4, "node corners", budget),
@@ -55,8 +56,6 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
       change(kFloat, "per-node change", budget),
       links(budget),
       next_links(budget),
-      decisions(1, "oracle decisions", budget),
-      refined_slots(kInt, "candidate slots", budget),
       refined_links(kInt, "refined links", budget),
       placement_slots(8 * kInt, "link placements", budget),
       candidate_receivers(kInt, "candidate links", budget),
@@ -133,14 +132,14 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
 
 bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {
   const size_t l = link_count;
+  // The refined links are kept whole: the round before wrote them (after its own growth).
   return reserve_together(runtime, {{&links.receivers, count, l},
                                     {&links.senders, count, l},
                                     {&links.form_factors, count, l},
                                     {&links.visibilities, count, l},
-                                    {&links.fresh, count, l},
-                                    {&decisions, count, 0},
-                                    {&refined_slots, count, 0},
-                                    {&refined_links, count, 0},
+                                    {&links.decisions, count, l},
+                                    {&links.refined_slots, count, l},
+                                    {&refined_links, count, count},
                                     {&placement_slots, count + 1, 0}});
 }
 
@@ -149,7 +148,9 @@ bool DeviceHierarchy::reserve_next_links(ClRuntime& runtime, size_t count) {
                                     {&next_links.senders, count, 0},
                                     {&next_links.form_factors, count, 0},
                                     {&next_links.visibilities, count, 0},
-                                    {&next_links.fresh, count, 0}});
+                                    {&next_links.decisions, count, 0},
+                                    {&next_links.refined_slots, count, 0},
+                                    {&refined_links, count, 0}});
 }
 
 bool DeviceHierarchy::reserve_candidates(ClRuntime& runtime, size_t count) {

@@ -12,7 +12,8 @@ namespace radiosity {
 struct DeviceLinks {
   explicit DeviceLinks(DeviceMemoryBudget& budget);
   DeviceArray receivers, senders, form_factors, visibilities;
-  DeviceArray fresh;  // uchar: not yet decided by the oracle in this iteration
+  // The oracle's decision of each (uchar), and each refined link's candidate slot.
+  DeviceArray decisions, refined_slots;
 };
 
 // Throws InputError, naming the nodes, links and bytes, when growing would take more than the
@@ -30,7 +31,8 @@ struct DeviceHierarchy {
   // Room for `count` links in the current arrays, keeping the first link_count, and for the
   // per-link scratch of a round.
   bool reserve_links(ClRuntime& runtime, size_t count);
-  // Room for `count` links in the next arrays (written from scratch).
+  // Room for `count` links in the next arrays (written from scratch) and for as many refined
+  // links of the next round.
   bool reserve_next_links(ClRuntime& runtime, size_t count);
   // Room for `count` candidate links.
   bool reserve_candidates(ClRuntime& runtime, size_t count);
@@ -52,9 +54,9 @@ struct DeviceHierarchy {
   DeviceArray split_wanted, split_slots, level_nodes, change;
 
   DeviceLinks links, next_links;
-  // Per-link scratch: the oracle's decisions, each refined link's candidate slot (and, by
-  // slot, the refined link), and the prefix sum of the placement counts (uint8, +1).
-  DeviceArray decisions, refined_slots, refined_links, placement_slots;
+  // Per-link scratch: the refined links by their candidate slots, and the prefix sum of the
+  // placement counts (uint8, +1).
+  DeviceArray refined_links, placement_slots;
 
   // Candidate links of a round (or the root pairs) with their F and V; flags and slots for
   // compacting the root pairs.

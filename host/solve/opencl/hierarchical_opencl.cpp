@@ -153,7 +153,7 @@ class HierarchySolver {
     stats.initial_links = link_roots();
     PhaseClock before = PhaseClock::read(profiler);
     solution.timings_s["initial_linking"] = profiler.total_seconds() - device_start;
-    RoundCounts counts = decide_round(true);
+    RoundCounts counts = decide_all();
     stats.setup_bytes = take_transferred();
 
     const int max_iterations =
@@ -173,7 +173,7 @@ class HierarchySolver {
       push_pull();
       // The read that ends the iteration gives the change of B, with the next iteration's first
       // round already decided (unused if this one converged) unless no iteration may follow.
-      counts = solution.iterations + 1 < max_iterations ? decide_round(true) : read_round_counts();
+      counts = solution.iterations + 1 < max_iterations ? decide_all() : read_round_counts();
       iteration.residual = emitted_power_ > 0.0 ? counts.change / emitted_power_ : 0.0;
       iteration.links = static_cast<long long>(h_.link_count);
       iteration.leaves = leaves();
@@ -238,11 +238,14 @@ class HierarchySolver {
   // Levels the per-level lists hold: roots and kMaxDepthLimit levels below, rounded up.
   static constexpr int kMaxLevels = 16;
   static_assert(kMaxDepthLimit < kMaxLevels);
-  // The round's counts (kernels/hierarchy_refine.cl): links refined, leaves to split, links,
-  // the change of B (a float), then the level sizes.
+  // The round's counts (kernels/hierarchy_refine.cl): the links at 2, the change of B (a
+  // float) at 3, the level sizes, and two pairs of counters (links refined, leaves to split)
+  // that rounds take in turn, at 0 and after the level sizes.
   static constexpr int kRoundChangeAt = 3;
   static constexpr int kRoundLevelsAt = 4;
-  static constexpr int kRoundCounts = kRoundLevelsAt + kMaxLevels;
+  static constexpr int kRoundLinksAt = 2;
+  static constexpr int kCountersAt[2] = {0, kRoundLevelsAt + kMaxLevels};
+  static constexpr int kRoundCounts = kRoundLevelsAt + kMaxLevels + 2;
 
   // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
   template <typename... Args>
@@ -308,7 +311,7 @@ class HierarchySolver {
     cl::Kernel& ff = kernels_.at("replacement_form_factors");
     int next =
         set_args(ff, 0, cl_int(count), h_.links.receivers.buffer(), h_.links.senders.buffer(),
-                 h_.decisions.buffer(), h_.refined_links.buffer(), h_.first_child.buffer(),
+                 h_.links.decisions.buffer(), h_.refined_links.buffer(), h_.first_child.buffer(),
                  h_.candidate_receivers.buffer(), h_.candidate_senders.buffer());
     launch_form_factors(ff, "replacement_form_factors", next, count);
     trace_candidates(count);
@@ -363,7 +366,7 @@ class HierarchySolver {
            h_.candidate_senders.buffer(), h_.candidate_form_factors.buffer(),
            h_.candidate_visibilities.buffer(), h_.candidate_slots.buffer(),
            h_.links.receivers.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
-           h_.links.visibilities.buffer(), h_.links.fresh.buffer());
+           h_.links.visibilities.buffer());
     launch("place_root_segments", roots + 1, cl_int(roots), h_.candidate_slots.buffer(),
            h_.link_begin.buffer(), h_.link_count_of.buffer(), round_counts_);
     h_.link_count = links;
@@ -377,26 +380,36 @@ class HierarchySolver {
     double change = 0.0;
   };
 
-  // One round's oracle and the read of its counts: the first round of an iteration decides
-  // every link, a later one the links the round before made.
-  RoundCounts decide_round(bool all_fresh) {
+  // The oracle on every link (the first round of an iteration), and the read of its counts.
+  RoundCounts decide_all() {
     const size_t n = h_.node_count, bound = h_.link_count;
-    launch("decide_links", bound, cl_int(bound), cl_int(n), h_.link_begin.buffer(),
-           h_.links.receivers.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
-           h_.links.visibilities.buffer(), cl_int(all_fresh), h_.links.fresh.buffer(),
-           h_.radiosity.buffer(), h_.emission.buffer(), h_.areas.buffer(), h_.levels.buffer(),
-           h_.first_child.buffer(), limits_.eps, limits_.shadow_eps, limits_.min_area,
-           cl_int(limits_.max_depth), h_.decisions.buffer(), h_.refined_slots.buffer(),
-           h_.refined_links.buffer(), round_counts_, h_.split_wanted.buffer());
+    cl::Kernel& kernel = kernels_.at("decide_links");
+    const int next = set_args(kernel, 0, cl_int(bound), cl_int(n), h_.link_begin.buffer(),
+                              h_.links.receivers.buffer(), h_.links.senders.buffer(),
+                              h_.links.form_factors.buffer(), h_.links.visibilities.buffer());
+    set_args(kernel, bind_oracle(kernel, next), h_.links.decisions.buffer(),
+             h_.links.refined_slots.buffer(), h_.refined_links.buffer());
+    runtime_.launch(kernel, "decide_links", cl::NDRange(groups_for(bound)),
+                    cl::NDRange(kGroupSize));
     return read_round_counts();
   }
 
+  // The oracle's arguments (ORACLE_ARGS of hierarchy_refine.cl) from `first`: the nodes it
+  // reads, its thresholds, and the counters of the round it decides.
+  int bind_oracle(cl::Kernel& kernel, int first) {
+    return set_args(kernel, first, h_.radiosity.buffer(), h_.emission.buffer(), h_.areas.buffer(),
+                    h_.levels.buffer(), h_.first_child.buffer(), limits_.eps, limits_.shadow_eps,
+                    limits_.min_area, cl_int(limits_.max_depth), h_.split_wanted.buffer(),
+                    round_counts_, cl_int(kCountersAt[parity_]));
+  }
+
   // Refine rounds until the oracle keeps every link, from the counts of the iteration's first
-  // round (decided and read). One read per round: the links refined, the leaves to split, the
-  // exact link count (until then the host holds a bound) and the level sizes.
+  // round (decided and read). Each round decides the next; one read per round: the links
+  // refined, the leaves to split, the exact link count (until then the host holds a bound) and
+  // the level sizes.
   void refine(IterationStats& stats, RoundCounts counts) {
     long long kept_before = static_cast<long long>(h_.link_count);
-    for (;; counts = decide_round(false)) {
+    for (;; counts = read_round_counts()) {
       const size_t n = h_.node_count;
       const size_t l = counts.links, refined = counts.refined, splits = counts.splits;
       h_.link_count = l;
@@ -425,8 +438,8 @@ class HierarchySolver {
       // Each link's placements and their prefix sum; each node's next segment size and the
       // prefix sum of those, the next segment starts (the total, the next link count, lands at
       // next_begin[nodes]). The first pass of each computes what it sums.
-      computed_scan("scan_placements", scan8_, l, h_.placement_slots, h_.decisions.buffer(),
-                    h_.refined_slots.buffer(), h_.candidate_form_factors.buffer(),
+      computed_scan("scan_placements", scan8_, l, h_.placement_slots, h_.links.decisions.buffer(),
+                    h_.links.refined_slots.buffer(), h_.candidate_form_factors.buffer(),
                     h_.candidate_visibilities.buffer());
       computed_scan("scan_segment_sizes", scan_, nodes, h_.next_begin, h_.parents.buffer(),
                     h_.first_child.buffer(), h_.placement_slots.buffer(), h_.link_begin.buffer(),
@@ -435,15 +448,24 @@ class HierarchySolver {
       // Each refined link leaves at most four in its place.
       const size_t next_bound = l + (HR_CHILD_COUNT - 1) * refined;
       grow([&] { return h_.reserve_next_links(runtime_, next_bound); });
-      launch("scatter_links", l, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
-             h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.decisions.buffer(),
-             h_.refined_slots.buffer(), h_.first_child.buffer(), h_.candidate_receivers.buffer(),
-             h_.candidate_senders.buffer(), h_.candidate_form_factors.buffer(),
-             h_.candidate_visibilities.buffer(), h_.placement_slots.buffer(),
-             h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.next_begin.buffer(),
-             h_.next_links.receivers.buffer(), h_.next_links.senders.buffer(),
-             h_.next_links.form_factors.buffer(), h_.next_links.visibilities.buffer(),
-             h_.next_links.fresh.buffer(), cl_int(nodes), round_counts_);
+      // The links written and the next round decided, on the other pair of counters.
+      cl::Kernel& scatter = kernels_.at("scatter_links");
+      const int own_counters = kCountersAt[parity_];
+      parity_ ^= 1;
+      const int next =
+          set_args(scatter, 0, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
+                   h_.links.form_factors.buffer(), h_.links.visibilities.buffer(),
+                   h_.links.decisions.buffer(), h_.links.refined_slots.buffer(),
+                   h_.candidate_receivers.buffer(), h_.candidate_senders.buffer(),
+                   h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer(),
+                   h_.placement_slots.buffer(), h_.link_begin.buffer(), h_.link_count_of.buffer(),
+                   h_.next_begin.buffer(), h_.next_links.receivers.buffer(),
+                   h_.next_links.senders.buffer(), h_.next_links.form_factors.buffer(),
+                   h_.next_links.visibilities.buffer(), cl_int(nodes), cl_int(own_counters));
+      set_args(scatter, bind_oracle(scatter, next), h_.next_links.decisions.buffer(),
+               h_.next_links.refined_slots.buffer(), h_.refined_links.buffer());
+      runtime_.launch(scatter, "scatter_links", cl::NDRange(groups_for(l)),
+                      cl::NDRange(kGroupSize));
       std::swap(h_.links, h_.next_links);
       std::swap(h_.link_begin, h_.next_begin);
       std::swap(h_.link_count_of, h_.next_count);
@@ -461,10 +483,12 @@ class HierarchySolver {
                                                 values.data()));
     waiting_s_ += seconds_since(wait_start);
     transferred_ += sizeof values;
-    level_sizes_read_.assign(values.begin() + kRoundLevelsAt, values.end());
+    level_sizes_read_.assign(values.begin() + kRoundLevelsAt,
+                             values.begin() + kRoundLevelsAt + kMaxLevels);
     float change = 0.0f;
     std::memcpy(&change, &values[kRoundChangeAt], sizeof change);
-    return {values[0], values[1], values[2], change};
+    const int counters = kCountersAt[parity_];
+    return {values[counters], values[counters + 1], values[kRoundLinksAt], change};
   }
 
   // Per-level node lists for push/pull, from the level sizes the last round read.
@@ -580,6 +604,7 @@ class HierarchySolver {
   double emitted_power_ = 0.0, total_area_ = 0.0, waiting_s_ = 0.0, growing_s_ = 0.0;
   long long splits_ = 0;
   int growths_ = 0;
+  int parity_ = 0;  // which pair of counters the round being decided counts on
   size_t transferred_ = 0;
   std::vector<cl_uint> level_sizes_read_;
   std::vector<size_t> level_first_, level_size_;
