@@ -104,44 +104,50 @@ __kernel void decide_links(int link_bound, int node_count, __global const int *l
 }
 
 // The four children of each leaf with split_wanted, at node_count + 4 * split_slots[n] (the
-// exclusive prefix sum of split_wanted), so they are numbered in parent order as on the CPU.
-// Each starts with its parent's radiosity and no links; the flags are left cleared for the
-// next round, and the level sizes of round_counts count the children.
+// exclusive prefix sum of split_wanted), so they are numbered in parent order as on the CPU:
+// HR_CHILD_COUNT work-items per node, one per child (in one work-group, whose size is a
+// multiple of HR_CHILD_COUNT). Each child starts with its parent's radiosity and no links; the
+// flags are left cleared for the next round, and the level sizes of round_counts count the
+// children.
 __kernel void split_nodes(int node_count, __global uint *split_wanted,
                           __global const uint *split_slots, NODE_ARGS, __global int *link_begin,
                           __global int *link_count, __global uint *round_counts) {
-  int n = get_global_id(0);
-  if (n >= node_count || !split_wanted[n]) return;
-  split_wanted[n] = 0;
+  int n = get_global_id(0) / HR_CHILD_COUNT;
+  int c = get_global_id(0) % HR_CHILD_COUNT;
+  uint wanted = n < node_count ? split_wanted[n] : 0u;
+  // Every child's work-item has read the flag before the first clears it.
+  barrier(CLK_GLOBAL_MEM_FENCE);
+  if (!wanted) return;
   int first = node_count + HR_CHILD_COUNT * (int)split_slots[n];
-  first_child[n] = first;
-  atomic_add(&round_counts[ROUND_LEVELS_AT + levels[n] + 1], (uint)HR_CHILD_COUNT);
+  if (c == 0) {
+    split_wanted[n] = 0;
+    first_child[n] = first;
+    atomic_add(&round_counts[ROUND_LEVELS_AT + levels[n] + 1], (uint)HR_CHILD_COUNT);
+  }
   int count = node_corner_counts[n];
   float3 corners[4];
   for (int k = 0; k < 4; ++k) corners[k] = node_corners[4 * n + k].xyz;
-  for (int c = 0; c < HR_CHILD_COUNT; ++c) {
-    int child = first + c;
-    float3 child_corners[4];
-    hr_child_corners(corners, count, c, child_corners);
-    for (int k = 0; k < 4; ++k) {
-      node_corners[4 * child + k] = (float4)(child_corners[min(k, count - 1)], 0.0f);
-    }
-    node_corner_counts[child] = count;
-    node_normals[child] = node_normals[n];
-    node_centroids[child] = (float4)(hr_centroid(child_corners, count), 0.0f);
-    node_areas[child] = hr_area(child_corners, count);
-    node_surfaces[child] = node_surfaces[n];
-    reflectance[child] = reflectance[n];
-    emission[child] = emission[n];
-    radiosity[child] = radiosity[n];
-    gathered[child] = (float4)(0.0f);
-    parents[child] = n;
-    first_child[child] = -1;
-    levels[child] = levels[n] + 1;
-    link_begin[child] = 0;
-    link_count[child] = 0;
-    split_wanted[child] = 0;
+  int child = first + c;
+  float3 child_corners[4];
+  hr_child_corners(corners, count, c, child_corners);
+  for (int k = 0; k < 4; ++k) {
+    node_corners[4 * child + k] = (float4)(child_corners[min(k, count - 1)], 0.0f);
   }
+  node_corner_counts[child] = count;
+  node_normals[child] = node_normals[n];
+  node_centroids[child] = (float4)(hr_centroid(child_corners, count), 0.0f);
+  node_areas[child] = hr_area(child_corners, count);
+  node_surfaces[child] = node_surfaces[n];
+  reflectance[child] = reflectance[n];
+  emission[child] = emission[n];
+  radiosity[child] = radiosity[n];
+  gathered[child] = (float4)(0.0f);
+  parents[child] = n;
+  first_child[child] = -1;
+  levels[child] = levels[n] + 1;
+  link_begin[child] = 0;
+  link_count[child] = 0;
+  split_wanted[child] = 0;
 }
 
 inline bool candidate_kept(int candidate, __global const float *form_factors,

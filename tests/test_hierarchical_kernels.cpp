@@ -509,7 +509,7 @@ TEST_F(HierarchicalKernel, SplitNodesMatchesHierarchySplit) {
   std::vector<cl_uint> wanted_and_room = split_wanted;
   wanted_and_room.resize(allocated, kUintPoison);
   const cl::Buffer wanted_buffer = upload(runtime, wanted_and_room);
-  launch(split, node_count, cl_int(node_count), wanted_buffer, slots_buffer, nodes.corners,
+  launch(split, HR_CHILD_COUNT * node_count, cl_int(node_count), wanted_buffer, slots_buffer, nodes.corners,
          nodes.corner_counts, nodes.normals, nodes.centroids, nodes.areas, nodes.surfaces,
          nodes.reflectance, nodes.emission, nodes.radiosity, nodes.gathered, nodes.parents,
          nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer,

@@ -422,7 +422,7 @@ class HierarchySolver {
       if (splits > 0) {
         scan_(h_.split_wanted, h_.split_slots, n);
         grow([&] { return h_.reserve_nodes(runtime_, nodes); });
-        launch("split_nodes", n, cl_int(n), h_.split_wanted.buffer(), h_.split_slots.buffer(),
+        launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), h_.split_wanted.buffer(), h_.split_slots.buffer(),
                h_.corners.buffer(), h_.corner_counts.buffer(), h_.normals.buffer(),
                h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
                h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
