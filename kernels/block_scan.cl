@@ -51,3 +51,19 @@ DEFINE_BLOCK_SCAN(uint8)
       (block_totals)[get_group_id(0)] = (total);                   \
     }                                                              \
   }
+
+// The sum of block_totals[0, block): what a consumer of a scan's first pass adds to the values
+// of `block`, summed by its whole work-group (of SCAN_GROUP_SIZE; every work-item calls it and
+// gets the sum) in `partial`, in a fixed tree.
+inline uint blocks_before(uint block, __global const uint *block_totals, __local uint *partial) {
+  uint local_id = get_local_id(0);
+  uint sum = 0;
+  for (uint b = local_id; b < block; b += SCAN_GROUP_SIZE) sum += block_totals[b];
+  partial[local_id] = sum;
+  for (uint span = SCAN_GROUP_SIZE / 2; span > 0; span >>= 1) {
+    barrier(CLK_LOCAL_MEM_FENCE);
+    if (local_id < span) partial[local_id] += partial[local_id + span];
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  return partial[0];
+}

@@ -103,22 +103,28 @@ __kernel void decide_links(int link_bound, int node_count, __global const int *l
   }
 }
 
-// The four children of each leaf with split_wanted, at node_count + 4 * split_slots[n] (the
+// The four children of each leaf with split_wanted, at node_count + 4 * its split slot (the
 // exclusive prefix sum of split_wanted), so they are numbered in parent order as on the CPU:
-// HR_CHILD_COUNT work-items per node, one per child (in one work-group, whose size is a
-// multiple of HR_CHILD_COUNT). Each child starts with its parent's radiosity and no links; the
-// flags are left cleared for the next round, and the level sizes of round_counts count the
-// children.
-__kernel void split_nodes(int node_count, __global uint *split_wanted,
-                          __global const uint *split_slots, NODE_ARGS, __global int *link_begin,
-                          __global int *link_count, __global uint *round_counts) {
+// HR_CHILD_COUNT work-items per node, one per child. split_slots holds the prefix sum, or with
+// `partial_scan` only its first pass (each block scanned on its own, block_totals after), and
+// each group adds the totals of the blocks before its own. Each child starts with its parent's
+// radiosity and no links; the flags are left cleared for the next round, and the level sizes
+// of round_counts count the children.
+__kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split_nodes(
+    int node_count, __global uint *split_wanted, __global const uint *split_slots,
+    int partial_scan, __global const uint *block_totals, NODE_ARGS, __global int *link_begin,
+    __global int *link_count, __global uint *round_counts) {
+  __local uint partial[SCAN_GROUP_SIZE];
   int n = get_global_id(0) / HR_CHILD_COUNT;
   int c = get_global_id(0) % HR_CHILD_COUNT;
+  // A group's nodes lie in one block of the scan (SCAN_BLOCK is a multiple of its nodes).
+  uint block = (uint)(get_group_id(0) * (SCAN_GROUP_SIZE / HR_CHILD_COUNT)) / SCAN_BLOCK;
+  uint offset = partial_scan ? blocks_before(block, block_totals, partial) : 0u;
   uint wanted = n < node_count ? split_wanted[n] : 0u;
   // Every child's work-item has read the flag before the first clears it.
   barrier(CLK_GLOBAL_MEM_FENCE);
   if (!wanted) return;
-  int first = node_count + HR_CHILD_COUNT * (int)split_slots[n];
+  int first = node_count + HR_CHILD_COUNT * (int)(split_slots[n] + offset);
   if (c == 0) {
     split_wanted[n] = 0;
     first_child[n] = first;

@@ -453,18 +453,22 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
 // ---------------------------------------------------------------------------------------------
 // split_nodes
 
-// A random hierarchy (27 roots, some split up to level 2) with random B and Bg; a random 40% of
-// its leaves split on the device, at the exclusive prefix sum of the flags, and the same leaves
-// by Hierarchy::split in id order. The device children come from float parents, the CPU's from
-// double ones: coordinates (below 2 in magnitude) agree within 1e-6, about 8 float ulps after a
-// few midpoints; areas within that times the perimeter (how far an area moves when its corners
-// move that far). Everything copied from the parent is copied bit for bit; other nodes keep
-// their values.
-TEST_F(HierarchicalKernel, SplitNodesMatchesHierarchySplit) {
+// A random hierarchy (27 roots, 350 splits up to level 3: some 1,400 nodes, three blocks of the
+// split slots' prefix sum) with random B and Bg; a random 40% of its leaves split on the
+// device, at the exclusive prefix sum of the flags (complete, or its first pass that the kernel
+// completes), and the same leaves by Hierarchy::split in id order. The device children come from
+// float parents, the CPU's from double ones: coordinates (below 2 in magnitude) agree within 1e-6,
+// about 8 float ulps after a few midpoints; areas within that times the perimeter (how far an area
+// moves when its corners move that far). Everything copied from the parent is copied bit for bit;
+// other nodes keep their values.
+class SplitNodes : public OpenClTest, public ::testing::WithParamInterface<bool> {};
+
+TEST_P(SplitNodes, MatchHierarchySplit) {
+  const bool first_pass_only = GetParam();
   constexpr double kCoordinateTolerance = 1e-6;
   Random random(3003);
   Hierarchy h(grid_scene(3003));
-  split_randomly(h, random, 20, 2);
+  split_randomly(h, random, 350, 3);
   for (size_t n = 0; n < h.size(); ++n) {
     h.radiosity[n] =
         glm::dvec3{random.uniform(0.1, 3), random.uniform(0.1, 3), random.uniform(0.1, 3)};
@@ -495,7 +499,9 @@ TEST_F(HierarchicalKernel, SplitNodesMatchesHierarchySplit) {
   ClRuntime& runtime = shared_runtime();
   cl::Kernel split = make_kernel(build_program(runtime, "hierarchy_refine.cl"), "split_nodes");
   const NodeBuffers nodes(runtime, before);
-  const cl::Buffer slots_buffer = upload(runtime, split_slots);
+  DeviceScan scan(runtime, 1);
+  const cl::Buffer slots_buffer = first_pass_only ? poisoned(runtime, node_count + 1, kUintPoison)
+                                                  : upload(runtime, split_slots);
   const cl::Buffer link_begin_buffer = upload(runtime, link_begin);
   const cl::Buffer link_count_buffer = upload(runtime, link_count);
   // The round's counts: three the kernel leaves alone, then the nodes per level before the
@@ -509,11 +515,15 @@ TEST_F(HierarchicalKernel, SplitNodesMatchesHierarchySplit) {
   std::vector<cl_uint> wanted_and_room = split_wanted;
   wanted_and_room.resize(allocated, kUintPoison);
   const cl::Buffer wanted_buffer = upload(runtime, wanted_and_room);
-  launch(split, HR_CHILD_COUNT * node_count, cl_int(node_count), wanted_buffer, slots_buffer, nodes.corners,
-         nodes.corner_counts, nodes.normals, nodes.centroids, nodes.areas, nodes.surfaces,
-         nodes.reflectance, nodes.emission, nodes.radiosity, nodes.gathered, nodes.parents,
-         nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer,
-         round_counts_buffer);
+  if (first_pass_only) {
+    ASSERT_GE(DeviceScan::blocks(node_count), 3u);
+    ASSERT_TRUE(scan.partial(wanted_buffer, slots_buffer, node_count));
+  }
+  launch(split, HR_CHILD_COUNT * node_count, cl_int(node_count), wanted_buffer, slots_buffer,
+         cl_int(first_pass_only), scan.block_totals(node_count), nodes.corners, nodes.corner_counts,
+         nodes.normals, nodes.centroids, nodes.areas, nodes.surfaces, nodes.reflectance,
+         nodes.emission, nodes.radiosity, nodes.gathered, nodes.parents, nodes.first_child,
+         nodes.levels, link_begin_buffer, link_count_buffer, round_counts_buffer);
   const std::vector<cl_uint> wanted_after = download<cl_uint>(runtime, wanted_buffer, allocated);
   const std::vector<cl_uint> counts_after =
       download<cl_uint>(runtime, round_counts_buffer, kRoundLevelsAt + kLevels);
@@ -601,6 +611,11 @@ TEST_F(HierarchicalKernel, SplitNodesMatchesHierarchySplit) {
     if (HasFailure()) return;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(HierarchicalKernel, SplitNodes, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& info) {
+                           return info.param ? "FromTheScansFirstPass" : "FromCompleteSlots";
+                         });
 
 // ---------------------------------------------------------------------------------------------
 // candidate_form_factors, candidate_visibility

@@ -36,6 +36,18 @@ size_t DeviceScan::blocks(size_t count) {
   return std::max<size_t>(1, (count + kBlock - 1) / kBlock);
 }
 
+bool DeviceScan::partial(const cl::Buffer& in, const cl::Buffer& out, size_t count) {
+  const size_t block_count = blocks(count);
+  set_args(scan_blocks_, 0, static_cast<cl_uint>(count), cl_int(block_count == 1), in, out,
+           level(count, 0).totals);
+  runtime_.launch(scan_blocks_, "prefix_sum", cl::NDRange(block_count * kGroupSize),
+                  cl::NDRange(kGroupSize));
+  if (block_count == 1) return false;
+  if (block_count <= kDirectBlocks) return true;
+  finish(out, count, 0);
+  return false;
+}
+
 const cl::Buffer& DeviceScan::block_totals(size_t count) { return level(count, 0).totals; }
 
 void DeviceScan::finish(const cl::Buffer& out, size_t count) { finish(out, count, 0); }

@@ -21,6 +21,11 @@ class DeviceScan {
   // `out` and leave its total as STORE_BLOCK_TOTAL does (`single` when there is one block), in
   // block_totals(count); finish(out, count) then adds the totals before each block.
   static size_t blocks(size_t count);
+  // The prefix sum of `in` into `out` as operator() computes it, but left to its consumer to
+  // complete while there are few blocks: returns true when the consumer must add the totals of
+  // the blocks before each value's (block_totals(count), as blocks_before of block_scan.cl
+  // sums them), false when `out` is complete (one block, or too many to sum directly).
+  bool partial(const cl::Buffer& in, const cl::Buffer& out, size_t count);
   const cl::Buffer& block_totals(size_t count);
   void finish(const cl::Buffer& out, size_t count);
 

@@ -420,15 +420,16 @@ class HierarchySolver {
       // Rounds that refine only links of nodes split before make no children.
       const size_t nodes = n + HR_CHILD_COUNT * splits;
       if (splits > 0) {
-        scan_(h_.split_wanted, h_.split_slots, n);
+        // The split slots: split_nodes completes their prefix sum while it has few blocks.
+        const bool partial = scan_.partial(h_.split_wanted, h_.split_slots, n);
         grow([&] { return h_.reserve_nodes(runtime_, nodes); });
-        launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), h_.split_wanted.buffer(), h_.split_slots.buffer(),
-               h_.corners.buffer(), h_.corner_counts.buffer(), h_.normals.buffer(),
-               h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
-               h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
-               h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(),
-               h_.levels.buffer(), h_.link_begin.buffer(), h_.link_count_of.buffer(),
-               round_counts_);
+        launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), h_.split_wanted.buffer(),
+               h_.split_slots.buffer(), cl_int(partial), scan_.block_totals(n), h_.corners.buffer(),
+               h_.corner_counts.buffer(), h_.normals.buffer(), h_.centroids.buffer(),
+               h_.areas.buffer(), h_.surfaces.buffer(), h_.reflectance.buffer(),
+               h_.emission.buffer(), h_.radiosity.buffer(), h_.gathered.buffer(),
+               h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
+               h_.link_begin.buffer(), h_.link_count_of.buffer(), round_counts_);
       }
       h_.node_count = nodes;
       splits_ += static_cast<long long>(splits);
