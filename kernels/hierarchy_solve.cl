@@ -78,35 +78,48 @@ __kernel void bucket_levels(int node_count, __global const int *levels,
   if (level >= 0) level_nodes[group_bases[level] + rank] = n;
 }
 
+#ifndef REDUCE_GROUP_SIZE
+#define REDUCE_GROUP_SIZE 256
+#endif
+
 // Push and the leaves' part of pull in one launch: a leaf's B becomes E plus its Bg with every
 // ancestor's added, summed from the root down (as pushing level by level would, so the same
-// bits); `change` gets A |B_new - B_old| summed over the channels at leaves, 0 elsewhere. Only
-// leaves use the pushed Bg, so no node's Bg is written.
-__kernel void pull_leaves(int node_count, __global const int *parents,
-                          __global const int *first_child, __global const float *areas,
-                          __global const float4 *emission, __global const float4 *gathered,
-                          __global float4 *radiosity, __global float *change) {
+// bits). Only leaves use the pushed Bg, so no node's Bg is written. The change of B, A |B_new -
+// B_old| summed over the channels at leaves, is summed over each group's nodes in a fixed tree
+// into change_sums[group] (the first pass of the iteration's sum, reduce.cl the rest).
+__kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_leaves(
+    int node_count, __global const int *parents, __global const int *first_child,
+    __global const float *areas, __global const float4 *emission,
+    __global const float4 *gathered, __global float4 *radiosity, __global float *change_sums) {
+  __local float partial[REDUCE_GROUP_SIZE];
   int n = get_global_id(0);
-  if (n >= node_count) return;
-  if (first_child[n] >= 0) {
-    change[n] = 0.0f;
-    return;
+  int local_id = get_local_id(0);
+  float change = 0.0f;
+  if (n < node_count && first_child[n] < 0) {
+    int ancestors[LEVEL_COUNT];
+    int depth = 0;
+    for (int p = parents[n]; p >= 0 && depth < LEVEL_COUNT; p = parents[p]) {
+      ancestors[depth++] = p;
+    }
+    float4 pushed = (float4)(0.0f);
+    if (depth > 0) {
+      pushed = gathered[ancestors[depth - 1]];
+      for (int k = depth - 2; k >= 0; --k) pushed = gathered[ancestors[k]] + pushed;
+      pushed = gathered[n] + pushed;
+    } else {
+      pushed = gathered[n];
+    }
+    float4 b = emission[n] + pushed;
+    float4 difference = fabs(b - radiosity[n]);
+    change = areas[n] * (difference.x + difference.y + difference.z);
+    radiosity[n] = b;
   }
-  int ancestors[LEVEL_COUNT];
-  int depth = 0;
-  for (int p = parents[n]; p >= 0 && depth < LEVEL_COUNT; p = parents[p]) ancestors[depth++] = p;
-  float4 pushed = (float4)(0.0f);
-  if (depth > 0) {
-    pushed = gathered[ancestors[depth - 1]];
-    for (int k = depth - 2; k >= 0; --k) pushed = gathered[ancestors[k]] + pushed;
-    pushed = gathered[n] + pushed;
-  } else {
-    pushed = gathered[n];
+  partial[local_id] = change;
+  for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
+    barrier(CLK_LOCAL_MEM_FENCE);
+    if (local_id < span) partial[local_id] += partial[local_id + span];
   }
-  float4 b = emission[n] + pushed;
-  float4 difference = fabs(b - radiosity[n]);
-  change[n] = areas[n] * (difference.x + difference.y + difference.z);
-  radiosity[n] = b;
+  if (local_id == 0) change_sums[get_group_id(0)] = partial[0];
 }
 
 // The area-weighted mean of the children's B.

@@ -1508,8 +1508,9 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
 // pull_leaves (the push folded in) then pull_level over the interior levels (one and two per
 // launch) give B and the change of push_pull() on the CPU (on the same float values). Leaf B
 // is E plus at most 7 Bg, interior B area-weighted means through at most 6 levels, all of
-// positive terms: 1e-5 relative (some 30 float roundings). The change per leaf A sum |B_new -
-// B_old| may cancel, so its tolerance is 1e-5 of A sum (B_new + B_old).
+// positive terms: 1e-5 relative (some 30 float roundings). The change A sum |B_new - B_old|,
+// summed over the leaves of each group of kGroupSize nodes, may cancel, so its tolerance is
+// 1e-5 of A sum (B_new + B_old) over the group.
 TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   constexpr double kRelative = 1e-5;
   constexpr int kLevelCount = 16;  // as hierarchical_opencl.cpp lists them
@@ -1583,27 +1584,29 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   for (; interior >= 2; interior -= 2) pull(interior - 2, true);
   if (interior == 1) pull(0, false);
   const std::vector<cl_float4> radiosity = download<cl_float4>(runtime, buffers.radiosity, nodes);
-  const std::vector<cl_float> changes = download<cl_float>(runtime, change, nodes);
-  double device_change = 0.0, change_tolerance = 0.0;
+  const size_t groups = round_up(nodes, kGroupSize) / kGroupSize;
+  ASSERT_GE(groups, 3u);
+  const std::vector<cl_float> group_changes = download<cl_float>(runtime, change, groups);
+  std::vector<double> expected_changes(groups, 0.0), group_tolerances(groups, 0.0);
   for (size_t n = 0; n < nodes; ++n) {
     SCOPED_TRACE("node " + std::to_string(n));
     for (int c = 0; c < 3; ++c) {
       ASSERT_NEAR(radiosity[n].s[c], h.radiosity[n][c], kRelative * h.radiosity[n][c]) << c;
     }
-    if (!h.is_leaf(static_cast<int>(n))) {
-      ASSERT_TRUE(same_bits(changes[n], 0.0f)) << "interior change " << changes[n];
-      continue;
-    }
+    if (!h.is_leaf(static_cast<int>(n))) continue;
     double expected = 0.0, scale = 0.0;
     for (int c = 0; c < 3; ++c) {
       expected += std::abs(h.radiosity[n][c] - old_radiosity[n][c]);
       scale += h.radiosity[n][c] + old_radiosity[n][c];
     }
-    expected *= h.area[n];
-    scale *= kRelative * h.area[n];
-    ASSERT_NEAR(changes[n], expected, scale) << "leaf change";
-    device_change += changes[n];
-    change_tolerance += scale;
+    expected_changes[n / kGroupSize] += expected * h.area[n];
+    group_tolerances[n / kGroupSize] += scale * kRelative * h.area[n];
+  }
+  double device_change = 0.0, change_tolerance = 0.0;
+  for (size_t g = 0; g < groups; ++g) {
+    ASSERT_NEAR(group_changes[g], expected_changes[g], group_tolerances[g]) << "group " << g;
+    device_change += group_changes[g];
+    change_tolerance += group_tolerances[g];
   }
   EXPECT_NEAR(device_change, cpu_change, change_tolerance);
 }

@@ -50,7 +50,8 @@ struct DeviceHierarchy {
   DeviceArray parents, first_child, levels;
   // Link segments, now and after the round (starts as a prefix sum: node_count + 1 values).
   DeviceArray link_begin, link_count_of, next_begin, next_count;
-  // Per-node scratch: leaves to split and their prefix sum (node_count + 1), level lists, change.
+  // Per-node scratch: leaves to split and their prefix sum (node_count + 1), level lists; the
+  // change of B per group of kGroupSize nodes (sized per node, which is room enough).
   DeviceArray split_wanted, split_slots, level_nodes, change;
 
   DeviceLinks links, next_links;

@@ -32,19 +32,23 @@ void DeviceSum::reserve(size_t count) {
   }
 }
 
-const cl::Buffer& DeviceSum::reduce(const cl::Buffer& values, size_t count) {
+const cl::Buffer& DeviceSum::reduce(const cl::Buffer& values, size_t count,
+                                    const cl::Buffer* target, size_t index) {
   reserve(count);
   const cl::Buffer* input = &values;
-  int target = 0;
+  int next = 0;
   do {
     const size_t groups = group_count(count);
+    const bool last = groups == 1;
+    const cl::Buffer* output = last && target ? target : &scratch_[next];
     CL_CHECK(kernel_.setArg(0, static_cast<cl_int>(count)));
     CL_CHECK(kernel_.setArg(1, *input));
-    CL_CHECK(kernel_.setArg(2, scratch_[target]));
+    CL_CHECK(kernel_.setArg(2, *output));
+    CL_CHECK(kernel_.setArg(3, static_cast<cl_int>(output == target ? index : 0)));
     runtime_.launch(kernel_, "reduce_sum", cl::NDRange(groups * kGroupSize),
                     cl::NDRange(kGroupSize));
-    input = &scratch_[target];
-    target ^= 1;
+    input = output;
+    next ^= 1;
     count = groups;
   } while (count > 1);
   return *input;
@@ -52,14 +56,14 @@ const cl::Buffer& DeviceSum::reduce(const cl::Buffer& values, size_t count) {
 
 double DeviceSum::operator()(const cl::Buffer& values, size_t count) {
   float sum = 0.0f;
-  CL_CHECK(runtime_.queue().enqueueReadBuffer(reduce(values, count), CL_TRUE, 0, sizeof sum, &sum));
+  CL_CHECK(runtime_.queue().enqueueReadBuffer(reduce(values, count, nullptr, 0), CL_TRUE, 0,
+                                              sizeof sum, &sum));
   return sum;
 }
 
 void DeviceSum::sum_into(const cl::Buffer& values, size_t count, const cl::Buffer& target,
-                         size_t offset) {
-  CL_CHECK(
-      runtime_.queue().enqueueCopyBuffer(reduce(values, count), target, 0, offset, sizeof(float)));
+                         size_t index) {
+  reduce(values, count, &target, index);
 }
 
 }  // namespace radiosity

@@ -511,9 +511,9 @@ class HierarchySolver {
     }
   }
 
-  // Push Bg down and pull B up: the leaves in one launch, then the interior nodes two levels
-  // per launch from the deepest; the change of B over the leaves is summed into the
-  // round's counts, which the next read brings back.
+  // Push Bg down and pull B up: the leaves in one launch (which sums the change of B over its
+  // groups), then the interior nodes two levels per launch from the deepest; the groups' changes
+  // are summed into the round's counts, which the next read brings back.
   void push_pull() {
     launch("pull_leaves", h_.node_count, cl_int(h_.node_count), h_.parents.buffer(),
            h_.first_child.buffer(), h_.areas.buffer(), h_.emission.buffer(), h_.gathered.buffer(),
@@ -528,7 +528,8 @@ class HierarchySolver {
              h_.radiosity.buffer());
       interior = l;
     }
-    sum_.sum_into(h_.change, h_.node_count, round_counts_, kRoundChangeAt * sizeof(cl_uint));
+    sum_.sum_into(h_.change, groups_for(h_.node_count) / kGroupSize, round_counts_,
+                  kRoundChangeAt);
   }
 
   // The tree (first child of every node), read back.
