@@ -83,6 +83,37 @@ TEST_F(DeviceArrays, GrowTogetherKeepingWhatEachKeeps) {
   EXPECT_FALSE(reserve_together(runtime, {{&a, 10, 10}, {&b, 1, 1}}));
 }
 
+// A grown array's old buffer is held (its bytes counted) until the budget's owner releases it;
+// a growth that fits the limit only without the held buffers releases them instead of refusing.
+TEST_F(DeviceArrays, ReplacedBuffersWaitForTheirRelease) {
+  ClRuntime& runtime = shared_runtime();
+  DeviceMemoryBudget budget = roomy_budget();
+  budget.limit = 1000 * sizeof(cl_uint);
+  DeviceArray a(sizeof(cl_uint), "a", budget);
+  ASSERT_TRUE(a.reserve(runtime, 100, 0));
+  EXPECT_TRUE(budget.retired.empty());  // nothing replaced yet
+  fill_with(runtime, a, values_of(1, 100));
+  const cl_mem first = a.buffer()();
+
+  ASSERT_TRUE(a.reserve(runtime, 200, 100));
+  ASSERT_EQ(budget.retired.size(), 1u);
+  EXPECT_EQ(budget.retired[0](), first);
+  EXPECT_EQ(budget.retired_bytes, 100 * sizeof(cl_uint));
+  EXPECT_EQ(budget.in_use, a.capacity() * sizeof(cl_uint));
+  EXPECT_EQ(download<cl_uint>(runtime, a.buffer(), 100), values_of(1, 100));
+
+  // 750 beside the 200 in use and the 100 held would pass the limit of 1000 (elements): the
+  // held buffer goes first, then the one replaced is held.
+  ASSERT_TRUE(a.reserve(runtime, 750, 200));
+  ASSERT_EQ(budget.retired.size(), 1u);
+  EXPECT_EQ(budget.retired_bytes, 200 * sizeof(cl_uint));
+  EXPECT_EQ(download<cl_uint>(runtime, a.buffer(), 100), values_of(1, 100));
+
+  budget.release_retired();
+  EXPECT_TRUE(budget.retired.empty());
+  EXPECT_EQ(budget.retired_bytes, 0u);
+}
+
 // With the largest allocation smaller than the growths together, they take several
 // allocations, none larger than allowed, and still keep their elements.
 TEST_F(DeviceArrays, SplitAtTheLargestAllocation) {

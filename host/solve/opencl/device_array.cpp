@@ -12,8 +12,13 @@ bool DeviceArray::reserve(ClRuntime& runtime, size_t count, size_t keep) {
 }
 
 size_t DeviceArray::claim(size_t count) {
+  // The buffer replaced is held beside the new one until the retired buffers are released.
+  const size_t doubled = std::max(count, 2 * capacity_);
+  if (budget_->in_use + budget_->retired_bytes + doubled * element_bytes_ > budget_->limit) {
+    budget_->release_retired();
+  }
   const size_t others = budget_->in_use - capacity_ * element_bytes_;
-  size_t capacity = std::max(count, 2 * capacity_);
+  size_t capacity = doubled;
   if (others + capacity * element_bytes_ > budget_->limit) capacity = count;
   if (others + capacity * element_bytes_ > budget_->limit) {
     budget_->refuse(others + capacity * element_bytes_, what_);
@@ -26,6 +31,10 @@ void DeviceArray::adopt(ClRuntime& runtime, const cl::Buffer& grown, size_t capa
   keep = std::min(keep, capacity_);
   if (keep > 0) {
     CL_CHECK(runtime.queue().enqueueCopyBuffer(buffer_, grown, 0, 0, keep * element_bytes_));
+  }
+  if (capacity_ > 0) {
+    budget_->retired.push_back(std::move(buffer_));
+    budget_->retired_bytes += capacity_ * element_bytes_;
   }
   buffer_ = grown;
   capacity_ = capacity;

@@ -6,6 +6,7 @@
 #include <functional>
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 #include "cl/runtime.h"
 
@@ -17,6 +18,17 @@ struct DeviceMemoryBudget {
   size_t limit = 0;
   size_t in_use = 0;
   std::function<void(size_t needed, const std::string& what)> refuse;
+
+  // The buffers that growth replaced, held until release_retired(): on some drivers (NVIDIA)
+  // a release waits for the device to finish its queue, so their owner releases them where it
+  // waits anyway (after a blocking read). Their bytes count against `limit` until then; a
+  // growth that would not fit beside them releases them first.
+  std::vector<cl::Buffer> retired;
+  size_t retired_bytes = 0;
+  void release_retired() {
+    retired.clear();
+    retired_bytes = 0;
+  }
 };
 
 class DeviceArray;
@@ -55,7 +67,7 @@ class DeviceArray {
   // would break the budget.
   size_t claim(size_t count);
   // Takes `grown` (of `capacity` elements) as the array, with the first `keep` elements copied
-  // over on the device.
+  // over on the device; the buffer it replaces is retired (DeviceMemoryBudget).
   void adopt(ClRuntime& runtime, const cl::Buffer& grown, size_t capacity, size_t keep);
 
   size_t element_bytes_;

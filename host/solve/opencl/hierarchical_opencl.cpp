@@ -278,6 +278,14 @@ class HierarchySolver {
     growing_s_ += seconds_since(start);
   }
 
+  // Releases the buffers growth replaced, after a blocking read: the device is idle, so the
+  // release cannot stall the queue. Its host time counts as growing.
+  void release_retired() {
+    const auto start = Clock::now();
+    h_.budget.release_retired();
+    growing_s_ += seconds_since(start);
+  }
+
   long long take_transferred() { return static_cast<long long>(std::exchange(transferred_, 0)); }
 
   long long leaves() const { return roots_.root_count + 3 * splits_; }
@@ -361,6 +369,7 @@ class HierarchySolver {
     CL_CHECK(runtime_.queue().enqueueReadBuffer(h_.candidate_slots, CL_TRUE,
                                                 pairs * sizeof(cl_uint), sizeof links, &links));
     transferred_ += sizeof links;
+    release_retired();
     grow([&] { return h_.reserve_links(runtime_, links); });
     launch("compact_root_links", pairs, cl_int(pairs), h_.candidate_receivers.buffer(),
            h_.candidate_senders.buffer(), h_.candidate_form_factors.buffer(),
@@ -484,6 +493,7 @@ class HierarchySolver {
                                                 values.data()));
     waiting_s_ += seconds_since(wait_start);
     transferred_ += sizeof values;
+    release_retired();
     level_sizes_read_.assign(values.begin() + kRoundLevelsAt,
                              values.begin() + kRoundLevelsAt + kMaxLevels);
     float change = 0.0f;
