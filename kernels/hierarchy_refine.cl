@@ -8,8 +8,9 @@
 // later where the replacements land), and the host has read the round's counts. A prefix sum
 // of the flags gives child slots; split_nodes writes the children; the four links that replace
 // each refined one get their pairs, form factors and rays in hierarchy_links.cl;
-// scan_placements and scan_segment_sizes, each a prefix sum whose first pass computes what it
-// sums, give every surviving link its slot in the next arrays, again grouped by receiver;
+// scan_placements (scanned by blocks only, its consumers adding the blocks between) and
+// scan_segment_sizes, prefix sums whose first pass computes what they sum, give every
+// surviving link its slot in the next arrays, again grouped by receiver;
 // scatter_links writes them and runs the oracle on the new ones, which decides the next round.
 // decide_links runs it on every link, for the first round of an iteration. The same decisions
 // as the CPU (solve/cpu/hierarchical.cpp), from the same formulas (solve/hierarchical_link.h,
@@ -189,16 +190,19 @@ inline uint8 link_placement(int k, __global const uchar *decisions,
                  pushed ? survives[2] : 0u, pushed ? survives[3] : 0u, 0u, 0u, 0u);
 }
 
-// The placements of links [0, link_count), each block of them scanned in the same launch: the
-// first pass of their prefix sum (DeviceScan::finish adds the blocks before).
+// The placements of links [0, link_count), scanned block by block in the same launch and left
+// so: placement_slots holds each block's own exclusive prefix sum (position link_count too,
+// where the last block's ends) and placement_totals each block's total. Its consumers need
+// only the placements between two links of one segment (placements_between), which adds the
+// totals of the blocks the two lie apart: no second pass over the links.
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_placements(
-    uint link_count, int single, __global const uchar *decisions,
-    __global const uint *refined_slots, __global const float *candidate_form_factors,
-    __global const float *candidate_visibilities, __global uint8 *placement_slots,
-    __global uint8 *block_totals) {
+    uint link_count, __global const uchar *decisions, __global const uint *refined_slots,
+    __global const float *candidate_form_factors, __global const float *candidate_visibilities,
+    __global uint8 *placement_slots, __global uint8 *placement_totals) {
   __local uint8 block[SCAN_BLOCK];
   uint local_id = get_local_id(0);
-  uint first = get_group_id(0) * SCAN_BLOCK + local_id;
+  uint group = get_group_id(0);
+  uint first = group * SCAN_BLOCK + local_id;
   uint second = first + SCAN_GROUP_SIZE;
   block[local_id] = first < link_count
                         ? link_placement(first, decisions, refined_slots, candidate_form_factors,
@@ -209,30 +213,47 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_
                                            candidate_visibilities)
                           : (uint8)(0);
   uint8 total = block_scan_uint8(block);
-  STORE_BLOCK_TOTAL(total, single, placement_slots, link_count, block_totals)
+  if (local_id == 0) {
+    placement_totals[group] = total;
+    // link_count in this block (at its end: the block after, which starts from 0).
+    uint end = link_count - group * SCAN_BLOCK;
+    if (end <= SCAN_BLOCK) placement_slots[link_count] = end < SCAN_BLOCK ? block[end] : (uint8)(0);
+  }
   if (first < link_count) placement_slots[first] = block[local_id];
   if (second < link_count) placement_slots[second] = block[local_id + SCAN_GROUP_SIZE];
 }
 
+// The placements of links [from, to) (from <= to), from scan_placements' blocks.
+inline uint8 placements_between(uint from, uint to, __global const uint8 *placement_slots,
+                                __global const uint8 *placement_totals) {
+  // Unsigned: the difference may wrap while blocks lie between, and the totals unwrap it.
+  uint8 between = placement_slots[to] - placement_slots[from];
+  for (uint b = from / SCAN_BLOCK; b < to / SCAN_BLOCK; ++b) between += placement_totals[b];
+  return between;
+}
+
 // How many of the next links node n keeps or gains in its own segment (its old segment
-// [begin, begin + count) in the placement prefix sums).
-inline uint own_size(int begin, int count, __global const uint8 *placement_slots) {
-  return own_part(placement_slots[begin + count]) - own_part(placement_slots[begin]);
+// [begin, begin + count)).
+inline uint own_size(int begin, int count, __global const uint8 *placement_slots,
+                     __global const uint8 *placement_totals) {
+  return own_part(
+      placements_between(begin, begin + count, placement_slots, placement_totals));
 }
 
 // Every node's next segment: its own links (kept, or to a split sender's children), then those
 // its parent's split-receiver links push down to it (its child part over the parent's
 // segment).
 inline uint segment_size(int n, __global const int *parents, __global const int *first_child,
-                         __global const uint8 *placement_slots, __global const int *link_begin,
+                         __global const uint8 *placement_slots,
+                         __global const uint8 *placement_totals, __global const int *link_begin,
                          __global const int *link_count_of) {
-  uint size = own_size(link_begin[n], link_count_of[n], placement_slots);
+  uint size = own_size(link_begin[n], link_count_of[n], placement_slots, placement_totals);
   int p = parents[n];
   if (p >= 0) {
     int begin = link_begin[p];
-    int end = begin + link_count_of[p];
-    int c = n - first_child[p];
-    size += child_part(placement_slots[end], c) - child_part(placement_slots[begin], c);
+    uint8 parents_links =
+        placements_between(begin, begin + link_count_of[p], placement_slots, placement_totals);
+    size += child_part(parents_links, n - first_child[p]);
   }
   return size;
 }
@@ -243,9 +264,9 @@ inline uint segment_size(int n, __global const int *parents, __global const int 
 // count, lands at next_begin[node_count]).
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_segment_sizes(
     uint node_count, int single, __global const int *parents, __global const int *first_child,
-    __global const uint8 *placement_slots, __global const int *link_begin,
-    __global const int *link_count_of, __global int *next_count, __global uint *next_begin,
-    __global uint *block_totals) {
+    __global const uint8 *placement_slots, __global const uint8 *placement_totals,
+    __global const int *link_begin, __global const int *link_count_of, __global int *next_count,
+    __global uint *next_begin, __global uint *block_totals) {
   __local uint block[SCAN_BLOCK];
   uint local_id = get_local_id(0);
   uint first = get_group_id(0) * SCAN_BLOCK + local_id;
@@ -254,7 +275,8 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_
     uint n = part ? second : first;
     uint size = 0;
     if (n < node_count) {
-      size = segment_size(n, parents, first_child, placement_slots, link_begin, link_count_of);
+      size = segment_size(n, parents, first_child, placement_slots, placement_totals, link_begin,
+                          link_count_of);
       next_count[n] = (int)size;
     }
     block[local_id + part * SCAN_GROUP_SIZE] = size;
@@ -276,9 +298,9 @@ __kernel void scatter_links(
     __global const uchar *link_decisions, __global const uint *link_refined_slots,
     __global const int *candidate_receivers, __global const int *candidate_senders,
     __global const float *candidate_form_factors, __global const float *candidate_visibilities,
-    __global const uint8 *placement_slots, __global const int *link_begin,
-    __global const int *link_count_of, __global const int *next_begin,
-    __global int *next_receivers, __global int *next_senders, __global float *next_form_factors,
+    __global const uint8 *placement_slots, __global const uint8 *placement_totals,
+    __global const int *link_begin, __global const int *link_count_of,
+    __global const int *next_begin, __global int *next_receivers, __global int *next_senders, __global float *next_form_factors,
     __global float *next_visibilities, int next_node_count, int own_counters, ORACLE_ARGS,
     __global uchar *next_decisions, __global uint *next_refined_slots,
     __global int *refined_links) {
@@ -292,9 +314,9 @@ __kernel void scatter_links(
   int decision = link_decisions[k];
   int r = link_receivers[k];
   int begin = link_begin[r];
-  uint8 placed_before = placement_slots[k];
-  uint8 segment_start = placement_slots[begin];
-  uint slot = (uint)next_begin[r] + own_part(placed_before) - own_part(segment_start);
+  // The placements of the links before k in its segment.
+  uint8 before = placements_between(begin, k, placement_slots, placement_totals);
+  uint slot = (uint)next_begin[r] + own_part(before);
   if (decision == HR_KEEP) {
     next_receivers[slot] = r;
     next_senders[slot] = link_senders[k];
@@ -313,8 +335,9 @@ __kernel void scatter_links(
     } else {
       int child = first_child[r] + c;
       target = (uint)next_begin[child] +
-               own_size(link_begin[child], link_count_of[child], placement_slots) +
-               child_part(placed_before, c) - child_part(segment_start, c);
+               own_size(link_begin[child], link_count_of[child], placement_slots,
+                        placement_totals) +
+               child_part(before, c);
     }
     int receiver = candidate_receivers[candidate];
     int sender = candidate_senders[candidate];

@@ -1048,8 +1048,8 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// One refine round's compaction: scan_placements (the placements and their prefix sum),
-// scan_segment_sizes (the next segment sizes and theirs), scatter_links.
+// One refine round's compaction: scan_placements (the placements and their prefix sum by
+// blocks), scan_segment_sizes (the next segment sizes and theirs), scatter_links.
 
 // A link in the next arrays with the decision of the next round; F and V by their bits, since
 // they are copied, not computed.
@@ -1293,7 +1293,7 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   cl::Kernel scan_placements = make_kernel(program, "scan_placements");
   cl::Kernel scan_segment_sizes = make_kernel(program, "scan_segment_sizes");
   cl::Kernel scatter_links = make_kernel(program, "scatter_links");
-  DeviceScan scan(runtime, 1), scan8(runtime, 8);
+  DeviceScan scan(runtime, 1);
   // A kernel that scans what it computes: its blocks, then DeviceScan::finish.
   const auto computed_scan = [&](cl::Kernel& kernel, DeviceScan& with, size_t count,
                                  const cl::Buffer& out) {
@@ -1322,23 +1322,40 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
 
   const cl::Buffer candidate_form_factors = upload(runtime, c.candidate_form_factors);
   const cl::Buffer candidate_visibilities = upload(runtime, c.candidate_visibilities);
+  // The placements' prefix sum within each block of 512 links (at `links` too), and each
+  // block's total.
+  const size_t blocks = DeviceScan::blocks(links);
   const cl::Buffer placement_slots = poisoned(runtime, 8 * (links + 1), kUintPoison);
-  set_args(scan_placements, 2, decisions, refined_slots, candidate_form_factors,
-           candidate_visibilities, placement_slots);
-  computed_scan(scan_placements, scan8, links, placement_slots);
-  std::vector<cl_uint> expected_slots(8 * (links + 1), 0);
-  for (size_t k = 0; k < links; ++k) {
+  const cl::Buffer placement_totals = poisoned(runtime, 8 * blocks, kUintPoison);
+  set_args(scan_placements, 0, cl_uint(links), decisions, refined_slots, candidate_form_factors,
+           candidate_visibilities, placement_slots, placement_totals);
+  runtime.launch(scan_placements, "test", cl::NDRange(blocks * kGroupSize),
+                 cl::NDRange(kGroupSize));
+  constexpr size_t kBlock = 2 * kGroupSize;
+  std::vector<cl_uint> expected_slots(8 * (links + 1), 0), expected_totals(8 * blocks, 0);
+  std::array<cl_uint, 8> in_block{};
+  for (size_t k = 0; k <= links; ++k) {
+    if (k % kBlock == 0) in_block.fill(0);
     for (int lane = 0; lane < 8; ++lane) {
-      expected_slots[8 * (k + 1) + lane] =
-          expected_slots[8 * k + lane] + expected.placements[8 * k + lane];
+      expected_slots[8 * k + lane] = in_block[lane];
+      if (k == links) continue;
+      in_block[lane] += expected.placements[8 * k + lane];
+      expected_totals[8 * (k / kBlock) + lane] += expected.placements[8 * k + lane];
     }
   }
   EXPECT_EQ(download<cl_uint>(runtime, placement_slots, 8 * (links + 1)), expected_slots);
+  EXPECT_EQ(download<cl_uint>(runtime, placement_totals, 8 * blocks), expected_totals);
+  // Segments that cross blocks, whose placements add the totals between.
+  int crossing = 0;
+  for (size_t n = 0; n < nodes; ++n) {
+    crossing += c.link_begin[n] / kBlock != (c.link_begin[n] + c.link_count[n]) / kBlock;
+  }
+  ASSERT_GE(crossing, 2);
 
   const cl::Buffer next_count = poisoned(runtime, nodes, kIntPoison);
   const cl::Buffer next_begin = poisoned(runtime, nodes + 1, kIntPoison);
-  set_args(scan_segment_sizes, 2, parents, first_child, placement_slots, link_begin, link_count,
-           next_count, next_begin);
+  set_args(scan_segment_sizes, 2, parents, first_child, placement_slots, placement_totals,
+           link_begin, link_count, next_count, next_begin);
   computed_scan(scan_segment_sizes, scan, nodes, next_begin);
   const std::vector<cl_int> sizes = download<cl_int>(runtime, next_count, nodes);
   for (size_t n = 0; n < nodes; ++n) {
@@ -1374,7 +1391,8 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   const cl::Buffer round_counts = upload(runtime, counts);
   launch(scatter_links, links, cl_int(links), receivers, senders, form_factors, visibilities,
          decisions, refined_slots, candidate_receivers, candidate_senders, candidate_form_factors,
-         candidate_visibilities, placement_slots, link_begin, link_count, next_begin,
+         candidate_visibilities, placement_slots, placement_totals, link_begin, link_count,
+         next_begin,
          next_receivers, next_senders, next_form_factors, next_visibilities, cl_int(nodes),
          cl_int(0), radiosity, emission, areas, levels, first_child, RoundCase::kEps,
          RoundCase::kShadowEps, RoundCase::kMinArea, cl_int(RoundCase::kMaxDepth), split_wanted,

@@ -3,6 +3,7 @@
 
 #include "scene/input_error.h"
 #include "solve/memory.h"
+#include "solve/opencl/device_scan.h"
 #include "solve/opencl/device_upload.h"
 
 namespace radiosity {
@@ -58,6 +59,7 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
       next_links(budget),
       refined_links(kInt, "refined links", budget),
       placement_slots(8 * kInt, "link placements", budget),
+      placement_totals(8 * kInt, "link placement totals", budget),
       candidate_receivers(kInt, "candidate links", budget),
       candidate_senders(kInt, "candidate links", budget),
       candidate_form_factors(kFloat, "candidate links", budget),
@@ -140,7 +142,8 @@ bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {
                                     {&links.decisions, count, l},
                                     {&links.refined_slots, count, l},
                                     {&refined_links, count, count},
-                                    {&placement_slots, count + 1, 0}});
+                                    {&placement_slots, count + 1, 0},
+                                    {&placement_totals, DeviceScan::blocks(count), 0}});
 }
 
 bool DeviceHierarchy::reserve_next_links(ClRuntime& runtime, size_t count) {

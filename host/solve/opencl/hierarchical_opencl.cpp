@@ -91,7 +91,6 @@ class HierarchySolver {
         roots_(scene),
         bvh_(runtime, bvh),
         scan_(runtime, 1),
-        scan8_(runtime, 8),
         sum_(runtime, capacity.nodes),
         h_(runtime),
         round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")) {
@@ -445,15 +444,20 @@ class HierarchySolver {
 
       evaluate_replacements(refined);
 
-      // Each link's placements and their prefix sum; each node's next segment size and the
-      // prefix sum of those, the next segment starts (the total, the next link count, lands at
-      // next_begin[nodes]). The first pass of each computes what it sums.
-      computed_scan("scan_placements", scan8_, l, h_.placement_slots, h_.links.decisions.buffer(),
-                    h_.links.refined_slots.buffer(), h_.candidate_form_factors.buffer(),
-                    h_.candidate_visibilities.buffer());
+      // Each link's placements, scanned block by block (their users add the blocks between);
+      // each node's next segment size and the prefix sum of those, the next segment starts
+      // (the total, the next link count, lands at next_begin[nodes]). The first pass of each
+      // computes what it sums.
+      const cl::Buffer& placement_totals = h_.placement_totals.buffer();
+      cl::Kernel& placements = kernels_.at("scan_placements");
+      set_args(placements, 0, static_cast<cl_uint>(l), h_.links.decisions.buffer(),
+               h_.links.refined_slots.buffer(), h_.candidate_form_factors.buffer(),
+               h_.candidate_visibilities.buffer(), h_.placement_slots.buffer(), placement_totals);
+      runtime_.launch(placements, "scan_placements",
+                      cl::NDRange(DeviceScan::blocks(l) * kGroupSize), cl::NDRange(kGroupSize));
       computed_scan("scan_segment_sizes", scan_, nodes, h_.next_begin, h_.parents.buffer(),
-                    h_.first_child.buffer(), h_.placement_slots.buffer(), h_.link_begin.buffer(),
-                    h_.link_count_of.buffer(), h_.next_count.buffer());
+                    h_.first_child.buffer(), h_.placement_slots.buffer(), placement_totals,
+                    h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.next_count.buffer());
 
       // Each refined link leaves at most four in its place.
       const size_t next_bound = l + (HR_CHILD_COUNT - 1) * refined;
@@ -468,7 +472,8 @@ class HierarchySolver {
                    h_.links.decisions.buffer(), h_.links.refined_slots.buffer(),
                    h_.candidate_receivers.buffer(), h_.candidate_senders.buffer(),
                    h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer(),
-                   h_.placement_slots.buffer(), h_.link_begin.buffer(), h_.link_count_of.buffer(),
+                   h_.placement_slots.buffer(), placement_totals, h_.link_begin.buffer(),
+                   h_.link_count_of.buffer(),
                    h_.next_begin.buffer(), h_.next_links.receivers.buffer(),
                    h_.next_links.senders.buffer(), h_.next_links.form_factors.buffer(),
                    h_.next_links.visibilities.buffer(), cl_int(nodes), cl_int(own_counters));
@@ -607,7 +612,7 @@ class HierarchySolver {
   int rays_;
   Hierarchy roots_;
   DeviceBvh bvh_;
-  DeviceScan scan_, scan8_;
+  DeviceScan scan_;
   DeviceSum sum_;
   DeviceHierarchy h_;
   cl::Buffer round_counts_, level_starts_;
