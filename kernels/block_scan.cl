@@ -1,6 +1,6 @@
 // The exclusive prefix sum of one block of 2 * SCAN_GROUP_SIZE values in local memory, in place
-// (Blelloch's up-sweep and down-sweep), for uint, uint4 and uint8: the prefix sums of scan.cl
-// and the kernels that scan what they compute (hierarchy_refine.cl) share it. Every work-item
+// (Blelloch's up-sweep and down-sweep), for uint and uint8: the prefix sums of scan.cl and the
+// kernels that scan what they compute (hierarchy_refine.cl) share it. Every work-item
 // of the group calls it; it returns the block's total. Integer sums: the same bits in any order.
 
 #ifndef SCAN_GROUP_SIZE
@@ -34,12 +34,7 @@
   }
 
 DEFINE_BLOCK_SCAN(uint)
-DEFINE_BLOCK_SCAN(uint4)
 DEFINE_BLOCK_SCAN(uint8)
-
-// block_scan_T for a type named by a macro (scan.cl's SCAN_TYPE).
-#define BLOCK_SCAN_PASTE(prefix, type) prefix##type
-#define BLOCK_SCAN(type) BLOCK_SCAN_PASTE(block_scan_, type)
 
 // Where a scan of `count` values leaves a block's total: after the values when there is one
 // block (`single`), else in the block totals that the second pass adds (device_scan.cpp).

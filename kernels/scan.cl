@@ -1,28 +1,23 @@
-// Exclusive prefix sums of SCAN_TYPE values (uint, or uint4 / uint8 for several counts at
-// once): the slots that compaction and child creation write to. Integer sums, so any order
-// gives the same bits.
+// Exclusive prefix sums of uint values: the slots that compaction and child creation write to.
+// Integer sums, so any order gives the same bits.
 //
 // A scan of `count` values is scan_blocks over blocks of 2 * SCAN_GROUP_SIZE, then either
 // add_block_prefix (up to SCAN_DIRECT_BLOCKS blocks: each group sums the totals before its own)
 // or the same scan over the block totals and add_block_offsets
 // (host/solve/opencl/device_scan.cpp).
 
-#ifndef SCAN_TYPE
-#define SCAN_TYPE uint
-#endif
-
 // Scans each block in local memory (block_scan.cl) into `out` and writes its total to
 // block_totals[group]; a scan of one block (`single`) writes it to out[count].
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_blocks(
-    uint count, int single, __global const SCAN_TYPE *in, __global SCAN_TYPE *out,
-    __global SCAN_TYPE *block_totals) {
-  __local SCAN_TYPE block[SCAN_BLOCK];
+    uint count, int single, __global const uint *in, __global uint *out,
+    __global uint *block_totals) {
+  __local uint block[SCAN_BLOCK];
   uint local_id = get_local_id(0);
   uint first = get_group_id(0) * SCAN_BLOCK + local_id;
   uint second = first + SCAN_GROUP_SIZE;
-  block[local_id] = first < count ? in[first] : (SCAN_TYPE)0;
-  block[local_id + SCAN_GROUP_SIZE] = second < count ? in[second] : (SCAN_TYPE)0;
-  SCAN_TYPE total = BLOCK_SCAN(SCAN_TYPE)(block);
+  block[local_id] = first < count ? in[first] : 0u;
+  block[local_id + SCAN_GROUP_SIZE] = second < count ? in[second] : 0u;
+  uint total = block_scan_uint(block);
   STORE_BLOCK_TOTAL(total, single, out, count, block_totals)
   if (first < count) out[first] = block[local_id];
   if (second < count) out[second] = block[local_id + SCAN_GROUP_SIZE];
@@ -30,8 +25,8 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_
 
 // Adds each block's offset (the exclusive scan of the block totals, with the grand total after
 // the last) and writes the grand total to out[count].
-__kernel void add_block_offsets(uint count, __global SCAN_TYPE *out,
-                                __global const SCAN_TYPE *block_offsets) {
+__kernel void add_block_offsets(uint count, __global uint *out,
+                                __global const uint *block_offsets) {
   uint i = get_global_id(0);
   if (i < count) {
     out[i] += block_offsets[i / SCAN_BLOCK];
@@ -43,11 +38,11 @@ __kernel void add_block_offsets(uint count, __global SCAN_TYPE *out,
 // Adds to each block the sum of the block totals before it, which its group adds up itself
 // (few blocks: cheaper than a launch), and writes the grand total to out[count].
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void add_block_prefix(
-    uint count, uint blocks, __global SCAN_TYPE *out, __global const SCAN_TYPE *block_totals) {
-  __local SCAN_TYPE partial[SCAN_GROUP_SIZE];
+    uint count, uint blocks, __global uint *out, __global const uint *block_totals) {
+  __local uint partial[SCAN_GROUP_SIZE];
   uint local_id = get_local_id(0);
   uint group = get_group_id(0);
-  SCAN_TYPE sum = (SCAN_TYPE)0;
+  uint sum = 0u;
   for (uint b = local_id; b < group; b += SCAN_GROUP_SIZE) sum += block_totals[b];
   partial[local_id] = sum;
   for (uint span = SCAN_GROUP_SIZE / 2; span > 0; span >>= 1) {
@@ -55,7 +50,7 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void add_b
     if (local_id < span) partial[local_id] += partial[local_id + span];
   }
   barrier(CLK_LOCAL_MEM_FENCE);
-  SCAN_TYPE offset = partial[0];
+  uint offset = partial[0];
   uint first = group * SCAN_BLOCK + local_id;
   uint second = first + SCAN_GROUP_SIZE;
   if (first < count) out[first] += offset;

@@ -258,51 +258,40 @@ using HierarchicalKernel = OpenClTest;
 // Random counts, many of them zero, as flags and link counts are. Sizes around one block of
 // 2 * kGroupSize, several blocks whose groups add up the totals before them (up to 2048
 // blocks), beyond that (the totals scanned again), and a small one again on the grown scratch
-// buffers of the same DeviceScan; uint, uint4 and uint8 values.
-// The sums are of integers, so the device must give exactly std::exclusive_scan's values, the
-// same on a second run, and write nothing past out[count].
+// buffers of the same DeviceScan. The sums are of integers, so the device must give exactly
+// std::exclusive_scan's values, the same on a second run, and write nothing past out[count].
 TEST_F(HierarchicalKernel, PrefixSumsMatchExclusiveScan) {
   ClRuntime& runtime = shared_runtime();
   Random random(1001);
   const size_t counts[] = {0, 1, 511, 512, 513, 262145, 1048576, 1048577, 1000};
-  for (const int lanes : {1, 4, 8}) {
-    DeviceScan scan(runtime, lanes);
-    for (const size_t count : counts) {
-      SCOPED_TRACE("lanes " + std::to_string(lanes) + ", count " + std::to_string(count));
-      // Count 0 still gets one value, which the scan must not read.
-      std::vector<cl_uint> in(std::max<size_t>(count, 1) * lanes);
-      for (size_t i = 0; i < in.size(); ++i) {
-        const bool flag = lanes == 4 && i % 4 == 0;  // lane 0 of uint4: 0/1 flags
-        in[i] =
-            random.uniform() < 0.3 ? 0u : static_cast<cl_uint>(flag ? 1 : 1 + random.below(2000));
-      }
-      // The exclusive scan of each lane, over count + 1 values whose last one is ignored, so
-      // the last output is the total.
-      std::vector<cl_uint> expected((count + 2) * lanes, kUintPoison);
-      for (int lane = 0; lane < lanes; ++lane) {
-        std::vector<uint64_t> values(count + 1, 0), sums(count + 1);
-        for (size_t i = 0; i < count; ++i) values[i] = in[i * lanes + lane];
-        std::exclusive_scan(values.begin(), values.end(), sums.begin(), uint64_t{0});
-        ASSERT_LT(sums[count], uint64_t{1} << 32) << "the inputs must not overflow uint";
-        for (size_t i = 0; i <= count; ++i) expected[i * lanes + lane] = cl_uint(sums[i]);
-      }
-      const cl::Buffer in_buffer = upload(runtime, in);
-      std::vector<cl_uint> results[2];
-      for (std::vector<cl_uint>& result : results) {
-        // One value more than the scan owns: it must stay poisoned.
-        const cl::Buffer out = poisoned(runtime, (count + 2) * lanes, kUintPoison);
-        scan(in_buffer, out, count);
-        result = download<cl_uint>(runtime, out, (count + 2) * lanes);
-      }
-      const long wrong = first_difference(results[0], expected);
-      EXPECT_EQ(wrong, -1) << "value " << wrong << ": " << results[0][wrong] << ", expected "
-                           << expected[wrong];
-      for (int lane = 0; lane < lanes; ++lane) {
-        EXPECT_EQ(results[0][count * lanes + lane], expected[count * lanes + lane])
-            << "the total of lane " << lane;
-      }
-      EXPECT_EQ(first_difference(results[1], results[0]), -1) << "the second run differs";
+  DeviceScan scan(runtime);
+  for (const size_t count : counts) {
+    SCOPED_TRACE("count " + std::to_string(count));
+    // Count 0 still gets one value, which the scan must not read.
+    std::vector<cl_uint> in(std::max<size_t>(count, 1));
+    for (cl_uint& value : in) {
+      value = random.uniform() < 0.3 ? 0u : static_cast<cl_uint>(1 + random.below(2000));
     }
+    // The exclusive scan over count + 1 values whose last one is ignored, so the last output
+    // is the total; one value more that must stay poisoned.
+    std::vector<uint64_t> values(count + 1, 0), sums(count + 1);
+    std::copy(in.begin(), in.begin() + count, values.begin());
+    std::exclusive_scan(values.begin(), values.end(), sums.begin(), uint64_t{0});
+    ASSERT_LT(sums[count], uint64_t{1} << 32) << "the inputs must not overflow uint";
+    std::vector<cl_uint> expected(sums.begin(), sums.end());
+    expected.push_back(kUintPoison);
+    const cl::Buffer in_buffer = upload(runtime, in);
+    std::vector<cl_uint> results[2];
+    for (std::vector<cl_uint>& result : results) {
+      const cl::Buffer out = poisoned(runtime, count + 2, kUintPoison);
+      scan(in_buffer, out, count);
+      result = download<cl_uint>(runtime, out, count + 2);
+    }
+    const long wrong = first_difference(results[0], expected);
+    EXPECT_EQ(wrong, -1) << "value " << wrong << ": " << results[0][wrong] << ", expected "
+                         << expected[wrong];
+    EXPECT_EQ(results[0][count], expected[count]) << "the total";
+    EXPECT_EQ(first_difference(results[1], results[0]), -1) << "the second run differs";
   }
 }
 
@@ -499,7 +488,7 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   ClRuntime& runtime = shared_runtime();
   cl::Kernel split = make_kernel(build_program(runtime, "hierarchy_refine.cl"), "split_nodes");
   const NodeBuffers nodes(runtime, before);
-  DeviceScan scan(runtime, 1);
+  DeviceScan scan(runtime);
   const cl::Buffer slots_buffer = first_pass_only ? poisoned(runtime, node_count + 1, kUintPoison)
                                                   : upload(runtime, split_slots);
   const cl::Buffer link_begin_buffer = upload(runtime, link_begin);
@@ -1293,7 +1282,7 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   cl::Kernel scan_placements = make_kernel(program, "scan_placements");
   cl::Kernel scan_segment_sizes = make_kernel(program, "scan_segment_sizes");
   cl::Kernel scatter_links = make_kernel(program, "scatter_links");
-  DeviceScan scan(runtime, 1);
+  DeviceScan scan(runtime);
   // A kernel that scans what it computes: its blocks, then DeviceScan::finish.
   const auto computed_scan = [&](cl::Kernel& kernel, DeviceScan& with, size_t count,
                                  const cl::Buffer& out) {

@@ -1,4 +1,4 @@
-// DeviceScan: exclusive prefix sums of uint, uint4 or uint8 arrays on the device (scan.cl).
+// DeviceScan: exclusive prefix sums of uint arrays on the device (scan.cl).
 #include "solve/opencl/device_scan.h"
 
 #include <algorithm>
@@ -18,11 +18,8 @@ constexpr size_t kDirectBlocks = 2048;
 
 }  // namespace
 
-DeviceScan::DeviceScan(ClRuntime& runtime, int lanes)
-    : runtime_(runtime), value_bytes_(lanes * sizeof(cl_uint)) {
-  const std::string type = lanes == 1 ? "uint" : "uint" + std::to_string(lanes);
-  const cl::Program program =
-      runtime.build("scan", program_source("scan.cl"), group_options() + " -DSCAN_TYPE=" + type);
+DeviceScan::DeviceScan(ClRuntime& runtime) : runtime_(runtime) {
+  const cl::Program program = runtime.build("scan", program_source("scan.cl"), group_options());
   scan_blocks_ = make_kernel(program, "scan_blocks");
   add_block_offsets_ = make_kernel(program, "add_block_offsets");
   add_block_prefix_ = make_kernel(program, "add_block_prefix");
@@ -58,8 +55,9 @@ DeviceScan::Level& DeviceScan::level(size_t count, size_t depth) {
   Level& level = levels_[depth];
   if (level.capacity < block_count + 1) {
     level.capacity = std::max(block_count + 1, 2 * level.capacity);
-    level.totals = runtime_.allocate(level.capacity * value_bytes_, "prefix-sum block totals");
-    level.offsets = runtime_.allocate(level.capacity * value_bytes_, "prefix-sum block offsets");
+    const size_t bytes = level.capacity * sizeof(cl_uint);
+    level.totals = runtime_.allocate(bytes, "prefix-sum block totals");
+    level.offsets = runtime_.allocate(bytes, "prefix-sum block offsets");
   }
   return level;
 }

@@ -1,4 +1,4 @@
-// DeviceScan: exclusive prefix sums of uint, uint4 or uint8 arrays on the device (scan.cl).
+// DeviceScan: exclusive prefix sums of uint arrays on the device (scan.cl).
 #pragma once
 
 #include <vector>
@@ -9,8 +9,7 @@ namespace radiosity {
 
 class DeviceScan {
  public:
-  // `lanes` 1: uint values; 4 or 8: uint4 or uint8 values (independent sums at once).
-  DeviceScan(ClRuntime& runtime, int lanes);
+  explicit DeviceScan(ClRuntime& runtime);
 
   // out[i] = in[0] + ... + in[i - 1] for i <= count, so out[count] is the total; `out` holds
   // count + 1 values. Enqueued only: nothing is read back.
@@ -40,7 +39,6 @@ class DeviceScan {
   void finish(const cl::Buffer& out, size_t count, size_t depth);
 
   ClRuntime& runtime_;
-  size_t value_bytes_;
   cl::Kernel scan_blocks_, add_block_offsets_, add_block_prefix_;
   std::vector<Level> levels_;
 };

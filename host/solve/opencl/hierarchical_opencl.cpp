@@ -90,7 +90,7 @@ class HierarchySolver {
         rays_(bvh ? settings.visibility_rays : 0),
         roots_(scene),
         bvh_(runtime, bvh),
-        scan_(runtime, 1),
+        scan_(runtime),
         sum_(runtime, capacity.nodes),
         h_(runtime),
         round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")) {
