@@ -1,6 +1,5 @@
-// Device arrays that grow together in shared allocations: each keeps what it is asked to keep,
-// the grown ones share as few allocations as the device's largest allocation allows, and an
-// array that still has room does not move.
+// Device arrays that grow together: each keeps what it is asked to keep, an array that still
+// has room does not move, and the buffers replaced are held until released.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -35,13 +34,6 @@ void fill_with(ClRuntime& runtime, DeviceArray& array, const std::vector<cl_uint
                                               values.size() * sizeof(cl_uint), values.data()));
 }
 
-// The allocation a buffer is a sub-buffer of, or the buffer itself.
-cl_mem allocation_of(const DeviceArray& array) {
-  cl_mem parent = nullptr;
-  CL_CHECK(array.buffer().getInfo(CL_MEM_ASSOCIATED_MEMOBJECT, &parent));
-  return parent ? parent : array.buffer()();
-}
-
 class DeviceArrays : public OpenClTest {};
 
 TEST_F(DeviceArrays, GrowTogetherKeepingWhatEachKeeps) {
@@ -64,8 +56,6 @@ TEST_F(DeviceArrays, GrowTogetherKeepingWhatEachKeeps) {
   EXPECT_GE(b.capacity(), 74u);  // at least doubled
   EXPECT_GE(c.capacity(), 999u);
   EXPECT_EQ(unmoved.buffer()(), unmoved_buffer);
-  EXPECT_EQ(allocation_of(a), allocation_of(b));
-  EXPECT_EQ(allocation_of(a), allocation_of(c));
 
   const std::vector<cl_uint> a_kept = download<cl_uint>(runtime, a.buffer(), 60);
   const std::vector<cl_uint> a_before = values_of(1, 100);
@@ -73,8 +63,7 @@ TEST_F(DeviceArrays, GrowTogetherKeepingWhatEachKeeps) {
   EXPECT_EQ(download<cl_uint>(runtime, b.buffer(), 37), values_of(2, 37));
   EXPECT_EQ(download<cl_uint>(runtime, unmoved.buffer(), 3000), values_of(4, 3000));
 
-  // Writing every grown array whole leaves the others as they were: the sub-buffers do not
-  // overlap.
+  // Writing every grown array whole leaves the others as they were.
   fill_with(runtime, c, values_of(5, c.capacity()));
   fill_with(runtime, a, values_of(6, a.capacity()));
   EXPECT_EQ(download<cl_uint>(runtime, b.buffer(), 37), values_of(2, 37));
@@ -112,36 +101,6 @@ TEST_F(DeviceArrays, ReplacedBuffersWaitForTheirRelease) {
   budget.release_retired();
   EXPECT_TRUE(budget.retired.empty());
   EXPECT_EQ(budget.retired_bytes, 0u);
-}
-
-// With the largest allocation smaller than the growths together, they take several
-// allocations, none larger than allowed, and still keep their elements.
-TEST_F(DeviceArrays, SplitAtTheLargestAllocation) {
-  const ScopedEnvironment limit(kMemoryLimitVariable, "1000000000,300000");
-  ClRuntime runtime(choose_device(""));
-  ASSERT_EQ(runtime.device().max_allocation, 300000u);
-  DeviceMemoryBudget budget = roomy_budget();
-  std::vector<DeviceArray> arrays;
-  arrays.reserve(4);
-  for (int i = 0; i < 4; ++i) arrays.emplace_back(sizeof(cl_uint), "array", budget);
-  const size_t first = 1000, grown = 40000;  // 160,000 bytes each after growing
-  ASSERT_TRUE(reserve_together(runtime, {{&arrays[0], first, 0},
-                                         {&arrays[1], first, 0},
-                                         {&arrays[2], first, 0},
-                                         {&arrays[3], first, 0}}));
-  for (int i = 0; i < 4; ++i) fill_with(runtime, arrays[i], values_of(i, first));
-  ASSERT_TRUE(reserve_together(runtime, {{&arrays[0], grown, first},
-                                         {&arrays[1], grown, first},
-                                         {&arrays[2], grown, first},
-                                         {&arrays[3], grown, first}}));
-  for (int i = 0; i < 4; ++i) {
-    EXPECT_EQ(download<cl_uint>(runtime, arrays[i].buffer(), first), values_of(i, first));
-    size_t bytes = 0;
-    CL_CHECK(clGetMemObjectInfo(allocation_of(arrays[i]), CL_MEM_SIZE, sizeof bytes, &bytes,
-                                nullptr));
-    EXPECT_LE(bytes, 300000u);
-  }
-  EXPECT_NE(allocation_of(arrays[0]), allocation_of(arrays[2]));
 }
 
 }  // namespace

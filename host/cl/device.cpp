@@ -57,7 +57,6 @@ std::vector<DeviceEntry> list_devices() {
       entry.is_gpu = (device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_GPU) != 0;
       entry.global_memory = device.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
       entry.max_allocation = device.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
-      entry.base_alignment = device.getInfo<CL_DEVICE_MEM_BASE_ADDR_ALIGN>() / 8;
       entry.compute_units = device.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
       entry.has_double = device.getInfo<CL_DEVICE_DOUBLE_FP_CONFIG>() != 0;
       devices.push_back(entry);

@@ -19,7 +19,6 @@ struct DeviceEntry {
   bool is_gpu = false;
   cl_ulong global_memory = 0;
   cl_ulong max_allocation = 0;
-  size_t base_alignment = 0;  // bytes: where a sub-buffer may start (CL_DEVICE_MEM_BASE_ADDR_ALIGN)
   cl_uint compute_units = 0;
   bool has_double = false;
 

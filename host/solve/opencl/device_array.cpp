@@ -1,5 +1,4 @@
-// DeviceArray: device buffers that grow geometrically, the arrays growing at once in shared
-// allocations.
+// DeviceArray: device buffers that grow geometrically.
 #include "solve/opencl/device_array.h"
 
 #include <algorithm>
@@ -41,45 +40,15 @@ void DeviceArray::adopt(ClRuntime& runtime, const cl::Buffer& grown, size_t capa
 }
 
 bool reserve_together(ClRuntime& runtime, std::initializer_list<ArrayRoom> rooms) {
-  struct Growth {
-    const ArrayRoom* room;
-    size_t capacity, bytes, offset;
-  };
-  std::vector<Growth> growths;
+  // The budget claimed for all first: a refusal allocates nothing.
+  std::vector<std::pair<const ArrayRoom*, size_t>> growths;
   for (const ArrayRoom& room : rooms) {
-    if (room.count <= room.array->capacity_) continue;
-    const size_t capacity = room.array->claim(room.count);
-    growths.push_back({&room, capacity, capacity * room.array->element_bytes_, 0});
+    if (room.count > room.array->capacity_) growths.push_back({&room, room.array->claim(room.count)});
   }
-  const DeviceEntry& device = runtime.device();
-  const size_t alignment = std::max<size_t>(device.base_alignment, 1);
-  for (size_t first = 0, last = 0; first < growths.size(); first = last) {
-    // The growths from `first` that fit one allocation, each starting where the device allows
-    // a sub-buffer to start.
-    size_t bytes = 0;
-    for (last = first; last < growths.size(); ++last) {
-      const size_t offset = (bytes + alignment - 1) / alignment * alignment;
-      if (last > first && offset + growths[last].bytes > device.max_allocation) break;
-      growths[last].offset = offset;
-      bytes = offset + growths[last].bytes;
-    }
-    const DeviceArray& named = *growths[first].room->array;
-    const size_t others = last - first - 1;
-    const std::string what =
-        others == 0 ? named.what_ : named.what_ + " and " + std::to_string(others) + " more arrays";
-    cl::Buffer block = runtime.allocate(bytes, what);
-    for (size_t i = first; i < last; ++i) {
-      const Growth& growth = growths[i];
-      cl::Buffer part = block;
-      if (others > 0) {
-        const cl_buffer_region region{growth.offset, growth.bytes};
-        cl_int status = CL_SUCCESS;
-        part = block.createSubBuffer(CL_MEM_READ_WRITE, CL_BUFFER_CREATE_TYPE_REGION, &region,
-                                     &status);
-        CL_CHECK(status);
-      }
-      growth.room->array->adopt(runtime, part, growth.capacity, growth.room->keep);
-    }
+  for (const auto& [room, capacity] : growths) {
+    DeviceArray& array = *room->array;
+    array.adopt(runtime, runtime.allocate(capacity * array.element_bytes_, array.what_), capacity,
+                room->keep);
   }
   return !growths.empty();
 }
