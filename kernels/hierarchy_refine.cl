@@ -217,7 +217,9 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_
     placement_totals[group] = total;
     // link_count in this block (at its end: the block after, which starts from 0).
     uint end = link_count - group * SCAN_BLOCK;
-    if (end <= SCAN_BLOCK) placement_slots[link_count] = end < SCAN_BLOCK ? block[end] : (uint8)(0);
+    if (end <= SCAN_BLOCK) {
+      placement_slots[link_count] = end < SCAN_BLOCK ? block[end] : (uint8)(0);
+    }
   }
   if (first < link_count) placement_slots[first] = block[local_id];
   if (second < link_count) placement_slots[second] = block[local_id + SCAN_GROUP_SIZE];
@@ -300,8 +302,8 @@ __kernel void scatter_links(
     __global const float *candidate_form_factors, __global const float *candidate_visibilities,
     __global const uint8 *placement_slots, __global const uint8 *placement_totals,
     __global const int *link_begin, __global const int *link_count_of,
-    __global const int *next_begin, __global int *next_receivers, __global int *next_senders, __global float *next_form_factors,
-    __global float *next_visibilities, int next_node_count, int own_counters, ORACLE_ARGS,
+    __global const int *next_begin, __global int *next_receivers, __global int *next_senders,
+    __global float *next_form_factors, __global float *next_visibilities, int next_node_count, int own_counters, ORACLE_ARGS,
     __global uchar *next_decisions, __global uint *next_refined_slots,
     __global int *refined_links) {
   int k = get_global_id(0);

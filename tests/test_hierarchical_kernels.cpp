@@ -1381,9 +1381,8 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   launch(scatter_links, links, cl_int(links), receivers, senders, form_factors, visibilities,
          decisions, refined_slots, candidate_receivers, candidate_senders, candidate_form_factors,
          candidate_visibilities, placement_slots, placement_totals, link_begin, link_count,
-         next_begin,
-         next_receivers, next_senders, next_form_factors, next_visibilities, cl_int(nodes),
-         cl_int(0), radiosity, emission, areas, levels, first_child, RoundCase::kEps,
+         next_begin, next_receivers, next_senders, next_form_factors, next_visibilities,
+         cl_int(nodes), cl_int(0), radiosity, emission, areas, levels, first_child, RoundCase::kEps,
          RoundCase::kShadowEps, RoundCase::kMinArea, cl_int(RoundCase::kMaxDepth), split_wanted,
          round_counts, cl_int(kNextCounters), next_decisions, next_refined_slots, refined_links);
   // This round's counters reset, the next link count, the next round's counts; the change of B

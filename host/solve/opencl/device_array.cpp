@@ -43,7 +43,9 @@ bool reserve_together(ClRuntime& runtime, std::initializer_list<ArrayRoom> rooms
   // The budget claimed for all first: a refusal allocates nothing.
   std::vector<std::pair<const ArrayRoom*, size_t>> growths;
   for (const ArrayRoom& room : rooms) {
-    if (room.count > room.array->capacity_) growths.push_back({&room, room.array->claim(room.count)});
+    if (room.count > room.array->capacity_) {
+      growths.push_back({&room, room.array->claim(room.count)});
+    }
   }
   for (const auto& [room, capacity] : growths) {
     DeviceArray& array = *room->array;

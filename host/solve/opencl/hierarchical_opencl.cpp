@@ -466,17 +466,16 @@ class HierarchySolver {
       cl::Kernel& scatter = kernels_.at("scatter_links");
       const int own_counters = kCountersAt[parity_];
       parity_ ^= 1;
-      const int next =
-          set_args(scatter, 0, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
-                   h_.links.form_factors.buffer(), h_.links.visibilities.buffer(),
-                   h_.links.decisions.buffer(), h_.links.refined_slots.buffer(),
-                   h_.candidate_receivers.buffer(), h_.candidate_senders.buffer(),
-                   h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer(),
-                   h_.placement_slots.buffer(), placement_totals, h_.link_begin.buffer(),
-                   h_.link_count_of.buffer(),
-                   h_.next_begin.buffer(), h_.next_links.receivers.buffer(),
-                   h_.next_links.senders.buffer(), h_.next_links.form_factors.buffer(),
-                   h_.next_links.visibilities.buffer(), cl_int(nodes), cl_int(own_counters));
+      const int next = set_args(
+          scatter, 0, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
+          h_.links.form_factors.buffer(), h_.links.visibilities.buffer(),
+          h_.links.decisions.buffer(), h_.links.refined_slots.buffer(),
+          h_.candidate_receivers.buffer(), h_.candidate_senders.buffer(),
+          h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer(),
+          h_.placement_slots.buffer(), placement_totals, h_.link_begin.buffer(),
+          h_.link_count_of.buffer(), h_.next_begin.buffer(), h_.next_links.receivers.buffer(),
+          h_.next_links.senders.buffer(), h_.next_links.form_factors.buffer(),
+          h_.next_links.visibilities.buffer(), cl_int(nodes), cl_int(own_counters));
       set_args(scatter, bind_oracle(scatter, next), h_.next_links.decisions.buffer(),
                h_.next_links.refined_slots.buffer(), h_.refined_links.buffer());
       runtime_.launch(scatter, "scatter_links", cl::NDRange(groups_for(l)),
@@ -543,8 +542,7 @@ class HierarchySolver {
              h_.radiosity.buffer());
       interior = l;
     }
-    sum_.sum_into(h_.change, groups_for(h_.node_count) / kGroupSize, round_counts_,
-                  kRoundChangeAt);
+    sum_.sum_into(h_.change, groups_for(h_.node_count) / kGroupSize, round_counts_, kRoundChangeAt);
   }
 
   // The tree (first child of every node), read back.
