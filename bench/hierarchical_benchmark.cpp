@@ -122,8 +122,15 @@ Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runti
   if (runtime) {
     const double solves = std::max(1, repeats);
     for (const auto& [name, total] : runtime->profiler().totals()) {
+      // The first timed solve's launches one by one (microseconds), to tell rounds apart.
+      const size_t first_solve = static_cast<size_t>(total.launches / std::max(1, repeats));
+      std::vector<double> durations_us;
+      for (size_t i = 0; i < std::min(first_solve, total.first_durations.size()); ++i) {
+        durations_us.push_back(total.first_durations[i] * 1e6);
+      }
       run.kernels[name] = {{"launches", total.launches / solves},
-                           {"seconds", total.seconds / solves}};
+                           {"seconds", total.seconds / solves},
+                           {"first_solve_us", durations_us}};
     }
     // Events cost the host time on some drivers: the same runs without them, wall clock only.
     runtime->set_profiling(false);
@@ -181,7 +188,7 @@ Agreement compare(const HierarchicalResult& cpu, const HierarchicalResult& devic
 // with profiling events and without, then reads, and what setting one buffer argument costs.
 struct LaunchCost {
   double with_events_s = 0.0, without_events_s = 0.0, read_s = 0.0, pinned_read_s = 0.0,
-         set_arg_s = 0.0, wide_s = 0.0;
+         set_arg_s = 0.0, wide_s = 0.0, allocate_s = 0.0, release_s = 0.0;
 };
 
 LaunchCost launch_cost(ClRuntime& runtime) {
@@ -249,6 +256,22 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   for (int i = 0; i < kSets; ++i) CL_CHECK(kernel.setArg(1, i % 2 ? from : to));
   cost.set_arg_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - set_start).count() / kSets;
+  // What growing one array costs the host: a 4 MiB buffer allocated and filled, then released.
+  constexpr int kAllocations = 20;
+  constexpr size_t kGrownBytes = size_t(4) << 20;
+  std::vector<cl::Buffer> grown;
+  const auto allocate_start = std::chrono::steady_clock::now();
+  for (int i = 0; i < kAllocations; ++i) {
+    grown.push_back(runtime.allocate(kGrownBytes, "growth probe"));
+    CL_CHECK(runtime.queue().enqueueFillBuffer(grown.back(), cl_uint(0), 0, kGrownBytes));
+  }
+  CL_CHECK(runtime.queue().finish());
+  cost.allocate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                  allocate_start).count() / kAllocations;
+  const auto release_start = std::chrono::steady_clock::now();
+  grown.clear();
+  cost.release_s = std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                 release_start).count() / kAllocations;
   runtime.profiler().reset();
   return cost;
 }
@@ -414,6 +437,8 @@ int run(int argc, char** argv) {
                          {"launch_and_read_s", cost.read_s},
                          {"launch_and_read_mapped_s", cost.pinned_read_s},
                          {"set_buffer_argument_s", cost.set_arg_s},
+                         {"allocate_and_fill_4mib_s", cost.allocate_s},
+                         {"release_4mib_s", cost.release_s},
                          {"rows", rows}};
     std::ofstream(json_path) << result.dump(2) << "\n";
   }

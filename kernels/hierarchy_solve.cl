@@ -36,9 +36,9 @@ __kernel __attribute__((reqd_work_group_size(GATHER_GROUP_SIZE, 1, 1))) void gat
   if (lane == 0 && n < node_count) gathered[n] = reflectance[n] * partial[local_id];
 }
 
-// Per-level node lists: starts from the level sizes (which split_nodes keeps), then the nodes
-// bucketed. The order inside a level is free: pull writes only its own node and reads only
-// nodes of the level below.
+// Per-level node lists, in level order from the level sizes (which split_nodes keeps in the
+// refine rounds' counts, hierarchy_refine.cl). The order inside a level is free: pull writes only
+// its own node and reads only nodes of the level below.
 #ifndef LEVEL_COUNT
 #define LEVEL_COUNT 16
 #endif
@@ -47,21 +47,17 @@ __kernel __attribute__((reqd_work_group_size(GATHER_GROUP_SIZE, 1, 1))) void gat
 #define ROUND_LEVELS_AT 4
 #endif
 
-// The level sizes are those of the refine rounds' counts (hierarchy_refine.cl).
-__kernel void start_levels(__global const uint *round_counts, __global uint *level_cursors) {
-  if (get_global_id(0) != 0) return;
-  uint start = 0;
-  for (int l = 0; l < LEVEL_COUNT; ++l) {
-    level_cursors[l] = start;
-    start += round_counts[ROUND_LEVELS_AT + l];
-  }
-}
+#ifndef ROUND_CHANGE_AT
+#define ROUND_CHANGE_AT 3
+#endif
 
-// Each work-group counts its nodes per level in local memory, takes one range per level from
-// the global cursors, and writes its nodes there: one global atomic per group and level
-// rather than one per node, which would all meet on a few counters.
+// Each work-group counts its nodes per level in local memory and takes one range per level:
+// the level's start (the sizes of the levels above it) plus what level_fill, a counter per
+// level that starts at zero, hands out. One global atomic per group and level rather than one
+// per node, which would all meet on a few counters. pull_leaves zeroes the counters again.
 __kernel void bucket_levels(int node_count, __global const int *levels,
-                            __global uint *level_cursors, __global int *level_nodes) {
+                            __global const uint *round_counts, __global uint *level_fill,
+                            __global int *level_nodes) {
   __local uint group_counts[LEVEL_COUNT];
   __local uint group_bases[LEVEL_COUNT];
   int local_id = get_local_id(0);
@@ -72,7 +68,9 @@ __kernel void bucket_levels(int node_count, __global const int *levels,
   uint rank = level >= 0 ? atomic_inc(&group_counts[level]) : 0;
   barrier(CLK_LOCAL_MEM_FENCE);
   if (local_id < LEVEL_COUNT && group_counts[local_id] > 0) {
-    group_bases[local_id] = atomic_add(&level_cursors[local_id], group_counts[local_id]);
+    uint start = 0;
+    for (int above = 0; above < local_id; ++above) start += round_counts[ROUND_LEVELS_AT + above];
+    group_bases[local_id] = start + atomic_add(&level_fill[local_id], group_counts[local_id]);
   }
   barrier(CLK_LOCAL_MEM_FENCE);
   if (level >= 0) level_nodes[group_bases[level] + rank] = n;
@@ -86,14 +84,17 @@ __kernel void bucket_levels(int node_count, __global const int *levels,
 // ancestor's added, summed from the root down (as pushing level by level would, so the same
 // bits). Only leaves use the pushed Bg, so no node's Bg is written. The change of B, A |B_new -
 // B_old| summed over the channels at leaves, is summed over each group's nodes in a fixed tree
-// into change_sums[group] (the first pass of the iteration's sum, reduce.cl the rest).
+// into change_sums[group] (the first pass of the iteration's sum, the last pull_level the
+// rest). The counters of bucket_levels are left zero for the next listing.
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_leaves(
     int node_count, __global const int *parents, __global const int *first_child,
     __global const float *areas, __global const float4 *emission,
-    __global const float4 *gathered, __global float4 *radiosity, __global float *change_sums) {
+    __global const float4 *gathered, __global float4 *radiosity, __global float *change_sums,
+    __global uint *level_fill) {
   __local float partial[REDUCE_GROUP_SIZE];
   int n = get_global_id(0);
   int local_id = get_local_id(0);
+  if (n < LEVEL_COUNT) level_fill[n] = 0;
   float change = 0.0f;
   if (n < node_count && first_child[n] < 0) {
     int ancestors[LEVEL_COUNT];
@@ -134,13 +135,36 @@ inline float4 children_mean(int first, __global const float *areas,
   return power / area;
 }
 
+// The sum of change_sums[0, count) by one whole work-group, in a fixed order (each work-item
+// its stride, then a tree): the same bits on every run.
+inline float group_sum(int count, __global const float *change_sums, __local float *partial) {
+  int local_id = get_local_id(0);
+  float sum = 0.0f;
+  for (int i = local_id; i < count; i += REDUCE_GROUP_SIZE) sum += change_sums[i];
+  partial[local_id] = sum;
+  for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
+    barrier(CLK_LOCAL_MEM_FENCE);
+    if (local_id < span) partial[local_id] += partial[local_id + span];
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  return partial[0];
+}
+
 // Pull of the interior nodes after pull_leaves, from the deepest level up: B becomes the
 // area-weighted mean of the children's. With two_levels, the interior children first (from
 // theirs, one level deeper), so a launch covers two levels; each child has one parent, so no
-// two work-items write the same node.
-__kernel void pull_level(int first, int count, int two_levels, __global const int *level_nodes,
-                         __global const int *first_child, __global const float *areas,
-                         __global float4 *radiosity) {
+// two work-items write the same node. The last launch (the roots' level, or none when no node
+// has children: count 0) passes change_groups > 0: its first group sums the groups' change of
+// B into the round's counts (a float's bits), which the next read brings back.
+__kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_level(
+    int first, int count, int two_levels, __global const int *level_nodes,
+    __global const int *first_child, __global const float *areas, __global float4 *radiosity,
+    int change_groups, __global const float *change_sums, __global uint *round_counts) {
+  __local float partial[REDUCE_GROUP_SIZE];
+  // Every group passes the sum's barriers (barriers under a branch stall some compilers).
+  bool sums = change_groups > 0 && get_group_id(0) == 0;
+  float change = group_sum(sums ? change_groups : 0, change_sums, partial);
+  if (sums && get_local_id(0) == 0) round_counts[ROUND_CHANGE_AT] = as_uint(change);
   int i = get_global_id(0);
   if (i >= count) return;
   int n = level_nodes[first + i];

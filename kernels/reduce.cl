@@ -4,11 +4,10 @@
 #define REDUCE_GROUP_SIZE 256
 #endif
 
-// Each group adds REDUCE_GROUP_SIZE * 2 consecutive values pairwise, into group_sums[sums_at +
-// group]; the result of the same input is the same bits on the same device, whatever the
-// scheduling.
+// Each group adds REDUCE_GROUP_SIZE * 2 consecutive values pairwise; the result of the same
+// input is the same bits on the same device, whatever the scheduling.
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void reduce_sum(
-    int count, __global const float* values, __global float* group_sums, int sums_at) {
+    int count, __global const float* values, __global float* group_sums) {
   __local float partial[REDUCE_GROUP_SIZE];
   int local_id = get_local_id(0);
   int first = get_group_id(0) * REDUCE_GROUP_SIZE * 2 + local_id;
@@ -20,5 +19,5 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void red
     if (local_id < span) partial[local_id] += partial[local_id + span];
     barrier(CLK_LOCAL_MEM_FENCE);
   }
-  if (local_id == 0) group_sums[sums_at + get_group_id(0)] = partial[0];
+  if (local_id == 0) group_sums[get_group_id(0)] = partial[0];
 }

@@ -1507,16 +1507,34 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// start_levels, bucket_levels, pull_leaves, pull_level
+// bucket_levels, pull_leaves, pull_level
+
+// Where the change of B lies in a refine round's counts (ROUND_CHANGE_AT of the kernels).
+constexpr int kRoundChangeAt = 3;
+
+// group_sum of hierarchy_solve.cl on the host: each of kGroupSize lanes adds its stride of the
+// values in order, then a fixed tree. Float additions in the kernel's order, so the same bits.
+float group_sum_on_host(const std::vector<float>& values) {
+  std::vector<float> partial(kGroupSize, 0.0f);
+  for (size_t lane = 0; lane < kGroupSize; ++lane) {
+    for (size_t i = lane; i < values.size(); i += kGroupSize) partial[lane] += values[i];
+  }
+  for (size_t span = kGroupSize / 2; span > 0; span >>= 1) {
+    for (size_t lane = 0; lane < span; ++lane) partial[lane] += partial[lane + span];
+  }
+  return partial[0];
+}
 
 // A random hierarchy of 7 levels with random Bg and old B, emitters among its surfaces: the
-// level lists made from its level sizes (which split_nodes keeps) hold each level's nodes, and
-// pull_leaves (the push folded in) then pull_level over the interior levels (one and two per
-// launch) give B and the change of push_pull() on the CPU (on the same float values). Leaf B
-// is E plus at most 7 Bg, interior B area-weighted means through at most 6 levels, all of
-// positive terms: 1e-5 relative (some 30 float roundings). The change A sum |B_new - B_old|,
-// summed over the leaves of each group of kGroupSize nodes, may cancel, so its tolerance is
-// 1e-5 of A sum (B_new + B_old) over the group.
+// level lists made from its level sizes (which split_nodes keeps) hold each level's nodes from
+// the level's start, and pull_leaves (the push folded in) then pull_level over the interior
+// levels (one and two per launch) give B and the change of push_pull() on the CPU (on the same
+// float values). Leaf B is E plus at most 7 Bg, interior B area-weighted means through at most
+// 6 levels, all of positive terms: 1e-5 relative (some 30 float roundings). The change A sum
+// |B_new - B_old|, summed over the leaves of each group of kGroupSize nodes, may cancel, so its
+// tolerance is 1e-5 of A sum (B_new + B_old) over the group; the last pull_level sums the
+// groups' changes into the round's counts in its fixed order (the same bits as on the host),
+// and a launch over no nodes only sums.
 TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   constexpr double kRelative = 1e-5;
   constexpr int kLevelCount = 16;  // as hierarchical_opencl.cpp lists them
@@ -1545,7 +1563,6 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
 
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = build_program(runtime, "hierarchy_solve.cl");
-  cl::Kernel start_levels = make_kernel(program, "start_levels");
   cl::Kernel bucket_levels = make_kernel(program, "bucket_levels");
   cl::Kernel pull_leaves = make_kernel(program, "pull_leaves");
   cl::Kernel pull_level = make_kernel(program, "pull_level");
@@ -1554,44 +1571,46 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   for (size_t n = 0; n < nodes; ++n) ++sizes[h.level[n]];
   std::vector<cl_uint> round_counts(kRoundLevelsAt, 7);
   round_counts.insert(round_counts.end(), sizes.begin(), sizes.end());
-  const cl::Buffer level_sizes = upload(runtime, round_counts);
-  const cl::Buffer level_cursors = poisoned(runtime, kLevelCount, kUintPoison);
+  const cl::Buffer counts = upload(runtime, round_counts);
+  const cl::Buffer level_fill = upload(runtime, std::vector<cl_uint>(kLevelCount, 0));
   const cl::Buffer level_nodes = poisoned(runtime, nodes, kIntPoison);
   const cl::Buffer change = poisoned(runtime, nodes, kPoison);
-  set_args(start_levels, 0, level_sizes, level_cursors);
-  runtime.launch(start_levels, "test", cl::NDRange(1));
-  const std::vector<cl_uint> starts = download<cl_uint>(runtime, level_cursors, kLevelCount);
-  launch(bucket_levels, nodes, cl_int(nodes), buffers.levels, level_cursors, level_nodes);
+  launch(bucket_levels, nodes, cl_int(nodes), buffers.levels, counts, level_fill, level_nodes);
   const std::vector<cl_int> listed = download<cl_int>(runtime, level_nodes, nodes);
+  EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount), sizes) << "counters used up";
 
-  cl_uint start = 0;
-  for (int l = 0; l < kLevelCount; ++l) {
+  std::vector<cl_uint> starts(kLevelCount, 0);
+  for (int l = 0, start = 0; l < kLevelCount; start += sizes[l], ++l) {
+    starts[l] = start;
     std::vector<cl_int> expected;
     for (size_t n = 0; n < nodes; ++n) {
       if (h.level[n] == l) expected.push_back(static_cast<int>(n));
     }
     ASSERT_EQ(sizes[l], expected.size()) << "level " << l;
-    ASSERT_EQ(starts[l], start) << "level " << l;
     std::vector<cl_int> got(listed.begin() + start, listed.begin() + start + sizes[l]);
     std::sort(got.begin(), got.end());
     ASSERT_EQ(got, expected) << "the nodes of level " << l;
-    start += sizes[l];
   }
 
   launch(pull_leaves, nodes, cl_int(nodes), buffers.parents, buffers.first_child, buffers.areas,
-         buffers.emission, buffers.gathered, buffers.radiosity, change);
-  // The deepest interior level alone, then two levels per launch, the last one alone if left.
+         buffers.emission, buffers.gathered, buffers.radiosity, change, level_fill);
+  EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount),
+            std::vector<cl_uint>(kLevelCount, 0))
+      << "pull_leaves leaves the counters zero for the next listing";
+  const size_t groups = round_up(nodes, kGroupSize) / kGroupSize;
+  ASSERT_GE(groups, 3u);
+  // The deepest interior level alone, then two levels per launch, the last one alone if left;
+  // the roots' launch sums the change.
   const auto pull = [&](int level, bool two_levels) {
     launch(pull_level, sizes[level], cl_int(starts[level]), cl_int(sizes[level]),
-           cl_int(two_levels), level_nodes, buffers.first_child, buffers.areas, buffers.radiosity);
+           cl_int(two_levels), level_nodes, buffers.first_child, buffers.areas, buffers.radiosity,
+           cl_int(level == 0 ? groups : 0), change, counts);
   };
   pull(depth - 1, false);
   int interior = depth - 1;
   for (; interior >= 2; interior -= 2) pull(interior - 2, true);
   if (interior == 1) pull(0, false);
   const std::vector<cl_float4> radiosity = download<cl_float4>(runtime, buffers.radiosity, nodes);
-  const size_t groups = round_up(nodes, kGroupSize) / kGroupSize;
-  ASSERT_GE(groups, 3u);
   const std::vector<cl_float> group_changes = download<cl_float>(runtime, change, groups);
   std::vector<double> expected_changes(groups, 0.0), group_tolerances(groups, 0.0);
   for (size_t n = 0; n < nodes; ++n) {
@@ -1608,13 +1627,37 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     expected_changes[n / kGroupSize] += expected * h.area[n];
     group_tolerances[n / kGroupSize] += scale * kRelative * h.area[n];
   }
-  double device_change = 0.0, change_tolerance = 0.0;
+  double change_tolerance = 0.0;
   for (size_t g = 0; g < groups; ++g) {
     ASSERT_NEAR(group_changes[g], expected_changes[g], group_tolerances[g]) << "group " << g;
-    device_change += group_changes[g];
     change_tolerance += group_tolerances[g];
   }
-  EXPECT_NEAR(device_change, cpu_change, change_tolerance);
+  const float summed = group_sum_on_host(group_changes);
+  EXPECT_NEAR(summed, cpu_change, change_tolerance);
+  const auto change_in_counts = [&] {
+    const std::vector<cl_uint> after = download<cl_uint>(runtime, counts, round_counts.size());
+    for (int i = 0; i < static_cast<int>(after.size()); ++i) {
+      if (i != kRoundChangeAt) {
+        EXPECT_EQ(after[i], round_counts[i]) << "count " << i;
+      }
+    }
+    float value = 0.0f;
+    std::memcpy(&value, &after[kRoundChangeAt], sizeof value);
+    return value;
+  };
+  EXPECT_TRUE(same_bits(change_in_counts(), summed));
+
+  // Without interior levels: a launch over no nodes sums a fresh change and pulls nothing.
+  std::vector<cl_float> fresh(groups);
+  for (cl_float& v : fresh) v = static_cast<float>(random.uniform(0, 2));
+  const cl::Buffer fresh_change = upload(runtime, fresh);
+  launch(pull_level, 0, cl_int(0), cl_int(0), cl_int(0), level_nodes, buffers.first_child,
+         buffers.areas, buffers.radiosity, cl_int(groups), fresh_change, counts);
+  EXPECT_TRUE(same_bits(change_in_counts(), group_sum_on_host(fresh)));
+  const std::vector<cl_float4> unchanged = download<cl_float4>(runtime, buffers.radiosity, nodes);
+  for (size_t n = 0; n < nodes; ++n) {
+    ASSERT_TRUE(same_bits4(unchanged[n], radiosity[n])) << "node " << n;
+  }
 }
 
 }  // namespace

@@ -69,7 +69,8 @@ double worst_relative_difference(const std::vector<glm::dvec3>& expected,
   return worst;
 }
 
-// The device must make exactly the CPU's hierarchy on these. In principle a link whose power
+// The device must make exactly the CPU's hierarchy on these (with eps 1 no link refines: the
+// roots alone, push/pull without interior levels). In principle a link whose power
 // B_s F A_r lies within float rounding (about 1e-6) of eps could be refined on one side and kept
 // on the other; none of these runs has one.
 struct SceneCase {
@@ -106,7 +107,8 @@ INSTANTIATE_TEST_SUITE_P(
                       SceneCase{"thesis_box", "thesis-box.obj", kDefaultRefineEpsilon},
                       SceneCase{"furnace_cube", "furnace-cube.obj", kDefaultRefineEpsilon},
                       SceneCase{"cornell_box", "cornell-box.obj", kDefaultRefineEpsilon},
-                      SceneCase{"cornell_box_finer", "cornell-box.obj", 5e-5}),
+                      SceneCase{"cornell_box_finer", "cornell-box.obj", 5e-5},
+                      SceneCase{"cornell_box_unrefined", "cornell-box.obj", 1.0}),
     [](const ::testing::TestParamInfo<SceneCase>& info) { return std::string(info.param.name); });
 
 class HierarchicalOpenClSolve : public OpenClTest {};

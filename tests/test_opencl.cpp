@@ -430,7 +430,6 @@ float device_sum(ClRuntime& runtime, cl::Kernel& kernel, const cl::Buffer& value
     CL_CHECK(kernel.setArg(0, static_cast<cl_int>(count)));
     CL_CHECK(kernel.setArg(1, *input));
     CL_CHECK(kernel.setArg(2, scratch[target]));
-    CL_CHECK(kernel.setArg(3, cl_int(0)));
     runtime.launch(kernel, "reduce_sum", cl::NDRange(groups * kGroupSize), cl::NDRange(kGroupSize));
     input = &scratch[target];
     target ^= 1;

@@ -32,23 +32,19 @@ void DeviceSum::reserve(size_t count) {
   }
 }
 
-const cl::Buffer& DeviceSum::reduce(const cl::Buffer& values, size_t count,
-                                    const cl::Buffer* target, size_t index) {
+const cl::Buffer& DeviceSum::reduce(const cl::Buffer& values, size_t count) {
   reserve(count);
   const cl::Buffer* input = &values;
-  int next = 0;
+  int target = 0;
   do {
     const size_t groups = group_count(count);
-    const bool last = groups == 1;
-    const cl::Buffer* output = last && target ? target : &scratch_[next];
     CL_CHECK(kernel_.setArg(0, static_cast<cl_int>(count)));
     CL_CHECK(kernel_.setArg(1, *input));
-    CL_CHECK(kernel_.setArg(2, *output));
-    CL_CHECK(kernel_.setArg(3, static_cast<cl_int>(output == target ? index : 0)));
+    CL_CHECK(kernel_.setArg(2, scratch_[target]));
     runtime_.launch(kernel_, "reduce_sum", cl::NDRange(groups * kGroupSize),
                     cl::NDRange(kGroupSize));
-    input = output;
-    next ^= 1;
+    input = &scratch_[target];
+    target ^= 1;
     count = groups;
   } while (count > 1);
   return *input;
@@ -56,14 +52,8 @@ const cl::Buffer& DeviceSum::reduce(const cl::Buffer& values, size_t count,
 
 double DeviceSum::operator()(const cl::Buffer& values, size_t count) {
   float sum = 0.0f;
-  CL_CHECK(runtime_.queue().enqueueReadBuffer(reduce(values, count, nullptr, 0), CL_TRUE, 0,
-                                              sizeof sum, &sum));
+  CL_CHECK(runtime_.queue().enqueueReadBuffer(reduce(values, count), CL_TRUE, 0, sizeof sum, &sum));
   return sum;
-}
-
-void DeviceSum::sum_into(const cl::Buffer& values, size_t count, const cl::Buffer& target,
-                         size_t index) {
-  reduce(values, count, &target, index);
 }
 
 }  // namespace radiosity

@@ -12,15 +12,11 @@ class DeviceSum {
 
   // The sum of values[0, count), read back as one number (4 bytes).
   double operator()(const cl::Buffer& values, size_t count);
-  // The same sum left on the device, as float `index` of `target` (the last pass writes it).
-  void sum_into(const cl::Buffer& values, size_t count, const cl::Buffer& target, size_t index);
 
  private:
   void reserve(size_t count);
-  // The reduction passes, the last into float `index` of `target` (null: of a scratch buffer,
-  // at 0); returns the buffer that holds the sum.
-  const cl::Buffer& reduce(const cl::Buffer& values, size_t count, const cl::Buffer* target,
-                           size_t index);
+  // The reduction passes; returns the scratch buffer whose first float is the sum.
+  const cl::Buffer& reduce(const cl::Buffer& values, size_t count);
 
   ClRuntime& runtime_;
   cl::Kernel kernel_;

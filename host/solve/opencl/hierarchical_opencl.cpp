@@ -19,7 +19,6 @@
 #include "solve/opencl/device_bvh.h"
 #include "solve/opencl/device_hierarchy.h"
 #include "solve/opencl/device_scan.h"
-#include "solve/opencl/device_sum.h"
 #include "solve/opencl/kernel_setup.h"
 #include "solve/progress.h"
 
@@ -42,8 +41,7 @@ const char* const kRefineKernels[] = {
 const char* const kFormFactorKernels[] = {"candidate_form_factors", "replacement_form_factors"};
 const char* const kVisibilityKernels[] = {"candidate_visibility"};
 const char* const kGatherKernels[] = {"gather_links"};
-const char* const kPushPullKernels[] = {"start_levels", "bucket_levels", "pull_leaves",
-                                        "pull_level", "reduce_sum"};
+const char* const kPushPullKernels[] = {"bucket_levels", "pull_leaves", "pull_level"};
 
 template <size_t N>
 double phase_seconds(KernelProfiler& profiler, const char* const (&names)[N]) {
@@ -91,11 +89,11 @@ class HierarchySolver {
         roots_(scene),
         bvh_(runtime, bvh),
         scan_(runtime),
-        sum_(runtime, capacity.nodes),
         h_(runtime),
         round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")) {
     const std::string options = group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels) +
-                                " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt);
+                                " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt) +
+                                " -DROUND_CHANGE_AT=" + std::to_string(kRoundChangeAt);
     const cl::Program refine =
         runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
     const cl::Program links =
@@ -112,10 +110,11 @@ class HierarchySolver {
       kernels_[name] = make_kernel(links, name);
     }
     for (const char* name :
-         {"gather_links", "start_levels", "bucket_levels", "pull_leaves", "pull_level"}) {
+         {"gather_links", "bucket_levels", "pull_leaves", "pull_level"}) {
       kernels_[name] = make_kernel(solve, name);
     }
-    level_starts_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level starts");
+    level_fill_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level list counters");
+    fill(level_fill_, cl_uint(0), kMaxLevels);
     std::vector<cl_uint> counts(kRoundCounts, 0);
     counts[kRoundLevelsAt] = static_cast<cl_uint>(roots_.size());
     CL_CHECK(runtime.queue().enqueueWriteBuffer(round_counts_, CL_TRUE, 0,
@@ -509,10 +508,7 @@ class HierarchySolver {
   // Per-level node lists for push/pull, from the level sizes the last round read.
   void list_levels() {
     const size_t n = h_.node_count;
-    cl::Kernel& start = kernels_.at("start_levels");
-    set_args(start, 0, round_counts_, level_starts_);
-    runtime_.launch(start, "start_levels", cl::NDRange(1));
-    launch("bucket_levels", n, cl_int(n), h_.levels.buffer(), level_starts_,
+    launch("bucket_levels", n, cl_int(n), h_.levels.buffer(), round_counts_, level_fill_,
            h_.level_nodes.buffer());
     level_first_.clear();
     level_size_.clear();
@@ -526,23 +522,28 @@ class HierarchySolver {
   }
 
   // Push Bg down and pull B up: the leaves in one launch (which sums the change of B over its
-  // groups), then the interior nodes two levels per launch from the deepest; the groups' changes
-  // are summed into the round's counts, which the next read brings back.
+  // groups), then the interior nodes two levels per launch from the deepest; the last launch
+  // sums the groups' changes into the round's counts, which the next read brings back.
   void push_pull() {
-    launch("pull_leaves", h_.node_count, cl_int(h_.node_count), h_.parents.buffer(),
-           h_.first_child.buffer(), h_.areas.buffer(), h_.emission.buffer(), h_.gathered.buffer(),
-           h_.radiosity.buffer(), h_.change.buffer());
+    const size_t n = h_.node_count;
+    launch("pull_leaves", n, cl_int(n), h_.parents.buffer(), h_.first_child.buffer(),
+           h_.areas.buffer(), h_.emission.buffer(), h_.gathered.buffer(), h_.radiosity.buffer(),
+           h_.change.buffer(), level_fill_);
+    const cl_int change_groups = cl_int(groups_for(n) / kGroupSize);
     // The deepest level holds only leaves; the interior levels go two per launch (three per
-    // launch measured slower on an H100: the work-items of the top levels run long).
-    for (size_t interior = level_size_.size() - 1; interior > 0;) {
+    // launch measured slower on an H100: the work-items of the top levels run long). Without
+    // interior levels the one launch only sums.
+    size_t interior = level_size_.size() - 1;
+    do {
       const bool two = interior >= 2;
-      const size_t l = interior - (two ? 2 : 1);
-      launch("pull_level", level_size_[l], cl_int(level_first_[l]), cl_int(level_size_[l]),
-             cl_int(two), h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
-             h_.radiosity.buffer());
+      const size_t l = interior == 0 ? 0 : interior - (two ? 2 : 1);
+      const size_t count = interior == 0 ? 0 : level_size_[l];
+      launch("pull_level", count, cl_int(level_first_[l]), cl_int(count), cl_int(two),
+             h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
+             h_.radiosity.buffer(), l == 0 ? change_groups : cl_int(0), h_.change.buffer(),
+             round_counts_);
       interior = l;
-    }
-    sum_.sum_into(h_.change, groups_for(h_.node_count) / kGroupSize, round_counts_, kRoundChangeAt);
+    } while (interior > 0);
   }
 
   // The tree (first child of every node), read back.
@@ -611,9 +612,8 @@ class HierarchySolver {
   Hierarchy roots_;
   DeviceBvh bvh_;
   DeviceScan scan_;
-  DeviceSum sum_;
   DeviceHierarchy h_;
-  cl::Buffer round_counts_, level_starts_;
+  cl::Buffer round_counts_, level_fill_;
   std::map<std::string, cl::Kernel> kernels_;
   Thresholds limits_;
   double emitted_power_ = 0.0, total_area_ = 0.0, waiting_s_ = 0.0, growing_s_ = 0.0;
