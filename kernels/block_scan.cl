@@ -1,5 +1,5 @@
 // The exclusive prefix sum of one block of 2 * SCAN_GROUP_SIZE values in local memory, in place
-// (Blelloch's up-sweep and down-sweep), for uint and uint8: the prefix sums of scan.cl and the
+// (Blelloch's up-sweep and down-sweep), for uint and uint2: the prefix sums of scan.cl and the
 // kernels that scan what they compute (hierarchy_refine.cl) share it. Every work-item
 // of the group calls it; it returns the block's total. Integer sums: the same bits in any order.
 
@@ -34,7 +34,7 @@
   }
 
 DEFINE_BLOCK_SCAN(uint)
-DEFINE_BLOCK_SCAN(uint8)
+DEFINE_BLOCK_SCAN(uint2)
 
 // Where a scan of `count` values leaves a block's total: after the values when there is one
 // block (`single`), else in the block totals that the second pass adds (device_scan.cpp).

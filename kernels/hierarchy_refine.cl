@@ -165,13 +165,30 @@ inline bool candidate_kept(int candidate, __global const float *form_factors,
 // A link's placement counts, one prefix sum for all: s0 how many links it leaves in its
 // receiver's next segment (itself when kept, its surviving candidates when its sender split),
 // s1 to s4 which of its four candidates survive when its receiver is split (one per child).
+// Scanned packed in a uint2 (s0 in 12 bits, s1 and s2 in 10 bits each of x; s3 and s4 in 10
+// bits each of y): the sums within one block of SCAN_BLOCK links, at most 4 per link in s0 and
+// 1 in the others, fit their fields, so packed additions add each field. Sums across blocks
+// are taken unpacked (placements_between).
+#if 4 * SCAN_BLOCK >= (1 << 12) || SCAN_BLOCK >= (1 << 10)
+#error "a block's placement sums overflow their packed fields"
+#endif
+
+inline uint2 pack_placement(uint own, uint c0, uint c1, uint c2, uint c3) {
+  return (uint2)(own | (c0 << 12) | (c1 << 22), c2 | (c3 << 10));
+}
+
+inline uint8 unpack_placement(uint2 p) {
+  return (uint8)(p.x & 0xfffu, (p.x >> 12) & 0x3ffu, p.x >> 22, p.y & 0x3ffu, p.y >> 10, 0u, 0u,
+                 0u);
+}
+
 inline uint own_part(uint8 v) { return v.s0; }
 
 inline uint child_part(uint8 v, int c) {
   return c == 0 ? v.s1 : (c == 1 ? v.s2 : (c == 2 ? v.s3 : v.s4));
 }
 
-inline uint8 link_placement(int k, __global const uchar *decisions,
+inline uint2 link_placement(int k, __global const uchar *decisions,
                             __global const uint *refined_slots,
                             __global const float *candidate_form_factors,
                             __global const float *candidate_visibilities) {
@@ -186,8 +203,8 @@ inline uint8 link_placement(int k, __global const uchar *decisions,
   uint own = decision == HR_KEEP ? 1u : 0u;
   if (decision == HR_SPLIT_SENDER) own = survives[0] + survives[1] + survives[2] + survives[3];
   bool pushed = decision == HR_SPLIT_RECEIVER;
-  return (uint8)(own, pushed ? survives[0] : 0u, pushed ? survives[1] : 0u,
-                 pushed ? survives[2] : 0u, pushed ? survives[3] : 0u, 0u, 0u, 0u);
+  return pack_placement(own, pushed ? survives[0] : 0u, pushed ? survives[1] : 0u,
+                        pushed ? survives[2] : 0u, pushed ? survives[3] : 0u);
 }
 
 // The placements of links [0, link_count), scanned block by block in the same launch and left
@@ -198,8 +215,8 @@ inline uint8 link_placement(int k, __global const uchar *decisions,
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_placements(
     uint link_count, __global const uchar *decisions, __global const uint *refined_slots,
     __global const float *candidate_form_factors, __global const float *candidate_visibilities,
-    __global uint8 *placement_slots, __global uint8 *placement_totals) {
-  __local uint8 block[SCAN_BLOCK];
+    __global uint2 *placement_slots, __global uint2 *placement_totals) {
+  __local uint2 block[SCAN_BLOCK];
   uint local_id = get_local_id(0);
   uint group = get_group_id(0);
   uint first = group * SCAN_BLOCK + local_id;
@@ -207,18 +224,18 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_
   block[local_id] = first < link_count
                         ? link_placement(first, decisions, refined_slots, candidate_form_factors,
                                          candidate_visibilities)
-                        : (uint8)(0);
+                        : (uint2)(0);
   block[local_id + SCAN_GROUP_SIZE] =
       second < link_count ? link_placement(second, decisions, refined_slots, candidate_form_factors,
                                            candidate_visibilities)
-                          : (uint8)(0);
-  uint8 total = block_scan_uint8(block);
+                          : (uint2)(0);
+  uint2 total = block_scan_uint2(block);
   if (local_id == 0) {
     placement_totals[group] = total;
     // link_count in this block (at its end: the block after, which starts from 0).
     uint end = link_count - group * SCAN_BLOCK;
     if (end <= SCAN_BLOCK) {
-      placement_slots[link_count] = end < SCAN_BLOCK ? block[end] : (uint8)(0);
+      placement_slots[link_count] = end < SCAN_BLOCK ? block[end] : (uint2)(0);
     }
   }
   if (first < link_count) placement_slots[first] = block[local_id];
@@ -226,18 +243,21 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_
 }
 
 // The placements of links [from, to) (from <= to), from scan_placements' blocks.
-inline uint8 placements_between(uint from, uint to, __global const uint8 *placement_slots,
-                                __global const uint8 *placement_totals) {
+inline uint8 placements_between(uint from, uint to, __global const uint2 *placement_slots,
+                                __global const uint2 *placement_totals) {
   // Unsigned: the difference may wrap while blocks lie between, and the totals unwrap it.
-  uint8 between = placement_slots[to] - placement_slots[from];
-  for (uint b = from / SCAN_BLOCK; b < to / SCAN_BLOCK; ++b) between += placement_totals[b];
+  uint8 between =
+      unpack_placement(placement_slots[to]) - unpack_placement(placement_slots[from]);
+  for (uint b = from / SCAN_BLOCK; b < to / SCAN_BLOCK; ++b) {
+    between += unpack_placement(placement_totals[b]);
+  }
   return between;
 }
 
 // How many of the next links node n keeps or gains in its own segment (its old segment
 // [begin, begin + count)).
-inline uint own_size(int begin, int count, __global const uint8 *placement_slots,
-                     __global const uint8 *placement_totals) {
+inline uint own_size(int begin, int count, __global const uint2 *placement_slots,
+                     __global const uint2 *placement_totals) {
   return own_part(
       placements_between(begin, begin + count, placement_slots, placement_totals));
 }
@@ -246,8 +266,8 @@ inline uint own_size(int begin, int count, __global const uint8 *placement_slots
 // its parent's split-receiver links push down to it (its child part over the parent's
 // segment).
 inline uint segment_size(int n, __global const int *parents, __global const int *first_child,
-                         __global const uint8 *placement_slots,
-                         __global const uint8 *placement_totals, __global const int *link_begin,
+                         __global const uint2 *placement_slots,
+                         __global const uint2 *placement_totals, __global const int *link_begin,
                          __global const int *link_count_of) {
   uint size = own_size(link_begin[n], link_count_of[n], placement_slots, placement_totals);
   int p = parents[n];
@@ -266,7 +286,7 @@ inline uint segment_size(int n, __global const int *parents, __global const int 
 // count, lands at next_begin[node_count]).
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_segment_sizes(
     uint node_count, int single, __global const int *parents, __global const int *first_child,
-    __global const uint8 *placement_slots, __global const uint8 *placement_totals,
+    __global const uint2 *placement_slots, __global const uint2 *placement_totals,
     __global const int *link_begin, __global const int *link_count_of, __global int *next_count,
     __global uint *next_begin, __global uint *block_totals) {
   __local uint block[SCAN_BLOCK];
@@ -300,7 +320,7 @@ __kernel void scatter_links(
     __global const uchar *link_decisions, __global const uint *link_refined_slots,
     __global const int *candidate_receivers, __global const int *candidate_senders,
     __global const float *candidate_form_factors, __global const float *candidate_visibilities,
-    __global const uint8 *placement_slots, __global const uint8 *placement_totals,
+    __global const uint2 *placement_slots, __global const uint2 *placement_totals,
     __global const int *link_begin, __global const int *link_count_of,
     __global const int *next_begin, __global int *next_receivers, __global int *next_senders,
     __global float *next_form_factors, __global float *next_visibilities, int next_node_count, int own_counters, ORACLE_ARGS,

@@ -1250,6 +1250,18 @@ struct ExpectedRound {
   std::vector<cl_uint> split_wanted;
 };
 
+// scan_placements' packed sums (two uints each: s0 in 12 bits, s1 and s2 in 10 each; s3 and s4
+// in 10 each) as 8 counts each, s5 to s7 zero.
+std::vector<cl_uint> unpacked_placements(const std::vector<cl_uint>& packed) {
+  std::vector<cl_uint> counts;
+  for (size_t i = 0; i + 1 < packed.size(); i += 2) {
+    const cl_uint x = packed[i], y = packed[i + 1];
+    counts.insert(counts.end(), {x & 0xfffu, (x >> 12) & 0x3ffu, x >> 22, y & 0x3ffu, y >> 10,
+                                 0u, 0u, 0u});
+  }
+  return counts;
+}
+
 // The chain on the device, checked at each step against ExpectedRound: the candidates, the
 // placement counts, the segment sizes, and the next link arrays, whose segments
 // [next_begin[n], + next_count[n]) are contiguous, hold only links received by n, and hold the
@@ -1314,8 +1326,8 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   // The placements' prefix sum within each block of 512 links (at `links` too), and each
   // block's total.
   const size_t blocks = DeviceScan::blocks(links);
-  const cl::Buffer placement_slots = poisoned(runtime, 8 * (links + 1), kUintPoison);
-  const cl::Buffer placement_totals = poisoned(runtime, 8 * blocks, kUintPoison);
+  const cl::Buffer placement_slots = poisoned(runtime, 2 * (links + 1), kUintPoison);
+  const cl::Buffer placement_totals = poisoned(runtime, 2 * blocks, kUintPoison);
   set_args(scan_placements, 0, cl_uint(links), decisions, refined_slots, candidate_form_factors,
            candidate_visibilities, placement_slots, placement_totals);
   runtime.launch(scan_placements, "test", cl::NDRange(blocks * kGroupSize),
@@ -1332,8 +1344,10 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
       expected_totals[8 * (k / kBlock) + lane] += expected.placements[8 * k + lane];
     }
   }
-  EXPECT_EQ(download<cl_uint>(runtime, placement_slots, 8 * (links + 1)), expected_slots);
-  EXPECT_EQ(download<cl_uint>(runtime, placement_totals, 8 * blocks), expected_totals);
+  EXPECT_EQ(unpacked_placements(download<cl_uint>(runtime, placement_slots, 2 * (links + 1))),
+            expected_slots);
+  EXPECT_EQ(unpacked_placements(download<cl_uint>(runtime, placement_totals, 2 * blocks)),
+            expected_totals);
   // Segments that cross blocks, whose placements add the totals between.
   int crossing = 0;
   for (size_t n = 0; n < nodes; ++n) {

@@ -56,7 +56,7 @@ struct DeviceHierarchy {
 
   DeviceLinks links, next_links;
   // Per-link scratch: the refined links by their candidate slots, and the prefix sums of the
-  // placement counts (uint8, +1) per block of 512 links, with the blocks' totals.
+  // placement counts (uint2, packed, +1) per block of 512 links, with the blocks' totals.
   DeviceArray refined_links, placement_slots, placement_totals;
 
   // Candidate links of a round (or the root pairs) with their F and V; flags and slots for
