@@ -133,7 +133,12 @@ class HierarchySolver {
 
     grow(
         [&] { return h_.reserve_nodes(runtime, std::max<size_t>(capacity.nodes, roots_.size())); });
-    grow([&] { return h_.reserve_links(runtime, std::max<size_t>(capacity.links, 1)); });
+    // Every link-sized array starts from the same capacity: the next arrays and the candidates
+    // would otherwise grow from a few hundred elements through the first rounds.
+    const size_t link_room = std::max<size_t>(capacity.links, 1);
+    grow([&] { return h_.reserve_links(runtime, link_room); });
+    grow([&] { return h_.reserve_next_links(runtime, link_room); });
+    grow([&] { return h_.reserve_candidates(runtime, link_room); });
     h_.upload_roots(runtime, roots_);
     fill(h_.split_wanted.buffer(), cl_uint(0), roots_.size());
     transferred_ += h_.bytes_uploaded + bvh_.bytes_uploaded;
