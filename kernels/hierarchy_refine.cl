@@ -281,14 +281,14 @@ inline uint segment_size(int n, __global const int *parents, __global const int 
 }
 
 // The next segment sizes of nodes [0, node_count) into next_count, and each block of them
-// scanned in the same launch into next_begin: the first pass of the prefix sum that gives the
-// next segment starts (DeviceScan::finish adds the blocks before; the total, the next link
-// count, lands at next_begin[node_count]).
+// scanned in the same launch into segment_scan, with the blocks' totals: the first pass of the
+// prefix sum that gives the next segment starts, which scatter_links completes (or, with very
+// many blocks, DeviceScan::finish before it).
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_segment_sizes(
     uint node_count, int single, __global const int *parents, __global const int *first_child,
     __global const uint2 *placement_slots, __global const uint2 *placement_totals,
     __global const int *link_begin, __global const int *link_count_of, __global int *next_count,
-    __global uint *next_begin, __global uint *block_totals) {
+    __global uint *segment_scan, __global uint *block_totals) {
   __local uint block[SCAN_BLOCK];
   uint local_id = get_local_id(0);
   uint first = get_group_id(0) * SCAN_BLOCK + local_id;
@@ -304,17 +304,61 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_
     block[local_id + part * SCAN_GROUP_SIZE] = size;
   }
   uint total = block_scan_uint(block);
-  STORE_BLOCK_TOTAL(total, single, next_begin, node_count, block_totals)
-  if (first < node_count) next_begin[first] = block[local_id];
-  if (second < node_count) next_begin[second] = block[local_id + SCAN_GROUP_SIZE];
+  STORE_BLOCK_TOTAL(total, single, segment_scan, node_count, block_totals)
+  if (first < node_count) segment_scan[first] = block[local_id];
+  if (second < node_count) segment_scan[second] = block[local_id + SCAN_GROUP_SIZE];
+}
+
+// Blocks of scan_segment_sizes whose totals scatter_links scans itself (in local memory).
+#ifndef SCATTER_SCANNED_BLOCKS
+#define SCATTER_SCANNED_BLOCKS 2048
+#endif
+#define TOTALS_PER_RUN (SCATTER_SCANNED_BLOCKS / SCAN_BLOCK)
+
+// The exclusive prefix sum of totals[0, count) into offsets[0, count] (the grand total last),
+// count <= SCATTER_SCANNED_BLOCKS, by the whole work-group: each of SCAN_BLOCK runs of
+// TOTALS_PER_RUN totals summed, the runs scanned (block_scan_uint), then each run's own prefixes.
+// Integer sums: the same in every group.
+inline void scan_totals(uint count, __global const uint *totals, __local uint *runs,
+                        __local uint *offsets) {
+  uint local_id = get_local_id(0);
+  for (uint part = 0; part < 2; ++part) {
+    uint run = local_id + part * SCAN_GROUP_SIZE;
+    uint sum = 0;
+    for (uint t = run * TOTALS_PER_RUN; t < min(count, (run + 1) * TOTALS_PER_RUN); ++t) {
+      sum += totals[t];
+    }
+    runs[run] = sum;
+  }
+  uint total = block_scan_uint(runs);
+  for (uint part = 0; part < 2; ++part) {
+    uint run = local_id + part * SCAN_GROUP_SIZE;
+    uint offset = runs[run];
+    for (uint t = run * TOTALS_PER_RUN; t < min(count, (run + 1) * TOTALS_PER_RUN); ++t) {
+      offsets[t] = offset;
+      offset += totals[t];
+    }
+  }
+  if (local_id == 0) offsets[count] = total;
+  barrier(CLK_LOCAL_MEM_FENCE);
+}
+
+// Where node n's next segment starts: its block's scan plus the blocks before (scan_totals).
+inline uint segment_start(int n, __global const uint *segment_scan, int segment_blocks,
+                          __local const uint *offsets) {
+  return segment_scan[n] + (segment_blocks > 0 ? offsets[(uint)n / SCAN_BLOCK] : 0u);
 }
 
 // Writes the next link arrays, grouped by receiver in node order: a receiver's kept links and
 // its links to split senders' children in old order, then the links pushed down from its
 // parent in the parent's order; and decides the next round, the oracle on the new links (the
-// others are decided and kept) with `counters` for its counts. The first work-item leaves the
-// next link count in round_counts and resets this round's counters (`own_counters`).
-__kernel void scatter_links(
+// others are decided and kept) with `counters` for its counts. The next segment starts are
+// segment_scan completed: with segment_blocks > 0 each group adds the scanned totals of the
+// blocks before (scan_totals), with 0 it is complete already; the first next_node_count + 1
+// work-items write them to next_begin (the next link count last). The first work-item leaves
+// the next link count in round_counts and resets this round's counters (`own_counters`).
+// Launched over max(link_count, next_node_count + 1) work-items.
+__kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scatter_links(
     int link_count, __global const int *link_receivers, __global const int *link_senders,
     __global const float *link_form_factors, __global const float *link_visibilities,
     __global const uchar *link_decisions, __global const uint *link_refined_slots,
@@ -322,15 +366,25 @@ __kernel void scatter_links(
     __global const float *candidate_form_factors, __global const float *candidate_visibilities,
     __global const uint2 *placement_slots, __global const uint2 *placement_totals,
     __global const int *link_begin, __global const int *link_count_of,
-    __global const int *next_begin, __global int *next_receivers, __global int *next_senders,
-    __global float *next_form_factors, __global float *next_visibilities, int next_node_count, int own_counters, ORACLE_ARGS,
-    __global uchar *next_decisions, __global uint *next_refined_slots,
-    __global int *refined_links) {
+    __global const uint *segment_scan, __global const uint *segment_totals, int segment_blocks,
+    __global int *next_begin, __global int *next_receivers, __global int *next_senders,
+    __global float *next_form_factors, __global float *next_visibilities, int next_node_count,
+    int own_counters, ORACLE_ARGS, __global uchar *next_decisions,
+    __global uint *next_refined_slots, __global int *refined_links) {
+  __local uint runs[SCAN_BLOCK];
+  __local uint offsets[SCATTER_SCANNED_BLOCKS + 1];
+  // Every group passes the scan's barriers, scanning nothing when segment_scan is complete.
+  scan_totals((uint)segment_blocks, segment_totals, runs, offsets);
+  uint next_links = segment_blocks > 0 ? offsets[segment_blocks] : segment_scan[next_node_count];
   int k = get_global_id(0);
+  if (k < next_node_count) {
+    next_begin[k] = (int)segment_start(k, segment_scan, segment_blocks, offsets);
+  }
+  if (k == next_node_count) next_begin[k] = (int)next_links;
   if (k == 0) {
     round_counts[own_counters + COUNTER_REFINED] = 0;
     round_counts[own_counters + COUNTER_SPLITS] = 0;
-    round_counts[ROUND_LINKS] = (uint)next_begin[next_node_count];
+    round_counts[ROUND_LINKS] = next_links;
   }
   if (k >= link_count) return;
   int decision = link_decisions[k];
@@ -338,7 +392,7 @@ __kernel void scatter_links(
   int begin = link_begin[r];
   // The placements of the links before k in its segment.
   uint8 before = placements_between(begin, k, placement_slots, placement_totals);
-  uint slot = (uint)next_begin[r] + own_part(before);
+  uint slot = segment_start(r, segment_scan, segment_blocks, offsets) + own_part(before);
   if (decision == HR_KEEP) {
     next_receivers[slot] = r;
     next_senders[slot] = link_senders[k];
@@ -356,7 +410,7 @@ __kernel void scatter_links(
       target = slot++;
     } else {
       int child = first_child[r] + c;
-      target = (uint)next_begin[child] +
+      target = segment_start(child, segment_scan, segment_blocks, offsets) +
                own_size(link_begin[child], link_count_of[child], placement_slots,
                         placement_totals) +
                child_part(before, c);

@@ -1262,6 +1262,12 @@ std::vector<cl_uint> unpacked_placements(const std::vector<cl_uint>& packed) {
   return counts;
 }
 
+// The arrays scatter_links writes.
+struct NextLinks {
+  cl::Buffer receivers, senders, form_factors, visibilities, decisions, refined_slots,
+      refined_links;
+};
+
 // The chain on the device, checked at each step against ExpectedRound: the candidates, the
 // placement counts, the segment sizes, and the next link arrays, whose segments
 // [next_begin[n], + next_count[n]) are contiguous, hold only links received by n, and hold the
@@ -1294,19 +1300,6 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   cl::Kernel scan_placements = make_kernel(program, "scan_placements");
   cl::Kernel scan_segment_sizes = make_kernel(program, "scan_segment_sizes");
   cl::Kernel scatter_links = make_kernel(program, "scatter_links");
-  DeviceScan scan(runtime);
-  // A kernel that scans what it computes: its blocks, then DeviceScan::finish.
-  const auto computed_scan = [&](cl::Kernel& kernel, DeviceScan& with, size_t count,
-                                 const cl::Buffer& out) {
-    const size_t blocks = DeviceScan::blocks(count);
-    ASSERT_GT(blocks, 1u) << "the blocks' totals are added";
-    kernel.setArg(0, static_cast<cl_uint>(count));
-    kernel.setArg(1, cl_int(0));
-    kernel.setArg(kernel.getInfo<CL_KERNEL_NUM_ARGS>() - 1, with.block_totals(count));
-    runtime.launch(kernel, "test", cl::NDRange(blocks * kGroupSize), cl::NDRange(kGroupSize));
-    with.finish(out, count);
-  };
-
   const cl::Buffer receivers = upload(runtime, c.receivers);
   const cl::Buffer senders = upload(runtime, c.senders);
   const cl::Buffer form_factors = upload(runtime, c.form_factors);
@@ -1355,21 +1348,37 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   }
   ASSERT_GE(crossing, 2);
 
+  // The segment sizes, and their scan by blocks with the blocks' totals.
   const cl::Buffer next_count = poisoned(runtime, nodes, kIntPoison);
-  const cl::Buffer next_begin = poisoned(runtime, nodes + 1, kIntPoison);
-  set_args(scan_segment_sizes, 2, parents, first_child, placement_slots, placement_totals,
-           link_begin, link_count, next_count, next_begin);
-  computed_scan(scan_segment_sizes, scan, nodes, next_begin);
+  const cl::Buffer segment_scan = poisoned(runtime, nodes + 1, kUintPoison);
+  const size_t segment_blocks = DeviceScan::blocks(nodes);
+  ASSERT_GT(segment_blocks, 2u) << "scatter_links adds the blocks before";
+  const cl::Buffer segment_totals = poisoned(runtime, segment_blocks, kUintPoison);
+  set_args(scan_segment_sizes, 0, cl_uint(nodes), cl_int(0), parents, first_child,
+           placement_slots, placement_totals, link_begin, link_count, next_count, segment_scan,
+           segment_totals);
+  runtime.launch(scan_segment_sizes, "test", cl::NDRange(segment_blocks * kGroupSize),
+                 cl::NDRange(kGroupSize));
   const std::vector<cl_int> sizes = download<cl_int>(runtime, next_count, nodes);
   for (size_t n = 0; n < nodes; ++n) {
     ASSERT_EQ(sizes[n], static_cast<int>(expected.own[n].size() + expected.pushed[n].size()))
         << "next segment size of node " << n;
   }
-  const std::vector<cl_int> begins = download<cl_int>(runtime, next_begin, nodes + 1);
   std::vector<cl_int> expected_begins(nodes + 1, 0);
   std::partial_sum(sizes.begin(), sizes.end(), expected_begins.begin() + 1);
-  ASSERT_EQ(begins, expected_begins) << "the next segment starts, their sum last";
-  const size_t total = begins[nodes];
+  const std::vector<cl_uint> scanned = download<cl_uint>(runtime, segment_scan, nodes + 1);
+  const std::vector<cl_uint> totals = download<cl_uint>(runtime, segment_totals, segment_blocks);
+  for (size_t n = 0; n < nodes; ++n) {
+    const int block_start = expected_begins[n / kBlock * kBlock];
+    ASSERT_EQ(scanned[n], cl_uint(expected_begins[n] - block_start)) << "node " << n;
+  }
+  EXPECT_EQ(scanned[nodes], kUintPoison) << "no total after the blocks";
+  for (size_t b = 0; b < segment_blocks; ++b) {
+    ASSERT_EQ(totals[b], cl_uint(expected_begins[std::min(nodes, (b + 1) * kBlock)] -
+                                 expected_begins[b * kBlock]))
+        << "block " << b;
+  }
+  const size_t total = expected_begins[nodes];
 
   const cl::Buffer next_receivers = poisoned(runtime, total, kIntPoison);
   const cl::Buffer next_senders = poisoned(runtime, total, kIntPoison);
@@ -1392,13 +1401,25 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   counts[2] = kUintPoison;
   counts[kNextCounters] = counts[kNextCounters + 1] = 0;
   const cl::Buffer round_counts = upload(runtime, counts);
-  launch(scatter_links, links, cl_int(links), receivers, senders, form_factors, visibilities,
-         decisions, refined_slots, candidate_receivers, candidate_senders, candidate_form_factors,
-         candidate_visibilities, placement_slots, placement_totals, link_begin, link_count,
-         next_begin, next_receivers, next_senders, next_form_factors, next_visibilities,
-         cl_int(nodes), cl_int(0), radiosity, emission, areas, levels, first_child, RoundCase::kEps,
-         RoundCase::kShadowEps, RoundCase::kMinArea, cl_int(RoundCase::kMaxDepth), split_wanted,
-         round_counts, cl_int(kNextCounters), next_decisions, next_refined_slots, refined_links);
+  const cl::Buffer next_begin = poisoned(runtime, nodes + 1, kIntPoison);
+  // Over the links and the next segment starts, as hierarchical_opencl.cpp launches it.
+  const auto scatter = [&](const cl::Buffer& starts, int blocks, const cl::Buffer& begins_out,
+                           const cl::Buffer& counts_buffer, const NextLinks& out) {
+    launch(scatter_links, std::max(links, nodes + 1), cl_int(links), receivers, senders,
+           form_factors, visibilities, decisions, refined_slots, candidate_receivers,
+           candidate_senders, candidate_form_factors, candidate_visibilities, placement_slots,
+           placement_totals, link_begin, link_count, starts, segment_totals, cl_int(blocks),
+           begins_out, out.receivers, out.senders, out.form_factors, out.visibilities,
+           cl_int(nodes), cl_int(0), radiosity, emission, areas, levels, first_child,
+           RoundCase::kEps, RoundCase::kShadowEps, RoundCase::kMinArea,
+           cl_int(RoundCase::kMaxDepth), split_wanted, counts_buffer, cl_int(kNextCounters),
+           out.decisions, out.refined_slots, out.refined_links);
+  };
+  const NextLinks next{next_receivers,     next_senders,       next_form_factors, next_visibilities,
+                       next_decisions,     next_refined_slots, refined_links};
+  scatter(segment_scan, static_cast<int>(segment_blocks), next_begin, round_counts, next);
+  const std::vector<cl_int> begins = download<cl_int>(runtime, next_begin, nodes + 1);
+  ASSERT_EQ(begins, expected_begins) << "the next segment starts, their sum last";
   // This round's counters reset, the next link count, the next round's counts; the change of B
   // and the level sizes untouched.
   std::vector<cl_uint> expected_counts = counts;
@@ -1445,6 +1466,25 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
     std::sort(pushed.begin(), pushed.end());
     ASSERT_EQ(own, expected.own[n]) << "the node's own links, first";
     ASSERT_EQ(pushed, expected.pushed[n]) << "the links pushed down from its parent, after them";
+  }
+
+  // With the scan complete already (as DeviceScan::finish leaves it when there are too many
+  // blocks for scatter_links to add), the same next arrays, bit for bit.
+  const cl::Buffer complete_scan = upload(runtime, expected_begins);
+  const cl::Buffer begins_again = poisoned(runtime, nodes + 1, kIntPoison);
+  const NextLinks again{poisoned(runtime, total, kIntPoison),  poisoned(runtime, total, kIntPoison),
+                        poisoned(runtime, total, kPoison),     poisoned(runtime, total, kPoison),
+                        poisoned(runtime, total, kBytePoison), poisoned(runtime, total, kUintPoison),
+                        poisoned(runtime, total, kIntPoison)};
+  scatter(complete_scan, 0, begins_again, upload(runtime, counts), again);
+  EXPECT_EQ(download<cl_int>(runtime, begins_again, nodes + 1), expected_begins);
+  EXPECT_EQ(download<cl_int>(runtime, again.receivers, total), r);
+  EXPECT_EQ(download<cl_int>(runtime, again.senders, total), s);
+  EXPECT_EQ(download<cl_uchar>(runtime, again.decisions, total), d);
+  const std::vector<cl_float> f_again = download<cl_float>(runtime, again.form_factors, total);
+  const std::vector<cl_float> v_again = download<cl_float>(runtime, again.visibilities, total);
+  for (size_t k = 0; k < total; ++k) {
+    ASSERT_TRUE(same_bits(f_again[k], f[k]) && same_bits(v_again[k], v[k])) << "link " << k;
   }
 }
 

@@ -51,6 +51,7 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
       link_count_of(kInt, "node link segments", budget),
       next_begin(kInt, "node link segments", budget),
       next_count(kInt, "node link segments", budget),
+      segment_scan(kInt, "node link segments", budget),
       split_wanted(kInt, "split flags", budget),
       split_slots(kInt, "split slots", budget),
       level_nodes(kInt, "level lists", budget),
@@ -129,7 +130,8 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
        {&gathered, count, n},       {&parents, count, n},        {&first_child, count, n},
        {&levels, count, n},         {&link_count_of, count, n},  {&split_wanted, count, n},
        {&link_begin, count + 1, n}, {&next_count, count, 0},     {&level_nodes, count, 0},
-       {&change, count, 0},         {&next_begin, count + 1, 0}, {&split_slots, count + 1, n + 1}});
+       {&change, count, 0},         {&next_begin, count + 1, 0}, {&segment_scan, count + 1, 0},
+       {&split_slots, count + 1, n + 1}});
 }
 
 bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {

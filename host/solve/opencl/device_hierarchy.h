@@ -48,8 +48,9 @@ struct DeviceHierarchy {
   DeviceArray corner_counts, normals, centroids, areas, surfaces;
   DeviceArray reflectance, emission, radiosity, gathered;  // float4
   DeviceArray parents, first_child, levels;
-  // Link segments, now and after the round (starts as a prefix sum: node_count + 1 values).
-  DeviceArray link_begin, link_count_of, next_begin, next_count;
+  // Link segments, now and after the round (starts as a prefix sum: node_count + 1 values),
+  // and the next starts as scan_segment_sizes leaves them (scanned by blocks).
+  DeviceArray link_begin, link_count_of, next_begin, next_count, segment_scan;
   // Per-node scratch: leaves to split and their prefix sum (node_count + 1), level lists; the
   // change of B per group of kGroupSize nodes (sized per node, which is room enough).
   DeviceArray split_wanted, split_slots, level_nodes, change;

@@ -93,7 +93,9 @@ class HierarchySolver {
         round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")) {
     const std::string options = group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels) +
                                 " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt) +
-                                " -DROUND_CHANGE_AT=" + std::to_string(kRoundChangeAt);
+                                " -DROUND_CHANGE_AT=" + std::to_string(kRoundChangeAt) +
+                                " -DSCATTER_SCANNED_BLOCKS=" +
+                                std::to_string(kScatterScannedBlocks);
     const cl::Program refine =
         runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
     const cl::Program links =
@@ -249,6 +251,9 @@ class HierarchySolver {
   static constexpr int kRoundLinksAt = 2;
   static constexpr int kCountersAt[2] = {0, kRoundLevelsAt + kMaxLevels};
   static constexpr int kRoundCounts = kRoundLevelsAt + kMaxLevels + 2;
+  // Up to this many blocks of the segment sizes' scan, scatter_links adds the blocks before
+  // each start itself (SCATTER_SCANNED_BLOCKS of hierarchy_refine.cl): a launch fewer.
+  static constexpr size_t kScatterScannedBlocks = 2048;
 
   // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
   template <typename... Args>
@@ -256,20 +261,6 @@ class HierarchySolver {
     cl::Kernel& kernel = kernels_.at(name);
     set_args(kernel, 0, args...);
     runtime_.launch(kernel, name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
-  }
-
-  // A prefix sum into `out` of `count` values that kernel `name` computes from `inputs` and
-  // scans block by block (block_scan.cl; its arguments: the count, the one-block flag, the
-  // inputs, `out`, the block totals), completed by `scan`.
-  template <typename... Inputs>
-  void computed_scan(const char* name, DeviceScan& scan, size_t count, const cl::Buffer& out,
-                     const Inputs&... inputs) {
-    cl::Kernel& kernel = kernels_.at(name);
-    const size_t blocks = DeviceScan::blocks(count);
-    set_args(kernel, 0, static_cast<cl_uint>(count), cl_int(blocks == 1), inputs..., out,
-             scan.block_totals(count));
-    runtime_.launch(kernel, name, cl::NDRange(blocks * kGroupSize), cl::NDRange(kGroupSize));
-    scan.finish(out, count);
   }
 
   // Runs a reserve (which returns whether any array moved), counting the moves and the host
@@ -449,9 +440,9 @@ class HierarchySolver {
       evaluate_replacements(refined);
 
       // Each link's placements, scanned block by block (their users add the blocks between);
-      // each node's next segment size and the prefix sum of those, the next segment starts
-      // (the total, the next link count, lands at next_begin[nodes]). The first pass of each
-      // computes what it sums.
+      // each node's next segment size, scanned block by block too (scatter_links adds the
+      // blocks before, or with very many blocks the scan is finished first). The first pass of
+      // each computes what it sums.
       const cl::Buffer& placement_totals = h_.placement_totals.buffer();
       cl::Kernel& placements = kernels_.at("scan_placements");
       set_args(placements, 0, static_cast<cl_uint>(l), h_.links.decisions.buffer(),
@@ -459,9 +450,17 @@ class HierarchySolver {
                h_.candidate_visibilities.buffer(), h_.placement_slots.buffer(), placement_totals);
       runtime_.launch(placements, "scan_placements",
                       cl::NDRange(DeviceScan::blocks(l) * kGroupSize), cl::NDRange(kGroupSize));
-      computed_scan("scan_segment_sizes", scan_, nodes, h_.next_begin, h_.parents.buffer(),
-                    h_.first_child.buffer(), h_.placement_slots.buffer(), placement_totals,
-                    h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.next_count.buffer());
+      const size_t segment_blocks = DeviceScan::blocks(nodes);
+      const cl::Buffer& segment_totals = scan_.block_totals(nodes);
+      cl::Kernel& segments = kernels_.at("scan_segment_sizes");
+      set_args(segments, 0, static_cast<cl_uint>(nodes), cl_int(0), h_.parents.buffer(),
+               h_.first_child.buffer(), h_.placement_slots.buffer(), placement_totals,
+               h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.next_count.buffer(),
+               h_.segment_scan.buffer(), segment_totals);
+      runtime_.launch(segments, "scan_segment_sizes", cl::NDRange(segment_blocks * kGroupSize),
+                      cl::NDRange(kGroupSize));
+      const bool scatter_scans = segment_blocks <= kScatterScannedBlocks;
+      if (!scatter_scans) scan_.finish(h_.segment_scan, nodes);
 
       // Each refined link leaves at most four in its place.
       const size_t next_bound = l + (HR_CHILD_COUNT - 1) * refined;
@@ -477,12 +476,14 @@ class HierarchySolver {
           h_.candidate_receivers.buffer(), h_.candidate_senders.buffer(),
           h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer(),
           h_.placement_slots.buffer(), placement_totals, h_.link_begin.buffer(),
-          h_.link_count_of.buffer(), h_.next_begin.buffer(), h_.next_links.receivers.buffer(),
+          h_.link_count_of.buffer(), h_.segment_scan.buffer(), segment_totals,
+          cl_int(scatter_scans ? segment_blocks : 0), h_.next_begin.buffer(),
+          h_.next_links.receivers.buffer(),
           h_.next_links.senders.buffer(), h_.next_links.form_factors.buffer(),
           h_.next_links.visibilities.buffer(), cl_int(nodes), cl_int(own_counters));
       set_args(scatter, bind_oracle(scatter, next), h_.next_links.decisions.buffer(),
                h_.next_links.refined_slots.buffer(), h_.refined_links.buffer());
-      runtime_.launch(scatter, "scatter_links", cl::NDRange(groups_for(l)),
+      runtime_.launch(scatter, "scatter_links", cl::NDRange(groups_for(std::max(l, nodes + 1))),
                       cl::NDRange(kGroupSize));
       std::swap(h_.links, h_.next_links);
       std::swap(h_.link_begin, h_.next_begin);
