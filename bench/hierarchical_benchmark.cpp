@@ -266,12 +266,14 @@ LaunchCost launch_cost(ClRuntime& runtime) {
     CL_CHECK(runtime.queue().enqueueFillBuffer(grown.back(), cl_uint(0), 0, kGrownBytes));
   }
   CL_CHECK(runtime.queue().finish());
-  cost.allocate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                  allocate_start).count() / kAllocations;
+  cost.allocate_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - allocate_start).count() /
+      kAllocations;
   const auto release_start = std::chrono::steady_clock::now();
   grown.clear();
-  cost.release_s = std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                 release_start).count() / kAllocations;
+  cost.release_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - release_start).count() /
+      kAllocations;
   runtime.profiler().reset();
   return cost;
 }

@@ -1256,8 +1256,8 @@ std::vector<cl_uint> unpacked_placements(const std::vector<cl_uint>& packed) {
   std::vector<cl_uint> counts;
   for (size_t i = 0; i + 1 < packed.size(); i += 2) {
     const cl_uint x = packed[i], y = packed[i + 1];
-    counts.insert(counts.end(), {x & 0xfffu, (x >> 12) & 0x3ffu, x >> 22, y & 0x3ffu, y >> 10,
-                                 0u, 0u, 0u});
+    counts.insert(counts.end(),
+                  {x & 0xfffu, (x >> 12) & 0x3ffu, x >> 22, y & 0x3ffu, y >> 10, 0u, 0u, 0u});
   }
   return counts;
 }
@@ -1354,9 +1354,8 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   const size_t segment_blocks = DeviceScan::blocks(nodes);
   ASSERT_GT(segment_blocks, 2u) << "scatter_links adds the blocks before";
   const cl::Buffer segment_totals = poisoned(runtime, segment_blocks, kUintPoison);
-  set_args(scan_segment_sizes, 0, cl_uint(nodes), cl_int(0), parents, first_child,
-           placement_slots, placement_totals, link_begin, link_count, next_count, segment_scan,
-           segment_totals);
+  set_args(scan_segment_sizes, 0, cl_uint(nodes), cl_int(0), parents, first_child, placement_slots,
+           placement_totals, link_begin, link_count, next_count, segment_scan, segment_totals);
   runtime.launch(scan_segment_sizes, "test", cl::NDRange(segment_blocks * kGroupSize),
                  cl::NDRange(kGroupSize));
   const std::vector<cl_int> sizes = download<cl_int>(runtime, next_count, nodes);
@@ -1415,8 +1414,8 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
            cl_int(RoundCase::kMaxDepth), split_wanted, counts_buffer, cl_int(kNextCounters),
            out.decisions, out.refined_slots, out.refined_links);
   };
-  const NextLinks next{next_receivers,     next_senders,       next_form_factors, next_visibilities,
-                       next_decisions,     next_refined_slots, refined_links};
+  const NextLinks next{next_receivers, next_senders,       next_form_factors, next_visibilities,
+                       next_decisions, next_refined_slots, refined_links};
   scatter(segment_scan, static_cast<int>(segment_blocks), next_begin, round_counts, next);
   const std::vector<cl_int> begins = download<cl_int>(runtime, next_begin, nodes + 1);
   ASSERT_EQ(begins, expected_begins) << "the next segment starts, their sum last";
@@ -1472,10 +1471,11 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   // blocks for scatter_links to add), the same next arrays, bit for bit.
   const cl::Buffer complete_scan = upload(runtime, expected_begins);
   const cl::Buffer begins_again = poisoned(runtime, nodes + 1, kIntPoison);
-  const NextLinks again{poisoned(runtime, total, kIntPoison),  poisoned(runtime, total, kIntPoison),
-                        poisoned(runtime, total, kPoison),     poisoned(runtime, total, kPoison),
-                        poisoned(runtime, total, kBytePoison), poisoned(runtime, total, kUintPoison),
-                        poisoned(runtime, total, kIntPoison)};
+  const NextLinks again{
+      poisoned(runtime, total, kIntPoison),  poisoned(runtime, total, kIntPoison),
+      poisoned(runtime, total, kPoison),     poisoned(runtime, total, kPoison),
+      poisoned(runtime, total, kBytePoison), poisoned(runtime, total, kUintPoison),
+      poisoned(runtime, total, kIntPoison)};
   scatter(complete_scan, 0, begins_again, upload(runtime, counts), again);
   EXPECT_EQ(download<cl_int>(runtime, begins_again, nodes + 1), expected_begins);
   EXPECT_EQ(download<cl_int>(runtime, again.receivers, total), r);

@@ -122,16 +122,28 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
   const size_t n = node_count;
   // Growth comes between the round's prefix sum over the split flags and the splits: the
   // split slots (n + 1 of them) are kept.
-  return reserve_together(
-      runtime,
-      {{&corners, count, n},        {&corner_counts, count, n},  {&normals, count, n},
-       {&centroids, count, n},      {&areas, count, n},          {&surfaces, count, n},
-       {&reflectance, count, n},    {&emission, count, n},       {&radiosity, count, n},
-       {&gathered, count, n},       {&parents, count, n},        {&first_child, count, n},
-       {&levels, count, n},         {&link_count_of, count, n},  {&split_wanted, count, n},
-       {&link_begin, count + 1, n}, {&next_count, count, 0},     {&level_nodes, count, 0},
-       {&change, count, 0},         {&next_begin, count + 1, 0}, {&segment_scan, count + 1, 0},
-       {&split_slots, count + 1, n + 1}});
+  return reserve_together(runtime, {{&corners, count, n},
+                                    {&corner_counts, count, n},
+                                    {&normals, count, n},
+                                    {&centroids, count, n},
+                                    {&areas, count, n},
+                                    {&surfaces, count, n},
+                                    {&reflectance, count, n},
+                                    {&emission, count, n},
+                                    {&radiosity, count, n},
+                                    {&gathered, count, n},
+                                    {&parents, count, n},
+                                    {&first_child, count, n},
+                                    {&levels, count, n},
+                                    {&link_count_of, count, n},
+                                    {&split_wanted, count, n},
+                                    {&link_begin, count + 1, n},
+                                    {&next_count, count, 0},
+                                    {&level_nodes, count, 0},
+                                    {&change, count, 0},
+                                    {&next_begin, count + 1, 0},
+                                    {&segment_scan, count + 1, 0},
+                                    {&split_slots, count + 1, n + 1}});
 }
 
 bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {

@@ -91,11 +91,11 @@ class HierarchySolver {
         scan_(runtime),
         h_(runtime),
         round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")) {
-    const std::string options = group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels) +
-                                " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt) +
-                                " -DROUND_CHANGE_AT=" + std::to_string(kRoundChangeAt) +
-                                " -DSCATTER_SCANNED_BLOCKS=" +
-                                std::to_string(kScatterScannedBlocks);
+    const std::string options =
+        group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels) +
+        " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt) +
+        " -DROUND_CHANGE_AT=" + std::to_string(kRoundChangeAt) +
+        " -DSCATTER_SCANNED_BLOCKS=" + std::to_string(kScatterScannedBlocks);
     const cl::Program refine =
         runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
     const cl::Program links =
@@ -111,8 +111,7 @@ class HierarchySolver {
          {"candidate_form_factors", "replacement_form_factors", "candidate_visibility"}) {
       kernels_[name] = make_kernel(links, name);
     }
-    for (const char* name :
-         {"gather_links", "bucket_levels", "pull_leaves", "pull_level"}) {
+    for (const char* name : {"gather_links", "bucket_levels", "pull_leaves", "pull_level"}) {
       kernels_[name] = make_kernel(solve, name);
     }
     level_fill_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level list counters");
@@ -469,18 +468,18 @@ class HierarchySolver {
       cl::Kernel& scatter = kernels_.at("scatter_links");
       const int own_counters = kCountersAt[parity_];
       parity_ ^= 1;
-      const int next = set_args(
-          scatter, 0, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
-          h_.links.form_factors.buffer(), h_.links.visibilities.buffer(),
-          h_.links.decisions.buffer(), h_.links.refined_slots.buffer(),
-          h_.candidate_receivers.buffer(), h_.candidate_senders.buffer(),
-          h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer(),
-          h_.placement_slots.buffer(), placement_totals, h_.link_begin.buffer(),
-          h_.link_count_of.buffer(), h_.segment_scan.buffer(), segment_totals,
-          cl_int(scatter_scans ? segment_blocks : 0), h_.next_begin.buffer(),
-          h_.next_links.receivers.buffer(),
-          h_.next_links.senders.buffer(), h_.next_links.form_factors.buffer(),
-          h_.next_links.visibilities.buffer(), cl_int(nodes), cl_int(own_counters));
+      const int next =
+          set_args(scatter, 0, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
+                   h_.links.form_factors.buffer(), h_.links.visibilities.buffer(),
+                   h_.links.decisions.buffer(), h_.links.refined_slots.buffer(),
+                   h_.candidate_receivers.buffer(), h_.candidate_senders.buffer(),
+                   h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer(),
+                   h_.placement_slots.buffer(), placement_totals, h_.link_begin.buffer(),
+                   h_.link_count_of.buffer(), h_.segment_scan.buffer(), segment_totals,
+                   cl_int(scatter_scans ? segment_blocks : 0), h_.next_begin.buffer(),
+                   h_.next_links.receivers.buffer(), h_.next_links.senders.buffer(),
+                   h_.next_links.form_factors.buffer(), h_.next_links.visibilities.buffer(),
+                   cl_int(nodes), cl_int(own_counters));
       set_args(scatter, bind_oracle(scatter, next), h_.next_links.decisions.buffer(),
                h_.next_links.refined_slots.buffer(), h_.refined_links.buffer());
       runtime_.launch(scatter, "scatter_links", cl::NDRange(groups_for(std::max(l, nodes + 1))),
