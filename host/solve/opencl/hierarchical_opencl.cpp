@@ -177,7 +177,7 @@ class HierarchySolver {
       push_pull();
       // The read that ends the iteration gives the change of B, with the next iteration's first
       // round already decided (unused if this one converged) unless no iteration may follow.
-      counts = solution.iterations + 1 < max_iterations ? decide_all() : read_round_counts();
+      counts = solution.iterations + 1 < max_iterations ? decide_all() : read_round_counts(false);
       iteration.residual = emitted_power_ > 0.0 ? counts.change / emitted_power_ : 0.0;
       iteration.links = static_cast<long long>(h_.link_count);
       iteration.leaves = leaves();
@@ -393,7 +393,7 @@ class HierarchySolver {
              h_.links.refined_slots.buffer(), h_.refined_links.buffer());
     runtime_.launch(kernel, "decide_links", cl::NDRange(groups_for(bound)),
                     cl::NDRange(kGroupSize));
-    return read_round_counts();
+    return read_round_counts(true);
   }
 
   // The oracle's arguments (ORACLE_ARGS of hierarchy_refine.cl) from `first`: the nodes it
@@ -411,7 +411,7 @@ class HierarchySolver {
   // the level sizes.
   void refine(IterationStats& stats, RoundCounts counts) {
     long long kept_before = static_cast<long long>(h_.link_count);
-    for (;; counts = read_round_counts()) {
+    for (;; counts = read_round_counts(true)) {
       const size_t n = h_.node_count;
       const size_t l = counts.links, refined = counts.refined, splits = counts.splits;
       h_.link_count = l;
@@ -422,16 +422,15 @@ class HierarchySolver {
       // Rounds that refine only links of nodes split before make no children.
       const size_t nodes = n + HR_CHILD_COUNT * splits;
       if (splits > 0) {
-        // The split slots: split_nodes completes their prefix sum while it has few blocks.
-        const bool partial = scan_.partial(h_.split_wanted, h_.split_slots, n);
         grow([&] { return h_.reserve_nodes(runtime_, nodes); });
         launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), h_.split_wanted.buffer(),
-               h_.split_slots.buffer(), cl_int(partial), scan_.block_totals(n), h_.corners.buffer(),
-               h_.corner_counts.buffer(), h_.normals.buffer(), h_.centroids.buffer(),
-               h_.areas.buffer(), h_.surfaces.buffer(), h_.reflectance.buffer(),
-               h_.emission.buffer(), h_.radiosity.buffer(), h_.gathered.buffer(),
-               h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
-               h_.link_begin.buffer(), h_.link_count_of.buffer(), round_counts_);
+               h_.split_slots.buffer(), cl_int(split_scan_partial_), scan_.block_totals(n),
+               h_.corners.buffer(), h_.corner_counts.buffer(), h_.normals.buffer(),
+               h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
+               h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
+               h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(),
+               h_.levels.buffer(), h_.link_begin.buffer(), h_.link_count_of.buffer(),
+               round_counts_);
       }
       h_.node_count = nodes;
       splits_ += static_cast<long long>(splits);
@@ -494,11 +493,21 @@ class HierarchySolver {
   }
 
   // The one read of a round (the counts the kernels keep); keeps the level sizes for push/pull.
-  RoundCounts read_round_counts() {
-    const auto wait_start = Clock::now();
+  // With `scan_splits` the prefix sum of the split flags for the round just decided is
+  // enqueued behind the read: the device runs it while the host takes in the counts, and a
+  // round that splits nothing leaves it unused (split_nodes completes it while it has few
+  // blocks).
+  RoundCounts read_round_counts(bool scan_splits) {
     std::array<cl_uint, kRoundCounts> values{};
-    CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_TRUE, 0, sizeof values,
-                                                values.data()));
+    cl::Event read;
+    CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, sizeof values,
+                                                values.data(), nullptr, &read));
+    if (scan_splits) {
+      split_scan_partial_ = scan_.partial(h_.split_wanted, h_.split_slots, h_.node_count);
+    }
+    CL_CHECK(runtime_.queue().flush());
+    const auto wait_start = Clock::now();
+    CL_CHECK(read.wait());
     waiting_s_ += seconds_since(wait_start);
     transferred_ += sizeof values;
     release_retired();
@@ -624,7 +633,8 @@ class HierarchySolver {
   double emitted_power_ = 0.0, total_area_ = 0.0, waiting_s_ = 0.0, growing_s_ = 0.0;
   long long splits_ = 0;
   int growths_ = 0;
-  int parity_ = 0;  // which pair of counters the round being decided counts on
+  int parity_ = 0;                   // which pair of counters the round being decided counts on
+  bool split_scan_partial_ = false;  // the split flags' scan is left to split_nodes to complete
   size_t transferred_ = 0;
   std::vector<cl_uint> level_sizes_read_;
   std::vector<size_t> level_first_, level_size_;
