@@ -1,6 +1,8 @@
 // DeviceHierarchy: the nodes and links of hierarchical radiosity in device buffers.
 #include "solve/opencl/device_hierarchy.h"
 
+#include <algorithm>
+
 #include "scene/input_error.h"
 #include "solve/memory.h"
 #include "solve/opencl/device_scan.h"
@@ -144,6 +146,21 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
                                     {&next_begin, count + 1, 0},
                                     {&segment_scan, count + 1, 0},
                                     {&split_slots, count + 1, n + 1}});
+}
+
+size_t DeviceHierarchy::node_room() const {
+  size_t room = corners.capacity();
+  for (const DeviceArray* array :
+       {&corner_counts, &normals, &centroids, &areas, &surfaces, &reflectance, &emission,
+        &radiosity, &gathered, &parents, &first_child, &levels, &link_count_of, &split_wanted,
+        &next_count, &level_nodes, &change}) {
+    room = std::min(room, array->capacity());
+  }
+  // These hold one value more than the nodes.
+  for (const DeviceArray* array : {&link_begin, &next_begin, &segment_scan, &split_slots}) {
+    room = std::min(room, array->capacity() - 1);
+  }
+  return room;
 }
 
 bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {

@@ -28,6 +28,8 @@ struct DeviceHierarchy {
 
   // Room for `count` nodes, keeping the first node_count. Returns whether any array moved.
   bool reserve_nodes(ClRuntime& runtime, size_t count);
+  // The nodes every node array has room for now.
+  size_t node_room() const;
   // Room for `count` links in the current arrays, keeping the first link_count, and for the
   // per-link scratch of a round.
   bool reserve_links(ClRuntime& runtime, size_t count);

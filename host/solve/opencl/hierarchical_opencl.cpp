@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -177,7 +178,7 @@ class HierarchySolver {
       push_pull();
       // The read that ends the iteration gives the change of B, with the next iteration's first
       // round already decided (unused if this one converged) unless no iteration may follow.
-      counts = solution.iterations + 1 < max_iterations ? decide_all() : read_round_counts(false);
+      counts = solution.iterations + 1 < max_iterations ? decide_all() : read_round_counts({});
       iteration.residual = emitted_power_ > 0.0 ? counts.change / emitted_power_ : 0.0;
       iteration.links = static_cast<long long>(h_.link_count);
       iteration.leaves = leaves();
@@ -393,7 +394,8 @@ class HierarchySolver {
              h_.links.refined_slots.buffer(), h_.refined_links.buffer());
     runtime_.launch(kernel, "decide_links", cl::NDRange(groups_for(bound)),
                     cl::NDRange(kGroupSize));
-    return read_round_counts(true);
+    // Each refined link flags at most one leaf.
+    return read_round_counts(bound);
   }
 
   // The oracle's arguments (ORACLE_ARGS of hierarchy_refine.cl) from `first`: the nodes it
@@ -411,7 +413,7 @@ class HierarchySolver {
   // the level sizes.
   void refine(IterationStats& stats, RoundCounts counts) {
     long long kept_before = static_cast<long long>(h_.link_count);
-    for (;; counts = read_round_counts(true)) {
+    for (;; counts = read_round_counts(HR_CHILD_COUNT * counts.refined)) {
       const size_t n = h_.node_count;
       const size_t l = counts.links, refined = counts.refined, splits = counts.splits;
       h_.link_count = l;
@@ -421,16 +423,9 @@ class HierarchySolver {
 
       // Rounds that refine only links of nodes split before make no children.
       const size_t nodes = n + HR_CHILD_COUNT * splits;
-      if (splits > 0) {
+      if (splits > 0 && !split_behind_read_) {
         grow([&] { return h_.reserve_nodes(runtime_, nodes); });
-        launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), h_.split_wanted.buffer(),
-               h_.split_slots.buffer(), cl_int(split_scan_partial_), scan_.block_totals(n),
-               h_.corners.buffer(), h_.corner_counts.buffer(), h_.normals.buffer(),
-               h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
-               h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
-               h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(),
-               h_.levels.buffer(), h_.link_begin.buffer(), h_.link_count_of.buffer(),
-               round_counts_);
+        split_nodes();
       }
       h_.node_count = nodes;
       splits_ += static_cast<long long>(splits);
@@ -492,18 +487,36 @@ class HierarchySolver {
     }
   }
 
+  // The children of the leaves the round's oracle flagged (at node_count + 4 slot), from the
+  // prefix sum of the flags.
+  void split_nodes() {
+    const size_t n = h_.node_count;
+    launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), h_.split_wanted.buffer(),
+           h_.split_slots.buffer(), cl_int(split_scan_partial_), scan_.block_totals(n),
+           h_.corners.buffer(), h_.corner_counts.buffer(), h_.normals.buffer(),
+           h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(), h_.reflectance.buffer(),
+           h_.emission.buffer(), h_.radiosity.buffer(), h_.gathered.buffer(), h_.parents.buffer(),
+           h_.first_child.buffer(), h_.levels.buffer(), h_.link_begin.buffer(),
+           h_.link_count_of.buffer(), round_counts_);
+  }
+
   // The one read of a round (the counts the kernels keep); keeps the level sizes for push/pull.
-  // With `scan_splits` the prefix sum of the split flags for the round just decided is
-  // enqueued behind the read: the device runs it while the host takes in the counts, and a
-  // round that splits nothing leaves it unused (split_nodes completes it while it has few
-  // blocks).
-  RoundCounts read_round_counts(bool scan_splits) {
+  // With `split_bound` (at most that many leaves to split; none: the iteration's last read)
+  // the first steps of the round just decided are enqueued behind the read, so the device runs
+  // them while the host takes in the counts: the prefix sum of the split flags, and the splits
+  // themselves when the node arrays have room for the bound. A round that splits nothing
+  // leaves them without effect.
+  RoundCounts read_round_counts(std::optional<size_t> split_bound) {
     std::array<cl_uint, kRoundCounts> values{};
     cl::Event read;
     CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, sizeof values,
                                                 values.data(), nullptr, &read));
-    if (scan_splits) {
-      split_scan_partial_ = scan_.partial(h_.split_wanted, h_.split_slots, h_.node_count);
+    split_behind_read_ = false;
+    if (split_bound) {
+      const size_t n = h_.node_count;
+      split_scan_partial_ = scan_.partial(h_.split_wanted, h_.split_slots, n);
+      split_behind_read_ = n + HR_CHILD_COUNT * std::min(*split_bound, n) <= h_.node_room();
+      if (split_behind_read_) split_nodes();
     }
     CL_CHECK(runtime_.queue().flush());
     const auto wait_start = Clock::now();
@@ -635,6 +648,7 @@ class HierarchySolver {
   int growths_ = 0;
   int parity_ = 0;                   // which pair of counters the round being decided counts on
   bool split_scan_partial_ = false;  // the split flags' scan is left to split_nodes to complete
+  bool split_behind_read_ = false;   // the round's splits were enqueued behind its read
   size_t transferred_ = 0;
   std::vector<cl_uint> level_sizes_read_;
   std::vector<size_t> level_first_, level_size_;
