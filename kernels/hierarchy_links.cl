@@ -109,10 +109,18 @@ __kernel void candidate_form_factors(int count, __global const int *candidate_re
                      MESH_PASS, BVH_PASS, form_factors, visibilities);
 }
 
+// How many of a launch's `bound` candidates there are: the bound itself, or with
+// refined_at >= 0 four per link the round refined, from the round's counts (the host launches
+// before it reads them, over a bound).
+inline int candidate_count(int bound, __global const uint *round_counts, int refined_at) {
+  return refined_at < 0 ? bound : min(bound, HR_CHILD_COUNT * (int)round_counts[refined_at]);
+}
+
 // The four links that replace each refined link, candidate 4 slot + c for the link of that
 // slot (refined_links): to the sender's child c (split sender) or from the receiver's child c
 // (split receiver); their pairs are written for the later kernels, then evaluate_candidate.
-__kernel void replacement_form_factors(int count, __global const int *receivers,
+__kernel void replacement_form_factors(int bound, __global const uint *round_counts,
+                                       int refined_at, __global const int *receivers,
                                        __global const int *senders, __global const uchar *decisions,
                                        __global const int *refined_links,
                                        __global const int *first_child,
@@ -121,7 +129,7 @@ __kernel void replacement_form_factors(int count, __global const int *receivers,
                                        int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
                                        __global float *form_factors, __global float *visibilities) {
   int i = get_global_id(0);
-  if (i >= count) return;
+  if (i >= candidate_count(bound, round_counts, refined_at)) return;
   int k = refined_links[i / HR_CHILD_COUNT];
   int c = i % HR_CHILD_COUNT;
   int r = receivers[k];
@@ -170,8 +178,9 @@ inline int3 lane_ray_tally(int a, int b, int rays, int lane, MESH_ARGS, BVH_ARGS
 // V of each candidate left VISIBILITY_UNTRACED: the unblocked fraction of the rays that count
 // (of all rays when none does). RAY_LANES work-items per candidate, launched in groups of
 // RAY_GROUP_SIZE; the lanes' integer tallies are summed in local memory, so the order of the
-// atomics does not matter.
-__kernel void candidate_visibility(int count, __global const int *candidate_receivers,
+// atomics does not matter. The candidates are [0, candidate_count(bound, ...)).
+__kernel void candidate_visibility(int bound, __global const uint *round_counts, int refined_at,
+                                   __global const int *candidate_receivers,
                                    __global const int *candidate_senders, int rays, MESH_ARGS,
                                    BVH_ARGS, __global float *visibilities) {
   __local int unblocked[RAY_CANDIDATES_PER_GROUP];
@@ -180,7 +189,8 @@ __kernel void candidate_visibility(int count, __global const int *candidate_rece
   int lane = get_local_id(0) % RAY_LANES;
   int slot = get_local_id(0) / RAY_LANES;
   int i = get_group_id(0) * RAY_CANDIDATES_PER_GROUP + slot;
-  bool traced = i < count && visibilities[i] == VISIBILITY_UNTRACED;
+  bool traced =
+      i < candidate_count(bound, round_counts, refined_at) && visibilities[i] == VISIBILITY_UNTRACED;
   if (lane == 0) {
     unblocked[slot] = 0;
     counted[slot] = 0;

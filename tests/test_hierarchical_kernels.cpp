@@ -793,12 +793,20 @@ TEST_F(HierarchicalKernel, ReplacementFormFactorsReplaceEachRefinedLinkByFour) {
   const cl::Buffer candidate_senders = poisoned(runtime, count + 1, kIntPoison);
   const cl::Buffer form_factors = poisoned(runtime, count + 1, kPoison);
   const cl::Buffer visibilities = poisoned(runtime, count + 1, kPoison);
-  int next = set_args(replacement, 0, cl_int(count), receivers_buffer, senders_buffer,
-                      decisions_buffer, refined_buffer, nodes.first_child, candidate_receivers,
-                      candidate_senders, cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
+  // Launched over a bound past the candidates, as behind a round's read: the refined count
+  // comes from the round's counts.
+  constexpr int kRefinedAt = 3;
+  std::vector<cl_uint> round_counts(6, kUintPoison);
+  round_counts[kRefinedAt] = static_cast<cl_uint>(refined.size());
+  const cl::Buffer counts = upload(runtime, round_counts);
+  const size_t bound = count + 3 * kGroupSize;
+  int next = set_args(replacement, 0, cl_int(bound), counts, cl_int(kRefinedAt), receivers_buffer,
+                      senders_buffer, decisions_buffer, refined_buffer, nodes.first_child,
+                      candidate_receivers, candidate_senders, cl_int(FF_KIND_ANALYTIC), cl_int(1),
+                      cl_int(kRays));
   set_args(replacement, device_bvh.bind(replacement, nodes.bind_mesh(replacement, next)),
            form_factors, visibilities);
-  runtime.launch(replacement, "test", cl::NDRange(round_up(count, kGroupSize)),
+  runtime.launch(replacement, "test", cl::NDRange(round_up(bound, kGroupSize)),
                  cl::NDRange(kGroupSize));
   const std::vector<cl_int> r = download<cl_int>(runtime, candidate_receivers, count + 1);
   const std::vector<cl_int> s = download<cl_int>(runtime, candidate_senders, count + 1);
@@ -988,14 +996,33 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
   const DeviceBvh device_bvh(runtime, &t.bvh);
   const cl::Buffer receivers_buffer = upload(runtime, t.receivers);
   const cl::Buffer senders_buffer = upload(runtime, t.senders);
+  // The count is the launch's (no round's counts to read).
+  const cl::Buffer no_counts = upload(runtime, std::vector<cl_uint>{kUintPoison});
   for (const int rays : {5, kRayLanes, 37}) {
     SCOPED_TRACE(std::to_string(rays) + " rays");
     const cl::Buffer visibilities = upload(runtime, given);
-    int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer, cl_int(rays));
+    int next = set_args(kernel, 0, cl_int(count), no_counts, cl_int(-1), receivers_buffer,
+                        senders_buffer, cl_int(rays));
     set_args(kernel, device_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), visibilities);
     runtime.launch(kernel, "test", cl::NDRange(round_up(count * kRayLanes, kGroupSize)),
                    cl::NDRange(kGroupSize));
     const std::vector<cl_float> device = download<cl_float>(runtime, visibilities, count);
+    if (rays == kRayLanes) {
+      // Over the same bound with the candidates of count / 8 refined links (from the round's
+      // counts, as behind a read): those get the same V, the rest stay untraced.
+      const cl::Buffer fewer = upload(runtime, given);
+      const cl::Buffer counts = upload(runtime, std::vector<cl_uint>{cl_uint(count / 8)});
+      next = set_args(kernel, 0, cl_int(count), counts, cl_int(0), receivers_buffer, senders_buffer,
+                      cl_int(rays));
+      set_args(kernel, device_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), fewer);
+      runtime.launch(kernel, "test", cl::NDRange(round_up(count * kRayLanes, kGroupSize)),
+                     cl::NDRange(kGroupSize));
+      const std::vector<cl_float> partly = download<cl_float>(runtime, fewer, count);
+      const size_t candidates = HR_CHILD_COUNT * (count / 8);
+      for (size_t i = 0; i < count; ++i) {
+        ASSERT_TRUE(same_bits(partly[i], i < candidates ? device[i] : given[i])) << "pair " << i;
+      }
+    }
 
     int traced = 0, fragile = 0, wrong = 0, partial = 0, hidden = 0, some_counted = 0,
         none_counted = 0, counting_matters = 0;

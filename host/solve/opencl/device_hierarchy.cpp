@@ -196,4 +196,9 @@ bool DeviceHierarchy::reserve_candidates(ClRuntime& runtime, size_t count) {
                                     {&candidate_slots, count + 1, 0}});
 }
 
+size_t DeviceHierarchy::candidate_room() const {
+  return std::min({candidate_receivers.capacity(), candidate_senders.capacity(),
+                   candidate_form_factors.capacity(), candidate_visibilities.capacity()});
+}
+
 }  // namespace radiosity

@@ -38,6 +38,8 @@ struct DeviceHierarchy {
   bool reserve_next_links(ClRuntime& runtime, size_t count);
   // Room for `count` candidate links.
   bool reserve_candidates(ClRuntime& runtime, size_t count);
+  // The candidate links every candidate array has room for now.
+  size_t candidate_room() const;
 
   size_t node_count = 0;
   size_t link_count = 0;

@@ -303,20 +303,22 @@ class HierarchySolver {
     int next = set_args(ff, 0, cl_int(count), h_.candidate_receivers.buffer(),
                         h_.candidate_senders.buffer());
     launch_form_factors(ff, "candidate_form_factors", next, count);
-    trace_candidates(count);
+    trace_candidates(count, -1);
   }
 
-  // Room for the four replacements of each of `refined` links, then their pairs, F and V.
-  void evaluate_replacements(size_t refined) {
-    const size_t count = HR_CHILD_COUNT * refined;
-    grow([&] { return h_.reserve_candidates(runtime_, count); });
+  // The four replacements of each link the round refined (at most `refined_bound`; the kernels
+  // read how many from the round's counts), their pairs, F and V. The candidate arrays must
+  // have room for the bound.
+  void evaluate_replacements(size_t refined_bound) {
+    const size_t bound = HR_CHILD_COUNT * refined_bound;
+    const cl_int refined_at = kCountersAt[parity_];
     cl::Kernel& ff = kernels_.at("replacement_form_factors");
-    int next =
-        set_args(ff, 0, cl_int(count), h_.links.receivers.buffer(), h_.links.senders.buffer(),
-                 h_.links.decisions.buffer(), h_.refined_links.buffer(), h_.first_child.buffer(),
-                 h_.candidate_receivers.buffer(), h_.candidate_senders.buffer());
-    launch_form_factors(ff, "replacement_form_factors", next, count);
-    trace_candidates(count);
+    int next = set_args(
+        ff, 0, cl_int(bound), round_counts_, refined_at, h_.links.receivers.buffer(),
+        h_.links.senders.buffer(), h_.links.decisions.buffer(), h_.refined_links.buffer(),
+        h_.first_child.buffer(), h_.candidate_receivers.buffer(), h_.candidate_senders.buffer());
+    launch_form_factors(ff, "replacement_form_factors", next, bound);
+    trace_candidates(bound, refined_at);
   }
 
   // The arguments from `next` on that both form-factor kernels share, and the launch: F, and V
@@ -329,15 +331,17 @@ class HierarchySolver {
     runtime_.launch(ff, name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
   }
 
-  // V by rays of the candidates [0, count) that the form-factor kernel left untraced.
-  void trace_candidates(size_t count) {
+  // V by rays of the candidates that the form-factor kernel left untraced: [0, bound), or with
+  // refined_at >= 0 four per link the round's counts say it refined (candidate_count).
+  void trace_candidates(size_t bound, cl_int refined_at) {
     if (rays_ == 0) return;
     cl::Kernel& v = kernels_.at("candidate_visibility");
-    int next = set_args(v, 0, cl_int(count), h_.candidate_receivers.buffer(),
-                        h_.candidate_senders.buffer(), cl_int(rays_));
+    int next =
+        set_args(v, 0, cl_int(bound), round_counts_, refined_at, h_.candidate_receivers.buffer(),
+                 h_.candidate_senders.buffer(), cl_int(rays_));
     next = bvh_.bind(v, bind_nodes(v, next));
     set_args(v, next, h_.candidate_visibilities.buffer());
-    runtime_.launch(v, "candidate_visibility", cl::NDRange(ray_groups_for(count)),
+    runtime_.launch(v, "candidate_visibility", cl::NDRange(ray_groups_for(bound)),
                     cl::NDRange(kGroupSize));
   }
 
@@ -430,7 +434,10 @@ class HierarchySolver {
       h_.node_count = nodes;
       splits_ += static_cast<long long>(splits);
 
-      evaluate_replacements(refined);
+      if (!replacements_behind_read_) {
+        grow([&] { return h_.reserve_candidates(runtime_, HR_CHILD_COUNT * refined); });
+        evaluate_replacements(refined);
+      }
 
       // Each link's placements, scanned block by block (their users add the blocks between);
       // each node's next segment size, scanned block by block too (scatter_links adds the
@@ -501,22 +508,26 @@ class HierarchySolver {
   }
 
   // The one read of a round (the counts the kernels keep); keeps the level sizes for push/pull.
-  // With `split_bound` (at most that many leaves to split; none: the iteration's last read)
-  // the first steps of the round just decided are enqueued behind the read, so the device runs
-  // them while the host takes in the counts: the prefix sum of the split flags, and the splits
-  // themselves when the node arrays have room for the bound. A round that splits nothing
-  // leaves them without effect.
-  RoundCounts read_round_counts(std::optional<size_t> split_bound) {
+  // With `refined_bound` (at most that many links refined, so as many leaves to split; none:
+  // the iteration's last read) the first steps of the round just decided are enqueued behind
+  // the read, so the device runs them while the host takes in the counts: the prefix sum of
+  // the split flags; the splits themselves when the node arrays have room for the bound; and
+  // then the replacements' F and V when the candidate arrays have room for theirs. A round
+  // that refines nothing leaves them without effect.
+  RoundCounts read_round_counts(std::optional<size_t> refined_bound) {
     std::array<cl_uint, kRoundCounts> values{};
     cl::Event read;
     CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, sizeof values,
                                                 values.data(), nullptr, &read));
-    split_behind_read_ = false;
-    if (split_bound) {
+    split_behind_read_ = replacements_behind_read_ = false;
+    if (refined_bound) {
       const size_t n = h_.node_count;
       split_scan_partial_ = scan_.partial(h_.split_wanted, h_.split_slots, n);
-      split_behind_read_ = n + HR_CHILD_COUNT * std::min(*split_bound, n) <= h_.node_room();
+      split_behind_read_ = n + HR_CHILD_COUNT * std::min(*refined_bound, n) <= h_.node_room();
       if (split_behind_read_) split_nodes();
+      replacements_behind_read_ =
+          split_behind_read_ && HR_CHILD_COUNT * *refined_bound <= h_.candidate_room();
+      if (replacements_behind_read_) evaluate_replacements(*refined_bound);
     }
     CL_CHECK(runtime_.queue().flush());
     const auto wait_start = Clock::now();
@@ -648,7 +659,8 @@ class HierarchySolver {
   int growths_ = 0;
   int parity_ = 0;                   // which pair of counters the round being decided counts on
   bool split_scan_partial_ = false;  // the split flags' scan is left to split_nodes to complete
-  bool split_behind_read_ = false;   // the round's splits were enqueued behind its read
+  // The round's splits, and its replacements, were enqueued behind its read.
+  bool split_behind_read_ = false, replacements_behind_read_ = false;
   size_t transferred_ = 0;
   std::vector<cl_uint> level_sizes_read_;
   std::vector<size_t> level_first_, level_size_;
