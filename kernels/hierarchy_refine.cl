@@ -18,7 +18,7 @@
 
 // The round's counts, one buffer the kernels keep current so that the host reads it as it is:
 // [2] the links there are (scatter_links, place_root_segments), [3] the change of B of the last
-// iteration (a float, the host's sum), the node count of each level from ROUND_LEVELS_AT
+// iteration (a float's bits, summed by the last pull_level of hierarchy_solve.cl), the node count of each level from ROUND_LEVELS_AT
 // (split_nodes adds the children), and two pairs of counters, at 0 and at ROUND_LEVELS_AT +
 // LEVEL_COUNT: links refined and leaves to split, which the oracle counts. Rounds take the
 // pairs in turn, since scatter_links counts the next round's while it resets its own.
@@ -112,10 +112,12 @@ __kernel void decide_links(int link_bound, int node_count, __global const int *l
 // radiosity and no links; the flags are left cleared for the next round, and the level sizes
 // of round_counts count the children.
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split_nodes(
-    int node_count, __global uint *split_wanted, __global const uint *split_slots,
+    int node_count, int counters, __global uint *split_wanted, __global const uint *split_slots,
     int partial_scan, __global const uint *block_totals, NODE_ARGS, __global int *link_begin,
     __global int *link_count, __global uint *round_counts) {
   __local uint partial[SCAN_GROUP_SIZE];
+  // Launched before the host knows whether the round splits anything (behind its read).
+  if (round_counts[counters + COUNTER_SPLITS] == 0u) return;
   int n = get_global_id(0) / HR_CHILD_COUNT;
   int c = get_global_id(0) % HR_CHILD_COUNT;
   // A group's nodes lie in one block of the scan (SCAN_BLOCK is a multiple of its nodes).
@@ -285,7 +287,7 @@ inline uint segment_size(int n, __global const int *parents, __global const int 
 // prefix sum that gives the next segment starts, which scatter_links completes (or, with very
 // many blocks, DeviceScan::finish before it).
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_segment_sizes(
-    uint node_count, int single, __global const int *parents, __global const int *first_child,
+    uint node_count, __global const int *parents, __global const int *first_child,
     __global const uint2 *placement_slots, __global const uint2 *placement_totals,
     __global const int *link_begin, __global const int *link_count_of, __global int *next_count,
     __global uint *segment_scan, __global uint *block_totals) {
@@ -304,7 +306,7 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_
     block[local_id + part * SCAN_GROUP_SIZE] = size;
   }
   uint total = block_scan_uint(block);
-  STORE_BLOCK_TOTAL(total, single, segment_scan, node_count, block_totals)
+  if (local_id == 0) block_totals[get_group_id(0)] = total;
   if (first < node_count) segment_scan[first] = block[local_id];
   if (second < node_count) segment_scan[second] = block[local_id + SCAN_GROUP_SIZE];
 }
@@ -314,6 +316,9 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_
 #define SCATTER_SCANNED_BLOCKS 2048
 #endif
 #define TOTALS_PER_RUN (SCATTER_SCANNED_BLOCKS / SCAN_BLOCK)
+#if SCATTER_SCANNED_BLOCKS < SCAN_BLOCK || SCATTER_SCANNED_BLOCKS % SCAN_BLOCK != 0
+#error "scan_totals sums SCAN_BLOCK runs of whole TOTALS_PER_RUN"
+#endif
 
 // The exclusive prefix sum of totals[0, count) into offsets[0, count] (the grand total last),
 // count <= SCATTER_SCANNED_BLOCKS, by the whole work-group: each of SCAN_BLOCK runs of

@@ -508,11 +508,24 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     ASSERT_GE(DeviceScan::blocks(node_count), 3u);
     ASSERT_TRUE(scan.partial(wanted_buffer, slots_buffer, node_count));
   }
-  launch(split, HR_CHILD_COUNT * node_count, cl_int(node_count), wanted_buffer, slots_buffer,
-         cl_int(first_pass_only), scan.block_totals(node_count), nodes.corners, nodes.corner_counts,
-         nodes.normals, nodes.centroids, nodes.areas, nodes.surfaces, nodes.reflectance,
-         nodes.emission, nodes.radiosity, nodes.gathered, nodes.parents, nodes.first_child,
-         nodes.levels, link_begin_buffer, link_count_buffer, round_counts_buffer);
+  // The round's counters at 0: 1000 links refined, 1001 leaves to split (a launch reads only
+  // whether the second is zero). With none to split, nothing changes.
+  const auto split_launch = [&](const cl::Buffer& counts) {
+    launch(split, HR_CHILD_COUNT * node_count, cl_int(node_count), cl_int(0), wanted_buffer,
+           slots_buffer, cl_int(first_pass_only), scan.block_totals(node_count), nodes.corners,
+           nodes.corner_counts, nodes.normals, nodes.centroids, nodes.areas, nodes.surfaces,
+           nodes.reflectance, nodes.emission, nodes.radiosity, nodes.gathered, nodes.parents,
+           nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer, counts);
+  };
+  std::vector<cl_uint> no_splits = round_counts;
+  no_splits[1] = 0;
+  const cl::Buffer no_splits_buffer = upload(runtime, no_splits);
+  split_launch(no_splits_buffer);
+  EXPECT_EQ(download<cl_uint>(runtime, wanted_buffer, allocated), wanted_and_room);
+  EXPECT_EQ(download<cl_uint>(runtime, no_splits_buffer, no_splits.size()), no_splits);
+  EXPECT_EQ(download<cl_int>(runtime, nodes.first_child, node_count),
+            std::vector<cl_int>(h.first_child.begin(), h.first_child.end()));
+  split_launch(round_counts_buffer);
   const std::vector<cl_uint> wanted_after = download<cl_uint>(runtime, wanted_buffer, allocated);
   const std::vector<cl_uint> counts_after =
       download<cl_uint>(runtime, round_counts_buffer, kRoundLevelsAt + kLevels);
@@ -1381,7 +1394,7 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   const size_t segment_blocks = DeviceScan::blocks(nodes);
   ASSERT_GT(segment_blocks, 2u) << "scatter_links adds the blocks before";
   const cl::Buffer segment_totals = poisoned(runtime, segment_blocks, kUintPoison);
-  set_args(scan_segment_sizes, 0, cl_uint(nodes), cl_int(0), parents, first_child, placement_slots,
+  set_args(scan_segment_sizes, 0, cl_uint(nodes), parents, first_child, placement_slots,
            placement_totals, link_begin, link_count, next_count, segment_scan, segment_totals);
   runtime.launch(scan_segment_sizes, "test", cl::NDRange(segment_blocks * kGroupSize),
                  cl::NDRange(kGroupSize));
@@ -1429,21 +1442,22 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
   const cl::Buffer round_counts = upload(runtime, counts);
   const cl::Buffer next_begin = poisoned(runtime, nodes + 1, kIntPoison);
   // Over the links and the next segment starts, as hierarchical_opencl.cpp launches it.
-  const auto scatter = [&](const cl::Buffer& starts, int blocks, const cl::Buffer& begins_out,
-                           const cl::Buffer& counts_buffer, const NextLinks& out) {
-    launch(scatter_links, std::max(links, nodes + 1), cl_int(links), receivers, senders,
-           form_factors, visibilities, decisions, refined_slots, candidate_receivers,
-           candidate_senders, candidate_form_factors, candidate_visibilities, placement_slots,
-           placement_totals, link_begin, link_count, starts, segment_totals, cl_int(blocks),
-           begins_out, out.receivers, out.senders, out.form_factors, out.visibilities,
-           cl_int(nodes), cl_int(0), radiosity, emission, areas, levels, first_child,
-           RoundCase::kEps, RoundCase::kShadowEps, RoundCase::kMinArea,
-           cl_int(RoundCase::kMaxDepth), split_wanted, counts_buffer, cl_int(kNextCounters),
-           out.decisions, out.refined_slots, out.refined_links);
+  const auto scatter = [&](cl::Kernel& kernel, const cl::Buffer& starts, int blocks,
+                           const cl::Buffer& begins_out, const cl::Buffer& counts_buffer,
+                           const NextLinks& out) {
+    launch(kernel, std::max(links, nodes + 1), cl_int(links), receivers, senders, form_factors,
+           visibilities, decisions, refined_slots, candidate_receivers, candidate_senders,
+           candidate_form_factors, candidate_visibilities, placement_slots, placement_totals,
+           link_begin, link_count, starts, segment_totals, cl_int(blocks), begins_out,
+           out.receivers, out.senders, out.form_factors, out.visibilities, cl_int(nodes), cl_int(0),
+           radiosity, emission, areas, levels, first_child, RoundCase::kEps, RoundCase::kShadowEps,
+           RoundCase::kMinArea, cl_int(RoundCase::kMaxDepth), split_wanted, counts_buffer,
+           cl_int(kNextCounters), out.decisions, out.refined_slots, out.refined_links);
   };
   const NextLinks next{next_receivers, next_senders,       next_form_factors, next_visibilities,
                        next_decisions, next_refined_slots, refined_links};
-  scatter(segment_scan, static_cast<int>(segment_blocks), next_begin, round_counts, next);
+  scatter(scatter_links, segment_scan, static_cast<int>(segment_blocks), next_begin, round_counts,
+          next);
   const std::vector<cl_int> begins = download<cl_int>(runtime, next_begin, nodes + 1);
   ASSERT_EQ(begins, expected_begins) << "the next segment starts, their sum last";
   // This round's counters reset, the next link count, the next round's counts; the change of B
@@ -1494,24 +1508,38 @@ TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
     ASSERT_EQ(pushed, expected.pushed[n]) << "the links pushed down from its parent, after them";
   }
 
-  // With the scan complete already (as DeviceScan::finish leaves it when there are too many
-  // blocks for scatter_links to add), the same next arrays, bit for bit.
+  // The same next arrays, bit for bit: with the scan complete already (as DeviceScan::finish
+  // leaves it when there are too many blocks for scatter_links to add), and with the blocks'
+  // totals scanned one per run (SCATTER_SCANNED_BLOCKS of one block's size) rather than all in
+  // the first run.
+  cl::Kernel scatter_by_runs = make_kernel(
+      runtime.build("hierarchy_refine_runs", program_source("hierarchy_refine.cl"),
+                    kGroupOptions + " -DSCATTER_SCANNED_BLOCKS=" + std::to_string(kBlock)),
+      "scatter_links");
   const cl::Buffer complete_scan = upload(runtime, expected_begins);
-  const cl::Buffer begins_again = poisoned(runtime, nodes + 1, kIntPoison);
-  const NextLinks again{
-      poisoned(runtime, total, kIntPoison),  poisoned(runtime, total, kIntPoison),
-      poisoned(runtime, total, kPoison),     poisoned(runtime, total, kPoison),
-      poisoned(runtime, total, kBytePoison), poisoned(runtime, total, kUintPoison),
-      poisoned(runtime, total, kIntPoison)};
-  scatter(complete_scan, 0, begins_again, upload(runtime, counts), again);
-  EXPECT_EQ(download<cl_int>(runtime, begins_again, nodes + 1), expected_begins);
-  EXPECT_EQ(download<cl_int>(runtime, again.receivers, total), r);
-  EXPECT_EQ(download<cl_int>(runtime, again.senders, total), s);
-  EXPECT_EQ(download<cl_uchar>(runtime, again.decisions, total), d);
-  const std::vector<cl_float> f_again = download<cl_float>(runtime, again.form_factors, total);
-  const std::vector<cl_float> v_again = download<cl_float>(runtime, again.visibilities, total);
-  for (size_t k = 0; k < total; ++k) {
-    ASSERT_TRUE(same_bits(f_again[k], f[k]) && same_bits(v_again[k], v[k])) << "link " << k;
+  for (const bool complete : {true, false}) {
+    SCOPED_TRACE(complete ? "complete scan" : "one block total per run");
+    const cl::Buffer begins_again = poisoned(runtime, nodes + 1, kIntPoison);
+    const NextLinks again{
+        poisoned(runtime, total, kIntPoison),  poisoned(runtime, total, kIntPoison),
+        poisoned(runtime, total, kPoison),     poisoned(runtime, total, kPoison),
+        poisoned(runtime, total, kBytePoison), poisoned(runtime, total, kUintPoison),
+        poisoned(runtime, total, kIntPoison)};
+    if (complete) {
+      scatter(scatter_links, complete_scan, 0, begins_again, upload(runtime, counts), again);
+    } else {
+      scatter(scatter_by_runs, segment_scan, static_cast<int>(segment_blocks), begins_again,
+              upload(runtime, counts), again);
+    }
+    EXPECT_EQ(download<cl_int>(runtime, begins_again, nodes + 1), expected_begins);
+    EXPECT_EQ(download<cl_int>(runtime, again.receivers, total), r);
+    EXPECT_EQ(download<cl_int>(runtime, again.senders, total), s);
+    EXPECT_EQ(download<cl_uchar>(runtime, again.decisions, total), d);
+    const std::vector<cl_float> f_again = download<cl_float>(runtime, again.form_factors, total);
+    const std::vector<cl_float> v_again = download<cl_float>(runtime, again.visibilities, total);
+    for (size_t k = 0; k < total; ++k) {
+      ASSERT_TRUE(same_bits(f_again[k], f[k]) && same_bits(v_again[k], v[k])) << "link " << k;
+    }
   }
 }
 

@@ -113,6 +113,34 @@ INSTANTIATE_TEST_SUITE_P(
 
 class HierarchicalOpenClSolve : public OpenClTest {};
 
+// A loose tolerance stops the solve after an iteration whose next first round still refines
+// (the oracle flags leaves behind the read that ends it): the tree stays the one the CPU has.
+TEST_F(HierarchicalOpenClSolve, StopsWithRefinementPendingOnTheCpusTree) {
+  const Scene scene = scene_file("cornell-box.obj");
+  SolveSettings cpu_settings = hierarchical_settings(Backend::cpu, 5e-5);
+  cpu_settings.tolerance = 3e-2;
+  SolveSettings gpu_settings = cpu_settings;
+  gpu_settings.backend = Backend::opencl;
+  const HierarchicalResult cpu = solve_hierarchical(scene, cpu_settings, nullptr);
+  // With room for every split any round could make, so that the most goes behind the reads.
+  const PolygonBvh bvh(scene.polygons);
+  const HierarchicalResult gpu =
+      solve_hierarchical_opencl(shared_runtime(), scene, &bvh, gpu_settings, {1 << 20, 1 << 22});
+  ASSERT_TRUE(gpu.solution.converged);
+  EXPECT_EQ(gpu.solution.iterations, cpu.solution.iterations);
+  // One more iteration would have refined.
+  SolveSettings further = cpu_settings;
+  further.tolerance = 0.0;
+  further.max_iterations = cpu.solution.iterations + 1;
+  const HierarchicalResult next = solve_hierarchical(scene, further, nullptr);
+  ASSERT_GT(next.stats.iterations.back().links_added, 0) << "stops while refinement goes on";
+  EXPECT_EQ(gpu.stats.nodes, cpu.stats.nodes);
+  ASSERT_EQ(gpu.stats.leaves, cpu.stats.leaves);
+  EXPECT_EQ(gpu.solution.links, cpu.solution.links);
+  ASSERT_EQ(gpu.solution.radiosity.size(), cpu.solution.radiosity.size());
+  EXPECT_LE(worst_relative_difference(cpu.solution.radiosity, gpu.solution.radiosity), 1e-4);
+}
+
 // Every array starts with room for one element, so nearly every round grows some: the result
 // must be the same bits as with room to spare.
 TEST_F(HierarchicalOpenClSolve, GrowsFromTinyCapacityToTheSameBits) {

@@ -9,7 +9,6 @@
 #include <chrono>
 #include <cstring>
 #include <map>
-#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -178,7 +177,8 @@ class HierarchySolver {
       push_pull();
       // The read that ends the iteration gives the change of B, with the next iteration's first
       // round already decided (unused if this one converged) unless no iteration may follow.
-      counts = solution.iterations + 1 < max_iterations ? decide_all() : read_round_counts({});
+      counts = solution.iterations + 1 < max_iterations ? decide_all()
+                                                        : read_round_counts(Behind::nothing);
       iteration.residual = emitted_power_ > 0.0 ? counts.change / emitted_power_ : 0.0;
       iteration.links = static_cast<long long>(h_.link_count);
       iteration.leaves = leaves();
@@ -398,8 +398,9 @@ class HierarchySolver {
              h_.links.refined_slots.buffer(), h_.refined_links.buffer());
     runtime_.launch(kernel, "decide_links", cl::NDRange(groups_for(bound)),
                     cl::NDRange(kGroupSize));
-    // Each refined link flags at most one leaf.
-    return read_round_counts(bound);
+    // Only the split flags' scan behind this read: when the iteration has converged, nothing
+    // more may change the tree.
+    return read_round_counts(Behind::split_scan);
   }
 
   // The oracle's arguments (ORACLE_ARGS of hierarchy_refine.cl) from `first`: the nodes it
@@ -417,7 +418,8 @@ class HierarchySolver {
   // the level sizes.
   void refine(IterationStats& stats, RoundCounts counts) {
     long long kept_before = static_cast<long long>(h_.link_count);
-    for (;; counts = read_round_counts(HR_CHILD_COUNT * counts.refined)) {
+    // The scatter of a round refined R links, so the next refines at most 4 R.
+    for (;; counts = read_round_counts(Behind::round_start, HR_CHILD_COUNT * counts.refined)) {
       const size_t n = h_.node_count;
       const size_t l = counts.links, refined = counts.refined, splits = counts.splits;
       h_.link_count = l;
@@ -428,6 +430,7 @@ class HierarchySolver {
       // Rounds that refine only links of nodes split before make no children.
       const size_t nodes = n + HR_CHILD_COUNT * splits;
       if (splits > 0 && !split_behind_read_) {
+        if (!split_scanned_) scan_split_flags();
         grow([&] { return h_.reserve_nodes(runtime_, nodes); });
         split_nodes();
       }
@@ -451,9 +454,10 @@ class HierarchySolver {
       runtime_.launch(placements, "scan_placements",
                       cl::NDRange(DeviceScan::blocks(l) * kGroupSize), cl::NDRange(kGroupSize));
       const size_t segment_blocks = DeviceScan::blocks(nodes);
-      const cl::Buffer& segment_totals = scan_.block_totals(nodes);
+      // A handle, not a reference: finish may move DeviceScan's levels.
+      const cl::Buffer segment_totals = scan_.block_totals(nodes);
       cl::Kernel& segments = kernels_.at("scan_segment_sizes");
-      set_args(segments, 0, static_cast<cl_uint>(nodes), cl_int(0), h_.parents.buffer(),
+      set_args(segments, 0, static_cast<cl_uint>(nodes), h_.parents.buffer(),
                h_.first_child.buffer(), h_.placement_slots.buffer(), placement_totals,
                h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.next_count.buffer(),
                h_.segment_scan.buffer(), segment_totals);
@@ -494,45 +498,61 @@ class HierarchySolver {
     }
   }
 
-  // The children of the leaves the round's oracle flagged (at node_count + 4 slot), from the
-  // prefix sum of the flags.
-  void split_nodes() {
-    const size_t n = h_.node_count;
-    launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), h_.split_wanted.buffer(),
-           h_.split_slots.buffer(), cl_int(split_scan_partial_), scan_.block_totals(n),
-           h_.corners.buffer(), h_.corner_counts.buffer(), h_.normals.buffer(),
-           h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(), h_.reflectance.buffer(),
-           h_.emission.buffer(), h_.radiosity.buffer(), h_.gathered.buffer(), h_.parents.buffer(),
-           h_.first_child.buffer(), h_.levels.buffer(), h_.link_begin.buffer(),
-           h_.link_count_of.buffer(), round_counts_);
+  // The prefix sum of the split flags of the round the last oracle decided; split_nodes
+  // completes it while it has few blocks.
+  void scan_split_flags() {
+    split_scan_partial_ = scan_.partial(h_.split_wanted, h_.split_slots, h_.node_count);
+    split_scanned_ = true;
   }
 
+  // The children of the leaves the round's oracle flagged (at node_count + 4 slot), from the
+  // prefix sum of the flags; nothing when the round's counters count no leaf to split.
+  void split_nodes() {
+    const size_t n = h_.node_count;
+    launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), cl_int(kCountersAt[parity_]),
+           h_.split_wanted.buffer(), h_.split_slots.buffer(), cl_int(split_scan_partial_),
+           scan_.block_totals(n), h_.corners.buffer(), h_.corner_counts.buffer(),
+           h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
+           h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
+           h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
+           h_.link_begin.buffer(), h_.link_count_of.buffer(), round_counts_);
+  }
+
+  // What a round's read has enqueued behind it, for the device to run while the host takes in
+  // the counts: nothing, the prefix sum of the split flags, or that and the splits themselves
+  // and the replacements' F and V (the start of a round that refines at most a given bound of
+  // links, where the arrays have room for what the bound could need). A round that refines
+  // nothing leaves them without effect.
+  enum class Behind { nothing, split_scan, round_start };
+
   // The one read of a round (the counts the kernels keep); keeps the level sizes for push/pull.
-  // With `refined_bound` (at most that many links refined, so as many leaves to split; none:
-  // the iteration's last read) the first steps of the round just decided are enqueued behind
-  // the read, so the device runs them while the host takes in the counts: the prefix sum of
-  // the split flags; the splits themselves when the node arrays have room for the bound; and
-  // then the replacements' F and V when the candidate arrays have room for theirs. A round
-  // that refines nothing leaves them without effect.
-  RoundCounts read_round_counts(std::optional<size_t> refined_bound) {
-    std::array<cl_uint, kRoundCounts> values{};
+  RoundCounts read_round_counts(Behind behind, size_t refined_bound = 0) {
     cl::Event read;
-    CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, sizeof values,
-                                                values.data(), nullptr, &read));
-    split_behind_read_ = replacements_behind_read_ = false;
-    if (refined_bound) {
+    CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, sizeof read_values_,
+                                                read_values_.data(), nullptr, &read));
+    // The wait comes even when enqueueing behind the read fails: the read writes a member.
+    struct WaitFor {
+      cl::Event& event;
+      ~WaitFor() { event.wait(); }
+    } wait_for_read{read};
+    split_scanned_ = split_behind_read_ = replacements_behind_read_ = false;
+    // Releasing the buffers growth replaced waits for the device on some drivers: with some
+    // held, nothing goes behind the read, so the device is idle when they go.
+    if (behind != Behind::nothing && h_.budget.retired.empty()) {
       const size_t n = h_.node_count;
-      split_scan_partial_ = scan_.partial(h_.split_wanted, h_.split_slots, n);
-      split_behind_read_ = n + HR_CHILD_COUNT * std::min(*refined_bound, n) <= h_.node_room();
+      scan_split_flags();
+      split_behind_read_ = behind == Behind::round_start &&
+                           n + HR_CHILD_COUNT * std::min(refined_bound, n) <= h_.node_room();
       if (split_behind_read_) split_nodes();
       replacements_behind_read_ =
-          split_behind_read_ && HR_CHILD_COUNT * *refined_bound <= h_.candidate_room();
-      if (replacements_behind_read_) evaluate_replacements(*refined_bound);
+          split_behind_read_ && HR_CHILD_COUNT * refined_bound <= h_.candidate_room();
+      if (replacements_behind_read_) evaluate_replacements(refined_bound);
     }
     CL_CHECK(runtime_.queue().flush());
     const auto wait_start = Clock::now();
     CL_CHECK(read.wait());
     waiting_s_ += seconds_since(wait_start);
+    const std::array<cl_uint, kRoundCounts>& values = read_values_;
     transferred_ += sizeof values;
     release_retired();
     level_sizes_read_.assign(values.begin() + kRoundLevelsAt,
@@ -659,8 +679,10 @@ class HierarchySolver {
   int growths_ = 0;
   int parity_ = 0;                   // which pair of counters the round being decided counts on
   bool split_scan_partial_ = false;  // the split flags' scan is left to split_nodes to complete
-  // The round's splits, and its replacements, were enqueued behind its read.
-  bool split_behind_read_ = false, replacements_behind_read_ = false;
+  // What the last read enqueued behind it: the split flags' scan, the splits, the
+  // replacements.
+  bool split_scanned_ = false, split_behind_read_ = false, replacements_behind_read_ = false;
+  std::array<cl_uint, kRoundCounts> read_values_{};  // what the round's read writes
   size_t transferred_ = 0;
   std::vector<cl_uint> level_sizes_read_;
   std::vector<size_t> level_first_, level_size_;
