@@ -1,7 +1,9 @@
 // Form factors and visibility of candidate links between hierarchy nodes: only the links a
-// refine round makes (or the root pairs) are evaluated. Nodes are read through MESH_ARGS
-// (common.cl), which the node arrays match. The formulas are the CPU's (LinkEvaluator in
-// solve/cpu/hierarchical.cpp): hr_link_form_factor and the rays of hr_ray_counts.
+// refine round makes (or the root pairs) are evaluated, and a round's replacements are then
+// decided by the oracle (hierarchy_oracle.cl, which comes first in this program). Nodes are
+// read through MESH_ARGS (common.cl), which the node arrays match. The formulas are the CPU's
+// (LinkEvaluator in solve/cpu/hierarchical.cpp): hr_link_form_factor and the rays of
+// hr_ray_counts.
 
 // V of a candidate whose rays are still to be cast: candidate_form_factors leaves it,
 // candidate_visibility replaces it.
@@ -117,10 +119,13 @@ inline int candidate_count(int bound, __global const uint *round_counts, int ref
 }
 
 // The four links that replace each refined link, candidate 4 slot + c for the link of that
-// slot (refined_links): to the sender's child c (split sender) or from the receiver's child c
-// (split receiver); their pairs are written for the later kernels, then evaluate_candidate.
-__kernel void replacement_form_factors(int bound, __global const uint *round_counts,
-                                       int refined_at, __global const int *receivers,
+// slot (refined_links, into the refined links' arrays: the iteration's links for its first
+// round, the round before's candidates for the others): to the sender's child c (split sender)
+// or from the receiver's child c (split receiver); their pairs are written for the later
+// kernels, then evaluate_candidate. The first work-item clears the counters that the round's
+// settle_replacements counts the next round on (`next_counters`), which the round before used.
+__kernel void replacement_form_factors(int bound, __global uint *round_counts, int refined_at,
+                                       int next_counters, __global const int *receivers,
                                        __global const int *senders, __global const uchar *decisions,
                                        __global const int *refined_links,
                                        __global const int *first_child,
@@ -129,6 +134,10 @@ __kernel void replacement_form_factors(int bound, __global const uint *round_cou
                                        int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
                                        __global float *form_factors, __global float *visibilities) {
   int i = get_global_id(0);
+  if (i == 0) {
+    round_counts[next_counters + COUNTER_REFINED] = 0;
+    round_counts[next_counters + COUNTER_SPLITS] = 0;
+  }
   if (i >= candidate_count(bound, round_counts, refined_at)) return;
   int k = refined_links[i / HR_CHILD_COUNT];
   int c = i % HR_CHILD_COUNT;
@@ -175,22 +184,19 @@ inline int3 lane_ray_tally(int a, int b, int rays, int lane, MESH_ARGS, BVH_ARGS
   return tally;
 }
 
-// V of each candidate left VISIBILITY_UNTRACED: the unblocked fraction of the rays that count
-// (of all rays when none does). RAY_LANES work-items per candidate, launched in groups of
-// RAY_GROUP_SIZE; the lanes' integer tallies are summed in local memory, so the order of the
-// atomics does not matter. The candidates are [0, candidate_count(bound, ...)).
-__kernel void candidate_visibility(int bound, __global const uint *round_counts, int refined_at,
-                                   __global const int *candidate_receivers,
-                                   __global const int *candidate_senders, int rays, MESH_ARGS,
-                                   BVH_ARGS, __global float *visibilities) {
-  __local int unblocked[RAY_CANDIDATES_PER_GROUP];
-  __local int counted[RAY_CANDIDATES_PER_GROUP];
-  __local int unblocked_counted[RAY_CANDIDATES_PER_GROUP];
+// V of candidate i of the calling group's slot (RAY_LANES work-items per candidate, slot
+// get_local_id(0) / RAY_LANES): the rays' unblocked fraction of those that count (of all rays
+// when none does) if it is `valid` and left VISIBILITY_UNTRACED, else the V it has. Every
+// work-item of the group calls it; the lanes' integer tallies are summed in local memory, so
+// the order of the atomics does not matter. Lane 0 gets the candidate's V.
+inline float slot_visibility(int i, bool valid, __global const int *candidate_receivers,
+                             __global const int *candidate_senders, int rays, MESH_ARGS, BVH_ARGS,
+                             __global const float *visibilities, __local int *unblocked,
+                             __local int *counted, __local int *unblocked_counted) {
   int lane = get_local_id(0) % RAY_LANES;
   int slot = get_local_id(0) / RAY_LANES;
-  int i = get_group_id(0) * RAY_CANDIDATES_PER_GROUP + slot;
-  bool traced =
-      i < candidate_count(bound, round_counts, refined_at) && visibilities[i] == VISIBILITY_UNTRACED;
+  float visibility = valid ? visibilities[i] : 0.0f;
+  bool traced = valid && visibility == VISIBILITY_UNTRACED;
   if (lane == 0) {
     unblocked[slot] = 0;
     counted[slot] = 0;
@@ -205,8 +211,60 @@ __kernel void candidate_visibility(int bound, __global const uint *round_counts,
     atomic_add(&unblocked_counted[slot], tally.z);
   }
   barrier(CLK_LOCAL_MEM_FENCE);
-  if (traced && lane == 0) {
-    visibilities[i] = counted[slot] > 0 ? (float)unblocked_counted[slot] / (float)counted[slot]
-                                        : (float)unblocked[slot] / (float)rays;
-  }
+  if (!traced) return visibility;
+  return counted[slot] > 0 ? (float)unblocked_counted[slot] / (float)counted[slot]
+                           : (float)unblocked[slot] / (float)rays;
+}
+
+// V of each candidate of [0, count) left VISIBILITY_UNTRACED (the root pairs), RAY_LANES
+// work-items per candidate in groups of RAY_GROUP_SIZE.
+__kernel void candidate_visibility(int count, __global const int *candidate_receivers,
+                                   __global const int *candidate_senders, int rays, MESH_ARGS,
+                                   BVH_ARGS, __global float *visibilities) {
+  __local int unblocked[RAY_CANDIDATES_PER_GROUP];
+  __local int counted[RAY_CANDIDATES_PER_GROUP];
+  __local int unblocked_counted[RAY_CANDIDATES_PER_GROUP];
+  int i = get_group_id(0) * RAY_CANDIDATES_PER_GROUP + get_local_id(0) / RAY_LANES;
+  bool valid = i < count;
+  float visibility =
+      slot_visibility(i, valid, candidate_receivers, candidate_senders, rays, MESH_PASS, BVH_PASS,
+                      visibilities, unblocked, counted, unblocked_counted);
+  if (valid && get_local_id(0) % RAY_LANES == 0) visibilities[i] = visibility;
+}
+
+// A round's replacements settled: V by rays where replacement_form_factors left it untraced
+// (as candidate_visibility), then the oracle on each that survives (candidate_kept): a kept one
+// is added to the iteration's new links (at a place counted in round_counts[ROUND_ADDED]; the
+// merge orders them), a refined one is named in refined_links for the next round, whose
+// counts go to the pair at `counters`. The candidates are [0, candidate_count(bound, ...)).
+__kernel void settle_replacements(int bound, int refined_at,
+                                  __global const int *candidate_receivers,
+                                  __global const int *candidate_senders, int rays, MESH_ARGS,
+                                  BVH_ARGS, __global const float *form_factors,
+                                  __global float *visibilities, ORACLE_ARGS,
+                                  __global uchar *decisions, __global int *refined_links,
+                                  __global int *added_receivers, __global int *added_senders,
+                                  __global float *added_form_factors,
+                                  __global float *added_visibilities) {
+  __local int unblocked[RAY_CANDIDATES_PER_GROUP];
+  __local int counted[RAY_CANDIDATES_PER_GROUP];
+  __local int unblocked_counted[RAY_CANDIDATES_PER_GROUP];
+  int i = get_group_id(0) * RAY_CANDIDATES_PER_GROUP + get_local_id(0) / RAY_LANES;
+  bool valid = i < candidate_count(bound, round_counts, refined_at);
+  float visibility =
+      slot_visibility(i, valid, candidate_receivers, candidate_senders, rays, MESH_PASS, BVH_PASS,
+                      visibilities, unblocked, counted, unblocked_counted);
+  if (!valid || get_local_id(0) % RAY_LANES != 0) return;
+  visibilities[i] = visibility;
+  float form_factor = form_factors[i];
+  if (!(form_factor > 0.0f && visibility > 0.0f)) return;
+  int r = candidate_receivers[i];
+  int s = candidate_senders[i];
+  decide(i, r, s, form_factor, visibility, areas, ORACLE_VALUES, decisions, refined_links);
+  if (decisions[i] != HR_KEEP) return;
+  uint added = atomic_inc(&round_counts[ROUND_ADDED]);
+  added_receivers[added] = r;
+  added_senders[added] = s;
+  added_form_factors[added] = form_factor;
+  added_visibilities[added] = visibility;
 }

@@ -27,13 +27,12 @@ void write(ClRuntime& runtime, DeviceArray& array, const std::vector<T>& values,
 
 }  // namespace
 
-DeviceLinks::DeviceLinks(DeviceMemoryBudget& budget)
-    : receivers(kInt, "link receivers", budget),
-      senders(kInt, "link senders", budget),
-      form_factors(kFloat, "link form factors", budget),
-      visibilities(kFloat, "link visibilities", budget),
-      decisions(1, "oracle decisions", budget),
-      refined_slots(kInt, "candidate slots", budget) {}
+DeviceLinks::DeviceLinks(const std::string& what, DeviceMemoryBudget& budget)
+    : receivers(kInt, what + " receivers", budget),
+      senders(kInt, what + " senders", budget),
+      form_factors(kFloat, what + " form factors", budget),
+      visibilities(kFloat, what + " visibilities", budget),
+      decisions(1, what + " decisions", budget) {}
 
 DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
     : corners(4 * kFloat4, "node corners", budget),
@@ -56,19 +55,24 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
       segment_scan(kInt, "node link segments", budget),
       split_wanted(kInt, "split flags", budget),
       split_slots(kInt, "split slots", budget),
+      arrivals(kInt, "arrivals per node", budget),
       level_nodes(kInt, "level lists", budget),
       change(kFloat, "per-node change", budget),
-      links(budget),
-      next_links(budget),
+      links("link", budget),
+      next_links("link", budget),
       refined_links(kInt, "refined links", budget),
-      placement_slots(2 * kInt, "link placements", budget),
-      placement_totals(2 * kInt, "link placement totals", budget),
-      candidate_receivers(kInt, "candidate links", budget),
-      candidate_senders(kInt, "candidate links", budget),
-      candidate_form_factors(kFloat, "candidate links", budget),
-      candidate_visibilities(kFloat, "candidate links", budget),
+      kept_scan(kInt, "kept links", budget),
+      kept_totals(kInt, "kept links", budget),
+      merge_order(kInt, "merge order", budget),
+      candidates("candidate link", budget),
+      refined_candidates("candidate link", budget),
       candidate_flags(kInt, "candidate links", budget),
-      candidate_slots(kInt, "candidate links", budget) {
+      candidate_slots(kInt, "candidate links", budget),
+      added_receivers(kInt, "added links", budget),
+      added_senders(kInt, "added links", budget),
+      added_form_factors(kFloat, "added links", budget),
+      added_visibilities(kFloat, "added links", budget),
+      arrival_numbers(kInt, "added links", budget) {
   const DeviceEntry& device = runtime.device();
   budget.limit = device.global_memory;
   budget.refuse = [this, name = device.name, total = device.global_memory](
@@ -139,6 +143,7 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
                                     {&levels, count, n},
                                     {&link_count_of, count, n},
                                     {&split_wanted, count, n},
+                                    {&arrivals, count, n},
                                     {&link_begin, count + 1, n},
                                     {&next_count, count, 0},
                                     {&level_nodes, count, 0},
@@ -153,7 +158,7 @@ size_t DeviceHierarchy::node_room() const {
   for (const DeviceArray* array :
        {&corner_counts, &normals, &centroids, &areas, &surfaces, &reflectance, &emission,
         &radiosity, &gathered, &parents, &first_child, &levels, &link_count_of, &split_wanted,
-        &next_count, &level_nodes, &change}) {
+        &arrivals, &next_count, &level_nodes, &change}) {
     room = std::min(room, array->capacity());
   }
   // These hold one value more than the nodes.
@@ -165,16 +170,14 @@ size_t DeviceHierarchy::node_room() const {
 
 bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {
   const size_t l = link_count;
-  // The refined links are kept whole: the round before wrote them (after its own growth).
   return reserve_together(runtime, {{&links.receivers, count, l},
                                     {&links.senders, count, l},
                                     {&links.form_factors, count, l},
                                     {&links.visibilities, count, l},
                                     {&links.decisions, count, l},
-                                    {&links.refined_slots, count, l},
-                                    {&refined_links, count, count},
-                                    {&placement_slots, count + 1, 0},
-                                    {&placement_totals, DeviceScan::blocks(count), 0}});
+                                    {&refined_links, count, 0},
+                                    {&kept_scan, count + 1, 0},
+                                    {&kept_totals, DeviceScan::blocks(count), 0}});
 }
 
 bool DeviceHierarchy::reserve_next_links(ClRuntime& runtime, size_t count) {
@@ -183,22 +186,40 @@ bool DeviceHierarchy::reserve_next_links(ClRuntime& runtime, size_t count) {
                                     {&next_links.form_factors, count, 0},
                                     {&next_links.visibilities, count, 0},
                                     {&next_links.decisions, count, 0},
-                                    {&next_links.refined_slots, count, 0},
-                                    {&refined_links, count, 0}});
+                                    {&merge_order, count, 0}});
 }
 
 bool DeviceHierarchy::reserve_candidates(ClRuntime& runtime, size_t count) {
-  return reserve_together(runtime, {{&candidate_receivers, count, 0},
-                                    {&candidate_senders, count, 0},
-                                    {&candidate_form_factors, count, 0},
-                                    {&candidate_visibilities, count, 0},
+  // The refined links name the candidates' sources: all kept.
+  const size_t all = refined_links.capacity();
+  return reserve_together(runtime, {{&candidates.receivers, count, 0},
+                                    {&candidates.senders, count, 0},
+                                    {&candidates.form_factors, count, 0},
+                                    {&candidates.visibilities, count, 0},
+                                    {&candidates.decisions, count, 0},
+                                    {&refined_links, count, all},
                                     {&candidate_flags, count, 0},
                                     {&candidate_slots, count + 1, 0}});
 }
 
 size_t DeviceHierarchy::candidate_room() const {
-  return std::min({candidate_receivers.capacity(), candidate_senders.capacity(),
-                   candidate_form_factors.capacity(), candidate_visibilities.capacity()});
+  return std::min({candidates.receivers.capacity(), candidates.senders.capacity(),
+                   candidates.form_factors.capacity(), candidates.visibilities.capacity(),
+                   candidates.decisions.capacity(), refined_links.capacity()});
+}
+
+bool DeviceHierarchy::reserve_added(ClRuntime& runtime, size_t count, size_t keep) {
+  return reserve_together(runtime, {{&added_receivers, count, keep},
+                                    {&added_senders, count, keep},
+                                    {&added_form_factors, count, keep},
+                                    {&added_visibilities, count, keep},
+                                    {&arrival_numbers, count, 0}});
+}
+
+size_t DeviceHierarchy::added_room() const {
+  return std::min({added_receivers.capacity(), added_senders.capacity(),
+                   added_form_factors.capacity(), added_visibilities.capacity(),
+                   arrival_numbers.capacity()});
 }
 
 }  // namespace radiosity

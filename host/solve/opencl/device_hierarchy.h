@@ -8,12 +8,11 @@
 
 namespace radiosity {
 
-// The links, grouped by receiver (node n's are [link_begin[n], + link_count[n])).
+// Links (receiver, sender, F, V) with the oracle's decision of each (uchar): the links grouped
+// by receiver (node n's are [link_begin[n], + link_count[n])), or a round's candidates.
 struct DeviceLinks {
-  explicit DeviceLinks(DeviceMemoryBudget& budget);
-  DeviceArray receivers, senders, form_factors, visibilities;
-  // The oracle's decision of each (uchar), and each refined link's candidate slot.
-  DeviceArray decisions, refined_slots;
+  DeviceLinks(const std::string& what, DeviceMemoryBudget& budget);
+  DeviceArray receivers, senders, form_factors, visibilities, decisions;
 };
 
 // Throws InputError, naming the nodes, links and bytes, when growing would take more than the
@@ -31,15 +30,19 @@ struct DeviceHierarchy {
   // The nodes every node array has room for now.
   size_t node_room() const;
   // Room for `count` links in the current arrays, keeping the first link_count, and for the
-  // per-link scratch of a round.
+  // per-link scratch of the iteration's first round and of the merge.
   bool reserve_links(ClRuntime& runtime, size_t count);
-  // Room for `count` links in the next arrays (written from scratch) and for as many refined
-  // links of the next round.
+  // Room for `count` links in the next arrays, which the merge writes from scratch.
   bool reserve_next_links(ClRuntime& runtime, size_t count);
-  // Room for `count` candidate links.
+  // Room for `count` candidate links (and as many refined ones for the next round), keeping the
+  // refined links the next candidates replace.
   bool reserve_candidates(ClRuntime& runtime, size_t count);
   // The candidate links every candidate array has room for now.
   size_t candidate_room() const;
+  // Room for `count` links added by the iteration's rounds, keeping the first `keep`.
+  bool reserve_added(ClRuntime& runtime, size_t count, size_t keep);
+  // The added links every array of them has room for now.
+  size_t added_room() const;
 
   size_t node_count = 0;
   size_t link_count = 0;
@@ -52,22 +55,29 @@ struct DeviceHierarchy {
   DeviceArray corner_counts, normals, centroids, areas, surfaces;
   DeviceArray reflectance, emission, radiosity, gathered;  // float4
   DeviceArray parents, first_child, levels;
-  // Link segments, now and after the round (starts as a prefix sum: node_count + 1 values),
-  // and the next starts as scan_segment_sizes leaves them (scanned by blocks).
+  // Link segments, now and after the merge (starts as a prefix sum: node_count + 1 values),
+  // and the next starts as scan_merged_sizes leaves them (scanned by blocks).
   DeviceArray link_begin, link_count_of, next_begin, next_count, segment_scan;
-  // Per-node scratch: leaves to split and their prefix sum (node_count + 1), level lists; the
-  // change of B per group of kGroupSize nodes (sized per node, which is room enough).
-  DeviceArray split_wanted, split_slots, level_nodes, change;
+  // Per-node scratch: leaves to split and their prefix sum (node_count + 1), the merge's
+  // arrivals per receiver, level lists; the change of B per group of kGroupSize nodes (sized
+  // per node, which is room enough).
+  DeviceArray split_wanted, split_slots, arrivals, level_nodes, change;
 
   DeviceLinks links, next_links;
-  // Per-link scratch: the refined links by their candidate slots, and the prefix sums of the
-  // placement counts (uint2, packed, +1) per block of 512 links, with the blocks' totals.
-  DeviceArray refined_links, placement_slots, placement_totals;
+  // Per-link scratch: the refined links by their candidate slots (of the links for the first
+  // round, of the round before's candidates later), the kept flags' prefix sum per block of
+  // 512 links (+1) with the blocks' totals, and the added links filed by receiver.
+  DeviceArray refined_links, kept_scan, kept_totals, merge_order;
 
-  // Candidate links of a round (or the root pairs) with their F and V; flags and slots for
-  // compacting the root pairs.
-  DeviceArray candidate_receivers, candidate_senders, candidate_form_factors,
-      candidate_visibilities, candidate_flags, candidate_slots;
+  // The candidate links of a round (or the root pairs) with their F, V and decisions, and the
+  // round before's, which they replace; flags and slots for compacting the root pairs.
+  DeviceLinks candidates, refined_candidates;
+  DeviceArray candidate_flags, candidate_slots;
+
+  // The links the iteration's rounds added, in any order, and each one's number among its
+  // receiver's.
+  DeviceArray added_receivers, added_senders, added_form_factors, added_visibilities,
+      arrival_numbers;
 };
 
 }  // namespace radiosity

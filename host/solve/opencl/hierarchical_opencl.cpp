@@ -96,20 +96,25 @@ class HierarchySolver {
         " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt) +
         " -DROUND_CHANGE_AT=" + std::to_string(kRoundChangeAt) +
         " -DSCATTER_SCANNED_BLOCKS=" + std::to_string(kScatterScannedBlocks);
-    const cl::Program refine =
-        runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
-    const cl::Program links =
-        runtime.build("hierarchy_links", program_source("hierarchy_links.cl"), options);
+    const cl::Program refine = runtime.build(
+        "hierarchy_refine", program_source({"hierarchy_oracle.cl", "hierarchy_refine.cl"}), options);
+    const cl::Program links = runtime.build(
+        "hierarchy_links", program_source({"hierarchy_oracle.cl", "hierarchy_links.cl"}), options);
+    const cl::Program merge = runtime.build(
+        "hierarchy_merge", program_source({"hierarchy_oracle.cl", "hierarchy_merge.cl"}), options);
     const cl::Program solve =
         runtime.build("hierarchy_solve", program_source("hierarchy_solve.cl"), options);
-    for (const char* name :
-         {"decide_links", "split_nodes", "scan_placements", "scatter_links", "scan_segment_sizes",
-          "make_root_pairs", "flag_surviving", "compact_root_links", "place_root_segments"}) {
+    for (const char* name : {"decide_links", "split_nodes", "make_root_pairs", "flag_surviving",
+                             "compact_root_links", "place_root_segments"}) {
       kernels_[name] = make_kernel(refine, name);
     }
-    for (const char* name :
-         {"candidate_form_factors", "replacement_form_factors", "candidate_visibility"}) {
+    for (const char* name : {"candidate_form_factors", "replacement_form_factors",
+                             "candidate_visibility", "settle_replacements"}) {
       kernels_[name] = make_kernel(links, name);
+    }
+    for (const char* name : {"scan_kept", "count_arrivals", "scan_merged_sizes", "scatter_merged",
+                             "order_arrivals"}) {
+      kernels_[name] = make_kernel(merge, name);
     }
     for (const char* name : {"gather_links", "bucket_levels", "pull_leaves", "pull_level"}) {
       kernels_[name] = make_kernel(solve, name);
@@ -140,8 +145,10 @@ class HierarchySolver {
     grow([&] { return h_.reserve_links(runtime, link_room); });
     grow([&] { return h_.reserve_next_links(runtime, link_room); });
     grow([&] { return h_.reserve_candidates(runtime, link_room); });
+    grow([&] { return h_.reserve_added(runtime, link_room, 0); });
     h_.upload_roots(runtime, roots_);
     fill(h_.split_wanted.buffer(), cl_uint(0), roots_.size());
+    fill(h_.arrivals.buffer(), cl_uint(0), roots_.size());
     transferred_ += h_.bytes_uploaded + bvh_.bytes_uploaded;
   }
 
@@ -243,16 +250,16 @@ class HierarchySolver {
   // Levels the per-level lists hold: roots and kMaxDepthLimit levels below, rounded up.
   static constexpr int kMaxLevels = 16;
   static_assert(kMaxDepthLimit < kMaxLevels);
-  // The round's counts (kernels/hierarchy_refine.cl): the links at 2, the change of B (a
-  // float) at 3, the level sizes, and two pairs of counters (links refined, leaves to split)
-  // that rounds take in turn, at 0 and after the level sizes.
+  // The round's counts (kernels/hierarchy_oracle.cl): the links the iteration's rounds added
+  // at 2, the change of B (a float) at 3, the level sizes, and two pairs of counters (links
+  // refined, leaves to split) that rounds take in turn, at 0 and after the level sizes.
+  static constexpr int kRoundAddedAt = 2;
   static constexpr int kRoundChangeAt = 3;
   static constexpr int kRoundLevelsAt = 4;
-  static constexpr int kRoundLinksAt = 2;
   static constexpr int kCountersAt[2] = {0, kRoundLevelsAt + kMaxLevels};
   static constexpr int kRoundCounts = kRoundLevelsAt + kMaxLevels + 2;
-  // Up to this many blocks of the segment sizes' scan, scatter_links adds the blocks before
-  // each start itself (SCATTER_SCANNED_BLOCKS of hierarchy_refine.cl): a launch fewer.
+  // Up to this many blocks of the segment sizes' scan, scatter_merged adds the blocks before
+  // each start itself (SCATTER_SCANNED_BLOCKS of hierarchy_merge.cl): a launch fewer.
   static constexpr size_t kScatterScannedBlocks = 2048;
 
   // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
@@ -300,25 +307,54 @@ class HierarchySolver {
   // F and V of the root pairs [0, count) in the candidate arrays.
   void evaluate_root_pairs(size_t count) {
     cl::Kernel& ff = kernels_.at("candidate_form_factors");
-    int next = set_args(ff, 0, cl_int(count), h_.candidate_receivers.buffer(),
-                        h_.candidate_senders.buffer());
+    int next = set_args(ff, 0, cl_int(count), h_.candidates.receivers.buffer(),
+                        h_.candidates.senders.buffer());
     launch_form_factors(ff, "candidate_form_factors", next, count);
-    trace_candidates(count, -1);
+    if (rays_ == 0) return;
+    cl::Kernel& v = kernels_.at("candidate_visibility");
+    next = set_args(v, 0, cl_int(count), h_.candidates.receivers.buffer(),
+                    h_.candidates.senders.buffer(), cl_int(rays_));
+    next = bvh_.bind(v, bind_nodes(v, next));
+    set_args(v, next, h_.candidates.visibilities.buffer());
+    runtime_.launch(v, "candidate_visibility", cl::NDRange(ray_groups_for(count)),
+                    cl::NDRange(kGroupSize));
   }
 
   // The four replacements of each link the round refined (at most `refined_bound`; the kernels
-  // read how many from the round's counts), their pairs, F and V. The candidate arrays must
-  // have room for the bound.
+  // read how many from the round's counts), their pairs, F and V, and the oracle on those that
+  // survive: kept ones join the iteration's added links, refined ones make the next round,
+  // counted on the other pair of counters. The refined links are the iteration's links in its
+  // first round, the round before's candidates later. The candidate and added arrays must have
+  // room for four per refined link.
   void evaluate_replacements(size_t refined_bound) {
     const size_t bound = HR_CHILD_COUNT * refined_bound;
-    const cl_int refined_at = kCountersAt[parity_];
+    const cl_int refined_at = kCountersAt[parity_], next_counters = kCountersAt[parity_ ^ 1];
+    const DeviceLinks& refined = refined_from_links_ ? h_.links : h_.refined_candidates;
+    DeviceLinks& candidates = h_.candidates;
     cl::Kernel& ff = kernels_.at("replacement_form_factors");
-    int next = set_args(
-        ff, 0, cl_int(bound), round_counts_, refined_at, h_.links.receivers.buffer(),
-        h_.links.senders.buffer(), h_.links.decisions.buffer(), h_.refined_links.buffer(),
-        h_.first_child.buffer(), h_.candidate_receivers.buffer(), h_.candidate_senders.buffer());
+    int next = set_args(ff, 0, cl_int(bound), round_counts_, refined_at, next_counters,
+                        refined.receivers.buffer(), refined.senders.buffer(),
+                        refined.decisions.buffer(), h_.refined_links.buffer(),
+                        h_.first_child.buffer(), candidates.receivers.buffer(),
+                        candidates.senders.buffer());
     launch_form_factors(ff, "replacement_form_factors", next, bound);
-    trace_candidates(bound, refined_at);
+
+    cl::Kernel& settle = kernels_.at("settle_replacements");
+    next = set_args(settle, 0, cl_int(bound), refined_at, candidates.receivers.buffer(),
+                    candidates.senders.buffer(), cl_int(rays_));
+    next = bvh_.bind(settle, bind_nodes(settle, next));
+    next = set_args(settle, next, candidates.form_factors.buffer(),
+                    candidates.visibilities.buffer());
+    set_args(settle, bind_oracle(settle, next, next_counters), candidates.decisions.buffer(),
+             h_.refined_links.buffer(), h_.added_receivers.buffer(), h_.added_senders.buffer(),
+             h_.added_form_factors.buffer(), h_.added_visibilities.buffer());
+    runtime_.launch(settle, "settle_replacements", cl::NDRange(ray_groups_for(bound)),
+                    cl::NDRange(kGroupSize));
+    // These candidates are what the next round refines.
+    std::swap(h_.candidates, h_.refined_candidates);
+    refined_from_links_ = false;
+    parity_ ^= 1;
+    added_bound_ += bound;
   }
 
   // The arguments from `next` on that both form-factor kernels share, and the launch: F, and V
@@ -327,22 +363,8 @@ class HierarchySolver {
     next = set_args(ff, next, cl_int(static_cast<int>(settings_.form_factor.kind)),
                     cl_int(settings_.form_factor.receiver_samples), cl_int(rays_));
     next = bvh_.bind(ff, bind_nodes(ff, next));
-    set_args(ff, next, h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer());
+    set_args(ff, next, h_.candidates.form_factors.buffer(), h_.candidates.visibilities.buffer());
     runtime_.launch(ff, name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
-  }
-
-  // V by rays of the candidates that the form-factor kernel left untraced: [0, bound), or with
-  // refined_at >= 0 four per link the round's counts say it refined (candidate_count).
-  void trace_candidates(size_t bound, cl_int refined_at) {
-    if (rays_ == 0) return;
-    cl::Kernel& v = kernels_.at("candidate_visibility");
-    int next =
-        set_args(v, 0, cl_int(bound), round_counts_, refined_at, h_.candidate_receivers.buffer(),
-                 h_.candidate_senders.buffer(), cl_int(rays_));
-    next = bvh_.bind(v, bind_nodes(v, next));
-    set_args(v, next, h_.candidate_visibilities.buffer());
-    runtime_.launch(v, "candidate_visibility", cl::NDRange(ray_groups_for(bound)),
-                    cl::NDRange(kGroupSize));
   }
 
   // The node arrays as MESH_ARGS.
@@ -357,11 +379,11 @@ class HierarchySolver {
     const size_t roots = static_cast<size_t>(roots_.root_count);
     const size_t pairs = roots * roots;
     grow([&] { return h_.reserve_candidates(runtime_, pairs); });
-    launch("make_root_pairs", pairs, cl_int(roots), h_.candidate_receivers.buffer(),
-           h_.candidate_senders.buffer());
+    launch("make_root_pairs", pairs, cl_int(roots), h_.candidates.receivers.buffer(),
+           h_.candidates.senders.buffer());
     evaluate_root_pairs(pairs);
-    launch("flag_surviving", pairs, cl_int(pairs), h_.candidate_form_factors.buffer(),
-           h_.candidate_visibilities.buffer(), h_.candidate_flags.buffer());
+    launch("flag_surviving", pairs, cl_int(pairs), h_.candidates.form_factors.buffer(),
+           h_.candidates.visibilities.buffer(), h_.candidate_flags.buffer());
     scan_(h_.candidate_flags, h_.candidate_slots, pairs);
     cl_uint links = 0;
     CL_CHECK(runtime_.queue().enqueueReadBuffer(h_.candidate_slots, CL_TRUE,
@@ -369,13 +391,13 @@ class HierarchySolver {
     transferred_ += sizeof links;
     release_retired();
     grow([&] { return h_.reserve_links(runtime_, links); });
-    launch("compact_root_links", pairs, cl_int(pairs), h_.candidate_receivers.buffer(),
-           h_.candidate_senders.buffer(), h_.candidate_form_factors.buffer(),
-           h_.candidate_visibilities.buffer(), h_.candidate_slots.buffer(),
+    launch("compact_root_links", pairs, cl_int(pairs), h_.candidates.receivers.buffer(),
+           h_.candidates.senders.buffer(), h_.candidates.form_factors.buffer(),
+           h_.candidates.visibilities.buffer(), h_.candidate_slots.buffer(),
            h_.links.receivers.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
            h_.links.visibilities.buffer());
     launch("place_root_segments", roots + 1, cl_int(roots), h_.candidate_slots.buffer(),
-           h_.link_begin.buffer(), h_.link_count_of.buffer(), round_counts_);
+           h_.link_begin.buffer(), h_.link_count_of.buffer());
     h_.link_count = links;
     return static_cast<long long>(links);
   }
@@ -383,48 +405,47 @@ class HierarchySolver {
   // What the host reads of a round's counts (the level sizes it keeps aside), and the change of
   // B the iteration before left with them.
   struct RoundCounts {
-    size_t refined = 0, splits = 0, links = 0;
+    size_t refined = 0, splits = 0, added = 0;
     double change = 0.0;
   };
 
   // The oracle on every link (the first round of an iteration), and the read of its counts.
   RoundCounts decide_all() {
-    const size_t n = h_.node_count, bound = h_.link_count;
+    const size_t l = h_.link_count;
     cl::Kernel& kernel = kernels_.at("decide_links");
-    const int next = set_args(kernel, 0, cl_int(bound), cl_int(n), h_.link_begin.buffer(),
-                              h_.links.receivers.buffer(), h_.links.senders.buffer(),
-                              h_.links.form_factors.buffer(), h_.links.visibilities.buffer());
-    set_args(kernel, bind_oracle(kernel, next), h_.links.decisions.buffer(),
-             h_.links.refined_slots.buffer(), h_.refined_links.buffer());
-    runtime_.launch(kernel, "decide_links", cl::NDRange(groups_for(bound)),
-                    cl::NDRange(kGroupSize));
+    const int next = set_args(kernel, 0, cl_int(l), h_.links.receivers.buffer(),
+                              h_.links.senders.buffer(), h_.links.form_factors.buffer(),
+                              h_.links.visibilities.buffer(), h_.areas.buffer());
+    set_args(kernel, bind_oracle(kernel, next, kCountersAt[parity_]),
+             h_.links.decisions.buffer(), h_.refined_links.buffer());
+    runtime_.launch(kernel, "decide_links", cl::NDRange(groups_for(l)), cl::NDRange(kGroupSize));
     // Only the split flags' scan behind this read: when the iteration has converged, nothing
     // more may change the tree.
     return read_round_counts(Behind::split_scan);
   }
 
-  // The oracle's arguments (ORACLE_ARGS of hierarchy_refine.cl) from `first`: the nodes it
+  // The oracle's arguments (ORACLE_ARGS of hierarchy_oracle.cl) from `first`: the nodes it
   // reads, its thresholds, and the counters of the round it decides.
-  int bind_oracle(cl::Kernel& kernel, int first) {
-    return set_args(kernel, first, h_.radiosity.buffer(), h_.emission.buffer(), h_.areas.buffer(),
+  int bind_oracle(cl::Kernel& kernel, int first, cl_int counters) {
+    return set_args(kernel, first, h_.radiosity.buffer(), h_.emission.buffer(),
                     h_.levels.buffer(), h_.first_child.buffer(), limits_.eps, limits_.shadow_eps,
                     limits_.min_area, cl_int(limits_.max_depth), h_.split_wanted.buffer(),
-                    round_counts_, cl_int(kCountersAt[parity_]));
+                    round_counts_, counters);
   }
 
   // Refine rounds until the oracle keeps every link, from the counts of the iteration's first
-  // round (decided and read). Each round decides the next; one read per round: the links
-  // refined, the leaves to split, the exact link count (until then the host holds a bound) and
-  // the level sizes.
+  // round (decided over the links and read), then the merge of the links they added. Each
+  // round decides the next; one read per round: the links refined, the leaves to split, the
+  // links added so far and the level sizes.
   void refine(IterationStats& stats, RoundCounts counts) {
-    long long kept_before = static_cast<long long>(h_.link_count);
-    // The scatter of a round refined R links, so the next refines at most 4 R.
-    for (;; counts = read_round_counts(Behind::round_start, HR_CHILD_COUNT * counts.refined)) {
+    const size_t replaced = counts.refined;
+    if (replaced == 0) return;
+    refined_from_links_ = true;
+    added_bound_ = 0;
+    size_t added = 0;
+    while (counts.refined > 0) {
       const size_t n = h_.node_count;
-      const size_t l = counts.links, refined = counts.refined, splits = counts.splits;
-      h_.link_count = l;
-      stats.links_added += static_cast<long long>(l) - kept_before;
-      if (refined == 0) return;
+      const size_t refined = counts.refined, splits = counts.splits;
       ++stats.refine_rounds;
 
       // Rounds that refine only links of nodes split before make no children.
@@ -438,64 +459,75 @@ class HierarchySolver {
       splits_ += static_cast<long long>(splits);
 
       if (!replacements_behind_read_) {
-        grow([&] { return h_.reserve_candidates(runtime_, HR_CHILD_COUNT * refined); });
+        const size_t bound = HR_CHILD_COUNT * refined;
+        grow([&] { return h_.reserve_candidates(runtime_, bound); });
+        grow([&] { return h_.reserve_added(runtime_, added_bound_ + bound, added_bound_); });
         evaluate_replacements(refined);
       }
-
-      // Each link's placements, scanned block by block (their users add the blocks between);
-      // each node's next segment size, scanned block by block too (scatter_links adds the
-      // blocks before, or with very many blocks the scan is finished first). The first pass of
-      // each computes what it sums.
-      const cl::Buffer& placement_totals = h_.placement_totals.buffer();
-      cl::Kernel& placements = kernels_.at("scan_placements");
-      set_args(placements, 0, static_cast<cl_uint>(l), h_.links.decisions.buffer(),
-               h_.links.refined_slots.buffer(), h_.candidate_form_factors.buffer(),
-               h_.candidate_visibilities.buffer(), h_.placement_slots.buffer(), placement_totals);
-      runtime_.launch(placements, "scan_placements",
-                      cl::NDRange(DeviceScan::blocks(l) * kGroupSize), cl::NDRange(kGroupSize));
-      const size_t segment_blocks = DeviceScan::blocks(nodes);
-      // A handle, not a reference: finish may move DeviceScan's levels.
-      const cl::Buffer segment_totals = scan_.block_totals(nodes);
-      cl::Kernel& segments = kernels_.at("scan_segment_sizes");
-      set_args(segments, 0, static_cast<cl_uint>(nodes), h_.parents.buffer(),
-               h_.first_child.buffer(), h_.placement_slots.buffer(), placement_totals,
-               h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.next_count.buffer(),
-               h_.segment_scan.buffer(), segment_totals);
-      runtime_.launch(segments, "scan_segment_sizes", cl::NDRange(segment_blocks * kGroupSize),
-                      cl::NDRange(kGroupSize));
-      const bool scatter_scans = segment_blocks <= kScatterScannedBlocks;
-      if (!scatter_scans) scan_.finish(h_.segment_scan, nodes);
-
-      // Each refined link leaves at most four in its place.
-      const size_t next_bound = l + (HR_CHILD_COUNT - 1) * refined;
-      grow([&] { return h_.reserve_next_links(runtime_, next_bound); });
-      // The links written and the next round decided, on the other pair of counters.
-      cl::Kernel& scatter = kernels_.at("scatter_links");
-      const int own_counters = kCountersAt[parity_];
-      parity_ ^= 1;
-      const int next =
-          set_args(scatter, 0, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
-                   h_.links.form_factors.buffer(), h_.links.visibilities.buffer(),
-                   h_.links.decisions.buffer(), h_.links.refined_slots.buffer(),
-                   h_.candidate_receivers.buffer(), h_.candidate_senders.buffer(),
-                   h_.candidate_form_factors.buffer(), h_.candidate_visibilities.buffer(),
-                   h_.placement_slots.buffer(), placement_totals, h_.link_begin.buffer(),
-                   h_.link_count_of.buffer(), h_.segment_scan.buffer(), segment_totals,
-                   cl_int(scatter_scans ? segment_blocks : 0), h_.next_begin.buffer(),
-                   h_.next_links.receivers.buffer(), h_.next_links.senders.buffer(),
-                   h_.next_links.form_factors.buffer(), h_.next_links.visibilities.buffer(),
-                   cl_int(nodes), cl_int(own_counters));
-      set_args(scatter, bind_oracle(scatter, next), h_.next_links.decisions.buffer(),
-               h_.next_links.refined_slots.buffer(), h_.refined_links.buffer());
-      runtime_.launch(scatter, "scatter_links", cl::NDRange(groups_for(std::max(l, nodes + 1))),
-                      cl::NDRange(kGroupSize));
-      std::swap(h_.links, h_.next_links);
-      std::swap(h_.link_begin, h_.next_begin);
-      std::swap(h_.link_count_of, h_.next_count);
-      kept_before = static_cast<long long>(l - refined);
-      h_.link_count = next_bound;
-      grow([&] { return h_.reserve_links(runtime_, next_bound); });
+      // The next round refines at most four per link this one refined.
+      counts = read_round_counts(Behind::round_start, HR_CHILD_COUNT * refined);
+      // The links that survived the round: those added, and those it refined again.
+      stats.links_added += static_cast<long long>(counts.added - added + counts.refined);
+      added = counts.added;
     }
+    merge(replaced, added);
+  }
+
+  // The links the iteration added merged into the links grouped by receiver, without the
+  // `refined` ones the first round replaced (hierarchy_merge.cl): the kept links' prefix sum
+  // by blocks, the arrivals counted per receiver, the next segment sizes with theirs by
+  // blocks (scatter_merged adds the blocks before, or with very many blocks the scan is
+  // finished first), the kept links moved and the added ones filed, then put in order.
+  void merge(size_t refined, size_t added) {
+    const size_t n = h_.node_count, l = h_.link_count;
+    const cl::Buffer& kept_scan = h_.kept_scan.buffer();
+    const cl::Buffer& kept_totals = h_.kept_totals.buffer();
+    cl::Kernel& scan_kept = kernels_.at("scan_kept");
+    set_args(scan_kept, 0, static_cast<cl_uint>(l), h_.links.decisions.buffer(), kept_scan,
+             kept_totals);
+    runtime_.launch(scan_kept, "scan_kept", cl::NDRange(DeviceScan::blocks(l) * kGroupSize),
+                    cl::NDRange(kGroupSize));
+    if (added > 0) {
+      launch("count_arrivals", added, cl_int(added), h_.added_receivers.buffer(),
+             h_.arrivals.buffer(), h_.arrival_numbers.buffer());
+    }
+    const size_t segment_blocks = DeviceScan::blocks(n);
+    // A handle, not a reference: finish may move DeviceScan's levels.
+    const cl::Buffer segment_totals = scan_.block_totals(n);
+    cl::Kernel& sizes = kernels_.at("scan_merged_sizes");
+    set_args(sizes, 0, static_cast<cl_uint>(n), h_.link_begin.buffer(), h_.link_count_of.buffer(),
+             kept_scan, kept_totals, h_.arrivals.buffer(), h_.next_count.buffer(),
+             h_.segment_scan.buffer(), segment_totals);
+    runtime_.launch(sizes, "scan_merged_sizes", cl::NDRange(segment_blocks * kGroupSize),
+                    cl::NDRange(kGroupSize));
+    const bool scatter_scans = segment_blocks <= kScatterScannedBlocks;
+    if (!scatter_scans) scan_.finish(h_.segment_scan, n);
+
+    const size_t merged = l - refined + added;
+    grow([&] { return h_.reserve_next_links(runtime_, merged); });
+    const DeviceLinks& next = h_.next_links;
+    launch("scatter_merged", std::max({l, added, n + 1}), cl_int(l), h_.links.receivers.buffer(),
+           h_.links.senders.buffer(), h_.links.form_factors.buffer(),
+           h_.links.visibilities.buffer(), h_.links.decisions.buffer(), kept_scan, kept_totals,
+           h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.segment_scan.buffer(),
+           segment_totals, cl_int(scatter_scans ? segment_blocks : 0), cl_int(n),
+           h_.next_begin.buffer(), next.receivers.buffer(), next.senders.buffer(),
+           next.form_factors.buffer(), next.visibilities.buffer(), cl_int(added),
+           h_.added_receivers.buffer(), h_.arrival_numbers.buffer(), h_.merge_order.buffer(),
+           round_counts_);
+    if (added > 0) {
+      launch("order_arrivals", added, cl_int(added), h_.added_receivers.buffer(),
+             h_.added_senders.buffer(), h_.added_form_factors.buffer(),
+             h_.added_visibilities.buffer(), h_.link_begin.buffer(), h_.link_count_of.buffer(),
+             kept_scan, kept_totals, h_.next_begin.buffer(), h_.next_count.buffer(),
+             h_.merge_order.buffer(), next.receivers.buffer(), next.senders.buffer(),
+             next.form_factors.buffer(), next.visibilities.buffer());
+    }
+    std::swap(h_.links, h_.next_links);
+    std::swap(h_.link_begin, h_.next_begin);
+    std::swap(h_.link_count_of, h_.next_count);
+    h_.link_count = merged;
+    grow([&] { return h_.reserve_links(runtime_, merged); });
   }
 
   // The prefix sum of the split flags of the round the last oracle decided; split_nodes
@@ -515,18 +547,21 @@ class HierarchySolver {
            h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
            h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
            h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
-           h_.link_begin.buffer(), h_.link_count_of.buffer(), round_counts_);
+           h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.arrivals.buffer(),
+           round_counts_);
   }
 
   // What a round's read has enqueued behind it, for the device to run while the host takes in
-  // the counts: nothing, the prefix sum of the split flags, or that and the splits themselves
-  // and the replacements' F and V (the start of a round that refines at most a given bound of
-  // links, where the arrays have room for what the bound could need). A round that refines
+  // the counts: nothing, the prefix sum of the split flags, or the whole next round (that scan,
+  // the splits, the replacements evaluated and decided) for at most a given bound of refined
+  // links, where the arrays have room for what the bound could need. A round that refines
   // nothing leaves them without effect.
   enum class Behind { nothing, split_scan, round_start };
 
   // The one read of a round (the counts the kernels keep); keeps the level sizes for push/pull.
   RoundCounts read_round_counts(Behind behind, size_t refined_bound = 0) {
+    // The pair the last oracle counted on (the next round behind the read counts on the other).
+    const int counters = kCountersAt[parity_];
     cl::Event read;
     CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, sizeof read_values_,
                                                 read_values_.data(), nullptr, &read));
@@ -540,12 +575,13 @@ class HierarchySolver {
     // held, nothing goes behind the read, so the device is idle when they go.
     if (behind != Behind::nothing && h_.budget.retired.empty()) {
       const size_t n = h_.node_count;
+      const size_t bound = HR_CHILD_COUNT * refined_bound;
       scan_split_flags();
       split_behind_read_ = behind == Behind::round_start &&
                            n + HR_CHILD_COUNT * std::min(refined_bound, n) <= h_.node_room();
       if (split_behind_read_) split_nodes();
-      replacements_behind_read_ =
-          split_behind_read_ && HR_CHILD_COUNT * refined_bound <= h_.candidate_room();
+      replacements_behind_read_ = split_behind_read_ && bound <= h_.candidate_room() &&
+                                  added_bound_ + bound <= h_.added_room();
       if (replacements_behind_read_) evaluate_replacements(refined_bound);
     }
     CL_CHECK(runtime_.queue().flush());
@@ -559,8 +595,9 @@ class HierarchySolver {
                              values.begin() + kRoundLevelsAt + kMaxLevels);
     float change = 0.0f;
     std::memcpy(&change, &values[kRoundChangeAt], sizeof change);
-    const int counters = kCountersAt[parity_];
-    return {values[counters], values[counters + 1], values[kRoundLinksAt], change};
+    const size_t added = values[kRoundAddedAt];
+    added_bound_ = added + (replacements_behind_read_ ? HR_CHILD_COUNT * refined_bound : 0);
+    return {values[counters], values[counters + 1], added, change};
   }
 
   // Per-level node lists for push/pull, from the level sizes the last round read.
@@ -682,6 +719,11 @@ class HierarchySolver {
   // What the last read enqueued behind it: the split flags' scan, the splits, the
   // replacements.
   bool split_scanned_ = false, split_behind_read_ = false, replacements_behind_read_ = false;
+  // Whether the next replacements replace links of the iteration's links (its first round) or
+  // of the round before's candidates.
+  bool refined_from_links_ = true;
+  // A bound on the links the iteration's rounds have added, counting those enqueued.
+  size_t added_bound_ = 0;
   std::array<cl_uint, kRoundCounts> read_values_{};  // what the round's read writes
   size_t transferred_ = 0;
   std::vector<cl_uint> level_sizes_read_;

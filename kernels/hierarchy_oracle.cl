@@ -1,0 +1,76 @@
+// The refinement oracle of hierarchical radiosity on the device, and the counts a refine round
+// keeps for the host: shared by the programs of hierarchy_refine.cl (the first round of an
+// iteration, over every link) and hierarchy_links.cl (the later rounds, over the replacements
+// a round makes). The decisions are the CPU's (solve/cpu/hierarchical.cpp), from the same
+// formulas (solve/hierarchical_link.h).
+
+// The round's counts, one buffer the kernels keep current so that the host reads it as it is:
+// [2] the links the iteration's rounds have added (settle_replacements counts them, the merge
+// of hierarchy_merge.cl takes them in), [3] the change of B of the last iteration (a float's
+// bits, summed by the last pull_level of hierarchy_solve.cl), the node count of each level from
+// ROUND_LEVELS_AT (split_nodes adds the children), and two pairs of counters, at 0 and at
+// ROUND_LEVELS_AT + LEVEL_COUNT: links refined and leaves to split, which the oracle counts.
+// Rounds take the pairs in turn: a round's replacements are counted from one pair while its
+// oracle counts the next round's on the other.
+#define ROUND_ADDED 2
+#ifndef ROUND_LEVELS_AT
+#define ROUND_LEVELS_AT 4
+#endif
+#ifndef LEVEL_COUNT
+#define LEVEL_COUNT 16
+#endif
+#define COUNTER_REFINED 0
+#define COUNTER_SPLITS 1
+
+inline float channel_sum(float4 v) { return v.x + v.y + v.z; }
+
+// hr_may_split, or the node has children already.
+inline int node_splittable(int node, __global const int *first_child, __global const int *levels,
+                           __global const float *areas, int max_depth, float min_area) {
+  return first_child[node] >= 0 || hr_may_split(levels[node], areas[node], max_depth, min_area);
+}
+
+// Whether a candidate link survives its evaluation: light passes (F > 0) and some of it is
+// seen (V > 0).
+inline bool candidate_kept(int candidate, __global const float *form_factors,
+                           __global const float *visibilities) {
+  return form_factors[candidate] > 0.0f && visibilities[candidate] > 0.0f;
+}
+
+// What the oracle reads of the nodes besides their areas (which the kernels take with the
+// node geometry), its thresholds, and where it leaves the leaves to split and the counters of
+// the round it decides (`counters`: the first of the pair in round_counts).
+#define ORACLE_ARGS                                                                             \
+  __global const float4 *radiosity, __global const float4 *emission, __global const int *levels, \
+      __global const int *first_child, float eps, float shadow_eps, float min_area,              \
+      int max_depth, __global uint *split_wanted, __global uint *round_counts, int counters
+#define ORACLE_VALUES                                                                         \
+  radiosity, emission, levels, first_child, eps, shadow_eps, min_area, max_depth, split_wanted, \
+      round_counts, counters
+
+// The oracle on link `k` (r <- s with F and V), its decision in decisions[k]: a leaf to split
+// gets split_wanted 1, the first link to flag it counting it; a refined link takes a slot from
+// the count of refined links, and refined_links names it by its slot. The slots' order is free:
+// the replacements of a refined link are evaluated on their own, and the merge orders the links
+// it places (hierarchy_merge.cl), so the result is the same bits every run.
+inline void decide(int k, int r, int s, float form_factor, float visibility,
+                   __global const float *areas, ORACLE_ARGS, __global uchar *decisions,
+                   __global int *refined_links) {
+  int decision =
+      hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0f, form_factor,
+                visibility, areas[r], areas[s],
+                node_splittable(r, first_child, levels, areas, max_depth, min_area),
+                node_splittable(s, first_child, levels, areas, max_depth, min_area), eps,
+                shadow_eps);
+  int leaf = -1;
+  if (decision == HR_SPLIT_RECEIVER && first_child[r] < 0) leaf = r;
+  if (decision == HR_SPLIT_SENDER && first_child[s] < 0) leaf = s;
+  if (leaf >= 0 && atomic_xchg(&split_wanted[leaf], 1u) == 0u) {
+    atomic_inc(&round_counts[counters + COUNTER_SPLITS]);
+  }
+  decisions[k] = (uchar)decision;
+  if (decision != HR_KEEP) {
+    uint slot = atomic_inc(&round_counts[counters + COUNTER_REFINED]);
+    refined_links[slot] = k;
+  }
+}
