@@ -1,6 +1,6 @@
 // Tests of the device hierarchical-radiosity kernels one at a time (prefix sums, the oracle,
-// splits, candidate links, the compaction of a refine round, gather, push/pull), each against a
-// double CPU reference on random inputs.
+// splits, candidate links and their settling, the merge of an iteration's added links, gather,
+// push/pull), each against a double CPU reference on random inputs.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "cl/kernel_source.h"
 #include "mesh/hierarchy.h"
 #include "mesh/hierarchy_geometry.h"
 #include "opencl_test_support.h"
@@ -250,6 +251,12 @@ long first_difference(const std::vector<T>& a, const std::vector<T>& b) {
   return found.first == a.end() && found.second == b.end() ? -1 : found.first - a.begin();
 }
 
+// A program of the hierarchy kernels, after the oracle they share (hierarchical_opencl.cpp).
+cl::Program hierarchy_program(ClRuntime& runtime, const std::string& file) {
+  return runtime.build(file.substr(0, file.find('.')),
+                       program_source({"hierarchy_oracle.cl", file}), kGroupOptions);
+}
+
 using HierarchicalKernel = OpenClTest;
 
 // ---------------------------------------------------------------------------------------------
@@ -300,13 +307,13 @@ TEST_F(HierarchicalKernel, PrefixSumsMatchExclusiveScan) {
 
 // Random links between random nodes: B and E per channel (a fifth of the nodes emit), F
 // log-uniform, V 1 or partial, areas log-uniform around min_area, levels up to max_depth, a
-// third of the nodes with children already. Decisions, refined slots and split_wanted against
-// hr_refine in double on the same (float) values. Links whose power lies within 1e-4 of their
-// threshold are drawn again: the kernel's float power differs from the double one by a few
-// 1e-7 relative, and must not tie. The launch covers a bound beyond the link count
-// (link_begin[node_count]); the links past it are stale and must come out kept, with no slot,
-// naming no leaf. The counters are the pair the kernel is told, the leaves to split counted
-// once each; the other pair is left alone.
+// third of the nodes with children already. Decisions, the refined links by slot and
+// split_wanted against hr_refine in double on the same (float) values. Links whose power lies
+// within 1e-4 of their threshold are drawn again: the kernel's float power differs from the
+// double one by a few 1e-7 relative, and must not tie. The launch covers more work-items than
+// links; the links past the count are left as they were, with no slot, naming no leaf. The
+// counters are the pair the kernel is told, the leaves to split counted once each; the other
+// pair is left alone.
 TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   constexpr int kNodes = 400, kLinks = 6000, kCounted = 5500, kMaxDepth = 6;
   constexpr float kEps = 3e-3f, kShadowEps = 5e-4f, kMinArea = 0.01f;
@@ -346,7 +353,8 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   }
 
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel decide = make_kernel(build_program(runtime, "hierarchy_refine.cl"), "decide_links");
+  cl::Kernel decide =
+      make_kernel(hierarchy_program(runtime, "hierarchy_refine.cl"), "decide_links");
   const cl::Buffer receivers_buffer = upload(runtime, receivers);
   const cl::Buffer senders_buffer = upload(runtime, senders);
   const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
@@ -356,9 +364,6 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   const cl::Buffer areas_buffer = upload(runtime, areas);
   const cl::Buffer levels_buffer = upload(runtime, levels);
   const cl::Buffer first_child_buffer = upload(runtime, first_child);
-  std::vector<cl_int> link_begin(kNodes + 1, kIntPoison);
-  link_begin[kNodes] = kCounted;
-  const cl::Buffer link_begin_buffer = upload(runtime, link_begin);
 
   std::vector<cl_uchar> expected_decisions(kLinks);
   std::vector<cl_uint> expected_split(kNodes, 0);
@@ -370,7 +375,7 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
                   double(form_factors[k]), double(visibilities[k]), double(areas[r]),
                   double(areas[s]), splittable(r), splittable(s), double(kEps), double(kShadowEps));
     if (k >= kCounted) {
-      expected_decisions[k] = HR_KEEP;
+      expected_decisions[k] = kBytePoison;
       continue;
     }
     expected_decisions[k] = static_cast<cl_uchar>(d);
@@ -385,19 +390,16 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   EXPECT_GT(shadow_refined, 20) << "partly occluded links refined below eps";
 
   const cl::Buffer decisions = poisoned(runtime, kLinks, kBytePoison);
-  const cl::Buffer refined_slots = poisoned(runtime, kLinks, kUintPoison);
   const cl::Buffer links_by_slot = poisoned(runtime, kLinks, kIntPoison);
   // The pair at 2 and 3; 0 and 1 hold the other round's counts.
   const cl::Buffer counters = upload(runtime, std::vector<cl_uint>{31, 7, 0, 0});
   // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
   const cl::Buffer split_wanted = poisoned(runtime, kNodes, cl_uint(0));
-  launch(decide, kLinks, cl_int(kLinks), cl_int(kNodes), link_begin_buffer, receivers_buffer,
-         senders_buffer, form_factors_buffer, visibilities_buffer, radiosity_buffer,
-         emission_buffer, areas_buffer, levels_buffer, first_child_buffer, kEps, kShadowEps,
-         kMinArea, cl_int(kMaxDepth), split_wanted, counters, cl_int(2), decisions, refined_slots,
-         links_by_slot);
+  launch(decide, kLinks, cl_int(kCounted), receivers_buffer, senders_buffer, form_factors_buffer,
+         visibilities_buffer, areas_buffer, radiosity_buffer, emission_buffer, levels_buffer,
+         first_child_buffer, kEps, kShadowEps, kMinArea, cl_int(kMaxDepth), split_wanted, counters,
+         cl_int(2), decisions, links_by_slot);
   const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
-  const std::vector<cl_uint> device_slots = download<cl_uint>(runtime, refined_slots, kLinks);
   const std::vector<cl_int> device_links = download<cl_int>(runtime, links_by_slot, kLinks);
   const std::vector<cl_uint> all_counters = download<cl_uint>(runtime, counters, 4);
   EXPECT_EQ(all_counters[0], 31u);
@@ -405,28 +407,25 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   const std::vector<cl_uint> device_counters(all_counters.begin() + 2, all_counters.end());
   const std::vector<cl_uint> device_split = download<cl_uint>(runtime, split_wanted, kNodes);
 
-  // Refined links get the slots 0 .. count - 1, one each, in any order; kept links none.
   int wrong = 0;
-  std::vector<int> slot_users(kLinks, 0);
   cl_uint refined_links = 0;
   for (int k = 0; k < kLinks && wrong < 10; ++k) {
-    const bool refined = expected_decisions[k] != HR_KEEP;
-    refined_links += refined;
-    const bool slot_ok =
-        refined ? device_slots[k] < cl_uint(kLinks) : device_slots[k] == kUintPoison;
-    if (refined && slot_ok) ++slot_users[device_slots[k]];
-    if (device_decisions[k] != expected_decisions[k] || !slot_ok) {
+    refined_links += k < kCounted && expected_decisions[k] != HR_KEEP;
+    if (device_decisions[k] != expected_decisions[k]) {
       ++wrong;
       ADD_FAILURE() << "link " << k << " (" << receivers[k] << " <- " << senders[k]
-                    << "): decision " << int(device_decisions[k]) << " slot " << device_slots[k]
-                    << ", expected " << int(expected_decisions[k]);
+                    << "): decision " << int(device_decisions[k]) << ", expected "
+                    << int(expected_decisions[k]);
     }
   }
+  // The refined links fill the slots 0 .. count - 1, one each, in any order.
   EXPECT_EQ(device_counters[0], refined_links);
+  std::vector<int> named(kLinks, 0);
   for (cl_uint slot = 0; slot < refined_links; ++slot) {
-    ASSERT_EQ(slot_users[slot], 1) << "candidate slot " << slot;
-    // The link of each slot, the inverse.
-    ASSERT_EQ(device_slots[device_links[slot]], slot) << "link of candidate slot " << slot;
+    const int k = device_links[slot];
+    ASSERT_TRUE(k >= 0 && k < kCounted) << "slot " << slot << " names link " << k;
+    ASSERT_NE(expected_decisions[k], HR_KEEP) << "slot " << slot << " names kept link " << k;
+    ASSERT_EQ(++named[k], 1) << "link " << k << " in two slots";
   }
   EXPECT_EQ(device_links[refined_links], kIntPoison) << "a slot past the refined links";
   const long split_wrong = first_difference(device_split, expected_split);
@@ -480,19 +479,22 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   NodeValues before = node_values(h);
   before.pad_to(allocated);
   std::vector<cl_int> link_begin(allocated, kIntPoison), link_count(allocated, kIntPoison);
+  std::vector<cl_uint> arrivals(allocated, kUintPoison);
   for (size_t n = 0; n < node_count; ++n) {
     link_begin[n] = static_cast<int>(1000 + n);
     link_count[n] = static_cast<int>(n % 7);
+    arrivals[n] = static_cast<cl_uint>(n % 5);
   }
 
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel split = make_kernel(build_program(runtime, "hierarchy_refine.cl"), "split_nodes");
+  cl::Kernel split = make_kernel(hierarchy_program(runtime, "hierarchy_refine.cl"), "split_nodes");
   const NodeBuffers nodes(runtime, before);
   DeviceScan scan(runtime);
   const cl::Buffer slots_buffer = first_pass_only ? poisoned(runtime, node_count + 1, kUintPoison)
                                                   : upload(runtime, split_slots);
   const cl::Buffer link_begin_buffer = upload(runtime, link_begin);
   const cl::Buffer link_count_buffer = upload(runtime, link_count);
+  const cl::Buffer arrivals_buffer = upload(runtime, arrivals);
   // The round's counts: three the kernel leaves alone, then the nodes per level before the
   // round, to which the kernel adds the children it makes.
   constexpr int kLevels = 8;
@@ -515,7 +517,8 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
            slots_buffer, cl_int(first_pass_only), scan.block_totals(node_count), nodes.corners,
            nodes.corner_counts, nodes.normals, nodes.centroids, nodes.areas, nodes.surfaces,
            nodes.reflectance, nodes.emission, nodes.radiosity, nodes.gathered, nodes.parents,
-           nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer, counts);
+           nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer, arrivals_buffer,
+           counts);
   };
   std::vector<cl_uint> no_splits = round_counts;
   no_splits[1] = 0;
@@ -534,9 +537,12 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   const NodeValues after = nodes.download_all(runtime, allocated);
   const std::vector<cl_int> begin_after = download<cl_int>(runtime, link_begin_buffer, allocated);
   const std::vector<cl_int> count_after = download<cl_int>(runtime, link_count_buffer, allocated);
+  const std::vector<cl_uint> arrivals_after =
+      download<cl_uint>(runtime, arrivals_buffer, allocated);
   for (size_t n = capacity; n < allocated; ++n) {
     EXPECT_EQ(after.parents[n], kIntPoison) << "node " << n << " past the children was written";
     EXPECT_EQ(begin_after[n], kIntPoison) << "node " << n << " past the children was written";
+    EXPECT_EQ(arrivals_after[n], kUintPoison) << "node " << n << " past the children was written";
   }
 
   Hierarchy reference = h;
@@ -573,6 +579,7 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     EXPECT_EQ(after.levels[n], before.levels[n]);
     EXPECT_EQ(begin_after[n], link_begin[n]);
     EXPECT_EQ(count_after[n], link_count[n]);
+    EXPECT_EQ(arrivals_after[n], arrivals[n]);
     if (HasFailure()) return;
   }
   // The children.
@@ -610,6 +617,7 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     EXPECT_EQ(after.levels[n], reference.level[n]);
     EXPECT_EQ(begin_after[n], 0);
     EXPECT_EQ(count_after[n], 0);
+    EXPECT_EQ(arrivals_after[n], 0u);
     if (HasFailure()) return;
   }
 }
@@ -693,7 +701,7 @@ TEST_F(HierarchicalKernel, CandidateFormFactorsMatchTheDoubleFormula) {
 
   ClRuntime& runtime = shared_runtime();
   cl::Kernel kernel =
-      make_kernel(build_program(runtime, "hierarchy_links.cl"), "candidate_form_factors");
+      make_kernel(hierarchy_program(runtime, "hierarchy_links.cl"), "candidate_form_factors");
   const NodeBuffers nodes(runtime, c.values);
   const DeviceBvh no_bvh(runtime, nullptr);
   const cl::Buffer receivers_buffer = upload(runtime, receivers);
@@ -748,7 +756,7 @@ TEST_F(HierarchicalKernel, CandidateFormFactorsMatchTheDoubleFormula) {
 // (splitting a receiver or a sender that has children), their slots in a random order as the
 // atomic counter hands them out: replacement_form_factors gives candidate 4 slot + c the pair
 // of child c, and the same F and V bits as candidate_form_factors on those pairs. Nothing past
-// the candidates is written.
+// the candidates is written; of the round's counts only the next round's pair, cleared.
 TEST_F(HierarchicalKernel, ReplacementFormFactorsReplaceEachRefinedLinkByFour) {
   constexpr int kRays = 16, kLinks = 3000;
   Random random(1212);
@@ -791,7 +799,7 @@ TEST_F(HierarchicalKernel, ReplacementFormFactorsReplaceEachRefinedLinkByFour) {
   EXPECT_GT(from_children, 150);
 
   ClRuntime& runtime = shared_runtime();
-  const cl::Program program = build_program(runtime, "hierarchy_links.cl");
+  const cl::Program program = hierarchy_program(runtime, "hierarchy_links.cl");
   cl::Kernel replacement = make_kernel(program, "replacement_form_factors");
   cl::Kernel pairs = make_kernel(program, "candidate_form_factors");
   const NodeBuffers nodes(runtime, c.values);
@@ -808,15 +816,15 @@ TEST_F(HierarchicalKernel, ReplacementFormFactorsReplaceEachRefinedLinkByFour) {
   const cl::Buffer visibilities = poisoned(runtime, count + 1, kPoison);
   // Launched over a bound past the candidates, as behind a round's read: the refined count
   // comes from the round's counts.
-  constexpr int kRefinedAt = 3;
+  constexpr int kRefinedAt = 3, kNextCounters = 0;
   std::vector<cl_uint> round_counts(6, kUintPoison);
   round_counts[kRefinedAt] = static_cast<cl_uint>(refined.size());
   const cl::Buffer counts = upload(runtime, round_counts);
   const size_t bound = count + 3 * kGroupSize;
-  int next = set_args(replacement, 0, cl_int(bound), counts, cl_int(kRefinedAt), receivers_buffer,
-                      senders_buffer, decisions_buffer, refined_buffer, nodes.first_child,
-                      candidate_receivers, candidate_senders, cl_int(FF_KIND_ANALYTIC), cl_int(1),
-                      cl_int(kRays));
+  int next = set_args(replacement, 0, cl_int(bound), counts, cl_int(kRefinedAt),
+                      cl_int(kNextCounters), receivers_buffer, senders_buffer, decisions_buffer,
+                      refined_buffer, nodes.first_child, candidate_receivers, candidate_senders,
+                      cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
   set_args(replacement, device_bvh.bind(replacement, nodes.bind_mesh(replacement, next)),
            form_factors, visibilities);
   runtime.launch(replacement, "test", cl::NDRange(round_up(bound, kGroupSize)),
@@ -829,6 +837,9 @@ TEST_F(HierarchicalKernel, ReplacementFormFactorsReplaceEachRefinedLinkByFour) {
   EXPECT_EQ(std::vector<cl_int>(s.begin(), s.end() - 1), expected_senders);
   EXPECT_EQ(r[count], kIntPoison);
   EXPECT_TRUE(same_bits(f[count], kPoison) && same_bits(v[count], kPoison));
+  std::vector<cl_uint> expected_counts = round_counts;
+  expected_counts[kNextCounters] = expected_counts[kNextCounters + 1] = 0;
+  EXPECT_EQ(download<cl_uint>(runtime, counts, round_counts.size()), expected_counts);
 
   const cl::Buffer pair_receivers = upload(runtime, expected_receivers);
   const cl::Buffer pair_senders = upload(runtime, expected_senders);
@@ -954,7 +965,7 @@ TEST_F(HierarchicalKernel, CandidateFormFactorsLeaveRaysWherePolygonsMayBlock) {
   const size_t count = t.count();
   ClRuntime& runtime = shared_runtime();
   cl::Kernel kernel =
-      make_kernel(build_program(runtime, "hierarchy_links.cl"), "candidate_form_factors");
+      make_kernel(hierarchy_program(runtime, "hierarchy_links.cl"), "candidate_form_factors");
   const NodeBuffers nodes(runtime, t.c.values);
   const DeviceBvh device_bvh(runtime, &t.bvh);
   const cl::Buffer receivers_buffer = upload(runtime, t.receivers);
@@ -1004,38 +1015,19 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
   for (cl_float& v : given) v = random.uniform() < 1.0 / 6.0 ? 0.5f : kVisibilityUntraced;
   ClRuntime& runtime = shared_runtime();
   cl::Kernel kernel =
-      make_kernel(build_program(runtime, "hierarchy_links.cl"), "candidate_visibility");
+      make_kernel(hierarchy_program(runtime, "hierarchy_links.cl"), "candidate_visibility");
   const NodeBuffers nodes(runtime, t.c.values);
   const DeviceBvh device_bvh(runtime, &t.bvh);
   const cl::Buffer receivers_buffer = upload(runtime, t.receivers);
   const cl::Buffer senders_buffer = upload(runtime, t.senders);
-  // The count is the launch's (no round's counts to read).
-  const cl::Buffer no_counts = upload(runtime, std::vector<cl_uint>{kUintPoison});
   for (const int rays : {5, kRayLanes, 37}) {
     SCOPED_TRACE(std::to_string(rays) + " rays");
     const cl::Buffer visibilities = upload(runtime, given);
-    int next = set_args(kernel, 0, cl_int(count), no_counts, cl_int(-1), receivers_buffer,
-                        senders_buffer, cl_int(rays));
+    int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer, cl_int(rays));
     set_args(kernel, device_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), visibilities);
     runtime.launch(kernel, "test", cl::NDRange(round_up(count * kRayLanes, kGroupSize)),
                    cl::NDRange(kGroupSize));
     const std::vector<cl_float> device = download<cl_float>(runtime, visibilities, count);
-    if (rays == kRayLanes) {
-      // Over the same bound with the candidates of count / 8 refined links (from the round's
-      // counts, as behind a read): those get the same V, the rest stay untraced.
-      const cl::Buffer fewer = upload(runtime, given);
-      const cl::Buffer counts = upload(runtime, std::vector<cl_uint>{cl_uint(count / 8)});
-      next = set_args(kernel, 0, cl_int(count), counts, cl_int(0), receivers_buffer, senders_buffer,
-                      cl_int(rays));
-      set_args(kernel, device_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), fewer);
-      runtime.launch(kernel, "test", cl::NDRange(round_up(count * kRayLanes, kGroupSize)),
-                     cl::NDRange(kGroupSize));
-      const std::vector<cl_float> partly = download<cl_float>(runtime, fewer, count);
-      const size_t candidates = HR_CHILD_COUNT * (count / 8);
-      for (size_t i = 0; i < count; ++i) {
-        ASSERT_TRUE(same_bits(partly[i], i < candidates ? device[i] : given[i])) << "pair " << i;
-      }
-    }
 
     int traced = 0, fragile = 0, wrong = 0, partial = 0, hidden = 0, some_counted = 0,
         none_counted = 0, counting_matters = 0;
@@ -1077,469 +1069,386 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// One refine round's compaction: scan_placements (the placements and their prefix sum by
-// blocks), scan_segment_sizes (the next segment sizes and theirs), scatter_links.
+// settle_replacements: the rays of a round's replacements, then the oracle on the survivors
 
-// A link in the next arrays with the decision of the next round; F and V by their bits, since
-// they are copied, not computed.
-struct PlacedLink {
-  int receiver = 0, sender = 0;
-  uint32_t form_factor = 0, visibility = 0;
-  int decision = HR_KEEP;
-  auto key() const { return std::tie(receiver, sender, form_factor, visibility, decision); }
-  bool operator<(const PlacedLink& o) const { return key() < o.key(); }
-  bool operator==(const PlacedLink& o) const { return key() == o.key(); }
-};
-
-std::ostream& operator<<(std::ostream& out, const PlacedLink& l) {
-  float f, v;
-  std::memcpy(&f, &l.form_factor, sizeof f);
-  std::memcpy(&v, &l.visibility, sizeof v);
-  return out << "(" << l.receiver << " <- " << l.sender << ", F " << f << ", V " << v
-             << ", decision " << l.decision << ")";
-}
-
-// A forest as parents and first children, children contiguous after their parents.
-struct Tree {
-  explicit Tree(int roots) : parent(roots, -1), first_child(roots, -1) {}
-  int size() const { return static_cast<int>(parent.size()); }
-  bool is_leaf(int n) const { return first_child[n] < 0; }
-  void split(int n) {
-    first_child[n] = size();
-    for (int c = 0; c < HR_CHILD_COUNT; ++c) {
-      parent.push_back(n);
-      first_child.push_back(-1);
-    }
+// Pairs of the grid scene's hierarchy with random B and E, F (a tenth 0) and V (untraced,
+// given, or 0), over a bound past the candidates that the round's counts name, as behind a
+// read. V must be candidate_visibility's (the same bits as the double rays but where a ray is
+// fragile); each survivor (F > 0, V > 0) gets hr_refine's decision in double on the device's
+// float values: kept ones are added, once each (in any order), refined ones named in
+// refined_links, once each, with the leaves they split flagged and counted on the counters the
+// kernel is told. Candidates past the count and the dropped ones are left alone.
+TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
+  constexpr int kRays = kRayLanes, kMaxDepth = 4;
+  constexpr float kShadowFraction = 0.25f, kMinArea = 1e-3f;
+  TracedCase t(CandidateCase(8008, 12000));
+  NodeValues& values = t.c.values;
+  const size_t nodes_count = values.size();
+  Random random(8008);
+  for (size_t n = 0; n < nodes_count; ++n) {
+    values.radiosity[n] =
+        float4_of({random.uniform(0.1, 3), random.uniform(0.1, 3), random.uniform(0.1, 3)});
+    values.emission[n] = random.uniform() < 0.15 ? float4_of({random.uniform(1, 4), 0.5, 0.0})
+                                                 : float4_of(glm::dvec3(0.0));
   }
-  std::vector<int> parent, first_child;
-};
-
-// The state after decide_links, the scan of the refined flags and split_nodes of a round, with
-// F and V of the candidates as candidate_form_factors and candidate_visibility would leave
-// them: a random forest of several levels (150 roots, 120 earlier splits), up to 12 links per
-// old node to random old senders, a third of the old leaves split in this round, and random
-// decisions that name only nodes with children (old ones, or those split now). About a third
-// of the candidates have F 0 or V 0, so they do not survive. The nodes have random B, E, areas
-// and levels for the oracle on the new links (the next round's), which refines about a third
-// of them; a surviving candidate whose power lies within 1e-4 of its threshold is drawn again,
-// so float and double do not tie.
-struct RoundCase {
-  explicit RoundCase(uint32_t seed) : tree(150) {
-    Random random(seed);
-    tree.split(0);  // parent 0 is a parent like any other
-    for (int done = 1; done < 120;) {
-      const int n = static_cast<int>(random.below(tree.size()));
-      if (tree.is_leaf(n)) {
-        tree.split(n);
-        ++done;
-      }
-    }
-    old_nodes = tree.size();
-    for (int n = 0; n < old_nodes; ++n) {
-      link_begin.push_back(static_cast<int>(receivers.size()));
-      const int count = static_cast<int>(random.below(13));
-      link_count.push_back(count);
-      for (int j = 0; j < count; ++j) {
-        const int s = (n + 1 + static_cast<int>(random.below(old_nodes - 1))) % old_nodes;
-        receivers.push_back(n);
-        senders.push_back(s);
-        form_factors.push_back(static_cast<float>(random.uniform(0.01, 0.5)));
-        visibilities.push_back(
-            random.uniform() < 0.6 ? 1.0f : static_cast<float>(random.uniform(0.1, 0.9)));
-      }
-    }
-    for (int n = 0; n < old_nodes; ++n) {
-      if (tree.is_leaf(n) && random.uniform() < 1.0 / 3.0) tree.split(n);
-    }
-    // split_nodes gives the new children empty segments at 0.
-    link_begin.resize(tree.size(), 0);
-    link_count.resize(tree.size(), 0);
-    const size_t links = receivers.size();
-    refined_slots.assign(links + 1, 0);
-    for (size_t k = 0; k < links; ++k) {
-      std::vector<int> splits;
-      if (!tree.is_leaf(receivers[k])) splits.push_back(HR_SPLIT_RECEIVER);
-      if (!tree.is_leaf(senders[k])) splits.push_back(HR_SPLIT_SENDER);
-      const bool keep = splits.empty() || random.uniform() < 0.3;
-      decisions.push_back(
-          static_cast<cl_uchar>(keep ? HR_KEEP : splits[random.below(splits.size())]));
-      refined_slots[k + 1] = refined_slots[k] + (decisions[k] != HR_KEEP);
-    }
-    for (int n = 0; n < tree.size(); ++n) {
-      radiosity.push_back(
-          float4_of({random.uniform(0.1, 5), random.uniform(0.1, 5), random.uniform(0.1, 5)}));
-      emission.push_back(random.uniform() < 0.2 ? float4_of({random.uniform(0.5, 5), 0.0, 0.0})
-                                                : float4_of(glm::dvec3(0.0)));
-      areas.push_back(static_cast<float>(std::pow(10.0, random.uniform(-3, 0))));
-      levels.push_back(static_cast<int>(random.below(kMaxDepth + 1)));
-    }
-    for (size_t k = 0; k < links; ++k) {
-      if (decisions[k] == HR_KEEP) continue;
-      const int r = receivers[k], s = senders[k];
-      const bool split_sender = decisions[k] == HR_SPLIT_SENDER;
-      for (int child = 0; child < HR_CHILD_COUNT; ++child) {
-        const int receiver = split_sender ? r : tree.first_child[r] + child;
-        const int sender = split_sender ? tree.first_child[s] + child : s;
-        candidate_receivers.push_back(receiver);
-        candidate_senders.push_back(sender);
-        const float visibility =
-            random.uniform() < 0.2
-                ? 0.0f
-                : (random.uniform() < 0.5 ? 1.0f : static_cast<float>(random.uniform(0.1, 0.9)));
-        const double threshold = visibility < 1.0f ? kShadowEps : kEps;
-        float form_factor;
-        do {
-          form_factor =
-              random.uniform() < 0.2 ? 0.0f : static_cast<float>(random.uniform(0.001, 0.3));
-        } while (form_factor > 0.0f &&
-                 std::abs(power(receiver, sender, form_factor) - threshold) <= 1e-4 * threshold);
-        candidate_form_factors.push_back(form_factor);
-        candidate_visibilities.push_back(visibility);
-      }
-    }
+  const auto channel_sum = [](const cl_float4& v) { return double(v.s[0]) + v.s[1] + v.s[2]; };
+  // F log-uniform; eps the median power, so both decisions are common. Pairs whose power lies
+  // within 1e-4 of a threshold are left out: float and double must not tie.
+  std::vector<cl_float> form_factors;
+  std::vector<double> power;
+  for (size_t i = 0; i < t.count(); ++i) {
+    const float f = random.uniform() < 0.1
+                        ? 0.0f
+                        : static_cast<float>(std::pow(10.0, random.uniform(-4, -0.5)));
+    form_factors.push_back(f);
+    power.push_back(channel_sum(values.radiosity[t.senders[i]]) * f *
+                    double(values.areas[t.receivers[i]]));
   }
-  // B_s F A_r in double, what the oracle compares with its thresholds.
-  double power(int receiver, int sender, float form_factor) const {
-    const cl_float4& b = radiosity[sender];
-    return (double(b.s[0]) + b.s[1] + b.s[2]) * form_factor * double(areas[receiver]);
+  std::vector<double> sorted = power;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const float eps = static_cast<float>(sorted[sorted.size() / 2]);
+  const float shadow_eps = eps * kShadowFraction;
+  std::vector<cl_int> receivers, senders;
+  std::vector<cl_float> given_f, given_v;
+  for (size_t i = 0; i < t.count(); ++i) {
+    const double p = power[i];
+    if (std::abs(p - eps) <= 1e-4 * eps || std::abs(p - shadow_eps) <= 1e-4 * shadow_eps) continue;
+    receivers.push_back(t.receivers[i]);
+    senders.push_back(t.senders[i]);
+    given_f.push_back(form_factors[i]);
+    const double u = random.uniform();
+    given_v.push_back(u < 0.6 ? kVisibilityUntraced : (u < 0.8 ? 0.5f : (u < 0.9 ? 1.0f : 0.0f)));
   }
-  // The next round's decision of a new link, by the double oracle.
-  int oracle(int receiver, int sender, float form_factor, float visibility) const {
-    const auto splittable = [&](int n) {
-      return !tree.is_leaf(n) || hr_may_split(levels[n], double(areas[n]), kMaxDepth, kMinArea);
-    };
-    const cl_float4& b = radiosity[sender];
-    const cl_float4& e = emission[sender];
-    return hr_refine(double(b.s[0]) + b.s[1] + b.s[2], double(e.s[0]) + e.s[1] + e.s[2] > 0.0,
-                     double(form_factor), double(visibility), double(areas[receiver]),
-                     double(areas[sender]), splittable(receiver), splittable(sender), double(kEps),
-                     double(kShadowEps));
-  }
-  size_t links() const { return receivers.size(); }
-  size_t candidates() const { return candidate_form_factors.size(); }
-
-  // The oracle's thresholds for the next round.
-  static constexpr float kEps = 0.05f, kShadowEps = 0.01f, kMinArea = 0.01f;
-  static constexpr int kMaxDepth = 6;
-
-  Tree tree;
-  int old_nodes = 0;
-  std::vector<cl_int> link_begin, link_count, receivers, senders;
-  std::vector<cl_float> form_factors, visibilities;
-  std::vector<cl_uchar> decisions;
-  std::vector<cl_uint> refined_slots;
-  std::vector<cl_float4> radiosity, emission;
-  std::vector<cl_float> areas;
-  std::vector<cl_int> levels;
-  // The four candidates of each refined link, at 4 * its slot, as replacement_form_factors
-  // pairs them (tested on its own), with the F and V of the form-factor and visibility kernels.
-  std::vector<cl_int> candidate_receivers, candidate_senders;
-  std::vector<cl_float> candidate_form_factors, candidate_visibilities;
-};
-
-// The CPU rule of a round (Refiner::relink): a node's next segment holds its kept links and, for
-// each of its links that splits the sender, the surviving links to the sender's children (its
-// own links), then the surviving links its parent's split-receiver links push down to it.
-struct ExpectedRound {
-  explicit ExpectedRound(const RoundCase& c)
-      : own(c.tree.size()), pushed(c.tree.size()), split_wanted(c.tree.size(), 0) {
-    const auto survives = [&](size_t candidate) {
-      return c.candidate_form_factors[candidate] > 0.0f &&
-             c.candidate_visibilities[candidate] > 0.0f;
-    };
-    // A new link, with the next round's decision; a leaf that decision splits is flagged.
-    const auto placed = [&](size_t candidate) {
-      const int r = c.candidate_receivers[candidate], s = c.candidate_senders[candidate];
-      const float f = c.candidate_form_factors[candidate];
-      const float v = c.candidate_visibilities[candidate];
-      const int decision = c.oracle(r, s, f, v);
-      refined += decision != HR_KEEP;
-      if (decision == HR_SPLIT_RECEIVER && c.tree.is_leaf(r)) split_wanted[r] = 1;
-      if (decision == HR_SPLIT_SENDER && c.tree.is_leaf(s)) split_wanted[s] = 1;
-      return PlacedLink{r, s, bits_of(f), bits_of(v), decision};
-    };
-    for (size_t k = 0; k < c.links(); ++k) {
-      const int r = c.receivers[k], s = c.senders[k];
-      // s0 own, s1-s4 pushed to child 0-3, s5-s7 unused.
-      placements.push_back(c.decisions[k] == HR_KEEP);
-      placements.insert(placements.end(), 7, 0u);
-      if (c.decisions[k] == HR_KEEP) {
-        own[r].push_back({r, s, bits_of(c.form_factors[k]), bits_of(c.visibilities[k]), HR_KEEP});
-        continue;
-      }
-      for (int child = 0; child < HR_CHILD_COUNT; ++child) {
-        const size_t candidate = HR_CHILD_COUNT * c.refined_slots[k] + child;
-        if (!survives(candidate)) continue;
-        if (c.decisions[k] == HR_SPLIT_SENDER) {
-          ++placements[8 * k];
-          own[r].push_back(placed(candidate));
-        } else {
-          ++placements[8 * k + 1 + child];
-          pushed[c.candidate_receivers[candidate]].push_back(placed(candidate));
-        }
-      }
-    }
-    for (auto* lists : {&own, &pushed}) {
-      for (std::vector<PlacedLink>& list : *lists) std::sort(list.begin(), list.end());
-    }
-  }
-  std::vector<cl_uint> placements;  // 8 per link, a uint8 each, as scan_placements counts them
-  std::vector<std::vector<PlacedLink>> own, pushed;
-  // The next round's: the new links it refines, and the leaves it splits.
-  cl_uint refined = 0;
-  std::vector<cl_uint> split_wanted;
-};
-
-// scan_placements' packed sums (two uints each: s0 in 12 bits, s1 and s2 in 10 each; s3 and s4
-// in 10 each) as 8 counts each, s5 to s7 zero.
-std::vector<cl_uint> unpacked_placements(const std::vector<cl_uint>& packed) {
-  std::vector<cl_uint> counts;
-  for (size_t i = 0; i + 1 < packed.size(); i += 2) {
-    const cl_uint x = packed[i], y = packed[i + 1];
-    counts.insert(counts.end(),
-                  {x & 0xfffu, (x >> 12) & 0x3ffu, x >> 22, y & 0x3ffu, y >> 10, 0u, 0u, 0u});
-  }
-  return counts;
-}
-
-// The arrays scatter_links writes.
-struct NextLinks {
-  cl::Buffer receivers, senders, form_factors, visibilities, decisions, refined_slots,
-      refined_links;
-};
-
-// The chain on the device, checked at each step against ExpectedRound: the candidates, the
-// placement counts, the segment sizes, and the next link arrays, whose segments
-// [next_begin[n], + next_count[n]) are contiguous, hold only links received by n, and hold the
-// multiset of n's own links followed by the multiset of those pushed down to it; kept links
-// keep F and V and stay kept, new ones carry their candidate's F and V and the next round's
-// decision, with their refined slots, the leaves to split and the next round's counters.
-TEST_F(HierarchicalKernel, RefineRoundCompactionPlacesEverySurvivingLink) {
-  const RoundCase c(7007);
-  const ExpectedRound expected(c);
-  const size_t links = c.links(), nodes = c.tree.size();
-  // Several scan blocks, every decision, and children that have links of their own and also
-  // get links pushed down from their parent.
-  ASSERT_GT(links, 2 * 512u);
-  int keeps = 0, sender_splits = 0, receiver_splits = 0, mixed = 0;
-  for (cl_uchar d : c.decisions) {
-    keeps += d == HR_KEEP;
-    sender_splits += d == HR_SPLIT_SENDER;
-    receiver_splits += d == HR_SPLIT_RECEIVER;
-  }
-  for (size_t n = 0; n < nodes; ++n) {
-    mixed += !expected.own[n].empty() && !expected.pushed[n].empty();
-  }
-  ASSERT_GT(keeps, 100);
-  ASSERT_GT(sender_splits, 100);
-  ASSERT_GT(receiver_splits, 100);
-  ASSERT_GT(mixed, 20);
+  // The round refined a quarter of the pairs' worth of links: its candidates are a prefix.
+  const size_t refined_before = receivers.size() / (2 * HR_CHILD_COUNT);
+  const size_t count = HR_CHILD_COUNT * refined_before;
+  const size_t bound = receivers.size();
+  ASSERT_GT(count, 1000u);
 
   ClRuntime& runtime = shared_runtime();
-  const cl::Program program = build_program(runtime, "hierarchy_refine.cl");
-  cl::Kernel scan_placements = make_kernel(program, "scan_placements");
-  cl::Kernel scan_segment_sizes = make_kernel(program, "scan_segment_sizes");
-  cl::Kernel scatter_links = make_kernel(program, "scatter_links");
-  const cl::Buffer receivers = upload(runtime, c.receivers);
-  const cl::Buffer senders = upload(runtime, c.senders);
-  const cl::Buffer form_factors = upload(runtime, c.form_factors);
-  const cl::Buffer visibilities = upload(runtime, c.visibilities);
-  const cl::Buffer decisions = upload(runtime, c.decisions);
-  const cl::Buffer refined_slots = upload(runtime, c.refined_slots);
-  const cl::Buffer parents = upload(runtime, c.tree.parent);
-  const cl::Buffer first_child = upload(runtime, c.tree.first_child);
-  const cl::Buffer link_begin = upload(runtime, c.link_begin);
-  const cl::Buffer link_count = upload(runtime, c.link_count);
-
-  const cl::Buffer candidate_receivers = upload(runtime, c.candidate_receivers);
-  const cl::Buffer candidate_senders = upload(runtime, c.candidate_senders);
-
-  const cl::Buffer candidate_form_factors = upload(runtime, c.candidate_form_factors);
-  const cl::Buffer candidate_visibilities = upload(runtime, c.candidate_visibilities);
-  // The placements' prefix sum within each block of 512 links (at `links` too), and each
-  // block's total.
-  const size_t blocks = DeviceScan::blocks(links);
-  const cl::Buffer placement_slots = poisoned(runtime, 2 * (links + 1), kUintPoison);
-  const cl::Buffer placement_totals = poisoned(runtime, 2 * blocks, kUintPoison);
-  set_args(scan_placements, 0, cl_uint(links), decisions, refined_slots, candidate_form_factors,
-           candidate_visibilities, placement_slots, placement_totals);
-  runtime.launch(scan_placements, "test", cl::NDRange(blocks * kGroupSize),
+  const cl::Program program = hierarchy_program(runtime, "hierarchy_links.cl");
+  cl::Kernel settle = make_kernel(program, "settle_replacements");
+  cl::Kernel visibility = make_kernel(program, "candidate_visibility");
+  const NodeBuffers nodes(runtime, values);
+  const DeviceBvh device_bvh(runtime, &t.bvh);
+  const cl::Buffer receivers_buffer = upload(runtime, receivers);
+  const cl::Buffer senders_buffer = upload(runtime, senders);
+  const cl::Buffer f_buffer = upload(runtime, given_f);
+  const cl::Buffer v_buffer = upload(runtime, given_v);
+  const cl::Buffer traced_v = upload(runtime, given_v);
+  const cl::Buffer decisions = poisoned(runtime, bound, kBytePoison);
+  const cl::Buffer refined_links = poisoned(runtime, bound + 1, kIntPoison);
+  const cl::Buffer split_wanted = poisoned(runtime, nodes_count, cl_uint(0));
+  const cl::Buffer added_r = poisoned(runtime, bound + 1, kIntPoison);
+  const cl::Buffer added_s = poisoned(runtime, bound + 1, kIntPoison);
+  const cl::Buffer added_f = poisoned(runtime, bound + 1, kPoison);
+  const cl::Buffer added_v = poisoned(runtime, bound + 1, kPoison);
+  // The round's counts: its refined links at 0 (the candidates), the next round's pair at
+  // 4, cleared, and 17 links added before.
+  constexpr cl_uint kAddedBefore = 17;
+  std::vector<cl_uint> round_counts = {cl_uint(refined_before), 99, kAddedBefore, 1234, 0, 0};
+  const cl::Buffer counts = upload(runtime, round_counts);
+  int next = set_args(settle, 0, cl_int(bound), cl_int(0), receivers_buffer, senders_buffer,
+                      cl_int(kRays));
+  next = device_bvh.bind(settle, nodes.bind_mesh(settle, next));
+  set_args(settle, next, f_buffer, v_buffer, nodes.radiosity, nodes.emission, nodes.levels,
+           nodes.first_child, eps, shadow_eps, kMinArea, cl_int(kMaxDepth), split_wanted, counts,
+           cl_int(4), decisions, refined_links, added_r, added_s, added_f, added_v);
+  runtime.launch(settle, "test", cl::NDRange(round_up(bound * kRayLanes, kGroupSize)),
                  cl::NDRange(kGroupSize));
-  constexpr size_t kBlock = 2 * kGroupSize;
-  std::vector<cl_uint> expected_slots(8 * (links + 1), 0), expected_totals(8 * blocks, 0);
-  std::array<cl_uint, 8> in_block{};
-  for (size_t k = 0; k <= links; ++k) {
-    if (k % kBlock == 0) in_block.fill(0);
-    for (int lane = 0; lane < 8; ++lane) {
-      expected_slots[8 * k + lane] = in_block[lane];
-      if (k == links) continue;
-      in_block[lane] += expected.placements[8 * k + lane];
-      expected_totals[8 * (k / kBlock) + lane] += expected.placements[8 * k + lane];
-    }
-  }
-  EXPECT_EQ(unpacked_placements(download<cl_uint>(runtime, placement_slots, 2 * (links + 1))),
-            expected_slots);
-  EXPECT_EQ(unpacked_placements(download<cl_uint>(runtime, placement_totals, 2 * blocks)),
-            expected_totals);
-  // Segments that cross blocks, whose placements add the totals between.
-  int crossing = 0;
-  for (size_t n = 0; n < nodes; ++n) {
-    crossing += c.link_begin[n] / kBlock != (c.link_begin[n] + c.link_count[n]) / kBlock;
-  }
-  ASSERT_GE(crossing, 2);
-
-  // The segment sizes, and their scan by blocks with the blocks' totals.
-  const cl::Buffer next_count = poisoned(runtime, nodes, kIntPoison);
-  const cl::Buffer segment_scan = poisoned(runtime, nodes + 1, kUintPoison);
-  const size_t segment_blocks = DeviceScan::blocks(nodes);
-  ASSERT_GT(segment_blocks, 2u) << "scatter_links adds the blocks before";
-  const cl::Buffer segment_totals = poisoned(runtime, segment_blocks, kUintPoison);
-  set_args(scan_segment_sizes, 0, cl_uint(nodes), parents, first_child, placement_slots,
-           placement_totals, link_begin, link_count, next_count, segment_scan, segment_totals);
-  runtime.launch(scan_segment_sizes, "test", cl::NDRange(segment_blocks * kGroupSize),
+  // candidate_visibility on the same candidates, for the V bits.
+  next = set_args(visibility, 0, cl_int(count), receivers_buffer, senders_buffer, cl_int(kRays));
+  set_args(visibility, device_bvh.bind(visibility, nodes.bind_mesh(visibility, next)), traced_v);
+  runtime.launch(visibility, "test", cl::NDRange(round_up(count * kRayLanes, kGroupSize)),
                  cl::NDRange(kGroupSize));
-  const std::vector<cl_int> sizes = download<cl_int>(runtime, next_count, nodes);
-  for (size_t n = 0; n < nodes; ++n) {
-    ASSERT_EQ(sizes[n], static_cast<int>(expected.own[n].size() + expected.pushed[n].size()))
-        << "next segment size of node " << n;
-  }
-  std::vector<cl_int> expected_begins(nodes + 1, 0);
-  std::partial_sum(sizes.begin(), sizes.end(), expected_begins.begin() + 1);
-  const std::vector<cl_uint> scanned = download<cl_uint>(runtime, segment_scan, nodes + 1);
-  const std::vector<cl_uint> totals = download<cl_uint>(runtime, segment_totals, segment_blocks);
-  for (size_t n = 0; n < nodes; ++n) {
-    const int block_start = expected_begins[n / kBlock * kBlock];
-    ASSERT_EQ(scanned[n], cl_uint(expected_begins[n] - block_start)) << "node " << n;
-  }
-  EXPECT_EQ(scanned[nodes], kUintPoison) << "no total after the blocks";
-  for (size_t b = 0; b < segment_blocks; ++b) {
-    ASSERT_EQ(totals[b], cl_uint(expected_begins[std::min(nodes, (b + 1) * kBlock)] -
-                                 expected_begins[b * kBlock]))
-        << "block " << b;
-  }
-  const size_t total = expected_begins[nodes];
 
-  const cl::Buffer next_receivers = poisoned(runtime, total, kIntPoison);
-  const cl::Buffer next_senders = poisoned(runtime, total, kIntPoison);
-  const cl::Buffer next_form_factors = poisoned(runtime, total, kPoison);
-  const cl::Buffer next_visibilities = poisoned(runtime, total, kPoison);
-  const cl::Buffer next_decisions = poisoned(runtime, total, kBytePoison);
-  const cl::Buffer next_refined_slots = poisoned(runtime, total, kUintPoison);
-  const cl::Buffer refined_links = poisoned(runtime, total, kIntPoison);
-  const cl::Buffer radiosity = upload(runtime, c.radiosity);
-  const cl::Buffer emission = upload(runtime, c.emission);
-  const cl::Buffer areas = upload(runtime, c.areas);
-  const cl::Buffer levels = upload(runtime, c.levels);
-  // The flags are set only; split_nodes leaves them cleared for the round.
-  const cl::Buffer split_wanted = poisoned(runtime, nodes, cl_uint(0));
-  // This round's counters at 0 and 1 (reset), the next round's after the level sizes.
-  constexpr int kNextCounters = kRoundLevelsAt + kLevelCount;
-  std::vector<cl_uint> counts(kNextCounters + 2, 9);
-  counts[0] = 17;
-  counts[1] = 5;
-  counts[2] = kUintPoison;
-  counts[kNextCounters] = counts[kNextCounters + 1] = 0;
-  const cl::Buffer round_counts = upload(runtime, counts);
-  const cl::Buffer next_begin = poisoned(runtime, nodes + 1, kIntPoison);
-  // Over the links and the next segment starts, as hierarchical_opencl.cpp launches it.
-  const auto scatter = [&](cl::Kernel& kernel, const cl::Buffer& starts, int blocks,
-                           const cl::Buffer& begins_out, const cl::Buffer& counts_buffer,
-                           const NextLinks& out) {
-    launch(kernel, std::max(links, nodes + 1), cl_int(links), receivers, senders, form_factors,
-           visibilities, decisions, refined_slots, candidate_receivers, candidate_senders,
-           candidate_form_factors, candidate_visibilities, placement_slots, placement_totals,
-           link_begin, link_count, starts, segment_totals, cl_int(blocks), begins_out,
-           out.receivers, out.senders, out.form_factors, out.visibilities, cl_int(nodes), cl_int(0),
-           radiosity, emission, areas, levels, first_child, RoundCase::kEps, RoundCase::kShadowEps,
-           RoundCase::kMinArea, cl_int(RoundCase::kMaxDepth), split_wanted, counts_buffer,
-           cl_int(kNextCounters), out.decisions, out.refined_slots, out.refined_links);
+  const std::vector<cl_float> v = download<cl_float>(runtime, v_buffer, bound);
+  const std::vector<cl_float> expected_v = download<cl_float>(runtime, traced_v, bound);
+  const std::vector<cl_uchar> d = download<cl_uchar>(runtime, decisions, bound);
+  const std::vector<cl_int> by_slot = download<cl_int>(runtime, refined_links, bound + 1);
+  const std::vector<cl_uint> split = download<cl_uint>(runtime, split_wanted, nodes_count);
+  const std::vector<cl_uint> counts_after = download<cl_uint>(runtime, counts, 6);
+  const std::vector<cl_int> ar = download<cl_int>(runtime, added_r, bound + 1);
+  const std::vector<cl_int> as = download<cl_int>(runtime, added_s, bound + 1);
+  const std::vector<cl_float> af = download<cl_float>(runtime, added_f, bound + 1);
+  const std::vector<cl_float> av = download<cl_float>(runtime, added_v, bound + 1);
+
+  const auto splittable = [&](int n) {
+    return values.first_child[n] >= 0 ||
+           hr_may_split(values.levels[n], double(values.areas[n]), kMaxDepth, kMinArea);
   };
-  const NextLinks next{next_receivers, next_senders,       next_form_factors, next_visibilities,
-                       next_decisions, next_refined_slots, refined_links};
-  scatter(scatter_links, segment_scan, static_cast<int>(segment_blocks), next_begin, round_counts,
-          next);
-  const std::vector<cl_int> begins = download<cl_int>(runtime, next_begin, nodes + 1);
-  ASSERT_EQ(begins, expected_begins) << "the next segment starts, their sum last";
-  // This round's counters reset, the next link count, the next round's counts; the change of B
-  // and the level sizes untouched.
-  std::vector<cl_uint> expected_counts = counts;
-  expected_counts[0] = expected_counts[1] = 0;
-  expected_counts[2] = static_cast<cl_uint>(total);
-  expected_counts[kNextCounters] = expected.refined;
-  expected_counts[kNextCounters + 1] =
-      std::accumulate(expected.split_wanted.begin(), expected.split_wanted.end(), 0u);
-  EXPECT_EQ(download<cl_uint>(runtime, round_counts, counts.size()), expected_counts);
-  // Every branch of the next round's oracle is taken.
-  EXPECT_GT(expected.refined, 200u);
-  EXPECT_GT(expected_counts[kNextCounters + 1], 50u);
-  EXPECT_EQ(download<cl_uint>(runtime, split_wanted, nodes), expected.split_wanted);
-
-  const std::vector<cl_int> r = download<cl_int>(runtime, next_receivers, total);
-  const std::vector<cl_int> s = download<cl_int>(runtime, next_senders, total);
-  const std::vector<cl_float> f = download<cl_float>(runtime, next_form_factors, total);
-  const std::vector<cl_float> v = download<cl_float>(runtime, next_visibilities, total);
-  const std::vector<cl_uchar> d = download<cl_uchar>(runtime, next_decisions, total);
-  // Each refined new link has one of the slots 0 .. refined - 1, and refined_links names it.
-  const std::vector<cl_uint> slots = download<cl_uint>(runtime, next_refined_slots, total);
-  const std::vector<cl_int> by_slot = download<cl_int>(runtime, refined_links, total);
-  std::vector<int> slot_users(expected.refined, 0);
-  for (size_t k = 0; k < total; ++k) {
-    if (d[k] == HR_KEEP) {
-      ASSERT_EQ(slots[k], kUintPoison) << "kept link " << k;
+  std::vector<cl_uint> expected_split(nodes_count, 0);
+  // (receiver, sender, F bits, V bits) of each kept survivor, and the refined ones.
+  std::vector<std::tuple<int, int, uint32_t, uint32_t>> kept;
+  std::vector<int> refined;
+  int traced = 0, fragile = 0, by_rays_hidden = 0, shadow_refined = 0;
+  for (size_t i = 0; i < bound; ++i) {
+    SCOPED_TRACE("candidate " + std::to_string(i));
+    if (i >= count) {
+      ASSERT_TRUE(same_bits(v[i], given_v[i]));
+      ASSERT_EQ(d[i], kBytePoison);
       continue;
     }
-    ASSERT_LT(slots[k], expected.refined) << "refined link " << k;
-    ++slot_users[slots[k]];
-    ASSERT_EQ(by_slot[slots[k]], static_cast<int>(k)) << "the link of slot " << slots[k];
-  }
-  for (cl_uint slot = 0; slot < expected.refined; ++slot) ASSERT_EQ(slot_users[slot], 1);
-  for (size_t n = 0; n < nodes; ++n) {
-    SCOPED_TRACE("node " + std::to_string(n));
-    ASSERT_EQ(begins[n + 1] - begins[n], sizes[n]);
-    std::vector<PlacedLink> segment;
-    for (int k = begins[n]; k < begins[n + 1]; ++k) {
-      segment.push_back({r[k], s[k], bits_of(f[k]), bits_of(v[k]), d[k]});
+    ASSERT_TRUE(same_bits(v[i], expected_v[i])) << "V " << v[i] << ", expected " << expected_v[i];
+    if (same_bits(given_v[i], kVisibilityUntraced)) {
+      ++traced;
+      const RayCount rays =
+          reference_visibility(t.c.geometry, t.bvh, t.c.scene, receivers[i], senders[i], kRays);
+      fragile += rays.fragile;
+      if (!rays.fragile) ASSERT_TRUE(same_bits(v[i], rays.visibility)) << "double V";
+      by_rays_hidden += v[i] == 0.0f;
     }
-    const auto middle = segment.begin() + expected.own[n].size();
-    std::vector<PlacedLink> own(segment.begin(), middle), pushed(middle, segment.end());
-    std::sort(own.begin(), own.end());
-    std::sort(pushed.begin(), pushed.end());
-    ASSERT_EQ(own, expected.own[n]) << "the node's own links, first";
-    ASSERT_EQ(pushed, expected.pushed[n]) << "the links pushed down from its parent, after them";
+    if (!(given_f[i] > 0.0f && v[i] > 0.0f)) {
+      ASSERT_EQ(d[i], kBytePoison) << "a dropped candidate decided";
+      continue;
+    }
+    const int r = receivers[i], s = senders[i];
+    const int expected = hr_refine(channel_sum(values.radiosity[s]),
+                                   channel_sum(values.emission[s]) > 0.0, double(given_f[i]),
+                                   double(v[i]), double(values.areas[r]), double(values.areas[s]),
+                                   splittable(r), splittable(s), double(eps), double(shadow_eps));
+    ASSERT_EQ(int(d[i]), expected);
+    if (expected == HR_KEEP) {
+      kept.emplace_back(r, s, bits_of(given_f[i]), bits_of(v[i]));
+      continue;
+    }
+    refined.push_back(static_cast<int>(i));
+    const double link_power =
+        channel_sum(values.radiosity[s]) * given_f[i] * double(values.areas[r]);
+    shadow_refined += v[i] < 1.0f && link_power <= eps;
+    if (expected == HR_SPLIT_RECEIVER && values.first_child[r] < 0) expected_split[r] = 1;
+    if (expected == HR_SPLIT_SENDER && values.first_child[s] < 0) expected_split[s] = 1;
   }
+  // Not trivial: rays traced, some hiding wholly; both decisions, shadows refining below eps.
+  EXPECT_GT(traced, static_cast<int>(count / 3));
+  EXPECT_LE(fragile, traced / 100);
+  EXPECT_GT(by_rays_hidden, 10);
+  EXPECT_GT(kept.size(), count / 10);
+  EXPECT_GT(refined.size(), count / 10);
+  EXPECT_GT(shadow_refined, 5);
 
-  // The same next arrays, bit for bit: with the scan complete already (as DeviceScan::finish
-  // leaves it when there are too many blocks for scatter_links to add), and with the blocks'
-  // totals scanned one per run (SCATTER_SCANNED_BLOCKS of one block's size) rather than all in
-  // the first run.
+  // The counts: refined and leaves to split on the pair at 4, the added after the 17 before.
+  const cl_uint leaves = std::accumulate(expected_split.begin(), expected_split.end(), 0u);
+  EXPECT_GT(leaves, 20u);
+  EXPECT_EQ(counts_after[0], round_counts[0]);
+  EXPECT_EQ(counts_after[1], round_counts[1]);
+  EXPECT_EQ(counts_after[3], round_counts[3]);
+  EXPECT_EQ(counts_after[4], refined.size());
+  EXPECT_EQ(counts_after[5], leaves);
+  EXPECT_EQ(counts_after[2], kAddedBefore + kept.size());
+  EXPECT_EQ(first_difference(split, expected_split), -1);
+  // Each refined candidate in one slot; each kept one added once, after those before.
+  std::vector<int> named(by_slot.begin(), by_slot.begin() + refined.size());
+  std::sort(named.begin(), named.end());
+  EXPECT_EQ(named, refined);
+  EXPECT_EQ(by_slot[refined.size()], kIntPoison);
+  std::vector<std::tuple<int, int, uint32_t, uint32_t>> added;
+  for (size_t j = 0; j < kAddedBefore; ++j) {
+    ASSERT_EQ(ar[j], kIntPoison) << "added link " << j << " was there before";
+  }
+  for (size_t j = kAddedBefore; j < kAddedBefore + kept.size(); ++j) {
+    added.emplace_back(ar[j], as[j], bits_of(af[j]), bits_of(av[j]));
+  }
+  EXPECT_EQ(ar[kAddedBefore + kept.size()], kIntPoison);
+  std::sort(added.begin(), added.end());
+  std::sort(kept.begin(), kept.end());
+  EXPECT_EQ(added, kept);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The merge of an iteration's added links (hierarchy_merge.cl): scan_kept, count_arrivals,
+// scan_merged_sizes, scatter_merged, order_arrivals
+
+// A link by its bits (F and V are copied, not computed).
+struct MergedLink {
+  int receiver = 0, sender = 0;
+  uint32_t form_factor = 0, visibility = 0;
+  auto key() const { return std::tie(receiver, sender, form_factor, visibility); }
+  bool operator==(const MergedLink& o) const { return key() == o.key(); }
+};
+
+std::ostream& operator<<(std::ostream& out, const MergedLink& l) {
+  return out << "(" << l.receiver << " <- " << l.sender << ", F bits " << l.form_factor
+             << ", V bits " << l.visibility << ")";
+}
+
+// A random iteration's end: links grouped by receiver over the nodes of a random hierarchy
+// (long and empty segments among them), some refined (not kept), and added links to random
+// receivers, old and new nodes, with distinct senders per receiver, in a random order. The
+// merged arrays must hold, per node in node order, its kept links in their old order, then its
+// added links by sender, every one once; the segment starts as a prefix sum with the link count
+// last; the arrivals zeroed; the count of added links cleared and nothing else of the round's
+// counts touched; nothing past the links written. Enough nodes that the segment sizes' scan has
+// several blocks for scatter_merged to add, and again with the scan completed first and no
+// blocks to add, the same bits.
+TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
+  constexpr size_t kNodes = 2600, kOld = 2200;
+  Random random(9009);
+  std::vector<cl_int> link_begin(kNodes + 1, 0), link_count(kNodes, 0);
+  std::vector<cl_int> receivers, senders;
+  std::vector<cl_float> form_factors, visibilities;
+  std::vector<cl_uchar> decisions;
+  for (size_t n = 0; n < kOld; ++n) {
+    link_begin[n] = static_cast<int>(receivers.size());
+    const int count = n % 97 == 0 ? 700 : (random.uniform() < 0.3 ? 0 : 1 + random.below(6));
+    for (int k = 0; k < count; ++k) {
+      receivers.push_back(static_cast<int>(n));
+      senders.push_back(static_cast<int>(random.below(kNodes)));
+      form_factors.push_back(static_cast<float>(random.uniform(0.001, 0.5)));
+      visibilities.push_back(static_cast<float>(random.uniform(0.1, 1.0)));
+      decisions.push_back(random.uniform() < 0.7 ? HR_KEEP : HR_SPLIT_RECEIVER + random.below(2));
+    }
+    link_count[n] = count;
+  }
+  // The new nodes have no links yet.
+  for (size_t n = kOld; n <= kNodes; ++n) link_begin[n] = static_cast<int>(receivers.size());
+  const size_t links = receivers.size();
+  const size_t kept = std::count(decisions.begin(), decisions.end(), cl_uchar(HR_KEEP));
+  ASSERT_GT(DeviceScan::blocks(links), 3u);
+
+  std::vector<cl_int> added_receivers, added_senders;
+  std::vector<cl_float> added_f, added_v;
+  for (size_t n = 0; n < kNodes; ++n) {
+    const int count = n % 89 == 0 ? 300 : (random.uniform() < 0.4 ? 0 : 1 + random.below(5));
+    std::vector<int> picked;
+    while (static_cast<int>(picked.size()) < count) {
+      const int s = static_cast<int>(random.below(kNodes));
+      if (std::find(picked.begin(), picked.end(), s) == picked.end()) picked.push_back(s);
+    }
+    for (const int s : picked) {
+      added_receivers.push_back(static_cast<int>(n));
+      added_senders.push_back(s);
+      added_f.push_back(static_cast<float>(random.uniform(0.001, 0.5)));
+      added_v.push_back(static_cast<float>(random.uniform(0.1, 1.0)));
+    }
+  }
+  const size_t added = added_receivers.size();
+  for (size_t i = added; i > 1; --i) {
+    const size_t j = random.below(i);
+    std::swap(added_receivers[i - 1], added_receivers[j]);
+    std::swap(added_senders[i - 1], added_senders[j]);
+    std::swap(added_f[i - 1], added_f[j]);
+    std::swap(added_v[i - 1], added_v[j]);
+  }
+  const size_t merged = kept + added;
+
+  std::vector<MergedLink> expected;
+  std::vector<cl_int> expected_begin;
+  for (size_t n = 0; n < kNodes; ++n) {
+    expected_begin.push_back(static_cast<int>(expected.size()));
+    if (n < kOld) {
+      for (int k = link_begin[n]; k < link_begin[n] + link_count[n]; ++k) {
+        if (decisions[k] != HR_KEEP) continue;
+        expected.push_back(
+            {receivers[k], senders[k], bits_of(form_factors[k]), bits_of(visibilities[k])});
+      }
+    }
+    std::vector<MergedLink> arrivals;
+    for (size_t j = 0; j < added; ++j) {
+      if (added_receivers[j] != static_cast<int>(n)) continue;
+      arrivals.push_back(
+          {added_receivers[j], added_senders[j], bits_of(added_f[j]), bits_of(added_v[j])});
+    }
+    std::sort(arrivals.begin(), arrivals.end(),
+              [](const MergedLink& a, const MergedLink& b) { return a.sender < b.sender; });
+    expected.insert(expected.end(), arrivals.begin(), arrivals.end());
+  }
+  expected_begin.push_back(static_cast<int>(expected.size()));
+  ASSERT_EQ(expected.size(), merged);
+
+  ClRuntime& runtime = shared_runtime();
+  const cl::Program program = hierarchy_program(runtime, "hierarchy_merge.cl");
+  cl::Kernel scan_kept = make_kernel(program, "scan_kept");
+  cl::Kernel count_arrivals = make_kernel(program, "count_arrivals");
+  cl::Kernel sizes = make_kernel(program, "scan_merged_sizes");
+  cl::Kernel scatter = make_kernel(program, "scatter_merged");
+  cl::Kernel order = make_kernel(program, "order_arrivals");
+  const cl::Buffer begin_buffer = upload(runtime, link_begin);
+  const cl::Buffer count_buffer = upload(runtime, link_count);
+  const cl::Buffer r_buffer = upload(runtime, receivers);
+  const cl::Buffer s_buffer = upload(runtime, senders);
+  const cl::Buffer f_buffer = upload(runtime, form_factors);
+  const cl::Buffer v_buffer = upload(runtime, visibilities);
+  const cl::Buffer d_buffer = upload(runtime, decisions);
+  const cl::Buffer ar_buffer = upload(runtime, added_receivers);
+  const cl::Buffer as_buffer = upload(runtime, added_senders);
+  const cl::Buffer af_buffer = upload(runtime, added_f);
+  const cl::Buffer av_buffer = upload(runtime, added_v);
+  const cl::Buffer kept_scan = poisoned(runtime, links + 1, kUintPoison);
+  const cl::Buffer kept_totals = poisoned(runtime, DeviceScan::blocks(links), kUintPoison);
+  const cl::Buffer arrivals = upload(runtime, std::vector<cl_uint>(kNodes, 0));
+  const cl::Buffer numbers = poisoned(runtime, added, kUintPoison);
+  const cl::Buffer next_count = poisoned(runtime, kNodes, kIntPoison);
+  const cl::Buffer segment_scan = poisoned(runtime, kNodes + 1, kUintPoison);
+  DeviceScan scan(runtime);
+  const size_t segment_blocks = DeviceScan::blocks(kNodes);
+  ASSERT_GE(segment_blocks, 3u);
+  const cl::Buffer segment_totals = scan.block_totals(kNodes);
+
+  set_args(scan_kept, 0, cl_uint(links), d_buffer, kept_scan, kept_totals);
+  runtime.launch(scan_kept, "test", cl::NDRange(DeviceScan::blocks(links) * kGroupSize),
+                 cl::NDRange(kGroupSize));
+  launch(count_arrivals, added, cl_int(added), ar_buffer, arrivals, numbers);
+  set_args(sizes, 0, cl_uint(kNodes), begin_buffer, count_buffer, kept_scan, kept_totals, arrivals,
+           next_count, segment_scan, segment_totals);
+  runtime.launch(sizes, "test", cl::NDRange(segment_blocks * kGroupSize), cl::NDRange(kGroupSize));
+  EXPECT_EQ(download<cl_uint>(runtime, arrivals, kNodes), std::vector<cl_uint>(kNodes, 0))
+      << "arrivals left for the next merge";
+
+  // The merge's last two kernels into fresh arrays, from a partly or wholly scanned segment scan.
+  struct Output {
+    std::vector<MergedLink> links;
+    std::vector<cl_int> begin;
+    std::vector<cl_uint> counts;
+  };
+  const auto place = [&](cl::Kernel& scatter_kernel, const cl::Buffer& scanned, int blocks_to_add) {
+    const cl::Buffer next_begin = poisoned(runtime, kNodes + 2, kIntPoison);
+    const cl::Buffer nr = poisoned(runtime, merged + 1, kIntPoison);
+    const cl::Buffer ns = poisoned(runtime, merged + 1, kIntPoison);
+    const cl::Buffer nf = poisoned(runtime, merged + 1, kPoison);
+    const cl::Buffer nv = poisoned(runtime, merged + 1, kPoison);
+    const cl::Buffer merge_order = poisoned(runtime, merged + 1, kIntPoison);
+    const cl::Buffer counts = upload(runtime, std::vector<cl_uint>{5, 6, cl_uint(added), 8, 9});
+    launch(scatter_kernel, std::max({links, added, kNodes + 1}), cl_int(links), r_buffer, s_buffer,
+           f_buffer, v_buffer, d_buffer, kept_scan, kept_totals, begin_buffer, count_buffer,
+           scanned, segment_totals, cl_int(blocks_to_add), cl_int(kNodes), next_begin, nr, ns, nf,
+           nv, cl_int(added), ar_buffer, numbers, merge_order, counts);
+    launch(order, added, cl_int(added), ar_buffer, as_buffer, af_buffer, av_buffer, begin_buffer,
+           count_buffer, kept_scan, kept_totals, next_begin, next_count, merge_order, nr, ns, nf,
+           nv);
+    Output out;
+    const std::vector<cl_int> r = download<cl_int>(runtime, nr, merged + 1);
+    const std::vector<cl_int> s = download<cl_int>(runtime, ns, merged + 1);
+    const std::vector<cl_float> f = download<cl_float>(runtime, nf, merged + 1);
+    const std::vector<cl_float> v = download<cl_float>(runtime, nv, merged + 1);
+    EXPECT_EQ(r[merged], kIntPoison) << "a link past the merged ones";
+    for (size_t k = 0; k < merged; ++k) {
+      out.links.push_back({r[k], s[k], bits_of(f[k]), bits_of(v[k])});
+    }
+    out.begin = download<cl_int>(runtime, next_begin, kNodes + 2);
+    out.counts = download<cl_uint>(runtime, counts, 5);
+    return out;
+  };
+  const Output partly = place(scatter, segment_scan, static_cast<int>(segment_blocks));
+  // scan_totals with one total per run of its local scan.
   cl::Kernel scatter_by_runs = make_kernel(
-      runtime.build("hierarchy_refine_runs", program_source("hierarchy_refine.cl"),
-                    kGroupOptions + " -DSCATTER_SCANNED_BLOCKS=" + std::to_string(kBlock)),
-      "scatter_links");
-  const cl::Buffer complete_scan = upload(runtime, expected_begins);
-  for (const bool complete : {true, false}) {
-    SCOPED_TRACE(complete ? "complete scan" : "one block total per run");
-    const cl::Buffer begins_again = poisoned(runtime, nodes + 1, kIntPoison);
-    const NextLinks again{
-        poisoned(runtime, total, kIntPoison),  poisoned(runtime, total, kIntPoison),
-        poisoned(runtime, total, kPoison),     poisoned(runtime, total, kPoison),
-        poisoned(runtime, total, kBytePoison), poisoned(runtime, total, kUintPoison),
-        poisoned(runtime, total, kIntPoison)};
-    if (complete) {
-      scatter(scatter_links, complete_scan, 0, begins_again, upload(runtime, counts), again);
-    } else {
-      scatter(scatter_by_runs, segment_scan, static_cast<int>(segment_blocks), begins_again,
-              upload(runtime, counts), again);
-    }
-    EXPECT_EQ(download<cl_int>(runtime, begins_again, nodes + 1), expected_begins);
-    EXPECT_EQ(download<cl_int>(runtime, again.receivers, total), r);
-    EXPECT_EQ(download<cl_int>(runtime, again.senders, total), s);
-    EXPECT_EQ(download<cl_uchar>(runtime, again.decisions, total), d);
-    const std::vector<cl_float> f_again = download<cl_float>(runtime, again.form_factors, total);
-    const std::vector<cl_float> v_again = download<cl_float>(runtime, again.visibilities, total);
-    for (size_t k = 0; k < total; ++k) {
-      ASSERT_TRUE(same_bits(f_again[k], f[k]) && same_bits(v_again[k], v[k])) << "link " << k;
-    }
+      runtime.build("hierarchy_merge_runs",
+                    program_source({"hierarchy_oracle.cl", "hierarchy_merge.cl"}),
+                    kGroupOptions + " -DSCATTER_SCANNED_BLOCKS=" + std::to_string(2 * kGroupSize)),
+      "scatter_merged");
+  const Output by_runs = place(scatter_by_runs, segment_scan, static_cast<int>(segment_blocks));
+  scan.finish(segment_scan, kNodes);
+  const Output whole = place(scatter, segment_scan, 0);
+  for (const Output* out : {&partly, &by_runs, &whole}) {
+    SCOPED_TRACE(out == &partly    ? "totals added by scatter_merged"
+                 : out == &by_runs ? "one total per run"
+                                   : "scan completed first");
+    EXPECT_EQ(std::vector<cl_int>(out->begin.begin(), out->begin.end() - 1), expected_begin);
+    EXPECT_EQ(out->begin[kNodes + 1], kIntPoison) << "a start past the nodes";
+    EXPECT_EQ(out->counts, (std::vector<cl_uint>{5, 6, 0, 8, 9}));
+    const long wrong = first_difference(out->links, expected);
+    EXPECT_EQ(wrong, -1) << "link " << wrong << ": " << out->links[wrong] << ", expected "
+                         << expected[wrong];
   }
 }
 

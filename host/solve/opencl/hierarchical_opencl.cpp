@@ -35,11 +35,12 @@ double seconds_since(Clock::time_point start) {
 double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 
 // Kernels by the phase of IterationStats their device time counts in.
-const char* const kRefineKernels[] = {
-    "decide_links",       "prefix_sum",    "split_nodes", "scan_placements",
-    "scan_segment_sizes", "scatter_links", "fill"};
+const char* const kRefineKernels[] = {"decide_links",   "prefix_sum",     "split_nodes",
+                                      "scan_kept",      "count_arrivals", "scan_merged_sizes",
+                                      "scatter_merged", "order_arrivals", "fill"};
 const char* const kFormFactorKernels[] = {"candidate_form_factors", "replacement_form_factors"};
-const char* const kVisibilityKernels[] = {"candidate_visibility"};
+// settle_replacements casts the rays and runs the oracle on their candidates: rays dominate.
+const char* const kVisibilityKernels[] = {"candidate_visibility", "settle_replacements"};
 const char* const kGatherKernels[] = {"gather_links"};
 const char* const kPushPullKernels[] = {"bucket_levels", "pull_leaves", "pull_level"};
 
@@ -96,8 +97,9 @@ class HierarchySolver {
         " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt) +
         " -DROUND_CHANGE_AT=" + std::to_string(kRoundChangeAt) +
         " -DSCATTER_SCANNED_BLOCKS=" + std::to_string(kScatterScannedBlocks);
-    const cl::Program refine = runtime.build(
-        "hierarchy_refine", program_source({"hierarchy_oracle.cl", "hierarchy_refine.cl"}), options);
+    const cl::Program refine =
+        runtime.build("hierarchy_refine",
+                      program_source({"hierarchy_oracle.cl", "hierarchy_refine.cl"}), options);
     const cl::Program links = runtime.build(
         "hierarchy_links", program_source({"hierarchy_oracle.cl", "hierarchy_links.cl"}), options);
     const cl::Program merge = runtime.build(
@@ -112,8 +114,8 @@ class HierarchySolver {
                              "candidate_visibility", "settle_replacements"}) {
       kernels_[name] = make_kernel(links, name);
     }
-    for (const char* name : {"scan_kept", "count_arrivals", "scan_merged_sizes", "scatter_merged",
-                             "order_arrivals"}) {
+    for (const char* name :
+         {"scan_kept", "count_arrivals", "scan_merged_sizes", "scatter_merged", "order_arrivals"}) {
       kernels_[name] = make_kernel(merge, name);
     }
     for (const char* name : {"gather_links", "bucket_levels", "pull_leaves", "pull_level"}) {
@@ -332,19 +334,18 @@ class HierarchySolver {
     const DeviceLinks& refined = refined_from_links_ ? h_.links : h_.refined_candidates;
     DeviceLinks& candidates = h_.candidates;
     cl::Kernel& ff = kernels_.at("replacement_form_factors");
-    int next = set_args(ff, 0, cl_int(bound), round_counts_, refined_at, next_counters,
-                        refined.receivers.buffer(), refined.senders.buffer(),
-                        refined.decisions.buffer(), h_.refined_links.buffer(),
-                        h_.first_child.buffer(), candidates.receivers.buffer(),
-                        candidates.senders.buffer());
+    int next = set_args(
+        ff, 0, cl_int(bound), round_counts_, refined_at, next_counters, refined.receivers.buffer(),
+        refined.senders.buffer(), refined.decisions.buffer(), h_.refined_links.buffer(),
+        h_.first_child.buffer(), candidates.receivers.buffer(), candidates.senders.buffer());
     launch_form_factors(ff, "replacement_form_factors", next, bound);
 
     cl::Kernel& settle = kernels_.at("settle_replacements");
     next = set_args(settle, 0, cl_int(bound), refined_at, candidates.receivers.buffer(),
                     candidates.senders.buffer(), cl_int(rays_));
     next = bvh_.bind(settle, bind_nodes(settle, next));
-    next = set_args(settle, next, candidates.form_factors.buffer(),
-                    candidates.visibilities.buffer());
+    next =
+        set_args(settle, next, candidates.form_factors.buffer(), candidates.visibilities.buffer());
     set_args(settle, bind_oracle(settle, next, next_counters), candidates.decisions.buffer(),
              h_.refined_links.buffer(), h_.added_receivers.buffer(), h_.added_senders.buffer(),
              h_.added_form_factors.buffer(), h_.added_visibilities.buffer());
@@ -413,11 +414,11 @@ class HierarchySolver {
   RoundCounts decide_all() {
     const size_t l = h_.link_count;
     cl::Kernel& kernel = kernels_.at("decide_links");
-    const int next = set_args(kernel, 0, cl_int(l), h_.links.receivers.buffer(),
-                              h_.links.senders.buffer(), h_.links.form_factors.buffer(),
-                              h_.links.visibilities.buffer(), h_.areas.buffer());
-    set_args(kernel, bind_oracle(kernel, next, kCountersAt[parity_]),
-             h_.links.decisions.buffer(), h_.refined_links.buffer());
+    const int next =
+        set_args(kernel, 0, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
+                 h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.areas.buffer());
+    set_args(kernel, bind_oracle(kernel, next, kCountersAt[parity_]), h_.links.decisions.buffer(),
+             h_.refined_links.buffer());
     runtime_.launch(kernel, "decide_links", cl::NDRange(groups_for(l)), cl::NDRange(kGroupSize));
     // Only the split flags' scan behind this read: when the iteration has converged, nothing
     // more may change the tree.
@@ -427,10 +428,9 @@ class HierarchySolver {
   // The oracle's arguments (ORACLE_ARGS of hierarchy_oracle.cl) from `first`: the nodes it
   // reads, its thresholds, and the counters of the round it decides.
   int bind_oracle(cl::Kernel& kernel, int first, cl_int counters) {
-    return set_args(kernel, first, h_.radiosity.buffer(), h_.emission.buffer(),
-                    h_.levels.buffer(), h_.first_child.buffer(), limits_.eps, limits_.shadow_eps,
-                    limits_.min_area, cl_int(limits_.max_depth), h_.split_wanted.buffer(),
-                    round_counts_, counters);
+    return set_args(kernel, first, h_.radiosity.buffer(), h_.emission.buffer(), h_.levels.buffer(),
+                    h_.first_child.buffer(), limits_.eps, limits_.shadow_eps, limits_.min_area,
+                    cl_int(limits_.max_depth), h_.split_wanted.buffer(), round_counts_, counters);
   }
 
   // Refine rounds until the oracle keeps every link, from the counts of the iteration's first
@@ -547,8 +547,7 @@ class HierarchySolver {
            h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
            h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
            h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
-           h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.arrivals.buffer(),
-           round_counts_);
+           h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.arrivals.buffer(), round_counts_);
   }
 
   // What a round's read has enqueued behind it, for the device to run while the host takes in
