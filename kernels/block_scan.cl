@@ -1,6 +1,6 @@
 // The exclusive prefix sum of one block of 2 * SCAN_GROUP_SIZE values in local memory, in place
-// (Blelloch's up-sweep and down-sweep), for uint and uint2: the prefix sums of scan.cl and the
-// kernels that scan what they compute (hierarchy_refine.cl) share it. Every work-item
+// (Blelloch's up-sweep and down-sweep): the prefix sums of scan.cl and the kernels that scan
+// what they compute (hierarchy_merge.cl) share it. Every work-item
 // of the group calls it; it returns the block's total. Integer sums: the same bits in any order.
 
 #ifndef SCAN_GROUP_SIZE
@@ -34,7 +34,6 @@
   }
 
 DEFINE_BLOCK_SCAN(uint)
-DEFINE_BLOCK_SCAN(uint2)
 
 // Where a scan of `count` values leaves a block's total: after the values when there is one
 // block (`single`), else in the block totals that the second pass adds (device_scan.cpp).

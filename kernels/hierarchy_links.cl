@@ -111,11 +111,10 @@ __kernel void candidate_form_factors(int count, __global const int *candidate_re
                      MESH_PASS, BVH_PASS, form_factors, visibilities);
 }
 
-// How many of a launch's `bound` candidates there are: the bound itself, or with
-// refined_at >= 0 four per link the round refined, from the round's counts (the host launches
-// before it reads them, over a bound).
+// How many of a launch's `bound` candidates there are: four per link the round refined, from
+// the round's counts at refined_at (the host may launch before it reads them, over a bound).
 inline int candidate_count(int bound, __global const uint *round_counts, int refined_at) {
-  return refined_at < 0 ? bound : min(bound, HR_CHILD_COUNT * (int)round_counts[refined_at]);
+  return min(bound, HR_CHILD_COUNT * (int)round_counts[refined_at]);
 }
 
 // The four links that replace each refined link, candidate 4 slot + c for the link of that
@@ -234,7 +233,7 @@ __kernel void candidate_visibility(int count, __global const int *candidate_rece
 
 // A round's replacements settled: V by rays where replacement_form_factors left it untraced
 // (as candidate_visibility), then the oracle on each that survives (candidate_kept): a kept one
-// is added to the iteration's new links (at a place counted in round_counts[ROUND_ADDED]; the
+// is added to the iteration's new links (at a place counted in round_counts[ROUND_ADDED_AT]; the
 // merge orders them), a refined one is named in refined_links for the next round, whose
 // counts go to the pair at `counters`. The candidates are [0, candidate_count(bound, ...)).
 __kernel void settle_replacements(int bound, int refined_at,
@@ -260,9 +259,11 @@ __kernel void settle_replacements(int bound, int refined_at,
   if (!(form_factor > 0.0f && visibility > 0.0f)) return;
   int r = candidate_receivers[i];
   int s = candidate_senders[i];
-  decide(i, r, s, form_factor, visibility, areas, ORACLE_VALUES, decisions, refined_links);
-  if (decisions[i] != HR_KEEP) return;
-  uint added = atomic_inc(&round_counts[ROUND_ADDED]);
+  if (decide(i, r, s, form_factor, visibility, areas, ORACLE_VALUES, decisions, refined_links) !=
+      HR_KEEP) {
+    return;
+  }
+  uint added = atomic_inc(&round_counts[ROUND_ADDED_AT]);
   added_receivers[added] = r;
   added_senders[added] = s;
   added_form_factors[added] = form_factor;

@@ -158,7 +158,7 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scatt
   if (k == node_count) {
     next_begin[k] = (int)(segment_blocks > 0 ? offsets[segment_blocks] : segment_scan[node_count]);
   }
-  if (k == 0) round_counts[ROUND_ADDED] = 0;
+  if (k == 0) round_counts[ROUND_ADDED_AT] = 0;
   if (k < link_count && link_decisions[k] == HR_KEEP) {
     int r = link_receivers[k];
     uint slot = segment_start(r, segment_scan, segment_blocks, offsets) +

@@ -5,14 +5,16 @@
 // formulas (solve/hierarchical_link.h).
 
 // The round's counts, one buffer the kernels keep current so that the host reads it as it is:
-// [2] the links the iteration's rounds have added (settle_replacements counts them, the merge
+// [ROUND_ADDED_AT] the links the iteration's rounds have added (settle_replacements counts them, the merge
 // of hierarchy_merge.cl takes them in), [3] the change of B of the last iteration (a float's
 // bits, summed by the last pull_level of hierarchy_solve.cl), the node count of each level from
 // ROUND_LEVELS_AT (split_nodes adds the children), and two pairs of counters, at 0 and at
 // ROUND_LEVELS_AT + LEVEL_COUNT: links refined and leaves to split, which the oracle counts.
 // Rounds take the pairs in turn: a round's replacements are counted from one pair while its
 // oracle counts the next round's on the other.
-#define ROUND_ADDED 2
+#ifndef ROUND_ADDED_AT
+#define ROUND_ADDED_AT 2
+#endif
 #ifndef ROUND_LEVELS_AT
 #define ROUND_LEVELS_AT 4
 #endif
@@ -48,12 +50,12 @@ inline bool candidate_kept(int candidate, __global const float *form_factors,
   radiosity, emission, levels, first_child, eps, shadow_eps, min_area, max_depth, split_wanted, \
       round_counts, counters
 
-// The oracle on link `k` (r <- s with F and V), its decision in decisions[k]: a leaf to split
+// The oracle on link `k` (r <- s with F and V), its decision (returned) in decisions[k]: a leaf to split
 // gets split_wanted 1, the first link to flag it counting it; a refined link takes a slot from
 // the count of refined links, and refined_links names it by its slot. The slots' order is free:
 // the replacements of a refined link are evaluated on their own, and the merge orders the links
 // it places (hierarchy_merge.cl), so the result is the same bits every run.
-inline void decide(int k, int r, int s, float form_factor, float visibility,
+inline int decide(int k, int r, int s, float form_factor, float visibility,
                    __global const float *areas, ORACLE_ARGS, __global uchar *decisions,
                    __global int *refined_links) {
   int decision =
@@ -73,4 +75,5 @@ inline void decide(int k, int r, int s, float form_factor, float visibility,
     uint slot = atomic_inc(&round_counts[counters + COUNTER_REFINED]);
     refined_links[slot] = k;
   }
+  return decision;
 }

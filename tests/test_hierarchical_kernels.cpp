@@ -1278,9 +1278,9 @@ std::ostream& operator<<(std::ostream& out, const MergedLink& l) {
 // merged arrays must hold, per node in node order, its kept links in their old order, then its
 // added links by sender, every one once; the segment starts as a prefix sum with the link count
 // last; the arrivals zeroed; the count of added links cleared and nothing else of the round's
-// counts touched; nothing past the links written. Enough nodes that the segment sizes' scan has
-// several blocks for scatter_merged to add, and again with the scan completed first and no
-// blocks to add, the same bits.
+// counts touched; nothing past the links written. The links fill whole scan blocks. Enough nodes
+// that the segment sizes' scan has several blocks for scatter_merged to add, and again with the
+// scan completed first and no blocks to add, the same bits.
 TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
   constexpr size_t kNodes = 2600, kOld = 2200;
   Random random(9009);
@@ -1299,6 +1299,16 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
       decisions.push_back(random.uniform() < 0.7 ? HR_KEEP : HR_SPLIT_RECEIVER + random.below(2));
     }
     link_count[n] = count;
+  }
+  // A whole number of scan blocks (the last old node's segment made longer): scan_kept leaves
+  // the link count's entry at the start of a block past the last.
+  while (receivers.size() % (2 * kGroupSize) != 0) {
+    receivers.push_back(static_cast<int>(kOld - 1));
+    senders.push_back(static_cast<int>(random.below(kNodes)));
+    form_factors.push_back(static_cast<float>(random.uniform(0.001, 0.5)));
+    visibilities.push_back(static_cast<float>(random.uniform(0.1, 1.0)));
+    decisions.push_back(random.uniform() < 0.7 ? HR_KEEP : HR_SPLIT_SENDER);
+    ++link_count[kOld - 1];
   }
   // The new nodes have no links yet.
   for (size_t n = kOld; n <= kNodes; ++n) link_begin[n] = static_cast<int>(receivers.size());

@@ -179,8 +179,8 @@ TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsTwice) {
 }
 
 // Per iteration only counts cross: per refine round (and the one that finds nothing to refine)
-// one read of 22 counts (links, the change of B, 16 level sizes and two pairs of counters:
-// links refined, leaves to split). The tree and B cross once at the end.
+// one read of 22 counts (links added, the change of B, 16 level sizes and two pairs of
+// counters: links refined, leaves to split). The tree and B cross once at the end.
 TEST_F(HierarchicalOpenClSolve, MovesOnlyCountsPerIteration) {
   const Scene scene = scene_file("cornell-box.obj");
   const HierarchicalResult result = solve_on(Backend::opencl, scene, kDefaultRefineEpsilon);

@@ -64,7 +64,16 @@ ClRuntime::ClRuntime(const DeviceEntry& device) : device_(device) {
   CL_CHECK(status);
   queue_ = cl::CommandQueue(context_, device_.device, CL_QUEUE_PROFILING_ENABLE, &status);
   CL_CHECK(status);
+  plain_queue_ = cl::CommandQueue(context_, device_.device, 0, &status);
+  CL_CHECK(status);
   apply_memory_limit(device_);
+}
+
+void ClRuntime::set_profiling(bool on) {
+  if (on == profiling_) return;
+  // Commands of two queues are not ordered: the other starts once this one is done.
+  CL_CHECK(queue().finish());
+  profiling_ = on;
 }
 
 cl::Program ClRuntime::build(const std::string& name, const std::string& source,

@@ -19,7 +19,8 @@ class ClRuntime {
 
   const DeviceEntry& device() const { return device_; }
   const cl::Context& context() const { return context_; }
-  cl::CommandQueue& queue() { return queue_; }
+  // The queue in use: with profiling enabled while profiling() is on, else one without.
+  cl::CommandQueue& queue() { return profiling_ ? queue_ : plain_queue_; }
   KernelProfiler& profiler() { return profiler_; }
 
   // Builds `source` for this device; a failed build throws with the options and the build log.
@@ -28,11 +29,13 @@ class ClRuntime {
   cl::Program build(const std::string& name, const std::string& source, const std::string& options);
 
   // Enqueues `kernel` and records its event under `name` for the profile (unless profiling is
-  // off: then no event is made, which is cheaper on some drivers).
+  // off: then no event is made, on a queue without profiling, which is cheaper on some
+  // drivers).
   void launch(const cl::Kernel& kernel, const std::string& name, const cl::NDRange& global,
               const cl::NDRange& local = cl::NullRange);
   bool profiling() const { return profiling_; }
-  void set_profiling(bool on) { profiling_ = on; }
+  // Switches between the two queues, after the one in use has finished its work.
+  void set_profiling(bool on);
 
   // A device buffer of `bytes`; throws InputError naming what it is for, the bytes needed and
   // the device's limits when it cannot fit.
@@ -45,7 +48,7 @@ class ClRuntime {
 
   DeviceEntry device_;
   cl::Context context_;
-  cl::CommandQueue queue_;
+  cl::CommandQueue queue_, plain_queue_;
   KernelProfiler profiler_;
   bool profiling_ = true;
   std::map<std::string, cl::Program> built_;  // by source and options

@@ -2,7 +2,9 @@
 #include "solve/opencl/device_hierarchy.h"
 
 #include <algorithm>
+#include <utility>
 
+#include "mesh/hierarchy_geometry.h"
 #include "scene/input_error.h"
 #include "solve/memory.h"
 #include "solve/opencl/device_scan.h"
@@ -190,16 +192,29 @@ bool DeviceHierarchy::reserve_next_links(ClRuntime& runtime, size_t count) {
 }
 
 bool DeviceHierarchy::reserve_candidates(ClRuntime& runtime, size_t count) {
-  // The refined links name the candidates' sources: all kept.
-  const size_t all = refined_links.capacity();
+  // The refined links of the round, at most one per four candidates, name their sources.
+  const size_t refined = count / HR_CHILD_COUNT;
   return reserve_together(runtime, {{&candidates.receivers, count, 0},
                                     {&candidates.senders, count, 0},
                                     {&candidates.form_factors, count, 0},
                                     {&candidates.visibilities, count, 0},
                                     {&candidates.decisions, count, 0},
-                                    {&refined_links, count, all},
-                                    {&candidate_flags, count, 0},
-                                    {&candidate_slots, count + 1, 0}});
+                                    {&refined_links, count, refined}});
+}
+
+bool DeviceHierarchy::reserve_candidate_sets(ClRuntime& runtime, size_t count) {
+  bool moved = reserve_candidates(runtime, count);
+  std::swap(candidates, refined_candidates);
+  moved |= reserve_candidates(runtime, count);
+  std::swap(candidates, refined_candidates);
+  return moved;
+}
+
+bool DeviceHierarchy::reserve_root_pairs(ClRuntime& runtime, size_t count) {
+  const bool moved = reserve_candidates(runtime, count);
+  return reserve_together(runtime,
+                          {{&candidate_flags, count, 0}, {&candidate_slots, count + 1, 0}}) ||
+         moved;
 }
 
 size_t DeviceHierarchy::candidate_room() const {

@@ -34,9 +34,13 @@ struct DeviceHierarchy {
   bool reserve_links(ClRuntime& runtime, size_t count);
   // Room for `count` links in the next arrays, which the merge writes from scratch.
   bool reserve_next_links(ClRuntime& runtime, size_t count);
-  // Room for `count` candidate links (and as many refined ones for the next round), keeping the
-  // refined links the next candidates replace.
+  // Room for `count` candidate links in the set the next round writes (and as many refined
+  // ones for the round after), keeping the refined links those candidates replace.
   bool reserve_candidates(ClRuntime& runtime, size_t count);
+  // Room for `count` candidate links in both sets, which rounds write in turn.
+  bool reserve_candidate_sets(ClRuntime& runtime, size_t count);
+  // Room for `count` root pairs as candidates, with their flags and slots for compacting them.
+  bool reserve_root_pairs(ClRuntime& runtime, size_t count);
   // The candidate links every candidate array has room for now.
   size_t candidate_room() const;
   // Room for `count` links added by the iteration's rounds, keeping the first `keep`.

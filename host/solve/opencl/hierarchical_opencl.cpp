@@ -95,6 +95,7 @@ class HierarchySolver {
     const std::string options =
         group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels) +
         " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt) +
+        " -DROUND_ADDED_AT=" + std::to_string(kRoundAddedAt) +
         " -DROUND_CHANGE_AT=" + std::to_string(kRoundChangeAt) +
         " -DSCATTER_SCANNED_BLOCKS=" + std::to_string(kScatterScannedBlocks);
     const cl::Program refine =
@@ -146,7 +147,7 @@ class HierarchySolver {
     const size_t link_room = std::max<size_t>(capacity.links, 1);
     grow([&] { return h_.reserve_links(runtime, link_room); });
     grow([&] { return h_.reserve_next_links(runtime, link_room); });
-    grow([&] { return h_.reserve_candidates(runtime, link_room); });
+    grow([&] { return h_.reserve_candidate_sets(runtime, link_room); });
     grow([&] { return h_.reserve_added(runtime, link_room, 0); });
     h_.upload_roots(runtime, roots_);
     fill(h_.split_wanted.buffer(), cl_uint(0), roots_.size());
@@ -379,7 +380,7 @@ class HierarchySolver {
   long long link_roots() {
     const size_t roots = static_cast<size_t>(roots_.root_count);
     const size_t pairs = roots * roots;
-    grow([&] { return h_.reserve_candidates(runtime_, pairs); });
+    grow([&] { return h_.reserve_root_pairs(runtime_, pairs); });
     launch("make_root_pairs", pairs, cl_int(roots), h_.candidates.receivers.buffer(),
            h_.candidates.senders.buffer());
     evaluate_root_pairs(pairs);
