@@ -111,10 +111,17 @@ __kernel void candidate_form_factors(int count, __global const int *candidate_re
                      MESH_PASS, BVH_PASS, form_factors, visibilities);
 }
 
-// How many of a launch's `bound` candidates there are: four per link the round refined, from
-// the round's counts at refined_at (the host may launch before it reads them, over a bound).
-inline int candidate_count(int bound, __global const uint *round_counts, int refined_at) {
-  return min(bound, HR_CHILD_COUNT * (int)round_counts[refined_at]);
+// How many of a launch's `bound` candidates there are: four per link the round refined (the
+// round's counts at refined_at), or none when they exceed the bound or the round's children
+// did not fit the node arrays' room (split_nodes made none; node_count is the count before
+// them). The host may launch before it reads the counts, over a guess, and redoes a round that
+// did not fit.
+inline int candidate_count(int bound, __global const uint *round_counts, int refined_at,
+                           int node_count, int node_room) {
+  ulong candidates = HR_CHILD_COUNT * (ulong)round_counts[refined_at];
+  bool children = round_counts[refined_at + COUNTER_SPLITS] == 0u ||
+                  splits_fit(round_counts, refined_at, node_count, node_room);
+  return candidates <= (ulong)bound && children ? (int)candidates : 0;
 }
 
 // The four links that replace each refined link, candidate 4 slot + c for the link of that
@@ -124,7 +131,8 @@ inline int candidate_count(int bound, __global const uint *round_counts, int ref
 // kernels, then evaluate_candidate. The first work-item clears the counters that the round's
 // settle_replacements counts the next round on (`next_counters`), which the round before used.
 __kernel void replacement_form_factors(int bound, __global uint *round_counts, int refined_at,
-                                       int next_counters, __global const int *receivers,
+                                       int node_count, int node_room, int next_counters,
+                                       __global const int *receivers,
                                        __global const int *senders, __global const uchar *decisions,
                                        __global const int *refined_links,
                                        __global const int *first_child,
@@ -137,7 +145,7 @@ __kernel void replacement_form_factors(int bound, __global uint *round_counts, i
     round_counts[next_counters + COUNTER_REFINED] = 0;
     round_counts[next_counters + COUNTER_SPLITS] = 0;
   }
-  if (i >= candidate_count(bound, round_counts, refined_at)) return;
+  if (i >= candidate_count(bound, round_counts, refined_at, node_count, node_room)) return;
   int k = refined_links[i / HR_CHILD_COUNT];
   int c = i % HR_CHILD_COUNT;
   int r = receivers[k];
@@ -235,8 +243,8 @@ __kernel void candidate_visibility(int count, __global const int *candidate_rece
 // (as candidate_visibility), then the oracle on each that survives (candidate_kept): a kept one
 // is added to the iteration's new links (at a place counted in round_counts[ROUND_ADDED_AT]; the
 // merge orders them), a refined one is named in refined_links for the next round, whose
-// counts go to the pair at `counters`. The candidates are [0, candidate_count(bound, ...)).
-__kernel void settle_replacements(int bound, int refined_at,
+// counts go to the pair at `counters`. The candidates are [0, candidate_count(...)).
+__kernel void settle_replacements(int bound, int refined_at, int node_count, int node_room,
                                   __global const int *candidate_receivers,
                                   __global const int *candidate_senders, int rays, MESH_ARGS,
                                   BVH_ARGS, __global const float *form_factors,
@@ -249,7 +257,7 @@ __kernel void settle_replacements(int bound, int refined_at,
   __local int counted[RAY_CANDIDATES_PER_GROUP];
   __local int unblocked_counted[RAY_CANDIDATES_PER_GROUP];
   int i = get_group_id(0) * RAY_CANDIDATES_PER_GROUP + get_local_id(0) / RAY_LANES;
-  bool valid = i < candidate_count(bound, round_counts, refined_at);
+  bool valid = i < candidate_count(bound, round_counts, refined_at, node_count, node_room);
   float visibility =
       slot_visibility(i, valid, candidate_receivers, candidate_senders, rays, MESH_PASS, BVH_PASS,
                       visibilities, unblocked, counted, unblocked_counted);

@@ -26,6 +26,14 @@
 
 inline float channel_sum(float4 v) { return v.x + v.y + v.z; }
 
+// Whether the round counted on the pair at `counters` makes children (leaves to split) and
+// they fit the node arrays' room beside the node_count nodes before them.
+inline bool splits_fit(__global const uint *round_counts, int counters, int node_count,
+                       int node_room) {
+  ulong splits = round_counts[counters + COUNTER_SPLITS];
+  return splits > 0 && (ulong)node_count + HR_CHILD_COUNT * splits <= (ulong)node_room;
+}
+
 // hr_may_split, or the node has children already.
 inline int node_splittable(int node, __global const int *first_child, __global const int *levels,
                            __global const float *areas, int max_depth, float min_area) {

@@ -40,12 +40,15 @@ __kernel void decide_links(int link_count, __global const int *receivers,
 // radiosity, no links and no arrivals for the merge (hierarchy_merge.cl); the flags are left
 // cleared for the next round, and the level sizes of round_counts count the children.
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split_nodes(
-    int node_count, int counters, __global uint *split_wanted, __global const uint *split_slots,
-    int partial_scan, __global const uint *block_totals, NODE_ARGS, __global int *link_begin,
-    __global int *link_count, __global uint *arrivals, __global uint *round_counts) {
+    int node_count, int node_room, int counters, __global uint *split_wanted,
+    __global const uint *split_slots, int partial_scan, __global const uint *block_totals,
+    NODE_ARGS, __global int *link_begin, __global int *link_count, __global uint *arrivals,
+    __global uint *round_counts) {
   __local uint partial[SCAN_GROUP_SIZE];
-  // Launched before the host knows whether the round splits anything (behind its read).
-  if (round_counts[counters + COUNTER_SPLITS] == 0u) return;
+  // Launched before the host knows what the round splits (behind its read): nothing when it
+  // splits nothing or its children would not fit the node arrays' room (the host then grows
+  // them and splits again).
+  if (!splits_fit(round_counts, counters, node_count, node_room)) return;
   int n = get_global_id(0) / HR_CHILD_COUNT;
   int c = get_global_id(0) % HR_CHILD_COUNT;
   // A group's nodes lie in one block of the scan (SCAN_BLOCK is a multiple of its nodes).
@@ -129,4 +132,11 @@ __kernel void place_root_segments(int root_count, __global const uint *slots,
   if (r > root_count) return;
   link_begin[r] = (int)slots[r * root_count];
   if (r < root_count) link_count[r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
+}
+
+// Undoes the splits a round made behind the read that ended the solve: their parents, the
+// nodes whose first child lies past node_count, are leaves again.
+__kernel void undo_splits(int node_count, __global int *first_child) {
+  int n = get_global_id(0);
+  if (n < node_count && first_child[n] >= node_count) first_child[n] = -1;
 }

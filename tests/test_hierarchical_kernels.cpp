@@ -501,7 +501,6 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   std::vector<cl_uint> round_counts(kRoundLevelsAt + kLevels, 0);
   for (int i = 0; i < kRoundLevelsAt; ++i) round_counts[i] = 1000 + i;
   for (size_t n = 0; n < node_count; ++n) ++round_counts[kRoundLevelsAt + h.level[n]];
-  const cl::Buffer round_counts_buffer = upload(runtime, round_counts);
   // split_wanted is read and cleared, with room for the children's flags after it.
   std::vector<cl_uint> wanted_and_room = split_wanted;
   wanted_and_room.resize(allocated, kUintPoison);
@@ -510,25 +509,29 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     ASSERT_GE(DeviceScan::blocks(node_count), 3u);
     ASSERT_TRUE(scan.partial(wanted_buffer, slots_buffer, node_count));
   }
-  // The round's counters at 0: 1000 links refined, 1001 leaves to split (a launch reads only
-  // whether the second is zero). With none to split, nothing changes.
-  const auto split_launch = [&](const cl::Buffer& counts) {
-    launch(split, HR_CHILD_COUNT * node_count, cl_int(node_count), cl_int(0), wanted_buffer,
-           slots_buffer, cl_int(first_pass_only), scan.block_totals(node_count), nodes.corners,
-           nodes.corner_counts, nodes.normals, nodes.centroids, nodes.areas, nodes.surfaces,
-           nodes.reflectance, nodes.emission, nodes.radiosity, nodes.gathered, nodes.parents,
-           nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer, arrivals_buffer,
-           counts);
+  // The round's counters at 0: 1000 links refined, then the leaves to split. With none to
+  // split, or with room for one child less than they make, nothing changes.
+  round_counts[1] = static_cast<cl_uint>(splits);
+  const cl::Buffer round_counts_buffer = upload(runtime, round_counts);
+  const auto split_launch = [&](const cl::Buffer& counts, size_t node_room) {
+    launch(split, HR_CHILD_COUNT * node_count, cl_int(node_count), cl_int(node_room), cl_int(0),
+           wanted_buffer, slots_buffer, cl_int(first_pass_only), scan.block_totals(node_count),
+           nodes.corners, nodes.corner_counts, nodes.normals, nodes.centroids, nodes.areas,
+           nodes.surfaces, nodes.reflectance, nodes.emission, nodes.radiosity, nodes.gathered,
+           nodes.parents, nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer,
+           arrivals_buffer, counts);
   };
   std::vector<cl_uint> no_splits = round_counts;
   no_splits[1] = 0;
   const cl::Buffer no_splits_buffer = upload(runtime, no_splits);
-  split_launch(no_splits_buffer);
+  split_launch(no_splits_buffer, allocated);
+  split_launch(round_counts_buffer, capacity - 1);
   EXPECT_EQ(download<cl_uint>(runtime, wanted_buffer, allocated), wanted_and_room);
   EXPECT_EQ(download<cl_uint>(runtime, no_splits_buffer, no_splits.size()), no_splits);
+  EXPECT_EQ(download<cl_uint>(runtime, round_counts_buffer, round_counts.size()), round_counts);
   EXPECT_EQ(download<cl_int>(runtime, nodes.first_child, node_count),
             std::vector<cl_int>(h.first_child.begin(), h.first_child.end()));
-  split_launch(round_counts_buffer);
+  split_launch(round_counts_buffer, capacity);
   const std::vector<cl_uint> wanted_after = download<cl_uint>(runtime, wanted_buffer, allocated);
   const std::vector<cl_uint> counts_after =
       download<cl_uint>(runtime, round_counts_buffer, kRoundLevelsAt + kLevels);
@@ -816,19 +819,28 @@ TEST_F(HierarchicalKernel, ReplacementFormFactorsReplaceEachRefinedLinkByFour) {
   const cl::Buffer visibilities = poisoned(runtime, count + 1, kPoison);
   // Launched over a bound past the candidates, as behind a round's read: the refined count
   // comes from the round's counts.
+  // The round made no children; a bound one candidate short of them does nothing.
   constexpr int kRefinedAt = 3, kNextCounters = 0;
   std::vector<cl_uint> round_counts(6, kUintPoison);
   round_counts[kRefinedAt] = static_cast<cl_uint>(refined.size());
+  round_counts[kRefinedAt + 1] = 0;
   const cl::Buffer counts = upload(runtime, round_counts);
-  const size_t bound = count + 3 * kGroupSize;
-  int next = set_args(replacement, 0, cl_int(bound), counts, cl_int(kRefinedAt),
-                      cl_int(kNextCounters), receivers_buffer, senders_buffer, decisions_buffer,
-                      refined_buffer, nodes.first_child, candidate_receivers, candidate_senders,
-                      cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
-  set_args(replacement, device_bvh.bind(replacement, nodes.bind_mesh(replacement, next)),
-           form_factors, visibilities);
-  runtime.launch(replacement, "test", cl::NDRange(round_up(bound, kGroupSize)),
-                 cl::NDRange(kGroupSize));
+  const auto replace = [&](size_t bound) {
+    const int next =
+        set_args(replacement, 0, cl_int(bound), counts, cl_int(kRefinedAt), cl_int(h.size()),
+                 cl_int(h.size()), cl_int(kNextCounters), receivers_buffer, senders_buffer,
+                 decisions_buffer, refined_buffer, nodes.first_child, candidate_receivers,
+                 candidate_senders, cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
+    set_args(replacement, device_bvh.bind(replacement, nodes.bind_mesh(replacement, next)),
+             form_factors, visibilities);
+    runtime.launch(replacement, "test", cl::NDRange(round_up(bound, kGroupSize)),
+                   cl::NDRange(kGroupSize));
+  };
+  replace(count - 1);
+  EXPECT_EQ(download<cl_int>(runtime, candidate_receivers, count + 1),
+            std::vector<cl_int>(count + 1, kIntPoison))
+      << "a bound short of the candidates";
+  replace(count + 3 * kGroupSize);
   const std::vector<cl_int> r = download<cl_int>(runtime, candidate_receivers, count + 1);
   const std::vector<cl_int> s = download<cl_int>(runtime, candidate_senders, count + 1);
   const std::vector<cl_float> f = download<cl_float>(runtime, form_factors, count + 1);
@@ -845,8 +857,8 @@ TEST_F(HierarchicalKernel, ReplacementFormFactorsReplaceEachRefinedLinkByFour) {
   const cl::Buffer pair_senders = upload(runtime, expected_senders);
   const cl::Buffer pair_form_factors = poisoned(runtime, count, kPoison);
   const cl::Buffer pair_visibilities = poisoned(runtime, count, kPoison);
-  next = set_args(pairs, 0, cl_int(count), pair_receivers, pair_senders, cl_int(FF_KIND_ANALYTIC),
-                  cl_int(1), cl_int(kRays));
+  int next = set_args(pairs, 0, cl_int(count), pair_receivers, pair_senders,
+                      cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
   set_args(pairs, device_bvh.bind(pairs, nodes.bind_mesh(pairs, next)), pair_form_factors,
            pair_visibilities);
   runtime.launch(pairs, "test", cl::NDRange(round_up(count, kGroupSize)), cl::NDRange(kGroupSize));
@@ -1148,16 +1160,25 @@ TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
   constexpr cl_uint kAddedBefore = 17;
   std::vector<cl_uint> round_counts = {cl_uint(refined_before), 99, kAddedBefore, 1234, 0, 0};
   const cl::Buffer counts = upload(runtime, round_counts);
-  int next = set_args(settle, 0, cl_int(bound), cl_int(0), receivers_buffer, senders_buffer,
-                      cl_int(kRays));
-  next = device_bvh.bind(settle, nodes.bind_mesh(settle, next));
-  set_args(settle, next, f_buffer, v_buffer, nodes.radiosity, nodes.emission, nodes.levels,
-           nodes.first_child, eps, shadow_eps, kMinArea, cl_int(kMaxDepth), split_wanted, counts,
-           cl_int(4), decisions, refined_links, added_r, added_s, added_f, added_v);
-  runtime.launch(settle, "test", cl::NDRange(round_up(bound * kRayLanes, kGroupSize)),
-                 cl::NDRange(kGroupSize));
+  // The round made 99 children's parents: with room for one child less, nothing happens.
+  const cl_int children_end = cl_int(nodes_count + HR_CHILD_COUNT * round_counts[1]);
+  const auto settle_with = [&](cl_int node_room) {
+    int next = set_args(settle, 0, cl_int(bound), cl_int(0), cl_int(nodes_count), node_room,
+                        receivers_buffer, senders_buffer, cl_int(kRays));
+    next = device_bvh.bind(settle, nodes.bind_mesh(settle, next));
+    set_args(settle, next, f_buffer, v_buffer, nodes.radiosity, nodes.emission, nodes.levels,
+             nodes.first_child, eps, shadow_eps, kMinArea, cl_int(kMaxDepth), split_wanted, counts,
+             cl_int(4), decisions, refined_links, added_r, added_s, added_f, added_v);
+    runtime.launch(settle, "test", cl::NDRange(round_up(bound * kRayLanes, kGroupSize)),
+                   cl::NDRange(kGroupSize));
+  };
+  settle_with(children_end - 1);
+  EXPECT_EQ(download<cl_uint>(runtime, counts, 6), round_counts) << "children not made";
+  EXPECT_EQ(download<cl_float>(runtime, v_buffer, bound), given_v) << "children not made";
+  settle_with(children_end);
   // candidate_visibility on the same candidates, for the V bits.
-  next = set_args(visibility, 0, cl_int(count), receivers_buffer, senders_buffer, cl_int(kRays));
+  int next =
+      set_args(visibility, 0, cl_int(count), receivers_buffer, senders_buffer, cl_int(kRays));
   set_args(visibility, device_bvh.bind(visibility, nodes.bind_mesh(visibility, next)), traced_v);
   runtime.launch(visibility, "test", cl::NDRange(round_up(count * kRayLanes, kGroupSize)),
                  cl::NDRange(kGroupSize));

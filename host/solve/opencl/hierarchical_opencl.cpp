@@ -8,6 +8,7 @@
 #include <array>
 #include <chrono>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -107,8 +108,8 @@ class HierarchySolver {
         "hierarchy_merge", program_source({"hierarchy_oracle.cl", "hierarchy_merge.cl"}), options);
     const cl::Program solve =
         runtime.build("hierarchy_solve", program_source("hierarchy_solve.cl"), options);
-    for (const char* name : {"decide_links", "split_nodes", "make_root_pairs", "flag_surviving",
-                             "compact_root_links", "place_root_segments"}) {
+    for (const char* name : {"decide_links", "split_nodes", "undo_splits", "make_root_pairs",
+                             "flag_surviving", "compact_root_links", "place_root_segments"}) {
       kernels_[name] = make_kernel(refine, name);
     }
     for (const char* name : {"candidate_form_factors", "replacement_form_factors",
@@ -207,6 +208,7 @@ class HierarchySolver {
                       solution.residual);
       if (solution.residual <= settings_.tolerance) {
         solution.converged = true;
+        discard_splits(counts);
         break;
       }
     }
@@ -264,6 +266,8 @@ class HierarchySolver {
   // Up to this many blocks of the segment sizes' scan, scatter_merged adds the blocks before
   // each start itself (SCATTER_SCANNED_BLOCKS of hierarchy_merge.cl): a launch fewer.
   static constexpr size_t kScatterScannedBlocks = 2048;
+  // The least guess of an iteration's first round (hierarchy_links.cl launches over it).
+  static constexpr size_t kFirstRoundGuessFloor = 1024;
 
   // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
   template <typename... Args>
@@ -323,27 +327,31 @@ class HierarchySolver {
                     cl::NDRange(kGroupSize));
   }
 
-  // The four replacements of each link the round refined (at most `refined_bound`; the kernels
-  // read how many from the round's counts), their pairs, F and V, and the oracle on those that
-  // survive: kept ones join the iteration's added links, refined ones make the next round,
+  // The four replacements of each link the round refined (the kernels read how many from the
+  // round's counts, and do nothing if more than `refined_bound` or if the round's children did
+  // not fit `node_room` beside the `nodes_before`), their pairs, F and V, and the oracle on those
+  // that survive: kept ones join the iteration's added links, refined ones make the next round,
   // counted on the other pair of counters. The refined links are the iteration's links in its
   // first round, the round before's candidates later. The candidate and added arrays must have
-  // room for four per refined link.
-  void evaluate_replacements(size_t refined_bound) {
+  // room for four per link of the bound. The host's state moves on to the next round
+  // (retreat_round takes it back when the kernels did nothing).
+  void evaluate_replacements(size_t refined_bound, size_t nodes_before, size_t node_room) {
     const size_t bound = HR_CHILD_COUNT * refined_bound;
     const cl_int refined_at = kCountersAt[parity_], next_counters = kCountersAt[parity_ ^ 1];
+    const cl_int nodes = cl_int(nodes_before), room = clamped(node_room);
     const DeviceLinks& refined = refined_from_links_ ? h_.links : h_.refined_candidates;
     DeviceLinks& candidates = h_.candidates;
     cl::Kernel& ff = kernels_.at("replacement_form_factors");
-    int next = set_args(
-        ff, 0, cl_int(bound), round_counts_, refined_at, next_counters, refined.receivers.buffer(),
-        refined.senders.buffer(), refined.decisions.buffer(), h_.refined_links.buffer(),
-        h_.first_child.buffer(), candidates.receivers.buffer(), candidates.senders.buffer());
+    int next =
+        set_args(ff, 0, cl_int(bound), round_counts_, refined_at, nodes, room, next_counters,
+                 refined.receivers.buffer(), refined.senders.buffer(), refined.decisions.buffer(),
+                 h_.refined_links.buffer(), h_.first_child.buffer(), candidates.receivers.buffer(),
+                 candidates.senders.buffer());
     launch_form_factors(ff, "replacement_form_factors", next, bound);
 
     cl::Kernel& settle = kernels_.at("settle_replacements");
-    next = set_args(settle, 0, cl_int(bound), refined_at, candidates.receivers.buffer(),
-                    candidates.senders.buffer(), cl_int(rays_));
+    next = set_args(settle, 0, cl_int(bound), refined_at, nodes, room,
+                    candidates.receivers.buffer(), candidates.senders.buffer(), cl_int(rays_));
     next = bvh_.bind(settle, bind_nodes(settle, next));
     next =
         set_args(settle, next, candidates.form_factors.buffer(), candidates.visibilities.buffer());
@@ -356,7 +364,19 @@ class HierarchySolver {
     std::swap(h_.candidates, h_.refined_candidates);
     refined_from_links_ = false;
     parity_ ^= 1;
-    added_bound_ += bound;
+  }
+
+  // Takes the host's state back to the round before evaluate_replacements, whose kernels found
+  // that the round did not fit and did nothing.
+  void retreat_round(bool refined_from_links) {
+    std::swap(h_.candidates, h_.refined_candidates);
+    refined_from_links_ = refined_from_links;
+    parity_ ^= 1;
+  }
+
+  // A count as a kernel's int argument, at most INT_MAX.
+  static cl_int clamped(size_t count) {
+    return cl_int(std::min<size_t>(count, std::numeric_limits<cl_int>::max()));
   }
 
   // The arguments from `next` on that both form-factor kernels share, and the launch: F, and V
@@ -421,9 +441,22 @@ class HierarchySolver {
     set_args(kernel, bind_oracle(kernel, next, kCountersAt[parity_]), h_.links.decisions.buffer(),
              h_.refined_links.buffer());
     runtime_.launch(kernel, "decide_links", cl::NDRange(groups_for(l)), cl::NDRange(kGroupSize));
-    // Only the split flags' scan behind this read: when the iteration has converged, nothing
-    // more may change the tree.
-    return read_round_counts(Behind::split_scan);
+    // The first round goes behind the read over a guess of what it refines: twice what the
+    // iteration before's first round refined. If the iteration has converged, discard_splits
+    // takes back the children it made.
+    refined_from_links_ = true;
+    added_bound_ = 0;
+    const RoundCounts counts =
+        read_round_counts(Behind::round_start, std::min(l, first_round_guess_));
+    first_round_guess_ = std::max(kFirstRoundGuessFloor, HR_CHILD_COUNT / 2 * counts.refined);
+    return counts;
+  }
+
+  // The children that the first round of an iteration that did not come made behind the read:
+  // their parents are leaves again (the node count never counted them).
+  void discard_splits(const RoundCounts& counts) {
+    if (!split_behind_read_ || counts.splits == 0) return;
+    launch("undo_splits", h_.node_count, cl_int(h_.node_count), h_.first_child.buffer());
   }
 
   // The oracle's arguments (ORACLE_ARGS of hierarchy_oracle.cl) from `first`: the nodes it
@@ -441,8 +474,6 @@ class HierarchySolver {
   void refine(IterationStats& stats, RoundCounts counts) {
     const size_t replaced = counts.refined;
     if (replaced == 0) return;
-    refined_from_links_ = true;
-    added_bound_ = 0;
     size_t added = 0;
     while (counts.refined > 0) {
       const size_t n = h_.node_count;
@@ -454,7 +485,7 @@ class HierarchySolver {
       if (splits > 0 && !split_behind_read_) {
         if (!split_scanned_) scan_split_flags();
         grow([&] { return h_.reserve_nodes(runtime_, nodes); });
-        split_nodes();
+        split_nodes(h_.node_room());
       }
       h_.node_count = nodes;
       splits_ += static_cast<long long>(splits);
@@ -463,7 +494,8 @@ class HierarchySolver {
         const size_t bound = HR_CHILD_COUNT * refined;
         grow([&] { return h_.reserve_candidates(runtime_, bound); });
         grow([&] { return h_.reserve_added(runtime_, added_bound_ + bound, added_bound_); });
-        evaluate_replacements(refined);
+        evaluate_replacements(refined, n, h_.node_room());
+        added_bound_ += bound;
       }
       // The next round refines at most four per link this one refined.
       counts = read_round_counts(Behind::round_start, HR_CHILD_COUNT * refined);
@@ -539,29 +571,34 @@ class HierarchySolver {
   }
 
   // The children of the leaves the round's oracle flagged (at node_count + 4 slot), from the
-  // prefix sum of the flags; nothing when the round's counters count no leaf to split.
-  void split_nodes() {
+  // prefix sum of the flags; nothing when the round's counters count no leaf to split or the
+  // children would not fit `node_room`.
+  void split_nodes(size_t node_room) {
     const size_t n = h_.node_count;
-    launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), cl_int(kCountersAt[parity_]),
-           h_.split_wanted.buffer(), h_.split_slots.buffer(), cl_int(split_scan_partial_),
-           scan_.block_totals(n), h_.corners.buffer(), h_.corner_counts.buffer(),
-           h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
-           h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
-           h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
-           h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.arrivals.buffer(), round_counts_);
+    launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), clamped(node_room),
+           cl_int(kCountersAt[parity_]), h_.split_wanted.buffer(), h_.split_slots.buffer(),
+           cl_int(split_scan_partial_), scan_.block_totals(n), h_.corners.buffer(),
+           h_.corner_counts.buffer(), h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(),
+           h_.surfaces.buffer(), h_.reflectance.buffer(), h_.emission.buffer(),
+           h_.radiosity.buffer(), h_.gathered.buffer(), h_.parents.buffer(),
+           h_.first_child.buffer(), h_.levels.buffer(), h_.link_begin.buffer(),
+           h_.link_count_of.buffer(), h_.arrivals.buffer(), round_counts_);
   }
 
   // What a round's read has enqueued behind it, for the device to run while the host takes in
-  // the counts: nothing, the prefix sum of the split flags, or the whole next round (that scan,
-  // the splits, the replacements evaluated and decided) for at most a given bound of refined
-  // links, where the arrays have room for what the bound could need. A round that refines
-  // nothing leaves them without effect.
-  enum class Behind { nothing, split_scan, round_start };
+  // the counts: nothing, or the whole next round (the prefix sum of the split flags, the
+  // splits, the replacements evaluated and decided) over a bound of refined links, where
+  // the candidate and added arrays have room for what the bound could need. The kernels check
+  // on the device that the round fits the bound and the node arrays' room; what did not fit
+  // the host does after the read, and a round that refines nothing leaves them without effect.
+  enum class Behind { nothing, round_start };
 
   // The one read of a round (the counts the kernels keep); keeps the level sizes for push/pull.
   RoundCounts read_round_counts(Behind behind, size_t refined_bound = 0) {
     // The pair the last oracle counted on (the next round behind the read counts on the other).
     const int counters = kCountersAt[parity_];
+    const size_t n = h_.node_count;
+    const bool from_links = refined_from_links_;
     cl::Event read;
     CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, sizeof read_values_,
                                                 read_values_.data(), nullptr, &read));
@@ -570,19 +607,21 @@ class HierarchySolver {
       cl::Event& event;
       ~WaitFor() { event.wait(); }
     } wait_for_read{read};
-    split_scanned_ = split_behind_read_ = replacements_behind_read_ = false;
+    split_scanned_ = false;
+    bool splits_launched = false, replacements_launched = false;
+    size_t node_room = 0;
     // Releasing the buffers growth replaced waits for the device on some drivers: with some
     // held, nothing goes behind the read, so the device is idle when they go.
     if (behind != Behind::nothing && h_.budget.retired.empty()) {
-      const size_t n = h_.node_count;
       const size_t bound = HR_CHILD_COUNT * refined_bound;
       scan_split_flags();
-      split_behind_read_ = behind == Behind::round_start &&
-                           n + HR_CHILD_COUNT * std::min(refined_bound, n) <= h_.node_room();
-      if (split_behind_read_) split_nodes();
-      replacements_behind_read_ = split_behind_read_ && bound <= h_.candidate_room() &&
-                                  added_bound_ + bound <= h_.added_room();
-      if (replacements_behind_read_) evaluate_replacements(refined_bound);
+      node_room = h_.node_room();
+      split_nodes(node_room);
+      splits_launched = true;
+      if (bound <= h_.candidate_room() && added_bound_ + bound <= h_.added_room()) {
+        evaluate_replacements(refined_bound, n, node_room);
+        replacements_launched = true;
+      }
     }
     CL_CHECK(runtime_.queue().flush());
     const auto wait_start = Clock::now();
@@ -595,9 +634,16 @@ class HierarchySolver {
                              values.begin() + kRoundLevelsAt + kMaxLevels);
     float change = 0.0f;
     std::memcpy(&change, &values[kRoundChangeAt], sizeof change);
-    const size_t added = values[kRoundAddedAt];
-    added_bound_ = added + (replacements_behind_read_ ? HR_CHILD_COUNT * refined_bound : 0);
-    return {values[counters], values[counters + 1], added, change};
+    const RoundCounts counts{values[counters], values[counters + 1], values[kRoundAddedAt], change};
+    // What the kernels behind the read did: the tests of splits_fit and candidate_count.
+    const bool children_made =
+        counts.splits == 0 || n + HR_CHILD_COUNT * counts.splits <= node_room;
+    split_behind_read_ = splits_launched && children_made;
+    replacements_behind_read_ =
+        replacements_launched && children_made && counts.refined <= refined_bound;
+    if (replacements_launched && !replacements_behind_read_) retreat_round(from_links);
+    added_bound_ = counts.added + (replacements_behind_read_ ? HR_CHILD_COUNT * counts.refined : 0);
+    return counts;
   }
 
   // Per-level node lists for push/pull, from the level sizes the last round read.
@@ -724,6 +770,9 @@ class HierarchySolver {
   bool refined_from_links_ = true;
   // A bound on the links the iteration's rounds have added, counting those enqueued.
   size_t added_bound_ = 0;
+  // The bound of refined links over which the next iteration's first round goes behind its
+  // read (at first all links).
+  size_t first_round_guess_ = std::numeric_limits<size_t>::max();
   std::array<cl_uint, kRoundCounts> read_values_{};  // what the round's read writes
   size_t transferred_ = 0;
   std::vector<cl_uint> level_sizes_read_;
