@@ -178,6 +178,23 @@ TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsTwice) {
   }
 }
 
+// Without profiling the runtime uses a second queue (no events): the same solve, the same bits.
+TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWithoutProfiling) {
+  const Scene scene = scene_file("cornell-box.obj");
+  const HierarchicalResult profiled = solve_on(Backend::opencl, scene, 1e-3);
+  shared_runtime().set_profiling(false);
+  const HierarchicalResult plain = solve_on(Backend::opencl, scene, 1e-3);
+  shared_runtime().set_profiling(true);
+  EXPECT_EQ(plain.solution.iterations, profiled.solution.iterations);
+  EXPECT_EQ(plain.solution.links, profiled.solution.links);
+  EXPECT_EQ(plain.solution.residual, profiled.solution.residual);
+  ASSERT_EQ(plain.solution.radiosity.size(), profiled.solution.radiosity.size());
+  for (size_t i = 0; i < plain.solution.radiosity.size(); ++i) {
+    ASSERT_EQ(plain.solution.radiosity[i], profiled.solution.radiosity[i]) << "leaf " << i;
+  }
+  EXPECT_EQ(plain.solution.timings_s.at("device"), 0.0) << "no events, no device time";
+}
+
 // Per iteration only counts cross: per refine round (and the one that finds nothing to refine)
 // one read of 22 counts (links added, the change of B, 16 level sizes and two pairs of
 // counters: links refined, leaves to split). The tree and B cross once at the end.

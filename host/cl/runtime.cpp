@@ -125,7 +125,7 @@ cl::Program ClRuntime::build_uncached(const std::string& name, const std::string
 void ClRuntime::launch(const cl::Kernel& kernel, const std::string& name, const cl::NDRange& global,
                        const cl::NDRange& local) {
   if (!profiling_) {
-    CL_CHECK(queue_.enqueueNDRangeKernel(kernel, cl::NullRange, global, local));
+    CL_CHECK(plain_queue_.enqueueNDRangeKernel(kernel, cl::NullRange, global, local));
     return;
   }
   cl::Event event;
