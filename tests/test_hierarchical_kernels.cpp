@@ -625,6 +625,23 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   }
 }
 
+// undo_splits: the parents of children past the node count are leaves again; other nodes, and
+// entries past the count, stay as they are.
+TEST_F(HierarchicalKernel, UndoSplitsMakesLeavesOfTheParentsOfChildrenPastTheCount) {
+  constexpr int kNodes = 10;
+  const std::vector<cl_int> before = {-1, 5, 12, 3, 20, -1, 9, 10, 1, 11, kIntPoison, 40};
+  std::vector<cl_int> expected = before;
+  for (int n = 0; n < kNodes; ++n) {
+    if (expected[n] >= kNodes) expected[n] = -1;
+  }
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel undo = make_kernel(hierarchy_program(runtime, "hierarchy_refine.cl"), "undo_splits");
+  const cl::Buffer first_child = upload(runtime, before);
+  launch(undo, before.size(), cl_int(kNodes), first_child);
+  EXPECT_EQ(download<cl_int>(runtime, first_child, before.size()), expected);
+  EXPECT_EQ(expected[2] + expected[4] + expected[7] + expected[9], -4) << "not trivial";
+}
+
 INSTANTIATE_TEST_SUITE_P(HierarchicalKernel, SplitNodes, ::testing::Values(false, true),
                          [](const ::testing::TestParamInfo<bool>& info) {
                            return info.param ? "FromTheScansFirstPass" : "FromCompleteSlots";

@@ -166,6 +166,30 @@ TEST_F(HierarchicalOpenClSolve, GrowsFromTinyCapacityToTheSameBits) {
   }
 }
 
+// Rounds behind the reads that do not fit (a first round past its guess, children past the
+// node arrays' room at the default capacity) are done again after the read; with room for
+// everything they fit, and from one element nothing goes behind: the same bits each way.
+TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWhateverWentBehindTheReads) {
+  const Scene scene = scene_file("cornell-box.obj");
+  const PolygonBvh bvh(scene.polygons);
+  const SolveSettings settings = hierarchical_settings(Backend::opencl, kDefaultRefineEpsilon);
+  const HierarchicalResult roomy =
+      solve_hierarchical_opencl(shared_runtime(), scene, &bvh, settings, {1 << 20, 1 << 22});
+  for (const DeviceHierarchyCapacity capacity :
+       {DeviceHierarchyCapacity{}, DeviceHierarchyCapacity{1, 1}}) {
+    SCOPED_TRACE("capacity " + std::to_string(capacity.nodes) + ", " +
+                 std::to_string(capacity.links));
+    const HierarchicalResult other =
+        solve_hierarchical_opencl(shared_runtime(), scene, &bvh, settings, capacity);
+    EXPECT_EQ(other.stats.nodes, roomy.stats.nodes);
+    EXPECT_EQ(other.solution.links, roomy.solution.links);
+    ASSERT_EQ(other.solution.radiosity.size(), roomy.solution.radiosity.size());
+    for (size_t i = 0; i < other.solution.radiosity.size(); ++i) {
+      ASSERT_EQ(other.solution.radiosity[i], roomy.solution.radiosity[i]) << "leaf " << i;
+    }
+  }
+}
+
 TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsTwice) {
   const Scene scene = scene_file("cornell-box.obj");
   const HierarchicalResult first = solve_on(Backend::opencl, scene, 1e-3);

@@ -453,7 +453,9 @@ class HierarchySolver {
   }
 
   // The children that the first round of an iteration that did not come made behind the read:
-  // their parents are leaves again (the node count never counted them).
+  // their parents are leaves again (the node count never counted them). Only the tree, which
+  // the result reads: the level sizes, flags and counts on the device stay as that round left
+  // them, and nothing reads them after the solve.
   void discard_splits(const RoundCounts& counts) {
     if (!split_behind_read_ || counts.splits == 0) return;
     launch("undo_splits", h_.node_count, cl_int(h_.node_count), h_.first_child.buffer());
@@ -615,7 +617,8 @@ class HierarchySolver {
     if (behind != Behind::nothing && h_.budget.retired.empty()) {
       const size_t bound = HR_CHILD_COUNT * refined_bound;
       scan_split_flags();
-      node_room = h_.node_room();
+      // As the kernels see it (clamped), so that the host's test below is theirs.
+      node_room = static_cast<size_t>(clamped(h_.node_room()));
       split_nodes(node_room);
       splits_launched = true;
       if (bound <= h_.candidate_room() && added_bound_ + bound <= h_.added_room()) {
