@@ -8,32 +8,29 @@
 #endif
 #define SCAN_BLOCK (2 * SCAN_GROUP_SIZE)
 
-#define DEFINE_BLOCK_SCAN(T)                                        \
-  inline T block_scan_##T(__local T *block) {                       \
-    uint local_id = get_local_id(0);                                \
-    for (uint stride = 1; stride < SCAN_BLOCK; stride <<= 1) {      \
-      barrier(CLK_LOCAL_MEM_FENCE);                                 \
-      uint i = (local_id + 1) * 2 * stride - 1;                     \
-      if (i < SCAN_BLOCK) block[i] += block[i - stride];            \
-    }                                                               \
-    barrier(CLK_LOCAL_MEM_FENCE);                                   \
-    T total = block[SCAN_BLOCK - 1];                                \
-    barrier(CLK_LOCAL_MEM_FENCE);                                   \
-    if (local_id == 0) block[SCAN_BLOCK - 1] = (T)0;                \
-    for (uint stride = SCAN_GROUP_SIZE; stride > 0; stride >>= 1) { \
-      barrier(CLK_LOCAL_MEM_FENCE);                                 \
-      uint i = (local_id + 1) * 2 * stride - 1;                     \
-      if (i < SCAN_BLOCK) {                                         \
-        T left = block[i - stride];                                 \
-        block[i - stride] = block[i];                               \
-        block[i] += left;                                           \
-      }                                                             \
-    }                                                               \
-    barrier(CLK_LOCAL_MEM_FENCE);                                   \
-    return total;                                                   \
+inline uint block_scan_uint(__local uint *block) {
+  uint local_id = get_local_id(0);
+  for (uint stride = 1; stride < SCAN_BLOCK; stride <<= 1) {
+    barrier(CLK_LOCAL_MEM_FENCE);
+    uint i = (local_id + 1) * 2 * stride - 1;
+    if (i < SCAN_BLOCK) block[i] += block[i - stride];
   }
-
-DEFINE_BLOCK_SCAN(uint)
+  barrier(CLK_LOCAL_MEM_FENCE);
+  uint total = block[SCAN_BLOCK - 1];
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (local_id == 0) block[SCAN_BLOCK - 1] = 0u;
+  for (uint stride = SCAN_GROUP_SIZE; stride > 0; stride >>= 1) {
+    barrier(CLK_LOCAL_MEM_FENCE);
+    uint i = (local_id + 1) * 2 * stride - 1;
+    if (i < SCAN_BLOCK) {
+      uint left = block[i - stride];
+      block[i - stride] = block[i];
+      block[i] += left;
+    }
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  return total;
+}
 
 // Where a scan of `count` values leaves a block's total: after the values when there is one
 // block (`single`), else in the block totals that the second pass adds (device_scan.cpp).

@@ -448,7 +448,7 @@ class HierarchySolver {
     added_bound_ = 0;
     const RoundCounts counts =
         read_round_counts(Behind::round_start, std::min(l, first_round_guess_));
-    first_round_guess_ = std::max(kFirstRoundGuessFloor, HR_CHILD_COUNT / 2 * counts.refined);
+    first_round_guess_ = std::max(kFirstRoundGuessFloor, 2 * counts.refined);
     return counts;
   }
 
