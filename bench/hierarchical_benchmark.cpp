@@ -100,6 +100,7 @@ struct Run {
   std::map<std::string, double> phase_s;  // medians
   json kernels = json::object();          // OpenCL: launches and device seconds per solve
   json stage_s = json::object();          // OpenCL without events: setup, iterate (waiting), result
+  json host_enqueue = json::object();     // OpenCL without events: host time in enqueue calls
 };
 
 Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runtime, int repeats) {
@@ -134,6 +135,7 @@ Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runti
     }
     // Events cost the host time on some drivers: the same runs without them, wall clock only.
     runtime->set_profiling(false);
+    runtime->reset_host_totals();
     std::vector<double> unprofiled;
     std::map<std::string, std::vector<double>> stages;
     for (int i = 0; i < std::max(1, repeats); ++i) {
@@ -142,6 +144,10 @@ Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runti
       for (const char* stage : {"setup", "iterate", "waiting", "growing", "result"}) {
         stages[stage].push_back(t.at(stage));
       }
+    }
+    for (const auto& [what, total] : runtime->host_totals()) {
+      run.host_enqueue[what] = {{"calls", double(total.calls) / solves},
+                                {"seconds", total.seconds / solves}};
     }
     runtime->set_profiling(true);
     run.unprofiled_wall_s = median(unprofiled);
@@ -412,7 +418,8 @@ int run(int argc, char** argv) {
                 {"setup_bytes", gpu.result.stats.setup_bytes},
                 {"result_bytes", gpu.result.stats.result_bytes},
                 {"capacity_growths", gpu.result.stats.capacity_growths},
-                {"device_kernels", gpu.kernels}};
+                {"device_kernels", gpu.kernels},
+                {"host_enqueue_without_events", gpu.host_enqueue}};
     if (has_cpu) {
       row["cpu_leaves"] = reference.result.stats.leaves;
       row["cpu_links"] = reference.result.solution.links;

@@ -1,6 +1,7 @@
 // ClRuntime: one device's context and profiling queue, program builds (cached), kernel launches.
 #include "cl/runtime.h"
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -125,12 +126,21 @@ cl::Program ClRuntime::build_uncached(const std::string& name, const std::string
 void ClRuntime::launch(const cl::Kernel& kernel, const std::string& name, const cl::NDRange& global,
                        const cl::NDRange& local) {
   if (!profiling_) {
+    const auto start = std::chrono::steady_clock::now();
     CL_CHECK(plain_queue_.enqueueNDRangeKernel(kernel, cl::NullRange, global, local));
+    add_host_time(name,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     return;
   }
   cl::Event event;
   CL_CHECK(queue_.enqueueNDRangeKernel(kernel, cl::NullRange, global, local, nullptr, &event));
   profiler_.record(name, event);
+}
+
+void ClRuntime::add_host_time(const std::string& what, double seconds) {
+  HostTotal& total = host_totals_[what];
+  ++total.calls;
+  total.seconds += seconds;
 }
 
 cl::Buffer ClRuntime::allocate(size_t bytes, const std::string& what, cl_mem_flags flags) {

@@ -34,6 +34,17 @@ class ClRuntime {
   void launch(const cl::Kernel& kernel, const std::string& name, const cl::NDRange& global,
               const cl::NDRange& local = cl::NullRange);
   bool profiling() const { return profiling_; }
+
+  // Host time spent in enqueue calls, by what was enqueued: kernel launches without profiling,
+  // and what callers add. Where the host, not the device, bounds a chain of small launches,
+  // this is where its time goes.
+  struct HostTotal {
+    long long calls = 0;
+    double seconds = 0.0;
+  };
+  void add_host_time(const std::string& what, double seconds);
+  const std::map<std::string, HostTotal>& host_totals() const { return host_totals_; }
+  void reset_host_totals() { host_totals_.clear(); }
   // Switches between the two queues, after the one in use has finished its work.
   void set_profiling(bool on);
 
@@ -52,6 +63,7 @@ class ClRuntime {
   KernelProfiler profiler_;
   bool profiling_ = true;
   std::map<std::string, cl::Program> built_;  // by source and options
+  std::map<std::string, HostTotal> host_totals_;
 };
 
 }  // namespace radiosity

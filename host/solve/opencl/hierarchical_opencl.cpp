@@ -277,6 +277,14 @@ class HierarchySolver {
     runtime_.launch(kernel, name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
   }
 
+  // Runs `call`, adding its host time to the runtime's host totals under `what`.
+  template <typename Call>
+  void host_timed(const char* what, Call call) {
+    const auto start = Clock::now();
+    call();
+    runtime_.add_host_time(what, seconds_since(start));
+  }
+
   // Runs a reserve (which returns whether any array moved), counting the moves and the host
   // time they take (allocation of the larger buffers, the copies enqueued).
   template <typename Reserve>
@@ -602,8 +610,10 @@ class HierarchySolver {
     const size_t n = h_.node_count;
     const bool from_links = refined_from_links_;
     cl::Event read;
-    CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, sizeof read_values_,
-                                                read_values_.data(), nullptr, &read));
+    host_timed("read round counts", [&] {
+      CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, sizeof read_values_,
+                                                  read_values_.data(), nullptr, &read));
+    });
     // The wait comes even when enqueueing behind the read fails: the read writes a member.
     struct WaitFor {
       cl::Event& event;
@@ -626,7 +636,7 @@ class HierarchySolver {
         replacements_launched = true;
       }
     }
-    CL_CHECK(runtime_.queue().flush());
+    host_timed("flush", [&] { CL_CHECK(runtime_.queue().flush()); });
     const auto wait_start = Clock::now();
     CL_CHECK(read.wait());
     waiting_s_ += seconds_since(wait_start);
