@@ -11,15 +11,24 @@
       __global const float *areas, __global const int *surfaces
 #define MESH_PASS corners, corner_counts, normals, centroids, areas, surfaces
 
-// The argument list of the BVH over the input polygons (PolygonBvh's flat arrays).
-#define BVH_ARGS                                                             \
-  __global const float4 *node_lower, __global const float4 *node_upper,      \
-      __global const int2 *node_links, __global const int *primitive_order,  \
-      __global const int *polygon_faces, __global const float4 *face_planes, \
-      __global const int2 *face_edges, __global const float4 *edge_planes
-#define BVH_PASS                                                                               \
-  node_lower, node_upper, node_links, primitive_order, polygon_faces, face_planes, face_edges, \
-      edge_planes
+// The BVH over the input polygons (PolygonBvh's flat arrays) in two buffers, so that a launch
+// binds two memory objects for it instead of eight (each one costs the host time on some
+// drivers). bvh_vectors holds each node's lower and upper corner side by side, then the face
+// planes, then the edge planes; bvh_indices holds a header of where the arrays begin (BVH_*_AT,
+// as DeviceBvh writes it), then each node's (first, count) pair, the polygon order, each
+// polygon's first face (one past the last at the end) and each face's (first edge, count).
+#define BVH_ARGS __global const float4 *bvh_vectors, __global const int *bvh_indices
+#define BVH_PASS bvh_vectors, bvh_indices
+#define BVH_FACE_PLANES_AT 0
+#define BVH_EDGE_PLANES_AT 1
+#define BVH_ORDER_AT 2
+#define BVH_POLYGON_FACES_AT 3
+#define BVH_FACE_EDGES_AT 4
+#define BVH_HEADER_SIZE 8
+
+inline __global const int2 *bvh_node_links(__global const int *bvh_indices) {
+  return (__global const int2 *)(bvh_indices + BVH_HEADER_SIZE);
+}
 
 // Must match PolygonBvh: end margin of segments, traversal stack depth.
 #define SEGMENT_END_MARGIN 1e-6f
@@ -81,12 +90,22 @@ inline bool segment_occluded(float3 a, float3 b, int skip_a, int skip_b, BVH_ARG
   float3 direction = b - a;
   const float t_lo = SEGMENT_END_MARGIN;
   const float t_hi = 1.0f - SEGMENT_END_MARGIN;
+  __global const int2 *node_links = bvh_node_links(bvh_indices);
+  __global const int *primitive_order = bvh_indices + bvh_indices[BVH_ORDER_AT];
+  __global const int *polygon_faces = bvh_indices + bvh_indices[BVH_POLYGON_FACES_AT];
+  __global const float4 *face_planes = bvh_vectors + bvh_indices[BVH_FACE_PLANES_AT];
+  __global const int2 *face_edges =
+      (__global const int2 *)(bvh_indices + bvh_indices[BVH_FACE_EDGES_AT]);
+  __global const float4 *edge_planes = bvh_vectors + bvh_indices[BVH_EDGE_PLANES_AT];
   int stack[TRAVERSAL_STACK_SIZE];
   int depth = 0;
   stack[depth++] = 0;
   while (depth > 0) {
     int index = stack[--depth];
-    if (!ray_hits_box(a, direction, node_lower[index], node_upper[index], t_lo, t_hi)) continue;
+    if (!ray_hits_box(a, direction, bvh_vectors[2 * index], bvh_vectors[2 * index + 1], t_lo,
+                      t_hi)) {
+      continue;
+    }
     int2 links = node_links[index];
     if (links.y == 0) {
       stack[depth++] = links.x;

@@ -38,12 +38,16 @@ inline bool may_be_blocked(const float3 *points, int point_count, int skip_a, in
   float margin = 1e-5f * (magnitude + length(upper - lower));
   lower -= margin;
   upper += margin;
+  __global const int2 *node_links = bvh_node_links(bvh_indices);
+  __global const int *primitive_order = bvh_indices + bvh_indices[BVH_ORDER_AT];
+  __global const int *polygon_faces = bvh_indices + bvh_indices[BVH_POLYGON_FACES_AT];
+  __global const float4 *face_planes = bvh_vectors + bvh_indices[BVH_FACE_PLANES_AT];
   int stack[TRAVERSAL_STACK_SIZE];
   int depth = 0;
   stack[depth++] = 0;
   while (depth > 0) {
     int index = stack[--depth];
-    float4 node_low = node_lower[index], node_high = node_upper[index];
+    float4 node_low = bvh_vectors[2 * index], node_high = bvh_vectors[2 * index + 1];
     if (any(node_low.xyz > upper) || any(node_high.xyz < lower)) continue;
     int2 links = node_links[index];
     if (links.y == 0) {

@@ -1,48 +1,65 @@
-// DeviceBvh: the polygon BVH (PolygonBvh's flat arrays) as device buffers, for BVH_ARGS.
+// DeviceBvh: the polygon BVH (PolygonBvh's flat arrays) as the two device buffers of BVH_ARGS.
 #include "solve/opencl/device_bvh.h"
 
 #include "solve/opencl/device_upload.h"
 
 namespace radiosity {
 
+namespace {
+
+// Where bvh_indices' header names each array's start (BVH_*_AT of kernels/common.cl).
+enum BvhHeader : int {
+  kFacePlanesAt = 0,
+  kEdgePlanesAt = 1,
+  kOrderAt = 2,
+  kPolygonFacesAt = 3,
+  kFaceEdgesAt = 4,
+  kHeaderSize = 8,
+};
+
+}  // namespace
+
 DeviceBvh::DeviceBvh(ClRuntime& runtime, const PolygonBvh* bvh) {
-  std::vector<cl_float4> node_lower, node_upper, face_planes, edge_planes;
-  std::vector<cl_int2> node_links, face_edges;
-  std::vector<cl_int> primitive_order, polygon_faces{0};
+  std::vector<cl_float4> vectors;
+  std::vector<cl_int> indices(kHeaderSize, 0);
   if (bvh) {
     for (const BvhNode& node : bvh->nodes()) {
-      node_lower.push_back(float4_of(node.lower));
-      node_upper.push_back(float4_of(node.upper));
-      node_links.push_back({{node.first, node.count}});
+      vectors.push_back(float4_of(node.lower));
+      vectors.push_back(float4_of(node.upper));
+      indices.push_back(node.first);
+      indices.push_back(node.count);
     }
-    primitive_order.assign(bvh->primitive_order().begin(), bvh->primitive_order().end());
-    polygon_faces.assign(bvh->polygon_faces().begin(), bvh->polygon_faces().end());
+    indices[kFacePlanesAt] = static_cast<cl_int>(vectors.size());
     for (const PolygonBvh::Face& face : bvh->faces()) {
-      face_planes.push_back(float4_of(face.normal, face.offset));
-      face_edges.push_back({{face.first_edge, face.edge_count}});
+      vectors.push_back(float4_of(face.normal, face.offset));
     }
+    indices[kEdgePlanesAt] = static_cast<cl_int>(vectors.size());
     for (const PolygonBvh::EdgePlane& edge : bvh->edges()) {
-      edge_planes.push_back(float4_of(edge.inward, edge.offset));
+      vectors.push_back(float4_of(edge.inward, edge.offset));
     }
+    indices[kOrderAt] = static_cast<cl_int>(indices.size());
+    indices.insert(indices.end(), bvh->primitive_order().begin(), bvh->primitive_order().end());
+    indices[kPolygonFacesAt] = static_cast<cl_int>(indices.size());
+    indices.insert(indices.end(), bvh->polygon_faces().begin(), bvh->polygon_faces().end());
+    // The face pairs are read as int2: they start at an even index.
+    if (indices.size() % 2) indices.push_back(0);
+    indices[kFaceEdgesAt] = static_cast<cl_int>(indices.size());
+    for (const PolygonBvh::Face& face : bvh->faces()) {
+      indices.push_back(face.first_edge);
+      indices.push_back(face.edge_count);
+    }
+  } else {
+    indices[kOrderAt] = indices[kPolygonFacesAt] = indices[kFaceEdgesAt] = kHeaderSize;
+    indices.push_back(0);  // the end of the faces of no polygon
   }
-  size_t& bytes = bytes_uploaded;
-  node_lower_ = upload(runtime, node_lower, "BVH nodes", bytes);
-  node_upper_ = upload(runtime, node_upper, "BVH nodes", bytes);
-  node_links_ = upload(runtime, node_links, "BVH nodes", bytes);
-  primitive_order_ = upload(runtime, primitive_order, "BVH polygon order", bytes);
-  polygon_faces_ = upload(runtime, polygon_faces, "BVH polygon faces", bytes);
-  face_planes_ = upload(runtime, face_planes, "BVH face planes", bytes);
-  face_edges_ = upload(runtime, face_edges, "BVH face edges", bytes);
-  edge_planes_ = upload(runtime, edge_planes, "BVH edge planes", bytes);
+  vectors_ = upload(runtime, vectors, "BVH nodes and planes", bytes_uploaded);
+  indices_ = upload(runtime, indices, "BVH indices", bytes_uploaded);
 }
 
 int DeviceBvh::bind(cl::Kernel& kernel, int first) const {
-  int index = first;
-  for (const cl::Buffer* buffer : {&node_lower_, &node_upper_, &node_links_, &primitive_order_,
-                                   &polygon_faces_, &face_planes_, &face_edges_, &edge_planes_}) {
-    CL_CHECK(kernel.setArg(index++, *buffer));
-  }
-  return index;
+  CL_CHECK(kernel.setArg(first, vectors_));
+  CL_CHECK(kernel.setArg(first + 1, indices_));
+  return first + 2;
 }
 
 }  // namespace radiosity

@@ -1,4 +1,4 @@
-// DeviceBvh: the polygon BVH (PolygonBvh's flat arrays) as device buffers, for BVH_ARGS.
+// DeviceBvh: the polygon BVH (PolygonBvh's flat arrays) as the two device buffers of BVH_ARGS.
 #pragma once
 
 #include "cl/runtime.h"
@@ -8,7 +8,7 @@ namespace radiosity {
 
 class DeviceBvh {
  public:
-  // bvh may be null when nothing occludes; the kernels then get empty buffers.
+  // bvh may be null when nothing occludes; the kernels then get a BVH of no node.
   DeviceBvh(ClRuntime& runtime, const PolygonBvh* bvh);
 
   // Binds the BVH_ARGS of common.cl from argument `first`; returns the next free index.
@@ -17,8 +17,7 @@ class DeviceBvh {
   size_t bytes_uploaded = 0;
 
  private:
-  cl::Buffer node_lower_, node_upper_, node_links_, primitive_order_;
-  cl::Buffer polygon_faces_, face_planes_, face_edges_, edge_planes_;
+  cl::Buffer vectors_, indices_;
 };
 
 }  // namespace radiosity
