@@ -19,9 +19,10 @@ struct DeviceMemoryBudget {
   std::function<void(size_t needed, const std::string& what)> refuse;
 
   // The buffers that growth replaced, held until release_retired(): on some drivers (NVIDIA)
-  // a release waits for the device to finish its queue, so their owner releases them where it
-  // waits anyway (after a blocking read). Their bytes count against `limit` until then; a
-  // growth that would not fit beside them releases them first.
+  // a release waits for the device to finish its queue, so their owner releases them once its
+  // work is done (the hierarchical solver after its result's download; held until then, they
+  // take at most as much memory again as the arrays that grew). Their bytes count against
+  // `limit` until then; a growth that would not fit beside them releases them first.
   std::vector<cl::Buffer> retired;
   size_t retired_bytes = 0;
   void release_retired() {

@@ -233,6 +233,8 @@ class HierarchySolver {
     const auto result_start = Clock::now();
     const std::vector<int> first_child = download_tree();
     const std::vector<glm::dvec3> radiosity = download_radiosity();
+    // The device is idle after the blocking downloads: the buffers growth replaced go now.
+    h_.budget.release_retired();
     stats.nodes = static_cast<long long>(h_.node_count);
     stats.leaves = leaves();
     stats.capacity_growths = growths_;
@@ -291,14 +293,6 @@ class HierarchySolver {
   void grow(Reserve reserve) {
     const auto start = Clock::now();
     growths_ += reserve();
-    growing_s_ += seconds_since(start);
-  }
-
-  // Releases the buffers growth replaced, after a blocking read: the device is idle, so the
-  // release cannot stall the queue. Its host time counts as growing.
-  void release_retired() {
-    const auto start = Clock::now();
-    h_.budget.release_retired();
     growing_s_ += seconds_since(start);
   }
 
@@ -419,7 +413,6 @@ class HierarchySolver {
     CL_CHECK(runtime_.queue().enqueueReadBuffer(h_.candidate_slots, CL_TRUE,
                                                 pairs * sizeof(cl_uint), sizeof links, &links));
     transferred_ += sizeof links;
-    release_retired();
     grow([&] { return h_.reserve_links(runtime_, links); });
     launch("compact_root_links", pairs, cl_int(pairs), h_.candidates.receivers.buffer(),
            h_.candidates.senders.buffer(), h_.candidates.form_factors.buffer(),
@@ -610,9 +603,12 @@ class HierarchySolver {
     const size_t n = h_.node_count;
     const bool from_links = refined_from_links_;
     cl::Event read;
+    // Flushed at once, so that the device reads as soon as the round's kernels end, not once
+    // the host has enqueued what goes behind the read (OpenCL issues commands at a flush).
     host_timed("read round counts", [&] {
       CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, sizeof read_values_,
                                                   read_values_.data(), nullptr, &read));
+      CL_CHECK(runtime_.queue().flush());
     });
     // The wait comes even when enqueueing behind the read fails: the read writes a member.
     struct WaitFor {
@@ -622,9 +618,7 @@ class HierarchySolver {
     split_scanned_ = false;
     bool splits_launched = false, replacements_launched = false;
     size_t node_room = 0;
-    // Releasing the buffers growth replaced waits for the device on some drivers: with some
-    // held, nothing goes behind the read, so the device is idle when they go.
-    if (behind != Behind::nothing && h_.budget.retired.empty()) {
+    if (behind != Behind::nothing) {
       const size_t bound = HR_CHILD_COUNT * refined_bound;
       scan_split_flags();
       // As the kernels see it (clamped), so that the host's test below is theirs.
@@ -642,7 +636,6 @@ class HierarchySolver {
     waiting_s_ += seconds_since(wait_start);
     const std::array<cl_uint, kRoundCounts>& values = read_values_;
     transferred_ += sizeof values;
-    release_retired();
     level_sizes_read_.assign(values.begin() + kRoundLevelsAt,
                              values.begin() + kRoundLevelsAt + kMaxLevels);
     float change = 0.0f;
