@@ -101,7 +101,31 @@ struct Run {
   json kernels = json::object();          // OpenCL: launches and device seconds per solve
   json stage_s = json::object();          // OpenCL without events: setup, iterate (waiting), result
   json host_enqueue = json::object();     // OpenCL without events: host time in enqueue calls
+  json trace = json::object();            // OpenCL: device commands and host calls of one solve
 };
+
+// The commands of one profiled solve on the device's clock, and the host's enqueue calls and
+// waits in one solve without events (microseconds from the first of each), for --trace.
+json device_trace(std::vector<KernelProfiler::Span> spans) {
+  json commands = json::array();
+  if (spans.empty()) return commands;
+  std::sort(spans.begin(), spans.end(),
+            [](const auto& a, const auto& b) { return a.start < b.start; });
+  cl_ulong first = spans.front().queued;
+  for (const auto& span : spans) first = std::min(first, span.queued);
+  const auto us = [&](cl_ulong t) { return static_cast<double>(t - first) * 1e-3; };
+  for (const auto& span : spans) {
+    commands.push_back(
+        {span.command, us(span.queued), us(span.submitted), us(span.start), us(span.end)});
+  }
+  return commands;
+}
+
+json host_trace(const std::vector<ClRuntime::HostSpan>& spans) {
+  json calls = json::array();
+  for (const auto& span : spans) calls.push_back({span.what, span.begin_s * 1e6, span.end_s * 1e6});
+  return calls;
+}
 
 Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runtime, int repeats) {
   if (runtime) {
@@ -112,7 +136,9 @@ Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runti
   std::vector<double> walls, devices;
   std::map<std::string, std::vector<double>> phases;
   for (int i = 0; i < std::max(1, repeats); ++i) {
+    if (runtime) runtime->profiler().set_tracing(i == 0);
     run.result = solve_hierarchical(scene, settings, runtime);
+    if (runtime && i == 0) run.trace["device"] = device_trace(runtime->profiler().take_trace());
     const auto& t = run.result.solution.timings_s;
     walls.push_back(t.at("solve"));
     if (runtime) devices.push_back(t.at("device"));
@@ -139,7 +165,9 @@ Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runti
     std::vector<double> unprofiled;
     std::map<std::string, std::vector<double>> stages;
     for (int i = 0; i < std::max(1, repeats); ++i) {
+      runtime->set_host_tracing(i == 0);
       const auto& t = solve_hierarchical(scene, settings, runtime).solution.timings_s;
+      if (i == 0) run.trace["host"] = host_trace(runtime->take_host_trace());
       unprofiled.push_back(t.at("solve"));
       for (const char* stage : {"setup", "iterate", "waiting", "growing", "result"}) {
         stages[stage].push_back(t.at(stage));
@@ -149,6 +177,7 @@ Run run_case(const Scene& scene, const SolveSettings& settings, ClRuntime* runti
       run.host_enqueue[what] = {{"calls", double(total.calls) / solves},
                                 {"seconds", total.seconds / solves}};
     }
+    runtime->set_host_tracing(false);
     runtime->set_profiling(true);
     run.unprofiled_wall_s = median(unprofiled);
     for (auto& [stage, values] : stages) run.stage_s[stage] = median(values);
@@ -292,7 +321,7 @@ json phase_json(const Run& run) {
 
 int run(int argc, char** argv) {
   CLI::App app("hierarchical_benchmark: hierarchical radiosity, CPU reference vs OpenCL device");
-  std::string scene_path = "scenes/cornell-box.json", device, json_path;
+  std::string scene_path = "scenes/cornell-box.json", device, json_path, trace_path;
   std::string case_list = "1.7k:3.5e-3;75k:4.2e-5:1e-6;1M:3.3e-6:4e-8:12";
   double series_first = 0.0;
   int series_steps = 0, repeats = 5, cpu_repeats = 3, threads = 0, rays = kDefaultVisibilityRays;
@@ -316,6 +345,10 @@ int run(int argc, char** argv) {
   app.add_option("--device-links", device_links,
                  "links the device arrays hold before they first grow (0: the solver's default)");
   app.add_option("--json", json_path, "write the rows as JSON");
+  app.add_option("--trace", trace_path,
+                 "write, per case, the device commands of one profiled solve (queued, submitted, "
+                 "start, end) and the host's enqueue calls and waits of one solve without events, "
+                 "as JSON (microseconds)");
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Case> cases = parse_cases(case_list);
@@ -346,6 +379,7 @@ int run(int argc, char** argv) {
       "---:|---:|\n");
 
   json rows = json::array();
+  json traces = json::object();
   bool cpu_allowed = true;
   for (const Case& c : cases) {
     SolveSettings settings;
@@ -359,6 +393,7 @@ int run(int argc, char** argv) {
     settings.hierarchical.device_links = device_links;
     settings.backend = Backend::opencl;
     const Run gpu = run_case(scene, settings, &runtime, repeats);
+    traces[c.name] = gpu.trace;
     const IterationStats* heaviest = nullptr;
     for (const IterationStats& it : gpu.result.stats.iterations) {
       if (!heaviest || it.transfer_bytes > heaviest->transfer_bytes) heaviest = &it;
@@ -433,6 +468,7 @@ int run(int argc, char** argv) {
     }
     rows.push_back(row);
   }
+  if (!trace_path.empty()) std::ofstream(trace_path) << traces.dump() << "\n";
   if (!json_path.empty()) {
     const std::time_t now = std::time(nullptr);
     char date[32];

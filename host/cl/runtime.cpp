@@ -1,7 +1,6 @@
 // ClRuntime: one device's context and profiling queue, program builds (cached), kernel launches.
 #include "cl/runtime.h"
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -126,10 +125,9 @@ cl::Program ClRuntime::build_uncached(const std::string& name, const std::string
 void ClRuntime::launch(const cl::Kernel& kernel, const std::string& name, const cl::NDRange& global,
                        const cl::NDRange& local) {
   if (!profiling_) {
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = HostClock::now();
     CL_CHECK(plain_queue_.enqueueNDRangeKernel(kernel, cl::NullRange, global, local));
-    add_host_time(name,
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    add_host_time(name, start, HostClock::now());
     return;
   }
   cl::Event event;
@@ -137,10 +135,22 @@ void ClRuntime::launch(const cl::Kernel& kernel, const std::string& name, const 
   profiler_.record(name, event);
 }
 
-void ClRuntime::add_host_time(const std::string& what, double seconds) {
+void ClRuntime::add_host_time(const std::string& what, HostClock::time_point begin,
+                              HostClock::time_point end) {
   HostTotal& total = host_totals_[what];
   ++total.calls;
-  total.seconds += seconds;
+  total.seconds += std::chrono::duration<double>(end - begin).count();
+  if (host_tracing_) {
+    const auto since = [&](HostClock::time_point t) {
+      return std::chrono::duration<double>(t - host_trace_start_).count();
+    };
+    host_trace_.push_back({what, since(begin), since(end)});
+  }
+}
+
+void ClRuntime::set_host_tracing(bool on) {
+  host_tracing_ = on;
+  host_trace_start_ = HostClock::now();
 }
 
 cl::Buffer ClRuntime::allocate(size_t bytes, const std::string& what, cl_mem_flags flags) {

@@ -1,8 +1,11 @@
 // ClRuntime: one device's context and profiling queue, program builds (cached), kernel launches.
 #pragma once
 
+#include <chrono>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cl/cl.h"
 #include "cl/device.h"
@@ -35,16 +38,25 @@ class ClRuntime {
               const cl::NDRange& local = cl::NullRange);
   bool profiling() const { return profiling_; }
 
-  // Host time spent in enqueue calls, by what was enqueued: kernel launches without profiling,
-  // and what callers add. Where the host, not the device, bounds a chain of small launches,
-  // this is where its time goes.
+  // Host time spent in enqueue calls and waits, by what was enqueued or waited for: kernel
+  // launches without profiling, and what callers add. Where the host, not the device, bounds a
+  // chain of small launches, this is where its time goes.
+  using HostClock = std::chrono::steady_clock;
   struct HostTotal {
     long long calls = 0;
     double seconds = 0.0;
   };
-  void add_host_time(const std::string& what, double seconds);
+  // One call's span, kept while host tracing is on: seconds since the tracing began.
+  struct HostSpan {
+    std::string what;
+    double begin_s = 0.0, end_s = 0.0;
+  };
+  void add_host_time(const std::string& what, HostClock::time_point begin,
+                     HostClock::time_point end);
   const std::map<std::string, HostTotal>& host_totals() const { return host_totals_; }
   void reset_host_totals() { host_totals_.clear(); }
+  void set_host_tracing(bool on);
+  std::vector<HostSpan> take_host_trace() { return std::exchange(host_trace_, {}); }
   // Switches between the two queues, after the one in use has finished its work.
   void set_profiling(bool on);
 
@@ -64,6 +76,9 @@ class ClRuntime {
   bool profiling_ = true;
   std::map<std::string, cl::Program> built_;  // by source and options
   std::map<std::string, HostTotal> host_totals_;
+  bool host_tracing_ = false;
+  HostClock::time_point host_trace_start_;
+  std::vector<HostSpan> host_trace_;
 };
 
 }  // namespace radiosity

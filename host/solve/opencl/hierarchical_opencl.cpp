@@ -284,7 +284,7 @@ class HierarchySolver {
   void host_timed(const char* what, Call call) {
     const auto start = Clock::now();
     call();
-    runtime_.add_host_time(what, seconds_since(start));
+    runtime_.add_host_time(what, start, Clock::now());
   }
 
   // Runs a reserve (which returns whether any array moved), counting the moves and the host
@@ -293,7 +293,9 @@ class HierarchySolver {
   void grow(Reserve reserve) {
     const auto start = Clock::now();
     growths_ += reserve();
-    growing_s_ += seconds_since(start);
+    const auto end = Clock::now();
+    growing_s_ += std::chrono::duration<double>(end - start).count();
+    runtime_.add_host_time("grow", start, end);
   }
 
   long long take_transferred() { return static_cast<long long>(std::exchange(transferred_, 0)); }
@@ -633,7 +635,10 @@ class HierarchySolver {
     host_timed("flush", [&] { CL_CHECK(runtime_.queue().flush()); });
     const auto wait_start = Clock::now();
     CL_CHECK(read.wait());
-    waiting_s_ += seconds_since(wait_start);
+    const auto wait_end = Clock::now();
+    waiting_s_ += std::chrono::duration<double>(wait_end - wait_start).count();
+    runtime_.add_host_time("wait for read", wait_start, wait_end);
+    if (runtime_.profiling()) runtime_.profiler().record_for_trace("read round counts", read);
     const std::array<cl_uint, kRoundCounts>& values = read_values_;
     transferred_ += sizeof values;
     level_sizes_read_.assign(values.begin() + kRoundLevelsAt,
