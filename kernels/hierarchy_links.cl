@@ -133,10 +133,12 @@ inline int candidate_count(int bound, __global const uint *round_counts, int ref
 // round, the round before's candidates for the others): to the sender's child c (split sender)
 // or from the receiver's child c (split receiver); their pairs are written for the later
 // kernels, then evaluate_candidate. The first work-item clears the counters that the round's
-// settle_replacements counts the next round on (`next_counters`), which the round before used.
+// settle_replacements counts the next round on (`next_counters`), which the round before used;
+// when the round goes ahead (its children made), the work-items clear the split counts of its
+// flags, [0, node_room / SPLIT_BLOCK], for the leaves the next round flags.
 __kernel void replacement_form_factors(int bound, __global uint *round_counts, int refined_at,
                                        int node_count, int node_room, int next_counters,
-                                       __global const int *receivers,
+                                       __global uint *split_counts, __global const int *receivers,
                                        __global const int *senders, __global const uchar *decisions,
                                        __global const int *refined_links,
                                        __global const int *first_child,
@@ -149,7 +151,11 @@ __kernel void replacement_form_factors(int bound, __global uint *round_counts, i
     round_counts[next_counters + COUNTER_REFINED] = 0;
     round_counts[next_counters + COUNTER_SPLITS] = 0;
   }
-  if (i >= candidate_count(bound, round_counts, refined_at, node_count, node_room)) return;
+  int count = candidate_count(bound, round_counts, refined_at, node_count, node_room);
+  if (count > 0) {
+    for (int b = i; b <= node_room / SPLIT_BLOCK; b += get_global_size(0)) split_counts[b] = 0u;
+  }
+  if (i >= count) return;
   int k = refined_links[i / HR_CHILD_COUNT];
   int c = i % HR_CHILD_COUNT;
   int r = receivers[k];

@@ -24,6 +24,11 @@
 #define COUNTER_REFINED 0
 #define COUNTER_SPLITS 1
 
+// The nodes of one block of split_counts: those of one work-group of split_nodes (four
+// work-items per node). The oracle counts the leaves it flags per block, so that split_nodes
+// numbers the children without a prefix sum over the flags first.
+#define SPLIT_BLOCK (SCAN_GROUP_SIZE / HR_CHILD_COUNT)
+
 inline float channel_sum(float4 v) { return v.x + v.y + v.z; }
 
 // Whether the round counted on the pair at `counters` makes children (leaves to split) and
@@ -48,18 +53,21 @@ inline bool candidate_kept(int candidate, __global const float *form_factors,
 }
 
 // What the oracle reads of the nodes besides their areas (which the kernels take with the
-// node geometry), its thresholds, and where it leaves the leaves to split and the counters of
-// the round it decides (`counters`: the first of the pair in round_counts).
+// node geometry), its thresholds, and where it leaves the leaves to split (flags, and their
+// count per SPLIT_BLOCK nodes) and the counters of the round it decides (`counters`: the first
+// of the pair in round_counts).
 #define ORACLE_ARGS                                                                             \
   __global const float4 *radiosity, __global const float4 *emission, __global const int *levels, \
       __global const int *first_child, float eps, float shadow_eps, float min_area,              \
-      int max_depth, __global uint *split_wanted, __global uint *round_counts, int counters
+      int max_depth, __global uint *split_wanted, __global uint *split_counts,                   \
+      __global uint *round_counts, int counters
 #define ORACLE_VALUES                                                                         \
   radiosity, emission, levels, first_child, eps, shadow_eps, min_area, max_depth, split_wanted, \
-      round_counts, counters
+      split_counts, round_counts, counters
 
 // The oracle on link `k` (r <- s with F and V), its decision (returned) in decisions[k]: a leaf to split
-// gets split_wanted 1, the first link to flag it counting it; a refined link takes a slot from
+// gets split_wanted 1, the first link to flag it counting it (in the round's counters and its
+// block's split_counts); a refined link takes a slot from
 // the count of refined links, and refined_links names it by its slot. The slots' order is free:
 // the replacements of a refined link are evaluated on their own, and the merge orders the links
 // it places (hierarchy_merge.cl), so the result is the same bits every run.
@@ -77,6 +85,7 @@ inline int decide(int k, int r, int s, float form_factor, float visibility,
   if (decision == HR_SPLIT_SENDER && first_child[s] < 0) leaf = s;
   if (leaf >= 0 && atomic_xchg(&split_wanted[leaf], 1u) == 0u) {
     atomic_inc(&round_counts[counters + COUNTER_SPLITS]);
+    atomic_inc(&split_counts[leaf / SPLIT_BLOCK]);
   }
   decisions[k] = (uchar)decision;
   if (decision != HR_KEEP) {

@@ -33,32 +33,39 @@ __kernel void decide_links(int link_count, __global const int *receivers,
 }
 
 // The four children of each leaf with split_wanted, at node_count + 4 * its split slot (the
-// exclusive prefix sum of split_wanted), so they are numbered in parent order as on the CPU:
-// HR_CHILD_COUNT work-items per node, one per child. split_slots holds the prefix sum, or with
-// `partial_scan` only its first pass (each block scanned on its own, block_totals after), and
-// each group adds the totals of the blocks before its own. Each child starts with its parent's
-// radiosity, no links and no arrivals for the merge (hierarchy_merge.cl); the flags are left
-// cleared for the next round, and the level sizes of round_counts count the children.
+// number of flagged leaves before it), so they are numbered in parent order as on the CPU:
+// HR_CHILD_COUNT work-items per node, one per child, each group the SPLIT_BLOCK nodes of one
+// block of split_counts (the flags the oracle counted per block). A group adds the counts of
+// the blocks before its own (or, with `offsets_given`, reads their exclusive prefix sum from
+// split_offsets, for many blocks) and the flags before each node within its block. Each child
+// starts with its parent's radiosity, no links and no arrivals for the merge
+// (hierarchy_merge.cl); the flags are left cleared for the next round (replacement_form_factors
+// clears the counts once the round goes ahead), and the level sizes of round_counts count the
+// children.
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split_nodes(
     int node_count, int node_room, int counters, __global uint *split_wanted,
-    __global const uint *split_slots, int partial_scan, __global const uint *block_totals,
+    __global const uint *split_counts, int offsets_given, __global const uint *split_offsets,
     NODE_ARGS, __global int *link_begin, __global int *link_count, __global uint *arrivals,
     __global uint *round_counts) {
   __local uint partial[SCAN_GROUP_SIZE];
+  __local uint flags[SPLIT_BLOCK];
   // Launched before the host knows what the round splits (behind its read): nothing when it
   // splits nothing or its children would not fit the node arrays' room (the host then grows
   // them and splits again).
   if (!splits_fit(round_counts, counters, node_count, node_room)) return;
   int n = get_global_id(0) / HR_CHILD_COUNT;
   int c = get_global_id(0) % HR_CHILD_COUNT;
-  // A group's nodes lie in one block of the scan (SCAN_BLOCK is a multiple of its nodes).
-  uint block = (uint)(get_group_id(0) * (SCAN_GROUP_SIZE / HR_CHILD_COUNT)) / SCAN_BLOCK;
-  uint offset = partial_scan ? blocks_before(block, block_totals, partial) : 0u;
-  uint wanted = n < node_count ? split_wanted[n] : 0u;
-  // Every child's work-item has read the flag before the first clears it.
-  barrier(CLK_GLOBAL_MEM_FENCE);
-  if (!wanted) return;
-  int first = node_count + HR_CHILD_COUNT * (int)(split_slots[n] + offset);
+  int in_block = get_local_id(0) / HR_CHILD_COUNT;
+  uint block = get_group_id(0);
+  // Every work-item passes the sum's barriers, summing nothing when the offsets are given.
+  uint before = blocks_before(offsets_given ? 0u : block, split_counts, partial);
+  if (offsets_given) before = split_offsets[block];
+  if (c == 0) flags[in_block] = n < node_count ? split_wanted[n] : 0u;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (!flags[in_block]) return;
+  uint slot = before;
+  for (int k = 0; k < in_block; ++k) slot += flags[k];
+  int first = node_count + HR_CHILD_COUNT * (int)slot;
   if (c == 0) {
     split_wanted[n] = 0;
     first_child[n] = first;

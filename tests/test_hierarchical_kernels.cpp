@@ -25,6 +25,7 @@
 #include "solve/cpu/hierarchical.h"
 #include "solve/hierarchical_link.h"
 #include "solve/opencl/device_bvh.h"
+#include "solve/opencl/device_hierarchy.h"
 #include "solve/opencl/device_scan.h"
 #include "solve/opencl/kernel_setup.h"
 #include "visibility/bvh.h"
@@ -251,6 +252,16 @@ long first_difference(const std::vector<T>& a, const std::vector<T>& b) {
   return found.first == a.end() && found.second == b.end() ? -1 : found.first - a.begin();
 }
 
+// The leaves flagged to split counted per block of split_counts (SPLIT_BLOCK nodes), over
+// `blocks` blocks: what the oracle leaves beside its flags.
+std::vector<cl_uint> split_counts_of(const std::vector<cl_uint>& flags, size_t blocks) {
+  std::vector<cl_uint> counts(blocks, 0);
+  for (size_t n = 0; n < flags.size(); ++n) {
+    counts.at(n / DeviceHierarchy::kSplitBlock) += flags[n];
+  }
+  return counts;
+}
+
 // A program of the hierarchy kernels, after the oracle they share (hierarchical_opencl.cpp).
 cl::Program hierarchy_program(ClRuntime& runtime, const std::string& file) {
   return runtime.build(file.substr(0, file.find('.')),
@@ -395,10 +406,13 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   const cl::Buffer counters = upload(runtime, std::vector<cl_uint>{31, 7, 0, 0});
   // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
   const cl::Buffer split_wanted = poisoned(runtime, kNodes, cl_uint(0));
+  // As are the split counts (replacement_form_factors clears them).
+  const size_t blocks = DeviceHierarchy::split_blocks(kNodes);
+  const cl::Buffer split_counts = poisoned(runtime, blocks, cl_uint(0));
   launch(decide, kLinks, cl_int(kCounted), receivers_buffer, senders_buffer, form_factors_buffer,
          visibilities_buffer, areas_buffer, radiosity_buffer, emission_buffer, levels_buffer,
-         first_child_buffer, kEps, kShadowEps, kMinArea, cl_int(kMaxDepth), split_wanted, counters,
-         cl_int(2), decisions, links_by_slot);
+         first_child_buffer, kEps, kShadowEps, kMinArea, cl_int(kMaxDepth), split_wanted,
+         split_counts, counters, cl_int(2), decisions, links_by_slot);
   const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
   const std::vector<cl_int> device_links = download<cl_int>(runtime, links_by_slot, kLinks);
   const std::vector<cl_uint> all_counters = download<cl_uint>(runtime, counters, 4);
@@ -432,27 +446,29 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   EXPECT_EQ(split_wrong, -1) << "split_wanted of node " << split_wrong << ": "
                              << device_split[split_wrong] << ", expected "
                              << expected_split[split_wrong];
-  // Each flagged leaf counted once, however many links flag it.
+  // Each flagged leaf counted once, however many links flag it, and in its block.
   const cl_uint leaves = std::accumulate(expected_split.begin(), expected_split.end(), 0u);
   EXPECT_EQ(device_counters[1], leaves);
   EXPECT_GT(leaves, 20u);
+  EXPECT_EQ(download<cl_uint>(runtime, split_counts, blocks),
+            split_counts_of(expected_split, blocks));
 }
 
 // ---------------------------------------------------------------------------------------------
 // split_nodes
 
-// A random hierarchy (27 roots, 350 splits up to level 3: some 1,400 nodes, three blocks of the
-// split slots' prefix sum) with random B and Bg; a random 40% of its leaves split on the
-// device, at the exclusive prefix sum of the flags (complete, or its first pass that the kernel
-// completes), and the same leaves by Hierarchy::split in id order. The device children come from
+// A random hierarchy (27 roots, 350 splits up to level 3: some 1,400 nodes, 22 blocks of split
+// counts) with random B and Bg; a random 40% of its leaves split on the device, from the flags
+// and their counts per block (the blocks before summed by the kernel, or their prefix sum
+// given), and the same leaves by Hierarchy::split in id order. The device children come from
 // float parents, the CPU's from double ones: coordinates (below 2 in magnitude) agree within 1e-6,
 // about 8 float ulps after a few midpoints; areas within that times the perimeter (how far an area
 // moves when its corners move that far). Everything copied from the parent is copied bit for bit;
-// other nodes keep their values.
+// other nodes keep their values, and the counts stay as they are.
 class SplitNodes : public OpenClTest, public ::testing::WithParamInterface<bool> {};
 
 TEST_P(SplitNodes, MatchHierarchySplit) {
-  const bool first_pass_only = GetParam();
+  const bool offsets_given = GetParam();
   constexpr double kCoordinateTolerance = 1e-6;
   Random random(3003);
   Hierarchy h(grid_scene(3003));
@@ -464,14 +480,17 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
         glm::dvec3{random.uniform(0.1, 1), random.uniform(0.1, 1), random.uniform(0.1, 1)};
   }
   const size_t node_count = h.size();
-  std::vector<cl_uint> split_wanted(node_count), split_slots(node_count + 1, 0);
+  std::vector<cl_uint> split_wanted(node_count);
   for (size_t n = 0; n < node_count; ++n) {
     split_wanted[n] = h.is_leaf(static_cast<int>(n)) && random.uniform() < 0.4;
   }
-  std::exclusive_scan(split_wanted.begin(), split_wanted.end(), split_slots.begin(), 0u);
-  const size_t splits = split_slots[node_count - 1] + split_wanted[node_count - 1];
-  split_slots[node_count] = static_cast<cl_uint>(splits);
+  const size_t splits = std::accumulate(split_wanted.begin(), split_wanted.end(), size_t(0));
   ASSERT_GT(splits, 10u);
+  const size_t blocks = DeviceHierarchy::split_blocks(node_count);
+  ASSERT_GE(blocks, 3u);
+  const std::vector<cl_uint> split_counts = split_counts_of(split_wanted, blocks);
+  std::vector<cl_uint> split_offsets(blocks + 1, 0);
+  std::partial_sum(split_counts.begin(), split_counts.end(), split_offsets.begin() + 1);
   const size_t capacity = node_count + HR_CHILD_COUNT * splits;
   // Room for one more split past the children, which must stay poisoned.
   const size_t allocated = capacity + HR_CHILD_COUNT;
@@ -489,9 +508,10 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   ClRuntime& runtime = shared_runtime();
   cl::Kernel split = make_kernel(hierarchy_program(runtime, "hierarchy_refine.cl"), "split_nodes");
   const NodeBuffers nodes(runtime, before);
-  DeviceScan scan(runtime);
-  const cl::Buffer slots_buffer = first_pass_only ? poisoned(runtime, node_count + 1, kUintPoison)
-                                                  : upload(runtime, split_slots);
+  const cl::Buffer counts_buffer = upload(runtime, split_counts);
+  // Not given, the offsets are poison: the kernel must not read them.
+  const cl::Buffer offsets_buffer =
+      offsets_given ? upload(runtime, split_offsets) : poisoned(runtime, blocks + 1, kUintPoison);
   const cl::Buffer link_begin_buffer = upload(runtime, link_begin);
   const cl::Buffer link_count_buffer = upload(runtime, link_count);
   const cl::Buffer arrivals_buffer = upload(runtime, arrivals);
@@ -505,21 +525,17 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   std::vector<cl_uint> wanted_and_room = split_wanted;
   wanted_and_room.resize(allocated, kUintPoison);
   const cl::Buffer wanted_buffer = upload(runtime, wanted_and_room);
-  if (first_pass_only) {
-    ASSERT_GE(DeviceScan::blocks(node_count), 3u);
-    ASSERT_TRUE(scan.partial(wanted_buffer, slots_buffer, node_count));
-  }
   // The round's counters at 0: 1000 links refined, then the leaves to split. With none to
   // split, or with room for one child less than they make, nothing changes.
   round_counts[1] = static_cast<cl_uint>(splits);
   const cl::Buffer round_counts_buffer = upload(runtime, round_counts);
   const auto split_launch = [&](const cl::Buffer& counts, size_t node_room) {
     launch(split, HR_CHILD_COUNT * node_count, cl_int(node_count), cl_int(node_room), cl_int(0),
-           wanted_buffer, slots_buffer, cl_int(first_pass_only), scan.block_totals(node_count),
-           nodes.corners, nodes.corner_counts, nodes.normals, nodes.centroids, nodes.areas,
-           nodes.surfaces, nodes.reflectance, nodes.emission, nodes.radiosity, nodes.gathered,
-           nodes.parents, nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer,
-           arrivals_buffer, counts);
+           wanted_buffer, counts_buffer, cl_int(offsets_given), offsets_buffer, nodes.corners,
+           nodes.corner_counts, nodes.normals, nodes.centroids, nodes.areas, nodes.surfaces,
+           nodes.reflectance, nodes.emission, nodes.radiosity, nodes.gathered, nodes.parents,
+           nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer, arrivals_buffer,
+           counts);
   };
   std::vector<cl_uint> no_splits = round_counts;
   no_splits[1] = 0;
@@ -532,6 +548,7 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   EXPECT_EQ(download<cl_int>(runtime, nodes.first_child, node_count),
             std::vector<cl_int>(h.first_child.begin(), h.first_child.end()));
   split_launch(round_counts_buffer, capacity);
+  EXPECT_EQ(download<cl_uint>(runtime, counts_buffer, blocks), split_counts);
   const std::vector<cl_uint> wanted_after = download<cl_uint>(runtime, wanted_buffer, allocated);
   const std::vector<cl_uint> counts_after =
       download<cl_uint>(runtime, round_counts_buffer, kRoundLevelsAt + kLevels);
@@ -644,7 +661,7 @@ TEST_F(HierarchicalKernel, UndoSplitsMakesLeavesOfTheParentsOfChildrenPastTheCou
 
 INSTANTIATE_TEST_SUITE_P(HierarchicalKernel, SplitNodes, ::testing::Values(false, true),
                          [](const ::testing::TestParamInfo<bool>& info) {
-                           return info.param ? "FromTheScansFirstPass" : "FromCompleteSlots";
+                           return info.param ? "FromTheCountsPrefixSum" : "SummingTheCounts";
                          });
 
 // ---------------------------------------------------------------------------------------------
@@ -842,12 +859,18 @@ TEST_F(HierarchicalKernel, ReplacementFormFactorsReplaceEachRefinedLinkByFour) {
   round_counts[kRefinedAt] = static_cast<cl_uint>(refined.size());
   round_counts[kRefinedAt + 1] = 0;
   const cl::Buffer counts = upload(runtime, round_counts);
+  // The split counts of the round's flags (any values): cleared, the blocks that cover the
+  // node room, once the round goes ahead; one more past them stays.
+  const size_t blocks = DeviceHierarchy::split_blocks(h.size());
+  std::vector<cl_uint> split_counts(blocks + 1);
+  for (cl_uint& value : split_counts) value = static_cast<cl_uint>(1 + random.below(50));
+  const cl::Buffer split_counts_buffer = upload(runtime, split_counts);
   const auto replace = [&](size_t bound) {
-    const int next =
-        set_args(replacement, 0, cl_int(bound), counts, cl_int(kRefinedAt), cl_int(h.size()),
-                 cl_int(h.size()), cl_int(kNextCounters), receivers_buffer, senders_buffer,
-                 decisions_buffer, refined_buffer, nodes.first_child, candidate_receivers,
-                 candidate_senders, cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
+    const int next = set_args(
+        replacement, 0, cl_int(bound), counts, cl_int(kRefinedAt), cl_int(h.size()),
+        cl_int(h.size()), cl_int(kNextCounters), split_counts_buffer, receivers_buffer,
+        senders_buffer, decisions_buffer, refined_buffer, nodes.first_child, candidate_receivers,
+        candidate_senders, cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
     set_args(replacement, device_bvh.bind(replacement, nodes.bind_mesh(replacement, next)),
              form_factors, visibilities);
     runtime.launch(replacement, "test", cl::NDRange(round_up(bound, kGroupSize)),
@@ -857,7 +880,12 @@ TEST_F(HierarchicalKernel, ReplacementFormFactorsReplaceEachRefinedLinkByFour) {
   EXPECT_EQ(download<cl_int>(runtime, candidate_receivers, count + 1),
             std::vector<cl_int>(count + 1, kIntPoison))
       << "a bound short of the candidates";
+  EXPECT_EQ(download<cl_uint>(runtime, split_counts_buffer, blocks + 1), split_counts)
+      << "a bound short of the candidates";
   replace(count + 3 * kGroupSize);
+  std::vector<cl_uint> cleared(blocks + 1, 0);
+  cleared[blocks] = split_counts[blocks];
+  EXPECT_EQ(download<cl_uint>(runtime, split_counts_buffer, blocks + 1), cleared);
   const std::vector<cl_int> r = download<cl_int>(runtime, candidate_receivers, count + 1);
   const std::vector<cl_int> s = download<cl_int>(runtime, candidate_senders, count + 1);
   const std::vector<cl_float> f = download<cl_float>(runtime, form_factors, count + 1);
@@ -1168,6 +1196,8 @@ TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
   const cl::Buffer decisions = poisoned(runtime, bound, kBytePoison);
   const cl::Buffer refined_links = poisoned(runtime, bound + 1, kIntPoison);
   const cl::Buffer split_wanted = poisoned(runtime, nodes_count, cl_uint(0));
+  const size_t blocks = DeviceHierarchy::split_blocks(nodes_count);
+  const cl::Buffer split_counts = poisoned(runtime, blocks, cl_uint(0));
   const cl::Buffer added_r = poisoned(runtime, bound + 1, kIntPoison);
   const cl::Buffer added_s = poisoned(runtime, bound + 1, kIntPoison);
   const cl::Buffer added_f = poisoned(runtime, bound + 1, kPoison);
@@ -1184,8 +1214,9 @@ TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
                         receivers_buffer, senders_buffer, cl_int(kRays));
     next = device_bvh.bind(settle, nodes.bind_mesh(settle, next));
     set_args(settle, next, f_buffer, v_buffer, nodes.radiosity, nodes.emission, nodes.levels,
-             nodes.first_child, eps, shadow_eps, kMinArea, cl_int(kMaxDepth), split_wanted, counts,
-             cl_int(4), decisions, refined_links, added_r, added_s, added_f, added_v);
+             nodes.first_child, eps, shadow_eps, kMinArea, cl_int(kMaxDepth), split_wanted,
+             split_counts, counts, cl_int(4), decisions, refined_links, added_r, added_s, added_f,
+             added_v);
     runtime.launch(settle, "test", cl::NDRange(round_up(bound * kRayLanes, kGroupSize)),
                    cl::NDRange(kGroupSize));
   };
@@ -1275,6 +1306,8 @@ TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
   EXPECT_EQ(counts_after[5], leaves);
   EXPECT_EQ(counts_after[2], kAddedBefore + kept.size());
   EXPECT_EQ(first_difference(split, expected_split), -1);
+  EXPECT_EQ(download<cl_uint>(runtime, split_counts, blocks),
+            split_counts_of(expected_split, blocks));
   // Each refined candidate in one slot; each kept one added once, after those before.
   std::vector<int> named(by_slot.begin(), by_slot.begin() + refined.size());
   std::sort(named.begin(), named.end());

@@ -56,7 +56,8 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
       next_count(kInt, "node link segments", budget),
       segment_scan(kInt, "node link segments", budget),
       split_wanted(kInt, "split flags", budget),
-      split_slots(kInt, "split slots", budget),
+      split_counts(kInt, "split counts", budget),
+      split_offsets(kInt, "split counts", budget),
       arrivals(kInt, "arrivals per node", budget),
       level_nodes(kInt, "level lists", budget),
       change(kFloat, "per-node change", budget),
@@ -126,33 +127,45 @@ void DeviceHierarchy::upload_roots(ClRuntime& runtime, const Hierarchy& roots) {
   node_count = n;
 }
 
+size_t DeviceHierarchy::split_blocks(size_t nodes) { return nodes / kSplitBlock + 1; }
+
 bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
   const size_t n = node_count;
-  // Growth comes between the round's prefix sum over the split flags and the splits: the
-  // split slots (n + 1 of them) are kept.
-  return reserve_together(runtime, {{&corners, count, n},
-                                    {&corner_counts, count, n},
-                                    {&normals, count, n},
-                                    {&centroids, count, n},
-                                    {&areas, count, n},
-                                    {&surfaces, count, n},
-                                    {&reflectance, count, n},
-                                    {&emission, count, n},
-                                    {&radiosity, count, n},
-                                    {&gathered, count, n},
-                                    {&parents, count, n},
-                                    {&first_child, count, n},
-                                    {&levels, count, n},
-                                    {&link_count_of, count, n},
-                                    {&split_wanted, count, n},
-                                    {&arrivals, count, n},
-                                    {&link_begin, count + 1, n},
-                                    {&next_count, count, 0},
-                                    {&level_nodes, count, 0},
-                                    {&change, count, 0},
-                                    {&next_begin, count + 1, 0},
-                                    {&segment_scan, count + 1, 0},
-                                    {&split_slots, count + 1, n + 1}});
+  // Growth comes between the round's decisions and its splits: the split counts are kept, and
+  // the blocks beyond them start at zero (the oracle only adds to them).
+  const size_t counted_blocks = split_counts.capacity();
+  const bool moved =
+      reserve_together(runtime, {{&corners, count, n},
+                                 {&corner_counts, count, n},
+                                 {&normals, count, n},
+                                 {&centroids, count, n},
+                                 {&areas, count, n},
+                                 {&surfaces, count, n},
+                                 {&reflectance, count, n},
+                                 {&emission, count, n},
+                                 {&radiosity, count, n},
+                                 {&gathered, count, n},
+                                 {&parents, count, n},
+                                 {&first_child, count, n},
+                                 {&levels, count, n},
+                                 {&link_count_of, count, n},
+                                 {&split_wanted, count, n},
+                                 {&arrivals, count, n},
+                                 {&link_begin, count + 1, n},
+                                 {&next_count, count, 0},
+                                 {&level_nodes, count, 0},
+                                 {&change, count, 0},
+                                 {&next_begin, count + 1, 0},
+                                 {&segment_scan, count + 1, 0},
+                                 {&split_counts, split_blocks(count), counted_blocks},
+                                 {&split_offsets, split_blocks(count) + 1, 0}});
+  const size_t blocks = split_counts.capacity();
+  if (blocks > counted_blocks) {
+    CL_CHECK(runtime.queue().enqueueFillBuffer(split_counts.buffer(), cl_uint(0),
+                                               counted_blocks * sizeof(cl_uint),
+                                               (blocks - counted_blocks) * sizeof(cl_uint)));
+  }
+  return moved;
 }
 
 size_t DeviceHierarchy::node_room() const {
@@ -164,10 +177,12 @@ size_t DeviceHierarchy::node_room() const {
     room = std::min(room, array->capacity());
   }
   // These hold one value more than the nodes.
-  for (const DeviceArray* array : {&link_begin, &next_begin, &segment_scan, &split_slots}) {
+  for (const DeviceArray* array : {&link_begin, &next_begin, &segment_scan}) {
     room = std::min(room, array->capacity() - 1);
   }
-  return room;
+  // The split counts cover blocks [0, room / kSplitBlock], and their offsets one more.
+  const size_t blocks = std::min(split_counts.capacity(), split_offsets.capacity() - 1);
+  return std::min(room, blocks * kSplitBlock - 1);
 }
 
 bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {

@@ -4,7 +4,9 @@
 
 #include "cl/runtime.h"
 #include "mesh/hierarchy.h"
+#include "mesh/hierarchy_geometry.h"
 #include "solve/opencl/device_array.h"
+#include "solve/opencl/kernel_setup.h"
 
 namespace radiosity {
 
@@ -62,10 +64,16 @@ struct DeviceHierarchy {
   // Link segments, now and after the merge (starts as a prefix sum: node_count + 1 values),
   // and the next starts as scan_merged_sizes leaves them (scanned by blocks).
   DeviceArray link_begin, link_count_of, next_begin, next_count, segment_scan;
-  // Per-node scratch: leaves to split and their prefix sum (node_count + 1), the merge's
-  // arrivals per receiver, level lists; the change of B per group of kGroupSize nodes (sized
-  // per node, which is room enough).
-  DeviceArray split_wanted, split_slots, arrivals, level_nodes, change;
+  // Per-node scratch: leaves to split, the merge's arrivals per receiver, level lists; the
+  // change of B per group of kGroupSize nodes (sized per node, which is room enough).
+  DeviceArray split_wanted, arrivals, level_nodes, change;
+  // The leaves to split counted per block of kSplitBlock nodes (SPLIT_BLOCK of
+  // kernels/hierarchy_oracle.cl), zero where nothing is flagged, and room for their exclusive
+  // prefix sum (for split_nodes when the blocks are many).
+  DeviceArray split_counts, split_offsets;
+  static constexpr size_t kSplitBlock = kGroupSize / HR_CHILD_COUNT;
+  // The blocks of split_counts that cover nodes [0, nodes]: nodes / kSplitBlock + 1.
+  static size_t split_blocks(size_t nodes);
 
   DeviceLinks links, next_links;
   // Per-link scratch: the refined links by their candidate slots (of the links for the first

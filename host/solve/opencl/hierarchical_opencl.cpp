@@ -268,6 +268,11 @@ class HierarchySolver {
   // Up to this many blocks of the segment sizes' scan, scatter_merged adds the blocks before
   // each start itself (SCATTER_SCANNED_BLOCKS of hierarchy_merge.cl): a launch fewer.
   static constexpr size_t kScatterScannedBlocks = 2048;
+  // Up to this many blocks of split counts, split_nodes sums those before its block itself;
+  // beyond, their prefix sum comes first (a launch more per round).
+  static constexpr size_t kSplitSummedBlocks = 2048;
+  static_assert(DeviceHierarchy::kSplitBlock * HR_CHILD_COUNT == kGroupSize,
+                "a block of split counts is the nodes of one split_nodes group");
   // The least guess of an iteration's first round (hierarchy_links.cl launches over it).
   static constexpr size_t kFirstRoundGuessFloor = 1024;
 
@@ -348,9 +353,9 @@ class HierarchySolver {
     cl::Kernel& ff = kernels_.at("replacement_form_factors");
     int next =
         set_args(ff, 0, cl_int(bound), round_counts_, refined_at, nodes, room, next_counters,
-                 refined.receivers.buffer(), refined.senders.buffer(), refined.decisions.buffer(),
-                 h_.refined_links.buffer(), h_.first_child.buffer(), candidates.receivers.buffer(),
-                 candidates.senders.buffer());
+                 h_.split_counts.buffer(), refined.receivers.buffer(), refined.senders.buffer(),
+                 refined.decisions.buffer(), h_.refined_links.buffer(), h_.first_child.buffer(),
+                 candidates.receivers.buffer(), candidates.senders.buffer());
     launch_form_factors(ff, "replacement_form_factors", next, bound);
 
     cl::Kernel& settle = kernels_.at("settle_replacements");
@@ -469,7 +474,8 @@ class HierarchySolver {
   int bind_oracle(cl::Kernel& kernel, int first, cl_int counters) {
     return set_args(kernel, first, h_.radiosity.buffer(), h_.emission.buffer(), h_.levels.buffer(),
                     h_.first_child.buffer(), limits_.eps, limits_.shadow_eps, limits_.min_area,
-                    cl_int(limits_.max_depth), h_.split_wanted.buffer(), round_counts_, counters);
+                    cl_int(limits_.max_depth), h_.split_wanted.buffer(), h_.split_counts.buffer(),
+                    round_counts_, counters);
   }
 
   // Refine rounds until the oracle keeps every link, from the counts of the iteration's first
@@ -488,7 +494,6 @@ class HierarchySolver {
       // Rounds that refine only links of nodes split before make no children.
       const size_t nodes = n + HR_CHILD_COUNT * splits;
       if (splits > 0 && !split_behind_read_) {
-        if (!split_scanned_) scan_split_flags();
         grow([&] { return h_.reserve_nodes(runtime_, nodes); });
         split_nodes(h_.node_room());
       }
@@ -568,21 +573,18 @@ class HierarchySolver {
     grow([&] { return h_.reserve_links(runtime_, merged); });
   }
 
-  // The prefix sum of the split flags of the round the last oracle decided; split_nodes
-  // completes it while it has few blocks.
-  void scan_split_flags() {
-    split_scan_partial_ = scan_.partial(h_.split_wanted, h_.split_slots, h_.node_count);
-    split_scanned_ = true;
-  }
-
-  // The children of the leaves the round's oracle flagged (at node_count + 4 slot), from the
-  // prefix sum of the flags; nothing when the round's counters count no leaf to split or the
-  // children would not fit `node_room`.
+  // The children of the leaves the round's oracle flagged (at node_count + 4 slot), numbered
+  // from the flags' counts per block (the counts' prefix sum first when the blocks are more
+  // than split_nodes sums itself); nothing when the round's counters count no leaf to split or
+  // the children would not fit `node_room`.
   void split_nodes(size_t node_room) {
     const size_t n = h_.node_count;
+    const size_t blocks = groups_for(HR_CHILD_COUNT * n) / kGroupSize;
+    const bool offsets_given = blocks > kSplitSummedBlocks;
+    if (offsets_given) scan_(h_.split_counts, h_.split_offsets, blocks);
     launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), clamped(node_room),
-           cl_int(kCountersAt[parity_]), h_.split_wanted.buffer(), h_.split_slots.buffer(),
-           cl_int(split_scan_partial_), scan_.block_totals(n), h_.corners.buffer(),
+           cl_int(kCountersAt[parity_]), h_.split_wanted.buffer(), h_.split_counts.buffer(),
+           cl_int(offsets_given), h_.split_offsets.buffer(), h_.corners.buffer(),
            h_.corner_counts.buffer(), h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(),
            h_.surfaces.buffer(), h_.reflectance.buffer(), h_.emission.buffer(),
            h_.radiosity.buffer(), h_.gathered.buffer(), h_.parents.buffer(),
@@ -617,12 +619,10 @@ class HierarchySolver {
       cl::Event& event;
       ~WaitFor() { event.wait(); }
     } wait_for_read{read};
-    split_scanned_ = false;
     bool splits_launched = false, replacements_launched = false;
     size_t node_room = 0;
     if (behind != Behind::nothing) {
       const size_t bound = HR_CHILD_COUNT * refined_bound;
-      scan_split_flags();
       // As the kernels see it (clamped), so that the host's test below is theirs.
       node_room = static_cast<size_t>(clamped(h_.node_room()));
       split_nodes(node_room);
@@ -771,11 +771,9 @@ class HierarchySolver {
   double emitted_power_ = 0.0, total_area_ = 0.0, waiting_s_ = 0.0, growing_s_ = 0.0;
   long long splits_ = 0;
   int growths_ = 0;
-  int parity_ = 0;                   // which pair of counters the round being decided counts on
-  bool split_scan_partial_ = false;  // the split flags' scan is left to split_nodes to complete
-  // What the last read enqueued behind it: the split flags' scan, the splits, the
-  // replacements.
-  bool split_scanned_ = false, split_behind_read_ = false, replacements_behind_read_ = false;
+  int parity_ = 0;  // which pair of counters the round being decided counts on
+  // What the last read enqueued behind it: the splits, the replacements.
+  bool split_behind_read_ = false, replacements_behind_read_ = false;
   // Whether the next replacements replace links of the iteration's links (its first round) or
   // of the round before's candidates.
   bool refined_from_links_ = true;
