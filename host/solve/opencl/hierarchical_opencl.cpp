@@ -161,7 +161,8 @@ class HierarchySolver {
     Solution& solution = result.solution;
     HierarchyStats& stats = result.stats;
     const auto iterate_start = Clock::now();
-    growing_s_ = 0.0;  // the constructor's reserves count as setup
+    // The constructor's reserves count as setup.
+    const double waited_before = host_seconds("wait for read"), grown_before = host_seconds("grow");
     KernelProfiler& profiler = runtime_.profiler();
     profiler.collect();
     const double device_start = profiler.total_seconds();
@@ -227,9 +228,9 @@ class HierarchySolver {
 
     solution.timings_s["iterate"] = seconds_since(iterate_start);
     // Of which the host waited for the device in its reads (the rest it spent issuing work).
-    solution.timings_s["waiting"] = waiting_s_;
+    solution.timings_s["waiting"] = host_seconds("wait for read") - waited_before;
     // And the host time spent growing the arrays' capacity.
-    solution.timings_s["growing"] = growing_s_;
+    solution.timings_s["growing"] = host_seconds("grow") - grown_before;
     const auto result_start = Clock::now();
     const std::vector<int> first_child = download_tree();
     const std::vector<glm::dvec3> radiosity = download_radiosity();
@@ -292,15 +293,18 @@ class HierarchySolver {
     runtime_.add_host_time(what, start, Clock::now());
   }
 
+  // The host time the runtime has counted under `what`.
+  double host_seconds(const char* what) const {
+    const auto& totals = runtime_.host_totals();
+    const auto found = totals.find(what);
+    return found == totals.end() ? 0.0 : found->second.seconds;
+  }
+
   // Runs a reserve (which returns whether any array moved), counting the moves and the host
   // time they take (allocation of the larger buffers, the copies enqueued).
   template <typename Reserve>
   void grow(Reserve reserve) {
-    const auto start = Clock::now();
-    growths_ += reserve();
-    const auto end = Clock::now();
-    growing_s_ += std::chrono::duration<double>(end - start).count();
-    runtime_.add_host_time("grow", start, end);
+    host_timed("grow", [&] { growths_ += reserve(); });
   }
 
   long long take_transferred() { return static_cast<long long>(std::exchange(transferred_, 0)); }
@@ -633,11 +637,7 @@ class HierarchySolver {
       }
     }
     host_timed("flush", [&] { CL_CHECK(runtime_.queue().flush()); });
-    const auto wait_start = Clock::now();
-    CL_CHECK(read.wait());
-    const auto wait_end = Clock::now();
-    waiting_s_ += std::chrono::duration<double>(wait_end - wait_start).count();
-    runtime_.add_host_time("wait for read", wait_start, wait_end);
+    host_timed("wait for read", [&] { CL_CHECK(read.wait()); });
     if (runtime_.profiling()) runtime_.profiler().record_for_trace("read round counts", read);
     const std::array<cl_uint, kRoundCounts>& values = read_values_;
     transferred_ += sizeof values;
@@ -768,7 +768,7 @@ class HierarchySolver {
   cl::Buffer round_counts_, level_fill_;
   std::map<std::string, cl::Kernel> kernels_;
   Thresholds limits_;
-  double emitted_power_ = 0.0, total_area_ = 0.0, waiting_s_ = 0.0, growing_s_ = 0.0;
+  double emitted_power_ = 0.0, total_area_ = 0.0;
   long long splits_ = 0;
   int growths_ = 0;
   int parity_ = 0;  // which pair of counters the round being decided counts on
