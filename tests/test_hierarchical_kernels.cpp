@@ -1264,7 +1264,9 @@ TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
       const RayCount rays =
           reference_visibility(t.c.geometry, t.bvh, t.c.scene, receivers[i], senders[i], kRays);
       fragile += rays.fragile;
-      if (!rays.fragile) ASSERT_TRUE(same_bits(v[i], rays.visibility)) << "double V";
+      if (!rays.fragile) {
+        ASSERT_TRUE(same_bits(v[i], rays.visibility)) << "double V";
+      }
       by_rays_hidden += v[i] == 0.0f;
     }
     if (!(given_f[i] > 0.0f && v[i] > 0.0f)) {

@@ -58,6 +58,7 @@ class DeviceArray {
   const cl::Buffer& buffer() const { return buffer_; }
   operator const cl::Buffer&() const { return buffer_; }
   size_t capacity() const { return capacity_; }
+  size_t element_bytes() const { return element_bytes_; }
 
  private:
   friend bool reserve_together(ClRuntime& runtime, std::initializer_list<ArrayRoom> rooms);

@@ -56,11 +56,11 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
       next_count(kInt, "node link segments", budget),
       segment_scan(kInt, "node link segments", budget),
       split_wanted(kInt, "split flags", budget),
-      split_counts(kInt, "split counts", budget),
-      split_offsets(kInt, "split counts", budget),
       arrivals(kInt, "arrivals per node", budget),
       level_nodes(kInt, "level lists", budget),
       change(kFloat, "per-node change", budget),
+      split_counts(kInt, "split counts", budget),
+      split_offsets(kInt, "split counts", budget),
       links("link", budget),
       next_links("link", budget),
       refined_links(kInt, "refined links", budget),
@@ -168,21 +168,49 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
   return moved;
 }
 
+std::vector<const DeviceArray*> DeviceHierarchy::per_node_arrays() const {
+  return {&corners,  &corner_counts, &normals,     &centroids,     &areas,
+          &surfaces, &reflectance,   &emission,    &radiosity,     &gathered,
+          &parents,  &first_child,   &levels,      &link_count_of, &split_wanted,
+          &arrivals, &next_count,    &level_nodes, &change};
+}
+
+std::vector<const DeviceArray*> DeviceHierarchy::per_node_plus_one_arrays() const {
+  return {&link_begin, &next_begin, &segment_scan};
+}
+
 size_t DeviceHierarchy::node_room() const {
   size_t room = corners.capacity();
-  for (const DeviceArray* array :
-       {&corner_counts, &normals, &centroids, &areas, &surfaces, &reflectance, &emission,
-        &radiosity, &gathered, &parents, &first_child, &levels, &link_count_of, &split_wanted,
-        &arrivals, &next_count, &level_nodes, &change}) {
-    room = std::min(room, array->capacity());
-  }
-  // These hold one value more than the nodes.
-  for (const DeviceArray* array : {&link_begin, &next_begin, &segment_scan}) {
+  for (const DeviceArray* array : per_node_arrays()) room = std::min(room, array->capacity());
+  for (const DeviceArray* array : per_node_plus_one_arrays()) {
     room = std::min(room, array->capacity() - 1);
   }
   // The split counts cover blocks [0, room / kSplitBlock], and their offsets one more.
   const size_t blocks = std::min(split_counts.capacity(), split_offsets.capacity() - 1);
   return std::min(room, blocks * kSplitBlock - 1);
+}
+
+size_t DeviceHierarchy::node_bytes() const {
+  size_t bytes = 0;
+  for (const DeviceArray* array : per_node_arrays()) bytes += array->element_bytes();
+  for (const DeviceArray* array : per_node_plus_one_arrays()) bytes += array->element_bytes();
+  return bytes;  // the split counts, one per kSplitBlock nodes, left out
+}
+
+size_t DeviceHierarchy::link_bytes() const {
+  size_t bytes = 0;
+  for (const DeviceLinks* set : {&links, &next_links, &candidates, &refined_candidates}) {
+    for (const DeviceArray* array : {&set->receivers, &set->senders, &set->form_factors,
+                                     &set->visibilities, &set->decisions}) {
+      bytes += array->element_bytes();
+    }
+  }
+  for (const DeviceArray* array :
+       {&refined_links, &kept_scan, &merge_order, &added_receivers, &added_senders,
+        &added_form_factors, &added_visibilities, &arrival_numbers}) {
+    bytes += array->element_bytes();
+  }
+  return bytes;
 }
 
 bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {

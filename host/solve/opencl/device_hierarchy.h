@@ -31,6 +31,10 @@ struct DeviceHierarchy {
   bool reserve_nodes(ClRuntime& runtime, size_t count);
   // The nodes every node array has room for now.
   size_t node_room() const;
+  // Bytes a node takes in the arrays sized by the nodes, and a link in those sized by the
+  // links (current, next, both candidate sets, added).
+  size_t node_bytes() const;
+  size_t link_bytes() const;
   // Room for `count` links in the current arrays, keeping the first link_count, and for the
   // per-link scratch of the iteration's first round and of the merge.
   bool reserve_links(ClRuntime& runtime, size_t count);
@@ -90,6 +94,11 @@ struct DeviceHierarchy {
   // receiver's.
   DeviceArray added_receivers, added_senders, added_form_factors, added_visibilities,
       arrival_numbers;
+
+ private:
+  // The arrays of one value per node, and those of one value more (segment starts).
+  std::vector<const DeviceArray*> per_node_arrays() const;
+  std::vector<const DeviceArray*> per_node_plus_one_arrays() const;
 };
 
 }  // namespace radiosity

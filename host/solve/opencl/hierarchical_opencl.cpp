@@ -141,11 +141,11 @@ class HierarchySolver {
     limits_.min_area = static_cast<float>(hs.min_area * total_area_);
     limits_.max_depth = hs.max_depth;
 
-    grow(
-        [&] { return h_.reserve_nodes(runtime, std::max<size_t>(capacity.nodes, roots_.size())); });
+    const DeviceHierarchyCapacity start = starting_capacity(capacity);
+    grow([&] { return h_.reserve_nodes(runtime, std::max<size_t>(start.nodes, roots_.size())); });
     // Every link-sized array starts from the same capacity: the next arrays and the candidates
     // would otherwise grow from a few hundred elements through the first rounds.
-    const size_t link_room = std::max<size_t>(capacity.links, 1);
+    const size_t link_room = std::max<size_t>(start.links, 1);
     grow([&] { return h_.reserve_links(runtime, link_room); });
     grow([&] { return h_.reserve_next_links(runtime, link_room); });
     grow([&] { return h_.reserve_candidate_sets(runtime, link_room); });
@@ -274,8 +274,25 @@ class HierarchySolver {
   static constexpr size_t kSplitSummedBlocks = 2048;
   static_assert(DeviceHierarchy::kSplitBlock * HR_CHILD_COUNT == kGroupSize,
                 "a block of split counts is the nodes of one split_nodes group");
+  // Unless told otherwise, the arrays start at this share of the device's memory, with four
+  // links per node (the Cornell box ends with about two; the rounds' candidates come on top),
+  // and no fewer nodes than the least.
+  static constexpr size_t kStartingMemoryShare = 1024;
+  static constexpr size_t kStartingLinksPerNode = 4;
+  static constexpr size_t kLeastStartingNodes = size_t(1) << 14;
   // The least guess of an iteration's first round (hierarchy_links.cl launches over it).
   static constexpr size_t kFirstRoundGuessFloor = 1024;
+
+  // Growth in mid-solve costs the host an allocation per array and holds up the rounds behind
+  // it (2 to 3 ms of a 12 ms solve at 75,000 leaves on an H200), while a share of the memory
+  // that a large device does not miss holds such a solve from the start.
+  DeviceHierarchyCapacity starting_capacity(const DeviceHierarchyCapacity& asked) const {
+    const size_t share = runtime_.device().global_memory / kStartingMemoryShare;
+    const size_t nodes = std::max(
+        kLeastStartingNodes, share / (h_.node_bytes() + kStartingLinksPerNode * h_.link_bytes()));
+    return {asked.nodes > 0 ? asked.nodes : nodes,
+            asked.links > 0 ? asked.links : kStartingLinksPerNode * nodes};
+  }
 
   // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
   template <typename... Args>

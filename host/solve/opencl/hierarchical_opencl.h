@@ -11,9 +11,11 @@
 namespace radiosity {
 
 // Capacities the device arrays start with; they grow geometrically from there.
+// The nodes and links the device arrays hold before they first grow; 0: a share of the
+// device's memory (the solver's starting capacity).
 struct DeviceHierarchyCapacity {
-  size_t nodes = size_t(1) << 14;
-  size_t links = size_t(1) << 16;
+  size_t nodes = 0;
+  size_t links = 0;
 };
 
 // The same hierarchy, links and radiosity as solve_hierarchical_cpu (up to float rounding),
