@@ -7,9 +7,9 @@
 // Nodes are structure-of-arrays buffers indexed by node id, a node's four children contiguous.
 // Links are arrays grouped by receiver: node n's are [link_begin[n], +link_count[n]).
 // A round starts decided: the oracle has flagged the leaves to split and given each refined
-// link a candidate slot, and the host has read the round's counts. A prefix sum of the flags
-// gives child slots; split_nodes writes the children; the four links that replace each refined
-// one are evaluated and decided in hierarchy_links.cl, and the links an iteration adds are
+// link a candidate slot, and the host has read the round's counts. split_nodes writes the
+// children, at slots from the flags the oracle counted per block; the four links that replace
+// each refined one are evaluated and decided in hierarchy_links.cl, and the links an iteration adds are
 // merged into the arrays grouped by receiver once its rounds end (hierarchy_merge.cl).
 
 // Node arrays a round reads and split_nodes extends.

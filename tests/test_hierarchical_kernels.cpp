@@ -508,8 +508,11 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   ClRuntime& runtime = shared_runtime();
   cl::Kernel split = make_kernel(hierarchy_program(runtime, "hierarchy_refine.cl"), "split_nodes");
   const NodeBuffers nodes(runtime, before);
-  const cl::Buffer counts_buffer = upload(runtime, split_counts);
-  // Not given, the offsets are poison: the kernel must not read them.
+  // Given the offsets, the counts are poison (the kernel must take the offsets); not given, the
+  // offsets are (it must not read them).
+  const std::vector<cl_uint> counts_given =
+      offsets_given ? std::vector<cl_uint>(blocks, kUintPoison) : split_counts;
+  const cl::Buffer counts_buffer = upload(runtime, counts_given);
   const cl::Buffer offsets_buffer =
       offsets_given ? upload(runtime, split_offsets) : poisoned(runtime, blocks + 1, kUintPoison);
   const cl::Buffer link_begin_buffer = upload(runtime, link_begin);
@@ -548,7 +551,7 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   EXPECT_EQ(download<cl_int>(runtime, nodes.first_child, node_count),
             std::vector<cl_int>(h.first_child.begin(), h.first_child.end()));
   split_launch(round_counts_buffer, capacity);
-  EXPECT_EQ(download<cl_uint>(runtime, counts_buffer, blocks), split_counts);
+  EXPECT_EQ(download<cl_uint>(runtime, counts_buffer, blocks), counts_given);
   const std::vector<cl_uint> wanted_after = download<cl_uint>(runtime, wanted_buffer, allocated);
   const std::vector<cl_uint> counts_after =
       download<cl_uint>(runtime, round_counts_buffer, kRoundLevelsAt + kLevels);

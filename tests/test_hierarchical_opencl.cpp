@@ -166,9 +166,10 @@ TEST_F(HierarchicalOpenClSolve, GrowsFromTinyCapacityToTheSameBits) {
   }
 }
 
-// Rounds behind the reads that do not fit (a first round past its guess, children past the
-// node arrays' room at the default capacity) are done again after the read; with room for
-// everything they fit, and from one element nothing goes behind: the same bits each way.
+// Rounds behind the reads that do not fit (a first round past its guess; children past the
+// node arrays' room where the link arrays have room for the replacements) are done again after
+// the read; with room for everything they fit, and from one element nothing goes behind: the
+// same bits each way, and from the default capacity (a share of the device's memory).
 TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWhateverWentBehindTheReads) {
   const Scene scene = scene_file("cornell-box.obj");
   const PolygonBvh bvh(scene.polygons);
@@ -176,7 +177,8 @@ TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWhateverWentBehindTheReads) {
   const HierarchicalResult roomy =
       solve_hierarchical_opencl(shared_runtime(), scene, &bvh, settings, {1 << 20, 1 << 22});
   for (const DeviceHierarchyCapacity capacity :
-       {DeviceHierarchyCapacity{}, DeviceHierarchyCapacity{1, 1}}) {
+       {DeviceHierarchyCapacity{}, DeviceHierarchyCapacity{64, 1 << 20},
+        DeviceHierarchyCapacity{1, 1}}) {
     SCOPED_TRACE("capacity " + std::to_string(capacity.nodes) + ", " +
                  std::to_string(capacity.links));
     const HierarchicalResult other =
@@ -248,6 +250,24 @@ TEST_F(HierarchicalOpenClSolve, ReportsADeviceTooSmallForTheHierarchy) {
     EXPECT_NE(message.find("device memory"), std::string::npos) << message;
     EXPECT_NE(message.find("nodes"), std::string::npos) << message;
     EXPECT_NE(message.find("--eps"), std::string::npos) << message;
+    // Refused while the hierarchy grows (the start takes a share of the device's memory).
+    EXPECT_EQ(message.find(" of 0 nodes"), std::string::npos) << message;
+  }
+}
+
+TEST_F(HierarchicalOpenClSolve, ReportsStartingArraysTooLargeForTheDevice) {
+  const ScopedEnvironment limit(kMemoryLimitVariable, "6000000");
+  ClRuntime small(choose_device(""));
+  const Scene scene = scene_file("occluder.obj");
+  const PolygonBvh bvh(scene.polygons);
+  try {
+    solve_hierarchical_opencl(small, scene, &bvh, hierarchical_settings(Backend::opencl),
+                              {1 << 20, 1 << 22});
+    FAIL() << "no error for starting arrays larger than a device of 6 MB";
+  } catch (const InputError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("starting arrays"), std::string::npos) << message;
+    EXPECT_NE(message.find("device memory"), std::string::npos) << message;
   }
 }
 

@@ -80,11 +80,15 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
   budget.limit = device.global_memory;
   budget.refuse = [this, name = device.name, total = device.global_memory](
                       size_t needed, const std::string& what) {
+    const std::string has = ", but " + name + " has " + format_bytes(static_cast<double>(total));
+    const std::string bytes = format_bytes(static_cast<double>(needed));
+    if (node_count == 0) {
+      throw InputError("opencl", "the hierarchy's starting arrays need " + bytes +
+                                     " of device memory for its " + what + has);
+    }
     throw InputError("opencl", "the hierarchy of " + std::to_string(node_count) + " nodes and " +
-                                   std::to_string(link_count) + " links needs " +
-                                   format_bytes(static_cast<double>(needed)) +
-                                   " of device memory to grow its " + what + ", but " + name +
-                                   " has " + format_bytes(static_cast<double>(total)) +
+                                   std::to_string(link_count) + " links needs " + bytes +
+                                   " of device memory to grow its " + what + has +
                                    "; use a larger --eps, --min-area or a smaller --max-depth");
   };
 }

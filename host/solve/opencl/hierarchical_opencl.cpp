@@ -279,7 +279,7 @@ class HierarchySolver {
   // and no fewer nodes than the least.
   static constexpr size_t kStartingMemoryShare = 1024;
   static constexpr size_t kStartingLinksPerNode = 4;
-  static constexpr size_t kLeastStartingNodes = size_t(1) << 14;
+  static constexpr size_t kLeastStartingNodes = size_t(1) << 10;
   // The least guess of an iteration's first round (hierarchy_links.cl launches over it).
   static constexpr size_t kFirstRoundGuessFloor = 1024;
 
@@ -288,10 +288,12 @@ class HierarchySolver {
   // that a large device does not miss holds such a solve from the start.
   DeviceHierarchyCapacity starting_capacity(const DeviceHierarchyCapacity& asked) const {
     const size_t share = runtime_.device().global_memory / kStartingMemoryShare;
-    const size_t nodes = std::max(
-        kLeastStartingNodes, share / (h_.node_bytes() + kStartingLinksPerNode * h_.link_bytes()));
-    return {asked.nodes > 0 ? asked.nodes : nodes,
-            asked.links > 0 ? asked.links : kStartingLinksPerNode * nodes};
+    const size_t nodes =
+        asked.nodes > 0
+            ? asked.nodes
+            : std::max(kLeastStartingNodes,
+                       share / (h_.node_bytes() + kStartingLinksPerNode * h_.link_bytes()));
+    return {nodes, asked.links > 0 ? asked.links : kStartingLinksPerNode * nodes};
   }
 
   // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
@@ -614,8 +616,8 @@ class HierarchySolver {
   }
 
   // What a round's read has enqueued behind it, for the device to run while the host takes in
-  // the counts: nothing, or the whole next round (the prefix sum of the split flags, the
-  // splits, the replacements evaluated and decided) over a bound of refined links, where
+  // the counts: nothing, or the whole next round (the splits, the replacements evaluated and
+  // decided) over a bound of refined links, where
   // the candidate and added arrays have room for what the bound could need. The kernels check
   // on the device that the round fits the bound and the node arrays' room; what did not fit
   // the host does after the read, and a round that refines nothing leaves them without effect.
@@ -628,6 +630,14 @@ class HierarchySolver {
     const size_t n = h_.node_count;
     const bool from_links = refined_from_links_;
     cl::Event read;
+    // The wait comes even when a call after the read's enqueue fails: the read writes a member.
+    // (An event never enqueued has no object, and waiting on it does nothing.)
+    struct WaitFor {
+      cl::Event& event;
+      ~WaitFor() {
+        if (event()) event.wait();
+      }
+    } wait_for_read{read};
     // Flushed at once, so that the device reads as soon as the round's kernels end, not once
     // the host has enqueued what goes behind the read (OpenCL issues commands at a flush).
     host_timed("read round counts", [&] {
@@ -635,11 +645,6 @@ class HierarchySolver {
                                                   read_values_.data(), nullptr, &read));
       CL_CHECK(runtime_.queue().flush());
     });
-    // The wait comes even when enqueueing behind the read fails: the read writes a member.
-    struct WaitFor {
-      cl::Event& event;
-      ~WaitFor() { event.wait(); }
-    } wait_for_read{read};
     bool splits_launched = false, replacements_launched = false;
     size_t node_room = 0;
     if (behind != Behind::nothing) {

@@ -10,9 +10,8 @@
 
 namespace radiosity {
 
-// Capacities the device arrays start with; they grow geometrically from there.
-// The nodes and links the device arrays hold before they first grow; 0: a share of the
-// device's memory (the solver's starting capacity).
+// The nodes and links the device arrays hold before they first grow (geometrically from there);
+// 0 nodes: a share of the device's memory; 0 links: four per starting node.
 struct DeviceHierarchyCapacity {
   size_t nodes = 0;
   size_t links = 0;
