@@ -103,5 +103,21 @@ TEST_F(DeviceArrays, ReplacedBuffersWaitForTheirRelease) {
   EXPECT_EQ(budget.retired_bytes, 0u);
 }
 
+// Arrays that grow together hold their old buffers beside the new ones: 300 + 300 elements in
+// use, each grown to 400 in one growth, take 1,400 at once, past a limit of 1,000 (without
+// counting the first array's old buffer the second would fit).
+TEST_F(DeviceArrays, GrowingTogetherCountsEveryReplacedBuffer) {
+  ClRuntime& runtime = shared_runtime();
+  DeviceMemoryBudget budget = roomy_budget();
+  budget.limit = 1000 * sizeof(cl_uint);
+  DeviceArray a(sizeof(cl_uint), "a", budget), b(sizeof(cl_uint), "b", budget);
+  ASSERT_TRUE(reserve_together(runtime, {{&a, 300, 0}, {&b, 300, 0}}));
+  EXPECT_THROW(reserve_together(runtime, {{&a, 400, 300}, {&b, 400, 300}}), std::runtime_error);
+  // The arrays have not moved: a refusal comes before any allocation.
+  EXPECT_EQ(a.capacity(), 300u);
+  EXPECT_EQ(b.capacity(), 300u);
+  EXPECT_TRUE(budget.retired.empty());
+}
+
 }  // namespace
 }  // namespace radiosity

@@ -11,18 +11,20 @@ bool DeviceArray::reserve(ClRuntime& runtime, size_t count, size_t keep) {
 }
 
 size_t DeviceArray::claim(size_t count) {
-  // The buffer replaced is held beside the new one until the retired buffers are released.
+  // The buffer replaced is held beside the new one until the retired buffers are released, as
+  // are those of the arrays claimed before in the same growth (pending, not yet retired).
+  const size_t old_bytes = capacity_ * element_bytes_;
+  const auto needed = [&](size_t capacity) {
+    return budget_->in_use + budget_->retired_bytes + budget_->pending_bytes +
+           capacity * element_bytes_;
+  };
   const size_t doubled = std::max(count, 2 * capacity_);
-  if (budget_->in_use + budget_->retired_bytes + doubled * element_bytes_ > budget_->limit) {
-    budget_->release_retired();
-  }
-  const size_t others = budget_->in_use - capacity_ * element_bytes_;
-  size_t capacity = doubled;
-  if (others + capacity * element_bytes_ > budget_->limit) capacity = count;
-  if (others + capacity * element_bytes_ > budget_->limit) {
-    budget_->refuse(others + capacity * element_bytes_, what_);
-  }
-  budget_->in_use = others + capacity * element_bytes_;
+  if (needed(doubled) > budget_->limit) budget_->release_retired();
+  // Just `count` when doubling would break the budget.
+  const size_t capacity = needed(doubled) > budget_->limit ? count : doubled;
+  if (needed(capacity) > budget_->limit) budget_->refuse(needed(capacity), what_);
+  budget_->in_use += capacity * element_bytes_ - old_bytes;
+  budget_->pending_bytes += old_bytes;
   return capacity;
 }
 
@@ -34,6 +36,7 @@ void DeviceArray::adopt(ClRuntime& runtime, const cl::Buffer& grown, size_t capa
   if (capacity_ > 0) {
     budget_->retired.push_back(std::move(buffer_));
     budget_->retired_bytes += capacity_ * element_bytes_;
+    budget_->pending_bytes -= capacity_ * element_bytes_;
   }
   buffer_ = grown;
   capacity_ = capacity;

@@ -25,6 +25,8 @@ struct DeviceMemoryBudget {
   // `limit` until then; a growth that would not fit beside them releases them first.
   std::vector<cl::Buffer> retired;
   size_t retired_bytes = 0;
+  // The bytes of buffers a growth in progress will retire (claimed, not yet replaced).
+  size_t pending_bytes = 0;
   void release_retired() {
     retired.clear();
     retired_bytes = 0;
