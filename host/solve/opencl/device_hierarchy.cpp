@@ -172,14 +172,14 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
   return moved;
 }
 
-std::vector<const DeviceArray*> DeviceHierarchy::per_node_arrays() const {
+std::array<const DeviceArray*, 19> DeviceHierarchy::per_node_arrays() const {
   return {&corners,  &corner_counts, &normals,     &centroids,     &areas,
           &surfaces, &reflectance,   &emission,    &radiosity,     &gathered,
           &parents,  &first_child,   &levels,      &link_count_of, &split_wanted,
           &arrivals, &next_count,    &level_nodes, &change};
 }
 
-std::vector<const DeviceArray*> DeviceHierarchy::per_node_plus_one_arrays() const {
+std::array<const DeviceArray*, 3> DeviceHierarchy::per_node_plus_one_arrays() const {
   return {&link_begin, &next_begin, &segment_scan};
 }
 

@@ -2,6 +2,8 @@
 // (structure of arrays, DESIGN.md section 4), with the scratch arrays of a refine round.
 #pragma once
 
+#include <array>
+
 #include "cl/runtime.h"
 #include "mesh/hierarchy.h"
 #include "mesh/hierarchy_geometry.h"
@@ -97,8 +99,9 @@ struct DeviceHierarchy {
 
  private:
   // The arrays of one value per node, and those of one value more (segment starts).
-  std::vector<const DeviceArray*> per_node_arrays() const;
-  std::vector<const DeviceArray*> per_node_plus_one_arrays() const;
+  // (std::array: node_room() asks for them a few times a round, without a heap allocation.)
+  std::array<const DeviceArray*, 19> per_node_arrays() const;
+  std::array<const DeviceArray*, 3> per_node_plus_one_arrays() const;
 };
 
 }  // namespace radiosity

@@ -602,9 +602,11 @@ class HierarchySolver {
   // the children would not fit `node_room`.
   void split_nodes(size_t node_room) {
     const size_t n = h_.node_count;
-    const size_t blocks = groups_for(HR_CHILD_COUNT * n) / kGroupSize;
-    const bool offsets_given = blocks > kSplitSummedBlocks;
-    if (offsets_given) scan_(h_.split_counts, h_.split_offsets, blocks);
+    // One group per block that holds a node of [0, n): ceil(n / kSplitBlock). (The counts'
+    // arrays are sized by split_blocks(), which covers node n as well.)
+    const size_t groups = groups_for(HR_CHILD_COUNT * n) / kGroupSize;
+    const bool offsets_given = groups > kSplitSummedBlocks;
+    if (offsets_given) scan_(h_.split_counts, h_.split_offsets, groups);
     launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), clamped(node_room),
            cl_int(kCountersAt[parity_]), h_.split_wanted.buffer(), h_.split_counts.buffer(),
            cl_int(offsets_given), h_.split_offsets.buffer(), h_.corners.buffer(),
