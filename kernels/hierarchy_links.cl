@@ -251,9 +251,10 @@ __kernel void candidate_visibility(int count, __global const int *candidate_rece
 
 // A round's replacements settled: V by rays where replacement_form_factors left it untraced
 // (as candidate_visibility), then the oracle on each that survives (candidate_kept): a kept one
-// is added to the iteration's new links (at a place counted in round_counts[ROUND_ADDED_AT]; the
-// merge orders them), a refined one is named in refined_links for the next round, whose
-// counts go to the pair at `counters`. The candidates are [0, candidate_count(...)).
+// is added to the iteration's new links (at a place counted in round_counts[ROUND_ADDED_AT]),
+// numbered among its receiver's by an integer atomic on `arrivals` (in any order: the merge,
+// hierarchy_merge.cl, orders them), a refined one is named in refined_links for the next round,
+// whose counts go to the pair at `counters`. The candidates are [0, candidate_count(...)).
 __kernel void settle_replacements(int bound, int refined_at, int node_count, int node_room,
                                   __global const int *candidate_receivers,
                                   __global const int *candidate_senders, int rays, MESH_ARGS,
@@ -262,7 +263,8 @@ __kernel void settle_replacements(int bound, int refined_at, int node_count, int
                                   __global uchar *decisions, __global int *refined_links,
                                   __global int *added_receivers, __global int *added_senders,
                                   __global float *added_form_factors,
-                                  __global float *added_visibilities) {
+                                  __global float *added_visibilities, __global uint *arrivals,
+                                  __global uint *arrival_numbers) {
   __local int unblocked[RAY_CANDIDATES_PER_GROUP];
   __local int counted[RAY_CANDIDATES_PER_GROUP];
   __local int unblocked_counted[RAY_CANDIDATES_PER_GROUP];
@@ -286,4 +288,5 @@ __kernel void settle_replacements(int bound, int refined_at, int node_count, int
   added_senders[added] = s;
   added_form_factors[added] = form_factor;
   added_visibilities[added] = visibility;
+  arrival_numbers[added] = atomic_inc(&arrivals[r]);
 }

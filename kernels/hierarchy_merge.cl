@@ -5,8 +5,9 @@
 // same arrays every run, whatever order the rounds added them in. hierarchy_oracle.cl comes
 // first in this program.
 //
-// scan_kept scans the kept flags of the links block by block; count_arrivals numbers the added
-// links of each receiver in any order; scan_merged_sizes gives each node's next segment size
+// The rounds number the added links of each receiver as they add them, in any order
+// (settle_replacements, hierarchy_links.cl, counting them in `arrivals`). scan_kept scans the
+// kept flags of the links block by block; scan_merged_sizes gives each node's next segment size
 // and scans those by blocks; scatter_merged completes the segment starts, moves the kept links
 // and files the added ones by receiver; order_arrivals puts each added link at its rank by
 // sender among its receiver's.
@@ -49,14 +50,6 @@ inline uint kept_of(int n, __global const int *link_begin, __global const int *l
                     __global const uint *kept_scan, __global const uint *kept_totals) {
   uint begin = (uint)link_begin[n];
   return kept_between(begin, begin + (uint)link_count_of[n], kept_scan, kept_totals);
-}
-
-// Each added link's number among its receiver's (in any order, an integer atomic per node:
-// `arrivals`, zero before, counts them).
-__kernel void count_arrivals(int added_count, __global const int *added_receivers,
-                             __global uint *arrivals, __global uint *arrival_numbers) {
-  int j = get_global_id(0);
-  if (j < added_count) arrival_numbers[j] = atomic_inc(&arrivals[added_receivers[j]]);
 }
 
 // The next segment sizes of nodes [0, node_count), kept links plus arrivals, into next_count,

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstring>
 #include <glm/geometric.hpp>
+#include <map>
 #include <numeric>
 #include <ostream>
 #include <string>
@@ -1135,9 +1136,10 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
 // given, or 0), over a bound past the candidates that the round's counts name, as behind a
 // read. V must be candidate_visibility's (the same bits as the double rays but where a ray is
 // fragile); each survivor (F > 0, V > 0) gets hr_refine's decision in double on the device's
-// float values: kept ones are added, once each (in any order), refined ones named in
-// refined_links, once each, with the leaves they split flagged and counted on the counters the
-// kernel is told. Candidates past the count and the dropped ones are left alone.
+// float values: kept ones are added, once each (in any order), each numbered among its
+// receiver's after the arrivals it had, refined ones named in refined_links, once each, with the
+// leaves they split flagged and counted on the counters the kernel is told. Candidates past the
+// count and the dropped ones are left alone.
 TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
   constexpr int kRays = kRayLanes, kMaxDepth = 4;
   constexpr float kShadowFraction = 0.25f, kMinArea = 1e-3f;
@@ -1205,6 +1207,11 @@ TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
   const cl::Buffer added_s = poisoned(runtime, bound + 1, kIntPoison);
   const cl::Buffer added_f = poisoned(runtime, bound + 1, kPoison);
   const cl::Buffer added_v = poisoned(runtime, bound + 1, kPoison);
+  // Links that rounds before added to a node: up to 3.
+  std::vector<cl_uint> arrivals_before(nodes_count);
+  for (size_t n = 0; n < nodes_count; ++n) arrivals_before[n] = cl_uint(random.below(4));
+  const cl::Buffer arrivals = upload(runtime, arrivals_before);
+  const cl::Buffer arrival_numbers = poisoned(runtime, bound + 1, kUintPoison);
   // The round's counts: its refined links at 0 (the candidates), the next round's pair at
   // 4, cleared, and 17 links added before.
   constexpr cl_uint kAddedBefore = 17;
@@ -1219,13 +1226,15 @@ TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
     set_args(settle, next, f_buffer, v_buffer, nodes.radiosity, nodes.emission, nodes.levels,
              nodes.first_child, eps, shadow_eps, kMinArea, cl_int(kMaxDepth), split_wanted,
              split_counts, counts, cl_int(4), decisions, refined_links, added_r, added_s, added_f,
-             added_v);
+             added_v, arrivals, arrival_numbers);
     runtime.launch(settle, "test", cl::NDRange(round_up(bound * kRayLanes, kGroupSize)),
                    cl::NDRange(kGroupSize));
   };
   settle_with(children_end - 1);
   EXPECT_EQ(download<cl_uint>(runtime, counts, 6), round_counts) << "children not made";
   EXPECT_EQ(download<cl_float>(runtime, v_buffer, bound), given_v) << "children not made";
+  EXPECT_EQ(download<cl_uint>(runtime, arrivals, nodes_count), arrivals_before)
+      << "children not made";
   settle_with(children_end);
   // candidate_visibility on the same candidates, for the V bits.
   int next =
@@ -1244,6 +1253,8 @@ TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
   const std::vector<cl_int> as = download<cl_int>(runtime, added_s, bound + 1);
   const std::vector<cl_float> af = download<cl_float>(runtime, added_f, bound + 1);
   const std::vector<cl_float> av = download<cl_float>(runtime, added_v, bound + 1);
+  const std::vector<cl_uint> arrivals_after = download<cl_uint>(runtime, arrivals, nodes_count);
+  const std::vector<cl_uint> numbers = download<cl_uint>(runtime, arrival_numbers, bound + 1);
 
   const auto splittable = [&](int n) {
     return values.first_child[n] >= 0 ||
@@ -1329,11 +1340,27 @@ TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
   std::sort(added.begin(), added.end());
   std::sort(kept.begin(), kept.end());
   EXPECT_EQ(added, kept);
+  // Each receiver's added links numbered after its arrivals before, each number once.
+  std::vector<cl_uint> expected_arrivals = arrivals_before;
+  for (const auto& link : kept) ++expected_arrivals[std::get<0>(link)];
+  EXPECT_EQ(arrivals_after, expected_arrivals);
+  std::map<int, std::vector<cl_uint>> numbers_of;
+  for (size_t j = 0; j < kAddedBefore; ++j) EXPECT_EQ(numbers[j], kUintPoison);
+  for (size_t j = kAddedBefore; j < kAddedBefore + kept.size(); ++j) {
+    numbers_of[ar[j]].push_back(numbers[j]);
+  }
+  EXPECT_EQ(numbers[kAddedBefore + kept.size()], kUintPoison);
+  for (auto& [receiver, got] : numbers_of) {
+    std::sort(got.begin(), got.end());
+    std::vector<cl_uint> expected(got.size());
+    std::iota(expected.begin(), expected.end(), arrivals_before[receiver]);
+    EXPECT_EQ(got, expected) << "receiver " << receiver;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
-// The merge of an iteration's added links (hierarchy_merge.cl): scan_kept, count_arrivals,
-// scan_merged_sizes, scatter_merged, order_arrivals
+// The merge of an iteration's added links (hierarchy_merge.cl): scan_kept, scan_merged_sizes,
+// scatter_merged, order_arrivals
 
 // A link by its bits (F and V are copied, not computed).
 struct MergedLink {
@@ -1350,7 +1377,8 @@ std::ostream& operator<<(std::ostream& out, const MergedLink& l) {
 
 // A random iteration's end: links grouped by receiver over the nodes of a random hierarchy
 // (long and empty segments among them), some refined (not kept), and added links to random
-// receivers, old and new nodes, with distinct senders per receiver, in a random order. The
+// receivers, old and new nodes, with distinct senders per receiver, in a random order, numbered
+// among their receiver's in a random order (as the rounds' atomics number them). The
 // merged arrays must hold, per node in node order, its kept links in their old order, then its
 // added links by sender, every one once; the segment starts as a prefix sum with the link count
 // last; the arrivals zeroed; the count of added links cleared and nothing else of the round's
@@ -1417,6 +1445,17 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
     std::swap(added_v[i - 1], added_v[j]);
   }
   const size_t merged = kept + added;
+  // Each receiver's arrivals numbered in a random order.
+  std::vector<cl_uint> arrival_counts(kNodes, 0), arrival_numbers(added);
+  std::vector<std::vector<size_t>> arrivals_of(kNodes);
+  for (size_t j = 0; j < added; ++j) arrivals_of[added_receivers[j]].push_back(j);
+  for (std::vector<size_t>& of : arrivals_of) {
+    for (size_t i = of.size(); i > 1; --i) std::swap(of[i - 1], of[random.below(i)]);
+    for (size_t number = 0; number < of.size(); ++number) {
+      arrival_numbers[of[number]] = cl_uint(number);
+    }
+  }
+  for (size_t n = 0; n < kNodes; ++n) arrival_counts[n] = cl_uint(arrivals_of[n].size());
 
   std::vector<MergedLink> expected;
   std::vector<cl_int> expected_begin;
@@ -1445,7 +1484,6 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = hierarchy_program(runtime, "hierarchy_merge.cl");
   cl::Kernel scan_kept = make_kernel(program, "scan_kept");
-  cl::Kernel count_arrivals = make_kernel(program, "count_arrivals");
   cl::Kernel sizes = make_kernel(program, "scan_merged_sizes");
   cl::Kernel scatter = make_kernel(program, "scatter_merged");
   cl::Kernel order = make_kernel(program, "order_arrivals");
@@ -1462,8 +1500,8 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
   const cl::Buffer av_buffer = upload(runtime, added_v);
   const cl::Buffer kept_scan = poisoned(runtime, links + 1, kUintPoison);
   const cl::Buffer kept_totals = poisoned(runtime, DeviceScan::blocks(links), kUintPoison);
-  const cl::Buffer arrivals = upload(runtime, std::vector<cl_uint>(kNodes, 0));
-  const cl::Buffer numbers = poisoned(runtime, added, kUintPoison);
+  const cl::Buffer arrivals = upload(runtime, arrival_counts);
+  const cl::Buffer numbers = upload(runtime, arrival_numbers);
   const cl::Buffer next_count = poisoned(runtime, kNodes, kIntPoison);
   const cl::Buffer segment_scan = poisoned(runtime, kNodes + 1, kUintPoison);
   DeviceScan scan(runtime);
@@ -1474,7 +1512,6 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
   set_args(scan_kept, 0, cl_uint(links), d_buffer, kept_scan, kept_totals);
   runtime.launch(scan_kept, "test", cl::NDRange(DeviceScan::blocks(links) * kGroupSize),
                  cl::NDRange(kGroupSize));
-  launch(count_arrivals, added, cl_int(added), ar_buffer, arrivals, numbers);
   set_args(sizes, 0, cl_uint(kNodes), begin_buffer, count_buffer, kept_scan, kept_totals, arrivals,
            next_count, segment_scan, segment_totals);
   runtime.launch(sizes, "test", cl::NDRange(segment_blocks * kGroupSize), cl::NDRange(kGroupSize));

@@ -275,7 +275,7 @@ bool DeviceHierarchy::reserve_added(ClRuntime& runtime, size_t count, size_t kee
                                     {&added_senders, count, keep},
                                     {&added_form_factors, count, keep},
                                     {&added_visibilities, count, keep},
-                                    {&arrival_numbers, count, 0}});
+                                    {&arrival_numbers, count, keep}});
 }
 
 size_t DeviceHierarchy::added_room() const {

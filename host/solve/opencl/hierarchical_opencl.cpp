@@ -36,9 +36,9 @@ double seconds_since(Clock::time_point start) {
 double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 
 // Kernels by the phase of IterationStats their device time counts in.
-const char* const kRefineKernels[] = {"decide_links",   "prefix_sum",     "split_nodes",
-                                      "scan_kept",      "count_arrivals", "scan_merged_sizes",
-                                      "scatter_merged", "order_arrivals", "fill"};
+const char* const kRefineKernels[] = {
+    "decide_links",      "prefix_sum",     "split_nodes",    "scan_kept",
+    "scan_merged_sizes", "scatter_merged", "order_arrivals", "fill"};
 const char* const kFormFactorKernels[] = {"candidate_form_factors", "replacement_form_factors"};
 // settle_replacements casts the rays and runs the oracle on their candidates: rays dominate.
 const char* const kVisibilityKernels[] = {"candidate_visibility", "settle_replacements"};
@@ -117,7 +117,7 @@ class HierarchySolver {
       kernels_[name] = make_kernel(links, name);
     }
     for (const char* name :
-         {"scan_kept", "count_arrivals", "scan_merged_sizes", "scatter_merged", "order_arrivals"}) {
+         {"scan_kept", "scan_merged_sizes", "scatter_merged", "order_arrivals"}) {
       kernels_[name] = make_kernel(merge, name);
     }
     for (const char* name : {"gather_links", "bucket_levels", "pull_leaves", "pull_level"}) {
@@ -389,7 +389,8 @@ class HierarchySolver {
         set_args(settle, next, candidates.form_factors.buffer(), candidates.visibilities.buffer());
     set_args(settle, bind_oracle(settle, next, next_counters), candidates.decisions.buffer(),
              h_.refined_links.buffer(), h_.added_receivers.buffer(), h_.added_senders.buffer(),
-             h_.added_form_factors.buffer(), h_.added_visibilities.buffer());
+             h_.added_form_factors.buffer(), h_.added_visibilities.buffer(), h_.arrivals.buffer(),
+             h_.arrival_numbers.buffer());
     runtime_.launch(settle, "settle_replacements", cl::NDRange(ray_groups_for(bound)),
                     cl::NDRange(kGroupSize));
     // These candidates are what the next round refines.
@@ -541,9 +542,10 @@ class HierarchySolver {
 
   // The links the iteration added merged into the links grouped by receiver, without the
   // `refined` ones the first round replaced (hierarchy_merge.cl): the kept links' prefix sum
-  // by blocks, the arrivals counted per receiver, the next segment sizes with theirs by
-  // blocks (scatter_merged adds the blocks before, or with very many blocks the scan is
-  // finished first), the kept links moved and the added ones filed, then put in order.
+  // by blocks, the next segment sizes (kept links and the arrivals that the rounds counted
+  // per receiver) with theirs by blocks (scatter_merged adds the blocks before, or with very
+  // many blocks the scan is finished first), the kept links moved and the added ones filed,
+  // then put in order.
   void merge(size_t refined, size_t added) {
     const size_t n = h_.node_count, l = h_.link_count;
     const cl::Buffer& kept_scan = h_.kept_scan.buffer();
@@ -553,10 +555,6 @@ class HierarchySolver {
              kept_totals);
     runtime_.launch(scan_kept, "scan_kept", cl::NDRange(DeviceScan::blocks(l) * kGroupSize),
                     cl::NDRange(kGroupSize));
-    if (added > 0) {
-      launch("count_arrivals", added, cl_int(added), h_.added_receivers.buffer(),
-             h_.arrivals.buffer(), h_.arrival_numbers.buffer());
-    }
     const size_t segment_blocks = DeviceScan::blocks(n);
     // A handle, not a reference: finish may move DeviceScan's levels.
     const cl::Buffer segment_totals = scan_.block_totals(n);
