@@ -6,37 +6,15 @@
 // first in this program.
 //
 // The rounds number the added links of each receiver as they add them, in any order
-// (settle_replacements, hierarchy_links.cl, counting them in `arrivals`). scan_kept scans the
-// kept flags of the links block by block; scan_merged_sizes gives each node's next segment size
+// (settle_replacements, hierarchy_links.cl, counting them in `arrivals`), and the oracle of its
+// first round scans the kept flags of the links block by block (decide_links,
+// hierarchy_refine.cl). scan_merged_sizes gives each node's next segment size
 // and scans those by blocks; scatter_merged completes the segment starts, moves the kept links
 // and files the added ones by receiver; order_arrivals puts each added link at its rank by
 // sender among its receiver's.
 
-// The kept flags of links [0, link_count), scanned block by block and left so: kept_scan holds
-// each block's own exclusive prefix sum (position link_count too, where the last block's ends)
-// and kept_totals each block's total. kept_between adds the totals of the blocks between.
-__kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_kept(
-    uint link_count, __global const uchar *decisions, __global uint *kept_scan,
-    __global uint *kept_totals) {
-  __local uint block[SCAN_BLOCK];
-  uint local_id = get_local_id(0);
-  uint group = get_group_id(0);
-  uint first = group * SCAN_BLOCK + local_id;
-  uint second = first + SCAN_GROUP_SIZE;
-  block[local_id] = first < link_count && decisions[first] == HR_KEEP;
-  block[local_id + SCAN_GROUP_SIZE] = second < link_count && decisions[second] == HR_KEEP;
-  uint total = block_scan_uint(block);
-  if (local_id == 0) {
-    kept_totals[group] = total;
-    // link_count in this block (at its end: the block after, which starts from 0).
-    uint end = link_count - group * SCAN_BLOCK;
-    if (end <= SCAN_BLOCK) kept_scan[link_count] = end < SCAN_BLOCK ? block[end] : 0u;
-  }
-  if (first < link_count) kept_scan[first] = block[local_id];
-  if (second < link_count) kept_scan[second] = block[local_id + SCAN_GROUP_SIZE];
-}
-
-// The kept links of [from, to) (from <= to), from scan_kept's blocks.
+// The kept links of [from, to) (from <= to), from decide_links' blocks: their own exclusive
+// prefix sums (kept_scan) and their totals (kept_totals).
 inline uint kept_between(uint from, uint to, __global const uint *kept_scan,
                          __global const uint *kept_totals) {
   // Unsigned: the difference may wrap while blocks lie between, and the totals unwrap it.

@@ -21,15 +21,36 @@
       __global int *levels
 
 // The oracle on links [0, link_count): the first round of an iteration (the later rounds are
-// decided by settle_replacements, hierarchy_links.cl, on the replacements they make).
-__kernel void decide_links(int link_count, __global const int *receivers,
-                           __global const int *senders, __global const float *form_factors,
-                           __global const float *visibilities, __global const float *areas,
-                           ORACLE_ARGS, __global uchar *decisions, __global int *refined_links) {
-  int k = get_global_id(0);
-  if (k >= link_count) return;
-  decide(k, receivers[k], senders[k], form_factors[k], visibilities[k], areas, ORACLE_VALUES,
-         decisions, refined_links);
+// decided by settle_replacements, hierarchy_links.cl, on the replacements they make), two links
+// per work-item in blocks of SCAN_BLOCK. The links' decisions are final for the iteration, so
+// each block also scans its kept flags for the merge (hierarchy_merge.cl) and leaves them so:
+// kept_scan holds each block's own exclusive prefix sum (at link_count too, where the last
+// block's ends) and kept_totals each block's total.
+__kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void decide_links(
+    int link_count, __global const int *receivers, __global const int *senders,
+    __global const float *form_factors, __global const float *visibilities,
+    __global const float *areas, ORACLE_ARGS, __global uchar *decisions,
+    __global int *refined_links, __global uint *kept_scan, __global uint *kept_totals) {
+  __local uint block[SCAN_BLOCK];
+  int local_id = get_local_id(0);
+  int group = get_group_id(0);
+  int first = group * SCAN_BLOCK + local_id;
+  for (int k = first; k < first + SCAN_BLOCK; k += SCAN_GROUP_SIZE) {
+    bool kept = k < link_count && decide(k, receivers[k], senders[k], form_factors[k],
+                                         visibilities[k], areas, ORACLE_VALUES, decisions,
+                                         refined_links) == HR_KEEP;
+    block[k - group * SCAN_BLOCK] = kept;
+  }
+  uint total = block_scan_uint(block);
+  if (local_id == 0) {
+    kept_totals[group] = total;
+    // link_count in this block (at its end: the block after, which starts from 0).
+    int end = link_count - group * SCAN_BLOCK;
+    if (end >= 0 && end <= SCAN_BLOCK) kept_scan[link_count] = end < SCAN_BLOCK ? block[end] : 0u;
+  }
+  for (int k = first; k < first + SCAN_BLOCK && k < link_count; k += SCAN_GROUP_SIZE) {
+    kept_scan[k] = block[k - group * SCAN_BLOCK];
+  }
 }
 
 // The four children of each leaf with split_wanted, at node_count + 4 * its split slot (the

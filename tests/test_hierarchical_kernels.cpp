@@ -263,6 +263,28 @@ std::vector<cl_uint> split_counts_of(const std::vector<cl_uint>& flags, size_t b
   return counts;
 }
 
+// The kept flags of links [0, count) scanned by blocks of 2 * kGroupSize as decide_links
+// leaves them for the merge: each block's own exclusive prefix sum (`scan`, count + 1 values:
+// at count where the last block ends, 0 when that is a block's end) and each block's total.
+struct KeptBlocks {
+  std::vector<cl_uint> scan, totals;
+};
+
+KeptBlocks kept_blocks_of(const std::vector<cl_uchar>& decisions, size_t count) {
+  const size_t block = 2 * kGroupSize;
+  KeptBlocks kept{std::vector<cl_uint>(count + 1, 0),
+                  std::vector<cl_uint>(DeviceScan::blocks(count), 0)};
+  cl_uint sum = 0;
+  for (size_t k = 0; k < count; ++k) {
+    if (k % block == 0) sum = 0;
+    kept.scan[k] = sum;
+    sum += decisions[k] == HR_KEEP;
+    kept.totals[k / block] = sum;
+  }
+  kept.scan[count] = count % block == 0 ? 0 : sum;
+  return kept;
+}
+
 // A program of the hierarchy kernels, after the oracle they share (hierarchical_opencl.cpp).
 cl::Program hierarchy_program(ClRuntime& runtime, const std::string& file) {
   return runtime.build(file.substr(0, file.find('.')),
@@ -325,7 +347,8 @@ TEST_F(HierarchicalKernel, PrefixSumsMatchExclusiveScan) {
 // double one by a few 1e-7 relative, and must not tie. The launch covers more work-items than
 // links; the links past the count are left as they were, with no slot, naming no leaf. The
 // counters are the pair the kernel is told, the leaves to split counted once each; the other
-// pair is left alone.
+// pair is left alone. The kept flags come scanned by blocks as the merge reads them, nothing
+// written past the links' count.
 TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   constexpr int kNodes = 400, kLinks = 6000, kCounted = 5500, kMaxDepth = 6;
   constexpr float kEps = 3e-3f, kShadowEps = 5e-4f, kMinArea = 0.01f;
@@ -410,10 +433,15 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   // As are the split counts (replacement_form_factors clears them).
   const size_t blocks = DeviceHierarchy::split_blocks(kNodes);
   const cl::Buffer split_counts = poisoned(runtime, blocks, cl_uint(0));
-  launch(decide, kLinks, cl_int(kCounted), receivers_buffer, senders_buffer, form_factors_buffer,
-         visibilities_buffer, areas_buffer, radiosity_buffer, emission_buffer, levels_buffer,
-         first_child_buffer, kEps, kShadowEps, kMinArea, cl_int(kMaxDepth), split_wanted,
-         split_counts, counters, cl_int(2), decisions, links_by_slot);
+  const size_t scan_blocks = DeviceScan::blocks(kCounted);
+  ASSERT_GT(scan_blocks, 3u);
+  const cl::Buffer kept_scan = poisoned(runtime, kLinks + 1, kUintPoison);
+  const cl::Buffer kept_totals = poisoned(runtime, scan_blocks + 1, kUintPoison);
+  set_args(decide, 0, cl_int(kCounted), receivers_buffer, senders_buffer, form_factors_buffer,
+           visibilities_buffer, areas_buffer, radiosity_buffer, emission_buffer, levels_buffer,
+           first_child_buffer, kEps, kShadowEps, kMinArea, cl_int(kMaxDepth), split_wanted,
+           split_counts, counters, cl_int(2), decisions, links_by_slot, kept_scan, kept_totals);
+  runtime.launch(decide, "test", cl::NDRange(scan_blocks * kGroupSize), cl::NDRange(kGroupSize));
   const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
   const std::vector<cl_int> device_links = download<cl_int>(runtime, links_by_slot, kLinks);
   const std::vector<cl_uint> all_counters = download<cl_uint>(runtime, counters, 4);
@@ -453,6 +481,56 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   EXPECT_GT(leaves, 20u);
   EXPECT_EQ(download<cl_uint>(runtime, split_counts, blocks),
             split_counts_of(expected_split, blocks));
+  // The kept flags scanned by blocks, and nothing past them.
+  const KeptBlocks kept = kept_blocks_of(expected_decisions, kCounted);
+  const std::vector<cl_uint> scan = download<cl_uint>(runtime, kept_scan, kLinks + 1);
+  EXPECT_EQ(std::vector<cl_uint>(scan.begin(), scan.begin() + kCounted + 1), kept.scan);
+  for (size_t k = kCounted + 1; k <= kLinks; ++k) ASSERT_EQ(scan[k], kUintPoison) << "entry " << k;
+  std::vector<cl_uint> totals = download<cl_uint>(runtime, kept_totals, scan_blocks + 1);
+  EXPECT_EQ(totals.back(), kUintPoison) << "a total past the blocks";
+  totals.pop_back();
+  EXPECT_EQ(totals, kept.totals);
+}
+
+// Links that fill two scan blocks exactly, every one kept (no power to refine): the kept scan
+// counts 0 .. 511 in each block, the link count's entry (a block's end) is 0, each total 512.
+TEST_F(HierarchicalKernel, DecideLinksScansKeptFlagsOfWholeBlocks) {
+  const size_t links = 4 * kGroupSize, nodes = 8;
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel decide =
+      make_kernel(hierarchy_program(runtime, "hierarchy_refine.cl"), "decide_links");
+  std::vector<cl_int> receivers(links), senders(links);
+  for (size_t k = 0; k < links; ++k) {
+    receivers[k] = static_cast<int>(k % nodes);
+    senders[k] = static_cast<int>((k + 1) % nodes);
+  }
+  const cl::Buffer r = upload(runtime, receivers), s = upload(runtime, senders);
+  const cl::Buffer f = upload(runtime, std::vector<cl_float>(links, 1e-3f));
+  const cl::Buffer v = upload(runtime, std::vector<cl_float>(links, 1.0f));
+  const cl::Buffer areas = upload(runtime, std::vector<cl_float>(nodes, 0.5f));
+  const cl::Buffer radiosity = upload(runtime, std::vector<cl_float4>(nodes, float4_of({1, 1, 1})));
+  const cl::Buffer emission = upload(runtime, std::vector<cl_float4>(nodes, float4_of({0, 0, 0})));
+  const cl::Buffer levels = upload(runtime, std::vector<cl_int>(nodes, 0));
+  const cl::Buffer first_child = upload(runtime, std::vector<cl_int>(nodes, -1));
+  const cl::Buffer split_wanted = poisoned(runtime, nodes, cl_uint(0));
+  const cl::Buffer split_counts = poisoned(runtime, 1, cl_uint(0));
+  const cl::Buffer counters = upload(runtime, std::vector<cl_uint>{0, 0});
+  const cl::Buffer decisions = poisoned(runtime, links, kBytePoison);
+  const cl::Buffer refined = poisoned(runtime, links, kIntPoison);
+  const cl::Buffer kept_scan = poisoned(runtime, links + 2, kUintPoison);
+  const cl::Buffer kept_totals = poisoned(runtime, 3, kUintPoison);
+  set_args(decide, 0, cl_int(links), r, s, f, v, areas, radiosity, emission, levels, first_child,
+           1.0f, 0.25f, 1e-3f, cl_int(4), split_wanted, split_counts, counters, cl_int(0),
+           decisions, refined, kept_scan, kept_totals);
+  runtime.launch(decide, "test", cl::NDRange(DeviceScan::blocks(links) * kGroupSize),
+                 cl::NDRange(kGroupSize));
+  EXPECT_EQ(download<cl_uchar>(runtime, decisions, links), std::vector<cl_uchar>(links, HR_KEEP));
+  std::vector<cl_uint> expected_scan(links + 2, kUintPoison);
+  for (size_t k = 0; k < links; ++k) expected_scan[k] = cl_uint(k % (2 * kGroupSize));
+  expected_scan[links] = 0;
+  EXPECT_EQ(download<cl_uint>(runtime, kept_scan, links + 2), expected_scan);
+  EXPECT_EQ(download<cl_uint>(runtime, kept_totals, 3),
+            (std::vector<cl_uint>{cl_uint(2 * kGroupSize), cl_uint(2 * kGroupSize), kUintPoison}));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1359,8 +1437,9 @@ TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The merge of an iteration's added links (hierarchy_merge.cl): scan_kept, scan_merged_sizes,
-// scatter_merged, order_arrivals
+// The merge of an iteration's added links (hierarchy_merge.cl): scan_merged_sizes,
+// scatter_merged, order_arrivals, from the kept flags scanned by blocks as decide_links leaves
+// them
 
 // A link by its bits (F and V are copied, not computed).
 struct MergedLink {
@@ -1404,8 +1483,8 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
     }
     link_count[n] = count;
   }
-  // A whole number of scan blocks (the last old node's segment made longer): scan_kept leaves
-  // the link count's entry at the start of a block past the last.
+  // A whole number of scan blocks (the last old node's segment made longer): the link count's
+  // entry of the kept scan is then a block's end, 0.
   while (receivers.size() % (2 * kGroupSize) != 0) {
     receivers.push_back(static_cast<int>(kOld - 1));
     senders.push_back(static_cast<int>(random.below(kNodes)));
@@ -1483,7 +1562,6 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
 
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = hierarchy_program(runtime, "hierarchy_merge.cl");
-  cl::Kernel scan_kept = make_kernel(program, "scan_kept");
   cl::Kernel sizes = make_kernel(program, "scan_merged_sizes");
   cl::Kernel scatter = make_kernel(program, "scatter_merged");
   cl::Kernel order = make_kernel(program, "order_arrivals");
@@ -1498,8 +1576,9 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
   const cl::Buffer as_buffer = upload(runtime, added_senders);
   const cl::Buffer af_buffer = upload(runtime, added_f);
   const cl::Buffer av_buffer = upload(runtime, added_v);
-  const cl::Buffer kept_scan = poisoned(runtime, links + 1, kUintPoison);
-  const cl::Buffer kept_totals = poisoned(runtime, DeviceScan::blocks(links), kUintPoison);
+  const KeptBlocks kept_blocks = kept_blocks_of(decisions, links);
+  const cl::Buffer kept_scan = upload(runtime, kept_blocks.scan);
+  const cl::Buffer kept_totals = upload(runtime, kept_blocks.totals);
   const cl::Buffer arrivals = upload(runtime, arrival_counts);
   const cl::Buffer numbers = upload(runtime, arrival_numbers);
   const cl::Buffer next_count = poisoned(runtime, kNodes, kIntPoison);
@@ -1509,9 +1588,6 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
   ASSERT_GE(segment_blocks, 3u);
   const cl::Buffer segment_totals = scan.block_totals(kNodes);
 
-  set_args(scan_kept, 0, cl_uint(links), d_buffer, kept_scan, kept_totals);
-  runtime.launch(scan_kept, "test", cl::NDRange(DeviceScan::blocks(links) * kGroupSize),
-                 cl::NDRange(kGroupSize));
   set_args(sizes, 0, cl_uint(kNodes), begin_buffer, count_buffer, kept_scan, kept_totals, arrivals,
            next_count, segment_scan, segment_totals);
   runtime.launch(sizes, "test", cl::NDRange(segment_blocks * kGroupSize), cl::NDRange(kGroupSize));

@@ -37,8 +37,8 @@ double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 
 // Kernels by the phase of IterationStats their device time counts in.
 const char* const kRefineKernels[] = {
-    "decide_links",      "prefix_sum",     "split_nodes",    "scan_kept",
-    "scan_merged_sizes", "scatter_merged", "order_arrivals", "fill"};
+    "decide_links",   "prefix_sum",     "split_nodes", "scan_merged_sizes",
+    "scatter_merged", "order_arrivals", "fill"};
 const char* const kFormFactorKernels[] = {"candidate_form_factors", "replacement_form_factors"};
 // settle_replacements casts the rays and runs the oracle on their candidates: rays dominate.
 const char* const kVisibilityKernels[] = {"candidate_visibility", "settle_replacements"};
@@ -116,8 +116,7 @@ class HierarchySolver {
                              "candidate_visibility", "settle_replacements"}) {
       kernels_[name] = make_kernel(links, name);
     }
-    for (const char* name :
-         {"scan_kept", "scan_merged_sizes", "scatter_merged", "order_arrivals"}) {
+    for (const char* name : {"scan_merged_sizes", "scatter_merged", "order_arrivals"}) {
       kernels_[name] = make_kernel(merge, name);
     }
     for (const char* name : {"gather_links", "bucket_levels", "pull_leaves", "pull_level"}) {
@@ -463,7 +462,8 @@ class HierarchySolver {
     double change = 0.0;
   };
 
-  // The oracle on every link (the first round of an iteration), and the read of its counts.
+  // The oracle on every link (the first round of an iteration), which also scans the links'
+  // kept flags by blocks for the merge, and the read of its counts.
   RoundCounts decide_all() {
     const size_t l = h_.link_count;
     cl::Kernel& kernel = kernels_.at("decide_links");
@@ -471,8 +471,9 @@ class HierarchySolver {
         set_args(kernel, 0, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
                  h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.areas.buffer());
     set_args(kernel, bind_oracle(kernel, next, kCountersAt[parity_]), h_.links.decisions.buffer(),
-             h_.refined_links.buffer());
-    runtime_.launch(kernel, "decide_links", cl::NDRange(groups_for(l)), cl::NDRange(kGroupSize));
+             h_.refined_links.buffer(), h_.kept_scan.buffer(), h_.kept_totals.buffer());
+    runtime_.launch(kernel, "decide_links", cl::NDRange(DeviceScan::blocks(l) * kGroupSize),
+                    cl::NDRange(kGroupSize));
     // The first round goes behind the read over a guess of what it refines: twice what the
     // iteration before's first round refined. If the iteration has converged, discard_splits
     // takes back the children it made.
@@ -541,20 +542,15 @@ class HierarchySolver {
   }
 
   // The links the iteration added merged into the links grouped by receiver, without the
-  // `refined` ones the first round replaced (hierarchy_merge.cl): the kept links' prefix sum
-  // by blocks, the next segment sizes (kept links and the arrivals that the rounds counted
-  // per receiver) with theirs by blocks (scatter_merged adds the blocks before, or with very
-  // many blocks the scan is finished first), the kept links moved and the added ones filed,
-  // then put in order.
+  // `refined` ones the first round replaced (hierarchy_merge.cl), from the kept links' prefix
+  // sum by blocks that its oracle left (decide_all): the next segment sizes (kept links and the
+  // arrivals that the rounds counted per receiver) with theirs by blocks (scatter_merged adds the
+  // blocks before, or with very many blocks the scan is finished first), the kept links moved and
+  // the added ones filed, then put in order.
   void merge(size_t refined, size_t added) {
     const size_t n = h_.node_count, l = h_.link_count;
     const cl::Buffer& kept_scan = h_.kept_scan.buffer();
     const cl::Buffer& kept_totals = h_.kept_totals.buffer();
-    cl::Kernel& scan_kept = kernels_.at("scan_kept");
-    set_args(scan_kept, 0, static_cast<cl_uint>(l), h_.links.decisions.buffer(), kept_scan,
-             kept_totals);
-    runtime_.launch(scan_kept, "scan_kept", cl::NDRange(DeviceScan::blocks(l) * kGroupSize),
-                    cl::NDRange(kGroupSize));
     const size_t segment_blocks = DeviceScan::blocks(n);
     // A handle, not a reference: finish may move DeviceScan's levels.
     const cl::Buffer segment_totals = scan_.block_totals(n);
