@@ -1,7 +1,8 @@
 // The exclusive prefix sum of one block of 2 * SCAN_GROUP_SIZE values in local memory, in place
 // (Blelloch's up-sweep and down-sweep): the prefix sums of scan.cl and the kernels that scan
-// what they compute (hierarchy_merge.cl) share it. Every work-item
-// of the group calls it; it returns the block's total. Integer sums: the same bits in any order.
+// what they compute (decide_links, hierarchy_refine.cl; hierarchy_merge.cl) share it. Every
+// work-item of the group calls it; it returns the block's total. Integer sums: the same bits in
+// any order.
 
 #ifndef SCAN_GROUP_SIZE
 #define SCAN_GROUP_SIZE 256

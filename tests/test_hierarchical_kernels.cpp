@@ -344,7 +344,7 @@ TEST_F(HierarchicalKernel, PrefixSumsMatchExclusiveScan) {
 // third of the nodes with children already. Decisions, the refined links by slot and
 // split_wanted against hr_refine in double on the same (float) values. Links whose power lies
 // within 1e-4 of their threshold are drawn again: the kernel's float power differs from the
-// double one by a few 1e-7 relative, and must not tie. The launch covers more work-items than
+// double one by a few 1e-7 relative, and must not tie. The launch covers more link slots than
 // links; the links past the count are left as they were, with no slot, naming no leaf. The
 // counters are the pair the kernel is told, the leaves to split counted once each; the other
 // pair is left alone. The kept flags come scanned by blocks as the merge reads them, nothing
@@ -1425,9 +1425,11 @@ TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
   std::map<int, std::vector<cl_uint>> numbers_of;
   for (size_t j = 0; j < kAddedBefore; ++j) EXPECT_EQ(numbers[j], kUintPoison);
   for (size_t j = kAddedBefore; j < kAddedBefore + kept.size(); ++j) {
+    ASSERT_TRUE(ar[j] >= 0 && ar[j] < static_cast<int>(nodes_count)) << "added link " << j;
     numbers_of[ar[j]].push_back(numbers[j]);
   }
   EXPECT_EQ(numbers[kAddedBefore + kept.size()], kUintPoison);
+  EXPECT_LT(numbers_of.size(), kept.size()) << "no receiver got two links to number";
   for (auto& [receiver, got] : numbers_of) {
     std::sort(got.begin(), got.end());
     std::vector<cl_uint> expected(got.size());

@@ -70,8 +70,9 @@ struct DeviceHierarchy {
   // Link segments, now and after the merge (starts as a prefix sum: node_count + 1 values),
   // and the next starts as scan_merged_sizes leaves them (scanned by blocks).
   DeviceArray link_begin, link_count_of, next_begin, next_count, segment_scan;
-  // Per-node scratch: leaves to split, the merge's arrivals per receiver, level lists; the
-  // change of B per group of kGroupSize nodes (sized per node, which is room enough).
+  // Per-node scratch: leaves to split, the links added per receiver (the rounds count them for
+  // the merge), level lists; the change of B per group of kGroupSize nodes (sized per node,
+  // which is room enough).
   DeviceArray split_wanted, arrivals, level_nodes, change;
   // The leaves to split counted per block of kSplitBlock nodes (SPLIT_BLOCK of
   // kernels/hierarchy_oracle.cl), zero where nothing is flagged, and room for their exclusive
