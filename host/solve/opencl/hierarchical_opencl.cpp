@@ -637,15 +637,14 @@ class HierarchySolver {
       }
     } wait_for_read{read};
     // A copy of the counts read on the read queue, so that the work queue goes on to the
-    // kernels behind the read at once. Flushed at once, so that the device reads as soon as the
-    // round's kernels end, not once the host has enqueued what goes behind the read (OpenCL
-    // issues commands at a flush).
+    // kernels behind the read at once (the copy's launch counts under its own name). Flushed at
+    // once, so that the device reads as soon as the round's kernels end, not once the host has
+    // enqueued what goes behind the read (OpenCL issues commands at a flush).
+    cl::Kernel& copy = kernels_.at("copy_round_counts");
+    set_args(copy, 0, cl_int(kRoundCounts), round_counts_, counts_read_);
+    const std::vector<cl::Event> copied = {runtime_.launch_with_event(
+        copy, "copy_round_counts", cl::NDRange(groups_for(kRoundCounts)), cl::NDRange(kGroupSize))};
     host_timed("read round counts", [&] {
-      cl::Kernel& copy = kernels_.at("copy_round_counts");
-      set_args(copy, 0, cl_int(kRoundCounts), round_counts_, counts_read_);
-      const std::vector<cl::Event> copied = {runtime_.launch_with_event(
-          copy, "copy_round_counts", cl::NDRange(groups_for(kRoundCounts)),
-          cl::NDRange(kGroupSize))};
       CL_CHECK(runtime_.queue().flush());
       CL_CHECK(runtime_.read_queue().enqueueReadBuffer(
           counts_read_, CL_FALSE, 0, sizeof read_values_, read_values_.data(), &copied, &read));
