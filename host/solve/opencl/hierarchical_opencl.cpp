@@ -37,8 +37,8 @@ double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 
 // Kernels by the phase of IterationStats their device time counts in.
 const char* const kRefineKernels[] = {
-    "decide_links",   "prefix_sum",     "split_nodes",       "scan_merged_sizes",
-    "scatter_merged", "order_arrivals", "copy_round_counts", "fill"};
+    "decide_links",   "prefix_sum",     "split_nodes", "scan_merged_sizes",
+    "scatter_merged", "order_arrivals", "fill"};
 const char* const kFormFactorKernels[] = {"candidate_form_factors", "replacement_form_factors"};
 // settle_replacements casts the rays and runs the oracle on their candidates: rays dominate.
 const char* const kVisibilityKernels[] = {"candidate_visibility", "settle_replacements"};
@@ -92,8 +92,7 @@ class HierarchySolver {
         bvh_(runtime, bvh),
         scan_(runtime),
         h_(runtime),
-        round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")),
-        counts_read_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")) {
+        round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")) {
     const std::string options =
         group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels) +
         " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt) +
@@ -109,9 +108,8 @@ class HierarchySolver {
         "hierarchy_merge", program_source({"hierarchy_oracle.cl", "hierarchy_merge.cl"}), options);
     const cl::Program solve =
         runtime.build("hierarchy_solve", program_source("hierarchy_solve.cl"), options);
-    for (const char* name :
-         {"decide_links", "split_nodes", "undo_splits", "make_root_pairs", "flag_surviving",
-          "compact_root_links", "place_root_segments", "copy_round_counts"}) {
+    for (const char* name : {"decide_links", "split_nodes", "undo_splits", "make_root_pairs",
+                             "flag_surviving", "compact_root_links", "place_root_segments"}) {
       kernels_[name] = make_kernel(refine, name);
     }
     for (const char* name : {"candidate_form_factors", "replacement_form_factors",
@@ -636,19 +634,12 @@ class HierarchySolver {
         if (event()) event.wait();
       }
     } wait_for_read{read};
-    // A copy of the counts read on the read queue, so that the work queue goes on to the
-    // kernels behind the read at once (the copy's launch counts under its own name). Flushed at
-    // once, so that the device reads as soon as the round's kernels end, not once the host has
-    // enqueued what goes behind the read (OpenCL issues commands at a flush).
-    cl::Kernel& copy = kernels_.at("copy_round_counts");
-    set_args(copy, 0, cl_int(kRoundCounts), round_counts_, counts_read_);
-    const std::vector<cl::Event> copied = {runtime_.launch_with_event(
-        copy, "copy_round_counts", cl::NDRange(groups_for(kRoundCounts)), cl::NDRange(kGroupSize))};
+    // Flushed at once, so that the device reads as soon as the round's kernels end, not once
+    // the host has enqueued what goes behind the read (OpenCL issues commands at a flush).
     host_timed("read round counts", [&] {
+      CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, sizeof read_values_,
+                                                  read_values_.data(), nullptr, &read));
       CL_CHECK(runtime_.queue().flush());
-      CL_CHECK(runtime_.read_queue().enqueueReadBuffer(
-          counts_read_, CL_FALSE, 0, sizeof read_values_, read_values_.data(), &copied, &read));
-      CL_CHECK(runtime_.read_queue().flush());
     });
     bool splits_launched = false, replacements_launched = false;
     size_t node_room = 0;
@@ -792,7 +783,7 @@ class HierarchySolver {
   DeviceBvh bvh_;
   DeviceScan scan_;
   DeviceHierarchy h_;
-  cl::Buffer round_counts_, counts_read_, level_fill_;  // counts_read_: what the read reads
+  cl::Buffer round_counts_, level_fill_;
   std::map<std::string, cl::Kernel> kernels_;
   Thresholds limits_;
   double emitted_power_ = 0.0, total_area_ = 0.0;
