@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "cl/kernel_source.h"
+#include "cl/pinned_host_memory.h"
 #include "mesh/hierarchy_geometry.h"
 #include "solve/cpu/hierarchical.h"
 #include "solve/opencl/device_bvh.h"
@@ -92,7 +93,8 @@ class HierarchySolver {
         bvh_(runtime, bvh),
         scan_(runtime),
         h_(runtime),
-        round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")) {
+        round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")),
+        counts_read_(runtime, kRoundCounts * sizeof(cl_uint), "refine round counts' read") {
     const std::string options =
         group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels) +
         " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt) +
@@ -637,8 +639,8 @@ class HierarchySolver {
     // Flushed at once, so that the device reads as soon as the round's kernels end, not once
     // the host has enqueued what goes behind the read (OpenCL issues commands at a flush).
     host_timed("read round counts", [&] {
-      CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, sizeof read_values_,
-                                                  read_values_.data(), nullptr, &read));
+      CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, counts_read_.size(),
+                                                  counts_read_.data(), nullptr, &read));
       CL_CHECK(runtime_.queue().flush());
     });
     bool splits_launched = false, replacements_launched = false;
@@ -657,10 +659,9 @@ class HierarchySolver {
     host_timed("flush", [&] { CL_CHECK(runtime_.queue().flush()); });
     host_timed("wait for read", [&] { CL_CHECK(read.wait()); });
     if (runtime_.profiling()) runtime_.profiler().record_for_trace("read round counts", read);
-    const std::array<cl_uint, kRoundCounts>& values = read_values_;
-    transferred_ += sizeof values;
-    level_sizes_read_.assign(values.begin() + kRoundLevelsAt,
-                             values.begin() + kRoundLevelsAt + kMaxLevels);
+    const cl_uint* values = static_cast<const cl_uint*>(counts_read_.data());
+    transferred_ += counts_read_.size();
+    level_sizes_read_.assign(values + kRoundLevelsAt, values + kRoundLevelsAt + kMaxLevels);
     float change = 0.0f;
     std::memcpy(&change, &values[kRoundChangeAt], sizeof change);
     const RoundCounts counts{values[counters], values[counters + 1], values[kRoundAddedAt], change};
@@ -800,7 +801,7 @@ class HierarchySolver {
   // The bound of refined links over which the next iteration's first round goes behind its
   // read (at first all links).
   size_t first_round_guess_ = std::numeric_limits<size_t>::max();
-  std::array<cl_uint, kRoundCounts> read_values_{};  // what the round's read writes
+  PinnedHostMemory counts_read_;  // what the round's read writes
   size_t transferred_ = 0;
   std::vector<cl_uint> level_sizes_read_;
   std::vector<size_t> level_first_, level_size_;
