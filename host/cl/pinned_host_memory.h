@@ -1,8 +1,9 @@
 // PinnedHostMemory: host memory that a device copies into directly, for small reads that come
-// back often. A read into ordinary (pageable) memory goes through the driver's staging copy; on
-// NVIDIA's driver the command behind such a read starts some 45 us after it. The memory is that
-// of a buffer made with CL_MEM_ALLOC_HOST_PTR and mapped once for the object's life, the way
-// NVIDIA's OpenCL best practices guide obtains pinned memory.
+// back often, where a read into ordinary (pageable) memory may go through a staging copy of the
+// driver's. On an H100 the command behind a read into ordinary memory started a median 47 us
+// after it (docs/RESULTS.md); whether pinned memory shortens that is not measured yet. The
+// memory is that of a buffer made with CL_MEM_ALLOC_HOST_PTR and mapped once for the object's
+// life, the way NVIDIA's OpenCL best practices guide obtains pinned memory.
 #pragma once
 
 #include <cstddef>

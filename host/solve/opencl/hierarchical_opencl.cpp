@@ -5,7 +5,6 @@
 #include "solve/opencl/hierarchical_opencl.h"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cstring>
 #include <limits>
