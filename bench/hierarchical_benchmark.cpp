@@ -327,6 +327,7 @@ int run(int argc, char** argv) {
   int series_steps = 0, repeats = 5, cpu_repeats = 3, threads = 0, rays = kDefaultVisibilityRays;
   long long cpu_max_leaves = 2000000;
   size_t device_nodes = 0, device_links = 0;
+  bool read_queue = false;
   app.add_option("--scene", scene_path, "scene file (default scenes/cornell-box.json)");
   app.add_option("--cases", case_list,
                  "name:eps[:min_area[:max_depth]];... (default: about 1,700, 75,000 and "
@@ -344,6 +345,8 @@ int run(int argc, char** argv) {
                  "nodes the device arrays hold before they first grow (0: the solver's default)");
   app.add_option("--device-links", device_links,
                  "links the device arrays hold before they first grow (0: the solver's default)");
+  app.add_flag("--read-queue", read_queue,
+               "the rounds' reads of a copy of the counts on a queue of their own");
   app.add_option("--json", json_path, "write the rows as JSON");
   app.add_option("--trace", trace_path,
                  "write, per case, the device commands of one profiled solve (queued, submitted, "
@@ -391,6 +394,7 @@ int run(int argc, char** argv) {
     settings.hierarchical.max_depth = c.max_depth;
     settings.hierarchical.device_nodes = device_nodes;
     settings.hierarchical.device_links = device_links;
+    settings.hierarchical.device_read_queue = read_queue;
     settings.backend = Backend::opencl;
     const Run gpu = run_case(scene, settings, &runtime, repeats);
     traces[c.name] = gpu.trace;
@@ -438,6 +442,7 @@ int run(int argc, char** argv) {
                 {"min_area", c.min_area},
                 {"max_depth", c.max_depth},
                 {"visibility_rays", rays},
+                {"read_queue", read_queue},
                 {"leaves", gpu.result.stats.leaves},
                 {"nodes", gpu.result.stats.nodes},
                 {"links", gpu.result.solution.links},

@@ -53,6 +53,14 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void decid
   }
 }
 
+// The round's counts [0, count) copied for the host's read, which goes on a queue of its own
+// (ClRuntime::read_queue): the kernels behind the read may change them meanwhile.
+__kernel void copy_round_counts(int count, __global const uint *round_counts,
+                                __global uint *counts_read) {
+  int i = get_global_id(0);
+  if (i < count) counts_read[i] = round_counts[i];
+}
+
 // The four children of each leaf with split_wanted, at node_count + 4 * its split slot (the
 // number of flagged leaves before it), so they are numbered in parent order as on the CPU:
 // HR_CHILD_COUNT work-items per node, one per child, each group the SPLIT_BLOCK nodes of one

@@ -221,6 +221,54 @@ TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWithoutProfiling) {
   EXPECT_EQ(plain.solution.timings_s.at("device"), 0.0) << "no events, no device time";
 }
 
+// The rounds' reads of a copy on the read queue, with events and without: the same solve and
+// bits as reads on the work queue, one copy launched per read, and the same bytes moved. A
+// read that did not wait for its copy would see the counts of a round before (or the poison
+// of a fresh buffer) and take another hierarchy.
+TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWithTheReadQueue) {
+  const Scene scene = scene_file("cornell-box.obj");
+  const SolveSettings on_work_queue = hierarchical_settings(Backend::opencl, 5e-4);
+  SolveSettings on_read_queue = on_work_queue;
+  on_read_queue.hierarchical.device_read_queue = true;
+  ClRuntime& runtime = shared_runtime();
+  const HierarchicalResult expected = solve_hierarchical(scene, on_work_queue, &runtime);
+  ASSERT_GT(expected.stats.leaves, 1000) << "a solve of several refine rounds";
+  for (const bool profiled : {true, false}) {
+    SCOPED_TRACE(profiled ? "profiled" : "not profiled");
+    runtime.set_profiling(profiled);
+    runtime.profiler().reset();
+    runtime.reset_host_totals();
+    const HierarchicalResult result = solve_hierarchical(scene, on_read_queue, &runtime);
+    runtime.set_profiling(true);
+    // The read of the first iteration's first round (in setup), then each round's and the one
+    // that ends each iteration.
+    long long reads = 1;
+    for (const IterationStats& it : result.stats.iterations) reads += it.refine_rounds + 1;
+    const auto& kernels = runtime.profiler().totals();
+    const auto& host = runtime.host_totals();
+    ASSERT_EQ((profiled ? kernels.count("copy_round_counts") : host.count("copy_round_counts")),
+              1u);
+    EXPECT_EQ(
+        profiled ? kernels.at("copy_round_counts").launches : host.at("copy_round_counts").calls,
+        reads)
+        << "one copy per read";
+    EXPECT_EQ(result.solution.iterations, expected.solution.iterations);
+    EXPECT_EQ(result.stats.nodes, expected.stats.nodes);
+    EXPECT_EQ(result.solution.links, expected.solution.links);
+    EXPECT_EQ(result.solution.residual, expected.solution.residual);
+    ASSERT_EQ(result.stats.iterations.size(), expected.stats.iterations.size());
+    for (size_t i = 0; i < result.stats.iterations.size(); ++i) {
+      EXPECT_EQ(result.stats.iterations[i].transfer_bytes,
+                expected.stats.iterations[i].transfer_bytes)
+          << "iteration " << i;
+    }
+    ASSERT_EQ(result.solution.radiosity.size(), expected.solution.radiosity.size());
+    for (size_t i = 0; i < result.solution.radiosity.size(); ++i) {
+      ASSERT_EQ(result.solution.radiosity[i], expected.solution.radiosity[i]) << "leaf " << i;
+    }
+  }
+}
+
 // Per iteration only counts cross: per refine round (and the one that finds nothing to refine)
 // one read of 22 counts (links added, the change of B, 16 level sizes and two pairs of
 // counters: links refined, leaves to split). The tree and B cross once at the end.

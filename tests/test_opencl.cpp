@@ -1109,6 +1109,58 @@ TEST_F(OpenClMemory, TheCommandLineExitsWithTheMessageAndWritesNoReport) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// A launch with an event, and a read on the read queue that waits for it.
+
+using OpenClReadQueue = OpenClTest;
+
+// Values a kernel computes slowly (a linear congruential step per round, per work-item), read
+// on the read queue behind the event of the launch that writes them, profiled and not: the read
+// sees every value (never the poison before them), and the launch is counted as a profiled
+// kernel or in the host's totals.
+TEST_F(OpenClReadQueue, AReadWaitingForALaunchEventSeesItsValues) {
+  constexpr cl_uint kCount = 4096, kRounds = 20000;
+  ClRuntime& runtime = shared_runtime();
+  const cl::Program program =
+      runtime.build("read_queue_test",
+                    "__kernel void step_slowly(__global uint* out, uint rounds) {\n"
+                    "  uint v = get_global_id(0);\n"
+                    "  for (uint r = 0; r < rounds; ++r) v = v * 1664525u + 1013904223u;\n"
+                    "  out[get_global_id(0)] = v;\n"
+                    "}\n",
+                    "");
+  cl::Kernel kernel(program, "step_slowly");
+  std::vector<cl_uint> expected(kCount);
+  for (cl_uint i = 0; i < kCount; ++i) {
+    cl_uint v = i;
+    for (cl_uint r = 0; r < kRounds; ++r) v = v * 1664525u + 1013904223u;
+    expected[i] = v;
+  }
+  for (const bool profiled : {true, false}) {
+    SCOPED_TRACE(profiled ? "profiled" : "not profiled");
+    runtime.set_profiling(profiled);
+    runtime.profiler().reset();
+    runtime.reset_host_totals();
+    const cl::Buffer out = poisoned(runtime, kCount, cl_uint(0xDEADBEEF));
+    CL_CHECK(runtime.queue().finish());
+    kernel.setArg(0, out);
+    kernel.setArg(1, kRounds);
+    const std::vector<cl::Event> written = {
+        runtime.launch_with_event(kernel, "step_slowly", cl::NDRange(kCount))};
+    CL_CHECK(runtime.queue().flush());
+    std::vector<cl_uint> read(kCount, 0);
+    CL_CHECK(runtime.read_queue().enqueueReadBuffer(out, CL_TRUE, 0, kCount * sizeof(cl_uint),
+                                                    read.data(), &written));
+    EXPECT_EQ(read, expected);
+    CL_CHECK(runtime.queue().finish());
+    const auto& totals = runtime.profiler().totals();
+    const auto& host = runtime.host_totals();
+    EXPECT_EQ(totals.count("step_slowly"), profiled ? 1u : 0u);
+    EXPECT_EQ(host.count("step_slowly"), profiled ? 0u : 1u);
+  }
+  runtime.set_profiling(true);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Program builds: failures with the log, and the binary cache on disk.
 
 using OpenClProgramBuild = OpenClTest;

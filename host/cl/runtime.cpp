@@ -66,6 +66,8 @@ ClRuntime::ClRuntime(const DeviceEntry& device) : device_(device) {
   CL_CHECK(status);
   plain_queue_ = cl::CommandQueue(context_, device_.device, 0, &status);
   CL_CHECK(status);
+  read_queue_ = cl::CommandQueue(context_, device_.device, CL_QUEUE_PROFILING_ENABLE, &status);
+  CL_CHECK(status);
   apply_memory_limit(device_);
 }
 
@@ -133,6 +135,19 @@ void ClRuntime::launch(const cl::Kernel& kernel, const std::string& name, const 
   cl::Event event;
   CL_CHECK(queue_.enqueueNDRangeKernel(kernel, cl::NullRange, global, local, nullptr, &event));
   profiler_.record(name, event);
+}
+
+cl::Event ClRuntime::launch_with_event(const cl::Kernel& kernel, const std::string& name,
+                                       const cl::NDRange& global, const cl::NDRange& local) {
+  const auto start = HostClock::now();
+  cl::Event event;
+  CL_CHECK(queue().enqueueNDRangeKernel(kernel, cl::NullRange, global, local, nullptr, &event));
+  if (profiling_) {
+    profiler_.record(name, event);
+  } else {
+    add_host_time(name, start, HostClock::now());
+  }
+  return event;
 }
 
 void ClRuntime::add_host_time(const std::string& what, HostClock::time_point begin,

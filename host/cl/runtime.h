@@ -24,6 +24,10 @@ class ClRuntime {
   const cl::Context& context() const { return context_; }
   // The queue in use: with profiling enabled while profiling() is on, else one without.
   cl::CommandQueue& queue() { return profiling_ ? queue_ : plain_queue_; }
+  // A queue for small reads that the work queue must not wait behind (with profiling, for the
+  // trace): on NVIDIA's driver the command after a read starts some 45 us after it ends, while
+  // one kernel follows another within 2 us. Its commands wait for the events they are given.
+  cl::CommandQueue& read_queue() { return read_queue_; }
   KernelProfiler& profiler() { return profiler_; }
 
   // Builds `source` for this device; a failed build throws with the options and the build log.
@@ -36,6 +40,9 @@ class ClRuntime {
   // drivers).
   void launch(const cl::Kernel& kernel, const std::string& name, const cl::NDRange& global,
               const cl::NDRange& local = cl::NullRange);
+  // The same, always with an event (for a command of another queue to wait for), returned.
+  cl::Event launch_with_event(const cl::Kernel& kernel, const std::string& name,
+                              const cl::NDRange& global, const cl::NDRange& local = cl::NullRange);
   bool profiling() const { return profiling_; }
 
   // Host time spent in enqueue calls and waits, by what was enqueued or waited for: kernel
@@ -71,7 +78,7 @@ class ClRuntime {
 
   DeviceEntry device_;
   cl::Context context_;
-  cl::CommandQueue queue_, plain_queue_;
+  cl::CommandQueue queue_, plain_queue_, read_queue_;
   KernelProfiler profiler_;
   bool profiling_ = true;
   std::map<std::string, cl::Program> built_;  // by source and options

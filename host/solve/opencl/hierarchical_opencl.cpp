@@ -37,8 +37,8 @@ double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 
 // Kernels by the phase of IterationStats their device time counts in.
 const char* const kRefineKernels[] = {
-    "decide_links",   "prefix_sum",     "split_nodes", "scan_merged_sizes",
-    "scatter_merged", "order_arrivals", "fill"};
+    "decide_links",   "prefix_sum",     "split_nodes",       "scan_merged_sizes",
+    "scatter_merged", "order_arrivals", "copy_round_counts", "fill"};
 const char* const kFormFactorKernels[] = {"candidate_form_factors", "replacement_form_factors"};
 // settle_replacements casts the rays and runs the oracle on their candidates: rays dominate.
 const char* const kVisibilityKernels[] = {"candidate_visibility", "settle_replacements"};
@@ -94,6 +94,9 @@ class HierarchySolver {
         h_(runtime),
         round_counts_(runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts")),
         counts_read_(runtime, kRoundCounts * sizeof(cl_uint), "refine round counts' read") {
+    if (settings.hierarchical.device_read_queue) {
+      counts_copy_ = runtime.allocate(kRoundCounts * sizeof(cl_uint), "refine round counts' copy");
+    }
     const std::string options =
         group_options() + " -DLEVEL_COUNT=" + std::to_string(kMaxLevels) +
         " -DROUND_LEVELS_AT=" + std::to_string(kRoundLevelsAt) +
@@ -109,8 +112,9 @@ class HierarchySolver {
         "hierarchy_merge", program_source({"hierarchy_oracle.cl", "hierarchy_merge.cl"}), options);
     const cl::Program solve =
         runtime.build("hierarchy_solve", program_source("hierarchy_solve.cl"), options);
-    for (const char* name : {"decide_links", "split_nodes", "undo_splits", "make_root_pairs",
-                             "flag_surviving", "compact_root_links", "place_root_segments"}) {
+    for (const char* name :
+         {"decide_links", "split_nodes", "undo_splits", "make_root_pairs", "flag_surviving",
+          "compact_root_links", "place_root_segments", "copy_round_counts"}) {
       kernels_[name] = make_kernel(refine, name);
     }
     for (const char* name : {"candidate_form_factors", "replacement_form_factors",
@@ -637,11 +641,27 @@ class HierarchySolver {
     } wait_for_read{read};
     // Flushed at once, so that the device reads as soon as the round's kernels end, not once
     // the host has enqueued what goes behind the read (OpenCL issues commands at a flush).
-    host_timed("read round counts", [&] {
-      CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, counts_read_.size(),
-                                                  counts_read_.data(), nullptr, &read));
-      CL_CHECK(runtime_.queue().flush());
-    });
+    if (counts_copy_()) {
+      // A copy read on the read queue: the work queue goes on to the kernels behind the read
+      // at once (the copy's launch counts under its own name).
+      cl::Kernel& copy = kernels_.at("copy_round_counts");
+      set_args(copy, 0, cl_int(kRoundCounts), round_counts_, counts_copy_);
+      const std::vector<cl::Event> copied = {runtime_.launch_with_event(
+          copy, "copy_round_counts", cl::NDRange(groups_for(kRoundCounts)),
+          cl::NDRange(kGroupSize))};
+      host_timed("read round counts", [&] {
+        CL_CHECK(runtime_.queue().flush());
+        CL_CHECK(runtime_.read_queue().enqueueReadBuffer(
+            counts_copy_, CL_FALSE, 0, counts_read_.size(), counts_read_.data(), &copied, &read));
+        CL_CHECK(runtime_.read_queue().flush());
+      });
+    } else {
+      host_timed("read round counts", [&] {
+        CL_CHECK(runtime_.queue().enqueueReadBuffer(round_counts_, CL_FALSE, 0, counts_read_.size(),
+                                                    counts_read_.data(), nullptr, &read));
+        CL_CHECK(runtime_.queue().flush());
+      });
+    }
     bool splits_launched = false, replacements_launched = false;
     size_t node_room = 0;
     if (behind != Behind::nothing) {
@@ -784,6 +804,8 @@ class HierarchySolver {
   DeviceScan scan_;
   DeviceHierarchy h_;
   cl::Buffer round_counts_, level_fill_;
+  // With the read queue (HierarchicalSettings::device_read_queue), what its reads read.
+  cl::Buffer counts_copy_;
   std::map<std::string, cl::Kernel> kernels_;
   Thresholds limits_;
   double emitted_power_ = 0.0, total_area_ = 0.0;
