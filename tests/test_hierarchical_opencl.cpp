@@ -69,6 +69,18 @@ double worst_relative_difference(const std::vector<glm::dvec3>& expected,
   return worst;
 }
 
+// The same solve to the bit: iterations, nodes, links, the last residual and every leaf's B.
+void expect_same_bits(const HierarchicalResult& actual, const HierarchicalResult& expected) {
+  EXPECT_EQ(actual.solution.iterations, expected.solution.iterations);
+  EXPECT_EQ(actual.stats.nodes, expected.stats.nodes);
+  EXPECT_EQ(actual.solution.links, expected.solution.links);
+  EXPECT_EQ(actual.solution.residual, expected.solution.residual);
+  ASSERT_EQ(actual.solution.radiosity.size(), expected.solution.radiosity.size());
+  for (size_t i = 0; i < actual.solution.radiosity.size(); ++i) {
+    ASSERT_EQ(actual.solution.radiosity[i], expected.solution.radiosity[i]) << "leaf " << i;
+  }
+}
+
 // The device must make exactly the CPU's hierarchy on these (with eps 1 no link refines: the
 // roots alone, push/pull without interior levels). In principle a link whose power
 // B_s F A_r lies within float rounding (about 1e-6) of eps could be refined on one side and kept
@@ -183,12 +195,7 @@ TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWhateverWentBehindTheReads) {
                  std::to_string(capacity.links));
     const HierarchicalResult other =
         solve_hierarchical_opencl(shared_runtime(), scene, &bvh, settings, capacity);
-    EXPECT_EQ(other.stats.nodes, roomy.stats.nodes);
-    EXPECT_EQ(other.solution.links, roomy.solution.links);
-    ASSERT_EQ(other.solution.radiosity.size(), roomy.solution.radiosity.size());
-    for (size_t i = 0; i < other.solution.radiosity.size(); ++i) {
-      ASSERT_EQ(other.solution.radiosity[i], roomy.solution.radiosity[i]) << "leaf " << i;
-    }
+    expect_same_bits(other, roomy);
   }
 }
 
@@ -196,12 +203,7 @@ TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsTwice) {
   const Scene scene = scene_file("cornell-box.obj");
   const HierarchicalResult first = solve_on(Backend::opencl, scene, 1e-3);
   const HierarchicalResult second = solve_on(Backend::opencl, scene, 1e-3);
-  ASSERT_EQ(first.solution.radiosity.size(), second.solution.radiosity.size());
-  EXPECT_EQ(first.solution.links, second.solution.links);
-  EXPECT_EQ(first.solution.residual, second.solution.residual);
-  for (size_t i = 0; i < first.solution.radiosity.size(); ++i) {
-    ASSERT_EQ(first.solution.radiosity[i], second.solution.radiosity[i]) << "leaf " << i;
-  }
+  expect_same_bits(second, first);
 }
 
 // Without profiling the runtime uses a second queue (no events): the same solve, the same bits.
@@ -211,13 +213,7 @@ TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWithoutProfiling) {
   shared_runtime().set_profiling(false);
   const HierarchicalResult plain = solve_on(Backend::opencl, scene, 1e-3);
   shared_runtime().set_profiling(true);
-  EXPECT_EQ(plain.solution.iterations, profiled.solution.iterations);
-  EXPECT_EQ(plain.solution.links, profiled.solution.links);
-  EXPECT_EQ(plain.solution.residual, profiled.solution.residual);
-  ASSERT_EQ(plain.solution.radiosity.size(), profiled.solution.radiosity.size());
-  for (size_t i = 0; i < plain.solution.radiosity.size(); ++i) {
-    ASSERT_EQ(plain.solution.radiosity[i], profiled.solution.radiosity[i]) << "leaf " << i;
-  }
+  expect_same_bits(plain, profiled);
   EXPECT_EQ(plain.solution.timings_s.at("device"), 0.0) << "no events, no device time";
 }
 
@@ -252,19 +248,12 @@ TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWithTheReadQueue) {
         profiled ? kernels.at("copy_round_counts").launches : host.at("copy_round_counts").calls,
         reads)
         << "one copy per read";
-    EXPECT_EQ(result.solution.iterations, expected.solution.iterations);
-    EXPECT_EQ(result.stats.nodes, expected.stats.nodes);
-    EXPECT_EQ(result.solution.links, expected.solution.links);
-    EXPECT_EQ(result.solution.residual, expected.solution.residual);
+    expect_same_bits(result, expected);
     ASSERT_EQ(result.stats.iterations.size(), expected.stats.iterations.size());
     for (size_t i = 0; i < result.stats.iterations.size(); ++i) {
       EXPECT_EQ(result.stats.iterations[i].transfer_bytes,
                 expected.stats.iterations[i].transfer_bytes)
           << "iteration " << i;
-    }
-    ASSERT_EQ(result.solution.radiosity.size(), expected.solution.radiosity.size());
-    for (size_t i = 0; i < result.solution.radiosity.size(); ++i) {
-      ASSERT_EQ(result.solution.radiosity[i], expected.solution.radiosity[i]) << "leaf " << i;
     }
   }
 }
