@@ -127,6 +127,11 @@ class HierarchySolver {
     for (const char* name : {"gather_links", "bucket_levels", "pull_leaves", "pull_level"}) {
       kernels_[name] = make_kernel(solve, name);
     }
+    if (counts_copy_()) {
+      // Its buffers stay for the whole solve.
+      set_args(kernels_.at("copy_round_counts"), 0, cl_int(kRoundCounts), round_counts_,
+               counts_copy_);
+    }
     level_fill_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level list counters");
     fill(level_fill_, cl_uint(0), kMaxLevels);
     std::vector<cl_uint> counts(kRoundCounts, 0);
@@ -644,11 +649,9 @@ class HierarchySolver {
     if (counts_copy_()) {
       // A copy read on the read queue: the work queue goes on to the kernels behind the read
       // at once (the copy's launch counts under its own name).
-      cl::Kernel& copy = kernels_.at("copy_round_counts");
-      set_args(copy, 0, cl_int(kRoundCounts), round_counts_, counts_copy_);
       const std::vector<cl::Event> copied = {runtime_.launch_with_event(
-          copy, "copy_round_counts", cl::NDRange(groups_for(kRoundCounts)),
-          cl::NDRange(kGroupSize))};
+          kernels_.at("copy_round_counts"), "copy_round_counts",
+          cl::NDRange(groups_for(kRoundCounts)), cl::NDRange(kGroupSize))};
       host_timed("read round counts", [&] {
         CL_CHECK(runtime_.queue().flush());
         CL_CHECK(runtime_.read_queue().enqueueReadBuffer(
