@@ -223,7 +223,7 @@ Agreement compare(const HierarchicalResult& cpu, const HierarchicalResult& devic
 // with profiling events and without, then reads, and what setting one buffer argument costs.
 struct LaunchCost {
   double with_events_s = 0.0, without_events_s = 0.0, read_s = 0.0, pinned_read_s = 0.0,
-         set_arg_s = 0.0, wide_s = 0.0, allocate_s = 0.0, release_s = 0.0;
+         set_arg_s = 0.0, wide_s = 0.0, wide_reset_s = 0.0, allocate_s = 0.0, release_s = 0.0;
 };
 
 LaunchCost launch_cost(ClRuntime& runtime) {
@@ -266,6 +266,24 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   cost.without_events_s = per_launch(kernel, false);
   per_launch(wide, false);  // warm-up
   cost.wide_s = per_launch(wide, false);
+  {
+    // The same launches with all 16 buffer arguments set again before each (one changed).
+    runtime.set_profiling(false);
+    CL_CHECK(runtime.queue().finish());
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < kLaunches; ++i) {
+      CL_CHECK(wide.setArg(0, i % 2 ? from : to));
+      CL_CHECK(wide.setArg(1, i % 2 ? to : from));
+      for (cl_uint index = 2; index < 16; ++index) {
+        CL_CHECK(wide.setArg(index, untouched[index - 2]));
+      }
+      runtime.launch(wide, "launch probe", cl::NDRange(256), cl::NDRange(256));
+    }
+    CL_CHECK(runtime.queue().finish());
+    cost.wide_reset_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kLaunches;
+    runtime.set_profiling(true);
+  }
   // Reads into ordinary host memory, and into memory the driver allocated (and may pin).
   const auto launch_and_read = [&](float* value) {
     const auto start = std::chrono::steady_clock::now();
@@ -367,11 +385,12 @@ int run(int argc, char** argv) {
   const LaunchCost cost = launch_cost(runtime);
   std::printf(
       "OpenCL device: %s\nCPU: %s\nscene: %s, %d visibility rays\nsmall launch: %.1f us with "
-      "events, %.1f us without (%.1f us with 16 buffer arguments); launch + blocking read: %.1f "
+      "events, %.1f us without (%.1f us with 16 buffer arguments, %.1f us setting them each time); "
+      "launch + blocking read: %.1f "
       "us (%.1f us into driver memory); setting a buffer argument: %.2f us\n\n",
       d.description().c_str(), cpu.c_str(), scene_path.c_str(), rays, cost.with_events_s * 1e6,
-      cost.without_events_s * 1e6, cost.wide_s * 1e6, cost.read_s * 1e6, cost.pinned_read_s * 1e6,
-      cost.set_arg_s * 1e6);
+      cost.without_events_s * 1e6, cost.wide_s * 1e6, cost.wide_reset_s * 1e6, cost.read_s * 1e6,
+      cost.pinned_read_s * 1e6, cost.set_arg_s * 1e6);
   std::printf(
       "| case | eps | leaves | links (CPU) | iterations | CPU s | device wall s | without events s "
       "| device s | CPU/device | refine | form factors | visibility | gather | push/pull | "
@@ -484,6 +503,7 @@ int run(int argc, char** argv) {
                          {"launch_s_with_events", cost.with_events_s},
                          {"launch_s_without_events", cost.without_events_s},
                          {"launch_s_16_buffer_arguments", cost.wide_s},
+                         {"launch_s_16_buffer_arguments_set_each", cost.wide_reset_s},
                          {"launch_and_read_s", cost.read_s},
                          {"launch_and_read_mapped_s", cost.pinned_read_s},
                          {"set_buffer_argument_s", cost.set_arg_s},

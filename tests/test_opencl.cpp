@@ -39,6 +39,7 @@
 #include "solve/cpu/problem.h"
 #include "solve/memory.h"
 #include "solve/opencl/device_scene.h"
+#include "solve/opencl/kernel_setup.h"
 #include "solve/opencl/opencl_solver.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
@@ -1158,6 +1159,72 @@ TEST_F(OpenClReadQueue, AReadWaitingForALaunchEventSeesItsValues) {
     EXPECT_EQ(host.count("step_slowly"), profiled ? 0u : 1u);
   }
   runtime.set_profiling(true);
+}
+
+// ---------------------------------------------------------------------------------------------
+// A kernel that keeps its arguments: it skips only the sets that change nothing.
+
+using OpenClKeptArguments = OpenClTest;
+
+// Launches of out[i] = in[i] * factor + offset[i] that set every argument each time, where from
+// one launch to the next nothing changes, one buffer changes, the scalar changes, or a buffer is
+// released and a new one made in its place (whose handle may be the old one's): each launch's
+// output is the CPU's for the arguments it was given, never the one before's.
+TEST_F(OpenClKeptArguments, EachLaunchUsesTheArgumentsItWasGiven) {
+  constexpr size_t kCount = 1000;
+  ClRuntime& runtime = shared_runtime();
+  const cl::Program program =
+      runtime.build("kept_arguments_test",
+                    "__kernel void scale_and_add(__global const float* in, __global float* out,\n"
+                    "                            float factor, __global const float* offset) {\n"
+                    "  size_t i = get_global_id(0);\n"
+                    "  out[i] = in[i] * factor + offset[i];\n"
+                    "}\n",
+                    "");
+  ArgumentKeepingKernel kernel(cl::Kernel(program, "scale_and_add"));
+  std::mt19937 random(7);
+  std::uniform_real_distribution<float> value(-4.0f, 4.0f);
+  const auto fresh = [&] {
+    std::vector<float> values(kCount);
+    for (float& v : values) v = value(random);
+    return values;
+  };
+  const std::vector<float> a = fresh(), b = fresh(), offset = fresh();
+  const cl::Buffer in_a = upload(runtime, a), in_b = upload(runtime, b);
+  cl::Buffer offsets = upload(runtime, offset);
+  const auto run = [&](const cl::Buffer& in, const std::vector<float>& in_values, float factor,
+                       const cl::Buffer& offset_buffer, const std::vector<float>& offset_values) {
+    const cl::Buffer out = poisoned(runtime, kCount, -1.0e30f);
+    set_args(kernel, 0, in, out, factor, offset_buffer);
+    runtime.launch(kernel, "scale_and_add", cl::NDRange(kCount));
+    const std::vector<float> got = download<float>(runtime, out, kCount);
+    for (size_t i = 0; i < kCount; ++i) {
+      ASSERT_EQ(got[i], in_values[i] * factor + offset_values[i]) << "at " << i;
+    }
+  };
+  {
+    SCOPED_TRACE("first launch");
+    run(in_a, a, 2.0f, offsets, offset);
+  }
+  {
+    SCOPED_TRACE("the same arguments but a new output");
+    run(in_a, a, 2.0f, offsets, offset);
+  }
+  {
+    SCOPED_TRACE("another input");
+    run(in_b, b, 2.0f, offsets, offset);
+  }
+  {
+    SCOPED_TRACE("another factor");
+    run(in_b, b, -0.5f, offsets, offset);
+  }
+  {
+    SCOPED_TRACE("the offsets released and made again");
+    const std::vector<float> other = fresh();
+    offsets = cl::Buffer();
+    offsets = upload(runtime, other);
+    run(in_b, b, -0.5f, offsets, other);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

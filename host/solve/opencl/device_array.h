@@ -27,7 +27,11 @@ struct DeviceMemoryBudget {
   size_t retired_bytes = 0;
   // The bytes of buffers a growth in progress will retire (claimed, not yet replaced).
   size_t pending_bytes = 0;
+  // Called before the retired buffers go, to drop other references to them (kernels that keep
+  // their arguments), so that their memory goes with them.
+  std::function<void()> before_release;
   void release_retired() {
+    if (before_release) before_release();
     retired.clear();
     retired_bytes = 0;
   }

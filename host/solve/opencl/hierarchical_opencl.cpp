@@ -115,23 +115,28 @@ class HierarchySolver {
     for (const char* name :
          {"decide_links", "split_nodes", "undo_splits", "make_root_pairs", "flag_surviving",
           "compact_root_links", "place_root_segments", "copy_round_counts"}) {
-      kernels_[name] = make_kernel(refine, name);
+      kernels_[name] = ArgumentKeepingKernel(make_kernel(refine, name));
     }
     for (const char* name : {"candidate_form_factors", "replacement_form_factors",
                              "candidate_visibility", "settle_replacements"}) {
-      kernels_[name] = make_kernel(links, name);
+      kernels_[name] = ArgumentKeepingKernel(make_kernel(links, name));
     }
     for (const char* name : {"scan_merged_sizes", "scatter_merged", "order_arrivals"}) {
-      kernels_[name] = make_kernel(merge, name);
+      kernels_[name] = ArgumentKeepingKernel(make_kernel(merge, name));
     }
     for (const char* name : {"gather_links", "bucket_levels", "pull_leaves", "pull_level"}) {
-      kernels_[name] = make_kernel(solve, name);
+      kernels_[name] = ArgumentKeepingKernel(make_kernel(solve, name));
     }
     if (counts_copy_()) {
       // Its buffers stay for the whole solve.
       set_args(kernels_.at("copy_round_counts"), 0, cl_int(kRoundCounts), round_counts_,
                counts_copy_);
     }
+    // The buffers growth replaced go when the budget releases them, not when their kernels
+    // next set those arguments.
+    h_.budget.before_release = [this] {
+      for (auto& [name, kernel] : kernels_) kernel.forget();
+    };
     level_fill_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level list counters");
     fill(level_fill_, cl_uint(0), kMaxLevels);
     std::vector<cl_uint> counts(kRoundCounts, 0);
@@ -308,7 +313,7 @@ class HierarchySolver {
   // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
   template <typename... Args>
   void launch(const char* name, size_t count, const Args&... args) {
-    cl::Kernel& kernel = kernels_.at(name);
+    ArgumentKeepingKernel& kernel = kernels_.at(name);
     set_args(kernel, 0, args...);
     runtime_.launch(kernel, name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
   }
@@ -354,12 +359,12 @@ class HierarchySolver {
 
   // F and V of the root pairs [0, count) in the candidate arrays.
   void evaluate_root_pairs(size_t count) {
-    cl::Kernel& ff = kernels_.at("candidate_form_factors");
+    ArgumentKeepingKernel& ff = kernels_.at("candidate_form_factors");
     int next = set_args(ff, 0, cl_int(count), h_.candidates.receivers.buffer(),
                         h_.candidates.senders.buffer());
     launch_form_factors(ff, "candidate_form_factors", next, count);
     if (rays_ == 0) return;
-    cl::Kernel& v = kernels_.at("candidate_visibility");
+    ArgumentKeepingKernel& v = kernels_.at("candidate_visibility");
     next = set_args(v, 0, cl_int(count), h_.candidates.receivers.buffer(),
                     h_.candidates.senders.buffer(), cl_int(rays_));
     next = bvh_.bind(v, bind_nodes(v, next));
@@ -382,7 +387,7 @@ class HierarchySolver {
     const cl_int nodes = cl_int(nodes_before), room = clamped(node_room);
     const DeviceLinks& refined = refined_from_links_ ? h_.links : h_.refined_candidates;
     DeviceLinks& candidates = h_.candidates;
-    cl::Kernel& ff = kernels_.at("replacement_form_factors");
+    ArgumentKeepingKernel& ff = kernels_.at("replacement_form_factors");
     int next =
         set_args(ff, 0, cl_int(bound), round_counts_, refined_at, nodes, room, next_counters,
                  h_.split_counts.buffer(), refined.receivers.buffer(), refined.senders.buffer(),
@@ -390,7 +395,7 @@ class HierarchySolver {
                  candidates.receivers.buffer(), candidates.senders.buffer());
     launch_form_factors(ff, "replacement_form_factors", next, bound);
 
-    cl::Kernel& settle = kernels_.at("settle_replacements");
+    ArgumentKeepingKernel& settle = kernels_.at("settle_replacements");
     next = set_args(settle, 0, cl_int(bound), refined_at, nodes, room,
                     candidates.receivers.buffer(), candidates.senders.buffer(), cl_int(rays_));
     next = bvh_.bind(settle, bind_nodes(settle, next));
@@ -423,7 +428,7 @@ class HierarchySolver {
 
   // The arguments from `next` on that both form-factor kernels share, and the launch: F, and V
   // where no ray is needed.
-  void launch_form_factors(cl::Kernel& ff, const char* name, int next, size_t count) {
+  void launch_form_factors(ArgumentKeepingKernel& ff, const char* name, int next, size_t count) {
     next = set_args(ff, next, cl_int(static_cast<int>(settings_.form_factor.kind)),
                     cl_int(settings_.form_factor.receiver_samples), cl_int(rays_));
     next = bvh_.bind(ff, bind_nodes(ff, next));
@@ -432,7 +437,7 @@ class HierarchySolver {
   }
 
   // The node arrays as MESH_ARGS.
-  int bind_nodes(cl::Kernel& kernel, int first) {
+  int bind_nodes(ArgumentKeepingKernel& kernel, int first) {
     return set_args(kernel, first, h_.corners.buffer(), h_.corner_counts.buffer(),
                     h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(),
                     h_.surfaces.buffer());
@@ -476,7 +481,7 @@ class HierarchySolver {
   // kept flags by blocks for the merge, and the read of its counts.
   RoundCounts decide_all() {
     const size_t l = h_.link_count;
-    cl::Kernel& kernel = kernels_.at("decide_links");
+    ArgumentKeepingKernel& kernel = kernels_.at("decide_links");
     const int next =
         set_args(kernel, 0, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
                  h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.areas.buffer());
@@ -506,7 +511,7 @@ class HierarchySolver {
 
   // The oracle's arguments (ORACLE_ARGS of hierarchy_oracle.cl) from `first`: the nodes it
   // reads, its thresholds, and the counters of the round it decides.
-  int bind_oracle(cl::Kernel& kernel, int first, cl_int counters) {
+  int bind_oracle(ArgumentKeepingKernel& kernel, int first, cl_int counters) {
     return set_args(kernel, first, h_.radiosity.buffer(), h_.emission.buffer(), h_.levels.buffer(),
                     h_.first_child.buffer(), limits_.eps, limits_.shadow_eps, limits_.min_area,
                     cl_int(limits_.max_depth), h_.split_wanted.buffer(), h_.split_counts.buffer(),
@@ -564,7 +569,7 @@ class HierarchySolver {
     const size_t segment_blocks = DeviceScan::blocks(n);
     // A handle, not a reference: finish may move DeviceScan's levels.
     const cl::Buffer segment_totals = scan_.block_totals(n);
-    cl::Kernel& sizes = kernels_.at("scan_merged_sizes");
+    ArgumentKeepingKernel& sizes = kernels_.at("scan_merged_sizes");
     set_args(sizes, 0, static_cast<cl_uint>(n), h_.link_begin.buffer(), h_.link_count_of.buffer(),
              kept_scan, kept_totals, h_.arrivals.buffer(), h_.next_count.buffer(),
              h_.segment_scan.buffer(), segment_totals);
@@ -809,7 +814,7 @@ class HierarchySolver {
   cl::Buffer round_counts_, level_fill_;
   // With the read queue (HierarchicalSettings::device_read_queue), what its reads read.
   cl::Buffer counts_copy_;
-  std::map<std::string, cl::Kernel> kernels_;
+  std::map<std::string, ArgumentKeepingKernel> kernels_;
   Thresholds limits_;
   double emitted_power_ = 0.0, total_area_ = 0.0;
   long long splits_ = 0;
