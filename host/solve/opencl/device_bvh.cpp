@@ -56,10 +56,4 @@ DeviceBvh::DeviceBvh(ClRuntime& runtime, const PolygonBvh* bvh) {
   indices_ = upload(runtime, indices, "BVH indices", bytes_uploaded);
 }
 
-int DeviceBvh::bind(cl::Kernel& kernel, int first) const {
-  CL_CHECK(kernel.setArg(first, vectors_));
-  CL_CHECK(kernel.setArg(first + 1, indices_));
-  return first + 2;
-}
-
 }  // namespace radiosity

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "cl/runtime.h"
+#include "solve/opencl/kernel_setup.h"
 #include "visibility/bvh.h"
 
 namespace radiosity {
@@ -12,7 +13,10 @@ class DeviceBvh {
   DeviceBvh(ClRuntime& runtime, const PolygonBvh* bvh);
 
   // Binds the BVH_ARGS of common.cl from argument `first`; returns the next free index.
-  int bind(cl::Kernel& kernel, int first) const;
+  template <typename Kernel>
+  int bind(Kernel& kernel, int first) const {
+    return set_args(kernel, first, vectors_, indices_);
+  }
 
   size_t bytes_uploaded = 0;
 
