@@ -246,11 +246,13 @@ LaunchCost launch_cost(ClRuntime& runtime) {
     untouched.push_back(runtime.allocate(4096, "launch probe"));
     CL_CHECK(wide.setArg(index, untouched.back()));
   }
-  const auto per_launch = [&](cl::Kernel& kernel, bool events) {
+  // `before_each(i)` runs before launch i (setting arguments, or nothing).
+  const auto per_launch = [&](cl::Kernel& kernel, bool events, const auto& before_each) {
     runtime.set_profiling(events);
     CL_CHECK(runtime.queue().finish());
     const auto start = std::chrono::steady_clock::now();
     for (int i = 0; i < kLaunches; ++i) {
+      before_each(i);
       runtime.launch(kernel, "launch probe", cl::NDRange(256), cl::NDRange(256));
     }
     CL_CHECK(runtime.queue().finish());
@@ -260,30 +262,22 @@ LaunchCost launch_cost(ClRuntime& runtime) {
     runtime.set_profiling(true);
     return seconds / kLaunches;
   };
-  LaunchCost cost;
-  per_launch(kernel, true);  // warm-up
-  cost.with_events_s = per_launch(kernel, true);
-  cost.without_events_s = per_launch(kernel, false);
-  per_launch(wide, false);  // warm-up
-  cost.wide_s = per_launch(wide, false);
-  {
-    // The same launches with all 16 buffer arguments set again before each (one changed).
-    runtime.set_profiling(false);
-    CL_CHECK(runtime.queue().finish());
-    const auto start = std::chrono::steady_clock::now();
-    for (int i = 0; i < kLaunches; ++i) {
-      CL_CHECK(wide.setArg(0, i % 2 ? from : to));
-      CL_CHECK(wide.setArg(1, i % 2 ? to : from));
-      for (cl_uint index = 2; index < 16; ++index) {
-        CL_CHECK(wide.setArg(index, untouched[index - 2]));
-      }
-      runtime.launch(wide, "launch probe", cl::NDRange(256), cl::NDRange(256));
+  const auto nothing = [](int) {};
+  // All 16 buffer arguments set again before each launch (the first two swapped).
+  const auto set_all = [&](int i) {
+    CL_CHECK(wide.setArg(0, i % 2 ? from : to));
+    CL_CHECK(wide.setArg(1, i % 2 ? to : from));
+    for (cl_uint index = 2; index < 16; ++index) {
+      CL_CHECK(wide.setArg(index, untouched[index - 2]));
     }
-    CL_CHECK(runtime.queue().finish());
-    cost.wide_reset_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kLaunches;
-    runtime.set_profiling(true);
-  }
+  };
+  LaunchCost cost;
+  per_launch(kernel, true, nothing);  // warm-up
+  cost.with_events_s = per_launch(kernel, true, nothing);
+  cost.without_events_s = per_launch(kernel, false, nothing);
+  per_launch(wide, false, nothing);  // warm-up
+  cost.wide_s = per_launch(wide, false, nothing);
+  cost.wide_reset_s = per_launch(wide, false, set_all);
   // Reads into ordinary host memory, and into memory the driver allocated (and may pin).
   const auto launch_and_read = [&](float* value) {
     const auto start = std::chrono::steady_clock::now();
