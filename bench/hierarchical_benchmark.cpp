@@ -220,10 +220,12 @@ Agreement compare(const HierarchicalResult& cpu, const HierarchicalResult& devic
 
 // What one small launch and one blocking 4-byte read cost on this device, host wall clock: the
 // floor under a solve that is a long chain of small steps. Launches of a 256-work-item copy,
-// with profiling events and without, then reads, and what setting one buffer argument costs.
+// with profiling events and without, with 14 more buffer arguments (small or 8 MiB, held or
+// written by the kernel), then reads, and what setting one buffer argument costs.
 struct LaunchCost {
   double with_events_s = 0.0, without_events_s = 0.0, read_s = 0.0, pinned_read_s = 0.0,
-         set_arg_s = 0.0, wide_s = 0.0, wide_reset_s = 0.0, allocate_s = 0.0, release_s = 0.0;
+         set_arg_s = 0.0, wide_s = 0.0, wide_reset_s = 0.0, wide_large_s = 0.0,
+         wide_written_s = 0.0, wide_large_written_s = 0.0, allocate_s = 0.0, release_s = 0.0;
 };
 
 LaunchCost launch_cost(ClRuntime& runtime) {
@@ -237,15 +239,25 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   CL_CHECK(status);
   CL_CHECK(kernel.setArg(0, from));
   CL_CHECK(kernel.setArg(1, to));
-  cl::Kernel wide(program, "copy_float4_beside_buffers", &status);
-  CL_CHECK(status);
-  CL_CHECK(wide.setArg(0, from));
-  CL_CHECK(wide.setArg(1, to));
-  std::vector<cl::Buffer> untouched;
-  for (cl_uint index = 2; index < 16; ++index) {
-    untouched.push_back(runtime.allocate(4096, "launch probe"));
-    CL_CHECK(wide.setArg(index, untouched.back()));
-  }
+  // The copy with 14 more buffers of `bytes` each (arguments 2 to 15), held or written.
+  const auto sixteen_buffers = [&](const char* name, size_t bytes, std::vector<cl::Buffer>& more) {
+    cl::Kernel wide(program, name, &status);
+    CL_CHECK(status);
+    CL_CHECK(wide.setArg(0, from));
+    CL_CHECK(wide.setArg(1, to));
+    for (cl_uint index = 2; index < 16; ++index) {
+      more.push_back(runtime.allocate(bytes, "launch probe"));
+      CL_CHECK(wide.setArg(index, more.back()));
+    }
+    return wide;
+  };
+  constexpr size_t kSmall = 4096, kLarge = size_t(8) << 20;
+  std::vector<cl::Buffer> untouched, large, written, large_written;
+  cl::Kernel wide = sixteen_buffers("copy_float4_beside_buffers", kSmall, untouched);
+  cl::Kernel wide_large = sixteen_buffers("copy_float4_beside_buffers", kLarge, large);
+  cl::Kernel wide_written = sixteen_buffers("copy_float4_into_buffers", kSmall, written);
+  cl::Kernel wide_large_written =
+      sixteen_buffers("copy_float4_into_buffers", kLarge, large_written);
   // `before_each(i)` runs before launch i (setting arguments, or nothing).
   const auto per_launch = [&](cl::Kernel& kernel, bool events, const auto& before_each) {
     runtime.set_profiling(events);
@@ -278,6 +290,12 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   per_launch(wide, false, nothing);  // warm-up
   cost.wide_s = per_launch(wide, false, nothing);
   cost.wide_reset_s = per_launch(wide, false, set_all);
+  for (cl::Kernel* k : {&wide_large, &wide_written, &wide_large_written}) {
+    per_launch(*k, false, nothing);  // warm-up
+  }
+  cost.wide_large_s = per_launch(wide_large, false, nothing);
+  cost.wide_written_s = per_launch(wide_written, false, nothing);
+  cost.wide_large_written_s = per_launch(wide_large_written, false, nothing);
   // Reads into ordinary host memory, and into memory the driver allocated (and may pin).
   const auto launch_and_read = [&](float* value) {
     const auto start = std::chrono::steady_clock::now();
@@ -379,12 +397,14 @@ int run(int argc, char** argv) {
   const LaunchCost cost = launch_cost(runtime);
   std::printf(
       "OpenCL device: %s\nCPU: %s\nscene: %s, %d visibility rays\nsmall launch: %.1f us with "
-      "events, %.1f us without (%.1f us with 16 buffer arguments, %.1f us setting them each time); "
+      "events, %.1f us without (%.1f us with 16 buffer arguments, %.1f us setting them each time, "
+      "%.1f us with 8 MiB buffers, %.1f us writing them, %.1f us writing 8 MiB ones); "
       "launch + blocking read: %.1f "
       "us (%.1f us into driver memory); setting a buffer argument: %.2f us\n\n",
       d.description().c_str(), cpu.c_str(), scene_path.c_str(), rays, cost.with_events_s * 1e6,
-      cost.without_events_s * 1e6, cost.wide_s * 1e6, cost.wide_reset_s * 1e6, cost.read_s * 1e6,
-      cost.pinned_read_s * 1e6, cost.set_arg_s * 1e6);
+      cost.without_events_s * 1e6, cost.wide_s * 1e6, cost.wide_reset_s * 1e6,
+      cost.wide_large_s * 1e6, cost.wide_written_s * 1e6, cost.wide_large_written_s * 1e6,
+      cost.read_s * 1e6, cost.pinned_read_s * 1e6, cost.set_arg_s * 1e6);
   std::printf(
       "| case | eps | leaves | links (CPU) | iterations | CPU s | device wall s | without events s "
       "| device s | CPU/device | refine | form factors | visibility | gather | push/pull | "
@@ -498,6 +518,9 @@ int run(int argc, char** argv) {
                          {"launch_s_without_events", cost.without_events_s},
                          {"launch_s_16_buffer_arguments", cost.wide_s},
                          {"launch_s_16_buffer_arguments_set_each", cost.wide_reset_s},
+                         {"launch_s_16_buffer_arguments_8mib", cost.wide_large_s},
+                         {"launch_s_16_buffer_arguments_written", cost.wide_written_s},
+                         {"launch_s_16_buffer_arguments_8mib_written", cost.wide_large_written_s},
                          {"launch_and_read_s", cost.read_s},
                          {"launch_and_read_mapped_s", cost.pinned_read_s},
                          {"set_buffer_argument_s", cost.set_arg_s},
