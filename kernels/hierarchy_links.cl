@@ -5,8 +5,8 @@
 // (LinkEvaluator in solve/cpu/hierarchical.cpp): hr_link_form_factor and the rays of
 // hr_ray_counts.
 
-// V of a candidate whose rays are still to be cast: candidate_form_factors leaves it,
-// candidate_visibility replaces it.
+// V of a candidate whose rays are still to be cast: candidate_value leaves it, the rays
+// (candidate_visibility, replace_links) replace it.
 #define VISIBILITY_UNTRACED (-1.0f)
 
 // Lanes that cast one candidate's rays together (lane k casts rays k, k + RAY_LANES, ...): a
@@ -75,15 +75,10 @@ inline bool may_be_blocked(const float3 *points, int point_count, int skip_a, in
 
 // F from receiver r to sender s without occlusion (0 for a node and itself), and V where no
 // ray is needed: 0 where F is 0, 1 where nothing can block the pair (or rays is 0), otherwise
-// VISIBILITY_UNTRACED for candidate_visibility.
-inline void evaluate_candidate(int i, int r, int s, int kind, int receiver_samples, int rays,
-                               MESH_ARGS, BVH_ARGS, __global float *form_factors,
-                               __global float *visibilities) {
-  if (r == s) {
-    form_factors[i] = 0.0f;
-    visibilities[i] = 0.0f;
-    return;
-  }
+// VISIBILITY_UNTRACED for the rays.
+inline float2 candidate_value(int r, int s, int kind, int receiver_samples, int rays, MESH_ARGS,
+                              BVH_ARGS) {
+  if (r == s) return (float2)(0.0f);
   ff_vec3 r_corners[4], s_corners[4];
   load_corners(corners, r, r_corners);
   load_corners(corners, s, s_corners);
@@ -100,19 +95,20 @@ inline void evaluate_candidate(int i, int r, int s, int kind, int receiver_sampl
         rays > 0 && may_be_blocked(hull, r_count + s_count, surfaces[r], surfaces[s], BVH_PASS);
     v = blockable ? VISIBILITY_UNTRACED : 1.0f;
   }
-  form_factors[i] = f;
-  visibilities[i] = v;
+  return (float2)(f, v);
 }
 
-// evaluate_candidate for given pairs (the root pairs of the initial linking).
+// candidate_value for given pairs (the root pairs of the initial linking).
 __kernel void candidate_form_factors(int count, __global const int *candidate_receivers,
                                      __global const int *candidate_senders, int kind,
                                      int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
                                      __global float *form_factors, __global float *visibilities) {
   int i = get_global_id(0);
   if (i >= count) return;
-  evaluate_candidate(i, candidate_receivers[i], candidate_senders[i], kind, receiver_samples, rays,
-                     MESH_PASS, BVH_PASS, form_factors, visibilities);
+  float2 value = candidate_value(candidate_receivers[i], candidate_senders[i], kind,
+                                 receiver_samples, rays, MESH_PASS, BVH_PASS);
+  form_factors[i] = value.x;
+  visibilities[i] = value.y;
 }
 
 // How many of a launch's `bound` candidates there are: four per link the round refined (the
@@ -126,49 +122,6 @@ inline int candidate_count(int bound, __global const uint *round_counts, int ref
   bool children = round_counts[refined_at + COUNTER_SPLITS] == 0u ||
                   splits_fit(round_counts, refined_at, node_count, node_room);
   return candidates <= (ulong)bound && children ? (int)candidates : 0;
-}
-
-// The four links that replace each refined link, candidate 4 slot + c for the link of that
-// slot (refined_links, into the refined links' arrays: the iteration's links for its first
-// round, the round before's candidates for the others): to the sender's child c (split sender)
-// or from the receiver's child c (split receiver); their pairs are written for the later
-// kernels, then evaluate_candidate. The first work-item clears the counters that the round's
-// settle_replacements counts the next round on (`next_counters`), which the round before used;
-// when the round goes ahead (its children made), the work-items clear the split counts of its
-// flags, [0, node_room / SPLIT_BLOCK], for the leaves the next round flags.
-__kernel void replacement_form_factors(int bound, __global uint *round_counts, int refined_at,
-                                       int node_count, int node_room, int next_counters,
-                                       __global uint *split_counts, __global const int *receivers,
-                                       __global const int *senders, __global const uchar *decisions,
-                                       __global const int *refined_links,
-                                       __global const int *first_child,
-                                       __global int *candidate_receivers,
-                                       __global int *candidate_senders, int kind,
-                                       int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
-                                       __global float *form_factors, __global float *visibilities) {
-  int i = get_global_id(0);
-  if (i == 0) {
-    round_counts[next_counters + COUNTER_REFINED] = 0;
-    round_counts[next_counters + COUNTER_SPLITS] = 0;
-  }
-  int count = candidate_count(bound, round_counts, refined_at, node_count, node_room);
-  if (count > 0) {
-    for (int b = i; b <= node_room / SPLIT_BLOCK; b += get_global_size(0)) split_counts[b] = 0u;
-  }
-  if (i >= count) return;
-  int k = refined_links[i / HR_CHILD_COUNT];
-  int c = i % HR_CHILD_COUNT;
-  int r = receivers[k];
-  int s = senders[k];
-  if (decisions[k] == HR_SPLIT_SENDER) {
-    s = first_child[s] + c;
-  } else {
-    r = first_child[r] + c;
-  }
-  candidate_receivers[i] = r;
-  candidate_senders[i] = s;
-  evaluate_candidate(i, r, s, kind, receiver_samples, rays, MESH_PASS, BVH_PASS, form_factors,
-                     visibilities);
 }
 
 // Lane `lane`'s share of the `rays` segments between stratified points of nodes a and b: how
@@ -201,18 +154,16 @@ inline int3 lane_ray_tally(int a, int b, int rays, int lane, MESH_ARGS, BVH_ARGS
   return tally;
 }
 
-// V of candidate i of the calling group's slot (RAY_LANES work-items per candidate, slot
-// get_local_id(0) / RAY_LANES): the rays' unblocked fraction of those that count (of all rays
-// when none does) if it is `valid` and left VISIBILITY_UNTRACED, else the V it has. Every
-// work-item of the group calls it; the lanes' integer tallies are summed in local memory, so
-// the order of the atomics does not matter. Lane 0 gets the candidate's V.
-inline float slot_visibility(int i, bool valid, __global const int *candidate_receivers,
-                             __global const int *candidate_senders, int rays, MESH_ARGS, BVH_ARGS,
-                             __global const float *visibilities, __local int *unblocked,
-                             __local int *counted, __local int *unblocked_counted) {
+// V of the candidate r <- s of the calling work-item's slot (RAY_LANES work-items per
+// candidate, slot get_local_id(0) / RAY_LANES), which has V `visibility`: the rays' unblocked
+// fraction of those that count (of all rays when none does) if it is `valid` and
+// VISIBILITY_UNTRACED, else `visibility`. Every work-item of the group calls it; the lanes'
+// integer tallies are summed in local memory, so the order of the atomics does not matter.
+inline float slot_visibility(bool valid, int r, int s, float visibility, int rays, MESH_ARGS,
+                             BVH_ARGS, __local int *unblocked, __local int *counted,
+                             __local int *unblocked_counted) {
   int lane = get_local_id(0) % RAY_LANES;
   int slot = get_local_id(0) / RAY_LANES;
-  float visibility = valid ? visibilities[i] : 0.0f;
   bool traced = valid && visibility == VISIBILITY_UNTRACED;
   if (lane == 0) {
     unblocked[slot] = 0;
@@ -221,8 +172,7 @@ inline float slot_visibility(int i, bool valid, __global const int *candidate_re
   }
   barrier(CLK_LOCAL_MEM_FENCE);
   if (traced) {
-    int3 tally = lane_ray_tally(candidate_receivers[i], candidate_senders[i], rays, lane, MESH_PASS,
-                                BVH_PASS);
+    int3 tally = lane_ray_tally(r, s, rays, lane, MESH_PASS, BVH_PASS);
     atomic_add(&unblocked[slot], tally.x);
     atomic_add(&counted[slot], tally.y);
     atomic_add(&unblocked_counted[slot], tally.z);
@@ -243,42 +193,90 @@ __kernel void candidate_visibility(int count, __global const int *candidate_rece
   __local int unblocked_counted[RAY_CANDIDATES_PER_GROUP];
   int i = get_group_id(0) * RAY_CANDIDATES_PER_GROUP + get_local_id(0) / RAY_LANES;
   bool valid = i < count;
-  float visibility =
-      slot_visibility(i, valid, candidate_receivers, candidate_senders, rays, MESH_PASS, BVH_PASS,
-                      visibilities, unblocked, counted, unblocked_counted);
+  float visibility = slot_visibility(valid, valid ? candidate_receivers[i] : 0,
+                                     valid ? candidate_senders[i] : 0,
+                                     valid ? visibilities[i] : 0.0f, rays, MESH_PASS, BVH_PASS,
+                                     unblocked, counted, unblocked_counted);
   if (valid && get_local_id(0) % RAY_LANES == 0) visibilities[i] = visibility;
 }
 
-// A round's replacements settled: V by rays where replacement_form_factors left it untraced
-// (as candidate_visibility), then the oracle on each that survives (candidate_kept): a kept one
-// is added to the iteration's new links (at a place counted in round_counts[ROUND_ADDED_AT]),
+// A round's replacements, made and settled in one launch, RAY_CANDIDATES_PER_GROUP candidates
+// per group of RAY_GROUP_SIZE. Candidate 4 slot + c replaces the refined link of that slot
+// (refined_slots, into the refined links' arrays: the iteration's links for its first round, the
+// round before's candidates for the others) by the link to the sender's child c (split sender)
+// or from the receiver's child c (split receiver): the group's first work-items write its pair
+// and take its F and V (candidate_value), then RAY_LANES work-items per candidate cast the rays
+// of the untraced ones, and lane 0 runs the oracle on each that survives (F > 0, V > 0): a kept
+// one is added to the iteration's new links (at a place counted in round_counts[ROUND_ADDED_AT]),
 // numbered among its receiver's by an integer atomic on `arrivals` (in any order: the merge,
 // hierarchy_merge.cl, orders them), a refined one is named in refined_links for the next round,
-// whose counts go to the pair at `counters`. The candidates are [0, candidate_count(...)).
-__kernel void settle_replacements(int bound, int refined_at, int node_count, int node_room,
-                                  __global const int *candidate_receivers,
-                                  __global const int *candidate_senders, int rays, MESH_ARGS,
-                                  BVH_ARGS, __global const float *form_factors,
-                                  __global float *visibilities, ORACLE_ARGS,
-                                  __global uchar *decisions, __global int *refined_links,
-                                  __global int *added_receivers, __global int *added_senders,
-                                  __global float *added_form_factors,
-                                  __global float *added_visibilities, __global uint *arrivals,
-                                  __global uint *arrival_numbers) {
+// counted with the leaves it splits on the pair at `counters` and in split_counts.
+// The candidates are [0, candidate_count(...)). What the oracle counts on must be zero first,
+// and the launch cannot clear what it counts on, so it clears what the round before counted on
+// for the round after: the first work-item the pair at `spent_counters` (rounds take three pairs
+// in turn), and when the round goes ahead (its children made) the work-items the split counts
+// of the round's own flags, [0, node_room / SPLIT_BLOCK] of spent_split_counts (two arrays in
+// turn); a round redone after its read still finds them.
+__kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void replace_links(
+    int bound, int refined_at, int node_count, int node_room, int spent_counters,
+    __global uint *spent_split_counts, __global const int *receivers, __global const int *senders,
+    __global const uchar *refined_decisions, __global const int *refined_slots,
+    __global int *candidate_receivers, __global int *candidate_senders, int kind,
+    int receiver_samples, int rays, MESH_ARGS, BVH_ARGS, ORACLE_ARGS, __global uchar *decisions,
+    __global int *refined_links, __global int *added_receivers, __global int *added_senders,
+    __global float *added_form_factors, __global float *added_visibilities,
+    __global uint *arrivals, __global uint *arrival_numbers) {
+  __local int pair_receivers[RAY_CANDIDATES_PER_GROUP];
+  __local int pair_senders[RAY_CANDIDATES_PER_GROUP];
+  __local float2 pair_values[RAY_CANDIDATES_PER_GROUP];
   __local int unblocked[RAY_CANDIDATES_PER_GROUP];
   __local int counted[RAY_CANDIDATES_PER_GROUP];
   __local int unblocked_counted[RAY_CANDIDATES_PER_GROUP];
-  int i = get_group_id(0) * RAY_CANDIDATES_PER_GROUP + get_local_id(0) / RAY_LANES;
-  bool valid = i < candidate_count(bound, round_counts, refined_at, node_count, node_room);
-  float visibility =
-      slot_visibility(i, valid, candidate_receivers, candidate_senders, rays, MESH_PASS, BVH_PASS,
-                      visibilities, unblocked, counted, unblocked_counted);
-  if (!valid || get_local_id(0) % RAY_LANES != 0) return;
-  visibilities[i] = visibility;
-  float form_factor = form_factors[i];
+  int count = candidate_count(bound, round_counts, refined_at, node_count, node_room);
+  if (get_global_id(0) == 0) {
+    round_counts[spent_counters + COUNTER_REFINED] = 0;
+    round_counts[spent_counters + COUNTER_SPLITS] = 0;
+  }
+  if (count > 0) {
+    for (int b = get_global_id(0); b <= node_room / SPLIT_BLOCK; b += get_global_size(0)) {
+      spent_split_counts[b] = 0u;
+    }
+  }
+  int local_id = get_local_id(0);
+  int first = get_group_id(0) * RAY_CANDIDATES_PER_GROUP;
+  if (local_id < RAY_CANDIDATES_PER_GROUP) {
+    int i = first + local_id;
+    int r = 0, s = 0;
+    float2 value = (float2)(0.0f);
+    if (i < count) {
+      int k = refined_slots[i / HR_CHILD_COUNT];
+      int c = i % HR_CHILD_COUNT;
+      r = receivers[k];
+      s = senders[k];
+      if (refined_decisions[k] == HR_SPLIT_SENDER) {
+        s = first_child[s] + c;
+      } else {
+        r = first_child[r] + c;
+      }
+      candidate_receivers[i] = r;
+      candidate_senders[i] = s;
+      value = candidate_value(r, s, kind, receiver_samples, rays, MESH_PASS, BVH_PASS);
+    }
+    pair_receivers[local_id] = r;
+    pair_senders[local_id] = s;
+    pair_values[local_id] = value;
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  int slot = local_id / RAY_LANES;
+  int i = first + slot;
+  bool valid = i < count;
+  int r = pair_receivers[slot];
+  int s = pair_senders[slot];
+  float form_factor = pair_values[slot].x;
+  float visibility = slot_visibility(valid, r, s, pair_values[slot].y, rays, MESH_PASS, BVH_PASS,
+                                     unblocked, counted, unblocked_counted);
+  if (!valid || local_id % RAY_LANES != 0) return;
   if (!(form_factor > 0.0f && visibility > 0.0f)) return;
-  int r = candidate_receivers[i];
-  int s = candidate_senders[i];
   if (decide(i, r, s, form_factor, visibility, areas, ORACLE_VALUES, decisions, refined_links) !=
       HR_KEEP) {
     return;

@@ -6,7 +6,7 @@
 // first in this program.
 //
 // The rounds number the added links of each receiver as they add them, in any order
-// (settle_replacements, hierarchy_links.cl, counting them in `arrivals`), and the oracle of its
+// (replace_links, hierarchy_links.cl, counting them in `arrivals`), and the oracle of its
 // first round scans the kept flags of the links block by block (decide_links,
 // hierarchy_refine.cl). scan_merged_sizes gives each node's next segment size
 // and scans those by blocks; scatter_merged completes the segment starts, moves the kept links

@@ -5,13 +5,13 @@
 // formulas (solve/hierarchical_link.h).
 
 // The round's counts, one buffer the kernels keep current so that the host reads it as it is:
-// [ROUND_ADDED_AT] the links the iteration's rounds have added (settle_replacements counts them, the merge
-// of hierarchy_merge.cl takes them in), [3] the change of B of the last iteration (a float's
-// bits, summed by the last pull_level of hierarchy_solve.cl), the node count of each level from
-// ROUND_LEVELS_AT (split_nodes adds the children), and two pairs of counters, at 0 and at
-// ROUND_LEVELS_AT + LEVEL_COUNT: links refined and leaves to split, which the oracle counts.
-// Rounds take the pairs in turn: a round's replacements are counted from one pair while its
-// oracle counts the next round's on the other.
+// [ROUND_ADDED_AT] the links the iteration's rounds have added (replace_links counts them, the
+// merge of hierarchy_merge.cl takes them in), [3] the change of B of the last iteration (a
+// float's bits, summed by the last pull_level of hierarchy_solve.cl), the node count of each
+// level from ROUND_LEVELS_AT (split_nodes adds the children), and three pairs of counters, at 0
+// and at ROUND_LEVELS_AT + LEVEL_COUNT and 2 after: links refined and leaves to split, which the
+// oracle counts. Rounds take the pairs in turn: a round's replacements are counted from one pair
+// while its oracle counts the next round's on the second and it clears the third.
 #ifndef ROUND_ADDED_AT
 #define ROUND_ADDED_AT 2
 #endif

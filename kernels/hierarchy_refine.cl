@@ -21,7 +21,7 @@
       __global int *levels
 
 // The oracle on links [0, link_count): the first round of an iteration (the later rounds are
-// decided by settle_replacements, hierarchy_links.cl, on the replacements they make), two links
+// decided by replace_links, hierarchy_links.cl, on the replacements they make), two links
 // per work-item in blocks of SCAN_BLOCK. The links' decisions are final for the iteration, so
 // each block also scans its kept flags for the merge (hierarchy_merge.cl) and leaves them so:
 // kept_scan holds each block's own exclusive prefix sum (at link_count too, where the last
@@ -68,8 +68,8 @@ __kernel void copy_round_counts(int count, __global const uint *round_counts,
 // the blocks before its own (or, with `offsets_given`, reads their exclusive prefix sum from
 // split_offsets, for many blocks) and the flags before each node within its block. Each child
 // starts with its parent's radiosity, no links and no arrivals for the merge
-// (hierarchy_merge.cl); the flags are left cleared for the next round (replacement_form_factors
-// clears the counts once the round goes ahead), and the level sizes of round_counts count the
+// (hierarchy_merge.cl); the flags are left cleared for the next round (replace_links clears
+// the counts once the round goes ahead), and the level sizes of round_counts count the
 // children.
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split_nodes(
     int node_count, int node_room, int counters, __global uint *split_wanted,

@@ -42,6 +42,8 @@ constexpr cl_uint kUintPoison = 0xDEADBEEFu;
 constexpr cl_uchar kBytePoison = 0xAB;
 // Where the level sizes start in a refine round's counts (ROUND_LEVELS_AT of the kernels).
 constexpr int kRoundLevelsAt = 4;
+// Where the links the iteration's rounds added are counted (ROUND_ADDED_AT).
+constexpr int kRoundAddedAt = 2;
 // The levels they count (LEVEL_COUNT of the kernels, by default), after which the second pair
 // of a round's counters lies.
 constexpr int kLevelCount = 16;
@@ -430,7 +432,7 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   const cl::Buffer counters = upload(runtime, std::vector<cl_uint>{31, 7, 0, 0});
   // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
   const cl::Buffer split_wanted = poisoned(runtime, kNodes, cl_uint(0));
-  // As are the split counts (replacement_form_factors clears them).
+  // As are the split counts (replace_links clears them).
   const size_t blocks = DeviceHierarchy::split_blocks(kNodes);
   const cl::Buffer split_counts = poisoned(runtime, blocks, cl_uint(0));
   const size_t scan_blocks = DeviceScan::blocks(kCounted);
@@ -871,137 +873,6 @@ TEST_F(HierarchicalKernel, CandidateFormFactorsMatchTheDoubleFormula) {
   }
 }
 
-// Random links of a random hierarchy over the grid scene, a third kept and the others refined
-// (splitting a receiver or a sender that has children), their slots in a random order as the
-// atomic counter hands them out: replacement_form_factors gives candidate 4 slot + c the pair
-// of child c, and the same F and V bits as candidate_form_factors on those pairs. Nothing past
-// the candidates is written; of the round's counts only the next round's pair, cleared.
-TEST_F(HierarchicalKernel, ReplacementFormFactorsReplaceEachRefinedLinkByFour) {
-  constexpr int kRays = 16, kLinks = 3000;
-  Random random(1212);
-  const CandidateCase c(1212, 0);
-  const Hierarchy& h = c.h;
-  std::vector<cl_int> receivers, senders;
-  std::vector<cl_uchar> decisions;
-  std::vector<int> refined;  // the refined links, in slot order
-  while (static_cast<int>(receivers.size()) < kLinks) {
-    const int r = static_cast<int>(random.below(h.size()));
-    const int s = static_cast<int>(random.below(h.size()));
-    if (c.geometry[r].surface == c.geometry[s].surface) continue;
-    std::vector<int> splits;
-    if (!h.is_leaf(r)) splits.push_back(HR_SPLIT_RECEIVER);
-    if (!h.is_leaf(s)) splits.push_back(HR_SPLIT_SENDER);
-    const bool keep = splits.empty() || random.uniform() < 1.0 / 3.0;
-    if (!keep) refined.push_back(static_cast<int>(receivers.size()));
-    receivers.push_back(r);
-    senders.push_back(s);
-    decisions.push_back(
-        static_cast<cl_uchar>(keep ? HR_KEEP : splits[random.below(splits.size())]));
-  }
-  for (size_t i = refined.size(); i > 1; --i) std::swap(refined[i - 1], refined[random.below(i)]);
-  const size_t count = HR_CHILD_COUNT * refined.size();
-  ASSERT_GT(refined.size(), 500u);
-
-  std::vector<cl_int> expected_receivers, expected_senders;
-  int to_children = 0, from_children = 0;
-  for (const int k : refined) {
-    const bool split_sender = decisions[k] == HR_SPLIT_SENDER;
-    to_children += split_sender;
-    from_children += !split_sender;
-    for (int child = 0; child < HR_CHILD_COUNT; ++child) {
-      expected_receivers.push_back(split_sender ? receivers[k]
-                                                : h.first_child[receivers[k]] + child);
-      expected_senders.push_back(split_sender ? h.first_child[senders[k]] + child : senders[k]);
-    }
-  }
-  EXPECT_GT(to_children, 150);
-  EXPECT_GT(from_children, 150);
-
-  ClRuntime& runtime = shared_runtime();
-  const cl::Program program = hierarchy_program(runtime, "hierarchy_links.cl");
-  cl::Kernel replacement = make_kernel(program, "replacement_form_factors");
-  cl::Kernel pairs = make_kernel(program, "candidate_form_factors");
-  const NodeBuffers nodes(runtime, c.values);
-  const PolygonBvh bvh(c.scene.polygons);
-  const DeviceBvh device_bvh(runtime, &bvh);
-  const cl::Buffer receivers_buffer = upload(runtime, receivers);
-  const cl::Buffer senders_buffer = upload(runtime, senders);
-  const cl::Buffer decisions_buffer = upload(runtime, decisions);
-  const cl::Buffer refined_buffer =
-      upload(runtime, std::vector<cl_int>(refined.begin(), refined.end()));
-  const cl::Buffer candidate_receivers = poisoned(runtime, count + 1, kIntPoison);
-  const cl::Buffer candidate_senders = poisoned(runtime, count + 1, kIntPoison);
-  const cl::Buffer form_factors = poisoned(runtime, count + 1, kPoison);
-  const cl::Buffer visibilities = poisoned(runtime, count + 1, kPoison);
-  // Launched over a bound past the candidates, as behind a round's read: the refined count
-  // comes from the round's counts.
-  // The round made no children; a bound one candidate short of them does nothing.
-  constexpr int kRefinedAt = 3, kNextCounters = 0;
-  std::vector<cl_uint> round_counts(6, kUintPoison);
-  round_counts[kRefinedAt] = static_cast<cl_uint>(refined.size());
-  round_counts[kRefinedAt + 1] = 0;
-  const cl::Buffer counts = upload(runtime, round_counts);
-  // The split counts of the round's flags (any values): cleared, the blocks that cover the
-  // node room, once the round goes ahead; one more past them stays.
-  const size_t blocks = DeviceHierarchy::split_blocks(h.size());
-  std::vector<cl_uint> split_counts(blocks + 1);
-  for (cl_uint& value : split_counts) value = static_cast<cl_uint>(1 + random.below(50));
-  const cl::Buffer split_counts_buffer = upload(runtime, split_counts);
-  const auto replace = [&](size_t bound) {
-    const int next = set_args(
-        replacement, 0, cl_int(bound), counts, cl_int(kRefinedAt), cl_int(h.size()),
-        cl_int(h.size()), cl_int(kNextCounters), split_counts_buffer, receivers_buffer,
-        senders_buffer, decisions_buffer, refined_buffer, nodes.first_child, candidate_receivers,
-        candidate_senders, cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
-    set_args(replacement, device_bvh.bind(replacement, nodes.bind_mesh(replacement, next)),
-             form_factors, visibilities);
-    runtime.launch(replacement, "test", cl::NDRange(round_up(bound, kGroupSize)),
-                   cl::NDRange(kGroupSize));
-  };
-  replace(count - 1);
-  EXPECT_EQ(download<cl_int>(runtime, candidate_receivers, count + 1),
-            std::vector<cl_int>(count + 1, kIntPoison))
-      << "a bound short of the candidates";
-  EXPECT_EQ(download<cl_uint>(runtime, split_counts_buffer, blocks + 1), split_counts)
-      << "a bound short of the candidates";
-  replace(count + 3 * kGroupSize);
-  std::vector<cl_uint> cleared(blocks + 1, 0);
-  cleared[blocks] = split_counts[blocks];
-  EXPECT_EQ(download<cl_uint>(runtime, split_counts_buffer, blocks + 1), cleared);
-  const std::vector<cl_int> r = download<cl_int>(runtime, candidate_receivers, count + 1);
-  const std::vector<cl_int> s = download<cl_int>(runtime, candidate_senders, count + 1);
-  const std::vector<cl_float> f = download<cl_float>(runtime, form_factors, count + 1);
-  const std::vector<cl_float> v = download<cl_float>(runtime, visibilities, count + 1);
-  EXPECT_EQ(std::vector<cl_int>(r.begin(), r.end() - 1), expected_receivers);
-  EXPECT_EQ(std::vector<cl_int>(s.begin(), s.end() - 1), expected_senders);
-  EXPECT_EQ(r[count], kIntPoison);
-  EXPECT_TRUE(same_bits(f[count], kPoison) && same_bits(v[count], kPoison));
-  std::vector<cl_uint> expected_counts = round_counts;
-  expected_counts[kNextCounters] = expected_counts[kNextCounters + 1] = 0;
-  EXPECT_EQ(download<cl_uint>(runtime, counts, round_counts.size()), expected_counts);
-
-  const cl::Buffer pair_receivers = upload(runtime, expected_receivers);
-  const cl::Buffer pair_senders = upload(runtime, expected_senders);
-  const cl::Buffer pair_form_factors = poisoned(runtime, count, kPoison);
-  const cl::Buffer pair_visibilities = poisoned(runtime, count, kPoison);
-  int next = set_args(pairs, 0, cl_int(count), pair_receivers, pair_senders,
-                      cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
-  set_args(pairs, device_bvh.bind(pairs, nodes.bind_mesh(pairs, next)), pair_form_factors,
-           pair_visibilities);
-  runtime.launch(pairs, "test", cl::NDRange(round_up(count, kGroupSize)), cl::NDRange(kGroupSize));
-  const std::vector<cl_float> pair_f = download<cl_float>(runtime, pair_form_factors, count);
-  const std::vector<cl_float> pair_v = download<cl_float>(runtime, pair_visibilities, count);
-  int positive = 0;
-  for (size_t i = 0; i < count; ++i) {
-    ASSERT_TRUE(same_bits(f[i], pair_f[i]))
-        << "candidate " << i << ": F " << f[i] << " vs " << pair_f[i];
-    ASSERT_TRUE(same_bits(v[i], pair_v[i]))
-        << "candidate " << i << ": V " << v[i] << " vs " << pair_v[i];
-    positive += f[i] > 0.0f;
-  }
-  EXPECT_GT(positive, static_cast<int>(count / 5));
-}
-
 // A ray whose outcome float arithmetic may flip: an end within kFragileDistance of the other
 // node's plane (less HR_PLANE_TOLERANCE, hr_ray_counts' test), or the segment within
 // kFragileDistance of crossing a polygon's edge. Float positions of coordinates below 2 are good
@@ -1208,79 +1079,129 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// settle_replacements: the rays of a round's replacements, then the oracle on the survivors
+// replace_links: a round's replacements made, evaluated, traced and decided in one launch
 
-// Pairs of the grid scene's hierarchy with random B and E, F (a tenth 0) and V (untraced,
-// given, or 0), over a bound past the candidates that the round's counts name, as behind a
-// read. V must be candidate_visibility's (the same bits as the double rays but where a ray is
-// fragile); each survivor (F > 0, V > 0) gets hr_refine's decision in double on the device's
-// float values: kept ones are added, once each (in any order), each numbered among its
-// receiver's after the arrivals it had, refined ones named in refined_links, once each, with the
-// leaves they split flagged and counted on the counters the kernel is told. Candidates past the
-// count and the dropped ones are left alone.
-TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
-  constexpr int kRays = kRayLanes, kMaxDepth = 4;
+// Random links of a random hierarchy over the grid scene (random B and E), a third kept and the
+// others refined (splitting a receiver or a sender that has children), their slots in a random
+// order as the atomic counter hands them out, over a bound past the candidates that the round's
+// counts name, as behind a read. Candidate 4 slot + c must be the pair of child c; its F and V
+// the bits candidate_form_factors and candidate_visibility give that pair (so the double
+// formula's and the double rays', which their tests check); each survivor (F > 0, V > 0) gets
+// hr_refine's decision in double on those float values: kept ones are added, once each (in any
+// order), each numbered among its receiver's after the arrivals it had, refined ones named in
+// the next slots, once each, with the leaves they split flagged and counted on the next pair
+// of counters and split counts. The pair of counters the kernel is told is spent is cleared,
+// and the round's own split counts over the node room once it goes ahead; nothing else is
+// written: not past the candidates, not for the dropped ones, and nothing but the spent pair
+// when the bound is one candidate short or the round's children did not fit.
+TEST_F(HierarchicalKernel, ReplaceLinksEvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
+  constexpr int kRays = kRayLanes, kLinks = 3000, kMaxDepth = 4;
   constexpr float kShadowFraction = 0.25f, kMinArea = 1e-3f;
-  TracedCase t(CandidateCase(8008, 12000));
-  NodeValues& values = t.c.values;
-  const size_t nodes_count = values.size();
-  Random random(8008);
+  Random random(1212);
+  CandidateCase c(1212, 0);
+  const Hierarchy& h = c.h;
+  NodeValues& values = c.values;
+  const size_t nodes_count = h.size();
   for (size_t n = 0; n < nodes_count; ++n) {
     values.radiosity[n] =
         float4_of({random.uniform(0.1, 3), random.uniform(0.1, 3), random.uniform(0.1, 3)});
     values.emission[n] = random.uniform() < 0.15 ? float4_of({random.uniform(1, 4), 0.5, 0.0})
                                                  : float4_of(glm::dvec3(0.0));
   }
-  const auto channel_sum = [](const cl_float4& v) { return double(v.s[0]) + v.s[1] + v.s[2]; };
-  // F log-uniform; eps the median power, so both decisions are common. Pairs whose power lies
-  // within 1e-4 of a threshold are left out: float and double must not tie.
-  std::vector<cl_float> form_factors;
-  std::vector<double> power;
-  for (size_t i = 0; i < t.count(); ++i) {
-    const float f = random.uniform() < 0.1
-                        ? 0.0f
-                        : static_cast<float>(std::pow(10.0, random.uniform(-4, -0.5)));
-    form_factors.push_back(f);
-    power.push_back(channel_sum(values.radiosity[t.senders[i]]) * f *
-                    double(values.areas[t.receivers[i]]));
-  }
-  std::vector<double> sorted = power;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const float eps = static_cast<float>(sorted[sorted.size() / 2]);
-  const float shadow_eps = eps * kShadowFraction;
   std::vector<cl_int> receivers, senders;
-  std::vector<cl_float> given_f, given_v;
-  for (size_t i = 0; i < t.count(); ++i) {
-    const double p = power[i];
-    if (std::abs(p - eps) <= 1e-4 * eps || std::abs(p - shadow_eps) <= 1e-4 * shadow_eps) continue;
-    receivers.push_back(t.receivers[i]);
-    senders.push_back(t.senders[i]);
-    given_f.push_back(form_factors[i]);
-    const double u = random.uniform();
-    given_v.push_back(u < 0.6 ? kVisibilityUntraced : (u < 0.8 ? 0.5f : (u < 0.9 ? 1.0f : 0.0f)));
+  std::vector<cl_uchar> refined_decisions;
+  std::vector<int> refined;  // the refined links, in slot order
+  while (static_cast<int>(receivers.size()) < kLinks) {
+    const int r = static_cast<int>(random.below(nodes_count));
+    const int s = static_cast<int>(random.below(nodes_count));
+    if (c.geometry[r].surface == c.geometry[s].surface) continue;
+    std::vector<int> splits;
+    if (!h.is_leaf(r)) splits.push_back(HR_SPLIT_RECEIVER);
+    if (!h.is_leaf(s)) splits.push_back(HR_SPLIT_SENDER);
+    const bool keep = splits.empty() || random.uniform() < 1.0 / 3.0;
+    if (!keep) refined.push_back(static_cast<int>(receivers.size()));
+    receivers.push_back(r);
+    senders.push_back(s);
+    refined_decisions.push_back(
+        static_cast<cl_uchar>(keep ? HR_KEEP : splits[random.below(splits.size())]));
   }
-  // The round refined a quarter of the pairs' worth of links: its candidates are a prefix.
-  const size_t refined_before = receivers.size() / (2 * HR_CHILD_COUNT);
-  const size_t count = HR_CHILD_COUNT * refined_before;
-  const size_t bound = receivers.size();
-  ASSERT_GT(count, 1000u);
+  for (size_t i = refined.size(); i > 1; --i) std::swap(refined[i - 1], refined[random.below(i)]);
+  const size_t count = HR_CHILD_COUNT * refined.size();
+  ASSERT_GT(refined.size(), 500u);
+  std::vector<cl_int> pair_r, pair_s;
+  int to_children = 0, from_children = 0;
+  for (const int k : refined) {
+    const bool split_sender = refined_decisions[k] == HR_SPLIT_SENDER;
+    to_children += split_sender;
+    from_children += !split_sender;
+    for (int child = 0; child < HR_CHILD_COUNT; ++child) {
+      pair_r.push_back(split_sender ? receivers[k] : h.first_child[receivers[k]] + child);
+      pair_s.push_back(split_sender ? h.first_child[senders[k]] + child : senders[k]);
+    }
+  }
+  EXPECT_GT(to_children, 150);
+  EXPECT_GT(from_children, 150);
 
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = hierarchy_program(runtime, "hierarchy_links.cl");
-  cl::Kernel settle = make_kernel(program, "settle_replacements");
-  cl::Kernel visibility = make_kernel(program, "candidate_visibility");
+  cl::Kernel replace = make_kernel(program, "replace_links");
+  cl::Kernel pairs = make_kernel(program, "candidate_form_factors");
+  cl::Kernel rays = make_kernel(program, "candidate_visibility");
   const NodeBuffers nodes(runtime, values);
-  const DeviceBvh device_bvh(runtime, &t.bvh);
+  const PolygonBvh bvh(c.scene.polygons);
+  const DeviceBvh device_bvh(runtime, &bvh);
+
+  // The expected F and V: candidate_form_factors, then candidate_visibility, on the pairs.
+  const cl::Buffer pair_r_buffer = upload(runtime, pair_r);
+  const cl::Buffer pair_s_buffer = upload(runtime, pair_s);
+  const cl::Buffer pair_f = poisoned(runtime, count, kPoison);
+  const cl::Buffer pair_v = poisoned(runtime, count, kPoison);
+  int next = set_args(pairs, 0, cl_int(count), pair_r_buffer, pair_s_buffer,
+                      cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
+  set_args(pairs, device_bvh.bind(pairs, nodes.bind_mesh(pairs, next)), pair_f, pair_v);
+  runtime.launch(pairs, "test", cl::NDRange(round_up(count, kGroupSize)), cl::NDRange(kGroupSize));
+  const std::vector<cl_float> untraced_v = download<cl_float>(runtime, pair_v, count);
+  next = set_args(rays, 0, cl_int(count), pair_r_buffer, pair_s_buffer, cl_int(kRays));
+  set_args(rays, device_bvh.bind(rays, nodes.bind_mesh(rays, next)), pair_v);
+  runtime.launch(rays, "test", cl::NDRange(round_up(count * kRayLanes, kGroupSize)),
+                 cl::NDRange(kGroupSize));
+  const std::vector<cl_float> expected_f = download<cl_float>(runtime, pair_f, count);
+  const std::vector<cl_float> expected_v = download<cl_float>(runtime, pair_v, count);
+  const auto channel_sum = [](const cl_float4& v) { return double(v.s[0]) + v.s[1] + v.s[2]; };
+  // eps the median power of the survivors, so both decisions are common.
+  std::vector<double> power(count, 0.0), survivors;
+  for (size_t i = 0; i < count; ++i) {
+    power[i] = channel_sum(values.radiosity[pair_s[i]]) * double(expected_f[i]) *
+               double(values.areas[pair_r[i]]);
+    if (expected_f[i] > 0.0f && expected_v[i] > 0.0f) survivors.push_back(power[i]);
+  }
+  ASSERT_GT(survivors.size(), count / 5);
+  std::nth_element(survivors.begin(), survivors.begin() + survivors.size() / 2, survivors.end());
+  const float eps = static_cast<float>(survivors[survivors.size() / 2]);
+  const float shadow_eps = eps * kShadowFraction;
+
   const cl::Buffer receivers_buffer = upload(runtime, receivers);
   const cl::Buffer senders_buffer = upload(runtime, senders);
-  const cl::Buffer f_buffer = upload(runtime, given_f);
-  const cl::Buffer v_buffer = upload(runtime, given_v);
-  const cl::Buffer traced_v = upload(runtime, given_v);
+  const cl::Buffer refined_decisions_buffer = upload(runtime, refined_decisions);
+  const cl::Buffer refined_slots =
+      upload(runtime, std::vector<cl_int>(refined.begin(), refined.end()));
+  const size_t bound = count + 3 * kGroupSize;
+  const cl::Buffer candidate_r = poisoned(runtime, bound, kIntPoison);
+  const cl::Buffer candidate_s = poisoned(runtime, bound, kIntPoison);
   const cl::Buffer decisions = poisoned(runtime, bound, kBytePoison);
-  const cl::Buffer refined_links = poisoned(runtime, bound + 1, kIntPoison);
+  const cl::Buffer next_slots = poisoned(runtime, bound + 1, kIntPoison);
+  // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
   const cl::Buffer split_wanted = poisoned(runtime, nodes_count, cl_uint(0));
-  const size_t blocks = DeviceHierarchy::split_blocks(nodes_count);
-  const cl::Buffer split_counts = poisoned(runtime, blocks, cl_uint(0));
+  // The round made 99 children: its node room must hold them beside the nodes.
+  constexpr cl_uint kSplits = 99;
+  const cl_int node_room = cl_int(nodes_count + HR_CHILD_COUNT * kSplits);
+  // The split counts of the round's flags (any values): cleared, the blocks that cover the node
+  // room, once the round goes ahead; one more past them stays. The next round's start at zero.
+  const size_t blocks = DeviceHierarchy::split_blocks(size_t(node_room));
+  std::vector<cl_uint> spent_split_counts(blocks + 1);
+  for (cl_uint& value : spent_split_counts) value = static_cast<cl_uint>(1 + random.below(50));
+  const cl::Buffer spent_split_counts_buffer = upload(runtime, spent_split_counts);
+  const cl::Buffer next_split_counts = poisoned(runtime, blocks, cl_uint(0));
   const cl::Buffer added_r = poisoned(runtime, bound + 1, kIntPoison);
   const cl::Buffer added_s = poisoned(runtime, bound + 1, kIntPoison);
   const cl::Buffer added_f = poisoned(runtime, bound + 1, kPoison);
@@ -1290,123 +1211,135 @@ TEST_F(HierarchicalKernel, SettleReplacementsTracesAndDecidesEachSurvivor) {
   for (size_t n = 0; n < nodes_count; ++n) arrivals_before[n] = cl_uint(random.below(4));
   const cl::Buffer arrivals = upload(runtime, arrivals_before);
   const cl::Buffer arrival_numbers = poisoned(runtime, bound + 1, kUintPoison);
-  // The round's counts: its refined links at 0 (the candidates), the next round's pair at
-  // 4, cleared, and 17 links added before.
+  // The round's counts: 17 links added before, its pair at 6 (refined, leaves split), the next
+  // round's at 0 (zero), the spent pair at 4 (anything).
+  constexpr int kRefinedAt = 6, kNextAt = 0, kSpentAt = 4;
   constexpr cl_uint kAddedBefore = 17;
-  std::vector<cl_uint> round_counts = {cl_uint(refined_before), 99, kAddedBefore, 1234, 0, 0};
+  std::vector<cl_uint> round_counts = {0, 0, kAddedBefore, 1234, 55, 66, 0, kSplits, 77};
+  round_counts[kRefinedAt] = static_cast<cl_uint>(refined.size());
   const cl::Buffer counts = upload(runtime, round_counts);
-  // The round made 99 children's parents: with room for one child less, nothing happens.
-  const cl_int children_end = cl_int(nodes_count + HR_CHILD_COUNT * round_counts[1]);
-  const auto settle_with = [&](cl_int node_room) {
-    int next = set_args(settle, 0, cl_int(bound), cl_int(0), cl_int(nodes_count), node_room,
-                        receivers_buffer, senders_buffer, cl_int(kRays));
-    next = device_bvh.bind(settle, nodes.bind_mesh(settle, next));
-    set_args(settle, next, f_buffer, v_buffer, nodes.radiosity, nodes.emission, nodes.levels,
-             nodes.first_child, eps, shadow_eps, kMinArea, cl_int(kMaxDepth), split_wanted,
-             split_counts, counts, cl_int(4), decisions, refined_links, added_r, added_s, added_f,
-             added_v, arrivals, arrival_numbers);
-    runtime.launch(settle, "test", cl::NDRange(round_up(bound * kRayLanes, kGroupSize)),
+  const auto replace_with = [&](size_t launch_bound, cl_int room) {
+    int next = set_args(replace, 0, cl_int(launch_bound), cl_int(kRefinedAt), cl_int(nodes_count),
+                        room, cl_int(kSpentAt), spent_split_counts_buffer, receivers_buffer,
+                        senders_buffer, refined_decisions_buffer, refined_slots, candidate_r,
+                        candidate_s, cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
+    next = device_bvh.bind(replace, nodes.bind_mesh(replace, next));
+    set_args(replace, next, nodes.radiosity, nodes.emission, nodes.levels, nodes.first_child, eps,
+             shadow_eps, kMinArea, cl_int(kMaxDepth), split_wanted, next_split_counts, counts,
+             cl_int(kNextAt), decisions, next_slots, added_r, added_s, added_f, added_v, arrivals,
+             arrival_numbers);
+    runtime.launch(replace, "test", cl::NDRange(round_up(launch_bound * kRayLanes, kGroupSize)),
                    cl::NDRange(kGroupSize));
   };
-  settle_with(children_end - 1);
-  EXPECT_EQ(download<cl_uint>(runtime, counts, 6), round_counts) << "children not made";
-  EXPECT_EQ(download<cl_float>(runtime, v_buffer, bound), given_v) << "children not made";
-  EXPECT_EQ(download<cl_uint>(runtime, arrivals, nodes_count), arrivals_before)
-      << "children not made";
-  settle_with(children_end);
-  // candidate_visibility on the same candidates, for the V bits.
-  int next =
-      set_args(visibility, 0, cl_int(count), receivers_buffer, senders_buffer, cl_int(kRays));
-  set_args(visibility, device_bvh.bind(visibility, nodes.bind_mesh(visibility, next)), traced_v);
-  runtime.launch(visibility, "test", cl::NDRange(round_up(count * kRayLanes, kGroupSize)),
-                 cl::NDRange(kGroupSize));
+  std::vector<cl_uint> spent_cleared = round_counts;
+  spent_cleared[kSpentAt] = spent_cleared[kSpentAt + 1] = 0;
+  for (const auto& [launch_bound, room, what] :
+       {std::make_tuple(count - 1, node_room, "a bound short of the candidates"),
+        std::make_tuple(bound, node_room - 1, "children not made")}) {
+    replace_with(launch_bound, room);
+    EXPECT_EQ(download<cl_uint>(runtime, counts, round_counts.size()), spent_cleared) << what;
+    EXPECT_EQ(download<cl_int>(runtime, candidate_r, bound), std::vector<cl_int>(bound, kIntPoison))
+        << what;
+    EXPECT_EQ(download<cl_uint>(runtime, spent_split_counts_buffer, blocks + 1), spent_split_counts)
+        << what;
+    EXPECT_EQ(download<cl_uint>(runtime, arrivals, nodes_count), arrivals_before) << what;
+    EXPECT_EQ(download<cl_int>(runtime, added_r, bound + 1),
+              std::vector<cl_int>(bound + 1, kIntPoison))
+        << what;
+  }
+  replace_with(bound, node_room);
 
-  const std::vector<cl_float> v = download<cl_float>(runtime, v_buffer, bound);
-  const std::vector<cl_float> expected_v = download<cl_float>(runtime, traced_v, bound);
+  const std::vector<cl_int> r = download<cl_int>(runtime, candidate_r, bound);
+  const std::vector<cl_int> s = download<cl_int>(runtime, candidate_s, bound);
   const std::vector<cl_uchar> d = download<cl_uchar>(runtime, decisions, bound);
-  const std::vector<cl_int> by_slot = download<cl_int>(runtime, refined_links, bound + 1);
+  const std::vector<cl_int> by_slot = download<cl_int>(runtime, next_slots, bound + 1);
   const std::vector<cl_uint> split = download<cl_uint>(runtime, split_wanted, nodes_count);
-  const std::vector<cl_uint> counts_after = download<cl_uint>(runtime, counts, 6);
+  const std::vector<cl_uint> counts_after = download<cl_uint>(runtime, counts, round_counts.size());
   const std::vector<cl_int> ar = download<cl_int>(runtime, added_r, bound + 1);
   const std::vector<cl_int> as = download<cl_int>(runtime, added_s, bound + 1);
   const std::vector<cl_float> af = download<cl_float>(runtime, added_f, bound + 1);
   const std::vector<cl_float> av = download<cl_float>(runtime, added_v, bound + 1);
   const std::vector<cl_uint> arrivals_after = download<cl_uint>(runtime, arrivals, nodes_count);
   const std::vector<cl_uint> numbers = download<cl_uint>(runtime, arrival_numbers, bound + 1);
+  EXPECT_EQ(std::vector<cl_int>(r.begin(), r.begin() + count), pair_r);
+  EXPECT_EQ(std::vector<cl_int>(s.begin(), s.begin() + count), pair_s);
+  EXPECT_EQ(std::vector<cl_int>(r.begin() + count, r.end()),
+            std::vector<cl_int>(bound - count, kIntPoison));
+  std::vector<cl_uint> cleared(blocks + 1, 0);
+  cleared[blocks] = spent_split_counts[blocks];
+  EXPECT_EQ(download<cl_uint>(runtime, spent_split_counts_buffer, blocks + 1), cleared);
 
   const auto splittable = [&](int n) {
     return values.first_child[n] >= 0 ||
            hr_may_split(values.levels[n], double(values.areas[n]), kMaxDepth, kMinArea);
   };
+  // Candidates whose power lies within 1e-4 of a threshold may go either way in float.
+  const auto tied = [&](size_t i) {
+    return std::abs(power[i] - eps) <= 1e-4 * eps ||
+           std::abs(power[i] - shadow_eps) <= 1e-4 * shadow_eps;
+  };
   std::vector<cl_uint> expected_split(nodes_count, 0);
   // (receiver, sender, F bits, V bits) of each kept survivor, and the refined ones.
   std::vector<std::tuple<int, int, uint32_t, uint32_t>> kept;
-  std::vector<int> refined;
-  int traced = 0, fragile = 0, by_rays_hidden = 0, shadow_refined = 0;
+  std::vector<int> refined_next;
+  int traced = 0, hidden = 0, shadow_refined = 0, ties = 0;
   for (size_t i = 0; i < bound; ++i) {
     SCOPED_TRACE("candidate " + std::to_string(i));
     if (i >= count) {
-      ASSERT_TRUE(same_bits(v[i], given_v[i]));
       ASSERT_EQ(d[i], kBytePoison);
       continue;
     }
-    ASSERT_TRUE(same_bits(v[i], expected_v[i])) << "V " << v[i] << ", expected " << expected_v[i];
-    if (same_bits(given_v[i], kVisibilityUntraced)) {
-      ++traced;
-      const RayCount rays =
-          reference_visibility(t.c.geometry, t.bvh, t.c.scene, receivers[i], senders[i], kRays);
-      fragile += rays.fragile;
-      if (!rays.fragile) {
-        ASSERT_TRUE(same_bits(v[i], rays.visibility)) << "double V";
-      }
-      by_rays_hidden += v[i] == 0.0f;
-    }
-    if (!(given_f[i] > 0.0f && v[i] > 0.0f)) {
+    const bool rays_cast = same_bits(untraced_v[i], kVisibilityUntraced);
+    traced += rays_cast;
+    hidden += rays_cast && expected_v[i] == 0.0f;
+    if (!(expected_f[i] > 0.0f && expected_v[i] > 0.0f)) {
       ASSERT_EQ(d[i], kBytePoison) << "a dropped candidate decided";
       continue;
     }
-    const int r = receivers[i], s = senders[i];
-    const int expected = hr_refine(channel_sum(values.radiosity[s]),
-                                   channel_sum(values.emission[s]) > 0.0, double(given_f[i]),
-                                   double(v[i]), double(values.areas[r]), double(values.areas[s]),
-                                   splittable(r), splittable(s), double(eps), double(shadow_eps));
+    const int rr = pair_r[i], ss = pair_s[i];
+    int expected = hr_refine(
+        channel_sum(values.radiosity[ss]), channel_sum(values.emission[ss]) > 0.0,
+        double(expected_f[i]), double(expected_v[i]), double(values.areas[rr]),
+        double(values.areas[ss]), splittable(rr), splittable(ss), double(eps), double(shadow_eps));
+    if (tied(i)) {  // the device's decision, whose consequences must follow
+      ++ties;
+      expected = d[i];
+    }
     ASSERT_EQ(int(d[i]), expected);
     if (expected == HR_KEEP) {
-      kept.emplace_back(r, s, bits_of(given_f[i]), bits_of(v[i]));
+      kept.emplace_back(rr, ss, bits_of(expected_f[i]), bits_of(expected_v[i]));
       continue;
     }
-    refined.push_back(static_cast<int>(i));
-    const double link_power =
-        channel_sum(values.radiosity[s]) * given_f[i] * double(values.areas[r]);
-    shadow_refined += v[i] < 1.0f && link_power <= eps;
-    if (expected == HR_SPLIT_RECEIVER && values.first_child[r] < 0) expected_split[r] = 1;
-    if (expected == HR_SPLIT_SENDER && values.first_child[s] < 0) expected_split[s] = 1;
+    refined_next.push_back(static_cast<int>(i));
+    shadow_refined += expected_v[i] < 1.0f && power[i] <= eps;
+    if (expected == HR_SPLIT_RECEIVER && values.first_child[rr] < 0) expected_split[rr] = 1;
+    if (expected == HR_SPLIT_SENDER && values.first_child[ss] < 0) expected_split[ss] = 1;
   }
   // Not trivial: rays traced, some hiding wholly; both decisions, shadows refining below eps.
-  EXPECT_GT(traced, static_cast<int>(count / 3));
-  EXPECT_LE(fragile, traced / 100);
-  EXPECT_GT(by_rays_hidden, 10);
+  EXPECT_GT(traced, static_cast<int>(count / 10));
+  EXPECT_GT(hidden, 10);
   EXPECT_GT(kept.size(), count / 10);
-  EXPECT_GT(refined.size(), count / 10);
+  EXPECT_GT(refined_next.size(), count / 10);
   EXPECT_GT(shadow_refined, 5);
+  EXPECT_LE(ties, 5);
 
-  // The counts: refined and leaves to split on the pair at 4, the added after the 17 before.
+  // The counts: the next round's refined links and leaves to split on its pair, the added after
+  // the 17 before, the spent pair cleared, the round's own pair and the rest as they were.
   const cl_uint leaves = std::accumulate(expected_split.begin(), expected_split.end(), 0u);
   EXPECT_GT(leaves, 20u);
-  EXPECT_EQ(counts_after[0], round_counts[0]);
-  EXPECT_EQ(counts_after[1], round_counts[1]);
-  EXPECT_EQ(counts_after[3], round_counts[3]);
-  EXPECT_EQ(counts_after[4], refined.size());
-  EXPECT_EQ(counts_after[5], leaves);
-  EXPECT_EQ(counts_after[2], kAddedBefore + kept.size());
+  std::vector<cl_uint> expected_counts = spent_cleared;
+  expected_counts[kNextAt] = static_cast<cl_uint>(refined_next.size());
+  expected_counts[kNextAt + 1] = leaves;
+  expected_counts[kRoundAddedAt] = kAddedBefore + static_cast<cl_uint>(kept.size());
+  EXPECT_EQ(counts_after, expected_counts);
   EXPECT_EQ(first_difference(split, expected_split), -1);
-  EXPECT_EQ(download<cl_uint>(runtime, split_counts, blocks),
+  EXPECT_EQ(download<cl_uint>(runtime, next_split_counts, blocks),
             split_counts_of(expected_split, blocks));
   // Each refined candidate in one slot; each kept one added once, after those before.
-  std::vector<int> named(by_slot.begin(), by_slot.begin() + refined.size());
+  std::vector<int> named(by_slot.begin(), by_slot.begin() + refined_next.size());
   std::sort(named.begin(), named.end());
-  EXPECT_EQ(named, refined);
-  EXPECT_EQ(by_slot[refined.size()], kIntPoison);
+  EXPECT_EQ(named, refined_next);
+  EXPECT_EQ(by_slot[refined_next.size()], kIntPoison);
   std::vector<std::tuple<int, int, uint32_t, uint32_t>> added;
   for (size_t j = 0; j < kAddedBefore; ++j) {
     ASSERT_EQ(ar[j], kIntPoison) << "added link " << j << " was there before";

@@ -259,16 +259,16 @@ TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWithTheReadQueue) {
 }
 
 // Per iteration only counts cross: per refine round (and the one that finds nothing to refine)
-// one read of 22 counts (links added, the change of B, 16 level sizes and two pairs of
+// one read of 24 counts (links added, the change of B, 16 level sizes and three pairs of
 // counters: links refined, leaves to split). The tree and B cross once at the end.
 TEST_F(HierarchicalOpenClSolve, MovesOnlyCountsPerIteration) {
   const Scene scene = scene_file("cornell-box.obj");
   const HierarchicalResult result = solve_on(Backend::opencl, scene, kDefaultRefineEpsilon);
   ASSERT_FALSE(result.stats.iterations.empty());
   for (const IterationStats& it : result.stats.iterations) {
-    // One read of 22 counts after each round, and the one that ends the iteration (the change
+    // One read of 24 counts after each round, and the one that ends the iteration (the change
     // of B, with the next iteration's first round).
-    EXPECT_EQ(it.transfer_bytes, 22 * 4 * (it.refine_rounds + 1)) << it.refine_rounds << " rounds";
+    EXPECT_EQ(it.transfer_bytes, 24 * 4 * (it.refine_rounds + 1)) << it.refine_rounds << " rounds";
   }
   // first_child (4 bytes) and B (16 bytes) per node.
   EXPECT_EQ(result.stats.result_bytes, 20 * result.stats.nodes);

@@ -60,10 +60,12 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
       level_nodes(kInt, "level lists", budget),
       change(kFloat, "per-node change", budget),
       split_counts(kInt, "split counts", budget),
+      next_split_counts(kInt, "split counts", budget),
       split_offsets(kInt, "split counts", budget),
       links("link", budget),
       next_links("link", budget),
       refined_links(kInt, "refined links", budget),
+      next_refined_links(kInt, "refined links", budget),
       kept_scan(kInt, "kept links", budget),
       kept_totals(kInt, "kept links", budget),
       merge_order(kInt, "merge order", budget),
@@ -136,7 +138,8 @@ size_t DeviceHierarchy::split_blocks(size_t nodes) { return nodes / kSplitBlock 
 bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
   const size_t n = node_count;
   // Growth comes between the round's decisions and its splits: the split counts are kept, and
-  // the blocks beyond them start at zero (the oracle only adds to them).
+  // the blocks beyond them start at zero (the oracle only adds to them). Both arrays have grown
+  // together, so they have the same capacity.
   const size_t counted_blocks = split_counts.capacity();
   const bool moved =
       reserve_together(runtime, {{&corners, count, n},
@@ -162,12 +165,15 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
                                  {&next_begin, count + 1, 0},
                                  {&segment_scan, count + 1, 0},
                                  {&split_counts, split_blocks(count), counted_blocks},
+                                 {&next_split_counts, split_blocks(count), counted_blocks},
                                  {&split_offsets, split_blocks(count) + 1, 0}});
-  const size_t blocks = split_counts.capacity();
-  if (blocks > counted_blocks) {
-    CL_CHECK(runtime.queue().enqueueFillBuffer(split_counts.buffer(), cl_uint(0),
-                                               counted_blocks * sizeof(cl_uint),
-                                               (blocks - counted_blocks) * sizeof(cl_uint)));
+  for (DeviceArray* counts : {&split_counts, &next_split_counts}) {
+    const size_t blocks = counts->capacity();
+    if (blocks > counted_blocks) {
+      CL_CHECK(runtime.queue().enqueueFillBuffer(counts->buffer(), cl_uint(0),
+                                                 counted_blocks * sizeof(cl_uint),
+                                                 (blocks - counted_blocks) * sizeof(cl_uint)));
+    }
   }
   return moved;
 }
@@ -190,7 +196,8 @@ size_t DeviceHierarchy::node_room() const {
     room = std::min(room, array->capacity() - 1);
   }
   // The split counts cover blocks [0, room / kSplitBlock], and their offsets one more.
-  const size_t blocks = std::min(split_counts.capacity(), split_offsets.capacity() - 1);
+  const size_t blocks = std::min(
+      {split_counts.capacity(), next_split_counts.capacity(), split_offsets.capacity() - 1});
   return std::min(room, blocks * kSplitBlock - 1);
 }
 
@@ -203,15 +210,21 @@ size_t DeviceHierarchy::node_bytes() const {
 
 size_t DeviceHierarchy::link_bytes() const {
   size_t bytes = 0;
-  for (const DeviceLinks* set : {&links, &next_links, &candidates, &refined_candidates}) {
+  for (const DeviceLinks* set : {&links, &next_links}) {
     for (const DeviceArray* array : {&set->receivers, &set->senders, &set->form_factors,
                                      &set->visibilities, &set->decisions}) {
       bytes += array->element_bytes();
     }
   }
+  // A round's candidates keep no F and V (only the root pairs do).
+  for (const DeviceLinks* set : {&candidates, &refined_candidates}) {
+    for (const DeviceArray* array : {&set->receivers, &set->senders, &set->decisions}) {
+      bytes += array->element_bytes();
+    }
+  }
   for (const DeviceArray* array :
-       {&refined_links, &kept_scan, &merge_order, &added_receivers, &added_senders,
-        &added_form_factors, &added_visibilities, &arrival_numbers}) {
+       {&refined_links, &next_refined_links, &kept_scan, &merge_order, &added_receivers,
+        &added_senders, &added_form_factors, &added_visibilities, &arrival_numbers}) {
     bytes += array->element_bytes();
   }
   return bytes;
@@ -243,10 +256,9 @@ bool DeviceHierarchy::reserve_candidates(ClRuntime& runtime, size_t count) {
   const size_t refined = count / HR_CHILD_COUNT;
   return reserve_together(runtime, {{&candidates.receivers, count, 0},
                                     {&candidates.senders, count, 0},
-                                    {&candidates.form_factors, count, 0},
-                                    {&candidates.visibilities, count, 0},
                                     {&candidates.decisions, count, 0},
-                                    {&refined_links, count, refined}});
+                                    {&refined_links, count, refined},
+                                    {&next_refined_links, count, 0}});
 }
 
 bool DeviceHierarchy::reserve_candidate_sets(ClRuntime& runtime, size_t count) {
@@ -259,15 +271,17 @@ bool DeviceHierarchy::reserve_candidate_sets(ClRuntime& runtime, size_t count) {
 
 bool DeviceHierarchy::reserve_root_pairs(ClRuntime& runtime, size_t count) {
   const bool moved = reserve_candidates(runtime, count);
-  return reserve_together(runtime,
-                          {{&candidate_flags, count, 0}, {&candidate_slots, count + 1, 0}}) ||
+  return reserve_together(runtime, {{&candidates.form_factors, count, 0},
+                                    {&candidates.visibilities, count, 0},
+                                    {&candidate_flags, count, 0},
+                                    {&candidate_slots, count + 1, 0}}) ||
          moved;
 }
 
 size_t DeviceHierarchy::candidate_room() const {
   return std::min({candidates.receivers.capacity(), candidates.senders.capacity(),
-                   candidates.form_factors.capacity(), candidates.visibilities.capacity(),
-                   candidates.decisions.capacity(), refined_links.capacity()});
+                   candidates.decisions.capacity(), refined_links.capacity(),
+                   next_refined_links.capacity()});
 }
 
 bool DeviceHierarchy::reserve_added(ClRuntime& runtime, size_t count, size_t keep) {

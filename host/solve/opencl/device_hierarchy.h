@@ -47,7 +47,8 @@ struct DeviceHierarchy {
   bool reserve_candidates(ClRuntime& runtime, size_t count);
   // Room for `count` candidate links in both sets, which rounds write in turn.
   bool reserve_candidate_sets(ClRuntime& runtime, size_t count);
-  // Room for `count` root pairs as candidates, with their flags and slots for compacting them.
+  // Room for `count` root pairs as candidates, with their F and V (which a round's candidates
+  // do not keep) and flags and slots for compacting them.
   bool reserve_root_pairs(ClRuntime& runtime, size_t count);
   // The candidate links every candidate array has room for now.
   size_t candidate_room() const;
@@ -75,21 +76,24 @@ struct DeviceHierarchy {
   // which is room enough).
   DeviceArray split_wanted, arrivals, level_nodes, change;
   // The leaves to split counted per block of kSplitBlock nodes (SPLIT_BLOCK of
-  // kernels/hierarchy_oracle.cl), zero where nothing is flagged, and room for their exclusive
-  // prefix sum (for split_nodes when the blocks are many).
-  DeviceArray split_counts, split_offsets;
+  // kernels/hierarchy_oracle.cl), zero where nothing is flagged: those the round splits, and
+  // those its oracle counts for the next (rounds swap them); room for the exclusive prefix sum
+  // of the first (for split_nodes when the blocks are many).
+  DeviceArray split_counts, next_split_counts, split_offsets;
   static constexpr size_t kSplitBlock = kGroupSize / HR_CHILD_COUNT;
   // The blocks of split_counts that cover nodes [0, nodes]: nodes / kSplitBlock + 1.
   static size_t split_blocks(size_t nodes);
 
   DeviceLinks links, next_links;
   // Per-link scratch: the refined links by their candidate slots (of the links for the first
-  // round, of the round before's candidates later), the kept flags' prefix sum per block of
-  // 512 links (+1) with the blocks' totals, and the added links filed by receiver.
-  DeviceArray refined_links, kept_scan, kept_totals, merge_order;
+  // round, of the round before's candidates later), and those the round's oracle names for the
+  // next (rounds swap them); the kept flags' prefix sum per block of 512 links (+1) with the
+  // blocks' totals, and the added links filed by receiver.
+  DeviceArray refined_links, next_refined_links, kept_scan, kept_totals, merge_order;
 
-  // The candidate links of a round (or the root pairs) with their F, V and decisions, and the
-  // round before's, which they replace; flags and slots for compacting the root pairs.
+  // The candidate links of a round with their decisions (the root pairs with their F and V
+  // too), and the round before's, which they replace; flags and slots for compacting the root
+  // pairs.
   DeviceLinks candidates, refined_candidates;
   DeviceArray candidate_flags, candidate_slots;
 

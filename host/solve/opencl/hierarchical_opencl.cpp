@@ -39,9 +39,10 @@ double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 const char* const kRefineKernels[] = {
     "decide_links",   "prefix_sum",     "split_nodes",       "scan_merged_sizes",
     "scatter_merged", "order_arrivals", "copy_round_counts", "fill"};
-const char* const kFormFactorKernels[] = {"candidate_form_factors", "replacement_form_factors"};
-// settle_replacements casts the rays and runs the oracle on their candidates: rays dominate.
-const char* const kVisibilityKernels[] = {"candidate_visibility", "settle_replacements"};
+const char* const kFormFactorKernels[] = {"candidate_form_factors"};
+// replace_links makes a round's replacements, takes their F, casts their rays and runs the
+// oracle on them: rays dominate.
+const char* const kVisibilityKernels[] = {"candidate_visibility", "replace_links"};
 const char* const kGatherKernels[] = {"gather_links"};
 const char* const kPushPullKernels[] = {"bucket_levels", "pull_leaves", "pull_level"};
 
@@ -117,8 +118,7 @@ class HierarchySolver {
           "compact_root_links", "place_root_segments", "copy_round_counts"}) {
       kernels_[name] = ArgumentKeepingKernel(make_kernel(refine, name));
     }
-    for (const char* name : {"candidate_form_factors", "replacement_form_factors",
-                             "candidate_visibility", "settle_replacements"}) {
+    for (const char* name : {"candidate_form_factors", "candidate_visibility", "replace_links"}) {
       kernels_[name] = ArgumentKeepingKernel(make_kernel(links, name));
     }
     for (const char* name : {"scan_merged_sizes", "scatter_merged", "order_arrivals"}) {
@@ -273,13 +273,15 @@ class HierarchySolver {
   static constexpr int kMaxLevels = 16;
   static_assert(kMaxDepthLimit < kMaxLevels);
   // The round's counts (kernels/hierarchy_oracle.cl): the links the iteration's rounds added
-  // at 2, the change of B (a float) at 3, the level sizes, and two pairs of counters (links
+  // at 2, the change of B (a float) at 3, the level sizes, and three pairs of counters (links
   // refined, leaves to split) that rounds take in turn, at 0 and after the level sizes.
   static constexpr int kRoundAddedAt = 2;
   static constexpr int kRoundChangeAt = 3;
   static constexpr int kRoundLevelsAt = 4;
-  static constexpr int kCountersAt[2] = {0, kRoundLevelsAt + kMaxLevels};
-  static constexpr int kRoundCounts = kRoundLevelsAt + kMaxLevels + 2;
+  static constexpr int kCounterPairs = 3;
+  static constexpr int kCountersAt[kCounterPairs] = {0, kRoundLevelsAt + kMaxLevels,
+                                                     kRoundLevelsAt + kMaxLevels + 2};
+  static constexpr int kRoundCounts = kRoundLevelsAt + kMaxLevels + 4;
   // Up to this many blocks of the segment sizes' scan, scatter_merged adds the blocks before
   // each start itself (SCATTER_SCANNED_BLOCKS of hierarchy_merge.cl): a launch fewer.
   static constexpr size_t kScatterScannedBlocks = 2048;
@@ -362,7 +364,10 @@ class HierarchySolver {
     ArgumentKeepingKernel& ff = kernels_.at("candidate_form_factors");
     int next = set_args(ff, 0, cl_int(count), h_.candidates.receivers.buffer(),
                         h_.candidates.senders.buffer());
-    launch_form_factors(ff, "candidate_form_factors", next, count);
+    next = bvh_.bind(ff, bind_nodes(ff, bind_form_factor_settings(ff, next)));
+    set_args(ff, next, h_.candidates.form_factors.buffer(), h_.candidates.visibilities.buffer());
+    runtime_.launch(ff, "candidate_form_factors", cl::NDRange(groups_for(count)),
+                    cl::NDRange(kGroupSize));
     if (rays_ == 0) return;
     ArgumentKeepingKernel& v = kernels_.at("candidate_visibility");
     next = set_args(v, 0, cl_int(count), h_.candidates.receivers.buffer(),
@@ -373,67 +378,68 @@ class HierarchySolver {
                     cl::NDRange(kGroupSize));
   }
 
-  // The four replacements of each link the round refined (the kernels read how many from the
-  // round's counts, and do nothing if more than `refined_bound` or if the round's children did
-  // not fit `node_room` beside the `nodes_before`), their pairs, F and V, and the oracle on those
-  // that survive: kept ones join the iteration's added links, refined ones make the next round,
-  // counted on the other pair of counters. The refined links are the iteration's links in its
-  // first round, the round before's candidates later. The candidate and added arrays must have
-  // room for four per link of the bound. The host's state moves on to the next round
-  // (retreat_round takes it back when the kernels did nothing).
+  // The four replacements of each link the round refined (the kernel reads how many from the
+  // round's counts, and does nothing if more than `refined_bound` or if the round's children
+  // did not fit `node_room` beside the `nodes_before`), their pairs, F and V, and the oracle on
+  // those that survive: kept ones join the iteration's added links, refined ones make the next
+  // round, counted on the next pair of counters and split counts. The refined links are the
+  // iteration's links in its first round, the round before's candidates later. The candidate
+  // and added arrays must have room for four per link of the bound. The host's state moves on
+  // to the next round (retreat_round takes it back when the kernel did nothing).
   void evaluate_replacements(size_t refined_bound, size_t nodes_before, size_t node_room) {
     const size_t bound = HR_CHILD_COUNT * refined_bound;
-    const cl_int refined_at = kCountersAt[parity_], next_counters = kCountersAt[parity_ ^ 1];
-    const cl_int nodes = cl_int(nodes_before), room = clamped(node_room);
     const DeviceLinks& refined = refined_from_links_ ? h_.links : h_.refined_candidates;
     DeviceLinks& candidates = h_.candidates;
-    ArgumentKeepingKernel& ff = kernels_.at("replacement_form_factors");
-    int next =
-        set_args(ff, 0, cl_int(bound), round_counts_, refined_at, nodes, room, next_counters,
-                 h_.split_counts.buffer(), refined.receivers.buffer(), refined.senders.buffer(),
-                 refined.decisions.buffer(), h_.refined_links.buffer(), h_.first_child.buffer(),
-                 candidates.receivers.buffer(), candidates.senders.buffer());
-    launch_form_factors(ff, "replacement_form_factors", next, bound);
-
-    ArgumentKeepingKernel& settle = kernels_.at("settle_replacements");
-    next = set_args(settle, 0, cl_int(bound), refined_at, nodes, room,
-                    candidates.receivers.buffer(), candidates.senders.buffer(), cl_int(rays_));
-    next = bvh_.bind(settle, bind_nodes(settle, next));
-    next =
-        set_args(settle, next, candidates.form_factors.buffer(), candidates.visibilities.buffer());
-    set_args(settle, bind_oracle(settle, next, next_counters), candidates.decisions.buffer(),
-             h_.refined_links.buffer(), h_.added_receivers.buffer(), h_.added_senders.buffer(),
-             h_.added_form_factors.buffer(), h_.added_visibilities.buffer(), h_.arrivals.buffer(),
-             h_.arrival_numbers.buffer());
-    runtime_.launch(settle, "settle_replacements", cl::NDRange(ray_groups_for(bound)),
+    ArgumentKeepingKernel& kernel = kernels_.at("replace_links");
+    int next = set_args(kernel, 0, cl_int(bound), counters_of(round_), cl_int(nodes_before),
+                        clamped(node_room), counters_of(round_ + 2), h_.split_counts.buffer(),
+                        refined.receivers.buffer(), refined.senders.buffer(),
+                        refined.decisions.buffer(), h_.refined_links.buffer(),
+                        candidates.receivers.buffer(), candidates.senders.buffer());
+    next = bvh_.bind(kernel, bind_nodes(kernel, bind_form_factor_settings(kernel, next)));
+    set_args(kernel,
+             bind_oracle(kernel, next, h_.next_split_counts.buffer(), counters_of(round_ + 1)),
+             candidates.decisions.buffer(), h_.next_refined_links.buffer(),
+             h_.added_receivers.buffer(), h_.added_senders.buffer(), h_.added_form_factors.buffer(),
+             h_.added_visibilities.buffer(), h_.arrivals.buffer(), h_.arrival_numbers.buffer());
+    runtime_.launch(kernel, "replace_links", cl::NDRange(ray_groups_for(bound)),
                     cl::NDRange(kGroupSize));
-    // These candidates are what the next round refines.
-    std::swap(h_.candidates, h_.refined_candidates);
+    next_round();
     refined_from_links_ = false;
-    parity_ ^= 1;
   }
 
-  // Takes the host's state back to the round before evaluate_replacements, whose kernels found
+  // The round's state handed on: these candidates, the slots that name those refined and the
+  // split counts of the leaves they split are what the next round works from.
+  void next_round() {
+    std::swap(h_.candidates, h_.refined_candidates);
+    std::swap(h_.refined_links, h_.next_refined_links);
+    std::swap(h_.split_counts, h_.next_split_counts);
+    ++round_;
+  }
+
+  // Takes the host's state back to the round before evaluate_replacements, whose kernel found
   // that the round did not fit and did nothing.
   void retreat_round(bool refined_from_links) {
     std::swap(h_.candidates, h_.refined_candidates);
+    std::swap(h_.refined_links, h_.next_refined_links);
+    std::swap(h_.split_counts, h_.next_split_counts);
+    --round_;
     refined_from_links_ = refined_from_links;
-    parity_ ^= 1;
   }
+
+  // The pair of counters that round `round` counts its refined links and leaves to split on
+  // (rounds take kCounterPairs pairs in turn).
+  static cl_int counters_of(long long round) { return kCountersAt[round % kCounterPairs]; }
 
   // A count as a kernel's int argument, at most INT_MAX.
   static cl_int clamped(size_t count) {
     return cl_int(std::min<size_t>(count, std::numeric_limits<cl_int>::max()));
   }
 
-  // The arguments from `next` on that both form-factor kernels share, and the launch: F, and V
-  // where no ray is needed.
-  void launch_form_factors(ArgumentKeepingKernel& ff, const char* name, int next, size_t count) {
-    next = set_args(ff, next, cl_int(static_cast<int>(settings_.form_factor.kind)),
+  // How F is computed and how many rays V takes (kind, receiver samples, rays), from `next`.
+  int bind_form_factor_settings(ArgumentKeepingKernel& kernel, int next) {
+    return set_args(kernel, next, cl_int(static_cast<int>(settings_.form_factor.kind)),
                     cl_int(settings_.form_factor.receiver_samples), cl_int(rays_));
-    next = bvh_.bind(ff, bind_nodes(ff, next));
-    set_args(ff, next, h_.candidates.form_factors.buffer(), h_.candidates.visibilities.buffer());
-    runtime_.launch(ff, name, cl::NDRange(groups_for(count)), cl::NDRange(kGroupSize));
   }
 
   // The node arrays as MESH_ARGS.
@@ -485,8 +491,9 @@ class HierarchySolver {
     const int next =
         set_args(kernel, 0, cl_int(l), h_.links.receivers.buffer(), h_.links.senders.buffer(),
                  h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.areas.buffer());
-    set_args(kernel, bind_oracle(kernel, next, kCountersAt[parity_]), h_.links.decisions.buffer(),
-             h_.refined_links.buffer(), h_.kept_scan.buffer(), h_.kept_totals.buffer());
+    set_args(kernel, bind_oracle(kernel, next, h_.split_counts.buffer(), counters_of(round_)),
+             h_.links.decisions.buffer(), h_.refined_links.buffer(), h_.kept_scan.buffer(),
+             h_.kept_totals.buffer());
     runtime_.launch(kernel, "decide_links", cl::NDRange(DeviceScan::blocks(l) * kGroupSize),
                     cl::NDRange(kGroupSize));
     // The first round goes behind the read over a guess of what it refines: twice what the
@@ -510,11 +517,12 @@ class HierarchySolver {
   }
 
   // The oracle's arguments (ORACLE_ARGS of hierarchy_oracle.cl) from `first`: the nodes it
-  // reads, its thresholds, and the counters of the round it decides.
-  int bind_oracle(ArgumentKeepingKernel& kernel, int first, cl_int counters) {
+  // reads, its thresholds, and the split counts and counters of the round it decides.
+  int bind_oracle(ArgumentKeepingKernel& kernel, int first, const cl::Buffer& split_counts,
+                  cl_int counters) {
     return set_args(kernel, first, h_.radiosity.buffer(), h_.emission.buffer(), h_.levels.buffer(),
                     h_.first_child.buffer(), limits_.eps, limits_.shadow_eps, limits_.min_area,
-                    cl_int(limits_.max_depth), h_.split_wanted.buffer(), h_.split_counts.buffer(),
+                    cl_int(limits_.max_depth), h_.split_wanted.buffer(), split_counts,
                     round_counts_, counters);
   }
 
@@ -616,14 +624,13 @@ class HierarchySolver {
     const size_t groups = groups_for(HR_CHILD_COUNT * n) / kGroupSize;
     const bool offsets_given = groups > kSplitSummedBlocks;
     if (offsets_given) scan_(h_.split_counts, h_.split_offsets, groups);
-    launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), clamped(node_room),
-           cl_int(kCountersAt[parity_]), h_.split_wanted.buffer(), h_.split_counts.buffer(),
-           cl_int(offsets_given), h_.split_offsets.buffer(), h_.corners.buffer(),
-           h_.corner_counts.buffer(), h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(),
-           h_.surfaces.buffer(), h_.reflectance.buffer(), h_.emission.buffer(),
-           h_.radiosity.buffer(), h_.gathered.buffer(), h_.parents.buffer(),
-           h_.first_child.buffer(), h_.levels.buffer(), h_.link_begin.buffer(),
-           h_.link_count_of.buffer(), h_.arrivals.buffer(), round_counts_);
+    launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), clamped(node_room), counters_of(round_),
+           h_.split_wanted.buffer(), h_.split_counts.buffer(), cl_int(offsets_given),
+           h_.split_offsets.buffer(), h_.corners.buffer(), h_.corner_counts.buffer(),
+           h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
+           h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
+           h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
+           h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.arrivals.buffer(), round_counts_);
   }
 
   // What a round's read has enqueued behind it, for the device to run while the host takes in
@@ -637,7 +644,7 @@ class HierarchySolver {
   // The one read of a round (the counts the kernels keep); keeps the level sizes for push/pull.
   RoundCounts read_round_counts(Behind behind, size_t refined_bound = 0) {
     // The pair the last oracle counted on (the next round behind the read counts on the other).
-    const int counters = kCountersAt[parity_];
+    const int counters = counters_of(round_);
     const size_t n = h_.node_count;
     const bool from_links = refined_from_links_;
     cl::Event read;
@@ -819,7 +826,9 @@ class HierarchySolver {
   double emitted_power_ = 0.0, total_area_ = 0.0;
   long long splits_ = 0;
   int growths_ = 0;
-  int parity_ = 0;  // which pair of counters the round being decided counts on
+  // The rounds so far: the one being decided counts on counters_of(round_), h_.split_counts
+  // and h_.refined_links.
+  long long round_ = 0;
   // What the last read enqueued behind it: the splits, the replacements.
   bool split_behind_read_ = false, replacements_behind_read_ = false;
   // Whether the next replacements replace links of the iteration's links (its first round) or
