@@ -51,20 +51,18 @@ __kernel __attribute__((reqd_work_group_size(GATHER_GROUP_SIZE, 1, 1))) void gat
 #define ROUND_CHANGE_AT 3
 #endif
 
-// Each work-group counts its nodes per level in local memory and takes one range per level:
-// the level's start (the sizes of the levels above it) plus what level_fill, a counter per
-// level that starts at zero, hands out. One global atomic per group and level rather than one
-// per node, which would all meet on a few counters. pull_leaves zeroes the counters again.
-__kernel void bucket_levels(int node_count, __global const int *levels,
-                            __global const uint *round_counts, __global uint *level_fill,
-                            __global int *level_nodes) {
-  __local uint group_counts[LEVEL_COUNT];
-  __local uint group_bases[LEVEL_COUNT];
+// The calling work-group's nodes filed in the per-level lists: the group counts its nodes per
+// level in local memory and takes one range per level, the level's start (the sizes of the
+// levels above it) plus what level_fill, a counter per level that starts at zero, hands out.
+// One global atomic per group and level rather than one per node, which would all meet on a
+// few counters. pull_top_levels zeroes the counters again. Every work-item of the group calls
+// it (level -1 for none).
+inline void file_by_level(int n, int level, __global const uint *round_counts,
+                          __global uint *level_fill, __global int *level_nodes,
+                          __local uint *group_counts, __local uint *group_bases) {
   int local_id = get_local_id(0);
-  int n = get_global_id(0);
   if (local_id < LEVEL_COUNT) group_counts[local_id] = 0;
   barrier(CLK_LOCAL_MEM_FENCE);
-  int level = n < node_count ? levels[n] : -1;
   uint rank = level >= 0 ? atomic_inc(&group_counts[level]) : 0;
   barrier(CLK_LOCAL_MEM_FENCE);
   if (local_id < LEVEL_COUNT && group_counts[local_id] > 0) {
@@ -84,17 +82,24 @@ __kernel void bucket_levels(int node_count, __global const int *levels,
 // ancestor's added, summed from the root down (as pushing level by level would, so the same
 // bits). Only leaves use the pushed Bg, so no node's Bg is written. The change of B, A |B_new -
 // B_old| summed over the channels at leaves, is summed over each group's nodes in a fixed tree
-// into change_sums[group] (the first pass of the iteration's sum, the last pull_level the
-// rest). The counters of bucket_levels are left zero for the next listing.
+// into change_sums[group] (the first pass of the iteration's sum, pull_top_levels the rest).
+// With list_levels, the nodes are also filed in the per-level lists for pull_level and
+// pull_top_levels (file_by_level; the order inside a level is free: a pull writes only its own
+// node and reads only nodes below it).
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_leaves(
     int node_count, __global const int *parents, __global const int *first_child,
     __global const float *areas, __global const float4 *emission,
     __global const float4 *gathered, __global float4 *radiosity, __global float *change_sums,
-    __global uint *level_fill) {
+    int list_levels, __global const int *levels, __global const uint *round_counts,
+    __global uint *level_fill, __global int *level_nodes) {
   __local float partial[REDUCE_GROUP_SIZE];
+  __local uint group_counts[LEVEL_COUNT];
+  __local uint group_bases[LEVEL_COUNT];
   int n = get_global_id(0);
   int local_id = get_local_id(0);
-  if (n < LEVEL_COUNT) level_fill[n] = 0;
+  // Every work-item passes the filing's barriers, filing nothing unless listing.
+  file_by_level(n, list_levels && n < node_count ? levels[n] : -1, round_counts, level_fill,
+                level_nodes, group_counts, group_bases);
   float change = 0.0f;
   if (n < node_count && first_child[n] < 0) {
     int ancestors[LEVEL_COUNT];
@@ -153,18 +158,10 @@ inline float group_sum(int count, __global const float *change_sums, __local flo
 // Pull of the interior nodes after pull_leaves, from the deepest level up: B becomes the
 // area-weighted mean of the children's. With two_levels, the interior children first (from
 // theirs, one level deeper), so a launch covers two levels; each child has one parent, so no
-// two work-items write the same node. The last launch (the roots' level, or none when no node
-// has children: count 0) passes change_groups > 0: its first group sums the groups' change of
-// B into the round's counts (a float's bits), which the next read brings back.
+// two work-items write the same node.
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_level(
     int first, int count, int two_levels, __global const int *level_nodes,
-    __global const int *first_child, __global const float *areas, __global float4 *radiosity,
-    int change_groups, __global const float *change_sums, __global uint *round_counts) {
-  __local float partial[REDUCE_GROUP_SIZE];
-  // Every group passes the sum's barriers (barriers under a branch stall some compilers).
-  bool sums = change_groups > 0 && get_group_id(0) == 0;
-  float change = group_sum(sums ? change_groups : 0, change_sums, partial);
-  if (sums && get_local_id(0) == 0) round_counts[ROUND_CHANGE_AT] = as_uint(change);
+    __global const int *first_child, __global const float *areas, __global float4 *radiosity) {
   int i = get_global_id(0);
   if (i >= count) return;
   int n = level_nodes[first + i];
@@ -176,4 +173,33 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
     }
   }
   radiosity[n] = children_mean(child, areas, radiosity);
+}
+
+// The last launch of an iteration's pull, by one work-group: the interior nodes of the levels
+// [0, top_levels), from the deepest of them up (the few nodes of the top levels take one launch
+// instead of one per two levels; their sizes from the round's counts), then the sum of the
+// groups' change of B into the round's counts (a float's bits, in a fixed order), which the
+// next read brings back, and the counters of file_by_level zeroed for the next listing.
+__kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_top_levels(
+    int top_levels, __global const int *level_nodes, __global const int *first_child,
+    __global const float *areas, __global float4 *radiosity, int change_groups,
+    __global const float *change_sums, __global uint *round_counts, __global uint *level_fill) {
+  __local float partial[REDUCE_GROUP_SIZE];
+  int local_id = get_local_id(0);
+  uint first = 0;
+  for (int level = 0; level < top_levels; ++level) first += round_counts[ROUND_LEVELS_AT + level];
+  for (int level = top_levels - 1; level >= 0; --level) {
+    uint count = round_counts[ROUND_LEVELS_AT + level];
+    first -= count;
+    for (uint i = local_id; i < count; i += REDUCE_GROUP_SIZE) {
+      int n = level_nodes[first + i];
+      int child = first_child[n];
+      if (child >= 0) radiosity[n] = children_mean(child, areas, radiosity);
+    }
+    // The level above reads these nodes.
+    barrier(CLK_GLOBAL_MEM_FENCE);
+  }
+  float change = group_sum(change_groups, change_sums, partial);
+  if (local_id == 0) round_counts[ROUND_CHANGE_AT] = as_uint(change);
+  if (local_id < LEVEL_COUNT) level_fill[local_id] = 0;
 }

@@ -1659,7 +1659,7 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// bucket_levels, pull_leaves, pull_level
+// pull_leaves (with the level lists), pull_level, pull_top_levels
 
 // Where the change of B lies in a refine round's counts (ROUND_CHANGE_AT of the kernels).
 constexpr int kRoundChangeAt = 3;
@@ -1678,15 +1678,17 @@ float group_sum_on_host(const std::vector<float>& values) {
 }
 
 // A random hierarchy of 7 levels with random Bg and old B, emitters among its surfaces: the
-// level lists made from its level sizes (which split_nodes keeps) hold each level's nodes from
-// the level's start, and pull_leaves (the push folded in) then pull_level over the interior
-// levels (one and two per launch) give B and the change of push_pull() on the CPU (on the same
-// float values). Leaf B is E plus at most 7 Bg, interior B area-weighted means through at most
-// 6 levels, all of positive terms: 1e-5 relative (some 30 float roundings). The change A sum
-// |B_new - B_old|, summed over the leaves of each group of kGroupSize nodes, may cancel, so its
-// tolerance is 1e-5 of A sum (B_new + B_old) over the group; the last pull_level sums the
-// groups' changes into the round's counts in its fixed order (the same bits as on the host),
-// and a launch over no nodes only sums.
+// level lists pull_leaves files from its level sizes (which split_nodes keeps) hold each
+// level's nodes from the level's start, and pull_leaves (the push folded in), pull_level over
+// the interior levels below the top three (one and two per launch) and pull_top_levels over
+// those give B and the change of push_pull() on the CPU (on the same float values). Leaf B is
+// E plus at most 7 Bg, interior B area-weighted means through at most 6 levels, all of positive
+// terms: 1e-5 relative (some 30 float roundings). The change A sum |B_new - B_old|, summed over
+// the leaves of each group of kGroupSize nodes, may cancel, so its tolerance is 1e-5 of A sum
+// (B_new + B_old) over the group; pull_top_levels sums the groups' changes into the round's
+// counts in its fixed order (the same bits as on the host) and zeroes the lists' counters.
+// pull_top_levels over every interior level gives the same bits, over none it only sums, and
+// pull_leaves not listing files nothing.
 TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   constexpr double kRelative = 1e-5;
   constexpr int kLevelCount = 16;  // as hierarchical_opencl.cpp lists them
@@ -1715,9 +1717,9 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
 
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = build_program(runtime, "hierarchy_solve.cl");
-  cl::Kernel bucket_levels = make_kernel(program, "bucket_levels");
   cl::Kernel pull_leaves = make_kernel(program, "pull_leaves");
   cl::Kernel pull_level = make_kernel(program, "pull_level");
+  cl::Kernel pull_top_levels = make_kernel(program, "pull_top_levels");
   const NodeBuffers buffers(runtime, values);
   std::vector<cl_uint> sizes(kLevelCount, 0);
   for (size_t n = 0; n < nodes; ++n) ++sizes[h.level[n]];
@@ -1727,7 +1729,12 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   const cl::Buffer level_fill = upload(runtime, std::vector<cl_uint>(kLevelCount, 0));
   const cl::Buffer level_nodes = poisoned(runtime, nodes, kIntPoison);
   const cl::Buffer change = poisoned(runtime, nodes, kPoison);
-  launch(bucket_levels, nodes, cl_int(nodes), buffers.levels, counts, level_fill, level_nodes);
+  const auto leaves = [&](bool list, const cl::Buffer& lists) {
+    launch(pull_leaves, nodes, cl_int(nodes), buffers.parents, buffers.first_child, buffers.areas,
+           buffers.emission, buffers.gathered, buffers.radiosity, change, cl_int(list),
+           buffers.levels, counts, level_fill, lists);
+  };
+  leaves(true, level_nodes);
   const std::vector<cl_int> listed = download<cl_int>(runtime, level_nodes, nodes);
   EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount), sizes) << "counters used up";
 
@@ -1743,25 +1750,27 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     std::sort(got.begin(), got.end());
     ASSERT_EQ(got, expected) << "the nodes of level " << l;
   }
-
-  launch(pull_leaves, nodes, cl_int(nodes), buffers.parents, buffers.first_child, buffers.areas,
-         buffers.emission, buffers.gathered, buffers.radiosity, change, level_fill);
-  EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount),
-            std::vector<cl_uint>(kLevelCount, 0))
-      << "pull_leaves leaves the counters zero for the next listing";
   const size_t groups = round_up(nodes, kGroupSize) / kGroupSize;
   ASSERT_GE(groups, 3u);
-  // The deepest interior level alone, then two levels per launch, the last one alone if left;
-  // the roots' launch sums the change.
-  const auto pull = [&](int level, bool two_levels) {
-    launch(pull_level, sizes[level], cl_int(starts[level]), cl_int(sizes[level]),
-           cl_int(two_levels), level_nodes, buffers.first_child, buffers.areas, buffers.radiosity,
-           cl_int(level == 0 ? groups : 0), change, counts);
+  const std::vector<cl_float4> pushed = download<cl_float4>(runtime, buffers.radiosity, nodes);
+  // The levels below `top` by pull_level (the deepest interior level alone, then two levels per
+  // launch, the last one alone if left), then those above by pull_top_levels, which sums the
+  // change and zeroes the counters.
+  const auto pull = [&](int top) {
+    for (int interior = depth; interior > top;) {
+      const bool two = interior - top >= 2;
+      const int level = interior - (two ? 2 : 1);
+      launch(pull_level, sizes[level], cl_int(starts[level]), cl_int(sizes[level]), cl_int(two),
+             level_nodes, buffers.first_child, buffers.areas, buffers.radiosity);
+      interior = level;
+    }
+    launch(pull_top_levels, 1, cl_int(top), level_nodes, buffers.first_child, buffers.areas,
+           buffers.radiosity, cl_int(groups), change, counts, level_fill);
   };
-  pull(depth - 1, false);
-  int interior = depth - 1;
-  for (; interior >= 2; interior -= 2) pull(interior - 2, true);
-  if (interior == 1) pull(0, false);
+  pull(3);
+  EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount),
+            std::vector<cl_uint>(kLevelCount, 0))
+      << "pull_top_levels leaves the counters zero for the next listing";
   const std::vector<cl_float4> radiosity = download<cl_float4>(runtime, buffers.radiosity, nodes);
   const std::vector<cl_float> group_changes = download<cl_float>(runtime, change, groups);
   std::vector<double> expected_changes(groups, 0.0), group_tolerances(groups, 0.0);
@@ -1798,18 +1807,37 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     return value;
   };
   EXPECT_TRUE(same_bits(change_in_counts(), summed));
+  const auto same_radiosity = [&](const std::vector<cl_float4>& expected, const char* what) {
+    const std::vector<cl_float4> got = download<cl_float4>(runtime, buffers.radiosity, nodes);
+    for (size_t n = 0; n < nodes; ++n) {
+      ASSERT_TRUE(same_bits4(got[n], expected[n])) << what << ", node " << n;
+    }
+  };
 
-  // Without interior levels: a launch over no nodes sums a fresh change and pulls nothing.
+  // Every interior level by the one work-group (levels of more nodes than its work-items):
+  // the same bits.
+  ASSERT_GT(*std::max_element(sizes.begin(), sizes.end()), cl_uint(kGroupSize));
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(buffers.radiosity, CL_TRUE, 0,
+                                              nodes * sizeof(cl_float4), pushed.data()));
+  pull(depth);
+  same_radiosity(radiosity, "all levels by pull_top_levels");
+
+  // Without interior levels: a launch over no levels sums a fresh change and pulls nothing.
   std::vector<cl_float> fresh(groups);
   for (cl_float& v : fresh) v = static_cast<float>(random.uniform(0, 2));
   const cl::Buffer fresh_change = upload(runtime, fresh);
-  launch(pull_level, 0, cl_int(0), cl_int(0), cl_int(0), level_nodes, buffers.first_child,
-         buffers.areas, buffers.radiosity, cl_int(groups), fresh_change, counts);
+  launch(pull_top_levels, 1, cl_int(0), level_nodes, buffers.first_child, buffers.areas,
+         buffers.radiosity, cl_int(groups), fresh_change, counts, level_fill);
   EXPECT_TRUE(same_bits(change_in_counts(), group_sum_on_host(fresh)));
-  const std::vector<cl_float4> unchanged = download<cl_float4>(runtime, buffers.radiosity, nodes);
-  for (size_t n = 0; n < nodes; ++n) {
-    ASSERT_TRUE(same_bits4(unchanged[n], radiosity[n])) << "node " << n;
-  }
+  same_radiosity(radiosity, "no levels");
+
+  // Not listing, pull_leaves files nothing (and gives the leaves the same B again).
+  const cl::Buffer untouched = poisoned(runtime, nodes, kIntPoison);
+  leaves(false, untouched);
+  EXPECT_EQ(download<cl_int>(runtime, untouched, nodes), std::vector<cl_int>(nodes, kIntPoison));
+  EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount),
+            std::vector<cl_uint>(kLevelCount, 0));
+  same_radiosity(radiosity, "pull_leaves again");
 }
 
 }  // namespace

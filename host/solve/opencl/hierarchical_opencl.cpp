@@ -44,7 +44,7 @@ const char* const kFormFactorKernels[] = {"candidate_form_factors"};
 // oracle on them: rays dominate.
 const char* const kVisibilityKernels[] = {"candidate_visibility", "replace_links"};
 const char* const kGatherKernels[] = {"gather_links"};
-const char* const kPushPullKernels[] = {"bucket_levels", "pull_leaves", "pull_level"};
+const char* const kPushPullKernels[] = {"pull_leaves", "pull_level", "pull_top_levels"};
 
 template <size_t N>
 double phase_seconds(KernelProfiler& profiler, const char* const (&names)[N]) {
@@ -124,7 +124,7 @@ class HierarchySolver {
     for (const char* name : {"scan_merged_sizes", "scatter_merged", "order_arrivals"}) {
       kernels_[name] = ArgumentKeepingKernel(make_kernel(merge, name));
     }
-    for (const char* name : {"gather_links", "bucket_levels", "pull_leaves", "pull_level"}) {
+    for (const char* name : {"gather_links", "pull_leaves", "pull_level", "pull_top_levels"}) {
       kernels_[name] = ArgumentKeepingKernel(make_kernel(solve, name));
     }
     if (counts_copy_()) {
@@ -196,11 +196,12 @@ class HierarchySolver {
              h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.links.senders.buffer(),
              h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.radiosity.buffer(),
              h_.reflectance.buffer(), h_.gathered.buffer());
-      if (levels_listed_for != h_.node_count) {
+      const bool list = levels_listed_for != h_.node_count;
+      if (list) {
         list_levels();
         levels_listed_for = h_.node_count;
       }
-      push_pull();
+      push_pull(list);
       // The read that ends the iteration gives the change of B, with the next iteration's first
       // round already decided (unused if this one converged) unless no iteration may follow.
       counts = solution.iterations + 1 < max_iterations ? decide_all()
@@ -296,6 +297,9 @@ class HierarchySolver {
   static constexpr size_t kStartingMemoryShare = 1024;
   static constexpr size_t kStartingLinksPerNode = 4;
   static constexpr size_t kLeastStartingNodes = size_t(1) << 10;
+  // The top levels of the hierarchy that pull_top_levels pulls by one work-group hold at most
+  // this many nodes (a few passes of its work-items per level).
+  static constexpr size_t kTopLevelNodes = 2048;
   // The least guess of an iteration's first round (hierarchy_links.cl launches over it).
   static constexpr size_t kFirstRoundGuessFloor = 1024;
 
@@ -710,11 +714,9 @@ class HierarchySolver {
     return counts;
   }
 
-  // Per-level node lists for push/pull, from the level sizes the last round read.
+  // The levels' places in the per-level node lists (which pull_leaves files), from the level
+  // sizes the last round read.
   void list_levels() {
-    const size_t n = h_.node_count;
-    launch("bucket_levels", n, cl_int(n), h_.levels.buffer(), round_counts_, level_fill_,
-           h_.level_nodes.buffer());
     level_first_.clear();
     level_size_.clear();
     size_t first = 0;
@@ -727,28 +729,34 @@ class HierarchySolver {
   }
 
   // Push Bg down and pull B up: the leaves in one launch (which sums the change of B over its
-  // groups), then the interior nodes two levels per launch from the deepest; the last launch
-  // sums the groups' changes into the round's counts, which the next read brings back.
-  void push_pull() {
+  // groups, and with `list` files the nodes by level), then the interior nodes two levels per
+  // launch from the deepest, and the top levels, which hold few nodes, by one work-group, which
+  // sums the groups' changes into the round's counts that the next read brings back.
+  void push_pull(bool list) {
     const size_t n = h_.node_count;
     launch("pull_leaves", n, cl_int(n), h_.parents.buffer(), h_.first_child.buffer(),
            h_.areas.buffer(), h_.emission.buffer(), h_.gathered.buffer(), h_.radiosity.buffer(),
-           h_.change.buffer(), level_fill_);
-    const cl_int change_groups = cl_int(groups_for(n) / kGroupSize);
-    // The deepest level holds only leaves; the interior levels go two per launch (three per
-    // launch measured slower on an H100: the work-items of the top levels run long). Without
-    // interior levels the one launch only sums.
-    size_t interior = level_size_.size() - 1;
-    do {
-      const bool two = interior >= 2;
-      const size_t l = interior == 0 ? 0 : interior - (two ? 2 : 1);
-      const size_t count = interior == 0 ? 0 : level_size_[l];
-      launch("pull_level", count, cl_int(level_first_[l]), cl_int(count), cl_int(two),
-             h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
-             h_.radiosity.buffer(), l == 0 ? change_groups : cl_int(0), h_.change.buffer(),
-             round_counts_);
+           h_.change.buffer(), cl_int(list), h_.levels.buffer(), round_counts_, level_fill_,
+           h_.level_nodes.buffer());
+    // The deepest level holds only leaves; the interior levels below the top ones go two per
+    // launch (three per launch measured slower on an H100: the work-items of the top levels run
+    // long).
+    size_t top = 0, top_nodes = 0;
+    while (top + 1 < level_size_.size() && top_nodes + level_size_[top] <= kTopLevelNodes) {
+      top_nodes += level_size_[top++];
+    }
+    size_t interior = level_size_.empty() ? 0 : level_size_.size() - 1;
+    while (interior > top) {
+      const bool two = interior - top >= 2;
+      const size_t l = interior - (two ? 2 : 1);
+      launch("pull_level", level_size_[l], cl_int(level_first_[l]), cl_int(level_size_[l]),
+             cl_int(two), h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
+             h_.radiosity.buffer());
       interior = l;
-    } while (interior > 0);
+    }
+    launch("pull_top_levels", 1, cl_int(top), h_.level_nodes.buffer(), h_.first_child.buffer(),
+           h_.areas.buffer(), h_.radiosity.buffer(), cl_int(groups_for(n) / kGroupSize),
+           h_.change.buffer(), round_counts_, level_fill_);
   }
 
   // The tree (first child of every node), read back.
