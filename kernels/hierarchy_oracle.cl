@@ -7,7 +7,7 @@
 // The round's counts, one buffer the kernels keep current so that the host reads it as it is:
 // [ROUND_ADDED_AT] the links the iteration's rounds have added (replace_links counts them, the
 // merge of hierarchy_merge.cl takes them in), [3] the change of B of the last iteration (a
-// float's bits, summed by the last pull_level of hierarchy_solve.cl), the node count of each
+// float's bits, summed by pull_top_levels of hierarchy_solve.cl), the node count of each
 // level from ROUND_LEVELS_AT (split_nodes adds the children), and three pairs of counters, at 0
 // and at ROUND_LEVELS_AT + LEVEL_COUNT and 2 after: links refined and leaves to split, which the
 // oracle counts. Rounds take the pairs in turn: a round's replacements are counted from one pair

@@ -1247,6 +1247,10 @@ TEST_F(HierarchicalKernel, ReplaceLinksEvaluateAndDecideTheFourReplacementsOfEac
               std::vector<cl_int>(bound + 1, kIntPoison))
         << what;
   }
+  // The spent pair as it was, so that the launch that goes ahead must clear it too.
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(counts, CL_TRUE, 0,
+                                              round_counts.size() * sizeof(cl_uint),
+                                              round_counts.data()));
   replace_with(bound, node_room);
 
   const std::vector<cl_int> r = download<cl_int>(runtime, candidate_r, bound);

@@ -19,6 +19,7 @@
 #include "scene/input_error.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
+#include "solve/opencl/device_hierarchy.h"
 #include "solve/opencl/hierarchical_opencl.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
@@ -261,6 +262,45 @@ TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWithTheReadQueue) {
 // Per iteration only counts cross: per refine round (and the one that finds nothing to refine)
 // one read of 24 counts (links added, the change of B, 16 level sizes and three pairs of
 // counters: links refined, leaves to split). The tree and B cross once at the end.
+// An iteration's first round names the links it refines in whichever array of slots is
+// current, and a round that refined nothing leaves the two swapped: room for the links is room
+// in both. Growing the nodes keeps the counts of the round's leaves to split and starts every
+// block beyond them at zero, in both arrays of split counts.
+TEST_F(HierarchicalOpenClSolve, RoomForLinksAndNodesCoversBothArraysOfEachRoundPair) {
+  ClRuntime& runtime = shared_runtime();
+  DeviceHierarchy h(runtime);
+  for (const size_t links : {1000, 5000}) {
+    h.reserve_links(runtime, links);
+    EXPECT_GE(h.refined_links.capacity(), links);
+    EXPECT_GE(h.next_refined_links.capacity(), links);
+    std::swap(h.refined_links, h.next_refined_links);
+  }
+
+  h.reserve_nodes(runtime, 640);
+  const size_t counted = DeviceHierarchy::split_blocks(640);
+  ASSERT_GE(h.split_counts.capacity(), counted);
+  const std::vector<cl_uint> counts(counted, 7);
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(h.split_counts.buffer(), CL_TRUE, 0,
+                                              counted * sizeof(cl_uint), counts.data()));
+  // The arrays unlike in capacity, as growth near the memory budget may leave them (the blocks
+  // past the counted ones zero, as reserve_nodes leaves them).
+  h.split_counts.reserve(runtime, 2 * h.next_split_counts.capacity() + 5, counted);
+  CL_CHECK(runtime.queue().enqueueFillBuffer(
+      h.split_counts.buffer(), cl_uint(0), counted * sizeof(cl_uint),
+      (h.split_counts.capacity() - counted) * sizeof(cl_uint)));
+  h.reserve_nodes(runtime, 64 * 1024);
+  const size_t blocks = DeviceHierarchy::split_blocks(64 * 1024);
+  for (const DeviceArray* array : {&h.split_counts, &h.next_split_counts}) {
+    ASSERT_GE(array->capacity(), blocks);
+    std::vector<cl_uint> got(blocks);
+    CL_CHECK(runtime.queue().enqueueReadBuffer(array->buffer(), CL_TRUE, 0,
+                                               blocks * sizeof(cl_uint), got.data()));
+    std::vector<cl_uint> expected(blocks, 0);
+    if (array == &h.split_counts) std::fill(expected.begin(), expected.begin() + counted, 7u);
+    EXPECT_EQ(got, expected);
+  }
+}
+
 TEST_F(HierarchicalOpenClSolve, MovesOnlyCountsPerIteration) {
   const Scene scene = scene_file("cornell-box.obj");
   const HierarchicalResult result = solve_on(Backend::opencl, scene, kDefaultRefineEpsilon);

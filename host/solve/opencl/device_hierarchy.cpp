@@ -138,9 +138,10 @@ size_t DeviceHierarchy::split_blocks(size_t nodes) { return nodes / kSplitBlock 
 bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
   const size_t n = node_count;
   // Growth comes between the round's decisions and its splits: the split counts are kept, and
-  // the blocks beyond them start at zero (the oracle only adds to them). Both arrays have grown
-  // together, so they have the same capacity.
-  const size_t counted_blocks = split_counts.capacity();
+  // the blocks beyond them start at zero (the oracle only adds to them). The two arrays may
+  // differ in capacity (growth near the budget claims only what is needed).
+  DeviceArray* const counts[] = {&split_counts, &next_split_counts};
+  const size_t counted_blocks[] = {split_counts.capacity(), next_split_counts.capacity()};
   const bool moved =
       reserve_together(runtime, {{&corners, count, n},
                                  {&corner_counts, count, n},
@@ -164,15 +165,15 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
                                  {&change, count, 0},
                                  {&next_begin, count + 1, 0},
                                  {&segment_scan, count + 1, 0},
-                                 {&split_counts, split_blocks(count), counted_blocks},
-                                 {&next_split_counts, split_blocks(count), counted_blocks},
+                                 {&split_counts, split_blocks(count), counted_blocks[0]},
+                                 {&next_split_counts, split_blocks(count), counted_blocks[1]},
                                  {&split_offsets, split_blocks(count) + 1, 0}});
-  for (DeviceArray* counts : {&split_counts, &next_split_counts}) {
-    const size_t blocks = counts->capacity();
-    if (blocks > counted_blocks) {
-      CL_CHECK(runtime.queue().enqueueFillBuffer(counts->buffer(), cl_uint(0),
-                                                 counted_blocks * sizeof(cl_uint),
-                                                 (blocks - counted_blocks) * sizeof(cl_uint)));
+  for (int k = 0; k < 2; ++k) {
+    const size_t blocks = counts[k]->capacity();
+    if (blocks > counted_blocks[k]) {
+      CL_CHECK(runtime.queue().enqueueFillBuffer(counts[k]->buffer(), cl_uint(0),
+                                                 counted_blocks[k] * sizeof(cl_uint),
+                                                 (blocks - counted_blocks[k]) * sizeof(cl_uint)));
     }
   }
   return moved;
@@ -238,6 +239,7 @@ bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {
                                     {&links.visibilities, count, l},
                                     {&links.decisions, count, l},
                                     {&refined_links, count, 0},
+                                    {&next_refined_links, count, 0},
                                     {&kept_scan, count + 1, 0},
                                     {&kept_totals, DeviceScan::blocks(count), 0}});
 }

@@ -38,7 +38,8 @@ struct DeviceHierarchy {
   size_t node_bytes() const;
   size_t link_bytes() const;
   // Room for `count` links in the current arrays, keeping the first link_count, and for the
-  // per-link scratch of the iteration's first round and of the merge.
+  // per-link scratch of the iteration's first round (both slot arrays: a round that refined
+  // nothing may have swapped them) and of the merge.
   bool reserve_links(ClRuntime& runtime, size_t count);
   // Room for `count` links in the next arrays, which the merge writes from scratch.
   bool reserve_next_links(ClRuntime& runtime, size_t count);

@@ -647,7 +647,8 @@ class HierarchySolver {
 
   // The one read of a round (the counts the kernels keep); keeps the level sizes for push/pull.
   RoundCounts read_round_counts(Behind behind, size_t refined_bound = 0) {
-    // The pair the last oracle counted on (the next round behind the read counts on the other).
+    // The pair the last oracle counted on (the next round behind the read counts on the one
+    // after it).
     const int counters = counters_of(round_);
     const size_t n = h_.node_count;
     const bool from_links = refined_from_links_;
