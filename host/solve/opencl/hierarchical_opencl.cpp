@@ -415,20 +415,23 @@ class HierarchySolver {
   // The round's state handed on: these candidates, the slots that name those refined and the
   // split counts of the leaves they split are what the next round works from.
   void next_round() {
-    std::swap(h_.candidates, h_.refined_candidates);
-    std::swap(h_.refined_links, h_.next_refined_links);
-    std::swap(h_.split_counts, h_.next_split_counts);
+    swap_round_pairs();
     ++round_;
   }
 
   // Takes the host's state back to the round before evaluate_replacements, whose kernel found
   // that the round did not fit and did nothing.
   void retreat_round(bool refined_from_links) {
+    swap_round_pairs();
+    --round_;
+    refined_from_links_ = refined_from_links;
+  }
+
+  // The arrays that a round and the next take in turn.
+  void swap_round_pairs() {
     std::swap(h_.candidates, h_.refined_candidates);
     std::swap(h_.refined_links, h_.next_refined_links);
     std::swap(h_.split_counts, h_.next_split_counts);
-    --round_;
-    refined_from_links_ = refined_from_links;
   }
 
   // The pair of counters that round `round` counts its refined links and leaves to split on
