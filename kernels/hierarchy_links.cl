@@ -238,7 +238,9 @@ __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void replac
     round_counts[spent_counters + COUNTER_SPLITS] = 0;
   }
   if (count > 0) {
-    for (int b = get_global_id(0); b <= node_room / SPLIT_BLOCK; b += get_global_size(0)) {
+    // size_t: a launch of 16 work-items per candidate may pass 2^31 of them.
+    for (size_t b = get_global_id(0); b <= (size_t)(node_room / SPLIT_BLOCK);
+         b += get_global_size(0)) {
       spent_split_counts[b] = 0u;
     }
   }

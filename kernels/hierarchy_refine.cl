@@ -127,13 +127,14 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split
   split_wanted[child] = 0;
 }
 
-// Initial linking: candidate i = r * root_count + s for every ordered pair of roots (r == s
-// gets no form factor and does not survive).
-__kernel void make_root_pairs(int root_count, __global int *candidate_receivers,
-                              __global int *candidate_senders) {
+// Initial linking, one slice of receiver roots [first_receiver, first_receiver +
+// receiver_count) at a time: candidate i = (r - first_receiver) * root_count + s for receiver r
+// and every root s (r == s gets no form factor and does not survive).
+__kernel void make_root_pairs(int first_receiver, int receiver_count, int root_count,
+                              __global int *candidate_receivers, __global int *candidate_senders) {
   int i = get_global_id(0);
-  if (i >= root_count * root_count) return;
-  candidate_receivers[i] = i / root_count;
+  if (i >= receiver_count * root_count) return;
+  candidate_receivers[i] = first_receiver + i / root_count;
   candidate_senders[i] = i % root_count;
 }
 
@@ -143,8 +144,9 @@ __kernel void flag_surviving(int count, __global const float *candidate_form_fac
   if (i < count) flags[i] = candidate_kept(i, candidate_form_factors, candidate_visibilities);
 }
 
-// The surviving root pairs, compacted in pair order (so grouped by receiver).
-__kernel void compact_root_links(int count, __global const int *candidate_receivers,
+// The surviving pairs of a slice, compacted in pair order (so grouped by receiver) after the
+// link_base links of the slices before.
+__kernel void compact_root_links(int count, int link_base, __global const int *candidate_receivers,
                                  __global const int *candidate_senders,
                                  __global const float *candidate_form_factors,
                                  __global const float *candidate_visibilities,
@@ -153,21 +155,25 @@ __kernel void compact_root_links(int count, __global const int *candidate_receiv
                                  __global float *next_visibilities) {
   int i = get_global_id(0);
   if (i >= count || !candidate_kept(i, candidate_form_factors, candidate_visibilities)) return;
-  uint slot = slots[i];
+  uint slot = link_base + slots[i];
   next_receivers[slot] = candidate_receivers[i];
   next_senders[slot] = candidate_senders[i];
   next_form_factors[slot] = candidate_form_factors[i];
   next_visibilities[slot] = candidate_visibilities[i];
 }
 
-// The roots' segments from the surviving pairs' prefix sum (root_count + 1 starts, the link
-// count last).
-__kernel void place_root_segments(int root_count, __global const uint *slots,
+// The segments of a slice's receivers from its surviving pairs' prefix sum, after the
+// link_base links of the slices before: receiver_count + 1 starts (the last is where the next
+// slice begins, the link count after the last slice).
+__kernel void place_root_segments(int first_receiver, int receiver_count, int root_count,
+                                  int link_base, __global const uint *slots,
                                   __global int *link_begin, __global int *link_count) {
   int r = get_global_id(0);
-  if (r > root_count) return;
-  link_begin[r] = (int)slots[r * root_count];
-  if (r < root_count) link_count[r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
+  if (r > receiver_count) return;
+  link_begin[first_receiver + r] = link_base + (int)slots[r * root_count];
+  if (r < receiver_count) {
+    link_count[first_receiver + r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
+  }
 }
 
 // Undoes the splits a round made behind the read that ended the solve: their parents, the

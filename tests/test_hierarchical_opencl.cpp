@@ -179,6 +179,39 @@ TEST_F(HierarchicalOpenClSolve, GrowsFromTinyCapacityToTheSameBits) {
   }
 }
 
+// The root pairs go through the candidate arrays in slices of whole receivers: in slices of a
+// few receivers' pairs (and a last one of fewer) with room for fewer links than the roots have,
+// and in slices of one receiver from arrays of one element, the links of each slice follow
+// those before, and the solve is the same bits as in one slice. Each slice reads its link count
+// (4 bytes), which is how the test sees the slices.
+TEST_F(HierarchicalOpenClSolve, LinksTheRootsInSlicesToTheSameBits) {
+  const Scene scene = scene_file("cornell-box.obj");
+  const PolygonBvh bvh(scene.polygons);
+  const SolveSettings settings = hierarchical_settings(Backend::opencl, 1e-3);
+  const size_t roots = scene.polygons.size();
+  size_t per_slice = 2;
+  while (roots % per_slice == 0) ++per_slice;
+  ASSERT_GE((roots + per_slice - 1) / per_slice, 3u);
+  const HierarchicalResult whole =
+      solve_hierarchical_opencl(shared_runtime(), scene, &bvh, settings, {1 << 16, 1 << 20});
+  struct Slicing {
+    DeviceHierarchyCapacity capacity;
+    size_t slices;
+  };
+  for (const Slicing& slicing : {Slicing{{1 << 16, per_slice * roots, per_slice * roots},
+                                         (roots + per_slice - 1) / per_slice},
+                                 Slicing{{1, 1, 1}, roots}}) {
+    SCOPED_TRACE(std::to_string(slicing.slices) + " slices");
+    const HierarchicalResult sliced =
+        solve_hierarchical_opencl(shared_runtime(), scene, &bvh, settings, slicing.capacity);
+    EXPECT_EQ(sliced.stats.initial_links, whole.stats.initial_links);
+    EXPECT_GT(sliced.stats.initial_links, static_cast<long long>(per_slice * roots));
+    EXPECT_EQ(sliced.stats.setup_bytes,
+              whole.stats.setup_bytes + static_cast<long long>(4 * (slicing.slices - 1)));
+    expect_same_bits(sliced, whole);
+  }
+}
+
 // Rounds behind the reads that do not fit (a first round past its guess; children past the
 // node arrays' room where the link arrays have room for the replacements) are done again after
 // the read; with room for everything they fit, and from one element nothing goes behind: the
@@ -313,6 +346,22 @@ TEST_F(HierarchicalOpenClSolve, MovesOnlyCountsPerIteration) {
   // first_child (4 bytes) and B (16 bytes) per node.
   EXPECT_EQ(result.stats.result_bytes, 20 * result.stats.nodes);
   EXPECT_GT(result.stats.setup_bytes, 0);
+}
+
+// The round's counts and the level lists hold kMaxDepthLimit levels below the roots: a deeper
+// limit from a caller that skipped the command line's check is refused before any work.
+TEST_F(HierarchicalOpenClSolve, RefusesADepthLimitPastTheLevelLists) {
+  const Scene scene = scene_file("occluder.obj");
+  SolveSettings settings = hierarchical_settings(Backend::opencl);
+  settings.hierarchical.max_depth = kMaxDepthLimit + 1;
+  try {
+    solve_hierarchical(scene, settings, &shared_runtime());
+    FAIL() << "no error for --max-depth " << settings.hierarchical.max_depth;
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("--max-depth"), std::string::npos) << error.what();
+  }
+  settings.hierarchical.max_depth = kMaxDepthLimit;
+  EXPECT_GT(solve_hierarchical(scene, settings, &shared_runtime()).solution.iterations, 0);
 }
 
 TEST_F(HierarchicalOpenClSolve, ReportsADeviceTooSmallForTheHierarchy) {

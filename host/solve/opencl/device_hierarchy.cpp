@@ -90,8 +90,8 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
     }
     throw InputError("opencl", "the hierarchy of " + std::to_string(node_count) + " nodes and " +
                                    std::to_string(link_count) + " links needs " + bytes +
-                                   " of device memory to grow its " + what + has +
-                                   "; use a larger --eps, --min-area or a smaller --max-depth");
+                                   " of device memory to grow its " + what + has + "; " +
+                                   kCoarserHierarchyAdvice);
   };
 }
 
@@ -226,6 +226,17 @@ size_t DeviceHierarchy::link_bytes() const {
   for (const DeviceArray* array :
        {&refined_links, &next_refined_links, &kept_scan, &merge_order, &added_receivers,
         &added_senders, &added_form_factors, &added_visibilities, &arrival_numbers}) {
+    bytes += array->element_bytes();
+  }
+  return bytes;
+}
+
+size_t DeviceHierarchy::root_pair_bytes() const {
+  size_t bytes = 0;
+  for (const DeviceArray* array :
+       {&candidates.receivers, &candidates.senders, &candidates.decisions, &refined_links,
+        &next_refined_links, &candidates.form_factors, &candidates.visibilities, &candidate_flags,
+        &candidate_slots}) {
     bytes += array->element_bytes();
   }
   return bytes;

@@ -19,6 +19,10 @@ struct DeviceLinks {
   DeviceArray receivers, senders, form_factors, visibilities, decisions;
 };
 
+// What a hierarchy too large for the device (its memory, or its int indices) can change.
+inline constexpr const char* kCoarserHierarchyAdvice =
+    "use a larger --eps, --min-area or a smaller --max-depth";
+
 // Throws InputError, naming the nodes, links and bytes, when growing would take more than the
 // device's global memory.
 struct DeviceHierarchy {
@@ -37,6 +41,8 @@ struct DeviceHierarchy {
   // links (current, next, both candidate sets, added).
   size_t node_bytes() const;
   size_t link_bytes() const;
+  // Bytes a root pair takes in the arrays reserve_root_pairs sizes.
+  size_t root_pair_bytes() const;
   // Room for `count` links in the current arrays, keeping the first link_count, and for the
   // per-link scratch of the iteration's first round (both slot arrays: a round that refined
   // nothing may have swapped them) and of the merge.

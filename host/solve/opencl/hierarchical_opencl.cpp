@@ -16,6 +16,7 @@
 #include "cl/kernel_source.h"
 #include "cl/pinned_host_memory.h"
 #include "mesh/hierarchy_geometry.h"
+#include "scene/input_error.h"
 #include "solve/cpu/hierarchical.h"
 #include "solve/opencl/device_bvh.h"
 #include "solve/opencl/device_hierarchy.h"
@@ -89,6 +90,7 @@ class HierarchySolver {
       : runtime_(runtime),
         settings_(settings),
         rays_(bvh ? settings.visibility_rays : 0),
+        root_slice_pairs_(capacity.root_pairs),
         roots_(scene),
         bvh_(runtime, bvh),
         scan_(runtime),
@@ -150,6 +152,11 @@ class HierarchySolver {
       total_area_ += roots_.area[r];
     }
     const HierarchicalSettings& hs = settings.hierarchical;
+    // The round's counts and the level lists hold kMaxDepthLimit levels below the roots.
+    if (hs.max_depth < 0 || hs.max_depth > kMaxDepthLimit) {
+      throw InputError("--max-depth", std::to_string(hs.max_depth) + " is not in 0.." +
+                                          std::to_string(kMaxDepthLimit));
+    }
     limits_.eps = static_cast<float>(hs.eps * emitted_power_);
     limits_.shadow_eps = static_cast<float>(hs.eps * emitted_power_ * hs.shadow_eps);
     limits_.min_area = static_cast<float>(hs.min_area * total_area_);
@@ -300,6 +307,10 @@ class HierarchySolver {
   // The top levels of the hierarchy that pull_top_levels pulls by one work-group hold at most
   // this many nodes (a few passes of its work-items per level).
   static constexpr size_t kTopLevelNodes = 2048;
+  // The least root pairs of a slice of the initial linking unless asked otherwise (or than the
+  // share of the device's memory the arrays start from holds): the slices' reads and launches
+  // stay few beside their work where the candidate arrays start small.
+  static constexpr size_t kLeastRootSlicePairs = size_t(1) << 20;
   // The least guess of an iteration's first round (hierarchy_links.cl launches over it).
   static constexpr size_t kFirstRoundGuessFloor = 1024;
 
@@ -314,6 +325,15 @@ class HierarchySolver {
             : std::max(kLeastStartingNodes,
                        share / (h_.node_bytes() + kStartingLinksPerNode * h_.link_bytes()));
     return {nodes, asked.links > 0 ? asked.links : kStartingLinksPerNode * nodes};
+  }
+
+  // The kernels index links, candidates and added links by int: `count` of `what` must fit.
+  static void check_link_index(size_t count, const std::string& what, const std::string& advice) {
+    constexpr int kLargest = std::numeric_limits<cl_int>::max();
+    if (count <= static_cast<size_t>(kLargest)) return;
+    throw InputError("opencl", what + " number " + std::to_string(count) +
+                                   ", more than the device's int indices reach (" +
+                                   std::to_string(kLargest) + "); " + advice);
   }
 
   // Sets the arguments in order and launches over `count` work-items (rounded up to groups).
@@ -457,12 +477,33 @@ class HierarchySolver {
   }
 
   // Links every pair of roots that can exchange light and see each other; returns their number.
+  // The pairs go through the candidate arrays in slices of whole receivers (at least one), so
+  // that a scene of many polygons needs neither roots^2 candidates at once nor more of them in
+  // one launch than an int counts, nor a read per receiver.
   long long link_roots() {
     const size_t roots = static_cast<size_t>(roots_.root_count);
-    const size_t pairs = roots * roots;
+    const size_t least_pairs =
+        std::min(kLeastRootSlicePairs,
+                 runtime_.device().global_memory / kStartingMemoryShare / h_.root_pair_bytes());
+    const size_t slice_pairs =
+        root_slice_pairs_ > 0 ? root_slice_pairs_ : std::max(h_.candidate_room(), least_pairs);
+    const size_t receivers_per_slice =
+        std::max<size_t>(1, slice_pairs / std::max<size_t>(roots, 1));
+    h_.link_count = 0;
+    for (size_t first = 0; first < roots; first += receivers_per_slice) {
+      link_root_slice(first, std::min(receivers_per_slice, roots - first));
+    }
+    return static_cast<long long>(h_.link_count);
+  }
+
+  // The links of receivers [first, first + receivers) with every root, after those of the
+  // slices before; one read (their number, to make room for them).
+  void link_root_slice(size_t first, size_t receivers) {
+    const size_t roots = static_cast<size_t>(roots_.root_count);
+    const size_t pairs = receivers * roots;
     grow([&] { return h_.reserve_root_pairs(runtime_, pairs); });
-    launch("make_root_pairs", pairs, cl_int(roots), h_.candidates.receivers.buffer(),
-           h_.candidates.senders.buffer());
+    launch("make_root_pairs", pairs, cl_int(first), cl_int(receivers), cl_int(roots),
+           h_.candidates.receivers.buffer(), h_.candidates.senders.buffer());
     evaluate_root_pairs(pairs);
     launch("flag_surviving", pairs, cl_int(pairs), h_.candidates.form_factors.buffer(),
            h_.candidates.visibilities.buffer(), h_.candidate_flags.buffer());
@@ -471,16 +512,19 @@ class HierarchySolver {
     CL_CHECK(runtime_.queue().enqueueReadBuffer(h_.candidate_slots, CL_TRUE,
                                                 pairs * sizeof(cl_uint), sizeof links, &links));
     transferred_ += sizeof links;
-    grow([&] { return h_.reserve_links(runtime_, links); });
-    launch("compact_root_links", pairs, cl_int(pairs), h_.candidates.receivers.buffer(),
-           h_.candidates.senders.buffer(), h_.candidates.form_factors.buffer(),
-           h_.candidates.visibilities.buffer(), h_.candidate_slots.buffer(),
-           h_.links.receivers.buffer(), h_.links.senders.buffer(), h_.links.form_factors.buffer(),
-           h_.links.visibilities.buffer());
-    launch("place_root_segments", roots + 1, cl_int(roots), h_.candidate_slots.buffer(),
-           h_.link_begin.buffer(), h_.link_count_of.buffer());
-    h_.link_count = links;
-    return static_cast<long long>(links);
+    const size_t base = h_.link_count;
+    check_link_index(base + links, "the roots' links",
+                     "the scene has too many polygons that see each other");
+    grow([&] { return h_.reserve_links(runtime_, base + links); });
+    launch("compact_root_links", pairs, cl_int(pairs), cl_int(base),
+           h_.candidates.receivers.buffer(), h_.candidates.senders.buffer(),
+           h_.candidates.form_factors.buffer(), h_.candidates.visibilities.buffer(),
+           h_.candidate_slots.buffer(), h_.links.receivers.buffer(), h_.links.senders.buffer(),
+           h_.links.form_factors.buffer(), h_.links.visibilities.buffer());
+    launch("place_root_segments", receivers + 1, cl_int(first), cl_int(receivers), cl_int(roots),
+           cl_int(base), h_.candidate_slots.buffer(), h_.link_begin.buffer(),
+           h_.link_count_of.buffer());
+    h_.link_count = base + links;
   }
 
   // What the host reads of a round's counts (the level sizes it keeps aside), and the change of
@@ -557,6 +601,8 @@ class HierarchySolver {
 
       if (!replacements_behind_read_) {
         const size_t bound = HR_CHILD_COUNT * refined;
+        check_link_index(added_bound_ + bound, "a refine round's candidates",
+                         kCoarserHierarchyAdvice);
         grow([&] { return h_.reserve_candidates(runtime_, bound); });
         grow([&] { return h_.reserve_added(runtime_, added_bound_ + bound, added_bound_); });
         evaluate_replacements(refined, n, h_.node_room());
@@ -594,6 +640,7 @@ class HierarchySolver {
     if (!scatter_scans) scan_.finish(h_.segment_scan, n);
 
     const size_t merged = l - refined + added;
+    check_link_index(merged, "the merged links", kCoarserHierarchyAdvice);
     grow([&] { return h_.reserve_next_links(runtime_, merged); });
     const DeviceLinks& next = h_.next_links;
     launch("scatter_merged", std::max({l, added, n + 1}), cl_int(l), h_.links.receivers.buffer(),
@@ -826,6 +873,7 @@ class HierarchySolver {
   ClRuntime& runtime_;
   const SolveSettings& settings_;
   int rays_;
+  size_t root_slice_pairs_;  // as asked (DeviceHierarchyCapacity::root_pairs)
   Hierarchy roots_;
   DeviceBvh bvh_;
   DeviceScan scan_;

@@ -11,10 +11,13 @@
 namespace radiosity {
 
 // The nodes and links the device arrays hold before they first grow (geometrically from there);
-// 0 nodes: a share of the device's memory; 0 links: four per starting node.
+// 0 nodes: a share of the device's memory; 0 links: four per starting node. The initial
+// linking takes the root pairs in slices of whole receivers, about root_pairs pairs each; 0: as
+// many as the candidate arrays hold, and at least 2^20.
 struct DeviceHierarchyCapacity {
   size_t nodes = 0;
   size_t links = 0;
+  size_t root_pairs = 0;
 };
 
 // The same hierarchy, links and radiosity as solve_hierarchical_cpu (up to float rounding),
