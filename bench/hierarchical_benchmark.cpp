@@ -17,6 +17,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -67,9 +68,17 @@ std::vector<Case> parse_cases(const std::string& text) {
     }
     Case c;
     c.name = parts[0];
-    c.eps = std::stod(parts[1]);
-    if (parts.size() > 2) c.min_area = std::stod(parts[2]);
-    if (parts.size() > 3) c.max_depth = std::stoi(parts[3]);
+    try {
+      c.eps = std::stod(parts[1]);
+      if (parts.size() > 2) c.min_area = std::stod(parts[2]);
+      if (parts.size() > 3) c.max_depth = std::stoi(parts[3]);
+    } catch (const std::logic_error&) {  // stod and stoi: not a number, or out of range
+      throw InputError("--cases", "'" + item + "' has a field that is not a number");
+    }
+    if (!(c.eps > 0.0) || !(c.min_area >= 0.0) || c.max_depth < 0 || c.max_depth > kMaxDepthLimit) {
+      throw InputError("--cases", "'" + item + "': eps must be positive, min_area not negative, " +
+                                      "max_depth in 0.." + std::to_string(kMaxDepthLimit));
+    }
     cases.push_back(c);
   }
   return cases;
