@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
-"""One Markdown table of hierarchical_benchmark --json files: a row per file and case.
+"""One Markdown table of hierarchical_benchmark --json files (or of the runs that
+bench/hierarchical_turns.sh gathers in one file): a row per run and case.
 
 The ratio is the CPU reference's phases (refine, form factors, visibility, gather, push/pull)
 over the device's solve from the first link to convergence, timed without profiling events
-(`iterate`), as docs/RESULTS.md quotes it. With several files per case, the last line gives
-the median ratio per case and read path.
+(`iterate`), as docs/RESULTS.md quotes it. With several runs per case, the last lines give
+the median ratio per variant (of hierarchical_turns.sh), case and read path.
 
 Usage: bench/hierarchical_summary.py RESULT.json [RESULT.json ...]
 """
@@ -15,9 +16,17 @@ import sys
 
 
 def rows_of(path):
+    """(label, variant, row) per row: a benchmark's --json file, or hierarchical_turns.sh's
+    file of runs (labelled by variant and turn)."""
     with open(path) as f:
-        for row in json.load(f)["rows"]:
-            yield os.path.basename(path), row
+        data = json.load(f)
+    if "runs" in data:
+        for run in data["runs"]:
+            for row in run["rows"]:
+                yield f"{run['variant']} {run['turn']}", run["variant"], row
+    else:
+        for row in data["rows"]:
+            yield os.path.basename(path), "", row
 
 
 def summarize(label, row):
@@ -43,14 +52,16 @@ def main(paths):
     print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     ratios = {}
     for path in paths:
-        for label, row in rows_of(path):
+        for label, variant, row in rows_of(path):
             cells, ratio = summarize(label, row)
             print("| " + " | ".join(cells) + " |")
             if ratio:
-                ratios.setdefault((row["case"], bool(row.get("read_queue"))), []).append(ratio)
-    for (case, queue), values in sorted(ratios.items()):
+                key = (variant, row["case"], bool(row.get("read_queue")))
+                ratios.setdefault(key, []).append(ratio)
+    for (variant, case, queue), values in sorted(ratios.items()):
         if len(values) > 1:
-            print(f"\n{case}, read queue {'on' if queue else 'off'}: median "
+            print(f"\n{variant + ', ' if variant else ''}{case}, read queue "
+                  f"{'on' if queue else 'off'}: median "
                   f"{statistics.median(values):.1f}x of {len(values)} "
                   f"({min(values):.1f}x to {max(values):.1f}x)")
 
