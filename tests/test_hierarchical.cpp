@@ -105,18 +105,23 @@ TEST(HierarchyGeometry, LeavesFromTheTreeAloneMatchTheHierarchy) {
   }
   ASSERT_GT(h.size(), 200u);
   const Mesh expected = leaf_mesh(h);
-  const Mesh actual = leaf_mesh(roots, h.first_child);
-  ASSERT_EQ(actual.elements.size(), expected.elements.size());
-  ASSERT_EQ(actual.vertices, expected.vertices);
-  for (size_t i = 0; i < expected.elements.size(); ++i) {
-    const Element& a = actual.elements[i];
-    const Element& e = expected.elements[i];
-    ASSERT_EQ(a.surface, e.surface) << i;
-    ASSERT_EQ(a.corner_count, e.corner_count) << i;
-    ASSERT_EQ(a.corners, e.corners) << i;
-    ASSERT_EQ(a.centroid, e.centroid) << i;
-    ASSERT_EQ(a.normal, e.normal) << i;
-    ASSERT_EQ(a.area, e.area) << i;
+  // One thread; three, sharing subtrees cut a few levels below the roots; and more threads
+  // than the leaves could give subtrees, so that the cutting stops at the leaves.
+  for (int threads : {1, 3, 64}) {
+    SCOPED_TRACE(std::to_string(threads) + " threads");
+    const Mesh actual = leaf_mesh(roots, h.first_child, threads);
+    ASSERT_EQ(actual.elements.size(), expected.elements.size());
+    ASSERT_EQ(actual.vertices, expected.vertices);
+    for (size_t i = 0; i < expected.elements.size(); ++i) {
+      const Element& a = actual.elements[i];
+      const Element& e = expected.elements[i];
+      ASSERT_EQ(a.surface, e.surface) << i;
+      ASSERT_EQ(a.corner_count, e.corner_count) << i;
+      ASSERT_EQ(a.corners, e.corners) << i;
+      ASSERT_EQ(a.centroid, e.centroid) << i;
+      ASSERT_EQ(a.normal, e.normal) << i;
+      ASSERT_EQ(a.area, e.area) << i;
+    }
   }
 }
 

@@ -2,11 +2,19 @@
 #include "mesh/hierarchy.h"
 
 #include <algorithm>
+#include <array>
 
 #include "mesh/hierarchy_geometry.h"
 #include "mesh/polygon_geometry.h"
+#include "solve/cpu/parallel_for.h"
 
 namespace radiosity {
+namespace {
+
+// Subtrees per thread that leaf_mesh shares out: enough that subtrees of uneven size even out.
+constexpr size_t kLeafMeshSubtreesPerThread = 16;
+
+}  // namespace
 
 Hierarchy::Hierarchy(const Scene& scene) {
   for (size_t s = 0; s < scene.polygons.size(); ++s) {
@@ -108,7 +116,7 @@ Mesh leaf_mesh(const Hierarchy& hierarchy) {
   return mesh;
 }
 
-Mesh leaf_mesh(const Hierarchy& roots, const std::vector<int>& first_child) {
+Mesh leaf_mesh(const Hierarchy& roots, const std::vector<int>& first_child, int threads) {
   const size_t n = first_child.size();
   // Children come after their parents, so one pass in id order finds every node's root.
   std::vector<int> root_of(n, -1);
@@ -131,38 +139,63 @@ Mesh leaf_mesh(const Hierarchy& roots, const std::vector<int>& first_child) {
   Mesh mesh;
   mesh.elements.resize(leaves);
   mesh.vertices.resize(vertices);
-  // Depth first from each root, cutting corners as Hierarchy::split does.
+
+  // A node to cut, with its corners (from its root's by the cuts of Hierarchy::split).
   struct Pending {
     int node;
     std::array<glm::dvec3, 4> corners;
   };
-  std::vector<Pending> stack;
-  for (int r = 0; r < roots.root_count; ++r) {
-    const int count = roots.corner_count[r];
-    stack.push_back({r, roots.corners[r]});
-    while (!stack.empty()) {
-      const Pending top = stack.back();
-      stack.pop_back();
-      if (first_child[top.node] >= 0) {
-        for (int c = HR_CHILD_COUNT; c-- > 0;) {
-          Pending child{first_child[top.node] + c, {}};
-          hr_child_corners(top.corners.data(), count, c, child.corners.data());
-          stack.push_back(child);
-        }
+  const auto child_of = [&](const Pending& parent, int c) {
+    Pending child{first_child[parent.node] + c, {}};
+    hr_child_corners(parent.corners.data(), roots.corner_count[root_of[parent.node]], c,
+                     child.corners.data());
+    return child;
+  };
+  // The subtrees the threads share: from the roots down, a level at a time, until there are
+  // enough of them to balance the threads' work or only leaves are left.
+  std::vector<Pending> subtrees;
+  for (int r = 0; r < roots.root_count; ++r) subtrees.push_back({r, roots.corners[r]});
+  const size_t wanted = kLeafMeshSubtreesPerThread * static_cast<size_t>(thread_count(threads));
+  for (bool cut = true; cut && subtrees.size() < wanted;) {
+    cut = false;
+    std::vector<Pending> below;
+    for (const Pending& p : subtrees) {
+      if (first_child[p.node] < 0) {
+        below.push_back(p);
         continue;
       }
-      Element& e = mesh.elements[element_of[top.node]];
-      e.surface = roots.surface[r];
-      e.corner_count = count;
-      for (int k = 0; k < count; ++k) {
-        e.corners[k] = first_vertex[top.node] + k;
-        mesh.vertices[e.corners[k]] = top.corners[k];
-      }
-      e.centroid = hr_centroid(top.corners.data(), count);
-      e.normal = roots.normal[r];
-      e.area = hr_area(top.corners.data(), count);
+      cut = true;
+      for (int c = 0; c < HR_CHILD_COUNT; ++c) below.push_back(child_of(p, c));
     }
+    subtrees.swap(below);
   }
+  // Each subtree depth first; the leaves' elements and vertices are the subtree's own slots.
+  parallel_for(subtrees.size(), threads, 1, [&](size_t begin, size_t end) {
+    std::vector<Pending> stack;
+    for (size_t t = begin; t < end; ++t) {
+      stack.push_back(subtrees[t]);
+      while (!stack.empty()) {
+        const Pending top = stack.back();
+        stack.pop_back();
+        if (first_child[top.node] >= 0) {
+          for (int c = HR_CHILD_COUNT; c-- > 0;) stack.push_back(child_of(top, c));
+          continue;
+        }
+        const int root = root_of[top.node];
+        const int count = roots.corner_count[root];
+        Element& e = mesh.elements[element_of[top.node]];
+        e.surface = roots.surface[root];
+        e.corner_count = count;
+        for (int k = 0; k < count; ++k) {
+          e.corners[k] = first_vertex[top.node] + k;
+          mesh.vertices[e.corners[k]] = top.corners[k];
+        }
+        e.centroid = hr_centroid(top.corners.data(), count);
+        e.normal = roots.normal[root];
+        e.area = hr_area(top.corners.data(), count);
+      }
+    }
+  });
   return mesh;
 }
 

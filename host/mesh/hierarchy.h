@@ -64,8 +64,9 @@ struct Hierarchy {
 Mesh leaf_mesh(const Hierarchy& hierarchy);
 // The same for the tree that `first_child` gives over the roots of `roots` (a hierarchy not yet
 // split), its nodes numbered as Hierarchy::split would number them: the leaves' corners come
-// from their roots' by the same cuts, without building the interior nodes.
-Mesh leaf_mesh(const Hierarchy& roots, const std::vector<int>& first_child);
+// from their roots' by the same cuts, without building the interior nodes. The subtrees are cut
+// on `threads` threads (0: every hardware thread); the mesh is the same whatever their number.
+Mesh leaf_mesh(const Hierarchy& roots, const std::vector<int>& first_child, int threads = 0);
 // B of the leaves in the order of leaf_mesh.
 std::vector<glm::dvec3> leaf_radiosity(const Hierarchy& hierarchy);
 

@@ -255,16 +255,17 @@ class HierarchySolver {
     solution.timings_s["growing"] = host_seconds("grow") - grown_before;
     const auto result_start = Clock::now();
     const std::vector<int> first_child = download_tree();
-    const std::vector<glm::dvec3> radiosity = download_radiosity();
+    const std::vector<cl_float4> radiosity = download_radiosity();
     // The device is idle after the blocking downloads: the buffers growth replaced go now.
     h_.budget.release_retired();
     stats.nodes = static_cast<long long>(h_.node_count);
     stats.leaves = leaves();
     stats.capacity_growths = growths_;
     solution.links = static_cast<long long>(h_.link_count);
-    result.leaves = leaf_mesh(roots_, first_child);
+    result.leaves = leaf_mesh(roots_, first_child, settings_.threads);
+    solution.radiosity.reserve(static_cast<size_t>(stats.leaves));
     for (size_t i = 0; i < first_child.size(); ++i) {
-      if (first_child[i] < 0) solution.radiosity.push_back(radiosity[i]);
+      if (first_child[i] < 0) solution.radiosity.push_back(rgb(radiosity[i]));
     }
     stats.depth = level_size_.empty() ? 0 : static_cast<int>(level_size_.size()) - 1;
     if (settings_.hierarchical.links_of >= 0) {
@@ -820,23 +821,21 @@ class HierarchySolver {
     return std::vector<int>(first_child.begin(), first_child.end());
   }
 
-  // B of every node, read back.
-  std::vector<glm::dvec3> download_radiosity() {
+  // B of every node, read back (RGB and a fourth float that is not used).
+  std::vector<cl_float4> download_radiosity() {
     const size_t n = h_.node_count;
     std::vector<cl_float4> values(n);
     CL_CHECK(runtime_.queue().enqueueReadBuffer(h_.radiosity, CL_TRUE, 0, n * sizeof(cl_float4),
                                                 values.data()));
     transferred_ += n * sizeof(cl_float4);
-    std::vector<glm::dvec3> radiosity(n);
-    for (size_t i = 0; i < n; ++i) {
-      radiosity[i] = glm::dvec3(values[i].s[0], values[i].s[1], values[i].s[2]);
-    }
-    return radiosity;
+    return values;
   }
+
+  static glm::dvec3 rgb(const cl_float4& b) { return glm::dvec3(b.s[0], b.s[1], b.s[2]); }
 
   // The whole hierarchy with its links on the host (for --links-of): the splits replayed in
   // the order their children were numbered, so the node ids agree, then the links read back.
-  Hierarchy replay(const std::vector<int>& first_child, const std::vector<glm::dvec3>& radiosity) {
+  Hierarchy replay(const std::vector<int>& first_child, const std::vector<cl_float4>& radiosity) {
     std::vector<std::pair<int, int>> splits;  // (first child, node)
     for (size_t i = 0; i < first_child.size(); ++i) {
       if (first_child[i] >= 0) splits.emplace_back(first_child[i], static_cast<int>(i));
@@ -850,7 +849,10 @@ class HierarchySolver {
         throw std::logic_error("device children are not numbered in split order");
       }
     }
-    hierarchy.radiosity = radiosity;
+    if (hierarchy.size() != radiosity.size()) {
+      throw std::logic_error("the replayed splits do not make the device's nodes");
+    }
+    for (size_t i = 0; i < radiosity.size(); ++i) hierarchy.radiosity[i] = rgb(radiosity[i]);
     const size_t l = h_.link_count;
     std::vector<cl_int> receivers(l), senders(l);
     std::vector<cl_float> form_factors(l), visibilities(l);
