@@ -96,17 +96,18 @@ TEST(HierarchyGeometry, LeavesFromTheTreeAloneMatchTheHierarchy) {
   const Scene scene = scene_file("thesis-box.obj");
   const Hierarchy roots(scene);
   Hierarchy h = roots;
-  // Splits in an order that is not id order: each round splits every third leaf from the end.
-  for (int round = 0; round < 6; ++round) {
+  // Splits in an order that is not id order: each round splits every other node from the end
+  // that is a leaf; enough rounds for leaf_mesh to share the tree among several threads.
+  for (int round = 0; round < 13; ++round) {
     const int size = static_cast<int>(h.size());
     for (int n = size - 1; n >= 0; n -= 2) {
       if (h.is_leaf(n)) h.split(n);
     }
   }
-  ASSERT_GT(h.size(), 200u);
+  ASSERT_GT(h.size(), 4u * 16384u);
   const Mesh expected = leaf_mesh(h);
-  // One thread; three, sharing subtrees cut a few levels below the roots; and more threads
-  // than the leaves could give subtrees, so that the cutting stops at the leaves.
+  // One thread; three, sharing subtrees cut a few levels below the roots; and more than the
+  // nodes give threads work.
   for (int threads : {1, 3, 64}) {
     SCOPED_TRACE(std::to_string(threads) + " threads");
     const Mesh actual = leaf_mesh(roots, h.first_child, threads);

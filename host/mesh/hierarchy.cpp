@@ -13,6 +13,9 @@ namespace {
 
 // Subtrees per thread that leaf_mesh shares out: enough that subtrees of uneven size even out.
 constexpr size_t kLeafMeshSubtreesPerThread = 16;
+// Nodes per thread of leaf_mesh at least: a thread costs tens of microseconds to start, about
+// what cutting a few thousand nodes takes.
+constexpr size_t kLeafMeshNodesPerThread = 16384;
 
 }  // namespace
 
@@ -155,7 +158,9 @@ Mesh leaf_mesh(const Hierarchy& roots, const std::vector<int>& first_child, int 
   // enough of them to balance the threads' work or only leaves are left.
   std::vector<Pending> subtrees;
   for (int r = 0; r < roots.root_count; ++r) subtrees.push_back({r, roots.corners[r]});
-  const size_t wanted = kLeafMeshSubtreesPerThread * static_cast<size_t>(thread_count(threads));
+  threads = static_cast<int>(std::clamp<size_t>(n / kLeafMeshNodesPerThread, 1,
+                                                 static_cast<size_t>(thread_count(threads))));
+  const size_t wanted = kLeafMeshSubtreesPerThread * static_cast<size_t>(threads);
   for (bool cut = true; cut && subtrees.size() < wanted;) {
     cut = false;
     std::vector<Pending> below;
