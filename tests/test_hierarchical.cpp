@@ -93,8 +93,12 @@ double l1_error(const Mesh& mesh, const std::vector<glm::dvec3>& b, const Mesh& 
 // The leaves rebuilt from the roots and the first-child array alone (what a device hands back)
 // are the leaves of the hierarchy itself, bit for bit, in the same order.
 TEST(HierarchyGeometry, LeavesFromTheTreeAloneMatchTheHierarchy) {
-  const Scene scene = scene_file("thesis-box.obj");
+  Scene scene = scene_file("thesis-box.obj");
+  // Triangles among the quads: one, and a pentagon that becomes a fan of three.
+  scene.polygons.push_back({{{0, 0, 5}, {1, 0, 5}, {0, 1, 5}}, 0, 0});
+  scene.polygons.push_back({{{0, 0, 6}, {2, 0, 6}, {3, 1, 6}, {1, 3, 6}, {-1, 1, 6}}, 0, 0});
   const Hierarchy roots(scene);
+  ASSERT_TRUE(std::count(roots.corner_count.begin(), roots.corner_count.end(), 3) == 4);
   Hierarchy h = roots;
   // Splits in an order that is not id order: each round splits every other node from the end
   // that is a leaf; enough rounds for leaf_mesh to share the tree among several threads.
@@ -104,10 +108,10 @@ TEST(HierarchyGeometry, LeavesFromTheTreeAloneMatchTheHierarchy) {
       if (h.is_leaf(n)) h.split(n);
     }
   }
-  ASSERT_GT(h.size(), 4u * 16384u);
+  ASSERT_GT(h.size(), 3 * kLeafMeshNodesPerThread);
   const Mesh expected = leaf_mesh(h);
-  // One thread; three, sharing subtrees cut a few levels below the roots; and more than the
-  // nodes give threads work.
+  // One thread; three, sharing the subtrees of at most their share of the nodes; and more than
+  // the nodes give work.
   for (int threads : {1, 3, 64}) {
     SCOPED_TRACE(std::to_string(threads) + " threads");
     const Mesh actual = leaf_mesh(roots, h.first_child, threads);
@@ -124,6 +128,10 @@ TEST(HierarchyGeometry, LeavesFromTheTreeAloneMatchTheHierarchy) {
       ASSERT_EQ(a.area, e.area) << i;
     }
   }
+  // A tree whose children would lie past its end is refused, not read beyond it.
+  std::vector<int> broken = h.first_child;
+  broken[0] = static_cast<int>(broken.size()) - 2;
+  EXPECT_THROW(leaf_mesh(roots, broken, 1), std::logic_error);
 }
 
 TEST(HierarchyGeometry, ChildrenTileTheParent) {

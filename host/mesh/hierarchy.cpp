@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <array>
+#include <stdexcept>
+#include <string>
 
 #include "mesh/hierarchy_geometry.h"
 #include "mesh/polygon_geometry.h"
@@ -13,9 +15,19 @@ namespace {
 
 // Subtrees per thread that leaf_mesh shares out: enough that subtrees of uneven size even out.
 constexpr size_t kLeafMeshSubtreesPerThread = 16;
-// Nodes per thread of leaf_mesh at least: a thread costs tens of microseconds to start, about
-// what cutting a few thousand nodes takes.
-constexpr size_t kLeafMeshNodesPerThread = 16384;
+
+// A node that leaf_mesh cuts, with its corners (from its root's by the cuts of Hierarchy::split).
+struct Subtree {
+  int node;
+  std::array<glm::dvec3, 4> corners;
+};
+
+Subtree child_of(const Subtree& parent, int child, int corner_count,
+                 const std::vector<int>& first_child) {
+  Subtree subtree{first_child[parent.node] + child, {}};
+  hr_child_corners(parent.corners.data(), corner_count, child, subtree.corners.data());
+  return subtree;
+}
 
 }  // namespace
 
@@ -121,13 +133,23 @@ Mesh leaf_mesh(const Hierarchy& hierarchy) {
 
 Mesh leaf_mesh(const Hierarchy& roots, const std::vector<int>& first_child, int threads) {
   const size_t n = first_child.size();
+  const auto bad_tree = [&](size_t node) {
+    throw std::logic_error("leaf_mesh: the tree of " + std::to_string(n) + " nodes over " +
+                           std::to_string(roots.root_count) + " roots breaks at node " +
+                           std::to_string(node) + " (children follow their parent within it)");
+  };
+  if (n < static_cast<size_t>(roots.root_count)) bad_tree(n);
   // Children come after their parents, so one pass in id order finds every node's root.
   std::vector<int> root_of(n, -1);
   for (int r = 0; r < roots.root_count; ++r) root_of[r] = r;
   for (size_t i = 0; i < n; ++i) {
-    for (int c = 0; c < HR_CHILD_COUNT && first_child[i] >= 0; ++c) {
-      root_of[first_child[i] + c] = root_of[i];
+    const int first = first_child[i];
+    if (root_of[i] < 0) bad_tree(i);
+    if (first < 0) continue;
+    if (static_cast<size_t>(first) <= i || static_cast<size_t>(first) + HR_CHILD_COUNT > n) {
+      bad_tree(i);
     }
+    for (int c = 0; c < HR_CHILD_COUNT; ++c) root_of[first + c] = root_of[i];
   }
   // Each leaf's element and first vertex, in id order.
   std::vector<int> element_of(n, -1);
@@ -143,51 +165,52 @@ Mesh leaf_mesh(const Hierarchy& roots, const std::vector<int>& first_child, int 
   mesh.elements.resize(leaves);
   mesh.vertices.resize(vertices);
 
-  // A node to cut, with its corners (from its root's by the cuts of Hierarchy::split).
-  struct Pending {
-    int node;
-    std::array<glm::dvec3, 4> corners;
-  };
-  const auto child_of = [&](const Pending& parent, int c) {
-    Pending child{first_child[parent.node] + c, {}};
-    hr_child_corners(parent.corners.data(), roots.corner_count[root_of[parent.node]], c,
-                     child.corners.data());
-    return child;
-  };
-  // The subtrees the threads share: from the roots down, a level at a time, until there are
-  // enough of them to balance the threads' work or only leaves are left.
-  std::vector<Pending> subtrees;
+  // The subtrees the workers share: with several, every subtree of more than its share of the
+  // nodes is cut into its children's, so that one large root cannot hold up the rest.
+  const auto corner_count = [&](int node) { return roots.corner_count[root_of[node]]; };
+  const size_t workers = std::clamp<size_t>(n / kLeafMeshNodesPerThread, 1,
+                                            static_cast<size_t>(thread_count(threads)));
+  std::vector<Subtree> subtrees;
   for (int r = 0; r < roots.root_count; ++r) subtrees.push_back({r, roots.corners[r]});
-  threads = static_cast<int>(std::clamp<size_t>(n / kLeafMeshNodesPerThread, 1,
-                                                 static_cast<size_t>(thread_count(threads))));
-  const size_t wanted = kLeafMeshSubtreesPerThread * static_cast<size_t>(threads);
-  for (bool cut = true; cut && subtrees.size() < wanted;) {
-    cut = false;
-    std::vector<Pending> below;
-    for (const Pending& p : subtrees) {
-      if (first_child[p.node] < 0) {
-        below.push_back(p);
+  if (workers > 1) {
+    // The nodes of each subtree, children (which come after their parents) first.
+    std::vector<int> subtree_nodes(n, 1);
+    for (size_t i = n; i-- > 0;) {
+      for (int c = 0; c < HR_CHILD_COUNT && first_child[i] >= 0; ++c) {
+        subtree_nodes[i] += subtree_nodes[first_child[i] + c];
+      }
+    }
+    const size_t share = std::max<size_t>(1, n / (kLeafMeshSubtreesPerThread * workers));
+    std::vector<Subtree> larger;
+    larger.swap(subtrees);
+    while (!larger.empty()) {
+      const Subtree top = larger.back();
+      larger.pop_back();
+      if (first_child[top.node] < 0 || static_cast<size_t>(subtree_nodes[top.node]) <= share) {
+        subtrees.push_back(top);
         continue;
       }
-      cut = true;
-      for (int c = 0; c < HR_CHILD_COUNT; ++c) below.push_back(child_of(p, c));
+      for (int c = 0; c < HR_CHILD_COUNT; ++c) {
+        larger.push_back(child_of(top, c, corner_count(top.node), first_child));
+      }
     }
-    subtrees.swap(below);
   }
   // Each subtree depth first; the leaves' elements and vertices are the subtree's own slots.
-  parallel_for(subtrees.size(), threads, 1, [&](size_t begin, size_t end) {
-    std::vector<Pending> stack;
+  parallel_for(subtrees.size(), static_cast<int>(workers), 1, [&](size_t begin, size_t end) {
+    std::vector<Subtree> stack;
     for (size_t t = begin; t < end; ++t) {
       stack.push_back(subtrees[t]);
       while (!stack.empty()) {
-        const Pending top = stack.back();
+        const Subtree top = stack.back();
         stack.pop_back();
+        const int count = corner_count(top.node);
         if (first_child[top.node] >= 0) {
-          for (int c = HR_CHILD_COUNT; c-- > 0;) stack.push_back(child_of(top, c));
+          for (int c = HR_CHILD_COUNT; c-- > 0;) {
+            stack.push_back(child_of(top, c, count, first_child));
+          }
           continue;
         }
         const int root = root_of[top.node];
-        const int count = roots.corner_count[root];
         Element& e = mesh.elements[element_of[top.node]];
         e.surface = roots.surface[root];
         e.corner_count = count;

@@ -62,11 +62,18 @@ struct Hierarchy {
 
 // The leaves as a mesh, in node order: one element per leaf, with its own copy of its corners.
 Mesh leaf_mesh(const Hierarchy& hierarchy);
+// Nodes per thread of leaf_mesh(roots, first_child, threads) at least. Cutting a node takes
+// about 40 ns (4.2 ms for the 100,000 nodes of 75,000 leaves on one core of the development
+// machine), so a thread's share is 0.7 ms or more, far above the tens of microseconds a thread
+// takes to start.
+constexpr size_t kLeafMeshNodesPerThread = 16384;
 // The same for the tree that `first_child` gives over the roots of `roots` (a hierarchy not yet
 // split), its nodes numbered as Hierarchy::split would number them: the leaves' corners come
 // from their roots' by the same cuts, without building the interior nodes. The subtrees are cut
-// on `threads` threads (0: every hardware thread); the mesh is the same whatever their number.
-Mesh leaf_mesh(const Hierarchy& roots, const std::vector<int>& first_child, int threads = 0);
+// on up to `threads` threads (0: every hardware thread), one per kLeafMeshNodesPerThread nodes
+// at most; the mesh is the same whatever their number. Throws std::logic_error for a tree whose
+// children do not come after their parents within it.
+Mesh leaf_mesh(const Hierarchy& roots, const std::vector<int>& first_child, int threads);
 // B of the leaves in the order of leaf_mesh.
 std::vector<glm::dvec3> leaf_radiosity(const Hierarchy& hierarchy);
 
