@@ -11,6 +11,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "cl/kernel_source.h"
@@ -814,11 +815,12 @@ class HierarchySolver {
   // The tree (first child of every node), read back.
   std::vector<int> download_tree() {
     const size_t n = h_.node_count;
-    std::vector<cl_int> first_child(n);
+    static_assert(std::is_same_v<cl_int, int>, "the tree is read into the host's ints");
+    std::vector<int> first_child(n);
     CL_CHECK(runtime_.queue().enqueueReadBuffer(h_.first_child, CL_TRUE, 0, n * sizeof(cl_int),
                                                 first_child.data()));
     transferred_ += n * sizeof(cl_int);
-    return std::vector<int>(first_child.begin(), first_child.end());
+    return first_child;
   }
 
   // B of every node, read back (RGB and a fourth float that is not used).
