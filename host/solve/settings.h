@@ -58,7 +58,7 @@ struct HierarchicalSettings {
   // Nodes and links the OpenCL solver's arrays hold before they first grow (0: its default).
   size_t device_nodes = 0, device_links = 0;
   // The OpenCL solver's round reads: of a copy of the counts, on a queue of its own, instead of
-  // on the work queue (a launch more per read; see docs/HIERARCHICAL_DEVICE.md).
+  // on the work queue (a launch more per read; slower on an H200, see docs/RESULTS.md).
   bool device_read_queue = false;
 };
 
