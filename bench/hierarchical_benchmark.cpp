@@ -367,6 +367,7 @@ int run(int argc, char** argv) {
   long long cpu_max_leaves = 2000000;
   size_t device_nodes = 0, device_links = 0;
   bool read_queue = false;
+  int replacement_groups_per_unit = kDefaultReplacementGroupsPerUnit;
   app.add_option("--scene", scene_path, "scene file (default scenes/cornell-box.json)");
   app.add_option("--cases", case_list,
                  "name:eps[:min_area[:max_depth]];... (default: about 1,700, 75,000 and "
@@ -386,6 +387,10 @@ int run(int argc, char** argv) {
                  "links the device arrays hold before they first grow (0: the solver's default)");
   app.add_flag("--read-queue", read_queue,
                "the rounds' reads of a copy of the counts on a queue of their own");
+  app.add_option("--replacement-groups-per-unit", replacement_groups_per_unit,
+                 "replacements per work-group grow from 16 while a round's groups still number "
+                 "this many per compute unit (0: 16 always)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--json", json_path, "write the rows as JSON");
   app.add_option("--trace", trace_path,
                  "write, per case, the device commands of one profiled solve (queued, submitted, "
@@ -437,6 +442,7 @@ int run(int argc, char** argv) {
     settings.hierarchical.device_nodes = device_nodes;
     settings.hierarchical.device_links = device_links;
     settings.hierarchical.device_read_queue = read_queue;
+    settings.hierarchical.device_replacement_groups_per_unit = replacement_groups_per_unit;
     settings.backend = Backend::opencl;
     const Run gpu = run_case(scene, settings, &runtime, repeats);
     traces[c.name] = gpu.trace;
@@ -485,6 +491,7 @@ int run(int argc, char** argv) {
                 {"max_depth", c.max_depth},
                 {"visibility_rays", rays},
                 {"read_queue", read_queue},
+                {"replacement_groups_per_unit", replacement_groups_per_unit},
                 {"leaves", gpu.result.stats.leaves},
                 {"nodes", gpu.result.stats.nodes},
                 {"links", gpu.result.solution.links},

@@ -200,13 +200,53 @@ __kernel void candidate_visibility(int count, __global const int *candidate_rece
   if (valid && get_local_id(0) % RAY_LANES == 0) visibilities[i] = visibility;
 }
 
-// A round's replacements, made and settled in one launch, RAY_CANDIDATES_PER_GROUP candidates
-// per group of RAY_GROUP_SIZE. Candidate 4 slot + c replaces the refined link of that slot
+// The rays of a work-group's `traced` candidates, listed in traced_slots (their places in
+// pair_receivers, pair_senders and pair_values), RAY_CANDIDATES_PER_GROUP at a time with
+// RAY_LANES work-items each: each one's V replaces its pair_values' .y. Every work-item of the
+// group calls it; the lanes' integer tallies are summed in local memory, so the order of the
+// atomics does not matter.
+inline void trace_listed(int traced, __local const int *traced_slots,
+                         __local const int *pair_receivers, __local const int *pair_senders,
+                         __local float2 *pair_values, int rays, MESH_ARGS, BVH_ARGS,
+                         __local int *unblocked, __local int *counted,
+                         __local int *unblocked_counted) {
+  int lane = get_local_id(0) % RAY_LANES;
+  int slot = get_local_id(0) / RAY_LANES;
+  for (int first = 0; first < traced; first += RAY_CANDIDATES_PER_GROUP) {
+    int listed = first + slot;
+    if (lane == 0) {
+      unblocked[slot] = 0;
+      counted[slot] = 0;
+      unblocked_counted[slot] = 0;
+    }
+    barrier(CLK_LOCAL_MEM_FENCE);
+    if (listed < traced) {
+      int j = traced_slots[listed];
+      int3 tally = lane_ray_tally(pair_receivers[j], pair_senders[j], rays, lane, MESH_PASS,
+                                  BVH_PASS);
+      atomic_add(&unblocked[slot], tally.x);
+      atomic_add(&counted[slot], tally.y);
+      atomic_add(&unblocked_counted[slot], tally.z);
+    }
+    barrier(CLK_LOCAL_MEM_FENCE);
+    if (listed < traced && lane == 0) {
+      pair_values[traced_slots[listed]].y =
+          counted[slot] > 0 ? (float)unblocked_counted[slot] / (float)counted[slot]
+                            : (float)unblocked[slot] / (float)rays;
+    }
+    barrier(CLK_LOCAL_MEM_FENCE);
+  }
+}
+
+// A round's replacements, made and settled in one launch, `per_group` candidates per group of
+// RAY_GROUP_SIZE (a multiple of RAY_CANDIDATES_PER_GROUP, at most RAY_GROUP_SIZE: the host packs
+// more per group in rounds too large to run at once, so that the form factors, one work-item
+// each, fill the groups). Candidate 4 slot + c replaces the refined link of that slot
 // (refined_slots, into the refined links' arrays: the iteration's links for its first round, the
 // round before's candidates for the others) by the link to the sender's child c (split sender)
-// or from the receiver's child c (split receiver): the group's first work-items write its pair
-// and take its F and V (candidate_value), then RAY_LANES work-items per candidate cast the rays
-// of the untraced ones, and lane 0 runs the oracle on each that survives (F > 0, V > 0): a kept
+// or from the receiver's child c (split receiver): the group's first work-items write their pairs
+// and take F and V (candidate_value), then the untraced ones' rays are cast (trace_listed), and
+// each candidate's work-item runs the oracle on it if it survives (F > 0, V > 0): a kept
 // one is added to the iteration's new links (at a place counted in round_counts[ROUND_ADDED_AT]),
 // numbered among its receiver's by an integer atomic on `arrivals` (in any order: the merge,
 // hierarchy_merge.cl, orders them), a refined one is named in refined_links for the next round,
@@ -218,7 +258,7 @@ __kernel void candidate_visibility(int count, __global const int *candidate_rece
 // of the round's own flags, [0, node_room / SPLIT_BLOCK] of spent_split_counts (two arrays in
 // turn); a round redone after its read still finds them.
 __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void replace_links(
-    int bound, int refined_at, int node_count, int node_room, int spent_counters,
+    int bound, int per_group, int refined_at, int node_count, int node_room, int spent_counters,
     __global uint *spent_split_counts, __global const int *receivers, __global const int *senders,
     __global const uchar *refined_decisions, __global const int *refined_slots,
     __global int *candidate_receivers, __global int *candidate_senders, int kind,
@@ -226,9 +266,11 @@ __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void replac
     __global int *refined_links, __global int *added_receivers, __global int *added_senders,
     __global float *added_form_factors, __global float *added_visibilities,
     __global uint *arrivals, __global uint *arrival_numbers) {
-  __local int pair_receivers[RAY_CANDIDATES_PER_GROUP];
-  __local int pair_senders[RAY_CANDIDATES_PER_GROUP];
-  __local float2 pair_values[RAY_CANDIDATES_PER_GROUP];
+  __local int pair_receivers[RAY_GROUP_SIZE];
+  __local int pair_senders[RAY_GROUP_SIZE];
+  __local float2 pair_values[RAY_GROUP_SIZE];
+  __local int traced_slots[RAY_GROUP_SIZE];
+  __local int traced;
   __local int unblocked[RAY_CANDIDATES_PER_GROUP];
   __local int counted[RAY_CANDIDATES_PER_GROUP];
   __local int unblocked_counted[RAY_CANDIDATES_PER_GROUP];
@@ -245,42 +287,40 @@ __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void replac
     }
   }
   int local_id = get_local_id(0);
-  int first = get_group_id(0) * RAY_CANDIDATES_PER_GROUP;
-  if (local_id < RAY_CANDIDATES_PER_GROUP) {
-    int i = first + local_id;
-    int r = 0, s = 0;
-    float2 value = (float2)(0.0f);
-    if (i < count) {
-      int k = refined_slots[i / HR_CHILD_COUNT];
-      int c = i % HR_CHILD_COUNT;
-      r = receivers[k];
-      s = senders[k];
-      if (refined_decisions[k] == HR_SPLIT_SENDER) {
-        s = first_child[s] + c;
-      } else {
-        r = first_child[r] + c;
-      }
-      candidate_receivers[i] = r;
-      candidate_senders[i] = s;
-      value = candidate_value(r, s, kind, receiver_samples, rays, MESH_PASS, BVH_PASS);
+  if (local_id == 0) traced = 0;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  // size_t: per_group candidates per group, beyond 2^31 in all.
+  size_t i = get_group_id(0) * (size_t)per_group + local_id;
+  bool valid = local_id < per_group && i < (size_t)count;
+  int r = 0, s = 0;
+  float2 value = (float2)(0.0f);
+  if (valid) {
+    int k = refined_slots[i / HR_CHILD_COUNT];
+    int c = i % HR_CHILD_COUNT;
+    r = receivers[k];
+    s = senders[k];
+    if (refined_decisions[k] == HR_SPLIT_SENDER) {
+      s = first_child[s] + c;
+    } else {
+      r = first_child[r] + c;
     }
+    candidate_receivers[i] = r;
+    candidate_senders[i] = s;
+    value = candidate_value(r, s, kind, receiver_samples, rays, MESH_PASS, BVH_PASS);
     pair_receivers[local_id] = r;
     pair_senders[local_id] = s;
     pair_values[local_id] = value;
+    if (value.y == VISIBILITY_UNTRACED) traced_slots[atomic_inc(&traced)] = local_id;
   }
   barrier(CLK_LOCAL_MEM_FENCE);
-  int slot = local_id / RAY_LANES;
-  int i = first + slot;
-  bool valid = i < count;
-  int r = pair_receivers[slot];
-  int s = pair_senders[slot];
-  float form_factor = pair_values[slot].x;
-  float visibility = slot_visibility(valid, r, s, pair_values[slot].y, rays, MESH_PASS, BVH_PASS,
-                                     unblocked, counted, unblocked_counted);
-  if (!valid || local_id % RAY_LANES != 0) return;
+  trace_listed(traced, traced_slots, pair_receivers, pair_senders, pair_values, rays, MESH_PASS,
+               BVH_PASS, unblocked, counted, unblocked_counted);
+  if (!valid) return;
+  float form_factor = value.x;
+  float visibility = pair_values[local_id].y;
   if (!(form_factor > 0.0f && visibility > 0.0f)) return;
-  if (decide(i, r, s, form_factor, visibility, areas, ORACLE_VALUES, decisions, refined_links) !=
-      HR_KEEP) {
+  if (decide((int)i, r, s, form_factor, visibility, areas, ORACLE_VALUES, decisions,
+             refined_links) != HR_KEEP) {
     return;
   }
   uint added = atomic_inc(&round_counts[ROUND_ADDED_AT]);

@@ -1093,8 +1093,13 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
 // of counters and split counts. The pair of counters the kernel is told is spent is cleared,
 // and the round's own split counts over the node room once it goes ahead; nothing else is
 // written: not past the candidates, not for the dropped ones, and nothing but the spent pair
-// when the bound is one candidate short or the round's children did not fit.
-TEST_F(HierarchicalKernel, ReplaceLinksEvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
+// when the bound is one candidate short or the round's children did not fit. So with 16
+// candidates per work-group (each traced by 16 work-items), 64 and 256 (one per work-item, the
+// rays listed and cast 16 candidates at a time).
+class ReplaceLinks : public OpenClTest, public ::testing::WithParamInterface<int> {};
+
+TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
+  const int per_group = GetParam();
   constexpr int kRays = kRayLanes, kLinks = 3000, kMaxDepth = 4;
   constexpr float kShadowFraction = 0.25f, kMinArea = 1e-3f;
   Random random(1212);
@@ -1219,17 +1224,18 @@ TEST_F(HierarchicalKernel, ReplaceLinksEvaluateAndDecideTheFourReplacementsOfEac
   round_counts[kRefinedAt] = static_cast<cl_uint>(refined.size());
   const cl::Buffer counts = upload(runtime, round_counts);
   const auto replace_with = [&](size_t launch_bound, cl_int room) {
-    int next = set_args(replace, 0, cl_int(launch_bound), cl_int(kRefinedAt), cl_int(nodes_count),
-                        room, cl_int(kSpentAt), spent_split_counts_buffer, receivers_buffer,
-                        senders_buffer, refined_decisions_buffer, refined_slots, candidate_r,
-                        candidate_s, cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
+    int next =
+        set_args(replace, 0, cl_int(launch_bound), cl_int(per_group), cl_int(kRefinedAt),
+                 cl_int(nodes_count), room, cl_int(kSpentAt), spent_split_counts_buffer,
+                 receivers_buffer, senders_buffer, refined_decisions_buffer, refined_slots,
+                 candidate_r, candidate_s, cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
     next = device_bvh.bind(replace, nodes.bind_mesh(replace, next));
     set_args(replace, next, nodes.radiosity, nodes.emission, nodes.levels, nodes.first_child, eps,
              shadow_eps, kMinArea, cl_int(kMaxDepth), split_wanted, next_split_counts, counts,
              cl_int(kNextAt), decisions, next_slots, added_r, added_s, added_f, added_v, arrivals,
              arrival_numbers);
-    runtime.launch(replace, "test", cl::NDRange(round_up(launch_bound * kRayLanes, kGroupSize)),
-                   cl::NDRange(kGroupSize));
+    const size_t groups = (launch_bound + per_group - 1) / per_group;
+    runtime.launch(replace, "test", cl::NDRange(groups * kGroupSize), cl::NDRange(kGroupSize));
   };
   std::vector<cl_uint> spent_cleared = round_counts;
   spent_cleared[kSpentAt] = spent_cleared[kSpentAt + 1] = 0;
@@ -1248,9 +1254,8 @@ TEST_F(HierarchicalKernel, ReplaceLinksEvaluateAndDecideTheFourReplacementsOfEac
         << what;
   }
   // The spent pair as it was, so that the launch that goes ahead must clear it too.
-  CL_CHECK(runtime.queue().enqueueWriteBuffer(counts, CL_TRUE, 0,
-                                              round_counts.size() * sizeof(cl_uint),
-                                              round_counts.data()));
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(
+      counts, CL_TRUE, 0, round_counts.size() * sizeof(cl_uint), round_counts.data()));
   replace_with(bound, node_room);
 
   const std::vector<cl_int> r = download<cl_int>(runtime, candidate_r, bound);
@@ -1374,6 +1379,11 @@ TEST_F(HierarchicalKernel, ReplaceLinksEvaluateAndDecideTheFourReplacementsOfEac
     EXPECT_EQ(got, expected) << "receiver " << receiver;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(HierarchicalKernel, ReplaceLinks, ::testing::Values(16, 64, 256),
+                         [](const ::testing::TestParamInfo<int>& info) {
+                           return std::to_string(info.param) + "PerGroup";
+                         });
 
 // ---------------------------------------------------------------------------------------------
 // The merge of an iteration's added links (hierarchy_merge.cl): scan_merged_sizes,

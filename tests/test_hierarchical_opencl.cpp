@@ -251,6 +251,41 @@ TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWithoutProfiling) {
   EXPECT_EQ(plain.solution.timings_s.at("device"), 0.0) << "no events, no device time";
 }
 
+// Replacements per work-group: 16 (each traced by 16 of the 256 work-items) until a launch's
+// groups would still number groups_per_unit per compute unit at twice as many, then doubled up
+// to 256; never packed with 0.
+TEST(ReplacementsPerGroup, DoubleWhileTheGroupsStillFillTheUnits) {
+  EXPECT_EQ(replacements_per_group(0, 8, 100), 16u);
+  EXPECT_EQ(replacements_per_group(2 * 16 * 800 - 1, 8, 100), 16u);
+  EXPECT_EQ(replacements_per_group(2 * 16 * 800, 8, 100), 32u);
+  EXPECT_EQ(replacements_per_group(2 * 64 * 800, 8, 100), 128u);
+  EXPECT_EQ(replacements_per_group(size_t(1) << 40, 8, 100), 256u);
+  EXPECT_EQ(replacements_per_group(size_t(1) << 40, 0, 100), 16u);
+  EXPECT_EQ(replacements_per_group(32, 1, 0), 32u) << "a device that names no units has one";
+}
+
+// Replacements packed up to 256 per work-group (one per unit's worth of groups), at the default
+// and 16 always: the same solve, the same bits. Packed groups list their candidates' rays and
+// cast them 16 candidates at a time; a candidate whose rays were skipped or cast twice, or whose
+// V landed on another's, would change the hierarchy.
+TEST_F(HierarchicalOpenClSolve, GivesTheSameBitsWithReplacementsPackedPerGroup) {
+  const Scene scene = scene_file("cornell-box.obj");
+  SolveSettings unpacked = hierarchical_settings(Backend::opencl, 5e-4);
+  unpacked.hierarchical.device_replacement_groups_per_unit = 0;
+  ClRuntime& runtime = shared_runtime();
+  const HierarchicalResult expected = solve_hierarchical(scene, unpacked, &runtime);
+  ASSERT_GT(expected.stats.leaves, 1000) << "a solve of several refine rounds";
+  for (const int groups_per_unit : {1, kDefaultReplacementGroupsPerUnit}) {
+    SCOPED_TRACE("groups per unit " + std::to_string(groups_per_unit));
+    SolveSettings packed = unpacked;
+    packed.hierarchical.device_replacement_groups_per_unit = groups_per_unit;
+    expect_same_bits(solve_hierarchical(scene, packed, &runtime), expected);
+  }
+  SolveSettings negative = unpacked;
+  negative.hierarchical.device_replacement_groups_per_unit = -1;
+  EXPECT_THROW(solve_hierarchical(scene, negative, &runtime), InputError);
+}
+
 // The rounds' reads of a copy on the read queue, with events and without: the same solve and
 // bits as reads on the work queue, one copy launched per read, and the same bytes moved. A
 // read that did not wait for its copy would see the counts of a round before (or the poison

@@ -48,6 +48,7 @@ constexpr int kDefaultMaxDepth = 9;
 constexpr int kMaxDepthLimit = 15;
 // Iterations (refine, gather, push/pull) when the user gives no cap.
 constexpr int kDefaultMaxHierarchicalIterations = 100;
+constexpr int kDefaultReplacementGroupsPerUnit = 8;
 
 struct HierarchicalSettings {
   double eps = kDefaultRefineEpsilon;          // fraction of the emitted power
@@ -60,6 +61,10 @@ struct HierarchicalSettings {
   // The OpenCL solver's round reads: of a copy of the counts, on a queue of its own, instead of
   // on the work queue (a launch more per read; slower on an H200, see docs/RESULTS.md).
   bool device_read_queue = false;
+  // The OpenCL solver's replacements per work-group (kernels/hierarchy_links.cl, replace_links):
+  // 16, doubled up to 256 while the round's groups still number this many per compute unit, so
+  // that large rounds take their form factors with every work-item (0: 16 always).
+  int device_replacement_groups_per_unit = kDefaultReplacementGroupsPerUnit;
 };
 
 struct SolveSettings {

@@ -158,6 +158,10 @@ class HierarchySolver {
       throw InputError("--max-depth", std::to_string(hs.max_depth) + " is not in 0.." +
                                           std::to_string(kMaxDepthLimit));
     }
+    if (hs.device_replacement_groups_per_unit < 0) {
+      throw InputError("device_replacement_groups_per_unit",
+                       std::to_string(hs.device_replacement_groups_per_unit) + " is negative");
+    }
     limits_.eps = static_cast<float>(hs.eps * emitted_power_);
     limits_.shadow_eps = static_cast<float>(hs.eps * emitted_power_ * hs.shadow_eps);
     limits_.min_area = static_cast<float>(hs.min_area * total_area_);
@@ -417,18 +421,22 @@ class HierarchySolver {
     const DeviceLinks& refined = refined_from_links_ ? h_.links : h_.refined_candidates;
     DeviceLinks& candidates = h_.candidates;
     ArgumentKeepingKernel& kernel = kernels_.at("replace_links");
-    int next = set_args(kernel, 0, cl_int(bound), counters_of(round_), cl_int(nodes_before),
-                        clamped(node_room), counters_of(round_ + 2), h_.split_counts.buffer(),
-                        refined.receivers.buffer(), refined.senders.buffer(),
-                        refined.decisions.buffer(), h_.refined_links.buffer(),
-                        candidates.receivers.buffer(), candidates.senders.buffer());
+    const size_t per_group =
+        replacements_per_group(bound, settings_.hierarchical.device_replacement_groups_per_unit,
+                               runtime_.device().compute_units);
+    int next = set_args(
+        kernel, 0, cl_int(bound), cl_int(per_group), counters_of(round_), cl_int(nodes_before),
+        clamped(node_room), counters_of(round_ + 2), h_.split_counts.buffer(),
+        refined.receivers.buffer(), refined.senders.buffer(), refined.decisions.buffer(),
+        h_.refined_links.buffer(), candidates.receivers.buffer(), candidates.senders.buffer());
     next = bvh_.bind(kernel, bind_nodes(kernel, bind_form_factor_settings(kernel, next)));
     set_args(kernel,
              bind_oracle(kernel, next, h_.next_split_counts.buffer(), counters_of(round_ + 1)),
              candidates.decisions.buffer(), h_.next_refined_links.buffer(),
              h_.added_receivers.buffer(), h_.added_senders.buffer(), h_.added_form_factors.buffer(),
              h_.added_visibilities.buffer(), h_.arrivals.buffer(), h_.arrival_numbers.buffer());
-    runtime_.launch(kernel, "replace_links", cl::NDRange(ray_groups_for(bound)),
+    const size_t groups = (std::max<size_t>(bound, 1) + per_group - 1) / per_group;
+    runtime_.launch(kernel, "replace_links", cl::NDRange(groups * kGroupSize),
                     cl::NDRange(kGroupSize));
     next_round();
     refined_from_links_ = false;
@@ -910,6 +918,16 @@ class HierarchySolver {
 };
 
 }  // namespace
+
+size_t replacements_per_group(size_t bound, int groups_per_unit, unsigned compute_units) {
+  size_t per_group = kGroupSize / kRayLanes;
+  const size_t enough = static_cast<size_t>(groups_per_unit) * std::max(compute_units, 1u);
+  while (groups_per_unit > 0 && per_group < static_cast<size_t>(kGroupSize) &&
+         bound / (2 * per_group) >= enough) {
+    per_group *= 2;
+  }
+  return per_group;
+}
 
 HierarchicalResult solve_hierarchical_opencl(ClRuntime& runtime, const Scene& scene,
                                              const PolygonBvh* bvh, const SolveSettings& settings,
