@@ -475,7 +475,9 @@ TEST_F(HierarchicalCli, DrawsTheLinksOfOneLeaf) {
     const auto in = OIIO::ImageInput::open((dir_ / name).string());
     EXPECT_TRUE(in) << name;
     std::vector<float> values(64 * 48 * 3);
-    if (in) in->read_image(OIIO::TypeDesc::FLOAT, values.data());
+    if (in) {
+      EXPECT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, values.data())) << name;
+    }
     return values;
   };
   const std::vector<float> plain = pixels("plain.exr");
