@@ -238,10 +238,12 @@ inline void trace_listed(int traced, __local const int *traced_slots,
   }
 }
 
-// A round's replacements, made and settled in one launch, `per_group` candidates per group of
-// RAY_GROUP_SIZE (a multiple of RAY_CANDIDATES_PER_GROUP, at most RAY_GROUP_SIZE: the host packs
-// more per group in rounds too large to run at once, so that the form factors, one work-item
-// each, fill the groups). Candidate 4 slot + c replaces the refined link of that slot
+// A round's replacements, made and settled in one launch, up to `per_group` candidates per group
+// of RAY_GROUP_SIZE (RAY_CANDIDATES_PER_GROUP times a power of two, at most RAY_GROUP_SIZE: the
+// host packs more per group in rounds too large to run at once, so that the form factors, one
+// work-item each, fill the groups). The launch's bound is a guess that the round's count may
+// fall well short of, so the groups take the fewest per group, RAY_CANDIDATES_PER_GROUP times a
+// power of two, that covers the count, spreading a small round over all of them. Candidate 4 slot + c replaces the refined link of that slot
 // (refined_slots, into the refined links' arrays: the iteration's links for its first round, the
 // round before's candidates for the others) by the link to the sender's child c (split sender)
 // or from the receiver's child c (split receiver): the group's first work-items write their pairs
@@ -289,9 +291,11 @@ __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void replac
   int local_id = get_local_id(0);
   if (local_id == 0) traced = 0;
   barrier(CLK_LOCAL_MEM_FENCE);
-  // size_t: per_group candidates per group, beyond 2^31 in all.
-  size_t i = get_group_id(0) * (size_t)per_group + local_id;
-  bool valid = local_id < per_group && i < (size_t)count;
+  int packed = RAY_CANDIDATES_PER_GROUP;
+  while (packed < per_group && (size_t)packed * get_num_groups(0) < (size_t)count) packed *= 2;
+  // size_t: the last groups' first candidates may pass INT_MAX (the valid ones do not).
+  size_t i = get_group_id(0) * (size_t)packed + local_id;
+  bool valid = local_id < packed && i < (size_t)count;
   int r = 0, s = 0;
   float2 value = (float2)(0.0f);
   if (valid) {

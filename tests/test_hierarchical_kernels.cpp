@@ -1095,11 +1095,22 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
 // written: not past the candidates, not for the dropped ones, and nothing but the spent pair
 // when the bound is one candidate short or the round's children did not fit. So with 16
 // candidates per work-group (each traced by 16 work-items), 64 and 256 (one per work-item, the
-// rays listed and cast 16 candidates at a time).
-class ReplaceLinks : public OpenClTest, public ::testing::WithParamInterface<int> {};
+// rays listed and cast 16 candidates at a time), and 256 over a bound four times the count, which
+// the groups cover with 64 each. (A missing barrier, which a CPU device may not show, is not
+// tested here.)
+struct Packing {
+  int per_group;
+  size_t bound_factor;  // the bound: this times the candidates, or them and 3 groups past with 0
+};
+
+void PrintTo(const Packing& packing, std::ostream* out) {
+  *out << packing.per_group << " per group, bound factor " << packing.bound_factor;
+}
+
+class ReplaceLinks : public OpenClTest, public ::testing::WithParamInterface<Packing> {};
 
 TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
-  const int per_group = GetParam();
+  const int per_group = GetParam().per_group;
   constexpr int kRays = kRayLanes, kLinks = 3000, kMaxDepth = 4;
   constexpr float kShadowFraction = 0.25f, kMinArea = 1e-3f;
   Random random(1212);
@@ -1190,7 +1201,8 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
   const cl::Buffer refined_decisions_buffer = upload(runtime, refined_decisions);
   const cl::Buffer refined_slots =
       upload(runtime, std::vector<cl_int>(refined.begin(), refined.end()));
-  const size_t bound = count + 3 * kGroupSize;
+  const size_t bound =
+      GetParam().bound_factor > 0 ? GetParam().bound_factor * count : count + 3 * kGroupSize;
   const cl::Buffer candidate_r = poisoned(runtime, bound, kIntPoison);
   const cl::Buffer candidate_s = poisoned(runtime, bound, kIntPoison);
   const cl::Buffer decisions = poisoned(runtime, bound, kBytePoison);
@@ -1380,9 +1392,12 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(HierarchicalKernel, ReplaceLinks, ::testing::Values(16, 64, 256),
-                         [](const ::testing::TestParamInfo<int>& info) {
-                           return std::to_string(info.param) + "PerGroup";
+INSTANTIATE_TEST_SUITE_P(HierarchicalKernel, ReplaceLinks,
+                         ::testing::Values(Packing{16, 0}, Packing{64, 0}, Packing{256, 0},
+                                           Packing{256, 4}),
+                         [](const ::testing::TestParamInfo<Packing>& info) {
+                           return std::to_string(info.param.per_group) + "PerGroup" +
+                                  (info.param.bound_factor > 0 ? "OverAFourTimesBound" : "");
                          });
 
 // ---------------------------------------------------------------------------------------------
