@@ -243,16 +243,17 @@ inline void trace_listed(int traced, __local const int *traced_slots,
 // host packs more per group in rounds too large to run at once, so that the form factors, one
 // work-item each, fill the groups). The launch's bound is a guess that the round's count may
 // fall well short of, so the groups take the fewest per group, RAY_CANDIDATES_PER_GROUP times a
-// power of two, that covers the count, spreading a small round over all of them. Candidate 4 slot + c replaces the refined link of that slot
-// (refined_slots, into the refined links' arrays: the iteration's links for its first round, the
-// round before's candidates for the others) by the link to the sender's child c (split sender)
-// or from the receiver's child c (split receiver): the group's first work-items write their pairs
-// and take F and V (candidate_value), then the untraced ones' rays are cast (trace_listed), and
-// each candidate's work-item runs the oracle on it if it survives (F > 0, V > 0): a kept
-// one is added to the iteration's new links (at a place counted in round_counts[ROUND_ADDED_AT]),
-// numbered among its receiver's by an integer atomic on `arrivals` (in any order: the merge,
-// hierarchy_merge.cl, orders them), a refined one is named in refined_links for the next round,
-// counted with the leaves it splits on the pair at `counters` and in split_counts.
+// power of two, that covers the count, spreading a small round over all of them.
+// Candidate 4 slot + c replaces the refined link of that slot (refined_slots, into the refined
+// links' arrays: the iteration's links for its first round, the round before's candidates for
+// the others) by the link to the sender's child c (split sender) or from the receiver's child c
+// (split receiver): the group's first work-items write their pairs and take F and V
+// (candidate_value), then the untraced ones' rays are cast (trace_listed), and each candidate's
+// work-item runs the oracle on it if it survives (F > 0, V > 0): a kept one is added to the
+// iteration's new links (at a place counted in round_counts[ROUND_ADDED_AT]), numbered among its
+// receiver's by an integer atomic on `arrivals` (in any order: the merge, hierarchy_merge.cl,
+// orders them), a refined one is named in refined_links for the next round, counted with the
+// leaves it splits on the pair at `counters` and in split_counts.
 // The candidates are [0, candidate_count(...)). What the oracle counts on must be zero first,
 // and the launch cannot clear what it counts on, so it clears what the round before counted on
 // for the round after: the first work-item the pair at `spent_counters` (rounds take three pairs
