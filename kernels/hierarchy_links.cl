@@ -154,52 +154,6 @@ inline int3 lane_ray_tally(int a, int b, int rays, int lane, MESH_ARGS, BVH_ARGS
   return tally;
 }
 
-// V of the candidate r <- s of the calling work-item's slot (RAY_LANES work-items per
-// candidate, slot get_local_id(0) / RAY_LANES), which has V `visibility`: the rays' unblocked
-// fraction of those that count (of all rays when none does) if it is `valid` and
-// VISIBILITY_UNTRACED, else `visibility`. Every work-item of the group calls it; the lanes'
-// integer tallies are summed in local memory, so the order of the atomics does not matter.
-inline float slot_visibility(bool valid, int r, int s, float visibility, int rays, MESH_ARGS,
-                             BVH_ARGS, __local int *unblocked, __local int *counted,
-                             __local int *unblocked_counted) {
-  int lane = get_local_id(0) % RAY_LANES;
-  int slot = get_local_id(0) / RAY_LANES;
-  bool traced = valid && visibility == VISIBILITY_UNTRACED;
-  if (lane == 0) {
-    unblocked[slot] = 0;
-    counted[slot] = 0;
-    unblocked_counted[slot] = 0;
-  }
-  barrier(CLK_LOCAL_MEM_FENCE);
-  if (traced) {
-    int3 tally = lane_ray_tally(r, s, rays, lane, MESH_PASS, BVH_PASS);
-    atomic_add(&unblocked[slot], tally.x);
-    atomic_add(&counted[slot], tally.y);
-    atomic_add(&unblocked_counted[slot], tally.z);
-  }
-  barrier(CLK_LOCAL_MEM_FENCE);
-  if (!traced) return visibility;
-  return counted[slot] > 0 ? (float)unblocked_counted[slot] / (float)counted[slot]
-                           : (float)unblocked[slot] / (float)rays;
-}
-
-// V of each candidate of [0, count) left VISIBILITY_UNTRACED (the root pairs), RAY_LANES
-// work-items per candidate in groups of RAY_GROUP_SIZE.
-__kernel void candidate_visibility(int count, __global const int *candidate_receivers,
-                                   __global const int *candidate_senders, int rays, MESH_ARGS,
-                                   BVH_ARGS, __global float *visibilities) {
-  __local int unblocked[RAY_CANDIDATES_PER_GROUP];
-  __local int counted[RAY_CANDIDATES_PER_GROUP];
-  __local int unblocked_counted[RAY_CANDIDATES_PER_GROUP];
-  int i = get_group_id(0) * RAY_CANDIDATES_PER_GROUP + get_local_id(0) / RAY_LANES;
-  bool valid = i < count;
-  float visibility = slot_visibility(valid, valid ? candidate_receivers[i] : 0,
-                                     valid ? candidate_senders[i] : 0,
-                                     valid ? visibilities[i] : 0.0f, rays, MESH_PASS, BVH_PASS,
-                                     unblocked, counted, unblocked_counted);
-  if (valid && get_local_id(0) % RAY_LANES == 0) visibilities[i] = visibility;
-}
-
 // The rays of a work-group's `traced` candidates, listed in traced_slots (their places in
 // pair_receivers, pair_senders and pair_values), RAY_CANDIDATES_PER_GROUP at a time with
 // RAY_LANES work-items each: each one's V replaces its pair_values' .y. Every work-item of the
@@ -236,6 +190,36 @@ inline void trace_listed(int traced, __local const int *traced_slots,
     }
     barrier(CLK_LOCAL_MEM_FENCE);
   }
+}
+
+// V of each candidate of [0, count) left VISIBILITY_UNTRACED (the root pairs),
+// RAY_CANDIDATES_PER_GROUP per group of RAY_GROUP_SIZE, their rays cast by trace_listed.
+__kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void candidate_visibility(
+    int count, __global const int *candidate_receivers, __global const int *candidate_senders,
+    int rays, MESH_ARGS, BVH_ARGS, __global float *visibilities) {
+  __local int pair_receivers[RAY_CANDIDATES_PER_GROUP];
+  __local int pair_senders[RAY_CANDIDATES_PER_GROUP];
+  __local float2 pair_values[RAY_CANDIDATES_PER_GROUP];
+  __local int traced_slots[RAY_CANDIDATES_PER_GROUP];
+  __local int traced;
+  __local int unblocked[RAY_CANDIDATES_PER_GROUP];
+  __local int counted[RAY_CANDIDATES_PER_GROUP];
+  __local int unblocked_counted[RAY_CANDIDATES_PER_GROUP];
+  int local_id = get_local_id(0);
+  if (local_id == 0) traced = 0;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  int i = get_group_id(0) * RAY_CANDIDATES_PER_GROUP + local_id;
+  bool valid = local_id < RAY_CANDIDATES_PER_GROUP && i < count;
+  if (valid) {
+    pair_receivers[local_id] = candidate_receivers[i];
+    pair_senders[local_id] = candidate_senders[i];
+    pair_values[local_id] = (float2)(0.0f, visibilities[i]);
+    if (visibilities[i] == VISIBILITY_UNTRACED) traced_slots[atomic_inc(&traced)] = local_id;
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  trace_listed(traced, traced_slots, pair_receivers, pair_senders, pair_values, rays, MESH_PASS,
+               BVH_PASS, unblocked, counted, unblocked_counted);
+  if (valid) visibilities[i] = pair_values[local_id].y;
 }
 
 // A round's replacements, made and settled in one launch, up to `per_group` candidates per group
