@@ -190,7 +190,7 @@ TEST(HierarchicalPushPull, ConservesPowerAndPushesGatheredLightDown) {
   }
   const std::vector<glm::dvec3> gathered = h.gathered;
   const std::vector<glm::dvec3> before = h.radiosity;
-  const double change = push_pull(h);
+  const double change = push_pull(h).change;
 
   double expected_change = 0.0;
   glm::dvec3 leaf_power(0.0), root_power(0.0);

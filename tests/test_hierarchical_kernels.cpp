@@ -1738,7 +1738,7 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     h.radiosity[n] = dvec3_of(values.radiosity[n]);
   }
   const std::vector<glm::dvec3> old_radiosity = h.radiosity;
-  const double cpu_change = push_pull(h);
+  const double cpu_change = push_pull(h).change;
   const int depth = *std::max_element(h.level.begin(), h.level.end());
   ASSERT_GE(depth, 5);
   const size_t dark = std::count(h.emission.begin(), h.emission.end(), glm::dvec3(0.0));

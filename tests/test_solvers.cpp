@@ -225,7 +225,10 @@ TEST(SolverVisibility, TheOccluderCastsAShadow) {
   EXPECT_TRUE(skips(unoccluded, "visibility"));
   // Without the occluder, straight under the light is brighter than far out.
   EXPECT_GT(unoccluded.radiosity[under].x, unoccluded.radiosity[far_out].x);
-  EXPECT_DOUBLE_EQ(unoccluded.radiosity[far_out].x, shadowed.radiosity[far_out].x);
+  // Far out nothing is in the way: the same but for the ambient steps (whose scale sums over
+  // the whole scene), which shrink to rounding as the solve converges.
+  EXPECT_NEAR(unoccluded.radiosity[far_out].x, shadowed.radiosity[far_out].x,
+              1e-8 * shadowed.radiosity[far_out].x);
 }
 
 TEST(SolverVisibility, SkippedInAConvexRoom) {

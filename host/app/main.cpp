@@ -29,6 +29,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The exit code of a solve stopped by its iteration cap before the tolerance: the outputs are
+// written (the estimate so far), and a script can tell they are not converged.
+constexpr int kExitNotConverged = 3;
+
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -262,6 +266,14 @@ int run(int argc, char** argv) {
                 solution.links, solution.iterations,
                 solution.converged ? "converged" : "NOT converged", solution.residual,
                 solution.timings_s["total"]);
+  }
+  if (!solution.converged) {
+    std::fprintf(stderr,
+                 "warning: %s: not converged: %d iterations reached the cap with the residual at "
+                 "%.2e, above the tolerance %.2e; raise --max-iterations (exit code %d)\n",
+                 scene.source.c_str(), solution.iterations, solution.residual,
+                 options.solve.tolerance, kExitNotConverged);
+    return kExitNotConverged;
   }
   return 0;
 }

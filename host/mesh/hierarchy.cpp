@@ -68,6 +68,10 @@ void Hierarchy::append(const glm::dvec3* node_corners, int count, int parent_nod
   emission.push_back(e);
   radiosity.push_back(b);
   gathered.push_back(glm::dvec3(0.0));
+  scene_form_factor.push_back(0.0);
+  linked_form_factor.push_back(0.0);
+  linked_visible_form_factor.push_back(0.0);
+  ambient_gain.push_back(glm::dvec3(0.0));
   parent.push_back(parent_node);
   first_child.push_back(-1);
   level.push_back(node_level);
@@ -87,6 +91,10 @@ void Hierarchy::reserve(size_t count) {
   emission.reserve(capacity);
   radiosity.reserve(capacity);
   gathered.reserve(capacity);
+  scene_form_factor.reserve(capacity);
+  linked_form_factor.reserve(capacity);
+  linked_visible_form_factor.reserve(capacity);
+  ambient_gain.reserve(capacity);
   parent.reserve(capacity);
   first_child.reserve(capacity);
   level.reserve(capacity);

@@ -46,6 +46,15 @@ struct Hierarchy {
   std::vector<glm::dvec3> radiosity;  // B: at a leaf E + gathered from above, else the children's
                                       // area-weighted mean
   std::vector<glm::dvec3> gathered;   // Bg: rho * sum of F V B_s over the node's own links
+  // Form factors without occlusion: from the node to every root polygon (what its links, its
+  // own and its ancestors', must add up to; set by the solver), and summed over its own links,
+  // without and with their visibility.
+  std::vector<double> scene_form_factor;
+  std::vector<double> linked_form_factor;
+  std::vector<double> linked_visible_form_factor;
+  // rho kappa, kappa a leaf's normalized sum of F V (its gain per unit of constant radiosity,
+  // solve/ambient_correction.h); the children's area-weighted mean above.
+  std::vector<glm::dvec3> ambient_gain;
   // Tree.
   std::vector<int> parent;       // -1 for a root
   std::vector<int> first_child;  // -1 for a leaf

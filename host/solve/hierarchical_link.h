@@ -61,6 +61,23 @@ FF_FN ff_real hr_link_form_factor(const ff_vec3* r_corners, int r_count, ff_vec3
   return ff_clamp_unit(fmax(direct, reverse * s_area / r_area));
 }
 
+// Links made at an ancestor carry the ancestor's view of their senders, so the unoccluded form
+// factors a leaf receives through (its own links' and its ancestors', each evaluated at its
+// own receiver) do not add up to what the leaf itself sees: in a closed room about 1.002
+// instead of 1, which a bright room multiplies by 1 / (1 - rho) (+29% at rho 0.99). A leaf's
+// gathered radiosity is scaled by its scene form factor (the exact, analytic F from its own
+// samples to every root polygon, unoccluded) over that sum, so its links add up to the scene
+// it sees; occlusion stays as the links' rays found it. The factor is kept within
+// [1 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION]: a leaf whose ancestors' links miss most
+// of what it sees is not made to carry it all by the few that remain.
+#define HR_MAX_NORMALIZATION ((ff_real)2)
+
+FF_FN ff_real hr_link_normalization(ff_real scene_form_factor, ff_real linked_form_factor) {
+  if (!(linked_form_factor > (ff_real)0)) return (ff_real)1;
+  return fmin(fmax(scene_form_factor / linked_form_factor, (ff_real)1 / HR_MAX_NORMALIZATION),
+              HR_MAX_NORMALIZATION);
+}
+
 // Whether a visibility ray from x_a on node a to x_b on node b counts: each end lies in front of
 // (or on) the other node's plane. F already leaves out what lies behind a plane (the
 // horizon-clipped formula), so the rays estimate only how much of what faces is unblocked;
@@ -96,6 +113,9 @@ FF_FN int hr_refine(ff_real sender_radiosity, int sender_emits, ff_real form_fac
                     ff_real visibility, ff_real receiver_area, ff_real sender_area,
                     int receiver_splittable, int sender_splittable, ff_real eps,
                     ff_real shadow_eps) {
+  // A link whose rays are all blocked carries no light, but is kept for its F (which counts
+  // in hr_link_normalization), never refined.
+  if (!(visibility > (ff_real)0)) return HR_KEEP;
   ff_real power = sender_radiosity * form_factor * receiver_area;
   if (power <= (visibility < (ff_real)1 ? shadow_eps : eps)) return HR_KEEP;
   if (sender_emits || receiver_area >= sender_area) {

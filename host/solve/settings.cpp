@@ -1,6 +1,9 @@
 // Solver settings: method, backend, form factors, visibility, convergence.
 #include "solve/settings.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace radiosity {
 
 const char* to_string(Method method) {
@@ -40,6 +43,13 @@ bool parse_backend(const std::string& name, Backend* backend) {
     }
   }
   return false;
+}
+
+int default_iteration_cap(int base, double max_reflectance, double tolerance) {
+  const double most = static_cast<double>(base) * kMaxDefaultCapFactor;
+  const double escape = 1.0 - std::clamp(max_reflectance, 0.0, 1.0);
+  const double needed = 2.0 * std::log(1.0 / std::clamp(tolerance, 1e-300, 0.5)) / escape;
+  return static_cast<int>(std::clamp(std::ceil(needed), static_cast<double>(base), most));
 }
 
 }  // namespace radiosity

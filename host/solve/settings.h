@@ -21,10 +21,12 @@ bool parse_backend(const std::string& name, Backend* backend);
 // Convergence: stop when the unconverged power (residual or unshot) falls below this fraction
 // of the emitted power.
 constexpr double kDefaultTolerance = 1e-4;
-// Iteration caps when the user gives none: sweeps for Jacobi and Gauss-Seidel, shots per
-// element for progressive refinement.
+// Iteration caps when the user gives none, at least: sweeps for Jacobi and Gauss-Seidel, shots
+// per element for progressive refinement (default_iteration_cap raises them for bright scenes).
 constexpr int kDefaultMaxSweeps = 1000;
 constexpr int kDefaultMaxShotsPerElement = 100;
+// The most a default cap is raised: a scene of reflectance 1 may have no finite solution.
+constexpr int kMaxDefaultCapFactor = 100;
 // The direct dense solve is O(n^3): a check for small scenes, refused above this size.
 constexpr int kMaxDirectElements = 6000;
 
@@ -49,6 +51,13 @@ constexpr int kMaxDepthLimit = 15;
 // Iterations (refine, gather, push/pull) when the user gives no cap.
 constexpr int kDefaultMaxHierarchicalIterations = 100;
 constexpr int kDefaultReplacementGroupsPerUnit = 8;
+
+// The cap on iterations (sweeps, hierarchical iterations, shots per element) when the user gives
+// none: `base`, raised to twice the iterations that an unaccelerated sweep, which removes the
+// fraction 1 - rho of the error, takes to reach `tolerance` at the scene's largest reflectance
+// (ln(1 / tolerance) / (1 - rho): 1,842 at rho 0.99, tolerance 1e-4), and at most
+// kMaxDefaultCapFactor times `base`. A solve that reaches a cap is reported as not converged.
+int default_iteration_cap(int base, double max_reflectance, double tolerance);
 
 struct HierarchicalSettings {
   double eps = kDefaultRefineEpsilon;          // fraction of the emitted power

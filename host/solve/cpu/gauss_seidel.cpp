@@ -6,7 +6,7 @@ namespace radiosity {
 
 Solution solve_gauss_seidel(const RadiosityProblem& problem, const FormFactorMatrix& matrix,
                             const SolveSettings& settings) {
-  return iterate_sweeps(problem, settings, "gauss-seidel",
+  return iterate_sweeps(problem, matrix, settings, "gauss-seidel",
                         [&](std::vector<glm::dvec3>& b, std::vector<glm::dvec3>& change) {
                           // Sequential by nature: row i reads rows < i of this sweep.
                           for (size_t i = 0; i < b.size(); ++i) {

@@ -14,6 +14,7 @@
 
 #include "mesh/hierarchy_geometry.h"
 #include "mesh/polygon_geometry.h"
+#include "solve/ambient_correction.h"
 #include "solve/cpu/parallel_for.h"
 #include "solve/hierarchical_link.h"
 #include "solve/progress.h"
@@ -237,11 +238,14 @@ struct Thresholds {
 class Refiner {
  public:
   Refiner(Hierarchy& hierarchy, const LinkEvaluator& evaluator, const Thresholds& thresholds,
-          int threads)
-      : h_(hierarchy), evaluator_(evaluator), limits_(thresholds), threads_(threads) {}
+          int receiver_samples, int threads)
+      : h_(hierarchy),
+        evaluator_(evaluator),
+        limits_(thresholds),
+        samples_(receiver_samples),
+        threads_(threads) {}
 
-  // Links every pair of roots that can exchange light (F > 0) and see each other (V > 0).
-  // Returns the number of links.
+  // Links every pair of roots that can exchange light (F > 0). Returns the number of links.
   long long link_roots() {
     std::vector<int> roots(h_.root_count);
     for (int r = 0; r < h_.root_count; ++r) roots[r] = r;
@@ -271,9 +275,11 @@ class Refiner {
     while (!pending.empty()) {
       if (!decide(pending)) break;
       ++stats.refine_rounds;
+      const size_t first_new_node = h_.size();
       const std::vector<int> changed = split_and_collect(pending);
 
       const auto form_factor_start = Clock::now();
+      set_scene_form_factors(h_, first_new_node, samples_, threads_);
       relink(changed);
       stats.form_factors_s += seconds_since(form_factor_start);
 
@@ -405,8 +411,9 @@ class Refiner {
     }
   }
 
-  // Pass 4: rays for the new links of the given receivers; fully occluded links are dropped.
-  // Returns the number of new links kept.
+  // Pass 4: rays for the new links of the given receivers. Fully occluded links are kept for
+  // their F (hr_link_normalization) and never refined (hr_refine). Returns the number of new
+  // links.
   long long test_visibility(const std::vector<int>& receivers) {
     std::atomic<long long> added{0};
     parallel_for(receivers.size(), threads_, kLinkingChunk, [&](size_t begin, size_t end) {
@@ -414,14 +421,11 @@ class Refiner {
       for (size_t j = begin; j < end; ++j) {
         const int r = receivers[j];
         std::vector<HierarchyLink>& links = h_.links[r];
-        size_t kept = first_new_[r];
         for (size_t k = first_new_[r]; k < links.size(); ++k) {
-          HierarchyLink link = links[k];
+          HierarchyLink& link = links[k];
           link.visibility = evaluator_.visibility(r, link.sender);
-          if (link.visibility > 0.0f) links[kept++] = link;
         }
-        found += static_cast<long long>(kept - first_new_[r]);
-        links.resize(kept);
+        found += static_cast<long long>(links.size() - first_new_[r]);
       }
       added += found;
     });
@@ -431,6 +435,7 @@ class Refiner {
   Hierarchy& h_;
   const LinkEvaluator& evaluator_;
   Thresholds limits_;
+  int samples_;
   int threads_;
   // Per node, for the current round: where the undecided links start, whether refined links
   // push down to the children or expand to a sender's children, whether the node is to split.
@@ -459,38 +464,80 @@ void gather(Hierarchy& h, int threads) {
   parallel_for(h.size(), threads, kLoopChunk, [&](size_t begin, size_t end) {
     for (size_t r = begin; r < end; ++r) {
       glm::dvec3 sum(0.0);
+      double linked = 0.0, linked_visible = 0.0;
       for (const HierarchyLink& link : h.links[r]) {
-        sum += (link.form_factor * link.visibility) * h.radiosity[link.sender];
+        const double visible = link.form_factor * link.visibility;
+        sum += visible * h.radiosity[link.sender];
+        linked += link.form_factor;
+        linked_visible += visible;
       }
       h.gathered[r] = h.reflectance[r] * sum;
+      h.linked_form_factor[r] = linked;
+      h.linked_visible_form_factor[r] = linked_visible;
     }
   });
 }
 
-double push_pull(Hierarchy& h) {
-  // Push: parents come before their children, so one pass in id order accumulates Bg down.
+PushPullSums push_pull(Hierarchy& h) {
+  // Push: parents come before their children, so one pass in id order accumulates Bg and the
+  // links' form factors down.
   for (size_t n = 0; n < h.size(); ++n) {
-    if (h.parent[n] >= 0) h.gathered[n] += h.gathered[h.parent[n]];
+    const int p = h.parent[n];
+    if (p < 0) continue;
+    h.gathered[n] += h.gathered[p];
+    h.linked_form_factor[n] += h.linked_form_factor[p];
+    h.linked_visible_form_factor[n] += h.linked_visible_form_factor[p];
   }
   // Pull: children come after their parents, so one pass in reverse order averages B up.
-  double change = 0.0;
+  PushPullSums sums;
   for (size_t i = h.size(); i-- > 0;) {
     const int first = h.first_child[i];
     if (first < 0) {
-      const glm::dvec3 b = h.emission[i] + h.gathered[i];
-      change += h.area[i] * channel_sum(glm::abs(b - h.radiosity[i]));
+      const double scale = hr_link_normalization(h.scene_form_factor[i], h.linked_form_factor[i]);
+      const glm::dvec3 b = h.emission[i] + scale * h.gathered[i];
+      const glm::dvec3 step = b - h.radiosity[i];
+      h.ambient_gain[i] = h.reflectance[i] * (scale * h.linked_visible_form_factor[i]);
+      sums.change += h.area[i] * channel_sum(glm::abs(step));
+      sums.step_power += h.area[i] * step;
+      sums.escape += h.area[i] * (1.0 - h.ambient_gain[i]);
+      sums.area += h.area[i];
       h.radiosity[i] = b;
       continue;
     }
-    glm::dvec3 power(0.0);
+    glm::dvec3 power(0.0), gain(0.0);
     double area = 0.0;
     for (int c = first; c < first + HR_CHILD_COUNT; ++c) {
       power += h.area[c] * h.radiosity[c];
+      gain += h.area[c] * h.ambient_gain[c];
       area += h.area[c];
     }
     h.radiosity[i] = power / area;
+    h.ambient_gain[i] = gain / area;
   }
-  return change;
+  return sums;
+}
+
+glm::dvec3 add_ambient_step(Hierarchy& h, const PushPullSums& sums) {
+  glm::dvec3 scale;
+  for (int c = 0; c < 3; ++c) scale[c] = ambient_scale(sums.step_power[c], sums.escape[c], sums.area);
+  for (size_t n = 0; n < h.size(); ++n) h.radiosity[n] += scale * h.ambient_gain[n];
+  return scale;
+}
+
+void set_scene_form_factors(Hierarchy& h, size_t first, int receiver_samples, int threads) {
+  const size_t count = h.size() - first;
+  parallel_for(count, threads, kLoopChunk, [&](size_t begin, size_t end) {
+    for (size_t n = first + begin; n < first + end; ++n) {
+      double total = 0.0;
+      for (int root = 0; root < h.root_count; ++root) {
+        total += ff_element_to_element(h.corners[n].data(), h.corner_count[n], h.normal[n],
+                                       h.centroid[n], h.corners[root].data(),
+                                       h.corner_count[root], h.normal[root], h.centroid[root],
+                                       h.area[root], FF_KIND_ANALYTIC, receiver_samples);
+      }
+      h.scene_form_factor[n] = total;
+    }
+  });
 }
 
 std::vector<LinkSegment> links_of_leaf(const Hierarchy& h, int leaf) {
@@ -524,16 +571,25 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
   thresholds.max_depth = hs.max_depth;
 
   const LinkEvaluator evaluator(scene, h, bvh, settings);
-  Refiner refiner(h, evaluator, thresholds, settings.threads);
+  Refiner refiner(h, evaluator, thresholds, settings.form_factor.receiver_samples,
+                  settings.threads);
   HierarchicalResult result;
   Solution& solution = result.solution;
   HierarchyStats& stats = result.stats;
   const auto linking_start = Clock::now();
+  set_scene_form_factors(h, 0, settings.form_factor.receiver_samples, settings.threads);
   stats.initial_links = refiner.link_roots();
   solution.timings_s["initial_linking"] = seconds_since(linking_start);
 
+  double max_reflectance = 0.0;
+  for (const glm::dvec3& rho : h.reflectance) {
+    max_reflectance = std::max({max_reflectance, rho.x, rho.y, rho.z});
+  }
   const int max_iterations =
-      settings.max_iterations > 0 ? settings.max_iterations : kDefaultMaxHierarchicalIterations;
+      settings.max_iterations > 0
+          ? settings.max_iterations
+          : default_iteration_cap(kDefaultMaxHierarchicalIterations, max_reflectance,
+                                  settings.tolerance);
   while (solution.iterations < max_iterations) {
     IterationStats iteration;
     refiner.refine(iteration);
@@ -541,10 +597,11 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
     gather(h, settings.threads);
     iteration.gather_s = seconds_since(gather_start);
     const auto push_pull_start = Clock::now();
-    const double change = push_pull(h);
+    const PushPullSums sums = push_pull(h);
+    add_ambient_step(h, sums);
     iteration.push_pull_s = seconds_since(push_pull_start);
 
-    iteration.residual = emitted_power > 0.0 ? change / emitted_power : 0.0;
+    iteration.residual = emitted_power > 0.0 ? sums.change / emitted_power : 0.0;
     iteration.links = link_count(h);
     iteration.leaves = leaf_count(h);
     stats.iterations.push_back(iteration);

@@ -17,12 +17,26 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
 
 // The steps of one iteration after refinement, exposed for tests.
 // Bg of every node: rho times the sum of F V B_s over its links (receivers in parallel, each in
-// link order).
+// link order), and the sums of its links' F without and with visibility.
 void gather(Hierarchy& hierarchy, int threads);
+
+// What push_pull sums over the leaves, per RGB channel where a vector.
+struct PushPullSums {
+  double change = 0.0;        // sum A |B_new - B_old|, channels summed
+  glm::dvec3 step_power{0.0};  // sum A (B_new - B_old)
+  glm::dvec3 escape{0.0};      // sum A (1 - rho kappa), kappa the leaf's normalized sum of F V
+  double area = 0.0;
+};
 // Pushes Bg down and pulls B up: a leaf's B becomes E plus the Bg of itself and every ancestor,
-// an interior node's the area-weighted mean of its children's. Returns the change of B over the
-// leaves, sum A |B_new - B_old| summed over the channels.
-double push_pull(Hierarchy& hierarchy);
+// scaled by hr_link_normalization of its scene form factor and the F of those links; an interior
+// node's B the area-weighted mean of its children's.
+PushPullSums push_pull(Hierarchy& hierarchy);
+// Adds the ambient step of push_pull's sums (solve/ambient_correction.h) to every node's B: its
+// ambient gain times the scale, which it returns.
+glm::dvec3 add_ambient_step(Hierarchy& hierarchy, const PushPullSums& sums);
+// The scene form factor of nodes [first, size): the analytic F from the node's
+// `receiver_samples`^2 samples to every root polygon, unoccluded.
+void set_scene_form_factors(Hierarchy& hierarchy, size_t first, int receiver_samples, int threads);
 
 // The links leaf number `leaf` (in node order, as leaf_mesh numbers them) gathers through: its
 // own and those of its ancestors. Empty when there is no such leaf.

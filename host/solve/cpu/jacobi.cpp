@@ -9,7 +9,7 @@ Solution solve_jacobi(const RadiosityProblem& problem, const FormFactorMatrix& m
                       const SolveSettings& settings) {
   std::vector<glm::dvec3> next(problem.size());
   return iterate_sweeps(
-      problem, settings, "jacobi",
+      problem, matrix, settings, "jacobi",
       [&](std::vector<glm::dvec3>& b, std::vector<glm::dvec3>& change) {
         parallel_for(b.size(), settings.threads, 64, [&](size_t begin, size_t end) {
           for (size_t i = begin; i < end; ++i) {

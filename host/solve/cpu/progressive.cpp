@@ -31,7 +31,10 @@ Solution solve_progressive(const RadiosityProblem& problem, const SolveSettings&
   const size_t n = problem.size();
   const long long max_shots = settings.max_iterations > 0
                                   ? settings.max_iterations
-                                  : static_cast<long long>(kDefaultMaxShotsPerElement) * n;
+                                  : static_cast<long long>(default_iteration_cap(
+                                        kDefaultMaxShotsPerElement, problem.max_reflectance(),
+                                        settings.tolerance)) *
+                                        static_cast<long long>(n);
   const bool cache_columns = n * n * sizeof(double) <= kColumnCacheShare * available_memory_bytes();
   std::vector<std::vector<double>> cached(cache_columns ? n : 0);
   std::vector<double> scratch;

@@ -130,7 +130,10 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
   CL_CHECK(sweep.setArg(13, change));
   DeviceSum sum(runtime, n);
 
-  const int max_sweeps = settings.max_iterations > 0 ? settings.max_iterations : kDefaultMaxSweeps;
+  const int max_sweeps = settings.max_iterations > 0
+                             ? settings.max_iterations
+                             : default_iteration_cap(kDefaultMaxSweeps, problem.max_reflectance(),
+                                                     settings.tolerance);
   Solution solution;
   int current = 0;
   while (solution.iterations < max_sweeps) {
@@ -235,7 +238,10 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
 
   const long long max_shots = settings.max_iterations > 0
                                   ? settings.max_iterations
-                                  : static_cast<long long>(kDefaultMaxShotsPerElement) * n;
+                                  : static_cast<long long>(default_iteration_cap(
+                                        kDefaultMaxShotsPerElement, problem.max_reflectance(),
+                                        settings.tolerance)) *
+                                        static_cast<long long>(n);
   Solution solution;
   while (true) {
     if (solution.iterations % kShotsPerCheck == 0 || solution.iterations >= max_shots) {
