@@ -233,7 +233,8 @@ __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void candid
 // the others) by the link to the sender's child c (split sender) or from the receiver's child c
 // (split receiver): the group's first work-items write their pairs and take F and V
 // (candidate_value), then the untraced ones' rays are cast (trace_listed), and each candidate's
-// work-item runs the oracle on it if it survives (F > 0, V > 0): a kept one is added to the
+// work-item runs the oracle on it if it survives (F > 0; a fully occluded one too, for its F,
+// hr_link_normalization): a kept one is added to the
 // iteration's new links (at a place counted in round_counts[ROUND_ADDED_AT]), numbered among its
 // receiver's by an integer atomic on `arrivals` (in any order: the merge, hierarchy_merge.cl,
 // orders them), a refined one is named in refined_links for the next round, counted with the
@@ -307,7 +308,7 @@ __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void replac
   if (!valid) return;
   float form_factor = value.x;
   float visibility = pair_values[local_id].y;
-  if (!(form_factor > 0.0f && visibility > 0.0f)) return;
+  if (!(form_factor > 0.0f)) return;
   if (decide((int)i, r, s, form_factor, visibility, areas, ORACLE_VALUES, decisions,
              refined_links) != HR_KEEP) {
     return;

@@ -45,11 +45,10 @@ inline int node_splittable(int node, __global const int *first_child, __global c
   return first_child[node] >= 0 || hr_may_split(levels[node], areas[node], max_depth, min_area);
 }
 
-// Whether a candidate link survives its evaluation: light passes (F > 0) and some of it is
-// seen (V > 0).
-inline bool candidate_kept(int candidate, __global const float *form_factors,
-                           __global const float *visibilities) {
-  return form_factors[candidate] > 0.0f && visibilities[candidate] > 0.0f;
+// Whether a candidate link survives its evaluation: light passes (F > 0). A fully occluded one
+// (V = 0) is kept for its F, which counts in hr_link_normalization; hr_refine never refines it.
+inline bool candidate_kept(int candidate, __global const float *form_factors) {
+  return form_factors[candidate] > 0.0f;
 }
 
 // What the oracle reads of the nodes besides their areas (which the kernels take with the

@@ -18,7 +18,7 @@
       __global float4 *node_centroids, __global float *node_areas, __global int *node_surfaces,   \
       __global float4 *reflectance, __global float4 *emission, __global float4 *radiosity,        \
       __global float4 *gathered, __global int *parents, __global int *first_child,                \
-      __global int *levels
+      __global int *levels, __global float *scene_form_factors
 
 // The oracle on links [0, link_count): the first round of an iteration (the later rounds are
 // decided by replace_links, hierarchy_links.cl, on the replacements they make), two links
@@ -67,12 +67,36 @@ __kernel void copy_round_counts(int count, __global const uint *round_counts,
 // block of split_counts (the flags the oracle counted per block). A group adds the counts of
 // the blocks before its own (or, with `offsets_given`, reads their exclusive prefix sum from
 // split_offsets, for many blocks) and the flags before each node within its block. Each child
-// starts with its parent's radiosity, no links and no arrivals for the merge
+// starts with its parent's radiosity, its own scene form factor, no links and no arrivals for
+// the merge
 // (hierarchy_merge.cl); the flags are left cleared for the next round (replace_links clears
 // the counts once the round goes ahead), and the level sizes of round_counts count the
 // children.
+// The scene form factor of a node (hr_link_normalization): the analytic F from its
+// receiver_samples^2 samples to every root polygon, unoccluded, in root order (as the CPU's
+// set_scene_form_factors sums).
+inline float scene_form_factor(const float3 *corners, int count, float3 normal, float3 centroid,
+                               int root_count, int receiver_samples,
+                               __global const float4 *node_corners,
+                               __global const int *node_corner_counts,
+                               __global const float4 *node_normals,
+                               __global const float4 *node_centroids,
+                               __global const float *node_areas) {
+  float total = 0.0f;
+  for (int root = 0; root < root_count; ++root) {
+    float3 root_corners[4];
+    for (int k = 0; k < 4; ++k) root_corners[k] = node_corners[4 * root + k].xyz;
+    total += ff_element_to_element(corners, count, normal, centroid, root_corners,
+                                   node_corner_counts[root], node_normals[root].xyz,
+                                   node_centroids[root].xyz, node_areas[root], FF_KIND_ANALYTIC,
+                                   receiver_samples);
+  }
+  return total;
+}
+
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split_nodes(
-    int node_count, int node_room, int counters, __global uint *split_wanted,
+    int node_count, int node_room, int counters, int root_count, int receiver_samples,
+    __global uint *split_wanted,
     __global const uint *split_counts, int offsets_given, __global const uint *split_offsets,
     NODE_ARGS, __global int *link_begin, __global int *link_count, __global uint *arrivals,
     __global uint *round_counts) {
@@ -111,7 +135,11 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split
   }
   node_corner_counts[child] = count;
   node_normals[child] = node_normals[n];
-  node_centroids[child] = (float4)(hr_centroid(child_corners, count), 0.0f);
+  float3 child_centroid = hr_centroid(child_corners, count);
+  node_centroids[child] = (float4)(child_centroid, 0.0f);
+  scene_form_factors[child] = scene_form_factor(
+      child_corners, count, node_normals[n].xyz, child_centroid, root_count, receiver_samples,
+      node_corners, node_corner_counts, node_normals, node_centroids, node_areas);
   node_areas[child] = hr_area(child_corners, count);
   node_surfaces[child] = node_surfaces[n];
   reflectance[child] = reflectance[n];
@@ -139,9 +167,9 @@ __kernel void make_root_pairs(int first_receiver, int receiver_count, int root_c
 }
 
 __kernel void flag_surviving(int count, __global const float *candidate_form_factors,
-                             __global const float *candidate_visibilities, __global uint *flags) {
+                             __global uint *flags) {
   int i = get_global_id(0);
-  if (i < count) flags[i] = candidate_kept(i, candidate_form_factors, candidate_visibilities);
+  if (i < count) flags[i] = candidate_kept(i, candidate_form_factors);
 }
 
 // The surviving pairs of a slice, compacted in pair order (so grouped by receiver) after the
@@ -154,7 +182,7 @@ __kernel void compact_root_links(int count, int link_base, __global const int *c
                                  __global int *next_senders, __global float *next_form_factors,
                                  __global float *next_visibilities) {
   int i = get_global_id(0);
-  if (i >= count || !candidate_kept(i, candidate_form_factors, candidate_visibilities)) return;
+  if (i >= count || !candidate_kept(i, candidate_form_factors)) return;
   uint slot = link_base + slots[i];
   next_receivers[slot] = candidate_receivers[i];
   next_senders[slot] = candidate_senders[i];

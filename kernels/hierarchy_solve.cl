@@ -8,32 +8,45 @@
 #define GATHER_LANES 8
 #endif
 
-// Bg of every node: rho times the sum of F V B_s over its segment of the links, GATHER_LANES
-// work-items per node: lane j sums links j, j + GATHER_LANES, ... in order, then the lanes' sums
-// are added in a fixed tree. The same bits on every run, and a node with many links (a root
-// linked to every other) does not hold up the launch.
+// Bg of every node: rho times the sum of F V B_s over its segment of the links, and the sums of
+// the links' F without and with V (linked_form_factors), GATHER_LANES work-items per node: lane
+// j sums links j, j + GATHER_LANES, ... in order, then the lanes' sums are added in a fixed
+// tree. The same bits on every run, and a node with many links (a root linked to every other)
+// does not hold up the launch.
 __kernel __attribute__((reqd_work_group_size(GATHER_GROUP_SIZE, 1, 1))) void gather_links(
     int node_count, __global const int *link_begin, __global const int *link_count,
     __global const int *senders, __global const float *form_factors,
     __global const float *visibilities, __global const float4 *radiosity,
-    __global const float4 *reflectance, __global float4 *gathered) {
+    __global const float4 *reflectance, __global float4 *gathered,
+    __global float2 *linked_form_factors) {
   __local float4 partial[GATHER_GROUP_SIZE];
+  __local float2 partial_linked[GATHER_GROUP_SIZE];
   int local_id = get_local_id(0);
   int lane = local_id % GATHER_LANES;
   int n = get_global_id(0) / GATHER_LANES;
   float4 sum = (float4)(0.0f);
+  float2 linked = (float2)(0.0f);
   if (n < node_count) {
     int end = link_begin[n] + link_count[n];
     for (int k = link_begin[n] + lane; k < end; k += GATHER_LANES) {
-      sum += (form_factors[k] * visibilities[k]) * radiosity[senders[k]];
+      float visible = form_factors[k] * visibilities[k];
+      sum += visible * radiosity[senders[k]];
+      linked += (float2)(form_factors[k], visible);
     }
   }
   partial[local_id] = sum;
+  partial_linked[local_id] = linked;
   for (int span = GATHER_LANES / 2; span > 0; span >>= 1) {
     barrier(CLK_LOCAL_MEM_FENCE);
-    if (lane < span) partial[local_id] += partial[local_id + span];
+    if (lane < span) {
+      partial[local_id] += partial[local_id + span];
+      partial_linked[local_id] += partial_linked[local_id + span];
+    }
   }
-  if (lane == 0 && n < node_count) gathered[n] = reflectance[n] * partial[local_id];
+  if (lane == 0 && n < node_count) {
+    gathered[n] = reflectance[n] * partial[local_id];
+    linked_form_factors[n] = partial_linked[local_id];
+  }
 }
 
 // Per-level node lists, in level order from the level sizes (which split_nodes keeps in the
@@ -78,21 +91,32 @@ inline void file_by_level(int n, int level, __global const uint *round_counts,
 #define REDUCE_GROUP_SIZE 256
 #endif
 
+// What pull_leaves sums over a group's leaves (the first pass of the iteration's sums,
+// pull_top_levels the rest): A |B_new - B_old| summed over the channels, A (B_new - B_old) and
+// A (1 - ambient gain) per channel, and A (the sums of solve/ambient_correction.h).
+#define SUM_CHANGE 0
+#define SUM_STEP 1
+#define SUM_ESCAPE 4
+#define SUM_AREA 7
+
 // Push and the leaves' part of pull in one launch: a leaf's B becomes E plus its Bg with every
 // ancestor's added, summed from the root down (as pushing level by level would, so the same
-// bits). Only leaves use the pushed Bg, so no node's Bg is written. The change of B, A |B_new -
-// B_old| summed over the channels at leaves, is summed over each group's nodes in a fixed tree
-// into change_sums[group] (the first pass of the iteration's sum, pull_top_levels the rest).
+// bits), scaled by hr_link_normalization of its scene form factor and the F of those links
+// (their linked_form_factors summed the same way); its ambient gain is rho times that scale
+// times their F V. Only leaves use the pushed sums, so no node's Bg is written. The leaves'
+// sums (SUM_*) are summed over each group's nodes in a fixed tree into change_sums[group].
 // With list_levels, the nodes are also filed in the per-level lists for pull_level and
 // pull_top_levels (file_by_level; the order inside a level is free: a pull writes only its own
 // node and reads only nodes below it).
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_leaves(
     int node_count, __global const int *parents, __global const int *first_child,
     __global const float *areas, __global const float4 *emission,
-    __global const float4 *gathered, __global float4 *radiosity, __global float *change_sums,
+    __global const float4 *reflectance, __global const float4 *gathered,
+    __global const float2 *linked_form_factors, __global const float *scene_form_factors,
+    __global float4 *radiosity, __global float4 *ambient_gains, __global float8 *change_sums,
     int list_levels, __global const int *levels, __global const uint *round_counts,
     __global uint *level_fill, __global int *level_nodes) {
-  __local float partial[REDUCE_GROUP_SIZE];
+  __local float8 partial[REDUCE_GROUP_SIZE];
   __local uint group_counts[LEVEL_COUNT];
   __local uint group_bases[LEVEL_COUNT];
   int n = get_global_id(0);
@@ -100,7 +124,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
   // Every work-item passes the filing's barriers, filing nothing unless listing.
   file_by_level(n, list_levels && n < node_count ? levels[n] : -1, round_counts, level_fill,
                 level_nodes, group_counts, group_bases);
-  float change = 0.0f;
+  float8 sums = (float8)(0.0f);
   if (n < node_count && first_child[n] < 0) {
     int ancestors[LEVEL_COUNT];
     int depth = 0;
@@ -108,19 +132,34 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
       ancestors[depth++] = p;
     }
     float4 pushed = (float4)(0.0f);
+    float2 linked = (float2)(0.0f);
     if (depth > 0) {
       pushed = gathered[ancestors[depth - 1]];
-      for (int k = depth - 2; k >= 0; --k) pushed = gathered[ancestors[k]] + pushed;
+      linked = linked_form_factors[ancestors[depth - 1]];
+      for (int k = depth - 2; k >= 0; --k) {
+        pushed = gathered[ancestors[k]] + pushed;
+        linked = linked_form_factors[ancestors[k]] + linked;
+      }
       pushed = gathered[n] + pushed;
+      linked = linked_form_factors[n] + linked;
     } else {
       pushed = gathered[n];
+      linked = linked_form_factors[n];
     }
-    float4 b = emission[n] + pushed;
-    float4 difference = fabs(b - radiosity[n]);
-    change = areas[n] * (difference.x + difference.y + difference.z);
+    float scale = hr_link_normalization(scene_form_factors[n], linked.x);
+    float4 b = emission[n] + scale * pushed;
+    float4 gain = reflectance[n] * (scale * linked.y);
+    float4 step = b - radiosity[n];
+    float4 difference = fabs(step);
+    float area = areas[n];
+    sums.s0 = area * (difference.x + difference.y + difference.z);
+    sums.s123 = area * step.xyz;
+    sums.s456 = area * ((float3)(1.0f) - gain.xyz);
+    sums.s7 = area;
     radiosity[n] = b;
+    ambient_gains[n] = gain;
   }
-  partial[local_id] = change;
+  partial[local_id] = sums;
   for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
     barrier(CLK_LOCAL_MEM_FENCE);
     if (local_id < span) partial[local_id] += partial[local_id + span];
@@ -128,23 +167,30 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
   if (local_id == 0) change_sums[get_group_id(0)] = partial[0];
 }
 
-// The area-weighted mean of the children's B.
+// The area-weighted mean of the children's values (B, ambient gains).
 inline float4 children_mean(int first, __global const float *areas,
-                            __global const float4 *radiosity) {
+                            __global const float4 *values) {
   float4 power = (float4)(0.0f);
   float area = 0.0f;
   for (int c = first; c < first + HR_CHILD_COUNT; ++c) {
-    power += areas[c] * radiosity[c];
+    power += areas[c] * values[c];
     area += areas[c];
   }
   return power / area;
 }
 
+// An interior node's B and ambient gain pulled from its children.
+inline void pull_node(int n, int first, __global const float *areas, __global float4 *radiosity,
+                      __global float4 *ambient_gains) {
+  radiosity[n] = children_mean(first, areas, radiosity);
+  ambient_gains[n] = children_mean(first, areas, ambient_gains);
+}
+
 // The sum of change_sums[0, count) by one whole work-group, in a fixed order (each work-item
 // its stride, then a tree): the same bits on every run.
-inline float group_sum(int count, __global const float *change_sums, __local float *partial) {
+inline float8 group_sum(int count, __global const float8 *change_sums, __local float8 *partial) {
   int local_id = get_local_id(0);
-  float sum = 0.0f;
+  float8 sum = (float8)(0.0f);
   for (int i = local_id; i < count; i += REDUCE_GROUP_SIZE) sum += change_sums[i];
   partial[local_id] = sum;
   for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
@@ -155,13 +201,14 @@ inline float group_sum(int count, __global const float *change_sums, __local flo
   return partial[0];
 }
 
-// Pull of the interior nodes after pull_leaves, from the deepest level up: B becomes the
-// area-weighted mean of the children's. With two_levels, the interior children first (from
-// theirs, one level deeper), so a launch covers two levels; each child has one parent, so no
-// two work-items write the same node.
+// Pull of the interior nodes after pull_leaves, from the deepest level up: B and the ambient
+// gain become the area-weighted means of the children's. With two_levels, the interior
+// children first (from theirs, one level deeper), so a launch covers two levels; each child has
+// one parent, so no two work-items write the same node.
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_level(
     int first, int count, int two_levels, __global const int *level_nodes,
-    __global const int *first_child, __global const float *areas, __global float4 *radiosity) {
+    __global const int *first_child, __global const float *areas, __global float4 *radiosity,
+    __global float4 *ambient_gains) {
   int i = get_global_id(0);
   if (i >= count) return;
   int n = level_nodes[first + i];
@@ -169,22 +216,24 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
   if (child < 0) return;
   if (two_levels) {
     for (int c = child; c < child + HR_CHILD_COUNT; ++c) {
-      if (first_child[c] >= 0) radiosity[c] = children_mean(first_child[c], areas, radiosity);
+      if (first_child[c] >= 0) pull_node(c, first_child[c], areas, radiosity, ambient_gains);
     }
   }
-  radiosity[n] = children_mean(child, areas, radiosity);
+  pull_node(n, child, areas, radiosity, ambient_gains);
 }
 
-// The last launch of an iteration's pull, by one work-group: the interior nodes of the levels
+// The last pull of an iteration, by one work-group: the interior nodes of the levels
 // [0, top_levels), from the deepest of them up (the few nodes of the top levels take one launch
-// instead of one per two levels; their sizes from the round's counts), then the sum of the
-// groups' change of B into the round's counts (a float's bits, in a fixed order), which the
-// next read brings back, and the counters of file_by_level zeroed for the next listing.
+// instead of one per two levels; their sizes from the round's counts), then the groups' sums:
+// the change of B into the round's counts (a float's bits, in a fixed order), which the next
+// read brings back, and the scale of the ambient step (ambient_scale, per channel) for
+// add_ambient; the counters of file_by_level zeroed for the next listing.
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_top_levels(
     int top_levels, __global const int *level_nodes, __global const int *first_child,
-    __global const float *areas, __global float4 *radiosity, int change_groups,
-    __global const float *change_sums, __global uint *round_counts, __global uint *level_fill) {
-  __local float partial[REDUCE_GROUP_SIZE];
+    __global const float *areas, __global float4 *radiosity, __global float4 *ambient_gains,
+    int change_groups, __global const float8 *change_sums, __global uint *round_counts,
+    __global uint *level_fill, __global float4 *ambient) {
+  __local float8 partial[REDUCE_GROUP_SIZE];
   int local_id = get_local_id(0);
   uint first = 0;
   for (int level = 0; level < top_levels; ++level) first += round_counts[ROUND_LEVELS_AT + level];
@@ -194,12 +243,25 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
     for (uint i = local_id; i < count; i += REDUCE_GROUP_SIZE) {
       int n = level_nodes[first + i];
       int child = first_child[n];
-      if (child >= 0) radiosity[n] = children_mean(child, areas, radiosity);
+      if (child >= 0) pull_node(n, child, areas, radiosity, ambient_gains);
     }
     // The level above reads these nodes.
     barrier(CLK_GLOBAL_MEM_FENCE);
   }
-  float change = group_sum(change_groups, change_sums, partial);
-  if (local_id == 0) round_counts[ROUND_CHANGE_AT] = as_uint(change);
+  float8 sums = group_sum(change_groups, change_sums, partial);
+  if (local_id == 0) {
+    round_counts[ROUND_CHANGE_AT] = as_uint(sums.s0);
+    *ambient = (float4)(ambient_scale(sums.s1, sums.s4, sums.s7),
+                        ambient_scale(sums.s2, sums.s5, sums.s7),
+                        ambient_scale(sums.s3, sums.s6, sums.s7), 0.0f);
+  }
   if (local_id < LEVEL_COUNT) level_fill[local_id] = 0;
+}
+
+// The ambient step (solve/ambient_correction.h) after the pull: every node's B gains its
+// ambient gain times the scale pull_top_levels left.
+__kernel void add_ambient(int node_count, __global const float4 *ambient,
+                          __global const float4 *ambient_gains, __global float4 *radiosity) {
+  int n = get_global_id(0);
+  if (n < node_count) radiosity[n] += *ambient * ambient_gains[n];
 }

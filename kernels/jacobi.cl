@@ -6,13 +6,18 @@
 #define SWEEP_GROUP_SIZE 256
 #endif
 
+// Besides B' the sweep writes, per row, the sums of the ambient step (solve/ambient_correction.h):
+// row_sums (A (B' - B) per channel, and A |B' - B| summed over the channels), the row's ambient
+// gain rho kappa (kappa the row's sum of K, taken along with the gather) and escapes
+// (A (1 - rho kappa) per channel, and A).
 __kernel __attribute__((reqd_work_group_size(SWEEP_GROUP_SIZE, 1, 1))) void jacobi_sweep(
     int n, int row_stride, int band_first_row, __global const float* band,
     __global const float* b_red, __global const float* b_green, __global const float* b_blue,
     __global const float4* emission, __global const float4* reflectance,
     __global const float* areas, __global float* next_red, __global float* next_green,
-    __global float* next_blue, __global float* weighted_change) {
-  __local float3 partial[SWEEP_GROUP_SIZE];
+    __global float* next_blue, __global float4* row_sums, __global float4* gains,
+    __global float4* escapes) {
+  __local float4 partial[SWEEP_GROUP_SIZE];
   int band_row = get_group_id(0);
   int row = band_first_row + band_row;
   int local_id = get_local_id(0);
@@ -20,10 +25,11 @@ __kernel __attribute__((reqd_work_group_size(SWEEP_GROUP_SIZE, 1, 1))) void jaco
   __global const float4* red = (__global const float4*)b_red;
   __global const float4* green = (__global const float4*)b_green;
   __global const float4* blue = (__global const float4*)b_blue;
-  float3 sum = (float3)(0.0f);
+  float4 sum = (float4)(0.0f);
   for (int j = local_id; j < row_stride / 4; j += SWEEP_GROUP_SIZE) {
     float4 kj = k[j];
-    sum += (float3)(dot(kj, red[j]), dot(kj, green[j]), dot(kj, blue[j]));
+    sum += (float4)(dot(kj, red[j]), dot(kj, green[j]), dot(kj, blue[j]),
+                    dot(kj, (float4)(1.0f)));
   }
   partial[local_id] = sum;
   barrier(CLK_LOCAL_MEM_FENCE);
@@ -33,11 +39,28 @@ __kernel __attribute__((reqd_work_group_size(SWEEP_GROUP_SIZE, 1, 1))) void jaco
   }
   if (local_id == 0) {
     float3 previous = (float3)(b_red[row], b_green[row], b_blue[row]);
-    float3 next = emission[row].xyz + reflectance[row].xyz * partial[0];
+    float3 rho = reflectance[row].xyz;
+    float3 next = emission[row].xyz + rho * partial[0].xyz;
     next_red[row] = next.x;
     next_green[row] = next.y;
     next_blue[row] = next.z;
-    float3 change = fabs(next - previous);
-    weighted_change[row] = areas[row] * (change.x + change.y + change.z);
+    float area = areas[row];
+    float3 step = next - previous;
+    float3 change = fabs(step);
+    row_sums[row] = (float4)(area * step, area * (change.x + change.y + change.z));
+    float3 gain = rho * partial[0].w;
+    gains[row] = (float4)(gain, 0.0f);
+    escapes[row] = (float4)(area * ((float3)(1.0f) - gain), area);
   }
+}
+
+// The ambient step: every row's B gains its ambient gain times the sweep's scale (per channel).
+__kernel void jacobi_ambient(int n, float4 scale, __global const float4* gains,
+                             __global float* red, __global float* green, __global float* blue) {
+  int i = get_global_id(0);
+  if (i >= n) return;
+  float4 step = scale * gains[i];
+  red[i] += step.x;
+  green[i] += step.y;
+  blue[i] += step.z;
 }

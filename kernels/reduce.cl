@@ -21,3 +21,20 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void red
   }
   if (local_id == 0) group_sums[get_group_id(0)] = partial[0];
 }
+
+// The same over float4 values, each lane its own sum: four sums in one pass.
+__kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void reduce_sum4(
+    int count, __global const float4* values, __global float4* group_sums) {
+  __local float4 partial[REDUCE_GROUP_SIZE];
+  int local_id = get_local_id(0);
+  int first = get_group_id(0) * REDUCE_GROUP_SIZE * 2 + local_id;
+  float4 a = first < count ? values[first] : (float4)(0.0f);
+  float4 b = first + REDUCE_GROUP_SIZE < count ? values[first + REDUCE_GROUP_SIZE] : (float4)(0.0f);
+  partial[local_id] = a + b;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
+    if (local_id < span) partial[local_id] += partial[local_id + span];
+    barrier(CLK_LOCAL_MEM_FENCE);
+  }
+  if (local_id == 0) group_sums[get_group_id(0)] = partial[0];
+}

@@ -50,6 +50,9 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
       parents(kInt, "node parents", budget),
       first_child(kInt, "node children", budget),
       levels(kInt, "node levels", budget),
+      scene_form_factors(kFloat, "node scene form factors", budget),
+      linked_form_factors(2 * kFloat, "node linked form factors", budget),
+      ambient_gains(kFloat4, "node ambient gains", budget),
       link_begin(kInt, "node link segments", budget),
       link_count_of(kInt, "node link segments", budget),
       next_begin(kInt, "node link segments", budget),
@@ -100,7 +103,7 @@ void DeviceHierarchy::upload_roots(ClRuntime& runtime, const Hierarchy& roots) {
   reserve_nodes(runtime, n);
   std::vector<cl_float4> corner_values, normal_values, centroid_values, rho, e, b;
   std::vector<cl_int> count_values, surface_values, parent_values, child_values, level_values;
-  std::vector<cl_float> area_values;
+  std::vector<cl_float> area_values, scene_values;
   for (size_t i = 0; i < n; ++i) {
     const int count = roots.corner_count[i];
     for (int k = 0; k < 4; ++k)
@@ -109,6 +112,7 @@ void DeviceHierarchy::upload_roots(ClRuntime& runtime, const Hierarchy& roots) {
     normal_values.push_back(float4_of(roots.normal[i]));
     centroid_values.push_back(float4_of(roots.centroid[i]));
     area_values.push_back(static_cast<float>(roots.area[i]));
+    scene_values.push_back(static_cast<float>(roots.scene_form_factor[i]));
     surface_values.push_back(roots.surface[i]);
     rho.push_back(float4_of(roots.reflectance[i]));
     e.push_back(float4_of(roots.emission[i]));
@@ -130,6 +134,7 @@ void DeviceHierarchy::upload_roots(ClRuntime& runtime, const Hierarchy& roots) {
   write(runtime, parents, parent_values, bytes);
   write(runtime, first_child, child_values, bytes);
   write(runtime, levels, level_values, bytes);
+  write(runtime, scene_form_factors, scene_values, bytes);
   node_count = n;
 }
 
@@ -156,6 +161,9 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
                                  {&parents, count, n},
                                  {&first_child, count, n},
                                  {&levels, count, n},
+                                 {&scene_form_factors, count, n},
+                                 {&linked_form_factors, count, n},
+                                 {&ambient_gains, count, n},
                                  {&link_count_of, count, n},
                                  {&split_wanted, count, n},
                                  {&arrivals, count, n},
@@ -179,11 +187,13 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
   return moved;
 }
 
-std::array<const DeviceArray*, 19> DeviceHierarchy::per_node_arrays() const {
-  return {&corners,  &corner_counts, &normals,     &centroids,     &areas,
-          &surfaces, &reflectance,   &emission,    &radiosity,     &gathered,
-          &parents,  &first_child,   &levels,      &link_count_of, &split_wanted,
-          &arrivals, &next_count,    &level_nodes, &change};
+std::array<const DeviceArray*, 22> DeviceHierarchy::per_node_arrays() const {
+  return {&corners,       &corner_counts,      &normals,             &centroids,
+          &areas,         &surfaces,           &reflectance,         &emission,
+          &radiosity,     &gathered,           &parents,             &first_child,
+          &levels,        &scene_form_factors, &linked_form_factors, &ambient_gains,
+          &link_count_of, &split_wanted,       &arrivals,            &next_count,
+          &level_nodes,   &change};
 }
 
 std::array<const DeviceArray*, 3> DeviceHierarchy::per_node_plus_one_arrays() const {

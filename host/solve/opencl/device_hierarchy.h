@@ -30,7 +30,8 @@ struct DeviceHierarchy {
   DeviceHierarchy(const DeviceHierarchy&) = delete;
   DeviceHierarchy& operator=(const DeviceHierarchy&) = delete;
 
-  // Uploads the roots of `roots` (a hierarchy without splits) and sets node_count.
+  // Uploads the roots of `roots` (a hierarchy without splits, its scene form factors set) and
+  // sets node_count.
   void upload_roots(ClRuntime& runtime, const Hierarchy& roots);
 
   // Room for `count` nodes, keeping the first node_count. Returns whether any array moved.
@@ -75,12 +76,15 @@ struct DeviceHierarchy {
   DeviceArray corner_counts, normals, centroids, areas, surfaces;
   DeviceArray reflectance, emission, radiosity, gathered;  // float4
   DeviceArray parents, first_child, levels;
+  // The F sums of hr_link_normalization: the scene's (float), the node's links' without and
+  // with V (float2); rho kappa of the ambient step (float4).
+  DeviceArray scene_form_factors, linked_form_factors, ambient_gains;
   // Link segments, now and after the merge (starts as a prefix sum: node_count + 1 values),
   // and the next starts as scan_merged_sizes leaves them (scanned by blocks).
   DeviceArray link_begin, link_count_of, next_begin, next_count, segment_scan;
   // Per-node scratch: leaves to split, the links added per receiver (the rounds count them for
-  // the merge), level lists; the change of B per group of kGroupSize nodes (sized per node,
-  // which is room enough).
+  // the merge), level lists; the sums of push/pull (8 floats: the change of B and the ambient
+  // step's) per group of kGroupSize nodes (sized per node, which is room enough).
   DeviceArray split_wanted, arrivals, level_nodes, change;
   // The leaves to split counted per block of kSplitBlock nodes (SPLIT_BLOCK of
   // kernels/hierarchy_oracle.cl), zero where nothing is flagged: those the round splits, and
@@ -112,7 +116,7 @@ struct DeviceHierarchy {
  private:
   // The arrays of one value per node, and those of one value more (segment starts).
   // (std::array: node_room() asks for them a few times a round, without a heap allocation.)
-  std::array<const DeviceArray*, 19> per_node_arrays() const;
+  std::array<const DeviceArray*, 22> per_node_arrays() const;
   std::array<const DeviceArray*, 3> per_node_plus_one_arrays() const;
 };
 

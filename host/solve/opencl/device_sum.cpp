@@ -2,6 +2,7 @@
 #include "solve/opencl/device_sum.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "cl/kernel_source.h"
 #include "solve/opencl/kernel_setup.h"
@@ -17,9 +18,11 @@ size_t group_count(size_t count) {
 
 }  // namespace
 
-DeviceSum::DeviceSum(ClRuntime& runtime, size_t count) : runtime_(runtime) {
+DeviceSum::DeviceSum(ClRuntime& runtime, size_t count, int lanes)
+    : runtime_(runtime), lanes_(lanes) {
+  if (lanes != 1 && lanes != 4) throw std::logic_error("DeviceSum sums 1 or 4 lanes");
   const cl::Program program = runtime.build("reduce", program_source("reduce.cl"), group_options());
-  kernel_ = make_kernel(program, "reduce_sum");
+  kernel_ = make_kernel(program, lanes == 1 ? "reduce_sum" : "reduce_sum4");
   reserve(count);
 }
 
@@ -28,7 +31,7 @@ void DeviceSum::reserve(size_t count) {
   if (groups <= capacity_) return;
   capacity_ = std::max(groups, 2 * capacity_);
   for (cl::Buffer& scratch : scratch_) {
-    scratch = runtime_.allocate(capacity_ * sizeof(float), "reduction scratch");
+    scratch = runtime_.allocate(capacity_ * lanes_ * sizeof(float), "reduction scratch");
   }
 }
 
@@ -41,7 +44,8 @@ const cl::Buffer& DeviceSum::reduce(const cl::Buffer& values, size_t count) {
     CL_CHECK(kernel_.setArg(0, static_cast<cl_int>(count)));
     CL_CHECK(kernel_.setArg(1, *input));
     CL_CHECK(kernel_.setArg(2, scratch_[target]));
-    runtime_.launch(kernel_, "reduce_sum", cl::NDRange(groups * kGroupSize),
+    runtime_.launch(kernel_, lanes_ == 1 ? "reduce_sum" : "reduce_sum4",
+                    cl::NDRange(groups * kGroupSize),
                     cl::NDRange(kGroupSize));
     input = &scratch_[target];
     target ^= 1;
@@ -51,9 +55,17 @@ const cl::Buffer& DeviceSum::reduce(const cl::Buffer& values, size_t count) {
 }
 
 double DeviceSum::operator()(const cl::Buffer& values, size_t count) {
+  if (lanes_ != 1) throw std::logic_error("a DeviceSum of 4 lanes sums by lanes()");
   float sum = 0.0f;
   CL_CHECK(runtime_.queue().enqueueReadBuffer(reduce(values, count), CL_TRUE, 0, sizeof sum, &sum));
   return sum;
+}
+
+std::array<double, 4> DeviceSum::lanes(const cl::Buffer& values, size_t count) {
+  if (lanes_ != 4) throw std::logic_error("a DeviceSum of 1 lane sums by operator()");
+  cl_float4 sum;
+  CL_CHECK(runtime_.queue().enqueueReadBuffer(reduce(values, count), CL_TRUE, 0, sizeof sum, &sum));
+  return {sum.s[0], sum.s[1], sum.s[2], sum.s[3]};
 }
 
 }  // namespace radiosity

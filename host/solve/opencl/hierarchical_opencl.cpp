@@ -127,7 +127,8 @@ class HierarchySolver {
     for (const char* name : {"scan_merged_sizes", "scatter_merged", "order_arrivals"}) {
       kernels_[name] = ArgumentKeepingKernel(make_kernel(merge, name));
     }
-    for (const char* name : {"gather_links", "pull_leaves", "pull_level", "pull_top_levels"}) {
+    for (const char* name :
+         {"gather_links", "pull_leaves", "pull_level", "pull_top_levels", "add_ambient"}) {
       kernels_[name] = ArgumentKeepingKernel(make_kernel(solve, name));
     }
     if (counts_copy_()) {
@@ -141,6 +142,7 @@ class HierarchySolver {
       for (auto& [name, kernel] : kernels_) kernel.forget();
     };
     level_fill_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level list counters");
+    ambient_scale_ = runtime.allocate(sizeof(cl_float4), "ambient step");
     fill(level_fill_, cl_uint(0), kMaxLevels);
     std::vector<cl_uint> counts(kRoundCounts, 0);
     counts[kRoundLevelsAt] = static_cast<cl_uint>(roots_.size());
@@ -176,6 +178,7 @@ class HierarchySolver {
     grow([&] { return h_.reserve_next_links(runtime, link_room); });
     grow([&] { return h_.reserve_candidate_sets(runtime, link_room); });
     grow([&] { return h_.reserve_added(runtime, link_room, 0); });
+    set_scene_form_factors(roots_, 0, settings.form_factor.receiver_samples, settings.threads);
     h_.upload_roots(runtime, roots_);
     fill(h_.split_wanted.buffer(), cl_uint(0), roots_.size());
     fill(h_.arrivals.buffer(), cl_uint(0), roots_.size());
@@ -198,8 +201,15 @@ class HierarchySolver {
     RoundCounts counts = decide_all();
     stats.setup_bytes = take_transferred();
 
+    double max_reflectance = 0.0;
+    for (const glm::dvec3& rho : roots_.reflectance) {
+      max_reflectance = std::max({max_reflectance, rho.x, rho.y, rho.z});
+    }
     const int max_iterations =
-        settings_.max_iterations > 0 ? settings_.max_iterations : kDefaultMaxHierarchicalIterations;
+        settings_.max_iterations > 0
+            ? settings_.max_iterations
+            : default_iteration_cap(kDefaultMaxHierarchicalIterations, max_reflectance,
+                                    settings_.tolerance);
     size_t levels_listed_for = 0;
     while (solution.iterations < max_iterations) {
       IterationStats iteration;
@@ -207,7 +217,7 @@ class HierarchySolver {
       launch("gather_links", h_.node_count * kGatherLanes, cl_int(h_.node_count),
              h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.links.senders.buffer(),
              h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.radiosity.buffer(),
-             h_.reflectance.buffer(), h_.gathered.buffer());
+             h_.reflectance.buffer(), h_.gathered.buffer(), h_.linked_form_factors.buffer());
       const bool list = levels_listed_for != h_.node_count;
       if (list) {
         list_levels();
@@ -516,7 +526,7 @@ class HierarchySolver {
            h_.candidates.receivers.buffer(), h_.candidates.senders.buffer());
     evaluate_root_pairs(pairs);
     launch("flag_surviving", pairs, cl_int(pairs), h_.candidates.form_factors.buffer(),
-           h_.candidates.visibilities.buffer(), h_.candidate_flags.buffer());
+           h_.candidate_flags.buffer());
     scan_(h_.candidate_flags, h_.candidate_slots, pairs);
     cl_uint links = 0;
     CL_CHECK(runtime_.queue().enqueueReadBuffer(h_.candidate_slots, CL_TRUE,
@@ -689,12 +699,13 @@ class HierarchySolver {
     const bool offsets_given = groups > kSplitSummedBlocks;
     if (offsets_given) scan_(h_.split_counts, h_.split_offsets, groups);
     launch("split_nodes", HR_CHILD_COUNT * n, cl_int(n), clamped(node_room), counters_of(round_),
+           cl_int(roots_.root_count), cl_int(settings_.form_factor.receiver_samples),
            h_.split_wanted.buffer(), h_.split_counts.buffer(), cl_int(offsets_given),
            h_.split_offsets.buffer(), h_.corners.buffer(), h_.corner_counts.buffer(),
            h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
            h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
            h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
-           h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.arrivals.buffer(), round_counts_);
+           h_.scene_form_factors.buffer(), h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.arrivals.buffer(), round_counts_);
   }
 
   // What a round's read has enqueued behind it, for the device to run while the host takes in
@@ -789,16 +800,18 @@ class HierarchySolver {
     }
   }
 
-  // Push Bg down and pull B up: the leaves in one launch (which sums the change of B over its
-  // groups, and with `list` files the nodes by level), then the interior nodes two levels per
-  // launch from the deepest, and the top levels, which hold few nodes, by one work-group, which
-  // sums the groups' changes into the round's counts that the next read brings back.
+  // Push Bg down and pull B up: the leaves in one launch (which sums the change of B and the
+  // ambient step's sums over its groups, and with `list` files the nodes by level), then the
+  // interior nodes two levels per launch from the deepest, and the top levels, which hold few
+  // nodes, by one work-group, which sums the groups' sums: the change into the round's counts
+  // that the next read brings back, the ambient step's scale for add_ambient, which follows.
   void push_pull(bool list) {
     const size_t n = h_.node_count;
     launch("pull_leaves", n, cl_int(n), h_.parents.buffer(), h_.first_child.buffer(),
-           h_.areas.buffer(), h_.emission.buffer(), h_.gathered.buffer(), h_.radiosity.buffer(),
-           h_.change.buffer(), cl_int(list), h_.levels.buffer(), round_counts_, level_fill_,
-           h_.level_nodes.buffer());
+           h_.areas.buffer(), h_.emission.buffer(), h_.reflectance.buffer(), h_.gathered.buffer(),
+           h_.linked_form_factors.buffer(), h_.scene_form_factors.buffer(), h_.radiosity.buffer(),
+           h_.ambient_gains.buffer(), h_.change.buffer(), cl_int(list), h_.levels.buffer(),
+           round_counts_, level_fill_, h_.level_nodes.buffer());
     // The deepest level holds only leaves; the interior levels below the top ones go two per
     // launch (three per launch measured slower on an H100: the work-items of the top levels run
     // long).
@@ -812,12 +825,15 @@ class HierarchySolver {
       const size_t l = interior - (two ? 2 : 1);
       launch("pull_level", level_size_[l], cl_int(level_first_[l]), cl_int(level_size_[l]),
              cl_int(two), h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
-             h_.radiosity.buffer());
+             h_.radiosity.buffer(), h_.ambient_gains.buffer());
       interior = l;
     }
     launch("pull_top_levels", 1, cl_int(top), h_.level_nodes.buffer(), h_.first_child.buffer(),
-           h_.areas.buffer(), h_.radiosity.buffer(), cl_int(groups_for(n) / kGroupSize),
-           h_.change.buffer(), round_counts_, level_fill_);
+           h_.areas.buffer(), h_.radiosity.buffer(), h_.ambient_gains.buffer(),
+           cl_int(groups_for(n) / kGroupSize), h_.change.buffer(), round_counts_, level_fill_,
+           ambient_scale_);
+    launch("add_ambient", n, cl_int(n), ambient_scale_, h_.ambient_gains.buffer(),
+           h_.radiosity.buffer());
   }
 
   // The tree (first child of every node), read back.
@@ -891,6 +907,7 @@ class HierarchySolver {
   DeviceScan scan_;
   DeviceHierarchy h_;
   cl::Buffer round_counts_, level_fill_;
+  cl::Buffer ambient_scale_;  // float4: the ambient step's scale per channel
   // With the read queue (HierarchicalSettings::device_read_queue), what its reads read.
   cl::Buffer counts_copy_;
   std::map<std::string, ArgumentKeepingKernel> kernels_;

@@ -2,9 +2,11 @@
 #include "solve/opencl/opencl_solver.h"
 
 #include <algorithm>
+#include <array>
 
 #include "cl/kernel_source.h"
 #include "scene/input_error.h"
+#include "solve/ambient_correction.h"
 #include "solve/memory.h"
 #include "solve/opencl/device_scene.h"
 #include "solve/opencl/device_sum.h"
@@ -118,7 +120,9 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
                                                   channels[c].data()));
     }
   }
-  cl::Buffer change = runtime.allocate(n * sizeof(float), "per-element change");
+  cl::Buffer row_sums = runtime.allocate(n * sizeof(cl_float4), "per-element change");
+  cl::Buffer gains = runtime.allocate(n * sizeof(cl_float4), "ambient gains");
+  cl::Buffer escapes = runtime.allocate(n * sizeof(cl_float4), "ambient escapes");
   const cl::Program sweep_program =
       runtime.build("jacobi", program_source("jacobi.cl"), group_options());
   cl::Kernel sweep = make_kernel(sweep_program, "jacobi_sweep");
@@ -127,8 +131,13 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
   CL_CHECK(sweep.setArg(7, scene.emission));
   CL_CHECK(sweep.setArg(8, scene.reflectance));
   CL_CHECK(sweep.setArg(9, scene.areas));
-  CL_CHECK(sweep.setArg(13, change));
-  DeviceSum sum(runtime, n);
+  CL_CHECK(sweep.setArg(13, row_sums));
+  CL_CHECK(sweep.setArg(14, gains));
+  CL_CHECK(sweep.setArg(15, escapes));
+  cl::Kernel ambient = make_kernel(sweep_program, "jacobi_ambient");
+  CL_CHECK(ambient.setArg(0, static_cast<cl_int>(n)));
+  CL_CHECK(ambient.setArg(2, gains));
+  DeviceSum sum(runtime, n, 4);
 
   const int max_sweeps = settings.max_iterations > 0
                              ? settings.max_iterations
@@ -136,6 +145,7 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
                                                      settings.tolerance);
   Solution solution;
   int current = 0;
+  std::array<double, 4> escape{};  // the rows' sums of escapes, from the first sweep
   while (solution.iterations < max_sweeps) {
     for (int c = 0; c < 3; ++c) {
       CL_CHECK(sweep.setArg(4 + c, b[current][c]));
@@ -149,9 +159,19 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
                      cl::NDRange(kGroupSize));
     }
     current ^= 1;
+    if (solution.iterations == 0) escape = sum.lanes(escapes, n);
     ++solution.iterations;
-    solution.residual =
-        problem.emitted_power() > 0.0 ? sum(change, n) / problem.emitted_power() : 0.0;
+    const std::array<double, 4> sums = sum.lanes(row_sums, n);
+    solution.residual = problem.emitted_power() > 0.0 ? sums[3] / problem.emitted_power() : 0.0;
+    cl_float4 scale;
+    for (int c = 0; c < 3; ++c) {
+      scale.s[c] = static_cast<float>(ambient_scale(sums[c], escape[c], escape[3]));
+    }
+    scale.s[3] = 0.0f;
+    CL_CHECK(ambient.setArg(1, scale));
+    for (int c = 0; c < 3; ++c) CL_CHECK(ambient.setArg(3 + c, b[current][c]));
+    runtime.launch(ambient, "jacobi_ambient", cl::NDRange(round_up(n, kGroupSize)),
+                   cl::NDRange(kGroupSize));
     report_progress(settings, "jacobi", "sweep", solution.iterations, "residual",
                     solution.residual);
     if (solution.residual <= settings.tolerance) {
@@ -169,7 +189,8 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
   }
   for (cl_int count : links) solution.links += count;
   solution.timings_s["form_factors"] = kernel_seconds(runtime, {"formfactor_matrix"});
-  solution.timings_s["solve"] = kernel_seconds(runtime, {"jacobi_sweep", "reduce_sum"});
+  solution.timings_s["solve"] =
+      kernel_seconds(runtime, {"jacobi_sweep", "reduce_sum4", "jacobi_ambient"});
   return solution;
 }
 
