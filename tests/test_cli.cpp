@@ -342,6 +342,26 @@ TEST_F(Cli, NoEmitterWarnsAndGivesBlackResult) {
   }
 }
 
+// A solve that its iteration cap stops short still writes its outputs (the estimate so far),
+// but warns, reports converged false and exits 3, for every method.
+TEST_F(Cli, ACapThatStopsTheSolveExitsThree) {
+  for (const char* method : {"jacobi", "gauss-seidel", "progressive", "hierarchical"}) {
+    const fs::path report = dir_ / (std::string(method) + ".json");
+    const Outcome result = run({(kScenes / "thesis-box.json").string(), "--method", method,
+                                "--max-iterations", "2", "--report", report.string()});
+    EXPECT_EQ(result.exit_code, 3) << method << ": " << result.err;
+    EXPECT_NE(result.err.find("warning: "), std::string::npos) << result.err;
+    EXPECT_NE(result.err.find("not converged"), std::string::npos) << result.err;
+    EXPECT_NE(result.err.find("--max-iterations"), std::string::npos) << result.err;
+    const nlohmann::json parsed = nlohmann::json::parse(read_file(report));
+    EXPECT_EQ(parsed["converged"], false) << method;
+    EXPECT_EQ(parsed["iterations"], 2) << method;
+  }
+  // The default cap leaves room for a bright scene, which converges: exit 0.
+  const Outcome converged = run({(kScenes / "thesis-box.json").string()});
+  EXPECT_EQ(converged.exit_code, 0) << converged.err;
+}
+
 #if RADIOSITY_HAVE_IMAGES
 // An output that cannot be written (here a folder stands where the image should go) stops the
 // run before any other output appears.

@@ -172,9 +172,100 @@ TEST(HierarchicalOracle, RefinesBySplittingTheRightSide) {
   // The other side when the chosen one may not split; neither at the limits.
   EXPECT_EQ(hr_refine(10.0, 1, 0.5, 1.0, 1.0, 4.0, 0, 1, eps, shadow_eps), HR_SPLIT_SENDER);
   EXPECT_EQ(hr_refine(10.0, 0, 0.5, 1.0, 1.0, 4.0, 0, 0, eps, shadow_eps), HR_KEEP);
+  // A fully occluded link carries nothing, whatever its F: kept (for its F), never refined.
+  EXPECT_EQ(hr_refine(100.0, 1, 0.5, 0.0, 4.0, 1.0, 1, 1, eps, shadow_eps), HR_KEEP);
   EXPECT_TRUE(hr_may_split(0, 4.0, 9, 1.0));
   EXPECT_FALSE(hr_may_split(0, 3.9, 9, 1.0));
   EXPECT_FALSE(hr_may_split(9, 100.0, 9, 1.0));
+}
+
+TEST(HierarchicalPushPull, NormalizationScalesLinksToTheSceneFormFactorWithinItsClamp) {
+  EXPECT_DOUBLE_EQ(hr_link_normalization(1.0, 1.25), 0.8);
+  EXPECT_DOUBLE_EQ(hr_link_normalization(0.3, 0.2), 1.5);
+  EXPECT_DOUBLE_EQ(hr_link_normalization(1.0, 0.1), HR_MAX_NORMALIZATION);
+  EXPECT_DOUBLE_EQ(hr_link_normalization(0.1, 1.0), 1.0 / HR_MAX_NORMALIZATION);
+  // No links: nothing to scale.
+  EXPECT_DOUBLE_EQ(hr_link_normalization(0.5, 0.0), 1.0);
+}
+
+TEST(HierarchicalPushPull, LeavesGatherTheirSceneFormFactorAndPullTheirAmbientGain) {
+  Hierarchy h(scene_file("thesis-box.obj"));
+  h.split(0);
+  h.split(h.first_child[0] + 1);
+  for (size_t n = 0; n < h.size(); ++n) {
+    h.gathered[n] = glm::dvec3(0.1 + 0.1 * (n % 3), 0.2, 0.05 * (n % 4));
+    h.linked_form_factor[n] = 0.1 + 0.05 * (n % 5);
+    h.linked_visible_form_factor[n] = 0.6 * h.linked_form_factor[n];
+    h.scene_form_factor[n] = 0.9 - 0.02 * (n % 7);
+    h.radiosity[n] = glm::dvec3(0.25);
+  }
+  // One leaf whose links fall far short of what it sees: clamped.
+  const int clamped = h.first_child[h.first_child[0] + 1] + 3;
+  h.scene_form_factor[clamped] = 50.0;
+  const Hierarchy before = h;
+  const PushPullSums sums = push_pull(h);
+
+  PushPullSums expected;
+  for (size_t n = 0; n < h.size(); ++n) {
+    const int node = static_cast<int>(n);
+    if (!h.is_leaf(node)) continue;
+    glm::dvec3 pushed(0.0);
+    double linked = 0.0, linked_visible = 0.0;
+    for (int a = node; a >= 0; a = h.parent[a]) {
+      pushed += before.gathered[a];
+      linked += before.linked_form_factor[a];
+      linked_visible += before.linked_visible_form_factor[a];
+    }
+    const double scale = std::clamp(before.scene_form_factor[n] / linked,
+                                    1.0 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION);
+    if (node == clamped) ASSERT_EQ(scale, HR_MAX_NORMALIZATION);
+    const glm::dvec3 b = h.emission[n] + scale * pushed;
+    const glm::dvec3 gain = h.reflectance[n] * scale * linked_visible;
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_NEAR(h.radiosity[n][c], b[c], 1e-12) << n;
+      ASSERT_NEAR(h.ambient_gain[n][c], gain[c], 1e-12) << n;
+    }
+    const glm::dvec3 step = b - before.radiosity[n];
+    expected.change += h.area[n] * channel_sum(glm::abs(step));
+    expected.step_power += h.area[n] * step;
+    expected.escape += h.area[n] * (1.0 - gain);
+    expected.area += h.area[n];
+  }
+  EXPECT_NEAR(sums.change, expected.change, 1e-12 * expected.change);
+  EXPECT_NEAR(sums.area, expected.area, 1e-12 * expected.area);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(sums.step_power[c], expected.step_power[c], 1e-12 * sums.area);
+    EXPECT_NEAR(sums.escape[c], expected.escape[c], 1e-12 * sums.area);
+  }
+  // Interior nodes hold their children's area-weighted means, so the ambient step keeps them so.
+  const glm::dvec3 scale = add_ambient_step(h, sums);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(scale[c], sums.step_power[c] / sums.escape[c], 1e-12 * std::abs(scale[c]));
+  }
+  for (size_t n = 0; n < h.size(); ++n) {
+    const int first = h.first_child[n];
+    if (first < 0) continue;
+    glm::dvec3 power(0.0), gain(0.0);
+    for (int c = first; c < first + HR_CHILD_COUNT; ++c) {
+      power += h.area[c] * h.radiosity[c];
+      gain += h.area[c] * h.ambient_gain[c];
+    }
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_NEAR(h.radiosity[n][c], power[c] / h.area[n], 1e-12) << n;
+      ASSERT_NEAR(h.ambient_gain[n][c], gain[c] / h.area[n], 1e-12) << n;
+    }
+  }
+}
+
+TEST(HierarchicalPushPull, SceneFormFactorOfAClosedRoomIsOne) {
+  Hierarchy h(scene_file("furnace-cube.obj"));
+  h.split(2);
+  h.split(h.first_child[2]);
+  set_scene_form_factors(h, 0, 1, 2);
+  for (size_t n = 0; n < h.size(); ++n) ASSERT_NEAR(h.scene_form_factor[n], 1.0, 1e-12) << n;
+  // Averaged over 3 x 3 samples of each node, still every direction is some wall.
+  set_scene_form_factors(h, 0, 3, 2);
+  for (size_t n = 0; n < h.size(); ++n) ASSERT_NEAR(h.scene_form_factor[n], 1.0, 1e-12) << n;
 }
 
 TEST(HierarchicalPushPull, ConservesPowerAndPushesGatheredLightDown) {
@@ -215,11 +306,16 @@ TEST(HierarchicalPushPull, GatherSumsOverOwnLinks) {
   Hierarchy h(scene_file("thesis-box.obj"));
   h.radiosity[1] = glm::dvec3(2.0, 4.0, 6.0);
   h.radiosity[2] = glm::dvec3(1.0);
-  h.links[0] = {{1, 0.5f, 0.25}, {2, 1.0f, 0.1}};
+  h.radiosity[3] = glm::dvec3(7.0);
+  h.links[0] = {{1, 0.5f, 0.25}, {2, 1.0f, 0.1}, {3, 0.0f, 0.05}};
   gather(h, 2);
   const glm::dvec3 expected = h.reflectance[0] * (0.125 * h.radiosity[1] + 0.1 * h.radiosity[2]);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(h.gathered[0][c], expected[c], 1e-15);
+  // The fully occluded link brings no light but counts in the unoccluded sum.
+  EXPECT_NEAR(h.linked_form_factor[0], 0.4, 1e-15);
+  EXPECT_NEAR(h.linked_visible_form_factor[0], 0.225, 1e-15);
   EXPECT_EQ(h.gathered[1], glm::dvec3(0.0));
+  EXPECT_EQ(h.linked_form_factor[1], 0.0);
 }
 
 TEST(HierarchicalConvergence, ApproachesTheFineMeshSolutionAsEpsShrinks) {
@@ -252,27 +348,57 @@ TEST(HierarchicalFurnace, UniformEmissionGivesEOverOneMinusRho) {
   EXPECT_TRUE(hr.solution.converged);
   EXPECT_GT(hr.stats.leaves, 6);
   const glm::dvec3 power = power_of(hr.leaves, hr.solution.radiosity);
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(power[c], 6.0 * 2.0, 0.01 * 12.0) << "channel " << c;
-  // A leaf also gathers through its ancestors' links, whose F was taken at their centroids, so
-  // its own row of factors sums to 1 only roughly.
-  for (const glm::dvec3& b : hr.solution.radiosity) ASSERT_NEAR(b.x, 2.0, 0.05);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(power[c], 6.0 * 2.0, 1e-5 * 12.0) << "channel " << c;
+  // A leaf also gathers through its ancestors' links, whose F was taken at their centroids; the
+  // normalization makes them add up to the 1 the leaf sees, so uniform light is exact.
+  for (const glm::dvec3& b : hr.solution.radiosity) ASSERT_NEAR(b.x, 2.0, 1e-5);
 }
 
-TEST(HierarchicalFurnace, OneEmittingFaceConservesPower) {
-  // A closed box with only its first face lit: sum(A B) = sum(A E) / (1 - rho).
+// The closed unit cube with only its first face lit (E = 1, 2, 3 per channel), every face of
+// reflectance rho: sum(A B) = sum(A E) / (1 - rho).
+Scene lit_cube(double rho) {
   const Scene furnace = scene_file("furnace-cube.obj");
   Scene scene;
   scene.polygons = furnace.polygons;
-  scene.materials.push_back(Material{"wall", glm::dvec3(0.5), glm::dvec3(0.0)});
-  scene.materials.push_back(Material{"lamp", glm::dvec3(0.5), glm::dvec3(1.0, 2.0, 3.0)});
+  scene.materials.push_back(Material{"wall", glm::dvec3(rho), glm::dvec3(0.0)});
+  scene.materials.push_back(Material{"lamp", glm::dvec3(rho), glm::dvec3(1.0, 2.0, 3.0)});
   for (Polygon& p : scene.polygons) p.material = 0;
   scene.polygons[0].material = 1;
+  return scene;
+}
+
+TEST(HierarchicalFurnace, BrightRoomsConvergeInFewIterationsAndKeepTheirPower) {
+  // Default settings (tolerance 1e-4, the default cap). Without the leaves' normalization the
+  // power came out +1.9% at rho 0.8 and +29% at rho 0.99, and without the ambient step rho 0.99
+  // took 1,094 iterations (measured at dbc22f5's parent).
+  struct Case {
+    double rho, power_tolerance;
+    int most_iterations;
+  };
+  for (const Case& c : {Case{0.8, 0.0025, 15}, Case{0.95, 0.006, 15}}) {
+    SolveSettings settings;
+    settings.method = Method::hierarchical;
+    const HierarchicalResult hr = solve_hierarchical(lit_cube(c.rho), settings);
+    EXPECT_TRUE(hr.solution.converged) << c.rho;
+    EXPECT_LE(hr.solution.iterations, c.most_iterations) << c.rho;
+    const glm::dvec3 power = power_of(hr.leaves, hr.solution.radiosity);
+    for (int k = 0; k < 3; ++k) {
+      const double expected = (k + 1.0) / (1.0 - c.rho);
+      EXPECT_NEAR(power[k], expected, c.power_tolerance * expected) << c.rho << " channel " << k;
+    }
+    std::printf("rho %g: %d iterations, %lld leaves, power %+.3f%%\n", c.rho,
+                hr.solution.iterations, hr.stats.leaves, 100.0 * (power.x * (1.0 - c.rho) - 1.0));
+  }
+}
+
+TEST(HierarchicalFurnace, OneEmittingFaceConservesPower) {
+  const Scene scene = lit_cube(0.5);
   const HierarchicalResult hr = solve_hierarchical(scene, hierarchical_settings(1e-4));
   EXPECT_TRUE(hr.solution.converged);
   const glm::dvec3 power = power_of(hr.leaves, hr.solution.radiosity);
   const glm::dvec3 expected = glm::dvec3(1.0, 2.0, 3.0) / (1 - 0.5);
   for (int c = 0; c < 3; ++c) {
-    EXPECT_NEAR(power[c], expected[c], 0.01 * expected[c]) << "channel " << c;
+    EXPECT_NEAR(power[c], expected[c], 0.002 * expected[c]) << "channel " << c;
   }
 }
 

@@ -126,6 +126,36 @@ INSTANTIATE_TEST_SUITE_P(
 
 class HierarchicalOpenClSolve : public OpenClTest {};
 
+// A closed cube at rho 0.99 (first face lit): light bounces about a hundred times, so float
+// sums on the device could drift from the CPU's double; its power stays within 0.1% of the
+// CPU's, in about as many iterations (the last residuals lie near the tolerance, where float
+// rounding may take one more). (eps 1e-3: default eps refines this room to 2.2 million links.)
+TEST_F(HierarchicalOpenClSolve, BrightRoomKeepsTheCpusPowerInFloat) {
+  const Scene furnace = scene_file("furnace-cube.obj");
+  Scene scene;
+  scene.polygons = furnace.polygons;
+  scene.materials.push_back(Material{"wall", glm::dvec3(0.99), glm::dvec3(0.0)});
+  scene.materials.push_back(Material{"lamp", glm::dvec3(0.99), glm::dvec3(1.0)});
+  for (Polygon& p : scene.polygons) p.material = 0;
+  scene.polygons[0].material = 1;
+  const HierarchicalResult cpu = solve_on(Backend::cpu, scene, 1e-3);
+  const HierarchicalResult gpu = solve_on(Backend::opencl, scene, 1e-3);
+  ASSERT_TRUE(cpu.solution.converged);
+  ASSERT_TRUE(gpu.solution.converged);
+  EXPECT_NEAR(gpu.solution.iterations, cpu.solution.iterations, 2);
+  EXPECT_LE(cpu.solution.iterations, 20);
+  EXPECT_EQ(gpu.stats.leaves, cpu.stats.leaves);
+  const auto power = [](const HierarchicalResult& r) {
+    double sum = 0.0;
+    for (size_t i = 0; i < r.leaves.elements.size(); ++i) {
+      sum += r.leaves.elements[i].area * r.solution.radiosity[i].x;
+    }
+    return sum;
+  };
+  EXPECT_NEAR(power(gpu), power(cpu), 1e-3 * power(cpu));
+  EXPECT_NEAR(power(cpu), 100.0, 1.0);
+}
+
 // A loose tolerance stops the solve after an iteration whose next first round still refines
 // (the oracle flags leaves behind the read that ends it): the tree stays the one the CPU has.
 TEST_F(HierarchicalOpenClSolve, StopsWithRefinementPendingOnTheCpusTree) {

@@ -178,6 +178,50 @@ TEST(SolverAgreement, IterativeMethodsMatchTheDirectSolve) {
   }
 }
 
+// The closed unit cube with only its first face lit (E = 1), every face of reflectance rho:
+// sum(A B) = 1 / (1 - rho).
+Scene lit_cube(double rho) {
+  const Scene furnace = scene_file("furnace-cube.obj");
+  Scene scene;
+  scene.polygons = furnace.polygons;
+  scene.materials.push_back(Material{"wall", glm::dvec3(rho), glm::dvec3(0.0)});
+  scene.materials.push_back(Material{"lamp", glm::dvec3(rho), glm::dvec3(1.0)});
+  for (Polygon& p : scene.polygons) p.material = 0;
+  scene.polygons[0].material = 1;
+  return scene;
+}
+
+TEST(SolverConvergence, BrightClosedRoomTakesFewSweepsUnderTheDefaultCap) {
+  // Without the ambient step Jacobi took 917 sweeps at rho 0.99 (the default cap was 1,000) and
+  // 9,000 or so at rho 0.999; the cap now grows with 1 / (1 - rho) for the progressive method
+  // (whose shots at rho 0.999 would take this test a minute under the sanitizers).
+  for (const double rho : {0.99, 0.999}) {
+    const Scene scene = lit_cube(rho);
+    const Mesh mesh = build_mesh(scene, 0.25);
+    for (const Method method : kIterativeMethods) {
+      if (method == Method::progressive && rho > 0.99) continue;
+      SolveSettings settings = settings_for(method, 1e-4);
+      const Solution solution = solve(scene, mesh, settings);
+      const std::string what = std::to_string(rho) + " " + to_string(method);
+      EXPECT_TRUE(solution.converged) << what;
+      if (method != Method::progressive) EXPECT_LE(solution.iterations, 20) << what;
+      const double expected = 3.0 / (1.0 - rho);
+      EXPECT_NEAR(total_power(mesh, solution.radiosity), expected, 0.005 * expected) << what;
+    }
+  }
+}
+
+TEST(SolverConvergence, DefaultCapGrowsWithTheBrightestReflectance) {
+  EXPECT_EQ(default_iteration_cap(1000, 0.8, 1e-4), 1000);
+  // 2 ln(1e4) / 0.01 = 1842.07
+  EXPECT_EQ(default_iteration_cap(1000, 0.99, 1e-4), 1843);
+  EXPECT_EQ(default_iteration_cap(100, 0.999, 1e-4), 10000);
+  EXPECT_EQ(default_iteration_cap(100, 1.0, 1e-4), 100 * kMaxDefaultCapFactor);
+  EXPECT_EQ(default_iteration_cap(100, 0.0, 1e-4), 100);
+  // A tolerance of 0 is never met: the cap still holds.
+  EXPECT_LE(default_iteration_cap(100, 0.5, 0.0), 100 * kMaxDefaultCapFactor);
+}
+
 TEST(SolverReport, ConvergedRunsSayHowManyIterations) {
   const Scene scene = scene_file("thesis-box.obj");
   const Mesh mesh = build_mesh(scene, 0.25);
