@@ -99,11 +99,12 @@ inline void file_by_level(int n, int level, __global const uint *round_counts,
 #define SUM_ESCAPE 4
 #define SUM_AREA 7
 
-// Push and the leaves' part of pull in one launch: a leaf's B becomes E plus its Bg with every
-// ancestor's added, summed from the root down (as pushing level by level would, so the same
-// bits), scaled by hr_link_normalization of its scene form factor and the F of those links
-// (their linked_form_factors summed the same way); its ambient gain is rho times that scale
-// times their F V. Only leaves use the pushed sums, so no node's Bg is written. The leaves'
+// Push and the leaves' part of pull in one launch: a leaf's B becomes E plus its own Bg plus
+// what it inherits, every ancestor's Bg summed from the root down (as pushing level by level
+// would, so the same bits), scaled by hr_link_normalization of its scene form factor, its own
+// links' F and the inherited links' F (their linked_form_factors summed the same way); its
+// ambient gain is rho times the F V of its own links and, scaled, of the inherited ones. Only
+// leaves use the pushed sums, so no node's Bg is written. The leaves'
 // sums (SUM_*) are summed over each group's nodes in a fixed tree into change_sums[group].
 // With list_levels, the nodes are also filed in the per-level lists for pull_level and
 // pull_top_levels (file_by_level; the order inside a level is free: a pull writes only its own
@@ -131,24 +132,21 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
     for (int p = parents[n]; p >= 0 && depth < LEVEL_COUNT; p = parents[p]) {
       ancestors[depth++] = p;
     }
-    float4 pushed = (float4)(0.0f);
-    float2 linked = (float2)(0.0f);
+    float4 inherited = (float4)(0.0f);
+    float2 inherited_linked = (float2)(0.0f);
     if (depth > 0) {
-      pushed = gathered[ancestors[depth - 1]];
-      linked = linked_form_factors[ancestors[depth - 1]];
+      inherited = gathered[ancestors[depth - 1]];
+      inherited_linked = linked_form_factors[ancestors[depth - 1]];
       for (int k = depth - 2; k >= 0; --k) {
-        pushed = gathered[ancestors[k]] + pushed;
-        linked = linked_form_factors[ancestors[k]] + linked;
+        inherited = gathered[ancestors[k]] + inherited;
+        inherited_linked = linked_form_factors[ancestors[k]] + inherited_linked;
       }
-      pushed = gathered[n] + pushed;
-      linked = linked_form_factors[n] + linked;
-    } else {
-      pushed = gathered[n];
-      linked = linked_form_factors[n];
     }
-    float scale = hr_link_normalization(scene_form_factors[n], linked.x);
-    float4 b = emission[n] + scale * pushed;
-    float4 gain = reflectance[n] * (scale * linked.y);
+    float2 own_linked = linked_form_factors[n];
+    float scale =
+        hr_link_normalization(scene_form_factors[n], own_linked.x, inherited_linked.x);
+    float4 b = emission[n] + gathered[n] + scale * inherited;
+    float4 gain = reflectance[n] * (own_linked.y + scale * inherited_linked.y);
     float4 step = b - radiosity[n];
     float4 difference = fabs(step);
     float area = areas[n];

@@ -179,15 +179,20 @@ TEST(HierarchicalOracle, RefinesBySplittingTheRightSide) {
   EXPECT_FALSE(hr_may_split(9, 100.0, 9, 1.0));
 }
 
-TEST(HierarchicalPushPull, NormalizationScalesLinksToTheSceneFormFactorWithinItsClamp) {
-  EXPECT_DOUBLE_EQ(hr_link_normalization(1.0, 1.25), 0.8);
-  EXPECT_DOUBLE_EQ(hr_link_normalization(0.3, 0.2), 1.5);
-  EXPECT_DOUBLE_EQ(hr_link_normalization(1.0, 0.1), HR_MAX_NORMALIZATION);
-  EXPECT_DOUBLE_EQ(hr_link_normalization(0.1, 1.0), 1.0 / HR_MAX_NORMALIZATION);
-  // No links: nothing to scale.
-  EXPECT_DOUBLE_EQ(hr_link_normalization(0.5, 0.0), 1.0);
+TEST(HierarchicalPushPull, NormalizationScalesInheritedLinksToTheSceneFormFactorWithinItsClamp) {
+  // Scene 1, own links 0.2: the inherited ones must add up to 0.8.
+  EXPECT_DOUBLE_EQ(hr_link_normalization(1.0, 0.2, 1.0), 0.8);
+  EXPECT_DOUBLE_EQ(hr_link_normalization(0.5, 0.2, 0.2), 1.5);
+  EXPECT_DOUBLE_EQ(hr_link_normalization(1.0, 0.0, 0.1), HR_MAX_NORMALIZATION);
+  EXPECT_DOUBLE_EQ(hr_link_normalization(0.1, 0.0, 1.0), 1.0 / HR_MAX_NORMALIZATION);
+  // Own links that see more than the scene's total leave the inherited ones at the clamp.
+  EXPECT_DOUBLE_EQ(hr_link_normalization(0.5, 0.6, 0.3), 1.0 / HR_MAX_NORMALIZATION);
+  // Nothing inherited: nothing to scale.
+  EXPECT_DOUBLE_EQ(hr_link_normalization(0.5, 0.1, 0.0), 1.0);
 }
 
+// A leaf's own links count as they are, what it inherits scaled to the rest of its scene form
+// factor.
 TEST(HierarchicalPushPull, LeavesGatherTheirSceneFormFactorAndPullTheirAmbientGain) {
   Hierarchy h(scene_file("thesis-box.obj"));
   h.split(0);
@@ -209,18 +214,20 @@ TEST(HierarchicalPushPull, LeavesGatherTheirSceneFormFactorAndPullTheirAmbientGa
   for (size_t n = 0; n < h.size(); ++n) {
     const int node = static_cast<int>(n);
     if (!h.is_leaf(node)) continue;
-    glm::dvec3 pushed(0.0);
+    glm::dvec3 inherited(0.0);
     double linked = 0.0, linked_visible = 0.0;
-    for (int a = node; a >= 0; a = h.parent[a]) {
-      pushed += before.gathered[a];
+    for (int a = h.parent[node]; a >= 0; a = h.parent[a]) {
+      inherited += before.gathered[a];
       linked += before.linked_form_factor[a];
       linked_visible += before.linked_visible_form_factor[a];
     }
-    const double scale = std::clamp(before.scene_form_factor[n] / linked,
-                                    1.0 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION);
+    const double scale =
+        std::clamp((before.scene_form_factor[n] - before.linked_form_factor[n]) / linked,
+                   1.0 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION);
     if (node == clamped) ASSERT_EQ(scale, HR_MAX_NORMALIZATION);
-    const glm::dvec3 b = h.emission[n] + scale * pushed;
-    const glm::dvec3 gain = h.reflectance[n] * scale * linked_visible;
+    const glm::dvec3 b = h.emission[n] + before.gathered[n] + scale * inherited;
+    const glm::dvec3 gain =
+        h.reflectance[n] * (before.linked_visible_form_factor[n] + scale * linked_visible);
     for (int c = 0; c < 3; ++c) {
       ASSERT_NEAR(h.radiosity[n][c], b[c], 1e-12) << n;
       ASSERT_NEAR(h.ambient_gain[n][c], gain[c], 1e-12) << n;

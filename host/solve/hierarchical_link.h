@@ -62,19 +62,24 @@ FF_FN ff_real hr_link_form_factor(const ff_vec3* r_corners, int r_count, ff_vec3
 }
 
 // Links made at an ancestor carry the ancestor's view of their senders, so the unoccluded form
-// factors a leaf receives through (its own links' and its ancestors', each evaluated at its
-// own receiver) do not add up to what the leaf itself sees: in a closed room about 1.002
-// instead of 1, which a bright room multiplies by 1 / (1 - rho) (+29% at rho 0.99). A leaf's
-// gathered radiosity is scaled by its scene form factor (the exact, analytic F from its own
-// samples to every root polygon, unoccluded) over that sum, so its links add up to the scene
-// it sees; occlusion stays as the links' rays found it. The factor is kept within
-// [1 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION]: a leaf whose ancestors' links miss most
-// of what it sees is not made to carry it all by the few that remain.
+// factors a leaf receives through do not add up to what the leaf itself sees: in a closed room
+// about 1.002 instead of 1 over the scene, which a bright room multiplies by 1 / (1 - rho)
+// (+29% at rho 0.99), and near an edge or a corner far more (a floor leaf in a corner of the
+// Cornell box: 0.96 where it sees 0.78, most of it from one coarse link to the wall beside it).
+// A leaf's own links are evaluated at the leaf itself (the emitter rule of hr_refine brings
+// direct light down to them), so the gathered radiosity it inherits from its ancestors is scaled
+// by what its scene form factor (the exact, analytic F from its own samples to every root
+// polygon, unoccluded) leaves after its own links, over those inherited links' F: its links
+// then add up to the scene it sees, occlusion as their rays found it. The scale is kept within
+// [1 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION], so that a few remaining coarse links are not
+// made to carry all that the rest miss; 1 where nothing is inherited.
 #define HR_MAX_NORMALIZATION ((ff_real)2)
 
-FF_FN ff_real hr_link_normalization(ff_real scene_form_factor, ff_real linked_form_factor) {
-  if (!(linked_form_factor > (ff_real)0)) return (ff_real)1;
-  return fmin(fmax(scene_form_factor / linked_form_factor, (ff_real)1 / HR_MAX_NORMALIZATION),
+FF_FN ff_real hr_link_normalization(ff_real scene_form_factor, ff_real own_form_factor,
+                                    ff_real inherited_form_factor) {
+  if (!(inherited_form_factor > (ff_real)0)) return (ff_real)1;
+  return fmin(fmax((scene_form_factor - own_form_factor) / inherited_form_factor,
+                   (ff_real)1 / HR_MAX_NORMALIZATION),
               HR_MAX_NORMALIZATION);
 }
 

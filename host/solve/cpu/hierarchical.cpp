@@ -479,24 +479,31 @@ void gather(Hierarchy& h, int threads) {
 }
 
 PushPullSums push_pull(Hierarchy& h) {
-  // Push: parents come before their children, so one pass in id order accumulates Bg and the
-  // links' form factors down.
+  // Push: parents come before their children, so one pass in id order accumulates down what
+  // each node inherits, Bg and the links' form factors of its ancestors (kept apart from its
+  // own for the normalization).
+  std::vector<glm::dvec3> inherited(h.size(), glm::dvec3(0.0));
+  std::vector<double> inherited_form_factor(h.size(), 0.0);
+  std::vector<double> inherited_visible_form_factor(h.size(), 0.0);
   for (size_t n = 0; n < h.size(); ++n) {
     const int p = h.parent[n];
     if (p < 0) continue;
-    h.gathered[n] += h.gathered[p];
-    h.linked_form_factor[n] += h.linked_form_factor[p];
-    h.linked_visible_form_factor[n] += h.linked_visible_form_factor[p];
+    inherited[n] = inherited[p] + h.gathered[p];
+    inherited_form_factor[n] = inherited_form_factor[p] + h.linked_form_factor[p];
+    inherited_visible_form_factor[n] =
+        inherited_visible_form_factor[p] + h.linked_visible_form_factor[p];
   }
   // Pull: children come after their parents, so one pass in reverse order averages B up.
   PushPullSums sums;
   for (size_t i = h.size(); i-- > 0;) {
     const int first = h.first_child[i];
     if (first < 0) {
-      const double scale = hr_link_normalization(h.scene_form_factor[i], h.linked_form_factor[i]);
-      const glm::dvec3 b = h.emission[i] + scale * h.gathered[i];
+      const double scale = hr_link_normalization(h.scene_form_factor[i], h.linked_form_factor[i],
+                                                 inherited_form_factor[i]);
+      const glm::dvec3 b = h.emission[i] + h.gathered[i] + scale * inherited[i];
       const glm::dvec3 step = b - h.radiosity[i];
-      h.ambient_gain[i] = h.reflectance[i] * (scale * h.linked_visible_form_factor[i]);
+      h.ambient_gain[i] = h.reflectance[i] * (h.linked_visible_form_factor[i] +
+                                              scale * inherited_visible_form_factor[i]);
       sums.change += h.area[i] * channel_sum(glm::abs(step));
       sums.step_power += h.area[i] * step;
       sums.escape += h.area[i] * (1.0 - h.ambient_gain[i]);
