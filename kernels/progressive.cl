@@ -75,11 +75,16 @@ __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void sel
   }
 }
 
-// Every receiver j gathers rho_j K_j,shooter times the shot radiosity.
+// Every receiver j gathers rho_j K_j,shooter times the shot radiosity. A bright room takes
+// hundreds of thousands of shots, each a small addition to B: B is summed with Kahan's
+// compensation (what each float addition lost is kept in radiosity_lost and added back with the
+// next), else the losses pile up (-0.13% at rho 0.99 on 864 elements). The unshot radiosity is
+// shot on and cleared, so its rounding does not pile up.
 __kernel void shoot(int n, int kind, int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
                     __global const float4* reflectance, __global const int* shooter,
                     __global const float4* shot, __global float4* radiosity,
-                    __global float4* unshot, __global uint* links) {
+                    __global float4* radiosity_lost, __global float4* unshot,
+                    __global uint* links) {
   int receiver = get_global_id(0);
   if (receiver >= n) return;
   int sender = shooter[0];
@@ -87,7 +92,11 @@ __kernel void shoot(int n, int kind, int receiver_samples, int rays, MESH_ARGS, 
   if (k <= 0.0f) return;
   if (shooter[1]) atomic_inc(links);
   float4 received = reflectance[receiver] * (k * shot[0]);
-  radiosity[receiver] += received;
+  float4 before = radiosity[receiver];
+  float4 addend = received - radiosity_lost[receiver];
+  float4 after = before + addend;
+  radiosity_lost[receiver] = (after - before) - addend;
+  radiosity[receiver] = after;
   unshot[receiver] += received;
 }
 

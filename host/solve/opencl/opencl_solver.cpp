@@ -205,6 +205,9 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
         {static_cast<float>(e.x), static_cast<float>(e.y), static_cast<float>(e.z), 0.0f}};
   }
   cl::Buffer radiosity = runtime.allocate(n * sizeof(cl_float4), "radiosity");
+  cl::Buffer radiosity_lost = runtime.allocate(n * sizeof(cl_float4), "radiosity compensation");
+  CL_CHECK(runtime.queue().enqueueFillBuffer(radiosity_lost, cl_float4{}, 0,
+                                             n * sizeof(cl_float4)));
   cl::Buffer unshot = runtime.allocate(n * sizeof(cl_float4), "unshot radiosity");
   CL_CHECK(runtime.queue().enqueueWriteBuffer(radiosity, CL_TRUE, 0, n * sizeof(cl_float4),
                                               initial.data()));
@@ -242,7 +245,7 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
   set_form_factor_args(shoot, 1, settings, rays);
   int next = scene.bind_geometry(shoot, 4);
   for (const cl::Buffer* buffer : std::initializer_list<const cl::Buffer*>{
-           &scene.reflectance, &shooter, &shot, &radiosity, &unshot, &links}) {
+           &scene.reflectance, &shooter, &shot, &radiosity, &radiosity_lost, &unshot, &links}) {
     CL_CHECK(shoot.setArg(next++, *buffer));
   }
   cl::Kernel weigh = make_kernel(program, "unshot_power");
