@@ -157,4 +157,8 @@ inline cl_float4 float4_of(const glm::dvec3& v, double w = 0.0) {
 
 inline bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+inline bool same_bits4(const cl_float4& a, const cl_float4& b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
 }  // namespace radiosity::test_support

@@ -23,6 +23,7 @@
 #include "opencl_test_support.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
+#include "solve/ambient_correction.h"
 #include "solve/cpu/hierarchical.h"
 #include "solve/hierarchical_link.h"
 #include "solve/opencl/device_bvh.h"
@@ -66,10 +67,6 @@ uint32_t bits_of(float f) {
   uint32_t bits;
   std::memcpy(&bits, &f, sizeof bits);
   return bits;
-}
-
-bool same_bits4(const cl_float4& a, const cl_float4& b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -144,7 +141,7 @@ void split_randomly(Hierarchy& h, Random& random, int splits, int max_level) {
 struct NodeValues {
   std::vector<cl_float4> corners, normals, centroids, reflectance, emission, radiosity, gathered;
   std::vector<cl_int> corner_counts, surfaces, parents, first_child, levels;
-  std::vector<cl_float> areas;
+  std::vector<cl_float> areas, scene_form_factors;
 
   size_t size() const { return areas.size(); }
 
@@ -158,6 +155,7 @@ struct NodeValues {
       v->resize(count, kIntPoison);
     }
     areas.resize(count, kPoison);
+    scene_form_factors.resize(count, kPoison);
   }
 };
 
@@ -180,6 +178,7 @@ NodeValues node_values(const Hierarchy& h) {
     v.parents.push_back(h.parent[n]);
     v.first_child.push_back(h.first_child[n]);
     v.levels.push_back(h.level[n]);
+    v.scene_form_factors.push_back(static_cast<float>(h.scene_form_factor[n]));
   }
   return v;
 }
@@ -199,7 +198,8 @@ struct NodeBuffers {
         gathered(upload(runtime, v.gathered)),
         parents(upload(runtime, v.parents)),
         first_child(upload(runtime, v.first_child)),
-        levels(upload(runtime, v.levels)) {}
+        levels(upload(runtime, v.levels)),
+        scene_form_factors(upload(runtime, v.scene_form_factors)) {}
 
   // MESH_ARGS of common.cl from argument `first`; returns the next free index.
   int bind_mesh(cl::Kernel& kernel, int first) const {
@@ -221,11 +221,12 @@ struct NodeBuffers {
     v.parents = download<cl_int>(runtime, parents, count);
     v.first_child = download<cl_int>(runtime, first_child, count);
     v.levels = download<cl_int>(runtime, levels, count);
+    v.scene_form_factors = download<cl_float>(runtime, scene_form_factors, count);
     return v;
   }
 
   cl::Buffer corners, corner_counts, normals, centroids, areas, surfaces, reflectance, emission,
-      radiosity, gathered, parents, first_child, levels;
+      radiosity, gathered, parents, first_child, levels, scene_form_factors;
 };
 
 // A node's geometry as the device sees it (the float values), in double for the references.
@@ -544,12 +545,18 @@ TEST_F(HierarchicalKernel, DecideLinksScansKeptFlagsOfWholeBlocks) {
 // given), and the same leaves by Hierarchy::split in id order. The device children come from
 // float parents, the CPU's from double ones: coordinates (below 2 in magnitude) agree within 1e-6,
 // about 8 float ulps after a few midpoints; areas within that times the perimeter (how far an area
-// moves when its corners move that far). Everything copied from the parent is copied bit for bit;
-// other nodes keep their values, and the counts stay as they are.
+// moves when its corners move that far). Each child's scene form factor is set_scene_form_factors'
+// on the CPU children (F to the 27 roots, from the centroid or from 2 x 2 samples): 1e-4 relative,
+// as candidate_form_factors' F, with a floor of 1e-2 (1e-6 absolute: the corners' 1e-6 moves F by
+// about that). Everything copied from the parent is copied bit for bit; other nodes keep their
+// values (their scene form factors too), and the counts stay as they are.
 class SplitNodes : public OpenClTest, public ::testing::WithParamInterface<bool> {};
 
 TEST_P(SplitNodes, MatchHierarchySplit) {
   const bool offsets_given = GetParam();
+  // The centroid alone with the counts summed, 2 x 2 samples with the offsets given: both ways
+  // of ff_element_to_element.
+  const int receiver_samples = offsets_given ? 2 : 1;
   constexpr double kCoordinateTolerance = 1e-6;
   Random random(3003);
   Hierarchy h(grid_scene(3003));
@@ -559,6 +566,8 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
         glm::dvec3{random.uniform(0.1, 3), random.uniform(0.1, 3), random.uniform(0.1, 3)};
     h.gathered[n] =
         glm::dvec3{random.uniform(0.1, 1), random.uniform(0.1, 1), random.uniform(0.1, 1)};
+    // Any value: the old nodes' scene form factors must stay as they are.
+    h.scene_form_factor[n] = random.uniform(0.1, 1);
   }
   const size_t node_count = h.size();
   std::vector<cl_uint> split_wanted(node_count);
@@ -615,11 +624,11 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   const cl::Buffer round_counts_buffer = upload(runtime, round_counts);
   const auto split_launch = [&](const cl::Buffer& counts, size_t node_room) {
     launch(split, HR_CHILD_COUNT * node_count, cl_int(node_count), cl_int(node_room), cl_int(0),
-           wanted_buffer, counts_buffer, cl_int(offsets_given), offsets_buffer, nodes.corners,
-           nodes.corner_counts, nodes.normals, nodes.centroids, nodes.areas, nodes.surfaces,
-           nodes.reflectance, nodes.emission, nodes.radiosity, nodes.gathered, nodes.parents,
-           nodes.first_child, nodes.levels, link_begin_buffer, link_count_buffer, arrivals_buffer,
-           counts);
+           cl_int(h.root_count), cl_int(receiver_samples), wanted_buffer, counts_buffer,
+           cl_int(offsets_given), offsets_buffer, nodes.corners, nodes.corner_counts, nodes.normals,
+           nodes.centroids, nodes.areas, nodes.surfaces, nodes.reflectance, nodes.emission,
+           nodes.radiosity, nodes.gathered, nodes.parents, nodes.first_child, nodes.levels,
+           nodes.scene_form_factors, link_begin_buffer, link_count_buffer, arrivals_buffer, counts);
   };
   std::vector<cl_uint> no_splits = round_counts;
   no_splits[1] = 0;
@@ -647,6 +656,8 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     EXPECT_EQ(after.parents[n], kIntPoison) << "node " << n << " past the children was written";
     EXPECT_EQ(begin_after[n], kIntPoison) << "node " << n << " past the children was written";
     EXPECT_EQ(arrivals_after[n], kUintPoison) << "node " << n << " past the children was written";
+    EXPECT_TRUE(same_bits(after.scene_form_factors[n], kPoison))
+        << "node " << n << " past the children was written";
   }
 
   Hierarchy reference = h;
@@ -654,6 +665,7 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     if (split_wanted[n]) reference.split(static_cast<int>(n));
   }
   ASSERT_EQ(reference.size(), capacity);
+  set_scene_form_factors(reference, node_count, receiver_samples, 1);
   std::vector<cl_uint> expected_sizes(kLevels, 0);
   for (size_t n = 0; n < capacity; ++n) ++expected_sizes[reference.level[n]];
   EXPECT_EQ(sizes_after, expected_sizes) << "nodes per level after the splits";
@@ -684,9 +696,12 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     EXPECT_EQ(begin_after[n], link_begin[n]);
     EXPECT_EQ(count_after[n], link_count[n]);
     EXPECT_EQ(arrivals_after[n], arrivals[n]);
+    EXPECT_TRUE(same_bits(after.scene_form_factors[n], before.scene_form_factors[n]));
     if (HasFailure()) return;
   }
   // The children.
+  constexpr double kSceneRelative = 1e-4, kSceneFloor = 1e-2;
+  int seeing = 0;
   for (size_t n = node_count; n < capacity; ++n) {
     SCOPED_TRACE("child " + std::to_string(n));
     const int p = reference.parent[n];
@@ -722,8 +737,12 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     EXPECT_EQ(begin_after[n], 0);
     EXPECT_EQ(count_after[n], 0);
     EXPECT_EQ(arrivals_after[n], 0u);
+    const double scene = reference.scene_form_factor[n];
+    EXPECT_NEAR(after.scene_form_factors[n], scene, kSceneRelative * std::max(scene, kSceneFloor));
+    seeing += scene > kSceneFloor;
     if (HasFailure()) return;
   }
+  EXPECT_GT(seeing, static_cast<int>(capacity - node_count) / 2) << "children that see the scene";
 }
 
 // undo_splits: the parents of children past the node count are leaves again; other nodes, and
@@ -1086,14 +1105,15 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
 // order as the atomic counter hands them out, over a bound past the candidates that the round's
 // counts name, as behind a read. Candidate 4 slot + c must be the pair of child c; its F and V
 // the bits candidate_form_factors and candidate_visibility give that pair (so the double
-// formula's and the double rays', which their tests check); each survivor (F > 0, V > 0) gets
-// hr_refine's decision in double on those float values: kept ones are added, once each (in any
-// order), each numbered among its receiver's after the arrivals it had, refined ones named in
-// the next slots, once each, with the leaves they split flagged and counted on the next pair
-// of counters and split counts. The pair of counters the kernel is told is spent is cleared,
-// and the round's own split counts over the node room once it goes ahead; nothing else is
-// written: not past the candidates, not for the dropped ones, and nothing but the spent pair
-// when the bound is one candidate short or the round's children did not fit. So with 16
+// formula's and the double rays', which their tests check); each survivor (F > 0, fully occluded
+// ones too: they are kept for their F, which hr_link_normalization counts) gets hr_refine's
+// decision in double on those float values (HR_KEEP where V = 0, whatever the power): kept ones
+// are added, once each (in any order), each numbered among its receiver's after the arrivals it
+// had, refined ones named in the next slots, once each, with the leaves they split flagged and
+// counted on the next pair of counters and split counts. The pair of counters the kernel is told is
+// spent is cleared, and the round's own split counts over the node room once it goes ahead; nothing
+// else is written: not past the candidates, not for the dropped ones, and nothing but the spent
+// pair when the bound is one candidate short or the round's children did not fit. So with 16
 // candidates per work-group (each traced by 16 work-items), 64 and 256 (one per work-item, the
 // rays listed and cast 16 candidates at a time), and 256 over a bound four times the count, which
 // the groups cover with 64 each. (A missing barrier, which a CPU device may not show, is not
@@ -1184,16 +1204,16 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
   const std::vector<cl_float> expected_f = download<cl_float>(runtime, pair_f, count);
   const std::vector<cl_float> expected_v = download<cl_float>(runtime, pair_v, count);
   const auto channel_sum = [](const cl_float4& v) { return double(v.s[0]) + v.s[1] + v.s[2]; };
-  // eps the median power of the survivors, so both decisions are common.
-  std::vector<double> power(count, 0.0), survivors;
+  // eps the median power of the survivors that see their senders, so both decisions are common.
+  std::vector<double> power(count, 0.0), seen;
   for (size_t i = 0; i < count; ++i) {
     power[i] = channel_sum(values.radiosity[pair_s[i]]) * double(expected_f[i]) *
                double(values.areas[pair_r[i]]);
-    if (expected_f[i] > 0.0f && expected_v[i] > 0.0f) survivors.push_back(power[i]);
+    if (expected_f[i] > 0.0f && expected_v[i] > 0.0f) seen.push_back(power[i]);
   }
-  ASSERT_GT(survivors.size(), count / 5);
-  std::nth_element(survivors.begin(), survivors.begin() + survivors.size() / 2, survivors.end());
-  const float eps = static_cast<float>(survivors[survivors.size() / 2]);
+  ASSERT_GT(seen.size(), count / 5);
+  std::nth_element(seen.begin(), seen.begin() + seen.size() / 2, seen.end());
+  const float eps = static_cast<float>(seen[seen.size() / 2]);
   const float shadow_eps = eps * kShadowFraction;
 
   const cl::Buffer receivers_buffer = upload(runtime, receivers);
@@ -1294,16 +1314,17 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
     return values.first_child[n] >= 0 ||
            hr_may_split(values.levels[n], double(values.areas[n]), kMaxDepth, kMinArea);
   };
-  // Candidates whose power lies within 1e-4 of a threshold may go either way in float.
+  // Candidates whose power lies within 1e-4 of a threshold may go either way in float (not the
+  // fully occluded ones, kept whatever their power).
   const auto tied = [&](size_t i) {
-    return std::abs(power[i] - eps) <= 1e-4 * eps ||
-           std::abs(power[i] - shadow_eps) <= 1e-4 * shadow_eps;
+    return expected_v[i] > 0.0f && (std::abs(power[i] - eps) <= 1e-4 * eps ||
+                                    std::abs(power[i] - shadow_eps) <= 1e-4 * shadow_eps);
   };
   std::vector<cl_uint> expected_split(nodes_count, 0);
   // (receiver, sender, F bits, V bits) of each kept survivor, and the refined ones.
   std::vector<std::tuple<int, int, uint32_t, uint32_t>> kept;
   std::vector<int> refined_next;
-  int traced = 0, hidden = 0, shadow_refined = 0, ties = 0;
+  int traced = 0, hidden = 0, occluded_kept = 0, shadow_refined = 0, ties = 0;
   for (size_t i = 0; i < bound; ++i) {
     SCOPED_TRACE("candidate " + std::to_string(i));
     if (i >= count) {
@@ -1313,7 +1334,7 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
     const bool rays_cast = same_bits(untraced_v[i], kVisibilityUntraced);
     traced += rays_cast;
     hidden += rays_cast && expected_v[i] == 0.0f;
-    if (!(expected_f[i] > 0.0f && expected_v[i] > 0.0f)) {
+    if (!(expected_f[i] > 0.0f)) {
       ASSERT_EQ(d[i], kBytePoison) << "a dropped candidate decided";
       continue;
     }
@@ -1329,16 +1350,20 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
     ASSERT_EQ(int(d[i]), expected);
     if (expected == HR_KEEP) {
       kept.emplace_back(rr, ss, bits_of(expected_f[i]), bits_of(expected_v[i]));
+      occluded_kept += expected_v[i] == 0.0f;
       continue;
     }
+    ASSERT_GT(expected_v[i], 0.0f) << "a fully occluded candidate refined";
     refined_next.push_back(static_cast<int>(i));
     shadow_refined += expected_v[i] < 1.0f && power[i] <= eps;
     if (expected == HR_SPLIT_RECEIVER && values.first_child[rr] < 0) expected_split[rr] = 1;
     if (expected == HR_SPLIT_SENDER && values.first_child[ss] < 0) expected_split[ss] = 1;
   }
-  // Not trivial: rays traced, some hiding wholly; both decisions, shadows refining below eps.
+  // Not trivial: rays traced, some hiding wholly (kept, with F > 0); both decisions, shadows
+  // refining below eps.
   EXPECT_GT(traced, static_cast<int>(count / 10));
   EXPECT_GT(hidden, 10);
+  EXPECT_GT(occluded_kept, 10);
   EXPECT_GT(kept.size(), count / 10);
   EXPECT_GT(refined_next.size(), count / 10);
   EXPECT_GT(shadow_refined, 5);
@@ -1619,10 +1644,12 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
 // gather_links
 
 // Random segments (laid out in a random order of the nodes, some empty, most up to 40 links, a
-// few up to 200: longer than the lanes of a node many times over), F, V, B and rho, against
-// gather() of the CPU solver on the same float values. Sums of positive float terms, each lane
+// few up to 200: longer than the lanes of a node many times over), F, V (some links fully
+// occluded, as kept ones may be), B and rho, against gather() of the CPU solver on the same float
+// values: Bg, and the links' F summed without and with V (linked_form_factors, the CPU's
+// linked_form_factor and linked_visible_form_factor). Sums of positive float terms, each lane
 // adding at most 25 and the lanes' sums a tree of depth 3: within some 30 ulps, 1e-5 relative.
-// A second run gives the same bits.
+// A node without links gets exact zeros. A second run gives the same bits.
 TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
   constexpr double kRelative = 1e-5;
   Random random(8008);
@@ -1649,7 +1676,10 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
     for (int j = 0; j < link_count[n]; ++j) {
       const int s = static_cast<int>(random.below(nodes));
       const float f = static_cast<float>(random.uniform(1e-4, 0.3));
-      const float v = random.uniform() < 0.6 ? 1.0f : static_cast<float>(random.uniform(0.05, 1));
+      const double kind_of_v = random.uniform();
+      const float v = kind_of_v < 0.1   ? 0.0f
+                      : kind_of_v < 0.6 ? 1.0f
+                                        : static_cast<float>(random.uniform(0.05, 1));
       senders.push_back(s);
       form_factors.push_back(f);
       visibilities.push_back(v);
@@ -1668,13 +1698,17 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
   const cl::Buffer radiosity_buffer = upload(runtime, radiosity);
   const cl::Buffer reflectance_buffer = upload(runtime, reflectance);
   std::vector<cl_float4> runs[2];
-  for (std::vector<cl_float4>& run : runs) {
+  std::vector<cl_float2> linked_runs[2];
+  for (int run = 0; run < 2; ++run) {
     const cl::Buffer gathered = poisoned(runtime, nodes, cl_float4(poison4()));
+    const cl::Buffer linked = poisoned(runtime, nodes, cl_float2{{kPoison, kPoison}});
     launch(kernel, nodes * kGatherLanes, cl_int(nodes), begin_buffer, count_buffer, senders_buffer,
-           form_factors_buffer, visibilities_buffer, radiosity_buffer, reflectance_buffer,
-           gathered);
-    run = download<cl_float4>(runtime, gathered, nodes);
+           form_factors_buffer, visibilities_buffer, radiosity_buffer, reflectance_buffer, gathered,
+           linked);
+    runs[run] = download<cl_float4>(runtime, gathered, nodes);
+    linked_runs[run] = download<cl_float2>(runtime, linked, nodes);
   }
+  int partly_hidden = 0;
   for (size_t n = 0; n < nodes; ++n) {
     for (int c = 0; c < 3; ++c) {
       const double cpu = h.gathered[n][c];
@@ -1683,8 +1717,22 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
         ASSERT_TRUE(same_bits(runs[0][n].s[c], 0.0f)) << "node " << n << " has no links";
       }
     }
+    const double cpu_linked[2] = {h.linked_form_factor[n], h.linked_visible_form_factor[n]};
+    for (int k = 0; k < 2; ++k) {
+      ASSERT_NEAR(linked_runs[0][n].s[k], cpu_linked[k], kRelative * cpu_linked[k])
+          << "node " << n << (k == 0 ? ", linked F" : ", linked F V");
+      if (link_count[n] == 0) {
+        ASSERT_TRUE(same_bits(linked_runs[0][n].s[k], 0.0f)) << "node " << n << " has no links";
+      }
+    }
+    partly_hidden += cpu_linked[1] < (1.0 - 1e-3) * cpu_linked[0];
     ASSERT_TRUE(same_bits4(runs[1][n], runs[0][n])) << "node " << n << " differs on the second run";
+    ASSERT_TRUE(same_bits(linked_runs[1][n].s[0], linked_runs[0][n].s[0]) &&
+                same_bits(linked_runs[1][n].s[1], linked_runs[0][n].s[1]))
+        << "node " << n << "'s linked F differs on the second run";
   }
+  // Not trivial: V takes from the sum of F V at most nodes.
+  EXPECT_GT(partly_hidden, static_cast<int>(nodes / 2));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1692,32 +1740,62 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
 
 // Where the change of B lies in a refine round's counts (ROUND_CHANGE_AT of the kernels).
 constexpr int kRoundChangeAt = 3;
+// The sums pull_leaves leaves per group (SUM_* of hierarchy_solve.cl): the change, A step and
+// A (1 - ambient gain) from these lanes on (one per channel), and the area.
+constexpr int kSumChange = 0, kSumStep = 1, kSumEscape = 4, kSumArea = 7, kSumLanes = 8;
 
-// group_sum of hierarchy_solve.cl on the host: each of kGroupSize lanes adds its stride of the
-// values in order, then a fixed tree. Float additions in the kernel's order, so the same bits.
-float group_sum_on_host(const std::vector<float>& values) {
-  std::vector<float> partial(kGroupSize, 0.0f);
+// group_sum of hierarchy_solve.cl on the host, each of the eight sums on its own: each of
+// kGroupSize lanes adds its stride of the groups' values in order, then a fixed tree. Float
+// additions in the kernel's order, so the same bits.
+std::array<float, kSumLanes> group_sum_on_host(const std::vector<cl_float8>& values) {
+  std::vector<std::array<float, kSumLanes>> partial(kGroupSize);
+  for (auto& p : partial) p.fill(0.0f);
   for (size_t lane = 0; lane < kGroupSize; ++lane) {
-    for (size_t i = lane; i < values.size(); i += kGroupSize) partial[lane] += values[i];
+    for (size_t i = lane; i < values.size(); i += kGroupSize) {
+      for (int k = 0; k < kSumLanes; ++k) partial[lane][k] += values[i].s[k];
+    }
   }
   for (size_t span = kGroupSize / 2; span > 0; span >>= 1) {
-    for (size_t lane = 0; lane < span; ++lane) partial[lane] += partial[lane + span];
+    for (size_t lane = 0; lane < span; ++lane) {
+      for (int k = 0; k < kSumLanes; ++k) partial[lane][k] += partial[lane + span][k];
+    }
   }
   return partial[0];
 }
 
-// A random hierarchy of 7 levels with random Bg and old B, emitters among its surfaces: the
-// level lists pull_leaves files from its level sizes (which split_nodes keeps) hold each
-// level's nodes from the level's start, and pull_leaves (the push folded in), pull_level over
-// the interior levels below the top three (one and two per launch) and pull_top_levels over
-// those give B and the change of push_pull() on the CPU (on the same float values). Leaf B is
-// E plus at most 7 Bg, interior B area-weighted means through at most 6 levels, all of positive
-// terms: 1e-5 relative (some 30 float roundings). The change A sum |B_new - B_old|, summed over
-// the leaves of each group of kGroupSize nodes, may cancel, so its tolerance is 1e-5 of A sum
-// (B_new + B_old) over the group; pull_top_levels sums the groups' changes into the round's
-// counts in its fixed order (the same bits as on the host) and zeroes the lists' counters.
-// pull_top_levels over every interior level gives the same bits, over none it only sums, and
-// pull_leaves not listing files nothing.
+// The ambient scale pull_top_levels writes for group sums `sums`: ambient_scale of each channel,
+// in double on the float sums (the kernel divides in float: within a few ulps).
+glm::dvec3 ambient_scale_of(const std::array<float, kSumLanes>& sums) {
+  glm::dvec3 scale;
+  for (int c = 0; c < 3; ++c) {
+    scale[c] = ambient_scale(double(sums[kSumStep + c]), double(sums[kSumEscape + c]),
+                             double(sums[kSumArea]));
+  }
+  return scale;
+}
+
+// A random hierarchy of 7 levels with random Bg, old B, rho, F sums of each node's links (F, and
+// F V up to F, none at some nodes) and scene form factors, emitters among its surfaces: the
+// level lists pull_leaves files from its level sizes (which split_nodes keeps) hold each level's
+// nodes from the level's start, and pull_leaves (the push folded in), pull_level over the
+// interior levels below the top three (one and two per launch) and pull_top_levels over those
+// give B and the ambient gains of push_pull() on the CPU (on the same float values). A leaf's
+// scene form factor is its own links' F plus 0.6 to 1.7 times the F it inherits (its
+// ancestors'), so hr_link_normalization scales its inherited Bg and F V; at one leaf 3 times
+// (the scale clamped at HR_MAX_NORMALIZATION), at one 0.25 times and at one half its own F
+// (both clamped at the inverse), and one leaf's ancestors have no linked F (the scale 1). Leaf
+// B is E plus at most 7 Bg, interior B and gains area-weighted means through at most 6 levels,
+// all of positive terms: 1e-5 relative (some 30 float roundings). The sums over the leaves of
+// each group of kGroupSize nodes may cancel (the change A sum |B_new - B_old|, the step
+// A (B_new - B_old)), so their tolerances are 1e-5 of the sums of the terms' sizes over the
+// group (A (B_new + B_old), A (1 + gain)); nothing is written past the groups, nor to Bg.
+// pull_top_levels sums the groups' change into the round's counts in its fixed order (the same bits
+// as on the host), writes the ambient scale (ambient_scale of the summed steps, escapes and area:
+// within a few ulps of it in double on the float sums, and of the CPU's within the sums'
+// tolerances) and zeroes the lists' counters. pull_top_levels over every interior level gives the
+// same bits, over none it only sums (a channel with no escape gets scale 0), and pull_leaves not
+// listing files nothing. add_ambient then adds scale times gain to every node's B, as
+// add_ambient_step on the CPU, and nothing past the node count.
 TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   constexpr double kRelative = 1e-5;
   constexpr int kLevelCount = 16;  // as hierarchical_opencl.cpp lists them
@@ -1728,28 +1806,97 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   for (size_t n = 0; n < nodes; ++n) {
     h.gathered[n] = glm::dvec3{random.uniform(0, 1), random.uniform(0, 1), random.uniform(0, 1)};
     h.radiosity[n] = glm::dvec3{random.uniform(0, 3), random.uniform(0, 3), random.uniform(0, 3)};
+    h.reflectance[n] = glm::dvec3{random.uniform(0.05, 0.95), random.uniform(0.05, 0.95),
+                                  random.uniform(0.05, 0.95)};
+    h.linked_form_factor[n] = random.uniform(0.01, 0.12);
+    h.linked_visible_form_factor[n] =
+        random.uniform() < 0.2 ? 0.0 : h.linked_form_factor[n] * random.uniform(0.3, 1);
+    // Read at leaves only: at interior nodes any value.
+    h.scene_form_factor[n] = random.uniform(0, 1);
+  }
+  // The linked F a node inherits: its ancestors' (the F of the links whose Bg it inherits).
+  const auto inherited_form_factor = [&](int n) {
+    double sum = 0.0;
+    for (int p = h.parent[n]; p >= 0; p = h.parent[p]) sum += h.linked_form_factor[p];
+    return sum;
+  };
+  // The special leaves (below level 1, so with ancestors above their parents): one that
+  // inherits no linked F (its ancestors have none), one clamped above, two below (one of them
+  // seeing less than its own links).
+  std::vector<int> deep_leaves;
+  for (size_t n = 0; n < nodes; ++n) {
+    if (h.is_leaf(static_cast<int>(n)) && h.level[n] >= 2) deep_leaves.push_back(int(n));
+  }
+  ASSERT_GE(deep_leaves.size(), 4u);
+  const int uninherited = deep_leaves.front(), clamped_above = deep_leaves.back(),
+            clamped_below = deep_leaves[deep_leaves.size() / 2],
+            below_own = deep_leaves[deep_leaves.size() / 3];
+  for (int p = h.parent[uninherited]; p >= 0; p = h.parent[p]) {
+    h.linked_form_factor[p] = h.linked_visible_form_factor[p] = 0.0;
+  }
+  for (size_t n = 0; n < nodes; ++n) {
+    const int node = static_cast<int>(n);
+    if (!h.is_leaf(node)) continue;
+    const double own = h.linked_form_factor[n], inherited = inherited_form_factor(node);
+    const double factor = node == clamped_above   ? 3.0
+                          : node == clamped_below ? 0.25
+                                                  : random.uniform(0.6, 1.7);
+    h.scene_form_factor[n] = node == uninherited ? 0.7
+                             : node == below_own ? 0.5 * own
+                                                 : own + factor * inherited;
   }
   // The CPU reference on the values the device gets.
   const NodeValues values = node_values(h);
+  std::vector<cl_float2> linked(nodes);
   for (size_t n = 0; n < nodes; ++n) {
+    linked[n] = {{static_cast<float>(h.linked_form_factor[n]),
+                  static_cast<float>(h.linked_visible_form_factor[n])}};
     h.area[n] = values.areas[n];
     h.emission[n] = dvec3_of(values.emission[n]);
+    h.reflectance[n] = dvec3_of(values.reflectance[n]);
     h.gathered[n] = dvec3_of(values.gathered[n]);
     h.radiosity[n] = dvec3_of(values.radiosity[n]);
+    h.scene_form_factor[n] = values.scene_form_factors[n];
+    h.linked_form_factor[n] = linked[n].s[0];
+    h.linked_visible_form_factor[n] = linked[n].s[1];
   }
   const std::vector<glm::dvec3> old_radiosity = h.radiosity;
-  const double cpu_change = push_pull(h).change;
+  // The leaves' scales, as push_pull takes them.
+  std::vector<double> normalization(nodes, 1.0);
+  int scaled = 0, at_most = 0, at_least = 0;
+  for (size_t n = 0; n < nodes; ++n) {
+    const int node = static_cast<int>(n);
+    if (!h.is_leaf(node)) continue;
+    normalization[n] = hr_link_normalization(h.scene_form_factor[n], h.linked_form_factor[n],
+                                             inherited_form_factor(node));
+    scaled += std::abs(normalization[n] - 1.0) > 0.05;
+    at_most += normalization[n] == HR_MAX_NORMALIZATION;
+    at_least += normalization[n] == 1.0 / HR_MAX_NORMALIZATION;
+  }
+  EXPECT_EQ(normalization[uninherited], 1.0) << "nothing inherited: not scaled";
+  EXPECT_EQ(normalization[clamped_above], HR_MAX_NORMALIZATION);
+  EXPECT_EQ(normalization[clamped_below], 1.0 / HR_MAX_NORMALIZATION);
+  EXPECT_EQ(normalization[below_own], 1.0 / HR_MAX_NORMALIZATION);
+  EXPECT_EQ(at_most, 1);
+  EXPECT_EQ(at_least, 2);
+  const PushPullSums cpu_sums = push_pull(h);
+  Hierarchy with_ambient = h;
+  const glm::dvec3 cpu_scale = add_ambient_step(with_ambient, cpu_sums);
   const int depth = *std::max_element(h.level.begin(), h.level.end());
   ASSERT_GE(depth, 5);
   const size_t dark = std::count(h.emission.begin(), h.emission.end(), glm::dvec3(0.0));
   ASSERT_TRUE(dark > 0 && dark < nodes) << "emitters and non-emitters";
+  EXPECT_GT(scaled, static_cast<int>(nodes / 3)) << "leaves whose inherited Bg is scaled";
 
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = build_program(runtime, "hierarchy_solve.cl");
   cl::Kernel pull_leaves = make_kernel(program, "pull_leaves");
   cl::Kernel pull_level = make_kernel(program, "pull_level");
   cl::Kernel pull_top_levels = make_kernel(program, "pull_top_levels");
+  cl::Kernel add_ambient = make_kernel(program, "add_ambient");
   const NodeBuffers buffers(runtime, values);
+  const cl::Buffer linked_buffer = upload(runtime, linked);
+  const cl::Buffer gains = poisoned(runtime, nodes, poison4());
   std::vector<cl_uint> sizes(kLevelCount, 0);
   for (size_t n = 0; n < nodes; ++n) ++sizes[h.level[n]];
   std::vector<cl_uint> round_counts(kRoundLevelsAt, 7);
@@ -1757,15 +1904,27 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   const cl::Buffer counts = upload(runtime, round_counts);
   const cl::Buffer level_fill = upload(runtime, std::vector<cl_uint>(kLevelCount, 0));
   const cl::Buffer level_nodes = poisoned(runtime, nodes, kIntPoison);
-  const cl::Buffer change = poisoned(runtime, nodes, kPoison);
+  const size_t groups = round_up(nodes, kGroupSize) / kGroupSize;
+  ASSERT_GE(groups, 3u);
+  cl_float8 poison8;
+  for (float& v : poison8.s) v = kPoison;
+  // One group's sums more than the launch covers, which must stay poisoned.
+  const cl::Buffer change = poisoned(runtime, groups + 1, poison8);
+  const cl::Buffer ambient = poisoned(runtime, 1, poison4());
   const auto leaves = [&](bool list, const cl::Buffer& lists) {
     launch(pull_leaves, nodes, cl_int(nodes), buffers.parents, buffers.first_child, buffers.areas,
-           buffers.emission, buffers.gathered, buffers.radiosity, change, cl_int(list),
+           buffers.emission, buffers.reflectance, buffers.gathered, linked_buffer,
+           buffers.scene_form_factors, buffers.radiosity, gains, change, cl_int(list),
            buffers.levels, counts, level_fill, lists);
   };
   leaves(true, level_nodes);
   const std::vector<cl_int> listed = download<cl_int>(runtime, level_nodes, nodes);
   EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount), sizes) << "counters used up";
+  const std::vector<cl_float4> gathered_after =
+      download<cl_float4>(runtime, buffers.gathered, nodes);
+  for (size_t n = 0; n < nodes; ++n) {
+    ASSERT_TRUE(same_bits4(gathered_after[n], values.gathered[n])) << "Bg of node " << n;
+  }
 
   std::vector<cl_uint> starts(kLevelCount, 0);
   for (int l = 0, start = 0; l < kLevelCount; start += sizes[l], ++l) {
@@ -1779,51 +1938,75 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     std::sort(got.begin(), got.end());
     ASSERT_EQ(got, expected) << "the nodes of level " << l;
   }
-  const size_t groups = round_up(nodes, kGroupSize) / kGroupSize;
-  ASSERT_GE(groups, 3u);
   const std::vector<cl_float4> pushed = download<cl_float4>(runtime, buffers.radiosity, nodes);
+  const std::vector<cl_float4> leaf_gains = download<cl_float4>(runtime, gains, nodes);
   // The levels below `top` by pull_level (the deepest interior level alone, then two levels per
   // launch, the last one alone if left), then those above by pull_top_levels, which sums the
-  // change and zeroes the counters.
+  // change and the ambient scale and zeroes the counters.
   const auto pull = [&](int top) {
     for (int interior = depth; interior > top;) {
       const bool two = interior - top >= 2;
       const int level = interior - (two ? 2 : 1);
       launch(pull_level, sizes[level], cl_int(starts[level]), cl_int(sizes[level]), cl_int(two),
-             level_nodes, buffers.first_child, buffers.areas, buffers.radiosity);
+             level_nodes, buffers.first_child, buffers.areas, buffers.radiosity, gains);
       interior = level;
     }
     launch(pull_top_levels, 1, cl_int(top), level_nodes, buffers.first_child, buffers.areas,
-           buffers.radiosity, cl_int(groups), change, counts, level_fill);
+           buffers.radiosity, gains, cl_int(groups), change, counts, level_fill, ambient);
   };
   pull(3);
   EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount),
             std::vector<cl_uint>(kLevelCount, 0))
       << "pull_top_levels leaves the counters zero for the next listing";
   const std::vector<cl_float4> radiosity = download<cl_float4>(runtime, buffers.radiosity, nodes);
-  const std::vector<cl_float> group_changes = download<cl_float>(runtime, change, groups);
-  std::vector<double> expected_changes(groups, 0.0), group_tolerances(groups, 0.0);
+  const std::vector<cl_float4> pulled_gains = download<cl_float4>(runtime, gains, nodes);
+  const std::vector<cl_float8> group_sums = download<cl_float8>(runtime, change, groups + 1);
+  const cl_float4 scale = download<cl_float4>(runtime, ambient, 1)[0];
+  std::vector<std::array<double, kSumLanes>> expected_sums(groups, std::array<double, kSumLanes>{}),
+      sum_tolerances = expected_sums;
   for (size_t n = 0; n < nodes; ++n) {
     SCOPED_TRACE("node " + std::to_string(n));
     for (int c = 0; c < 3; ++c) {
       ASSERT_NEAR(radiosity[n].s[c], h.radiosity[n][c], kRelative * h.radiosity[n][c]) << c;
+      ASSERT_NEAR(pulled_gains[n].s[c], h.ambient_gain[n][c], kRelative * h.ambient_gain[n][c])
+          << "the ambient gain of channel " << c;
     }
     if (!h.is_leaf(static_cast<int>(n))) continue;
-    double expected = 0.0, scale = 0.0;
+    std::array<double, kSumLanes>& sum = expected_sums[n / kGroupSize];
+    std::array<double, kSumLanes>& tolerance = sum_tolerances[n / kGroupSize];
+    const double a = h.area[n];
     for (int c = 0; c < 3; ++c) {
-      expected += std::abs(h.radiosity[n][c] - old_radiosity[n][c]);
-      scale += h.radiosity[n][c] + old_radiosity[n][c];
+      const double step = h.radiosity[n][c] - old_radiosity[n][c];
+      const double size = a * (h.radiosity[n][c] + old_radiosity[n][c]);
+      sum[kSumChange] += a * std::abs(step);
+      tolerance[kSumChange] += kRelative * size;
+      sum[kSumStep + c] += a * step;
+      tolerance[kSumStep + c] += kRelative * size;
+      sum[kSumEscape + c] += a * (1.0 - h.ambient_gain[n][c]);
+      tolerance[kSumEscape + c] += kRelative * a * (1.0 + h.ambient_gain[n][c]);
     }
-    expected_changes[n / kGroupSize] += expected * h.area[n];
-    group_tolerances[n / kGroupSize] += scale * kRelative * h.area[n];
+    sum[kSumArea] += a;
+    tolerance[kSumArea] += kRelative * a;
   }
-  double change_tolerance = 0.0;
+  std::array<double, kSumLanes> total_tolerance{};
+  std::vector<cl_float8> device_sums(group_sums.begin(), group_sums.begin() + groups);
   for (size_t g = 0; g < groups; ++g) {
-    ASSERT_NEAR(group_changes[g], expected_changes[g], group_tolerances[g]) << "group " << g;
-    change_tolerance += group_tolerances[g];
+    for (int k = 0; k < kSumLanes; ++k) {
+      ASSERT_NEAR(group_sums[g].s[k], expected_sums[g][k], sum_tolerances[g][k])
+          << "group " << g << ", sum " << k;
+      total_tolerance[k] += sum_tolerances[g][k];
+    }
   }
-  const float summed = group_sum_on_host(group_changes);
-  EXPECT_NEAR(summed, cpu_change, change_tolerance);
+  for (int k = 0; k < kSumLanes; ++k) {
+    EXPECT_TRUE(same_bits(group_sums[groups].s[k], kPoison)) << "a sum past the groups, " << k;
+  }
+  const std::array<float, kSumLanes> summed = group_sum_on_host(device_sums);
+  EXPECT_NEAR(summed[kSumChange], cpu_sums.change, total_tolerance[kSumChange]);
+  EXPECT_NEAR(summed[kSumArea], cpu_sums.area, total_tolerance[kSumArea]);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(summed[kSumStep + c], cpu_sums.step_power[c], total_tolerance[kSumStep + c]) << c;
+    EXPECT_NEAR(summed[kSumEscape + c], cpu_sums.escape[c], total_tolerance[kSumEscape + c]) << c;
+  }
   const auto change_in_counts = [&] {
     const std::vector<cl_uint> after = download<cl_uint>(runtime, counts, round_counts.size());
     for (int i = 0; i < static_cast<int>(after.size()); ++i) {
@@ -1835,38 +2018,113 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     std::memcpy(&value, &after[kRoundChangeAt], sizeof value);
     return value;
   };
-  EXPECT_TRUE(same_bits(change_in_counts(), summed));
-  const auto same_radiosity = [&](const std::vector<cl_float4>& expected, const char* what) {
-    const std::vector<cl_float4> got = download<cl_float4>(runtime, buffers.radiosity, nodes);
+  EXPECT_TRUE(same_bits(change_in_counts(), summed[kSumChange]));
+  // The ambient scale: as ambient_scale on the float sums within a few ulps of the division,
+  // and as the CPU's within the sums' tolerances (the step's error, and the escape's times the
+  // scale, over the escape).
+  const auto expect_scale = [&](const cl_float4& got, const glm::dvec3& expected,
+                                const char* what) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(got.s[c], expected[c], 1e-6 * std::abs(expected[c])) << what << ", channel " << c;
+    }
+    EXPECT_TRUE(same_bits(got.s[3], 0.0f)) << what;
+  };
+  expect_scale(scale, ambient_scale_of(summed), "the scale of the sums");
+  glm::dvec3 scale_tolerance(0.0);
+  for (int c = 0; c < 3; ++c) {
+    scale_tolerance[c] =
+        (total_tolerance[kSumStep + c] + std::abs(cpu_scale[c]) * total_tolerance[kSumEscape + c]) /
+        cpu_sums.escape[c];
+    EXPECT_NEAR(scale.s[c], cpu_scale[c], scale_tolerance[c]) << "the CPU's scale, channel " << c;
+    EXPECT_GT(std::abs(cpu_scale[c]), 100 * scale_tolerance[c]) << "a scale that matters";
+  }
+  const auto same_values = [&](const cl::Buffer& buffer, const std::vector<cl_float4>& expected,
+                               const char* what) {
+    const std::vector<cl_float4> got = download<cl_float4>(runtime, buffer, nodes);
     for (size_t n = 0; n < nodes; ++n) {
       ASSERT_TRUE(same_bits4(got[n], expected[n])) << what << ", node " << n;
     }
   };
 
   // Every interior level by the one work-group (levels of more nodes than its work-items):
-  // the same bits.
+  // the same bits, from B and gains as pull_leaves left them (the interior gains poisoned).
   ASSERT_GT(*std::max_element(sizes.begin(), sizes.end()), cl_uint(kGroupSize));
   CL_CHECK(runtime.queue().enqueueWriteBuffer(buffers.radiosity, CL_TRUE, 0,
                                               nodes * sizeof(cl_float4), pushed.data()));
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(gains, CL_TRUE, 0, nodes * sizeof(cl_float4),
+                                              leaf_gains.data()));
+  CL_CHECK(runtime.queue().enqueueFillBuffer(ambient, poison4(), 0, sizeof(cl_float4)));
   pull(depth);
-  same_radiosity(radiosity, "all levels by pull_top_levels");
+  same_values(buffers.radiosity, radiosity, "B, all levels by pull_top_levels");
+  same_values(gains, pulled_gains, "gains, all levels by pull_top_levels");
+  EXPECT_TRUE(same_bits4(download<cl_float4>(runtime, ambient, 1)[0], scale));
 
-  // Without interior levels: a launch over no levels sums a fresh change and pulls nothing.
-  std::vector<cl_float> fresh(groups);
-  for (cl_float& v : fresh) v = static_cast<float>(random.uniform(0, 2));
+  // Without interior levels: a launch over no levels sums fresh sums and pulls nothing. Channel
+  // 2 escapes nothing: its scale is 0.
+  std::vector<cl_float8> fresh(groups);
+  for (cl_float8& v : fresh) {
+    v.s[kSumChange] = static_cast<float>(random.uniform(0, 2));
+    for (int c = 0; c < 3; ++c) {
+      v.s[kSumStep + c] = static_cast<float>(random.uniform(-1, 1));
+      v.s[kSumEscape + c] = c == 2 ? 0.0f : static_cast<float>(random.uniform(0.1, 2));
+    }
+    v.s[kSumArea] = static_cast<float>(random.uniform(0.5, 2));
+  }
   const cl::Buffer fresh_change = upload(runtime, fresh);
   launch(pull_top_levels, 1, cl_int(0), level_nodes, buffers.first_child, buffers.areas,
-         buffers.radiosity, cl_int(groups), fresh_change, counts, level_fill);
-  EXPECT_TRUE(same_bits(change_in_counts(), group_sum_on_host(fresh)));
-  same_radiosity(radiosity, "no levels");
+         buffers.radiosity, gains, cl_int(groups), fresh_change, counts, level_fill, ambient);
+  const std::array<float, kSumLanes> fresh_summed = group_sum_on_host(fresh);
+  EXPECT_TRUE(same_bits(change_in_counts(), fresh_summed[kSumChange]));
+  const cl_float4 fresh_scale = download<cl_float4>(runtime, ambient, 1)[0];
+  expect_scale(fresh_scale, ambient_scale_of(fresh_summed), "the scale of fresh sums");
+  EXPECT_TRUE(same_bits(fresh_scale.s[2], 0.0f)) << "no escape, no ambient step";
+  same_values(buffers.radiosity, radiosity, "B, no levels");
+  same_values(gains, pulled_gains, "gains, no levels");
 
-  // Not listing, pull_leaves files nothing (and gives the leaves the same B again).
+  // Not listing, pull_leaves files nothing (and gives the leaves the same B and gains again).
   const cl::Buffer untouched = poisoned(runtime, nodes, kIntPoison);
   leaves(false, untouched);
   EXPECT_EQ(download<cl_int>(runtime, untouched, nodes), std::vector<cl_int>(nodes, kIntPoison));
   EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount),
             std::vector<cl_uint>(kLevelCount, 0));
-  same_radiosity(radiosity, "pull_leaves again");
+  same_values(buffers.radiosity, radiosity, "B, pull_leaves again");
+  same_values(gains, pulled_gains, "gains, pull_leaves again");
+
+  // add_ambient with the first pull's scale, on arrays with room for the whole launch, whose
+  // values past the nodes must stay: B + scale * gain (one float product and sum), and
+  // add_ambient_step's B on the CPU within B's tolerance and the scale's times the gain.
+  const size_t launched = round_up(nodes, kGroupSize);
+  ASSERT_GT(launched, nodes);
+  const cl_float4 untouched_value = {{7.0f, 7.0f, 7.0f, 7.0f}};
+  std::vector<cl_float4> before_ambient = radiosity, gains_and_past = pulled_gains;
+  before_ambient.resize(launched, untouched_value);
+  gains_and_past.resize(launched, cl_float4{{1.0f, 1.0f, 1.0f, 1.0f}});
+  const cl::Buffer ambient_radiosity = upload(runtime, before_ambient);
+  const cl::Buffer ambient_gains = upload(runtime, gains_and_past);
+  const cl::Buffer first_scale = upload(runtime, std::vector<cl_float4>{scale});
+  launch(add_ambient, nodes, cl_int(nodes), first_scale, ambient_gains, ambient_radiosity);
+  const std::vector<cl_float4> stepped = download<cl_float4>(runtime, ambient_radiosity, launched);
+  int stepped_much = 0;
+  for (size_t n = 0; n < nodes; ++n) {
+    SCOPED_TRACE("node " + std::to_string(n) + " after add_ambient");
+    for (int c = 0; c < 3; ++c) {
+      const double step = double(scale.s[c]) * pulled_gains[n].s[c];
+      ASSERT_NEAR(stepped[n].s[c], radiosity[n].s[c] + step,
+                  1e-6 * (std::abs(radiosity[n].s[c]) + std::abs(step)))
+          << c;
+      const double cpu = with_ambient.radiosity[n][c];
+      ASSERT_NEAR(stepped[n].s[c], cpu,
+                  kRelative * h.radiosity[n][c] + scale_tolerance[c] * h.ambient_gain[n][c] +
+                      kRelative * std::abs(cpu_scale[c] * h.ambient_gain[n][c]))
+          << c;
+      stepped_much += std::abs(step) > 1e-3 * radiosity[n].s[c];
+    }
+    ASSERT_EQ(stepped[n].s[3], radiosity[n].s[3]);
+  }
+  EXPECT_GT(stepped_much, static_cast<int>(nodes)) << "steps that matter";
+  for (size_t n = nodes; n < launched; ++n) {
+    EXPECT_TRUE(same_bits4(stepped[n], untouched_value)) << "node " << n << " past the count";
+  }
 }
 
 }  // namespace

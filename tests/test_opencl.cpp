@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <chrono>
 #include <cmath>
@@ -22,6 +23,7 @@
 #include <optional>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -39,6 +41,7 @@
 #include "solve/cpu/problem.h"
 #include "solve/memory.h"
 #include "solve/opencl/device_scene.h"
+#include "solve/opencl/device_sum.h"
 #include "solve/opencl/kernel_setup.h"
 #include "solve/opencl/opencl_solver.h"
 #include "solve/settings.h"
@@ -323,7 +326,11 @@ INSTANTIATE_TEST_SUITE_P(OpenCl, OpenClFormFactorMatrix,
 using OpenClJacobiSweep = OpenClTest;
 
 // A random dense matrix with positive entries and row sums below 1, random B, E, rho and areas,
-// swept in two bands: next B and the area-weighted change against the sweep in double.
+// swept in two bands: next B, and the sums of the ambient step per row (row_sums: A (B' - B) per
+// channel and A |B' - B| over the channels; gains: rho kappa, kappa the row's sum of K; escapes:
+// A (1 - rho kappa) per channel, and A) against the sweep in double. Nothing is written past the
+// rows. Then jacobi_ambient adds a scale (negative, positive, zero by channel) times the gains to
+// B', and nothing past the rows.
 TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
   constexpr size_t n = 301;
   const size_t stride = padded_row_length(n);
@@ -352,7 +359,8 @@ TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
   }
 
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel sweep = make_kernel(build_program(runtime, "jacobi.cl"), "jacobi_sweep");
+  const cl::Program program = build_program(runtime, "jacobi.cl");
+  cl::Kernel sweep = make_kernel(program, "jacobi_sweep");
   const size_t split = 137;
   const size_t band_rows[2][2] = {{0, split}, {split, n}};
   cl::Buffer bands[2];
@@ -360,8 +368,13 @@ TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
     bands[k] = upload(runtime, std::vector<float>(matrix.begin() + band_rows[k][0] * stride,
                                                   matrix.begin() + band_rows[k][1] * stride));
   }
-  // Kernel arguments do not keep buffers alive: every one is held here until the end.
-  cl::Buffer previous[3], next[3], change = poisoned(runtime, n, kPoison);
+  // Kernel arguments do not keep buffers alive: every one is held here until the end. The
+  // per-row sums have room for the padding rows, which must stay poisoned.
+  const cl_float4 poison4 = {{kPoison, kPoison, kPoison, kPoison}};
+  cl::Buffer previous[3], next[3];
+  const cl::Buffer row_sums = poisoned(runtime, stride, poison4);
+  const cl::Buffer gains = poisoned(runtime, stride, poison4);
+  const cl::Buffer escapes = poisoned(runtime, stride, poison4);
   const cl::Buffer emission_buffer = upload(runtime, emission);
   const cl::Buffer reflectance_buffer = upload(runtime, reflectance);
   const cl::Buffer areas_buffer = upload(runtime, areas);
@@ -376,7 +389,9 @@ TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
   CL_CHECK(sweep.setArg(7, emission_buffer));
   CL_CHECK(sweep.setArg(8, reflectance_buffer));
   CL_CHECK(sweep.setArg(9, areas_buffer));
-  CL_CHECK(sweep.setArg(13, change));
+  CL_CHECK(sweep.setArg(13, row_sums));
+  CL_CHECK(sweep.setArg(14, gains));
+  CL_CHECK(sweep.setArg(15, escapes));
 
   // The second band first: the first band's rows must stay untouched until their own launch.
   for (const int k : {1, 0}) {
@@ -387,33 +402,96 @@ TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
                    cl::NDRange(kGroupSize));
     if (k == 1) {
       const std::vector<float> red = download<float>(runtime, next[0], stride);
+      const std::vector<cl_float4> first_sums = download<cl_float4>(runtime, row_sums, n);
       for (size_t i = 0; i < n; ++i) {
         ASSERT_EQ(std::isnan(red[i]), i < split) << "row " << i << " after the second band only";
+        ASSERT_EQ(std::isnan(first_sums[i].s[3]), i < split)
+            << "row " << i << "'s sums after the second band only";
       }
     }
   }
   std::vector<float> device_next[3];
   for (int c = 0; c < 3; ++c) device_next[c] = download<float>(runtime, next[c], stride);
-  const std::vector<float> device_change = download<float>(runtime, change, n);
+  const std::vector<cl_float4> device_sums = download<cl_float4>(runtime, row_sums, stride);
+  const std::vector<cl_float4> device_gains = download<cl_float4>(runtime, gains, stride);
+  const std::vector<cl_float4> device_escapes = download<cl_float4>(runtime, escapes, stride);
 
-  // Float sums of a few hundred positive terms: a few 1e-7 relative.
+  // Float sums of a few hundred positive terms: a few 1e-7 relative. The steps may cancel, so
+  // their tolerance is relative to A (|B'| + |B|); 1 - rho kappa to 1 + rho kappa.
   constexpr double kRelative = 1e-5;
+  int steps_down = 0;
   for (size_t i = 0; i < n; ++i) {
+    SCOPED_TRACE("row " + std::to_string(i));
+    double kappa = 0.0;
+    for (size_t j = 0; j < n; ++j) kappa += double(matrix[i * stride + j]);
+    const double area = areas[i];
     double change_scale = 0.0, cpu_change = 0.0;
     for (int c = 0; c < 3; ++c) {
       double gathered = 0.0;
       for (size_t j = 0; j < n; ++j) gathered += double(matrix[i * stride + j]) * b[c][j];
-      const double cpu = double(emission[i].s[c]) + double(reflectance[i].s[c]) * gathered;
-      ASSERT_NEAR(device_next[c][i], cpu, kRelative * cpu) << "row " << i << ", channel " << c;
-      cpu_change += std::abs(cpu - b[c][i]);
-      change_scale += std::abs(cpu) + std::abs(b[c][i]);
+      const double rho = reflectance[i].s[c];
+      const double cpu = double(emission[i].s[c]) + rho * gathered;
+      ASSERT_NEAR(device_next[c][i], cpu, kRelative * cpu) << "channel " << c;
+      const double step = cpu - b[c][i];
+      const double size = std::abs(cpu) + std::abs(b[c][i]);
+      ASSERT_NEAR(device_sums[i].s[c], area * step, kRelative * area * size)
+          << "A step, channel " << c;
+      steps_down += step < 0.0;
+      cpu_change += std::abs(step);
+      change_scale += size;
+      const double gain = rho * kappa;
+      ASSERT_NEAR(device_gains[i].s[c], gain, kRelative * gain) << "gain, channel " << c;
+      ASSERT_NEAR(device_escapes[i].s[c], area * (1.0 - gain), kRelative * area * (1.0 + gain))
+          << "escape, channel " << c;
     }
-    cpu_change *= areas[i];
-    ASSERT_NEAR(device_change[i], cpu_change, kRelative * areas[i] * change_scale) << "row " << i;
+    ASSERT_NEAR(device_sums[i].s[3], area * cpu_change, kRelative * area * change_scale)
+        << "A |step|";
+    ASSERT_TRUE(same_bits(device_gains[i].s[3], 0.0f)) << "the gains' fourth lane";
+    ASSERT_TRUE(same_bits(device_escapes[i].s[3], areas[i])) << "the escapes' area";
   }
-  for (int c = 0; c < 3; ++c) {
-    for (size_t i = n; i < stride; ++i) {
+  EXPECT_TRUE(steps_down > 0 && steps_down < static_cast<int>(3 * n)) << "steps of both signs";
+  for (size_t i = n; i < stride; ++i) {
+    for (int c = 0; c < 3; ++c) {
       EXPECT_TRUE(std::isnan(device_next[c][i])) << "padding " << i << " of B was written";
+    }
+    for (const auto* written : {&device_sums, &device_gains, &device_escapes}) {
+      EXPECT_TRUE(same_bits((*written)[i].s[0], kPoison)) << "padding row " << i << "'s sums";
+    }
+  }
+
+  // jacobi_ambient on B' (past the rows zero, as the solver keeps the padding, with gains there
+  // that must not be added; room for the whole launch): B' + scale * gain, one float product and
+  // sum per channel.
+  cl::Kernel ambient = make_kernel(program, "jacobi_ambient");
+  const cl_float4 scale = {{-0.75f, 1.5f, 0.0f, 123.0f}};
+  const size_t launched = round_up(n, kGroupSize);
+  std::vector<cl_float4> gains_and_past(device_gains.begin(), device_gains.begin() + n);
+  gains_and_past.resize(launched, cl_float4{{1.0f, 1.0f, 1.0f, 1.0f}});
+  const cl::Buffer ambient_gains = upload(runtime, gains_and_past);
+  cl::Buffer stepped[3];
+  for (int c = 0; c < 3; ++c) {
+    std::vector<float> channel(device_next[c].begin(), device_next[c].begin() + n);
+    channel.resize(launched, 0.0f);
+    stepped[c] = upload(runtime, channel);
+  }
+  CL_CHECK(ambient.setArg(0, static_cast<cl_int>(n)));
+  CL_CHECK(ambient.setArg(1, scale));
+  CL_CHECK(ambient.setArg(2, ambient_gains));
+  for (int c = 0; c < 3; ++c) CL_CHECK(ambient.setArg(3 + c, stepped[c]));
+  runtime.launch(ambient, "jacobi_ambient", cl::NDRange(launched), cl::NDRange(kGroupSize));
+  for (int c = 0; c < 3; ++c) {
+    const std::vector<float> after = download<float>(runtime, stepped[c], launched);
+    for (size_t i = 0; i < n; ++i) {
+      const double step = double(scale.s[c]) * device_gains[i].s[c];
+      ASSERT_NEAR(after[i], device_next[c][i] + step,
+                  1e-6 * (std::abs(device_next[c][i]) + std::abs(step)))
+          << "row " << i << ", channel " << c << " after the ambient step";
+      if (scale.s[c] == 0.0f) {
+        ASSERT_TRUE(same_bits(after[i], device_next[c][i])) << "row " << i << ", no step";
+      }
+    }
+    for (size_t i = n; i < launched; ++i) {
+      EXPECT_TRUE(same_bits(after[i], 0.0f)) << "past the rows: " << i << " of channel " << c;
     }
   }
 }
@@ -493,6 +571,52 @@ TEST_F(OpenClReduceSum, MatchesTheDoubleSumAndRepeatsBitForBit) {
     EXPECT_TRUE(same_bits(sums[0], host_tree))
         << count << " values: device " << sums[0] << ", the same tree on the host " << host_tree;
   }
+}
+
+// DeviceSum itself, of one float (operator(), reduce_sum) and of four (lanes(), reduce_sum4, the
+// Jacobi sweep's sums): each lane of float4 values summed by its own tree, so the bits tree_sum
+// gives that lane's values, the same on a second call, within 1e-5 of the double sum of the
+// values' sizes (one lane of either sign, as the sweep's steps are; one of ones, whose sum is the
+// count exactly). Made for one value, each sums many (its scratch grows, up to three levels);
+// each sums only the lanes it was made for.
+TEST_F(OpenClReduceSum, DeviceSumAddsEachOfFourLanesByTheSameTree) {
+  ClRuntime& runtime = shared_runtime();
+  DeviceSum one_lane(runtime, 1), four_lanes(runtime, 1, 4);
+  Random random(4343);
+  for (const size_t count : {1, 255, 256, 257, 511, 512, 513, 100000, 300000}) {
+    SCOPED_TRACE(std::to_string(count) + " values");
+    std::vector<cl_float4> values(count);
+    std::vector<float> lanes[4];
+    double cpu[4] = {}, sizes[4] = {};
+    for (cl_float4& v : values) {
+      v.s[0] = static_cast<float>(random.uniform(0.001, 1.0) * std::exp2(random.uniform(-8, 8)));
+      v.s[1] = static_cast<float>(random.uniform(-1.0, 1.0));
+      v.s[2] = static_cast<float>(random.uniform(0.0, 100.0));
+      v.s[3] = 1.0f;
+      for (int k = 0; k < 4; ++k) {
+        lanes[k].push_back(v.s[k]);
+        cpu[k] += v.s[k];
+        sizes[k] += std::abs(v.s[k]);
+      }
+    }
+    const cl::Buffer input = upload(runtime, values);
+    const std::array<double, 4> sums = four_lanes.lanes(input, count);
+    const std::array<double, 4> again = four_lanes.lanes(input, count);
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_NEAR(sums[k], cpu[k], 1e-5 * sizes[k]) << "lane " << k;
+      EXPECT_TRUE(same_bits(float(sums[k]), float(again[k]))) << "lane " << k << " repeated";
+      EXPECT_TRUE(same_bits(float(sums[k]), tree_sum(lanes[k])))
+          << "lane " << k << ": device " << sums[k] << ", the tree on the host "
+          << tree_sum(lanes[k]);
+    }
+    EXPECT_EQ(sums[3], double(count));
+    const cl::Buffer first_lane = upload(runtime, lanes[0]);
+    EXPECT_TRUE(same_bits(float(one_lane(first_lane, count)), tree_sum(lanes[0])));
+  }
+  const cl::Buffer input = upload(runtime, std::vector<cl_float4>(4, cl_float4{{1, 2, 3, 4}}));
+  EXPECT_THROW(four_lanes(input, 4), std::logic_error);
+  EXPECT_THROW(one_lane.lanes(input, 4), std::logic_error);
+  EXPECT_THROW(DeviceSum(runtime, 1, 2), std::logic_error);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -619,6 +743,19 @@ TEST_F(OpenClSelectShooter, PicksTheLargestUnshotPowerAndMovesItToShot) {
 
 using OpenClShoot = OpenClTest;
 
+// Half an ulp of x: the most a float addition that gives x loses.
+double half_ulp(float x) {
+  return 0.5 * (double(std::nextafter(std::abs(x), std::numeric_limits<float>::infinity())) -
+                double(std::abs(x)));
+}
+
+// Four shots from random senders into random B (large against what a shot adds, as in a bright
+// room), the compensation of earlier additions (up to half an ulp of B, either sign) and unshot
+// radiosity: every receiver gets rho K times the shot, K the CPU's coupling (or what one ray more
+// or less visible gives), in B and in the unshot radiosity, each channel with the same factor.
+// B is summed with Kahan's compensation: B - lost grows by the shot within float rounding of the
+// shot alone (1e-6 of it, where B itself rounds to 1e-7 of B), and what is lost stays within
+// half an ulp of the new B. Links are counted on a shooter's first shot only.
 TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
   const RandomWorld world(555, 10, 0.25);
   constexpr int kRays = 16;
@@ -631,14 +768,19 @@ TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
     const RadiosityProblem problem(world.scene, world.mesh, form_factor, &visibility);
     const size_t n = problem.size();
     const DeviceScene device_scene(runtime, problem, world.bvh.get());
-    std::vector<cl_float4> radiosity(n), unshot(n);
+    std::vector<cl_float4> radiosity(n), lost(n), unshot(n);
     for (size_t i = 0; i < n; ++i) {
       radiosity[i] =
-          float4_of({random.uniform(0, 0.05), random.uniform(0, 0.05), random.uniform(0, 0.05)});
+          float4_of({random.uniform(0.5, 2), random.uniform(0.5, 2), random.uniform(0.5, 2)});
+      lost[i] = float4_of(glm::dvec3(0.0));
+      for (int k = 0; k < 3; ++k) {
+        lost[i].s[k] = static_cast<float>(random.uniform(-1, 1) * half_ulp(radiosity[i].s[k]));
+      }
       unshot[i] =
           float4_of({random.uniform(0, 0.05), random.uniform(0, 0.05), random.uniform(0, 0.05)});
     }
     cl::Buffer radiosity_buffer = upload(runtime, radiosity);
+    cl::Buffer lost_buffer = upload(runtime, lost);
     cl::Buffer unshot_buffer = upload(runtime, unshot);
     cl::Buffer links = upload(runtime, std::vector<cl_uint>{17});
     cl::Buffer shooter = runtime.allocate(2 * sizeof(cl_int), "shooter");
@@ -648,13 +790,23 @@ TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
     CL_CHECK(shoot.setArg(2, static_cast<cl_int>(form_factor.receiver_samples)));
     CL_CHECK(shoot.setArg(3, static_cast<cl_int>(kRays)));
     int next = device_scene.bind_geometry(shoot, 4);
-    for (const cl::Buffer* buffer :
-         std::initializer_list<const cl::Buffer*>{&device_scene.reflectance, &shooter, &shot,
-                                                  &radiosity_buffer, &unshot_buffer, &links}) {
+    for (const cl::Buffer* buffer : std::initializer_list<const cl::Buffer*>{
+             &device_scene.reflectance, &shooter, &shot, &radiosity_buffer, &lost_buffer,
+             &unshot_buffer, &links}) {
       CL_CHECK(shoot.setArg(next++, *buffer));
     }
+    // What B sums (B - lost, exact in double) and the unshot radiosity, in double.
+    const auto summed = [n](const std::vector<cl_float4>& values,
+                            const std::vector<cl_float4>* lost) {
+      std::vector<std::array<double, 4>> out(n);
+      for (size_t i = 0; i < n; ++i) {
+        for (int k = 0; k < 4; ++k)
+          out[i][k] = double(values[i].s[k]) - (lost ? (*lost)[i].s[k] : 0.0);
+      }
+      return out;
+    };
     cl_uint link_count = 17;
-    long long receivers = 0;
+    long long receivers = 0, compensated = 0;
     for (int round = 0; round < 4; ++round) {
       const int sender = static_cast<int>(random.below(n));
       const int first_shot = round % 2 == 0;
@@ -671,8 +823,13 @@ TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
                      cl::NDRange(kShootGroupSize));
       const std::vector<cl_float4> new_radiosity =
           download<cl_float4>(runtime, radiosity_buffer, n);
+      const std::vector<cl_float4> new_lost = download<cl_float4>(runtime, lost_buffer, n);
       const std::vector<cl_float4> new_unshot = download<cl_float4>(runtime, unshot_buffer, n);
       const cl_uint new_links = download<cl_uint>(runtime, links, 1)[0];
+      const auto sums_before = summed(radiosity, &lost),
+                 sums_after = summed(new_radiosity, &new_lost);
+      const auto unshot_before = summed(unshot, nullptr),
+                 unshot_after = summed(new_unshot, nullptr);
       long long cpu_links = 0, flips = 0, device_links = 0;
       for (size_t j = 0; j < n; ++j) {
         const double cpu = problem.coupling(j, sender);
@@ -681,10 +838,14 @@ TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
         const double fraction =
             unoccluded > 0.0 ? visibility.between(static_cast<int>(j), sender) : 1.0;
         cpu_links += cpu > 0.0;
-        bool received = false, visibility_differs = false;
-        for (const auto& [before, after, name] :
-             {std::make_tuple(&radiosity, &new_radiosity, "radiosity"),
-              std::make_tuple(&unshot, &new_unshot, "unshot")}) {
+        // Anything written means K > 0 (the kernel returns before writing otherwise).
+        const bool received = !same_bits4(new_unshot[j], unshot[j]) ||
+                              !same_bits4(new_radiosity[j], radiosity[j]) ||
+                              !same_bits4(new_lost[j], lost[j]);
+        bool visibility_differs = false;
+        for (const auto& [before, after, name, compensated_sum] :
+             {std::make_tuple(&sums_before, &sums_after, "radiosity", true),
+              std::make_tuple(&unshot_before, &unshot_after, "unshot", false)}) {
           // The factor the device used, from the largest channel of what it added.
           int c = 0;
           for (int k = 1; k < 3; ++k) {
@@ -692,22 +853,31 @@ TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
             if (weight_k > problem.reflectance[j][c] * shot_value.s[c]) c = k;
           }
           const double weight = problem.reflectance[j][c] * shot_value.s[c];
-          const double device_factor = (double((*after)[j].s[c]) - (*before)[j].s[c]) / weight;
+          const double device_factor = ((*after)[j][c] - (*before)[j][c]) / weight;
           const FactorComparison comparison =
               compare_factor(device_factor, cpu, unoccluded, fraction, kRays);
           ASSERT_NE(comparison.match, FactorMatch::wrong)
               << what << ", receiver " << j << ", " << name << ": device factor " << device_factor
               << ", cpu " << cpu;
           visibility_differs |= comparison.match == FactorMatch::visibility_differs;
-          received |= !same_bits((*after)[j].s[c], (*before)[j].s[c]);
           for (int k = 0; k < 3; ++k) {
             // Every channel gets the same factor: rho_k K shot_k added.
-            const double expected =
-                (*before)[j].s[k] + device_factor * problem.reflectance[j][k] * shot_value.s[k];
-            ASSERT_NEAR((*after)[j].s[k], expected, 1e-6 * (std::abs(expected) + 1e-3))
+            const double added = device_factor * problem.reflectance[j][k] * shot_value.s[k];
+            const double expected = (*before)[j][k] + added;
+            const double tolerance = compensated_sum ? 1e-6 * std::abs(added) + 1e-12
+                                                     : 1e-6 * (std::abs(expected) + 1e-3);
+            ASSERT_NEAR((*after)[j][k], expected, tolerance)
                 << what << ", receiver " << j << ", " << name << " channel " << k;
           }
-          EXPECT_TRUE(same_bits((*after)[j].s[3], (*before)[j].s[3])) << "w of " << name;
+          EXPECT_EQ((*after)[j][3], (*before)[j][3]) << "w of " << name;
+        }
+        if (received) {
+          for (int k = 0; k < 3; ++k) {
+            ASSERT_LE(std::abs(new_lost[j].s[k]), half_ulp(new_radiosity[j].s[k]))
+                << what << ", receiver " << j << ": lost " << new_lost[j].s[k] << " of B "
+                << new_radiosity[j].s[k] << ", channel " << k;
+            compensated += new_lost[j].s[k] != 0.0f;
+          }
         }
         device_links += received;
         flips += visibility_differs;
@@ -723,9 +893,11 @@ TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
       }
       link_count = new_links;
       radiosity = new_radiosity;
+      lost = new_lost;
       unshot = new_unshot;
     }
     EXPECT_GT(receivers, static_cast<long long>(n / 4)) << "too few receivers to test";
+    EXPECT_GT(compensated, receivers) << "additions that lost something, kept";
   }
 }
 
