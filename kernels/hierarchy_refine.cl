@@ -18,7 +18,8 @@
       __global float4 *node_centroids, __global float *node_areas, __global int *node_surfaces,   \
       __global float4 *reflectance, __global float4 *emission, __global float4 *radiosity,        \
       __global float4 *gathered, __global int *parents, __global int *first_child,                \
-      __global int *levels, __global float *scene_form_factors
+      __global int *levels, __global float *scene_form_factors, __global float4 *ambient_gains, \
+      __global float4 *sent, __global float4 *sent_gains, __global uint *column_sums
 
 // The oracle on links [0, link_count): the first round of an iteration (the later rounds are
 // decided by replace_links, hierarchy_links.cl, on the replacements they make), two links
@@ -145,6 +146,12 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split
   reflectance[child] = reflectance[n];
   emission[child] = emission[n];
   radiosity[child] = radiosity[n];
+  // Until the next push/pull the children send as their parent did (the row scale in the
+  // gains' w with them).
+  ambient_gains[child] = ambient_gains[n];
+  sent[child] = sent[n];
+  sent_gains[child] = sent_gains[n];
+  column_sums[child] = 0u;
   gathered[child] = (float4)(0.0f);
   parents[child] = n;
   first_child[child] = -1;

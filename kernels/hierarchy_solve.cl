@@ -8,15 +8,16 @@
 #define GATHER_LANES 8
 #endif
 
-// Bg of every node: rho times the sum of F V B_s over its segment of the links, and the sums of
-// the links' F without and with V (linked_form_factors), GATHER_LANES work-items per node: lane
+// Bg of every node: rho times the sum of F V t B_s over its segment of the links (what the
+// senders send, sent), and the sums of the links' F t without and with V (linked_form_factors),
+// GATHER_LANES work-items per node: lane
 // j sums links j, j + GATHER_LANES, ... in order, then the lanes' sums are added in a fixed
 // tree. The same bits on every run, and a node with many links (a root linked to every other)
 // does not hold up the launch.
 __kernel __attribute__((reqd_work_group_size(GATHER_GROUP_SIZE, 1, 1))) void gather_links(
     int node_count, __global const int *link_begin, __global const int *link_count,
     __global const int *senders, __global const float *form_factors,
-    __global const float *visibilities, __global const float4 *radiosity,
+    __global const float *visibilities, __global const float4 *sent,
     __global const float4 *reflectance, __global float4 *gathered,
     __global float2 *linked_form_factors) {
   __local float4 partial[GATHER_GROUP_SIZE];
@@ -29,9 +30,11 @@ __kernel __attribute__((reqd_work_group_size(GATHER_GROUP_SIZE, 1, 1))) void gat
   if (n < node_count) {
     int end = link_begin[n] + link_count[n];
     for (int k = link_begin[n] + lane; k < end; k += GATHER_LANES) {
+      // The sender sends t B (its column scale t in .w): the rows add up F t.
+      float4 from = sent[senders[k]];
       float visible = form_factors[k] * visibilities[k];
-      sum += visible * radiosity[senders[k]];
-      linked += (float2)(form_factors[k], visible);
+      sum += visible * (float4)(from.xyz, 0.0f);
+      linked += from.w * (float2)(form_factors[k], visible);
     }
   }
   partial[local_id] = sum;
@@ -91,6 +94,27 @@ inline void file_by_level(int n, int level, __global const uint *round_counts,
 #define REDUCE_GROUP_SIZE 256
 #endif
 
+// Column sums in fixed point, so that their integer atomics add up to the same bits in any
+// order: a link's share is below a few units, a sender's sum below 1,024.
+#define COLUMN_FIXED_POINT 4194304.0f
+
+// The column sums of hr_column_normalization, before pull_leaves: each link adds its
+// receiver's area (times the mean row scale of its leaves, which the last pull left in the
+// ambient gains' w, for a receiver that is not a leaf) times F over its sender's area to the
+// sender's sum (zeroed by add_ambient, or made zero with the node).
+__kernel void sum_columns(int link_count, __global const int *receivers,
+                          __global const int *senders, __global const float *form_factors,
+                          __global const float *areas, __global const int *first_child,
+                          __global const float4 *ambient_gains, __global uint *column_sums) {
+  int k = get_global_id(0);
+  if (k >= link_count) return;
+  int a = receivers[k];
+  int s = senders[k];
+  float weight = areas[a] * (first_child[a] < 0 ? 1.0f : ambient_gains[a].w);
+  float share = weight * form_factors[k] / areas[s];
+  atomic_add(&column_sums[s], convert_uint_sat_rte(share * COLUMN_FIXED_POINT));
+}
+
 // What pull_leaves sums over a group's leaves (the first pass of the iteration's sums,
 // pull_top_levels the rest): A |B_new - B_old| summed over the channels, A (B_new - B_old) and
 // A (1 - ambient gain) per channel, and A (the sums of solve/ambient_correction.h).
@@ -103,7 +127,10 @@ inline void file_by_level(int n, int level, __global const uint *round_counts,
 // what it inherits, every ancestor's Bg summed from the root down (as pushing level by level
 // would, so the same bits), scaled by hr_link_normalization of its scene form factor, its own
 // links' F and the inherited links' F (their linked_form_factors summed the same way); its
-// ambient gain is rho times the F V of its own links and, scaled, of the inherited ones. Only
+// ambient gain is rho times the F V of its own links and, scaled, of the inherited ones (and its
+// w the scale). It sends t B, t (with balance_columns) a step (hr_column_step) from its last t
+// towards hr_column_normalization of its scene form factor and its and its ancestors' column
+// sums (else its last t). Only
 // leaves use the pushed sums, so no node's Bg is written. The leaves'
 // sums (SUM_*) are summed over each group's nodes in a fixed tree into change_sums[group].
 // With list_levels, the nodes are also filed in the per-level lists for pull_level and
@@ -114,7 +141,9 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
     __global const float *areas, __global const float4 *emission,
     __global const float4 *reflectance, __global const float4 *gathered,
     __global const float2 *linked_form_factors, __global const float *scene_form_factors,
-    __global float4 *radiosity, __global float4 *ambient_gains, __global float8 *change_sums,
+    int balance_columns, __global const uint *column_sums, __global float4 *radiosity,
+    __global float4 *ambient_gains,
+    __global float4 *sent, __global float4 *sent_gains, __global float8 *change_sums,
     int list_levels, __global const int *levels, __global const uint *round_counts,
     __global uint *level_fill, __global int *level_nodes) {
   __local float8 partial[REDUCE_GROUP_SIZE];
@@ -134,19 +163,24 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
     }
     float4 inherited = (float4)(0.0f);
     float2 inherited_linked = (float2)(0.0f);
+    float column = 0.0f;
     if (depth > 0) {
       inherited = gathered[ancestors[depth - 1]];
       inherited_linked = linked_form_factors[ancestors[depth - 1]];
+      column = (float)column_sums[ancestors[depth - 1]];
       for (int k = depth - 2; k >= 0; --k) {
         inherited = gathered[ancestors[k]] + inherited;
         inherited_linked = linked_form_factors[ancestors[k]] + inherited_linked;
+        column = (float)column_sums[ancestors[k]] + column;
       }
     }
+    column = ((float)column_sums[n] + column) / COLUMN_FIXED_POINT;
     float2 own_linked = linked_form_factors[n];
     float scale =
         hr_link_normalization(scene_form_factors[n], own_linked.x, inherited_linked.x);
     float4 b = emission[n] + gathered[n] + scale * inherited;
     float4 gain = reflectance[n] * (own_linked.y + scale * inherited_linked.y);
+    gain.w = scale;
     float4 step = b - radiosity[n];
     float4 difference = fabs(step);
     float area = areas[n];
@@ -156,6 +190,11 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
     sums.s7 = area;
     radiosity[n] = b;
     ambient_gains[n] = gain;
+    float t = balance_columns
+                  ? hr_column_step(sent[n].w, hr_column_normalization(scene_form_factors[n], column))
+                  : sent[n].w;
+    sent[n] = (float4)(t * b.xyz, t);
+    sent_gains[n] = (float4)(t * gain.xyz, 0.0f);
   }
   partial[local_id] = sums;
   for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
@@ -177,11 +216,19 @@ inline float4 children_mean(int first, __global const float *areas,
   return power / area;
 }
 
-// An interior node's B and ambient gain pulled from its children.
+// The arrays that pull carries up, besides B.
+#define PULLED_ARGS                                                  \
+  __global float4 *ambient_gains, __global float4 *sent, __global float4 *sent_gains
+#define PULLED_PASS ambient_gains, sent, sent_gains
+
+// An interior node's B, ambient gain (its w the mean row scale) and what it sends (its w the
+// mean column scale), pulled from its children.
 inline void pull_node(int n, int first, __global const float *areas, __global float4 *radiosity,
-                      __global float4 *ambient_gains) {
+                      PULLED_ARGS) {
   radiosity[n] = children_mean(first, areas, radiosity);
   ambient_gains[n] = children_mean(first, areas, ambient_gains);
+  sent[n] = children_mean(first, areas, sent);
+  sent_gains[n] = children_mean(first, areas, sent_gains);
 }
 
 // The sum of change_sums[0, count) by one whole work-group, in a fixed order (each work-item
@@ -206,7 +253,7 @@ inline float8 group_sum(int count, __global const float8 *change_sums, __local f
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_level(
     int first, int count, int two_levels, __global const int *level_nodes,
     __global const int *first_child, __global const float *areas, __global float4 *radiosity,
-    __global float4 *ambient_gains) {
+    PULLED_ARGS) {
   int i = get_global_id(0);
   if (i >= count) return;
   int n = level_nodes[first + i];
@@ -214,10 +261,10 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
   if (child < 0) return;
   if (two_levels) {
     for (int c = child; c < child + HR_CHILD_COUNT; ++c) {
-      if (first_child[c] >= 0) pull_node(c, first_child[c], areas, radiosity, ambient_gains);
+      if (first_child[c] >= 0) pull_node(c, first_child[c], areas, radiosity, PULLED_PASS);
     }
   }
-  pull_node(n, child, areas, radiosity, ambient_gains);
+  pull_node(n, child, areas, radiosity, PULLED_PASS);
 }
 
 // The last pull of an iteration, by one work-group: the interior nodes of the levels
@@ -228,7 +275,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
 // add_ambient; the counters of file_by_level zeroed for the next listing.
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_top_levels(
     int top_levels, __global const int *level_nodes, __global const int *first_child,
-    __global const float *areas, __global float4 *radiosity, __global float4 *ambient_gains,
+    __global const float *areas, __global float4 *radiosity, PULLED_ARGS,
     int change_groups, __global const float8 *change_sums, __global uint *round_counts,
     __global uint *level_fill, __global float4 *ambient) {
   __local float8 partial[REDUCE_GROUP_SIZE];
@@ -241,7 +288,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
     for (uint i = local_id; i < count; i += REDUCE_GROUP_SIZE) {
       int n = level_nodes[first + i];
       int child = first_child[n];
-      if (child >= 0) pull_node(n, child, areas, radiosity, ambient_gains);
+      if (child >= 0) pull_node(n, child, areas, radiosity, PULLED_PASS);
     }
     // The level above reads these nodes.
     barrier(CLK_GLOBAL_MEM_FENCE);
@@ -257,9 +304,16 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
 }
 
 // The ambient step (solve/ambient_correction.h) after the pull: every node's B gains its
-// ambient gain times the scale pull_top_levels left.
+// ambient gain times the scale pull_top_levels left (what it sends, t times that); the column
+// sums are zeroed for the next iteration's sum_columns.
 __kernel void add_ambient(int node_count, __global const float4 *ambient,
-                          __global const float4 *ambient_gains, __global float4 *radiosity) {
+                          __global const float4 *ambient_gains, __global const float4 *sent_gains,
+                          __global float4 *radiosity, __global float4 *sent,
+                          __global uint *column_sums) {
   int n = get_global_id(0);
-  if (n < node_count) radiosity[n] += *ambient * ambient_gains[n];
+  if (n >= node_count) return;
+  float4 scale = *ambient;
+  radiosity[n] += scale * ambient_gains[n];
+  sent[n] += scale * sent_gains[n];
+  column_sums[n] = 0u;
 }

@@ -203,6 +203,8 @@ TEST(HierarchicalPushPull, LeavesGatherTheirSceneFormFactorAndPullTheirAmbientGa
     h.linked_visible_form_factor[n] = 0.6 * h.linked_form_factor[n];
     h.scene_form_factor[n] = 0.9 - 0.02 * (n % 7);
     h.radiosity[n] = glm::dvec3(0.25);
+    h.column_sum[n] = 0.05 + 0.03 * (n % 4);
+    h.sent_scale[n] = 0.8 + 0.1 * (n % 3);
   }
   // One leaf whose links fall far short of what it sees: clamped.
   const int clamped = h.first_child[h.first_child[0] + 1] + 3;
@@ -221,9 +223,12 @@ TEST(HierarchicalPushPull, LeavesGatherTheirSceneFormFactorAndPullTheirAmbientGa
       linked += before.linked_form_factor[a];
       linked_visible += before.linked_visible_form_factor[a];
     }
+    // A root that was not split inherits nothing: scale 1.
     const double scale =
-        std::clamp((before.scene_form_factor[n] - before.linked_form_factor[n]) / linked,
-                   1.0 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION);
+        linked > 0.0
+            ? std::clamp((before.scene_form_factor[n] - before.linked_form_factor[n]) / linked,
+                         1.0 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION)
+            : 1.0;
     if (node == clamped) ASSERT_EQ(scale, HR_MAX_NORMALIZATION);
     const glm::dvec3 b = h.emission[n] + before.gathered[n] + scale * inherited;
     const glm::dvec3 gain =
@@ -231,6 +236,18 @@ TEST(HierarchicalPushPull, LeavesGatherTheirSceneFormFactorAndPullTheirAmbientGa
     for (int c = 0; c < 3; ++c) {
       ASSERT_NEAR(h.radiosity[n][c], b[c], 1e-12) << n;
       ASSERT_NEAR(h.ambient_gain[n][c], gain[c], 1e-12) << n;
+    }
+    // It sends t B, t half the way (in ratio) from its last t to what its column asks for.
+    double column = 0.0;
+    for (int a = node; a >= 0; a = h.parent[a]) column += before.column_sum[a];
+    const double wanted = std::clamp(before.scene_form_factor[n] / column,
+                                     1.0 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION);
+    const double t = std::sqrt(before.sent_scale[n] * wanted);
+    ASSERT_NEAR(h.sent_scale[n], t, 1e-12) << n;
+    ASSERT_EQ(h.row_scale[n], scale) << n;
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_NEAR(h.sent[n][c], t * b[c], 1e-12) << n;
+      ASSERT_NEAR(h.sent_gain[n][c], t * gain[c], 1e-12) << n;
     }
     const glm::dvec3 step = b - before.radiosity[n];
     expected.change += h.area[n] * channel_sum(glm::abs(step));
@@ -252,16 +269,50 @@ TEST(HierarchicalPushPull, LeavesGatherTheirSceneFormFactorAndPullTheirAmbientGa
   for (size_t n = 0; n < h.size(); ++n) {
     const int first = h.first_child[n];
     if (first < 0) continue;
-    glm::dvec3 power(0.0), gain(0.0);
+    glm::dvec3 power(0.0), gain(0.0), sent(0.0), sent_gain(0.0);
+    double sent_scale = 0.0, row_scale = 0.0;
     for (int c = first; c < first + HR_CHILD_COUNT; ++c) {
       power += h.area[c] * h.radiosity[c];
       gain += h.area[c] * h.ambient_gain[c];
+      sent += h.area[c] * h.sent[c];
+      sent_gain += h.area[c] * h.sent_gain[c];
+      sent_scale += h.area[c] * h.sent_scale[c];
+      row_scale += h.area[c] * h.row_scale[c];
     }
     for (int c = 0; c < 3; ++c) {
       ASSERT_NEAR(h.radiosity[n][c], power[c] / h.area[n], 1e-12) << n;
       ASSERT_NEAR(h.ambient_gain[n][c], gain[c] / h.area[n], 1e-12) << n;
+      ASSERT_NEAR(h.sent[n][c], sent[c] / h.area[n], 1e-12) << n;
+      ASSERT_NEAR(h.sent_gain[n][c], sent_gain[c] / h.area[n], 1e-12) << n;
     }
+    ASSERT_NEAR(h.sent_scale[n], sent_scale / h.area[n], 1e-12) << n;
+    ASSERT_NEAR(h.row_scale[n], row_scale / h.area[n], 1e-12) << n;
   }
+  // Without balancing the columns, every leaf keeps its last t.
+  Hierarchy kept = before;
+  push_pull(kept, false);
+  for (size_t n = 0; n < h.size(); ++n) {
+    if (kept.is_leaf(static_cast<int>(n))) ASSERT_EQ(kept.sent_scale[n], before.sent_scale[n]);
+  }
+}
+
+TEST(HierarchicalPushPull, ColumnSumsWeighTheLinksByTheirReceiversRowScales) {
+  Hierarchy h(scene_file("thesis-box.obj"));
+  h.split(0);
+  const int leaf = h.first_child[0] + 2;
+  h.row_scale[0] = 1.25;     // an interior receiver: its leaves' mean row scale
+  h.row_scale[leaf] = 0.5;   // a leaf receives through its own links unscaled
+  h.links[0] = {{2, 0.5f, 0.2}, {3, 1.0f, 0.1}};
+  h.links[leaf] = {{2, 0.0f, 0.3}};
+  h.links[1] = {{h.first_child[0], 1.0f, 0.05}};
+  h.column_sum.assign(h.size(), 7.0);  // left over from before: replaced
+  sum_columns(h);
+  // Unoccluded F: a fully occluded link sends as far as it would see.
+  EXPECT_NEAR(h.column_sum[2], (h.area[0] * 1.25 * 0.2 + h.area[leaf] * 0.3) / h.area[2], 1e-12);
+  EXPECT_NEAR(h.column_sum[3], h.area[0] * 1.25 * 0.1 / h.area[3], 1e-12);
+  EXPECT_NEAR(h.column_sum[h.first_child[0]], h.area[1] * 0.05 / h.area[h.first_child[0]], 1e-12);
+  EXPECT_EQ(h.column_sum[0], 0.0);
+  EXPECT_EQ(h.column_sum[leaf], 0.0);
 }
 
 TEST(HierarchicalPushPull, SceneFormFactorOfAClosedRoomIsOne) {
@@ -311,16 +362,21 @@ TEST(HierarchicalPushPull, ConservesPowerAndPushesGatheredLightDown) {
 
 TEST(HierarchicalPushPull, GatherSumsOverOwnLinks) {
   Hierarchy h(scene_file("thesis-box.obj"));
-  h.radiosity[1] = glm::dvec3(2.0, 4.0, 6.0);
-  h.radiosity[2] = glm::dvec3(1.0);
-  h.radiosity[3] = glm::dvec3(7.0);
+  // What the senders send: their column scale times B, and the scale.
+  h.sent[1] = glm::dvec3(2.0, 4.0, 6.0);
+  h.sent[2] = glm::dvec3(1.0);
+  h.sent[3] = glm::dvec3(7.0);
+  h.sent_scale[1] = 1.5;
+  h.sent_scale[3] = 0.5;
+  h.radiosity[1] = glm::dvec3(100.0);  // gather reads what is sent, not B
   h.links[0] = {{1, 0.5f, 0.25}, {2, 1.0f, 0.1}, {3, 0.0f, 0.05}};
   gather(h, 2);
-  const glm::dvec3 expected = h.reflectance[0] * (0.125 * h.radiosity[1] + 0.1 * h.radiosity[2]);
+  const glm::dvec3 expected = h.reflectance[0] * (0.125 * h.sent[1] + 0.1 * h.sent[2]);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(h.gathered[0][c], expected[c], 1e-15);
-  // The fully occluded link brings no light but counts in the unoccluded sum.
-  EXPECT_NEAR(h.linked_form_factor[0], 0.4, 1e-15);
-  EXPECT_NEAR(h.linked_visible_form_factor[0], 0.225, 1e-15);
+  // The fully occluded link brings no light but counts in the unoccluded sum; each F is seen
+  // through its sender's column scale.
+  EXPECT_NEAR(h.linked_form_factor[0], 0.25 * 1.5 + 0.1 + 0.05 * 0.5, 1e-15);
+  EXPECT_NEAR(h.linked_visible_form_factor[0], 0.125 * 1.5 + 0.1, 1e-15);
   EXPECT_EQ(h.gathered[1], glm::dvec3(0.0));
   EXPECT_EQ(h.linked_form_factor[1], 0.0);
 }

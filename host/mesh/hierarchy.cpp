@@ -72,6 +72,11 @@ void Hierarchy::append(const glm::dvec3* node_corners, int count, int parent_nod
   linked_form_factor.push_back(0.0);
   linked_visible_form_factor.push_back(0.0);
   ambient_gain.push_back(glm::dvec3(0.0));
+  sent.push_back(b);
+  sent_scale.push_back(1.0);
+  sent_gain.push_back(glm::dvec3(0.0));
+  row_scale.push_back(1.0);
+  column_sum.push_back(0.0);
   parent.push_back(parent_node);
   first_child.push_back(-1);
   level.push_back(node_level);
@@ -95,6 +100,11 @@ void Hierarchy::reserve(size_t count) {
   linked_form_factor.reserve(capacity);
   linked_visible_form_factor.reserve(capacity);
   ambient_gain.reserve(capacity);
+  sent.reserve(capacity);
+  sent_scale.reserve(capacity);
+  sent_gain.reserve(capacity);
+  row_scale.reserve(capacity);
+  column_sum.reserve(capacity);
   parent.reserve(capacity);
   first_child.reserve(capacity);
   level.reserve(capacity);
@@ -111,6 +121,11 @@ void Hierarchy::split(int node) {
     hr_child_corners(parent_corners.data(), count, child, child_corners);
     append(child_corners, count, node, surface[node], normal[node], reflectance[node],
            emission[node], radiosity[node], level[node] + 1);
+    // Until the next push/pull, the children send as their parent did.
+    sent.back() = sent[node];
+    sent_scale.back() = sent_scale[node];
+    sent_gain.back() = sent_gain[node];
+    row_scale.back() = row_scale[node];
   }
   first_child[node] = first;
 }

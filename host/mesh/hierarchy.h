@@ -55,6 +55,15 @@ struct Hierarchy {
   // rho kappa, kappa a leaf's normalized sum of F V (its gain per unit of constant radiosity,
   // solve/ambient_correction.h); the children's area-weighted mean above.
   std::vector<glm::dvec3> ambient_gain;
+  // The columns' balance (hr_column_normalization): what a leaf sends (its column scale t times
+  // B), t itself and t times its ambient gain, the children's area-weighted means above; the
+  // leaves' row scale (of what they inherit), also averaged above; per node the column sum of
+  // the links it sends through.
+  std::vector<glm::dvec3> sent;
+  std::vector<double> sent_scale;
+  std::vector<glm::dvec3> sent_gain;
+  std::vector<double> row_scale;
+  std::vector<double> column_sum;
   // Tree.
   std::vector<int> parent;       // -1 for a root
   std::vector<int> first_child;  // -1 for a leaf

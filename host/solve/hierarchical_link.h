@@ -83,6 +83,25 @@ FF_FN ff_real hr_link_normalization(ff_real scene_form_factor, ff_real own_form_
               HR_MAX_NORMALIZATION);
 }
 
+// The rows above make what each leaf receives add up; what each leaf sends must add up too, or
+// energy is made or lost where it goes (a closed cube at rho 0.99 kept +0.8% from that, a lamp
+// of 1e-4 of a room's area -0.9%). A leaf's light reaches the scene through every link whose
+// sender is the leaf or an ancestor of it: its column sum is those links' unoccluded F weighted
+// by their receivers' areas (times the receivers' row scales) over the senders' areas. By
+// reciprocity it is the leaf's own scene form factor, so the radiosity a leaf sends is scaled
+// by their ratio, kept within the same clamp as the rows; 1 where nothing is linked. Rows and
+// columns are balanced in turn, once an iteration, as Sinkhorn's balancing of a matrix does.
+FF_FN ff_real hr_column_normalization(ff_real scene_form_factor, ff_real column_sum) {
+  if (!(column_sum > (ff_real)0)) return (ff_real)1;
+  return fmin(fmax(scene_form_factor / column_sum, (ff_real)1 / HR_MAX_NORMALIZATION),
+              HR_MAX_NORMALIZATION);
+}
+
+// The column scale an iteration takes: half the way (in ratio) from the last one to the one the
+// columns ask for. The columns are summed with the row scales of the iteration before, so
+// whole steps swing between two states instead of settling (the closed cube never converged).
+FF_FN ff_real hr_column_step(ff_real previous, ff_real wanted) { return sqrt(previous * wanted); }
+
 // Whether a visibility ray from x_a on node a to x_b on node b counts: each end lies in front of
 // (or on) the other node's plane. F already leaves out what lies behind a plane (the
 // horizon-clipped formula), so the rays estimate only how much of what faces is unblocked;

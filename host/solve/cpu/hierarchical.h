@@ -27,13 +27,19 @@ struct PushPullSums {
   glm::dvec3 escape{0.0};      // sum A (1 - rho kappa), kappa the leaf's normalized sum of F V
   double area = 0.0;
 };
-// Pushes Bg down and pulls B up: a leaf's B becomes E plus the Bg of itself and every ancestor,
-// scaled by hr_link_normalization of its scene form factor and the F of those links; an interior
-// node's B the area-weighted mean of its children's.
-PushPullSums push_pull(Hierarchy& hierarchy);
-// Adds the ambient step of push_pull's sums (solve/ambient_correction.h) to every node's B: its
-// ambient gain times the scale, which it returns.
+// Pushes Bg down and pulls B up: a leaf's B becomes E plus its own Bg plus the Bg of every
+// ancestor scaled by hr_link_normalization of its scene form factor and the F of its own and
+// inherited links; it sends t B, t a step (with `balance_columns`; else as before) towards
+// hr_column_normalization of its scene form factor and the column sums of it and its ancestors
+// (sum_columns); an interior node's values the area-weighted means of its children's.
+PushPullSums push_pull(Hierarchy& hierarchy, bool balance_columns = true);
+// Adds the ambient step of push_pull's sums (solve/ambient_correction.h) to every node's B (and
+// what it sends): its ambient gain times the scale, which it returns.
 glm::dvec3 add_ambient_step(Hierarchy& hierarchy, const PushPullSums& sums);
+// The column sum of every node: sum over the links it sends through of the receiver's area
+// (times its leaves' mean row scale, for a receiver that is not a leaf) times F over the
+// sender's area. Before push_pull, which takes the column scales from them.
+void sum_columns(Hierarchy& hierarchy);
 // The scene form factor of nodes [first, size): the analytic F from the node's
 // `receiver_samples`^2 samples to every root polygon, unoccluded.
 void set_scene_form_factors(Hierarchy& hierarchy, size_t first, int receiver_samples, int threads);

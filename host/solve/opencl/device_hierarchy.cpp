@@ -53,6 +53,9 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
       scene_form_factors(kFloat, "node scene form factors", budget),
       linked_form_factors(2 * kFloat, "node linked form factors", budget),
       ambient_gains(kFloat4, "node ambient gains", budget),
+      sent(kFloat4, "node sent radiosity", budget),
+      sent_gains(kFloat4, "node sent ambient gains", budget),
+      column_sums(kInt, "node column sums", budget),
       link_begin(kInt, "node link segments", budget),
       link_count_of(kInt, "node link segments", budget),
       next_begin(kInt, "node link segments", budget),
@@ -101,7 +104,9 @@ DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
 void DeviceHierarchy::upload_roots(ClRuntime& runtime, const Hierarchy& roots) {
   const size_t n = roots.size();
   reserve_nodes(runtime, n);
-  std::vector<cl_float4> corner_values, normal_values, centroid_values, rho, e, b;
+  std::vector<cl_float4> corner_values, normal_values, centroid_values, rho, e, b, gains, sends,
+      sent_gain_values;
+  std::vector<cl_uint> column_values(n, 0u);
   std::vector<cl_int> count_values, surface_values, parent_values, child_values, level_values;
   std::vector<cl_float> area_values, scene_values;
   for (size_t i = 0; i < n; ++i) {
@@ -117,6 +122,12 @@ void DeviceHierarchy::upload_roots(ClRuntime& runtime, const Hierarchy& roots) {
     rho.push_back(float4_of(roots.reflectance[i]));
     e.push_back(float4_of(roots.emission[i]));
     b.push_back(float4_of(roots.radiosity[i]));
+    // The roots' row and column scales start at 1, their ambient gains at 0.
+    gains.push_back({{0.0f, 0.0f, 0.0f, static_cast<float>(roots.row_scale[i])}});
+    cl_float4 sends_value = float4_of(roots.sent[i]);
+    sends_value.s[3] = static_cast<float>(roots.sent_scale[i]);
+    sends.push_back(sends_value);
+    sent_gain_values.push_back(float4_of(roots.sent_gain[i]));
     parent_values.push_back(roots.parent[i]);
     child_values.push_back(roots.first_child[i]);
     level_values.push_back(roots.level[i]);
@@ -135,6 +146,10 @@ void DeviceHierarchy::upload_roots(ClRuntime& runtime, const Hierarchy& roots) {
   write(runtime, first_child, child_values, bytes);
   write(runtime, levels, level_values, bytes);
   write(runtime, scene_form_factors, scene_values, bytes);
+  write(runtime, ambient_gains, gains, bytes);
+  write(runtime, sent, sends, bytes);
+  write(runtime, sent_gains, sent_gain_values, bytes);
+  write(runtime, column_sums, column_values, bytes);
   node_count = n;
 }
 
@@ -164,6 +179,9 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
                                  {&scene_form_factors, count, n},
                                  {&linked_form_factors, count, n},
                                  {&ambient_gains, count, n},
+                                 {&sent, count, n},
+                                 {&sent_gains, count, n},
+                                 {&column_sums, count, n},
                                  {&link_count_of, count, n},
                                  {&split_wanted, count, n},
                                  {&arrivals, count, n},
@@ -187,13 +205,14 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
   return moved;
 }
 
-std::array<const DeviceArray*, 22> DeviceHierarchy::per_node_arrays() const {
+std::array<const DeviceArray*, 25> DeviceHierarchy::per_node_arrays() const {
   return {&corners,       &corner_counts,      &normals,             &centroids,
           &areas,         &surfaces,           &reflectance,         &emission,
           &radiosity,     &gathered,           &parents,             &first_child,
           &levels,        &scene_form_factors, &linked_form_factors, &ambient_gains,
-          &link_count_of, &split_wanted,       &arrivals,            &next_count,
-          &level_nodes,   &change};
+          &sent,          &sent_gains,         &column_sums,         &link_count_of,
+          &split_wanted,  &arrivals,           &next_count,          &level_nodes,
+          &change};
 }
 
 std::array<const DeviceArray*, 3> DeviceHierarchy::per_node_plus_one_arrays() const {

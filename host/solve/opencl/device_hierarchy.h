@@ -77,8 +77,11 @@ struct DeviceHierarchy {
   DeviceArray reflectance, emission, radiosity, gathered;  // float4
   DeviceArray parents, first_child, levels;
   // The F sums of hr_link_normalization: the scene's (float), the node's links' without and
-  // with V (float2); rho kappa of the ambient step (float4).
-  DeviceArray scene_form_factors, linked_form_factors, ambient_gains;
+  // with V (float2); rho kappa of the ambient step with the mean row scale in w (float4); what
+  // the node sends, t B with the mean column scale t in w, and t rho kappa (float4); the column
+  // sum of its links in fixed point (uint, kernels/hierarchy_solve.cl).
+  DeviceArray scene_form_factors, linked_form_factors, ambient_gains, sent, sent_gains,
+      column_sums;
   // Link segments, now and after the merge (starts as a prefix sum: node_count + 1 values),
   // and the next starts as scan_merged_sizes leaves them (scanned by blocks).
   DeviceArray link_begin, link_count_of, next_begin, next_count, segment_scan;
@@ -116,7 +119,7 @@ struct DeviceHierarchy {
  private:
   // The arrays of one value per node, and those of one value more (segment starts).
   // (std::array: node_room() asks for them a few times a round, without a heap allocation.)
-  std::array<const DeviceArray*, 22> per_node_arrays() const;
+  std::array<const DeviceArray*, 25> per_node_arrays() const;
   std::array<const DeviceArray*, 3> per_node_plus_one_arrays() const;
 };
 

@@ -128,7 +128,8 @@ class HierarchySolver {
       kernels_[name] = ArgumentKeepingKernel(make_kernel(merge, name));
     }
     for (const char* name :
-         {"gather_links", "pull_leaves", "pull_level", "pull_top_levels", "add_ambient"}) {
+         {"gather_links", "sum_columns", "pull_leaves", "pull_level", "pull_top_levels",
+          "add_ambient"}) {
       kernels_[name] = ArgumentKeepingKernel(make_kernel(solve, name));
     }
     if (counts_copy_()) {
@@ -211,19 +212,27 @@ class HierarchySolver {
             : default_iteration_cap(kDefaultMaxHierarchicalIterations, max_reflectance,
                                     settings_.tolerance);
     size_t levels_listed_for = 0;
+    int links_changed_at = 0;
     while (solution.iterations < max_iterations) {
       IterationStats iteration;
       refine(iteration, counts);
       launch("gather_links", h_.node_count * kGatherLanes, cl_int(h_.node_count),
              h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.links.senders.buffer(),
-             h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.radiosity.buffer(),
+             h_.links.form_factors.buffer(), h_.links.visibilities.buffer(), h_.sent.buffer(),
              h_.reflectance.buffer(), h_.gathered.buffer(), h_.linked_form_factors.buffer());
+      if (iteration.links_added > 0) links_changed_at = solution.iterations;
+      const bool balance = solution.iterations < links_changed_at + kColumnBalanceIterations;
+      if (balance) {
+        launch("sum_columns", h_.link_count, cl_int(h_.link_count), h_.links.receivers.buffer(),
+               h_.links.senders.buffer(), h_.links.form_factors.buffer(), h_.areas.buffer(),
+               h_.first_child.buffer(), h_.ambient_gains.buffer(), h_.column_sums.buffer());
+      }
       const bool list = levels_listed_for != h_.node_count;
       if (list) {
         list_levels();
         levels_listed_for = h_.node_count;
       }
-      push_pull(list);
+      push_pull(list, balance);
       // The read that ends the iteration gives the change of B, with the next iteration's first
       // round already decided (unused if this one converged) unless no iteration may follow.
       counts = solution.iterations + 1 < max_iterations ? decide_all()
@@ -705,7 +714,8 @@ class HierarchySolver {
            h_.normals.buffer(), h_.centroids.buffer(), h_.areas.buffer(), h_.surfaces.buffer(),
            h_.reflectance.buffer(), h_.emission.buffer(), h_.radiosity.buffer(),
            h_.gathered.buffer(), h_.parents.buffer(), h_.first_child.buffer(), h_.levels.buffer(),
-           h_.scene_form_factors.buffer(), h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.arrivals.buffer(), round_counts_);
+           h_.scene_form_factors.buffer(), h_.ambient_gains.buffer(), h_.sent.buffer(),
+           h_.sent_gains.buffer(), h_.column_sums.buffer(), h_.link_begin.buffer(), h_.link_count_of.buffer(), h_.arrivals.buffer(), round_counts_);
   }
 
   // What a round's read has enqueued behind it, for the device to run while the host takes in
@@ -805,13 +815,15 @@ class HierarchySolver {
   // interior nodes two levels per launch from the deepest, and the top levels, which hold few
   // nodes, by one work-group, which sums the groups' sums: the change into the round's counts
   // that the next read brings back, the ambient step's scale for add_ambient, which follows.
-  void push_pull(bool list) {
+  void push_pull(bool list, bool balance_columns) {
     const size_t n = h_.node_count;
     launch("pull_leaves", n, cl_int(n), h_.parents.buffer(), h_.first_child.buffer(),
            h_.areas.buffer(), h_.emission.buffer(), h_.reflectance.buffer(), h_.gathered.buffer(),
-           h_.linked_form_factors.buffer(), h_.scene_form_factors.buffer(), h_.radiosity.buffer(),
-           h_.ambient_gains.buffer(), h_.change.buffer(), cl_int(list), h_.levels.buffer(),
-           round_counts_, level_fill_, h_.level_nodes.buffer());
+           h_.linked_form_factors.buffer(), h_.scene_form_factors.buffer(),
+           cl_int(balance_columns), h_.column_sums.buffer(), h_.radiosity.buffer(),
+           h_.ambient_gains.buffer(),
+           h_.sent.buffer(), h_.sent_gains.buffer(), h_.change.buffer(), cl_int(list),
+           h_.levels.buffer(), round_counts_, level_fill_, h_.level_nodes.buffer());
     // The deepest level holds only leaves; the interior levels below the top ones go two per
     // launch (three per launch measured slower on an H100: the work-items of the top levels run
     // long).
@@ -825,15 +837,17 @@ class HierarchySolver {
       const size_t l = interior - (two ? 2 : 1);
       launch("pull_level", level_size_[l], cl_int(level_first_[l]), cl_int(level_size_[l]),
              cl_int(two), h_.level_nodes.buffer(), h_.first_child.buffer(), h_.areas.buffer(),
-             h_.radiosity.buffer(), h_.ambient_gains.buffer());
+             h_.radiosity.buffer(), h_.ambient_gains.buffer(), h_.sent.buffer(),
+             h_.sent_gains.buffer());
       interior = l;
     }
     launch("pull_top_levels", 1, cl_int(top), h_.level_nodes.buffer(), h_.first_child.buffer(),
-           h_.areas.buffer(), h_.radiosity.buffer(), h_.ambient_gains.buffer(),
-           cl_int(groups_for(n) / kGroupSize), h_.change.buffer(), round_counts_, level_fill_,
-           ambient_scale_);
+           h_.areas.buffer(), h_.radiosity.buffer(), h_.ambient_gains.buffer(), h_.sent.buffer(),
+           h_.sent_gains.buffer(), cl_int(groups_for(n) / kGroupSize), h_.change.buffer(),
+           round_counts_, level_fill_, ambient_scale_);
     launch("add_ambient", n, cl_int(n), ambient_scale_, h_.ambient_gains.buffer(),
-           h_.radiosity.buffer());
+           h_.sent_gains.buffer(), h_.radiosity.buffer(), h_.sent.buffer(),
+           h_.column_sums.buffer());
   }
 
   // The tree (first child of every node), read back.
