@@ -6,6 +6,7 @@ add_executable(radiosity_tests ${TEST_SOURCES})
 target_link_libraries(radiosity_tests PRIVATE radiosity_output GTest::gtest_main)
 target_compile_definitions(radiosity_tests PRIVATE
   RADIOSITY_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+  RADIOSITY_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   RADIOSITY_BINARY="$<TARGET_FILE:radiosity>")
 add_dependencies(radiosity_tests radiosity)
 gtest_discover_tests(radiosity_tests DISCOVERY_TIMEOUT 60)

@@ -22,6 +22,7 @@
 #include "mesh/hierarchy.h"
 #include "mesh/hierarchy_geometry.h"
 #include "mesh/mesh.h"
+#include "output/render.h"
 #include "scene/input_error.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
@@ -402,6 +403,63 @@ TEST(HierarchicalConvergence, ApproachesTheFineMeshSolutionAsEpsShrinks) {
   for (size_t i = 1; i < errors.size(); ++i) EXPECT_LT(errors[i], errors[i - 1]) << i;
   EXPECT_LT(errors.back(), 0.5 * errors.front());
   EXPECT_LT(errors.back(), 0.025);
+}
+
+// The Cornell box rendered at 64x64 from its scene's camera, against the path tracer's tile
+// means (tests/data/cornell-box-pathtraced-tiles.txt, which says how they were made): the mean
+// relative error over the lit 8x8-pixel tiles. The independent reference takes what the
+// hierarchy gets wrong at every eps (before the leaves' normalization and column balance the
+// error stopped falling, docs/RESULTS.md).
+double cornell_box_tile_error(const HierarchicalResult& hr, const Camera& camera) {
+  constexpr int kSize = 64, kTile = 8, kTiles = kSize / kTile;
+  std::ifstream file(std::string(RADIOSITY_TEST_DATA_DIR) + "/cornell-box-pathtraced-tiles.txt");
+  std::vector<double> reference;
+  for (std::string line; std::getline(file, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream row(line);
+    for (double value; row >> value;) reference.push_back(value);
+  }
+  EXPECT_EQ(reference.size(), static_cast<size_t>(kTiles * kTiles));
+  RenderOptions options;
+  options.width = options.height = kSize;
+  options.camera = camera;
+  const Image image = render(hr.leaves, hr.solution.radiosity, options);
+  double reference_mean = 0.0;
+  for (double value : reference) reference_mean += value / reference.size();
+  double error = 0.0;
+  int lit = 0;
+  for (int t = 0; t < kTiles * kTiles && t < static_cast<int>(reference.size()); ++t) {
+    if (reference[t] <= 0.05 * reference_mean) continue;
+    double luminance = 0.0;
+    for (int y = 0; y < kTile; ++y) {
+      for (int x = 0; x < kTile; ++x) {
+        const float* p = &image.rgb[3 * ((t / kTiles * kTile + y) * kSize + t % kTiles * kTile + x)];
+        luminance += (0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]) / (kTile * kTile);
+      }
+    }
+    error += std::abs(luminance - reference[t]) / reference[t];
+    ++lit;
+  }
+  return lit > 0 ? error / lit : 1.0;
+}
+
+TEST(HierarchicalConvergence, CornellBoxApproachesThePathTracerAsEpsShrinks) {
+  const LoadedScene loaded = load_scene(std::string(RADIOSITY_SCENES_DIR) + "/cornell-box.json");
+  ASSERT_TRUE(loaded.scene.camera.has_value());
+  std::vector<double> errors;
+  for (double eps : {1e-3, 1e-4, 1e-5}) {
+    SolveSettings settings;
+    settings.method = Method::hierarchical;
+    settings.hierarchical.eps = eps;
+    const HierarchicalResult hr = solve_hierarchical(loaded.scene, settings);
+    ASSERT_TRUE(hr.solution.converged) << eps;
+    errors.push_back(cornell_box_tile_error(hr, *loaded.scene.camera));
+    std::printf("eps %g: %lld leaves, mean tile error %.4f\n", eps, hr.stats.leaves,
+                errors.back());
+  }
+  // Measured: 6.7%, 4.4%, 4.0%.
+  for (size_t i = 1; i < errors.size(); ++i) EXPECT_LT(errors[i], errors[i - 1]) << i;
+  EXPECT_LT(errors.back(), 0.045);
 }
 
 TEST(HierarchicalFurnace, UniformEmissionGivesEOverOneMinusRho) {

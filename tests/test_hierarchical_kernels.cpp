@@ -1,6 +1,6 @@
 // Tests of the device hierarchical-radiosity kernels one at a time (prefix sums, the oracle,
 // splits, candidate links and their settling, the merge of an iteration's added links, gather,
-// push/pull), each against a double CPU reference on random inputs.
+// the column sums, push/pull), each against a double CPU reference on random inputs.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +12,7 @@
 #include <map>
 #include <numeric>
 #include <ostream>
+#include <set>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -48,6 +49,13 @@ constexpr int kRoundAddedAt = 2;
 // The levels they count (LEVEL_COUNT of the kernels, by default), after which the second pair
 // of a round's counters lies.
 constexpr int kLevelCount = 16;
+// The fixed point of the column sums (COLUMN_FIXED_POINT of hierarchy_solve.cl; the sum_columns
+// test checks that the kernels define it so): a column sum of c is held as round(c * it).
+constexpr double kColumnFixedPoint = 4194304.0;
+
+cl_uint column_fixed_point_of(double column_sum) {
+  return static_cast<cl_uint>(std::llround(column_sum * kColumnFixedPoint));
+}
 
 // Sets the arguments in order and launches over `count` work-items in groups of kGroupSize, as
 // hierarchical_opencl.cpp does.
@@ -137,11 +145,15 @@ void split_randomly(Hierarchy& h, Random& random, int splits, int max_level) {
 }
 
 // The node arrays of a hierarchy as the device holds them (DeviceHierarchy::upload_roots, for
-// every node): float values, 4 corners per node with a triangle's last corner repeated.
+// every node): float values, 4 corners per node with a triangle's last corner repeated; the
+// ambient gains with the row scale in w, what the node sends with its column scale t in w, t
+// times the ambient gain (w 0), the column sums in fixed point.
 struct NodeValues {
   std::vector<cl_float4> corners, normals, centroids, reflectance, emission, radiosity, gathered;
   std::vector<cl_int> corner_counts, surfaces, parents, first_child, levels;
   std::vector<cl_float> areas, scene_form_factors;
+  std::vector<cl_float4> ambient_gains, sent, sent_gains;
+  std::vector<cl_uint> column_sums;
 
   size_t size() const { return areas.size(); }
 
@@ -156,6 +168,8 @@ struct NodeValues {
     }
     areas.resize(count, kPoison);
     scene_form_factors.resize(count, kPoison);
+    for (auto* v : {&ambient_gains, &sent, &sent_gains}) v->resize(count, poison4());
+    column_sums.resize(count, kUintPoison);
   }
 };
 
@@ -179,6 +193,10 @@ NodeValues node_values(const Hierarchy& h) {
     v.first_child.push_back(h.first_child[n]);
     v.levels.push_back(h.level[n]);
     v.scene_form_factors.push_back(static_cast<float>(h.scene_form_factor[n]));
+    v.ambient_gains.push_back(float4_of(h.ambient_gain[n], h.row_scale[n]));
+    v.sent.push_back(float4_of(h.sent[n], h.sent_scale[n]));
+    v.sent_gains.push_back(float4_of(h.sent_gain[n]));
+    v.column_sums.push_back(column_fixed_point_of(h.column_sum[n]));
   }
   return v;
 }
@@ -199,7 +217,11 @@ struct NodeBuffers {
         parents(upload(runtime, v.parents)),
         first_child(upload(runtime, v.first_child)),
         levels(upload(runtime, v.levels)),
-        scene_form_factors(upload(runtime, v.scene_form_factors)) {}
+        scene_form_factors(upload(runtime, v.scene_form_factors)),
+        ambient_gains(upload(runtime, v.ambient_gains)),
+        sent(upload(runtime, v.sent)),
+        sent_gains(upload(runtime, v.sent_gains)),
+        column_sums(upload(runtime, v.column_sums)) {}
 
   // MESH_ARGS of common.cl from argument `first`; returns the next free index.
   int bind_mesh(cl::Kernel& kernel, int first) const {
@@ -222,11 +244,16 @@ struct NodeBuffers {
     v.first_child = download<cl_int>(runtime, first_child, count);
     v.levels = download<cl_int>(runtime, levels, count);
     v.scene_form_factors = download<cl_float>(runtime, scene_form_factors, count);
+    v.ambient_gains = download<cl_float4>(runtime, ambient_gains, count);
+    v.sent = download<cl_float4>(runtime, sent, count);
+    v.sent_gains = download<cl_float4>(runtime, sent_gains, count);
+    v.column_sums = download<cl_uint>(runtime, column_sums, count);
     return v;
   }
 
   cl::Buffer corners, corner_counts, normals, centroids, areas, surfaces, reflectance, emission,
-      radiosity, gathered, parents, first_child, levels, scene_form_factors;
+      radiosity, gathered, parents, first_child, levels, scene_form_factors, ambient_gains, sent,
+      sent_gains, column_sums;
 };
 
 // A node's geometry as the device sees it (the float values), in double for the references.
@@ -548,8 +575,11 @@ TEST_F(HierarchicalKernel, DecideLinksScansKeptFlagsOfWholeBlocks) {
 // moves when its corners move that far). Each child's scene form factor is set_scene_form_factors'
 // on the CPU children (F to the 27 roots, from the centroid or from 2 x 2 samples): 1e-4 relative,
 // as candidate_form_factors' F, with a floor of 1e-2 (1e-6 absolute: the corners' 1e-6 moves F by
-// about that). Everything copied from the parent is copied bit for bit; other nodes keep their
-// values (their scene form factors too), and the counts stay as they are.
+// about that). Everything copied from the parent is copied bit for bit, the column balance's
+// state too (the ambient gains with the row scale in w, what it sends with t in w, t times the
+// gains: as Hierarchy::split copies the row scale, sent, t and sent gains), and the children's
+// column sums start at 0; other nodes keep their values (their scene form factors and column
+// sums too), and the counts stay as they are.
 class SplitNodes : public OpenClTest, public ::testing::WithParamInterface<bool> {};
 
 TEST_P(SplitNodes, MatchHierarchySplit) {
@@ -568,6 +598,14 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
         glm::dvec3{random.uniform(0.1, 1), random.uniform(0.1, 1), random.uniform(0.1, 1)};
     // Any value: the old nodes' scene form factors must stay as they are.
     h.scene_form_factor[n] = random.uniform(0.1, 1);
+    // The balance's state, each value its own, which the children take from their parent.
+    h.ambient_gain[n] =
+        glm::dvec3{random.uniform(0.1, 1), random.uniform(0.1, 1), random.uniform(0.1, 1)};
+    h.row_scale[n] = random.uniform(0.5, 2);
+    h.sent_scale[n] = random.uniform(0.5, 2);
+    h.sent[n] = h.sent_scale[n] * h.radiosity[n] + glm::dvec3(random.uniform(0.1, 1));
+    h.sent_gain[n] = h.sent_scale[n] * h.ambient_gain[n] + glm::dvec3(random.uniform(0.1, 1));
+    h.column_sum[n] = random.uniform(0.1, 3);
   }
   const size_t node_count = h.size();
   std::vector<cl_uint> split_wanted(node_count);
@@ -628,7 +666,8 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
            cl_int(offsets_given), offsets_buffer, nodes.corners, nodes.corner_counts, nodes.normals,
            nodes.centroids, nodes.areas, nodes.surfaces, nodes.reflectance, nodes.emission,
            nodes.radiosity, nodes.gathered, nodes.parents, nodes.first_child, nodes.levels,
-           nodes.scene_form_factors, link_begin_buffer, link_count_buffer, arrivals_buffer, counts);
+           nodes.scene_form_factors, nodes.ambient_gains, nodes.sent, nodes.sent_gains,
+           nodes.column_sums, link_begin_buffer, link_count_buffer, arrivals_buffer, counts);
   };
   std::vector<cl_uint> no_splits = round_counts;
   no_splits[1] = 0;
@@ -658,6 +697,10 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     EXPECT_EQ(arrivals_after[n], kUintPoison) << "node " << n << " past the children was written";
     EXPECT_TRUE(same_bits(after.scene_form_factors[n], kPoison))
         << "node " << n << " past the children was written";
+    EXPECT_TRUE(same_bits4(after.ambient_gains[n], poison4())) << "node " << n << " past";
+    EXPECT_TRUE(same_bits4(after.sent[n], poison4())) << "node " << n << " past";
+    EXPECT_TRUE(same_bits4(after.sent_gains[n], poison4())) << "node " << n << " past";
+    EXPECT_EQ(after.column_sums[n], kUintPoison) << "node " << n << " past";
   }
 
   Hierarchy reference = h;
@@ -697,6 +740,10 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     EXPECT_EQ(count_after[n], link_count[n]);
     EXPECT_EQ(arrivals_after[n], arrivals[n]);
     EXPECT_TRUE(same_bits(after.scene_form_factors[n], before.scene_form_factors[n]));
+    EXPECT_TRUE(same_bits4(after.ambient_gains[n], before.ambient_gains[n]));
+    EXPECT_TRUE(same_bits4(after.sent[n], before.sent[n]));
+    EXPECT_TRUE(same_bits4(after.sent_gains[n], before.sent_gains[n]));
+    EXPECT_EQ(after.column_sums[n], before.column_sums[n]);
     if (HasFailure()) return;
   }
   // The children.
@@ -737,6 +784,16 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     EXPECT_EQ(begin_after[n], 0);
     EXPECT_EQ(count_after[n], 0);
     EXPECT_EQ(arrivals_after[n], 0u);
+    // The balance's state: the parent's, as the CPU's split copies it.
+    EXPECT_TRUE(same_bits4(after.ambient_gains[n], before.ambient_gains[p]));
+    EXPECT_TRUE(same_bits4(after.sent[n], before.sent[p]));
+    EXPECT_TRUE(same_bits4(after.sent_gains[n], before.sent_gains[p]));
+    EXPECT_TRUE(same_bits(after.ambient_gains[n].s[3], static_cast<float>(reference.row_scale[n])))
+        << "the row scale";
+    EXPECT_TRUE(same_bits4(after.sent[n], float4_of(reference.sent[n], reference.sent_scale[n])));
+    EXPECT_TRUE(same_bits4(after.sent_gains[n], float4_of(reference.sent_gain[n])));
+    EXPECT_EQ(reference.column_sum[n], 0.0);
+    EXPECT_EQ(after.column_sums[n], 0u) << "a child's column sum";
     const double scene = reference.scene_form_factor[n];
     EXPECT_NEAR(after.scene_form_factors[n], scene, kSceneRelative * std::max(scene, kSceneFloor));
     seeing += scene > kSceneFloor;
@@ -1645,25 +1702,37 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
 
 // Random segments (laid out in a random order of the nodes, some empty, most up to 40 links, a
 // few up to 200: longer than the lanes of a node many times over), F, V (some links fully
-// occluded, as kept ones may be), B and rho, against gather() of the CPU solver on the same float
-// values: Bg, and the links' F summed without and with V (linked_form_factors, the CPU's
+// occluded, as kept ones may be), what the senders send (t B in xyz, their column scale t in w:
+// 1 at a fifth of them, else 0.5 to 2) and rho, against gather() of the CPU solver on the same
+// float values (its B other values than what is sent, so a gather of B would not match): Bg of
+// the sent light, and the links' F t summed without and with V (linked_form_factors, the CPU's
 // linked_form_factor and linked_visible_form_factor). Sums of positive float terms, each lane
 // adding at most 25 and the lanes' sums a tree of depth 3: within some 30 ulps, 1e-5 relative.
-// A node without links gets exact zeros. A second run gives the same bits.
+// A node without links gets exact zeros; Bg's w is 0 (t is no radiosity; rho's w is 0 too, as
+// upload_roots leaves it). A second run gives the same bits.
 TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
   constexpr double kRelative = 1e-5;
   Random random(8008);
   Hierarchy h(grid_scene(8008));
   split_randomly(h, random, 150, 4);
   const size_t nodes = h.size();
-  std::vector<cl_float4> radiosity(nodes), reflectance(nodes);
+  std::vector<cl_float4> sent(nodes), reflectance(nodes);
+  int scaled_senders = 0;
   for (size_t n = 0; n < nodes; ++n) {
-    radiosity[n] = float4_of({random.uniform(0, 5), random.uniform(0, 5), random.uniform(0, 5)});
+    const double t = random.uniform() < 0.2 ? 1.0 : random.uniform(0.5, 2);
+    scaled_senders += t != 1.0;
+    sent[n] =
+        float4_of({random.uniform(0, 5), random.uniform(0, 5), random.uniform(0, 5)}, t);
     reflectance[n] =
         float4_of({random.uniform(0.05, 1), random.uniform(0.05, 1), random.uniform(0.05, 1)});
-    h.radiosity[n] = dvec3_of(radiosity[n]);
+    h.sent[n] = dvec3_of(sent[n]);
+    h.sent_scale[n] = sent[n].s[3];
+    // B is not what is sent: gather must not read it.
+    h.radiosity[n] = glm::dvec3(100.0 + n);
     h.reflectance[n] = dvec3_of(reflectance[n]);
   }
+  ASSERT_GT(scaled_senders, static_cast<int>(nodes / 2));
+  ASSERT_LT(scaled_senders, static_cast<int>(nodes));
   std::vector<size_t> order(nodes);
   std::iota(order.begin(), order.end(), size_t{0});
   for (size_t i = nodes; i > 1; --i) std::swap(order[i - 1], order[random.below(i)]);
@@ -1687,6 +1756,11 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
     }
   }
   gather(h, 1);
+  // The F sums without the senders' scales, which the kernel's must not be.
+  std::vector<double> unscaled(nodes, 0.0);
+  for (size_t n = 0; n < nodes; ++n) {
+    for (const HierarchyLink& link : h.links[n]) unscaled[n] += link.form_factor;
+  }
 
   ClRuntime& runtime = shared_runtime();
   cl::Kernel kernel = make_kernel(build_program(runtime, "hierarchy_solve.cl"), "gather_links");
@@ -1695,7 +1769,7 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
   const cl::Buffer senders_buffer = upload(runtime, senders);
   const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
   const cl::Buffer visibilities_buffer = upload(runtime, visibilities);
-  const cl::Buffer radiosity_buffer = upload(runtime, radiosity);
+  const cl::Buffer sent_buffer = upload(runtime, sent);
   const cl::Buffer reflectance_buffer = upload(runtime, reflectance);
   std::vector<cl_float4> runs[2];
   std::vector<cl_float2> linked_runs[2];
@@ -1703,12 +1777,12 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
     const cl::Buffer gathered = poisoned(runtime, nodes, cl_float4(poison4()));
     const cl::Buffer linked = poisoned(runtime, nodes, cl_float2{{kPoison, kPoison}});
     launch(kernel, nodes * kGatherLanes, cl_int(nodes), begin_buffer, count_buffer, senders_buffer,
-           form_factors_buffer, visibilities_buffer, radiosity_buffer, reflectance_buffer, gathered,
+           form_factors_buffer, visibilities_buffer, sent_buffer, reflectance_buffer, gathered,
            linked);
     runs[run] = download<cl_float4>(runtime, gathered, nodes);
     linked_runs[run] = download<cl_float2>(runtime, linked, nodes);
   }
-  int partly_hidden = 0;
+  int partly_hidden = 0, rescaled = 0;
   for (size_t n = 0; n < nodes; ++n) {
     for (int c = 0; c < 3; ++c) {
       const double cpu = h.gathered[n][c];
@@ -1717,6 +1791,8 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
         ASSERT_TRUE(same_bits(runs[0][n].s[c], 0.0f)) << "node " << n << " has no links";
       }
     }
+    ASSERT_TRUE(same_bits(runs[0][n].s[3], 0.0f)) << "node " << n << "'s Bg has a w";
+    rescaled += std::abs(h.linked_form_factor[n] - unscaled[n]) > 0.01 * unscaled[n];
     const double cpu_linked[2] = {h.linked_form_factor[n], h.linked_visible_form_factor[n]};
     for (int k = 0; k < 2; ++k) {
       ASSERT_NEAR(linked_runs[0][n].s[k], cpu_linked[k], kRelative * cpu_linked[k])
@@ -1731,8 +1807,132 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
                 same_bits(linked_runs[1][n].s[1], linked_runs[0][n].s[1]))
         << "node " << n << "'s linked F differs on the second run";
   }
-  // Not trivial: V takes from the sum of F V at most nodes.
+  // Not trivial: V takes from the sum of F V at most nodes, the senders' t changes their F sums.
   EXPECT_GT(partly_hidden, static_cast<int>(nodes / 2));
+  EXPECT_GT(rescaled, static_cast<int>(nodes / 2));
+}
+
+// ---------------------------------------------------------------------------------------------
+// sum_columns
+
+// Random links (receivers leaves and interior nodes alike, about 30 of them to each of a fifth
+// of the nodes, the others sending none; F from 1e-3 to 0.3 of the sender's view of the
+// receiver, F A_r / A_s, so the shares are as the scene's, below 1; V any, fully occluded ones
+// among them, which count as unoccluded) and row scales from 0.5 to 2 in the ambient gains' w
+// (their xyz other values), against sum_columns() of the CPU on the same float values: each
+// sender's column sum, sum over its links of A_r (times the receiver's row scale where it is
+// not a leaf) F / A_s, in fixed point (round(c * COLUMN_FIXED_POINT)) from zero, within half a
+// unit per link (each share rounded to an integer) plus the shares' float rounding (3 operations,
+// 1e-6 of the share), and rounded to nearest, not down: the errors of all the links add up to
+// less than a tenth of a unit per link (truncating would take half a unit). Links past the count, where the launch runs on, add nothing; nothing past
+// the nodes is written. A second launch on the sums adds the same integers again: twice them,
+// bit for bit (integer atomics, in any order).
+TEST_F(HierarchicalKernel, SumColumnsMatchesTheCpuColumnSumsInFixedPoint) {
+  {
+    const std::string source = program_source("hierarchy_solve.cl");
+    const std::string name = "#define COLUMN_FIXED_POINT ";
+    const size_t at = source.find(name);
+    ASSERT_NE(at, std::string::npos);
+    EXPECT_EQ(std::stod(source.substr(at + name.size())), kColumnFixedPoint);
+  }
+  constexpr size_t kLinks = 6000;
+  constexpr double kShareRelative = 1e-6;
+  Random random(1313);
+  Hierarchy h(grid_scene(1313));
+  split_randomly(h, random, 250, 4);
+  const size_t nodes = h.size();
+  for (size_t n = 0; n < nodes; ++n) {
+    h.row_scale[n] = random.uniform(0.5, 2);
+    h.ambient_gain[n] = glm::dvec3(random.uniform(0.1, 0.9));
+  }
+  const NodeValues values = node_values(h);
+  for (size_t n = 0; n < nodes; ++n) {
+    h.area[n] = values.areas[n];
+    h.row_scale[n] = values.ambient_gains[n].s[3];
+  }
+  std::vector<int> pool;
+  for (size_t n = 0; n < nodes; ++n) {
+    if (random.uniform() < 0.2) pool.push_back(static_cast<int>(n));
+  }
+  // A node that sends through no link of the count, only through those past it.
+  int unsent = -1;
+  for (size_t n = 0; n < nodes && unsent < 0; ++n) {
+    if (std::find(pool.begin(), pool.end(), static_cast<int>(n)) == pool.end()) {
+      unsent = static_cast<int>(n);
+    }
+  }
+  ASSERT_GE(unsent, 0);
+  const size_t launched = round_up(kLinks, kGroupSize);
+  ASSERT_GT(launched, kLinks) << "work-items past the count";
+  std::vector<cl_int> receivers, senders;
+  std::vector<cl_float> form_factors;
+  std::vector<int> links_of(nodes, 0);
+  std::vector<double> tolerance(nodes, 0.0);
+  int to_interior = 0;
+  for (size_t k = 0; k < launched; ++k) {
+    const int r = static_cast<int>(random.below(nodes));
+    const int s = k < kLinks ? pool[random.below(pool.size())] : unsent;
+    const double reverse = random.uniform(1e-3, 0.3);
+    const float f = static_cast<float>(std::min(1.0, reverse * h.area[s] / h.area[r]));
+    receivers.push_back(r);
+    senders.push_back(s);
+    form_factors.push_back(f);
+    if (k >= kLinks) continue;
+    const float v = random.uniform() < 0.2 ? 0.0f : static_cast<float>(random.uniform(0, 1));
+    h.links[r].push_back({s, v, double(f)});
+    const bool leaf = h.is_leaf(r);
+    to_interior += !leaf;
+    const double share = h.area[r] * (leaf ? 1.0 : h.row_scale[r]) * f / h.area[s];
+    ++links_of[s];
+    tolerance[s] += 0.5 + kShareRelative * share * kColumnFixedPoint;
+  }
+  h.column_sum.assign(nodes, 5.0);  // replaced
+  sum_columns(h);
+  EXPECT_GT(to_interior, static_cast<int>(kLinks / 5)) << "links to interior nodes";
+  EXPECT_LT(to_interior, static_cast<int>(kLinks * 4 / 5)) << "links to leaves";
+
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel kernel = make_kernel(build_program(runtime, "hierarchy_solve.cl"), "sum_columns");
+  const cl::Buffer receivers_buffer = upload(runtime, receivers);
+  const cl::Buffer senders_buffer = upload(runtime, senders);
+  const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
+  const cl::Buffer areas = upload(runtime, values.areas);
+  const cl::Buffer first_child = upload(runtime, values.first_child);
+  const cl::Buffer gains = upload(runtime, values.ambient_gains);
+  // Zero for the nodes (as add_ambient and split_nodes leave them), poison past them.
+  std::vector<cl_uint> start(nodes, 0u);
+  start.push_back(kUintPoison);
+  const cl::Buffer sums = upload(runtime, start);
+  launch(kernel, kLinks, cl_int(kLinks), receivers_buffer, senders_buffer, form_factors_buffer,
+         areas, first_child, gains, sums);
+  const std::vector<cl_uint> once = download<cl_uint>(runtime, sums, nodes + 1);
+  EXPECT_EQ(once[nodes], kUintPoison) << "past the nodes";
+  int many = 0;
+  double largest = 0.0, error = 0.0;
+  for (size_t n = 0; n < nodes; ++n) {
+    SCOPED_TRACE("node " + std::to_string(n) + ", " + std::to_string(links_of[n]) + " links");
+    if (links_of[n] == 0) {
+      ASSERT_EQ(once[n], 0u) << (static_cast<int>(n) == unsent ? "links past the count" : "");
+      continue;
+    }
+    const double expected = h.column_sum[n] * kColumnFixedPoint;
+    ASSERT_NEAR(double(once[n]), expected, tolerance[n]);
+    error += double(once[n]) - expected;
+    many += links_of[n] >= 10;
+    largest = std::max(largest, h.column_sum[n]);
+  }
+  EXPECT_GT(many, static_cast<int>(pool.size() * 3 / 4)) << "senders of many links";
+  EXPECT_GT(largest, 1.0) << "column sums of more than one link's share";
+  EXPECT_LT(std::abs(error), 0.1 * kLinks) << "the shares rounded to nearest";
+  launch(kernel, kLinks, cl_int(kLinks), receivers_buffer, senders_buffer, form_factors_buffer,
+         areas, first_child, gains, sums);
+  const std::vector<cl_uint> twice = download<cl_uint>(runtime, sums, nodes + 1);
+  for (size_t n = 0; n < nodes; ++n) ASSERT_EQ(twice[n], 2 * once[n]) << "node " << n;
+  EXPECT_EQ(twice[nodes], kUintPoison) << "past the nodes";
+  const std::vector<cl_float4> gains_after = download<cl_float4>(runtime, gains, nodes);
+  for (size_t n = 0; n < nodes; ++n) {
+    ASSERT_TRUE(same_bits4(gains_after[n], values.ambient_gains[n])) << "gains of node " << n;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1779,13 +1979,21 @@ glm::dvec3 ambient_scale_of(const std::array<float, kSumLanes>& sums) {
 // level lists pull_leaves files from its level sizes (which split_nodes keeps) hold each level's
 // nodes from the level's start, and pull_leaves (the push folded in), pull_level over the
 // interior levels below the top three (one and two per launch) and pull_top_levels over those
-// give B and the ambient gains of push_pull() on the CPU (on the same float values). A leaf's
+// give B, the ambient gains (the row scale in w) and what each node sends (t B, t in w) and t
+// times its gains of push_pull() on the CPU (on the same float values). A leaf's
 // scene form factor is its own links' F plus 0.6 to 1.7 times the F it inherits (its
 // ancestors'), so hr_link_normalization scales its inherited Bg and F V; at one leaf 3 times
 // (the scale clamped at HR_MAX_NORMALIZATION), at one 0.25 times and at one half its own F
-// (both clamped at the inverse), and one leaf's ancestors have no linked F (the scale 1). Leaf
+// (both clamped at the inverse), and one leaf's ancestors have no linked F (the scale 1). The
+// columns: every node has a column sum (in fixed point on the device, the same values in double
+// on the CPU), its last t (0.5 to 2) in sent's w; a leaf's column, its own sum and its
+// ancestors', is its scene form factor over 0.6 to 1.7, so t steps towards that, at one leaf
+// over 3 and at one over 0.25 (its wanted scale clamped at HR_MAX_NORMALIZATION and the
+// inverse), and at the leaf that inherits nothing it and its ancestors have no column sum (the
+// wanted scale 1). Leaf
 // B is E plus at most 7 Bg, interior B and gains area-weighted means through at most 6 levels,
-// all of positive terms: 1e-5 relative (some 30 float roundings). The sums over the leaves of
+// all of positive terms: 1e-5 relative (some 30 float roundings); t within 1e-5 too, what is
+// sent (t B, t gain) within 2e-5. The sums over the leaves of
 // each group of kGroupSize nodes may cancel (the change A sum |B_new - B_old|, the step
 // A (B_new - B_old)), so their tolerances are 1e-5 of the sums of the terms' sizes over the
 // group (A (B_new + B_old), A (1 + gain)); nothing is written past the groups, nor to Bg.
@@ -1794,8 +2002,11 @@ glm::dvec3 ambient_scale_of(const std::array<float, kSumLanes>& sums) {
 // within a few ulps of it in double on the float sums, and of the CPU's within the sums'
 // tolerances) and zeroes the lists' counters. pull_top_levels over every interior level gives the
 // same bits, over none it only sums (a channel with no escape gets scale 0), and pull_leaves not
-// listing files nothing. add_ambient then adds scale times gain to every node's B, as
-// add_ambient_step on the CPU, and nothing past the node count.
+// listing files nothing (nor, not balancing, changes any t: the same bits again). Without
+// balance_columns, from the inputs again, every leaf keeps its last t bit for bit and sends it
+// times its B, as push_pull(h, false). add_ambient then adds scale times gain to every node's B
+// and scale times its sent gain to what it sends, as add_ambient_step on the CPU, zeroes the
+// column sums, and writes nothing past the node count.
 TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   constexpr double kRelative = 1e-5;
   constexpr int kLevelCount = 16;  // as hierarchical_opencl.cpp lists them
@@ -1845,6 +2056,33 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
                              : node == below_own ? 0.5 * own
                                                  : own + factor * inherited;
   }
+  // The columns: small sums at every node (none at a fifth), a leaf's own sum making up its
+  // column; the last t of every node (the interior nodes' replaced by the pull).
+  const int column_above = deep_leaves[deep_leaves.size() / 4],
+            column_below = deep_leaves[3 * deep_leaves.size() / 4];
+  ASSERT_EQ(std::set<int>({uninherited, clamped_above, clamped_below, below_own, column_above,
+                           column_below})
+                .size(),
+            6u);
+  for (size_t n = 0; n < nodes; ++n) {
+    h.column_sum[n] = random.uniform() < 0.2 ? 0.0 : random.uniform(0.001, 0.03);
+    h.sent_scale[n] = random.uniform(0.5, 2);
+    h.sent[n] = glm::dvec3{random.uniform(0, 3), random.uniform(0, 3), random.uniform(0, 3)};
+  }
+  for (int p = uninherited; p >= 0; p = h.parent[p]) h.column_sum[p] = 0.0;
+  const auto ancestors_column = [&](int n) {
+    double sum = 0.0;
+    for (int p = h.parent[n]; p >= 0; p = h.parent[p]) sum += h.column_sum[p];
+    return sum;
+  };
+  for (size_t n = 0; n < nodes; ++n) {
+    const int node = static_cast<int>(n);
+    if (!h.is_leaf(node) || node == uninherited) continue;
+    const double factor = node == column_above   ? 3.0
+                          : node == column_below ? 0.25
+                                                 : random.uniform(0.6, 1.7);
+    h.column_sum[n] = std::max(0.0, h.scene_form_factor[n] / factor - ancestors_column(node));
+  }
   // The CPU reference on the values the device gets.
   const NodeValues values = node_values(h);
   std::vector<cl_float2> linked(nodes);
@@ -1859,8 +2097,34 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     h.scene_form_factor[n] = values.scene_form_factors[n];
     h.linked_form_factor[n] = linked[n].s[0];
     h.linked_visible_form_factor[n] = linked[n].s[1];
+    h.sent_scale[n] = values.sent[n].s[3];
+    h.column_sum[n] = values.column_sums[n] / kColumnFixedPoint;
   }
   const std::vector<glm::dvec3> old_radiosity = h.radiosity;
+  // The leaves' wanted column scales, as push_pull takes them.
+  int column_at_most = 0, column_at_least = 0, column_steps = 0;
+  for (size_t n = 0; n < nodes; ++n) {
+    const int node = static_cast<int>(n);
+    if (!h.is_leaf(node)) continue;
+    const double column = h.column_sum[n] + ancestors_column(node);
+    const double wanted = hr_column_normalization(h.scene_form_factor[n], column);
+    if (node == uninherited) {
+      EXPECT_EQ(column, 0.0);
+      EXPECT_EQ(wanted, 1.0) << "no column: not scaled";
+    }
+    if (node == column_above) {
+      EXPECT_EQ(wanted, HR_MAX_NORMALIZATION);
+    }
+    if (node == column_below) {
+      EXPECT_EQ(wanted, 1.0 / HR_MAX_NORMALIZATION);
+    }
+    column_at_most += wanted == HR_MAX_NORMALIZATION;
+    column_at_least += wanted == 1.0 / HR_MAX_NORMALIZATION;
+    column_steps += std::abs(hr_column_step(h.sent_scale[n], wanted) / h.sent_scale[n] - 1) > 0.05;
+  }
+  EXPECT_GE(column_at_most, 1);
+  EXPECT_GE(column_at_least, 1);
+  const Hierarchy unpushed = h;
   // The leaves' scales, as push_pull takes them.
   std::vector<double> normalization(nodes, 1.0);
   int scaled = 0, at_most = 0, at_least = 0;
@@ -1887,6 +2151,15 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   const size_t dark = std::count(h.emission.begin(), h.emission.end(), glm::dvec3(0.0));
   ASSERT_TRUE(dark > 0 && dark < nodes) << "emitters and non-emitters";
   EXPECT_GT(scaled, static_cast<int>(nodes / 3)) << "leaves whose inherited Bg is scaled";
+  EXPECT_GT(column_steps, static_cast<int>(nodes / 3)) << "leaves whose t steps";
+  int own_columns = 0, inherited_columns = 0;
+  for (size_t n = 0; n < nodes; ++n) {
+    if (!h.is_leaf(static_cast<int>(n))) continue;
+    own_columns += unpushed.column_sum[n] > 0.0;
+    inherited_columns += ancestors_column(static_cast<int>(n)) > 0.0;
+  }
+  EXPECT_GT(own_columns, static_cast<int>(nodes / 3)) << "leaves with a column sum of their own";
+  EXPECT_GT(inherited_columns, static_cast<int>(nodes / 2)) << "leaves whose ancestors have one";
 
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = build_program(runtime, "hierarchy_solve.cl");
@@ -1897,6 +2170,7 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   const NodeBuffers buffers(runtime, values);
   const cl::Buffer linked_buffer = upload(runtime, linked);
   const cl::Buffer gains = poisoned(runtime, nodes, poison4());
+  const cl::Buffer sent_gains = poisoned(runtime, nodes, poison4());
   std::vector<cl_uint> sizes(kLevelCount, 0);
   for (size_t n = 0; n < nodes; ++n) ++sizes[h.level[n]];
   std::vector<cl_uint> round_counts(kRoundLevelsAt, 7);
@@ -1911,19 +2185,22 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   // One group's sums more than the launch covers, which must stay poisoned.
   const cl::Buffer change = poisoned(runtime, groups + 1, poison8);
   const cl::Buffer ambient = poisoned(runtime, 1, poison4());
-  const auto leaves = [&](bool list, const cl::Buffer& lists) {
+  const auto leaves = [&](bool list, const cl::Buffer& lists, bool balance) {
     launch(pull_leaves, nodes, cl_int(nodes), buffers.parents, buffers.first_child, buffers.areas,
            buffers.emission, buffers.reflectance, buffers.gathered, linked_buffer,
-           buffers.scene_form_factors, buffers.radiosity, gains, change, cl_int(list),
-           buffers.levels, counts, level_fill, lists);
+           buffers.scene_form_factors, cl_int(balance), buffers.column_sums, buffers.radiosity,
+           gains, buffers.sent, sent_gains, change, cl_int(list), buffers.levels, counts,
+           level_fill, lists);
   };
-  leaves(true, level_nodes);
+  leaves(true, level_nodes, true);
   const std::vector<cl_int> listed = download<cl_int>(runtime, level_nodes, nodes);
   EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount), sizes) << "counters used up";
   const std::vector<cl_float4> gathered_after =
       download<cl_float4>(runtime, buffers.gathered, nodes);
+  const std::vector<cl_uint> columns_after = download<cl_uint>(runtime, buffers.column_sums, nodes);
   for (size_t n = 0; n < nodes; ++n) {
     ASSERT_TRUE(same_bits4(gathered_after[n], values.gathered[n])) << "Bg of node " << n;
+    ASSERT_EQ(columns_after[n], values.column_sums[n]) << "column sum of node " << n;
   }
 
   std::vector<cl_uint> starts(kLevelCount, 0);
@@ -1940,6 +2217,11 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   }
   const std::vector<cl_float4> pushed = download<cl_float4>(runtime, buffers.radiosity, nodes);
   const std::vector<cl_float4> leaf_gains = download<cl_float4>(runtime, gains, nodes);
+  std::vector<cl_float4> leaf_sent = download<cl_float4>(runtime, buffers.sent, nodes);
+  const std::vector<cl_float4> leaf_sent_gains = download<cl_float4>(runtime, sent_gains, nodes);
+  for (size_t n = 0; n < nodes; ++n) {
+    if (!h.is_leaf(static_cast<int>(n))) leaf_sent[n] = poison4();
+  }
   // The levels below `top` by pull_level (the deepest interior level alone, then two levels per
   // launch, the last one alone if left), then those above by pull_top_levels, which sums the
   // change and the ambient scale and zeroes the counters.
@@ -1948,11 +2230,13 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
       const bool two = interior - top >= 2;
       const int level = interior - (two ? 2 : 1);
       launch(pull_level, sizes[level], cl_int(starts[level]), cl_int(sizes[level]), cl_int(two),
-             level_nodes, buffers.first_child, buffers.areas, buffers.radiosity, gains);
+             level_nodes, buffers.first_child, buffers.areas, buffers.radiosity, gains,
+             buffers.sent, sent_gains);
       interior = level;
     }
     launch(pull_top_levels, 1, cl_int(top), level_nodes, buffers.first_child, buffers.areas,
-           buffers.radiosity, gains, cl_int(groups), change, counts, level_fill, ambient);
+           buffers.radiosity, gains, buffers.sent, sent_gains, cl_int(groups), change, counts,
+           level_fill, ambient);
   };
   pull(3);
   EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount),
@@ -1960,6 +2244,8 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
       << "pull_top_levels leaves the counters zero for the next listing";
   const std::vector<cl_float4> radiosity = download<cl_float4>(runtime, buffers.radiosity, nodes);
   const std::vector<cl_float4> pulled_gains = download<cl_float4>(runtime, gains, nodes);
+  const std::vector<cl_float4> pulled_sent = download<cl_float4>(runtime, buffers.sent, nodes);
+  const std::vector<cl_float4> pulled_sent_gains = download<cl_float4>(runtime, sent_gains, nodes);
   const std::vector<cl_float8> group_sums = download<cl_float8>(runtime, change, groups + 1);
   const cl_float4 scale = download<cl_float4>(runtime, ambient, 1)[0];
   std::vector<std::array<double, kSumLanes>> expected_sums(groups, std::array<double, kSumLanes>{}),
@@ -1970,7 +2256,14 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
       ASSERT_NEAR(radiosity[n].s[c], h.radiosity[n][c], kRelative * h.radiosity[n][c]) << c;
       ASSERT_NEAR(pulled_gains[n].s[c], h.ambient_gain[n][c], kRelative * h.ambient_gain[n][c])
           << "the ambient gain of channel " << c;
+      ASSERT_NEAR(pulled_sent[n].s[c], h.sent[n][c], 2 * kRelative * h.sent[n][c])
+          << "what is sent, channel " << c;
+      ASSERT_NEAR(pulled_sent_gains[n].s[c], h.sent_gain[n][c], 2 * kRelative * h.sent_gain[n][c])
+          << "the sent gain of channel " << c;
     }
+    ASSERT_NEAR(pulled_gains[n].s[3], h.row_scale[n], kRelative * h.row_scale[n]) << "row scale";
+    ASSERT_NEAR(pulled_sent[n].s[3], h.sent_scale[n], kRelative * h.sent_scale[n]) << "t";
+    ASSERT_TRUE(same_bits(pulled_sent_gains[n].s[3], 0.0f)) << "the sent gain's w";
     if (!h.is_leaf(static_cast<int>(n))) continue;
     std::array<double, kSumLanes>& sum = expected_sums[n / kGroupSize];
     std::array<double, kSumLanes>& tolerance = sum_tolerances[n / kGroupSize];
@@ -2053,10 +2346,16 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
                                               nodes * sizeof(cl_float4), pushed.data()));
   CL_CHECK(runtime.queue().enqueueWriteBuffer(gains, CL_TRUE, 0, nodes * sizeof(cl_float4),
                                               leaf_gains.data()));
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(buffers.sent, CL_TRUE, 0, nodes * sizeof(cl_float4),
+                                              leaf_sent.data()));
+  CL_CHECK(runtime.queue().enqueueWriteBuffer(sent_gains, CL_TRUE, 0, nodes * sizeof(cl_float4),
+                                              leaf_sent_gains.data()));
   CL_CHECK(runtime.queue().enqueueFillBuffer(ambient, poison4(), 0, sizeof(cl_float4)));
   pull(depth);
   same_values(buffers.radiosity, radiosity, "B, all levels by pull_top_levels");
   same_values(gains, pulled_gains, "gains, all levels by pull_top_levels");
+  same_values(buffers.sent, pulled_sent, "sent, all levels by pull_top_levels");
+  same_values(sent_gains, pulled_sent_gains, "sent gains, all levels by pull_top_levels");
   EXPECT_TRUE(same_bits4(download<cl_float4>(runtime, ambient, 1)[0], scale));
 
   // Without interior levels: a launch over no levels sums fresh sums and pulls nothing. Channel
@@ -2072,7 +2371,8 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   }
   const cl::Buffer fresh_change = upload(runtime, fresh);
   launch(pull_top_levels, 1, cl_int(0), level_nodes, buffers.first_child, buffers.areas,
-         buffers.radiosity, gains, cl_int(groups), fresh_change, counts, level_fill, ambient);
+         buffers.radiosity, gains, buffers.sent, sent_gains, cl_int(groups), fresh_change, counts,
+         level_fill, ambient);
   const std::array<float, kSumLanes> fresh_summed = group_sum_on_host(fresh);
   EXPECT_TRUE(same_bits(change_in_counts(), fresh_summed[kSumChange]));
   const cl_float4 fresh_scale = download<cl_float4>(runtime, ambient, 1)[0];
@@ -2080,15 +2380,55 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   EXPECT_TRUE(same_bits(fresh_scale.s[2], 0.0f)) << "no escape, no ambient step";
   same_values(buffers.radiosity, radiosity, "B, no levels");
   same_values(gains, pulled_gains, "gains, no levels");
+  same_values(buffers.sent, pulled_sent, "sent, no levels");
+  same_values(sent_gains, pulled_sent_gains, "sent gains, no levels");
 
-  // Not listing, pull_leaves files nothing (and gives the leaves the same B and gains again).
+  // Not listing, pull_leaves files nothing (and gives the leaves the same B and gains again; not
+  // balancing, the same t and what is sent).
   const cl::Buffer untouched = poisoned(runtime, nodes, kIntPoison);
-  leaves(false, untouched);
+  leaves(false, untouched, false);
   EXPECT_EQ(download<cl_int>(runtime, untouched, nodes), std::vector<cl_int>(nodes, kIntPoison));
   EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount),
             std::vector<cl_uint>(kLevelCount, 0));
   same_values(buffers.radiosity, radiosity, "B, pull_leaves again");
   same_values(gains, pulled_gains, "gains, pull_leaves again");
+  same_values(buffers.sent, pulled_sent, "sent, pull_leaves again");
+  same_values(sent_gains, pulled_sent_gains, "sent gains, pull_leaves again");
+
+  // Without balance_columns, from the inputs: each leaf keeps its t, as push_pull(h, false).
+  {
+    Hierarchy kept = unpushed;
+    push_pull(kept, false);
+    CL_CHECK(runtime.queue().enqueueWriteBuffer(buffers.radiosity, CL_TRUE, 0,
+                                                nodes * sizeof(cl_float4), values.radiosity.data()));
+    CL_CHECK(runtime.queue().enqueueWriteBuffer(buffers.sent, CL_TRUE, 0, nodes * sizeof(cl_float4),
+                                                values.sent.data()));
+    CL_CHECK(runtime.queue().enqueueFillBuffer(gains, poison4(), 0, nodes * sizeof(cl_float4)));
+    CL_CHECK(runtime.queue().enqueueFillBuffer(sent_gains, poison4(), 0, nodes * sizeof(cl_float4)));
+    leaves(false, untouched, false);
+    pull(3);
+    const std::vector<cl_float4> kept_sent = download<cl_float4>(runtime, buffers.sent, nodes);
+    const std::vector<cl_float4> kept_sent_gains = download<cl_float4>(runtime, sent_gains, nodes);
+    const std::vector<cl_float4> kept_gains = download<cl_float4>(runtime, gains, nodes);
+    int unlike_balanced = 0;
+    for (size_t n = 0; n < nodes; ++n) {
+      SCOPED_TRACE("node " + std::to_string(n) + ", not balancing");
+      if (kept.is_leaf(static_cast<int>(n))) {
+        ASSERT_TRUE(same_bits(kept_sent[n].s[3], values.sent[n].s[3])) << "the last t";
+        unlike_balanced += std::abs(kept_sent[n].s[3] / pulled_sent[n].s[3] - 1) > 0.05;
+      }
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_NEAR(kept_sent[n].s[c], kept.sent[n][c], 2 * kRelative * kept.sent[n][c]) << c;
+        ASSERT_NEAR(kept_sent_gains[n].s[c], kept.sent_gain[n][c],
+                    2 * kRelative * kept.sent_gain[n][c])
+            << c;
+      }
+      ASSERT_NEAR(kept_sent[n].s[3], kept.sent_scale[n], kRelative * kept.sent_scale[n]) << "t";
+      ASSERT_TRUE(same_bits(kept_sent_gains[n].s[3], 0.0f)) << "the sent gain's w";
+      ASSERT_TRUE(same_bits4(kept_gains[n], pulled_gains[n])) << "gains, as balancing";
+    }
+    EXPECT_GT(unlike_balanced, static_cast<int>(nodes / 3)) << "leaves whose t balancing moves";
+  }
 
   // add_ambient with the first pull's scale, on arrays with room for the whole launch, whose
   // values past the nodes must stay: B + scale * gain (one float product and sum), and
@@ -2099,12 +2439,26 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   std::vector<cl_float4> before_ambient = radiosity, gains_and_past = pulled_gains;
   before_ambient.resize(launched, untouched_value);
   gains_and_past.resize(launched, cl_float4{{1.0f, 1.0f, 1.0f, 1.0f}});
+  std::vector<cl_float4> sent_before = pulled_sent, sent_gains_and_past = pulled_sent_gains;
+  sent_before.resize(launched, untouched_value);
+  sent_gains_and_past.resize(launched, cl_float4{{1.0f, 1.0f, 1.0f, 1.0f}});
+  std::vector<cl_uint> columns_before = values.column_sums;
+  columns_before.resize(launched, kUintPoison);
+  ASSERT_GT(std::count_if(values.column_sums.begin(), values.column_sums.end(),
+                          [](cl_uint v) { return v > 0; }),
+            static_cast<long>(nodes / 2));
   const cl::Buffer ambient_radiosity = upload(runtime, before_ambient);
   const cl::Buffer ambient_gains = upload(runtime, gains_and_past);
+  const cl::Buffer ambient_sent = upload(runtime, sent_before);
+  const cl::Buffer ambient_sent_gains = upload(runtime, sent_gains_and_past);
+  const cl::Buffer ambient_columns = upload(runtime, columns_before);
   const cl::Buffer first_scale = upload(runtime, std::vector<cl_float4>{scale});
-  launch(add_ambient, nodes, cl_int(nodes), first_scale, ambient_gains, ambient_radiosity);
+  launch(add_ambient, nodes, cl_int(nodes), first_scale, ambient_gains, ambient_sent_gains,
+         ambient_radiosity, ambient_sent, ambient_columns);
   const std::vector<cl_float4> stepped = download<cl_float4>(runtime, ambient_radiosity, launched);
-  int stepped_much = 0;
+  const std::vector<cl_float4> stepped_sent = download<cl_float4>(runtime, ambient_sent, launched);
+  const std::vector<cl_uint> columns_zeroed = download<cl_uint>(runtime, ambient_columns, launched);
+  int stepped_much = 0, sent_stepped_much = 0;
   for (size_t n = 0; n < nodes; ++n) {
     SCOPED_TRACE("node " + std::to_string(n) + " after add_ambient");
     for (int c = 0; c < 3; ++c) {
@@ -2120,10 +2474,35 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
       stepped_much += std::abs(step) > 1e-3 * radiosity[n].s[c];
     }
     ASSERT_EQ(stepped[n].s[3], radiosity[n].s[3]);
+    // What is sent: t times the same step, t kept.
+    for (int c = 0; c < 3; ++c) {
+      const double step = double(scale.s[c]) * pulled_sent_gains[n].s[c];
+      ASSERT_NEAR(stepped_sent[n].s[c], pulled_sent[n].s[c] + step,
+                  1e-6 * (std::abs(pulled_sent[n].s[c]) + std::abs(step)))
+          << "sent, " << c;
+      const double cpu = with_ambient.sent[n][c];
+      ASSERT_NEAR(stepped_sent[n].s[c], cpu,
+                  2 * kRelative * h.sent[n][c] + scale_tolerance[c] * h.sent_gain[n][c] +
+                      2 * kRelative * std::abs(cpu_scale[c] * h.sent_gain[n][c]))
+          << "sent, " << c;
+      sent_stepped_much += std::abs(step) > 1e-3 * pulled_sent[n].s[c];
+    }
+    ASSERT_TRUE(same_bits(stepped_sent[n].s[3], pulled_sent[n].s[3])) << "t";
+    ASSERT_EQ(columns_zeroed[n], 0u) << "the column sum, for the next sum_columns";
   }
   EXPECT_GT(stepped_much, static_cast<int>(nodes)) << "steps that matter";
+  EXPECT_GT(sent_stepped_much, static_cast<int>(nodes)) << "steps of what is sent that matter";
   for (size_t n = nodes; n < launched; ++n) {
     EXPECT_TRUE(same_bits4(stepped[n], untouched_value)) << "node " << n << " past the count";
+    EXPECT_TRUE(same_bits4(stepped_sent[n], untouched_value)) << "node " << n << " past the count";
+    EXPECT_EQ(columns_zeroed[n], kUintPoison) << "node " << n << " past the count";
+  }
+  const std::vector<cl_float4> gains_kept = download<cl_float4>(runtime, ambient_gains, launched);
+  const std::vector<cl_float4> sent_gains_kept =
+      download<cl_float4>(runtime, ambient_sent_gains, launched);
+  for (size_t n = 0; n < launched; ++n) {
+    ASSERT_TRUE(same_bits4(gains_kept[n], gains_and_past[n])) << "gains of node " << n;
+    ASSERT_TRUE(same_bits4(sent_gains_kept[n], sent_gains_and_past[n])) << "sent gains of " << n;
   }
 }
 
