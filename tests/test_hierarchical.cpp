@@ -489,14 +489,14 @@ Scene lit_cube(double rho) {
 }
 
 TEST(HierarchicalFurnace, BrightRoomsConvergeInFewIterationsAndKeepTheirPower) {
-  // Default settings (tolerance 1e-4, the default cap). Without the leaves' normalization the
-  // power came out +1.9% at rho 0.8 and +29% at rho 0.99, and without the ambient step rho 0.99
-  // took 1,094 iterations (measured at dbc22f5's parent).
+  // Default settings (tolerance 1e-4, the default cap). Without the leaves' normalization and
+  // column balance the power came out +1.9% at rho 0.8 and +29% at rho 0.99, and without the
+  // ambient step rho 0.99 took 1,094 iterations (991b959).
   struct Case {
     double rho, power_tolerance;
     int most_iterations;
   };
-  for (const Case& c : {Case{0.8, 0.0025, 15}, Case{0.95, 0.006, 15}}) {
+  for (const Case& c : {Case{0.8, 0.001, 15}, Case{0.95, 0.001, 15}}) {
     SolveSettings settings;
     settings.method = Method::hierarchical;
     const HierarchicalResult hr = solve_hierarchical(lit_cube(c.rho), settings);
