@@ -140,7 +140,9 @@ CommandLine::CommandLine()
                   "stop when unconverged power / emitted power falls below this (default 1e-4)");
   app_.add_option("--max-iterations", max_iterations_,
                   "cap on sweeps (default 1000), progressive shots (default 100 per element) or "
-                  "hierarchical iterations (default 100)");
+                  "hierarchical iterations (default 100); the defaults grow for bright scenes, "
+                  "to 2 ln(1/tolerance) / (1 - the largest reflectance); a solve stopped by its "
+                  "cap exits with code 3");
   app_.add_option("--threads", threads_, "worker threads (default: all)");
   app_.add_option("--image", images_, "image file(s): .exr (linear radiance) or .png (sRGB)");
   app_.add_option("--width", width_, "image width in pixels (default 512)");
