@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "lit_cube.h"
 #include "mesh/hierarchy.h"
 #include "mesh/hierarchy_geometry.h"
 #include "mesh/mesh.h"
@@ -230,7 +231,9 @@ TEST(HierarchicalPushPull, LeavesGatherTheirSceneFormFactorAndPullTheirAmbientGa
             ? std::clamp((before.scene_form_factor[n] - before.linked_form_factor[n]) / linked,
                          1.0 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION)
             : 1.0;
-    if (node == clamped) ASSERT_EQ(scale, HR_MAX_NORMALIZATION);
+    if (node == clamped) {
+      ASSERT_EQ(scale, HR_MAX_NORMALIZATION);
+    }
     const glm::dvec3 b = h.emission[n] + before.gathered[n] + scale * inherited;
     const glm::dvec3 gain =
         h.reflectance[n] * (before.linked_visible_form_factor[n] + scale * linked_visible);
@@ -293,7 +296,9 @@ TEST(HierarchicalPushPull, LeavesGatherTheirSceneFormFactorAndPullTheirAmbientGa
   Hierarchy kept = before;
   push_pull(kept, false);
   for (size_t n = 0; n < h.size(); ++n) {
-    if (kept.is_leaf(static_cast<int>(n))) ASSERT_EQ(kept.sent_scale[n], before.sent_scale[n]);
+    if (kept.is_leaf(static_cast<int>(n))) {
+      ASSERT_EQ(kept.sent_scale[n], before.sent_scale[n]);
+    }
   }
 }
 
@@ -475,18 +480,8 @@ TEST(HierarchicalFurnace, UniformEmissionGivesEOverOneMinusRho) {
   for (const glm::dvec3& b : hr.solution.radiosity) ASSERT_NEAR(b.x, 2.0, 1e-5);
 }
 
-// The closed unit cube with only its first face lit (E = 1, 2, 3 per channel), every face of
-// reflectance rho: sum(A B) = sum(A E) / (1 - rho).
-Scene lit_cube(double rho) {
-  const Scene furnace = scene_file("furnace-cube.obj");
-  Scene scene;
-  scene.polygons = furnace.polygons;
-  scene.materials.push_back(Material{"wall", glm::dvec3(rho), glm::dvec3(0.0)});
-  scene.materials.push_back(Material{"lamp", glm::dvec3(rho), glm::dvec3(1.0, 2.0, 3.0)});
-  for (Polygon& p : scene.polygons) p.material = 0;
-  scene.polygons[0].material = 1;
-  return scene;
-}
+// The lit cube's emission here: a different power per channel.
+const glm::dvec3 kLampEmission(1.0, 2.0, 3.0);
 
 TEST(HierarchicalFurnace, BrightRoomsConvergeInFewIterationsAndKeepTheirPower) {
   // Default settings (tolerance 1e-4, the default cap). Without the leaves' normalization and
@@ -499,7 +494,7 @@ TEST(HierarchicalFurnace, BrightRoomsConvergeInFewIterationsAndKeepTheirPower) {
   for (const Case& c : {Case{0.8, 0.001, 15}, Case{0.95, 0.001, 15}}) {
     SolveSettings settings;
     settings.method = Method::hierarchical;
-    const HierarchicalResult hr = solve_hierarchical(lit_cube(c.rho), settings);
+    const HierarchicalResult hr = solve_hierarchical(lit_cube(c.rho, kLampEmission), settings);
     EXPECT_TRUE(hr.solution.converged) << c.rho;
     EXPECT_LE(hr.solution.iterations, c.most_iterations) << c.rho;
     const glm::dvec3 power = power_of(hr.leaves, hr.solution.radiosity);
@@ -513,11 +508,11 @@ TEST(HierarchicalFurnace, BrightRoomsConvergeInFewIterationsAndKeepTheirPower) {
 }
 
 TEST(HierarchicalFurnace, OneEmittingFaceConservesPower) {
-  const Scene scene = lit_cube(0.5);
+  const Scene scene = lit_cube(0.5, kLampEmission);
   const HierarchicalResult hr = solve_hierarchical(scene, hierarchical_settings(1e-4));
   EXPECT_TRUE(hr.solution.converged);
   const glm::dvec3 power = power_of(hr.leaves, hr.solution.radiosity);
-  const glm::dvec3 expected = glm::dvec3(1.0, 2.0, 3.0) / (1 - 0.5);
+  const glm::dvec3 expected = kLampEmission / (1 - 0.5);
   for (int c = 0; c < 3; ++c) {
     EXPECT_NEAR(power[c], expected[c], 0.002 * expected[c]) << "channel " << c;
   }

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 
+#include "lit_cube.h"
 #include "cl/device.h"
 #include "cl/runtime.h"
 #include "opencl_test_support.h"
@@ -131,13 +132,7 @@ class HierarchicalOpenClSolve : public OpenClTest {};
 // CPU's, in about as many iterations (the last residuals lie near the tolerance, where float
 // rounding may take one more). (eps 1e-3: default eps refines this room to 2.2 million links.)
 TEST_F(HierarchicalOpenClSolve, BrightRoomKeepsTheCpusPowerInFloat) {
-  const Scene furnace = scene_file("furnace-cube.obj");
-  Scene scene;
-  scene.polygons = furnace.polygons;
-  scene.materials.push_back(Material{"wall", glm::dvec3(0.99), glm::dvec3(0.0)});
-  scene.materials.push_back(Material{"lamp", glm::dvec3(0.99), glm::dvec3(1.0)});
-  for (Polygon& p : scene.polygons) p.material = 0;
-  scene.polygons[0].material = 1;
+  const Scene scene = lit_cube(0.99);
   const HierarchicalResult cpu = solve_on(Backend::cpu, scene, 1e-3);
   const HierarchicalResult gpu = solve_on(Backend::opencl, scene, 1e-3);
   ASSERT_TRUE(cpu.solution.converged);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "lit_cube.h"
 #include "mesh/mesh.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
@@ -178,19 +179,6 @@ TEST(SolverAgreement, IterativeMethodsMatchTheDirectSolve) {
   }
 }
 
-// The closed unit cube with only its first face lit (E = 1), every face of reflectance rho:
-// sum(A B) = 1 / (1 - rho).
-Scene lit_cube(double rho) {
-  const Scene furnace = scene_file("furnace-cube.obj");
-  Scene scene;
-  scene.polygons = furnace.polygons;
-  scene.materials.push_back(Material{"wall", glm::dvec3(rho), glm::dvec3(0.0)});
-  scene.materials.push_back(Material{"lamp", glm::dvec3(rho), glm::dvec3(1.0)});
-  for (Polygon& p : scene.polygons) p.material = 0;
-  scene.polygons[0].material = 1;
-  return scene;
-}
-
 TEST(SolverConvergence, BrightClosedRoomTakesFewSweepsUnderTheDefaultCap) {
   // Without the ambient step Jacobi took 917 sweeps at rho 0.99 (the default cap was 1,000) and
   // 9,000 or so at rho 0.999; the cap now grows with 1 / (1 - rho) for the progressive method
@@ -204,7 +192,9 @@ TEST(SolverConvergence, BrightClosedRoomTakesFewSweepsUnderTheDefaultCap) {
       const Solution solution = solve(scene, mesh, settings);
       const std::string what = std::to_string(rho) + " " + to_string(method);
       EXPECT_TRUE(solution.converged) << what;
-      if (method != Method::progressive) EXPECT_LE(solution.iterations, 20) << what;
+      if (method != Method::progressive) {
+        EXPECT_LE(solution.iterations, 20) << what;
+      }
       const double expected = 3.0 / (1.0 - rho);
       EXPECT_NEAR(total_power(mesh, solution.radiosity), expected, 0.005 * expected) << what;
     }

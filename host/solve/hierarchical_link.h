@@ -75,12 +75,15 @@ FF_FN ff_real hr_link_form_factor(const ff_vec3* r_corners, int r_count, ff_vec3
 // made to carry all that the rest miss; 1 where nothing is inherited.
 #define HR_MAX_NORMALIZATION ((ff_real)2)
 
+// want / have within [1 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION]; 1 for nothing to scale.
+FF_FN ff_real hr_clamped_scale(ff_real want, ff_real have) {
+  if (!(have > (ff_real)0)) return (ff_real)1;
+  return fmin(fmax(want / have, (ff_real)1 / HR_MAX_NORMALIZATION), HR_MAX_NORMALIZATION);
+}
+
 FF_FN ff_real hr_link_normalization(ff_real scene_form_factor, ff_real own_form_factor,
                                     ff_real inherited_form_factor) {
-  if (!(inherited_form_factor > (ff_real)0)) return (ff_real)1;
-  return fmin(fmax((scene_form_factor - own_form_factor) / inherited_form_factor,
-                   (ff_real)1 / HR_MAX_NORMALIZATION),
-              HR_MAX_NORMALIZATION);
+  return hr_clamped_scale(scene_form_factor - own_form_factor, inherited_form_factor);
 }
 
 // The rows above make what each leaf receives add up; what each leaf sends must add up too, or
@@ -92,9 +95,7 @@ FF_FN ff_real hr_link_normalization(ff_real scene_form_factor, ff_real own_form_
 // by their ratio, kept within the same clamp as the rows; 1 where nothing is linked. Rows and
 // columns are balanced in turn, once an iteration, as Sinkhorn's balancing of a matrix does.
 FF_FN ff_real hr_column_normalization(ff_real scene_form_factor, ff_real column_sum) {
-  if (!(column_sum > (ff_real)0)) return (ff_real)1;
-  return fmin(fmax(scene_form_factor / column_sum, (ff_real)1 / HR_MAX_NORMALIZATION),
-              HR_MAX_NORMALIZATION);
+  return hr_clamped_scale(scene_form_factor, column_sum);
 }
 
 // The column scale an iteration takes: half the way (in ratio) from the last one to the one the

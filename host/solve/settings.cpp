@@ -45,6 +45,18 @@ bool parse_backend(const std::string& name, Backend* backend) {
   return false;
 }
 
+double max_reflectance(const std::vector<glm::dvec3>& reflectance) {
+  double most = 0.0;
+  for (const glm::dvec3& rho : reflectance) most = std::max({most, rho.x, rho.y, rho.z});
+  return most;
+}
+
+int iteration_cap(const SolveSettings& settings, int base, double max_reflectance) {
+  return settings.max_iterations > 0
+             ? settings.max_iterations
+             : default_iteration_cap(base, max_reflectance, settings.tolerance);
+}
+
 int default_iteration_cap(int base, double max_reflectance, double tolerance) {
   const double most = static_cast<double>(base) * kMaxDefaultCapFactor;
   const double escape = 1.0 - std::clamp(max_reflectance, 0.0, 1.0);

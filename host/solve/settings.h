@@ -3,7 +3,9 @@
 
 #include <cstddef>
 #include <functional>
+#include <glm/vec3.hpp>
 #include <string>
+#include <vector>
 
 #include "formfactor/element_formfactor.h"
 #include "visibility/visibility.h"
@@ -64,6 +66,8 @@ constexpr int kColumnBalanceIterations = 8;
 // (ln(1 / tolerance) / (1 - rho): 1,842 at rho 0.99, tolerance 1e-4), and at most
 // kMaxDefaultCapFactor times `base`. A solve that reaches a cap is reported as not converged.
 int default_iteration_cap(int base, double max_reflectance, double tolerance);
+// The largest reflectance of any element and channel.
+double max_reflectance(const std::vector<glm::dvec3>& reflectance);
 
 struct HierarchicalSettings {
   double eps = kDefaultRefineEpsilon;          // fraction of the emitted power
@@ -95,5 +99,9 @@ struct SolveSettings {
   // Called now and then with a one-line status ("sweep 12, residual 3.1e-04").
   std::function<void(const std::string&)> progress;
 };
+
+// The cap on sweeps or hierarchical iterations: --max-iterations when given, else
+// default_iteration_cap of `base` at the scene's largest reflectance and the tolerance.
+int iteration_cap(const SolveSettings& settings, int base, double max_reflectance);
 
 }  // namespace radiosity

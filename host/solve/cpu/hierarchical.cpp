@@ -628,15 +628,8 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
   stats.initial_links = refiner.link_roots();
   solution.timings_s["initial_linking"] = seconds_since(linking_start);
 
-  double max_reflectance = 0.0;
-  for (const glm::dvec3& rho : h.reflectance) {
-    max_reflectance = std::max({max_reflectance, rho.x, rho.y, rho.z});
-  }
   const int max_iterations =
-      settings.max_iterations > 0
-          ? settings.max_iterations
-          : default_iteration_cap(kDefaultMaxHierarchicalIterations, max_reflectance,
-                                  settings.tolerance);
+      iteration_cap(settings, kDefaultMaxHierarchicalIterations, max_reflectance(h.reflectance));
   int links_changed_at = 0;
   while (solution.iterations < max_iterations) {
     IterationStats iteration;

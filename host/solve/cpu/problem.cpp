@@ -1,7 +1,6 @@
 // RadiosityProblem: per-element E, rho and area, and the coupling F_ij V_ij between elements.
 #include "solve/cpu/problem.h"
 
-#include <algorithm>
 #include <cmath>
 
 namespace radiosity {
@@ -27,12 +26,6 @@ double RadiosityProblem::relative_power(const std::vector<glm::dvec3>& per_eleme
     sum += area[i] * (std::abs(x.x) + std::abs(x.y) + std::abs(x.z));
   }
   return sum / emitted_power_;
-}
-
-double RadiosityProblem::max_reflectance() const {
-  double most = 0.0;
-  for (const glm::dvec3& rho : reflectance) most = std::max({most, rho.x, rho.y, rho.z});
-  return most;
 }
 
 double RadiosityProblem::coupling(size_t receiver, size_t sender) const {

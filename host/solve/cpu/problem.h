@@ -22,8 +22,6 @@ struct RadiosityProblem {
   // Power-weighted size of a per-element RGB quantity relative to the emitted power:
   // sum_i A_i (|x_i| + |y_i| + |z_i|) / emitted_power (0 for a scene that emits nothing).
   double relative_power(const std::vector<glm::dvec3>& per_element) const;
-  // The largest reflectance of any element and channel.
-  double max_reflectance() const;
 
   // F from receiver to sender times their visibility.
   double coupling(size_t receiver, size_t sender) const;

@@ -32,7 +32,7 @@ Solution solve_progressive(const RadiosityProblem& problem, const SolveSettings&
   const long long max_shots = settings.max_iterations > 0
                                   ? settings.max_iterations
                                   : static_cast<long long>(default_iteration_cap(
-                                        kDefaultMaxShotsPerElement, problem.max_reflectance(),
+                                        kDefaultMaxShotsPerElement, max_reflectance(problem.reflectance),
                                         settings.tolerance)) *
                                         static_cast<long long>(n);
   const bool cache_columns = n * n * sizeof(double) <= kColumnCacheShare * available_memory_bytes();

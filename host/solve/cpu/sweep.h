@@ -36,10 +36,8 @@ inline std::vector<glm::dvec3> ambient_gains(const RadiosityProblem& problem,
 template <typename Sweep>
 Solution iterate_sweeps(const RadiosityProblem& problem, const FormFactorMatrix& matrix,
                         const SolveSettings& settings, const char* method, Sweep sweep) {
-  const int max_sweeps = settings.max_iterations > 0
-                             ? settings.max_iterations
-                             : default_iteration_cap(kDefaultMaxSweeps, problem.max_reflectance(),
-                                                     settings.tolerance);
+  const int max_sweeps =
+      iteration_cap(settings, kDefaultMaxSweeps, max_reflectance(problem.reflectance));
   std::vector<glm::dvec3> b = problem.emission, change(problem.size());
   const std::vector<glm::dvec3> gains = ambient_gains(problem, matrix);
   glm::dvec3 escape(0.0);

@@ -202,15 +202,8 @@ class HierarchySolver {
     RoundCounts counts = decide_all();
     stats.setup_bytes = take_transferred();
 
-    double max_reflectance = 0.0;
-    for (const glm::dvec3& rho : roots_.reflectance) {
-      max_reflectance = std::max({max_reflectance, rho.x, rho.y, rho.z});
-    }
-    const int max_iterations =
-        settings_.max_iterations > 0
-            ? settings_.max_iterations
-            : default_iteration_cap(kDefaultMaxHierarchicalIterations, max_reflectance,
-                                    settings_.tolerance);
+    const int max_iterations = iteration_cap(settings_, kDefaultMaxHierarchicalIterations,
+                                             max_reflectance(roots_.reflectance));
     size_t levels_listed_for = 0;
     int links_changed_at = 0;
     while (solution.iterations < max_iterations) {

@@ -139,10 +139,8 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
   CL_CHECK(ambient.setArg(2, gains));
   DeviceSum sum(runtime, n, 4);
 
-  const int max_sweeps = settings.max_iterations > 0
-                             ? settings.max_iterations
-                             : default_iteration_cap(kDefaultMaxSweeps, problem.max_reflectance(),
-                                                     settings.tolerance);
+  const int max_sweeps =
+      iteration_cap(settings, kDefaultMaxSweeps, max_reflectance(problem.reflectance));
   Solution solution;
   int current = 0;
   std::array<double, 4> escape{};  // the rows' sums of escapes, from the first sweep
@@ -263,7 +261,7 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
   const long long max_shots = settings.max_iterations > 0
                                   ? settings.max_iterations
                                   : static_cast<long long>(default_iteration_cap(
-                                        kDefaultMaxShotsPerElement, problem.max_reflectance(),
+                                        kDefaultMaxShotsPerElement, max_reflectance(problem.reflectance),
                                         settings.tolerance)) *
                                         static_cast<long long>(n);
   Solution solution;
