@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "output/atomic_file.h"
+#include "output/output_file.h"
 
 namespace {
 
@@ -196,9 +196,9 @@ int main(int argc, char** argv) {
                                     {number_or_null(result.ratio.r), number_or_null(result.ratio.g),
                                      number_or_null(result.ratio.b)}}};
     try {
-      radiosity::AtomicFile file(json_path);
-      file.stream() << report.dump(2) << "\n";
-      file.commit();
+      radiosity::OutputFile file(json_path);
+      file.write(report.dump(2) + "\n");
+      radiosity::commit_output(file);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "error: %s\n", e.what());
       return kExitBadInput;

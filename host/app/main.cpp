@@ -14,8 +14,8 @@
 #include "cl/device.h"
 #include "cl/runtime.h"
 #include "mesh/mesh.h"
-#include "output/atomic_file.h"
 #include "output/image_file.h"
+#include "output/output_file.h"
 #include "output/render.h"
 #include "output/tables.h"
 #include "scene/input_error.h"
@@ -223,12 +223,12 @@ int run(int argc, char** argv) {
   solution.timings_s["load"] = load_seconds;
 
   // Every output is written to a temporary first and renamed into place only when all of them
-  // were written, so a failure leaves none behind.
+  // were written, so a failure leaves none behind (output/output_file.h).
   const auto output_start = Clock::now();
-  std::vector<std::unique_ptr<AtomicFile>> outputs;
-  const auto stage = [&outputs](const std::string& path) -> AtomicFile& {
+  std::vector<std::unique_ptr<OutputFile>> outputs;
+  const auto stage = [&outputs](const std::string& path) -> OutputFile& {
     make_parent_directory(path);
-    outputs.push_back(std::make_unique<AtomicFile>(path));
+    outputs.push_back(std::make_unique<OutputFile>(path));
     return *outputs.back();
   };
   if (!options.elements_path.empty()) {
@@ -259,13 +259,18 @@ int run(int argc, char** argv) {
     if (hierarchy) add_hierarchy_report(report, options.solve.hierarchical, *hierarchy);
     write_report(stage(options.report_path), report);
   }
-  for (const std::unique_ptr<AtomicFile>& file : outputs) file->commit();
+  commit_outputs(outputs);
+  // The summary stays out of an output written to standard output.
+  const bool output_on_stdout = std::any_of(outputs.begin(), outputs.end(), [](const auto& file) {
+    return file->writes_standard_output();
+  });
   if (!options.quiet) {
-    std::printf("%s: %s, %zu elements, %lld links, %d iterations, %s (residual %.2e), %.2f s\n",
-                scene.source.c_str(), to_string(options.solve.method), mesh.elements.size(),
-                solution.links, solution.iterations,
-                solution.converged ? "converged" : "NOT converged", solution.residual,
-                solution.timings_s["total"]);
+    std::fprintf(output_on_stdout ? stderr : stdout,
+                 "%s: %s, %zu elements, %lld links, %d iterations, %s (residual %.2e), %.2f s\n",
+                 scene.source.c_str(), to_string(options.solve.method), mesh.elements.size(),
+                 solution.links, solution.iterations,
+                 solution.converged ? "converged" : "NOT converged", solution.residual,
+                 solution.timings_s["total"]);
   }
   if (!solution.converged) {
     std::fprintf(stderr,

@@ -1,6 +1,7 @@
 // Image files: EXR keeps linear radiance, PNG is exposed and tone-mapped to 8-bit sRGB.
 #include "output/image_file.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -11,7 +12,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include "output/atomic_file.h"
 #include "output/image_format.h"
 
 namespace radiosity {
@@ -58,12 +58,12 @@ std::vector<std::uint8_t> tone_map(const Image& image, double exposure_stops) {
 }  // namespace
 
 void write_image(const std::string& path, const Image& image, double exposure_stops) {
-  AtomicFile file(path);
+  OutputFile file(path);
   write_image_to(file, image, exposure_stops);
-  file.commit();
+  commit_output(file);
 }
 
-void write_image_to(AtomicFile& file, const Image& image, double exposure_stops) {
+void write_image_to(OutputFile& file, const Image& image, double exposure_stops) {
   const std::string& path = file.path();
   const ImageFormat format = image_format_of(path);
   if (format == ImageFormat::kNone) {
@@ -84,12 +84,22 @@ void write_image_to(AtomicFile& file, const Image& image, double exposure_stops)
   const void* pixels = format == ImageFormat::kPng ? static_cast<const void*>(encoded.data())
                                                    : static_cast<const void*>(image.rgb.data());
 
-  const auto out = OIIO::ImageOutput::create(file.temporary_path());
+  // The writer is chosen by the output's extension, and writes into memory (OpenImageIO's
+  // PNG and OpenEXR writers both take an IOProxy), never to a path of its own choosing.
+  const auto out = OIIO::ImageOutput::create(path);
   if (!out) throw std::runtime_error(path + ": cannot write: " + OIIO::geterror());
+  OIIO::Filesystem::IOVecOutput encoded_file;
   const OIIO::ImageSpec spec(image.width, image.height, 3, type);
-  if (!out->open(file.temporary_path(), spec) || !out->write_image(type, pixels) || !out->close()) {
-    throw std::runtime_error(path + ": cannot write: " + out->geterror());
+  const bool written = out->supports("ioproxy") && out->set_ioproxy(&encoded_file) &&
+                       out->open(path, spec) && out->write_image(type, pixels) && out->close() &&
+                       !out->has_error() && encoded_file.error().empty();
+  if (!written) {
+    const std::string reason = out->has_error() ? out->geterror() : encoded_file.error();
+    throw std::runtime_error(path + ": cannot encode the image: " +
+                             (reason.empty() ? "the writer takes no IOProxy" : reason));
   }
+  const std::vector<unsigned char>& bytes = encoded_file.buffer();
+  file.write(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace radiosity

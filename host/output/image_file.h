@@ -3,18 +3,19 @@
 
 #include <string>
 
-#include "output/atomic_file.h"
 #include "output/image_format.h"
+#include "output/output_file.h"
 #include "output/render.h"
 
 namespace radiosity {
 
-// Writes atomically (a temporary file renamed into place): on failure no file is left behind.
+// Writes atomically (output/output_file.h): on failure the old file, if any, is left as it was.
 // PNG: radiance times 2^exposure_stops times an automatic key (the lit pixels' 95th percentile
 // luminance maps to 0.9), then clipped and sRGB-encoded. Throws std::runtime_error on failure.
 void write_image(const std::string& path, const Image& image, double exposure_stops = 0.0);
 
-// The same into `file`'s temporary, left for the caller to commit with its other outputs.
-void write_image_to(AtomicFile& file, const Image& image, double exposure_stops = 0.0);
+// The same into `file`, left for the caller to commit with its other outputs. The image is
+// encoded in memory, so that every error of the encoder and of the file is seen.
+void write_image_to(OutputFile& file, const Image& image, double exposure_stops = 0.0);
 
 }  // namespace radiosity

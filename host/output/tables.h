@@ -5,17 +5,17 @@
 #include <string>
 
 #include "mesh/mesh.h"
-#include "output/atomic_file.h"
+#include "output/output_file.h"
 #include "solve/solution.h"
 
 namespace radiosity {
 
-// Both write into the file's temporary; the caller commits once every output is written.
+// Both write into `file`; the caller commits it once every output is written.
 
 // One row per element: surface,x,y,z,area,r,g,b (centroid, area, radiosity B).
-void write_elements_csv(AtomicFile& file, const Mesh& mesh, const Solution& solution);
+void write_elements_csv(OutputFile& file, const Mesh& mesh, const Solution& solution);
 
 // `report`, pretty-printed.
-void write_report(AtomicFile& file, const nlohmann::json& report);
+void write_report(OutputFile& file, const nlohmann::json& report);
 
 }  // namespace radiosity
