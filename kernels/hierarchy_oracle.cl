@@ -52,17 +52,19 @@ inline bool candidate_kept(int candidate, __global const float *form_factors) {
 }
 
 // What the oracle reads of the nodes besides their areas (which the kernels take with the
-// node geometry), its thresholds, and where it leaves the leaves to split (flags, and their
+// node geometry), its thresholds (eps and shadow_eps fractions of the scene's radiated power,
+// which sum_radiated_power keeps), and where it leaves the leaves to split (flags, and their
 // count per SPLIT_BLOCK nodes) and the counters of the round it decides (`counters`: the first
 // of the pair in round_counts).
 #define ORACLE_ARGS                                                                             \
   __global const float4 *radiosity, __global const float4 *emission, __global const int *levels, \
-      __global const int *first_child, float eps, float shadow_eps, float min_area,              \
-      int max_depth, __global uint *split_wanted, __global uint *split_counts,                   \
-      __global uint *round_counts, int counters
-#define ORACLE_VALUES                                                                         \
-  radiosity, emission, levels, first_child, eps, shadow_eps, min_area, max_depth, split_wanted, \
-      split_counts, round_counts, counters
+      __global const int *first_child, float eps, float shadow_eps,                              \
+      __global const float *radiated_power, float min_area, int max_depth,                       \
+      __global uint *split_wanted, __global uint *split_counts, __global uint *round_counts,     \
+      int counters
+#define ORACLE_VALUES                                                                       \
+  radiosity, emission, levels, first_child, eps, shadow_eps, radiated_power, min_area,      \
+      max_depth, split_wanted, split_counts, round_counts, counters
 
 // The oracle on link `k` (r <- s with F and V), its decision (returned) in decisions[k]: a leaf to split
 // gets split_wanted 1, the first link to flag it counting it (in the round's counters and its
@@ -77,8 +79,9 @@ inline int decide(int k, int r, int s, float form_factor, float visibility,
       hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0f, form_factor,
                 visibility, areas[r], areas[s],
                 node_splittable(r, first_child, levels, areas, max_depth, min_area),
-                node_splittable(s, first_child, levels, areas, max_depth, min_area), eps,
-                shadow_eps);
+                node_splittable(s, first_child, levels, areas, max_depth, min_area),
+                eps * hr_threshold_power(*radiated_power),
+                shadow_eps * hr_threshold_power(*radiated_power));
   int leaf = -1;
   if (decision == HR_SPLIT_RECEIVER && first_child[r] < 0) leaf = r;
   if (decision == HR_SPLIT_SENDER && first_child[s] < 0) leaf = s;

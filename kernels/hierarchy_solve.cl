@@ -317,3 +317,24 @@ __kernel void add_ambient(int node_count, __global const float4 *ambient,
   sent[n] += scale * sent_gains[n];
   column_sums[n] = 0u;
 }
+
+// The scene's radiated power, sum A B over the channels, by one work-group from the roots
+// (whose B the pull made the area-weighted means of their leaves'), in a fixed order: the
+// scale of the oracle's thresholds (hierarchy_oracle.cl).
+__kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void sum_radiated_power(
+    int root_count, __global const float *areas, __global const float4 *radiosity,
+    __global float *radiated_power) {
+  __local float partial[REDUCE_GROUP_SIZE];
+  int local_id = get_local_id(0);
+  float sum = 0.0f;
+  for (int r = local_id; r < root_count; r += REDUCE_GROUP_SIZE) {
+    float4 b = radiosity[r];
+    sum += areas[r] * (b.x + b.y + b.z);
+  }
+  partial[local_id] = sum;
+  for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
+    barrier(CLK_LOCAL_MEM_FENCE);
+    if (local_id < span) partial[local_id] += partial[local_id + span];
+  }
+  if (local_id == 0) *radiated_power = partial[0];
+}

@@ -181,6 +181,32 @@ TEST(HierarchicalOracle, RefinesBySplittingTheRightSide) {
   EXPECT_FALSE(hr_may_split(9, 100.0, 9, 1.0));
 }
 
+// The radiated power the thresholds scale with keeps 8 significant bits: within 1/256 of the
+// power, exact where 8 bits hold it, monotone, and the same for the power rounded to float (as
+// the device sums it) unless that lies within float rounding of a boundary between two values.
+TEST(HierarchicalOracle, ThresholdPowerKeepsEightBits) {
+  EXPECT_EQ(hr_threshold_power(37.3), 37.25);
+  EXPECT_EQ(hr_threshold_power(1.0), 1.0);
+  EXPECT_EQ(hr_threshold_power(0.0), 0.0);
+  EXPECT_EQ(hr_threshold_power(255.0 / 256.0 * 1024.0), 255.0 / 256.0 * 1024.0);
+  double previous = 0.0;
+  int near_boundary = 0, steps = 0;
+  for (double power = 1e-30; power < 1e30; power *= 1.0007, ++steps) {
+    const double rounded = hr_threshold_power(power);
+    ASSERT_LE(std::abs(rounded - power), power / 256.0) << power;
+    ASSERT_GE(rounded, previous) << power;
+    previous = rounded;
+    int exponent;
+    const double scaled = std::frexp(power, &exponent) * 256.0;
+    if (std::abs(scaled - std::floor(scaled) - 0.5) < 1e-4) {
+      ++near_boundary;
+      continue;
+    }
+    ASSERT_EQ(hr_threshold_power(double(static_cast<float>(power))), rounded) << power;
+  }
+  EXPECT_LT(near_boundary, steps / 1000);
+}
+
 TEST(HierarchicalPushPull, NormalizationScalesInheritedLinksToTheSceneFormFactorWithinItsClamp) {
   // Scene 1, own links 0.2: the inherited ones must add up to 0.8.
   EXPECT_DOUBLE_EQ(hr_link_normalization(1.0, 0.2, 1.0), 0.8);
@@ -476,8 +502,9 @@ TEST(HierarchicalFurnace, UniformEmissionGivesEOverOneMinusRho) {
   const glm::dvec3 power = power_of(hr.leaves, hr.solution.radiosity);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(power[c], 6.0 * 2.0, 1e-5 * 12.0) << "channel " << c;
   // A leaf also gathers through its ancestors' links, whose F was taken at their centroids; the
-  // normalization makes them add up to the 1 the leaf sees, so uniform light is exact.
-  for (const glm::dvec3& b : hr.solution.radiosity) ASSERT_NEAR(b.x, 2.0, 1e-5);
+  // normalization makes them add up to the 1 the leaf sees, so uniform light is exact to 1e-5
+  // (its own links, unscaled, sum to its scene form factor within their quadrature).
+  for (const glm::dvec3& b : hr.solution.radiosity) ASSERT_NEAR(b.x, 2.0, 2.0 * 1e-5);
 }
 
 // The lit cube's emission here: a different power per channel.

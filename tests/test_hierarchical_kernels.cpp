@@ -381,7 +381,14 @@ TEST_F(HierarchicalKernel, PrefixSumsMatchExclusiveScan) {
 // written past the links' count.
 TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   constexpr int kNodes = 400, kLinks = 6000, kCounted = 5500, kMaxDepth = 6;
-  constexpr float kEps = 3e-3f, kShadowEps = 5e-4f, kMinArea = 0.01f;
+  // The thresholds as the solver passes them: fractions of a radiated power (which
+  // hr_threshold_power rounds to 8 bits: 37.3 to 37.25), here 3e-3 and 5e-4 in power.
+  constexpr double kRadiatedPower = 37.3;
+  const float eps_fraction = static_cast<float>(3e-3 / 37.25);
+  const float shadow_fraction = static_cast<float>(5e-4 / 37.25);
+  const double kEps = double(eps_fraction) * hr_threshold_power(kRadiatedPower);
+  const double kShadowEps = double(shadow_fraction) * hr_threshold_power(kRadiatedPower);
+  constexpr float kMinArea = 0.01f;
   Random random(2002);
   std::vector<cl_float4> radiosity(kNodes), emission(kNodes);
   std::vector<cl_float> areas(kNodes);
@@ -429,6 +436,8 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   const cl::Buffer areas_buffer = upload(runtime, areas);
   const cl::Buffer levels_buffer = upload(runtime, levels);
   const cl::Buffer first_child_buffer = upload(runtime, first_child);
+  const cl::Buffer radiated_power =
+      upload(runtime, std::vector<cl_float>{static_cast<float>(kRadiatedPower)});
 
   std::vector<cl_uchar> expected_decisions(kLinks);
   std::vector<cl_uint> expected_split(kNodes, 0);
@@ -438,7 +447,7 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
     const int d =
         hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0,
                   double(form_factors[k]), double(visibilities[k]), double(areas[r]),
-                  double(areas[s]), splittable(r), splittable(s), double(kEps), double(kShadowEps));
+                  double(areas[s]), splittable(r), splittable(s), kEps, kShadowEps);
     if (k >= kCounted) {
       expected_decisions[k] = kBytePoison;
       continue;
@@ -469,7 +478,8 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   const cl::Buffer kept_totals = poisoned(runtime, scan_blocks + 1, kUintPoison);
   set_args(decide, 0, cl_int(kCounted), receivers_buffer, senders_buffer, form_factors_buffer,
            visibilities_buffer, areas_buffer, radiosity_buffer, emission_buffer, levels_buffer,
-           first_child_buffer, kEps, kShadowEps, kMinArea, cl_int(kMaxDepth), split_wanted,
+           first_child_buffer, eps_fraction, shadow_fraction, radiated_power, kMinArea,
+           cl_int(kMaxDepth), split_wanted,
            split_counts, counters, cl_int(2), decisions, links_by_slot, kept_scan, kept_totals);
   runtime.launch(decide, "test", cl::NDRange(scan_blocks * kGroupSize), cl::NDRange(kGroupSize));
   const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
@@ -549,8 +559,10 @@ TEST_F(HierarchicalKernel, DecideLinksScansKeptFlagsOfWholeBlocks) {
   const cl::Buffer refined = poisoned(runtime, links, kIntPoison);
   const cl::Buffer kept_scan = poisoned(runtime, links + 2, kUintPoison);
   const cl::Buffer kept_totals = poisoned(runtime, 3, kUintPoison);
+  const cl::Buffer radiated_power = upload(runtime, std::vector<cl_float>{8.0f});
   set_args(decide, 0, cl_int(links), r, s, f, v, areas, radiosity, emission, levels, first_child,
-           1.0f, 0.25f, 1e-3f, cl_int(4), split_wanted, split_counts, counters, cl_int(0),
+           0.125f, 0.03125f, radiated_power, 1e-3f, cl_int(4), split_wanted, split_counts,
+           counters, cl_int(0),
            decisions, refined, kept_scan, kept_totals);
   runtime.launch(decide, "test", cl::NDRange(DeviceScan::blocks(links) * kGroupSize),
                  cl::NDRange(kGroupSize));
@@ -1270,8 +1282,10 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
   }
   ASSERT_GT(seen.size(), count / 5);
   std::nth_element(seen.begin(), seen.begin() + seen.size() / 2, seen.end());
+  // As fractions of a radiated power of 2 (exact in hr_threshold_power's 8 bits).
   const float eps = static_cast<float>(seen[seen.size() / 2]);
   const float shadow_eps = eps * kShadowFraction;
+  const cl::Buffer radiated_power = upload(runtime, std::vector<cl_float>{2.0f});
 
   const cl::Buffer receivers_buffer = upload(runtime, receivers);
   const cl::Buffer senders_buffer = upload(runtime, senders);
@@ -1319,8 +1333,9 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
                  receivers_buffer, senders_buffer, refined_decisions_buffer, refined_slots,
                  candidate_r, candidate_s, cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
     next = device_bvh.bind(replace, nodes.bind_mesh(replace, next));
-    set_args(replace, next, nodes.radiosity, nodes.emission, nodes.levels, nodes.first_child, eps,
-             shadow_eps, kMinArea, cl_int(kMaxDepth), split_wanted, next_split_counts, counts,
+    set_args(replace, next, nodes.radiosity, nodes.emission, nodes.levels, nodes.first_child,
+             eps / 2.0f, shadow_eps / 2.0f, radiated_power, kMinArea, cl_int(kMaxDepth),
+             split_wanted, next_split_counts, counts,
              cl_int(kNextAt), decisions, next_slots, added_r, added_s, added_f, added_v, arrivals,
              arrival_numbers);
     const size_t groups = (launch_bound + per_group - 1) / per_group;
@@ -2504,6 +2519,40 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     ASSERT_TRUE(same_bits4(gains_kept[n], gains_and_past[n])) << "gains of node " << n;
     ASSERT_TRUE(same_bits4(sent_gains_kept[n], sent_gains_and_past[n])) << "sent gains of " << n;
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// sum_radiated_power
+
+// sum A B over the channels of the roots [0, root_count) by one work-group, against the double
+// sum: 1,000 roots (four strides of the group) of areas and B over four decades, and nodes past
+// them (poison), which it must not read; the bits the same on a second run.
+TEST_F(HierarchicalKernel, SumRadiatedPowerAddsTheRootsAreaTimesRadiosity) {
+  constexpr int kRoots = 1000, kNodes = 1300;
+  Random random(77);
+  std::vector<cl_float> areas(kNodes, kPoison);
+  std::vector<cl_float4> radiosity(kNodes, float4_of(glm::dvec3(kPoison)));
+  double expected = 0.0;
+  for (int r = 0; r < kRoots; ++r) {
+    areas[r] = static_cast<float>(std::pow(10.0, random.uniform(-2, 1)));
+    const glm::dvec3 b(std::pow(10.0, random.uniform(-2, 1)), random.uniform(0, 3),
+                       random.uniform(0, 1));
+    radiosity[r] = float4_of(b);
+    expected += double(areas[r]) * (double(radiosity[r].s[0]) + radiosity[r].s[1] +
+                                    radiosity[r].s[2]);
+  }
+  ClRuntime& runtime = shared_runtime();
+  cl::Kernel kernel =
+      make_kernel(build_program(runtime, "hierarchy_solve.cl"), "sum_radiated_power");
+  const cl::Buffer areas_buffer = upload(runtime, areas);
+  const cl::Buffer radiosity_buffer = upload(runtime, radiosity);
+  const cl::Buffer power = poisoned(runtime, 2, kPoison);
+  launch(kernel, 1, cl_int(kRoots), areas_buffer, radiosity_buffer, power);
+  const std::vector<cl_float> once = download<cl_float>(runtime, power, 2);
+  EXPECT_NEAR(double(once[0]), expected, 1e-5 * expected);
+  EXPECT_TRUE(std::isnan(once[1])) << "past the sum";
+  launch(kernel, 1, cl_int(kRoots), areas_buffer, radiosity_buffer, power);
+  EXPECT_TRUE(same_bits(download<cl_float>(runtime, power, 1)[0], once[0]));
 }
 
 }  // namespace

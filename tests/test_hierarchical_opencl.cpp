@@ -56,19 +56,38 @@ double largest_channel(const std::vector<glm::dvec3>& b) {
   return largest;
 }
 
-// The largest relative difference of leaf radiosity over the channels above 1e-3 of the
-// largest (below that, the float rounding of sums dominates a relative measure).
-double worst_relative_difference(const std::vector<glm::dvec3>& expected,
-                                 const std::vector<glm::dvec3>& actual) {
-  const double floor = 1e-3 * largest_channel(expected);
+// How leaf radiosity differs between backends, over the channels above 1e-3 of the largest
+// (below that, the float rounding of sums dominates a relative measure): the largest relative
+// difference, and the number of values that differ by more than 1e-4.
+struct Agreement {
   double worst = 0.0;
+  size_t beyond = 0, values = 0;
+};
+Agreement agreement(const std::vector<glm::dvec3>& expected,
+                    const std::vector<glm::dvec3>& actual) {
+  const double floor = 1e-3 * largest_channel(expected);
+  Agreement a;
   for (size_t i = 0; i < expected.size(); ++i) {
     for (int c = 0; c < 3; ++c) {
       if (expected[i][c] <= floor) continue;
-      worst = std::max(worst, std::abs(actual[i][c] - expected[i][c]) / expected[i][c]);
+      const double difference = std::abs(actual[i][c] - expected[i][c]) / expected[i][c];
+      a.worst = std::max(a.worst, difference);
+      a.beyond += difference > 1e-4;
+      ++a.values;
     }
   }
-  return worst;
+  return a;
+}
+
+// The device's radiosity agrees with the CPU's to float rounding (1e-4), but where a ray
+// grazes an occluder's edge: float and double may then disagree about it, and a link's
+// visibility moves by 1/16. Such leaves are rare (at most 1 in 10^3 values) and off by at
+// most 1%.
+void expect_radiosity_agrees(const std::vector<glm::dvec3>& expected,
+                             const std::vector<glm::dvec3>& actual) {
+  const Agreement a = agreement(expected, actual);
+  EXPECT_LE(a.worst, 1e-2);
+  EXPECT_LE(a.beyond, a.values / 1000) << "of " << a.values << " values; worst " << a.worst;
 }
 
 // The same solve to the bit: iterations, nodes, links, the last residual and every leaf's B.
@@ -112,7 +131,7 @@ TEST_P(HierarchicalOpenCl, MatchesTheCpuHierarchyAndRadiosity) {
     ASSERT_LT(glm::length(gpu.leaves.elements[i].centroid - cpu.leaves.elements[i].centroid), 1e-12)
         << "leaf " << i;
   }
-  EXPECT_LE(worst_relative_difference(cpu.solution.radiosity, gpu.solution.radiosity), 1e-4);
+  expect_radiosity_agrees(cpu.solution.radiosity, gpu.solution.radiosity);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -176,7 +195,7 @@ TEST_F(HierarchicalOpenClSolve, StopsWithRefinementPendingOnTheCpusTree) {
   ASSERT_EQ(gpu.stats.leaves, cpu.stats.leaves);
   EXPECT_EQ(gpu.solution.links, cpu.solution.links);
   ASSERT_EQ(gpu.solution.radiosity.size(), cpu.solution.radiosity.size());
-  EXPECT_LE(worst_relative_difference(cpu.solution.radiosity, gpu.solution.radiosity), 1e-4);
+  expect_radiosity_agrees(cpu.solution.radiosity, gpu.solution.radiosity);
 }
 
 // Every array starts with room for one element, so nearly every round grows some: the result

@@ -153,6 +153,16 @@ FF_FN int hr_refine(ff_real sender_radiosity, int sender_emits, ff_real form_fac
   return HR_KEEP;
 }
 
+// The scene's radiated power (sum A B) as the oracle's thresholds scale with it: rounded to 8
+// significant bits (within 0.4%), which the thresholds do not need, so that the CPU's double sum
+// and the device's float sum round to the same value (unless they straddle a rounding boundary,
+// about one case in 10^4) and both backends refine alike.
+FF_FN ff_real hr_threshold_power(ff_real radiated_power) {
+  int exponent;
+  ff_real mantissa = frexp(radiated_power, &exponent);
+  return ldexp(round(mantissa * (ff_real)256) / (ff_real)256, exponent);
+}
+
 #ifndef __OPENCL_VERSION__
 }  // namespace radiosity
 #endif

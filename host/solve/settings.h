@@ -36,9 +36,14 @@ constexpr int kMaxDirectElements = 6000;
 // scene's units or light are scaled, so the thesis's values (depth 9, eps 0.0003 and minimum
 // area 0.0002 in its unit box, whose light is not given) become fractions of the scene's own
 // power and area.
-// A link is refined while the power it carries, B_s F A_r, exceeds this fraction of the total
-// emitted power sum(A E) (both summed over the channels).
-constexpr double kDefaultRefineEpsilon = 1e-4;
+// A link is refined while the power it carries, B_s F A_r, exceeds this fraction of the scene's
+// radiated power sum(A B) at the iteration's start (both summed over the channels): the same
+// relative accuracy in a dim open scene and in a bright closed room, whose radiated power is
+// 1 / (1 - rho) times the emitted (a fraction of the emitted power refined a room of
+// reflectance 0.99 a hundred times deeper than one of 0.5 for the same relative error).
+// 2e-5 reaches a median tile error of 1.4% and a p90 of 5.9% on the Cornell box against a path
+// tracer (docs/RESULTS.md).
+constexpr double kDefaultRefineEpsilon = 2e-5;
 // Partly occluded links are refined down to this fraction of the refine epsilon (thesis Alg. 6:
 // BFA_EPSILON below BFA_MAX): shadow edges get finer elements than smooth light, yet links that
 // carry next to nothing are not refined for their shadows. 0 (--shadow-eps 0) refines every
@@ -70,7 +75,7 @@ int default_iteration_cap(int base, double max_reflectance, double tolerance);
 double max_reflectance(const std::vector<glm::dvec3>& reflectance);
 
 struct HierarchicalSettings {
-  double eps = kDefaultRefineEpsilon;          // fraction of the emitted power
+  double eps = kDefaultRefineEpsilon;          // fraction of the radiated power
   double min_area = kDefaultMinAreaFraction;   // fraction of the total area
   double shadow_eps = kShadowEpsilonFraction;  // fraction of eps for partly occluded links
   int max_depth = kDefaultMaxDepth;

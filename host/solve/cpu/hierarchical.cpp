@@ -224,7 +224,8 @@ class LinkEvaluator {
   double slack_ = 0.0;
 };
 
-// The refinement thresholds in the scene's units.
+// The refinement thresholds: the power thresholds as fractions of the radiated power, the
+// area in the scene's units.
 struct Thresholds {
   double eps = 0.0;         // power B_s F A_r above which a link is refined
   double shadow_eps = 0.0;  // the same for a partly occluded link
@@ -262,9 +263,12 @@ class Refiner {
 
   // Refines against the current B until no link wants it: each round decides the links not yet
   // decided (all of them in the first round, then the ones the round before made), splits the
-  // nodes they ask for and replaces each refined link by the four links of the split side.
-  void refine(IterationStats& stats) {
+  // nodes they ask for and replaces each refined link by the four links of the split side. The
+  // power thresholds are the fractions of `radiated_power`, the scene's sum of A B.
+  void refine(double radiated_power, IterationStats& stats) {
     const auto refine_start = Clock::now();
+    eps_ = limits_.eps * hr_threshold_power(radiated_power);
+    shadow_eps_ = limits_.shadow_eps * hr_threshold_power(radiated_power);
     std::vector<int> pending;
     for (size_t n = 0; n < h_.size(); ++n) {
       if (!h_.links[n].empty()) pending.push_back(static_cast<int>(n));
@@ -302,7 +306,7 @@ class Refiner {
     const int sender = link.sender;
     return hr_refine(channel_sum(h_.radiosity[sender]), channel_sum(h_.emission[sender]) > 0.0,
                      link.form_factor, link.visibility, h_.area[receiver], h_.area[sender],
-                     splittable(receiver), splittable(sender), limits_.eps, limits_.shadow_eps);
+                     splittable(receiver), splittable(sender), eps_, shadow_eps_);
   }
 
   // Pass 1: the oracle on every undecided link of the pending receivers. Marks the leaves to
@@ -435,6 +439,8 @@ class Refiner {
   Hierarchy& h_;
   const LinkEvaluator& evaluator_;
   Thresholds limits_;
+  // This iteration's power thresholds in the scene's units.
+  double eps_ = 0.0, shadow_eps_ = 0.0;
   int samples_;
   int threads_;
   // Per node, for the current round: where the undecided links start, whether refined links
@@ -601,6 +607,18 @@ std::vector<LinkSegment> links_of_leaf(const Hierarchy& h, int leaf) {
   return segments;
 }
 
+namespace {
+
+// The scene's radiated power, sum A B over the channels: the roots', whose B the pull made the
+// area-weighted means of their leaves' (in root order, as the device sums it).
+double radiated_power(const Hierarchy& h) {
+  double power = 0.0;
+  for (int r = 0; r < h.root_count; ++r) power += h.area[r] * channel_sum(h.radiosity[r]);
+  return power;
+}
+
+}  // namespace
+
 HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* bvh,
                                           const SolveSettings& settings) {
   const auto start = Clock::now();
@@ -612,8 +630,8 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
   }
   const HierarchicalSettings& hs = settings.hierarchical;
   Thresholds thresholds;
-  thresholds.eps = hs.eps * emitted_power;
-  thresholds.shadow_eps = thresholds.eps * hs.shadow_eps;
+  thresholds.eps = hs.eps;
+  thresholds.shadow_eps = hs.eps * hs.shadow_eps;
   thresholds.min_area = hs.min_area * total_area;
   thresholds.max_depth = hs.max_depth;
 
@@ -633,7 +651,7 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
   int links_changed_at = 0;
   while (solution.iterations < max_iterations) {
     IterationStats iteration;
-    refiner.refine(iteration);
+    refiner.refine(radiated_power(h), iteration);
     const auto gather_start = Clock::now();
     gather(h, settings.threads);
     iteration.gather_s = seconds_since(gather_start);

@@ -46,7 +46,8 @@ const char* const kFormFactorKernels[] = {"candidate_form_factors"};
 // oracle on them: rays dominate.
 const char* const kVisibilityKernels[] = {"candidate_visibility", "replace_links"};
 const char* const kGatherKernels[] = {"gather_links"};
-const char* const kPushPullKernels[] = {"pull_leaves", "pull_level", "pull_top_levels"};
+const char* const kPushPullKernels[] = {"pull_leaves", "pull_level", "pull_top_levels",
+                                        "add_ambient", "sum_radiated_power"};
 
 template <size_t N>
 double phase_seconds(KernelProfiler& profiler, const char* const (&names)[N]) {
@@ -71,7 +72,9 @@ struct PhaseClock {
   }
 };
 
-// The refinement thresholds in the scene's units, as the CPU solver derives them.
+// The refinement thresholds, as the CPU solver derives them: the power thresholds as fractions
+// of the radiated power (which sum_radiated_power keeps on the device), the area in the scene's
+// units.
 struct Thresholds {
   float eps = 0.0f;
   float shadow_eps = 0.0f;
@@ -129,7 +132,7 @@ class HierarchySolver {
     }
     for (const char* name :
          {"gather_links", "sum_columns", "pull_leaves", "pull_level", "pull_top_levels",
-          "add_ambient"}) {
+          "add_ambient", "sum_radiated_power"}) {
       kernels_[name] = ArgumentKeepingKernel(make_kernel(solve, name));
     }
     if (counts_copy_()) {
@@ -144,6 +147,7 @@ class HierarchySolver {
     };
     level_fill_ = runtime.allocate(kMaxLevels * sizeof(cl_uint), "level list counters");
     ambient_scale_ = runtime.allocate(sizeof(cl_float4), "ambient step");
+    radiated_power_ = runtime.allocate(sizeof(cl_float), "radiated power");
     fill(level_fill_, cl_uint(0), kMaxLevels);
     std::vector<cl_uint> counts(kRoundCounts, 0);
     counts[kRoundLevelsAt] = static_cast<cl_uint>(roots_.size());
@@ -165,8 +169,8 @@ class HierarchySolver {
       throw InputError("device_replacement_groups_per_unit",
                        std::to_string(hs.device_replacement_groups_per_unit) + " is negative");
     }
-    limits_.eps = static_cast<float>(hs.eps * emitted_power_);
-    limits_.shadow_eps = static_cast<float>(hs.eps * emitted_power_ * hs.shadow_eps);
+    limits_.eps = static_cast<float>(hs.eps);
+    limits_.shadow_eps = static_cast<float>(hs.eps * hs.shadow_eps);
     limits_.min_area = static_cast<float>(hs.min_area * total_area_);
     limits_.max_depth = hs.max_depth;
 
@@ -196,6 +200,7 @@ class HierarchySolver {
     KernelProfiler& profiler = runtime_.profiler();
     profiler.collect();
     const double device_start = profiler.total_seconds();
+    sum_radiated_power();
     stats.initial_links = link_roots();
     PhaseClock before = PhaseClock::read(profiler);
     solution.timings_s["initial_linking"] = profiler.total_seconds() - device_start;
@@ -594,7 +599,8 @@ class HierarchySolver {
   int bind_oracle(ArgumentKeepingKernel& kernel, int first, const cl::Buffer& split_counts,
                   cl_int counters) {
     return set_args(kernel, first, h_.radiosity.buffer(), h_.emission.buffer(), h_.levels.buffer(),
-                    h_.first_child.buffer(), limits_.eps, limits_.shadow_eps, limits_.min_area,
+                    h_.first_child.buffer(), limits_.eps, limits_.shadow_eps, radiated_power_,
+                    limits_.min_area,
                     cl_int(limits_.max_depth), h_.split_wanted.buffer(), split_counts,
                     round_counts_, counters);
   }
@@ -803,11 +809,18 @@ class HierarchySolver {
     }
   }
 
+  // The scene's radiated power from the roots' B, for the oracle's next decisions.
+  void sum_radiated_power() {
+    launch("sum_radiated_power", 1, cl_int(roots_.root_count), h_.areas.buffer(),
+           h_.radiosity.buffer(), radiated_power_);
+  }
+
   // Push Bg down and pull B up: the leaves in one launch (which sums the change of B and the
   // ambient step's sums over its groups, and with `list` files the nodes by level), then the
   // interior nodes two levels per launch from the deepest, and the top levels, which hold few
   // nodes, by one work-group, which sums the groups' sums: the change into the round's counts
-  // that the next read brings back, the ambient step's scale for add_ambient, which follows.
+  // that the next read brings back, the ambient step's scale for add_ambient, which follows,
+  // and the radiated power of the result.
   void push_pull(bool list, bool balance_columns) {
     const size_t n = h_.node_count;
     launch("pull_leaves", n, cl_int(n), h_.parents.buffer(), h_.first_child.buffer(),
@@ -841,6 +854,7 @@ class HierarchySolver {
     launch("add_ambient", n, cl_int(n), ambient_scale_, h_.ambient_gains.buffer(),
            h_.sent_gains.buffer(), h_.radiosity.buffer(), h_.sent.buffer(),
            h_.column_sums.buffer());
+    sum_radiated_power();
   }
 
   // The tree (first child of every node), read back.
@@ -915,6 +929,7 @@ class HierarchySolver {
   DeviceHierarchy h_;
   cl::Buffer round_counts_, level_fill_;
   cl::Buffer ambient_scale_;  // float4: the ambient step's scale per channel
+  cl::Buffer radiated_power_;  // float: sum A B, the scale of the oracle's thresholds
   // With the read queue (HierarchicalSettings::device_read_queue), what its reads read.
   cl::Buffer counts_copy_;
   std::map<std::string, ArgumentKeepingKernel> kernels_;
