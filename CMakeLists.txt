@@ -23,7 +23,6 @@ find_package(Threads REQUIRED)
 find_package(OpenCL REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(tinyobjloader REQUIRED)
 find_package(CLI11 REQUIRED)
 # OpenImageIO by hand: Debian 12's CMake package names include folders of optional
 # dependencies (OpenCV) that need not be installed.
@@ -62,7 +61,12 @@ file(GLOB CORE_SOURCES CONFIGURE_DEPENDS
 add_library(radiosity_core STATIC ${CORE_SOURCES} ${EMBEDDED_SOURCES})
 target_include_directories(radiosity_core PUBLIC host ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(radiosity_core PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  OpenCL::OpenCL PRIVATE tinyobjloader::tinyobjloader_double)
+  OpenCL::OpenCL)
+# The scene loader averages diffuse textures (map_Kd) where OpenImageIO is present.
+if(OpenImageIO_FOUND)
+  target_link_libraries(radiosity_core PRIVATE radiosity_oiio)
+  target_compile_definitions(radiosity_core PRIVATE RADIOSITY_HAVE_TEXTURES=1)
+endif()
 target_compile_definitions(radiosity_core PUBLIC GLM_FORCE_XYZW_ONLY
   RADIOSITY_VERSION="${PROJECT_VERSION}")
 

@@ -58,7 +58,7 @@ std::string load_error(const fs::path& path) {
   return ::testing::AssertionSuccess();
 }
 
-// Equal to within a few ulps: tinyobjloader's number parser is not always correctly rounded.
+// Equal to within a few ulps.
 ::testing::AssertionResult near(const glm::dvec3& actual, const glm::dvec3& expected) {
   for (int c = 0; c < 3; ++c) {
     if (!(std::abs(actual[c] - expected[c]) <= 1e-14 * std::abs(expected[c]))) {

@@ -163,16 +163,13 @@ int run(int argc, char** argv) {
   }
   command_line.check_outputs();
   const auto load_start = Clock::now();
-  const LoadedScene loaded = load_scene(command_line.scene_path());
+  const LoadedScene loaded = load_scene(command_line.scene_path(), {command_line.strict()});
   RunOptions options = command_line.resolve(loaded);
   const Scene& scene = loaded.scene;
   const double load_seconds = seconds_since(load_start);
 
-  bool emits = false;
-  for (const Polygon& p : scene.polygons) emits |= scene.material_of(p).emits();
-  if (!emits) {
-    std::fprintf(stderr, "warning: %s: no material emits light (Ke); the result is black\n",
-                 scene.source.c_str());
+  for (const std::string& warning : loaded.warnings) {
+    std::fprintf(stderr, "warning: %s\n", warning.c_str());
   }
   std::unique_ptr<ClRuntime> runtime;
   std::string device;

@@ -158,6 +158,10 @@ CommandLine::CommandLine()
   app_.add_option("--report", report_, "write a JSON report of the run");
   app_.add_option("--elements", elements_, "write a CSV of the elements: surface,x,y,z,area,r,g,b");
   app_.add_flag("--quiet", quiet_, "no progress line and no summary");
+  app_.add_flag("--strict", strict_,
+                "refuse the scene where the loader would take a default and warn (a face "
+                "without a material, a zero-area or concave face, a missing .mtl, ...): exit "
+                "code 2 naming the file and line; also \"strict\": true in a JSON scene");
 }
 
 void CommandLine::check_outputs() const {

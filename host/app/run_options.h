@@ -39,6 +39,8 @@ class CommandLine {
   RunOptions resolve(const LoadedScene& loaded) const;
   const std::string& scene_path() const { return scene_path_; }
   bool list_devices() const { return list_devices_; }
+  // Every default the scene loader would take is an error instead.
+  bool strict() const { return strict_; }
   // Output paths and flag values that can be checked before the scene is loaded.
   void check_outputs() const;
 
@@ -58,6 +60,7 @@ class CommandLine {
   std::string eye_, target_, up_;
   double fov_ = 0.0;
   bool flat_ = false, wireframe_ = false, quiet_ = false, list_devices_ = false, profile_ = false;
+  bool strict_ = false;
   std::string device_;
   double exposure_ = 0.0;
   int supersample_ = 3;

@@ -3,11 +3,14 @@
 
 #include <ostream>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
 namespace radiosity {
 namespace test_data {
+
+using namespace std::string_literals;
 
 // One bad scene: the files to write (the first is the scene to load) and what the error must say.
 struct BadInput {
@@ -83,15 +86,7 @@ inline std::vector<BadInput> bad_inputs() {
   return {
       // Files and formats.
       {"UnknownExtension", {{"scene.ply", "ply\n"}}, "scene.ply", 0, "format"},
-      {"MissingMtl",
-       {{"bad.obj", "mtllib missing.mtl\n" + triangle + "usemtl white\nf 1 2 3\n"}},
-       "bad.obj",
-       1,
-       "missing.mtl"},
       {"NoFaces", {{"bad.obj", kObjHead}, {"good.mtl", kGoodMtl}}, "bad.obj", 0, "no faces"},
-      // Materials of faces.
-      bad_obj("UnknownMaterial", "usemtl blue\nf 1 2 3\n", 7, "unknown material"),
-      bad_obj("FaceWithoutMaterial", "f 1 2 3\n", 6, "usemtl"),
       // Face records.
       bad_obj("VertexIndexTooLarge", "usemtl white\nf 1 2 5\n", 7, "vertex '5'"),
       bad_obj("NegativeIndexTooLarge", "usemtl white\nf -1 -2 -5\n", 7, "vertex '-5'"),
@@ -101,19 +96,43 @@ inline std::vector<BadInput> bad_inputs() {
       bad_face("NanCoordinate", "v 0 0 0\nv 1 nan 0\nv 0 1 0\n", "f 1 2 3", 3, "finite"),
       bad_face("InfCoordinate", "v 0 0 0\nv 1 0 0\nv 0 inf 0\n", "f 1 2 3", 4, "finite"),
       bad_face("GarbageCoordinate", "v 0 0 0\nv 1 0 0\nv 0 1 x7\n", "f 1 2 3", 4, "finite"),
-      // Geometry of faces.
-      bad_face("CollinearFace", "v 0 0 0\nv 1 0 0\nv 2 0 0\n", "f 1 2 3", 6, "degenerate"),
-      bad_face("RepeatedVertex", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", "f 1 2 2 3", 6, "degenerate"),
-      bad_face("NonPlanarQuad", "v 0 0 0\nv 1 0 0\nv 1 1 0.1\nv 0 1 0\n", "f 1 2 3 4", 7,
-               "non-planar"),
-      bad_face("NonConvexQuad", "v 0 0 0\nv 2 0 0\nv 0.5 0.5 0\nv 0 2 0\n", "f 1 2 3 4", 7,
-               "non-convex"),
+      bad_face("CoordinateBeyondDouble", "v 0 0 0\nv 1e309 0 0\nv 0 1 0\n", "f 1 2 3", 3,
+               "'1e309' is not a finite number"),
+      bad_face("CoordinateTooLarge", "v 0 0 0\nv 1e300 0 0\nv 0 1 0\n", "f 1 2 3", 3, "beyond"),
+      bad_face("VertexColourAboveOne", "v 0 0 0 1 1 1\nv 1 0 0 1 2 1\nv 0 1 0 1 1 1\n",
+               "f 1 2 3", 3, "reflectance"),
+      bad_face("VertexOfFiveNumbers", "v 0 0 0\nv 1 0 0 1 1\nv 0 1 0\n", "f 1 2 3", 3,
+               "found 5"),
+      // The text itself.
+      {"NulByte",
+       {{"bad.obj", kObjHead + "usemtl white\nf 1 2 3\n# \0\n"s}, {"good.mtl", kGoodMtl}},
+       "bad.obj",
+       8,
+       "not a text file"},
+      {"OddUtf16",
+       {{"bad.obj", "\xFF\xFE" "v\0 \0" "0"s}},
+       "bad.obj",
+       0,
+       "utf-16"},
+      // Files where a line ends that another reader would not end (or the reverse): each of
+      // them made an earlier loader see one vertex more than its face records.
+      bad_obj("LinesEndingInCarriageReturn", "usemtl white\rf 1 2 5\r", 7, "vertex '5'"),
+      bad_obj("FormFeedIsNoLineEnd", "v 2 0 0\fv 3 0 0\nusemtl white\nf 1 2 6\n", 6,
+              "found 7"),
+      bad_obj("VerticalTabIsNoLineEnd", "v 2 0 0\vf 1 2 3\n", 6, "found 7"),
+      bad_obj("HashEndsTheRecord", "v 2 0 0 # v 3 0 0\nusemtl white\nf 1 2 7\n", 8,
+              "vertex '7'"),
+      bad_obj("TextureIndexOutOfRange", "vt 0 0\nusemtl white\nf 1/1 2/2 3/1\n", 8,
+              "texture coordinate '2'"),
+      bad_obj("NormalIndexOutOfRange", "vn 0 0 1\nusemtl white\nf 1//1 2//1 3//-2\n", 8,
+              "normal '-2'"),
+      bad_obj("FaceOfZeroAreaOnly", "usemtl white\nf 1 2 2\n", 0, "no face has an area"),
       // Materials: a value out of range points at its material's newmtl, bad syntax at its line.
       bad_mtl("NanReflectance", "newmtl a\nKd 0.5 nan 0.5\nKe 1 1 1\n", 2, "finite"),
       bad_mtl("ReflectanceAboveOne", "newmtl a\nKd 1.5 0.5 0.5\nKe 1 1 1\n", 2, "reflectance"),
       bad_mtl("NegativeReflectance", "newmtl a\nKd 0.5 -0.1 0.5\nKe 1 1 1\n", 2, "reflectance"),
       bad_mtl("NegativeEmission", "newmtl a\nKd 0.5 0.5 0.5\nKe 1 -1 1\n", 3, "negative"),
-      bad_mtl("ReflectanceOfOneNumber", "newmtl a\nKd 0.5\nKe 1 1 1\n", 2, "3 numbers"),
+      bad_mtl("ReflectanceOfTwoNumbers", "newmtl a\nKd 0.5 0.5\nKe 1 1 1\n", 2, "1 or 3 numbers"),
       bad_mtl("DuplicateMaterial", "newmtl a\nKd 0.5 0.5 0.5\nKe 1 1 1\nnewmtl a\nKd 0 0 0\n", 4,
               "twice"),
       // JSON scene files.
@@ -145,6 +164,32 @@ inline std::vector<BadInput> bad_inputs() {
       bad_json("JsonImageWidthHuge",
                "{\n  \"geometry\": \"tri.obj\",\n  \"image\": {\n    \"width\": 1000000}\n}\n", 4,
                "width"),
+      bad_json("JsonNumberBeyondDouble",
+               "{\n  \"geometry\": \"tri.obj\",\n  \"camera\": {\"eye\": [0, 0, 5], "
+               "\"target\": [0, 0, 0],\n    \"fov_deg\": 1e309}\n}\n",
+               4, "too large"),
+      bad_json("JsonNestedDeep",
+               "{\n  \"geometry\": \"tri.obj\",\n  \"image\": " + std::string(100000, '[') +
+                   std::string(100000, ']') + "\n}\n",
+               3, "nested"),
+      bad_json("JsonGeometryMissing", "{\n  \"geometry\": [\"tri.obj\",\n    \"absent.obj\"]\n}\n",
+               2, "absent.obj"),
+      bad_json("JsonGeometryListOfNumber", "{\n  \"geometry\": [\"tri.obj\", 3]\n}\n", 2,
+               ".obj"),
+      bad_json("JsonOverrideOfUnknownMaterial",
+               "{\n  \"geometry\": \"tri.obj\",\n  \"materials\": {\n"
+               "    \"blue\": {\"Kd\": [0, 0, 1]}}\n}\n",
+               4, "no obj file's material"),
+      bad_json("JsonOverrideKdAboveOne",
+               "{\n  \"geometry\": \"tri.obj\",\n  \"materials\": {\n"
+               "    \"white\": {\"Kd\": [2, 0, 1]}}\n}\n",
+               4, "reflectance"),
+      bad_json("JsonOverrideNegativeKe",
+               "{\n  \"geometry\": \"tri.obj\",\n  \"materials\": {\n"
+               "    \"light\": {\"Ke\": [1, -1, 1]}}\n}\n",
+               4, "negative"),
+      bad_json("JsonStrictNotBoolean", "{\n  \"geometry\": \"tri.obj\",\n  \"strict\": 1\n}\n", 3,
+               "true or false"),
       bad_json("JsonUnknownSolverKey",
                "{\n  \"geometry\": \"tri.obj\",\n  \"solver\": {\n    \"method\": \"jacobi\",\n"
                "    \"speed\": 3}\n}\n",

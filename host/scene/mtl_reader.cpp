@@ -1,0 +1,165 @@
+// Reading MTL text: each material's Kd, Ke and map_Kd with the lines they were written on.
+#include "scene/mtl_reader.h"
+
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "scene/input_error.h"
+#include "scene/text_number.h"
+#include "scene/text_records.h"
+
+namespace radiosity {
+
+namespace {
+
+const WarningKind kUnnamedMaterial = {
+    "newmtl without a name", "material without a name kept for faces whose usemtl names none",
+    "materials without a name kept for faces whose usemtl names none"};
+const WarningKind kColourSpace = {"a colour given as a spectral curve or CIE XYZ",
+                                  "spectral or CIE XYZ colour ignored",
+                                  "spectral or CIE XYZ colours ignored"};
+
+// map_Kd options, the most words that follow each and whether they are numbers (-o, -s and -t
+// take one to three): the file name comes after them.
+struct MapOption {
+  size_t words;
+  bool numbers;
+};
+const std::map<std::string, MapOption> kMapOptions = {
+    {"-blendu", {1, false}}, {"-blendv", {1, false}}, {"-boost", {1, true}},
+    {"-mm", {2, true}},      {"-o", {3, true}},       {"-s", {3, true}},
+    {"-t", {3, true}},       {"-texres", {1, true}},  {"-clamp", {1, false}},
+    {"-bm", {1, true}},      {"-imfchan", {1, false}}, {"-type", {1, false}},
+    {"-cc", {1, false}}};
+
+std::string format(const glm::dvec3& v) {
+  std::ostringstream out;
+  out << "(" << v.x << ", " << v.y << ", " << v.z << ")";
+  return out.str();
+}
+
+class MtlParser {
+ public:
+  MtlParser(const std::string& path, InputWarnings& warnings) : warnings_(warnings) {
+    mtl_.path = path;
+  }
+
+  void record(int line, const std::vector<std::string_view>& words) {
+    line_ = line;
+    const std::string keyword = lowercase(words[0]);
+    if (keyword == "newmtl") {
+      new_material(joined(words, 1));
+    } else if (keyword == "kd" || keyword == "ke") {
+      colour(keyword == "kd", words);
+    } else if (keyword == "map_kd") {
+      current("map_Kd");
+      diffuse_map(words);
+    }
+    // Everything else (Ka, Ks, Ns, Ni, d, Tr, illum, other maps) means nothing to a diffuse
+    // radiosity solver.
+  }
+
+  MtlFile take() { return std::move(mtl_); }
+
+ private:
+  static std::string lowercase(std::string_view word) {
+    std::string out(word);
+    for (char& c : out) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+    return out;
+  }
+
+  std::string where() const { return mtl_.path + ":" + std::to_string(line_); }
+
+  double number(std::string_view word, const std::string& what) {
+    return record_number(word, what, where(), warnings_);
+  }
+
+  MtlMaterial& current(const char* keyword) {
+    if (mtl_.materials.empty()) throw InputError(where(), std::string(keyword) + " before any newmtl");
+    return mtl_.materials.back();
+  }
+
+  void new_material(const std::string& name) {
+    if (name.empty()) warnings_.add(kUnnamedMaterial, where());
+    const auto [first, added] = first_line_.emplace(name, line_);
+    if (!added) {
+      throw InputError(where(), "material '" + name + "' is defined twice (first at " +
+                                    mtl_.path + ":" + std::to_string(first->second) + ")");
+    }
+    MtlMaterial material;
+    material.name = name;
+    material.line = line_;
+    mtl_.materials.push_back(std::move(material));
+  }
+
+  // "Kd r g b" or "Kd r" (g and b equal to r, as the MTL format says).
+  void colour(bool diffuse, const std::vector<std::string_view>& words) {
+    const std::string keyword = diffuse ? "Kd" : "Ke";
+    MtlMaterial& material = current(keyword.c_str());
+    if (words.size() > 1 && (lowercase(words[1]) == "spectral" || lowercase(words[1]) == "xyz")) {
+      warnings_.add(kColourSpace, where());
+      return;
+    }
+    if (words.size() != 2 && words.size() != 4) {
+      throw InputError(where(), keyword + " (r g b) needs 1 or 3 numbers, found " +
+                                    std::to_string(words.size() - 1));
+    }
+    glm::dvec3 value(number(words[1], keyword));
+    if (words.size() == 4) value = {value.x, number(words[2], keyword), number(words[3], keyword)};
+    const std::string name = "material '" + material.name + "': ";
+    for (int c = 0; c < 3; ++c) {
+      if (diffuse && (value[c] < 0.0 || value[c] > 1.0)) {
+        throw InputError(where(), name + "Kd " + format(value) +
+                                      " is not a reflectance: each channel must lie in [0, 1]");
+      }
+      if (!diffuse && value[c] < 0.0) {
+        throw InputError(where(), name + "Ke " + format(value) +
+                                      " is negative: emitted radiosity must be >= 0");
+      }
+    }
+    if (diffuse) {
+      material.diffuse = value;
+    } else {
+      material.emission = value;
+    }
+  }
+
+  // "map_Kd [-option value...] file name": the file name is what follows the options.
+  void diffuse_map(const std::vector<std::string_view>& words) {
+    size_t at = 1;
+    while (at < words.size()) {
+      const auto option = kMapOptions.find(lowercase(words[at]));
+      if (option == kMapOptions.end()) break;
+      ++at;
+      for (size_t taken = 0; taken < option->second.words && at + 1 < words.size(); ++taken) {
+        if (option->second.numbers &&
+            parse_number(words[at]).status == ParsedNumber::Status::not_a_number) {
+          break;
+        }
+        ++at;
+      }
+    }
+    if (at >= words.size()) throw InputError(where(), "map_Kd names no file");
+    MtlMaterial& material = mtl_.materials.back();
+    material.diffuse_map = joined(words, at);
+    material.diffuse_map_line = line_;
+  }
+
+  InputWarnings& warnings_;
+  MtlFile mtl_;
+  int line_ = 0;
+  std::map<std::string, int> first_line_;
+};
+
+}  // namespace
+
+MtlFile read_mtl(const std::string& path, const std::string& text, InputWarnings& warnings) {
+  MtlParser parser(path, warnings);
+  for_each_record(text, [&](int line, const std::vector<std::string_view>& words) {
+    parser.record(line, words);
+  });
+  return parser.take();
+}
+
+}  // namespace radiosity
