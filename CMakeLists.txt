@@ -12,10 +12,17 @@ endif()
 option(RADIOSITY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RADIOSITY_TESTS "Build the tests" ON)
 option(RADIOSITY_IMAGES "Build image output (needs OpenImageIO)" ON)
+option(RADIOSITY_FUZZ "Build the libFuzzer harnesses of tests/fuzz (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(RADIOSITY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# Every target is instrumented for coverage; only the harnesses link libFuzzer's main.
+if(RADIOSITY_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -89,6 +96,9 @@ add_executable(radiosity ${APP_SOURCES})
 target_link_libraries(radiosity PRIVATE radiosity_output CLI11::CLI11)
 
 add_subdirectory(bench)
+if(RADIOSITY_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 if(RADIOSITY_TESTS)
   find_package(GTest QUIET)
   if(GTest_FOUND)

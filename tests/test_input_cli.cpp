@@ -37,9 +37,9 @@ using test_run::run_radiosity;
 // Debian's assimp-testmodels package.
 const fs::path kAssimpObjModels = "/usr/share/assimp/models/OBJ";
 // Quick settings: the elements are the input polygons, one ray per pair, a loose tolerance.
-const std::vector<std::string> kQuickSolve = {"--method",          "progressive", "--max-edge",
-                                              "1e9",               "--visibility-rays", "1",
-                                              "--tolerance",       "0.05",       "--quiet"};
+const std::vector<std::string> kQuickSolve = {
+    "--method", "progressive", "--max-edge", "1e9",    "--visibility-rays",
+    "1",        "--tolerance", "0.05",       "--quiet"};
 
 std::string lowercase(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(),
@@ -75,9 +75,9 @@ TEST_P(ForgivenInputCli, WarnsAndSolvesOrUnderStrictExitsTwo) {
   const BadInput& input = GetParam();
   for (const auto& [name, text] : input.files) write(name, text);
   const std::string scene = (dir_ / input.files.front().first).string();
-  const std::string where =
-      (dir_ / input.error_file).string() +
-      (input.error_line > 0 ? ":" + std::to_string(input.error_line) : "") + ": ";
+  const std::string where = (dir_ / input.error_file).string() +
+                            (input.error_line > 0 ? ":" + std::to_string(input.error_line) : "") +
+                            ": ";
   const std::string report = (dir_ / "report.json").string();
 
   const test_run::Run forgiving =
@@ -110,8 +110,7 @@ TEST_F(InputCli, FifoAsMaterialLibraryDoesNotHang) {
   const fs::path obj = write("fifo.obj", "mtllib pipe.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   const test_run::Run result = run({obj.string()});
   EXPECT_EQ(result.exit_code, 2) << result.err;
-  EXPECT_EQ(lines_starting(result.err, "error: " + (dir_ / "pipe.mtl").string() + ": ").size(),
-            1u)
+  EXPECT_EQ(lines_starting(result.err, "error: " + (dir_ / "pipe.mtl").string() + ": ").size(), 1u)
       << result.err;
 }
 
@@ -199,7 +198,8 @@ TEST_F(InputCli, AssimpModelsWithoutSurfacesExitTwoNamingTheFile) {
     if (fs::exists(kAssimpObjModels / name)) refused.push_back(kAssimpObjModels / name);
   }
   if (fs::is_directory(kAssimpObjModels / "invalid")) {
-    for (const fs::path& model : obj_files_in(kAssimpObjModels / "invalid")) refused.push_back(model);
+    for (const fs::path& model : obj_files_in(kAssimpObjModels / "invalid"))
+      refused.push_back(model);
   }
   for (const fs::path& model : refused) {
     SCOPED_TRACE(model.string());
@@ -227,7 +227,9 @@ TEST_F(InputCli, AssimpConcavePolygonsKeepTheirArea) {
     double written = 0.0;
     for (const ObjFace& face : obj.faces) {
       std::vector<glm::dvec3> corners;
-      for (const int v : face.corners) corners.push_back(obj.vertices[v]);
+      for (int k = 0; k < face.corner_count; ++k) {
+        corners.push_back(obj.vertices[obj.corners_of(face)[k]]);
+      }
       written += polygon_area(corners);
     }
     double loaded = 0.0;

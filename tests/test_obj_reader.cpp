@@ -111,8 +111,8 @@ std::vector<std::pair<int, std::string>> records_of(const std::string& text) {
 
 TEST(TextRecords, EveryLineEndCountsOneLine) {
   using Records = std::vector<std::pair<int, std::string>>;
-  EXPECT_EQ(records_of("a 1\nb 2\r\nc 3\rd 4"), (Records{{1, "a 1"}, {2, "b 2"}, {3, "c 3"},
-                                                          {4, "d 4"}}));
+  EXPECT_EQ(records_of("a 1\nb 2\r\nc 3\rd 4"),
+            (Records{{1, "a 1"}, {2, "b 2"}, {3, "c 3"}, {4, "d 4"}}));
   EXPECT_EQ(records_of("\r\n\r\n\n\rx\r"), (Records{{5, "x"}}));
 }
 
@@ -137,9 +137,9 @@ TEST(TextRecords, BackslashContinuesTheRecord) {
 
 TEST(TextNumber, DecimalNotation) {
   const std::vector<std::pair<std::string, double>> good = {
-      {"0", 0.0},      {"-1", -1.0},      {"+2.", 2.0},    {".5", 0.5},     {"-.25", -0.25},
-      {"1e2", 100.0},  {"2.e1", 20.0},    {"1E+2", 100.0}, {"1e-2", 0.01},  {"1e10", 1e10},
-      {"1e-400", 0.0}, {"0.1", 0.1},      {"007", 7.0}};
+      {"0", 0.0},      {"-1", -1.0},   {"+2.", 2.0},    {".5", 0.5},    {"-.25", -0.25},
+      {"1e2", 100.0},  {"2.e1", 20.0}, {"1E+2", 100.0}, {"1e-2", 0.01}, {"1e10", 1e10},
+      {"1e-400", 0.0}, {"0.1", 0.1},   {"007", 7.0}};
   for (const auto& [word, value] : good) {
     const ParsedNumber n = parse_number(word);
     EXPECT_EQ(n.status, ParsedNumber::Status::ok) << word;
@@ -157,9 +157,9 @@ TEST(TextNumber, SignBeforeExponentReadAsMeant) {
 }
 
 TEST(TextNumber, NotNumbers) {
-  for (const char* word : {"", "+", "-", ".", "e5", "1e", "1e+", "nan", "NaN", "inf", "-inf",
-                           "infinity", "0x10", "1.2.3", "1,5", "1e309", "-1e400", "1 ", "x7",
-                           "1e2e3", "1+e", "--1", "1/2"}) {
+  for (const char* word : {"",       "+",   "-",    ".",        "e5",   "1e",    "1e+", "nan",
+                           "NaN",    "inf", "-inf", "infinity", "0x10", "1.2.3", "1,5", "1e309",
+                           "-1e400", "1 ",  "x7",   "1e2e3",    "1+e",  "--1",   "1/2"}) {
     EXPECT_EQ(parse_number(word).status, ParsedNumber::Status::not_a_number) << word;
   }
 }
@@ -182,9 +182,8 @@ TEST(EarClipping, LShapeKeepsItsArea) {
 
 TEST(EarClipping, KeyholeKeepsTheHole) {
   // A 4 x 4 square with a 2 x 2 hole, joined by a doubled edge from (0,0) to (1,1).
-  const std::vector<glm::dvec3> keyhole = {{0, 0, 0}, {4, 0, 0}, {4, 4, 0}, {0, 4, 0},
-                                           {0, 0, 0}, {1, 1, 0}, {1, 3, 0}, {3, 3, 0},
-                                           {3, 1, 0}, {1, 1, 0}};
+  const std::vector<glm::dvec3> keyhole = {{0, 0, 0}, {4, 0, 0}, {4, 4, 0}, {0, 4, 0}, {0, 0, 0},
+                                           {1, 1, 0}, {1, 3, 0}, {3, 3, 0}, {3, 1, 0}, {1, 1, 0}};
   double area = 0.0;
   for (const auto& [a, b, c] : ear_clipped(keyhole)) {
     area += polygon_area({keyhole[a], keyhole[b], keyhole[c]});
@@ -264,8 +263,9 @@ TEST_F(ObjReader, StrictInTheJsonScene) {
 
 TEST_F(ObjReader, ConcaveFaceKeepsItsArea) {
   write("good.mtl", test_data::kGoodMtl);
-  const fs::path obj = write("l.obj", "mtllib good.mtl\nv 0 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0\n"
-                                      "v 1 2 0\nv 0 2 0\nusemtl light\nf 1 2 3 4 5 6\n");
+  const fs::path obj = write("l.obj",
+                             "mtllib good.mtl\nv 0 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0\n"
+                             "v 1 2 0\nv 0 2 0\nusemtl light\nf 1 2 3 4 5 6\n");
   const LoadedScene loaded = load_scene(obj.string());
   EXPECT_NEAR(total_area(loaded.scene), 3.0, 1e-12);
   for (const Polygon& p : loaded.scene.polygons) EXPECT_EQ(p.source_line, 9);
@@ -287,8 +287,9 @@ TEST_F(ObjReader, FifoAsMaterialLibraryOrScene) {
 TEST_F(ObjReader, AbsoluteMaterialLibraryAndColonInFolder) {
   fs::create_directory(dir_ / "a:b");
   write("a:b/lib.mtl", test_data::kGoodMtl);
-  const fs::path relative = write("a:b/rel.obj", "mtllib lib.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
-                                                 "usemtl light\nf 1 2 3\n");
+  const fs::path relative = write("a:b/rel.obj",
+                                  "mtllib lib.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                  "usemtl light\nf 1 2 3\n");
   const fs::path absolute = write("abs.obj", "mtllib " + (dir_ / "a:b/lib.mtl").string() +
                                                  "\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl light\n"
                                                  "f 1 2 3\n");
@@ -301,16 +302,18 @@ TEST_F(ObjReader, AbsoluteMaterialLibraryAndColonInFolder) {
 
 TEST_F(ObjReader, MaterialLibraryNameWithSpaces) {
   write("my lib.mtl", test_data::kGoodMtl);
-  const fs::path obj = write("spaces.obj", "mtllib my lib.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
-                                           "usemtl  light \nf 1 2 3\n");
+  const fs::path obj = write("spaces.obj",
+                             "mtllib my lib.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                             "usemtl  light \nf 1 2 3\n");
   const LoadedScene loaded = load_scene(obj.string(), {true});
   EXPECT_TRUE(loaded.scene.material_of(loaded.scene.polygons[0]).emits());
 }
 
 TEST_F(ObjReader, ByteOrderMarksAndUtf16) {
   write("good.mtl", "\xEF\xBB\xBF" + test_data::kGoodMtl);
-  const std::string obj = "mtllib good.mtl\r\nv 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nusemtl light\r\n"
-                          "f 1 2 3\r\n";
+  const std::string obj =
+      "mtllib good.mtl\r\nv 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nusemtl light\r\n"
+      "f 1 2 3\r\n";
   std::string utf16 = "\xFE\xFF";
   for (const char c : obj) utf16 += std::string(1, '\0') + c;
   for (const fs::path& path : {write("bom.obj", "\xEF\xBB\xBF" + obj), write("wide.obj", utf16)}) {
@@ -324,9 +327,10 @@ TEST_F(ObjReader, ByteOrderMarksAndUtf16) {
 
 TEST_F(ObjReader, DefaultsOfMaterials) {
   write("m.mtl", "newmtl bare\nKe 1 1 1\nnewmtl grey\nKd 0.25\n");
-  const fs::path obj = write("m.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl bare\n"
-                                      "f 1 2 3\nusemtl grey\nf 1 2 3\nusemtl nowhere\nf 1 2 3\n"
-                                      "usemtl\nf 1 2 3\n");
+  const fs::path obj = write("m.obj",
+                             "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl bare\n"
+                             "f 1 2 3\nusemtl grey\nf 1 2 3\nusemtl nowhere\nf 1 2 3\n"
+                             "usemtl\nf 1 2 3\n");
   const Scene scene = load_scene(obj.string()).scene;
   ASSERT_EQ(scene.polygons.size(), 4u);
   EXPECT_EQ(scene.material_of(scene.polygons[0]).reflectance, glm::dvec3(0.8));
@@ -337,8 +341,9 @@ TEST_F(ObjReader, DefaultsOfMaterials) {
 }
 
 TEST_F(ObjReader, VertexColoursWhereNoMaterial) {
-  const fs::path obj = write("c.obj", "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\n"
-                                      "v 1 1 0\nf 1 2 3\nf 2 4 3\n");
+  const fs::path obj = write("c.obj",
+                             "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\n"
+                             "v 1 1 0\nf 1 2 3\nf 2 4 3\n");
   const Scene scene = load_scene(obj.string()).scene;
   ASSERT_EQ(scene.polygons.size(), 2u);
   EXPECT_EQ(scene.material_of(scene.polygons[0]).reflectance, glm::dvec3(1.0 / 3.0));
@@ -356,8 +361,9 @@ TEST_F(ObjReader, TextureMeanIsLinear) {
   ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels));
   ASSERT_TRUE(out->close());
   write("t.mtl", "newmtl mapped\nKd 0.5 1 1\nmap_Kd tex.png\nnewmtl bare\nmap_Kd -o 0 0 tex.png\n");
-  const fs::path obj = write("t.obj", "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl mapped\n"
-                                      "f 1 2 3\nusemtl bare\nf 1 2 3\n");
+  const fs::path obj = write("t.obj",
+                             "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl mapped\n"
+                             "f 1 2 3\nusemtl bare\nf 1 2 3\n");
   const LoadedScene loaded = load_scene(obj.string());
   const Scene& scene = loaded.scene;
   ASSERT_EQ(scene.polygons.size(), 2u);
@@ -373,11 +379,13 @@ TEST_F(ObjReader, TextureMeanIsLinear) {
 
 TEST_F(ObjReader, JsonListsObjFilesAndOverridesMaterials) {
   write("room.mtl", "newmtl wall\nKd 0.7 0.7 0.7\nnewmtl floor\nKd 0.2 0.2 0.2\n");
-  write("room.obj", "mtllib room.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nusemtl floor\n"
-                    "f 4 3 2 1\nusemtl wall\nf 1 2 3\n");
+  write("room.obj",
+        "mtllib room.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nusemtl floor\n"
+        "f 4 3 2 1\nusemtl wall\nf 1 2 3\n");
   write("lamp.mtl", "newmtl lamp\nKe 0 0 0\n");
-  write("lamp.obj", "mtllib lamp.mtl\nv 0 1 0\nv 1 1 0\nv 1 1 1\nv 0 1 1\nusemtl lamp\n"
-                    "f 1 2 3 4\n");
+  write("lamp.obj",
+        "mtllib lamp.mtl\nv 0 1 0\nv 1 1 0\nv 1 1 1\nv 0 1 1\nusemtl lamp\n"
+        "f 1 2 3 4\n");
   const fs::path unlit = write("unlit.json", R"({"geometry": "room.obj"})");
   const LoadedScene dark = load_scene(unlit.string());
   ASSERT_FALSE(dark.warnings.empty());

@@ -25,8 +25,8 @@ std::vector<glm::dvec2> in_plane(const std::vector<glm::dvec3>& polygon) {
   const glm::dvec3 v = glm::cross(normal, u);
   std::vector<glm::dvec2> points;
   points.reserve(polygon.size());
-  for (const glm::dvec3& p : polygon) points.emplace_back(glm::dot(p - polygon[0], u),
-                                                          glm::dot(p - polygon[0], v));
+  for (const glm::dvec3& p : polygon)
+    points.emplace_back(glm::dot(p - polygon[0], u), glm::dot(p - polygon[0], v));
   return points;
 }
 

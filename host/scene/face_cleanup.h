@@ -14,8 +14,8 @@ constexpr double kDegenerateAreaFraction = 1e-12;
 
 struct CleanedFace {
   std::vector<std::vector<glm::dvec3>> polygons;  // none: the face has no area
-  bool merged_corners = false;  // consecutive corners at one place were merged
-  bool triangulated = false;    // concave or not planar: ear-clipped into triangles
+  bool merged_corners = false;                    // consecutive corners at one place were merged
+  bool triangulated = false;  // concave or not planar: ear-clipped into triangles
 };
 
 // The face as one planar convex polygon where it is one, else as triangles of the same area.

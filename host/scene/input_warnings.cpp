@@ -7,8 +7,8 @@ namespace radiosity {
 
 void InputWarnings::add(const WarningKind& kind, const std::string& where) {
   if (strict_) {
-    throw InputError(where, kind.fault + " (an error under --strict; without it: " + kind.one +
-                                ")");
+    throw InputError(where,
+                     kind.fault + " (an error under --strict; without it: " + kind.one + ")");
   }
   const auto found = tally_of_.find(kind.one);
   if (found != tally_of_.end()) {

@@ -31,8 +31,8 @@ void check_json_limits(const std::string& path, const std::string& text, int max
       }
     } else if (c == '[' || c == '{') {
       if (++depth > max_depth) {
-        throw InputError::at_line(path, line, "nested more than " + std::to_string(max_depth) +
-                                                  " levels deep");
+        throw InputError::at_line(path, line,
+                                  "nested more than " + std::to_string(max_depth) + " levels deep");
       }
     } else if (c == ']' || c == '}') {
       --depth;
@@ -41,8 +41,8 @@ void check_json_limits(const std::string& path, const std::string& text, int max
       while (i + 1 < text.size() && is_number_char(text[i + 1])) ++i;
       const std::string number = text.substr(start, i - start + 1);
       if (std::isinf(std::strtod(number.c_str(), nullptr))) {
-        throw InputError::at_line(path, line, "the number " + number +
-                                                  " is too large for a double");
+        throw InputError::at_line(path, line,
+                                  "the number " + number + " is too large for a double");
       }
     }
   }

@@ -22,8 +22,8 @@ bool faces_something(const Scene& scene, size_t emitter, const glm::dvec3& low,
   };
   bool box_in_front = false;
   for (int corner = 0; corner < 8; ++corner) {
-    box_in_front |= in_front({corner & 1 ? high.x : low.x, corner & 2 ? high.y : low.y,
-                              corner & 4 ? high.z : low.z});
+    box_in_front |= in_front(
+        {corner & 1 ? high.x : low.x, corner & 2 ? high.y : low.y, corner & 4 ? high.z : low.z});
   }
   if (!box_in_front) return false;
   for (size_t i = 0; i < scene.polygons.size(); ++i) {
@@ -50,15 +50,17 @@ std::vector<std::string> lighting_problems(const Scene& scene, const std::string
     }
   }
   if (emitters.empty()) {
-    return {where + ": no material emits light (Ke); the result is black: give one a Ke in its "
-                    ".mtl, or in the JSON scene's \"materials\""};
+    return {where +
+            ": no material emits light (Ke); the result is black: give one a Ke in its "
+            ".mtl, or in the JSON scene's \"materials\""};
   }
   for (const size_t e : emitters) {
     if (faces_something(scene, e, low, high)) return {};
   }
-  return {where + ": every emitter faces away from the rest of the scene (its front, where its "
-                  "normal points, sees no geometry); the result is black but for the emitters: "
-                  "reverse an emitter's vertex order to turn it over"};
+  return {where +
+          ": every emitter faces away from the rest of the scene (its front, where its "
+          "normal points, sees no geometry); the result is black but for the emitters: "
+          "reverse an emitter's vertex order to turn it over"};
 }
 
 }  // namespace radiosity

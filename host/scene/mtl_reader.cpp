@@ -27,9 +27,9 @@ struct MapOption {
   bool numbers;
 };
 const std::map<std::string, MapOption> kMapOptions = {
-    {"-blendu", {1, false}}, {"-blendv", {1, false}}, {"-boost", {1, true}},
-    {"-mm", {2, true}},      {"-o", {3, true}},       {"-s", {3, true}},
-    {"-t", {3, true}},       {"-texres", {1, true}},  {"-clamp", {1, false}},
+    {"-blendu", {1, false}}, {"-blendv", {1, false}},  {"-boost", {1, true}},
+    {"-mm", {2, true}},      {"-o", {3, true}},        {"-s", {3, true}},
+    {"-t", {3, true}},       {"-texres", {1, true}},   {"-clamp", {1, false}},
     {"-bm", {1, true}},      {"-imfchan", {1, false}}, {"-type", {1, false}},
     {"-cc", {1, false}}};
 
@@ -76,7 +76,8 @@ class MtlParser {
   }
 
   MtlMaterial& current(const char* keyword) {
-    if (mtl_.materials.empty()) throw InputError(where(), std::string(keyword) + " before any newmtl");
+    if (mtl_.materials.empty())
+      throw InputError(where(), std::string(keyword) + " before any newmtl");
     return mtl_.materials.back();
   }
 
@@ -84,8 +85,8 @@ class MtlParser {
     if (name.empty()) warnings_.add(kUnnamedMaterial, where());
     const auto [first, added] = first_line_.emplace(name, line_);
     if (!added) {
-      throw InputError(where(), "material '" + name + "' is defined twice (first at " +
-                                    mtl_.path + ":" + std::to_string(first->second) + ")");
+      throw InputError(where(), "material '" + name + "' is defined twice (first at " + mtl_.path +
+                                    ":" + std::to_string(first->second) + ")");
     }
     MtlMaterial material;
     material.name = name;
@@ -114,8 +115,8 @@ class MtlParser {
                                       " is not a reflectance: each channel must lie in [0, 1]");
       }
       if (!diffuse && value[c] < 0.0) {
-        throw InputError(where(), name + "Ke " + format(value) +
-                                      " is negative: emitted radiosity must be >= 0");
+        throw InputError(
+            where(), name + "Ke " + format(value) + " is negative: emitted radiosity must be >= 0");
       }
     }
     if (diffuse) {

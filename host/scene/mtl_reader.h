@@ -12,10 +12,10 @@ namespace radiosity {
 
 struct MtlMaterial {
   std::string name;
-  int line = 0;                          // of its newmtl
-  std::optional<glm::dvec3> diffuse;     // Kd, checked to lie in [0, 1]
-  glm::dvec3 emission{0.0};              // Ke, checked to be >= 0
-  std::string diffuse_map;               // map_Kd's file name as written, "" for none
+  int line = 0;                       // of its newmtl
+  std::optional<glm::dvec3> diffuse;  // Kd, checked to lie in [0, 1]
+  glm::dvec3 emission{0.0};           // Ke, checked to be >= 0
+  std::string diffuse_map;            // map_Kd's file name as written, "" for none
   int diffuse_map_line = 0;
   // What the loader made of the map: its mean linear colour, or why it has none.
   std::optional<glm::dvec3> diffuse_map_colour;

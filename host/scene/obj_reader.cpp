@@ -17,14 +17,15 @@ namespace {
 
 // Coordinates beyond this would overflow the squares and products of areas and form factors.
 constexpr double kMaxCoordinate = 1e15;
+const glm::dvec3 kNoColour(-1.0);
 
-// Records that mean nothing to radiosity (texture coordinates, normals, groups, smoothing,
-// free-form geometry, display attributes): read past without a word.
+// Records that mean nothing to radiosity (groups, smoothing, free-form geometry, display
+// attributes): read past without a word.
 const std::set<std::string_view> kIgnoredRecords = {
-    "vp",   "o",     "g",     "s",     "mg",   "usemap", "maplib",     "lod",       "bevel",
-    "c_interp", "d_interp", "shadow_obj", "trace_obj", "cstype", "deg", "bmat", "step",
-    "curv", "curv2", "surf",  "parm",  "trim", "hole",   "scrv",       "sp",        "end",
-    "con",  "ctech", "stech", "call",  "csh"};
+    "vp",    "o",        "g",        "s",          "mg",        "usemap", "maplib", "lod",
+    "bevel", "c_interp", "d_interp", "shadow_obj", "trace_obj", "cstype", "deg",    "bmat",
+    "step",  "curv",     "curv2",    "surf",       "parm",      "trim",   "hole",   "scrv",
+    "sp",    "end",      "con",      "ctech",      "stech",     "call",   "csh"};
 
 const WarningKind kUnknownRecord = {"a record of an unknown kind",
                                     "record of an unknown kind ignored",
@@ -74,8 +75,10 @@ class ObjParser {
   void vertex(const std::vector<std::string_view>& words) {
     const size_t count = words.size() - 1;
     if (count != 3 && count != 4 && count != 6) {
-      throw InputError(where(), "vertex needs 3 numbers (x y z), 4 (x y z w) or 6 (x y z r g b), "
-                                "found " + std::to_string(count));
+      throw InputError(where(),
+                       "vertex needs 3 numbers (x y z), 4 (x y z w) or 6 (x y z r g b), "
+                       "found " +
+                           std::to_string(count));
     }
     glm::dvec3 position;
     for (int c = 0; c < 3; ++c) {
@@ -86,18 +89,20 @@ class ObjParser {
       }
     }
     obj_.vertices.push_back(position);
+    if (count != 6) {
+      if (!obj_.colours.empty()) obj_.colours.push_back(kNoColour);
+      return;
+    }
     glm::dvec3 colour(0.0);
-    if (count == 6) {
-      for (int c = 0; c < 3; ++c) {
-        colour[c] = number(words[4 + c], "vertex colour");
-        if (colour[c] < 0.0 || colour[c] > 1.0) {
-          throw InputError(where(), "vertex colour '" + std::string(words[4 + c]) +
-                                        "' is not a reflectance: each channel must lie in [0, 1]");
-        }
+    for (int c = 0; c < 3; ++c) {
+      colour[c] = number(words[4 + c], "vertex colour");
+      if (colour[c] < 0.0 || colour[c] > 1.0) {
+        throw InputError(where(), "vertex colour '" + std::string(words[4 + c]) +
+                                      "' is not a reflectance: each channel must lie in [0, 1]");
       }
     }
+    obj_.colours.resize(obj_.vertices.size() - 1, kNoColour);
     obj_.colours.push_back(colour);
-    obj_.coloured.push_back(count == 6);
   }
 
   // The 0-based index a 1-based (or negative, counted back from the last) index refers to,
@@ -121,8 +126,8 @@ class ObjParser {
   void face(const std::vector<std::string_view>& words) {
     const size_t corners = words.size() - 1;
     if (corners < 3) {
-      throw InputError(where(), "face has " + std::to_string(corners) +
-                                    " vertices; a polygon needs at least 3");
+      throw InputError(
+          where(), "face has " + std::to_string(corners) + " vertices; a polygon needs at least 3");
     }
     if (corners > kMaxFaceCorners) {
       throw InputError(where(), "face has " + std::to_string(corners) + " vertices, more than " +
@@ -131,11 +136,13 @@ class ObjParser {
     ObjFace face;
     face.line = line_;
     face.material = material_;
+    face.first_corner = obj_.corners.size();
+    face.corner_count = static_cast<int>(corners);
     const auto vertices = static_cast<long long>(obj_.vertices.size());
     for (size_t k = 1; k < words.size(); ++k) {
       const std::string_view corner = words[k];
       const size_t slash = corner.find('/');
-      face.corners.push_back(
+      obj_.corners.push_back(
           static_cast<int>(resolved(corner.substr(0, slash), vertices, "vertex")));
       if (slash == std::string_view::npos) continue;
       const std::string_view rest = corner.substr(slash + 1);

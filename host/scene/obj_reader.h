@@ -15,8 +15,9 @@ constexpr size_t kMaxFaceCorners = 10000;
 
 struct ObjFace {
   int line = 0;
-  std::vector<int> corners;  // 0-based indices into ObjFile::vertices, all in range
-  int material = -1;         // index into ObjFile::material_names; -1: no usemtl before it
+  int material = -1;        // index into ObjFile::material_names; -1: no usemtl before it
+  size_t first_corner = 0;  // its corners are ObjFile::corners[first_corner, + corner_count)
+  int corner_count = 0;
 };
 
 struct ObjLibrary {
@@ -27,13 +28,17 @@ struct ObjLibrary {
 struct ObjFile {
   std::string path;
   std::vector<glm::dvec3> vertices;
-  std::vector<glm::dvec3> colours;  // vertex colours "v x y z r g b", where coloured[i]
-  std::vector<bool> coloured;
+  // Vertex colours ("v x y z r g b"): none while no vertex has one, then one per vertex, with
+  // a negative red where that vertex has none.
+  std::vector<glm::dvec3> colours;
   std::vector<ObjFace> faces;
+  std::vector<int> corners;  // of every face in turn: 0-based indices into vertices, in range
   std::vector<std::string> material_names;  // names given to usemtl, in order of first use
   std::vector<ObjLibrary> libraries;
   long long points = 0;  // p records: not surfaces, ignored
   long long lines = 0;   // l records: not surfaces, ignored
+
+  const int* corners_of(const ObjFace& face) const { return corners.data() + face.first_corner; }
 };
 
 // Parses OBJ text; throws InputError at file:line for what has no sensible reading (a number

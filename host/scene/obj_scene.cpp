@@ -12,10 +12,9 @@ namespace radiosity {
 
 namespace {
 
-const WarningKind kNoMaterial = {
-    "a face without a material (no usemtl before it)",
-    "face without a material given the default grey (rho 0.5)",
-    "faces without a material given the default grey (rho 0.5)"};
+const WarningKind kNoMaterial = {"a face without a material (no usemtl before it)",
+                                 "face without a material given the default grey (rho 0.5)",
+                                 "faces without a material given the default grey (rho 0.5)"};
 const WarningKind kNoDiffuse = {"a material without Kd",
                                 "material without Kd given the default Kd 0.8",
                                 "materials without Kd given the default Kd 0.8"};
@@ -32,10 +31,9 @@ const WarningKind kMergedCorners = {"a face with repeated corners",
                                     "faces with repeated corners merged"};
 const WarningKind kZeroArea = {"a zero-area face", "zero-area face dropped",
                                "zero-area faces dropped"};
-const WarningKind kTriangulated = {
-    "a concave or non-planar face",
-    "concave or non-planar face split into triangles (area kept)",
-    "concave or non-planar faces split into triangles (area kept)"};
+const WarningKind kTriangulated = {"a concave or non-planar face",
+                                   "concave or non-planar face split into triangles (area kept)",
+                                   "concave or non-planar faces split into triangles (area kept)"};
 
 WarningKind unknown_material(const std::string& name) {
   return {"a face whose material '" + name + "' no mtllib defines",
@@ -59,8 +57,8 @@ class SceneBuilder {
       const std::string where = mtl.path + ":" + std::to_string(m.line);
       const auto [first, added] = defined_at_.emplace(m.name, where);
       if (!added) {
-        throw InputError(where, "material '" + m.name + "' is defined twice (first at " +
-                                    first->second + ")");
+        throw InputError(
+            where, "material '" + m.name + "' is defined twice (first at " + first->second + ")");
       }
       slot_of_[m.name] = static_cast<int>(scene_.materials.size());
       scene_.materials.push_back(material_of(mtl, m));
@@ -72,8 +70,10 @@ class SceneBuilder {
       const std::string where = obj_.path + ":" + std::to_string(face.line);
       const int material = material_of_face(face, where);
       std::vector<glm::dvec3> corners;
-      corners.reserve(face.corners.size());
-      for (const int v : face.corners) corners.push_back(obj_.vertices[v]);
+      corners.reserve(face.corner_count);
+      for (int k = 0; k < face.corner_count; ++k) {
+        corners.push_back(obj_.vertices[obj_.corners_of(face)[k]]);
+      }
       const CleanedFace cleaned = cleaned_face(std::move(corners));
       if (cleaned.merged_corners) warnings_.add(kMergedCorners, where);
       if (cleaned.polygons.empty()) {
@@ -146,12 +146,14 @@ class SceneBuilder {
   }
 
   std::optional<glm::dvec3> vertex_colour(const ObjFace& face) const {
+    if (obj_.colours.empty()) return std::nullopt;
     glm::dvec3 sum(0.0);
-    for (const int v : face.corners) {
-      if (!obj_.coloured[v]) return std::nullopt;
-      sum += obj_.colours[v];
+    for (int k = 0; k < face.corner_count; ++k) {
+      const glm::dvec3& colour = obj_.colours[obj_.corners_of(face)[k]];
+      if (colour.x < 0.0) return std::nullopt;
+      sum += colour;
     }
-    return sum / double(face.corners.size());
+    return sum / double(face.corner_count);
   }
 
   int default_grey() {

@@ -67,9 +67,9 @@ LoadedScene load_json_scene(const std::string& path, const LoadOptions& options)
     const std::string& obj = description.geometry[i];
     struct stat info {};
     if (::stat(obj.c_str(), &info) != 0) {
-      throw InputError(description.geometry_where, "\"geometry\" names '" + obj +
-                                                       "', which cannot be opened: " +
-                                                       std::strerror(errno));
+      throw InputError(
+          description.geometry_where,
+          "\"geometry\" names '" + obj + "', which cannot be opened: " + std::strerror(errno));
     }
     Scene part = load_obj(obj, warnings);
     if (i == 0) {

@@ -158,8 +158,9 @@ std::vector<MaterialOverride> parse_materials(const JsonSource& source, const js
       o.reflectance = source.vector3(item.value(), "Kd");
       for (int c = 0; c < 3; ++c) {
         if (!((*o.reflectance)[c] >= 0.0 && (*o.reflectance)[c] <= 1.0)) {
-          throw source.error("Kd", prefix + "Kd is not a reflectance: each channel must lie in "
-                                            "[0, 1]");
+          throw source.error("Kd", prefix +
+                                       "Kd is not a reflectance: each channel must lie in "
+                                       "[0, 1]");
         }
       }
     }
@@ -199,14 +200,16 @@ SceneDescription read_scene_json(const std::string& path, const std::string& tex
   scene.geometry_where = source.where("geometry");
   if (root.contains("materials")) scene.materials = parse_materials(source, root["materials"]);
   if (root.contains("strict")) {
-    if (!root["strict"].is_boolean()) throw source.error("strict", "'strict' must be true or false");
+    if (!root["strict"].is_boolean())
+      throw source.error("strict", "'strict' must be true or false");
     scene.strict = root["strict"].get<bool>();
   }
   if (root.contains("camera")) scene.camera = parse_camera(source, root["camera"]);
   if (root.contains("image")) {
     const json& image = root["image"];
     source.only_keys(image, "image", {"width", "height"});
-    if (image.contains("width")) scene.image_width = source.integer(image, "width", 1, kMaxImageSide);
+    if (image.contains("width"))
+      scene.image_width = source.integer(image, "width", 1, kMaxImageSide);
     if (image.contains("height"))
       scene.image_height = source.integer(image, "height", 1, kMaxImageSide);
   }

@@ -26,8 +26,8 @@ struct MaterialOverride {
 };
 
 struct SceneDescription {
-  std::vector<std::string> geometry;        // OBJ paths, relative ones made relative to the JSON
-  std::string geometry_where;               // "file.json:line" of "geometry"
+  std::vector<std::string> geometry;  // OBJ paths, relative ones made relative to the JSON
+  std::string geometry_where;         // "file.json:line" of "geometry"
   std::vector<MaterialOverride> materials;
   std::optional<Camera> camera;
   std::optional<int> image_width;

@@ -5,8 +5,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 
 #include "scene/input_error.h"
@@ -23,8 +23,7 @@ std::string kind_of(mode_t mode) {
   return "is not a regular file";
 }
 
-void require_regular_file(const std::string& path, const struct stat& info,
-                          std::size_t max_bytes) {
+void require_regular_file(const std::string& path, const struct stat& info, std::size_t max_bytes) {
   if (!S_ISREG(info.st_mode)) throw InputError(path, kind_of(info.st_mode));
   if (static_cast<unsigned long long>(info.st_size) > max_bytes) {
     throw InputError(path, "is " + std::to_string(info.st_size) + " bytes, more than the " +

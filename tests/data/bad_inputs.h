@@ -99,10 +99,9 @@ inline std::vector<BadInput> bad_inputs() {
       bad_face("CoordinateBeyondDouble", "v 0 0 0\nv 1e309 0 0\nv 0 1 0\n", "f 1 2 3", 3,
                "'1e309' is not a finite number"),
       bad_face("CoordinateTooLarge", "v 0 0 0\nv 1e300 0 0\nv 0 1 0\n", "f 1 2 3", 3, "beyond"),
-      bad_face("VertexColourAboveOne", "v 0 0 0 1 1 1\nv 1 0 0 1 2 1\nv 0 1 0 1 1 1\n",
-               "f 1 2 3", 3, "reflectance"),
-      bad_face("VertexOfFiveNumbers", "v 0 0 0\nv 1 0 0 1 1\nv 0 1 0\n", "f 1 2 3", 3,
-               "found 5"),
+      bad_face("VertexColourAboveOne", "v 0 0 0 1 1 1\nv 1 0 0 1 2 1\nv 0 1 0 1 1 1\n", "f 1 2 3",
+               3, "reflectance"),
+      bad_face("VertexOfFiveNumbers", "v 0 0 0\nv 1 0 0 1 1\nv 0 1 0\n", "f 1 2 3", 3, "found 5"),
       // The text itself.
       {"NulByte",
        {{"bad.obj", kObjHead + "usemtl white\nf 1 2 3\n# \0\n"s}, {"good.mtl", kGoodMtl}},
@@ -110,18 +109,19 @@ inline std::vector<BadInput> bad_inputs() {
        8,
        "not a text file"},
       {"OddUtf16",
-       {{"bad.obj", "\xFF\xFE" "v\0 \0" "0"s}},
+       {{"bad.obj",
+         "\xFF\xFE"
+         "v\0 \0"
+         "0"s}},
        "bad.obj",
        0,
        "utf-16"},
       // Files where a line ends that another reader would not end (or the reverse): each of
       // them made an earlier loader see one vertex more than its face records.
       bad_obj("LinesEndingInCarriageReturn", "usemtl white\rf 1 2 5\r", 7, "vertex '5'"),
-      bad_obj("FormFeedIsNoLineEnd", "v 2 0 0\fv 3 0 0\nusemtl white\nf 1 2 6\n", 6,
-              "found 7"),
+      bad_obj("FormFeedIsNoLineEnd", "v 2 0 0\fv 3 0 0\nusemtl white\nf 1 2 6\n", 6, "found 7"),
       bad_obj("VerticalTabIsNoLineEnd", "v 2 0 0\vf 1 2 3\n", 6, "found 7"),
-      bad_obj("HashEndsTheRecord", "v 2 0 0 # v 3 0 0\nusemtl white\nf 1 2 7\n", 8,
-              "vertex '7'"),
+      bad_obj("HashEndsTheRecord", "v 2 0 0 # v 3 0 0\nusemtl white\nf 1 2 7\n", 8, "vertex '7'"),
       bad_obj("TextureIndexOutOfRange", "vt 0 0\nusemtl white\nf 1/1 2/2 3/1\n", 8,
               "texture coordinate '2'"),
       bad_obj("NormalIndexOutOfRange", "vn 0 0 1\nusemtl white\nf 1//1 2//1 3//-2\n", 8,
@@ -174,8 +174,7 @@ inline std::vector<BadInput> bad_inputs() {
                3, "nested"),
       bad_json("JsonGeometryMissing", "{\n  \"geometry\": [\"tri.obj\",\n    \"absent.obj\"]\n}\n",
                2, "absent.obj"),
-      bad_json("JsonGeometryListOfNumber", "{\n  \"geometry\": [\"tri.obj\", 3]\n}\n", 2,
-               ".obj"),
+      bad_json("JsonGeometryListOfNumber", "{\n  \"geometry\": [\"tri.obj\", 3]\n}\n", 2, ".obj"),
       bad_json("JsonOverrideOfUnknownMaterial",
                "{\n  \"geometry\": \"tri.obj\",\n  \"materials\": {\n"
                "    \"blue\": {\"Kd\": [0, 0, 1]}}\n}\n",
