@@ -252,6 +252,22 @@ TEST_F(ObjReader, OneWarningLinePerKindWithCountAndFirstLine) {
   EXPECT_EQ(loaded.scene.polygons.size(), 2u);
 }
 
+TEST_F(ObjReader, UnknownMaterialsOfManyNamesShareOneLine) {
+  write("good.mtl", test_data::kGoodMtl);
+  const fs::path obj = write("names.obj", test_data::kObjHead +
+                                              "usemtl red\nf 1 2 3\nusemtl blue\nf 1 3 4\n"
+                                              "usemtl light\nf 1 2 4\n");
+  const LoadedScene loaded = load_scene(obj.string());
+  std::vector<std::string> unknown;
+  for (const std::string& line : loaded.warnings) {
+    if (line.find("unknown material") != std::string::npos) unknown.push_back(line);
+  }
+  ASSERT_EQ(unknown.size(), 1u);
+  EXPECT_EQ(unknown[0], obj.string() +
+                            ":7: 2 faces of unknown materials (the first: 'red') given the "
+                            "default grey (rho 0.5) (first here)");
+}
+
 TEST_F(ObjReader, StrictInTheJsonScene) {
   write("good.mtl", test_data::kGoodMtl);
   write("tri.obj", "mtllib good.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");

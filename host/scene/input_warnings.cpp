@@ -10,12 +10,12 @@ void InputWarnings::add(const WarningKind& kind, const std::string& where) {
     throw InputError(where,
                      kind.fault + " (an error under --strict; without it: " + kind.one + ")");
   }
-  const auto found = tally_of_.find(kind.one);
+  const auto found = tally_of_.find(kind.key);
   if (found != tally_of_.end()) {
     ++tallies_[found->second].count;
     return;
   }
-  tally_of_[kind.one] = tallies_.size();
+  tally_of_[kind.key] = tallies_.size();
   tallies_.push_back({kind, where, 1});
 }
 

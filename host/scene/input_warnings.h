@@ -8,9 +8,11 @@
 
 namespace radiosity {
 
-// One kind of forgiven fault: the fault ("zero-area face") and what was done, for one and for
-// many ("zero-area face dropped", "zero-area faces dropped").
+// One kind of forgiven fault: a key that names the kind, the fault ("a zero-area face") and
+// what was done, for one and for many ("zero-area face dropped", "zero-area faces dropped").
+// The texts of a kind's first occurrence are the ones shown.
 struct WarningKind {
+  std::string key;
   std::string fault;
   std::string one;
   std::string many;
@@ -34,7 +36,7 @@ class InputWarnings {
   };
   bool strict_;
   std::vector<Tally> tallies_;
-  std::map<std::string, size_t> tally_of_;  // WarningKind::one -> index into tallies_
+  std::map<std::string, size_t> tally_of_;  // WarningKind::key -> index into tallies_
 };
 
 }  // namespace radiosity

@@ -14,9 +14,10 @@ namespace radiosity {
 namespace {
 
 const WarningKind kUnnamedMaterial = {
-    "newmtl without a name", "material without a name kept for faces whose usemtl names none",
+    "unnamed material", "newmtl without a name",
+    "material without a name kept for faces whose usemtl names none",
     "materials without a name kept for faces whose usemtl names none"};
-const WarningKind kColourSpace = {"a colour given as a spectral curve or CIE XYZ",
+const WarningKind kColourSpace = {"colour space", "a colour given as a spectral curve or CIE XYZ",
                                   "spectral or CIE XYZ colour ignored",
                                   "spectral or CIE XYZ colours ignored"};
 

@@ -20,9 +20,9 @@ namespace radiosity {
 namespace {
 
 WarningKind missing_library(const std::string& path) {
-  return {"material library '" + path + "' does not exist",
+  return {"missing library", "material library '" + path + "' does not exist",
           "material library '" + path + "' not found: its materials are missing",
-          "mentions of the missing material library '" + path + "'"};
+          "material libraries not found (the first: '" + path + "'): their materials are missing"};
 }
 
 std::string directory_of(const std::string& path) {

@@ -27,7 +27,7 @@ const std::set<std::string_view> kIgnoredRecords = {
     "step",  "curv",     "curv2",    "surf",       "parm",      "trim",   "hole",   "scrv",
     "sp",    "end",      "con",      "ctech",      "stech",     "call",   "csh"};
 
-const WarningKind kUnknownRecord = {"a record of an unknown kind",
+const WarningKind kUnknownRecord = {"unknown record", "a record of an unknown kind",
                                     "record of an unknown kind ignored",
                                     "records of unknown kinds ignored"};
 

@@ -12,36 +12,37 @@ namespace radiosity {
 
 namespace {
 
-const WarningKind kNoMaterial = {"a face without a material (no usemtl before it)",
+const WarningKind kNoMaterial = {"no material", "a face without a material (no usemtl before it)",
                                  "face without a material given the default grey (rho 0.5)",
                                  "faces without a material given the default grey (rho 0.5)"};
-const WarningKind kNoDiffuse = {"a material without Kd",
+const WarningKind kNoDiffuse = {"no Kd", "a material without Kd",
                                 "material without Kd given the default Kd 0.8",
                                 "materials without Kd given the default Kd 0.8"};
 const WarningKind kTextureAveraged = {
-    "a diffuse texture (map_Kd)",
+    "texture averaged", "a diffuse texture (map_Kd)",
     "map_Kd texture averaged: reflectance = Kd x its mean linear colour",
     "map_Kd textures averaged: reflectance = Kd x each one's mean linear colour"};
 const WarningKind kVertexColours = {
-    "a face without a material coloured by its vertices",
+    "vertex colours", "a face without a material coloured by its vertices",
     "face without a material given the mean of its vertex colours as reflectance",
     "faces without a material given the mean of their vertex colours as reflectance"};
-const WarningKind kMergedCorners = {"a face with repeated corners",
+const WarningKind kMergedCorners = {"merged corners", "a face with repeated corners",
                                     "face with repeated corners merged",
                                     "faces with repeated corners merged"};
-const WarningKind kZeroArea = {"a zero-area face", "zero-area face dropped",
+const WarningKind kZeroArea = {"zero area", "a zero-area face", "zero-area face dropped",
                                "zero-area faces dropped"};
-const WarningKind kTriangulated = {"a concave or non-planar face",
+const WarningKind kTriangulated = {"triangulated", "a concave or non-planar face",
                                    "concave or non-planar face split into triangles (area kept)",
                                    "concave or non-planar faces split into triangles (area kept)"};
 
 WarningKind unknown_material(const std::string& name) {
-  return {"a face whose material '" + name + "' no mtllib defines",
-          "face of the unknown material '" + name + "' given the default grey (rho 0.5)",
-          "faces of the unknown material '" + name + "' given the default grey (rho 0.5)"};
+  return {
+      "unknown material", "a face whose material '" + name + "' no mtllib defines",
+      "face of the unknown material '" + name + "' given the default grey (rho 0.5)",
+      "faces of unknown materials (the first: '" + name + "') given the default grey (rho 0.5)"};
 }
 WarningKind unreadable_texture(const std::string& problem) {
-  return {"a map_Kd texture that cannot be read (" + problem + ")",
+  return {"unreadable texture", "a map_Kd texture that cannot be read (" + problem + ")",
           "map_Kd texture cannot be read (" + problem + "): Kd alone",
           "map_Kd textures cannot be read (the first: " + problem + "): Kd alone"};
 }

@@ -13,7 +13,7 @@ namespace radiosity {
 namespace {
 
 const WarningKind kSignBeforeExponent = {
-    "a number with its exponent's sign before the 'e' ('3.1+e2')",
+    "sign before exponent", "a number with its exponent's sign before the 'e' ('3.1+e2')",
     "number with its exponent's sign before the 'e' read as 3.1e+2 would be",
     "numbers with their exponent's sign before the 'e' read as 3.1e+2 would be"};
 
