@@ -98,21 +98,52 @@ inline void file_by_level(int n, int level, __global const uint *round_counts,
 // order: a link's share is below a few units, a sender's sum below 1,024.
 #define COLUMN_FIXED_POINT 4194304.0f
 
+// The slots of sum_columns's table of senders per work-group, and how many it probes for one.
+#define COLUMN_SLOTS 128
+#define COLUMN_PROBES 8
+
 // The column sums of hr_column_normalization, before pull_leaves: each link adds its
 // receiver's area (times the mean row scale of its leaves, which the last pull left in the
 // ambient gains' w, for a receiver that is not a leaf) times F over its sender's area to the
-// sender's sum (zeroed by add_ambient, or made zero with the node).
-__kernel void sum_columns(int link_count, __global const int *receivers,
-                          __global const int *senders, __global const float *form_factors,
-                          __global const float *areas, __global const int *first_child,
-                          __global const float4 *ambient_gains, __global uint *column_sums) {
+// sender's sum (zeroed by add_ambient, or made zero with the node). A work-group first adds its
+// links' shares per sender in a table in local memory, then each sender's total to its sum: a
+// few senders (an emitter's nodes) send through most links, and one global atomic per link on
+// their sums serialized (7 ms of 30 at a million leaves on an H200). A link whose sender finds
+// no slot adds to the global sum itself. Integer sums: the same bits in any order.
+__kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void sum_columns(
+    int link_count, __global const int *receivers, __global const int *senders,
+    __global const float *form_factors, __global const float *areas,
+    __global const int *first_child, __global const float4 *ambient_gains,
+    __global uint *column_sums) {
+  __local int slot_sender[COLUMN_SLOTS];
+  __local uint slot_sum[COLUMN_SLOTS];
+  int local_id = get_local_id(0);
+  for (int i = local_id; i < COLUMN_SLOTS; i += REDUCE_GROUP_SIZE) {
+    slot_sender[i] = -1;
+    slot_sum[i] = 0u;
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
   int k = get_global_id(0);
-  if (k >= link_count) return;
-  int a = receivers[k];
-  int s = senders[k];
-  float weight = areas[a] * (first_child[a] < 0 ? 1.0f : ambient_gains[a].w);
-  float share = weight * form_factors[k] / areas[s];
-  atomic_add(&column_sums[s], convert_uint_sat_rte(share * COLUMN_FIXED_POINT));
+  if (k < link_count) {
+    int a = receivers[k];
+    int s = senders[k];
+    float weight = areas[a] * (first_child[a] < 0 ? 1.0f : ambient_gains[a].w);
+    uint share = convert_uint_sat_rte(weight * form_factors[k] / areas[s] * COLUMN_FIXED_POINT);
+    bool placed = false;
+    for (int probe = 0; probe < COLUMN_PROBES && !placed; ++probe) {
+      int slot = (int)(((uint)s * 2654435761u + (uint)probe) % COLUMN_SLOTS);
+      int owner = atomic_cmpxchg(&slot_sender[slot], -1, s);
+      if (owner == -1 || owner == s) {
+        atomic_add(&slot_sum[slot], share);
+        placed = true;
+      }
+    }
+    if (!placed) atomic_add(&column_sums[s], share);
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (int i = local_id; i < COLUMN_SLOTS; i += REDUCE_GROUP_SIZE) {
+    if (slot_sender[i] >= 0) atomic_add(&column_sums[slot_sender[i]], slot_sum[i]);
+  }
 }
 
 // What pull_leaves sums over a group's leaves (the first pass of the iteration's sums,
