@@ -6,6 +6,7 @@
 #include <cstring>
 #include <set>
 
+#include "scene/file_names.h"
 #include "scene/input_error.h"
 #include "scene/mtl_reader.h"
 #include "scene/obj_reader.h"
@@ -23,16 +24,6 @@ WarningKind missing_library(const std::string& path) {
   return {"missing library", "material library '" + path + "' does not exist",
           "material library '" + path + "' not found: its materials are missing",
           "material libraries not found (the first: '" + path + "'): their materials are missing"};
-}
-
-std::string directory_of(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  return slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
-}
-
-// A name as written in `file`: absolute, or relative to the file's folder.
-std::string beside(const std::string& file, const std::string& name) {
-  return !name.empty() && name[0] == '/' ? name : directory_of(file) + name;
 }
 
 bool exists(const std::string& path) {

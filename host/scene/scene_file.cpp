@@ -8,6 +8,7 @@
 #include <cstring>
 #include <set>
 
+#include "scene/file_names.h"
 #include "scene/input_error.h"
 #include "scene/lighting_check.h"
 #include "scene/scene_json.h"
@@ -17,15 +18,6 @@
 namespace radiosity {
 
 namespace {
-
-std::string lowercase_extension(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  const auto dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string ext = path.substr(dot);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
 
 // The polygons and materials of `part` after those of `whole`.
 void append(Scene& whole, Scene part) {

@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "scene/file_names.h"
 #include "scene/input_error.h"
 #include "scene/json_limits.h"
 
@@ -17,15 +18,6 @@ using nlohmann::json;
 
 // Largest image side accepted from a scene file.
 constexpr int kMaxImageSide = 16384;
-
-std::string lowercase_extension(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  const auto dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string ext = path.substr(dot);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
 
 // JSON values carry no positions, so a message points at the first line that names the key.
 class JsonSource {
@@ -129,11 +121,8 @@ std::vector<std::string> parse_geometry(const JsonSource& source, const json& ge
   } else {
     throw source.error("geometry", need + " (at most " + std::to_string(kMaxGeometryFiles) + ")");
   }
-  const auto slash = source.path().find_last_of('/');
-  const std::string directory =
-      slash == std::string::npos ? "" : source.path().substr(0, slash + 1);
   for (std::string& name : names) {
-    if (name.empty() || name[0] != '/') name = directory + name;
+    name = beside(source.path(), name);
     if (lowercase_extension(name) != ".obj") {
       throw source.error("geometry", need + ", got '" + name + "'");
     }
