@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.h"
 #include "output/output_file.h"
 
 namespace radiosity {
@@ -29,18 +30,15 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using test_support::Child;
+using test_support::kRunTimeLimit;
+using test_support::Outcome;
+using test_support::read_file;
+using test_support::run_radiosity;
 
 const fs::path kScenes = RADIOSITY_SCENES_DIR;
-constexpr auto kRunTimeLimit = std::chrono::seconds(60);
 const std::vector<std::string> kFastSolve = {"--max-edge", "0.25", "--visibility-rays", "2",
                                              "--quiet"};
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 void write_file(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
@@ -58,90 +56,6 @@ std::vector<std::string> temporaries_in(const fs::path& dir) {
 }
 
 bool is_link(const fs::path& path) { return fs::is_symlink(fs::symlink_status(path)); }
-
-struct Outcome {
-  int exit_code = -1;  // 128 + N for a process ended by signal N
-  std::string out;
-  std::string err;
-  double seconds = 0.0;
-};
-
-// The radiosity binary, started in `dir` with stdout and stderr into files there, and (where
-// given) an address-space limit.
-class Child {
- public:
-  Child(const std::vector<std::string>& args, const fs::path& dir,
-        std::optional<rlim_t> address_space = std::nullopt)
-      : dir_(dir), start_(Clock::now()) {
-    std::vector<std::string> words = {RADIOSITY_BINARY};
-    words.insert(words.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& word : words) argv.push_back(word.data());
-    argv.push_back(nullptr);
-    const std::string out = (dir / "stdout.txt").string();
-    const std::string err = (dir / "stderr.txt").string();
-    pid_ = fork();
-    if (pid_ == 0) {
-      const int null = open("/dev/null", O_RDONLY);
-      const int out_fd = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int err_fd = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (null < 0 || out_fd < 0 || err_fd < 0 || dup2(null, 0) < 0 || dup2(out_fd, 1) < 0 ||
-          dup2(err_fd, 2) < 0 || chdir(dir.c_str()) != 0) {
-        _exit(126);
-      }
-      if (address_space) {
-        const rlimit limit{*address_space, *address_space};
-        if (setrlimit(RLIMIT_AS, &limit) != 0) _exit(126);
-      }
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-  }
-  ~Child() {
-    if (pid_ > 0 && !waited_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
-  pid_t pid() const { return pid_; }
-  bool running() {
-    int status = 0;
-    if (waited_ || waitpid(pid_, &status, WNOHANG) == 0) return !waited_;
-    waited_ = true;
-    status_ = status;
-    return false;
-  }
-  Outcome finish() {
-    while (running()) {
-      if (Clock::now() - start_ > kRunTimeLimit) {
-        kill(pid_, SIGKILL);
-        ADD_FAILURE() << "radiosity ran longer than " << kRunTimeLimit.count() << " s; killed";
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    Outcome outcome;
-    outcome.seconds = std::chrono::duration<double>(Clock::now() - start_).count();
-    outcome.exit_code = WIFEXITED(status_) ? WEXITSTATUS(status_) : 128 + WTERMSIG(status_);
-    outcome.out = read_file(dir_ / "stdout.txt");
-    outcome.err = read_file(dir_ / "stderr.txt");
-    return outcome;
-  }
-
- private:
-  fs::path dir_;
-  Clock::time_point start_;
-  pid_t pid_ = -1;
-  bool waited_ = false;
-  int status_ = 0;
-};
-
-Outcome run_radiosity(const std::vector<std::string>& args, const fs::path& dir,
-                      std::optional<rlim_t> address_space = std::nullopt) {
-  return Child(args, dir, address_space).finish();
-}
 
 // Reads a FIFO until its writer closes it or `child` ends without opening it.
 std::string read_fifo(const fs::path& fifo, Child& child) {

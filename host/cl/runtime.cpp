@@ -69,6 +69,13 @@ ClRuntime::ClRuntime(const DeviceEntry& device) : device_(device) {
   read_queue_ = cl::CommandQueue(context_, device_.device, CL_QUEUE_PROFILING_ENABLE, &status);
   CL_CHECK(status);
   apply_memory_limit(device_);
+  // A CPU device (PoCL) allocates from this process's memory and aborts when that fails: its
+  // memory is what the process may still take (solve/memory.h), so the checks refuse instead.
+  if (device_.device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) {
+    const cl_ulong host = available_memory_bytes();
+    if (host > 0 && host < device_.global_memory) device_.global_memory = host;
+    device_.max_allocation = std::min(device_.max_allocation, device_.global_memory);
+  }
 }
 
 void ClRuntime::set_profiling(bool on) {
@@ -177,6 +184,9 @@ cl::Buffer ClRuntime::allocate(size_t bytes, const std::string& what, cl_mem_fla
                       format_bytes(static_cast<double>(device_.global_memory)) + " in all)");
   }
   cl_int status = CL_SUCCESS;
+  // PoCL allocates a buffer at its first use and aborts if it cannot; with ALLOC_HOST_PTR it
+  // allocates here and reports a failure, which is refused below.
+  if (device_.device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) flags |= CL_MEM_ALLOC_HOST_PTR;
   cl::Buffer buffer(context_, flags, std::max<size_t>(bytes, 16), nullptr, &status);
   if (status == CL_MEM_OBJECT_ALLOCATION_FAILURE || status == CL_OUT_OF_RESOURCES ||
       status == CL_OUT_OF_HOST_MEMORY) {

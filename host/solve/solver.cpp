@@ -10,6 +10,7 @@
 #include "scene/input_error.h"
 #include "solve/cpu/hierarchical.h"
 #include "solve/cpu/methods.h"
+#include "solve/hierarchy_memory.h"
 #include "solve/opencl/hierarchical_opencl.h"
 #include "solve/opencl/opencl_solver.h"
 #include "visibility/bvh.h"
@@ -121,11 +122,14 @@ HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& s
     result.stats.nodes = result.stats.leaves = static_cast<long long>(roots.size());
   } else if (settings.backend == Backend::opencl) {
     if (!runtime) throw std::logic_error("the OpenCL backend needs a runtime");
+    require_hierarchy_memory(scene, settings.hierarchical, runtime->device().global_memory,
+                             runtime->device().name.c_str());
     DeviceHierarchyCapacity capacity;
     if (settings.hierarchical.device_nodes > 0) capacity.nodes = settings.hierarchical.device_nodes;
     if (settings.hierarchical.device_links > 0) capacity.links = settings.hierarchical.device_links;
     result = solve_hierarchical_opencl(*runtime, scene, bvh.get(), settings, capacity);
   } else {
+    require_hierarchy_memory(scene, settings.hierarchical, 0, "");
     result = solve_hierarchical_cpu(scene, bvh.get(), settings);
   }
   result.solution.skipped = std::move(skipped);
