@@ -21,6 +21,10 @@ const WarningKind kColourSpace = {"colour space", "a colour given as a spectral 
                                   "spectral or CIE XYZ colour ignored",
                                   "spectral or CIE XYZ colours ignored"};
 
+const WarningKind kMapWithoutFile = {"map without file", "a map_Kd that names no file",
+                                     "map_Kd without a file name ignored",
+                                     "map_Kd records without a file name ignored"};
+
 // map_Kd options, the most words that follow each and whether they are numbers (-o, -s and -t
 // take one to three): the file name comes after them.
 struct MapOption {
@@ -54,8 +58,7 @@ class MtlParser {
     } else if (keyword == "kd" || keyword == "ke") {
       colour(keyword == "kd", words);
     } else if (keyword == "map_kd") {
-      current("map_Kd");
-      diffuse_map(words);
+      diffuse_map(current("map_Kd"), words);
     }
     // Everything else (Ka, Ks, Ns, Ni, d, Tr, illum, other maps) means nothing to a diffuse
     // radiosity solver.
@@ -128,13 +131,13 @@ class MtlParser {
   }
 
   // "map_Kd [-option value...] file name": the file name is what follows the options.
-  void diffuse_map(const std::vector<std::string_view>& words) {
+  void diffuse_map(MtlMaterial& material, const std::vector<std::string_view>& words) {
     size_t at = 1;
     while (at < words.size()) {
       const auto option = kMapOptions.find(lowercase(words[at]));
       if (option == kMapOptions.end()) break;
       ++at;
-      for (size_t taken = 0; taken < option->second.words && at + 1 < words.size(); ++taken) {
+      for (size_t taken = 0; taken < option->second.words && at < words.size(); ++taken) {
         if (option->second.numbers &&
             parse_number(words[at]).status == ParsedNumber::Status::not_a_number) {
           break;
@@ -142,8 +145,10 @@ class MtlParser {
         ++at;
       }
     }
-    if (at >= words.size()) throw InputError(where(), "map_Kd names no file");
-    MtlMaterial& material = mtl_.materials.back();
+    if (at >= words.size()) {
+      warnings_.add(kMapWithoutFile, where());
+      return;
+    }
     material.diffuse_map = joined(words, at);
     material.diffuse_map_line = line_;
   }
