@@ -124,8 +124,8 @@ CommandLine::CommandLine()
                   "longest element edge (default: 1/20 of the scene's bounding-box diagonal; "
                   "hierarchical refines the input polygons instead)");
   app_.add_option("--eps", eps_,
-                  "hierarchical: refine links carrying more than this fraction of the emitted "
-                  "power (default 1e-4)");
+                  "hierarchical: refine links carrying more than this fraction of the radiated "
+                  "power sum(A B) (default 2e-5)");
   app_.add_option("--min-area", min_area_,
                   "hierarchical: smallest element as a fraction of the total area (default 1e-5)");
   app_.add_option("--max-depth", max_depth_,
