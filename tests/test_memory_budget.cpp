@@ -97,6 +97,14 @@ TEST(HierarchyEstimate, DefaultSettingsNeedLittle) {
   }
 }
 
+// AddressSanitizer reserves terabytes of address space for its shadow memory: a binary built
+// with it cannot start under an address-space limit.
+#ifdef __SANITIZE_ADDRESS__
+constexpr bool kAddressSpaceLimitsWork = false;
+#else
+constexpr bool kAddressSpaceLimitsWork = true;
+#endif
+
 class MemoryRefusal : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -143,6 +151,7 @@ TEST_F(MemoryRefusal, ATinyEpsIsRefusedAtOnce) {
 }
 
 TEST_F(MemoryRefusal, AnAddressSpaceLimitIsRespected) {
+  if (!kAddressSpaceLimitsWork) GTEST_SKIP() << "AddressSanitizer cannot run under RLIMIT_AS";
   // 1e-8 wants about 100 million links (4 GB): refused under a 2 GiB address space, at once.
   const Outcome outcome = run_radiosity(hierarchical("1e-08"), dir_, rlim_t(2) << 30);
   expect_refusal(outcome, "1e-08", "under the address-space limit (ulimit -v)");
@@ -152,6 +161,7 @@ TEST_F(MemoryRefusal, AnAddressSpaceLimitIsRespected) {
 // PoCL aborted (SIGABRT, an assertion) when a buffer it had accepted could not be allocated at
 // its first use; now the allocation is refused cleanly, exit code 2, whichever step meets it.
 TEST_F(MemoryRefusal, TheCpuDeviceRefusesInsteadOfAborting) {
+  if (!kAddressSpaceLimitsWork) GTEST_SKIP() << "AddressSanitizer cannot run under RLIMIT_AS";
   const Outcome outcome =
       run_radiosity(hierarchical("1e-06", {"--backend", "opencl"}), dir_, rlim_t(1000) << 20);
   EXPECT_EQ(outcome.exit_code, 2) << outcome.err;
