@@ -136,7 +136,7 @@ class MemoryRefusal : public ::testing::Test {
         << outcome.err;
     EXPECT_EQ(outcome.err.find('\n'), outcome.err.size() - 1) << outcome.err;
     for (const std::string& word : {std::string("--min-area"), std::string("--max-depth"),
-                                    std::string("links fit: use --eps"), limit}) {
+                                    std::string("links surely fit: use --eps"), limit}) {
       EXPECT_NE(outcome.err.find(word), std::string::npos) << word << " in " << outcome.err;
     }
     EXPECT_FALSE(fs::exists(dir_ / "out"));

@@ -103,8 +103,10 @@ void require_hierarchy_memory(const Scene& scene, const HierarchicalSettings& se
   }
   if (estimate.bytes <= room) return;
 
-  const double links_that_fit = room / kHierarchyBytesPerLink;
-  std::string fits = "use --eps " + rounded_up(kLinksPerInverseEps / links_that_fit) + " or more";
+  // Links that surely fit, and the settings that make no more than those.
+  const double links_that_fit = room / kMostHierarchyBytesPerLink;
+  std::string fits =
+      "use --eps " + rounded_up(kMostLinksPerInverseEps / links_that_fit) + " or more";
   HierarchicalSettings coarser = settings;
   coarser.min_area = settings.min_area * std::sqrt(estimate.facing_leaf_pairs / links_that_fit);
   while (coarser.min_area < 1.0 &&
@@ -119,8 +121,8 @@ void require_hierarchy_memory(const Scene& scene, const HierarchicalSettings& se
   throw InputError("hierarchical radiosity",
                    settings_text.str() + " would make about " + number(estimate.links) +
                        " links between up to " + number(estimate.leaves) + " leaves, at least " +
-                       format_bytes(estimate.bytes) + ", but " + limit + "; about " +
-                       number(links_that_fit) + " links fit: " + fits);
+                       format_bytes(estimate.bytes) + ", but " + limit + "; " +
+                       number(links_that_fit) + " links surely fit: " + fits);
 }
 
 }  // namespace radiosity

@@ -11,13 +11,17 @@
 
 namespace radiosity {
 
-// Links per 1 / eps that a hierarchy makes at least where min-area and max-depth do not stop
-// its refinement: the scenes in scenes/ made 2.1 to 10.7 at eps 1e-3 to 1e-5.
+// Links per 1 / eps that a hierarchy makes where min-area and max-depth do not stop its
+// refinement: the scenes in scenes/ made 2.1 to 10.7 at eps 1e-3 to 1e-5. The estimate that
+// refuses takes the least (so that nothing that fits is refused), the settings it proposes
+// the most (so that they do fit).
 constexpr double kLinksPerInverseEps = 1.0;
-// Bytes per link at least, its share of the nodes included: the CPU solver's resident memory
-// grew by 51 (the Cornell box at eps 1e-7, 16 million links) to 150 bytes per link on those
-// runs; the device's arrays hold each link several times (docs/HIERARCHICAL_DEVICE.md).
+constexpr double kMostLinksPerInverseEps = 11.0;
+// Bytes per link, its share of the nodes included: the CPU solver's resident memory grew by 51
+// (the Cornell box at eps 1e-7, 16 million links) to 150 bytes per link on those runs; the
+// device's arrays hold each link several times (docs/HIERARCHICAL_DEVICE.md).
 constexpr double kHierarchyBytesPerLink = 40.0;
+constexpr double kMostHierarchyBytesPerLink = 150.0;
 
 struct HierarchyEstimate {
   double leaves = 0.0;  // the most that min-area and max-depth allow
@@ -35,7 +39,7 @@ HierarchyEstimate estimate_hierarchy(const Hierarchy& roots, const HierarchicalS
 
 // Throws InputError (exit code 2) when the estimate is more than kMemoryShare of the memory
 // budget (solve/memory.h) or, for `device_bytes` > 0, of the device's memory; the message names
-// the settings, the limit and the --eps and --min-area that would fit.
+// the settings, the limit and the --eps and --min-area that fit by the larger figures above.
 void require_hierarchy_memory(const Scene& scene, const HierarchicalSettings& settings,
                               size_t device_bytes, const char* device_name);
 
