@@ -20,6 +20,7 @@
 #include "scene/face_cleanup.h"
 #include "scene/input_error.h"
 #include "scene/scene_file.h"
+#include "scene/text_file.h"
 #include "scene/text_number.h"
 #include "scene/text_records.h"
 
@@ -298,6 +299,16 @@ TEST_F(ObjReader, FifoAsMaterialLibraryOrScene) {
   const fs::path obj = write("fifo.obj", "mtllib pipe.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   EXPECT_TRUE(names(load_error(obj), (dir_ / "pipe.mtl").string(), "fifo"));
   EXPECT_TRUE(names(load_error(dir_ / "pipe.obj"), (dir_ / "pipe.obj").string(), "fifo"));
+}
+
+TEST_F(ObjReader, FilesBeyondTheirSizeLimitAreNotRead) {
+  const fs::path json = write("huge.json", "");
+  fs::resize_file(json, kMaxJsonBytes + 1);
+  EXPECT_TRUE(names(load_error(json), json.string(), "more than the 16777216"));
+  write("tri.obj", "mtllib huge.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  const fs::path mtl = write("huge.mtl", "");
+  fs::resize_file(mtl, kMaxMtlBytes + 1);
+  EXPECT_TRUE(names(load_error(dir_ / "tri.obj"), mtl.string(), "more than the 67108864"));
 }
 
 TEST_F(ObjReader, AbsoluteMaterialLibraryAndColonInFolder) {

@@ -126,6 +126,16 @@ inline std::vector<BadInput> bad_inputs() {
               "texture coordinate '2'"),
       bad_obj("NormalIndexOutOfRange", "vn 0 0 1\nusemtl white\nf 1//1 2//1 3//-2\n", 8,
               "normal '-2'"),
+      bad_obj(
+          "FaceOfTooManyCorners",
+          "usemtl white\nf" +
+              [] {
+                std::string corners;
+                for (int k = 0; k < 10001; ++k) corners += " " + std::to_string(1 + k % 4);
+                return corners;
+              }() +
+              "\n",
+          7, "more than 10000"),
       bad_obj("FaceOfZeroAreaOnly", "usemtl white\nf 1 2 2\n", 0, "no face has an area"),
       // Materials: a value out of range points at its material's newmtl, bad syntax at its line.
       bad_mtl("NanReflectance", "newmtl a\nKd 0.5 nan 0.5\nKe 1 1 1\n", 2, "finite"),
