@@ -26,7 +26,6 @@ class InputWarnings {
   void add(const WarningKind& kind, const std::string& where);
   // One line per kind in the order each was first seen, without "warning: ".
   std::vector<std::string> lines() const;
-  bool strict() const { return strict_; }
 
  private:
   struct Tally {
