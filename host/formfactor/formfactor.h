@@ -31,7 +31,16 @@ using glm::length;
 using std::atan2;
 using std::fmax;
 using std::fmin;
+using std::sqrt;
 #define FF_FN inline
+#endif
+
+// The relative rounding of ff_real: the coordinates of meshed corners carry about this much of
+// their magnitude.
+#if defined(__OPENCL_VERSION__) && !defined(FF_USE_DOUBLE)
+#define FF_REAL_EPSILON ((ff_real)FLT_EPSILON)
+#else
+#define FF_REAL_EPSILON ((ff_real)2.220446049250313e-16)
 #endif
 
 #define FF_PI ((ff_real)3.14159265358979323846)
@@ -160,21 +169,46 @@ FF_FN ff_real ff_point_to_element(ff_vec3 x_r, ff_vec3 n_r, const ff_vec3* sende
   return ff_polygon(x_r, n_r, sender_corners, sender_count, sender_normal);
 }
 
+// A corner closer to the other element's plane than this fraction of the larger element's size
+// lies on that plane. Back-to-back and coplanar faces (a two-sided lamp, a shelf, a fin) share
+// corners that meshing rounds by an ulp to either side, and a sender a rounding in front of a
+// receiver's plane covers its whole hemisphere: F near 1 where it is 0.
+#define FF_PLANE_TOLERANCE ((ff_real)1e-6)
+
+// The tolerance of the plane tests between two elements: FF_PLANE_TOLERANCE of the larger one's
+// size (the sender's side, the receiver's largest corner distance from its centroid), and the
+// rounding of their coordinates (a float device holds positions to about 6e-8 of their
+// magnitude; the solver hands it coordinates about the scene's centre). Not more: a plate 1e-6
+// above a floor is 17 float roundings of a coordinate of 0.5 away from it.
+FF_FN ff_real ff_plane_tolerance(const ff_vec3* receiver_corners, int receiver_count,
+                                 ff_vec3 receiver_centroid, ff_vec3 sender_centroid,
+                                 ff_real sender_area) {
+  ff_real size = sqrt(sender_area);
+  for (int k = 0; k < receiver_count; ++k) {
+    size = fmax(size, length(receiver_corners[k] - receiver_centroid));
+  }
+  return FF_PLANE_TOLERANCE * size +
+         (ff_real)2 * FF_REAL_EPSILON * (length(receiver_centroid) + length(sender_centroid));
+}
+
 // F from receiver element to sender element, averaged over n x n receiver samples (n = 1: the
 // centroid). Elements that cannot see each other (the sender wholly below the receiver's
-// plane, or the receiver wholly behind the sender's) give 0 before any sampling.
+// plane, or the receiver wholly behind the sender's, up to ff_plane_tolerance) give 0 before
+// any sampling.
 FF_FN ff_real ff_element_to_element(const ff_vec3* receiver_corners, int receiver_count,
                                     ff_vec3 receiver_normal, ff_vec3 receiver_centroid,
                                     const ff_vec3* sender_corners, int sender_count,
                                     ff_vec3 sender_normal, ff_vec3 sender_centroid,
                                     ff_real sender_area, int kind, int n) {
+  ff_real tolerance = ff_plane_tolerance(receiver_corners, receiver_count, receiver_centroid,
+                                         sender_centroid, sender_area);
   int sender_above = 0;
   int receiver_in_front = 0;
   for (int k = 0; k < sender_count; ++k) {
-    sender_above |= dot(receiver_normal, sender_corners[k] - receiver_centroid) > (ff_real)0;
+    sender_above |= dot(receiver_normal, sender_corners[k] - receiver_centroid) > tolerance;
   }
   for (int k = 0; k < receiver_count; ++k) {
-    receiver_in_front |= dot(sender_normal, receiver_corners[k] - sender_centroid) > (ff_real)0;
+    receiver_in_front |= dot(sender_normal, receiver_corners[k] - sender_centroid) > tolerance;
   }
   if (!sender_above || !receiver_in_front) return (ff_real)0;
   if (n <= 1) {

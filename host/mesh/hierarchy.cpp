@@ -2,6 +2,7 @@
 #include "mesh/hierarchy.h"
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <stdexcept>
 #include <string>
@@ -29,6 +30,45 @@ Subtree child_of(const Subtree& parent, int child, int corner_count,
   return subtree;
 }
 
+// An input quad longer than this many times its width becomes strips along its length, each at
+// most half as long again as wide, before it roots a quadtree: a quadtree keeps its root's
+// aspect to the leaves, and the oracle, which takes a node's form factors at its samples, does
+// not see the near field of a long node (a 1000 x 1 x 1 corridor lit from one end: 6 leaves,
+// -80% of its power).
+constexpr double kMaxRootAspect = 4.0;
+constexpr double kRootStripAspect = 2.0;
+// At most this many strips per input quad: a sliver stays a few long roots.
+constexpr int kMaxRootStrips = 1024;
+
+// The strips of quad v (as many as its aspect asks for, 1 for most), along its longer sides.
+std::vector<std::array<glm::dvec3, 4>> root_strips(const std::vector<glm::dvec3>& v) {
+  const double along_u = std::max(glm::length(v[1] - v[0]), glm::length(v[2] - v[3]));
+  const double along_w = std::max(glm::length(v[3] - v[0]), glm::length(v[2] - v[1]));
+  const bool u_long = along_u >= along_w;
+  const double ratio = u_long ? along_u / along_w : along_w / along_u;
+  int strips = 1;
+  if (ratio > kMaxRootAspect && std::isfinite(ratio)) {
+    strips = static_cast<int>(std::min<double>(kMaxRootStrips, std::ceil(ratio / kRootStripAspect)));
+  }
+  // Bilinear in (s along v0 -> v1, t along v0 -> v3), the strips in order, each counter-clockwise
+  // as the quad.
+  const auto at = [&](double s, double t) {
+    return v[0] * ((1 - s) * (1 - t)) + v[1] * (s * (1 - t)) + v[2] * (s * t) + v[3] * ((1 - s) * t);
+  };
+  std::vector<std::array<glm::dvec3, 4>> out;
+  for (int i = 0; i < strips; ++i) {
+    const double a = static_cast<double>(i) / strips, b = static_cast<double>(i + 1) / strips;
+    if (strips == 1) {
+      out.push_back({v[0], v[1], v[2], v[3]});
+    } else if (u_long) {
+      out.push_back({at(a, 0), at(b, 0), at(b, 1), at(a, 1)});
+    } else {
+      out.push_back({at(0, a), at(1, a), at(1, b), at(0, b)});
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Hierarchy::Hierarchy(const Scene& scene) {
@@ -40,9 +80,16 @@ Hierarchy::Hierarchy(const Scene& scene) {
     const std::vector<glm::dvec3> v = projected_onto_plane(polygon.vertices);
     const glm::dvec3 plane_normal = polygon_normal(v);
     const int root_surface = static_cast<int>(s);
-    if (v.size() <= 4) {
-      append(v.data(), static_cast<int>(v.size()), -1, root_surface, plane_normal,
-             material.reflectance, material.emission, material.emission, 0);
+    if (v.size() == 4) {
+      for (const std::array<glm::dvec3, 4>& strip : root_strips(v)) {
+        append(strip.data(), 4, -1, root_surface, plane_normal, material.reflectance,
+               material.emission, material.emission, 0);
+      }
+      continue;
+    }
+    if (v.size() == 3) {
+      append(v.data(), 3, -1, root_surface, plane_normal, material.reflectance,
+             material.emission, material.emission, 0);
       continue;
     }
     for (size_t k = 1; k + 1 < v.size(); ++k) {

@@ -18,8 +18,8 @@ struct HierarchyLink {
 };
 
 // Nodes in structure-of-arrays vectors indexed by node id, as a device would hold them. The
-// roots come first: one per input triangle or quad, one per fan triangle of an n-gon (from its
-// first vertex). A node's four children are contiguous and come after it, so a pass in id order
+// roots come first: one per input triangle or quad (several strips for a quad more than four
+// times as long as wide), one per fan triangle of an n-gon (from its first vertex). A node's four children are contiguous and come after it, so a pass in id order
 // meets every parent before its children.
 struct Hierarchy {
   explicit Hierarchy(const Scene& scene);

@@ -112,10 +112,27 @@ struct Divisions {
   int nu = 1, nv = 1;
 };
 
+// The longest side of a quad's elements over their shortest, at most: an element's form factors
+// are taken at its centre (or a few samples), which misses the near field of a long element
+// (a 50 x 1 strip of a 1000 x 1 x 1 corridor sees its end cap from 25 away, where its near end
+// receives most of the light: -80% of the corridor's power).
+constexpr double kMaxElementAspect = 2.0;
+// But no element is made shorter than max_edge over this for its aspect: a sliver polygon
+// (1000 x 1e-6) stays a row of slivers instead of a billion elements.
+constexpr double kMaxAspectRefinement = 32.0;
+
 Divisions divisions_of(const std::vector<glm::dvec3>& v, double max_edge) {
   if (v.size() == 4) {
-    return {divisions(std::max(glm::length(v[1] - v[0]), glm::length(v[2] - v[3])), max_edge),
-            divisions(std::max(glm::length(v[3] - v[0]), glm::length(v[2] - v[1])), max_edge)};
+    const double u = std::max(glm::length(v[1] - v[0]), glm::length(v[2] - v[3]));
+    const double w = std::max(glm::length(v[3] - v[0]), glm::length(v[2] - v[1]));
+    Divisions d{divisions(u, max_edge), divisions(w, max_edge)};
+    // Split the long side further until the elements' aspect is bounded.
+    const double shortest = max_edge / kMaxAspectRefinement;
+    if (u > 0.0 && w > 0.0) {
+      d.nu = std::max(d.nu, divisions(u, std::max(kMaxElementAspect * w / d.nv, shortest)));
+      d.nv = std::max(d.nv, divisions(w, std::max(kMaxElementAspect * u / d.nu, shortest)));
+    }
+    return d;
   }
   const int n = divisions(v.size() == 3 ? longest_edge(v) : fan_longest_edge(v), max_edge);
   return {n, n};
