@@ -152,10 +152,24 @@ TEST_F(MemoryRefusal, ATinyEpsIsRefusedAtOnce) {
 
 TEST_F(MemoryRefusal, AnAddressSpaceLimitIsRespected) {
   if (!kAddressSpaceLimitsWork) GTEST_SKIP() << "AddressSanitizer cannot run under RLIMIT_AS";
-  // 1e-8 wants about 100 million links (4 GB): refused under a 2 GiB address space, at once.
-  const Outcome outcome = run_radiosity(hierarchical("1e-08"), dir_, rlim_t(2) << 30);
-  expect_refusal(outcome, "1e-08", "under the address-space limit (ulimit -v)");
+  // 1e-9 makes at least 250 million links (10 GB): refused under a 2 GiB address space, at once.
+  const Outcome outcome = run_radiosity(hierarchical("1e-09"), dir_, rlim_t(2) << 30);
+  expect_refusal(outcome, "1e-09", "under the address-space limit (ulimit -v)");
   EXPECT_LT(outcome.cpu_seconds, 1.0);
+}
+
+// 1e-6 passes the estimate (a few MB) but needs a few hundred MB: the solve stops before the
+// refinement round that cannot fit, instead of failing inside an allocation.
+TEST_F(MemoryRefusal, ARefinementRoundThatCannotFitIsRefused) {
+  if (!kAddressSpaceLimitsWork) GTEST_SKIP() << "AddressSanitizer cannot run under RLIMIT_AS";
+  const Outcome outcome =
+      run_radiosity(hierarchical("1e-06", {"--threads", "2"}), dir_, rlim_t(600) << 20);
+  EXPECT_EQ(outcome.exit_code, 2) << outcome.err;
+  EXPECT_EQ(outcome.err.rfind("error: hierarchical radiosity: refining would add about ", 0), 0u)
+      << outcome.err;
+  EXPECT_NE(outcome.err.find("under the address-space limit (ulimit -v)"), std::string::npos)
+      << outcome.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
 // PoCL aborted (SIGABRT, an assertion) when a buffer it had accepted could not be allocated at

@@ -125,4 +125,18 @@ void require_hierarchy_memory(const Scene& scene, const HierarchicalSettings& se
                        number(links_that_fit) + " links surely fit: " + fits);
 }
 
+void require_refinement_memory(double new_links) {
+  // The most a link took: the round also copies the lists it changes.
+  const double bytes = new_links * kMostHierarchyBytesPerLink;
+  if (bytes < kUncheckedGrowth) return;
+  const MemoryBudget budget = memory_budget();
+  if (budget.bytes == 0 || bytes <= kMemoryShare * budget.bytes) return;
+  throw InputError("hierarchical radiosity", "refining would add about " + number(new_links) +
+                                                 " links (" + format_bytes(bytes) + "), but only " +
+                                                 format_bytes(static_cast<double>(budget.bytes)) +
+                                                 " of memory is left " + budget.limited_by +
+                                                 "; use a larger --eps or --min-area, or a smaller "
+                                                 "--max-depth");
+}
+
 }  // namespace radiosity

@@ -12,10 +12,10 @@
 namespace radiosity {
 
 // Links per 1 / eps that a hierarchy makes where min-area and max-depth do not stop its
-// refinement: the scenes in scenes/ made 2.1 to 10.7 at eps 1e-3 to 1e-5. The estimate that
-// refuses takes the least (so that nothing that fits is refused), the settings it proposes
-// the most (so that they do fit).
-constexpr double kLinksPerInverseEps = 1.0;
+// refinement: the scenes in scenes/ made 0.31 (two facing plates, whose light mostly escapes)
+// to 10.7 at eps 1e-3 to 1e-5. The estimate that refuses takes less than the least (so that
+// nothing that fits is refused), the settings it proposes the most (so that they do fit).
+constexpr double kLinksPerInverseEps = 0.25;
 constexpr double kMostLinksPerInverseEps = 11.0;
 // Bytes per link, its share of the nodes included: the CPU solver's resident memory grew by 51
 // (the Cornell box at eps 1e-7, 16 million links) to 150 bytes per link on those runs; the
@@ -42,5 +42,12 @@ HierarchyEstimate estimate_hierarchy(const Hierarchy& roots, const HierarchicalS
 // the settings, the limit and the --eps and --min-area that fit by the larger figures above.
 void require_hierarchy_memory(const Scene& scene, const HierarchicalSettings& settings,
                               size_t device_bytes, const char* device_name);
+
+// During the solve, before a refinement round makes `new_links` more links: throws InputError
+// (exit code 2) when they would take, at kMostHierarchyBytesPerLink, more than kMemoryShare of
+// the memory left now, so that a hierarchy the estimate let through stops cleanly instead of
+// exhausting memory. Rounds that add less than kUncheckedGrowth bytes are not checked.
+constexpr double kUncheckedGrowth = double(64 << 20);
+void require_refinement_memory(double new_links);
 
 }  // namespace radiosity

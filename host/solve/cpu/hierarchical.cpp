@@ -17,6 +17,7 @@
 #include "solve/ambient_correction.h"
 #include "solve/cpu/parallel_for.h"
 #include "solve/hierarchical_link.h"
+#include "solve/hierarchy_memory.h"
 #include "solve/progress.h"
 #include "visibility/sampling.h"
 
@@ -277,7 +278,10 @@ class Refiner {
     pushes_down_.assign(h_.size(), 0);
     expands_.assign(h_.size(), 0);
     while (!pending.empty()) {
-      if (!decide(pending)) break;
+      const long long refined = decide(pending);
+      if (refined == 0) break;
+      // Each refined link becomes four: refused before they are made where they cannot fit.
+      require_refinement_memory(4.0 * static_cast<double>(refined));
       ++stats.refine_rounds;
       const size_t first_new_node = h_.size();
       const std::vector<int> changed = split_and_collect(pending);
@@ -310,8 +314,8 @@ class Refiner {
   }
 
   // Pass 1: the oracle on every undecided link of the pending receivers. Marks the leaves to
-  // split and the receivers whose lists change. Returns whether any link is refined.
-  bool decide(const std::vector<int>& pending) {
+  // split and the receivers whose lists change. Returns the number of links refined.
+  long long decide(const std::vector<int>& pending) {
     split_wanted_ = std::make_unique<std::atomic<unsigned char>[]>(h_.size());
     std::atomic<long long> refined{0};
     parallel_for(pending.size(), threads_, kLoopChunk, [&](size_t begin, size_t end) {
@@ -335,7 +339,7 @@ class Refiner {
       }
       refined += found;
     });
-    return refined > 0;
+    return refined;
   }
 
   // Pass 2 (serial, in id order, so node ids do not depend on the threads): splits the marked
