@@ -178,11 +178,11 @@ TEST_F(HierarchicalOpenClSolve, StopsWithRefinementPendingOnTheCpusTree) {
   cpu_settings.tolerance = 3e-2;
   SolveSettings gpu_settings = cpu_settings;
   gpu_settings.backend = Backend::opencl;
-  const HierarchicalResult cpu = solve_hierarchical(scene, cpu_settings, nullptr);
   // With room for every split any round could make, so that the most goes behind the reads.
-  const PolygonBvh bvh(scene.polygons);
-  const HierarchicalResult gpu =
-      solve_hierarchical_opencl(shared_runtime(), scene, &bvh, gpu_settings, {1 << 20, 1 << 22});
+  gpu_settings.hierarchical.device_nodes = 1 << 20;
+  gpu_settings.hierarchical.device_links = 1 << 22;
+  const HierarchicalResult cpu = solve_hierarchical(scene, cpu_settings, nullptr);
+  const HierarchicalResult gpu = solve_hierarchical(scene, gpu_settings, &shared_runtime());
   ASSERT_TRUE(gpu.solution.converged);
   EXPECT_EQ(gpu.solution.iterations, cpu.solution.iterations);
   // One more iteration would have refined.

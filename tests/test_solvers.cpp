@@ -9,6 +9,7 @@
 
 #include "lit_cube.h"
 #include "mesh/mesh.h"
+#include "scene/input_error.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
 #include "solve/settings.h"
@@ -224,18 +225,29 @@ TEST(SolverReport, ConvergedRunsSayHowManyIterations) {
   }
 }
 
-TEST(SolverReport, APerfectReflectorNeverConverges) {
-  // A closed room of perfect reflectors with a light on: the power grows without bound.
+TEST(SolverReport, APerfectReflectorIsRefusedBeforeItIterates) {
+  // A closed room of perfect reflectors with a light on: the power grows without bound, so
+  // there is no solution to iterate towards (tests/test_hard_numerics.cpp has the rest).
   Scene scene = scene_file("furnace-cube.obj");
   scene.materials[0].reflectance = glm::dvec3(1.0);
   const Mesh mesh = build_mesh(scene, 0.5);
   for (const Method method : kIterativeMethods) {
+    EXPECT_THROW(solve(scene, mesh, settings_for(method)), InputError) << to_string(method);
+  }
+}
+
+TEST(SolverReport, ACappedSolveIsNotConverged) {
+  const Scene scene = lit_cube(0.9);
+  const Mesh mesh = build_mesh(scene, 0.5);
+  for (const Method method : kIterativeMethods) {
     SolveSettings settings = settings_for(method);
-    settings.max_iterations = 5;
+    settings.max_iterations = 2;
     const Solution solution = solve(scene, mesh, settings);
     EXPECT_FALSE(solution.converged) << to_string(method);
-    EXPECT_EQ(solution.iterations, 5) << to_string(method);
+    EXPECT_EQ(solution.iterations, 2) << to_string(method);
     EXPECT_GT(solution.residual, settings.tolerance) << to_string(method);
+    EXPECT_NE(solution.not_converged_reason.find("reached the cap"), std::string::npos)
+        << solution.not_converged_reason;
   }
 }
 

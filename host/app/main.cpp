@@ -19,6 +19,7 @@
 #include "output/render.h"
 #include "output/tables.h"
 #include "scene/input_error.h"
+#include "solve/coplanar_overlap.h"
 #include "solve/cpu/cpu_info.h"
 #include "solve/cpu/parallel_for.h"
 #include "solve/memory.h"
@@ -29,8 +30,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The exit code of a solve stopped by its iteration cap before the tolerance: the outputs are
-// written (the estimate so far), and a script can tell they are not converged.
+// The exit code of a solve that is not converged (stopped by its iteration cap, or its B NaN,
+// infinite or negative): the outputs are written (the estimate so far), and a script can tell.
 constexpr int kExitNotConverged = 3;
 
 double seconds_since(Clock::time_point start) {
@@ -69,6 +70,7 @@ nlohmann::json report_of(const RunOptions& options, const Mesh& mesh, const Solu
           {"links", solution.links},
           {"iterations", solution.iterations},
           {"converged", solution.converged},
+          {"not_converged_reason", solution.not_converged_reason},
           {"residual", solution.residual},
           {"tolerance", s.tolerance},
           {"form_factor", to_string(s.form_factor.kind)},
@@ -171,6 +173,9 @@ int run(int argc, char** argv) {
   for (const std::string& warning : loaded.warnings) {
     std::fprintf(stderr, "warning: %s\n", warning.c_str());
   }
+  if (const std::optional<std::string> overlap = coplanar_overlap_warning(scene)) {
+    std::fprintf(stderr, "warning: %s\n", overlap->c_str());
+  }
   std::unique_ptr<ClRuntime> runtime;
   std::string device;
   if (options.solve.backend == Backend::opencl) {
@@ -270,11 +275,8 @@ int run(int argc, char** argv) {
                  solution.timings_s["total"]);
   }
   if (!solution.converged) {
-    std::fprintf(stderr,
-                 "warning: %s: not converged: %d iterations reached the cap with the residual at "
-                 "%.2e, above the tolerance %.2e; raise --max-iterations (exit code %d)\n",
-                 scene.source.c_str(), solution.iterations, solution.residual,
-                 options.solve.tolerance, kExitNotConverged);
+    std::fprintf(stderr, "warning: %s: not converged: %s (exit code %d)\n", scene.source.c_str(),
+                 solution.not_converged_reason.c_str(), kExitNotConverged);
     return kExitNotConverged;
   }
   return 0;

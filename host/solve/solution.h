@@ -20,6 +20,8 @@ struct Solution {
   std::vector<glm::dvec3> radiosity;  // B per element (W/m^2 in the scene's units)
   int iterations = 0;                 // sweeps (Jacobi, Gauss-Seidel) or shots (progressive)
   bool converged = false;
+  // Why converged is false (solve/solution_check.h); empty when it is true.
+  std::string not_converged_reason;
   double residual = 0.0;  // relative: unconverged power over emitted power
   long long links = 0;    // interacting element pairs (non-zero form factors)
   std::map<std::string, double> timings_s;

@@ -10,9 +10,12 @@
 #include "scene/input_error.h"
 #include "solve/cpu/hierarchical.h"
 #include "solve/cpu/methods.h"
+#include "solve/finite_solution.h"
 #include "solve/hierarchy_memory.h"
 #include "solve/opencl/hierarchical_opencl.h"
 #include "solve/opencl/opencl_solver.h"
+#include "solve/scene_normalization.h"
+#include "solve/solution_check.h"
 #include "visibility/bvh.h"
 
 namespace radiosity {
@@ -49,10 +52,9 @@ std::optional<SkippedEffect> no_interreflection(const Scene& scene) {
   return SkippedEffect{"interreflection", emits ? "every reflectance is zero" : "nothing emits"};
 }
 
-}  // namespace
-
-Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settings,
-               ClRuntime* runtime) {
+// solve() on the normalized scene and mesh.
+Solution solve_normalized(const Scene& scene, const Mesh& mesh, const SolveSettings& settings,
+                          ClRuntime* runtime) {
   if (settings.backend == Backend::opencl &&
       (settings.method == Method::gauss_seidel || settings.method == Method::direct)) {
     throw InputError("--backend opencl", std::string("the ") + to_string(settings.method) +
@@ -70,6 +72,7 @@ Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settin
   }
   std::vector<SkippedEffect> skipped;
   const std::unique_ptr<PolygonBvh> bvh = occlusion_bvh(scene, settings, skipped);
+  require_finite_solution(scene, settings, bvh.get());
   // The OpenCL backend traces its rays on the device from the BVH alone.
   std::unique_ptr<ElementVisibility> visibility;
   if (bvh && settings.backend == Backend::cpu) {
@@ -108,10 +111,12 @@ Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settin
   return solution;
 }
 
-HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& settings,
-                                      ClRuntime* runtime) {
+// solve_hierarchical() on the normalized scene.
+HierarchicalResult solve_hierarchical_normalized(const Scene& scene, const SolveSettings& settings,
+                                                 ClRuntime* runtime) {
   std::vector<SkippedEffect> skipped;
   const std::unique_ptr<PolygonBvh> bvh = occlusion_bvh(scene, settings, skipped);
+  require_finite_solution(scene, settings, bvh.get());
   HierarchicalResult result;
   if (const std::optional<SkippedEffect> no_light = no_interreflection(scene)) {
     skipped.push_back(*no_light);
@@ -133,6 +138,28 @@ HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& s
     result = solve_hierarchical_cpu(scene, bvh.get(), settings);
   }
   result.solution.skipped = std::move(skipped);
+  return result;
+}
+
+}  // namespace
+
+Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settings,
+               ClRuntime* runtime) {
+  const SceneNormalization normalization(scene);
+  Solution solution = solve_normalized(normalization.normalized(scene),
+                                       normalization.normalized(mesh), settings, runtime);
+  normalization.restore(solution);
+  check_solution(solution, settings.tolerance);
+  return solution;
+}
+
+HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& settings,
+                                      ClRuntime* runtime) {
+  const SceneNormalization normalization(scene);
+  HierarchicalResult result =
+      solve_hierarchical_normalized(normalization.normalized(scene), settings, runtime);
+  normalization.restore(result);
+  check_solution(result.solution, settings.tolerance);
   return result;
 }
 

@@ -1,8 +1,9 @@
 // The direct dense solve: (I - rho K) B = E by LU with partial pivoting, one system per channel.
+#include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <utility>
 
+#include "scene/input_error.h"
 #include "solve/cpu/methods.h"
 #include "solve/cpu/parallel_for.h"
 #include "solve/cpu/sweep.h"
@@ -11,17 +12,32 @@ namespace radiosity {
 
 namespace {
 
-// Solves a x = rhs in place (a: n x n row-major, destroyed) with partial pivoting.
+// A pivot below this fraction of its row's largest entry (before elimination) makes the
+// system numerically singular: its solution would be rounding error amplified past 1e12.
+constexpr double kSingularPivot = 1e-12;
+
+// Solves a x = rhs in place (a: n x n row-major, destroyed) with partial pivoting. Throws
+// InputError when the system is numerically singular.
 void lu_solve(std::vector<double>& a, std::vector<double>& rhs, size_t n, int threads) {
+  std::vector<double> row_scale(n, 0.0);
+  for (size_t r = 0; r < n; ++r) {
+    for (size_t c = 0; c < n; ++c) row_scale[r] = std::max(row_scale[r], std::abs(a[r * n + c]));
+  }
   for (size_t k = 0; k < n; ++k) {
     size_t pivot = k;
     for (size_t r = k + 1; r < n; ++r) {
       if (std::abs(a[r * n + k]) > std::abs(a[pivot * n + k])) pivot = r;
     }
-    if (a[pivot * n + k] == 0.0) throw std::runtime_error("singular radiosity system");
+    if (std::abs(a[pivot * n + k]) <= kSingularPivot * row_scale[pivot]) {
+      throw InputError("--method direct",
+                       "no finite solution: the radiosity system is numerically singular "
+                       "(reflectance 1 where no light leaves?); make a reflectance less than 1 "
+                       "or open the scene");
+    }
     if (pivot != k) {
       for (size_t c = 0; c < n; ++c) std::swap(a[k * n + c], a[pivot * n + c]);
       std::swap(rhs[k], rhs[pivot]);
+      std::swap(row_scale[k], row_scale[pivot]);
     }
     const double* pivot_row = &a[k * n];
     parallel_for(n - k - 1, threads, 16, [&](size_t begin, size_t end) {

@@ -1,0 +1,37 @@
+// The scene as the solvers see it: positions relative to the lowest corner of its bounding box
+// and emission in units of its largest channel. The OpenCL backend holds both in float, whose
+// 24 bits lose a scene far from the origin (the Cornell box shrunk to a unit box and offset by
+// 1e5 came out 7% dark) and whose range loses light given in large or small units (E = 3e38
+// overflowed to Inf, E = 1e-300 underflowed to 0). B = E + rho F B is linear in E and the same
+// under translation, so the solution is brought back exactly by restore().
+//
+// The lowest corner rather than the centre: a scene modelled from the origin (every scene in
+// scenes/) stays as it is, bit for bit, and so does the margin of the hierarchy's plane
+// tolerance that grows with a node's distance from the origin (solve/hierarchical_link.h),
+// which the CPU and the device were matched with; float keeps one bit less than about the
+// centre.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include "mesh/mesh.h"
+#include "scene/scene.h"
+#include "solve/solution.h"
+
+namespace radiosity {
+
+struct SceneNormalization {
+  glm::dvec3 origin{0.0};      // the bounding box's lowest corner, in the scene's coordinates
+  double emission_unit = 1.0;  // the largest emission channel (1 when nothing emits)
+
+  explicit SceneNormalization(const Scene& scene);
+
+  // A copy of the scene (or of a mesh of it) moved by -origin, emission divided by the unit.
+  Scene normalized(const Scene& scene) const;
+  Mesh normalized(const Mesh& mesh) const;
+  // B times the unit; positions (a hierarchy's leaves, its drawn links) moved back by +origin.
+  void restore(Solution& solution) const;
+  void restore(HierarchicalResult& result) const;
+};
+
+}  // namespace radiosity
