@@ -1,6 +1,6 @@
 // Coplanar overlapping input polygons (a duplicated floor, a decal on a wall): each is lit and
-// reflects as if the other were not there, so their light counts twice (the duplicated floor
-// of the Cornell box gave 2.4x its power). Input to warn about, not to refuse: z-fighting
+// reflects as if the other were not there, so their light counts twice (the Cornell box with
+// its floor twice: 17% more power). Input to warn about, not to refuse: z-fighting
 // decals are common in exported models.
 #pragma once
 
