@@ -315,22 +315,19 @@ void expect_nan_not_converged(Backend backend, Method method) {
   SolveSettings settings = settings_for(method, backend);
   settings.max_iterations = 50;
   ClRuntime* runtime = backend == Backend::opencl ? &shared_runtime() : nullptr;
-  const Solution solution = solve(scene, build_mesh(scene, 0.5), settings, runtime);
+  const Solution solution = method == Method::hierarchical
+                                ? solve_hierarchical(scene, settings, runtime).solution
+                                : solve(scene, build_mesh(scene, 0.5), settings, runtime);
   EXPECT_FALSE(solution.converged) << to_string(method);
   EXPECT_FALSE(solution.not_converged_reason.empty()) << to_string(method);
 }
 
 TEST(HardNumerics, NanIsNeverConvergedOnCpu) {
-  for (const Method method :
-       {Method::jacobi, Method::gauss_seidel, Method::progressive, Method::direct}) {
-    expect_nan_not_converged(Backend::cpu, method);
-  }
+  for (const Method method : kCpuMethods) expect_nan_not_converged(Backend::cpu, method);
 }
 
 TEST_F(HardNumericsOpenCl, NanIsNeverConverged) {
-  for (const Method method : {Method::jacobi, Method::progressive}) {
-    expect_nan_not_converged(Backend::opencl, method);
-  }
+  for (const Method method : kOpenClMethods) expect_nan_not_converged(Backend::opencl, method);
 }
 
 Polygon square(double x0, double z0, double size, double y, int material = 0) {
