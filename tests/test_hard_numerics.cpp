@@ -190,8 +190,7 @@ TEST(HardNumerics, HierarchicalLinksComeBackInSceneCoordinates) {
 }
 
 // The closed cube of reflectance 1: light never leaves, so B has no finite value.
-void expect_no_finite_solution(Backend backend, Method method) {
-  const Scene scene = lit_cube(1.0);
+void expect_no_finite_solution(Backend backend, Method method, const Scene& scene = lit_cube(1.0)) {
   const SolveSettings settings = settings_for(method, backend);
   ClRuntime* runtime = backend == Backend::opencl ? &shared_runtime() : nullptr;
   const std::string what = std::string(to_string(method)) + " on " + to_string(backend);
@@ -214,6 +213,29 @@ TEST(HardNumerics, ClosedRoomOfReflectanceOneHasNoSolutionOnCpu) {
 
 TEST_F(HardNumericsOpenCl, ClosedRoomOfReflectanceOneHasNoSolution) {
   for (const Method method : kOpenClMethods) expect_no_finite_solution(Backend::opencl, method);
+}
+
+// A closed cube of 6 x 30 x 30 tiles of reflectance 1: more polygons than the closedness test
+// pairs in full, so it samples their rows.
+TEST(HardNumerics, LargeClosedRoomOfReflectanceOneHasNoSolution) {
+  const Scene cube = lit_cube(1.0);
+  Scene tiled = cube;
+  tiled.polygons.clear();
+  constexpr int kTiles = 30;
+  for (const Polygon& face : cube.polygons) {
+    const glm::dvec3 o = face.vertices[0], u = face.vertices[1] - o, v = face.vertices[3] - o;
+    for (int a = 0; a < kTiles; ++a) {
+      for (int b = 0; b < kTiles; ++b) {
+        Polygon tile = face;
+        const auto at = [&](int da, int db) {
+          return o + u * (double(a + da) / kTiles) + v * (double(b + db) / kTiles);
+        };
+        tile.vertices = {at(0, 0), at(1, 0), at(1, 1), at(0, 1)};
+        tiled.polygons.push_back(tile);
+      }
+    }
+  }
+  expect_no_finite_solution(Backend::cpu, Method::hierarchical, tiled);
 }
 
 // Not every channel needs to reflect everything: one lossless channel is enough.

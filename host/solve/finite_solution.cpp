@@ -1,6 +1,7 @@
 // Light that never leaves (see the header).
 #include "solve/finite_solution.h"
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,24 +44,28 @@ void require_finite_solution(const Scene& scene, const SolveSettings& settings,
   // One element per polygon, analytic F: from a point, whole polygons that close around it sum
   // to 1 up to rounding, however coarse the elements.
   const Mesh mesh = build_mesh(scene, default_max_edge(scene) / kDefaultMaxEdgeFraction);
-  if (mesh.elements.size() > kMaxClosednessElements) return;
   std::unique_ptr<ElementVisibility> visibility;
   if (bvh) visibility = std::make_unique<ElementVisibility>(mesh, *bvh, settings.visibility_rays);
   const RadiosityProblem problem(scene, mesh, FormFactorSettings{}, visibility.get());
-  std::vector<double> kept(problem.size());  // A_i kappa_i
-  parallel_for(problem.size(), settings.threads, 16, [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
+  const size_t n = problem.size();
+  const size_t stride =
+      std::max<size_t>(1, (n * n + kMaxClosednessPairs - 1) / kMaxClosednessPairs);
+  const size_t rows = (n + stride - 1) / stride;
+  std::vector<double> kept(rows);  // A_i kappa_i of receiver i = row * stride
+  parallel_for(rows, settings.threads, 4, [&](size_t begin, size_t end) {
+    for (size_t row = begin; row < end; ++row) {
+      const size_t i = row * stride;
       double kappa = 0.0;
-      for (size_t j = 0; j < problem.size(); ++j) {
+      for (size_t j = 0; j < n; ++j) {
         if (j != i) kappa += problem.coupling(i, j);
       }
-      kept[i] = problem.area[i] * kappa;
+      kept[row] = problem.area[i] * kappa;
     }
   });
   double escape = 0.0, area = 0.0;
-  for (size_t i = 0; i < problem.size(); ++i) {
-    escape += problem.area[i] - kept[i];
-    area += problem.area[i];
+  for (size_t row = 0; row < rows; ++row) {
+    escape += problem.area[row * stride] - kept[row];
+    area += problem.area[row * stride];
   }
   if (escape > AMBIENT_MIN_ESCAPE * area) return;
   throw InputError(scene.source, std::string("no finite solution: reflectance 1 in a closed scene "

@@ -9,9 +9,9 @@
 
 namespace radiosity {
 
-// The most elements the closedness test of require_finite_solution takes (their pairs are its
-// cost); a larger lossless scene is left to the solve, which reports reaching its cap.
-constexpr size_t kMaxClosednessElements = 4000;
+// The most element pairs the closedness test of require_finite_solution takes: beyond 4,000
+// elements it sums the rows of every k-th element only (k = elements^2 / this).
+constexpr size_t kMaxClosednessPairs = size_t(4000) * 4000;
 
 // Throws InputError ("no finite solution") when, in some channel, every polygon's reflectance
 // is 1 and the scene is closed: no light escapes, sum A (1 - kappa) within AMBIENT_MIN_ESCAPE
