@@ -173,7 +173,7 @@ FF_FN ff_real ff_point_to_element(ff_vec3 x_r, ff_vec3 n_r, const ff_vec3* sende
 // lies on that plane. Back-to-back and coplanar faces (a two-sided lamp, a shelf, a fin) share
 // corners that meshing rounds by an ulp to either side, and a sender a rounding in front of a
 // receiver's plane covers its whole hemisphere: F near 1 where it is 0.
-#define FF_PLANE_TOLERANCE ((ff_real)1e-6)
+#define FF_PLANE_TOLERANCE ((ff_real)1e-9)
 
 // The tolerance of the plane tests between two elements: FF_PLANE_TOLERANCE of the larger one's
 // size (the sender's side, the receiver's largest corner distance from its centroid), and the
