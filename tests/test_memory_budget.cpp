@@ -97,6 +97,14 @@ TEST(HierarchyEstimate, DefaultSettingsNeedLittle) {
   }
 }
 
+// AddressSanitizer reserves terabytes of address space for its shadow memory: a binary built
+// with it cannot start under an address-space limit.
+#ifdef __SANITIZE_ADDRESS__
+constexpr bool kAddressSpaceLimitsWork = false;
+#else
+constexpr bool kAddressSpaceLimitsWork = true;
+#endif
+
 class MemoryRefusal : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -128,7 +136,7 @@ class MemoryRefusal : public ::testing::Test {
         << outcome.err;
     EXPECT_EQ(outcome.err.find('\n'), outcome.err.size() - 1) << outcome.err;
     for (const std::string& word : {std::string("--min-area"), std::string("--max-depth"),
-                                    std::string("links fit: use --eps"), limit}) {
+                                    std::string("links surely fit: use --eps"), limit}) {
       EXPECT_NE(outcome.err.find(word), std::string::npos) << word << " in " << outcome.err;
     }
     EXPECT_FALSE(fs::exists(dir_ / "out"));
@@ -143,15 +151,31 @@ TEST_F(MemoryRefusal, ATinyEpsIsRefusedAtOnce) {
 }
 
 TEST_F(MemoryRefusal, AnAddressSpaceLimitIsRespected) {
-  // 1e-8 wants about 100 million links (4 GB): refused under a 2 GiB address space, at once.
-  const Outcome outcome = run_radiosity(hierarchical("1e-08"), dir_, rlim_t(2) << 30);
-  expect_refusal(outcome, "1e-08", "under the address-space limit (ulimit -v)");
+  if (!kAddressSpaceLimitsWork) GTEST_SKIP() << "AddressSanitizer cannot run under RLIMIT_AS";
+  // 1e-9 makes at least 250 million links (10 GB): refused under a 2 GiB address space, at once.
+  const Outcome outcome = run_radiosity(hierarchical("1e-09"), dir_, rlim_t(2) << 30);
+  expect_refusal(outcome, "1e-09", "under the address-space limit (ulimit -v)");
   EXPECT_LT(outcome.cpu_seconds, 1.0);
+}
+
+// 1e-6 passes the estimate (a few MB) but needs a few hundred MB: the solve stops before the
+// refinement round that cannot fit, instead of failing inside an allocation.
+TEST_F(MemoryRefusal, ARefinementRoundThatCannotFitIsRefused) {
+  if (!kAddressSpaceLimitsWork) GTEST_SKIP() << "AddressSanitizer cannot run under RLIMIT_AS";
+  const Outcome outcome =
+      run_radiosity(hierarchical("1e-06", {"--threads", "2"}), dir_, rlim_t(600) << 20);
+  EXPECT_EQ(outcome.exit_code, 2) << outcome.err;
+  EXPECT_EQ(outcome.err.rfind("error: hierarchical radiosity: refining would add about ", 0), 0u)
+      << outcome.err;
+  EXPECT_NE(outcome.err.find("under the address-space limit (ulimit -v)"), std::string::npos)
+      << outcome.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
 // PoCL aborted (SIGABRT, an assertion) when a buffer it had accepted could not be allocated at
 // its first use; now the allocation is refused cleanly, exit code 2, whichever step meets it.
 TEST_F(MemoryRefusal, TheCpuDeviceRefusesInsteadOfAborting) {
+  if (!kAddressSpaceLimitsWork) GTEST_SKIP() << "AddressSanitizer cannot run under RLIMIT_AS";
   const Outcome outcome =
       run_radiosity(hierarchical("1e-06", {"--backend", "opencl"}), dir_, rlim_t(1000) << 20);
   EXPECT_EQ(outcome.exit_code, 2) << outcome.err;

@@ -103,8 +103,10 @@ void require_hierarchy_memory(const Scene& scene, const HierarchicalSettings& se
   }
   if (estimate.bytes <= room) return;
 
-  const double links_that_fit = room / kHierarchyBytesPerLink;
-  std::string fits = "use --eps " + rounded_up(kLinksPerInverseEps / links_that_fit) + " or more";
+  // Links that surely fit, and the settings that make no more than those.
+  const double links_that_fit = room / kMostHierarchyBytesPerLink;
+  std::string fits =
+      "use --eps " + rounded_up(kMostLinksPerInverseEps / links_that_fit) + " or more";
   HierarchicalSettings coarser = settings;
   coarser.min_area = settings.min_area * std::sqrt(estimate.facing_leaf_pairs / links_that_fit);
   while (coarser.min_area < 1.0 &&
@@ -119,8 +121,22 @@ void require_hierarchy_memory(const Scene& scene, const HierarchicalSettings& se
   throw InputError("hierarchical radiosity",
                    settings_text.str() + " would make about " + number(estimate.links) +
                        " links between up to " + number(estimate.leaves) + " leaves, at least " +
-                       format_bytes(estimate.bytes) + ", but " + limit + "; about " +
-                       number(links_that_fit) + " links fit: " + fits);
+                       format_bytes(estimate.bytes) + ", but " + limit + "; " +
+                       number(links_that_fit) + " links surely fit: " + fits);
+}
+
+void require_refinement_memory(double new_links) {
+  // The most a link took: the round also copies the lists it changes.
+  const double bytes = new_links * kMostHierarchyBytesPerLink;
+  if (bytes < kUncheckedGrowth) return;
+  const MemoryBudget budget = memory_budget();
+  if (budget.bytes == 0 || bytes <= kMemoryShare * budget.bytes) return;
+  throw InputError("hierarchical radiosity", "refining would add about " + number(new_links) +
+                                                 " links (" + format_bytes(bytes) + "), but only " +
+                                                 format_bytes(static_cast<double>(budget.bytes)) +
+                                                 " of memory is left " + budget.limited_by +
+                                                 "; use a larger --eps or --min-area, or a smaller "
+                                                 "--max-depth");
 }
 
 }  // namespace radiosity
