@@ -215,8 +215,7 @@ TEST_F(HardNumericsOpenCl, ClosedRoomOfReflectanceOneHasNoSolution) {
   for (const Method method : kOpenClMethods) expect_no_finite_solution(Backend::opencl, method);
 }
 
-// A closed cube of 6 x 30 x 30 tiles of reflectance 1: more polygons than the closedness test
-// pairs in full, so it samples their rows.
+// A closed cube of 6 x 30 x 30 tiles of reflectance 1: photons cross many shared edges.
 TEST(HardNumerics, LargeClosedRoomOfReflectanceOneHasNoSolution) {
   const Scene cube = lit_cube(1.0);
   Scene tiled = cube;

@@ -9,14 +9,17 @@
 
 namespace radiosity {
 
-// The most element pairs the closedness test of require_finite_solution takes: beyond 4,000
-// elements it sums the rows of every k-th element only (k = elements^2 / this).
-constexpr size_t kMaxClosednessPairs = size_t(4000) * 4000;
+// The closedness test follows this many photons from the emitters, each for this many bounces.
+// A scene from which none of their 262,144 bounces escapes loses less than about 1e-5 of its
+// light per bounce (its B would exceed 1e5 times E) or none.
+constexpr int kClosednessPhotons = 1024;
+constexpr int kClosednessBounces = 256;
 
 // Throws InputError ("no finite solution") when, in some channel, every polygon's reflectance
-// is 1 and the scene is closed: no light escapes, sum A (1 - kappa) within AMBIENT_MIN_ESCAPE
-// of the area (or below zero), kappa an element's summed F V to every other, on one element
-// per polygon, analytic F and the solve's visibility rays (`bvh` null: nothing occludes).
+// is 1 and light never leaves: photons from the emitters, reflected diffusely from polygon to
+// polygon (leaving no closer than kMinElevation to its plane), always hit the front of one
+// (nothing, or a polygon's back, would absorb them). The photons' paths are the same on every
+// run. `bvh` null: one is built for the test.
 void require_finite_solution(const Scene& scene, const SolveSettings& settings,
                              const PolygonBvh* bvh);
 
