@@ -160,9 +160,9 @@ TEST_P(HardCases, ConserveTheClosedScenesPower) {
 }
 
 // Measured (bench/hard_cases.py, both backends): every case here within 1% but the slab room's
-// hierarchy (+2.7%). The hierarchy's shelf and fin (-2.1 to -2.3%) and the plate 1e-6 above the
-// floor (-33%), and the full matrix in the 1000:1 corridor (-28%), are not yet right: they stay
-// out until they are (docs/RESULTS.md lists them).
+// hierarchy (+2.7%). The hierarchy's shelf and fin (-2.1 to -2.3%) and the full matrix in the
+// 1000:1 corridor (-28%) are not yet right: they stay out until they are (docs/RESULTS.md lists
+// them).
 INSTANTIATE_TEST_SUITE_P(
     Scenes, HardCases,
     ::testing::Values(HardCase{"two_sided_lamp", Method::jacobi, 0.01},
@@ -174,6 +174,7 @@ INSTANTIATE_TEST_SUITE_P(
                       HardCase{"slab", Method::jacobi, 0.01},
                       HardCase{"corridor", Method::hierarchical, 0.01},
                       HardCase{"two_sided_lamp", Method::hierarchical, 0.01},
+                      HardCase{"plate_1e-6_above_floor", Method::hierarchical, 0.01},
                       HardCase{"slab", Method::hierarchical, 0.03}),
     case_name);
 
