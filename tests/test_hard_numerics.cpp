@@ -132,6 +132,13 @@ void expect_offset_invariant(Backend backend, Method method) {
     const Solved reference = solve_scene(near, method, backend, kMaxEdge * scale);
     const Solved offset = solve_scene(far, method, backend, kMaxEdge * scale);
     expect_same(offset, reference, 1.0, 1.0, what);
+    if (scale == 1.0) {
+      // In units of 1e-20: areas of 1e-40, below float's normal range (on OpenCL progressive
+      // came out 2% dark and hierarchical radiosity half as bright, from 46 leaves).
+      const Solved tiny =
+          solve_scene(transformed(cornell_box(), 1e-20, 0.0), method, backend, kMaxEdge * 1e-20);
+      expect_same(tiny, reference, 1e-40, 1.0, what + ", in units of 1e-20");
+    }
     // Positions come back in the scene's own coordinates: the elements lie in its box.
     for (const Element& e : offset.mesh.elements) {
       for (int axis = 0; axis < 3; ++axis) {

@@ -1,8 +1,8 @@
-// The scene relative to its bounding box's lowest corner and its largest emission (see the
-// header).
+// The scene relative to its bounding box and its largest emission (see the header).
 #include "solve/scene_normalization.h"
 
 #include <algorithm>
+#include <cmath>
 #include <glm/common.hpp>
 #include <limits>
 
@@ -10,10 +10,23 @@ namespace radiosity {
 
 SceneNormalization::SceneNormalization(const Scene& scene) {
   glm::dvec3 lower(std::numeric_limits<double>::infinity());
+  glm::dvec3 upper = -lower;
   for (const Polygon& p : scene.polygons) {
-    for (const glm::dvec3& v : p.vertices) lower = glm::min(lower, v);
+    for (const glm::dvec3& v : p.vertices) {
+      lower = glm::min(lower, v);
+      upper = glm::max(upper, v);
+    }
   }
-  if (!scene.polygons.empty()) origin = lower;
+  if (!scene.polygons.empty()) {
+    origin = lower;
+    const glm::dvec3 size = upper - lower;
+    const double longest = std::max({size.x, size.y, size.z});
+    if (longest > 0.0) {
+      int exponent = 0;
+      std::frexp(longest, &exponent);
+      length_unit = std::ldexp(1.0, exponent);
+    }
+  }
   double brightest = 0.0;
   for (const Material& m : scene.materials) {
     brightest = std::max({brightest, m.emission.x, m.emission.y, m.emission.z});
@@ -23,21 +36,25 @@ SceneNormalization::SceneNormalization(const Scene& scene) {
 
 Scene SceneNormalization::normalized(const Scene& scene) const {
   Scene moved = scene;
+  const auto local = [&](glm::dvec3& x) { x = (x - origin) / length_unit; };
   for (Polygon& p : moved.polygons) {
-    for (glm::dvec3& v : p.vertices) v -= origin;
+    for (glm::dvec3& v : p.vertices) local(v);
   }
   for (Material& m : moved.materials) m.emission /= emission_unit;
   if (moved.camera) {
-    moved.camera->eye -= origin;
-    moved.camera->target -= origin;
+    local(moved.camera->eye);
+    local(moved.camera->target);
   }
   return moved;
 }
 
 Mesh SceneNormalization::normalized(const Mesh& mesh) const {
   Mesh moved = mesh;
-  for (glm::dvec3& v : moved.vertices) v -= origin;
-  for (Element& e : moved.elements) e.centroid -= origin;
+  for (glm::dvec3& v : moved.vertices) v = (v - origin) / length_unit;
+  for (Element& e : moved.elements) {
+    e.centroid = (e.centroid - origin) / length_unit;
+    e.area /= length_unit * length_unit;
+  }
   return moved;
 }
 
@@ -47,11 +64,15 @@ void SceneNormalization::restore(Solution& solution) const {
 
 void SceneNormalization::restore(HierarchicalResult& result) const {
   restore(result.solution);
-  for (glm::dvec3& v : result.leaves.vertices) v += origin;
-  for (Element& e : result.leaves.elements) e.centroid += origin;
+  const auto scene_point = [&](glm::dvec3& x) { x = x * length_unit + origin; };
+  for (glm::dvec3& v : result.leaves.vertices) scene_point(v);
+  for (Element& e : result.leaves.elements) {
+    scene_point(e.centroid);
+    e.area *= length_unit * length_unit;
+  }
   for (LinkSegment& link : result.links_of_leaf) {
-    link.receiver += origin;
-    link.sender += origin;
+    scene_point(link.receiver);
+    scene_point(link.sender);
   }
 }
 

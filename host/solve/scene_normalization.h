@@ -1,15 +1,16 @@
 // The scene as the solvers see it: positions relative to the lowest corner of its bounding box
-// and emission in units of its largest channel. The OpenCL backend holds both in float, whose
-// 24 bits lose a scene far from the origin (the Cornell box shrunk to a unit box and offset by
-// 1e5 came out 7% dark) and whose range loses light given in large or small units (E = 3e38
-// overflowed to Inf, E = 1e-300 underflowed to 0). B = E + rho F B is linear in E and the same
-// under translation, so the solution is brought back exactly by restore().
+// in units of its size, and emission in units of its largest channel. The OpenCL backend holds
+// them in float, whose 24 bits lose a scene far from the origin (the Cornell box shrunk to a
+// unit box and offset by 1e5 came out 7% dark) and whose range loses a scene in small units
+// (areas of 1e-40) and light in large or small ones (E = 3e38 overflowed to Inf, E = 1e-300
+// underflowed to 0). B = E + rho F B is linear in E and the same under translation and scaling
+// (B is per area, F has no unit), so restore() brings the solution back exactly.
 //
 // The lowest corner rather than the centre: a scene modelled from the origin (every scene in
-// scenes/) stays as it is, bit for bit, and so does the margin of the hierarchy's plane
-// tolerance that grows with a node's distance from the origin (solve/hierarchical_link.h),
-// which the CPU and the device were matched with; float keeps one bit less than about the
-// centre.
+// scenes/) keeps its coordinates' bits (but for the exponent), and so does the margin of the
+// hierarchy's plane tolerance that grows with a node's distance from the origin
+// (solve/hierarchical_link.h), which the CPU and the device were matched with; float keeps one
+// bit less than about the centre. The length unit is a power of two, so that scaling is exact.
 #pragma once
 
 #include <glm/vec3.hpp>
@@ -22,14 +23,17 @@ namespace radiosity {
 
 struct SceneNormalization {
   glm::dvec3 origin{0.0};      // the bounding box's lowest corner, in the scene's coordinates
+  double length_unit = 1.0;    // 2^k, the box's longest side / 2^k in [0.5, 1)
   double emission_unit = 1.0;  // the largest emission channel (1 when nothing emits)
 
   explicit SceneNormalization(const Scene& scene);
 
-  // A copy of the scene (or of a mesh of it) moved by -origin, emission divided by the unit.
+  // A copy of the scene (or of a mesh of it) with positions (x - origin) / length_unit and
+  // emission divided by its unit.
   Scene normalized(const Scene& scene) const;
   Mesh normalized(const Mesh& mesh) const;
-  // B times the unit; positions (a hierarchy's leaves, its drawn links) moved back by +origin.
+  // B times the emission unit; positions (a hierarchy's leaves, its drawn links) and areas
+  // back in the scene's coordinates.
   void restore(Solution& solution) const;
   void restore(HierarchicalResult& result) const;
 };
