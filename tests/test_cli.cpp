@@ -342,6 +342,24 @@ TEST_F(Cli, NoEmitterWarnsAndGivesBlackResult) {
   }
 }
 
+// A lamp and a wall that face away from each other exchange nothing: the solve says so, for the
+// full matrix and the hierarchy, and B stays E.
+TEST_F(Cli, NoLinksWarnsThatNoLightTravels) {
+  write("apart.mtl", "newmtl lamp\nKd 0.5 0.5 0.5\nKe 1 1 1\nnewmtl wall\nKd 0.5 0.5 0.5\n");
+  const fs::path scene = write("apart.obj",
+                               "mtllib apart.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+                               "v 0 0 -1\nv 0 1 -1\nv 1 1 -1\nv 1 0 -1\n"
+                               "usemtl lamp\nf 1 2 3 4\nusemtl wall\nf 5 6 7 8\n");
+  for (const char* method : {"jacobi", "hierarchical"}) {
+    std::vector<std::string> args = {scene.string(), "--method", method};
+    args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
+    const Outcome result = run(args);
+    EXPECT_EQ(result.exit_code, 0) << method << ": " << result.err;
+    EXPECT_NE(result.err.find("no light travels between surfaces"), std::string::npos)
+        << method << ": " << result.err;
+  }
+}
+
 // A solve that its iteration cap stops short still writes its outputs (the estimate so far),
 // but warns, reports converged false and exits 3, for every method.
 TEST_F(Cli, ACapThatStopsTheSolveExitsThree) {

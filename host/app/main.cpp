@@ -215,6 +215,15 @@ int run(int argc, char** argv) {
     solution.timings_s["mesh"] = mesh_seconds;
   }
   status.clear();
+  const bool interreflection_skipped =
+      std::any_of(solution.skipped.begin(), solution.skipped.end(),
+                  [](const SkippedEffect& s) { return s.effect == "interreflection"; });
+  if (solution.links == 0 && !interreflection_skipped) {
+    std::fprintf(stderr,
+                 "warning: %s: no light travels between surfaces: no two of the %zu elements "
+                 "face each other, so every B is its E\n",
+                 scene.source.c_str(), mesh.elements.size());
+  }
   nlohmann::json kernels = nlohmann::json::object();
   if (runtime) {
     for (const auto& [name, total] : runtime->profiler().totals()) {
