@@ -75,13 +75,13 @@ inline bool candidate_kept(int candidate, __global const float *form_factors) {
 inline int decide(int k, int r, int s, float form_factor, float visibility,
                    __global const float *areas, ORACLE_ARGS, __global uchar *decisions,
                    __global int *refined_links) {
+  float power = hr_threshold_power(*radiated_power);
   int decision =
       hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0f, form_factor,
                 visibility, areas[r], areas[s],
                 node_splittable(r, first_child, levels, areas, max_depth, min_area),
                 node_splittable(s, first_child, levels, areas, max_depth, min_area),
-                eps * hr_threshold_power(*radiated_power),
-                shadow_eps * hr_threshold_power(*radiated_power));
+                eps * power, shadow_eps * power);
   int leaf = -1;
   if (decision == HR_SPLIT_RECEIVER && first_child[r] < 0) leaf = r;
   if (decision == HR_SPLIT_SENDER && first_child[s] < 0) leaf = s;

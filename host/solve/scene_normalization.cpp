@@ -36,23 +36,22 @@ SceneNormalization::SceneNormalization(const Scene& scene) {
 
 Scene SceneNormalization::normalized(const Scene& scene) const {
   Scene moved = scene;
-  const auto local = [&](glm::dvec3& x) { x = (x - origin) / length_unit; };
   for (Polygon& p : moved.polygons) {
-    for (glm::dvec3& v : p.vertices) local(v);
+    for (glm::dvec3& v : p.vertices) v = local(v);
   }
   for (Material& m : moved.materials) m.emission /= emission_unit;
   if (moved.camera) {
-    local(moved.camera->eye);
-    local(moved.camera->target);
+    moved.camera->eye = local(moved.camera->eye);
+    moved.camera->target = local(moved.camera->target);
   }
   return moved;
 }
 
 Mesh SceneNormalization::normalized(const Mesh& mesh) const {
   Mesh moved = mesh;
-  for (glm::dvec3& v : moved.vertices) v = (v - origin) / length_unit;
+  for (glm::dvec3& v : moved.vertices) v = local(v);
   for (Element& e : moved.elements) {
-    e.centroid = (e.centroid - origin) / length_unit;
+    e.centroid = local(e.centroid);
     e.area /= length_unit * length_unit;
   }
   return moved;
@@ -64,15 +63,14 @@ void SceneNormalization::restore(Solution& solution) const {
 
 void SceneNormalization::restore(HierarchicalResult& result) const {
   restore(result.solution);
-  const auto scene_point = [&](glm::dvec3& x) { x = x * length_unit + origin; };
-  for (glm::dvec3& v : result.leaves.vertices) scene_point(v);
+  for (glm::dvec3& v : result.leaves.vertices) v = scene_point(v);
   for (Element& e : result.leaves.elements) {
-    scene_point(e.centroid);
+    e.centroid = scene_point(e.centroid);
     e.area *= length_unit * length_unit;
   }
   for (LinkSegment& link : result.links_of_leaf) {
-    scene_point(link.receiver);
-    scene_point(link.sender);
+    link.receiver = scene_point(link.receiver);
+    link.sender = scene_point(link.sender);
   }
 }
 

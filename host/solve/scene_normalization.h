@@ -28,6 +28,10 @@ struct SceneNormalization {
 
   explicit SceneNormalization(const Scene& scene);
 
+  // A position of the scene in the solvers' coordinates, and back.
+  glm::dvec3 local(const glm::dvec3& x) const { return (x - origin) / length_unit; }
+  glm::dvec3 scene_point(const glm::dvec3& x) const { return x * length_unit + origin; }
+
   // A copy of the scene (or of a mesh of it) with positions (x - origin) / length_unit and
   // emission divided by its unit.
   Scene normalized(const Scene& scene) const;

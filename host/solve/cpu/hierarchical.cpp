@@ -268,8 +268,9 @@ class Refiner {
   // power thresholds are the fractions of `radiated_power`, the scene's sum of A B.
   void refine(double radiated_power, IterationStats& stats) {
     const auto refine_start = Clock::now();
-    eps_ = limits_.eps * hr_threshold_power(radiated_power);
-    shadow_eps_ = limits_.shadow_eps * hr_threshold_power(radiated_power);
+    const double power = hr_threshold_power(radiated_power);
+    eps_ = limits_.eps * power;
+    shadow_eps_ = limits_.shadow_eps * power;
     std::vector<int> pending;
     for (size_t n = 0; n < h_.size(); ++n) {
       if (!h_.links[n].empty()) pending.push_back(static_cast<int>(n));
