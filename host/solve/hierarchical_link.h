@@ -119,6 +119,16 @@ FF_FN int hr_may_split(int level, ff_real area, int max_depth, ff_real min_area)
   return level < max_depth && area * (ff_real)0.25 >= min_area;
 }
 
+// Whether hr_refine splits the link whatever its visibility, once any of it is visible: its
+// unoccluded power is above both thresholds and one of its nodes may be split. Such a link's
+// rays may stop at the first that passes: it is replaced by its children in the next round.
+FF_FN int hr_refined_unless_occluded(ff_real sender_radiosity, ff_real form_factor,
+                                     ff_real receiver_area, int receiver_splittable,
+                                     int sender_splittable, ff_real eps, ff_real shadow_eps) {
+  ff_real power = sender_radiosity * form_factor * receiver_area;
+  return power > fmax(eps, shadow_eps) && (receiver_splittable || sender_splittable);
+}
+
 // Decisions of the refinement oracle.
 #define HR_KEEP 0
 #define HR_SPLIT_RECEIVER 1

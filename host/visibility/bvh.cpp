@@ -211,12 +211,15 @@ bool PolygonBvh::occluded(const glm::dvec3& a, const glm::dvec3& b, int skip_a, 
   return false;
 }
 
-bool PolygonBvh::occluded_by_any(const glm::dvec3& a, const glm::dvec3& b, const int* polygons,
-                                 int count) const {
+int PolygonBvh::first_blocker(const glm::dvec3& a, const glm::dvec3& b, const int* polygons,
+                              int count) const {
+  const glm::dvec3 direction = b - a;
   for (int i = 0; i < count; ++i) {
-    if (intersect(polygons[i], a, b - a, kSegmentEndMargin, 1.0 - kSegmentEndMargin)) return true;
+    if (intersect(polygons[i], a, direction, kSegmentEndMargin, 1.0 - kSegmentEndMargin)) {
+      return i;
+    }
   }
-  return false;
+  return -1;
 }
 
 PolygonBvh::Hit PolygonBvh::closest(const glm::dvec3& origin, const glm::dvec3& direction,

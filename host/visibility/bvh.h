@@ -26,8 +26,9 @@ class PolygonBvh {
   bool occluded(const glm::dvec3& a, const glm::dvec3& b, int skip_a, int skip_b) const;
   // The same test against the listed polygons only: occluded() when they hold every polygon
   // other than skip_a and skip_b that the segment can cross (a caller's culled candidates).
-  bool occluded_by_any(const glm::dvec3& a, const glm::dvec3& b, const int* polygons,
-                       int count) const;
+  // Returns the index in `polygons` of the first one crossed, -1 when none is.
+  int first_blocker(const glm::dvec3& a, const glm::dvec3& b, const int* polygons,
+                    int count) const;
 
   struct Hit {
     int polygon = -1;  // -1: nothing hit

@@ -48,23 +48,35 @@ VS_FN vs_u32 vs_gcd(vs_u32 a, vs_u32 b) {
   return a;
 }
 
-// The column stratum of row k in an n-rooks pattern: the permutation k -> (a k + b) mod n with
-// a coprime to n (a shifted rank-1 lattice), chosen per pair and element.
-VS_FN vs_u32 vs_rook_column(vs_u64 seed, vs_u32 stream, vs_u32 k, vs_u32 n) {
-  vs_u64 h = vs_mix(seed ^ (0x632be59bd9b4e019UL * (stream + 1)));
-  vs_u32 a = (vs_u32)(h % n);
-  vs_u32 b = (vs_u32)((h >> 32) % n);
-  if (a == 0) a = 1;
-  while (vs_gcd(a, n) != 1) a = a + 1 < n ? a + 1 : 1;
-  return (vs_u32)(((vs_u64)a * k + b) % n);
+// One element's n-rooks pattern on a pair: row stratum k takes column (step k + shift) mod n,
+// step coprime to n (a shifted rank-1 lattice), drawn per pair and element. It does not depend
+// on k, so a caller that draws all n samples computes it once.
+typedef struct {
+  vs_u32 step, shift;
+} vs_rooks;
+
+VS_FN vs_rooks vs_rook_pattern(vs_u64 seed, vs_u32 side, vs_u32 n) {
+  vs_u64 h = vs_mix(seed ^ (0x632be59bd9b4e019UL * (4 * side + 3)));
+  vs_rooks rooks;
+  rooks.step = (vs_u32)(h % n);
+  rooks.shift = (vs_u32)((h >> 32) % n);
+  if (rooks.step == 0) rooks.step = 1;
+  while (vs_gcd(rooks.step, n) != 1) rooks.step = rooks.step + 1 < n ? rooks.step + 1 : 1;
+  return rooks;
 }
 
-// Sample k of n on element `side` (0 or 1) of the pair: (u, v) in [0,1)^2, one per row and
-// column stratum.
-VS_FN void vs_sample_uv(vs_u64 seed, vs_u32 side, vs_u32 k, vs_u32 n, float* u, float* v) {
+// Sample k of n on element `side` (0 or 1) of the pair, whose pattern is `rooks`: (u, v) in
+// [0,1)^2, one per row and column stratum.
+VS_FN void vs_sample_uv_with(vs_u64 seed, vs_u32 side, vs_rooks rooks, vs_u32 k, vs_u32 n,
+                             float* u, float* v) {
+  vs_u32 column = (vs_u32)(((vs_u64)rooks.step * k + rooks.shift) % n);
   *u = ((float)k + vs_uniform(seed, 4 * side, k)) / (float)n;
-  *v = ((float)vs_rook_column(seed, 4 * side + 2, k, n) + vs_uniform(seed, 4 * side + 1, k)) /
-       (float)n;
+  *v = ((float)column + vs_uniform(seed, 4 * side + 1, k)) / (float)n;
+}
+
+// The same for one sample alone.
+VS_FN void vs_sample_uv(vs_u64 seed, vs_u32 side, vs_u32 k, vs_u32 n, float* u, float* v) {
+  vs_sample_uv_with(seed, side, vs_rook_pattern(seed, side, n), k, n, u, v);
 }
 
 #ifndef __OPENCL_VERSION__

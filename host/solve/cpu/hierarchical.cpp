@@ -114,8 +114,9 @@ class LinkEvaluator {
 
   // The unblocked fraction of the rays between stratified points of nodes a and b that count
   // (hr_ray_counts; all of them when none does), the same for (a, b) and (b, a): side 0 of the
-  // pair is the lower id, the seed the unordered pair of ids.
-  float visibility(int a, int b) const {
+  // pair is the lower id, the seed the unordered pair of ids. With `until_seen`, only whether
+  // any light passes: 1 at the first unblocked ray that counts, else the fraction.
+  float visibility(int a, int b, bool until_seen) const {
     if (!bvh_) return 1.0f;
     const int low = std::min(a, b);
     const int high = std::max(a, b);
@@ -127,10 +128,12 @@ class LinkEvaluator {
     const vs_u64 seed = vs_pair_seed(static_cast<vs_u32>(low), static_cast<vs_u32>(high));
     const vs_u32 n = static_cast<vs_u32>(rays_);
     int unblocked = 0, counted = 0, unblocked_counted = 0;
+    const vs_rooks rooks_low = vs_rook_pattern(seed, 0, n);
+    const vs_rooks rooks_high = vs_rook_pattern(seed, 1, n);
     for (vs_u32 k = 0; k < n; ++k) {
       float u_low, v_low, u_high, v_high;
-      vs_sample_uv(seed, 0, k, n, &u_low, &v_low);
-      vs_sample_uv(seed, 1, k, n, &u_high, &v_high);
+      vs_sample_uv_with(seed, 0, rooks_low, k, n, &u_low, &v_low);
+      vs_sample_uv_with(seed, 1, rooks_high, k, n, &u_high, &v_high);
       const glm::dvec3 from =
           ff_point_on(h_.corners[low].data(), h_.corner_count[low], u_low, v_low);
       const glm::dvec3 to =
@@ -139,6 +142,7 @@ class LinkEvaluator {
       unblocked += open;
       if (hr_ray_counts(from, h_.normal[low], h_.centroid[low], to, h_.normal[high],
                         h_.centroid[high], tolerance)) {
+        if (open && until_seen) return 1.0f;
         ++counted;
         unblocked_counted += open;
       }
@@ -153,14 +157,11 @@ class LinkEvaluator {
   bool blocked(const glm::dvec3& from, const glm::dvec3& to, int a, int b,
                std::array<int, kMaxBlockers>& candidates, int count) const {
     if (count > kMaxBlockers) return bvh_->occluded(from, to, h_.surface[a], h_.surface[b]);
-    for (int i = 0; i < count; ++i) {
-      if (bvh_->occluded_by_any(from, to, &candidates[i], 1)) {
-        // Neighbouring rays tend to hit the same polygon: it goes first.
-        std::swap(candidates[0], candidates[i]);
-        return true;
-      }
-    }
-    return false;
+    const int hit = bvh_->first_blocker(from, to, candidates.data(), count);
+    if (hit < 0) return false;
+    // Neighbouring rays tend to hit the same polygon: it goes first.
+    std::swap(candidates[0], candidates[hit]);
+    return true;
   }
 
   // Lists in `out` the polygons other than the two nodes' own that may cross a segment between
@@ -259,7 +260,7 @@ class Refiner {
         }
       }
     });
-    return test_visibility(roots);
+    return test_visibility(roots, false);
   }
 
   // Refines against the current B until no link wants it: each round decides the links not yet
@@ -293,7 +294,7 @@ class Refiner {
       stats.form_factors_s += seconds_since(form_factor_start);
 
       const auto visibility_start = Clock::now();
-      stats.links_added += test_visibility(changed);
+      stats.links_added += test_visibility(changed, true);
       stats.visibility_s += seconds_since(visibility_start);
       for (int node : pending) pushes_down_[node] = expands_[node] = 0;
       pending = changed;
@@ -421,9 +422,11 @@ class Refiner {
   }
 
   // Pass 4: rays for the new links of the given receivers. Fully occluded links are kept for
-  // their F (hr_link_normalization) and never refined (hr_refine). Returns the number of new
-  // links.
-  long long test_visibility(const std::vector<int>& receivers) {
+  // their F (hr_link_normalization) and never refined (hr_refine). A link that the next round
+  // refines unless it is fully occluded (hr_refined_unless_occluded) is traced only until one
+  // ray passes: its V decides nothing else. Not so for the roots' links, decided later with
+  // thresholds not yet known. Returns the number of new links.
+  long long test_visibility(const std::vector<int>& receivers, bool in_refine_round) {
     std::atomic<long long> added{0};
     parallel_for(receivers.size(), threads_, kLinkingChunk, [&](size_t begin, size_t end) {
       long long found = 0;
@@ -432,7 +435,11 @@ class Refiner {
         std::vector<HierarchyLink>& links = h_.links[r];
         for (size_t k = first_new_[r]; k < links.size(); ++k) {
           HierarchyLink& link = links[k];
-          link.visibility = evaluator_.visibility(r, link.sender);
+          const int sender = link.sender;
+          const bool until_seen = in_refine_round && hr_refined_unless_occluded(
+              channel_sum(h_.radiosity[sender]), link.form_factor, h_.area[r], splittable(r),
+              splittable(sender), eps_, shadow_eps_);
+          link.visibility = evaluator_.visibility(r, sender, until_seen);
         }
         found += static_cast<long long>(links.size() - first_new_[r]);
       }
