@@ -174,8 +174,11 @@ TEST(HierarchicalOracle, RefinesBySplittingTheRightSide) {
   // The other side when the chosen one may not split; neither at the limits.
   EXPECT_EQ(hr_refine(10.0, 1, 0.5, 1.0, 1.0, 4.0, 0, 1, eps, shadow_eps), HR_SPLIT_SENDER);
   EXPECT_EQ(hr_refine(10.0, 0, 0.5, 1.0, 1.0, 4.0, 0, 0, eps, shadow_eps), HR_KEEP);
-  // A fully occluded link carries nothing, whatever its F: kept (for its F), never refined.
-  EXPECT_EQ(hr_refine(100.0, 1, 0.5, 0.0, 4.0, 1.0, 1, 1, eps, shadow_eps), HR_KEEP);
+  // A fully occluded link carries nothing but counts for its F: its receiver splits above eps
+  // (even where the sender is the larger side), never its sender; kept below eps.
+  EXPECT_EQ(hr_refine(100.0, 0, 0.5, 0.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
+  EXPECT_EQ(hr_refine(100.0, 0, 0.5, 0.0, 1.0, 4.0, 0, 1, eps, shadow_eps), HR_KEEP);
+  EXPECT_EQ(hr_refine(0.01, 0, 0.5, 0.0, 4.0, 1.0, 1, 1, eps, shadow_eps), HR_KEEP);
   EXPECT_TRUE(hr_may_split(0, 4.0, 9, 1.0));
   EXPECT_FALSE(hr_may_split(0, 3.9, 9, 1.0));
   EXPECT_FALSE(hr_may_split(9, 100.0, 9, 1.0));
@@ -212,9 +215,10 @@ TEST(HierarchicalPushPull, NormalizationScalesInheritedLinksToTheSceneFormFactor
   EXPECT_DOUBLE_EQ(hr_link_normalization(1.0, 0.2, 1.0), 0.8);
   EXPECT_DOUBLE_EQ(hr_link_normalization(0.5, 0.2, 0.2), 1.5);
   EXPECT_DOUBLE_EQ(hr_link_normalization(1.0, 0.0, 0.1), HR_MAX_NORMALIZATION);
-  EXPECT_DOUBLE_EQ(hr_link_normalization(0.1, 0.0, 1.0), 1.0 / HR_MAX_NORMALIZATION);
-  // Own links that see more than the scene's total leave the inherited ones at the clamp.
-  EXPECT_DOUBLE_EQ(hr_link_normalization(0.5, 0.6, 0.3), 1.0 / HR_MAX_NORMALIZATION);
+  EXPECT_DOUBLE_EQ(hr_link_normalization(0.1, 0.0, 1.0), 0.1);
+  // Own links that see the scene's total or more leave nothing to the inherited ones.
+  EXPECT_DOUBLE_EQ(hr_link_normalization(0.5, 0.5, 0.3), 0.0);
+  EXPECT_DOUBLE_EQ(hr_link_normalization(0.5, 0.6, 0.3), 0.0);
   // Nothing inherited: nothing to scale.
   EXPECT_DOUBLE_EQ(hr_link_normalization(0.5, 0.1, 0.0), 1.0);
 }
@@ -255,7 +259,7 @@ TEST(HierarchicalPushPull, LeavesGatherTheirSceneFormFactorAndPullTheirAmbientGa
     const double scale =
         linked > 0.0
             ? std::clamp((before.scene_form_factor[n] - before.linked_form_factor[n]) / linked,
-                         1.0 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION)
+                         0.0, HR_MAX_NORMALIZATION)
             : 1.0;
     if (node == clamped) {
       ASSERT_EQ(scale, HR_MAX_NORMALIZATION);

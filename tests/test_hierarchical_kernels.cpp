@@ -1425,7 +1425,9 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
       occluded_kept += expected_v[i] == 0.0f;
       continue;
     }
-    ASSERT_GT(expected_v[i], 0.0f) << "a fully occluded candidate refined";
+    if (expected_v[i] == 0.0f) {
+      ASSERT_EQ(expected, HR_SPLIT_RECEIVER) << "a fully occluded candidate refined by its sender";
+    }
     refined_next.push_back(static_cast<int>(i));
     shadow_refined += expected_v[i] < 1.0f && power[i] <= eps;
     if (expected == HR_SPLIT_RECEIVER && values.first_child[rr] < 0) expected_split[rr] = 1;
@@ -1998,8 +2000,8 @@ glm::dvec3 ambient_scale_of(const std::array<float, kSumLanes>& sums) {
 // times its gains of push_pull() on the CPU (on the same float values). A leaf's
 // scene form factor is its own links' F plus 0.6 to 1.7 times the F it inherits (its
 // ancestors'), so hr_link_normalization scales its inherited Bg and F V; at one leaf 3 times
-// (the scale clamped at HR_MAX_NORMALIZATION), at one 0.25 times and at one half its own F
-// (both clamped at the inverse), and one leaf's ancestors have no linked F (the scale 1). The
+// (the scale clamped at HR_MAX_NORMALIZATION), at one 0.25 times (scaled down, not clamped),
+// at one half its own F (clamped at 0), and one leaf's ancestors have no linked F (the scale 1). The
 // columns: every node has a column sum (in fixed point on the device, the same values in double
 // on the CPU), its last t (0.5 to 2) in sent's w; a leaf's column, its own sum and its
 // ancestors', is its scene form factor over 0.6 to 1.7, so t steps towards that, at one leaf
@@ -2055,7 +2057,7 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   }
   ASSERT_GE(deep_leaves.size(), 4u);
   const int uninherited = deep_leaves.front(), clamped_above = deep_leaves.back(),
-            clamped_below = deep_leaves[deep_leaves.size() / 2],
+            scaled_down = deep_leaves[deep_leaves.size() / 2],
             below_own = deep_leaves[deep_leaves.size() / 3];
   for (int p = h.parent[uninherited]; p >= 0; p = h.parent[p]) {
     h.linked_form_factor[p] = h.linked_visible_form_factor[p] = 0.0;
@@ -2065,7 +2067,7 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     if (!h.is_leaf(node)) continue;
     const double own = h.linked_form_factor[n], inherited = inherited_form_factor(node);
     const double factor = node == clamped_above   ? 3.0
-                          : node == clamped_below ? 0.25
+                          : node == scaled_down ? 0.25
                                                   : random.uniform(0.6, 1.7);
     h.scene_form_factor[n] = node == uninherited ? 0.7
                              : node == below_own ? 0.5 * own
@@ -2075,7 +2077,7 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   // column; the last t of every node (the interior nodes' replaced by the pull).
   const int column_above = deep_leaves[deep_leaves.size() / 4],
             column_below = deep_leaves[3 * deep_leaves.size() / 4];
-  ASSERT_EQ(std::set<int>({uninherited, clamped_above, clamped_below, below_own, column_above,
+  ASSERT_EQ(std::set<int>({uninherited, clamped_above, scaled_down, below_own, column_above,
                            column_below})
                 .size(),
             6u);
@@ -2142,7 +2144,7 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   const Hierarchy unpushed = h;
   // The leaves' scales, as push_pull takes them.
   std::vector<double> normalization(nodes, 1.0);
-  int scaled = 0, at_most = 0, at_least = 0;
+  int scaled = 0, at_most = 0, at_zero = 0;
   for (size_t n = 0; n < nodes; ++n) {
     const int node = static_cast<int>(n);
     if (!h.is_leaf(node)) continue;
@@ -2150,14 +2152,14 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
                                              inherited_form_factor(node));
     scaled += std::abs(normalization[n] - 1.0) > 0.05;
     at_most += normalization[n] == HR_MAX_NORMALIZATION;
-    at_least += normalization[n] == 1.0 / HR_MAX_NORMALIZATION;
+    at_zero += normalization[n] == 0.0;
   }
   EXPECT_EQ(normalization[uninherited], 1.0) << "nothing inherited: not scaled";
   EXPECT_EQ(normalization[clamped_above], HR_MAX_NORMALIZATION);
-  EXPECT_EQ(normalization[clamped_below], 1.0 / HR_MAX_NORMALIZATION);
-  EXPECT_EQ(normalization[below_own], 1.0 / HR_MAX_NORMALIZATION);
+  EXPECT_NEAR(normalization[scaled_down], 0.25, 1e-6);  // of float-rounded F
+  EXPECT_EQ(normalization[below_own], 0.0);
   EXPECT_EQ(at_most, 1);
-  EXPECT_EQ(at_least, 2);
+  EXPECT_EQ(at_zero, 1);
   const PushPullSums cpu_sums = push_pull(h);
   Hierarchy with_ambient = h;
   const glm::dvec3 cpu_scale = add_ambient_step(with_ambient, cpu_sums);

@@ -70,9 +70,12 @@ FF_FN ff_real hr_link_form_factor(const ff_vec3* r_corners, int r_count, ff_vec3
 // direct light down to them), so the gathered radiosity it inherits from its ancestors is scaled
 // by what its scene form factor (the exact, analytic F from its own samples to every root
 // polygon, unoccluded) leaves after its own links, over those inherited links' F: its links
-// then add up to the scene it sees, occlusion as their rays found it. The scale is kept within
-// [1 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION], so that a few remaining coarse links are not
-// made to carry all that the rest miss; 1 where nothing is inherited.
+// then add up to the scene it sees, occlusion as their rays found it. The scale is at most
+// HR_MAX_NORMALIZATION, so that a few remaining coarse links are not made to carry all that the
+// rest miss, and at least 0: where the leaf's own links already see nearly all of its scene, its
+// ancestors' links claim what it does not see (a slab room's ceiling leaf near a wall inherits
+// 0.088 of F where 0.026 is left, and a floor of 1/2 kept the room 2.6% too bright); 1 where
+// nothing is inherited.
 #define HR_MAX_NORMALIZATION ((ff_real)2)
 
 // want / have within [1 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION]; 1 for nothing to scale.
@@ -83,7 +86,9 @@ FF_FN ff_real hr_clamped_scale(ff_real want, ff_real have) {
 
 FF_FN ff_real hr_link_normalization(ff_real scene_form_factor, ff_real own_form_factor,
                                     ff_real inherited_form_factor) {
-  return hr_clamped_scale(scene_form_factor - own_form_factor, inherited_form_factor);
+  if (!(inherited_form_factor > (ff_real)0)) return (ff_real)1;
+  return fmin(fmax((scene_form_factor - own_form_factor) / inherited_form_factor, (ff_real)0),
+              HR_MAX_NORMALIZATION);
 }
 
 // The rows above make what each leaf receives add up; what each leaf sends must add up too, or
@@ -92,7 +97,8 @@ FF_FN ff_real hr_link_normalization(ff_real scene_form_factor, ff_real own_form_
 // sender is the leaf or an ancestor of it: its column sum is those links' unoccluded F weighted
 // by their receivers' areas (times the receivers' row scales) over the senders' areas. By
 // reciprocity it is the leaf's own scene form factor, so the radiosity a leaf sends is scaled
-// by their ratio, kept within the same clamp as the rows; 1 where nothing is linked. Rows and
+// by their ratio, within [1 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION] (not down to 0 as a
+// row: a leaf that sent nothing would be a sink); 1 where nothing is linked. Rows and
 // columns are balanced in turn, once an iteration, as Sinkhorn's balancing of a matrix does.
 FF_FN ff_real hr_column_normalization(ff_real scene_form_factor, ff_real column_sum) {
   return hr_clamped_scale(scene_form_factor, column_sum);
@@ -148,10 +154,17 @@ FF_FN int hr_refine(ff_real sender_radiosity, int sender_emits, ff_real form_fac
                     ff_real visibility, ff_real receiver_area, ff_real sender_area,
                     int receiver_splittable, int sender_splittable, ff_real eps,
                     ff_real shadow_eps) {
-  // A link whose rays are all blocked carries no light, but is kept for its F (which counts
-  // in hr_link_normalization), never refined.
-  if (!(visibility > (ff_real)0)) return HR_KEEP;
   ff_real power = sender_radiosity * form_factor * receiver_area;
+  // A link whose rays are all blocked carries no light, but its F counts in the leaves'
+  // hr_link_normalization for the part of the scene they do not see: taken at a coarse
+  // receiver's centroid, it misstates that part for leaves away from it, and the scale then
+  // misweighs everything else they inherit (the Cornell box's leaves behind and beside the
+  // blocks; a floor under a shelf lost 0.7% of what it sees). So it is refined by its receiver
+  // alone (the sender's side does not change what a receiver point sees of it) until its
+  // unoccluded power is below eps.
+  if (!(visibility > (ff_real)0)) {
+    return power > eps && receiver_splittable ? HR_SPLIT_RECEIVER : HR_KEEP;
+  }
   if (power <= (visibility < (ff_real)1 ? shadow_eps : eps)) return HR_KEEP;
   if (sender_emits || receiver_area >= sender_area) {
     if (receiver_splittable) return HR_SPLIT_RECEIVER;

@@ -422,7 +422,7 @@ class Refiner {
   }
 
   // Pass 4: rays for the new links of the given receivers. Fully occluded links are kept for
-  // their F (hr_link_normalization) and never refined (hr_refine). A link that the next round
+  // their F (hr_link_normalization), refined by their receivers alone (hr_refine). A link that the next round
   // refines unless it is fully occluded (hr_refined_unless_occluded) is traced only until one
   // ray passes: its V decides nothing else. Not so for the roots' links, decided later with
   // thresholds not yet known. Returns the number of new links.
