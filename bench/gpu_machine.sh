@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds the benchmark on a bare NVIDIA GPU machine (DESIGN.md section 7) and runs the command
+# Builds the benchmark on a bare NVIDIA GPU machine (docs/DESIGN.md section 7) and runs the command
 # given as arguments from the repository root, e.g.
 #   bash bench/gpu_machine.sh build-gpu/bench/benchmark --elements 150,1700 --json out.json
 set -euo pipefail

@@ -1,5 +1,5 @@
 // The refine rounds of hierarchical radiosity on flattened hierarchy buffers
-// (host/solve/opencl/hierarchical_opencl.cpp runs them; DESIGN.md section 4): the oracle over
+// (host/solve/opencl/hierarchical_opencl.cpp runs them; docs/DESIGN.md section 4): the oracle over
 // every link for an iteration's first round, the splits of the leaves a round flags, and the
 // initial linking of the roots. The oracle and the round's counts are hierarchy_oracle.cl's,
 // which comes first in this program.

@@ -1,5 +1,5 @@
 // DeviceHierarchy: the nodes and links of hierarchical radiosity in device buffers
-// (structure of arrays, DESIGN.md section 4), with the scratch arrays of a refine round.
+// (structure of arrays, docs/DESIGN.md section 4), with the scratch arrays of a refine round.
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// Hierarchical radiosity on an OpenCL device (DESIGN.md section 4): refine rounds, gather and
+// Hierarchical radiosity on an OpenCL device (docs/DESIGN.md section 4): refine rounds, gather and
 // level-wise push/pull on the flattened hierarchy buffers of DeviceHierarchy. Per refine round
 // the host reads one small group of counts (to allocate and to stop), the change of B of an
 // iteration (for convergence) coming with them; the tree and B come back once at the end.
