@@ -108,7 +108,7 @@ inline void file_by_level(int n, int level, __global const uint *round_counts,
 // sender's sum (zeroed by add_ambient, or made zero with the node). A work-group first adds its
 // links' shares per sender in a table in local memory, then each sender's total to its sum: a
 // few senders (an emitter's nodes) send through most links, and one global atomic per link on
-// their sums serialized (7 ms of 30 at a million leaves on an H200). A link whose sender finds
+// their sums serialized the launch. A link whose sender finds
 // no slot adds to the global sum itself. Integer sums: the same bits in any order.
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void sum_columns(
     int link_count, __global const int *receivers, __global const int *senders,

@@ -1,7 +1,7 @@
 // PinnedHostMemory: host memory that a device copies into directly, for small reads that come
 // back often, where a read into ordinary (pageable) memory may go through a staging copy of the
-// driver's. On an H100 the command behind a read into ordinary memory started a median 47 us
-// after it (docs/RESULTS.md); whether pinned memory shortens that is not measured yet. The
+// driver's. The hierarchical solver reads its refine rounds' counts into one (docs/RESULTS.md
+// has the device's idle time after such reads). The
 // memory is that of a buffer made with CL_MEM_ALLOC_HOST_PTR and mapped once for the object's
 // life, the way NVIDIA's OpenCL best practices guide obtains pinned memory.
 #pragma once

@@ -25,8 +25,9 @@ class ClRuntime {
   // The queue in use: with profiling enabled while profiling() is on, else one without.
   cl::CommandQueue& queue() { return profiling_ ? queue_ : plain_queue_; }
   // A queue for small reads that the work queue must not wait behind (with profiling, for the
-  // trace): on NVIDIA's driver the command after a read starts some 45 us after it ends, while
-  // one kernel follows another within 2 us. Its commands wait for the events they are given.
+  // trace): on some drivers the command after a read starts well after it ends, while one
+  // kernel follows another closely (docs/RESULTS.md). Its commands wait for the events they
+  // are given.
   cl::CommandQueue& read_queue() { return read_queue_; }
   KernelProfiler& profiler() { return profiler_; }
 

@@ -83,7 +83,7 @@ struct HierarchicalSettings {
   // Nodes and links the OpenCL solver's arrays hold before they first grow (0: its default).
   size_t device_nodes = 0, device_links = 0;
   // The OpenCL solver's round reads: of a copy of the counts, on a queue of its own, instead of
-  // on the work queue (a launch more per read; slower on an H200, see docs/RESULTS.md).
+  // on the work queue (a launch more per read; off by default, docs/RESULTS.md says why).
   bool device_read_queue = false;
   // The OpenCL solver's replacements per work-group (kernels/hierarchy_links.cl, replace_links):
   // 16, doubled up to 256 while the round's groups still number this many per compute unit, so

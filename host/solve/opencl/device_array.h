@@ -47,9 +47,9 @@ struct ArrayRoom {
 };
 
 // Grows each array of `rooms` that lacks its room, each into its own allocation (sub-buffers of
-// one allocation were tried: growth took the host 8.3 ms of a 17 ms solve on an H100, against
-// 2.6 to 3.3 ms with one allocation per array on an H200). The budget is claimed for all
-// before any allocation. The kept elements are copied on the device, nothing through the host.
+// one allocation made growth slower: docs/HIERARCHICAL_DEVICE.md, "Buffers"). The budget is
+// claimed for all before any allocation. The kept elements are copied on the device, nothing
+// through the host.
 // Returns whether any array moved.
 bool reserve_together(ClRuntime& runtime, std::initializer_list<ArrayRoom> rooms);
 

@@ -338,7 +338,7 @@ class HierarchySolver {
   static constexpr size_t kFirstRoundGuessFloor = 1024;
 
   // Growth in mid-solve costs the host an allocation per array and holds up the rounds behind
-  // it (2 to 3 ms of a 12 ms solve at 75,000 leaves on an H200), while a share of the memory
+  // it (docs/HIERARCHICAL_DEVICE.md, "Buffers"), while a share of the memory
   // that a large device does not miss holds such a solve from the start.
   DeviceHierarchyCapacity starting_capacity(const DeviceHierarchyCapacity& asked) const {
     const size_t share = runtime_.device().global_memory / kStartingMemoryShare;
@@ -831,8 +831,7 @@ class HierarchySolver {
            h_.sent.buffer(), h_.sent_gains.buffer(), h_.change.buffer(), cl_int(list),
            h_.levels.buffer(), round_counts_, level_fill_, h_.level_nodes.buffer());
     // The deepest level holds only leaves; the interior levels below the top ones go two per
-    // launch (three per launch measured slower on an H100: the work-items of the top levels run
-    // long).
+    // launch (not three: the work-items of the top levels would run long).
     size_t top = 0, top_nodes = 0;
     while (top + 1 < level_size_.size() && top_nodes + level_size_[top] <= kTopLevelNodes) {
       top_nodes += level_size_[top++];
