@@ -440,7 +440,7 @@ TEST(HierarchicalConvergence, ApproachesTheFineMeshSolutionAsEpsShrinks) {
 // means (tests/data/cornell-box-pathtraced-tiles.txt, which says how they were made): the mean
 // relative error over the lit 8x8-pixel tiles. The independent reference takes what the
 // hierarchy gets wrong at every eps (before the leaves' normalization and column balance the
-// error stopped falling, docs/RESULTS.md).
+// error stopped falling, CHANGELOG.md).
 double cornell_box_tile_error(const HierarchicalResult& hr, const Camera& camera) {
   constexpr int kSize = 64, kTile = 8, kTiles = kSize / kTile;
   std::ifstream file(std::string(RADIOSITY_TEST_DATA_DIR) + "/cornell-box-pathtraced-tiles.txt");
