@@ -21,10 +21,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Positions closer than this fraction of the mesh's bounding-box diagonal are one position: far
-// below any element size, far above the rounding error of subdivision.
-constexpr double kWeldFraction = 1e-7;
-
 // The near clipping plane lies this fraction of the scene's size in front of the eye: near
 // enough to cut away nothing one could see, far enough to keep 1/z and screen positions finite.
 constexpr double kNearPlaneFraction = 1e-5;
@@ -64,83 +60,6 @@ Bounds bounds_of(const std::vector<glm::dvec3>& points) {
   bounds.lo = bounds.hi = points.front();
   for (const glm::dvec3& p : points) bounds.include(p);
   return bounds;
-}
-
-// ---- Welding and vertex radiosity ----
-
-// Grid coordinates fit 32 bits: the bounding box spans 1 / kWeldFraction cells at most.
-struct GridCell {
-  std::int32_t x, y, z;
-  bool operator==(const GridCell& other) const {
-    return x == other.x && y == other.y && z == other.z;
-  }
-};
-
-// Open addressing with linear probing in one flat array: no allocation per entry, few cache
-// misses, which is what welding a million vertices costs time in.
-class CellTable {
- public:
-  explicit CellTable(std::size_t expected_cells) {
-    std::size_t capacity = 16;
-    while (capacity < 2 * expected_cells) capacity *= 2;
-    slots_.assign(capacity, Slot{});
-    mask_ = capacity - 1;
-  }
-
-  // The id of `cell`, given `new_id` if this is its first time.
-  int find_or_insert(const GridCell& cell, int new_id) {
-    for (std::size_t i = hash(cell) & mask_;; i = (i + 1) & mask_) {
-      Slot& slot = slots_[i];
-      if (slot.id < 0) {
-        slot = {cell, new_id};
-        return new_id;
-      }
-      if (slot.cell == cell) return slot.id;
-    }
-  }
-
- private:
-  struct Slot {
-    GridCell cell{0, 0, 0};
-    int id = -1;
-  };
-
-  // Odd multipliers and xor-shifts spread neighbouring cells, whose coordinates differ only in
-  // their low bits, over the whole table.
-  static std::size_t hash(const GridCell& cell) {
-    std::uint64_t h = static_cast<std::uint32_t>(cell.x) * 0x9E3779B97F4A7C15ull ^
-                      static_cast<std::uint32_t>(cell.y) * 0xC2B2AE3D27D4EB4Full ^
-                      static_cast<std::uint32_t>(cell.z) * 0x165667B19E3779F9ull;
-    h ^= h >> 29;
-    h *= 0xBF58476D1CE4E5B9ull;
-    return static_cast<std::size_t>(h ^ (h >> 32));
-  }
-
-  std::vector<Slot> slots_;
-  std::size_t mask_ = 0;
-};
-
-struct Welding {
-  std::vector<int> position_of_vertex;  // the welded position of each mesh vertex
-  int position_count = 0;
-};
-
-Welding weld_positions(const std::vector<glm::dvec3>& vertices) {
-  const Bounds bounds = bounds_of(vertices);
-  const double diagonal = bounds.diagonal();
-  const double cell_size = diagonal > 0.0 ? kWeldFraction * diagonal : 1.0;
-  CellTable table(vertices.size());
-  Welding welding;
-  welding.position_of_vertex.reserve(vertices.size());
-  for (const glm::dvec3& v : vertices) {
-    const glm::dvec3 q = glm::round((v - bounds.lo) / cell_size);
-    const GridCell cell{static_cast<std::int32_t>(q.x), static_cast<std::int32_t>(q.y),
-                        static_cast<std::int32_t>(q.z)};
-    const int id = table.find_or_insert(cell, welding.position_count);
-    if (id == welding.position_count) ++welding.position_count;
-    welding.position_of_vertex.push_back(id);
-  }
-  return welding;
 }
 
 // ---- Camera ----
@@ -357,18 +276,18 @@ class Rasterizer {
              const RenderOptions& options)
       : mesh_(mesh),
         view_(view),
+        field_(vertex_field(mesh, element_radiosity)),
         flat_(options.flat),
         wireframe_(options.wireframe),
         // Each of the two elements beside an edge darkens its own side: one pixel in all.
         half_line_width_(0.5 * options.supersample) {
-    camera_.reserve(mesh.vertices.size());
-    for (const glm::dvec3& v : mesh.vertices) camera_.push_back(view.to_camera(v));
-    const std::vector<glm::dvec3> radiosity =
-        flat_ ? element_radiosity : vertex_radiosity(mesh, element_radiosity);
+    camera_.reserve(field_.positions.size());
+    for (const glm::dvec3& v : field_.positions) camera_.push_back(view.to_camera(v));
+    const std::vector<glm::dvec3>& radiosity = flat_ ? element_radiosity : field_.radiosity;
     radiance_.reserve(radiosity.size());
     for (const glm::dvec3& b : radiosity) radiance_.push_back(b / kPi);
     boxes_.reserve(mesh.elements.size());
-    for (const Element& e : mesh.elements) boxes_.push_back(screen_box(e));
+    for (std::size_t i = 0; i < mesh.elements.size(); ++i) boxes_.push_back(screen_box(i));
   }
 
   void draw(SampleBand& band) const {
@@ -378,12 +297,14 @@ class Rasterizer {
   }
 
  private:
-  ScreenBox screen_box(const Element& e) const {
+  // The corners bound the element: its other field vertices lie on its edges or inside.
+  ScreenBox screen_box(std::size_t element_index) const {
+    const Element& e = mesh_.elements[element_index];
     constexpr float kInfinity = std::numeric_limits<float>::infinity();
     ScreenBox box{kInfinity, -kInfinity, kInfinity, -kInfinity};  // empty: touches no band
     int behind = 0;
     for (int k = 0; k < e.corner_count; ++k) {
-      const glm::dvec3& c = camera_[e.corners[k]];
+      const glm::dvec3& c = camera_[field_.corner_vertex[4 * element_index + k]];
       if (c.z < view_.near) {
         ++behind;
         continue;
@@ -408,23 +329,22 @@ class Rasterizer {
 
   void draw_element(std::size_t element_index, SampleBand& band) const {
     const Element& e = mesh_.elements[element_index];
-    std::array<ShadedVertex, 4> corners;
-    for (int k = 0; k < e.corner_count; ++k) {
-      const int v = e.corners[k];
-      corners[k].camera = camera_[v];
-      corners[k].radiance = radiance_[flat_ ? element_index : static_cast<std::size_t>(v)];
-    }
-
     Outline outline;
     if (wireframe_) {
       for (int k = 0; k < e.corner_count; ++k) {
-        outline.add_edge(view_, corners[k].camera, corners[(k + 1) % e.corner_count].camera);
+        outline.add_edge(view_, camera_[field_.corner_vertex[4 * element_index + k]],
+                         camera_[field_.corner_vertex[4 * element_index + (k + 1) % e.corner_count]]);
       }
     }
     const Outline* drawn_outline = wireframe_ ? &outline : nullptr;
-    // A quad is cut along its corners 0-2.
-    for (int t = 0; t + 2 < e.corner_count; ++t) {
-      const Triangle triangle{corners[0], corners[t + 1], corners[t + 2]};
+    for (int t = field_.first_triangle[element_index]; t < field_.first_triangle[element_index + 1];
+         ++t) {
+      Triangle triangle;
+      for (int k = 0; k < 3; ++k) {
+        const int v = field_.triangles[t][k];
+        triangle[k].camera = camera_[v];
+        triangle[k].radiance = radiance_[flat_ ? element_index : static_cast<std::size_t>(v)];
+      }
       std::array<ShadedVertex, 4> clipped;
       const int count = clip_to_near(triangle, view_.near, clipped);
       for (int f = 0; f + 2 < count; ++f) {
@@ -436,11 +356,12 @@ class Rasterizer {
 
   const Mesh& mesh_;
   const View& view_;
+  const VertexField field_;
   bool flat_;
   bool wireframe_;
   double half_line_width_;
-  std::vector<glm::dvec3> camera_;    // per mesh vertex
-  std::vector<glm::dvec3> radiance_;  // per element if flat, else per mesh vertex
+  std::vector<glm::dvec3> camera_;    // per field vertex
+  std::vector<glm::dvec3> radiance_;  // per element if flat, else per field vertex
   std::vector<ScreenBox> boxes_;      // per element
 };
 
@@ -502,50 +423,6 @@ void draw_segments(const View& view, const std::vector<ColoredSegment>& segments
 }
 
 }  // namespace
-
-std::vector<glm::dvec3> vertex_radiosity(const Mesh& mesh,
-                                         const std::vector<glm::dvec3>& element_radiosity) {
-  check_radiosity_size(mesh, element_radiosity);
-  const Welding welding = weld_positions(mesh.vertices);
-
-  // The elements around each welded position, in compressed rows.
-  std::vector<int> first_around(welding.position_count + 1, 0);
-  for (const Element& e : mesh.elements) {
-    for (int k = 0; k < e.corner_count; ++k) {
-      ++first_around[welding.position_of_vertex[e.corners[k]] + 1];
-    }
-  }
-  for (int p = 0; p < welding.position_count; ++p) first_around[p + 1] += first_around[p];
-  std::vector<int> around(first_around.back());
-  std::vector<int> next_slot(first_around.begin(), first_around.end() - 1);
-  // A vertex belongs to elements of one polygon only, so they all give it the same normal.
-  std::vector<glm::dvec3> own_normal(mesh.vertices.size(), glm::dvec3(0.0));
-  for (std::size_t i = 0; i < mesh.elements.size(); ++i) {
-    const Element& e = mesh.elements[i];
-    for (int k = 0; k < e.corner_count; ++k) {
-      const int v = e.corners[k];
-      around[next_slot[welding.position_of_vertex[v]]++] = static_cast<int>(i);
-      own_normal[v] = glm::normalize(e.normal);
-    }
-  }
-
-  const double min_cosine = std::cos(kSmoothingAngleDeg * kPi / 180.0);
-  std::vector<glm::dvec3> result(mesh.vertices.size(), glm::dvec3(0.0));
-  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
-    const int position = welding.position_of_vertex[v];
-    glm::dvec3 weighted_sum(0.0);
-    double total_area = 0.0;
-    for (int slot = first_around[position]; slot < first_around[position + 1]; ++slot) {
-      const Element& e = mesh.elements[around[slot]];
-      if (glm::dot(own_normal[v], glm::normalize(e.normal)) < min_cosine) continue;
-      weighted_sum += e.area * element_radiosity[around[slot]];
-      total_area += e.area;
-    }
-    // A vertex no element uses has no own normal, matches nothing and stays black.
-    if (total_area > 0.0) result[v] = weighted_sum / total_area;
-  }
-  return result;
-}
 
 Image render(const Mesh& mesh, const std::vector<glm::dvec3>& element_radiosity,
              const RenderOptions& options) {

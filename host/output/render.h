@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "mesh/mesh.h"
+#include "output/vertex_field.h"
 #include "scene/scene.h"
 
 namespace radiosity {
@@ -27,18 +28,11 @@ struct RenderOptions {
   int width = 512;
   int height = 512;
   Camera camera;
-  bool flat = false;       // flat: each element its own B; otherwise Gouraud from vertex B
+  bool flat = false;  // flat: each element its own B; otherwise Gouraud from the vertex field
   bool wireframe = false;  // overlay the element edges (thesis figure 7.3)
   int supersample = 3;     // samples per pixel along each axis, box-filtered
   std::vector<ColoredSegment> segments;
 };
-
-// Radiosity per mesh vertex: the area-weighted mean of the elements that share its position and
-// face the same way (normals within kSmoothingAngleDeg), so Gouraud shading is smooth across
-// elements and coplanar polygons but keeps corners sharp.
-constexpr double kSmoothingAngleDeg = 10.0;
-std::vector<glm::dvec3> vertex_radiosity(const Mesh& mesh,
-                                         const std::vector<glm::dvec3>& element_radiosity);
 
 Image render(const Mesh& mesh, const std::vector<glm::dvec3>& element_radiosity,
              const RenderOptions& options);
