@@ -9,13 +9,17 @@
 #include <new>
 #include <optional>
 
+#include "app/iteration_frames.h"
 #include "app/run_options.h"
 #include "app/status_line.h"
 #include "cl/device.h"
 #include "cl/runtime.h"
 #include "mesh/mesh.h"
+#include "output/exported_mesh.h"
+#include "output/gltf_file.h"
 #include "output/image_file.h"
 #include "output/output_file.h"
+#include "output/ply_file.h"
 #include "output/render.h"
 #include "output/tables.h"
 #include "scene/input_error.h"
@@ -189,6 +193,14 @@ int run(int argc, char** argv) {
 
   StatusLine status(!options.quiet && isatty(STDERR_FILENO));
   options.solve.progress = [&status](const std::string& line) { status.show(line); };
+  std::optional<IterationFrames> frames;
+  if (!options.iteration_images_dir.empty()) {
+    frames.emplace(options.iteration_images_dir);
+    options.solve.on_iteration = [&frames](const Mesh& elements,
+                                           const std::vector<glm::dvec3>& radiosity) {
+      frames->record(elements, radiosity);
+    };
+  }
 
   Mesh mesh;
   Solution solution;
@@ -245,21 +257,34 @@ int run(int argc, char** argv) {
   if (!options.elements_path.empty()) {
     write_elements_csv(stage(options.elements_path), mesh, solution);
   }
-  if (!options.images.empty()) {
-    RenderOptions render_options;
+  for (const std::string& path : options.exports) {
+    const ExportedMesh exported = exported_mesh(mesh, solution.radiosity, options.exposure_stops);
+    if (export_format_of(path) == ExportFormat::kGlb) {
+      write_glb(stage(path), exported, options.camera,
+                static_cast<double>(options.width) / options.height);
+    } else {
+      write_ply(stage(path), exported);
+    }
+  }
+  RenderOptions render_options;
+  double png_scale = 1.0;
+  if (!options.images.empty() || frames) {
     render_options.width = options.width;
     render_options.height = options.height;
     render_options.camera = *options.camera;
     render_options.flat = options.flat;
     render_options.wireframe = options.wireframe;
     render_options.supersample = options.supersample;
-    render_options.segments = link_lines(links_of_leaf, solution.radiosity);
-    const Image image = render(mesh, solution.radiosity, render_options);
-    for (const std::string& path : options.images) {
+    // The links are drawn over the final picture only.
+    RenderOptions final_options = render_options;
+    final_options.segments = link_lines(links_of_leaf, solution.radiosity);
+    const Image image = render(mesh, solution.radiosity, final_options);
 #if RADIOSITY_HAVE_IMAGES
+    png_scale = image_exposure_scale(image, options.exposure_stops);
+    for (const std::string& path : options.images) {
       write_image_to(stage(path), image, options.exposure_stops);
-#endif
     }
+#endif
   }
   solution.timings_s["output"] = seconds_since(output_start);
   solution.timings_s["total"] = seconds_since(start);
@@ -271,6 +296,15 @@ int run(int argc, char** argv) {
     write_report(stage(options.report_path), report);
   }
   commit_outputs(outputs);
+  // One at a time after the others, each complete or absent, so that a long series holds no
+  // more than one file open.
+  if (frames) {
+    const std::vector<std::string> written = frames->write(render_options, png_scale);
+    if (!options.quiet) {
+      std::fprintf(stderr, "%zu iteration pictures in %s\n", written.size(),
+                   options.iteration_images_dir.c_str());
+    }
+  }
   // The summary stays out of an output written to standard output.
   const bool output_on_stdout = std::any_of(outputs.begin(), outputs.end(), [](const auto& file) {
     return file->writes_standard_output();

@@ -145,6 +145,13 @@ CommandLine::CommandLine()
                   "cap exits with code 3");
   app_.add_option("--threads", threads_, "worker threads (default: all)");
   app_.add_option("--image", images_, "image file(s): .exr (linear radiance) or .png (sRGB)");
+  app_.add_option("--export", exports_,
+                  "mesh file(s) with per-vertex radiosity: .glb (glTF 2.0: COLOR_0 tone-mapped as "
+                  "the PNG, _RADIANCE linear B/pi, unlit; for viewer/) or .ply (sRGB vertex "
+                  "colours; MeshLab, Blender)");
+  app_.add_option("--image-every-iteration", iteration_images_,
+                  "DIR: a PNG per iteration, DIR/iteration-0001.png on (thesis fig. 7.1), all at "
+                  "the final image's exposure; needs a camera");
   app_.add_option("--width", width_, "image width in pixels (default 512)");
   app_.add_option("--height", height_, "image height in pixels (default 512)");
   app_.add_option("--eye", eye_, "camera position x,y,z (overrides the scene's camera)");
@@ -166,6 +173,7 @@ CommandLine::CommandLine()
 
 void CommandLine::check_outputs() const {
   std::vector<std::string> outputs = images_;
+  outputs.insert(outputs.end(), exports_.begin(), exports_.end());
   if (!report_.empty()) outputs.push_back(report_);
   if (!elements_.empty()) outputs.push_back(elements_);
   for (const std::string& path : outputs) {
@@ -181,6 +189,20 @@ void CommandLine::check_outputs() const {
   for (const std::string& image : images_) {
     if (!is_image_path(image)) {
       throw InputError("--image", "'" + image + "' must end in .exr or .png");
+    }
+  }
+  for (const std::string& path : exports_) {
+    if (!is_export_path(path)) throw InputError("--export", "'" + path + "' must end in .glb or .ply");
+  }
+  if (!iteration_images_.empty()) {
+    if (!RADIOSITY_HAVE_IMAGES) {
+      throw InputError("--image-every-iteration",
+                       "this build has no image output: OpenImageIO was not found when it was "
+                       "built (install libopenimageio-dev and rebuild)");
+    }
+    if (std::filesystem::exists(iteration_images_) &&
+        !std::filesystem::is_directory(iteration_images_)) {
+      throw InputError(iteration_images_, "is not a folder (--image-every-iteration DIR)");
     }
   }
   if (!images_.empty() && (width_ < 0 || height_ < 0 || width_ > 16384 || height_ > 16384)) {
@@ -263,12 +285,14 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
       throw InputError("--eye/--target/--up", "the view direction is zero or parallel to up");
     }
   }
-  if (!images_.empty() && !options.camera) {
+  if ((!images_.empty() || !iteration_images_.empty()) && !options.camera) {
     throw InputError(scene_path_,
                      "an image needs a camera: the scene has none, give --eye and "
                      "--target (or use a JSON scene with \"camera\")");
   }
   options.images = images_;
+  options.exports = exports_;
+  options.iteration_images_dir = iteration_images_;
   options.report_path = report_;
   options.elements_path = elements_;
   options.flat = flat_;

@@ -17,6 +17,8 @@ struct RunOptions {
   SolveSettings solve;
   std::optional<double> max_edge;  // unset: default_max_edge(scene)
   std::vector<std::string> images;
+  std::vector<std::string> exports;  // .glb and .ply
+  std::string iteration_images_dir;  // a numbered PNG per iteration; empty: none
   std::string report_path;
   std::string elements_path;
   int width = 512;
@@ -54,7 +56,8 @@ class CommandLine {
   double max_edge_ = 0.0, tolerance_ = 0.0, eps_ = 0.0, min_area_ = 0.0;
   int links_of_ = -1;
   double shadow_eps_ = 0.0;
-  std::vector<std::string> images_;
+  std::vector<std::string> images_, exports_;
+  std::string iteration_images_;
   std::string report_, elements_;
   int width_ = 0, height_ = 0;
   std::string eye_, target_, up_;

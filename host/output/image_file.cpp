@@ -13,49 +13,39 @@
 #include <vector>
 
 #include "output/image_format.h"
+#include "output/tone_map.h"
 
 namespace radiosity {
 
 namespace {
 
-// The automatic exposure maps this percentile of the lit pixels' luminance to kKeyValue: a few
-// bright emitters may clip, the lit surfaces keep their range.
-constexpr double kKeyPercentile = 0.95;
-constexpr double kKeyValue = 0.9;
+double pixel_luminance(const float* rgb) { return luminance(glm::dvec3(rgb[0], rgb[1], rgb[2])); }
 
-double luminance(const float* rgb) { return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]; }
-
-double exposure_scale(const Image& image, double exposure_stops) {
-  std::vector<double> lit;
-  for (std::size_t i = 0; i < image.rgb.size(); i += 3) {
-    const double y = luminance(&image.rgb[i]);
-    if (y > 0.0) lit.push_back(y);
-  }
-  double key = 1.0;
-  if (!lit.empty()) {
-    const auto rank = lit.begin() + static_cast<std::ptrdiff_t>(kKeyPercentile * (lit.size() - 1));
-    std::nth_element(lit.begin(), rank, lit.end());
-    key = kKeyValue / *rank;
-  }
-  return key * std::exp2(exposure_stops);
-}
-
-double srgb_encode(double linear) {
-  return linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
-}
-
-std::vector<std::uint8_t> tone_map(const Image& image, double exposure_stops) {
-  const double scale = exposure_scale(image, exposure_stops);
+std::vector<std::uint8_t> tone_map(const Image& image, double scale) {
   std::vector<std::uint8_t> encoded(image.rgb.size());
   for (std::size_t i = 0; i < image.rgb.size(); ++i) {
-    // max(0, x) first: it also turns NaN into 0.
-    const double exposed = std::min(std::max(0.0, scale * image.rgb[i]), 1.0);
-    encoded[i] = static_cast<std::uint8_t>(std::lround(255.0 * srgb_encode(exposed)));
+    encoded[i] =
+        static_cast<std::uint8_t>(std::lround(255.0 * srgb_encode(exposed(image.rgb[i], scale))));
   }
   return encoded;
 }
 
 }  // namespace
+
+double image_exposure_scale(const Image& image, double exposure_stops) {
+  std::vector<double> lit;
+  for (std::size_t i = 0; i < image.rgb.size(); i += 3) {
+    const double y = pixel_luminance(&image.rgb[i]);
+    if (y > 0.0) lit.push_back(y);
+  }
+  double key = 0.0;
+  if (!lit.empty()) {
+    const auto rank = lit.begin() + static_cast<std::ptrdiff_t>(kKeyPercentile * (lit.size() - 1));
+    std::nth_element(lit.begin(), rank, lit.end());
+    key = *rank;
+  }
+  return exposure_scale(key, exposure_stops);
+}
 
 void write_image(const std::string& path, const Image& image, double exposure_stops) {
   OutputFile file(path);
@@ -64,6 +54,10 @@ void write_image(const std::string& path, const Image& image, double exposure_st
 }
 
 void write_image_to(OutputFile& file, const Image& image, double exposure_stops) {
+  write_exposed_image_to(file, image, image_exposure_scale(image, exposure_stops));
+}
+
+void write_exposed_image_to(OutputFile& file, const Image& image, double png_scale) {
   const std::string& path = file.path();
   const ImageFormat format = image_format_of(path);
   if (format == ImageFormat::kNone) {
@@ -78,7 +72,7 @@ void write_image_to(OutputFile& file, const Image& image, double exposure_stops)
   }
 
   std::vector<std::uint8_t> encoded;
-  if (format == ImageFormat::kPng) encoded = tone_map(image, exposure_stops);
+  if (format == ImageFormat::kPng) encoded = tone_map(image, png_scale);
   const OIIO::TypeDesc type =
       format == ImageFormat::kPng ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT;
   const void* pixels = format == ImageFormat::kPng ? static_cast<const void*>(encoded.data())

@@ -18,4 +18,9 @@ void write_image(const std::string& path, const Image& image, double exposure_st
 // encoded in memory, so that every error of the encoder and of the file is seen.
 void write_image_to(OutputFile& file, const Image& image, double exposure_stops = 0.0);
 
+// The PNG scale of write_image_to: the automatic key times 2^exposure_stops.
+double image_exposure_scale(const Image& image, double exposure_stops);
+// The same with the PNG's scale given, so that a series of pictures shares one exposure.
+void write_exposed_image_to(OutputFile& file, const Image& image, double png_scale);
+
 }  // namespace radiosity

@@ -1,4 +1,5 @@
-// Image file formats by extension, known whether or not this build can write images.
+// Output file formats by extension (images, exported meshes), known whether or not this build
+// can write images.
 #pragma once
 
 #include <string>
@@ -12,6 +13,15 @@ ImageFormat image_format_of(const std::string& path);
 
 inline bool is_image_path(const std::string& path) {
   return image_format_of(path) != ImageFormat::kNone;
+}
+
+enum class ExportFormat { kNone, kGlb, kPly };
+
+// From the extension, any case: .glb, .ply, else kNone.
+ExportFormat export_format_of(const std::string& path);
+
+inline bool is_export_path(const std::string& path) {
+  return export_format_of(path) != ExportFormat::kNone;
 }
 
 }  // namespace radiosity

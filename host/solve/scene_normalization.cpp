@@ -57,17 +57,23 @@ Mesh SceneNormalization::normalized(const Mesh& mesh) const {
   return moved;
 }
 
-void SceneNormalization::restore(Solution& solution) const {
-  for (glm::dvec3& b : solution.radiosity) b *= emission_unit;
+void SceneNormalization::restore(std::vector<glm::dvec3>& radiosity) const {
+  for (glm::dvec3& b : radiosity) b *= emission_unit;
 }
 
-void SceneNormalization::restore(HierarchicalResult& result) const {
-  restore(result.solution);
-  for (glm::dvec3& v : result.leaves.vertices) v = scene_point(v);
-  for (Element& e : result.leaves.elements) {
+void SceneNormalization::restore(Mesh& mesh) const {
+  for (glm::dvec3& v : mesh.vertices) v = scene_point(v);
+  for (Element& e : mesh.elements) {
     e.centroid = scene_point(e.centroid);
     e.area *= length_unit * length_unit;
   }
+}
+
+void SceneNormalization::restore(Solution& solution) const { restore(solution.radiosity); }
+
+void SceneNormalization::restore(HierarchicalResult& result) const {
+  restore(result.solution);
+  restore(result.leaves);
   for (LinkSegment& link : result.links_of_leaf) {
     link.receiver = scene_point(link.receiver);
     link.sender = scene_point(link.sender);

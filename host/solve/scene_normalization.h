@@ -38,6 +38,8 @@ struct SceneNormalization {
   Mesh normalized(const Mesh& mesh) const;
   // B times the emission unit; positions (a hierarchy's leaves, its drawn links) and areas
   // back in the scene's coordinates.
+  void restore(std::vector<glm::dvec3>& radiosity) const;
+  void restore(Mesh& mesh) const;
   void restore(Solution& solution) const;
   void restore(HierarchicalResult& result) const;
 };

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "formfactor/element_formfactor.h"
+#include "mesh/mesh.h"
 #include "visibility/visibility.h"
 
 namespace radiosity {
@@ -103,6 +104,10 @@ struct SolveSettings {
   int threads = 0;         // 0: every hardware thread
   // Called now and then with a one-line status ("sweep 12, residual 3.1e-04").
   std::function<void(const std::string&)> progress;
+  // Called after every iteration (a sweep, a shot, a hierarchical iteration) of the CPU
+  // backend's iterative methods with the elements (a hierarchy's leaves so far) and their B,
+  // in the scene's units, where set (--image-every-iteration).
+  std::function<void(const Mesh& elements, const std::vector<glm::dvec3>& radiosity)> on_iteration;
 };
 
 // The cap on sweeps or hierarchical iterations: --max-iterations when given, else

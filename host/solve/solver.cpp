@@ -146,8 +146,16 @@ HierarchicalResult solve_hierarchical_normalized(const Scene& scene, const Solve
 Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settings,
                ClRuntime* runtime) {
   const SceneNormalization normalization(scene);
+  SolveSettings normalized_settings = settings;
+  if (settings.on_iteration) {
+    normalized_settings.on_iteration = [&](const Mesh&, const std::vector<glm::dvec3>& b) {
+      std::vector<glm::dvec3> restored = b;
+      normalization.restore(restored);
+      settings.on_iteration(mesh, restored);
+    };
+  }
   Solution solution = solve_normalized(normalization.normalized(scene),
-                                       normalization.normalized(mesh), settings, runtime);
+                                       normalization.normalized(mesh), normalized_settings, runtime);
   normalization.restore(solution);
   check_solution(solution, settings.tolerance);
   return solution;
@@ -156,8 +164,18 @@ Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settin
 HierarchicalResult solve_hierarchical(const Scene& scene, const SolveSettings& settings,
                                       ClRuntime* runtime) {
   const SceneNormalization normalization(scene);
-  HierarchicalResult result =
-      solve_hierarchical_normalized(normalization.normalized(scene), settings, runtime);
+  SolveSettings normalized_settings = settings;
+  if (settings.on_iteration) {
+    normalized_settings.on_iteration = [&](const Mesh& leaves, const std::vector<glm::dvec3>& b) {
+      Mesh restored_leaves = leaves;
+      std::vector<glm::dvec3> restored = b;
+      normalization.restore(restored_leaves);
+      normalization.restore(restored);
+      settings.on_iteration(restored_leaves, restored);
+    };
+  }
+  HierarchicalResult result = solve_hierarchical_normalized(normalization.normalized(scene),
+                                                            normalized_settings, runtime);
   normalization.restore(result);
   check_solution(result.solution, settings.tolerance);
   return result;

@@ -676,6 +676,7 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
     solution.residual = iteration.residual;
     report_progress(settings, "hierarchical", "iteration", solution.iterations, "residual",
                     solution.residual);
+    if (settings.on_iteration) settings.on_iteration(leaf_mesh(h), leaf_radiosity(h));
     if (solution.residual <= settings.tolerance) {
       solution.converged = true;
       break;

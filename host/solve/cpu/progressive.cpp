@@ -73,6 +73,7 @@ Solution solve_progressive(const RadiosityProblem& problem, const SolveSettings&
     });
     if (!cache_columns) column.clear();
     ++solution.iterations;
+    if (settings.on_iteration) settings.on_iteration(problem.mesh, b);
     if (solution.iterations % 64 == 0) {
       report_progress(settings, "progressive", "shot", solution.iterations, "unshot",
                       solution.residual);

@@ -57,6 +57,7 @@ Solution iterate_sweeps(const RadiosityProblem& problem, const FormFactorMatrix&
     for (int c = 0; c < 3; ++c) scale[c] = ambient_scale(step_power[c], escape[c], area);
     for (size_t i = 0; i < b.size(); ++i) b[i] += scale * gains[i];
     report_progress(settings, method, "sweep", solution.iterations, "residual", solution.residual);
+    if (settings.on_iteration) settings.on_iteration(problem.mesh, b);
     if (solution.residual <= settings.tolerance) {
       solution.converged = true;
       break;
