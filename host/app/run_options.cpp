@@ -255,6 +255,13 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
                                      " is a CPU method; use jacobi or progressive with "
                                      "--backend opencl");
   }
+  if (!iteration_images_.empty() &&
+      (options.solve.backend == Backend::opencl || options.solve.method == Method::direct)) {
+    throw InputError("--image-every-iteration",
+                     "draws the iterations of the CPU backend's iterative methods (jacobi, "
+                     "gauss-seidel, progressive, hierarchical), not of --backend opencl or "
+                     "--method direct");
+  }
   if (app_.count("--device") && options.solve.backend != Backend::opencl) {
     throw InputError("--device", "selects an OpenCL device: add --backend opencl");
   }
