@@ -10,3 +10,11 @@ target_compile_definitions(radiosity_tests PRIVATE
   RADIOSITY_BINARY="$<TARGET_FILE:radiosity>")
 add_dependencies(radiosity_tests radiosity)
 gtest_discover_tests(radiosity_tests DISCOVERY_TIMEOUT 60)
+
+# The exported .glb through the Khronos validator, and the viewer in headless Chromium.
+foreach(mode validate screenshot)
+  add_test(NAME viewer.${mode}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_viewer_test.sh ${mode} $<TARGET_FILE:radiosity>
+            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/viewer-${mode})
+  set_tests_properties(viewer.${mode} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endforeach()

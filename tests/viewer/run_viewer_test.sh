@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# The tests that need node (and Chromium): the Khronos glTF validator on exported .glb files,
+# and the viewer's screenshot of an exported Cornell box.
+# usage: run_viewer_test.sh validate|screenshot RADIOSITY_BINARY SOURCE_DIR SCRATCH_DIR
+# Exit 77 (skipped) where a tool is missing, but not under CI=true, where that is a failure.
+set -euo pipefail
+mode=$1 radiosity=$2 source=$3 scratch=$4
+viewer="$source/viewer"
+here="$source/tests/viewer"
+
+missing() {
+  echo "missing: $1"
+  if [ "${CI:-}" = true ]; then exit 1; fi
+  exit 77
+}
+command -v node > /dev/null || missing "node (apt-get install nodejs)"
+[ -d "$viewer/node_modules/three" ] && [ -d "$viewer/node_modules/gltf-validator" ] ||
+  missing "viewer/node_modules (npm ci --prefix viewer)"
+
+rm -rf "$scratch" && mkdir -p "$scratch"
+cornell="$source/scenes/cornell-box.json"
+
+if [ "$mode" = validate ]; then
+  # The default method, the hierarchy's T-vertices split, and a scene without a camera.
+  "$radiosity" "$cornell" --quiet --export "$scratch/jacobi.glb"
+  "$radiosity" "$cornell" --quiet --method hierarchical --eps 1e-4 --export "$scratch/hierarchical.glb"
+  "$radiosity" "$source/scenes/occluder.obj" --quiet --export "$scratch/no-camera.glb"
+  for glb in jacobi hierarchical no-camera; do
+    node "$here/validate_gltf.mjs" "$viewer" "$scratch/$glb.glb"
+  done
+elif [ "$mode" = screenshot ]; then
+  command -v chromium > /dev/null || missing "chromium (apt-get install chromium)"
+  "$radiosity" "$cornell" --quiet --method hierarchical --eps 1e-4 --export "$scratch/cornell-box.glb"
+  node "$here/serve.mjs" "$viewer" "$scratch/cornell-box.glb" > "$scratch/port.txt" &
+  server=$!
+  trap 'kill $server' EXIT
+  for _ in $(seq 50); do [ -s "$scratch/port.txt" ] && break; sleep 0.1; done
+  port=$(head -n 1 "$scratch/port.txt")
+  # SwiftShader: WebGL without a GPU. The virtual time budget lets the page load the model and
+  # draw before the screenshot is taken.
+  timeout 120 chromium --headless --no-sandbox --user-data-dir="$scratch/profile" \
+    --use-angle=swiftshader --enable-unsafe-swiftshader --window-size=512,512 --hide-scrollbars \
+    --virtual-time-budget=20000 --screenshot="$scratch/viewer.png" \
+    "http://127.0.0.1:$port/index.html?model=/model.glb&panel=0" 2> "$scratch/chromium.log" ||
+    { cat "$scratch/chromium.log"; exit 1; }
+  node "$here/check_screenshot.mjs" "$scratch/viewer.png"
+else
+  echo "unknown mode $mode"
+  exit 2
+fi
