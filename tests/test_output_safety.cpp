@@ -264,7 +264,7 @@ TEST_F(OutputSafety, AFullDiskKeepsTheOldFile) {
     GTEST_SKIP() << "cannot mount a small tmpfs here (needs root and mount namespaces): "
                  << std::strerror(errno);
   }
-  std::vector<std::string> names = {"elements.csv", "report.json"};
+  std::vector<std::string> names = {"elements.csv", "report.json", "mesh.glb", "mesh.ply"};
 #if RADIOSITY_HAVE_IMAGES
   names.insert(names.end(), {"image.png", "image.exr"});
 #endif
@@ -273,6 +273,7 @@ TEST_F(OutputSafety, AFullDiskKeepsTheOldFile) {
   for (const std::string& name : names) {
     const std::string flag = name == "elements.csv"  ? "--elements"
                              : name == "report.json" ? "--report"
+                             : name.rfind("mesh", 0) == 0 ? "--export"
                                                      : "--image";
     const fs::path target = disk() / name;
     const Outcome outcome = run_radiosity(fast_run({flag, target.string()}), dir_);
