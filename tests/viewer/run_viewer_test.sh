@@ -31,7 +31,7 @@ if [ "$mode" = validate ]; then
 elif [ "$mode" = screenshot ]; then
   command -v chromium > /dev/null || missing "chromium (apt-get install chromium)"
   "$radiosity" "$cornell" --quiet --method hierarchical --eps 1e-4 --export "$scratch/cornell-box.glb"
-  node "$here/serve.mjs" "$viewer" "$scratch/cornell-box.glb" > "$scratch/port.txt" &
+  node "$viewer/serve.mjs" "$scratch/cornell-box.glb" > "$scratch/port.txt" &
   server=$!
   trap 'kill $server' EXIT
   for _ in $(seq 50); do [ -s "$scratch/port.txt" ] && break; sleep 0.1; done
