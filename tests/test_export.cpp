@@ -17,6 +17,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "cl/device.h"
 #include "output/exported_mesh.h"
 #include "output/ply_file.h"
 #include "output/vertex_field.h"
@@ -306,12 +307,16 @@ double mean_of_png(const std::string& file) {
 }
 
 TEST_F(Export, APictureOfEveryIterationAtOneExposure) {
-  for (const std::string method : {"jacobi", "hierarchical"}) {
-    const std::string frames = path(method);
-    const auto run = run_radiosity({kCornellBox, "--quiet", "--method", method, "--eps", "1e-3",
-                                    "--max-edge", "100", "--width", "64", "--height", "64",
-                                    "--image-every-iteration", frames, "--report",
-                                    path(method + ".json")},
+  std::vector<std::pair<std::string, std::string>> runs = {{"jacobi", "cpu"},
+                                                             {"hierarchical", "cpu"}};
+  // On OpenCL each iteration's B is read back from the device.
+  if (!list_devices().empty()) runs.push_back({"jacobi", "opencl"});
+  for (const auto& [method, backend] : runs) {
+    const std::string frames = path(method + "-" + backend);
+    const auto run = run_radiosity({kCornellBox, "--quiet", "--method", method, "--backend",
+                                    backend, "--eps", "1e-3", "--max-edge", "100", "--width",
+                                    "64", "--height", "64", "--image-every-iteration", frames,
+                                    "--report", path(method + ".json")},
                                    dir_.string());
     ASSERT_EQ(run.exit_code, 0) << run.err;
     const int iterations = nlohmann::json::parse(contents(path(method + ".json")))["iterations"];
@@ -328,11 +333,16 @@ TEST_F(Export, APictureOfEveryIterationAtOneExposure) {
 #endif
 
 TEST_F(Export, PicturesOfEveryIterationAreRefusedWhereTheSolverCannotGiveThem) {
-  const auto run = run_radiosity(
-      {kCornellBox, "--method", "direct", "--image-every-iteration", path("frames")}, dir_.string());
-  EXPECT_EQ(run.exit_code, 2);
-  EXPECT_NE(run.err.find("error: --image-every-iteration:"), std::string::npos) << run.err;
-  EXPECT_FALSE(fs::exists(path("frames")));
+  for (const std::vector<std::string>& how :
+       {std::vector<std::string>{"--method", "direct"},
+        std::vector<std::string>{"--method", "hierarchical", "--backend", "opencl"}}) {
+    std::vector<std::string> args = {kCornellBox, "--image-every-iteration", path("frames")};
+    args.insert(args.end(), how.begin(), how.end());
+    const auto run = run_radiosity(args, dir_.string());
+    EXPECT_EQ(run.exit_code, 2) << how[1];
+    EXPECT_NE(run.err.find("error: --image-every-iteration:"), std::string::npos) << run.err;
+    EXPECT_FALSE(fs::exists(path("frames")));
+  }
 }
 
 }  // namespace

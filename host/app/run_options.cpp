@@ -151,7 +151,8 @@ CommandLine::CommandLine()
                   "colours; MeshLab, Blender)");
   app_.add_option("--image-every-iteration", iteration_images_,
                   "DIR: a PNG per iteration, DIR/iteration-0001.png on (thesis fig. 7.1), all at "
-                  "the final image's exposure; needs a camera");
+                  "the final image's exposure; needs a camera; not for direct or OpenCL "
+                  "hierarchical");
   app_.add_option("--width", width_, "image width in pixels (default 512)");
   app_.add_option("--height", height_, "image height in pixels (default 512)");
   app_.add_option("--eye", eye_, "camera position x,y,z (overrides the scene's camera)");
@@ -256,11 +257,12 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
                                      "--backend opencl");
   }
   if (!iteration_images_.empty() &&
-      (options.solve.backend == Backend::opencl || options.solve.method == Method::direct)) {
+      (options.solve.method == Method::direct ||
+       (options.solve.backend == Backend::opencl && options.solve.method == Method::hierarchical))) {
     throw InputError("--image-every-iteration",
-                     "draws the iterations of the CPU backend's iterative methods (jacobi, "
-                     "gauss-seidel, progressive, hierarchical), not of --backend opencl or "
-                     "--method direct");
+                     "draws the iterations of jacobi, gauss-seidel, progressive and (on the CPU) "
+                     "hierarchical radiosity; the direct method has none, and the OpenCL "
+                     "hierarchy keeps its leaves on the device until the end");
   }
   if (app_.count("--device") && options.solve.backend != Backend::opencl) {
     throw InputError("--device", "selects an OpenCL device: add --backend opencl");

@@ -143,6 +143,17 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
       iteration_cap(settings, kDefaultMaxSweeps, max_reflectance(problem.reflectance));
   Solution solution;
   int current = 0;
+  const auto read_radiosity = [&] {
+    for (int c = 0; c < 3; ++c) {
+      CL_CHECK(runtime.queue().enqueueReadBuffer(b[current][c], CL_TRUE, 0, n * sizeof(float),
+                                                 channels[c].data()));
+    }
+    std::vector<glm::dvec3> radiosity(n);
+    for (size_t i = 0; i < n; ++i) {
+      radiosity[i] = glm::dvec3(channels[0][i], channels[1][i], channels[2][i]);
+    }
+    return radiosity;
+  };
   std::array<double, 4> escape{};  // the rows' sums of escapes, from the first sweep
   while (solution.iterations < max_sweeps) {
     for (int c = 0; c < 3; ++c) {
@@ -172,19 +183,13 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
                    cl::NDRange(kGroupSize));
     report_progress(settings, "jacobi", "sweep", solution.iterations, "residual",
                     solution.residual);
+    if (settings.on_iteration) settings.on_iteration(problem.mesh, read_radiosity());
     if (solution.residual <= settings.tolerance) {
       solution.converged = true;
       break;
     }
   }
-  for (int c = 0; c < 3; ++c) {
-    CL_CHECK(runtime.queue().enqueueReadBuffer(b[current][c], CL_TRUE, 0, n * sizeof(float),
-                                               channels[c].data()));
-  }
-  solution.radiosity.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    solution.radiosity[i] = glm::dvec3(channels[0][i], channels[1][i], channels[2][i]);
-  }
+  solution.radiosity = read_radiosity();
   for (cl_int count : links) solution.links += count;
   solution.timings_s["form_factors"] = kernel_seconds(runtime, {"formfactor_matrix"});
   solution.timings_s["solve"] =
@@ -264,6 +269,14 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
                                         kDefaultMaxShotsPerElement, max_reflectance(problem.reflectance),
                                         settings.tolerance)) *
                                         static_cast<long long>(n);
+  const auto read_radiosity = [&] {
+    std::vector<cl_float4> result(n);
+    CL_CHECK(runtime.queue().enqueueReadBuffer(radiosity, CL_TRUE, 0, n * sizeof(cl_float4),
+                                               result.data()));
+    std::vector<glm::dvec3> values(n);
+    for (size_t i = 0; i < n; ++i) values[i] = glm::dvec3(result[i].s[0], result[i].s[1], result[i].s[2]);
+    return values;
+  };
   Solution solution;
   while (true) {
     if (solution.iterations % kShotsPerCheck == 0 || solution.iterations >= max_shots) {
@@ -281,17 +294,12 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
     runtime.launch(select, "select_shooter", cl::NDRange(kGroupSize), cl::NDRange(kGroupSize));
     runtime.launch(shoot, "shoot", cl::NDRange(round_up(n, 64)), cl::NDRange(64));
     ++solution.iterations;
+    if (settings.on_iteration) settings.on_iteration(problem.mesh, read_radiosity());
   }
   cl_uint link_count = 0;
   CL_CHECK(runtime.queue().enqueueReadBuffer(links, CL_TRUE, 0, sizeof link_count, &link_count));
   solution.links = link_count;
-  std::vector<cl_float4> result(n);
-  CL_CHECK(runtime.queue().enqueueReadBuffer(radiosity, CL_TRUE, 0, n * sizeof(cl_float4),
-                                             result.data()));
-  solution.radiosity.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    solution.radiosity[i] = glm::dvec3(result[i].s[0], result[i].s[1], result[i].s[2]);
-  }
+  solution.radiosity = read_radiosity();
   solution.timings_s["form_factors"] = kernel_seconds(runtime, {"shoot"});
   solution.timings_s["solve"] =
       kernel_seconds(runtime, {"select_in_groups", "select_shooter", "unshot_power", "reduce_sum"});
