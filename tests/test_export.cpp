@@ -69,20 +69,28 @@ T take(const std::string& bytes, std::size_t& at) {
 PlyMesh read_ply(const std::string& file) {
   const std::string bytes = contents(file);
   const std::size_t end = bytes.find("end_header\n");
-  if (bytes.rfind("ply\n", 0) != 0 || end == std::string::npos) throw std::runtime_error("not a PLY");
+  if (bytes.rfind("ply\n", 0) != 0 || end == std::string::npos)
+    throw std::runtime_error("not a PLY");
   std::istringstream header(bytes.substr(0, end));
   std::vector<std::string> properties;
   long long vertices = -1, faces = -1;
   for (std::string line; std::getline(header, line);) {
     if (line.rfind("comment", 0) == 0 || line == "ply") continue;
-    if (line.rfind("element vertex ", 0) == 0) vertices = std::stoll(line.substr(15));
-    else if (line.rfind("element face ", 0) == 0) faces = std::stoll(line.substr(13));
-    else properties.push_back(line);
+    if (line.rfind("element vertex ", 0) == 0)
+      vertices = std::stoll(line.substr(15));
+    else if (line.rfind("element face ", 0) == 0)
+      faces = std::stoll(line.substr(13));
+    else
+      properties.push_back(line);
   }
-  const std::vector<std::string> expected = {
-      "format binary_little_endian 1.0", "property float x", "property float y",
-      "property float z", "property uchar red", "property uchar green", "property uchar blue",
-      "property list uchar uint vertex_indices"};
+  const std::vector<std::string> expected = {"format binary_little_endian 1.0",
+                                             "property float x",
+                                             "property float y",
+                                             "property float z",
+                                             "property uchar red",
+                                             "property uchar green",
+                                             "property uchar blue",
+                                             "property list uchar uint vertex_indices"};
   if (properties != expected || vertices < 0 || faces < 0) throw std::runtime_error("PLY header");
   PlyMesh mesh;
   std::size_t at = end + 11;
@@ -168,7 +176,8 @@ TEST_F(Export, TheCommandWritesPlyAndGlbOfOneMesh) {
   const nlohmann::json gltf = glb_json(path("box.glb"));
   const auto& primitive = gltf["meshes"][0]["primitives"][0];
   const auto& accessors = gltf["accessors"];
-  EXPECT_EQ(ply.positions.size(), accessors[primitive["attributes"]["POSITION"].get<int>()]["count"]);
+  EXPECT_EQ(ply.positions.size(),
+            accessors[primitive["attributes"]["POSITION"].get<int>()]["count"]);
   EXPECT_EQ(3 * ply.triangles.size(), accessors[primitive["indices"].get<int>()]["count"]);
   EXPECT_TRUE(primitive["attributes"].contains("_RADIANCE"));
   EXPECT_TRUE(primitive["attributes"].contains("COLOR_0"));
@@ -195,14 +204,15 @@ struct SeamFaults {
   int value_jumps = 0;
 };
 
-SeamFaults seam_faults(const std::vector<glm::dvec3>& position, const std::vector<glm::dvec3>& value,
+SeamFaults seam_faults(const std::vector<glm::dvec3>& position,
+                       const std::vector<glm::dvec3>& value,
                        const std::vector<std::array<std::uint32_t, 3>>& triangles) {
   const double min_cosine = std::cos(kSmoothingAngleDeg * 3.14159265358979323846 / 180.0);
   std::vector<glm::dvec3> normal;
   double edge_sum = 0.0;
   for (const auto& t : triangles) {
-    normal.push_back(glm::normalize(glm::cross(position[t[1]] - position[t[0]],
-                                               position[t[2]] - position[t[0]])));
+    normal.push_back(glm::normalize(
+        glm::cross(position[t[1]] - position[t[0]], position[t[2]] - position[t[0]])));
     for (int k = 0; k < 3; ++k) edge_sum += glm::length(position[t[(k + 1) % 3]] - position[t[k]]);
   }
   // Edges in a grid of cells about as large as an edge, so each corner meets only a few.
@@ -308,21 +318,22 @@ double mean_of_png(const std::string& file) {
 
 TEST_F(Export, APictureOfEveryIterationAtOneExposure) {
   std::vector<std::pair<std::string, std::string>> runs = {{"jacobi", "cpu"},
-                                                             {"hierarchical", "cpu"}};
+                                                           {"hierarchical", "cpu"}};
   // On OpenCL each iteration's B is read back from the device.
   if (!list_devices().empty()) runs.push_back({"jacobi", "opencl"});
   for (const auto& [method, backend] : runs) {
     const std::string frames = path(method + "-" + backend);
-    const auto run = run_radiosity({kCornellBox, "--quiet", "--method", method, "--backend",
-                                    backend, "--eps", "1e-3", "--max-edge", "100", "--width",
-                                    "64", "--height", "64", "--image-every-iteration", frames,
-                                    "--report", path(method + ".json")},
-                                   dir_.string());
+    const auto run =
+        run_radiosity({kCornellBox, "--quiet", "--method", method, "--backend", backend, "--eps",
+                       "1e-3", "--max-edge", "100", "--width", "64", "--height", "64",
+                       "--image-every-iteration", frames, "--report", path(method + ".json")},
+                      dir_.string());
     ASSERT_EQ(run.exit_code, 0) << run.err;
     const int iterations = nlohmann::json::parse(contents(path(method + ".json")))["iterations"];
     ASSERT_GE(iterations, 2) << method;
     int count = 0;
-    for (const auto& entry : fs::directory_iterator(frames)) count += entry.path().extension() == ".png";
+    for (const auto& entry : fs::directory_iterator(frames))
+      count += entry.path().extension() == ".png";
     EXPECT_EQ(count, iterations) << method;
     char last[32];
     std::snprintf(last, sizeof last, "/iteration-%04d.png", iterations);

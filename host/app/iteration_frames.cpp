@@ -51,7 +51,7 @@ std::vector<std::string> IterationFrames::write(const RenderOptions& options,
   for (std::size_t i = 0; i < frames_.size(); ++i) {
     const std::vector<glm::dvec3> radiosity(frames_[i].radiosity.begin(),
                                             frames_[i].radiosity.end());
-    char name[32];
+    char name[48];
     std::snprintf(name, sizeof name, "/iteration-%04zu.png", i + 1);
     OutputFile file(directory_ + name);
 #if RADIOSITY_HAVE_IMAGES

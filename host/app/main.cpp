@@ -257,8 +257,10 @@ int run(int argc, char** argv) {
   if (!options.elements_path.empty()) {
     write_elements_csv(stage(options.elements_path), mesh, solution);
   }
+  const ExportedMesh exported =
+      options.exports.empty() ? ExportedMesh{}
+                              : exported_mesh(mesh, solution.radiosity, options.exposure_stops);
   for (const std::string& path : options.exports) {
-    const ExportedMesh exported = exported_mesh(mesh, solution.radiosity, options.exposure_stops);
     if (export_format_of(path) == ExportFormat::kGlb) {
       write_glb(stage(path), exported, options.camera,
                 static_cast<double>(options.width) / options.height);

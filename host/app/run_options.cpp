@@ -193,7 +193,9 @@ void CommandLine::check_outputs() const {
     }
   }
   for (const std::string& path : exports_) {
-    if (!is_export_path(path)) throw InputError("--export", "'" + path + "' must end in .glb or .ply");
+    if (!is_export_path(path)) {
+      throw InputError("--export", "'" + path + "' must end in .glb or .ply");
+    }
   }
   if (!iteration_images_.empty()) {
     if (!RADIOSITY_HAVE_IMAGES) {
@@ -257,8 +259,8 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
                                      "--backend opencl");
   }
   if (!iteration_images_.empty() &&
-      (options.solve.method == Method::direct ||
-       (options.solve.backend == Backend::opencl && options.solve.method == Method::hierarchical))) {
+      (options.solve.method == Method::direct || (options.solve.backend == Backend::opencl &&
+                                                  options.solve.method == Method::hierarchical))) {
     throw InputError("--image-every-iteration",
                      "draws the iterations of jacobi, gauss-seidel, progressive and (on the CPU) "
                      "hierarchical radiosity; the direct method has none, and the OpenCL "

@@ -19,7 +19,7 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::uint32_t kGlbMagic = 0x46546C67;  // "glTF"
+constexpr std::uint32_t kGlbMagic = 0x46546C67;   // "glTF"
 constexpr std::uint32_t kJsonChunk = 0x4E4F534A;  // "JSON"
 constexpr std::uint32_t kBinChunk = 0x004E4942;   // "BIN\0"
 constexpr int kFloat = 5126, kUnsignedInt = 5125;
@@ -28,9 +28,9 @@ constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
 constexpr double kNearFraction = 1e-3;
 
 void append_u32(std::string& bytes, std::uint32_t value) {
-  const unsigned char le[4] = {static_cast<unsigned char>(value), static_cast<unsigned char>(value >> 8),
-                               static_cast<unsigned char>(value >> 16),
-                               static_cast<unsigned char>(value >> 24)};
+  const unsigned char le[4] = {
+      static_cast<unsigned char>(value), static_cast<unsigned char>(value >> 8),
+      static_cast<unsigned char>(value >> 16), static_cast<unsigned char>(value >> 24)};
   bytes.append(reinterpret_cast<const char*>(le), 4);
 }
 
@@ -57,8 +57,8 @@ class BinaryBuffer {
 };
 
 json vec3_accessor(int view, const std::vector<glm::vec3>& values, bool with_bounds) {
-  json accessor = {{"bufferView", view}, {"componentType", kFloat}, {"count", values.size()},
-                   {"type", "VEC3"}};
+  json accessor = {
+      {"bufferView", view}, {"componentType", kFloat}, {"count", values.size()}, {"type", "VEC3"}};
   if (with_bounds && !values.empty()) {
     glm::vec3 lo = values.front(), hi = values.front();
     for (const glm::vec3& v : values) {
@@ -87,6 +87,8 @@ json camera_node(const Camera& camera) {
 
 void write_glb(OutputFile& file, const ExportedMesh& mesh, const std::optional<Camera>& camera,
                double aspect_ratio) {
+  // glTF has no empty buffer views or accessors.
+  if (mesh.triangles.empty()) throw std::runtime_error(file.path() + ": no triangles to export");
   json views = json::array();
   BinaryBuffer buffer;
   const int positions = buffer.add_view(mesh.positions, kArrayBuffer, views);

@@ -6,7 +6,6 @@
 #include <atomic>
 #include <cmath>
 #include <cstddef>
-#include <cstdint>
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
@@ -331,9 +330,9 @@ class Rasterizer {
     const Element& e = mesh_.elements[element_index];
     Outline outline;
     if (wireframe_) {
+      const int* corners = &field_.corner_vertex[4 * element_index];
       for (int k = 0; k < e.corner_count; ++k) {
-        outline.add_edge(view_, camera_[field_.corner_vertex[4 * element_index + k]],
-                         camera_[field_.corner_vertex[4 * element_index + (k + 1) % e.corner_count]]);
+        outline.add_edge(view_, camera_[corners[k]], camera_[corners[(k + 1) % e.corner_count]]);
       }
     }
     const Outline* drawn_outline = wireframe_ ? &outline : nullptr;

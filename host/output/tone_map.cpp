@@ -15,7 +15,8 @@ double exposure_scale(double key_luminance, double exposure_stops) {
   return key * std::exp2(exposure_stops);
 }
 
-double area_key_luminance(const std::vector<glm::dvec3>& radiance, const std::vector<double>& area) {
+double area_key_luminance(const std::vector<glm::dvec3>& radiance,
+                          const std::vector<double>& area) {
   std::vector<std::size_t> lit;
   double lit_area = 0.0;
   for (std::size_t i = 0; i < radiance.size(); ++i) {

@@ -218,8 +218,7 @@ class FieldBuilder {
   // order: a vertex of the same surface at the midpoint, recursively on both halves.
   void add_split_points(int element, int from, int to, int depth, std::vector<int>& outline) {
     if (depth >= kMaxSplitDepth) return;
-    const int middle =
-        welding_.find(0.5 * (welding_.positions[from] + welding_.positions[to]));
+    const int middle = welding_.find(0.5 * (welding_.positions[from] + welding_.positions[to]));
     if (middle < 0 || middle == from || middle == to ||
         surface_element_at(middle, unit_normal_[element]) < 0) {
       return;
@@ -235,9 +234,10 @@ class FieldBuilder {
   // (those with a corner there and those whose edge is split there).
   int field_vertex(int element, int position, VertexField& field) {
     const int representative = surface_element_at(position, unit_normal_[element]);
-    const std::uint64_t key = static_cast<std::uint64_t>(position) << 32 |
-                              static_cast<std::uint32_t>(representative);
-    const auto [found, inserted] = vertex_of_.try_emplace(key, static_cast<int>(field.positions.size()));
+    const std::uint64_t key =
+        static_cast<std::uint64_t>(position) << 32 | static_cast<std::uint32_t>(representative);
+    const auto [found, inserted] =
+        vertex_of_.try_emplace(key, static_cast<int>(field.positions.size()));
     if (!inserted) return found->second;
     const glm::dvec3& normal = unit_normal_[representative];
     glm::dvec3 weighted_sum(0.0);
@@ -260,8 +260,8 @@ class FieldBuilder {
   const std::vector<glm::dvec3>& b_;
   const Welding welding_;
   const double min_cosine_;
-  std::vector<glm::dvec3> unit_normal_;        // per element
-  std::vector<std::vector<int>> split_by_;     // per position: the elements whose edge it splits
+  std::vector<glm::dvec3> unit_normal_;     // per element
+  std::vector<std::vector<int>> split_by_;  // per position: the elements whose edge it splits
   std::unordered_map<std::uint64_t, int> vertex_of_;  // (position, representative) -> vertex
 };
 

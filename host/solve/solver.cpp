@@ -155,7 +155,8 @@ Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settin
     };
   }
   Solution solution = solve_normalized(normalization.normalized(scene),
-                                       normalization.normalized(mesh), normalized_settings, runtime);
+                                       normalization.normalized(mesh), normalized_settings,
+                                       runtime);
   normalization.restore(solution);
   check_solution(solution, settings.tolerance);
   return solution;

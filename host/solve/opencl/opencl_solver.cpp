@@ -274,7 +274,9 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
     CL_CHECK(runtime.queue().enqueueReadBuffer(radiosity, CL_TRUE, 0, n * sizeof(cl_float4),
                                                result.data()));
     std::vector<glm::dvec3> values(n);
-    for (size_t i = 0; i < n; ++i) values[i] = glm::dvec3(result[i].s[0], result[i].s[1], result[i].s[2]);
+    for (size_t i = 0; i < n; ++i) {
+      values[i] = glm::dvec3(result[i].s[0], result[i].s[1], result[i].s[2]);
+    }
     return values;
   };
   Solution solution;
