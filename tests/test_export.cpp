@@ -141,6 +141,58 @@ Mesh grid_mesh() {
   return mesh;
 }
 
+// A quad of side 2 beside two of side 1, as a hierarchy's leaves are: their shared corner
+// (2, 1) lies on the middle of the large quad's edge x = 2.
+Mesh t_vertex_mesh() {
+  Mesh mesh;
+  const auto quad = [&mesh](glm::dvec3 lo, double side) {
+    Element e;
+    e.corner_count = 4;
+    const int first = static_cast<int>(mesh.vertices.size());
+    for (const glm::dvec3& d : {glm::dvec3(0, 0, 0), glm::dvec3(side, 0, 0),
+                                glm::dvec3(side, side, 0), glm::dvec3(0, side, 0)}) {
+      mesh.vertices.push_back(lo + d);
+    }
+    e.corners = {first, first + 1, first + 2, first + 3};
+    e.normal = {0, 0, 1};
+    e.area = side * side;
+    e.centroid = lo + glm::dvec3(side / 2, side / 2, 0);
+    mesh.elements.push_back(e);
+  };
+  quad({0, 0, 0}, 2.0);
+  quad({2, 0, 0}, 1.0);
+  quad({2, 1, 0}, 1.0);
+  return mesh;
+}
+
+TEST(VertexField, SplitsTheLargerElementsEdgeAtAVertexOfItsSmallerNeighbours) {
+  const Mesh mesh = t_vertex_mesh();
+  const std::vector<glm::dvec3> b = {glm::dvec3(1.0), glm::dvec3(4.0), glm::dvec3(7.0)};
+  const VertexField field = vertex_field(mesh, b);
+  // The large quad: a fan of 5 triangles from its centre over its 5 outline vertices.
+  EXPECT_EQ(field.first_triangle[1] - field.first_triangle[0], 5);
+  EXPECT_EQ(field.first_triangle[3] - field.first_triangle[1], 4);
+  int middle = -1;
+  for (std::size_t v = 0; v < field.positions.size(); ++v) {
+    if (field.positions[v] == glm::dvec3(2, 1, 0)) {
+      EXPECT_EQ(middle, -1) << "one vertex at the T";
+      middle = static_cast<int>(v);
+    }
+  }
+  ASSERT_GE(middle, 0);
+  // (4 * 1 + 1 * 4 + 1 * 7) / 6: the large quad counts in the mean at its edge's split.
+  EXPECT_NEAR(field.radiosity[middle].x, 15.0 / 6.0, 1e-12);
+  int uses = 0;
+  for (int t = field.first_triangle[0]; t < field.first_triangle[1]; ++t) {
+    for (int v : field.triangles[t]) uses += v == middle;
+  }
+  EXPECT_EQ(uses, 2);
+  // The small quads' corners there take the same value.
+  const std::vector<glm::dvec3> at_vertices = vertex_radiosity(mesh, b);
+  EXPECT_NEAR(at_vertices[mesh.elements[1].corners[3]].x, 15.0 / 6.0, 1e-12);
+  EXPECT_NEAR(at_vertices[mesh.elements[2].corners[0]].x, 15.0 / 6.0, 1e-12);
+}
+
 TEST_F(Export, PlyLoadsBackWithItsVerticesAndTriangles) {
   const Mesh mesh = grid_mesh();
   const std::vector<glm::dvec3> b = {{1, 1, 1}, {2, 2, 2}, {3, 3, 3}, {4, 4, 4}};
