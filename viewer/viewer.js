@@ -120,8 +120,9 @@ if (url) loader.load(url, (gltf) => show(gltf, url), undefined, (e) => fail(url,
 // ?panel=0 hides the controls, for screenshots.
 if (parameters.get('panel') === '0') document.getElementById('panel').classList.add('hidden');
 
-const clock = new THREE.Clock();
-renderer.setAnimationLoop(() => {
-  walk.update(clock.getDelta());
+const timer = new THREE.Timer();
+renderer.setAnimationLoop((time) => {
+  timer.update(time);
+  walk.update(timer.getDelta());
   renderer.render(scene, camera);
 });
