@@ -9,7 +9,6 @@
 #include <glm/geometric.hpp>
 #include <stdexcept>
 #include <string>
-#include <unordered_map>
 
 namespace radiosity {
 
@@ -152,31 +151,44 @@ class FieldBuilder {
         b_(element_radiosity),
         welding_(mesh),
         min_cosine_(std::cos(kSmoothingAngleDeg * kPi / 180.0)),
-        split_by_(welding_.positions.size()) {
+        split_by_(welding_.positions.size()),
+        first_vertex_at_(welding_.positions.size(), -1) {
     unit_normal_.reserve(mesh.elements.size());
     for (const Element& e : mesh.elements) unit_normal_.push_back(glm::normalize(e.normal));
   }
 
   VertexField build() {
-    // Every element's outline as welded positions: its corners and the T-vertices between.
-    std::vector<std::vector<int>> outlines(mesh_.elements.size());
+    // Every element's outline as welded positions, its corners and the T-vertices between:
+    // element i's is outline[first_outline[i]] up to first_outline[i + 1].
+    std::vector<int> outline, first_outline;
+    outline.reserve(4 * mesh_.elements.size());
+    first_outline.reserve(mesh_.elements.size() + 1);
     for (std::size_t i = 0; i < mesh_.elements.size(); ++i) {
       const Element& e = mesh_.elements[i];
+      first_outline.push_back(static_cast<int>(outline.size()));
       for (int k = 0; k < e.corner_count; ++k) {
         const int from = welding_.position_of_vertex[e.corners[k]];
         const int to = welding_.position_of_vertex[e.corners[(k + 1) % e.corner_count]];
-        outlines[i].push_back(from);
-        add_split_points(static_cast<int>(i), from, to, 0, outlines[i]);
+        outline.push_back(from);
+        add_split_points(static_cast<int>(i), from, to, 0, outline);
       }
     }
+    first_outline.push_back(static_cast<int>(outline.size()));
     VertexField field;
+    field.positions.reserve(welding_.positions.size());
+    field.radiosity.reserve(welding_.positions.size());
+    field.triangles.reserve(2 * mesh_.elements.size());
     field.first_triangle.reserve(mesh_.elements.size() + 1);
     field.corner_vertex.assign(4 * mesh_.elements.size(), -1);
+    std::vector<int> ring;
     for (std::size_t i = 0; i < mesh_.elements.size(); ++i) {
       const Element& e = mesh_.elements[i];
       field.first_triangle.push_back(static_cast<int>(field.triangles.size()));
-      std::vector<int> ring;
-      for (int p : outlines[i]) ring.push_back(field_vertex(static_cast<int>(i), p, field));
+      const int* element_outline = &outline[first_outline[i]];
+      ring.clear();
+      for (int r = 0; r < first_outline[i + 1] - first_outline[i]; ++r) {
+        ring.push_back(field_vertex(static_cast<int>(i), element_outline[r], field));
+      }
       if (static_cast<int>(ring.size()) == e.corner_count) {
         for (int k = 0; k < e.corner_count; ++k) field.corner_vertex[4 * i + k] = ring[k];
         for (int t = 0; t + 2 < e.corner_count; ++t) {
@@ -186,13 +198,15 @@ class FieldBuilder {
       }
       glm::dvec3 corner_mean(0.0);
       for (int k = 0, r = 0; k < e.corner_count; ++k) {
-        while (outlines[i][r] != welding_.position_of_vertex[e.corners[k]]) ++r;
+        while (element_outline[r] != welding_.position_of_vertex[e.corners[k]]) ++r;
         field.corner_vertex[4 * i + k] = ring[r];
         corner_mean += field.radiosity[ring[r]] / static_cast<double>(e.corner_count);
       }
       const int centre = static_cast<int>(field.positions.size());
       field.positions.push_back(e.centroid);
       field.radiosity.push_back(corner_mean);
+      next_vertex_at_.push_back(-1);
+      representative_of_.push_back(-1);
       for (std::size_t r = 0; r < ring.size(); ++r) {
         field.triangles.push_back({centre, ring[r], ring[(r + 1) % ring.size()]});
       }
@@ -234,11 +248,13 @@ class FieldBuilder {
   // (those with a corner there and those whose edge is split there).
   int field_vertex(int element, int position, VertexField& field) {
     const int representative = surface_element_at(position, unit_normal_[element]);
-    const std::uint64_t key =
-        static_cast<std::uint64_t>(position) << 32 | static_cast<std::uint32_t>(representative);
-    const auto [found, inserted] =
-        vertex_of_.try_emplace(key, static_cast<int>(field.positions.size()));
-    if (!inserted) return found->second;
+    for (int v = first_vertex_at_[position]; v >= 0; v = next_vertex_at_[v]) {
+      if (representative_of_[v] == representative) return v;
+    }
+    const int vertex = static_cast<int>(field.positions.size());
+    next_vertex_at_.push_back(first_vertex_at_[position]);
+    representative_of_.push_back(representative);
+    first_vertex_at_[position] = vertex;
     const glm::dvec3& normal = unit_normal_[representative];
     glm::dvec3 weighted_sum(0.0);
     double total_area = 0.0;
@@ -253,7 +269,7 @@ class FieldBuilder {
     for (int i : split_by_[position]) add(i);
     field.positions.push_back(welding_.positions[position]);
     field.radiosity.push_back(total_area > 0.0 ? weighted_sum / total_area : glm::dvec3(0.0));
-    return found->second;
+    return vertex;
   }
 
   const Mesh& mesh_;
@@ -262,7 +278,12 @@ class FieldBuilder {
   const double min_cosine_;
   std::vector<glm::dvec3> unit_normal_;     // per element
   std::vector<std::vector<int>> split_by_;  // per position: the elements whose edge it splits
-  std::unordered_map<std::uint64_t, int> vertex_of_;  // (position, representative) -> vertex
+  // The field vertices of each position, one per way of facing, listed through next_vertex_at_,
+  // with the first element of that facing at the position (both per field vertex; -1 for the
+  // centres, which no position owns).
+  std::vector<int> first_vertex_at_;
+  std::vector<int> next_vertex_at_;
+  std::vector<int> representative_of_;
 };
 
 }  // namespace
