@@ -20,6 +20,7 @@
 #include "cl/device.h"
 #include "output/exported_mesh.h"
 #include "output/ply_file.h"
+#include "output/render.h"
 #include "output/vertex_field.h"
 #include "radiosity_run.h"
 #include "scene/scene_file.h"
@@ -191,6 +192,32 @@ TEST(VertexField, SplitsTheLargerElementsEdgeAtAVertexOfItsSmallerNeighbours) {
   const std::vector<glm::dvec3> at_vertices = vertex_radiosity(mesh, b);
   EXPECT_NEAR(at_vertices[mesh.elements[1].corners[3]].x, 15.0 / 6.0, 1e-12);
   EXPECT_NEAR(at_vertices[mesh.elements[2].corners[0]].x, 15.0 / 6.0, 1e-12);
+}
+
+TEST(VertexField, RendersWithoutAJumpAcrossTheT) {
+  const Mesh mesh = t_vertex_mesh();
+  const std::vector<glm::dvec3> b = {glm::dvec3(1.0), glm::dvec3(4.0), glm::dvec3(7.0)};
+  RenderOptions options;
+  options.width = options.height = 800;
+  options.supersample = 1;
+  options.camera.eye = {1.5, 1.0, 5.0};
+  options.camera.target = {1.5, 1.0, 0.0};
+  options.camera.fov_deg = 40.0;
+  const Image image = render(mesh, b, options);
+  // Looking down -z with +y up: x to the right, y upwards on the screen.
+  const double focal = 0.5 * options.height / std::tan(20.0 * 3.14159265358979323846 / 180.0);
+  const auto pixel_at = [&](double x, double y) {
+    const int column = static_cast<int>(0.5 * options.width + focal * (x - 1.5) / 5.0);
+    const int row = static_cast<int>(0.5 * options.height - focal * (y - 1.0) / 5.0);
+    return image.rgb[3 * (static_cast<std::size_t>(row) * options.width + column)];
+  };
+  // Halfway between the corner (2, 0) and the T at (2, 1), both sides take the mean of 1.6 and
+  // 2.5 (over pi); interpolating the large quad's corners alone would give 1.75.
+  for (const double y : {0.25, 0.5, 0.75}) {
+    const double left = pixel_at(2.0 - 0.004, y), right = pixel_at(2.0 + 0.004, y);
+    EXPECT_NEAR(left, right, 0.02 * right) << "y " << y;
+  }
+  EXPECT_NEAR(pixel_at(2.0 - 0.004, 0.5), 2.05 / 3.14159265358979323846, 0.01);
 }
 
 TEST_F(Export, PlyLoadsBackWithItsVerticesAndTriangles) {
