@@ -115,6 +115,9 @@ window.addEventListener('resize', () => {
 });
 
 const parameters = new URLSearchParams(window.location.search);
+// ?exposure=STOPS and ?wireframe=1 set the controls from the start.
+if (parameters.has('exposure')) exposureInput.value = parameters.get('exposure');
+wireframeInput.checked = parameters.get('wireframe') === '1';
 const url = parameters.get('model');
 if (url) loader.load(url, (gltf) => show(gltf, url), undefined, (e) => fail(url, e));
 // ?panel=0 hides the controls, for screenshots.

@@ -1,6 +1,8 @@
 // Checks a screenshot of the viewer showing the Cornell box from its camera: not black, the red
 // wall on the left, the green wall on the right. Prints the mean colours; exits 1 on a failure.
-// usage: node check_screenshot.mjs SHOT.png
+// With a second screenshot of the same view at an exposure DARKER_STOPS lower, checks that it is
+// darker by about that much (in linear light, on the lit walls).
+// usage: node check_screenshot.mjs SHOT.png [DARKER.png DARKER_STOPS]
 import { readFileSync } from 'node:fs';
 import { inflateSync } from 'node:zlib';
 
@@ -69,5 +71,15 @@ const failures = [];
 if (Math.max(...whole) < 40) failures.push('the picture is black');
 if (!(left[0] > 100 && left[0] > 2 * left[1] && left[0] > 2 * left[2])) failures.push('the left wall is not red');
 if (!(right[1] > 100 && right[1] > 1.2 * right[0] && right[1] > 2 * right[2])) failures.push('the right wall is not green');
+if (process.argv[3]) {
+  // sRGB to linear, on the mean of the walls' red and green.
+  const linear = (v) => { const c = v / 255; return c <= 0.04045 ? c / 12.92 : ((c + 0.055) / 1.055) ** 2.4; };
+  const darker = decodePng(readFileSync(process.argv[3]));
+  const lit = (image) => linear(mean(image, 0.04, 0.18, 0.3, 0.7)[0]) + linear(mean(image, 0.82, 0.96, 0.3, 0.7)[1]);
+  const ratio = lit(image) / lit(darker);
+  const expected = 2 ** Number(process.argv[4]);
+  console.log(`exposure: ${ratio.toFixed(2)} times darker at ${process.argv[4]} stops less (${expected})`);
+  if (!(ratio > 0.8 * expected && ratio < 1.25 * expected)) failures.push('the exposure slider does not scale the light');
+}
 for (const f of failures) console.log(`FAIL: ${f}`);
 process.exit(failures.length ? 1 : 0);

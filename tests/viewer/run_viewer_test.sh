@@ -38,12 +38,16 @@ elif [ "$mode" = screenshot ]; then
   port=$(head -n 1 "$scratch/port.txt")
   # SwiftShader: WebGL without a GPU. The virtual time budget lets the page load the model and
   # draw before the screenshot is taken.
-  timeout 120 chromium --headless --no-sandbox --user-data-dir="$scratch/profile" \
-    --use-angle=swiftshader --enable-unsafe-swiftshader --window-size=512,512 --hide-scrollbars \
-    --virtual-time-budget=20000 --screenshot="$scratch/viewer.png" \
-    "http://127.0.0.1:$port/index.html?model=/model.glb&panel=0" 2> "$scratch/chromium.log" ||
-    { cat "$scratch/chromium.log"; exit 1; }
-  node "$here/check_screenshot.mjs" "$scratch/viewer.png"
+  screenshot() {
+    timeout 120 chromium --headless --no-sandbox --user-data-dir="$scratch/profile" \
+      --use-angle=swiftshader --enable-unsafe-swiftshader --window-size=512,512 --hide-scrollbars \
+      --virtual-time-budget=20000 --screenshot="$scratch/$1" \
+      "http://127.0.0.1:$port/index.html?model=/model.glb&panel=0$2" 2> "$scratch/chromium.log" ||
+      { cat "$scratch/chromium.log"; exit 1; }
+  }
+  screenshot viewer.png ""
+  screenshot darker.png "&exposure=-2"
+  node "$here/check_screenshot.mjs" "$scratch/viewer.png" "$scratch/darker.png" 2
 else
   echo "unknown mode $mode"
   exit 2
