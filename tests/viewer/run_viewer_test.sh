@@ -37,9 +37,9 @@ elif [ "$mode" = screenshot ]; then
   for _ in $(seq 50); do [ -s "$scratch/port.txt" ] && break; sleep 0.1; done
   port=$(head -n 1 "$scratch/port.txt")
   # SwiftShader: WebGL without a GPU. The virtual time budget lets the page load the model and
-  # draw before the screenshot is taken.
+  # draw before the screenshot is taken; /dev/shm is small in containers.
   screenshot() {
-    timeout 120 chromium --headless --no-sandbox --user-data-dir="$scratch/profile" \
+    timeout 120 chromium --headless --no-sandbox --disable-dev-shm-usage --user-data-dir="$scratch/profile" \
       --use-angle=swiftshader --enable-unsafe-swiftshader --window-size=512,512 --hide-scrollbars \
       --virtual-time-budget=20000 --screenshot="$scratch/$1" \
       "http://127.0.0.1:$port/index.html?model=/model.glb&panel=0$2" 2> "$scratch/chromium.log" ||
