@@ -345,12 +345,23 @@ SeamFaults seam_faults(const std::vector<glm::dvec3>& position,
   return faults;
 }
 
-TEST_F(Export, TheHierarchysSharedEdgesAgreeOnBothSides) {
-  const Scene scene = load_scene(kCornellBox).scene;
+HierarchicalResult hierarchical_solution(const std::string& scene_file) {
   SolveSettings settings;
   settings.method = Method::hierarchical;
   settings.hierarchical.eps = 1e-4;
-  const HierarchicalResult result = solve_hierarchical(scene, settings);
+  return solve_hierarchical(load_scene(scene_file).scene, settings);
+}
+
+// Seam faults of the exported mesh.
+SeamFaults exported_seam_faults(const HierarchicalResult& result) {
+  const ExportedMesh exported = exported_mesh(result.leaves, result.solution.radiosity, 0.0);
+  const std::vector<glm::dvec3> positions(exported.positions.begin(), exported.positions.end());
+  const std::vector<glm::dvec3> radiance(exported.radiance.begin(), exported.radiance.end());
+  return seam_faults(positions, radiance, exported.triangles);
+}
+
+TEST_F(Export, TheHierarchysSharedEdgesAgreeOnBothSides) {
+  const HierarchicalResult result = hierarchical_solution(kCornellBox);
   const Mesh& leaves = result.leaves;
   const std::vector<glm::dvec3>& b = result.solution.radiosity;
 
@@ -373,14 +384,21 @@ TEST_F(Export, TheHierarchysSharedEdgesAgreeOnBothSides) {
   EXPECT_GT(raw.t_junctions, 100);
   EXPECT_GT(raw.value_jumps, 100);
 
-  const ExportedMesh exported = exported_mesh(leaves, b, 0.0);
-  const std::vector<glm::dvec3> positions(exported.positions.begin(), exported.positions.end());
-  const std::vector<glm::dvec3> radiance(exported.radiance.begin(), exported.radiance.end());
-  const SeamFaults faults = seam_faults(positions, radiance, exported.triangles);
+  const SeamFaults faults = exported_seam_faults(result);
   EXPECT_EQ(faults.t_junctions, 0);
   EXPECT_EQ(faults.value_jumps, 0);
-  std::printf("%zu leaves: %d T-junctions and %d jumps as leaves, %zu vertices exported\n",
-              leaves.elements.size(), raw.t_junctions, raw.value_jumps, positions.size());
+  std::printf("%zu leaves: %d T-junctions and %d jumps as leaves\n", leaves.elements.size(),
+              raw.t_junctions, raw.value_jumps);
+}
+
+// The thesis's box and the occluder scene: quads, triangles and the faces of a block.
+TEST_F(Export, OtherScenesHaveNoSeamsEither) {
+  for (const char* scene : {"thesis-box.json", "occluder.json", "bright-cube.json"}) {
+    const SeamFaults faults =
+        exported_seam_faults(hierarchical_solution(std::string(RADIOSITY_SCENES_DIR "/") + scene));
+    EXPECT_EQ(faults.t_junctions, 0) << scene;
+    EXPECT_EQ(faults.value_jumps, 0) << scene;
+  }
 }
 
 #if RADIOSITY_HAVE_IMAGES
