@@ -416,15 +416,21 @@ double mean_of_png(const std::string& file) {
 TEST_F(Export, APictureOfEveryIterationAtOneExposure) {
   std::vector<std::pair<std::string, std::string>> runs = {{"jacobi", "cpu"},
                                                            {"hierarchical", "cpu"}};
-  // On OpenCL each iteration's B is read back from the device.
-  if (!list_devices().empty()) runs.push_back({"jacobi", "opencl"});
+  // On OpenCL each iteration's B (and the hierarchy's tree) is read back from the device.
+  if (!list_devices().empty()) {
+    runs.push_back({"jacobi", "opencl"});
+    runs.push_back({"hierarchical", "opencl"});
+  }
   for (const auto& [method, backend] : runs) {
     const std::string frames = path(method + "-" + backend);
-    const auto run =
-        run_radiosity({kCornellBox, "--quiet", "--method", method, "--backend", backend, "--eps",
-                       "1e-3", "--max-edge", "100", "--width", "64", "--height", "64",
-                       "--image-every-iteration", frames, "--report", path(method + ".json")},
-                      dir_.string());
+    const auto run = run_radiosity({kCornellBox, "--quiet",      "--method",
+                                    method,      "--backend",    backend,
+                                    "--eps",     "1e-3",         "--max-edge",
+                                    "100",       "--width",      "64",
+                                    "--height",  "64",           "--image-every-iteration",
+                                    frames,      "--report",     path(method + ".json"),
+                                    "--image",   frames + ".png"},
+                                   dir_.string());
     ASSERT_EQ(run.exit_code, 0) << run.err;
     const int iterations = nlohmann::json::parse(contents(path(method + ".json")))["iterations"];
     ASSERT_GE(iterations, 2) << method;
@@ -434,23 +440,20 @@ TEST_F(Export, APictureOfEveryIterationAtOneExposure) {
     EXPECT_EQ(count, iterations) << method;
     char last[32];
     std::snprintf(last, sizeof last, "/iteration-%04d.png", iterations);
-    // One exposure: the light spreads and the pictures brighten.
+    // One exposure: the light spreads and the pictures brighten, to the final picture itself.
     EXPECT_LT(mean_of_png(frames + "/iteration-0001.png"), mean_of_png(frames + last)) << method;
+    EXPECT_EQ(contents(frames + last), contents(frames + ".png")) << method << " " << backend;
   }
 }
 #endif
 
-TEST_F(Export, PicturesOfEveryIterationAreRefusedWhereTheSolverCannotGiveThem) {
-  for (const std::vector<std::string>& how :
-       {std::vector<std::string>{"--method", "direct"},
-        std::vector<std::string>{"--method", "hierarchical", "--backend", "opencl"}}) {
-    std::vector<std::string> args = {kCornellBox, "--image-every-iteration", path("frames")};
-    args.insert(args.end(), how.begin(), how.end());
-    const auto run = run_radiosity(args, dir_.string());
-    EXPECT_EQ(run.exit_code, 2) << how[1];
-    EXPECT_NE(run.err.find("error: --image-every-iteration:"), std::string::npos) << run.err;
-    EXPECT_FALSE(fs::exists(path("frames")));
-  }
+TEST_F(Export, PicturesOfEveryIterationAreRefusedForTheDirectMethod) {
+  const auto run =
+      run_radiosity({kCornellBox, "--method", "direct", "--image-every-iteration", path("frames")},
+                    dir_.string());
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("error: --image-every-iteration:"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(path("frames")));
 }
 
 }  // namespace

@@ -151,8 +151,7 @@ CommandLine::CommandLine()
                   "colours; MeshLab, Blender)");
   app_.add_option("--image-every-iteration", iteration_images_,
                   "DIR: a PNG per iteration, DIR/iteration-0001.png on (thesis fig. 7.1), all at "
-                  "the final image's exposure; needs a camera; not for direct or OpenCL "
-                  "hierarchical");
+                  "the final image's exposure; needs a camera; not for --method direct");
   app_.add_option("--width", width_, "image width in pixels (default 512)");
   app_.add_option("--height", height_, "image height in pixels (default 512)");
   app_.add_option("--eye", eye_, "camera position x,y,z (overrides the scene's camera)");
@@ -258,13 +257,10 @@ RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
                                      " is a CPU method; use jacobi or progressive with "
                                      "--backend opencl");
   }
-  if (!iteration_images_.empty() &&
-      (options.solve.method == Method::direct || (options.solve.backend == Backend::opencl &&
-                                                  options.solve.method == Method::hierarchical))) {
+  if (!iteration_images_.empty() && options.solve.method == Method::direct) {
     throw InputError("--image-every-iteration",
-                     "draws the iterations of jacobi, gauss-seidel, progressive and (on the CPU) "
-                     "hierarchical radiosity; the direct method has none, and the OpenCL "
-                     "hierarchy keeps its leaves on the device until the end");
+                     "the direct method has no iterations to draw (jacobi, gauss-seidel, "
+                     "progressive and hierarchical have)");
   }
   if (app_.count("--device") && options.solve.backend != Backend::opencl) {
     throw InputError("--device", "selects an OpenCL device: add --backend opencl");

@@ -104,9 +104,9 @@ struct SolveSettings {
   int threads = 0;         // 0: every hardware thread
   // Called now and then with a one-line status ("sweep 12, residual 3.1e-04").
   std::function<void(const std::string&)> progress;
-  // Called after every iteration (a sweep, a shot, a hierarchical iteration on the CPU) with the
-  // elements (a hierarchy's leaves so far) and their B, in the scene's units, where set
-  // (--image-every-iteration); on OpenCL each call reads B back from the device.
+  // Called after every iteration (a sweep, a shot, a hierarchical iteration) with the elements
+  // (a hierarchy's leaves so far) and their B, in the scene's units, where set
+  // (--image-every-iteration); on OpenCL each call reads B (and the tree) from the device.
   std::function<void(const Mesh& elements, const std::vector<glm::dvec3>& radiosity)> on_iteration;
 };
 

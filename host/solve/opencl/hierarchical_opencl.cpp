@@ -251,6 +251,7 @@ class HierarchySolver {
       solution.residual = iteration.residual;
       report_progress(settings_, "hierarchical", "iteration", solution.iterations, "residual",
                       solution.residual);
+      if (settings_.on_iteration) show_iteration();
       if (solution.residual <= settings_.tolerance) {
         solution.converged = true;
         discard_splits(counts);
@@ -855,6 +856,24 @@ class HierarchySolver {
            h_.sent_gains.buffer(), h_.radiosity.buffer(), h_.sent.buffer(),
            h_.column_sums.buffer());
     sum_radiated_power();
+  }
+
+  // The leaves and their B so far, read back for settings_.on_iteration (--image-every-
+  // iteration). Children that the next round made behind the read are numbered from the node
+  // count, which does not count them yet: their parents are leaves still. The reads are the
+  // pictures', not the solve's, and stay out of its transfer statistics.
+  void show_iteration() {
+    std::vector<int> first_child = download_tree();
+    for (int& child : first_child) {
+      if (child >= static_cast<int>(h_.node_count)) child = -1;
+    }
+    const std::vector<cl_float4> radiosity = download_radiosity();
+    std::vector<glm::dvec3> leaf_b;
+    for (size_t i = 0; i < first_child.size(); ++i) {
+      if (first_child[i] < 0) leaf_b.push_back(rgb(radiosity[i]));
+    }
+    settings_.on_iteration(leaf_mesh(roots_, first_child, settings_.threads), leaf_b);
+    take_transferred();
   }
 
   // The tree (first child of every node), read back.
