@@ -355,11 +355,17 @@ TEST(HierarchicalPushPull, SceneFormFactorOfAClosedRoomIsOne) {
   Hierarchy h(scene_file("furnace-cube.obj"));
   h.split(2);
   h.split(h.first_child[2]);
+  // Leaves only (poisoned first): the split nodes keep what they had.
+  std::fill(h.scene_form_factor.begin(), h.scene_form_factor.end(), -7.0);
   set_scene_form_factors(h, 0, 1, 2);
-  for (size_t n = 0; n < h.size(); ++n) ASSERT_NEAR(h.scene_form_factor[n], 1.0, 1e-12) << n;
+  for (size_t n = 0; n < h.size(); ++n) {
+    ASSERT_NEAR(h.scene_form_factor[n], h.is_leaf(static_cast<int>(n)) ? 1.0 : -7.0, 1e-12) << n;
+  }
   // Averaged over 3 x 3 samples of each node, still every direction is some wall.
   set_scene_form_factors(h, 0, 3, 2);
-  for (size_t n = 0; n < h.size(); ++n) ASSERT_NEAR(h.scene_form_factor[n], 1.0, 1e-12) << n;
+  for (size_t n = 0; n < h.size(); ++n) {
+    ASSERT_NEAR(h.scene_form_factor[n], h.is_leaf(static_cast<int>(n)) ? 1.0 : -7.0, 1e-12) << n;
+  }
 }
 
 TEST(HierarchicalPushPull, ConservesPowerAndPushesGatheredLightDown) {

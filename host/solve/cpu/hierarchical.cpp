@@ -279,17 +279,16 @@ class Refiner {
     first_new_.assign(h_.size(), 0);
     pushes_down_.assign(h_.size(), 0);
     expands_.assign(h_.size(), 0);
+    const size_t first_new_node = h_.size();
     while (!pending.empty()) {
       const long long refined = decide(pending);
       if (refined == 0) break;
       // Each refined link becomes four: refused before they are made where they cannot fit.
       require_refinement_memory(4.0 * static_cast<double>(refined));
       ++stats.refine_rounds;
-      const size_t first_new_node = h_.size();
       const std::vector<int> changed = split_and_collect(pending);
 
       const auto form_factor_start = Clock::now();
-      set_scene_form_factors(h_, first_new_node, samples_, threads_);
       relink(changed);
       stats.form_factors_s += seconds_since(form_factor_start);
 
@@ -299,6 +298,11 @@ class Refiner {
       for (int node : pending) pushes_down_[node] = expands_[node] = 0;
       pending = changed;
     }
+    // Once the rounds are done: a node split in the round after the one that made it never
+    // needs its own.
+    const auto form_factor_start = Clock::now();
+    set_scene_form_factors(h_, first_new_node, samples_, threads_);
+    stats.form_factors_s += seconds_since(form_factor_start);
     stats.refine_s = seconds_since(refine_start) - stats.form_factors_s - stats.visibility_s;
   }
 
@@ -593,6 +597,7 @@ void set_scene_form_factors(Hierarchy& h, size_t first, int receiver_samples, in
   const size_t count = h.size() - first;
   parallel_for(count, threads, kLoopChunk, [&](size_t begin, size_t end) {
     for (size_t n = first + begin; n < first + end; ++n) {
+      if (!h.is_leaf(static_cast<int>(n))) continue;
       double total = 0.0;
       for (int root = 0; root < h.root_count; ++root) {
         total += ff_element_to_element(h.corners[n].data(), h.corner_count[n], h.normal[n],

@@ -40,8 +40,8 @@ glm::dvec3 add_ambient_step(Hierarchy& hierarchy, const PushPullSums& sums);
 // (times its leaves' mean row scale, for a receiver that is not a leaf) times F over the
 // sender's area. Before push_pull, which takes the column scales from them.
 void sum_columns(Hierarchy& hierarchy);
-// The scene form factor of nodes [first, size): the analytic F from the node's
-// `receiver_samples`^2 samples to every root polygon, unoccluded.
+// The scene form factor of the leaves among nodes [first, size) (push_pull asks only a leaf's):
+// the analytic F from the leaf's `receiver_samples`^2 samples to every root polygon, unoccluded.
 void set_scene_form_factors(Hierarchy& hierarchy, size_t first, int receiver_samples, int threads);
 
 // The links leaf number `leaf` (in node order, as leaf_mesh numbers them) gathers through: its
