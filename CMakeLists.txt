@@ -50,8 +50,9 @@ endif()
 
 # Kernels and the headers they share with the host, embedded so the program runs anywhere.
 file(GLOB KERNEL_FILES CONFIGURE_DEPENDS kernels/*.cl)
-set(SHARED_HEADERS host/formfactor/formfactor.h host/visibility/sampling.h
-    host/mesh/hierarchy_geometry.h host/solve/hierarchical_link.h host/solve/ambient_correction.h)
+set(SHARED_HEADERS host/formfactor/formfactor.h host/formfactor/pair_formfactor.h
+    host/visibility/sampling.h host/mesh/hierarchy_geometry.h host/solve/hierarchical_link.h
+    host/solve/ambient_correction.h)
 set(EMBEDDED_SOURCES ${CMAKE_BINARY_DIR}/generated/embedded_sources.h)
 list(TRANSFORM SHARED_HEADERS PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE SHARED_HEADER_PATHS)
 string(REPLACE ";" "|" EMBED_INPUTS "${SHARED_HEADER_PATHS};${KERNEL_FILES}")

@@ -1,8 +1,8 @@
 // Helpers shared by the kernels: element access, ray casting through the flat BVH, visibility.
 //
-// Every kernel file is compiled with host/formfactor/formfactor.h, host/visibility/sampling.h,
-// the hierarchy headers, this file and block_scan.cl in front of it (the host concatenates
-// them, host/cl/kernel_source.cpp), so it builds on its own.
+// Every kernel file is compiled with host/formfactor/formfactor.h and pair_formfactor.h,
+// host/visibility/sampling.h, the hierarchy headers, this file and block_scan.cl in front of it
+// (the host concatenates them, host/cl/kernel_source.cpp), so it builds on its own.
 
 // The argument list of a mesh on the device (structure of arrays, one entry per element).
 #define MESH_ARGS                                                       \
@@ -145,17 +145,33 @@ inline float element_visibility(int a, int b, int rays, MESH_ARGS, BVH_ARGS) {
   return (float)unblocked / (float)rays;
 }
 
-// F_receiver,sender V (element_form_factor times visibility) on the device; rays 0: no test.
+// The arguments of the full-matrix couplings: the mesh, the BVH and each element's near-field
+// scale (RadiosityProblem::near_scale).
+#define COUPLING_ARGS MESH_ARGS, BVH_ARGS, __global const float *near_scales
+#define COUPLING_PASS MESH_PASS, BVH_PASS, near_scales
+
+// F_receiver,sender V (full_matrix_form_factor times visibility) on the device; rays 0: no test.
 inline float element_coupling(int receiver, int sender, int kind, int receiver_samples, int rays,
-                              MESH_ARGS, BVH_ARGS) {
+                              COUPLING_ARGS) {
   if (surfaces[receiver] == surfaces[sender]) return 0.0f;
   ff_vec3 receiver_corners[4], sender_corners[4];
   load_corners(corners, receiver, receiver_corners);
   load_corners(corners, sender, sender_corners);
-  float f = ff_element_to_element(receiver_corners, corner_counts[receiver], normals[receiver].xyz,
-                                  centroids[receiver].xyz, sender_corners, corner_counts[sender],
-                                  normals[sender].xyz, centroids[sender].xyz, areas[sender], kind,
-                                  receiver_samples);
+  int receiver_count = corner_counts[receiver], sender_count = corner_counts[sender];
+  float f;
+  if (ff_near_pair(receiver_corners, receiver_count, centroids[receiver].xyz, sender_corners,
+                   sender_count, centroids[sender].xyz)) {
+    f = ff_reciprocal_form_factor(
+            receiver_corners, receiver_count, normals[receiver].xyz, centroids[receiver].xyz,
+            areas[receiver], receiver, sender_corners, sender_count, normals[sender].xyz,
+            centroids[sender].xyz, areas[sender], sender, kind, receiver_samples) *
+        near_scales[receiver];
+  } else {
+    f = ff_element_to_element(receiver_corners, receiver_count, normals[receiver].xyz,
+                              centroids[receiver].xyz, sender_corners, sender_count,
+                              normals[sender].xyz, centroids[sender].xyz, areas[sender], kind,
+                              receiver_samples);
+  }
   if (f > 0.0f && rays > 0) f *= element_visibility(receiver, sender, rays, MESH_PASS, BVH_PASS);
   return f;
 }

@@ -10,16 +10,16 @@
 // does not matter).
 __kernel __attribute__((reqd_work_group_size(FORMFACTOR_GROUP_WIDTH, 1, 1))) void formfactor_matrix(
     int n, int row_stride, int row_begin, int row_end, int kind, int receiver_samples, int rays,
-    MESH_ARGS, BVH_ARGS, __global float* band, int band_first_row, __global int* row_links) {
+    COUPLING_ARGS, __global float* band, int band_first_row, __global int* row_links) {
   __local int links;
   int sender = get_global_id(0);
   int receiver = row_begin + get_global_id(1);
   if (get_local_id(0) == 0) links = 0;
   barrier(CLK_LOCAL_MEM_FENCE);
   bool inside = receiver < row_end && sender < row_stride;
-  float k = inside && sender < n ? element_coupling(receiver, sender, kind, receiver_samples, rays,
-                                                    MESH_PASS, BVH_PASS)
-                                 : 0.0f;
+  float k = inside && sender < n
+                ? element_coupling(receiver, sender, kind, receiver_samples, rays, COUPLING_PASS)
+                : 0.0f;
   if (k > 0.0f) atomic_inc(&links);
   if (inside) band[(size_t)(receiver - band_first_row) * row_stride + sender] = k;
   barrier(CLK_LOCAL_MEM_FENCE);

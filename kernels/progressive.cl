@@ -80,7 +80,7 @@ __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void sel
 // compensation (what each float addition lost is kept in radiosity_lost and added back with the
 // next), else the losses pile up (-0.13% at rho 0.99 on 864 elements). The unshot radiosity is
 // shot on and cleared, so its rounding does not pile up.
-__kernel void shoot(int n, int kind, int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
+__kernel void shoot(int n, int kind, int receiver_samples, int rays, COUPLING_ARGS,
                     __global const float4* reflectance, __global const int* shooter,
                     __global const float4* shot, __global float4* radiosity,
                     __global float4* radiosity_lost, __global float4* unshot,
@@ -88,7 +88,7 @@ __kernel void shoot(int n, int kind, int receiver_samples, int rays, MESH_ARGS, 
   int receiver = get_global_id(0);
   if (receiver >= n) return;
   int sender = shooter[0];
-  float k = element_coupling(receiver, sender, kind, receiver_samples, rays, MESH_PASS, BVH_PASS);
+  float k = element_coupling(receiver, sender, kind, receiver_samples, rays, COUPLING_PASS);
   if (k <= 0.0f) return;
   if (shooter[1]) atomic_inc(links);
   float4 received = reflectance[receiver] * (k * shot[0]);

@@ -149,7 +149,7 @@ TEST_P(HardCases, ConserveTheClosedScenesPower) {
   ASSERT_TRUE(cpu.converged);
   const glm::dvec3 cpu_power = checked_power(cpu);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(cpu_power[k], s.exact, c.tolerance * s.exact) << "cpu";
-  if (c.method == Method::gauss_seidel) return;
+  if (c.method == Method::gauss_seidel || c.method == Method::direct) return;  // CPU methods
   const Solved device = solve_case(s, c.method, Backend::opencl);
   ASSERT_TRUE(device.converged);
   const glm::dvec3 device_power = checked_power(device);
@@ -160,9 +160,11 @@ TEST_P(HardCases, ConserveTheClosedScenesPower) {
 }
 
 // Measured (bench/hard_cases.py, both backends): every case here within 1% but the slab room's
-// hierarchy (+2.7%). The hierarchy's shelf and fin (-2.1 to -2.3%) and the full matrix in the
-// 1000:1 corridor (-28%) are not yet right: they stay out until they are (docs/RESULTS.md lists
-// them).
+// hierarchy (+2.7%). The full matrix in the 1000:1 corridor is -0.01% to -0.02% (before each
+// pair's form factors came from one quadrature over its smaller element: -28%, the wall
+// elements beside the lit cap receiving, at their centres, 63% of what it sends). The
+// hierarchy's shelf and fin (-2.1 to -2.3%) are not yet right: they stay out until they are
+// (docs/RESULTS.md lists them).
 INSTANTIATE_TEST_SUITE_P(
     Scenes, HardCases,
     ::testing::Values(HardCase{"two_sided_lamp", Method::jacobi, 0.01},
@@ -172,6 +174,10 @@ INSTANTIATE_TEST_SUITE_P(
                       HardCase{"plate_1e-6_above_floor", Method::jacobi, 0.01},
                       HardCase{"plate_1e-6_above_floor", Method::gauss_seidel, 0.01},
                       HardCase{"slab", Method::jacobi, 0.01},
+                      HardCase{"corridor", Method::jacobi, 0.01},
+                      HardCase{"corridor", Method::gauss_seidel, 0.01},
+                      HardCase{"corridor", Method::progressive, 0.01},
+                      HardCase{"corridor", Method::direct, 0.01},
                       HardCase{"corridor", Method::hierarchical, 0.01},
                       HardCase{"two_sided_lamp", Method::hierarchical, 0.01},
                       HardCase{"plate_1e-6_above_floor", Method::hierarchical, 0.01},

@@ -221,7 +221,7 @@ TEST_P(OpenClFormFactorMatrix, EveryEntryMatchesTheCpuCoupling) {
   CL_CHECK(kernel.setArg(4, static_cast<cl_int>(c.kind)));
   CL_CHECK(kernel.setArg(5, static_cast<cl_int>(c.receiver_samples)));
   CL_CHECK(kernel.setArg(6, static_cast<cl_int>(c.rays)));
-  const int matrix_arg = device_scene.bind_geometry(kernel, 7);
+  const int matrix_arg = device_scene.bind_coupling(kernel, 7);
   cl::Buffer row_links_buffer = runtime.allocate(n * sizeof(cl_int), "link counts");
   CL_CHECK(runtime.queue().enqueueFillBuffer(row_links_buffer, cl_int(0), 0, n * sizeof(cl_int)));
   CL_CHECK(kernel.setArg(matrix_arg + 2, row_links_buffer));
@@ -267,8 +267,8 @@ TEST_P(OpenClFormFactorMatrix, EveryEntryMatchesTheCpuCoupling) {
       device_links += device > 0.0f;
       const double cpu = problem.coupling(i, j);
       cpu_links += cpu > 0.0;
-      const double unoccluded = element_form_factor(world.mesh, world.mesh.elements[i],
-                                                    world.mesh.elements[j], form_factor);
+      const double unoccluded =
+          full_matrix_form_factor(world.mesh, i, j, form_factor, problem.near_scale[i]);
       const double fraction = visibility && unoccluded > 0.0
                                   ? visibility->between(static_cast<int>(i), static_cast<int>(j))
                                   : 1.0;
@@ -789,7 +789,7 @@ TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
     CL_CHECK(shoot.setArg(1, static_cast<cl_int>(form_factor.kind)));
     CL_CHECK(shoot.setArg(2, static_cast<cl_int>(form_factor.receiver_samples)));
     CL_CHECK(shoot.setArg(3, static_cast<cl_int>(kRays)));
-    int next = device_scene.bind_geometry(shoot, 4);
+    int next = device_scene.bind_coupling(shoot, 4);
     for (const cl::Buffer* buffer : std::initializer_list<const cl::Buffer*>{
              &device_scene.reflectance, &shooter, &shot, &radiosity_buffer, &lost_buffer,
              &unshot_buffer, &links}) {
@@ -833,8 +833,8 @@ TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
       long long cpu_links = 0, flips = 0, device_links = 0;
       for (size_t j = 0; j < n; ++j) {
         const double cpu = problem.coupling(j, sender);
-        const double unoccluded = element_form_factor(world.mesh, world.mesh.elements[j],
-                                                      world.mesh.elements[sender], form_factor);
+        const double unoccluded =
+            full_matrix_form_factor(world.mesh, j, sender, form_factor, problem.near_scale[j]);
         const double fraction =
             unoccluded > 0.0 ? visibility.between(static_cast<int>(j), sender) : 1.0;
         cpu_links += cpu > 0.0;

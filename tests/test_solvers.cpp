@@ -107,11 +107,12 @@ TEST(SolverFurnace, OneEmittingFaceConservesPower) {
     double tolerance;
   };
   // The discrete system conserves power only as far as the gathered factors are reciprocal
-  // (column sums A_j as well as row sums 1). They are not (columns of the cube's 4 x 4 mesh are
-  // off by up to 4%), but on the cube's symmetric mesh with one rho the defects cancel: the
-  // direct solve conserves power to 1e-15, so 1e-6 leaves room only for the tolerance 1e-7.
-  // A 1 x 1 x 1.7 box has no such symmetry: 1.1e-3 with 1 receiver sample, 6e-5 with 4 x 4.
-  for (const Box& box : {Box{1.0, 1, 1e-6}, Box{1.7, 4, 1e-3}}) {
+  // (column sums A_j as well as row sums 1). Receiver-centroid factors are not (columns of the
+  // cube's 4 x 4 mesh were off by up to 4%, their defects cancelling on its symmetric mesh); the
+  // near pairs' reciprocal quadrature (formfactor/pair_formfactor.h) leaves the direct solve
+  // -1.5e-6 in the cube and, in a 1 x 1 x 1.7 box, +2.9e-4 with 1 receiver sample and +1.8e-5
+  // with 4 x 4 (centroid factors: 1.1e-3 and 6e-5).
+  for (const Box& box : {Box{1.0, 1, 1e-5}, Box{1.7, 1, 5e-4}, Box{1.7, 4, 1e-4}}) {
     const Scene furnace = scene_file("furnace-cube.obj");
     Scene scene;
     scene.polygons = furnace.polygons;

@@ -2,8 +2,39 @@
 #include "formfactor/element_formfactor.h"
 
 #include "formfactor/formfactor.h"
+#include "formfactor/pair_formfactor.h"
 
 namespace radiosity {
+
+namespace {
+
+struct Corners {
+  ff_vec3 at[4];
+};
+
+Corners corners_of(const Mesh& mesh, const Element& e) {
+  Corners c;
+  for (int k = 0; k < e.corner_count; ++k) c.at[k] = mesh.corner(e, k);
+  return c;
+}
+
+bool near_pair(const Mesh& mesh, const Element& a, const Element& b) {
+  const Corners ca = corners_of(mesh, a), cb = corners_of(mesh, b);
+  return ff_near_pair(ca.at, a.corner_count, a.centroid, cb.at, b.corner_count, b.centroid);
+}
+
+double reciprocal_form_factor(const Mesh& mesh, size_t receiver, size_t sender,
+                              const FormFactorSettings& settings) {
+  const Element& r = mesh.elements[receiver];
+  const Element& s = mesh.elements[sender];
+  const Corners cr = corners_of(mesh, r), cs = corners_of(mesh, s);
+  return ff_reciprocal_form_factor(cr.at, r.corner_count, r.normal, r.centroid, r.area,
+                                   static_cast<int>(receiver), cs.at, s.corner_count, s.normal,
+                                   s.centroid, s.area, static_cast<int>(sender),
+                                   static_cast<int>(settings.kind), settings.receiver_samples);
+}
+
+}  // namespace
 
 const char* to_string(FormFactorKind kind) {
   switch (kind) {
@@ -37,6 +68,39 @@ double element_form_factor(const Mesh& mesh, const Element& receiver, const Elem
                                receiver.centroid, sender_corners, sender.corner_count,
                                sender.normal, sender.centroid, sender.area,
                                static_cast<int>(settings.kind), settings.receiver_samples);
+}
+
+std::vector<double> element_sizes(const Mesh& mesh) {
+  std::vector<double> sizes;
+  for (const Element& e : mesh.elements) {
+    sizes.push_back(ff_element_size(corners_of(mesh, e).at, e.corner_count, e.centroid));
+  }
+  return sizes;
+}
+
+double near_field_scale(const Mesh& mesh, const std::vector<double>& sizes, size_t receiver,
+                        const FormFactorSettings& settings) {
+  const Element& r = mesh.elements[receiver];
+  double point_sum = 0.0, reciprocal_sum = 0.0;
+  for (size_t sender = 0; sender < mesh.elements.size(); ++sender) {
+    const Element& s = mesh.elements[sender];
+    if (s.surface == r.surface ||
+        !ff_near_sizes(sizes[receiver], sizes[sender], glm::length(s.centroid - r.centroid))) {
+      continue;
+    }
+    point_sum += element_form_factor(mesh, r, s, settings);
+    reciprocal_sum += reciprocal_form_factor(mesh, receiver, sender, settings);
+  }
+  return ff_near_field_scale(point_sum, reciprocal_sum);
+}
+
+double full_matrix_form_factor(const Mesh& mesh, size_t receiver, size_t sender,
+                               const FormFactorSettings& settings, double receiver_scale) {
+  const Element& r = mesh.elements[receiver];
+  const Element& s = mesh.elements[sender];
+  if (r.surface == s.surface) return 0.0;
+  if (!near_pair(mesh, r, s)) return element_form_factor(mesh, r, s, settings);
+  return reciprocal_form_factor(mesh, receiver, sender, settings) * receiver_scale;
 }
 
 }  // namespace radiosity

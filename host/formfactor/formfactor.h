@@ -191,15 +191,11 @@ FF_FN ff_real ff_plane_tolerance(const ff_vec3* receiver_corners, int receiver_c
          (ff_real)2 * FF_REAL_EPSILON * (length(receiver_centroid) + length(sender_centroid));
 }
 
-// F from receiver element to sender element, averaged over n x n receiver samples (n = 1: the
-// centroid). Elements that cannot see each other (the sender wholly below the receiver's
-// plane, or the receiver wholly behind the sender's, up to ff_plane_tolerance) give 0 before
-// any sampling.
-FF_FN ff_real ff_element_to_element(const ff_vec3* receiver_corners, int receiver_count,
-                                    ff_vec3 receiver_normal, ff_vec3 receiver_centroid,
-                                    const ff_vec3* sender_corners, int sender_count,
-                                    ff_vec3 sender_normal, ff_vec3 sender_centroid,
-                                    ff_real sender_area, int kind, int n) {
+// Whether the two elements may see each other: some corner of the sender above the receiver's
+// plane and some corner of the receiver in front of the sender's, beyond ff_plane_tolerance.
+FF_FN int ff_may_face(const ff_vec3* receiver_corners, int receiver_count, ff_vec3 receiver_normal,
+                      ff_vec3 receiver_centroid, const ff_vec3* sender_corners, int sender_count,
+                      ff_vec3 sender_normal, ff_vec3 sender_centroid, ff_real sender_area) {
   ff_real tolerance = ff_plane_tolerance(receiver_corners, receiver_count, receiver_centroid,
                                          sender_centroid, sender_area);
   int sender_above = 0;
@@ -210,7 +206,22 @@ FF_FN ff_real ff_element_to_element(const ff_vec3* receiver_corners, int receive
   for (int k = 0; k < receiver_count; ++k) {
     receiver_in_front |= dot(sender_normal, receiver_corners[k] - sender_centroid) > tolerance;
   }
-  if (!sender_above || !receiver_in_front) return (ff_real)0;
+  return sender_above && receiver_in_front;
+}
+
+// F from receiver element to sender element, averaged over n x n receiver samples (n = 1: the
+// centroid). Elements that cannot see each other (the sender wholly below the receiver's
+// plane, or the receiver wholly behind the sender's, up to ff_plane_tolerance) give 0 before
+// any sampling.
+FF_FN ff_real ff_element_to_element(const ff_vec3* receiver_corners, int receiver_count,
+                                    ff_vec3 receiver_normal, ff_vec3 receiver_centroid,
+                                    const ff_vec3* sender_corners, int sender_count,
+                                    ff_vec3 sender_normal, ff_vec3 sender_centroid,
+                                    ff_real sender_area, int kind, int n) {
+  if (!ff_may_face(receiver_corners, receiver_count, receiver_normal, receiver_centroid,
+                   sender_corners, sender_count, sender_normal, sender_centroid, sender_area)) {
+    return (ff_real)0;
+  }
   if (n <= 1) {
     return ff_point_to_element(receiver_centroid, receiver_normal, sender_corners, sender_count,
                                sender_normal, sender_centroid, sender_area, kind);

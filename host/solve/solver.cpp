@@ -79,7 +79,8 @@ Solution solve_normalized(const Scene& scene, const Mesh& mesh, const SolveSetti
     visibility = std::make_unique<ElementVisibility>(mesh, *bvh, settings.visibility_rays);
   }
 
-  const RadiosityProblem problem(scene, mesh, settings.form_factor, visibility.get());
+  const RadiosityProblem problem(scene, mesh, settings.form_factor, visibility.get(),
+                                 settings.threads);
   const auto start = std::chrono::steady_clock::now();
   Solution solution;
   if (const std::optional<SkippedEffect> no_light = no_interreflection(scene)) {

@@ -3,11 +3,13 @@
 
 #include <cmath>
 
+#include "solve/cpu/parallel_for.h"
+
 namespace radiosity {
 
 RadiosityProblem::RadiosityProblem(const Scene& scene, const Mesh& mesh,
                                    const FormFactorSettings& form_factor,
-                                   const ElementVisibility* visibility)
+                                   const ElementVisibility* visibility, int threads)
     : mesh(mesh), form_factor(form_factor), visibility(visibility) {
   for (const Element& e : mesh.elements) {
     const Material& m = scene.material_of(scene.polygons[e.surface]);
@@ -16,6 +18,13 @@ RadiosityProblem::RadiosityProblem(const Scene& scene, const Mesh& mesh,
     area.push_back(e.area);
     emitted_power_ += e.area * (m.emission.x + m.emission.y + m.emission.z);
   }
+  const std::vector<double> sizes = element_sizes(mesh);
+  near_scale.assign(mesh.elements.size(), 1.0);
+  parallel_for(mesh.elements.size(), threads, 16, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      near_scale[i] = near_field_scale(mesh, sizes, i, form_factor);
+    }
+  });
 }
 
 double RadiosityProblem::relative_power(const std::vector<glm::dvec3>& per_element) const {
@@ -30,16 +39,14 @@ double RadiosityProblem::relative_power(const std::vector<glm::dvec3>& per_eleme
 
 double RadiosityProblem::coupling(size_t receiver, size_t sender) const {
   const double f =
-      element_form_factor(mesh, mesh.elements[receiver], mesh.elements[sender], form_factor);
+      full_matrix_form_factor(mesh, receiver, sender, form_factor, near_scale[receiver]);
   if (f <= 0.0 || !visibility) return f;
   return f * visibility->between(static_cast<int>(receiver), static_cast<int>(sender));
 }
 
 std::pair<double, double> RadiosityProblem::coupling_pair(size_t a, size_t b) const {
-  const Element& ea = mesh.elements[a];
-  const Element& eb = mesh.elements[b];
-  const double f_ab = element_form_factor(mesh, ea, eb, form_factor);
-  const double f_ba = element_form_factor(mesh, eb, ea, form_factor);
+  const double f_ab = full_matrix_form_factor(mesh, a, b, form_factor, near_scale[a]);
+  const double f_ba = full_matrix_form_factor(mesh, b, a, form_factor, near_scale[b]);
   if ((f_ab <= 0.0 && f_ba <= 0.0) || !visibility) return {f_ab, f_ba};
   const double v = visibility->between(static_cast<int>(a), static_cast<int>(b));
   return {f_ab * v, f_ba * v};

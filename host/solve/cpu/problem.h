@@ -13,8 +13,9 @@
 namespace radiosity {
 
 struct RadiosityProblem {
+  // `threads` take the near-field scales (0: every hardware thread).
   RadiosityProblem(const Scene& scene, const Mesh& mesh, const FormFactorSettings& form_factor,
-                   const ElementVisibility* visibility);
+                   const ElementVisibility* visibility, int threads = 0);
 
   size_t size() const { return area.size(); }
   // Total emitted power sum(A E) over the three channels; the scale of every residual.
@@ -23,7 +24,7 @@ struct RadiosityProblem {
   // sum_i A_i (|x_i| + |y_i| + |z_i|) / emitted_power (0 for a scene that emits nothing).
   double relative_power(const std::vector<glm::dvec3>& per_element) const;
 
-  // F from receiver to sender times their visibility.
+  // F from receiver to sender (full_matrix_form_factor) times their visibility.
   double coupling(size_t receiver, size_t sender) const;
   // Both directions of one pair with one visibility test: {F_ab V, F_ba V}.
   std::pair<double, double> coupling_pair(size_t a, size_t b) const;
@@ -34,6 +35,7 @@ struct RadiosityProblem {
   std::vector<glm::dvec3> emission;
   std::vector<glm::dvec3> reflectance;
   std::vector<double> area;
+  std::vector<double> near_scale;  // near_field_scale of each element
 
  private:
   double emitted_power_ = 0.0;

@@ -80,7 +80,7 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
   CL_CHECK(ff.setArg(0, static_cast<cl_int>(n)));
   CL_CHECK(ff.setArg(1, static_cast<cl_int>(stride)));
   set_form_factor_args(ff, 4, settings, rays);
-  const int matrix_arg = scene.bind_geometry(ff, 7);
+  const int matrix_arg = scene.bind_coupling(ff, 7);
   cl::Buffer row_links = runtime.allocate(n * sizeof(cl_int), "link counts");
   CL_CHECK(runtime.queue().enqueueFillBuffer(row_links, cl_int(0), 0, n * sizeof(cl_int)));
   CL_CHECK(ff.setArg(matrix_arg + 2, row_links));
@@ -241,7 +241,7 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
   cl::Kernel shoot = make_kernel(program, "shoot");
   CL_CHECK(shoot.setArg(0, static_cast<cl_int>(n)));
   set_form_factor_args(shoot, 1, settings, rays);
-  int next = scene.bind_geometry(shoot, 4);
+  int next = scene.bind_coupling(shoot, 4);
   for (const cl::Buffer* buffer : std::initializer_list<const cl::Buffer*>{
            &scene.reflectance, &shooter, &shot, &radiosity, &radiosity_lost, &unshot, &links}) {
     CL_CHECK(shoot.setArg(next++, *buffer));
