@@ -311,6 +311,75 @@ TEST(FormFactorElement, PerpendicularRectanglesWithCommonEdgeMatchC14) {
   EXPECT_NEAR(perpendicular_rectangles_common_edge(1, 1, 1), 0.20004, 5e-6);
 }
 
+// The full-matrix near field (formfactor/pair_formfactor.h): a touching pair takes 8 x 8 Gauss
+// points over its smaller element, and both directions come from that one quadrature.
+TEST(FormFactorNearField, PerpendicularRectanglesWithCommonEdgeAreReciprocalAndMatchC14) {
+  struct Case {
+    double w, h, l;
+  };
+  for (const Case& k : {Case{1, 1, 1}, Case{0.5, 2, 1}, Case{2, 1, 3}}) {
+    const Mesh mesh = mesh_of({polygon_of({{0, 0, 0}, {k.l, 0, 0}, {k.l, k.w, 0}, {0, k.w, 0}}),
+                               polygon_of({{0, 0, 0}, {0, 0, k.h}, {k.l, 0, k.h}, {k.l, 0, 0}})},
+                              kOneElementPerPolygon);
+    const FormFactorSettings settings;
+    const double f_01 = full_matrix_form_factor(mesh, 0, 1, settings, 1.0);
+    const double f_10 = full_matrix_form_factor(mesh, 1, 0, settings, 1.0);
+    const double a_0 = mesh.elements[0].area, a_1 = mesh.elements[1].area;
+    const std::string what = "w " + std::to_string(k.w) + " h " + std::to_string(k.h);
+    // Measured: at most 1.6e-4 of F off (the receiver's centroid alone: -65% to +9%).
+    EXPECT_NEAR(f_01, perpendicular_rectangles_common_edge(k.w, k.h, k.l), 1e-3 * f_01) << what;
+    EXPECT_NEAR(f_10, perpendicular_rectangles_common_edge(k.h, k.w, k.l), 1e-3 * f_10) << what;
+    EXPECT_NEAR(a_0 * f_01, a_1 * f_10, 1e-12 * a_0 * f_01) << what;
+  }
+}
+
+// A triangle is integrated as a square collapsed onto its first corner (no fold for the Gauss
+// points to straddle): against 32 x 32 midpoint samples of its subdivision (measured: 1.9e-4
+// apart; the centroid alone is 5% off).
+TEST(FormFactorNearField, TouchingTriangleMatchesFineReceiverSampling) {
+  const Mesh mesh = mesh_of({polygon_of({{0, 0, 0}, {1, 0, 0}, {0, 0.5, 0}}),
+                             polygon_of({{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}})},
+                            kOneElementPerPolygon);
+  ASSERT_EQ(mesh.elements[0].corner_count, 3);
+  const double fine =
+      element_form_factor(mesh, mesh.elements[0], mesh.elements[1], analytic_with_samples(32));
+  const double f = full_matrix_form_factor(mesh, 0, 1, FormFactorSettings{}, 1.0);
+  EXPECT_NEAR(f, fine, 2e-3 * fine);
+}
+
+// In a closed room the near-field scales keep every row's sum of 1 (the centroid factors'),
+// while the near pairs' reciprocity brings the columns, sum_i A_i F_ij / A_j, to 1 as well.
+TEST(FormFactorNearField, ClosedCubeKeepsRowsOfOneAndBalancesColumns) {
+  const Scene scene = load_obj(std::string(RADIOSITY_SCENES_DIR) + "/furnace-cube.obj");
+  const Mesh mesh = build_mesh(scene, 1.0 / 4);
+  const size_t n = mesh.elements.size();
+  const FormFactorSettings settings;
+  const std::vector<double> sizes = element_sizes(mesh);
+  std::vector<double> scales;
+  for (size_t i = 0; i < n; ++i) scales.push_back(near_field_scale(mesh, sizes, i, settings));
+  std::vector<double> column(n, 0.0), centroid_column(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    double row = 0.0;
+    for (size_t j = 0; j < n; ++j) {
+      const double f = full_matrix_form_factor(mesh, i, j, settings, scales[i]);
+      row += f;
+      column[j] += mesh.elements[i].area * f;
+      centroid_column[j] += mesh.elements[i].area *
+                            element_form_factor(mesh, mesh.elements[i], mesh.elements[j], settings);
+    }
+    ASSERT_NEAR(row, 1.0, 1e-9) << "row " << i;
+  }
+  double worst = 0.0, worst_centroid = 0.0;
+  for (size_t j = 0; j < n; ++j) {
+    worst = std::max(worst, std::abs(column[j] / mesh.elements[j].area - 1.0));
+    worst_centroid =
+        std::max(worst_centroid, std::abs(centroid_column[j] / mesh.elements[j].area - 1.0));
+  }
+  // Measured: 1.4e-3 (3.9e-2 with the centroid factors alone).
+  EXPECT_GT(worst_centroid, 2e-2);
+  EXPECT_LT(worst, 2e-3);
+}
+
 TEST(FormFactorElement, CoaxialDisksAsFanMeshed256GonsMatchClosedForm) {
   constexpr int kSides = 256;
   struct Case {
