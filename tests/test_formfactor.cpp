@@ -10,6 +10,7 @@
 
 #include "formfactor/element_formfactor.h"
 #include "formfactor/formfactor.h"
+#include "formfactor/near_field.h"
 #include "mesh/mesh.h"
 #include "mesh/polygon_geometry.h"
 #include "scene/scene.h"
@@ -354,9 +355,9 @@ TEST(FormFactorNearField, ClosedCubeKeepsRowsOfOneAndBalancesColumns) {
   const Mesh mesh = build_mesh(scene, 1.0 / 4);
   const size_t n = mesh.elements.size();
   const FormFactorSettings settings;
-  const std::vector<double> sizes = element_sizes(mesh);
+  const NearFieldIndex near_field(mesh);
   std::vector<double> scales;
-  for (size_t i = 0; i < n; ++i) scales.push_back(near_field_scale(mesh, sizes, i, settings));
+  for (size_t i = 0; i < n; ++i) scales.push_back(near_field.scale(i, settings));
   std::vector<double> column(n, 0.0), centroid_column(n, 0.0);
   for (size_t i = 0; i < n; ++i) {
     double row = 0.0;

@@ -70,30 +70,6 @@ double element_form_factor(const Mesh& mesh, const Element& receiver, const Elem
                                static_cast<int>(settings.kind), settings.receiver_samples);
 }
 
-std::vector<double> element_sizes(const Mesh& mesh) {
-  std::vector<double> sizes;
-  for (const Element& e : mesh.elements) {
-    sizes.push_back(ff_element_size(corners_of(mesh, e).at, e.corner_count, e.centroid));
-  }
-  return sizes;
-}
-
-double near_field_scale(const Mesh& mesh, const std::vector<double>& sizes, size_t receiver,
-                        const FormFactorSettings& settings) {
-  const Element& r = mesh.elements[receiver];
-  double point_sum = 0.0, reciprocal_sum = 0.0;
-  for (size_t sender = 0; sender < mesh.elements.size(); ++sender) {
-    const Element& s = mesh.elements[sender];
-    if (s.surface == r.surface ||
-        !ff_near_sizes(sizes[receiver], sizes[sender], glm::length(s.centroid - r.centroid))) {
-      continue;
-    }
-    point_sum += element_form_factor(mesh, r, s, settings);
-    reciprocal_sum += reciprocal_form_factor(mesh, receiver, sender, settings);
-  }
-  return ff_near_field_scale(point_sum, reciprocal_sum);
-}
-
 double full_matrix_form_factor(const Mesh& mesh, size_t receiver, size_t sender,
                                const FormFactorSettings& settings, double receiver_scale) {
   const Element& r = mesh.elements[receiver];

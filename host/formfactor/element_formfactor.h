@@ -3,7 +3,6 @@
 
 #include <cstddef>
 #include <string>
-#include <vector>
 
 #include "mesh/mesh.h"
 
@@ -32,14 +31,8 @@ double element_form_factor(const Mesh& mesh, const Element& receiver, const Elem
 // The full-matrix methods' form factors (pair_formfactor.h): far pairs as element_form_factor;
 // pairs in each other's near field by one quadrature over the smaller element, reciprocal
 // (A_r F_rs = A_s F_sr), times the receiver's near-field scale, which keeps each row's sum of
-// element_form_factor (1 in a closed room).
+// element_form_factor (1 in a closed room; formfactor/near_field.h finds the scales).
 
-// Every element's size (ff_element_size: its largest corner distance from its centroid).
-std::vector<double> element_sizes(const Mesh& mesh);
-// The near-field scale of element `receiver` (ff_near_field_scale over its near senders), given
-// element_sizes.
-double near_field_scale(const Mesh& mesh, const std::vector<double>& sizes, size_t receiver,
-                        const FormFactorSettings& settings);
 // F from receiver to sender, given the receiver's near-field scale.
 double full_matrix_form_factor(const Mesh& mesh, size_t receiver, size_t sender,
                                const FormFactorSettings& settings, double receiver_scale);

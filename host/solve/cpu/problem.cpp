@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "formfactor/near_field.h"
 #include "solve/cpu/parallel_for.h"
 
 namespace radiosity {
@@ -18,12 +19,10 @@ RadiosityProblem::RadiosityProblem(const Scene& scene, const Mesh& mesh,
     area.push_back(e.area);
     emitted_power_ += e.area * (m.emission.x + m.emission.y + m.emission.z);
   }
-  const std::vector<double> sizes = element_sizes(mesh);
+  const NearFieldIndex near_field(mesh);
   near_scale.assign(mesh.elements.size(), 1.0);
   parallel_for(mesh.elements.size(), threads, 16, [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      near_scale[i] = near_field_scale(mesh, sizes, i, form_factor);
-    }
+    for (size_t i = begin; i < end; ++i) near_scale[i] = near_field.scale(i, form_factor);
   });
 }
 

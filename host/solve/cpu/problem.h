@@ -35,7 +35,7 @@ struct RadiosityProblem {
   std::vector<glm::dvec3> emission;
   std::vector<glm::dvec3> reflectance;
   std::vector<double> area;
-  std::vector<double> near_scale;  // near_field_scale of each element
+  std::vector<double> near_scale;  // NearFieldIndex::scale of each element
 
  private:
   double emitted_power_ = 0.0;
