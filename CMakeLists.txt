@@ -50,8 +50,8 @@ endif()
 
 # Kernels and the headers they share with the host, embedded so the program runs anywhere.
 file(GLOB KERNEL_FILES CONFIGURE_DEPENDS kernels/*.cl)
-set(SHARED_HEADERS host/formfactor/formfactor.h host/visibility/sampling.h
-    host/mesh/hierarchy_geometry.h host/solve/hierarchical_link.h host/solve/ambient_correction.h)
+set(SHARED_HEADERS host/shared/formfactor.h host/shared/sampling.h
+    host/shared/hierarchy_geometry.h host/shared/hierarchical_link.h host/shared/ambient_correction.h)
 set(EMBEDDED_SOURCES ${CMAKE_BINARY_DIR}/generated/embedded_sources.h)
 list(TRANSFORM SHARED_HEADERS PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE SHARED_HEADER_PATHS)
 string(REPLACE ";" "|" EMBED_INPUTS "${SHARED_HEADER_PATHS};${KERNEL_FILES}")
@@ -63,8 +63,8 @@ add_custom_command(OUTPUT ${EMBEDDED_SOURCES}
 
 # The solver core: scene, mesh, form factors, visibility, OpenCL runtime and solvers; no images.
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS
-  host/scene/*.cpp host/mesh/*.cpp host/formfactor/*.cpp host/visibility/*.cpp
-  host/cl/*.cpp host/solve/*.cpp host/solve/cpu/*.cpp host/solve/opencl/*.cpp)
+  host/util/*.cpp host/geometry/*.cpp host/scene/*.cpp host/mesh/*.cpp host/formfactor/*.cpp
+  host/visibility/*.cpp host/cl/*.cpp host/solve/*.cpp host/solve/cpu/*.cpp host/solve/opencl/*.cpp)
 add_library(radiosity_core STATIC ${CORE_SOURCES} ${EMBEDDED_SOURCES})
 target_include_directories(radiosity_core PUBLIC host ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(radiosity_core PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
@@ -91,9 +91,30 @@ else()
   target_compile_definitions(radiosity_output PUBLIC RADIOSITY_HAVE_IMAGES=0)
 endif()
 
+# The commit `radiosity --version` names, looked up at every build.
+set(GIT_COMMIT_HEADER ${CMAKE_BINARY_DIR}/generated/git_commit.h)
+add_custom_target(radiosity_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${GIT_COMMIT_HEADER}
+          -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${GIT_COMMIT_HEADER} VERBATIM)
+
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS host/app/*.cpp)
 add_executable(radiosity ${APP_SOURCES})
+add_dependencies(radiosity radiosity_git_commit)
 target_link_libraries(radiosity PRIVATE radiosity_output CLI11::CLI11)
+
+# The man page is the program's --help, made from the program just built.
+set(MAN_PAGE ${CMAKE_BINARY_DIR}/radiosity.1)
+add_custom_command(OUTPUT ${MAN_PAGE}
+  COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:radiosity> -DVERSION=${PROJECT_VERSION}
+          -DOUTPUT=${MAN_PAGE} -P ${PROJECT_SOURCE_DIR}/cmake/man_page.cmake
+  DEPENDS radiosity cmake/man_page.cmake COMMENT "Writing the man page" VERBATIM)
+add_custom_target(radiosity_man_page ALL DEPENDS ${MAN_PAGE})
+
+include(GNUInstallDirs)
+install(TARGETS radiosity RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${MAN_PAGE} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 add_subdirectory(bench)
 if(RADIOSITY_FUZZ)

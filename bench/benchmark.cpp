@@ -17,12 +17,13 @@
 #include "cl/kernel_source.h"
 #include "cl/runtime.h"
 #include "mesh/mesh.h"
-#include "scene/input_error.h"
 #include "scene/scene_file.h"
 #include "solve/cpu/cpu_info.h"
-#include "solve/cpu/parallel_for.h"
 #include "solve/opencl/opencl_solver.h"
 #include "solve/solver.h"
+#include "util/input_error.h"
+#include "util/parallel_for.h"
+#include "util/program_main.h"
 
 namespace radiosity {
 namespace {
@@ -244,14 +245,4 @@ int run(int argc, char** argv) {
 }  // namespace
 }  // namespace radiosity
 
-int main(int argc, char** argv) {
-  try {
-    return radiosity::run(argc, argv);
-  } catch (const radiosity::InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return radiosity::run_main(radiosity::run, argc, argv); }

@@ -12,17 +12,17 @@
 #include <thread>
 #include <vector>
 
-#include "mesh/polygon_geometry.h"
+#include "geometry/polygon_geometry.h"
 #include "output/image_file.h"
 #include "output/render.h"
-#include "scene/input_error.h"
 #include "scene/scene_file.h"
+#include "util/input_error.h"
+#include "util/numbers.h"
 #include "visibility/bvh.h"
 
 namespace radiosity {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxPathVertices = 64;
 constexpr int kBouncesBeforeRoulette = 3;
 constexpr double kMinSurvival = 0.05;

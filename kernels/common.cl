@@ -1,6 +1,6 @@
 // Helpers shared by the kernels: element access, ray casting through the flat BVH, visibility.
 //
-// Every kernel file is compiled with host/formfactor/formfactor.h, host/visibility/sampling.h,
+// Every kernel file is compiled with host/shared/formfactor.h, host/shared/sampling.h,
 // the hierarchy headers, this file and block_scan.cl in front of it (the host concatenates
 // them, host/cl/kernel_source.cpp), so it builds on its own.
 

@@ -6,7 +6,7 @@
 #define SWEEP_GROUP_SIZE 256
 #endif
 
-// Besides B' the sweep writes, per row, the sums of the ambient step (solve/ambient_correction.h):
+// Besides B' the sweep writes, per row, the sums of the ambient step (shared/ambient_correction.h):
 // row_sums (A (B' - B) per channel, and A |B' - B| summed over the channels), the row's ambient
 // gain rho kappa (kappa the row's sum of K, taken along with the gather) and escapes
 // (A (1 - rho kappa) per channel, and A).

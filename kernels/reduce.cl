@@ -5,36 +5,24 @@
 #endif
 
 // Each group adds REDUCE_GROUP_SIZE * 2 consecutive values pairwise; the result of the same
-// input is the same bits on the same device, whatever the scheduling.
-__kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void reduce_sum(
-    int count, __global const float* values, __global float* group_sums) {
-  __local float partial[REDUCE_GROUP_SIZE];
-  int local_id = get_local_id(0);
-  int first = get_group_id(0) * REDUCE_GROUP_SIZE * 2 + local_id;
-  float a = first < count ? values[first] : 0.0f;
-  float b = first + REDUCE_GROUP_SIZE < count ? values[first + REDUCE_GROUP_SIZE] : 0.0f;
-  partial[local_id] = a + b;
-  barrier(CLK_LOCAL_MEM_FENCE);
-  for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
-    if (local_id < span) partial[local_id] += partial[local_id + span];
-    barrier(CLK_LOCAL_MEM_FENCE);
+// input is the same bits on the same device, whatever the scheduling. One definition makes the
+// float kernel and the float4 one (each lane its own sum: four sums in one pass).
+#define REDUCE_SUM_KERNEL(name, type)                                                         \
+  __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void name(          \
+      int count, __global const type* values, __global type* group_sums) {                   \
+    __local type partial[REDUCE_GROUP_SIZE];                                                  \
+    int local_id = get_local_id(0);                                                           \
+    int first = get_group_id(0) * REDUCE_GROUP_SIZE * 2 + local_id;                           \
+    type a = first < count ? values[first] : (type)(0.0f);                                    \
+    type b = first + REDUCE_GROUP_SIZE < count ? values[first + REDUCE_GROUP_SIZE] : (type)(0.0f); \
+    partial[local_id] = a + b;                                                                \
+    barrier(CLK_LOCAL_MEM_FENCE);                                                             \
+    for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {                            \
+      if (local_id < span) partial[local_id] += partial[local_id + span];                     \
+      barrier(CLK_LOCAL_MEM_FENCE);                                                           \
+    }                                                                                         \
+    if (local_id == 0) group_sums[get_group_id(0)] = partial[0];                              \
   }
-  if (local_id == 0) group_sums[get_group_id(0)] = partial[0];
-}
 
-// The same over float4 values, each lane its own sum: four sums in one pass.
-__kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void reduce_sum4(
-    int count, __global const float4* values, __global float4* group_sums) {
-  __local float4 partial[REDUCE_GROUP_SIZE];
-  int local_id = get_local_id(0);
-  int first = get_group_id(0) * REDUCE_GROUP_SIZE * 2 + local_id;
-  float4 a = first < count ? values[first] : (float4)(0.0f);
-  float4 b = first + REDUCE_GROUP_SIZE < count ? values[first + REDUCE_GROUP_SIZE] : (float4)(0.0f);
-  partial[local_id] = a + b;
-  barrier(CLK_LOCAL_MEM_FENCE);
-  for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
-    if (local_id < span) partial[local_id] += partial[local_id + span];
-    barrier(CLK_LOCAL_MEM_FENCE);
-  }
-  if (local_id == 0) group_sums[get_group_id(0)] = partial[0];
-}
+REDUCE_SUM_KERNEL(reduce_sum, float)
+REDUCE_SUM_KERNEL(reduce_sum4, float4)

@@ -42,15 +42,7 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void add_b
   __local uint partial[SCAN_GROUP_SIZE];
   uint local_id = get_local_id(0);
   uint group = get_group_id(0);
-  uint sum = 0u;
-  for (uint b = local_id; b < group; b += SCAN_GROUP_SIZE) sum += block_totals[b];
-  partial[local_id] = sum;
-  for (uint span = SCAN_GROUP_SIZE / 2; span > 0; span >>= 1) {
-    barrier(CLK_LOCAL_MEM_FENCE);
-    if (local_id < span) partial[local_id] += partial[local_id + span];
-  }
-  barrier(CLK_LOCAL_MEM_FENCE);
-  uint offset = partial[0];
+  uint offset = blocks_before(group, block_totals, partial);
   uint first = group * SCAN_BLOCK + local_id;
   uint second = first + SCAN_GROUP_SIZE;
   if (first < count) out[first] += offset;

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "data/bad_inputs.h"
+#include "scratch_directory.h"
 
 extern char** environ;
 
@@ -145,23 +146,10 @@ Outcome run_radiosity(const std::vector<std::string>& args, const fs::path& scra
 // A fresh directory per test; outputs go to its out/ folder, which a failed run must not create
 // anything in.
 template <typename TestBase>
-class CliTest : public TestBase {
+class CliTest : public ScratchDirectoryTest<TestBase> {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "radiosity-cli-XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(dir_, ignored);
-  }
+  using ScratchDirectoryTest<TestBase>::dir_;
 
-  fs::path write(const std::string& name, const std::string& text) {
-    const fs::path path = dir_ / name;
-    std::ofstream(path) << text;
-    return path;
-  }
   Outcome run(std::vector<std::string> args, std::vector<std::string> environment = {}) {
     return run_radiosity(args, dir_, std::move(environment));
   }
@@ -191,8 +179,6 @@ class CliTest : public TestBase {
     args.insert(args.end(), flag.begin(), flag.end());
     return run_failing(args);
   }
-
-  fs::path dir_;
 };
 
 using Cli = CliTest<::testing::Test>;
@@ -209,13 +195,15 @@ using CliBadFlag = CliTest<::testing::TestWithParam<BadFlag>>;
 
 TEST_P(CliBadInput, ExitsTwoNamingFileAndLine) {
   const BadInput& input = GetParam();
-  for (const auto& [name, text] : input.files) write(name, text);
+  write_files(input.files);
   const std::string line = input.error_line > 0 ? ":" + std::to_string(input.error_line) : "";
   const Outcome result = run_failing({(dir_ / input.files.front().first).string()});
   EXPECT_TRUE(one_error_line(result, (dir_ / input.error_file).string() + line + ": ", input.word));
 }
 
 INSTANTIATE_TEST_SUITE_P(Cli, CliBadInput, ::testing::ValuesIn(test_data::bad_inputs()),
+                         [](const auto& info) { return info.param.name; });
+INSTANTIATE_TEST_SUITE_P(CliSettings, CliBadInput, ::testing::ValuesIn(test_data::bad_settings()),
                          [](const auto& info) { return info.param.name; });
 
 TEST_F(Cli, MissingSceneFile) {

@@ -9,11 +9,11 @@
 #include <vector>
 
 #include "formfactor/element_formfactor.h"
-#include "formfactor/formfactor.h"
+#include "geometry/polygon_geometry.h"
 #include "mesh/mesh.h"
-#include "mesh/polygon_geometry.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
+#include "shared/formfactor.h"
 
 namespace radiosity {
 namespace {

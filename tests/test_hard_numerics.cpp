@@ -14,13 +14,13 @@
 #include "mesh/mesh.h"
 #include "opencl_test_support.h"
 #include "radiosity_run.h"
-#include "scene/input_error.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
 #include "solve/coplanar_overlap.h"
 #include "solve/cpu/methods.h"
 #include "solve/solution_check.h"
 #include "solve/solver.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 namespace {

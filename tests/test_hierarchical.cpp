@@ -21,17 +21,18 @@
 
 #include "lit_cube.h"
 #include "mesh/hierarchy.h"
-#include "mesh/hierarchy_geometry.h"
 #include "mesh/mesh.h"
 #include "output/render.h"
-#include "scene/input_error.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
+#include "shared/hierarchical_link.h"
+#include "shared/hierarchy_geometry.h"
 #include "solve/cpu/hierarchical.h"
-#include "solve/hierarchical_link.h"
+#include "solve/scene_form_factors.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "solve/solver.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 namespace {
@@ -332,8 +333,8 @@ TEST(HierarchicalPushPull, ColumnSumsWeighTheLinksByTheirReceiversRowScales) {
   Hierarchy h(scene_file("thesis-box.obj"));
   h.split(0);
   const int leaf = h.first_child[0] + 2;
-  h.row_scale[0] = 1.25;     // an interior receiver: its leaves' mean row scale
-  h.row_scale[leaf] = 0.5;   // a leaf receives through its own links unscaled
+  h.row_scale[0] = 1.25;    // an interior receiver: its leaves' mean row scale
+  h.row_scale[leaf] = 0.5;  // a leaf receives through its own links unscaled
   h.links[0] = {{2, 0.5f, 0.2}, {3, 1.0f, 0.1}};
   h.links[leaf] = {{2, 0.0f, 0.3}};
   h.links[1] = {{h.first_child[0], 1.0f, 0.05}};
@@ -464,7 +465,8 @@ double cornell_box_tile_error(const HierarchicalResult& hr, const Camera& camera
     double luminance = 0.0;
     for (int y = 0; y < kTile; ++y) {
       for (int x = 0; x < kTile; ++x) {
-        const float* p = &image.rgb[3 * ((t / kTiles * kTile + y) * kSize + t % kTiles * kTile + x)];
+        const float* p =
+            &image.rgb[3 * ((t / kTiles * kTile + y) * kSize + t % kTiles * kTile + x)];
         luminance += (0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]) / (kTile * kTile);
       }
     }
@@ -485,8 +487,7 @@ TEST(HierarchicalConvergence, CornellBoxApproachesThePathTracerAsEpsShrinks) {
     const HierarchicalResult hr = solve_hierarchical(loaded.scene, settings);
     ASSERT_TRUE(hr.solution.converged) << eps;
     errors.push_back(cornell_box_tile_error(hr, *loaded.scene.camera));
-    std::printf("eps %g: %lld leaves, mean tile error %.4f\n", eps, hr.stats.leaves,
-                errors.back());
+    std::printf("eps %g: %lld leaves, mean tile error %.4f\n", eps, hr.stats.leaves, errors.back());
   }
   // Measured: 6.7%, 4.4%, 4.0%.
   for (size_t i = 1; i < errors.size(); ++i) EXPECT_LT(errors[i], errors[i - 1]) << i;

@@ -20,19 +20,20 @@
 
 #include "cl/kernel_source.h"
 #include "mesh/hierarchy.h"
-#include "mesh/hierarchy_geometry.h"
 #include "opencl_test_support.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
-#include "solve/ambient_correction.h"
+#include "shared/ambient_correction.h"
+#include "shared/hierarchical_link.h"
+#include "shared/hierarchy_geometry.h"
+#include "shared/sampling.h"
 #include "solve/cpu/hierarchical.h"
-#include "solve/hierarchical_link.h"
+#include "solve/scene_form_factors.h"
 #include "solve/opencl/device_bvh.h"
 #include "solve/opencl/device_hierarchy.h"
 #include "solve/opencl/device_scan.h"
 #include "solve/opencl/kernel_setup.h"
 #include "visibility/bvh.h"
-#include "visibility/sampling.h"
 
 namespace radiosity {
 namespace {
@@ -444,10 +445,9 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   int counts[3] = {}, shadow_refined = 0;
   for (int k = 0; k < kLinks; ++k) {
     const int r = receivers[k], s = senders[k];
-    const int d =
-        hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0,
-                  double(form_factors[k]), double(visibilities[k]), double(areas[r]),
-                  double(areas[s]), splittable(r), splittable(s), kEps, kShadowEps);
+    const int d = hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0,
+                            double(form_factors[k]), double(visibilities[k]), double(areas[r]),
+                            double(areas[s]), splittable(r), splittable(s), kEps, kShadowEps);
     if (k >= kCounted) {
       expected_decisions[k] = kBytePoison;
       continue;
@@ -479,8 +479,8 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   set_args(decide, 0, cl_int(kCounted), receivers_buffer, senders_buffer, form_factors_buffer,
            visibilities_buffer, areas_buffer, radiosity_buffer, emission_buffer, levels_buffer,
            first_child_buffer, eps_fraction, shadow_fraction, radiated_power, kMinArea,
-           cl_int(kMaxDepth), split_wanted,
-           split_counts, counters, cl_int(2), decisions, links_by_slot, kept_scan, kept_totals);
+           cl_int(kMaxDepth), split_wanted, split_counts, counters, cl_int(2), decisions,
+           links_by_slot, kept_scan, kept_totals);
   runtime.launch(decide, "test", cl::NDRange(scan_blocks * kGroupSize), cl::NDRange(kGroupSize));
   const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
   const std::vector<cl_int> device_links = download<cl_int>(runtime, links_by_slot, kLinks);
@@ -561,9 +561,8 @@ TEST_F(HierarchicalKernel, DecideLinksScansKeptFlagsOfWholeBlocks) {
   const cl::Buffer kept_totals = poisoned(runtime, 3, kUintPoison);
   const cl::Buffer radiated_power = upload(runtime, std::vector<cl_float>{8.0f});
   set_args(decide, 0, cl_int(links), r, s, f, v, areas, radiosity, emission, levels, first_child,
-           0.125f, 0.03125f, radiated_power, 1e-3f, cl_int(4), split_wanted, split_counts,
-           counters, cl_int(0),
-           decisions, refined, kept_scan, kept_totals);
+           0.125f, 0.03125f, radiated_power, 1e-3f, cl_int(4), split_wanted, split_counts, counters,
+           cl_int(0), decisions, refined, kept_scan, kept_totals);
   runtime.launch(decide, "test", cl::NDRange(DeviceScan::blocks(links) * kGroupSize),
                  cl::NDRange(kGroupSize));
   EXPECT_EQ(download<cl_uchar>(runtime, decisions, links), std::vector<cl_uchar>(links, HR_KEEP));
@@ -1335,9 +1334,8 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
     next = device_bvh.bind(replace, nodes.bind_mesh(replace, next));
     set_args(replace, next, nodes.radiosity, nodes.emission, nodes.levels, nodes.first_child,
              eps / 2.0f, shadow_eps / 2.0f, radiated_power, kMinArea, cl_int(kMaxDepth),
-             split_wanted, next_split_counts, counts,
-             cl_int(kNextAt), decisions, next_slots, added_r, added_s, added_f, added_v, arrivals,
-             arrival_numbers);
+             split_wanted, next_split_counts, counts, cl_int(kNextAt), decisions, next_slots,
+             added_r, added_s, added_f, added_v, arrivals, arrival_numbers);
     const size_t groups = (launch_bound + per_group - 1) / per_group;
     runtime.launch(replace, "test", cl::NDRange(groups * kGroupSize), cl::NDRange(kGroupSize));
   };
@@ -1736,8 +1734,7 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
   for (size_t n = 0; n < nodes; ++n) {
     const double t = random.uniform() < 0.2 ? 1.0 : random.uniform(0.5, 2);
     scaled_senders += t != 1.0;
-    sent[n] =
-        float4_of({random.uniform(0, 5), random.uniform(0, 5), random.uniform(0, 5)}, t);
+    sent[n] = float4_of({random.uniform(0, 5), random.uniform(0, 5), random.uniform(0, 5)}, t);
     reflectance[n] =
         float4_of({random.uniform(0.05, 1), random.uniform(0.05, 1), random.uniform(0.05, 1)});
     h.sent[n] = dvec3_of(sent[n]);
@@ -1839,9 +1836,9 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
 // not a leaf) F / A_s, in fixed point (round(c * COLUMN_FIXED_POINT)) from zero, within half a
 // unit per link (each share rounded to an integer) plus the shares' float rounding (3 operations,
 // 1e-6 of the share), and rounded to nearest, not down: the errors of all the links add up to
-// less than a tenth of a unit per link (truncating would take half a unit). Links past the count, where the launch runs on, add nothing; nothing past
-// the nodes is written. A second launch on the sums adds the same integers again: twice them,
-// bit for bit (integer atomics, in any order).
+// less than a tenth of a unit per link (truncating would take half a unit). Links past the count,
+// where the launch runs on, add nothing; nothing past the nodes is written. A second launch on the
+// sums adds the same integers again: twice them, bit for bit (integer atomics, in any order).
 TEST_F(HierarchicalKernel, SumColumnsMatchesTheCpuColumnSumsInFixedPoint) {
   {
     const std::string source = program_source("hierarchy_solve.cl");
@@ -2075,8 +2072,8 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   // column; the last t of every node (the interior nodes' replaced by the pull).
   const int column_above = deep_leaves[deep_leaves.size() / 4],
             column_below = deep_leaves[3 * deep_leaves.size() / 4];
-  ASSERT_EQ(std::set<int>({uninherited, clamped_above, clamped_below, below_own, column_above,
-                           column_below})
+  ASSERT_EQ(std::set<int>(
+                {uninherited, clamped_above, clamped_below, below_own, column_above, column_below})
                 .size(),
             6u);
   for (size_t n = 0; n < nodes; ++n) {
@@ -2414,12 +2411,13 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   {
     Hierarchy kept = unpushed;
     push_pull(kept, false);
-    CL_CHECK(runtime.queue().enqueueWriteBuffer(buffers.radiosity, CL_TRUE, 0,
-                                                nodes * sizeof(cl_float4), values.radiosity.data()));
+    CL_CHECK(runtime.queue().enqueueWriteBuffer(
+        buffers.radiosity, CL_TRUE, 0, nodes * sizeof(cl_float4), values.radiosity.data()));
     CL_CHECK(runtime.queue().enqueueWriteBuffer(buffers.sent, CL_TRUE, 0, nodes * sizeof(cl_float4),
                                                 values.sent.data()));
     CL_CHECK(runtime.queue().enqueueFillBuffer(gains, poison4(), 0, nodes * sizeof(cl_float4)));
-    CL_CHECK(runtime.queue().enqueueFillBuffer(sent_gains, poison4(), 0, nodes * sizeof(cl_float4)));
+    CL_CHECK(
+        runtime.queue().enqueueFillBuffer(sent_gains, poison4(), 0, nodes * sizeof(cl_float4)));
     leaves(false, untouched, false);
     pull(3);
     const std::vector<cl_float4> kept_sent = download<cl_float4>(runtime, buffers.sent, nodes);
@@ -2538,8 +2536,8 @@ TEST_F(HierarchicalKernel, SumRadiatedPowerAddsTheRootsAreaTimesRadiosity) {
     const glm::dvec3 b(std::pow(10.0, random.uniform(-2, 1)), random.uniform(0, 3),
                        random.uniform(0, 1));
     radiosity[r] = float4_of(b);
-    expected += double(areas[r]) * (double(radiosity[r].s[0]) + radiosity[r].s[1] +
-                                    radiosity[r].s[2]);
+    expected +=
+        double(areas[r]) * (double(radiosity[r].s[0]) + radiosity[r].s[1] + radiosity[r].s[2]);
   }
   ClRuntime& runtime = shared_runtime();
   cl::Kernel kernel =

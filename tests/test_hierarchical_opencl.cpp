@@ -13,11 +13,10 @@
 #include <sstream>
 #include <string>
 
-#include "lit_cube.h"
 #include "cl/device.h"
 #include "cl/runtime.h"
+#include "lit_cube.h"
 #include "opencl_test_support.h"
-#include "scene/input_error.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
 #include "solve/opencl/device_hierarchy.h"
@@ -25,6 +24,7 @@
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "solve/solver.h"
+#include "util/input_error.h"
 #include "visibility/bvh.h"
 
 namespace radiosity {

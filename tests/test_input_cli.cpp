@@ -18,13 +18,14 @@
 #include <vector>
 
 #include "data/forgiven_inputs.h"
-#include "mesh/polygon_geometry.h"
+#include "geometry/polygon_geometry.h"
 #include "radiosity_run.h"
 #include "scene/input_warnings.h"
 #include "scene/obj_reader.h"
 #include "scene/scene_file.h"
 #include "scene/text_encoding.h"
 #include "scene/text_file.h"
+#include "scratch_directory.h"
 
 namespace radiosity {
 namespace {
@@ -48,24 +49,11 @@ std::string lowercase(std::string text) {
 }
 
 template <typename TestBase>
-class ScratchTest : public TestBase {
+class ScratchTest : public ScratchDirectoryTest<TestBase> {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "radiosity-input-XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(dir_, ignored);
-  }
-  fs::path write(const std::string& name, const std::string& text) {
-    const fs::path path = dir_ / name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
+  using ScratchDirectoryTest<TestBase>::dir_;
+
   test_run::Run run(std::vector<std::string> args) { return run_radiosity(args, dir_.string()); }
-  fs::path dir_;
 };
 
 using InputCli = ScratchTest<::testing::Test>;
@@ -73,7 +61,7 @@ using ForgivenInputCli = ScratchTest<::testing::TestWithParam<BadInput>>;
 
 TEST_P(ForgivenInputCli, WarnsAndSolvesOrUnderStrictExitsTwo) {
   const BadInput& input = GetParam();
-  for (const auto& [name, text] : input.files) write(name, text);
+  write_files(input.files);
   const std::string scene = (dir_ / input.files.front().first).string();
   const std::string where = (dir_ / input.error_file).string() +
                             (input.error_line > 0 ? ":" + std::to_string(input.error_line) : "") +

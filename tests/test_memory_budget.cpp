@@ -14,8 +14,9 @@
 #include "child_process.h"
 #include "mesh/hierarchy.h"
 #include "scene/scene_file.h"
+#include "scratch_directory.h"
 #include "solve/hierarchy_memory.h"
-#include "solve/memory.h"
+#include "util/memory_budget.h"
 
 namespace radiosity {
 namespace {
@@ -105,17 +106,8 @@ constexpr bool kAddressSpaceLimitsWork = false;
 constexpr bool kAddressSpaceLimitsWork = true;
 #endif
 
-class MemoryRefusal : public ::testing::Test {
+class MemoryRefusal : public ScratchDirectoryTest<> {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "radiosity-memory-XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(dir_, ignored);
-  }
   std::vector<std::string> hierarchical(const std::string& eps,
                                         std::vector<std::string> more = {}) const {
     std::vector<std::string> args = {(kScenes / "cornell-box.json").string(),
@@ -141,7 +133,6 @@ class MemoryRefusal : public ::testing::Test {
     }
     EXPECT_FALSE(fs::exists(dir_ / "out"));
   }
-  fs::path dir_;
 };
 
 TEST_F(MemoryRefusal, ATinyEpsIsRefusedAtOnce) {

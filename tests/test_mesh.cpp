@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "geometry/polygon_geometry.h"
 #include "mesh/mesh.h"
-#include "mesh/polygon_geometry.h"
-#include "scene/input_error.h"
 #include "scene/scene.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 namespace {

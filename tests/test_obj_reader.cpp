@@ -15,14 +15,15 @@
 
 #include "data/bad_inputs.h"
 #include "data/forgiven_inputs.h"
-#include "mesh/polygon_geometry.h"
+#include "geometry/polygon_geometry.h"
 #include "scene/ear_clipping.h"
 #include "scene/face_cleanup.h"
-#include "scene/input_error.h"
 #include "scene/scene_file.h"
 #include "scene/text_file.h"
 #include "scene/text_number.h"
 #include "scene/text_records.h"
+#include "scratch_directory.h"
+#include "util/input_error.h"
 
 #if RADIOSITY_HAVE_IMAGES
 #include <OpenImageIO/imageio.h>
@@ -64,26 +65,8 @@ double total_area(const Scene& scene) {
 
 // A fresh folder for the files of one test, removed afterwards.
 template <typename TestBase>
-class ScratchTest : public TestBase {
+class ScratchTest : public ScratchDirectoryTest<TestBase> {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "radiosity-reader-XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(dir_, ignored);
-  }
-  fs::path write(const std::string& name, const std::string& text) {
-    const fs::path path = dir_ / name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-  fs::path write_all(const BadInput& input) {
-    for (const auto& [name, text] : input.files) write(name, text);
-    return dir_ / input.files.front().first;
-  }
   // The message of the InputError that loading `path` throws ("" and a failure if none).
   std::string load_error(const fs::path& path, LoadOptions options = {}) {
     try {
@@ -94,7 +77,6 @@ class ScratchTest : public TestBase {
     ADD_FAILURE() << path << " loaded without an error";
     return "";
   }
-  fs::path dir_;
 };
 
 using ObjReader = ScratchTest<::testing::Test>;
@@ -218,7 +200,7 @@ TEST(FaceCleanup, NonPlanarQuadBecomesTwoTriangles) {
 
 TEST_P(ForgivenInput, WarnsOnceAndStrictRefuses) {
   const BadInput& input = GetParam();
-  const fs::path scene = write_all(input);
+  const fs::path scene = write_files(input.files);
   const std::string where = where_of(dir_ / input.error_file, input.error_line);
   LoadedScene loaded;
   ASSERT_NO_THROW(loaded = load_scene(scene.string()));

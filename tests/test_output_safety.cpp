@@ -24,6 +24,7 @@
 
 #include "child_process.h"
 #include "output/output_file.h"
+#include "scratch_directory.h"
 
 namespace radiosity {
 namespace {
@@ -78,17 +79,11 @@ std::string read_fifo(const fs::path& fifo, Child& child) {
   return data;
 }
 
-class OutputSafety : public ::testing::Test {
+class OutputSafety : public ScratchDirectoryTest<> {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "radiosity-outputs-XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
   void TearDown() override {
     if (mounted_) umount2(disk().c_str(), MNT_DETACH);
-    std::error_code ignored;
-    fs::remove_all(dir_, ignored);
+    ScratchDirectoryTest::TearDown();
   }
   std::vector<std::string> fast_run(std::vector<std::string> outputs) const {
     std::vector<std::string> args = {(kScenes / "facing-plates.json").string()};
@@ -112,15 +107,14 @@ class OutputSafety : public ::testing::Test {
     const int descriptor = open((disk() / "filler").c_str(), O_WRONLY | O_CREAT, 0644);
     ASSERT_GE(descriptor, 0);
     const std::string block(4096, 'x');
-    while (write(descriptor, block.data(), block.size()) > 0) {
+    while (::write(descriptor, block.data(), block.size()) > 0) {
     }
     EXPECT_EQ(errno, ENOSPC);
-    for (char byte = 'x'; write(descriptor, &byte, 1) == 1;) {
+    for (char byte = 'x'; ::write(descriptor, &byte, 1) == 1;) {
     }
     close(descriptor);
   }
 
-  fs::path dir_;
   bool mounted_ = false;
 };
 

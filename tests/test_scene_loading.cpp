@@ -14,8 +14,9 @@
 #include <vector>
 
 #include "data/bad_inputs.h"
-#include "scene/input_error.h"
 #include "scene/scene_file.h"
+#include "scratch_directory.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 namespace {
@@ -70,43 +71,24 @@ std::string load_error(const fs::path& path) {
   return ::testing::AssertionSuccess();
 }
 
-// A fresh directory for the files of one test, removed afterwards.
+// The files of one test in a fresh directory, and what loading them says.
 template <typename TestBase>
-class ScratchDirectoryTest : public TestBase {
+class LoaderTest : public ScratchDirectoryTest<TestBase> {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "radiosity-scene-XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(dir_, ignored);
-  }
+  using ScratchDirectoryTest<TestBase>::write;
 
-  fs::path write(const std::string& name, const std::string& text) {
-    const fs::path path = dir_ / name;
-    std::ofstream(path) << text;
-    return path;
-  }
-  fs::path write_all(const BadInput& input) {
-    for (const auto& [name, text] : input.files) write(name, text);
-    return dir_ / input.files.front().first;
-  }
   Scene load_obj_text(const std::string& obj, const std::string& mtl) {
     write("good.mtl", mtl);
     return load_obj(write("good.obj", obj).string());
   }
-
-  fs::path dir_;
 };
 
-using SceneLoading = ScratchDirectoryTest<::testing::Test>;
-using SceneLoadingBadInput = ScratchDirectoryTest<::testing::TestWithParam<BadInput>>;
+using SceneLoading = LoaderTest<::testing::Test>;
+using SceneLoadingBadInput = LoaderTest<::testing::TestWithParam<BadInput>>;
 
 TEST_P(SceneLoadingBadInput, NamesFileLineAndFault) {
   const BadInput& input = GetParam();
-  const fs::path scene = write_all(input);
+  const fs::path scene = write_files(input.files);
   EXPECT_TRUE(
       names_fault(load_error(scene), dir_ / input.error_file, input.error_line, input.word));
 }

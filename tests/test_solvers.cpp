@@ -9,12 +9,12 @@
 
 #include "lit_cube.h"
 #include "mesh/mesh.h"
-#include "scene/input_error.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "solve/solver.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 namespace {

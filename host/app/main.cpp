@@ -2,14 +2,13 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <new>
 #include <optional>
 
 #include "app/run_options.h"
+#include "app/settings_table.h"
 #include "app/status_line.h"
 #include "cl/device.h"
 #include "cl/runtime.h"
@@ -18,25 +17,22 @@
 #include "output/output_file.h"
 #include "output/render.h"
 #include "output/tables.h"
-#include "scene/input_error.h"
 #include "solve/coplanar_overlap.h"
 #include "solve/cpu/cpu_info.h"
-#include "solve/cpu/parallel_for.h"
-#include "solve/memory.h"
 #include "solve/solver.h"
+#include "util/byte_format.h"
+#include "util/clock.h"
+#include "util/input_error.h"
+#include "util/numbers.h"
+#include "util/parallel_for.h"
+#include "util/program_main.h"
 
 namespace radiosity {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
 // The exit code of a solve that is not converged (stopped by its iteration cap, or its B NaN,
 // infinite or negative): the outputs are written (the estimate so far), and a script can tell.
 constexpr int kExitNotConverged = 3;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 void make_parent_directory(const std::string& path) {
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
@@ -45,10 +41,10 @@ void make_parent_directory(const std::string& path) {
   if (error) throw std::runtime_error(path + ": cannot create directory: " + error.message());
 }
 
-// `max_edge` is unset for hierarchical radiosity, which makes its elements by refinement.
+// The settings come from settings_table(); `options.max_edge` is the one the mesh was built
+// with, unset for hierarchical radiosity, which makes its elements by refinement.
 nlohmann::json report_of(const RunOptions& options, const Mesh& mesh, const Solution& solution,
-                         std::optional<double> max_edge, const std::string& device,
-                         size_t surfaces) {
+                         const std::string& device, size_t surfaces) {
   nlohmann::json skipped = nlohmann::json::array();
   for (const SkippedEffect& s : solution.skipped) {
     skipped.push_back({{"effect", s.effect}, {"reason", s.reason}});
@@ -58,33 +54,26 @@ nlohmann::json report_of(const RunOptions& options, const Mesh& mesh, const Solu
     const glm::dvec3& b = solution.radiosity[i];
     radiated += mesh.elements[i].area * (b.x + b.y + b.z);
   }
-  const SolveSettings& s = options.solve;
-  return {{"version", RADIOSITY_VERSION},
-          {"scene", options.scene_path},
-          {"method", to_string(s.method)},
-          {"backend", to_string(s.backend)},
-          {"device", device},
-          {"threads", thread_count(s.threads)},
-          {"surfaces", surfaces},
-          {"elements", mesh.elements.size()},
-          {"links", solution.links},
-          {"iterations", solution.iterations},
-          {"converged", solution.converged},
-          {"not_converged_reason", solution.not_converged_reason},
-          {"residual", solution.residual},
-          {"tolerance", s.tolerance},
-          {"form_factor", to_string(s.form_factor.kind)},
-          {"receiver_samples", s.form_factor.receiver_samples},
-          {"visibility_rays", s.visibility_rays},
-          {"max_edge", max_edge ? nlohmann::json(*max_edge) : nlohmann::json()},
-          {"radiated_power", radiated},
-          {"timings_s", solution.timings_s},
-          {"skipped", skipped}};
+  nlohmann::json report = {{"version", RADIOSITY_VERSION},
+                           {"scene", options.scene_path},
+                           {"device", device},
+                           {"threads", thread_count(options.solve.threads)},
+                           {"surfaces", surfaces},
+                           {"elements", mesh.elements.size()},
+                           {"links", solution.links},
+                           {"iterations", solution.iterations},
+                           {"converged", solution.converged},
+                           {"not_converged_reason", solution.not_converged_reason},
+                           {"residual", solution.residual},
+                           {"radiated_power", radiated},
+                           {"timings_s", solution.timings_s},
+                           {"skipped", skipped}};
+  report_settings(options, report);
+  return report;
 }
 
-// What hierarchical radiosity adds to the report: its tree, its settings and each iteration.
-void add_hierarchy_report(nlohmann::json& report, const HierarchicalSettings& settings,
-                          const HierarchyStats& stats) {
+// What hierarchical radiosity adds to the report: its tree and each iteration.
+void add_hierarchy_report(nlohmann::json& report, const HierarchyStats& stats) {
   report["nodes"] = stats.nodes;
   report["leaves"] = stats.leaves;
   report["depth"] = stats.depth;
@@ -92,10 +81,6 @@ void add_hierarchy_report(nlohmann::json& report, const HierarchicalSettings& se
   report["setup_bytes"] = stats.setup_bytes;
   report["result_bytes"] = stats.result_bytes;
   report["capacity_growths"] = stats.capacity_growths;
-  report["eps"] = settings.eps;
-  report["shadow_eps"] = settings.shadow_eps;
-  report["min_area"] = settings.min_area;
-  report["max_depth"] = settings.max_depth;
   nlohmann::json iterations = nlohmann::json::array();
   for (const IterationStats& it : stats.iterations) {
     iterations.push_back({{"links_added", it.links_added},
@@ -121,7 +106,7 @@ std::vector<ColoredSegment> link_lines(const std::vector<LinkSegment>& links,
                                        const std::vector<glm::dvec3>& radiosity) {
   double mean = 0.0;
   for (const glm::dvec3& b : radiosity) mean += std::max({b.x, b.y, b.z}) / radiosity.size();
-  const double radiance = 2.0 * mean / 3.14159265358979323846;
+  const double radiance = 2.0 * mean / kPi;
   std::vector<ColoredSegment> lines;
   for (const LinkSegment& link : links) {
     const glm::dvec3 colour =
@@ -192,7 +177,6 @@ int run(int argc, char** argv) {
 
   Mesh mesh;
   Solution solution;
-  std::optional<double> max_edge;
   std::optional<HierarchyStats> hierarchy;
   std::vector<LinkSegment> links_of_leaf;
   if (options.solve.method == Method::hierarchical) {
@@ -201,6 +185,7 @@ int run(int argc, char** argv) {
     solution = std::move(result.solution);
     hierarchy = std::move(result.stats);
     links_of_leaf = std::move(result.links_of_leaf);
+    options.max_edge.reset();  // the input polygons were refined, not meshed
     const int leaf = options.solve.hierarchical.links_of;
     if (leaf >= static_cast<int>(mesh.elements.size())) {
       std::fprintf(stderr, "warning: --links-of %d: there are only %zu leaves; no links drawn\n",
@@ -208,8 +193,8 @@ int run(int argc, char** argv) {
     }
   } else {
     const auto mesh_start = Clock::now();
-    max_edge = options.max_edge.value_or(default_max_edge(scene));
-    mesh = build_mesh(scene, *max_edge);
+    options.max_edge = options.max_edge.value_or(default_max_edge(scene));
+    mesh = build_mesh(scene, *options.max_edge);
     const double mesh_seconds = seconds_since(mesh_start);
     solution = solve(scene, mesh, options.solve, runtime.get());
     solution.timings_s["mesh"] = mesh_seconds;
@@ -264,10 +249,9 @@ int run(int argc, char** argv) {
   solution.timings_s["output"] = seconds_since(output_start);
   solution.timings_s["total"] = seconds_since(start);
   if (!options.report_path.empty()) {
-    nlohmann::json report =
-        report_of(options, mesh, solution, max_edge, device, scene.polygons.size());
+    nlohmann::json report = report_of(options, mesh, solution, device, scene.polygons.size());
     if (runtime) report["kernels"] = kernels;
-    if (hierarchy) add_hierarchy_report(report, options.solve.hierarchical, *hierarchy);
+    if (hierarchy) add_hierarchy_report(report, *hierarchy);
     write_report(stage(options.report_path), report);
   }
   commit_outputs(outputs);
@@ -295,18 +279,7 @@ int run(int argc, char** argv) {
 }  // namespace radiosity
 
 int main(int argc, char** argv) {
-  try {
-    return radiosity::run(argc, argv);
-  } catch (const radiosity::InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr,
-                 "error: out of memory; try a larger --max-edge (hierarchical: a larger --eps "
-                 "or --min-area)\n");
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  return radiosity::run_main(radiosity::run, argc, argv,
+                             "; try a larger --max-edge (hierarchical: a larger --eps or "
+                             "--min-area)");
 }

@@ -3,10 +3,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
+#include "app/help_text.h"
+#include "app/settings_table.h"
 #include "output/image_format.h"
-#include "scene/input_error.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 
@@ -14,75 +17,18 @@ namespace {
 
 using nlohmann::json;
 
-// Applies one solver setting (the scene file's "solver" key or the flag of the same name).
-void apply_setting(const std::string& key, const json& value, const std::string& where,
-                   RunOptions& options) {
-  const auto shown = [&]() {
-    if (!value.is_number()) return value.dump();
-    std::ostringstream number;
-    number << value.get<double>();
-    return number.str();
-  };
-  const auto text = [&]() {
-    if (!value.is_string()) throw InputError(where, "must be a string");
-    return value.get<std::string>();
-  };
-  const auto integer = [&](long long low, long long high) {
-    if (!value.is_number_integer() || value.get<long long>() < low ||
-        value.get<long long>() > high) {
-      throw InputError(where, "must be a whole number from " + std::to_string(low) + " to " +
-                                  std::to_string(high) + ", got " + shown());
-    }
-    return value.get<int>();
-  };
-  const auto positive = [&]() {
-    if (!value.is_number() || !(value.get<double>() > 0.0) || !std::isfinite(value.get<double>())) {
-      throw InputError(where, "must be a positive number, got " + shown());
-    }
-    return value.get<double>();
-  };
-  SolveSettings& s = options.solve;
-  if (key == "method") {
-    if (!parse_method(text(), &s.method)) {
-      throw InputError(where, "unknown method '" + text() +
-                                  "' (jacobi, gauss-seidel, progressive, direct, hierarchical)");
-    }
-  } else if (key == "backend") {
-    if (!parse_backend(text(), &s.backend)) {
-      throw InputError(where, "unknown backend '" + text() + "' (cpu, opencl)");
-    }
-  } else if (key == "form_factor") {
-    if (!parse_form_factor_kind(text(), &s.form_factor.kind)) {
-      throw InputError(where, "unknown form factor '" + text() + "' (point, disk, analytic)");
-    }
-  } else if (key == "visibility_rays") {
-    s.visibility_rays = integer(0, kMaxVisibilityRays);
-  } else if (key == "receiver_samples") {
-    s.form_factor.receiver_samples = integer(1, 16);
-  } else if (key == "max_iterations") {
-    s.max_iterations = integer(0, 1'000'000'000);
-  } else if (key == "max_edge") {
-    options.max_edge = positive();
-  } else if (key == "tolerance") {
-    s.tolerance = positive();
-  } else if (key == "eps") {
-    s.hierarchical.eps = positive();
-  } else if (key == "min_area") {
-    s.hierarchical.min_area = positive();
-  } else if (key == "max_depth") {
-    s.hierarchical.max_depth = integer(0, kMaxDepthLimit);
-  } else if (key == "shadow_eps") {
-    if (!value.is_number() || !(value.get<double>() >= 0.0 && value.get<double>() <= 1.0)) {
-      throw InputError(where, "must be a number from 0 to 1, got " + shown());
-    }
-    s.hierarchical.shadow_eps = value.get<double>();
+// The JSON value of a setting's flag, of the type its row asks for.
+json flag_value(const Setting& setting, const std::string& name, int whole, double number) {
+  switch (setting.type) {
+    case SettingType::name:
+      return name;
+    case SettingType::whole:
+      return whole;
+    case SettingType::positive:
+    case SettingType::fraction:
+      break;
   }
-}
-
-std::string flag_of(const std::string& key) {
-  std::string flag = "--" + key;
-  for (char& c : flag) c = c == '_' ? '-' : c;
-  return flag;
+  return number;
 }
 
 glm::dvec3 parse_vector(const std::string& flag, const std::string& text) {
@@ -99,69 +45,77 @@ glm::dvec3 parse_vector(const std::string& flag, const std::string& text) {
 }  // namespace
 
 CommandLine::CommandLine()
-    : app_("radiosity: diffuse global illumination by the radiosity method") {
-  app_.set_version_flag("--version", std::string("radiosity ") + RADIOSITY_VERSION);
+    : app_(
+          "radiosity: diffuse global illumination by the radiosity method.\n"
+          "Reads a scene (.obj with its .mtl, or a .json naming OBJ files), meshes it, solves "
+          "for the\nradiosity of every element and writes images, an element table and a "
+          "report.",
+          "radiosity"),
+      setting_flags_(settings_table().size()) {
+  app_.set_version_flag("--version", version_line());
+  app_.formatter(help_formatter());
+  app_.footer(help_footer());
   app_.add_option("scene", scene_path_, "Scene file: .obj (with its .mtl) or .json");
-  app_.add_option("--method", method_,
-                  "jacobi (default), gauss-seidel, progressive, direct (dense LU, small scenes "
-                  "only) or hierarchical (HSA91 quadtrees and links)");
-  app_.add_option("--backend", backend_,
-                  "cpu (default: double precision, every core) or opencl (float, any OpenCL "
-                  "1.2 device; jacobi, progressive and hierarchical; gauss-seidel and direct "
-                  "are CPU methods)");
-  app_.add_option("--device", device_,
-                  "OpenCL device: index from --list-devices or part of its name (default: "
-                  "$RADIOSITY_DEVICE, else the first GPU, else the first device)");
-  app_.add_flag("--list-devices", list_devices_, "list the OpenCL devices and exit");
-  app_.add_flag("--profile", profile_, "print device time per kernel (OpenCL backend)");
-  app_.add_option("--form-factor", form_factor_,
-                  "analytic (default, point-to-polygon), disk or point");
-  app_.add_option("--receiver-samples", receiver_samples_,
-                  "N: evaluate form factors at N x N points of each receiver (default 1)");
-  app_.add_option("--visibility-rays", visibility_rays_,
-                  "rays per element pair for occlusion (default 16; 0: no occlusion test)");
-  app_.add_option("--max-edge", max_edge_,
-                  "longest element edge (default: 1/20 of the scene's bounding-box diagonal; "
-                  "hierarchical refines the input polygons instead)");
-  app_.add_option("--eps", eps_,
-                  "hierarchical: refine links carrying more than this fraction of the radiated "
-                  "power sum(A B) (default 2e-5)");
-  app_.add_option("--min-area", min_area_,
-                  "hierarchical: smallest element as a fraction of the total area (default 1e-5)");
-  app_.add_option("--max-depth", max_depth_,
-                  "hierarchical: levels below each input polygon (default 9)");
-  app_.add_option("--shadow-eps", shadow_eps_,
-                  "hierarchical: partly occluded links refine down to this fraction of --eps "
-                  "(default 1/16; 0: down to --min-area and --max-depth)");
+
+  const std::vector<Setting>& settings = settings_table();
+  for (size_t i = 0; i < settings.size(); ++i) {
+    const Setting& setting = settings[i];
+    const std::string help = setting_help(setting);
+    SettingFlag& flag = setting_flags_[i];
+    CLI::Option* option =
+        setting.type == SettingType::name    ? app_.add_option(flag_of(setting), flag.name, help)
+        : setting.type == SettingType::whole ? app_.add_option(flag_of(setting), flag.whole, help)
+                                             : app_.add_option(flag_of(setting), flag.number, help);
+    option->group(setting.group);
+  }
+  app_.add_option("--threads", threads_, wrapped_help("worker threads (default: all)"))
+      ->group(kSolverGroup);
   app_.add_option("--links-of", links_of_,
-                  "hierarchical: draw the links leaf N (its row in --elements) gathers through, "
-                  "green where fully visible, red to yellow where partly (thesis fig. 3.10)");
-  app_.add_option("--tolerance", tolerance_,
-                  "stop when unconverged power / emitted power falls below this (default 1e-4)");
-  app_.add_option("--max-iterations", max_iterations_,
-                  "cap on sweeps (default 1000), progressive shots (default 100 per element) or "
-                  "hierarchical iterations (default 100); the defaults grow for bright scenes, "
-                  "to 2 ln(1/tolerance) / (1 - the largest reflectance); a solve stopped by its "
-                  "cap exits with code 3");
-  app_.add_option("--threads", threads_, "worker threads (default: all)");
-  app_.add_option("--image", images_, "image file(s): .exr (linear radiance) or .png (sRGB)");
-  app_.add_option("--width", width_, "image width in pixels (default 512)");
-  app_.add_option("--height", height_, "image height in pixels (default 512)");
-  app_.add_option("--eye", eye_, "camera position x,y,z (overrides the scene's camera)");
-  app_.add_option("--target", target_, "point the camera looks at, x,y,z");
-  app_.add_option("--up", up_, "camera up direction x,y,z (default 0,1,0)");
-  app_.add_option("--fov", fov_, "vertical field of view in degrees (default 45)");
-  app_.add_flag("--flat", flat_, "flat shading: one colour per element (default: Gouraud)");
-  app_.add_flag("--wireframe", wireframe_, "draw the element edges over the image");
-  app_.add_option("--exposure", exposure_, "PNG exposure in stops over the automatic one");
-  app_.add_option("--supersample", supersample_, "samples per pixel along each axis (default 3)");
-  app_.add_option("--report", report_, "write a JSON report of the run");
-  app_.add_option("--elements", elements_, "write a CSV of the elements: surface,x,y,z,area,r,g,b");
-  app_.add_flag("--quiet", quiet_, "no progress line and no summary");
+                  wrapped_help("draw the links leaf N (its row in --elements) gathers through, "
+                               "green where fully visible, red to yellow where partly (thesis "
+                               "fig. 3.10); needs --image"))
+      ->group(kHierarchicalGroup);
+
+  app_.add_option("--device", device_,
+                  wrapped_help("OpenCL device: index from --list-devices or part of its name "
+                               "(default: $RADIOSITY_DEVICE, else the first GPU, else the first "
+                               "device)"))
+      ->group(kOpenClGroup);
+  app_.add_flag("--list-devices", list_devices_, "list the OpenCL devices and exit")
+      ->group(kOpenClGroup);
+  app_.add_flag("--profile", profile_, "print device time per kernel")->group(kOpenClGroup);
+
+  app_.add_option("--report", report_, "write a JSON report of the run")->group(kOutputGroup);
+  app_.add_option("--elements", elements_,
+                  wrapped_help("write a CSV of the elements: surface,x,y,z,area,r,g,b"))
+      ->group(kOutputGroup);
+  app_.add_flag("--quiet", quiet_, "no progress line and no summary")->group(kOutputGroup);
   app_.add_flag("--strict", strict_,
-                "refuse the scene where the loader would take a default and warn (a face "
-                "without a material, a zero-area or concave face, a missing .mtl, ...): exit "
-                "code 2 naming the file and line; also \"strict\": true in a JSON scene");
+                wrapped_help("refuse the scene where the loader would take a default and warn (a "
+                             "face without a material, a zero-area or concave face, a missing "
+                             ".mtl, ...): exit code 2 naming the file and line; also "
+                             "\"strict\": true in a JSON scene"))
+      ->group(kOutputGroup);
+
+  app_.add_option("--image", images_,
+                  wrapped_help("image file(s): .exr (linear radiance) or .png (sRGB)"))
+      ->group(kImageGroup);
+  app_.add_option("--width", width_, "image width in pixels (default 512)")->group(kImageGroup);
+  app_.add_option("--height", height_, "image height in pixels (default 512)")->group(kImageGroup);
+  app_.add_option("--eye", eye_, "camera position x,y,z (overrides the scene's camera)")
+      ->group(kImageGroup);
+  app_.add_option("--target", target_, "point the camera looks at, x,y,z")->group(kImageGroup);
+  app_.add_option("--up", up_, "camera up direction x,y,z (default 0,1,0)")->group(kImageGroup);
+  app_.add_option("--fov", fov_, "vertical field of view in degrees (default 45)")
+      ->group(kImageGroup);
+  app_.add_flag("--flat", flat_, "flat shading: one colour per element (default: Gouraud)")
+      ->group(kImageGroup);
+  app_.add_flag("--wireframe", wireframe_, "draw the element edges over the image")
+      ->group(kImageGroup);
+  app_.add_option("--exposure", exposure_, "PNG exposure in stops over the automatic one")
+      ->group(kImageGroup);
+  app_.add_option("--supersample", supersample_, "samples per pixel along each axis (default 3)")
+      ->group(kImageGroup);
 }
 
 void CommandLine::check_outputs() const {
@@ -198,24 +152,27 @@ void CommandLine::check_outputs() const {
 RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
   RunOptions options;
   options.scene_path = scene_path_;
+  // The scene file's settings first, then the flags over them.
   for (const auto& item : loaded.solver.items()) {
-    apply_setting(item.key(), item.value(),
+    if (find_setting(item.key())) continue;
+    std::set<std::string> allowed;
+    for (const Setting& row : settings_table()) allowed.insert(row.key);
+    std::string list;
+    for (const std::string& key : allowed) list += (list.empty() ? "" : ", ") + key;
+    throw InputError(loaded.solver_where.at(item.key()),
+                     "unknown key '" + item.key() + "' in 'solver' (allowed: " + list + ")");
+  }
+  for (const auto& item : loaded.solver.items()) {
+    apply_setting(*find_setting(item.key()), item.value(),
                   loaded.solver_where.at(item.key()) + ": solver." + item.key(), options);
   }
-  const std::vector<std::pair<std::string, json>> flags = {{"method", method_},
-                                                           {"backend", backend_},
-                                                           {"form_factor", form_factor_},
-                                                           {"visibility_rays", visibility_rays_},
-                                                           {"receiver_samples", receiver_samples_},
-                                                           {"max_edge", max_edge_},
-                                                           {"tolerance", tolerance_},
-                                                           {"max_iterations", max_iterations_},
-                                                           {"eps", eps_},
-                                                           {"min_area", min_area_},
-                                                           {"max_depth", max_depth_},
-                                                           {"shadow_eps", shadow_eps_}};
-  for (const auto& [key, value] : flags) {
-    if (app_.count(flag_of(key))) apply_setting(key, value, flag_of(key), options);
+  const std::vector<Setting>& settings = settings_table();
+  for (size_t i = 0; i < settings.size(); ++i) {
+    const std::string flag = flag_of(settings[i]);
+    if (!app_.count(flag)) continue;
+    const SettingFlag& given = setting_flags_[i];
+    apply_setting(settings[i], flag_value(settings[i], given.name, given.whole, given.number), flag,
+                  options);
   }
   options.solve.threads = threads_;
   if (app_.count("--links-of")) {

@@ -47,13 +47,15 @@ class CommandLine {
  private:
   CLI::App app_;
   std::string scene_path_;
-  // Solver settings share their names and validation with the scene file's "solver" object.
-  std::string method_, backend_, form_factor_;
-  int visibility_rays_ = 0, receiver_samples_ = 0, max_iterations_ = 0, threads_ = 0;
-  int max_depth_ = 0;
-  double max_edge_ = 0.0, tolerance_ = 0.0, eps_ = 0.0, min_area_ = 0.0;
+  // The flags of settings_table(), in its order, as given: a name, a whole number or a number.
+  struct SettingFlag {
+    std::string name;
+    int whole = 0;
+    double number = 0.0;
+  };
+  std::vector<SettingFlag> setting_flags_;
+  int threads_ = 0;
   int links_of_ = -1;
-  double shadow_eps_ = 0.0;
   std::vector<std::string> images_;
   std::string report_, elements_;
   int width_ = 0, height_ = 0;

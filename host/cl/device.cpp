@@ -5,7 +5,7 @@
 #include <cctype>
 #include <cstdlib>
 
-#include "scene/input_error.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 

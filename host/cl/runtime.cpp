@@ -7,8 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "scene/input_error.h"
-#include "solve/memory.h"
+#include "util/byte_format.h"
+#include "util/input_error.h"
+#include "util/memory_budget.h"
 
 namespace radiosity {
 
@@ -40,11 +41,9 @@ std::string read_binary(const std::string& path) {
   return bytes.str();
 }
 
-// The device's memory as the allocator sees it. RADIOSITY_DEVICE_MEMORY_LIMIT=TOTAL[,BUFFER]
-// (bytes) can lower the total and the largest single buffer, to exercise the out-of-memory and
-// the several-buffer paths on any machine.
+// The device's memory as the allocator sees it, lowered by kDeviceMemoryLimitVariable.
 void apply_memory_limit(DeviceEntry& device) {
-  const char* limit = std::getenv("RADIOSITY_DEVICE_MEMORY_LIMIT");
+  const char* limit = std::getenv(kDeviceMemoryLimitVariable);
   if (!limit || !*limit) return;
   char* end = nullptr;
   const unsigned long long total = std::strtoull(limit, &end, 10);
@@ -70,7 +69,7 @@ ClRuntime::ClRuntime(const DeviceEntry& device) : device_(device) {
   CL_CHECK(status);
   apply_memory_limit(device_);
   // A CPU device (PoCL) allocates from this process's memory and aborts when that fails: its
-  // memory is what the process may still take (solve/memory.h), so the checks refuse instead.
+  // memory is what the process may still take (util/memory_budget.h), so the checks refuse instead.
   if (device_.device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) {
     const cl_ulong host = available_memory_bytes();
     if (host > 0 && host < device_.global_memory) device_.global_memory = host;

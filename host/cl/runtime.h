@@ -15,6 +15,9 @@ namespace radiosity {
 
 // Where compiled program binaries are kept between runs; unset or empty: no cache.
 constexpr const char* kProgramCacheVariable = "RADIOSITY_KERNEL_CACHE";
+// TOTAL[,BUFFER] in bytes: lowers the device memory and the largest buffer the allocator sees,
+// to exercise the out-of-memory and several-buffer paths on any machine.
+constexpr const char* kDeviceMemoryLimitVariable = "RADIOSITY_DEVICE_MEMORY_LIMIT";
 
 class ClRuntime {
  public:

@@ -1,30 +1,24 @@
 // Element-to-element form factors: the shared point formulas evaluated over receiver samples.
 #include "formfactor/element_formfactor.h"
 
-#include "formfactor/formfactor.h"
+#include "shared/formfactor.h"
+#include "util/enum_names.h"
 
 namespace radiosity {
 
-const char* to_string(FormFactorKind kind) {
-  switch (kind) {
-    case FormFactorKind::point:
-      return "point";
-    case FormFactorKind::disk:
-      return "disk";
-    case FormFactorKind::analytic:
-      return "analytic";
-  }
-  return "?";
-}
+namespace {
+
+constexpr EnumNames<FormFactorKind, 3> kFormFactorNames = {
+    {{FormFactorKind::point, "point"},
+     {FormFactorKind::disk, "disk"},
+     {FormFactorKind::analytic, "analytic"}}};
+
+}  // namespace
+
+const char* to_string(FormFactorKind kind) { return name_of(kFormFactorNames, kind); }
 
 bool parse_form_factor_kind(const std::string& name, FormFactorKind* kind) {
-  for (FormFactorKind k : {FormFactorKind::point, FormFactorKind::disk, FormFactorKind::analytic}) {
-    if (name == to_string(k)) {
-      *kind = k;
-      return true;
-    }
-  }
-  return false;
+  return value_named(kFormFactorNames, name, kind);
 }
 
 double element_form_factor(const Mesh& mesh, const Element& receiver, const Element& sender,

@@ -2,14 +2,14 @@
 #include "mesh/hierarchy.h"
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
-#include "mesh/hierarchy_geometry.h"
-#include "mesh/polygon_geometry.h"
-#include "solve/cpu/parallel_for.h"
+#include "geometry/polygon_geometry.h"
+#include "shared/hierarchy_geometry.h"
+#include "util/parallel_for.h"
 
 namespace radiosity {
 namespace {
@@ -48,12 +48,14 @@ std::vector<std::array<glm::dvec3, 4>> root_strips(const std::vector<glm::dvec3>
   const double ratio = u_long ? along_u / along_w : along_w / along_u;
   int strips = 1;
   if (ratio > kMaxRootAspect && std::isfinite(ratio)) {
-    strips = static_cast<int>(std::min<double>(kMaxRootStrips, std::ceil(ratio / kRootStripAspect)));
+    strips =
+        static_cast<int>(std::min<double>(kMaxRootStrips, std::ceil(ratio / kRootStripAspect)));
   }
   // Bilinear in (s along v0 -> v1, t along v0 -> v3), the strips in order, each counter-clockwise
   // as the quad.
   const auto at = [&](double s, double t) {
-    return v[0] * ((1 - s) * (1 - t)) + v[1] * (s * (1 - t)) + v[2] * (s * t) + v[3] * ((1 - s) * t);
+    return v[0] * ((1 - s) * (1 - t)) + v[1] * (s * (1 - t)) + v[2] * (s * t) +
+           v[3] * ((1 - s) * t);
   };
   std::vector<std::array<glm::dvec3, 4>> out;
   for (int i = 0; i < strips; ++i) {
@@ -88,8 +90,8 @@ Hierarchy::Hierarchy(const Scene& scene) {
       continue;
     }
     if (v.size() == 3) {
-      append(v.data(), 3, -1, root_surface, plane_normal, material.reflectance,
-             material.emission, material.emission, 0);
+      append(v.data(), 3, -1, root_surface, plane_normal, material.reflectance, material.emission,
+             material.emission, 0);
       continue;
     }
     for (size_t k = 1; k + 1 < v.size(); ++k) {

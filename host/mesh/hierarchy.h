@@ -19,8 +19,9 @@ struct HierarchyLink {
 
 // Nodes in structure-of-arrays vectors indexed by node id, as a device would hold them. The
 // roots come first: one per input triangle or quad (several strips for a quad more than four
-// times as long as wide), one per fan triangle of an n-gon (from its first vertex). A node's four children are contiguous and come after it, so a pass in id order
-// meets every parent before its children.
+// times as long as wide), one per fan triangle of an n-gon (from its first vertex). A node's four
+// children are contiguous and come after it, so a pass in id order meets every parent before its
+// children.
 struct Hierarchy {
   explicit Hierarchy(const Scene& scene);
 
@@ -29,8 +30,9 @@ struct Hierarchy {
   // Room for `count` nodes, growing geometrically, so a round of splits moves the arrays at
   // most once.
   void reserve(size_t count);
-  // Appends the four children of leaf `node` (cut at the edge midpoints, mesh/hierarchy_geometry.h)
-  // with its material, its radiosity as their first estimate and no links.
+  // Appends the four children of leaf `node` (cut at the edge midpoints,
+  // shared/hierarchy_geometry.h) with its material, its radiosity as their first estimate and no
+  // links.
   void split(int node);
 
   int root_count = 0;
@@ -53,7 +55,7 @@ struct Hierarchy {
   std::vector<double> linked_form_factor;
   std::vector<double> linked_visible_form_factor;
   // rho kappa, kappa a leaf's normalized sum of F V (its gain per unit of constant radiosity,
-  // solve/ambient_correction.h); the children's area-weighted mean above.
+  // shared/ambient_correction.h); the children's area-weighted mean above.
   std::vector<glm::dvec3> ambient_gain;
   // The columns' balance (hr_column_normalization): what a leaf sends (its column scale t times
   // B), t itself and t times its ambient gain, the children's area-weighted means above; the

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 
-#include "formfactor/formfactor.h"
-#include "mesh/polygon_geometry.h"
-#include "scene/input_error.h"
+#include "geometry/polygon_geometry.h"
+#include "shared/formfactor.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 

@@ -15,11 +15,11 @@
 #include <string>
 #include <thread>
 
+#include "util/numbers.h"
+
 namespace radiosity {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Positions closer than this fraction of the mesh's bounding-box diagonal are one position: far
 // below any element size, far above the rounding error of subdivision.

@@ -6,7 +6,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 
-#include "mesh/polygon_geometry.h"
+#include "geometry/polygon_geometry.h"
 
 namespace radiosity {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 
-#include "mesh/polygon_geometry.h"
+#include "geometry/polygon_geometry.h"
 #include "scene/ear_clipping.h"
 
 namespace radiosity {

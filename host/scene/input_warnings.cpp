@@ -1,7 +1,7 @@
 // InputWarnings: one line per kind of forgiven fault, or the first one as an error under --strict.
 #include "scene/input_warnings.h"
 
-#include "scene/input_error.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "scene/input_error.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 

@@ -3,7 +3,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "mesh/polygon_geometry.h"
+#include "geometry/polygon_geometry.h"
 
 namespace radiosity {
 

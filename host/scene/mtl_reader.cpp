@@ -5,9 +5,9 @@
 #include <set>
 #include <sstream>
 
-#include "scene/input_error.h"
 #include "scene/text_number.h"
 #include "scene/text_records.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 
@@ -162,11 +162,7 @@ class MtlParser {
 }  // namespace
 
 MtlFile read_mtl(const std::string& path, const std::string& text, InputWarnings& warnings) {
-  MtlParser parser(path, warnings);
-  for_each_record(text, [&](int line, const std::vector<std::string_view>& words) {
-    parser.record(line, words);
-  });
-  return parser.take();
+  return parse_records(MtlParser(path, warnings), text);
 }
 
 }  // namespace radiosity

@@ -7,7 +7,6 @@
 #include <set>
 
 #include "scene/file_names.h"
-#include "scene/input_error.h"
 #include "scene/mtl_reader.h"
 #include "scene/obj_reader.h"
 #include "scene/obj_scene.h"
@@ -15,6 +14,7 @@
 #include "scene/text_encoding.h"
 #include "scene/text_file.h"
 #include "scene/texture_colour.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 

@@ -7,9 +7,9 @@
 #include <map>
 #include <set>
 
-#include "scene/input_error.h"
 #include "scene/text_number.h"
 #include "scene/text_records.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 
@@ -173,11 +173,7 @@ class ObjParser {
 }  // namespace
 
 ObjFile read_obj(const std::string& path, const std::string& text, InputWarnings& warnings) {
-  ObjParser parser(path, warnings);
-  for_each_record(text, [&](int line, const std::vector<std::string_view>& words) {
-    parser.record(line, words);
-  });
-  return parser.take();
+  return parse_records(ObjParser(path, warnings), text);
 }
 
 }  // namespace radiosity

@@ -6,7 +6,7 @@
 #include <tuple>
 
 #include "scene/face_cleanup.h"
-#include "scene/input_error.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 

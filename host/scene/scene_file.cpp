@@ -9,11 +9,11 @@
 #include <set>
 
 #include "scene/file_names.h"
-#include "scene/input_error.h"
 #include "scene/lighting_check.h"
 #include "scene/scene_json.h"
 #include "scene/text_encoding.h"
 #include "scene/text_file.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 

@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "scene/file_names.h"
-#include "scene/input_error.h"
 #include "scene/json_limits.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 
@@ -203,10 +203,8 @@ SceneDescription read_scene_json(const std::string& path, const std::string& tex
       scene.image_height = source.integer(image, "height", 1, kMaxImageSide);
   }
   if (root.contains("solver")) {
-    source.only_keys(
-        root["solver"], "solver",
-        {"method", "backend", "form_factor", "visibility_rays", "receiver_samples", "max_edge",
-         "tolerance", "max_iterations", "eps", "min_area", "max_depth", "shadow_eps"});
+    // Its keys and values are the command line's to check (app/settings_table.h).
+    if (!root["solver"].is_object()) throw source.error("solver", "'solver' must be an object");
     scene.solver = root["solver"];
     for (const auto& item : scene.solver.items()) {
       scene.solver_where[item.key()] = source.where(item.key());

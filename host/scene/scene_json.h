@@ -32,7 +32,7 @@ struct SceneDescription {
   std::optional<Camera> camera;
   std::optional<int> image_width;
   std::optional<int> image_height;
-  nlohmann::json solver = nlohmann::json::object();
+  nlohmann::json solver = nlohmann::json::object();  // unchecked: settings are not the scene's
   std::map<std::string, std::string> solver_where;  // key -> "file.json:line"
   bool strict = false;
 };

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 
-#include "scene/input_error.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 

@@ -9,7 +9,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "scene/input_error.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 

@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "scene/input_error.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 

@@ -46,6 +46,15 @@ void for_each_record(const std::string& text, Visit visit) {
   if (!words.empty()) visit(record_line, words);
 }
 
+// Hands every record of `text` to parser.record(line, words), then returns parser.take().
+template <typename Parser>
+auto parse_records(Parser parser, const std::string& text) {
+  for_each_record(text, [&](int line, const std::vector<std::string_view>& words) {
+    parser.record(line, words);
+  });
+  return parser.take();
+}
+
 // The words from `first` on joined by single spaces: a name that may hold spaces.
 inline std::string joined(const std::vector<std::string_view>& words, size_t first) {
   std::string out;

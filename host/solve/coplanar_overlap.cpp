@@ -8,7 +8,7 @@
 #include <glm/vec2.hpp>
 #include <vector>
 
-#include "mesh/polygon_geometry.h"
+#include "geometry/polygon_geometry.h"
 #include "visibility/bvh.h"
 
 namespace radiosity {

@@ -9,16 +9,16 @@
 #include <string>
 #include <vector>
 
-#include "mesh/polygon_geometry.h"
-#include "scene/input_error.h"
-#include "solve/cpu/parallel_for.h"
-#include "visibility/sampling.h"
+#include "geometry/polygon_geometry.h"
+#include "shared/sampling.h"
+#include "util/input_error.h"
+#include "util/numbers.h"
+#include "util/parallel_for.h"
 
 namespace radiosity {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Photons leave a surface at least this far (in radians) from its plane: a grazing ray from a
 // warped polygon (the Cornell box's walls are a few tenths of a degree out of plane) passes out
 // through the polygon's own other half, which its ray skips. cos^2 of it is the share of

@@ -9,8 +9,9 @@
 #include <sstream>
 #include <string>
 
-#include "scene/input_error.h"
-#include "solve/memory.h"
+#include "util/byte_format.h"
+#include "util/input_error.h"
+#include "util/memory_budget.h"
 
 namespace radiosity {
 

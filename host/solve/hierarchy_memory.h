@@ -38,8 +38,8 @@ constexpr int kEstimateReceivers = 1024;
 HierarchyEstimate estimate_hierarchy(const Hierarchy& roots, const HierarchicalSettings& settings);
 
 // Throws InputError (exit code 2) when the estimate is more than kMemoryShare of the memory
-// budget (solve/memory.h) or, for `device_bytes` > 0, of the device's memory; the message names
-// the settings, the limit and the --eps and --min-area that fit by the larger figures above.
+// budget (util/memory_budget.h) or, for `device_bytes` > 0, of the device's memory; the message
+// names the settings, the limit and the --eps and --min-area that fit by the larger figures above.
 void require_hierarchy_memory(const Scene& scene, const HierarchicalSettings& settings,
                               size_t device_bytes, const char* device_name);
 

@@ -9,7 +9,7 @@
 // The lowest corner rather than the centre: a scene modelled from the origin (every scene in
 // scenes/) keeps its coordinates' bits (but for the exponent), and so does the margin of the
 // hierarchy's plane tolerance that grows with a node's distance from the origin
-// (solve/hierarchical_link.h), which the CPU and the device were matched with; float keeps one
+// (shared/hierarchical_link.h), which the CPU and the device were matched with; float keeps one
 // bit less than about the centre. The length unit is a power of two, so that scaling is exact.
 #pragma once
 

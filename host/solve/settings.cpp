@@ -4,45 +4,32 @@
 #include <algorithm>
 #include <cmath>
 
+#include "util/enum_names.h"
+
 namespace radiosity {
 
-const char* to_string(Method method) {
-  switch (method) {
-    case Method::jacobi:
-      return "jacobi";
-    case Method::gauss_seidel:
-      return "gauss-seidel";
-    case Method::progressive:
-      return "progressive";
-    case Method::direct:
-      return "direct";
-    case Method::hierarchical:
-      return "hierarchical";
-  }
-  return "?";
-}
+namespace {
+
+constexpr EnumNames<Method, 5> kMethodNames = {{{Method::jacobi, "jacobi"},
+                                                {Method::gauss_seidel, "gauss-seidel"},
+                                                {Method::progressive, "progressive"},
+                                                {Method::direct, "direct"},
+                                                {Method::hierarchical, "hierarchical"}}};
+constexpr EnumNames<Backend, 2> kBackendNames = {
+    {{Backend::cpu, "cpu"}, {Backend::opencl, "opencl"}}};
+
+}  // namespace
+
+const char* to_string(Method method) { return name_of(kMethodNames, method); }
 
 bool parse_method(const std::string& name, Method* method) {
-  for (Method m : {Method::jacobi, Method::gauss_seidel, Method::progressive, Method::direct,
-                   Method::hierarchical}) {
-    if (name == to_string(m)) {
-      *method = m;
-      return true;
-    }
-  }
-  return false;
+  return value_named(kMethodNames, name, method);
 }
 
-const char* to_string(Backend backend) { return backend == Backend::cpu ? "cpu" : "opencl"; }
+const char* to_string(Backend backend) { return name_of(kBackendNames, backend); }
 
 bool parse_backend(const std::string& name, Backend* backend) {
-  for (Backend b : {Backend::cpu, Backend::opencl}) {
-    if (name == to_string(b)) {
-      *backend = b;
-      return true;
-    }
-  }
-  return false;
+  return value_named(kBackendNames, name, backend);
 }
 
 double max_reflectance(const std::vector<glm::dvec3>& reflectance) {

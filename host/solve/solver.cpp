@@ -7,7 +7,6 @@
 #include <stdexcept>
 
 #include "mesh/hierarchy.h"
-#include "scene/input_error.h"
 #include "solve/cpu/hierarchical.h"
 #include "solve/cpu/methods.h"
 #include "solve/finite_solution.h"
@@ -16,15 +15,13 @@
 #include "solve/opencl/opencl_solver.h"
 #include "solve/scene_normalization.h"
 #include "solve/solution_check.h"
+#include "util/clock.h"
+#include "util/input_error.h"
 #include "visibility/bvh.h"
 
 namespace radiosity {
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // The BVH for occlusion tests, or null (with the reason in `skipped`) when none is needed.
 std::unique_ptr<PolygonBvh> occlusion_bvh(const Scene& scene, const SolveSettings& settings,

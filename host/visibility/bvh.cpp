@@ -8,7 +8,7 @@
 #include <limits>
 #include <numeric>
 
-#include "mesh/polygon_geometry.h"
+#include "geometry/polygon_geometry.h"
 
 namespace radiosity {
 

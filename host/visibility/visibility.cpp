@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <glm/geometric.hpp>
 
-#include "mesh/polygon_geometry.h"
-#include "visibility/sampling.h"
+#include "geometry/polygon_geometry.h"
+#include "shared/sampling.h"
 
 namespace radiosity {
 

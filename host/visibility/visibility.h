@@ -21,7 +21,7 @@ class ElementVisibility {
   ElementVisibility(const Mesh& mesh, const PolygonBvh& bvh, int rays);
 
   // The fraction of `rays` segments between the two elements that no other polygon blocks.
-  // Sample points are n-rooks stratified on each element (visibility/sampling.h), drawn from the
+  // Sample points are n-rooks stratified on each element (shared/sampling.h), drawn from the
   // unordered pair, so
   // between(a, b) == between(b, a) and runs repeat bit for bit.
   double between(int a, int b) const;

@@ -199,10 +199,23 @@ inline std::vector<BadInput> bad_inputs() {
                4, "negative"),
       bad_json("JsonStrictNotBoolean", "{\n  \"geometry\": \"tri.obj\",\n  \"strict\": 1\n}\n", 3,
                "true or false"),
+  };
+}
+
+// Scenes whose "solver" settings the command line refuses (app/settings_table.h): the loader
+// hands the object on unread.
+inline std::vector<BadInput> bad_settings() {
+  return {
       bad_json("JsonUnknownSolverKey",
                "{\n  \"geometry\": \"tri.obj\",\n  \"solver\": {\n    \"method\": \"jacobi\",\n"
                "    \"speed\": 3}\n}\n",
                5, "speed"),
+      bad_json("JsonSolverEpsNegative",
+               "{\n  \"geometry\": \"tri.obj\",\n  \"solver\": {\n    \"eps\": -1}\n}\n", 4,
+               "positive"),
+      bad_json("JsonSolverMethodUnknown",
+               "{\n  \"geometry\": \"tri.obj\",\n  \"solver\": {\n    \"method\": \"fast\"}\n}\n",
+               4, "unknown method"),
   };
 }
 

@@ -5,13 +5,13 @@
 #include <string>
 #include <vector>
 
-#include "scene/input_error.h"
 #include "scene/input_warnings.h"
 #include "scene/lighting_check.h"
 #include "scene/mtl_reader.h"
 #include "scene/obj_reader.h"
 #include "scene/obj_scene.h"
 #include "scene/text_encoding.h"
+#include "util/input_error.h"
 
 namespace {
 

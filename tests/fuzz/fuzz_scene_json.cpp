@@ -3,9 +3,9 @@
 #include <cstdint>
 #include <string>
 
-#include "scene/input_error.h"
 #include "scene/scene_json.h"
 #include "scene/text_encoding.h"
+#include "util/input_error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);

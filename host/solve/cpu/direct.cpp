@@ -3,10 +3,10 @@
 #include <cmath>
 #include <utility>
 
-#include "scene/input_error.h"
 #include "solve/cpu/methods.h"
-#include "solve/cpu/parallel_for.h"
 #include "solve/cpu/sweep.h"
+#include "util/input_error.h"
+#include "util/parallel_for.h"
 
 namespace radiosity {
 

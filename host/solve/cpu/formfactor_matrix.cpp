@@ -2,8 +2,8 @@
 #include <atomic>
 
 #include "solve/cpu/methods.h"
-#include "solve/cpu/parallel_for.h"
-#include "solve/memory.h"
+#include "util/memory_budget.h"
+#include "util/parallel_for.h"
 
 namespace radiosity {
 

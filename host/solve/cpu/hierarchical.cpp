@@ -12,218 +12,29 @@
 #include <limits>
 #include <memory>
 
-#include "mesh/hierarchy_geometry.h"
-#include "mesh/polygon_geometry.h"
-#include "solve/ambient_correction.h"
-#include "solve/cpu/parallel_for.h"
-#include "solve/hierarchical_link.h"
+#include "geometry/polygon_geometry.h"
+#include "shared/ambient_correction.h"
+#include "shared/hierarchical_link.h"
+#include "shared/hierarchy_geometry.h"
+#include "shared/sampling.h"
+#include "solve/cpu/link_evaluator.h"
 #include "solve/hierarchy_memory.h"
+#include "solve/leaf_links.h"
+#include "solve/phase_timings.h"
+#include "solve/scene_form_factors.h"
 #include "solve/progress.h"
-#include "visibility/sampling.h"
+#include "util/clock.h"
+#include "util/numbers.h"
+#include "util/parallel_for.h"
 
 namespace radiosity {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
 // Nodes per chunk that parallel_for hands out: few where a node may make many links (form
 // factors, rays), many where a node's work is a short loop.
 constexpr size_t kLinkingChunk = 8;
 constexpr size_t kLoopChunk = 256;
-
-// Occluder tests are widened by this fraction of the scene's bounding-box diagonal: a polygon
-// that comes this close to the region between two nodes is tested with rays. Far above
-// rounding, and above the slack by which the BVH grows polygons past their edges.
-constexpr double kShaftSlackFraction = 1e-6;
-
-// The BVH's traversal stack bound (median splits keep its depth below 64).
-constexpr int kBoxQueryStackSize = 64;
-
-// Rays of a link are tested against its culled candidate occluders when they are at most this
-// many, and through the whole BVH otherwise.
-constexpr int kMaxBlockers = 32;
-
-double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
-
-struct Box {
-  glm::dvec3 lower{std::numeric_limits<double>::infinity()};
-  glm::dvec3 upper{-std::numeric_limits<double>::infinity()};
-  void include(const glm::dvec3& p) {
-    lower = glm::min(lower, p);
-    upper = glm::max(upper, p);
-  }
-  bool overlaps(const glm::dvec3& other_lower, const glm::dvec3& other_upper) const {
-    return lower.x <= other_upper.x && other_lower.x <= upper.x && lower.y <= other_upper.y &&
-           other_lower.y <= upper.y && lower.z <= other_upper.z && other_lower.z <= upper.z;
-  }
-};
-
-// A polygon as a possible occluder: its bounding box and its plane, thick enough to hold a
-// warped polygon's vertices.
-struct Occluder {
-  Box box;
-  glm::dvec3 normal{0.0};
-  double offset = 0.0;  // dot(normal, x) on the plane
-  double thickness = 0.0;
-};
-
-// Form factors and visibility of links between the nodes of one hierarchy.
-class LinkEvaluator {
- public:
-  LinkEvaluator(const Scene& scene, const Hierarchy& hierarchy, const PolygonBvh* bvh,
-                const SolveSettings& settings)
-      : h_(hierarchy),
-        bvh_(bvh),
-        kind_(static_cast<int>(settings.form_factor.kind)),
-        samples_(settings.form_factor.receiver_samples),
-        rays_(settings.visibility_rays) {
-    Box scene_box;
-    for (const Polygon& p : scene.polygons) {
-      for (const glm::dvec3& v : p.vertices) scene_box.include(v);
-    }
-    const double slack = kShaftSlackFraction * glm::length(scene_box.upper - scene_box.lower);
-    for (const Polygon& p : scene.polygons) {
-      Occluder o;
-      o.normal = polygon_normal(p.vertices);
-      o.offset = glm::dot(o.normal, polygon_centroid(p.vertices));
-      for (const glm::dvec3& v : p.vertices) {
-        o.box.include(v);
-        o.thickness = std::max(o.thickness, std::abs(glm::dot(o.normal, v) - o.offset));
-      }
-      o.box.lower -= slack;
-      o.box.upper += slack;
-      o.thickness += slack;
-      occluders_.push_back(o);
-    }
-    slack_ = slack;
-  }
-
-  // F from receiver to sender, unoccluded (hr_link_form_factor).
-  double form_factor(int receiver, int sender) const {
-    return hr_link_form_factor(h_.corners[receiver].data(), h_.corner_count[receiver],
-                               h_.normal[receiver], h_.centroid[receiver], h_.area[receiver],
-                               h_.corners[sender].data(), h_.corner_count[sender],
-                               h_.normal[sender], h_.centroid[sender], h_.area[sender], kind_,
-                               samples_);
-  }
-
-  // The unblocked fraction of the rays between stratified points of nodes a and b that count
-  // (hr_ray_counts; all of them when none does), the same for (a, b) and (b, a): side 0 of the
-  // pair is the lower id, the seed the unordered pair of ids.
-  float visibility(int a, int b) const {
-    if (!bvh_) return 1.0f;
-    const int low = std::min(a, b);
-    const int high = std::max(a, b);
-    std::array<int, kMaxBlockers> blockers;
-    const int count = possible_blockers(low, high, blockers);
-    if (count == 0) return 1.0f;
-    const double tolerance =
-        hr_plane_tolerance(h_.centroid[low], h_.area[low], h_.centroid[high], h_.area[high]);
-    const vs_u64 seed = vs_pair_seed(static_cast<vs_u32>(low), static_cast<vs_u32>(high));
-    const vs_u32 n = static_cast<vs_u32>(rays_);
-    int unblocked = 0, counted = 0, unblocked_counted = 0;
-    for (vs_u32 k = 0; k < n; ++k) {
-      float u_low, v_low, u_high, v_high;
-      vs_sample_uv(seed, 0, k, n, &u_low, &v_low);
-      vs_sample_uv(seed, 1, k, n, &u_high, &v_high);
-      const glm::dvec3 from =
-          ff_point_on(h_.corners[low].data(), h_.corner_count[low], u_low, v_low);
-      const glm::dvec3 to =
-          ff_point_on(h_.corners[high].data(), h_.corner_count[high], u_high, v_high);
-      const bool open = !blocked(from, to, low, high, blockers, count);
-      unblocked += open;
-      if (hr_ray_counts(from, h_.normal[low], h_.centroid[low], to, h_.normal[high],
-                        h_.centroid[high], tolerance)) {
-        ++counted;
-        unblocked_counted += open;
-      }
-    }
-    return counted > 0 ? static_cast<float>(unblocked_counted) / static_cast<float>(counted)
-                       : static_cast<float>(unblocked) / static_cast<float>(rays_);
-  }
-
- private:
-  // Whether the segment crosses a polygon other than those of nodes a and b, given the
-  // `count` candidates of possible_blockers (which it reorders).
-  bool blocked(const glm::dvec3& from, const glm::dvec3& to, int a, int b,
-               std::array<int, kMaxBlockers>& candidates, int count) const {
-    if (count > kMaxBlockers) return bvh_->occluded(from, to, h_.surface[a], h_.surface[b]);
-    for (int i = 0; i < count; ++i) {
-      if (bvh_->occluded_by_any(from, to, &candidates[i], 1)) {
-        // Neighbouring rays tend to hit the same polygon: it goes first.
-        std::swap(candidates[0], candidates[i]);
-        return true;
-      }
-    }
-    return false;
-  }
-
-  // Lists in `out` the polygons other than the two nodes' own that may cross a segment between
-  // them, and returns their number (above kMaxBlockers: too many to list, test them all). Such
-  // a segment lies in the convex hull of the nodes' corners, so a polygon cannot cross it when
-  // it misses the hull's bounding box or when its plane has every corner on one side. Exact in
-  // that direction: rays find nothing in the polygons left out.
-  int possible_blockers(int a, int b, std::array<int, kMaxBlockers>& out) const {
-    std::array<glm::dvec3, 8> points;
-    int count = 0;
-    Box box;
-    for (int node : {a, b}) {
-      for (int k = 0; k < h_.corner_count[node]; ++k) {
-        points[count++] = h_.corners[node][k];
-        box.include(h_.corners[node][k]);
-      }
-    }
-    const auto separates = [&](const Occluder& o) {
-      int above = 0, below = 0;
-      for (int k = 0; k < count; ++k) {
-        const double height = glm::dot(o.normal, points[k]) - o.offset;
-        above += height > o.thickness;
-        below += height < -o.thickness;
-      }
-      return above == count || below == count;
-    };
-    const int skip_a = h_.surface[a];
-    const int skip_b = h_.surface[b];
-    const std::vector<BvhNode>& nodes = bvh_->nodes();
-    const std::vector<int>& order = bvh_->primitive_order();
-    int found = 0;
-    std::array<int, kBoxQueryStackSize> stack;
-    int depth = 0;
-    if (!nodes.empty()) stack[depth++] = 0;
-    while (depth > 0) {
-      const int index = stack[--depth];
-      const BvhNode& node = nodes[index];
-      if (!box.overlaps(node.lower - slack_, node.upper + slack_)) continue;
-      if (node.count == 0) {
-        stack[depth++] = node.first;
-        stack[depth++] = index + 1;
-        continue;
-      }
-      for (int i = node.first; i < node.first + node.count; ++i) {
-        const int p = order[i];
-        if (p == skip_a || p == skip_b) continue;
-        const Occluder& o = occluders_[p];
-        if (!box.overlaps(o.box.lower, o.box.upper) || separates(o)) continue;
-        if (found == kMaxBlockers) return kMaxBlockers + 1;
-        out[found++] = p;
-      }
-    }
-    return found;
-  }
-
-  const Hierarchy& h_;
-  const PolygonBvh* bvh_;
-  int kind_;
-  int samples_;
-  int rays_;
-  std::vector<Occluder> occluders_;
-  double slack_ = 0.0;
-};
 
 // The refinement thresholds: the power thresholds as fractions of the radiated power, the
 // area in the scene's units.
@@ -527,11 +338,10 @@ PushPullSums push_pull(Hierarchy& h, bool balance_columns) {
       sums.area += h.area[i];
       h.radiosity[i] = b;
       h.row_scale[i] = scale;
-      const double t =
-          balance_columns
-              ? hr_column_step(h.sent_scale[i],
-                               hr_column_normalization(h.scene_form_factor[i], column[i]))
-              : h.sent_scale[i];
+      const double t = balance_columns
+                           ? hr_column_step(h.sent_scale[i], hr_column_normalization(
+                                                                 h.scene_form_factor[i], column[i]))
+                           : h.sent_scale[i];
       h.sent_scale[i] = t;
       h.sent[i] = t * b;
       h.sent_gain[i] = t * h.ambient_gain[i];
@@ -561,7 +371,8 @@ PushPullSums push_pull(Hierarchy& h, bool balance_columns) {
 
 glm::dvec3 add_ambient_step(Hierarchy& h, const PushPullSums& sums) {
   glm::dvec3 scale;
-  for (int c = 0; c < 3; ++c) scale[c] = ambient_scale(sums.step_power[c], sums.escape[c], sums.area);
+  for (int c = 0; c < 3; ++c)
+    scale[c] = ambient_scale(sums.step_power[c], sums.escape[c], sums.area);
   for (size_t n = 0; n < h.size(); ++n) {
     h.radiosity[n] += scale * h.ambient_gain[n];
     h.sent[n] += scale * h.sent_gain[n];
@@ -580,36 +391,6 @@ void sum_columns(Hierarchy& h) {
       h.column_sum[link.sender] += weight * link.form_factor / h.area[link.sender];
     }
   }
-}
-
-void set_scene_form_factors(Hierarchy& h, size_t first, int receiver_samples, int threads) {
-  const size_t count = h.size() - first;
-  parallel_for(count, threads, kLoopChunk, [&](size_t begin, size_t end) {
-    for (size_t n = first + begin; n < first + end; ++n) {
-      double total = 0.0;
-      for (int root = 0; root < h.root_count; ++root) {
-        total += ff_element_to_element(h.corners[n].data(), h.corner_count[n], h.normal[n],
-                                       h.centroid[n], h.corners[root].data(),
-                                       h.corner_count[root], h.normal[root], h.centroid[root],
-                                       h.area[root], FF_KIND_ANALYTIC, receiver_samples);
-      }
-      h.scene_form_factor[n] = total;
-    }
-  });
-}
-
-std::vector<LinkSegment> links_of_leaf(const Hierarchy& h, int leaf) {
-  std::vector<LinkSegment> segments;
-  int node = -1;
-  for (int n = 0, leaves = 0; n < static_cast<int>(h.size()) && node < 0; ++n) {
-    if (h.is_leaf(n) && leaves++ == leaf) node = n;
-  }
-  for (; node >= 0; node = h.parent[node]) {
-    for (const HierarchyLink& link : h.links[node]) {
-      segments.push_back({h.centroid[node], h.centroid[link.sender], link.visibility});
-    }
-  }
-  return segments;
 }
 
 namespace {
@@ -682,16 +463,7 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
     }
   }
 
-  for (const char* phase : {"refine", "form_factors", "visibility", "gather", "push_pull"}) {
-    solution.timings_s[phase] = 0.0;
-  }
-  for (const IterationStats& it : stats.iterations) {
-    solution.timings_s["refine"] += it.refine_s;
-    solution.timings_s["form_factors"] += it.form_factors_s;
-    solution.timings_s["visibility"] += it.visibility_s;
-    solution.timings_s["gather"] += it.gather_s;
-    solution.timings_s["push_pull"] += it.push_pull_s;
-  }
+  sum_phase_timings(stats.iterations, solution.timings_s);
   stats.nodes = static_cast<long long>(h.size());
   stats.leaves = leaf_count(h);
   stats.depth = h.level.empty() ? 0 : *std::max_element(h.level.begin(), h.level.end());

@@ -22,7 +22,7 @@ void gather(Hierarchy& hierarchy, int threads);
 
 // What push_pull sums over the leaves, per RGB channel where a vector.
 struct PushPullSums {
-  double change = 0.0;        // sum A |B_new - B_old|, channels summed
+  double change = 0.0;         // sum A |B_new - B_old|, channels summed
   glm::dvec3 step_power{0.0};  // sum A (B_new - B_old)
   glm::dvec3 escape{0.0};      // sum A (1 - rho kappa), kappa the leaf's normalized sum of F V
   double area = 0.0;
@@ -33,19 +33,11 @@ struct PushPullSums {
 // hr_column_normalization of its scene form factor and the column sums of it and its ancestors
 // (sum_columns); an interior node's values the area-weighted means of its children's.
 PushPullSums push_pull(Hierarchy& hierarchy, bool balance_columns = true);
-// Adds the ambient step of push_pull's sums (solve/ambient_correction.h) to every node's B (and
+// Adds the ambient step of push_pull's sums (shared/ambient_correction.h) to every node's B (and
 // what it sends): its ambient gain times the scale, which it returns.
 glm::dvec3 add_ambient_step(Hierarchy& hierarchy, const PushPullSums& sums);
 // The column sum of every node: sum over the links it sends through of the receiver's area
 // (times its leaves' mean row scale, for a receiver that is not a leaf) times F over the
 // sender's area. Before push_pull, which takes the column scales from them.
 void sum_columns(Hierarchy& hierarchy);
-// The scene form factor of nodes [first, size): the analytic F from the node's
-// `receiver_samples`^2 samples to every root polygon, unoccluded.
-void set_scene_form_factors(Hierarchy& hierarchy, size_t first, int receiver_samples, int threads);
-
-// The links leaf number `leaf` (in node order, as leaf_mesh numbers them) gathers through: its
-// own and those of its ancestors. Empty when there is no such leaf.
-std::vector<LinkSegment> links_of_leaf(const Hierarchy& hierarchy, int leaf);
-
 }  // namespace radiosity

@@ -1,7 +1,7 @@
 // Jacobi iteration on the full matrix: B <- E + rho K B, rows in parallel.
 #include "solve/cpu/methods.h"
-#include "solve/cpu/parallel_for.h"
 #include "solve/cpu/sweep.h"
+#include "util/parallel_for.h"
 
 namespace radiosity {
 

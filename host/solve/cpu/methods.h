@@ -3,7 +3,7 @@
 
 #include <vector>
 
-#include "solve/cpu/problem.h"
+#include "solve/problem.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 

@@ -1,8 +1,8 @@
 // Progressive refinement (shooting): the element of largest unshot power shoots to all others.
 #include "solve/cpu/methods.h"
-#include "solve/cpu/parallel_for.h"
-#include "solve/memory.h"
 #include "solve/progress.h"
+#include "util/memory_budget.h"
+#include "util/parallel_for.h"
 
 namespace radiosity {
 
@@ -32,8 +32,8 @@ Solution solve_progressive(const RadiosityProblem& problem, const SolveSettings&
   const long long max_shots = settings.max_iterations > 0
                                   ? settings.max_iterations
                                   : static_cast<long long>(default_iteration_cap(
-                                        kDefaultMaxShotsPerElement, max_reflectance(problem.reflectance),
-                                        settings.tolerance)) *
+                                        kDefaultMaxShotsPerElement,
+                                        max_reflectance(problem.reflectance), settings.tolerance)) *
                                         static_cast<long long>(n);
   const bool cache_columns = n * n * sizeof(double) <= kColumnCacheShare * available_memory_bytes();
   std::vector<std::vector<double>> cached(cache_columns ? n : 0);

@@ -1,7 +1,7 @@
 // Helpers shared by the full-matrix sweeps: the gathered radiosity of one row, the sweep loop.
 #pragma once
 
-#include "solve/ambient_correction.h"
+#include "shared/ambient_correction.h"
 #include "solve/cpu/methods.h"
 #include "solve/progress.h"
 

@@ -4,11 +4,12 @@
 #include <algorithm>
 #include <utility>
 
-#include "mesh/hierarchy_geometry.h"
-#include "scene/input_error.h"
-#include "solve/memory.h"
+#include "shared/hierarchy_geometry.h"
 #include "solve/opencl/device_scan.h"
 #include "solve/opencl/device_upload.h"
+#include "util/byte_format.h"
+#include "util/input_error.h"
+#include "util/memory_budget.h"
 
 namespace radiosity {
 

@@ -6,7 +6,7 @@
 
 #include "cl/runtime.h"
 #include "mesh/hierarchy.h"
-#include "mesh/hierarchy_geometry.h"
+#include "shared/hierarchy_geometry.h"
 #include "solve/opencl/device_array.h"
 #include "solve/opencl/kernel_setup.h"
 

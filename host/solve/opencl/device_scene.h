@@ -5,8 +5,8 @@
 
 #include "cl/runtime.h"
 #include "mesh/mesh.h"
-#include "solve/cpu/problem.h"
 #include "solve/opencl/device_bvh.h"
+#include "solve/problem.h"
 #include "visibility/bvh.h"
 
 namespace radiosity {

@@ -16,14 +16,15 @@
 
 #include "cl/kernel_source.h"
 #include "cl/pinned_host_memory.h"
-#include "mesh/hierarchy_geometry.h"
-#include "scene/input_error.h"
-#include "solve/cpu/hierarchical.h"
+#include "shared/hierarchy_geometry.h"
+#include "solve/leaf_links.h"
 #include "solve/opencl/device_bvh.h"
 #include "solve/opencl/device_hierarchy.h"
 #include "solve/opencl/device_scan.h"
 #include "solve/opencl/kernel_setup.h"
 #include "solve/progress.h"
+#include "solve/scene_form_factors.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 

@@ -5,13 +5,13 @@
 #include <array>
 
 #include "cl/kernel_source.h"
-#include "scene/input_error.h"
-#include "solve/ambient_correction.h"
-#include "solve/memory.h"
+#include "shared/ambient_correction.h"
 #include "solve/opencl/device_scene.h"
 #include "solve/opencl/device_sum.h"
 #include "solve/opencl/kernel_setup.h"
 #include "solve/progress.h"
+#include "util/byte_format.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 
@@ -225,32 +225,18 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
   const cl::Program program =
       runtime.build("progressive", program_source("progressive.cl"), group_options());
   cl::Kernel select_groups = make_kernel(program, "select_in_groups");
-  CL_CHECK(select_groups.setArg(0, static_cast<cl_int>(n)));
-  CL_CHECK(select_groups.setArg(1, unshot));
-  CL_CHECK(select_groups.setArg(2, scene.areas));
-  CL_CHECK(select_groups.setArg(3, group_power));
-  CL_CHECK(select_groups.setArg(4, group_index));
+  set_args(select_groups, 0, static_cast<cl_int>(n), unshot, scene.areas, group_power,
+           group_index);
   cl::Kernel select = make_kernel(program, "select_shooter");
-  CL_CHECK(select.setArg(0, static_cast<cl_int>(groups)));
-  CL_CHECK(select.setArg(1, group_power));
-  CL_CHECK(select.setArg(2, group_index));
-  CL_CHECK(select.setArg(3, unshot));
-  CL_CHECK(select.setArg(4, shooter));
-  CL_CHECK(select.setArg(5, shot));
-  CL_CHECK(select.setArg(6, has_shot));
+  set_args(select, 0, static_cast<cl_int>(groups), group_power, group_index, unshot, shooter, shot,
+           has_shot);
   cl::Kernel shoot = make_kernel(program, "shoot");
   CL_CHECK(shoot.setArg(0, static_cast<cl_int>(n)));
   set_form_factor_args(shoot, 1, settings, rays);
-  int next = scene.bind_geometry(shoot, 4);
-  for (const cl::Buffer* buffer : std::initializer_list<const cl::Buffer*>{
-           &scene.reflectance, &shooter, &shot, &radiosity, &radiosity_lost, &unshot, &links}) {
-    CL_CHECK(shoot.setArg(next++, *buffer));
-  }
+  const int next = scene.bind_geometry(shoot, 4);
+  set_args(shoot, next, scene.reflectance, shooter, shot, radiosity, radiosity_lost, unshot, links);
   cl::Kernel weigh = make_kernel(program, "unshot_power");
-  CL_CHECK(weigh.setArg(0, static_cast<cl_int>(n)));
-  CL_CHECK(weigh.setArg(1, unshot));
-  CL_CHECK(weigh.setArg(2, scene.areas));
-  CL_CHECK(weigh.setArg(3, power));
+  set_args(weigh, 0, static_cast<cl_int>(n), unshot, scene.areas, power);
   DeviceSum sum(runtime, n);
   const auto unshot_fraction = [&] {
     runtime.launch(weigh, "unshot_power", cl::NDRange(round_up(n, kGroupSize)),

@@ -2,7 +2,7 @@
 #pragma once
 
 #include "cl/runtime.h"
-#include "solve/cpu/problem.h"
+#include "solve/problem.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "visibility/bvh.h"

@@ -1,5 +1,5 @@
 // Geometry of planar polygons: Newell normal, area, centroid, fan edges.
-#include "mesh/polygon_geometry.h"
+#include "geometry/polygon_geometry.h"
 
 #include <algorithm>
 #include <glm/geometric.hpp>

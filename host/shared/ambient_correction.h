@@ -19,7 +19,7 @@
 #define RADIOSITY_AMBIENT_CORRECTION_H
 
 #ifndef __OPENCL_VERSION__
-#include "formfactor/formfactor.h"
+#include "shared/formfactor.h"
 namespace radiosity {
 #endif
 

@@ -1,5 +1,5 @@
 // Memory budget: refuse work that cannot fit, with the numbers, instead of failing mid-run.
-#include "solve/memory.h"
+#include "util/memory_budget.h"
 
 #include <sys/resource.h>
 
@@ -9,7 +9,8 @@
 #include <sstream>
 #include <string>
 
-#include "scene/input_error.h"
+#include "util/byte_format.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 
@@ -99,18 +100,6 @@ MemoryBudget memory_budget() {
 }
 
 size_t available_memory_bytes() { return memory_budget().bytes; }
-
-std::string format_bytes(double bytes) {
-  char text[32];
-  if (bytes >= double(1ull << 40)) {
-    std::snprintf(text, sizeof text, "%.3g TiB", bytes / double(1ull << 40));
-  } else if (bytes >= 1 << 30) {
-    std::snprintf(text, sizeof text, "%.1f GiB", bytes / (1 << 30));
-  } else {
-    std::snprintf(text, sizeof text, "%.1f MiB", bytes / (1 << 20));
-  }
-  return text;
-}
 
 void require_memory(size_t bytes, const std::string& what, const std::string& advice) {
   const MemoryBudget budget = memory_budget();

@@ -23,6 +23,4 @@ size_t available_memory_bytes();
 constexpr double kMemoryShare = 0.8;
 void require_memory(size_t bytes, const std::string& what, const std::string& advice);
 
-std::string format_bytes(double bytes);
-
 }  // namespace radiosity

@@ -11,7 +11,7 @@
 #define RADIOSITY_HIERARCHY_GEOMETRY_H
 
 #ifndef __OPENCL_VERSION__
-#include "formfactor/formfactor.h"
+#include "shared/formfactor.h"
 namespace radiosity {
 #endif
 

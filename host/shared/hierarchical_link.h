@@ -8,7 +8,7 @@
 #define RADIOSITY_HIERARCHICAL_LINK_H
 
 #ifndef __OPENCL_VERSION__
-#include "formfactor/formfactor.h"
+#include "shared/formfactor.h"
 namespace radiosity {
 #endif
 

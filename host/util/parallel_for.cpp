@@ -1,5 +1,5 @@
 // parallel_for: split an index range over threads; each index is handled exactly once.
-#include "solve/cpu/parallel_for.h"
+#include "util/parallel_for.h"
 
 #include <algorithm>
 #include <atomic>

@@ -1,5 +1,5 @@
 // RadiosityProblem: per-element E, rho and area, and the coupling F_ij V_ij between elements.
-#include "solve/cpu/problem.h"
+#include "solve/problem.h"
 
 #include <cmath>
 

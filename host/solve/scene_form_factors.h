@@ -1,0 +1,14 @@
+// The scene form factor of hierarchy nodes, which both hierarchical solvers normalize links by.
+#pragma once
+
+#include <cstddef>
+
+#include "mesh/hierarchy.h"
+
+namespace radiosity {
+
+// The scene form factor of nodes [first, size): the analytic F from the node's
+// `receiver_samples`^2 samples to every root polygon, unoccluded.
+void set_scene_form_factors(Hierarchy& hierarchy, size_t first, int receiver_samples, int threads);
+
+}  // namespace radiosity
