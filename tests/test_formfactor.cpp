@@ -14,11 +14,11 @@
 #include "scene/scene.h"
 #include "scene/scene_file.h"
 #include "shared/formfactor.h"
+#include "util/numbers.h"
 
 namespace radiosity {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 const glm::dvec3 kUp(0, 0, 1);
 const glm::dvec3 kDown(0, 0, -1);
 

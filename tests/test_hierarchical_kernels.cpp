@@ -28,11 +28,12 @@
 #include "shared/hierarchy_geometry.h"
 #include "shared/sampling.h"
 #include "solve/cpu/hierarchical.h"
-#include "solve/scene_form_factors.h"
 #include "solve/opencl/device_bvh.h"
 #include "solve/opencl/device_hierarchy.h"
 #include "solve/opencl/device_scan.h"
 #include "solve/opencl/kernel_setup.h"
+#include "solve/scene_form_factors.h"
+#include "util/numbers.h"
 #include "visibility/bvh.h"
 
 namespace radiosity {
@@ -40,7 +41,6 @@ namespace {
 
 using namespace test_support;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr cl_uint kUintPoison = 0xDEADBEEFu;
 constexpr cl_uchar kBytePoison = 0xAB;
 // Where the level sizes start in a refine round's counts (ROUND_LEVELS_AT of the kernels).

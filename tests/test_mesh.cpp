@@ -12,11 +12,10 @@
 #include "mesh/mesh.h"
 #include "scene/scene.h"
 #include "util/input_error.h"
+#include "util/numbers.h"
 
 namespace radiosity {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 Scene scene_of(const std::vector<std::vector<glm::dvec3>>& polygons) {
   Scene scene;

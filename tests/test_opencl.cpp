@@ -47,6 +47,7 @@
 #include "solve/solver.h"
 #include "util/byte_format.h"
 #include "util/input_error.h"
+#include "util/numbers.h"
 #include "visibility/bvh.h"
 #include "visibility/visibility.h"
 
@@ -64,7 +65,6 @@ using namespace test_support;
 // 3 x 3 x 3 grid of unit cells (so no two intersect), and seven large occluders in the centre
 // cell and its face neighbours that hide many pairs partly.
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kGreyMaterial = 0, kRedMaterial = 1, kLightMaterial = 2, kOccluderMaterial = 3;
 
 Polygon random_polygon(Random& random, const glm::dvec3& cell_center, int corner_count,

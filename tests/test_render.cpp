@@ -14,6 +14,7 @@
 
 #include "output/image_file.h"
 #include "output/render.h"
+#include "util/numbers.h"
 
 #if RADIOSITY_HAVE_IMAGES
 #include <OpenImageIO/imageio.h>
@@ -21,8 +22,6 @@
 
 namespace radiosity {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 int add_vertex(Mesh& mesh, const glm::dvec3& position) {
   mesh.vertices.push_back(position);
