@@ -8,21 +8,18 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "bench_output.h"
 #include "cl/device.h"
 #include "cl/kernel_source.h"
 #include "cl/runtime.h"
 #include "mesh/mesh.h"
 #include "scene/scene_file.h"
-#include "solve/cpu/cpu_info.h"
 #include "solve/opencl/opencl_solver.h"
 #include "solve/solver.h"
 #include "util/input_error.h"
-#include "util/parallel_for.h"
 #include "util/program_main.h"
 
 namespace radiosity {
@@ -154,8 +151,7 @@ int run(int argc, char** argv) {
   const DeviceEntry& d = runtime.device();
   const double copy =
       copy_bandwidth(runtime, std::min<size_t>(d.max_allocation / 2, size_t(1) << 30));
-  const std::string cpu =
-      cpu_model_name() + " (" + std::to_string(thread_count(threads)) + " threads)";
+  const std::string cpu = cpu_description(threads);
   std::printf("OpenCL device: %s\nCPU: %s\nscene: %s\ncopy bandwidth: %.1f GB/s\n\n",
               d.description().c_str(), cpu.c_str(), scene_path.c_str(), copy * 1e-9);
   std::printf(
@@ -229,15 +225,10 @@ int run(int argc, char** argv) {
     }
   }
   if (!json_path.empty()) {
-    const std::time_t now = std::time(nullptr);
-    char date[32];
-    std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
-    const json result = {{"date", date},
-                         {"opencl_device", d.description()},
-                         {"cpu", cpu},
-                         {"copy_bytes_per_s", copy},
-                         {"rows", rows}};
-    std::ofstream(json_path) << result.dump(2) << "\n";
+    json result = machine_record(d, cpu);
+    result["copy_bytes_per_s"] = copy;
+    result["rows"] = rows;
+    write_json(json_path, result);
   }
   return 0;
 }

@@ -13,7 +13,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -21,16 +20,15 @@
 #include <string>
 #include <vector>
 
+#include "bench_output.h"
 #include "cl/device.h"
 #include "cl/kernel_source.h"
 #include "cl/runtime.h"
 #include "scene/scene_file.h"
-#include "solve/cpu/cpu_info.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "solve/solver.h"
 #include "util/input_error.h"
-#include "util/parallel_for.h"
 #include "util/program_main.h"
 
 namespace radiosity {
@@ -407,8 +405,7 @@ int run(int argc, char** argv) {
   const Scene scene = load_scene(scene_path).scene;
   ClRuntime runtime(choose_device(device));
   const DeviceEntry& d = runtime.device();
-  const std::string cpu =
-      cpu_model_name() + " (" + std::to_string(thread_count(threads)) + " threads)";
+  const std::string cpu = cpu_description(threads);
   const LaunchCost cost = launch_cost(runtime);
   std::printf(
       "OpenCL device: %s\nCPU: %s\nscene: %s, %d visibility rays\nsmall launch: %.1f us with "
@@ -525,26 +522,21 @@ int run(int argc, char** argv) {
   }
   if (!trace_path.empty()) std::ofstream(trace_path) << traces.dump() << "\n";
   if (!json_path.empty()) {
-    const std::time_t now = std::time(nullptr);
-    char date[32];
-    std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
-    const json result = {{"date", date},
-                         {"opencl_device", d.description()},
-                         {"cpu", cpu},
-                         {"launch_s_with_events", cost.with_events_s},
-                         {"launch_s_without_events", cost.without_events_s},
-                         {"launch_s_16_buffer_arguments", cost.wide_s},
-                         {"launch_s_16_buffer_arguments_set_each", cost.wide_reset_s},
-                         {"launch_s_16_buffer_arguments_8mib", cost.wide_large_s},
-                         {"launch_s_16_buffer_arguments_written", cost.wide_written_s},
-                         {"launch_s_16_buffer_arguments_8mib_written", cost.wide_large_written_s},
-                         {"launch_and_read_s", cost.read_s},
-                         {"launch_and_read_mapped_s", cost.pinned_read_s},
-                         {"set_buffer_argument_s", cost.set_arg_s},
-                         {"allocate_and_fill_4mib_s", cost.allocate_s},
-                         {"release_4mib_s", cost.release_s},
-                         {"rows", rows}};
-    std::ofstream(json_path) << result.dump(2) << "\n";
+    json result = machine_record(d, cpu);
+    result["launch_s_with_events"] = cost.with_events_s;
+    result["launch_s_without_events"] = cost.without_events_s;
+    result["launch_s_16_buffer_arguments"] = cost.wide_s;
+    result["launch_s_16_buffer_arguments_set_each"] = cost.wide_reset_s;
+    result["launch_s_16_buffer_arguments_8mib"] = cost.wide_large_s;
+    result["launch_s_16_buffer_arguments_written"] = cost.wide_written_s;
+    result["launch_s_16_buffer_arguments_8mib_written"] = cost.wide_large_written_s;
+    result["launch_and_read_s"] = cost.read_s;
+    result["launch_and_read_mapped_s"] = cost.pinned_read_s;
+    result["set_buffer_argument_s"] = cost.set_arg_s;
+    result["allocate_and_fill_4mib_s"] = cost.allocate_s;
+    result["release_4mib_s"] = cost.release_s;
+    result["rows"] = rows;
+    write_json(json_path, result);
   }
   return 0;
 }
