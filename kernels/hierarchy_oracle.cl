@@ -2,7 +2,7 @@
 // keeps for the host: shared by the programs of hierarchy_refine.cl (the first round of an
 // iteration, over every link) and hierarchy_links.cl (the later rounds, over the replacements
 // a round makes). The decisions are the CPU's (solve/cpu/hierarchical.cpp), from the same
-// formulas (solve/hierarchical_link.h).
+// formulas (shared/hierarchical_link.h).
 
 // The round's counts, one buffer the kernels keep current so that the host reads it as it is:
 // [ROUND_ADDED_AT] the links the iteration's rounds have added (replace_links counts them, the

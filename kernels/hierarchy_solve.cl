@@ -148,7 +148,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void sum
 
 // What pull_leaves sums over a group's leaves (the first pass of the iteration's sums,
 // pull_top_levels the rest): A |B_new - B_old| summed over the channels, A (B_new - B_old) and
-// A (1 - ambient gain) per channel, and A (the sums of solve/ambient_correction.h).
+// A (1 - ambient gain) per channel, and A (the sums of shared/ambient_correction.h).
 #define SUM_CHANGE 0
 #define SUM_STEP 1
 #define SUM_ESCAPE 4
@@ -334,7 +334,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
   if (local_id < LEVEL_COUNT) level_fill[local_id] = 0;
 }
 
-// The ambient step (solve/ambient_correction.h) after the pull: every node's B gains its
+// The ambient step (shared/ambient_correction.h) after the pull: every node's B gains its
 // ambient gain times the scale pull_top_levels left (what it sends, t times that); the column
 // sums are zeroed for the next iteration's sum_columns.
 __kernel void add_ambient(int node_count, __global const float4 *ambient,

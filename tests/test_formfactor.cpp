@@ -9,17 +9,17 @@
 #include <vector>
 
 #include "formfactor/element_formfactor.h"
-#include "formfactor/formfactor.h"
 #include "formfactor/near_field.h"
+#include "geometry/polygon_geometry.h"
 #include "mesh/mesh.h"
-#include "mesh/polygon_geometry.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
+#include "shared/formfactor.h"
+#include "util/numbers.h"
 
 namespace radiosity {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 const glm::dvec3 kUp(0, 0, 1);
 const glm::dvec3 kDown(0, 0, -1);
 
@@ -312,7 +312,7 @@ TEST(FormFactorElement, PerpendicularRectanglesWithCommonEdgeMatchC14) {
   EXPECT_NEAR(perpendicular_rectangles_common_edge(1, 1, 1), 0.20004, 5e-6);
 }
 
-// The full-matrix near field (formfactor/pair_formfactor.h): a touching pair takes 8 x 8 Gauss
+// The full-matrix near field (shared/pair_formfactor.h): a touching pair takes 8 x 8 Gauss
 // points over its smaller element, and both directions come from that one quadrature.
 TEST(FormFactorNearField, PerpendicularRectanglesWithCommonEdgeAreReciprocalAndMatchC14) {
   struct Case {

@@ -8,15 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "geometry/polygon_geometry.h"
 #include "mesh/mesh.h"
-#include "mesh/polygon_geometry.h"
-#include "scene/input_error.h"
 #include "scene/scene.h"
+#include "util/input_error.h"
+#include "util/numbers.h"
 
 namespace radiosity {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 Scene scene_of(const std::vector<std::vector<glm::dvec3>>& polygons) {
   Scene scene;

@@ -35,18 +35,19 @@
 #include "formfactor/element_formfactor.h"
 #include "mesh/mesh.h"
 #include "opencl_test_support.h"
-#include "scene/input_error.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
-#include "solve/cpu/problem.h"
-#include "solve/memory.h"
 #include "solve/opencl/device_scene.h"
 #include "solve/opencl/device_sum.h"
 #include "solve/opencl/kernel_setup.h"
 #include "solve/opencl/opencl_solver.h"
+#include "solve/problem.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "solve/solver.h"
+#include "util/byte_format.h"
+#include "util/input_error.h"
+#include "util/numbers.h"
 #include "visibility/bvh.h"
 #include "visibility/visibility.h"
 
@@ -64,7 +65,6 @@ using namespace test_support;
 // 3 x 3 x 3 grid of unit cells (so no two intersect), and seven large occluders in the centre
 // cell and its face neighbours that hide many pairs partly.
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kGreyMaterial = 0, kRedMaterial = 1, kLightMaterial = 2, kOccluderMaterial = 3;
 
 Polygon random_polygon(Random& random, const glm::dvec3& cell_center, int corner_count,

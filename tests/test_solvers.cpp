@@ -9,12 +9,12 @@
 
 #include "lit_cube.h"
 #include "mesh/mesh.h"
-#include "scene/input_error.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "solve/solver.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 namespace {
@@ -109,7 +109,7 @@ TEST(SolverFurnace, OneEmittingFaceConservesPower) {
   // The discrete system conserves power only as far as the gathered factors are reciprocal
   // (column sums A_j as well as row sums 1). Receiver-centroid factors are not (columns of the
   // cube's 4 x 4 mesh were off by up to 4%, their defects cancelling on its symmetric mesh); the
-  // near pairs' reciprocal quadrature (formfactor/pair_formfactor.h) leaves the direct solve
+  // near pairs' reciprocal quadrature (shared/pair_formfactor.h) leaves the direct solve
   // -1.5e-6 in the cube and, in a 1 x 1 x 1.7 box, +2.9e-4 with 1 receiver sample and +1.8e-5
   // with 4 x 4 (centroid factors: 1.1e-3 and 6e-5).
   for (const Box& box : {Box{1.0, 1, 1e-5}, Box{1.7, 1, 5e-4}, Box{1.7, 4, 1e-4}}) {

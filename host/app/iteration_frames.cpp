@@ -6,7 +6,7 @@
 
 #include "output/image_file.h"
 #include "output/output_file.h"
-#include "scene/input_error.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 

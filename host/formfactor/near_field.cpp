@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <glm/geometric.hpp>
 
-#include "formfactor/formfactor.h"
-#include "formfactor/pair_formfactor.h"
+#include "shared/formfactor.h"
+#include "shared/pair_formfactor.h"
 
 namespace radiosity {
 

@@ -5,11 +5,11 @@
 
 #include "output/tone_map.h"
 #include "output/vertex_field.h"
+#include "util/numbers.h"
 
 namespace radiosity {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 ExportedMesh exported_mesh(const Mesh& mesh, const std::vector<glm::dvec3>& element_radiosity,

@@ -14,11 +14,12 @@
 #include <string>
 #include <thread>
 
+#include "util/numbers.h"
+
 namespace radiosity {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // The near clipping plane lies this fraction of the scene's size in front of the eye: near
 // enough to cut away nothing one could see, far enough to keep 1/z and screen positions finite.

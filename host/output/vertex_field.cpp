@@ -1,5 +1,6 @@
 // The solved mesh as triangles with one radiosity per vertex, continuous from element to element.
 #include "output/vertex_field.h"
+#include "util/numbers.h"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +15,6 @@ namespace radiosity {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Positions closer than this fraction of the mesh's bounding-box diagonal are one position: far
 // below any element size, far above the rounding error of subdivision.

@@ -1,10 +1,10 @@
 // RadiosityProblem: per-element E, rho and area, and the coupling F_ij V_ij between elements.
-#include "solve/cpu/problem.h"
+#include "solve/problem.h"
 
 #include <cmath>
 
 #include "formfactor/near_field.h"
-#include "solve/cpu/parallel_for.h"
+#include "util/parallel_for.h"
 
 namespace radiosity {
 

@@ -15,7 +15,7 @@
 #define RADIOSITY_PAIR_FORMFACTOR_H
 
 #ifndef __OPENCL_VERSION__
-#include "formfactor/formfactor.h"
+#include "shared/formfactor.h"
 namespace radiosity {
 using std::ceil;
 #define FF_CONSTANT static const
