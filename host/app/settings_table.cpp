@@ -95,7 +95,7 @@ const std::vector<Setting>& settings_table() {
        "0", [](RunOptions& o) -> SettingField { return &o.solve.max_iterations; },
        ReportWhen::never},
       {"eps", kHierarchicalGroup, SettingType::positive, 0, 0, nullptr,
-       "refine links carrying more than this fraction of the radiated power sum(A B)", "2e-5",
+       "refine links carrying more than this fraction of the radiated power sum(A B)", "3e-5",
        [](RunOptions& o) -> SettingField { return &o.solve.hierarchical.eps; },
        ReportWhen::hierarchical},
       {"min_area", kHierarchicalGroup, SettingType::positive, 0, 0, nullptr,

@@ -42,9 +42,9 @@ constexpr int kMaxDirectElements = 6000;
 // relative accuracy in a dim open scene and in a bright closed room, whose radiated power is
 // 1 / (1 - rho) times the emitted (a fraction of the emitted power refined a room of
 // reflectance 0.99 a hundred times deeper than one of 0.5 for the same relative error).
-// 2e-5 reaches a median tile error of 1.4% and a p90 of 5.9% on the Cornell box against a path
-// tracer (docs/RESULTS.md).
-constexpr double kDefaultRefineEpsilon = 2e-5;
+// 3e-5 reaches a median tile error of 1.1% and a p90 of 4.4% on the Cornell box against a path
+// tracer; smaller values keep improving it (docs/RESULTS.md).
+constexpr double kDefaultRefineEpsilon = 3e-5;
 // Partly occluded links are refined down to this fraction of the refine epsilon (thesis Alg. 6:
 // BFA_EPSILON below BFA_MAX): shadow edges get finer elements than smooth light, yet links that
 // carry next to nothing are not refined for their shadows. 0 (--shadow-eps 0) refines every
