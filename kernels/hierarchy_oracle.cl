@@ -46,8 +46,8 @@ inline int node_splittable(int node, __global const int *first_child, __global c
 }
 
 // Whether a candidate link survives its evaluation: light passes (F > 0). A fully occluded one
-// (V = 0) is kept for its F, which counts in hr_link_normalization (hr_refine refines it by its
-// receiver alone).
+// (V = 0) is kept for its F, which counts in hr_link_normalization (hr_refine refines it above
+// eps as a visible one).
 inline bool candidate_kept(int candidate, __global const float *form_factors) {
   return form_factors[candidate] > 0.0f;
 }

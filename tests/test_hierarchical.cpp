@@ -175,11 +175,19 @@ TEST(HierarchicalOracle, RefinesBySplittingTheRightSide) {
   // The other side when the chosen one may not split; neither at the limits.
   EXPECT_EQ(hr_refine(10.0, 1, 0.5, 1.0, 1.0, 4.0, 0, 1, eps, shadow_eps), HR_SPLIT_SENDER);
   EXPECT_EQ(hr_refine(10.0, 0, 0.5, 1.0, 1.0, 4.0, 0, 0, eps, shadow_eps), HR_KEEP);
-  // A fully occluded link carries nothing but counts for its F: its receiver splits above eps
-  // (even where the sender is the larger side), never its sender; kept below eps.
-  EXPECT_EQ(hr_refine(100.0, 0, 0.5, 0.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
-  EXPECT_EQ(hr_refine(100.0, 0, 0.5, 0.0, 1.0, 4.0, 0, 1, eps, shadow_eps), HR_KEEP);
-  EXPECT_EQ(hr_refine(0.01, 0, 0.5, 0.0, 4.0, 1.0, 1, 1, eps, shadow_eps), HR_KEEP);
+  // A fully occluded link carries nothing but counts for its F: refined as a visible one, above
+  // eps (not shadow_eps) and by the same rule, so a V of 0 or 1/16 splits the same side.
+  EXPECT_EQ(hr_refine(100.0, 0, 0.5, 0.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_SENDER);
+  EXPECT_EQ(hr_refine(100.0, 0, 0.5, 1.0 / 16, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_SENDER);
+  EXPECT_EQ(hr_refine(100.0, 1, 0.5, 0.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
+  EXPECT_EQ(hr_refine(1.0, 0, 0.5, 0.0, 1.0, 1.0, 1, 1, eps, shadow_eps), HR_KEEP);
+  // Above both thresholds the decision does not depend on V (no rays needed).
+  for (const double v : {0.0, 0.25, 1.0}) {
+    EXPECT_EQ(hr_refine(100.0, 0, 0.5, v, 4.0, 1.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
+  }
+  EXPECT_TRUE(hr_refined_whatever_visibility(100.0, 0.5, 4.0, 1, 1, eps, shadow_eps));
+  EXPECT_FALSE(hr_refined_whatever_visibility(1.0, 0.5, 1.0, 1, 1, eps, shadow_eps));
+  EXPECT_FALSE(hr_refined_whatever_visibility(100.0, 0.5, 4.0, 0, 0, eps, shadow_eps));
   EXPECT_TRUE(hr_may_split(0, 4.0, 9, 1.0));
   EXPECT_FALSE(hr_may_split(0, 3.9, 9, 1.0));
   EXPECT_FALSE(hr_may_split(9, 100.0, 9, 1.0));

@@ -1384,11 +1384,11 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
     return values.first_child[n] >= 0 ||
            hr_may_split(values.levels[n], double(values.areas[n]), kMaxDepth, kMinArea);
   };
-  // Candidates whose power lies within 1e-4 of a threshold may go either way in float (not the
-  // fully occluded ones, kept whatever their power).
+  // Candidates whose power lies within 1e-4 of a threshold may go either way in float (a fully
+  // occluded one only at eps, its threshold).
   const auto tied = [&](size_t i) {
-    return expected_v[i] > 0.0f && (std::abs(power[i] - eps) <= 1e-4 * eps ||
-                                    std::abs(power[i] - shadow_eps) <= 1e-4 * shadow_eps);
+    return std::abs(power[i] - eps) <= 1e-4 * eps ||
+           (expected_v[i] > 0.0f && std::abs(power[i] - shadow_eps) <= 1e-4 * shadow_eps);
   };
   std::vector<cl_uint> expected_split(nodes_count, 0);
   // (receiver, sender, F bits, V bits) of each kept survivor, and the refined ones.
@@ -1424,7 +1424,7 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
       continue;
     }
     if (expected_v[i] == 0.0f) {
-      ASSERT_EQ(expected, HR_SPLIT_RECEIVER) << "a fully occluded candidate refined by its sender";
+      ASSERT_GT(power[i], eps) << "a fully occluded candidate refined below eps";
     }
     refined_next.push_back(static_cast<int>(i));
     shadow_refined += expected_v[i] < 1.0f && power[i] <= eps;

@@ -125,10 +125,10 @@ FF_FN int hr_may_split(int level, ff_real area, int max_depth, ff_real min_area)
   return level < max_depth && area * (ff_real)0.25 >= min_area;
 }
 
-// Whether hr_refine splits the link whatever its visibility, once any of it is visible: its
-// unoccluded power is above both thresholds and one of its nodes may be split. Such a link's
-// rays may stop at the first that passes: it is replaced by its children in the next round.
-FF_FN int hr_refined_unless_occluded(ff_real sender_radiosity, ff_real form_factor,
+// Whether hr_refine splits the link whatever its visibility: its unoccluded power is above both
+// thresholds and one of its nodes may be split. Such a link needs no rays: it is replaced by
+// its children in the next round.
+FF_FN int hr_refined_whatever_visibility(ff_real sender_radiosity, ff_real form_factor,
                                      ff_real receiver_area, int receiver_splittable,
                                      int sender_splittable, ff_real eps, ff_real shadow_eps) {
   ff_real power = sender_radiosity * form_factor * receiver_area;
@@ -156,16 +156,14 @@ FF_FN int hr_refine(ff_real sender_radiosity, int sender_emits, ff_real form_fac
                     ff_real shadow_eps) {
   ff_real power = sender_radiosity * form_factor * receiver_area;
   // A link whose rays are all blocked carries no light, but its F counts in the leaves'
-  // hr_link_normalization for the part of the scene they do not see: taken at a coarse
-  // receiver's centroid, it misstates that part for leaves away from it, and the scale then
-  // misweighs everything else they inherit (the Cornell box's leaves behind and beside the
-  // blocks; a floor under a shelf lost 0.7% of what it sees). So it is refined by its receiver
-  // alone (the sender's side does not change what a receiver point sees of it) until its
-  // unoccluded power is below eps.
-  if (!(visibility > (ff_real)0)) {
-    return power > eps && receiver_splittable ? HR_SPLIT_RECEIVER : HR_KEEP;
-  }
-  if (power <= (visibility < (ff_real)1 ? shadow_eps : eps)) return HR_KEEP;
+  // hr_link_normalization for the part of the scene they do not see: kept coarse, taken at a
+  // large receiver's centroid, it misstates that part for leaves away from it, and the scale
+  // then misweighs everything else they inherit (the Cornell box's leaves behind and beside the
+  // blocks; a floor under a shelf lost 0.7% of what it sees). So it is refined like a visible
+  // link, above eps and by the same rule: a ray that grazes an edge and turns V from 0 to 1/16
+  // then changes nothing above eps.
+  const int partly_visible = visibility > (ff_real)0 && visibility < (ff_real)1;
+  if (power <= (partly_visible ? shadow_eps : eps)) return HR_KEEP;
   if (sender_emits || receiver_area >= sender_area) {
     if (receiver_splittable) return HR_SPLIT_RECEIVER;
     if (sender_splittable) return HR_SPLIT_SENDER;

@@ -236,10 +236,10 @@ class Refiner {
   }
 
   // Pass 4: rays for the new links of the given receivers. Fully occluded links are kept for
-  // their F (hr_link_normalization), refined by their receivers alone (hr_refine). A link that the next round
-  // refines unless it is fully occluded (hr_refined_unless_occluded) is traced only until one
-  // ray passes: its V decides nothing else. Not so for the roots' links, decided later with
-  // thresholds not yet known. Returns the number of new links.
+  // their F (hr_link_normalization). A link that the next round refines whatever its V
+  // (hr_refined_whatever_visibility) casts none: V = 1 stands in, and decides nothing. Not so
+  // for the roots' links, decided later with thresholds not yet known. Returns the number of
+  // new links.
   long long test_visibility(const std::vector<int>& receivers, bool in_refine_round) {
     std::atomic<long long> added{0};
     parallel_for(receivers.size(), threads_, kLinkingChunk, [&](size_t begin, size_t end) {
@@ -250,10 +250,10 @@ class Refiner {
         for (size_t k = first_new_[r]; k < links.size(); ++k) {
           HierarchyLink& link = links[k];
           const int sender = link.sender;
-          const bool until_seen = in_refine_round && hr_refined_unless_occluded(
+          const bool refined = in_refine_round && hr_refined_whatever_visibility(
               channel_sum(h_.radiosity[sender]), link.form_factor, h_.area[r], splittable(r),
               splittable(sender), eps_, shadow_eps_);
-          link.visibility = evaluator_.visibility(r, sender, until_seen);
+          link.visibility = refined ? 1.0f : evaluator_.visibility(r, sender);
         }
         found += static_cast<long long>(links.size() - first_new_[r]);
       }

@@ -58,7 +58,7 @@ double LinkEvaluator::form_factor(int receiver, int sender) const {
                              h_.centroid[sender], h_.area[sender], kind_, samples_);
 }
 
-float LinkEvaluator::visibility(int a, int b, bool until_seen) const {
+float LinkEvaluator::visibility(int a, int b) const {
   if (!bvh_) return 1.0f;
   const int low = std::min(a, b);
   const int high = std::max(a, b);
@@ -83,7 +83,6 @@ float LinkEvaluator::visibility(int a, int b, bool until_seen) const {
     unblocked += open;
     if (hr_ray_counts(from, h_.normal[low], h_.centroid[low], to, h_.normal[high],
                       h_.centroid[high], tolerance)) {
-      if (open && until_seen) return 1.0f;
       ++counted;
       unblocked_counted += open;
     }

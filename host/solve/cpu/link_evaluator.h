@@ -51,9 +51,8 @@ class LinkEvaluator {
 
   // The unblocked fraction of the rays between stratified points of nodes a and b that count
   // (hr_ray_counts; all of them when none does), the same for (a, b) and (b, a): side 0 of the
-  // pair is the lower id, the seed the unordered pair of ids. With `until_seen`, only whether
-  // any light passes: 1 at the first unblocked ray that counts, else the fraction.
-  float visibility(int a, int b, bool until_seen) const;
+  // pair is the lower id, the seed the unordered pair of ids.
+  float visibility(int a, int b) const;
 
  private:
   // Whether the segment crosses a polygon other than those of nodes a and b, given the
