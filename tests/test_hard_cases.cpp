@@ -159,12 +159,13 @@ TEST_P(HardCases, ConserveTheClosedScenesPower) {
   }
 }
 
-// Measured (bench/hard_cases.py, both backends): every case here within 1% but the slab room's
-// hierarchy (+2.7%). The full matrix in the 1000:1 corridor is -0.01% to -0.02% (before each
-// pair's form factors came from one quadrature over its smaller element: -28%, the wall
-// elements beside the lit cap receiving, at their centres, 63% of what it sends). The
-// hierarchy's shelf and fin (-2.1 to -2.3%) are not yet right: they stay out until they are
-// (docs/RESULTS.md lists them).
+// Measured (bench/hard_cases.py, both backends): every case here within 1% but the hierarchy's
+// shelf (-1.16%), held to 1.5% until it is right. The full matrix in the 1000:1 corridor is
+// -0.09% (before each pair's form factors came from one quadrature over its smaller element:
+// -28%, the wall elements beside the lit cap receiving, at their centres, 63% of what it
+// sends); the hierarchy's slab room -0.10% (+2.7% while a leaf's inherited links could not be
+// scaled below half), its shelf and fin -1.16% and -0.75% (-2.3% and -2.1% while fully
+// occluded links stayed coarse).
 INSTANTIATE_TEST_SUITE_P(
     Scenes, HardCases,
     ::testing::Values(HardCase{"two_sided_lamp", Method::jacobi, 0.01},
@@ -181,7 +182,9 @@ INSTANTIATE_TEST_SUITE_P(
                       HardCase{"corridor", Method::hierarchical, 0.01},
                       HardCase{"two_sided_lamp", Method::hierarchical, 0.01},
                       HardCase{"plate_1e-6_above_floor", Method::hierarchical, 0.01},
-                      HardCase{"slab", Method::hierarchical, 0.03}),
+                      HardCase{"slab", Method::hierarchical, 0.01},
+                      HardCase{"fin", Method::hierarchical, 0.01},
+                      HardCase{"shelf", Method::hierarchical, 0.015}),
     case_name);
 
 // The same input gives the same bits: a hard case solved twice on each backend.
