@@ -305,6 +305,29 @@ TEST_F(Cli, HelpAndVersion) {
   EXPECT_NE(version.out.find(RADIOSITY_VERSION), std::string::npos) << version.out;
 }
 
+// The defaults --help states (the settings table's text) are the ones a solve takes (the
+// solver's constants): a default changed in one place only shows here.
+TEST_F(Cli, HelpStatesTheDefaultsASolveTakes) {
+  const Outcome help = run({"--help"});
+  ASSERT_EQ(help.exit_code, 0) << help.err;
+  const fs::path report = dir_ / "report.json";
+  const Outcome solved = run({(kScenes / "facing-plates.json").string(), "--method",
+                              "hierarchical", "--quiet", "--report", report.string()});
+  ASSERT_EQ(solved.exit_code, 0) << solved.err;
+  const nlohmann::json taken = nlohmann::json::parse(read_file(report));
+  for (const char* key :
+       {"eps", "min_area", "max_depth", "tolerance", "visibility_rays", "receiver_samples"}) {
+    std::string flag = std::string("--") + key;
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    const size_t at = help.out.find(flag + " ");
+    ASSERT_NE(at, std::string::npos) << flag;
+    const size_t text = help.out.find("(default", at);
+    ASSERT_NE(text, std::string::npos) << flag;
+    ASSERT_TRUE(taken.contains(key)) << key;
+    EXPECT_EQ(std::stod(help.out.substr(text + 8)), taken[key].get<double>()) << flag;
+  }
+}
+
 TEST_F(Cli, NoEmitterWarnsAndGivesBlackResult) {
   write("dark.mtl", "newmtl grey\nKd 0.5 0.5 0.5\n");
   const fs::path scene = write("dark.obj",
