@@ -33,6 +33,7 @@
 #include "solve/solution.h"
 #include "solve/solver.h"
 #include "util/input_error.h"
+#include "util/numbers.h"
 
 namespace radiosity {
 namespace {
@@ -51,8 +52,6 @@ SolveSettings hierarchical_settings(double eps, double min_area = kDefaultMinAre
   settings.hierarchical.min_area = min_area;
   return settings;
 }
-
-double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 
 // sum A B over the elements, per channel.
 glm::dvec3 power_of(const Mesh& mesh, const std::vector<glm::dvec3>& b) {

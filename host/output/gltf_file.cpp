@@ -13,6 +13,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "util/numbers.h"
+
 namespace radiosity {
 
 namespace {
@@ -133,7 +135,7 @@ void write_glb(OutputFile& file, const ExportedMesh& mesh, const std::optional<C
     const double distance = glm::length(camera->target - camera->eye);
     gltf["cameras"] = {{{"type", "perspective"},
                         {"perspective",
-                         {{"yfov", camera->fov_deg * 3.14159265358979323846 / 180.0},
+                         {{"yfov", camera->fov_deg * kPi / 180.0},
                           {"aspectRatio", aspect_ratio},
                           {"znear", kNearFraction * distance}}}}};
   }

@@ -74,6 +74,14 @@ VS_FN void vs_sample_uv_with(vs_u64 seed, vs_u32 side, vs_rooks rooks, vs_u32 k,
   *v = ((float)column + vs_uniform(seed, 4 * side + 1, k)) / (float)n;
 }
 
+// Sample k of n on both elements of the pair: (u_low, v_low) on side 0, (u_high, v_high) on
+// side 1, each side's pattern drawn once by the caller (rooks[side] = vs_rook_pattern).
+VS_FN void vs_sample_pair(vs_u64 seed, const vs_rooks* rooks, vs_u32 k, vs_u32 n, float* u_low,
+                          float* v_low, float* u_high, float* v_high) {
+  vs_sample_uv_with(seed, 0, rooks[0], k, n, u_low, v_low);
+  vs_sample_uv_with(seed, 1, rooks[1], k, n, u_high, v_high);
+}
+
 // The same for one sample alone.
 VS_FN void vs_sample_uv(vs_u64 seed, vs_u32 side, vs_u32 k, vs_u32 n, float* u, float* v) {
   vs_sample_uv_with(seed, side, vs_rook_pattern(seed, side, n), k, n, u, v);

@@ -70,12 +70,10 @@ float LinkEvaluator::visibility(int a, int b) const {
   const vs_u64 seed = vs_pair_seed(static_cast<vs_u32>(low), static_cast<vs_u32>(high));
   const vs_u32 n = static_cast<vs_u32>(rays_);
   int unblocked = 0, counted = 0, unblocked_counted = 0;
-  const vs_rooks rooks_low = vs_rook_pattern(seed, 0, n);
-  const vs_rooks rooks_high = vs_rook_pattern(seed, 1, n);
+  const vs_rooks rooks[2] = {vs_rook_pattern(seed, 0, n), vs_rook_pattern(seed, 1, n)};
   for (vs_u32 k = 0; k < n; ++k) {
     float u_low, v_low, u_high, v_high;
-    vs_sample_uv_with(seed, 0, rooks_low, k, n, &u_low, &v_low);
-    vs_sample_uv_with(seed, 1, rooks_high, k, n, &u_high, &v_high);
+    vs_sample_pair(seed, rooks, k, n, &u_low, &v_low, &u_high, &v_high);
     const glm::dvec3 from = ff_point_on(h_.corners[low].data(), h_.corner_count[low], u_low, v_low);
     const glm::dvec3 to =
         ff_point_on(h_.corners[high].data(), h_.corner_count[high], u_high, v_high);

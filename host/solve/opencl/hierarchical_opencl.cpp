@@ -24,19 +24,13 @@
 #include "solve/opencl/kernel_setup.h"
 #include "solve/progress.h"
 #include "solve/scene_form_factors.h"
+#include "util/clock.h"
 #include "util/input_error.h"
+#include "util/numbers.h"
 
 namespace radiosity {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-double channel_sum(const glm::dvec3& v) { return v.x + v.y + v.z; }
 
 // Kernels by the phase of IterationStats their device time counts in.
 const char* const kRefineKernels[] = {
