@@ -62,8 +62,8 @@ constexpr int kDefaultReplacementGroupsPerUnit = 8;
 // Iterations, after the links last changed, in which the hierarchy's column scales step towards
 // balance (shared/hierarchical_link.h, hr_column_step); then they stay, and the solve converges
 // as a fixed system. Balancing on and on converged slowly where the links are few (the thesis
-// box at eps 1e-2: 111 iterations to 1e-6, 15 with 8 steps), and 8 steps leave the closed cube
-// at rho 0.99 at +0.03%.
+// box at eps 1e-2: 111 iterations to 1e-6, 15 with 8 steps), and balancing longer does not bring
+// the closed rooms nearer their exact totals.
 constexpr int kColumnBalanceIterations = 8;
 
 // The cap on iterations (sweeps, hierarchical iterations, shots per element) when the user gives
