@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "output/image_file.h"
 #include "output/output_file.h"
 
 namespace {
@@ -91,6 +92,8 @@ double quantile(const std::vector<double>& sorted, double q) {
 }
 
 struct Comparison {
+  int blocks_x = 0, blocks_y = 0;
+  std::vector<double> tile_error;  // (A - B) / B per tile, row-major; NaN where B is not lit
   int blocks = 0;
   double mean_error = NAN, median_error = NAN, p90_error = NAN;
   Rgb ratio{NAN, NAN, NAN};  // per channel: mean of A over the compared blocks / mean of B
@@ -107,6 +110,9 @@ Comparison compare(const RgbImage& test, const RgbImage& reference, int block,
   reference_mean /= static_cast<double>(reference.rgb.size() / 3);
 
   Comparison result;
+  result.blocks_x = (reference.width + block - 1) / block;
+  result.blocks_y = (reference.height + block - 1) / block;
+  result.tile_error.assign(b.size(), NAN);
   std::vector<double> errors;
   Rgb sum_a, sum_b;
   for (size_t i = 0; i < b.size(); ++i) {
@@ -114,7 +120,8 @@ Comparison compare(const RgbImage& test, const RgbImage& reference, int block,
     // Dark blocks are left out: their relative error is noise over a near-zero denominator.
     // Written as a negation so that NaN blocks are left out too.
     if (!(lb > lit_threshold * reference_mean && lb > 0.0)) continue;
-    errors.push_back(std::abs(a[i].luminance() - lb) / lb);
+    result.tile_error[i] = (a[i].luminance() - lb) / lb;
+    errors.push_back(std::abs(result.tile_error[i]));
     sum_a += a[i];
     sum_b += b[i];
   }
@@ -130,6 +137,28 @@ Comparison compare(const RgbImage& test, const RgbImage& reference, int block,
   return result;
 }
 
+// The error map: each pixel its tile's signed error, red where A is brighter than B and blue
+// where darker, full at kErrorMapFullScale; tiles not compared are black.
+constexpr double kErrorMapFullScale = 0.1;
+
+radiosity::Image error_map(const Comparison& result, int width, int height, int block) {
+  radiosity::Image image;
+  image.width = width;
+  image.height = height;
+  image.rgb.assign(3 * static_cast<size_t>(width) * height, 0.0f);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const double e = result.tile_error[static_cast<size_t>(y / block) * result.blocks_x + x / block];
+      if (!std::isfinite(e)) continue;
+      const float level = static_cast<float>(std::min(std::abs(e) / kErrorMapFullScale, 1.0));
+      float* pixel = &image.rgb[3 * (static_cast<size_t>(y) * width + x)];
+      pixel[e > 0.0 ? 0 : 2] = level;
+      pixel[1] = 0.15f * level;
+    }
+  }
+  return image;
+}
+
 // NaN (nothing compared, or a channel that is black in B) becomes null.
 nlohmann::json number_or_null(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
@@ -138,7 +167,7 @@ nlohmann::json number_or_null(double value) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string test_path, reference_path, json_path;
+  std::string test_path, reference_path, json_path, map_path;
   int block = 8;
   double lit_threshold = 0.05;
   const CLI::Range kPositive(1, std::numeric_limits<int>::max());
@@ -151,6 +180,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--json", json_path, "also write the results as JSON");
+  app.add_option("--error-map", map_path,
+                 "also write each tile's signed error as an image (.png or .exr): red where A is "
+                 "brighter, blue where darker, full at 10%; black where not compared");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -169,6 +201,12 @@ int main(int argc, char** argv) {
                                std::to_string(reference.height));
     }
     result = compare(test, reference, block, lit_threshold);
+    if (!map_path.empty()) {
+      radiosity::OutputFile file(map_path);
+      radiosity::write_exposed_image_to(file, error_map(result, test.width, test.height, block),
+                                        1.0);
+      radiosity::commit_output(file);
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return kExitBadInput;

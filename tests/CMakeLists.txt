@@ -18,3 +18,12 @@ foreach(mode validate screenshot)
             ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/viewer-${mode})
   set_tests_properties(viewer.${mode} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
+
+# The accuracy-time suite's quick sweep (bench/accuracy_suite.py): its outputs well formed. It
+# needs images and bench/compare_images, so OpenImageIO.
+if(OpenImageIO_FOUND)
+  add_test(NAME accuracy_suite.quick
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_accuracy_suite.py ${CMAKE_BINARY_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/accuracy-suite)
+  set_tests_properties(accuracy_suite.quick PROPERTIES TIMEOUT 900)
+endif()
