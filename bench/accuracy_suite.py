@@ -22,8 +22,10 @@ package is needed.
 
 Usage: bench/accuracy_suite.py BUILD_DIR OUT_DIR [--quick] [--backends cpu,opencl]
                                [--device NAME] [--reference-image EXR] [--threads N] [--no-images]
+                               [--replot]
 --quick (a few configurations, a coarser fine solution) finishes in minutes on two cores.
 --no-images leaves out the image error, for a build without OpenImageIO (the GPU machine's).
+--replot writes the CSV, plots and summary again from OUT_DIR/results.json, solving nothing.
 """
 import argparse
 import csv
@@ -41,36 +43,38 @@ DEFAULT_REFERENCE = os.path.join(HERE, "references", "cornell-box-cycles-256.exr
 IMAGE_SIZE = 256
 TILE = 16
 
-# (name, method, backends it runs on, extra flags) for the full sweep and for --quick.
 FULL_MATRIX_EDGES = [96, 64, 48, 32, 24]
 HIERARCHICAL_EPS = ["1e-4", "5e-5", "3e-5", "2e-5", "1e-5", "5e-6"]
 
 
 def sweep(quick):
+    """(method, flags, primary) per configuration: the primary ones are each method's main knob
+    (mesh size, eps), which the plots join into a curve; the others vary one more knob."""
     configs = []
     edges = [96, 48] if quick else FULL_MATRIX_EDGES
     for method in ("jacobi", "gauss-seidel", "progressive"):
         for edge in edges:
-            configs.append((method, ["--max-edge", str(edge)]))
+            configs.append((method, ["--max-edge", str(edge)], True))
     for eps in (["1e-4", "3e-5"] if quick else HIERARCHICAL_EPS):
-        configs.append(("hierarchical", ["--eps", eps]))
+        configs.append(("hierarchical", ["--eps", eps], True))
+    more = []
     if quick:
-        configs.append(("hierarchical", ["--eps", "3e-5", "--visibility-rays", "4"]))
-        return configs
+        more.append(("hierarchical", ["--eps", "3e-5", "--visibility-rays", "4"]))
+        return configs + [(m, f, False) for m, f in more]
     for rays in ("1", "4", "64"):
-        configs.append(("jacobi", ["--max-edge", "32", "--visibility-rays", rays]))
-        configs.append(("hierarchical", ["--eps", "3e-5", "--visibility-rays", rays]))
+        more.append(("jacobi", ["--max-edge", "32", "--visibility-rays", rays]))
+        more.append(("hierarchical", ["--eps", "3e-5", "--visibility-rays", rays]))
     for kind in ("disk", "point"):
-        configs.append(("jacobi", ["--max-edge", "32", "--form-factor", kind]))
-    configs.append(("jacobi", ["--max-edge", "32", "--receiver-samples", "2"]))
-    configs.append(("hierarchical", ["--eps", "3e-5", "--receiver-samples", "2"]))
-    configs.append(("hierarchical", ["--eps", "1e-5", "--min-area", "1e-6"]))
+        more.append(("jacobi", ["--max-edge", "32", "--form-factor", kind]))
+    more.append(("jacobi", ["--max-edge", "32", "--receiver-samples", "2"]))
+    more.append(("hierarchical", ["--eps", "3e-5", "--receiver-samples", "2"]))
+    more.append(("hierarchical", ["--eps", "1e-5", "--min-area", "1e-6"]))
     for shadow in ("0.25", "0.015625"):
-        configs.append(("hierarchical", ["--eps", "3e-5", "--shadow-eps", shadow]))
+        more.append(("hierarchical", ["--eps", "3e-5", "--shadow-eps", shadow]))
     for tolerance in ("1e-3", "1e-5"):
-        configs.append(("jacobi", ["--max-edge", "32", "--tolerance", tolerance]))
-        configs.append(("hierarchical", ["--eps", "3e-5", "--tolerance", tolerance]))
-    return configs
+        more.append(("jacobi", ["--max-edge", "32", "--tolerance", tolerance]))
+        more.append(("hierarchical", ["--eps", "3e-5", "--tolerance", tolerance]))
+    return configs + [(m, f, False) for m, f in more]
 
 
 def run_measured(command):
@@ -169,8 +173,8 @@ COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e
 class LogLogPlot:
     """A log-log plot in SVG: series of points, optionally joined, with decade ticks."""
 
-    def __init__(self, title, x_label, y_label, width=720, height=480):
-        self.title, self.x_label, self.y_label = title, x_label, y_label
+    def __init__(self, title, x_label, y_label, width=720, height=480, note=""):
+        self.title, self.x_label, self.y_label, self.note = title, x_label, y_label, note
         self.width, self.height = width, height
         self.margin = (70, 20, 40, 55)  # left, right, top, bottom
         self.series = []
@@ -219,6 +223,7 @@ class LogLogPlot:
                    f'{escape(self.x_label)}</text>')
         out.append(f'<text transform="translate(16 {top + h / 2}) rotate(-90)" text-anchor="middle">'
                    f'{escape(self.y_label)}</text>')
+        legend_rows = 0
         for i, (label, points, joined, dashed, colour) in enumerate(self.series):
             colour = colour or COLOURS[i % len(COLOURS)]
             coords = " ".join(f"{px(x):.1f},{py(y):.1f}" for x, y in points)
@@ -229,11 +234,17 @@ class LogLogPlot:
             if not dashed:
                 for x, y in points:
                     out.append(f'<circle cx="{px(x):.1f}" cy="{py(y):.1f}" r="3" fill="{colour}"/>')
-            ly = top + 14 + 16 * i
+            if not label:
+                continue
+            ly = top + 14 + 16 * legend_rows
+            legend_rows += 1
             dash = ' stroke-dasharray="5,4"' if dashed else ""
             out.append(f'<line x1="{left + w + 12}" y1="{ly - 4}" x2="{left + w + 30}" y2="{ly - 4}" '
                        f'stroke="{colour}" stroke-width="2"{dash}/>')
             out.append(f'<text x="{left + w + 36}" y="{ly}">{escape(label)}</text>')
+        for k, line in enumerate(self.note.split("\n") if self.note else []):
+            out.append(f'<text x="{left + w + 12}" y="{top + 30 + 16 * (legend_rows + k)}" '
+                       f'fill="#444">{escape(line)}</text>')
         out.append("</svg>")
         return "\n".join(out) + "\n"
 
@@ -332,7 +343,16 @@ def main():
     parser.add_argument("--reference-image", default=DEFAULT_REFERENCE)
     parser.add_argument("--no-images", action="store_true",
                         help="no image error (a build without OpenImageIO)")
+    parser.add_argument("--replot", action="store_true",
+                        help="write the CSV, plots and summary again from OUT_DIR/results.json")
     args = parser.parse_args()
+    if args.replot:
+        with open(os.path.join(args.out, "results.json")) as f:
+            results = json.load(f)
+        args.no_images = results.get("no_images", False)
+        args.reference_image = os.path.join(ROOT, results["reference_image"])
+        write_outputs(args, results["rows"])
+        return
     radiosity = os.path.join(args.build, "radiosity")
     os.makedirs(args.out, exist_ok=True)
     common = ["--width", str(IMAGE_SIZE), "--height", str(IMAGE_SIZE), "--quiet"]
@@ -361,7 +381,7 @@ def main():
                    "1e-2", *common] + (["--device", args.device] if args.device else [])
         if run_measured(warm_up)[0] != 0:
             sys.exit("accuracy_suite: the OpenCL warm-up solve failed")
-    for method, flags in sweep(args.quick):
+    for method, flags, primary in sweep(args.quick):
         for backend in backends:
             if backend == "opencl" and method == "gauss-seidel":
                 continue  # a CPU method
@@ -385,6 +405,7 @@ def main():
             timings = report["timings_s"]
             row = {
                 "name": name, "method": method, "backend": backend, "flags": " ".join(flags),
+                "primary": primary,
                 "device": report.get("device", ""),
                 "elements": report.get("leaves", report.get("elements")),
                 "links": report.get("links"), "iterations": report.get("iterations"),
@@ -404,10 +425,17 @@ def main():
                   file=sys.stderr, flush=True)
     if not rows:
         sys.exit("accuracy_suite: no configuration ran")
-
     with open(os.path.join(args.out, "results.json"), "w") as f:
-        json.dump({"scene": "scenes/cornell-box.json", "reference_image": args.reference_image,
-                   "fine_reference": " ".join(fine_command[1:]), "rows": rows}, f, indent=1)
+        shown = [os.path.relpath(a, ROOT) if os.path.isabs(a) else a for a in fine_command[1:]]
+        json.dump({"scene": "scenes/cornell-box.json",
+                   "reference_image": os.path.relpath(os.path.abspath(args.reference_image), ROOT),
+                   "fine_reference": "radiosity " + " ".join(shown), "no_images": args.no_images,
+                   "rows": rows}, f, indent=1)
+    write_outputs(args, rows)
+
+
+def write_outputs(args, rows):
+    """results.csv, the plots, the error maps and summary.md from the rows."""
     fields = ["name", "method", "backend", "flags", "device", "elements", "links", "iterations",
               "converged", "time_s", "wall_s", "peak_mib", "tile_median", "tile_p90", "l1",
               "power_error"]
@@ -419,13 +447,18 @@ def main():
     groups = sorted({(r["method"], r["backend"]) for r in rows})
     plots = [("l1", "L1 error of B against the fine solution", "error_vs_time_l1.svg")]
     if not args.no_images:
-        plots.insert(0, ("tile_median", "median tile error against the path tracer",
+        plots.insert(0, ("tile_median", "median tile error against the reference image",
                          "error_vs_time_tiles.svg"))
     for field, label, file in plots:
-        plot = LogLogPlot(f"Cornell box: {label}", "time to solution (s)", label)
-        for method, backend in groups:
-            plot.add(f"{method} ({backend})", [(r["time_s"], r[field]) for r in rows
-                                               if (r["method"], r["backend"]) == (method, backend)])
+        plot = LogLogPlot(f"Cornell box: {label}", "time to solution (s)", label,
+                          note="lines: mesh size or eps\ndots: one more knob")
+        for i, (method, backend) in enumerate(groups):
+            colour = COLOURS[i % len(COLOURS)]
+            runs = [r for r in rows if (r["method"], r["backend"]) == (method, backend)]
+            plot.add(f"{method} ({backend})",
+                     [(r["time_s"], r[field]) for r in runs if r["primary"]], colour=colour)
+            plot.add("", [(r["time_s"], r[field]) for r in runs if not r["primary"]],
+                     joined=False, colour=colour)
         plot.add("Pareto front", pareto_front([(r["time_s"], r[field]) for r in rows]),
                  dashed=True, colour="black")
         with open(os.path.join(args.out, file), "w") as f:
