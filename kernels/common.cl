@@ -4,21 +4,8 @@
 // host/shared/sampling.h, the hierarchy headers, this file and block_scan.cl in front of it
 // (the host concatenates them, host/cl/kernel_source.cpp), so it builds on its own.
 
-// The argument list of a mesh on the device (structure of arrays, one entry per element).
-#define MESH_ARGS                                                       \
-  __global const float4 *corners, __global const int *corner_counts,    \
-      __global const float4 *normals, __global const float4 *centroids, \
-      __global const float *areas, __global const int *surfaces
-#define MESH_PASS corners, corner_counts, normals, centroids, areas, surfaces
-
-// The BVH over the input polygons (PolygonBvh's flat arrays) in two buffers, so that a launch
-// binds two memory objects for it instead of eight (each one costs the host time on some
-// drivers). bvh_vectors holds each node's lower and upper corner side by side, then the face
-// planes, then the edge planes; bvh_indices holds a header of where the arrays begin (BVH_*_AT,
-// as DeviceBvh writes it), then each node's (first, count) pair, the polygon order, each
-// polygon's first face (one past the last at the end) and each face's (first edge, count).
-#define BVH_ARGS __global const float4 *bvh_vectors, __global const int *bvh_indices
-#define BVH_PASS bvh_vectors, bvh_indices
+// MESH_ARGS and BVH_ARGS are lists of shared/kernel_args.h. Where bvh_indices' header names
+// each array's start:
 #define BVH_FACE_PLANES_AT 0
 #define BVH_EDGE_PLANES_AT 1
 #define BVH_ORDER_AT 2
@@ -86,7 +73,8 @@ inline bool polygon_hit(int p, float3 origin, float3 direction, float t_lo, floa
 }
 
 // PolygonBvh::occluded on the device.
-inline bool segment_occluded(float3 a, float3 b, int skip_a, int skip_b, BVH_ARGS) {
+inline bool segment_occluded(float3 a, float3 b, int skip_a, int skip_b,
+                             PARAMS_OF(BVH_ARGS)) {
   float3 direction = b - a;
   const float t_lo = SEGMENT_END_MARGIN;
   const float t_hi = 1.0f - SEGMENT_END_MARGIN;
@@ -125,7 +113,8 @@ inline bool segment_occluded(float3 a, float3 b, int skip_a, int skip_b, BVH_ARG
 }
 
 // ElementVisibility::between on the device: the unblocked fraction of `rays` sample pairs.
-inline float element_visibility(int a, int b, int rays, MESH_ARGS, BVH_ARGS) {
+inline float element_visibility(int a, int b, int rays, PARAMS_OF(MESH_ARGS),
+                               PARAMS_OF(BVH_ARGS)) {
   int low = min(a, b);
   int high = max(a, b);
   ff_vec3 low_corners[4], high_corners[4];
@@ -140,15 +129,16 @@ inline float element_visibility(int a, int b, int rays, MESH_ARGS, BVH_ARGS) {
     vs_sample_uv(seed, 1, (vs_u32)k, (vs_u32)rays, &u_high, &v_high);
     float3 from = ff_point_on(low_corners, low_count, u_low, v_low);
     float3 to = ff_point_on(high_corners, high_count, u_high, v_high);
-    unblocked += !segment_occluded(from, to, surfaces[low], surfaces[high], BVH_PASS);
+    unblocked += !segment_occluded(from, to, surfaces[low], surfaces[high], NAMES_OF(BVH_ARGS));
   }
   return (float)unblocked / (float)rays;
 }
 
 // The arguments of the full-matrix couplings: the mesh, the BVH and each element's near-field
 // scale (RadiosityProblem::near_scale).
-#define COUPLING_ARGS MESH_ARGS, BVH_ARGS, __global const float *near_scales
-#define COUPLING_PASS MESH_PASS, BVH_PASS, near_scales
+#define COUPLING_ARGS \
+  PARAMS_OF(MESH_ARGS), PARAMS_OF(BVH_ARGS), __global const float *near_scales
+#define COUPLING_PASS NAMES_OF(MESH_ARGS), NAMES_OF(BVH_ARGS), near_scales
 
 // F_receiver,sender V (full_matrix_form_factor times visibility) on the device; rays 0: no test.
 inline float element_coupling(int receiver, int sender, int kind, int receiver_samples, int rays,
@@ -172,6 +162,8 @@ inline float element_coupling(int receiver, int sender, int kind, int receiver_s
                               normals[sender].xyz, centroids[sender].xyz, areas[sender], kind,
                               receiver_samples);
   }
-  if (f > 0.0f && rays > 0) f *= element_visibility(receiver, sender, rays, MESH_PASS, BVH_PASS);
+  if (f > 0.0f && rays > 0) {
+    f *= element_visibility(receiver, sender, rays, NAMES_OF(MESH_ARGS), NAMES_OF(BVH_ARGS));
+  }
   return f;
 }

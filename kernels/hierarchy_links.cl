@@ -1,8 +1,8 @@
 // Form factors and visibility of candidate links between hierarchy nodes: only the links a
 // refine round makes (or the root pairs) are evaluated, and a round's replacements are then
 // decided by the oracle (hierarchy_oracle.cl, which comes first in this program). Nodes are
-// read through MESH_ARGS (common.cl), which the node arrays match. The formulas are the CPU's
-// (LinkEvaluator in solve/cpu/hierarchical.cpp): hr_link_form_factor and the rays of
+// read through MESH_ARGS (shared/kernel_args.h), which the node arrays match. The formulas are the
+// CPU's (LinkEvaluator in solve/cpu/hierarchical.cpp): hr_link_form_factor and the rays of
 // hr_ray_counts.
 
 // V of a candidate whose rays are still to be cast: candidate_value leaves it, the rays
@@ -27,7 +27,7 @@
 // the test err towards tracing: where it says no, no ray could be blocked, and the CPU's shaft
 // test (solve/cpu/hierarchical.cpp) also finds V = 1.
 inline bool may_be_blocked(const float3 *points, int point_count, int skip_a, int skip_b,
-                           BVH_ARGS) {
+                           PARAMS_OF(BVH_ARGS)) {
   float3 lower = points[0], upper = points[0];
   float magnitude = 0.0f;
   for (int k = 0; k < point_count; ++k) {
@@ -76,8 +76,8 @@ inline bool may_be_blocked(const float3 *points, int point_count, int skip_a, in
 // F from receiver r to sender s without occlusion (0 for a node and itself), and V where no
 // ray is needed: 0 where F is 0, 1 where nothing can block the pair (or rays is 0), otherwise
 // VISIBILITY_UNTRACED for the rays.
-inline float2 candidate_value(int r, int s, int kind, int receiver_samples, int rays, MESH_ARGS,
-                              BVH_ARGS) {
+inline float2 candidate_value(int r, int s, int kind, int receiver_samples, int rays,
+                              PARAMS_OF(MESH_ARGS), PARAMS_OF(BVH_ARGS)) {
   if (r == s) return (float2)(0.0f);
   ff_vec3 r_corners[4], s_corners[4];
   load_corners(corners, r, r_corners);
@@ -91,22 +91,19 @@ inline float2 candidate_value(int r, int s, int kind, int receiver_samples, int 
     float3 hull[8];
     for (int k = 0; k < r_count; ++k) hull[k] = r_corners[k];
     for (int k = 0; k < s_count; ++k) hull[r_count + k] = s_corners[k];
-    bool blockable =
-        rays > 0 && may_be_blocked(hull, r_count + s_count, surfaces[r], surfaces[s], BVH_PASS);
+    bool blockable = rays > 0 && may_be_blocked(hull, r_count + s_count, surfaces[r], surfaces[s],
+                                                NAMES_OF(BVH_ARGS));
     v = blockable ? VISIBILITY_UNTRACED : 1.0f;
   }
   return (float2)(f, v);
 }
 
 // candidate_value for given pairs (the root pairs of the initial linking).
-__kernel void candidate_form_factors(int count, __global const int *candidate_receivers,
-                                     __global const int *candidate_senders, int kind,
-                                     int receiver_samples, int rays, MESH_ARGS, BVH_ARGS,
-                                     __global float *form_factors, __global float *visibilities) {
+__kernel void candidate_form_factors(PARAMS_OF(CANDIDATE_FORM_FACTORS_ARGS)) {
   int i = get_global_id(0);
   if (i >= count) return;
   float2 value = candidate_value(candidate_receivers[i], candidate_senders[i], kind,
-                                 receiver_samples, rays, MESH_PASS, BVH_PASS);
+                                 receiver_samples, rays, NAMES_OF(MESH_ARGS), NAMES_OF(BVH_ARGS));
   form_factors[i] = value.x;
   visibilities[i] = value.y;
 }
@@ -128,7 +125,8 @@ inline int candidate_count(int bound, __global const uint *round_counts, int ref
 // many are unblocked, how many count (each end in front of the other node's plane), and how
 // many of those are unblocked. Side 0 is the lower id and the seed the unordered pair, so
 // (a, b) and (b, a) cast the same rays.
-inline int3 lane_ray_tally(int a, int b, int rays, int lane, MESH_ARGS, BVH_ARGS) {
+inline int3 lane_ray_tally(int a, int b, int rays, int lane, PARAMS_OF(MESH_ARGS),
+                           PARAMS_OF(BVH_ARGS)) {
   int low = min(a, b);
   int high = max(a, b);
   ff_vec3 low_corners[4], high_corners[4];
@@ -146,7 +144,7 @@ inline int3 lane_ray_tally(int a, int b, int rays, int lane, MESH_ARGS, BVH_ARGS
     vs_sample_uv(seed, 1, (vs_u32)k, (vs_u32)rays, &u_high, &v_high);
     float3 from = ff_point_on(low_corners, low_count, u_low, v_low);
     float3 to = ff_point_on(high_corners, high_count, u_high, v_high);
-    int open = !segment_occluded(from, to, surfaces[low], surfaces[high], BVH_PASS);
+    int open = !segment_occluded(from, to, surfaces[low], surfaces[high], NAMES_OF(BVH_ARGS));
     int counts =
         hr_ray_counts(from, low_normal, low_centroid, to, high_normal, high_centroid, tolerance);
     tally += (int3)(open, counts, open & counts);
@@ -161,8 +159,8 @@ inline int3 lane_ray_tally(int a, int b, int rays, int lane, MESH_ARGS, BVH_ARGS
 // atomics does not matter.
 inline void trace_listed(int traced, __local const int *traced_slots,
                          __local const int *pair_receivers, __local const int *pair_senders,
-                         __local float2 *pair_values, int rays, MESH_ARGS, BVH_ARGS,
-                         __local int *unblocked, __local int *counted,
+                         __local float2 *pair_values, int rays, PARAMS_OF(MESH_ARGS),
+                         PARAMS_OF(BVH_ARGS), __local int *unblocked, __local int *counted,
                          __local int *unblocked_counted) {
   int lane = get_local_id(0) % RAY_LANES;
   int slot = get_local_id(0) / RAY_LANES;
@@ -176,8 +174,8 @@ inline void trace_listed(int traced, __local const int *traced_slots,
     barrier(CLK_LOCAL_MEM_FENCE);
     if (listed < traced) {
       int j = traced_slots[listed];
-      int3 tally = lane_ray_tally(pair_receivers[j], pair_senders[j], rays, lane, MESH_PASS,
-                                  BVH_PASS);
+      int3 tally = lane_ray_tally(pair_receivers[j], pair_senders[j], rays, lane,
+                                  NAMES_OF(MESH_ARGS), NAMES_OF(BVH_ARGS));
       atomic_add(&unblocked[slot], tally.x);
       atomic_add(&counted[slot], tally.y);
       atomic_add(&unblocked_counted[slot], tally.z);
@@ -195,8 +193,7 @@ inline void trace_listed(int traced, __local const int *traced_slots,
 // V of each candidate of [0, count) left VISIBILITY_UNTRACED (the root pairs),
 // RAY_CANDIDATES_PER_GROUP per group of RAY_GROUP_SIZE, their rays cast by trace_listed.
 __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void candidate_visibility(
-    int count, __global const int *candidate_receivers, __global const int *candidate_senders,
-    int rays, MESH_ARGS, BVH_ARGS, __global float *visibilities) {
+    PARAMS_OF(CANDIDATE_VISIBILITY_ARGS)) {
   __local int pair_receivers[RAY_CANDIDATES_PER_GROUP];
   __local int pair_senders[RAY_CANDIDATES_PER_GROUP];
   __local float2 pair_values[RAY_CANDIDATES_PER_GROUP];
@@ -217,8 +214,8 @@ __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void candid
     if (visibilities[i] == VISIBILITY_UNTRACED) traced_slots[atomic_inc(&traced)] = local_id;
   }
   barrier(CLK_LOCAL_MEM_FENCE);
-  trace_listed(traced, traced_slots, pair_receivers, pair_senders, pair_values, rays, MESH_PASS,
-               BVH_PASS, unblocked, counted, unblocked_counted);
+  trace_listed(traced, traced_slots, pair_receivers, pair_senders, pair_values, rays,
+               NAMES_OF(MESH_ARGS), NAMES_OF(BVH_ARGS), unblocked, counted, unblocked_counted);
   if (valid) visibilities[i] = pair_values[local_id].y;
 }
 
@@ -246,14 +243,7 @@ __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void candid
 // of the round's own flags, [0, node_room / SPLIT_BLOCK] of spent_split_counts (two arrays in
 // turn); a round redone after its read still finds them.
 __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void replace_links(
-    int bound, int per_group, int refined_at, int node_count, int node_room, int spent_counters,
-    __global uint *spent_split_counts, __global const int *receivers, __global const int *senders,
-    __global const uchar *refined_decisions, __global const int *refined_slots,
-    __global int *candidate_receivers, __global int *candidate_senders, int kind,
-    int receiver_samples, int rays, MESH_ARGS, BVH_ARGS, ORACLE_ARGS, __global uchar *decisions,
-    __global int *refined_links, __global int *added_receivers, __global int *added_senders,
-    __global float *added_form_factors, __global float *added_visibilities,
-    __global uint *arrivals, __global uint *arrival_numbers) {
+    PARAMS_OF(REPLACE_LINKS_ARGS)) {
   __local int pair_receivers[RAY_GROUP_SIZE];
   __local int pair_senders[RAY_GROUP_SIZE];
   __local float2 pair_values[RAY_GROUP_SIZE];
@@ -296,20 +286,21 @@ __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void replac
     }
     candidate_receivers[i] = r;
     candidate_senders[i] = s;
-    value = candidate_value(r, s, kind, receiver_samples, rays, MESH_PASS, BVH_PASS);
+    value = candidate_value(r, s, kind, receiver_samples, rays, NAMES_OF(MESH_ARGS),
+                            NAMES_OF(BVH_ARGS));
     pair_receivers[local_id] = r;
     pair_senders[local_id] = s;
     pair_values[local_id] = value;
     if (value.y == VISIBILITY_UNTRACED) traced_slots[atomic_inc(&traced)] = local_id;
   }
   barrier(CLK_LOCAL_MEM_FENCE);
-  trace_listed(traced, traced_slots, pair_receivers, pair_senders, pair_values, rays, MESH_PASS,
-               BVH_PASS, unblocked, counted, unblocked_counted);
+  trace_listed(traced, traced_slots, pair_receivers, pair_senders, pair_values, rays,
+               NAMES_OF(MESH_ARGS), NAMES_OF(BVH_ARGS), unblocked, counted, unblocked_counted);
   if (!valid) return;
   float form_factor = value.x;
   float visibility = pair_values[local_id].y;
   if (!(form_factor > 0.0f)) return;
-  if (decide((int)i, r, s, form_factor, visibility, areas, ORACLE_VALUES, decisions,
+  if (decide((int)i, r, s, form_factor, visibility, areas, NAMES_OF(ORACLE_ARGS), decisions,
              refined_links) != HR_KEEP) {
     return;
   }

@@ -36,9 +36,7 @@ inline uint kept_of(int n, __global const int *link_begin, __global const int *l
 // completes (or, with very many blocks, DeviceScan::finish before it). The arrivals are zeroed
 // for the next merge.
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_merged_sizes(
-    uint node_count, __global const int *link_begin, __global const int *link_count_of,
-    __global const uint *kept_scan, __global const uint *kept_totals, __global uint *arrivals,
-    __global int *next_count, __global uint *segment_scan, __global uint *block_totals) {
+    PARAMS_OF(SCAN_MERGED_SIZES_ARGS)) {
   __local uint block[SCAN_BLOCK];
   uint local_id = get_local_id(0);
   uint first = get_group_id(0) * SCAN_BLOCK + local_id;
@@ -110,16 +108,7 @@ inline uint segment_start(int n, __global const uint *segment_scan, int segment_
 // the added arrays), for order_arrivals. The first work-item clears the count of added links
 // for the next iteration. Launched over max(link_count, added_count, node_count + 1).
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scatter_merged(
-    int link_count, __global const int *link_receivers, __global const int *link_senders,
-    __global const float *link_form_factors, __global const float *link_visibilities,
-    __global const uchar *link_decisions, __global const uint *kept_scan,
-    __global const uint *kept_totals, __global const int *link_begin,
-    __global const int *link_count_of, __global const uint *segment_scan,
-    __global const uint *segment_totals, int segment_blocks, int node_count,
-    __global int *next_begin, __global int *next_receivers, __global int *next_senders,
-    __global float *next_form_factors, __global float *next_visibilities, int added_count,
-    __global const int *added_receivers, __global const uint *arrival_numbers,
-    __global int *merge_order, __global uint *round_counts) {
+    PARAMS_OF(SCATTER_MERGED_ARGS)) {
   __local uint runs[SCAN_BLOCK];
   __local uint offsets[SCATTER_SCANNED_BLOCKS + 1];
   // Every group passes the scan's barriers, scanning nothing when segment_scan is complete.
@@ -150,16 +139,7 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scatt
 // Each added link at its rank among its receiver's arrivals (filed in merge_order after the
 // receiver's kept links): by sender, and by index in the added arrays between equal senders
 // (a receiver links a sender at most once, so that only keeps the places apart).
-__kernel void order_arrivals(int added_count, __global const int *added_receivers,
-                             __global const int *added_senders,
-                             __global const float *added_form_factors,
-                             __global const float *added_visibilities,
-                             __global const int *link_begin, __global const int *link_count_of,
-                             __global const uint *kept_scan, __global const uint *kept_totals,
-                             __global const int *next_begin, __global const int *next_count,
-                             __global const int *merge_order, __global int *next_receivers,
-                             __global int *next_senders, __global float *next_form_factors,
-                             __global float *next_visibilities) {
+__kernel void order_arrivals(PARAMS_OF(ORDER_ARRIVALS_ARGS)) {
   int j = get_global_id(0);
   if (j >= added_count) return;
   int r = added_receivers[j];

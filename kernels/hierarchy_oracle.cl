@@ -52,20 +52,8 @@ inline bool candidate_kept(int candidate, __global const float *form_factors) {
   return form_factors[candidate] > 0.0f;
 }
 
-// What the oracle reads of the nodes besides their areas (which the kernels take with the
-// node geometry), its thresholds (eps and shadow_eps fractions of the scene's radiated power,
-// which sum_radiated_power keeps), and where it leaves the leaves to split (flags, and their
-// count per SPLIT_BLOCK nodes) and the counters of the round it decides (`counters`: the first
-// of the pair in round_counts).
-#define ORACLE_ARGS                                                                             \
-  __global const float4 *radiosity, __global const float4 *emission, __global const int *levels, \
-      __global const int *first_child, float eps, float shadow_eps,                              \
-      __global const float *radiated_power, float min_area, int max_depth,                       \
-      __global uint *split_wanted, __global uint *split_counts, __global uint *round_counts,     \
-      int counters
-#define ORACLE_VALUES                                                                       \
-  radiosity, emission, levels, first_child, eps, shadow_eps, radiated_power, min_area,      \
-      max_depth, split_wanted, split_counts, round_counts, counters
+// ORACLE_ARGS (shared/hierarchy_kernel_args.h): what the oracle reads besides the node areas, its
+// thresholds, and where it counts the round it decides.
 
 // The oracle on link `k` (r <- s with F and V), its decision (returned) in decisions[k]: a leaf to split
 // gets split_wanted 1, the first link to flag it counting it (in the round's counters and its
@@ -74,8 +62,8 @@ inline bool candidate_kept(int candidate, __global const float *form_factors) {
 // the replacements of a refined link are evaluated on their own, and the merge orders the links
 // it places (hierarchy_merge.cl), so the result is the same bits every run.
 inline int decide(int k, int r, int s, float form_factor, float visibility,
-                   __global const float *areas, ORACLE_ARGS, __global uchar *decisions,
-                   __global int *refined_links) {
+                  __global const float *areas, PARAMS_OF(ORACLE_ARGS),
+                  __global uchar *decisions, __global int *refined_links) {
   float power = hr_threshold_power(*radiated_power);
   int decision =
       hr_refine(channel_sum(radiosity[s]), channel_sum(emission[s]) > 0.0f, form_factor,

@@ -12,15 +12,6 @@
 // each refined one are evaluated and decided in hierarchy_links.cl, and the links an iteration adds are
 // merged into the arrays grouped by receiver once its rounds end (hierarchy_merge.cl).
 
-// Node arrays a round reads and split_nodes extends.
-#define NODE_ARGS                                                                                 \
-  __global float4 *node_corners, __global int *node_corner_counts, __global float4 *node_normals, \
-      __global float4 *node_centroids, __global float *node_areas, __global int *node_surfaces,   \
-      __global float4 *reflectance, __global float4 *emission, __global float4 *radiosity,        \
-      __global float4 *gathered, __global int *parents, __global int *first_child,                \
-      __global int *levels, __global float *scene_form_factors, __global float4 *ambient_gains, \
-      __global float4 *sent, __global float4 *sent_gains, __global uint *column_sums
-
 // The oracle on links [0, link_count): the first round of an iteration (the later rounds are
 // decided by replace_links, hierarchy_links.cl, on the replacements they make), two links
 // per work-item in blocks of SCAN_BLOCK. The links' decisions are final for the iteration, so
@@ -28,18 +19,15 @@
 // kept_scan holds each block's own exclusive prefix sum (at link_count too, where the last
 // block's ends) and kept_totals each block's total.
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void decide_links(
-    int link_count, __global const int *receivers, __global const int *senders,
-    __global const float *form_factors, __global const float *visibilities,
-    __global const float *areas, ORACLE_ARGS, __global uchar *decisions,
-    __global int *refined_links, __global uint *kept_scan, __global uint *kept_totals) {
+    PARAMS_OF(DECIDE_LINKS_ARGS)) {
   __local uint block[SCAN_BLOCK];
   int local_id = get_local_id(0);
   int group = get_group_id(0);
   int first = group * SCAN_BLOCK + local_id;
   for (int k = first; k < first + SCAN_BLOCK; k += SCAN_GROUP_SIZE) {
-    bool kept = k < link_count && decide(k, receivers[k], senders[k], form_factors[k],
-                                         visibilities[k], areas, ORACLE_VALUES, decisions,
-                                         refined_links) == HR_KEEP;
+    bool kept = k < link_count &&
+                decide(k, receivers[k], senders[k], form_factors[k], visibilities[k], areas,
+                       NAMES_OF(ORACLE_ARGS), decisions, refined_links) == HR_KEEP;
     block[k - group * SCAN_BLOCK] = kept;
   }
   uint total = block_scan_uint(block);
@@ -56,8 +44,7 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void decid
 
 // The round's counts [0, count) copied for the host's read, which goes on a queue of its own
 // (ClRuntime::read_queue): the kernels behind the read may change them meanwhile.
-__kernel void copy_round_counts(int count, __global const uint *round_counts,
-                                __global uint *counts_read) {
+__kernel void copy_round_counts(PARAMS_OF(COPY_ROUND_COUNTS_ARGS)) {
   int i = get_global_id(0);
   if (i < count) counts_read[i] = round_counts[i];
 }
@@ -96,11 +83,7 @@ inline float scene_form_factor(const float3 *corners, int count, float3 normal, 
 }
 
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split_nodes(
-    int node_count, int node_room, int counters, int root_count, int receiver_samples,
-    __global uint *split_wanted,
-    __global const uint *split_counts, int offsets_given, __global const uint *split_offsets,
-    NODE_ARGS, __global int *link_begin, __global int *link_count, __global uint *arrivals,
-    __global uint *round_counts) {
+    PARAMS_OF(SPLIT_NODES_ARGS)) {
   __local uint partial[SCAN_GROUP_SIZE];
   __local uint flags[SPLIT_BLOCK];
   // Launched before the host knows what the round splits (behind its read): nothing when it
@@ -165,29 +148,21 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split
 // Initial linking, one slice of receiver roots [first_receiver, first_receiver +
 // receiver_count) at a time: candidate i = (r - first_receiver) * root_count + s for receiver r
 // and every root s (r == s gets no form factor and does not survive).
-__kernel void make_root_pairs(int first_receiver, int receiver_count, int root_count,
-                              __global int *candidate_receivers, __global int *candidate_senders) {
+__kernel void make_root_pairs(PARAMS_OF(MAKE_ROOT_PAIRS_ARGS)) {
   int i = get_global_id(0);
   if (i >= receiver_count * root_count) return;
   candidate_receivers[i] = first_receiver + i / root_count;
   candidate_senders[i] = i % root_count;
 }
 
-__kernel void flag_surviving(int count, __global const float *candidate_form_factors,
-                             __global uint *flags) {
+__kernel void flag_surviving(PARAMS_OF(FLAG_SURVIVING_ARGS)) {
   int i = get_global_id(0);
   if (i < count) flags[i] = candidate_kept(i, candidate_form_factors);
 }
 
 // The surviving pairs of a slice, compacted in pair order (so grouped by receiver) after the
 // link_base links of the slices before.
-__kernel void compact_root_links(int count, int link_base, __global const int *candidate_receivers,
-                                 __global const int *candidate_senders,
-                                 __global const float *candidate_form_factors,
-                                 __global const float *candidate_visibilities,
-                                 __global const uint *slots, __global int *next_receivers,
-                                 __global int *next_senders, __global float *next_form_factors,
-                                 __global float *next_visibilities) {
+__kernel void compact_root_links(PARAMS_OF(COMPACT_ROOT_LINKS_ARGS)) {
   int i = get_global_id(0);
   if (i >= count || !candidate_kept(i, candidate_form_factors)) return;
   uint slot = link_base + slots[i];
@@ -200,9 +175,7 @@ __kernel void compact_root_links(int count, int link_base, __global const int *c
 // The segments of a slice's receivers from its surviving pairs' prefix sum, after the
 // link_base links of the slices before: receiver_count + 1 starts (the last is where the next
 // slice begins, the link count after the last slice).
-__kernel void place_root_segments(int first_receiver, int receiver_count, int root_count,
-                                  int link_base, __global const uint *slots,
-                                  __global int *link_begin, __global int *link_count) {
+__kernel void place_root_segments(PARAMS_OF(PLACE_ROOT_SEGMENTS_ARGS)) {
   int r = get_global_id(0);
   if (r > receiver_count) return;
   link_begin[first_receiver + r] = link_base + (int)slots[r * root_count];
@@ -213,7 +186,7 @@ __kernel void place_root_segments(int first_receiver, int receiver_count, int ro
 
 // Undoes the splits a round made behind the read that ended the solve: their parents, the
 // nodes whose first child lies past node_count, are leaves again.
-__kernel void undo_splits(int node_count, __global int *first_child) {
+__kernel void undo_splits(PARAMS_OF(UNDO_SPLITS_ARGS)) {
   int n = get_global_id(0);
   if (n < node_count && first_child[n] >= node_count) first_child[n] = -1;
 }

@@ -15,11 +15,7 @@
 // tree. The same bits on every run, and a node with many links (a root linked to every other)
 // does not hold up the launch.
 __kernel __attribute__((reqd_work_group_size(GATHER_GROUP_SIZE, 1, 1))) void gather_links(
-    int node_count, __global const int *link_begin, __global const int *link_count,
-    __global const int *senders, __global const float *form_factors,
-    __global const float *visibilities, __global const float4 *sent,
-    __global const float4 *reflectance, __global float4 *gathered,
-    __global float2 *linked_form_factors) {
+    PARAMS_OF(GATHER_LINKS_ARGS)) {
   __local float4 partial[GATHER_GROUP_SIZE];
   __local float2 partial_linked[GATHER_GROUP_SIZE];
   int local_id = get_local_id(0);
@@ -111,10 +107,7 @@ inline void file_by_level(int n, int level, __global const uint *round_counts,
 // their sums serialized the launch. A link whose sender finds
 // no slot adds to the global sum itself. Integer sums: the same bits in any order.
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void sum_columns(
-    int link_count, __global const int *receivers, __global const int *senders,
-    __global const float *form_factors, __global const float *areas,
-    __global const int *first_child, __global const float4 *ambient_gains,
-    __global uint *column_sums) {
+    PARAMS_OF(SUM_COLUMNS_ARGS)) {
   __local int slot_sender[COLUMN_SLOTS];
   __local uint slot_sum[COLUMN_SLOTS];
   int local_id = get_local_id(0);
@@ -163,20 +156,13 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void sum
 // towards hr_column_normalization of its scene form factor and its and its ancestors' column
 // sums (else its last t). Only
 // leaves use the pushed sums, so no node's Bg is written. The leaves'
-// sums (SUM_*) are summed over each group's nodes in a fixed tree into change_sums[group].
+// sums (SUM_*) are summed over each group's nodes in a fixed tree into
+// change_sums[8 group, 8 group + 8).
 // With list_levels, the nodes are also filed in the per-level lists for pull_level and
 // pull_top_levels (file_by_level; the order inside a level is free: a pull writes only its own
 // node and reads only nodes below it).
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_leaves(
-    int node_count, __global const int *parents, __global const int *first_child,
-    __global const float *areas, __global const float4 *emission,
-    __global const float4 *reflectance, __global const float4 *gathered,
-    __global const float2 *linked_form_factors, __global const float *scene_form_factors,
-    int balance_columns, __global const uint *column_sums, __global float4 *radiosity,
-    __global float4 *ambient_gains,
-    __global float4 *sent, __global float4 *sent_gains, __global float8 *change_sums,
-    int list_levels, __global const int *levels, __global const uint *round_counts,
-    __global uint *level_fill, __global int *level_nodes) {
+    PARAMS_OF(PULL_LEAVES_ARGS)) {
   __local float8 partial[REDUCE_GROUP_SIZE];
   __local uint group_counts[LEVEL_COUNT];
   __local uint group_bases[LEVEL_COUNT];
@@ -232,7 +218,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
     barrier(CLK_LOCAL_MEM_FENCE);
     if (local_id < span) partial[local_id] += partial[local_id + span];
   }
-  if (local_id == 0) change_sums[get_group_id(0)] = partial[0];
+  if (local_id == 0) vstore8(partial[0], get_group_id(0), change_sums);
 }
 
 // The area-weighted mean of the children's values (B, ambient gains).
@@ -247,27 +233,23 @@ inline float4 children_mean(int first, __global const float *areas,
   return power / area;
 }
 
-// The arrays that pull carries up, besides B.
-#define PULLED_ARGS                                                  \
-  __global float4 *ambient_gains, __global float4 *sent, __global float4 *sent_gains
-#define PULLED_PASS ambient_gains, sent, sent_gains
-
 // An interior node's B, ambient gain (its w the mean row scale) and what it sends (its w the
 // mean column scale), pulled from its children.
 inline void pull_node(int n, int first, __global const float *areas, __global float4 *radiosity,
-                      PULLED_ARGS) {
+                      PARAMS_OF(PULLED_ARGS)) {
   radiosity[n] = children_mean(first, areas, radiosity);
   ambient_gains[n] = children_mean(first, areas, ambient_gains);
   sent[n] = children_mean(first, areas, sent);
   sent_gains[n] = children_mean(first, areas, sent_gains);
 }
 
-// The sum of change_sums[0, count) by one whole work-group, in a fixed order (each work-item
-// its stride, then a tree): the same bits on every run.
-inline float8 group_sum(int count, __global const float8 *change_sums, __local float8 *partial) {
+// The sum of the eight floats of change_sums that each of `count` groups left, by one whole
+// work-group, in a fixed order (each work-item its stride, then a tree): the same bits on every
+// run.
+inline float8 group_sum(int count, __global const float *change_sums, __local float8 *partial) {
   int local_id = get_local_id(0);
   float8 sum = (float8)(0.0f);
-  for (int i = local_id; i < count; i += REDUCE_GROUP_SIZE) sum += change_sums[i];
+  for (int i = local_id; i < count; i += REDUCE_GROUP_SIZE) sum += vload8(i, change_sums);
   partial[local_id] = sum;
   for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
     barrier(CLK_LOCAL_MEM_FENCE);
@@ -282,9 +264,7 @@ inline float8 group_sum(int count, __global const float8 *change_sums, __local f
 // children first (from theirs, one level deeper), so a launch covers two levels; each child has
 // one parent, so no two work-items write the same node.
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_level(
-    int first, int count, int two_levels, __global const int *level_nodes,
-    __global const int *first_child, __global const float *areas, __global float4 *radiosity,
-    PULLED_ARGS) {
+    PARAMS_OF(PULL_LEVEL_ARGS)) {
   int i = get_global_id(0);
   if (i >= count) return;
   int n = level_nodes[first + i];
@@ -292,10 +272,12 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
   if (child < 0) return;
   if (two_levels) {
     for (int c = child; c < child + HR_CHILD_COUNT; ++c) {
-      if (first_child[c] >= 0) pull_node(c, first_child[c], areas, radiosity, PULLED_PASS);
+      if (first_child[c] >= 0) {
+        pull_node(c, first_child[c], areas, radiosity, NAMES_OF(PULLED_ARGS));
+      }
     }
   }
-  pull_node(n, child, areas, radiosity, PULLED_PASS);
+  pull_node(n, child, areas, radiosity, NAMES_OF(PULLED_ARGS));
 }
 
 // The last pull of an iteration, by one work-group: the interior nodes of the levels
@@ -305,10 +287,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
 // read brings back, and the scale of the ambient step (ambient_scale, per channel) for
 // add_ambient; the counters of file_by_level zeroed for the next listing.
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pull_top_levels(
-    int top_levels, __global const int *level_nodes, __global const int *first_child,
-    __global const float *areas, __global float4 *radiosity, PULLED_ARGS,
-    int change_groups, __global const float8 *change_sums, __global uint *round_counts,
-    __global uint *level_fill, __global float4 *ambient) {
+    PARAMS_OF(PULL_TOP_LEVELS_ARGS)) {
   __local float8 partial[REDUCE_GROUP_SIZE];
   int local_id = get_local_id(0);
   uint first = 0;
@@ -319,7 +298,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
     for (uint i = local_id; i < count; i += REDUCE_GROUP_SIZE) {
       int n = level_nodes[first + i];
       int child = first_child[n];
-      if (child >= 0) pull_node(n, child, areas, radiosity, PULLED_PASS);
+      if (child >= 0) pull_node(n, child, areas, radiosity, NAMES_OF(PULLED_ARGS));
     }
     // The level above reads these nodes.
     barrier(CLK_GLOBAL_MEM_FENCE);
@@ -337,10 +316,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
 // The ambient step (shared/ambient_correction.h) after the pull: every node's B gains its
 // ambient gain times the scale pull_top_levels left (what it sends, t times that); the column
 // sums are zeroed for the next iteration's sum_columns.
-__kernel void add_ambient(int node_count, __global const float4 *ambient,
-                          __global const float4 *ambient_gains, __global const float4 *sent_gains,
-                          __global float4 *radiosity, __global float4 *sent,
-                          __global uint *column_sums) {
+__kernel void add_ambient(PARAMS_OF(ADD_AMBIENT_ARGS)) {
   int n = get_global_id(0);
   if (n >= node_count) return;
   float4 scale = *ambient;
@@ -353,8 +329,7 @@ __kernel void add_ambient(int node_count, __global const float4 *ambient,
 // (whose B the pull made the area-weighted means of their leaves'), in a fixed order: the
 // scale of the oracle's thresholds (hierarchy_oracle.cl).
 __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void sum_radiated_power(
-    int root_count, __global const float *areas, __global const float4 *radiosity,
-    __global float *radiated_power) {
+    PARAMS_OF(SUM_RADIATED_POWER_ARGS)) {
   __local float partial[REDUCE_GROUP_SIZE];
   int local_id = get_local_id(0);
   float sum = 0.0f;
