@@ -29,7 +29,8 @@ DeviceMemoryBudget roomy_budget() {
   return budget;
 }
 
-void fill_with(ClRuntime& runtime, DeviceArray& array, const std::vector<cl_uint>& values) {
+void fill_with(ClRuntime& runtime, DeviceArray<cl_uint>& array,
+               const std::vector<cl_uint>& values) {
   CL_CHECK(runtime.queue().enqueueWriteBuffer(array.buffer(), CL_TRUE, 0,
                                               values.size() * sizeof(cl_uint), values.data()));
 }
@@ -39,8 +40,7 @@ class DeviceArrays : public OpenClTest {};
 TEST_F(DeviceArrays, GrowTogetherKeepingWhatEachKeeps) {
   ClRuntime& runtime = shared_runtime();
   DeviceMemoryBudget budget = roomy_budget();
-  DeviceArray a(sizeof(cl_uint), "a", budget), b(sizeof(cl_uint), "b", budget),
-      c(sizeof(cl_uint), "c", budget), unmoved(sizeof(cl_uint), "unmoved", budget);
+  DeviceArray<cl_uint> a("a", budget), b("b", budget), c("c", budget), unmoved("unmoved", budget);
   ASSERT_TRUE(reserve_together(runtime, {{&a, 100, 0}, {&b, 37, 0}, {&c, 5, 0}}));
   ASSERT_TRUE(unmoved.reserve(runtime, 3000, 0));
   fill_with(runtime, a, values_of(1, 100));
@@ -78,7 +78,7 @@ TEST_F(DeviceArrays, ReplacedBuffersWaitForTheirRelease) {
   ClRuntime& runtime = shared_runtime();
   DeviceMemoryBudget budget = roomy_budget();
   budget.limit = 1000 * sizeof(cl_uint);
-  DeviceArray a(sizeof(cl_uint), "a", budget);
+  DeviceArray<cl_uint> a("a", budget);
   ASSERT_TRUE(a.reserve(runtime, 100, 0));
   EXPECT_TRUE(budget.retired.empty());  // nothing replaced yet
   fill_with(runtime, a, values_of(1, 100));
@@ -110,7 +110,7 @@ TEST_F(DeviceArrays, GrowingTogetherCountsEveryReplacedBuffer) {
   ClRuntime& runtime = shared_runtime();
   DeviceMemoryBudget budget = roomy_budget();
   budget.limit = 1000 * sizeof(cl_uint);
-  DeviceArray a(sizeof(cl_uint), "a", budget), b(sizeof(cl_uint), "b", budget);
+  DeviceArray<cl_uint> a("a", budget), b("b", budget);
   ASSERT_TRUE(reserve_together(runtime, {{&a, 300, 0}, {&b, 300, 0}}));
   EXPECT_THROW(reserve_together(runtime, {{&a, 400, 300}, {&b, 400, 300}}), std::runtime_error);
   // The arrays have not moved: a refusal comes before any allocation.

@@ -20,6 +20,7 @@
 #include "scene/scene.h"
 #include "scene/scene_file.h"
 #include "solve/opencl/device_hierarchy.h"
+#include "solve/opencl/device_refine.h"
 #include "solve/opencl/hierarchical_opencl.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
@@ -402,7 +403,7 @@ TEST_F(HierarchicalOpenClSolve, RoomForLinksAndNodesCoversBothArraysOfEachRoundP
       (h.split_counts.capacity() - counted) * sizeof(cl_uint)));
   h.reserve_nodes(runtime, 64 * 1024);
   const size_t blocks = DeviceHierarchy::split_blocks(64 * 1024);
-  for (const DeviceArray* array : {&h.split_counts, &h.next_split_counts}) {
+  for (const DeviceArray<cl_uint>* array : {&h.split_counts, &h.next_split_counts}) {
     ASSERT_GE(array->capacity(), blocks);
     std::vector<cl_uint> got(blocks);
     CL_CHECK(runtime.queue().enqueueReadBuffer(array->buffer(), CL_TRUE, 0,

@@ -1,4 +1,4 @@
-// DeviceArray: device buffers that grow geometrically.
+// DeviceArray: device buffers that grow geometrically (GrowingBuffer, their untyped part).
 #include "solve/opencl/device_array.h"
 
 #include <algorithm>
@@ -6,11 +6,11 @@
 
 namespace radiosity {
 
-bool DeviceArray::reserve(ClRuntime& runtime, size_t count, size_t keep) {
+bool GrowingBuffer::reserve(ClRuntime& runtime, size_t count, size_t keep) {
   return reserve_together(runtime, {{this, count, keep}});
 }
 
-size_t DeviceArray::claim(size_t count) {
+size_t GrowingBuffer::claim(size_t count) {
   // The buffer replaced is held beside the new one until the retired buffers are released, as
   // are those of the arrays claimed before in the same growth (pending, not yet retired).
   const size_t old_bytes = capacity_ * element_bytes_;
@@ -28,7 +28,8 @@ size_t DeviceArray::claim(size_t count) {
   return capacity;
 }
 
-void DeviceArray::adopt(ClRuntime& runtime, const cl::Buffer& grown, size_t capacity, size_t keep) {
+void GrowingBuffer::adopt(ClRuntime& runtime, const cl::Buffer& grown, size_t capacity,
+                          size_t keep) {
   keep = std::min(keep, capacity_);
   if (keep > 0) {
     CL_CHECK(runtime.queue().enqueueCopyBuffer(buffer_, grown, 0, 0, keep * element_bytes_));
@@ -51,7 +52,7 @@ bool reserve_together(ClRuntime& runtime, std::initializer_list<ArrayRoom> rooms
     }
   }
   for (const auto& [room, capacity] : growths) {
-    DeviceArray& array = *room->array;
+    GrowingBuffer& array = *room->array;
     array.adopt(runtime, runtime.allocate(capacity * array.element_bytes_, array.what_), capacity,
                 room->keep);
   }

@@ -1,5 +1,6 @@
-// DeviceArray: a device buffer of fixed-size elements whose capacity grows geometrically,
-// within a memory budget shared by the arrays of one solver.
+// DeviceArray<T>: a device buffer of T elements whose capacity grows geometrically, within a
+// memory budget shared by the arrays of one solver; DeviceBuffer<T>, one of fixed size. Kernel
+// arguments take them by their element type (kernel_binding.h).
 #pragma once
 
 #include <functional>
@@ -37,11 +38,11 @@ struct DeviceMemoryBudget {
   }
 };
 
-class DeviceArray;
+class GrowingBuffer;
 
 // Room for `count` elements of `array`, its first `keep` kept.
 struct ArrayRoom {
-  DeviceArray* array;
+  GrowingBuffer* array;
   size_t count;
   size_t keep;
 };
@@ -53,9 +54,10 @@ struct ArrayRoom {
 // Returns whether any array moved.
 bool reserve_together(ClRuntime& runtime, std::initializer_list<ArrayRoom> rooms);
 
-class DeviceArray {
+// The untyped part of DeviceArray: capacity, growth and the budget, by element bytes.
+class GrowingBuffer {
  public:
-  DeviceArray(size_t element_bytes, std::string what, DeviceMemoryBudget& budget)
+  GrowingBuffer(size_t element_bytes, std::string what, DeviceMemoryBudget& budget)
       : element_bytes_(element_bytes), what_(std::move(what)), budget_(&budget) {}
 
   // Room for `count` elements, keeping the first `keep` (see reserve_together).
@@ -81,6 +83,33 @@ class DeviceArray {
   std::string what_;
   DeviceMemoryBudget* budget_;
   size_t capacity_ = 0;
+  cl::Buffer buffer_;
+};
+
+// An element holds `values_per_element` values of T (a node's four corners, say): the kernels
+// see a T array.
+template <typename T>
+class DeviceArray : public GrowingBuffer {
+ public:
+  using value_type = T;
+  DeviceArray(std::string what, DeviceMemoryBudget& budget, size_t values_per_element = 1)
+      : GrowingBuffer(values_per_element * sizeof(T), std::move(what), budget) {}
+};
+
+template <typename T>
+class DeviceBuffer {
+ public:
+  using value_type = T;
+  DeviceBuffer() = default;
+  DeviceBuffer(ClRuntime& runtime, size_t count, const std::string& what)
+      : buffer_(runtime.allocate(count * sizeof(T), what)) {}
+  // A buffer of T values made elsewhere (uploaded, say).
+  explicit DeviceBuffer(cl::Buffer buffer) : buffer_(std::move(buffer)) {}
+
+  const cl::Buffer& buffer() const { return buffer_; }
+  operator const cl::Buffer&() const { return buffer_; }
+
+ private:
   cl::Buffer buffer_;
 };
 

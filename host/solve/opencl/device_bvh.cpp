@@ -52,8 +52,9 @@ DeviceBvh::DeviceBvh(ClRuntime& runtime, const PolygonBvh* bvh) {
     indices[kOrderAt] = indices[kPolygonFacesAt] = indices[kFaceEdgesAt] = kHeaderSize;
     indices.push_back(0);  // the end of the faces of no polygon
   }
-  vectors_ = upload(runtime, vectors, "BVH nodes and planes", bytes_uploaded);
-  indices_ = upload(runtime, indices, "BVH indices", bytes_uploaded);
+  bvh_vectors =
+      DeviceBuffer<cl_float4>(upload(runtime, vectors, "BVH nodes and planes", bytes_uploaded));
+  bvh_indices = DeviceBuffer<cl_int>(upload(runtime, indices, "BVH indices", bytes_uploaded));
 }
 
 }  // namespace radiosity

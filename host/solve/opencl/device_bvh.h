@@ -2,6 +2,7 @@
 #pragma once
 
 #include "cl/runtime.h"
+#include "solve/opencl/device_array.h"
 #include "solve/opencl/kernel_setup.h"
 #include "visibility/bvh.h"
 
@@ -12,16 +13,18 @@ class DeviceBvh {
   // bvh may be null when nothing occludes; the kernels then get a BVH of no node.
   DeviceBvh(ClRuntime& runtime, const PolygonBvh* bvh);
 
-  // Binds the BVH_ARGS of common.cl from argument `first`; returns the next free index.
+  // Binds the BVH_ARGS (shared/kernel_args.h) from argument `first`; returns the next free
+  // index.
   template <typename Kernel>
   int bind(Kernel& kernel, int first) const {
-    return set_args(kernel, first, vectors_, indices_);
+    return set_args(kernel, first, bvh_vectors.buffer(), bvh_indices.buffer());
   }
 
-  size_t bytes_uploaded = 0;
+  // Named as BVH_ARGS names them, for kernels that bind arrays by name (kernel_binding.h).
+  DeviceBuffer<cl_float4> bvh_vectors;
+  DeviceBuffer<cl_int> bvh_indices;
 
- private:
-  cl::Buffer vectors_, indices_;
+  size_t bytes_uploaded = 0;
 };
 
 }  // namespace radiosity

@@ -2,6 +2,7 @@
 #include "solve/opencl/device_hierarchy.h"
 
 #include <algorithm>
+#include <initializer_list>
 #include <utility>
 
 #include "shared/hierarchy_geometry.h"
@@ -15,12 +16,8 @@ namespace radiosity {
 
 namespace {
 
-constexpr size_t kInt = sizeof(cl_int);
-constexpr size_t kFloat = sizeof(cl_float);
-constexpr size_t kFloat4 = sizeof(cl_float4);
-
 template <typename T>
-void write(ClRuntime& runtime, DeviceArray& array, const std::vector<T>& values,
+void write(ClRuntime& runtime, DeviceArray<T>& array, const std::vector<T>& values,
            size_t& bytes_uploaded) {
   const size_t bytes = values.size() * sizeof(T);
   if (bytes == 0) return;
@@ -28,63 +25,70 @@ void write(ClRuntime& runtime, DeviceArray& array, const std::vector<T>& values,
   bytes_uploaded += bytes;
 }
 
+// The bytes an element takes in all of `arrays`.
+size_t element_bytes(std::initializer_list<const GrowingBuffer*> arrays) {
+  size_t bytes = 0;
+  for (const GrowingBuffer* array : arrays) bytes += array->element_bytes();
+  return bytes;
+}
+
 }  // namespace
 
 DeviceLinks::DeviceLinks(const std::string& what, DeviceMemoryBudget& budget)
-    : receivers(kInt, what + " receivers", budget),
-      senders(kInt, what + " senders", budget),
-      form_factors(kFloat, what + " form factors", budget),
-      visibilities(kFloat, what + " visibilities", budget),
-      decisions(1, what + " decisions", budget) {}
+    : receivers(what + " receivers", budget),
+      senders(what + " senders", budget),
+      form_factors(what + " form factors", budget),
+      visibilities(what + " visibilities", budget),
+      decisions(what + " decisions", budget) {}
 
 DeviceHierarchy::DeviceHierarchy(ClRuntime& runtime)
-    : corners(4 * kFloat4, "node corners", budget),
-      corner_counts(kInt, "node corner counts", budget),
-      normals(kFloat4, "node normals", budget),
-      centroids(kFloat4, "node centroids", budget),
-      areas(kFloat, "node areas", budget),
-      surfaces(kInt, "node surfaces", budget),
-      reflectance(kFloat4, "node reflectance", budget),
-      emission(kFloat4, "node emission", budget),
-      radiosity(kFloat4, "node radiosity", budget),
-      gathered(kFloat4, "node gathered radiosity", budget),
-      parents(kInt, "node parents", budget),
-      first_child(kInt, "node children", budget),
-      levels(kInt, "node levels", budget),
-      scene_form_factors(kFloat, "node scene form factors", budget),
-      linked_form_factors(2 * kFloat, "node linked form factors", budget),
-      ambient_gains(kFloat4, "node ambient gains", budget),
-      sent(kFloat4, "node sent radiosity", budget),
-      sent_gains(kFloat4, "node sent ambient gains", budget),
-      column_sums(kInt, "node column sums", budget),
-      link_begin(kInt, "node link segments", budget),
-      link_count_of(kInt, "node link segments", budget),
-      next_begin(kInt, "node link segments", budget),
-      next_count(kInt, "node link segments", budget),
-      segment_scan(kInt, "node link segments", budget),
-      split_wanted(kInt, "split flags", budget),
-      arrivals(kInt, "arrivals per node", budget),
-      level_nodes(kInt, "level lists", budget),
-      change(kFloat, "per-node change", budget),
-      split_counts(kInt, "split counts", budget),
-      next_split_counts(kInt, "split counts", budget),
-      split_offsets(kInt, "split counts", budget),
+    : corners("node corners", budget, 4),
+      corner_counts("node corner counts", budget),
+      normals("node normals", budget),
+      centroids("node centroids", budget),
+      areas("node areas", budget),
+      surfaces("node surfaces", budget),
+      reflectance("node reflectance", budget),
+      emission("node emission", budget),
+      radiosity("node radiosity", budget),
+      gathered("node gathered radiosity", budget),
+      parents("node parents", budget),
+      first_child("node children", budget),
+      levels("node levels", budget),
+      scene_form_factors("node scene form factors", budget),
+      linked_form_factors("node linked form factors", budget),
+      ambient_gains("node ambient gains", budget),
+      sent("node sent radiosity", budget),
+      sent_gains("node sent ambient gains", budget),
+      column_sums("node column sums", budget),
+      link_begin("node link segments", budget),
+      link_count_of("node link segments", budget),
+      next_begin("node link segments", budget),
+      next_count("node link segments", budget),
+      segment_scan("node link segments", budget),
+      split_wanted("split flags", budget),
+      arrivals("arrivals per node", budget),
+      level_nodes("level lists", budget),
+      change_sums("per-node change", budget),
+      split_counts("split counts", budget),
+      next_split_counts("split counts", budget),
+      split_offsets("split counts", budget),
       links("link", budget),
       next_links("link", budget),
-      refined_links(kInt, "refined links", budget),
-      next_refined_links(kInt, "refined links", budget),
-      kept_scan(kInt, "kept links", budget),
-      kept_totals(kInt, "kept links", budget),
-      merge_order(kInt, "merge order", budget),
+      refined_links("refined links", budget),
+      next_refined_links("refined links", budget),
+      kept_scan("kept links", budget),
+      kept_totals("kept links", budget),
+      merge_order("merge order", budget),
       candidates("candidate link", budget),
       refined_candidates("candidate link", budget),
-      candidate_flags(kInt, "candidate links", budget),
-      candidate_slots(kInt, "candidate links", budget),
-      added_receivers(kInt, "added links", budget),
-      added_senders(kInt, "added links", budget),
-      added_form_factors(kFloat, "added links", budget),
-      added_visibilities(kFloat, "added links", budget),
-      arrival_numbers(kInt, "added links", budget) {
+      candidate_flags("candidate links", budget),
+      candidate_slots("candidate links", budget),
+      added_receivers("added links", budget),
+      added_senders("added links", budget),
+      added_form_factors("added links", budget),
+      added_visibilities("added links", budget),
+      arrival_numbers("added links", budget) {
   const DeviceEntry& device = runtime.device();
   budget.limit = device.global_memory;
   budget.refuse = [this, name = device.name, total = device.global_memory](
@@ -161,7 +165,7 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
   // Growth comes between the round's decisions and its splits: the split counts are kept, and
   // the blocks beyond them start at zero (the oracle only adds to them). The two arrays may
   // differ in capacity (growth near the budget claims only what is needed).
-  DeviceArray* const counts[] = {&split_counts, &next_split_counts};
+  DeviceArray<cl_uint>* const counts[] = {&split_counts, &next_split_counts};
   const size_t counted_blocks[] = {split_counts.capacity(), next_split_counts.capacity()};
   const bool moved =
       reserve_together(runtime, {{&corners, count, n},
@@ -189,7 +193,7 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
                                  {&link_begin, count + 1, n},
                                  {&next_count, count, 0},
                                  {&level_nodes, count, 0},
-                                 {&change, count, 0},
+                                 {&change_sums, count, 0},
                                  {&next_begin, count + 1, 0},
                                  {&segment_scan, count + 1, 0},
                                  {&split_counts, split_blocks(count), counted_blocks[0]},
@@ -206,24 +210,24 @@ bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {
   return moved;
 }
 
-std::array<const DeviceArray*, 25> DeviceHierarchy::per_node_arrays() const {
+std::array<const GrowingBuffer*, 25> DeviceHierarchy::per_node_arrays() const {
   return {&corners,       &corner_counts,      &normals,             &centroids,
           &areas,         &surfaces,           &reflectance,         &emission,
           &radiosity,     &gathered,           &parents,             &first_child,
           &levels,        &scene_form_factors, &linked_form_factors, &ambient_gains,
           &sent,          &sent_gains,         &column_sums,         &link_count_of,
           &split_wanted,  &arrivals,           &next_count,          &level_nodes,
-          &change};
+          &change_sums};
 }
 
-std::array<const DeviceArray*, 3> DeviceHierarchy::per_node_plus_one_arrays() const {
+std::array<const GrowingBuffer*, 3> DeviceHierarchy::per_node_plus_one_arrays() const {
   return {&link_begin, &next_begin, &segment_scan};
 }
 
 size_t DeviceHierarchy::node_room() const {
   size_t room = corners.capacity();
-  for (const DeviceArray* array : per_node_arrays()) room = std::min(room, array->capacity());
-  for (const DeviceArray* array : per_node_plus_one_arrays()) {
+  for (const GrowingBuffer* array : per_node_arrays()) room = std::min(room, array->capacity());
+  for (const GrowingBuffer* array : per_node_plus_one_arrays()) {
     room = std::min(room, array->capacity() - 1);
   }
   // The split counts cover blocks [0, room / kSplitBlock], and their offsets one more.
@@ -234,42 +238,30 @@ size_t DeviceHierarchy::node_room() const {
 
 size_t DeviceHierarchy::node_bytes() const {
   size_t bytes = 0;
-  for (const DeviceArray* array : per_node_arrays()) bytes += array->element_bytes();
-  for (const DeviceArray* array : per_node_plus_one_arrays()) bytes += array->element_bytes();
+  for (const GrowingBuffer* array : per_node_arrays()) bytes += array->element_bytes();
+  for (const GrowingBuffer* array : per_node_plus_one_arrays()) bytes += array->element_bytes();
   return bytes;  // the split counts, one per kSplitBlock nodes, left out
 }
 
 size_t DeviceHierarchy::link_bytes() const {
   size_t bytes = 0;
   for (const DeviceLinks* set : {&links, &next_links}) {
-    for (const DeviceArray* array : {&set->receivers, &set->senders, &set->form_factors,
-                                     &set->visibilities, &set->decisions}) {
-      bytes += array->element_bytes();
-    }
+    bytes += element_bytes({&set->receivers, &set->senders, &set->form_factors,
+                            &set->visibilities, &set->decisions});
   }
   // A round's candidates keep no F and V (only the root pairs do).
   for (const DeviceLinks* set : {&candidates, &refined_candidates}) {
-    for (const DeviceArray* array : {&set->receivers, &set->senders, &set->decisions}) {
-      bytes += array->element_bytes();
-    }
+    bytes += element_bytes({&set->receivers, &set->senders, &set->decisions});
   }
-  for (const DeviceArray* array :
-       {&refined_links, &next_refined_links, &kept_scan, &merge_order, &added_receivers,
-        &added_senders, &added_form_factors, &added_visibilities, &arrival_numbers}) {
-    bytes += array->element_bytes();
-  }
-  return bytes;
+  return bytes + element_bytes({&refined_links, &next_refined_links, &kept_scan, &merge_order,
+                                &added_receivers, &added_senders, &added_form_factors,
+                                &added_visibilities, &arrival_numbers});
 }
 
 size_t DeviceHierarchy::root_pair_bytes() const {
-  size_t bytes = 0;
-  for (const DeviceArray* array :
-       {&candidates.receivers, &candidates.senders, &candidates.decisions, &refined_links,
-        &next_refined_links, &candidates.form_factors, &candidates.visibilities, &candidate_flags,
-        &candidate_slots}) {
-    bytes += array->element_bytes();
-  }
-  return bytes;
+  return element_bytes({&candidates.receivers, &candidates.senders, &candidates.decisions,
+                        &refined_links, &next_refined_links, &candidates.form_factors,
+                        &candidates.visibilities, &candidate_flags, &candidate_slots});
 }
 
 bool DeviceHierarchy::reserve_links(ClRuntime& runtime, size_t count) {

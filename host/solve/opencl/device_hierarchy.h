@@ -16,7 +16,9 @@ namespace radiosity {
 // by receiver (node n's are [link_begin[n], + link_count[n])), or a round's candidates.
 struct DeviceLinks {
   DeviceLinks(const std::string& what, DeviceMemoryBudget& budget);
-  DeviceArray receivers, senders, form_factors, visibilities, decisions;
+  DeviceArray<cl_int> receivers, senders;
+  DeviceArray<cl_float> form_factors, visibilities;
+  DeviceArray<cl_uchar> decisions;
 };
 
 // What a hierarchy too large for the device (its memory, or its int indices) can change.
@@ -72,28 +74,36 @@ struct DeviceHierarchy {
   DeviceMemoryBudget budget;
 
   // Nodes: geometry as MESH_ARGS of common.cl, then material, radiosity and the tree.
-  DeviceArray corners;  // 4 float4 per node, a triangle's last corner repeated
-  DeviceArray corner_counts, normals, centroids, areas, surfaces;
-  DeviceArray reflectance, emission, radiosity, gathered;  // float4
-  DeviceArray parents, first_child, levels;
+  DeviceArray<cl_float4> corners;  // 4 per node, a triangle's last corner repeated
+  DeviceArray<cl_int> corner_counts;
+  DeviceArray<cl_float4> normals, centroids;
+  DeviceArray<cl_float> areas;
+  DeviceArray<cl_int> surfaces;
+  DeviceArray<cl_float4> reflectance, emission, radiosity, gathered;
+  DeviceArray<cl_int> parents, first_child, levels;
   // The F sums of hr_link_normalization: the scene's (float), the node's links' without and
   // with V (float2); rho kappa of the ambient step with the mean row scale in w (float4); what
   // the node sends, t B with the mean column scale t in w, and t rho kappa (float4); the column
   // sum of its links in fixed point (uint, kernels/hierarchy_solve.cl).
-  DeviceArray scene_form_factors, linked_form_factors, ambient_gains, sent, sent_gains,
-      column_sums;
+  DeviceArray<cl_float> scene_form_factors;
+  DeviceArray<cl_float2> linked_form_factors;
+  DeviceArray<cl_float4> ambient_gains, sent, sent_gains;
+  DeviceArray<cl_uint> column_sums;
   // Link segments, now and after the merge (starts as a prefix sum: node_count + 1 values),
   // and the next starts as scan_merged_sizes leaves them (scanned by blocks).
-  DeviceArray link_begin, link_count_of, next_begin, next_count, segment_scan;
+  DeviceArray<cl_int> link_begin, link_count_of, next_begin, next_count;
+  DeviceArray<cl_uint> segment_scan;
   // Per-node scratch: leaves to split, the links added per receiver (the rounds count them for
   // the merge), level lists; the sums of push/pull (8 floats: the change of B and the ambient
   // step's) per group of kGroupSize nodes (sized per node, which is room enough).
-  DeviceArray split_wanted, arrivals, level_nodes, change;
+  DeviceArray<cl_uint> split_wanted, arrivals;
+  DeviceArray<cl_int> level_nodes;
+  DeviceArray<cl_float> change_sums;
   // The leaves to split counted per block of kSplitBlock nodes (SPLIT_BLOCK of
   // kernels/hierarchy_oracle.cl), zero where nothing is flagged: those the round splits, and
   // those its oracle counts for the next (rounds swap them); room for the exclusive prefix sum
   // of the first (for split_nodes when the blocks are many).
-  DeviceArray split_counts, next_split_counts, split_offsets;
+  DeviceArray<cl_uint> split_counts, next_split_counts, split_offsets;
   static constexpr size_t kSplitBlock = kGroupSize / HR_CHILD_COUNT;
   // The blocks of split_counts that cover nodes [0, nodes]: nodes / kSplitBlock + 1.
   static size_t split_blocks(size_t nodes);
@@ -103,24 +113,27 @@ struct DeviceHierarchy {
   // round, of the round before's candidates later), and those the round's oracle names for the
   // next (rounds swap them); the kept flags' prefix sum per block of 512 links (+1) with the
   // blocks' totals, and the added links filed by receiver.
-  DeviceArray refined_links, next_refined_links, kept_scan, kept_totals, merge_order;
+  DeviceArray<cl_int> refined_links, next_refined_links;
+  DeviceArray<cl_uint> kept_scan, kept_totals;
+  DeviceArray<cl_int> merge_order;
 
   // The candidate links of a round with their decisions (the root pairs with their F and V
   // too), and the round before's, which they replace; flags and slots for compacting the root
   // pairs.
   DeviceLinks candidates, refined_candidates;
-  DeviceArray candidate_flags, candidate_slots;
+  DeviceArray<cl_uint> candidate_flags, candidate_slots;
 
   // The links the iteration's rounds added, in any order, and each one's number among its
   // receiver's.
-  DeviceArray added_receivers, added_senders, added_form_factors, added_visibilities,
-      arrival_numbers;
+  DeviceArray<cl_int> added_receivers, added_senders;
+  DeviceArray<cl_float> added_form_factors, added_visibilities;
+  DeviceArray<cl_uint> arrival_numbers;
 
  private:
   // The arrays of one value per node, and those of one value more (segment starts).
   // (std::array: node_room() asks for them a few times a round, without a heap allocation.)
-  std::array<const DeviceArray*, 25> per_node_arrays() const;
-  std::array<const DeviceArray*, 3> per_node_plus_one_arrays() const;
+  std::array<const GrowingBuffer*, 25> per_node_arrays() const;
+  std::array<const GrowingBuffer*, 3> per_node_plus_one_arrays() const;
 };
 
 }  // namespace radiosity

@@ -36,7 +36,7 @@ size_t DeviceScan::blocks(size_t count) {
 bool DeviceScan::partial(const cl::Buffer& in, const cl::Buffer& out, size_t count) {
   const size_t block_count = blocks(count);
   set_args(scan_blocks_, 0, static_cast<cl_uint>(count), cl_int(block_count == 1), in, out,
-           level(count, 0).totals);
+           level(count, 0).totals.buffer());
   runtime_.launch(scan_blocks_, "prefix_sum", cl::NDRange(block_count * kGroupSize),
                   cl::NDRange(kGroupSize));
   if (block_count == 1) return false;
@@ -45,7 +45,9 @@ bool DeviceScan::partial(const cl::Buffer& in, const cl::Buffer& out, size_t cou
   return false;
 }
 
-const cl::Buffer& DeviceScan::block_totals(size_t count) { return level(count, 0).totals; }
+const DeviceBuffer<cl_uint>& DeviceScan::block_totals(size_t count) {
+  return level(count, 0).totals;
+}
 
 void DeviceScan::finish(const cl::Buffer& out, size_t count) { finish(out, count, 0); }
 
@@ -55,9 +57,8 @@ DeviceScan::Level& DeviceScan::level(size_t count, size_t depth) {
   Level& level = levels_[depth];
   if (level.capacity < block_count + 1) {
     level.capacity = std::max(block_count + 1, 2 * level.capacity);
-    const size_t bytes = level.capacity * sizeof(cl_uint);
-    level.totals = runtime_.allocate(bytes, "prefix-sum block totals");
-    level.offsets = runtime_.allocate(bytes, "prefix-sum block offsets");
+    level.totals = DeviceBuffer<cl_uint>(runtime_, level.capacity, "prefix-sum block totals");
+    level.offsets = DeviceBuffer<cl_uint>(runtime_, level.capacity, "prefix-sum block offsets");
   }
   return level;
 }
@@ -65,7 +66,7 @@ DeviceScan::Level& DeviceScan::level(size_t count, size_t depth) {
 void DeviceScan::scan(const cl::Buffer& in, const cl::Buffer& out, size_t count, size_t depth) {
   const size_t block_count = blocks(count);
   set_args(scan_blocks_, 0, static_cast<cl_uint>(count), cl_int(block_count == 1), in, out,
-           level(count, depth).totals);
+           level(count, depth).totals.buffer());
   runtime_.launch(scan_blocks_, "prefix_sum", cl::NDRange(block_count * kGroupSize),
                   cl::NDRange(kGroupSize));
   finish(out, count, depth);
@@ -76,7 +77,8 @@ void DeviceScan::finish(const cl::Buffer& out, size_t count, size_t depth) {
   if (block_count == 1) return;
   const cl_uint n = static_cast<cl_uint>(count);
   // The recursion may grow levels_ (moving the level): keep the handles.
-  const cl::Buffer totals = level(count, depth).totals, offsets = level(count, depth).offsets;
+  const cl::Buffer totals = level(count, depth).totals.buffer();
+  const cl::Buffer offsets = level(count, depth).offsets.buffer();
   if (block_count <= kDirectBlocks) {
     set_args(add_block_prefix_, 0, n, cl_uint(block_count), out, totals);
     runtime_.launch(add_block_prefix_, "prefix_sum", cl::NDRange(block_count * kGroupSize),

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "cl/runtime.h"
+#include "solve/opencl/device_array.h"
 
 namespace radiosity {
 
@@ -25,13 +26,13 @@ class DeviceScan {
   // the blocks before each value's (block_totals(count), as blocks_before of block_scan.cl
   // sums them), false when `out` is complete (one block, or too many to sum directly).
   bool partial(const cl::Buffer& in, const cl::Buffer& out, size_t count);
-  const cl::Buffer& block_totals(size_t count);
+  const DeviceBuffer<cl_uint>& block_totals(size_t count);
   void finish(const cl::Buffer& out, size_t count);
 
  private:
   // The block totals and their offsets at each level of the recursion.
   struct Level {
-    cl::Buffer totals, offsets;
+    DeviceBuffer<cl_uint> totals, offsets;
     size_t capacity = 0;
   };
   Level& level(size_t count, size_t depth);

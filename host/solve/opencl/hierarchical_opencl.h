@@ -27,10 +27,4 @@ HierarchicalResult solve_hierarchical_opencl(ClRuntime& runtime, const Scene& sc
                                              const PolygonBvh* bvh, const SolveSettings& settings,
                                              const DeviceHierarchyCapacity& capacity = {});
 
-// Replacements per work-group of the kernel that makes and settles a round's replacements
-// (replace_links) in a launch over `bound` of them: 16 work-items cast each one's rays, so 16 per
-// group of 256, doubled up to 256 (one per work-item, for the form factors) while the groups
-// still number `groups_per_unit` per compute unit; 0: 16 always.
-size_t replacements_per_group(size_t bound, int groups_per_unit, unsigned compute_units);
-
 }  // namespace radiosity

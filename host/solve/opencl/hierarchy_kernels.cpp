@@ -1,0 +1,59 @@
+// HierarchyKernels: the hierarchical programs built, their kernels bound by name.
+#include "solve/opencl/hierarchy_kernels.h"
+
+#include "cl/kernel_source.h"
+
+namespace radiosity {
+
+namespace {
+
+// A hierarchical program: the oracle and the round's counts first, then `file`.
+cl::Program hierarchy_program(ClRuntime& runtime, const char* name, const char* file,
+                              const std::string& options) {
+  return runtime.build(name, program_source({"hierarchy_oracle.cl", file}), options);
+}
+
+}  // namespace
+
+HierarchyKernels::HierarchyKernels(ClRuntime& runtime, const std::string& options) {
+  const cl::Program refine =
+      hierarchy_program(runtime, "hierarchy_refine", "hierarchy_refine.cl", options);
+  const cl::Program links =
+      hierarchy_program(runtime, "hierarchy_links", "hierarchy_links.cl", options);
+  const cl::Program merge =
+      hierarchy_program(runtime, "hierarchy_merge", "hierarchy_merge.cl", options);
+  const cl::Program solve =
+      runtime.build("hierarchy_solve", program_source("hierarchy_solve.cl"), options);
+  decide_links = BoundKernel<DecideLinks>(refine);
+  copy_round_counts = BoundKernel<CopyRoundCounts>(refine);
+  split_nodes = BoundKernel<SplitNodes>(refine);
+  undo_splits = BoundKernel<UndoSplits>(refine);
+  make_root_pairs = BoundKernel<MakeRootPairs>(refine);
+  flag_surviving = BoundKernel<FlagSurviving>(refine);
+  compact_root_links = BoundKernel<CompactRootLinks>(refine);
+  place_root_segments = BoundKernel<PlaceRootSegments>(refine);
+  candidate_form_factors = BoundKernel<CandidateFormFactors>(links);
+  candidate_visibility = BoundKernel<CandidateVisibility>(links);
+  replace_links = BoundKernel<ReplaceLinks>(links);
+  scan_merged_sizes = BoundKernel<ScanMergedSizes>(merge);
+  scatter_merged = BoundKernel<ScatterMerged>(merge);
+  order_arrivals = BoundKernel<OrderArrivals>(merge);
+  gather_links = BoundKernel<GatherLinks>(solve);
+  sum_columns = BoundKernel<SumColumns>(solve);
+  pull_leaves = BoundKernel<PullLeaves>(solve);
+  pull_level = BoundKernel<PullLevel>(solve);
+  pull_top_levels = BoundKernel<PullTopLevels>(solve);
+  add_ambient = BoundKernel<AddAmbient>(solve);
+  sum_radiated_power = BoundKernel<SumRadiatedPower>(solve);
+}
+
+void HierarchyKernels::forget_arguments() {
+  const auto forget = [](auto&... kernels) { (kernels.forget(), ...); };
+  forget(decide_links, copy_round_counts, split_nodes, undo_splits, make_root_pairs,
+         flag_surviving, compact_root_links, place_root_segments, candidate_form_factors,
+         candidate_visibility, replace_links, scan_merged_sizes, scatter_merged, order_arrivals,
+         gather_links, sum_columns, pull_leaves, pull_level, pull_top_levels, add_ambient,
+         sum_radiated_power);
+}
+
+}  // namespace radiosity
