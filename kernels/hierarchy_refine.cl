@@ -108,24 +108,24 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split
     first_child[n] = first;
     atomic_add(&round_counts[ROUND_LEVELS_AT + levels[n] + 1], (uint)HR_CHILD_COUNT);
   }
-  int count = node_corner_counts[n];
-  float3 corners[4];
-  for (int k = 0; k < 4; ++k) corners[k] = node_corners[4 * n + k].xyz;
+  int count = corner_counts[n];
+  float3 parent_corners[4];
+  for (int k = 0; k < 4; ++k) parent_corners[k] = corners[4 * n + k].xyz;
   int child = first + c;
   float3 child_corners[4];
-  hr_child_corners(corners, count, c, child_corners);
+  hr_child_corners(parent_corners, count, c, child_corners);
   for (int k = 0; k < 4; ++k) {
-    node_corners[4 * child + k] = (float4)(child_corners[min(k, count - 1)], 0.0f);
+    corners[4 * child + k] = (float4)(child_corners[min(k, count - 1)], 0.0f);
   }
-  node_corner_counts[child] = count;
-  node_normals[child] = node_normals[n];
+  corner_counts[child] = count;
+  normals[child] = normals[n];
   float3 child_centroid = hr_centroid(child_corners, count);
-  node_centroids[child] = (float4)(child_centroid, 0.0f);
+  centroids[child] = (float4)(child_centroid, 0.0f);
   scene_form_factors[child] = scene_form_factor(
-      child_corners, count, node_normals[n].xyz, child_centroid, root_count, receiver_samples,
-      node_corners, node_corner_counts, node_normals, node_centroids, node_areas);
-  node_areas[child] = hr_area(child_corners, count);
-  node_surfaces[child] = node_surfaces[n];
+      child_corners, count, normals[n].xyz, child_centroid, root_count, receiver_samples,
+      corners, corner_counts, normals, centroids, areas);
+  areas[child] = hr_area(child_corners, count);
+  surfaces[child] = surfaces[n];
   reflectance[child] = reflectance[n];
   emission[child] = emission[n];
   radiosity[child] = radiosity[n];
@@ -140,7 +140,7 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split
   first_child[child] = -1;
   levels[child] = levels[n] + 1;
   link_begin[child] = 0;
-  link_count[child] = 0;
+  link_count_of[child] = 0;
   arrivals[child] = 0;
   split_wanted[child] = 0;
 }
@@ -166,10 +166,10 @@ __kernel void compact_root_links(PARAMS_OF(COMPACT_ROOT_LINKS_ARGS)) {
   int i = get_global_id(0);
   if (i >= count || !candidate_kept(i, candidate_form_factors)) return;
   uint slot = link_base + slots[i];
-  next_receivers[slot] = candidate_receivers[i];
-  next_senders[slot] = candidate_senders[i];
-  next_form_factors[slot] = candidate_form_factors[i];
-  next_visibilities[slot] = candidate_visibilities[i];
+  link_receivers[slot] = candidate_receivers[i];
+  link_senders[slot] = candidate_senders[i];
+  link_form_factors[slot] = candidate_form_factors[i];
+  link_visibilities[slot] = candidate_visibilities[i];
 }
 
 // The segments of a slice's receivers from its surviving pairs' prefix sum, after the
@@ -180,7 +180,7 @@ __kernel void place_root_segments(PARAMS_OF(PLACE_ROOT_SEGMENTS_ARGS)) {
   if (r > receiver_count) return;
   link_begin[first_receiver + r] = link_base + (int)slots[r * root_count];
   if (r < receiver_count) {
-    link_count[first_receiver + r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
+    link_count_of[first_receiver + r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
   }
 }
 

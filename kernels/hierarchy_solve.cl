@@ -24,7 +24,7 @@ __kernel __attribute__((reqd_work_group_size(GATHER_GROUP_SIZE, 1, 1))) void gat
   float4 sum = (float4)(0.0f);
   float2 linked = (float2)(0.0f);
   if (n < node_count) {
-    int end = link_begin[n] + link_count[n];
+    int end = link_begin[n] + link_count_of[n];
     for (int k = link_begin[n] + lane; k < end; k += GATHER_LANES) {
       // The sender sends t B (its column scale t in .w): the rows add up F t.
       float4 from = sent[senders[k]];

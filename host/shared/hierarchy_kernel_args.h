@@ -20,9 +20,9 @@
       W(uint, split_wanted), W(uint, split_counts), W(uint, round_counts), V(int, counters)
 
 // The node arrays a round reads and split_nodes extends.
-#define NODE_ARGS(V, R, W)                                                                      \
-  W(float4, node_corners), W(int, node_corner_counts), W(float4, node_normals),                 \
-      W(float4, node_centroids), W(float, node_areas), W(int, node_surfaces),                   \
+#define NODE_ARGS(V, R, W)                                                                     \
+  W(float4, corners), W(int, corner_counts), W(float4, normals), W(float4, centroids),         \
+      W(float, areas), W(int, surfaces),                                                        \
       W(float4, reflectance), W(float4, emission), W(float4, radiosity), W(float4, gathered), \
       W(int, parents), W(int, first_child), W(int, levels), W(float, scene_form_factors),      \
       W(float4, ambient_gains), W(float4, sent), W(float4, sent_gains), W(uint, column_sums)
@@ -44,7 +44,7 @@
   V(int, node_count), V(int, node_room), V(int, counters), V(int, root_count),                   \
       V(int, receiver_samples), W(uint, split_wanted), R(uint, split_counts),                    \
       V(int, offsets_given), R(uint, split_offsets), NODE_ARGS(V, R, W), W(int, link_begin),     \
-      W(int, link_count), W(uint, arrivals), W(uint, round_counts)
+      W(int, link_count_of), W(uint, arrivals), W(uint, round_counts)
 #define MAKE_ROOT_PAIRS_ARGS(V, R, W)                                            \
   V(int, first_receiver), V(int, receiver_count), V(int, root_count),            \
       W(int, candidate_receivers), W(int, candidate_senders)
@@ -53,11 +53,11 @@
 #define COMPACT_ROOT_LINKS_ARGS(V, R, W)                                                         \
   V(int, count), V(int, link_base), R(int, candidate_receivers), R(int, candidate_senders),      \
       R(float, candidate_form_factors), R(float, candidate_visibilities), R(uint, slots),        \
-      W(int, next_receivers), W(int, next_senders), W(float, next_form_factors),                 \
-      W(float, next_visibilities)
+      W(int, link_receivers), W(int, link_senders), W(float, link_form_factors),                 \
+      W(float, link_visibilities)
 #define PLACE_ROOT_SEGMENTS_ARGS(V, R, W)                                                        \
   V(int, first_receiver), V(int, receiver_count), V(int, root_count), V(int, link_base),         \
-      R(uint, slots), W(int, link_begin), W(int, link_count)
+      R(uint, slots), W(int, link_begin), W(int, link_count_of)
 #define UNDO_SPLITS_ARGS(V, R, W) V(int, node_count), W(int, first_child)
 
 // hierarchy_links.cl
@@ -99,7 +99,7 @@
 
 // hierarchy_solve.cl
 #define GATHER_LINKS_ARGS(V, R, W)                                                               \
-  V(int, node_count), R(int, link_begin), R(int, link_count), R(int, senders),                   \
+  V(int, node_count), R(int, link_begin), R(int, link_count_of), R(int, senders),                \
       R(float, form_factors), R(float, visibilities), R(float4, sent), R(float4, reflectance),   \
       W(float4, gathered), W(float2, linked_form_factors)
 #define SUM_COLUMNS_ARGS(V, R, W)                                                                \

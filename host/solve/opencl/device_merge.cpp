@@ -24,30 +24,18 @@ void DeviceMerge::operator()(size_t replaced, size_t added) {
   const size_t merged = l - replaced + added;
   check_link_index(merged, "the merged links", kCoarserHierarchyAdvice);
   device_.grow([&] { return h.reserve_next_links(device_.runtime, merged); });
-  const DeviceLinks& next = h.next_links;
   using Scatter = ScatterMerged;
   k.scatter_merged.set<Scatter::link_count>(cl_int(l))
-      .set<Scatter::link_receivers>(h.links.receivers)
-      .set<Scatter::link_senders>(h.links.senders)
-      .set<Scatter::link_form_factors>(h.links.form_factors)
-      .set<Scatter::link_visibilities>(h.links.visibilities)
-      .set<Scatter::link_decisions>(h.links.decisions)
       .set<Scatter::segment_totals>(segment_totals)
       .set<Scatter::segment_blocks>(cl_int(scatter_scans ? segment_blocks : 0))
       .set<Scatter::node_count>(cl_int(n))
-      .set<Scatter::next_receivers>(next.receivers)
-      .set<Scatter::next_senders>(next.senders)
-      .set<Scatter::next_form_factors>(next.form_factors)
-      .set<Scatter::next_visibilities>(next.visibilities)
-      .set<Scatter::added_count>(cl_int(added));
+      .set<Scatter::added_count>(cl_int(added))
+      .set_arrays(AsLinks(h.links))
+      .set_arrays(AsNextLinks(h.next_links));
   device_.launch(k.scatter_merged, std::max({l, added, n + 1}));
   if (added > 0) {
-    using Order = OrderArrivals;
-    k.order_arrivals.set<Order::added_count>(cl_int(added))
-        .set<Order::next_receivers>(next.receivers)
-        .set<Order::next_senders>(next.senders)
-        .set<Order::next_form_factors>(next.form_factors)
-        .set<Order::next_visibilities>(next.visibilities);
+    k.order_arrivals.set<OrderArrivals::added_count>(cl_int(added))
+        .set_arrays(AsNextLinks(h.next_links));
     device_.launch(k.order_arrivals, added);
   }
   std::swap(h.links, h.next_links);

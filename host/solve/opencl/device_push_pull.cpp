@@ -16,17 +16,10 @@ constexpr size_t kTopLevelNodes = 2048;
 void DevicePushPull::gather(bool balance_columns) {
   DeviceHierarchy& h = device_.h;
   HierarchyKernels& k = device_.kernels;
-  k.gather_links.set<GatherLinks::node_count>(cl_int(h.node_count))
-      .set<GatherLinks::link_count>(h.link_count_of)
-      .set<GatherLinks::senders>(h.links.senders)
-      .set<GatherLinks::form_factors>(h.links.form_factors)
-      .set<GatherLinks::visibilities>(h.links.visibilities);
+  k.gather_links.set<GatherLinks::node_count>(cl_int(h.node_count)).set_arrays(h.links);
   device_.launch(k.gather_links, h.node_count * kGatherLanes);
   if (!balance_columns) return;
-  k.sum_columns.set<SumColumns::link_count>(cl_int(h.link_count))
-      .set<SumColumns::receivers>(h.links.receivers)
-      .set<SumColumns::senders>(h.links.senders)
-      .set<SumColumns::form_factors>(h.links.form_factors);
+  k.sum_columns.set<SumColumns::link_count>(cl_int(h.link_count)).set_arrays(h.links);
   device_.launch(k.sum_columns, h.link_count);
 }
 

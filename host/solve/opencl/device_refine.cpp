@@ -70,12 +70,7 @@ RoundCounts DeviceRefine::decide_all() {
   DeviceHierarchy& h = device_.h;
   const size_t l = h.link_count;
   auto& decide = device_.kernels.decide_links;
-  decide.set<DecideLinks::link_count>(cl_int(l))
-      .set<DecideLinks::receivers>(h.links.receivers)
-      .set<DecideLinks::senders>(h.links.senders)
-      .set<DecideLinks::form_factors>(h.links.form_factors)
-      .set<DecideLinks::visibilities>(h.links.visibilities)
-      .set<DecideLinks::decisions>(h.links.decisions);
+  decide.set<DecideLinks::link_count>(cl_int(l)).set_arrays(h.links);
   bind_oracle(decide, h.split_counts, RoundCountsReader::counters_of(round_));
   device_.launch(decide, DeviceScan::blocks(l) * kGroupSize);
   // The first round goes behind the read over a guess of what it refines: twice what the
@@ -194,14 +189,7 @@ void DeviceRefine::split_nodes(size_t node_room) {
       .set<Split::counters>(RoundCountsReader::counters_of(round_))
       .set<Split::root_count>(cl_int(root_count_))
       .set<Split::receiver_samples>(device_.receiver_samples)
-      .set<Split::offsets_given>(cl_int(offsets_given))
-      .set<Split::node_corners>(h.corners)
-      .set<Split::node_corner_counts>(h.corner_counts)
-      .set<Split::node_normals>(h.normals)
-      .set<Split::node_centroids>(h.centroids)
-      .set<Split::node_areas>(h.areas)
-      .set<Split::node_surfaces>(h.surfaces)
-      .set<Split::link_count>(h.link_count_of);
+      .set<Split::offsets_given>(cl_int(offsets_given));
   device_.launch(split, HR_CHILD_COUNT * n);
 }
 
@@ -230,15 +218,13 @@ void DeviceRefine::evaluate_replacements(size_t refined_bound, size_t nodes_befo
       .set<Replace::node_room>(clamped(node_room))
       .set<Replace::spent_counters>(RoundCountsReader::counters_of(round_ + 2))
       .set<Replace::spent_split_counts>(h.split_counts)
-      .set<Replace::receivers>(refined.receivers)
-      .set<Replace::senders>(refined.senders)
       .set<Replace::refined_decisions>(refined.decisions)
       .set<Replace::refined_slots>(h.refined_links)
-      .set<Replace::candidate_receivers>(candidates.receivers)
-      .set<Replace::candidate_senders>(candidates.senders)
       .set<Replace::decisions>(candidates.decisions)
       // The next round's: those the oracle refines, the leaves they split.
-      .set<Replace::refined_links>(h.next_refined_links);
+      .set<Replace::refined_links>(h.next_refined_links)
+      .set_arrays(refined)
+      .set_arrays(AsCandidates(candidates));
   device_.bind_form_factor_settings(replace);
   bind_oracle(replace, h.next_split_counts, RoundCountsReader::counters_of(round_ + 1));
   const size_t groups = (std::max<size_t>(bound, 1) + per_group - 1) / per_group;

@@ -17,22 +17,18 @@ constexpr size_t kLeastRootSlicePairs = size_t(1) << 20;
 // F and V of the root pairs [0, count) in the candidate arrays.
 void evaluate_root_pairs(HierarchyDevice& device, size_t count) {
   const DeviceLinks& candidates = device.h.candidates;
-  using FormFactors = CandidateFormFactors;
   auto& form_factors = device.kernels.candidate_form_factors;
-  form_factors.set<FormFactors::count>(cl_int(count))
-      .set<FormFactors::candidate_receivers>(candidates.receivers)
-      .set<FormFactors::candidate_senders>(candidates.senders)
-      .set<FormFactors::form_factors>(candidates.form_factors)
-      .set<FormFactors::visibilities>(candidates.visibilities);
+  form_factors.set<CandidateFormFactors::count>(cl_int(count))
+      .set_arrays(AsCandidates(candidates))
+      .set_arrays(candidates);
   device.bind_form_factor_settings(form_factors);
   device.launch(form_factors, count);
   if (device.rays == 0) return;
   auto& visibility = device.kernels.candidate_visibility;
   visibility.set<CandidateVisibility::count>(cl_int(count))
-      .set<CandidateVisibility::candidate_receivers>(candidates.receivers)
-      .set<CandidateVisibility::candidate_senders>(candidates.senders)
       .set<CandidateVisibility::rays>(device.rays)
-      .set<CandidateVisibility::visibilities>(candidates.visibilities);
+      .set_arrays(AsCandidates(candidates))
+      .set_arrays(candidates);
   // kRayLanes work-items cast each candidate's rays.
   device.launch(visibility, count * kRayLanes);
 }
@@ -42,19 +38,18 @@ void evaluate_root_pairs(HierarchyDevice& device, size_t count) {
 void link_root_slice(HierarchyDevice& device, size_t roots, size_t first, size_t receivers) {
   DeviceHierarchy& h = device.h;
   HierarchyKernels& k = device.kernels;
-  const DeviceLinks& candidates = h.candidates;
+  const AsCandidates candidates(h.candidates);
   const size_t pairs = receivers * roots;
   device.grow([&] { return h.reserve_root_pairs(device.runtime, pairs); });
   k.make_root_pairs.set<MakeRootPairs::first_receiver>(cl_int(first))
       .set<MakeRootPairs::receiver_count>(cl_int(receivers))
       .set<MakeRootPairs::root_count>(cl_int(roots))
-      .set<MakeRootPairs::candidate_receivers>(candidates.receivers)
-      .set<MakeRootPairs::candidate_senders>(candidates.senders);
+      .set_arrays(candidates);
   device.launch(k.make_root_pairs, pairs);
   evaluate_root_pairs(device, pairs);
   k.flag_surviving.set<FlagSurviving::count>(cl_int(pairs))
-      .set<FlagSurviving::candidate_form_factors>(candidates.form_factors)
-      .set<FlagSurviving::flags>(h.candidate_flags);
+      .set<FlagSurviving::flags>(h.candidate_flags)
+      .set_arrays(candidates);
   device.launch(k.flag_surviving, pairs);
   device.scan(h.candidate_flags, h.candidate_slots, pairs);
   cl_uint links = 0;
@@ -65,25 +60,17 @@ void link_root_slice(HierarchyDevice& device, size_t roots, size_t first, size_t
   check_link_index(base + links, "the roots' links",
                    "the scene has too many polygons that see each other");
   device.grow([&] { return h.reserve_links(device.runtime, base + links); });
-  using Compact = CompactRootLinks;
-  k.compact_root_links.set<Compact::count>(cl_int(pairs))
-      .set<Compact::link_base>(cl_int(base))
-      .set<Compact::candidate_receivers>(candidates.receivers)
-      .set<Compact::candidate_senders>(candidates.senders)
-      .set<Compact::candidate_form_factors>(candidates.form_factors)
-      .set<Compact::candidate_visibilities>(candidates.visibilities)
-      .set<Compact::slots>(h.candidate_slots)
-      .set<Compact::next_receivers>(h.links.receivers)
-      .set<Compact::next_senders>(h.links.senders)
-      .set<Compact::next_form_factors>(h.links.form_factors)
-      .set<Compact::next_visibilities>(h.links.visibilities);
+  k.compact_root_links.set<CompactRootLinks::count>(cl_int(pairs))
+      .set<CompactRootLinks::link_base>(cl_int(base))
+      .set<CompactRootLinks::slots>(h.candidate_slots)
+      .set_arrays(candidates)
+      .set_arrays(AsLinks(h.links));
   device.launch(k.compact_root_links, pairs);
   k.place_root_segments.set<PlaceRootSegments::first_receiver>(cl_int(first))
       .set<PlaceRootSegments::receiver_count>(cl_int(receivers))
       .set<PlaceRootSegments::root_count>(cl_int(roots))
       .set<PlaceRootSegments::link_base>(cl_int(base))
-      .set<PlaceRootSegments::slots>(h.candidate_slots)
-      .set<PlaceRootSegments::link_count>(h.link_count_of);
+      .set<PlaceRootSegments::slots>(h.candidate_slots);
   device.launch(k.place_root_segments, receivers + 1);
   h.link_count = base + links;
 }

@@ -36,6 +36,25 @@ cl_int clamped(size_t count);
 // (else InputError with `advice`).
 void check_link_index(size_t count, const std::string& what, const std::string& advice);
 
+// A set of links under the names a kernel gives the arrays of one of the sets it takes
+// (BoundKernel::set_arrays): PREFIX_receivers, PREFIX_senders, ...
+#define NAMED_LINK_SET(Name, prefix)                                                    \
+  struct Name {                                                                         \
+    explicit Name(const DeviceLinks& links)                                             \
+        : prefix##receivers(links.receivers),                                           \
+          prefix##senders(links.senders),                                               \
+          prefix##form_factors(links.form_factors),                                     \
+          prefix##visibilities(links.visibilities),                                     \
+          prefix##decisions(links.decisions) {}                                         \
+    const DeviceArray<cl_int>&prefix##receivers, &prefix##senders;                      \
+    const DeviceArray<cl_float>&prefix##form_factors, &prefix##visibilities;            \
+    const DeviceArray<cl_uchar>& prefix##decisions;                                     \
+  }
+NAMED_LINK_SET(AsLinks, link_);
+NAMED_LINK_SET(AsNextLinks, next_);
+NAMED_LINK_SET(AsCandidates, candidate_);
+#undef NAMED_LINK_SET
+
 struct HierarchyDevice {
   // `bvh` null: nothing occludes (no rays). `root_count` roots start the level sizes.
   HierarchyDevice(ClRuntime& runtime, const PolygonBvh* bvh, const SolveSettings& settings,
