@@ -102,7 +102,7 @@ inline float2 candidate_value(int r, int s, int kind, int receiver_samples, int 
 __kernel void candidate_form_factors(PARAMS_OF(CANDIDATE_FORM_FACTORS_ARGS)) {
   int i = get_global_id(0);
   if (i >= count) return;
-  float2 value = candidate_value(candidate_receivers[i], candidate_senders[i], kind,
+  float2 value = candidate_value(candidate_receivers[i], candidate_senders[i], form_factor_kind,
                                  receiver_samples, rays, NAMES_OF(MESH_ARGS), NAMES_OF(BVH_ARGS));
   form_factors[i] = value.x;
   visibilities[i] = value.y;
@@ -286,7 +286,7 @@ __kernel __attribute__((reqd_work_group_size(RAY_GROUP_SIZE, 1, 1))) void replac
     }
     candidate_receivers[i] = r;
     candidate_senders[i] = s;
-    value = candidate_value(r, s, kind, receiver_samples, rays, NAMES_OF(MESH_ARGS),
+    value = candidate_value(r, s, form_factor_kind, receiver_samples, rays, NAMES_OF(MESH_ARGS),
                             NAMES_OF(BVH_ARGS));
     pair_receivers[local_id] = r;
     pair_senders[local_id] = s;

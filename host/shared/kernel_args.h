@@ -11,7 +11,7 @@
 #define RADIOSITY_KERNEL_ARGS_H
 
 // A mesh on the device (structure of arrays, one entry per element or node).
-#define MESH_ARGS(V, R, W)                                                                \
+#define MESH_ARGS(V, R, W)                                                             \
   R(float4, corners), R(int, corner_counts), R(float4, normals), R(float4, centroids), \
       R(float, areas), R(int, surfaces)
 

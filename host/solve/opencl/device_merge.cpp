@@ -30,12 +30,12 @@ void DeviceMerge::operator()(size_t replaced, size_t added) {
       .set<Scatter::segment_blocks>(cl_int(scatter_scans ? segment_blocks : 0))
       .set<Scatter::node_count>(cl_int(n))
       .set<Scatter::added_count>(cl_int(added))
-      .set_arrays(AsLinks(h.links))
-      .set_arrays(AsNextLinks(h.next_links));
+      .set_from(AsLinks(h.links))
+      .set_from(AsNextLinks(h.next_links));
   device_.launch(k.scatter_merged, std::max({l, added, n + 1}));
   if (added > 0) {
     k.order_arrivals.set<OrderArrivals::added_count>(cl_int(added))
-        .set_arrays(AsNextLinks(h.next_links));
+        .set_from(AsNextLinks(h.next_links));
     device_.launch(k.order_arrivals, added);
   }
   std::swap(h.links, h.next_links);

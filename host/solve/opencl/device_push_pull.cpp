@@ -16,10 +16,10 @@ constexpr size_t kTopLevelNodes = 2048;
 void DevicePushPull::gather(bool balance_columns) {
   DeviceHierarchy& h = device_.h;
   HierarchyKernels& k = device_.kernels;
-  k.gather_links.set<GatherLinks::node_count>(cl_int(h.node_count)).set_arrays(h.links);
+  k.gather_links.set<GatherLinks::node_count>(cl_int(h.node_count)).set_from(h.links);
   device_.launch(k.gather_links, h.node_count * kGatherLanes);
   if (!balance_columns) return;
-  k.sum_columns.set<SumColumns::link_count>(cl_int(h.link_count)).set_arrays(h.links);
+  k.sum_columns.set<SumColumns::link_count>(cl_int(h.link_count)).set_from(h.links);
   device_.launch(k.sum_columns, h.link_count);
 }
 
@@ -62,9 +62,7 @@ void DevicePushPull::push_pull(bool balance_columns) {
 }
 
 void DevicePushPull::sum_radiated_power() {
-  auto& power = device_.kernels.sum_radiated_power;
-  power.set<SumRadiatedPower::root_count>(cl_int(root_count_));
-  device_.launch(power, 1);
+  device_.launch(device_.kernels.sum_radiated_power, 1);
 }
 
 int DevicePushPull::depth() const {

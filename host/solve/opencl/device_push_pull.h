@@ -11,8 +11,7 @@ struct HierarchyDevice;
 
 class DevicePushPull {
  public:
-  DevicePushPull(HierarchyDevice& device, int root_count)
-      : device_(device), root_count_(root_count) {}
+  explicit DevicePushPull(HierarchyDevice& device) : device_(device) {}
 
   // Bg of every node from its links (8 lanes per node); with `balance_columns` the column sums
   // of hr_column_normalization too.
@@ -39,7 +38,6 @@ class DevicePushPull {
   void list_levels();
 
   HierarchyDevice& device_;
-  int root_count_;
   size_t levels_listed_for_ = 0;  // the node count the lists were made for
   std::vector<size_t> level_first_, level_size_;
 };

@@ -34,10 +34,8 @@ size_t replacements_per_group(size_t bound, int groups_per_unit, unsigned comput
 }
 
 DeviceRefine::DeviceRefine(HierarchyDevice& device, const HierarchicalSettings& settings,
-                           double total_area, int root_count)
-    : device_(device),
-      replacement_groups_per_unit_(settings.device_replacement_groups_per_unit),
-      root_count_(root_count) {
+                           double total_area)
+    : device_(device), replacement_groups_per_unit_(settings.device_replacement_groups_per_unit) {
   // The round's counts and the level lists hold kMaxDepthLimit levels below the roots.
   if (settings.max_depth < 0 || settings.max_depth > kMaxDepthLimit) {
     throw InputError("--max-depth", std::to_string(settings.max_depth) + " is not in 0.." +
@@ -58,19 +56,16 @@ template <typename Kernel>
 void DeviceRefine::bind_oracle(Kernel& kernel, const DeviceArray<cl_uint>& split_counts,
                                cl_int counters) {
   using Sig = typename Kernel::Signature;
-  kernel.template set<Sig::eps>(limits_.eps)
-      .template set<Sig::shadow_eps>(limits_.shadow_eps)
-      .template set<Sig::min_area>(limits_.min_area)
-      .template set<Sig::max_depth>(cl_int(limits_.max_depth))
-      .template set<Sig::split_counts>(split_counts)
-      .template set<Sig::counters>(counters);
+  kernel.template set<Sig::split_counts>(split_counts)
+      .template set<Sig::counters>(counters)
+      .set_from(limits_);
 }
 
 RoundCounts DeviceRefine::decide_all() {
   DeviceHierarchy& h = device_.h;
   const size_t l = h.link_count;
   auto& decide = device_.kernels.decide_links;
-  decide.set<DecideLinks::link_count>(cl_int(l)).set_arrays(h.links);
+  decide.set<DecideLinks::link_count>(cl_int(l)).set_from(h.links);
   bind_oracle(decide, h.split_counts, RoundCountsReader::counters_of(round_));
   device_.launch(decide, DeviceScan::blocks(l) * kGroupSize);
   // The first round goes behind the read over a guess of what it refines: twice what the
@@ -187,8 +182,6 @@ void DeviceRefine::split_nodes(size_t node_room) {
   split.set<Split::node_count>(cl_int(n))
       .set<Split::node_room>(clamped(node_room))
       .set<Split::counters>(RoundCountsReader::counters_of(round_))
-      .set<Split::root_count>(cl_int(root_count_))
-      .set<Split::receiver_samples>(device_.receiver_samples)
       .set<Split::offsets_given>(cl_int(offsets_given));
   device_.launch(split, HR_CHILD_COUNT * n);
 }
@@ -223,9 +216,8 @@ void DeviceRefine::evaluate_replacements(size_t refined_bound, size_t nodes_befo
       .set<Replace::decisions>(candidates.decisions)
       // The next round's: those the oracle refines, the leaves they split.
       .set<Replace::refined_links>(h.next_refined_links)
-      .set_arrays(refined)
-      .set_arrays(AsCandidates(candidates));
-  device_.bind_form_factor_settings(replace);
+      .set_from(refined)
+      .set_from(AsCandidates(candidates));
   bind_oracle(replace, h.next_split_counts, RoundCountsReader::counters_of(round_ + 1));
   const size_t groups = (std::max<size_t>(bound, 1) + per_group - 1) / per_group;
   device_.launch(replace, groups * kGroupSize);

@@ -24,8 +24,7 @@ class DeviceRefine {
  public:
   // The thresholds as the CPU solver derives them, from the settings and the roots' total area.
   // Throws InputError for a max_depth or replacement groups out of range.
-  DeviceRefine(HierarchyDevice& device, const HierarchicalSettings& settings, double total_area,
-               int root_count);
+  DeviceRefine(HierarchyDevice& device, const HierarchicalSettings& settings, double total_area);
 
   // The oracle on every link (the first round of an iteration), which also scans the links'
   // kept flags by blocks for the merge, and the read of its counts, which brings the change of
@@ -54,19 +53,20 @@ class DeviceRefine {
   long long splits() const { return splits_; }
 
  private:
-  // The refinement thresholds: the power thresholds as fractions of the radiated power (which
-  // sum_radiated_power keeps on the device), the area in the scene's units.
+  // The refinement thresholds, named as ORACLE_ARGS names them: the power thresholds as
+  // fractions of the radiated power (which sum_radiated_power keeps on the device), the area in
+  // the scene's units.
   struct Thresholds {
-    float eps = 0.0f;
-    float shadow_eps = 0.0f;
-    float min_area = 0.0f;
-    int max_depth = 0;
+    cl_float eps = 0.0f;
+    cl_float shadow_eps = 0.0f;
+    cl_float min_area = 0.0f;
+    cl_int max_depth = 0;
   };
 
   // The one read of a round, with the next round behind it (over `refined_bound` refined links)
   // or not.
   RoundCounts read_round_counts(bool round_behind, size_t refined_bound);
-  // The oracle's arguments (ORACLE_ARGS): the nodes it reads, its thresholds, and the split
+  // The oracle's arguments (ORACLE_ARGS) besides the node arrays: its thresholds, and the split
   // counts and counters of the round it decides.
   template <typename Kernel>
   void bind_oracle(Kernel& kernel, const DeviceArray<cl_uint>& split_counts, cl_int counters);
@@ -79,7 +79,6 @@ class DeviceRefine {
   HierarchyDevice& device_;
   Thresholds limits_;
   int replacement_groups_per_unit_;
-  int root_count_;
   long long splits_ = 0;
   // The rounds so far: the one being decided counts on counters_of(round_), h.split_counts and
   // h.refined_links.

@@ -19,37 +19,35 @@ void evaluate_root_pairs(HierarchyDevice& device, size_t count) {
   const DeviceLinks& candidates = device.h.candidates;
   auto& form_factors = device.kernels.candidate_form_factors;
   form_factors.set<CandidateFormFactors::count>(cl_int(count))
-      .set_arrays(AsCandidates(candidates))
-      .set_arrays(candidates);
-  device.bind_form_factor_settings(form_factors);
+      .set_from(AsCandidates(candidates))
+      .set_from(candidates);
   device.launch(form_factors, count);
   if (device.rays == 0) return;
   auto& visibility = device.kernels.candidate_visibility;
   visibility.set<CandidateVisibility::count>(cl_int(count))
       .set<CandidateVisibility::rays>(device.rays)
-      .set_arrays(AsCandidates(candidates))
-      .set_arrays(candidates);
+      .set_from(AsCandidates(candidates))
+      .set_from(candidates);
   // kRayLanes work-items cast each candidate's rays.
   device.launch(visibility, count * kRayLanes);
 }
 
 // The links of receivers [first, first + receivers) with every root, after those of the slices
 // before; one read (their number, to make room for them).
-void link_root_slice(HierarchyDevice& device, size_t roots, size_t first, size_t receivers) {
+void link_root_slice(HierarchyDevice& device, size_t first, size_t receivers) {
   DeviceHierarchy& h = device.h;
   HierarchyKernels& k = device.kernels;
   const AsCandidates candidates(h.candidates);
-  const size_t pairs = receivers * roots;
+  const size_t pairs = receivers * static_cast<size_t>(device.root_count);
   device.grow([&] { return h.reserve_root_pairs(device.runtime, pairs); });
   k.make_root_pairs.set<MakeRootPairs::first_receiver>(cl_int(first))
       .set<MakeRootPairs::receiver_count>(cl_int(receivers))
-      .set<MakeRootPairs::root_count>(cl_int(roots))
-      .set_arrays(candidates);
+      .set_from(candidates);
   device.launch(k.make_root_pairs, pairs);
   evaluate_root_pairs(device, pairs);
   k.flag_surviving.set<FlagSurviving::count>(cl_int(pairs))
       .set<FlagSurviving::flags>(h.candidate_flags)
-      .set_arrays(candidates);
+      .set_from(candidates);
   device.launch(k.flag_surviving, pairs);
   device.scan(h.candidate_flags, h.candidate_slots, pairs);
   cl_uint links = 0;
@@ -63,12 +61,11 @@ void link_root_slice(HierarchyDevice& device, size_t roots, size_t first, size_t
   k.compact_root_links.set<CompactRootLinks::count>(cl_int(pairs))
       .set<CompactRootLinks::link_base>(cl_int(base))
       .set<CompactRootLinks::slots>(h.candidate_slots)
-      .set_arrays(candidates)
-      .set_arrays(AsLinks(h.links));
+      .set_from(candidates)
+      .set_from(AsLinks(h.links));
   device.launch(k.compact_root_links, pairs);
   k.place_root_segments.set<PlaceRootSegments::first_receiver>(cl_int(first))
       .set<PlaceRootSegments::receiver_count>(cl_int(receivers))
-      .set<PlaceRootSegments::root_count>(cl_int(roots))
       .set<PlaceRootSegments::link_base>(cl_int(base))
       .set<PlaceRootSegments::slots>(h.candidate_slots);
   device.launch(k.place_root_segments, receivers + 1);
@@ -77,8 +74,9 @@ void link_root_slice(HierarchyDevice& device, size_t roots, size_t first, size_t
 
 }  // namespace
 
-long long link_roots(HierarchyDevice& device, size_t root_count, size_t slice_pairs) {
+long long link_roots(HierarchyDevice& device, size_t slice_pairs) {
   DeviceHierarchy& h = device.h;
+  const size_t root_count = static_cast<size_t>(device.root_count);
   const size_t least_pairs =
       std::min(kLeastRootSlicePairs,
                device.runtime.device().global_memory / kStartingMemoryShare / h.root_pair_bytes());
@@ -86,7 +84,7 @@ long long link_roots(HierarchyDevice& device, size_t root_count, size_t slice_pa
   const size_t receivers_per_slice = std::max<size_t>(1, pairs / std::max<size_t>(root_count, 1));
   h.link_count = 0;
   for (size_t first = 0; first < root_count; first += receivers_per_slice) {
-    link_root_slice(device, root_count, first, std::min(receivers_per_slice, root_count - first));
+    link_root_slice(device, first, std::min(receivers_per_slice, root_count - first));
   }
   return static_cast<long long>(h.link_count);
 }

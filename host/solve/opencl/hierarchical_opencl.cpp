@@ -48,9 +48,9 @@ class HierarchySolver {
         root_slice_pairs_(capacity.root_pairs),
         roots_(scene),
         device_(runtime, bvh, settings, roots_.size()),
-        refine_(device_, settings.hierarchical, total_area(roots_), roots_.root_count),
+        refine_(device_, settings.hierarchical, total_area(roots_)),
         merge_(device_),
-        push_pull_(device_, roots_.root_count) {
+        push_pull_(device_) {
     for (int r = 0; r < roots_.root_count; ++r) {
       emitted_power_ += roots_.area[r] * channel_sum(roots_.emission[r]);
     }
@@ -85,8 +85,7 @@ class HierarchySolver {
     profiler.collect();
     const double device_start = profiler.total_seconds();
     push_pull_.sum_radiated_power();
-    stats.initial_links =
-        link_roots(device_, static_cast<size_t>(roots_.root_count), root_slice_pairs_);
+    stats.initial_links = link_roots(device_, root_slice_pairs_);
     PhaseClock before = PhaseClock::read(profiler);
     solution.timings_s["initial_linking"] = profiler.total_seconds() - device_start;
     RoundCounts counts = refine_.decide_all();

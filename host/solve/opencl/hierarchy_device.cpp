@@ -33,6 +33,7 @@ void check_link_index(size_t count, const std::string& what, const std::string& 
 HierarchyDevice::HierarchyDevice(ClRuntime& runtime, const PolygonBvh* bvh,
                                  const SolveSettings& settings, size_t root_count)
     : runtime(runtime),
+      root_count(static_cast<cl_int>(root_count)),
       form_factor_kind(static_cast<int>(settings.form_factor.kind)),
       receiver_samples(settings.form_factor.receiver_samples),
       rays(bvh ? settings.visibility_rays : 0),
@@ -42,7 +43,7 @@ HierarchyDevice::HierarchyDevice(ClRuntime& runtime, const PolygonBvh* bvh,
       kernels(runtime, hierarchy_options()),
       round_counts(runtime, RoundCountsReader::kCount, "refine round counts"),
       round_reader(runtime, round_counts, kernels.copy_round_counts,
-                   settings.hierarchical.device_read_queue, root_count, transferred),
+                   settings.hierarchical.device_read_queue, this->root_count, transferred),
       level_fill(runtime, RoundCountsReader::kMaxLevels, "level list counters"),
       ambient_scale(runtime, 1, "ambient step"),
       radiated_power(runtime, 1, "radiated power") {

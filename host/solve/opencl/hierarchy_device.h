@@ -37,18 +37,20 @@ cl_int clamped(size_t count);
 void check_link_index(size_t count, const std::string& what, const std::string& advice);
 
 // A set of links under the names a kernel gives the arrays of one of the sets it takes
-// (BoundKernel::set_arrays): PREFIX_receivers, PREFIX_senders, ...
-#define NAMED_LINK_SET(Name, prefix)                                                    \
-  struct Name {                                                                         \
-    explicit Name(const DeviceLinks& links)                                             \
-        : prefix##receivers(links.receivers),                                           \
-          prefix##senders(links.senders),                                               \
-          prefix##form_factors(links.form_factors),                                     \
-          prefix##visibilities(links.visibilities),                                     \
-          prefix##decisions(links.decisions) {}                                         \
-    const DeviceArray<cl_int>&prefix##receivers, &prefix##senders;                      \
-    const DeviceArray<cl_float>&prefix##form_factors, &prefix##visibilities;            \
-    const DeviceArray<cl_uchar>& prefix##decisions;                                     \
+// (BoundKernel::set_from): PREFIX_receivers, PREFIX_senders, ...
+#define NAMED_LINK_SET(Name, prefix)                   \
+  struct Name {                                        \
+    explicit Name(const DeviceLinks& links)            \
+        : prefix##receivers(links.receivers),          \
+          prefix##senders(links.senders),              \
+          prefix##form_factors(links.form_factors),    \
+          prefix##visibilities(links.visibilities),    \
+          prefix##decisions(links.decisions) {}        \
+    const DeviceArray<cl_int>& prefix##receivers;      \
+    const DeviceArray<cl_int>& prefix##senders;        \
+    const DeviceArray<cl_float>& prefix##form_factors; \
+    const DeviceArray<cl_float>& prefix##visibilities; \
+    const DeviceArray<cl_uchar>& prefix##decisions;    \
   }
 NAMED_LINK_SET(AsLinks, link_);
 NAMED_LINK_SET(AsNextLinks, next_);
@@ -56,7 +58,7 @@ NAMED_LINK_SET(AsCandidates, candidate_);
 #undef NAMED_LINK_SET
 
 struct HierarchyDevice {
-  // `bvh` null: nothing occludes (no rays). `root_count` roots start the level sizes.
+  // `bvh` null: nothing occludes (no rays).
   HierarchyDevice(ClRuntime& runtime, const PolygonBvh* bvh, const SolveSettings& settings,
                   size_t root_count);
   HierarchyDevice(const HierarchyDevice&) = delete;
@@ -88,25 +90,18 @@ struct HierarchyDevice {
   // The bytes moved between host and device since the last take.
   long long take_transferred() { return static_cast<long long>(std::exchange(transferred, 0)); }
 
-  // How a candidate's F is computed and how many rays V takes (FORM_FACTOR_SETTING_ARGS).
-  template <typename Kernel>
-  void bind_form_factor_settings(Kernel& kernel) const {
-    using Sig = typename Kernel::Signature;
-    kernel.template set<Sig::kind>(form_factor_kind)
-        .template set<Sig::receiver_samples>(receiver_samples)
-        .template set<Sig::rays>(rays);
-  }
-
   // Launches `kernel` over `count` work-items (rounded up to groups), its arguments that name
-  // an array of the hierarchy, of this or of the BVH set to that array unless set otherwise
-  // since its last launch.
+  // an array of the hierarchy, an array or value of this or an array of the BVH set to it unless
+  // set otherwise since its last launch.
   template <typename Kernel>
   void launch(Kernel& kernel, size_t count) {
-    kernel.set_arrays(h).set_arrays(*this).set_arrays(bvh);
+    kernel.set_from(h).set_from(*this).set_from(bvh);
     kernel.launch(runtime, groups_for(count));
   }
 
   ClRuntime& runtime;
+  const cl_int root_count;
+  // How a candidate's F is computed and how many rays its V takes (FORM_FACTOR_SETTING_ARGS).
   const cl_int form_factor_kind, receiver_samples;
   const cl_int rays;  // 0 without a BVH
   const DeviceBvh bvh;

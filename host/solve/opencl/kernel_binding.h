@@ -35,28 +35,29 @@ struct WriteArgument {
 #define HOST_ARG_READ(type, name) ReadArgument<cl_##type>
 #define HOST_ARG_WRITE(type, name) WriteArgument<cl_##type>
 // (Its names end in _ so that no argument's name shadows them.)
-#define HOST_ARG_FROM_ARRAY(type, name)                                                   \
-  (::radiosity::kernel_binding::set_if_array<name>(                                       \
-       kernel_, source_,                                                                  \
-       [](const auto& from_) -> decltype((from_.name)) { return from_.name; }),           \
+#define HOST_ARG_FROM_MEMBER(type, name)                                        \
+  (::radiosity::kernel_binding::set_if_held<name>(                              \
+       kernel_, source_,                                                        \
+       [](const auto& from_) -> decltype((from_.name)) { return from_.name; }), \
    0)
 
 // The host's side of kernel `kernel`, whose arguments `list` declares: Signature::NAME is the
-// index of argument NAME, Signature::Types what each one takes; set_arrays sets each argument
-// not set since the kernel's last launch that names an array member of `source` (a DeviceArray
-// or DeviceBuffer) to that array.
-#define KERNEL_SIGNATURE(Signature, kernel, list)                                           \
-  struct Signature {                                                                        \
-    static constexpr const char* kName = #kernel;                                           \
-    enum Argument : int { list(HOST_ARG_INDEX, HOST_ARG_INDEX, HOST_ARG_INDEX) };          \
-    using Types = std::tuple<list(HOST_ARG_VALUE, HOST_ARG_READ, HOST_ARG_WRITE)>;          \
-    static constexpr const char* kArgumentNames[] = {                                       \
-        list(HOST_ARG_STRING, HOST_ARG_STRING, HOST_ARG_STRING)};                           \
-    template <typename Kernel, typename Source>                                             \
-    static void set_arrays(Kernel& kernel_, const Source& source_) {                        \
-      (void)std::initializer_list<int>{                                                     \
-          list(HOST_ARG_FROM_ARRAY, HOST_ARG_FROM_ARRAY, HOST_ARG_FROM_ARRAY)};             \
-    }                                                                                       \
+// index of argument NAME, Signature::Types what each one takes; set_from sets each argument
+// not set since the kernel's last launch that names a member of `source` to that member: an
+// array (a DeviceArray or DeviceBuffer, which must hold the argument's elements), or a value of
+// the argument's type.
+#define KERNEL_SIGNATURE(Signature, kernel, list)                                  \
+  struct Signature {                                                               \
+    static constexpr const char* kName = #kernel;                                  \
+    enum Argument : int { list(HOST_ARG_INDEX, HOST_ARG_INDEX, HOST_ARG_INDEX) };  \
+    using Types = std::tuple<list(HOST_ARG_VALUE, HOST_ARG_READ, HOST_ARG_WRITE)>; \
+    static constexpr const char* kArgumentNames[] = {                              \
+        list(HOST_ARG_STRING, HOST_ARG_STRING, HOST_ARG_STRING)};                  \
+    template <typename Kernel, typename Source>                                    \
+    static void set_from(Kernel& kernel_, const Source& source_) {                 \
+      (void)std::initializer_list<int>{                                            \
+          list(HOST_ARG_FROM_MEMBER, HOST_ARG_FROM_MEMBER, HOST_ARG_FROM_MEMBER)}; \
+    }                                                                              \
   }
 
 namespace kernel_binding {
@@ -80,12 +81,14 @@ template <typename T>
 struct IsArray<DeviceBuffer<T>> : std::true_type {};
 
 // Sets `argument` of `kernel`, unless set since the last launch, to the member that `get`
-// reads of `source`, where it has one that is an array.
+// reads of `source`, where it has one that is an array or a value of the argument's type (a
+// size_t count of the same name is no argument's value).
 template <auto argument, typename Kernel, typename Source, typename Get>
-void set_if_array(Kernel& kernel, const Source& source, Get get) {
+void set_if_held(Kernel& kernel, const Source& source, Get get) {
   if constexpr (std::is_invocable_v<Get, const Source&>) {
     using Member = std::decay_t<std::invoke_result_t<Get, const Source&>>;
-    if constexpr (IsArray<Member>::value) {
+    using Expected = std::tuple_element_t<argument, typename Kernel::Signature::Types>;
+    if constexpr (IsArray<Member>::value || std::is_same_v<Member, Expected>) {
       if (!kernel.set_since_launch(argument)) kernel.template set<argument>(get(source));
     }
   }
@@ -130,11 +133,11 @@ class BoundKernel {
     return *this;
   }
 
-  // Each argument not set since the last launch that names an array member of `source` set to
-  // that array: a launch sets the arguments that take another array (or a value) by name first.
+  // Each argument not set since the last launch that names a member of `source` set to it
+  // (Sig::set_from): a launch sets by name first the arguments that take something else.
   template <typename Source>
-  BoundKernel& set_arrays(const Source& source) {
-    Sig::set_arrays(*this, source);
+  BoundKernel& set_from(const Source& source) {
+    Sig::set_from(*this, source);
     return *this;
   }
   bool set_since_launch(int argument) const { return set_since_launch_ >> argument & 1; }

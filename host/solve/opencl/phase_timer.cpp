@@ -9,9 +9,10 @@ namespace {
 
 // Kernels by the phase of IterationStats their device time counts in ("prefix_sum" and "fill"
 // are the names DeviceScan and the fills launch under).
-const char* const kRefineKernels[] = {
-    DecideLinks::kName,    "prefix_sum",          SplitNodes::kName,      ScanMergedSizes::kName,
-    ScatterMerged::kName, OrderArrivals::kName, CopyRoundCounts::kName, "fill"};
+const char* const kRefineKernels[] = {DecideLinks::kName,     "prefix_sum",
+                                      SplitNodes::kName,      ScanMergedSizes::kName,
+                                      ScatterMerged::kName,   OrderArrivals::kName,
+                                      CopyRoundCounts::kName, "fill"};
 const char* const kFormFactorKernels[] = {CandidateFormFactors::kName};
 // replace_links makes a round's replacements, takes their F, casts their rays and runs the
 // oracle on them: rays dominate.
