@@ -1,5 +1,5 @@
 // The links an iteration's refine rounds added, merged into the link arrays grouped by receiver
-// once the rounds end (host/solve/opencl/hierarchical_opencl.cpp), so that a round touches
+// once the rounds end (host/solve/opencl/device_merge.cpp), so that a round touches
 // only the links it makes and the whole arrays move once per iteration. Node n's next segment
 // holds its kept links in their old order, then the links added to it ordered by sender: the
 // same arrays every run, whatever order the rounds added them in. hierarchy_oracle.cl comes

@@ -1,11 +1,11 @@
 // The refine rounds of hierarchical radiosity on flattened hierarchy buffers
-// (host/solve/opencl/hierarchical_opencl.cpp runs them; docs/DESIGN.md section 4): the oracle over
-// every link for an iteration's first round, the splits of the leaves a round flags, and the
-// initial linking of the roots. The oracle and the round's counts are hierarchy_oracle.cl's,
-// which comes first in this program.
+// (host/solve/opencl/device_refine.cpp and device_root_links.cpp run them; docs/DESIGN.md
+// section 4): the oracle over every link for an iteration's first round, the splits of the
+// leaves a round flags, and the initial linking of the roots. The oracle and the round's counts
+// are hierarchy_oracle.cl's, which comes first in this program.
 //
 // Nodes are structure-of-arrays buffers indexed by node id, a node's four children contiguous.
-// Links are arrays grouped by receiver: node n's are [link_begin[n], +link_count[n]).
+// Links are arrays grouped by receiver: node n's are [link_begin[n], +link_count_of[n]).
 // A round starts decided: the oracle has flagged the leaves to split and given each refined
 // link a candidate slot, and the host has read the round's counts. split_nodes writes the
 // children, at slots from the flags the oracle counted per block; the four links that replace

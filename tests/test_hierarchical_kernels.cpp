@@ -59,7 +59,7 @@ cl_uint column_fixed_point_of(double column_sum) {
 }
 
 // Sets the arguments in order and launches over `count` work-items in groups of kGroupSize, as
-// hierarchical_opencl.cpp does.
+// HierarchyDevice::launch does.
 template <typename... Args>
 void launch(cl::Kernel& kernel, size_t count, const Args&... args) {
   set_args(kernel, 0, args...);
@@ -316,7 +316,7 @@ KeptBlocks kept_blocks_of(const std::vector<cl_uchar>& decisions, size_t count) 
   return kept;
 }
 
-// A program of the hierarchy kernels, after the oracle they share (hierarchical_opencl.cpp).
+// A program of the hierarchy kernels, after the oracle they share (hierarchy_kernels.cpp).
 cl::Program hierarchy_program(ClRuntime& runtime, const std::string& file) {
   return runtime.build(file.substr(0, file.find('.')),
                        program_source({"hierarchy_oracle.cl", file}), kGroupOptions);
@@ -2023,7 +2023,7 @@ glm::dvec3 ambient_scale_of(const std::array<float, kSumLanes>& sums) {
 // column sums, and writes nothing past the node count.
 TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   constexpr double kRelative = 1e-5;
-  constexpr int kLevelCount = 16;  // as hierarchical_opencl.cpp lists them
+  constexpr int kLevelCount = 16;  // as RoundCountsReader::kMaxLevels lists them
   Random random(9009);
   Hierarchy h(grid_scene(9009));
   split_randomly(h, random, 300, 6);
