@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <cstdlib>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <glm/geometric.hpp>
@@ -20,7 +21,9 @@
 #include "cl/device.h"
 #include "cl/kernel_source.h"
 #include "cl/runtime.h"
+#include "scene/scene.h"
 #include "solve/opencl/kernel_setup.h"
+#include "util/numbers.h"
 
 namespace radiosity::test_support {
 
@@ -101,6 +104,41 @@ class Random {
  private:
   std::mt19937 engine_;
 };
+
+// The materials of the random test scenes, and their indices.
+constexpr int kGreyMaterial = 0, kRedMaterial = 1, kLightMaterial = 2, kOccluderMaterial = 3;
+inline std::vector<Material> random_scene_materials() {
+  return {Material{"grey", glm::dvec3(0.5), glm::dvec3(0.0)},
+          Material{"red", glm::dvec3(0.8, 0.3, 0.2), glm::dvec3(0.0)},
+          Material{"light", glm::dvec3(0.3), glm::dvec3(5.0, 4.0, 3.0)},
+          Material{"occluder", glm::dvec3(0.2), glm::dvec3(0.0)}};
+}
+
+// A convex planar polygon with a random normal around `center` (moved by up to `jitter` along
+// each axis, drawn after the normal): corners on an ellipse of semi-axes `radius` and a random
+// 0.55 to 1 of it at increasing angles, so counter-clockwise about the normal.
+inline Polygon random_polygon(Random& random, glm::dvec3 center, int corner_count, double radius,
+                              int material, double jitter = 0.0) {
+  const glm::dvec3 normal = random.direction();
+  const glm::dvec3 helper = std::abs(normal.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+  const glm::dvec3 tangent = glm::normalize(glm::cross(normal, helper));
+  const glm::dvec3 bitangent = glm::cross(normal, tangent);  // tangent x bitangent = normal
+  if (jitter > 0.0) {
+    center += glm::dvec3(random.uniform(-jitter, jitter), random.uniform(-jitter, jitter),
+                         random.uniform(-jitter, jitter));
+  }
+  const double axis_a = radius, axis_b = radius * random.uniform(0.55, 1.0);
+  const double start = random.uniform(0, 2 * kPi);
+  const double step = 2 * kPi / corner_count;
+  Polygon polygon;
+  polygon.material = material;
+  for (int k = 0; k < corner_count; ++k) {
+    const double angle = start + step * (k + random.uniform(-0.3, 0.3));
+    polygon.vertices.push_back(center + axis_a * std::cos(angle) * tangent +
+                               axis_b * std::sin(angle) * bitangent);
+  }
+  return polygon;
+}
 
 // Never destroyed: OpenCL drivers may already be unloading when static destructors run.
 inline ClRuntime& shared_runtime() {

@@ -79,30 +79,8 @@ uint32_t bits_of(float f) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Inputs: random planar polygons and random quadtrees over them.
-
-constexpr int kGreyMaterial = 0, kRedMaterial = 1, kLightMaterial = 2, kOccluderMaterial = 3;
-
-// A convex planar polygon with a random normal: corners on an ellipse at increasing angles, so
-// counter-clockwise about the normal.
-Polygon random_polygon(Random& random, const glm::dvec3& center, int corner_count, double radius,
-                       int material) {
-  const glm::dvec3 normal = random.direction();
-  const glm::dvec3 helper = std::abs(normal.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
-  const glm::dvec3 tangent = glm::normalize(glm::cross(normal, helper));
-  const glm::dvec3 bitangent = glm::cross(normal, tangent);
-  const double axis_a = radius, axis_b = radius * random.uniform(0.55, 1.0);
-  const double start = random.uniform(0, 2 * kPi);
-  const double step = 2 * kPi / corner_count;
-  Polygon polygon;
-  polygon.material = material;
-  for (int k = 0; k < corner_count; ++k) {
-    const double angle = start + step * (k + random.uniform(-0.3, 0.3));
-    polygon.vertices.push_back(center + axis_a * std::cos(angle) * tangent +
-                               axis_b * std::sin(angle) * bitangent);
-  }
-  return polygon;
-}
+// Inputs: random planar polygons (random_polygon of opencl_test_support.h) and random
+// quadtrees over them.
 
 // Triangles and quads, one per cell of a 3 x 3 x 3 grid of unit cells around the origin (so
 // none intersect and every coordinate is below 1.5 in magnitude), the cells of the centre cross
@@ -111,10 +89,7 @@ Scene grid_scene(uint32_t seed) {
   Random random(seed);
   Scene scene;
   scene.source = "grid scene " + std::to_string(seed);
-  scene.materials = {Material{"grey", glm::dvec3(0.5), glm::dvec3(0.0)},
-                     Material{"red", glm::dvec3(0.8, 0.3, 0.2), glm::dvec3(0.0)},
-                     Material{"light", glm::dvec3(0.3), glm::dvec3(5.0, 4.0, 3.0)},
-                     Material{"occluder", glm::dvec3(0.2), glm::dvec3(0.0)}};
+  scene.materials = random_scene_materials();
   int p = 0;
   for (int x = -1; x <= 1; ++x) {
     for (int y = -1; y <= 1; ++y) {

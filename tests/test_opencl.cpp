@@ -65,39 +65,14 @@ using namespace test_support;
 // 3 x 3 x 3 grid of unit cells (so no two intersect), and seven large occluders in the centre
 // cell and its face neighbours that hide many pairs partly.
 
-constexpr int kGreyMaterial = 0, kRedMaterial = 1, kLightMaterial = 2, kOccluderMaterial = 3;
-
-Polygon random_polygon(Random& random, const glm::dvec3& cell_center, int corner_count,
-                       double radius, int material) {
-  const glm::dvec3 normal = random.direction();
-  const glm::dvec3 helper = std::abs(normal.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
-  const glm::dvec3 tangent = glm::normalize(glm::cross(normal, helper));
-  const glm::dvec3 bitangent = glm::cross(normal, tangent);  // tangent x bitangent = normal
-  const glm::dvec3 center =
-      cell_center + glm::dvec3(random.uniform(-0.03, 0.03), random.uniform(-0.03, 0.03),
-                               random.uniform(-0.03, 0.03));
-  const double axis_a = radius, axis_b = radius * random.uniform(0.55, 1.0);
-  // Corners on an ellipse at increasing angles: convex and counter-clockwise about the normal.
-  const double start = random.uniform(0, 2 * kPi);
-  const double step = 2 * kPi / corner_count;
-  Polygon polygon;
-  polygon.material = material;
-  for (int k = 0; k < corner_count; ++k) {
-    const double angle = start + step * (k + random.uniform(-0.3, 0.3));
-    polygon.vertices.push_back(center + axis_a * std::cos(angle) * tangent +
-                               axis_b * std::sin(angle) * bitangent);
-  }
-  return polygon;
-}
+// How far a polygon's centre may lie from its cell's.
+constexpr double kCellJitter = 0.03;
 
 Scene random_scene(uint32_t seed, int polygon_count) {
   Random random(seed);
   Scene scene;
   scene.source = "random scene " + std::to_string(seed);
-  scene.materials = {Material{"grey", glm::dvec3(0.5), glm::dvec3(0.0)},
-                     Material{"red", glm::dvec3(0.8, 0.3, 0.2), glm::dvec3(0.0)},
-                     Material{"light", glm::dvec3(0.3), glm::dvec3(5.0, 4.0, 3.0)},
-                     Material{"occluder", glm::dvec3(0.2), glm::dvec3(0.0)}};
+  scene.materials = random_scene_materials();
   const std::vector<glm::dvec3> occluder_cells = {{0, 0, 0},  {0, 0, 1},  {0, 1, 0}, {1, 0, 0},
                                                   {0, 0, -1}, {0, -1, 0}, {-1, 0, 0}};
   std::vector<glm::dvec3> cells;
@@ -113,12 +88,13 @@ Scene random_scene(uint32_t seed, int polygon_count) {
   }
   for (size_t i = cells.size(); i > 1; --i) std::swap(cells[i - 1], cells[random.below(i)]);
   for (const glm::dvec3& cell : occluder_cells) {
-    scene.polygons.push_back(random_polygon(random, cell, 4, 0.45, kOccluderMaterial));
+    scene.polygons.push_back(
+        random_polygon(random, cell, 4, 0.45, kOccluderMaterial, kCellJitter));
   }
   for (int p = 0; p < polygon_count && p < static_cast<int>(cells.size()); ++p) {
     const int material = p % 4 == 0 ? kLightMaterial : (p % 2 ? kGreyMaterial : kRedMaterial);
     scene.polygons.push_back(random_polygon(random, cells[p], random.uniform() < 0.5 ? 3 : 4,
-                                            random.uniform(0.2, 0.42), material));
+                                            random.uniform(0.2, 0.42), material, kCellJitter));
   }
   return scene;
 }
@@ -132,7 +108,7 @@ struct RandomWorld {
     Random random(seed + 1);
     for (int extra = 0; mesh.elements.size() % 4 == 0; ++extra) {
       scene.polygons.push_back(random_polygon(random, glm::dvec3(-1.5 - extra, -1.5, -1.5), 3,
-                                              0.4 * max_edge, kGreyMaterial));
+                                              0.4 * max_edge, kGreyMaterial, kCellJitter));
       mesh = build_mesh(scene, max_edge);
     }
     bvh = std::make_unique<PolygonBvh>(scene.polygons);

@@ -96,6 +96,7 @@ class DeviceArray : public GrowingBuffer {
       : GrowingBuffer(values_per_element * sizeof(T), std::move(what), budget) {}
 };
 
+// A buffer of a fixed number of T values.
 template <typename T>
 class DeviceBuffer {
  public:

@@ -80,9 +80,9 @@ RoundCounts DeviceRefine::decide_all() {
 
 RoundCounts DeviceRefine::read_change() { return read_round_counts(false, 0); }
 
-DeviceRefine::Added DeviceRefine::rounds(IterationStats& stats, RoundCounts counts) {
+DeviceRefine::LinkChanges DeviceRefine::rounds(IterationStats& stats, RoundCounts counts) {
   DeviceHierarchy& h = device_.h;
-  Added result;
+  LinkChanges result;
   result.replaced = counts.refined;
   if (result.replaced == 0) return result;
   while (counts.refined > 0) {

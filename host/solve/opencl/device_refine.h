@@ -35,13 +35,13 @@ class DeviceRefine {
 
   // What an iteration's rounds leave for the merge: the links the first round replaced and the
   // links the rounds added.
-  struct Added {
+  struct LinkChanges {
     size_t replaced = 0, added = 0;
   };
   // Refine rounds until the oracle keeps every link, from the counts of the iteration's first
   // round (decide_all). Each round decides the next; one read per round: the links refined, the
   // leaves to split, the links added so far and the level sizes.
-  Added rounds(IterationStats& stats, RoundCounts counts);
+  LinkChanges rounds(IterationStats& stats, RoundCounts counts);
 
   // The children that the first round of an iteration that did not come made behind the read:
   // their parents are leaves again (the node count never counted them). Only the tree, which

@@ -96,8 +96,8 @@ class HierarchySolver {
     int links_changed_at = 0;
     while (solution.iterations < max_iterations) {
       IterationStats iteration;
-      const DeviceRefine::Added added = refine_.rounds(iteration, counts);
-      if (added.replaced > 0) merge_(added.replaced, added.added);
+      const DeviceRefine::LinkChanges changes = refine_.rounds(iteration, counts);
+      if (changes.replaced > 0) merge_(changes.replaced, changes.added);
       if (iteration.links_added > 0) links_changed_at = solution.iterations;
       const bool balance = solution.iterations < links_changed_at + kColumnBalanceIterations;
       push_pull_.gather(balance);
