@@ -31,6 +31,7 @@
 #include "solve/opencl/device_bvh.h"
 #include "solve/opencl/device_hierarchy.h"
 #include "solve/opencl/device_scan.h"
+#include "solve/opencl/hierarchy_kernels.h"
 #include "solve/opencl/kernel_setup.h"
 #include "solve/scene_form_factors.h"
 #include "util/numbers.h"
@@ -177,6 +178,15 @@ NodeValues node_values(const Hierarchy& h) {
   return v;
 }
 
+// Candidate pairs on the device, under the names the candidate kernels give them.
+struct CandidatePairs {
+  CandidatePairs(ClRuntime& runtime, const std::vector<cl_int>& receivers,
+                 const std::vector<cl_int>& senders)
+      : candidate_receivers(upload(runtime, receivers)),
+        candidate_senders(upload(runtime, senders)) {}
+  DeviceBuffer<cl_int> candidate_receivers, candidate_senders;
+};
+
 // The node arrays on the device, in the order of NODE_ARGS (hierarchy_refine.cl).
 struct NodeBuffers {
   NodeBuffers(ClRuntime& runtime, const NodeValues& v)
@@ -199,9 +209,23 @@ struct NodeBuffers {
         sent_gains(upload(runtime, v.sent_gains)),
         column_sums(upload(runtime, v.column_sums)) {}
 
-  // MESH_ARGS of common.cl from argument `first`; returns the next free index.
+  // MESH_ARGS (shared/kernel_args.h) from argument `first`; returns the next free index.
   int bind_mesh(cl::Kernel& kernel, int first) const {
     return set_args(kernel, first, corners, corner_counts, normals, centroids, areas, surfaces);
+  }
+
+  // The same arrays under MESH_ARGS' names, for a kernel bound by name (BoundKernel::set_from).
+  struct Mesh {
+    DeviceBuffer<cl_float4> corners;
+    DeviceBuffer<cl_int> corner_counts;
+    DeviceBuffer<cl_float4> normals, centroids;
+    DeviceBuffer<cl_float> areas;
+    DeviceBuffer<cl_int> surfaces;
+  };
+  Mesh mesh() const {
+    return {DeviceBuffer<cl_float4>(corners), DeviceBuffer<cl_int>(corner_counts),
+            DeviceBuffer<cl_float4>(normals), DeviceBuffer<cl_float4>(centroids),
+            DeviceBuffer<cl_float>(areas),    DeviceBuffer<cl_int>(surfaces)};
   }
 
   NodeValues download_all(ClRuntime& runtime, size_t count) const {
@@ -883,23 +907,26 @@ TEST_F(HierarchicalKernel, CandidateFormFactorsMatchTheDoubleFormula) {
   ASSERT_GT(count, 2000u);
 
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel kernel =
-      make_kernel(hierarchy_program(runtime, "hierarchy_links.cl"), "candidate_form_factors");
+  using Args = CandidateFormFactors;
+  BoundKernel<Args> kernel(hierarchy_program(runtime, "hierarchy_links.cl"));
   const NodeBuffers nodes(runtime, c.values);
   const DeviceBvh no_bvh(runtime, nullptr);
-  const cl::Buffer receivers_buffer = upload(runtime, receivers);
-  const cl::Buffer senders_buffer = upload(runtime, senders);
+  const CandidatePairs pairs(runtime, receivers, senders);
   for (const int kind : {FF_KIND_POINT, FF_KIND_DISK, FF_KIND_ANALYTIC}) {
     for (const int samples : {1, 2, 3}) {
       SCOPED_TRACE("kind " + std::to_string(kind) + ", samples " + std::to_string(samples));
-      const cl::Buffer form_factors = poisoned(runtime, count, kPoison);
-      const cl::Buffer visibilities = poisoned(runtime, count, kPoison);
-      int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer, cl_int(kind),
-                          cl_int(samples), cl_int(0));
-      set_args(kernel, no_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), form_factors,
-               visibilities);
-      runtime.launch(kernel, "test", cl::NDRange(round_up(count, kGroupSize)),
-                     cl::NDRange(kGroupSize));
+      const DeviceBuffer<cl_float> form_factors(poisoned(runtime, count, kPoison));
+      const DeviceBuffer<cl_float> visibilities(poisoned(runtime, count, kPoison));
+      kernel.set<Args::count>(cl_int(count))
+          .set<Args::form_factor_kind>(cl_int(kind))
+          .set<Args::receiver_samples>(cl_int(samples))
+          .set<Args::rays>(cl_int(0))
+          .set<Args::form_factors>(form_factors)
+          .set<Args::visibilities>(visibilities)
+          .set_from(pairs)
+          .set_from(nodes.mesh())
+          .set_from(no_bvh)
+          .launch(runtime, round_up(count, kGroupSize));
       const std::vector<cl_float> device = download<cl_float>(runtime, form_factors, count);
       const std::vector<cl_float> device_v = download<cl_float>(runtime, visibilities, count);
       int wrong = 0, positive = 0, straddling = 0;
@@ -1036,19 +1063,22 @@ TEST_F(HierarchicalKernel, CandidateFormFactorsLeaveRaysWherePolygonsMayBlock) {
                                    7007, 12000, 3000, 6));
   const size_t count = t.count();
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel kernel =
-      make_kernel(hierarchy_program(runtime, "hierarchy_links.cl"), "candidate_form_factors");
   const NodeBuffers nodes(runtime, t.c.values);
   const DeviceBvh device_bvh(runtime, &t.bvh);
-  const cl::Buffer receivers_buffer = upload(runtime, t.receivers);
-  const cl::Buffer senders_buffer = upload(runtime, t.senders);
-  const cl::Buffer form_factors = poisoned(runtime, count, kPoison);
-  const cl::Buffer visibilities = poisoned(runtime, count, kPoison);
-  int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer,
-                      cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
-  set_args(kernel, device_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), form_factors,
-           visibilities);
-  runtime.launch(kernel, "test", cl::NDRange(round_up(count, kGroupSize)), cl::NDRange(kGroupSize));
+  const DeviceBuffer<cl_float> form_factors(poisoned(runtime, count, kPoison));
+  const DeviceBuffer<cl_float> visibilities(poisoned(runtime, count, kPoison));
+  using Args = CandidateFormFactors;
+  BoundKernel<Args> kernel(hierarchy_program(runtime, "hierarchy_links.cl"));
+  kernel.set<Args::count>(cl_int(count))
+      .set<Args::form_factor_kind>(cl_int(FF_KIND_ANALYTIC))
+      .set<Args::receiver_samples>(cl_int(1))
+      .set<Args::rays>(cl_int(kRays))
+      .set<Args::form_factors>(form_factors)
+      .set<Args::visibilities>(visibilities)
+      .set_from(CandidatePairs(runtime, t.receivers, t.senders))
+      .set_from(nodes.mesh())
+      .set_from(device_bvh)
+      .launch(runtime, round_up(count, kGroupSize));
   const std::vector<cl_float> f = download<cl_float>(runtime, form_factors, count);
   const std::vector<cl_float> v = download<cl_float>(runtime, visibilities, count);
   int culled = 0, traced = 0;
@@ -1086,19 +1116,20 @@ TEST_F(HierarchicalKernel, CandidateVisibilityMatchesTheDoubleRays) {
   std::vector<cl_float> given(count);
   for (cl_float& v : given) v = random.uniform() < 1.0 / 6.0 ? 0.5f : kVisibilityUntraced;
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel kernel =
-      make_kernel(hierarchy_program(runtime, "hierarchy_links.cl"), "candidate_visibility");
+  BoundKernel<CandidateVisibility> kernel(hierarchy_program(runtime, "hierarchy_links.cl"));
   const NodeBuffers nodes(runtime, t.c.values);
   const DeviceBvh device_bvh(runtime, &t.bvh);
-  const cl::Buffer receivers_buffer = upload(runtime, t.receivers);
-  const cl::Buffer senders_buffer = upload(runtime, t.senders);
+  const CandidatePairs pairs(runtime, t.receivers, t.senders);
   for (const int rays : {5, kRayLanes, 37}) {
     SCOPED_TRACE(std::to_string(rays) + " rays");
-    const cl::Buffer visibilities = upload(runtime, given);
-    int next = set_args(kernel, 0, cl_int(count), receivers_buffer, senders_buffer, cl_int(rays));
-    set_args(kernel, device_bvh.bind(kernel, nodes.bind_mesh(kernel, next)), visibilities);
-    runtime.launch(kernel, "test", cl::NDRange(round_up(count * kRayLanes, kGroupSize)),
-                   cl::NDRange(kGroupSize));
+    const DeviceBuffer<cl_float> visibilities(upload(runtime, given));
+    kernel.set<CandidateVisibility::count>(cl_int(count))
+        .set<CandidateVisibility::rays>(cl_int(rays))
+        .set<CandidateVisibility::visibilities>(visibilities)
+        .set_from(pairs)
+        .set_from(nodes.mesh())
+        .set_from(device_bvh)
+        .launch(runtime, round_up(count * kRayLanes, kGroupSize));
     const std::vector<cl_float> device = download<cl_float>(runtime, visibilities, count);
 
     int traced = 0, fragile = 0, wrong = 0, partial = 0, hidden = 0, some_counted = 0,
