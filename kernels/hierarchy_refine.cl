@@ -1,25 +1,16 @@
 // The refine rounds of hierarchical radiosity on flattened hierarchy buffers
-// (host/solve/opencl/hierarchical_opencl.cpp runs them; docs/DESIGN.md section 4): the oracle over
-// every link for an iteration's first round, the splits of the leaves a round flags, and the
-// initial linking of the roots. The oracle and the round's counts are hierarchy_oracle.cl's,
-// which comes first in this program.
+// (host/solve/opencl/device_refine.cpp and device_root_links.cpp run them; docs/DESIGN.md
+// section 4): the oracle over every link for an iteration's first round, the splits of the
+// leaves a round flags, and the initial linking of the roots. The oracle and the round's counts
+// are hierarchy_oracle.cl's, which comes first in this program.
 //
 // Nodes are structure-of-arrays buffers indexed by node id, a node's four children contiguous.
-// Links are arrays grouped by receiver: node n's are [link_begin[n], +link_count[n]).
+// Links are arrays grouped by receiver: node n's are [link_begin[n], +link_count_of[n]).
 // A round starts decided: the oracle has flagged the leaves to split and given each refined
 // link a candidate slot, and the host has read the round's counts. split_nodes writes the
 // children, at slots from the flags the oracle counted per block; the four links that replace
 // each refined one are evaluated and decided in hierarchy_links.cl, and the links an iteration adds are
 // merged into the arrays grouped by receiver once its rounds end (hierarchy_merge.cl).
-
-// Node arrays a round reads and split_nodes extends.
-#define NODE_ARGS                                                                                 \
-  __global float4 *node_corners, __global int *node_corner_counts, __global float4 *node_normals, \
-      __global float4 *node_centroids, __global float *node_areas, __global int *node_surfaces,   \
-      __global float4 *reflectance, __global float4 *emission, __global float4 *radiosity,        \
-      __global float4 *gathered, __global int *parents, __global int *first_child,                \
-      __global int *levels, __global float *scene_form_factors, __global float4 *ambient_gains, \
-      __global float4 *sent, __global float4 *sent_gains, __global uint *column_sums
 
 // The oracle on links [0, link_count): the first round of an iteration (the later rounds are
 // decided by replace_links, hierarchy_links.cl, on the replacements they make), two links
@@ -28,18 +19,15 @@
 // kept_scan holds each block's own exclusive prefix sum (at link_count too, where the last
 // block's ends) and kept_totals each block's total.
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void decide_links(
-    int link_count, __global const int *receivers, __global const int *senders,
-    __global const float *form_factors, __global const float *visibilities,
-    __global const float *areas, ORACLE_ARGS, __global uchar *decisions,
-    __global int *refined_links, __global uint *kept_scan, __global uint *kept_totals) {
+    PARAMS_OF(DECIDE_LINKS_ARGS)) {
   __local uint block[SCAN_BLOCK];
   int local_id = get_local_id(0);
   int group = get_group_id(0);
   int first = group * SCAN_BLOCK + local_id;
   for (int k = first; k < first + SCAN_BLOCK; k += SCAN_GROUP_SIZE) {
-    bool kept = k < link_count && decide(k, receivers[k], senders[k], form_factors[k],
-                                         visibilities[k], areas, ORACLE_VALUES, decisions,
-                                         refined_links) == HR_KEEP;
+    bool kept = k < link_count &&
+                decide(k, receivers[k], senders[k], form_factors[k], visibilities[k], areas,
+                       NAMES_OF(ORACLE_ARGS), decisions, refined_links) == HR_KEEP;
     block[k - group * SCAN_BLOCK] = kept;
   }
   uint total = block_scan_uint(block);
@@ -56,8 +44,7 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void decid
 
 // The round's counts [0, count) copied for the host's read, which goes on a queue of its own
 // (ClRuntime::read_queue): the kernels behind the read may change them meanwhile.
-__kernel void copy_round_counts(int count, __global const uint *round_counts,
-                                __global uint *counts_read) {
+__kernel void copy_round_counts(PARAMS_OF(COPY_ROUND_COUNTS_ARGS)) {
   int i = get_global_id(0);
   if (i < count) counts_read[i] = round_counts[i];
 }
@@ -96,11 +83,7 @@ inline float scene_form_factor(const float3 *corners, int count, float3 normal, 
 }
 
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split_nodes(
-    int node_count, int node_room, int counters, int root_count, int receiver_samples,
-    __global uint *split_wanted,
-    __global const uint *split_counts, int offsets_given, __global const uint *split_offsets,
-    NODE_ARGS, __global int *link_begin, __global int *link_count, __global uint *arrivals,
-    __global uint *round_counts) {
+    PARAMS_OF(SPLIT_NODES_ARGS)) {
   __local uint partial[SCAN_GROUP_SIZE];
   __local uint flags[SPLIT_BLOCK];
   // Launched before the host knows what the round splits (behind its read): nothing when it
@@ -125,24 +108,24 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split
     first_child[n] = first;
     atomic_add(&round_counts[ROUND_LEVELS_AT + levels[n] + 1], (uint)HR_CHILD_COUNT);
   }
-  int count = node_corner_counts[n];
-  float3 corners[4];
-  for (int k = 0; k < 4; ++k) corners[k] = node_corners[4 * n + k].xyz;
+  int count = corner_counts[n];
+  float3 parent_corners[4];
+  for (int k = 0; k < 4; ++k) parent_corners[k] = corners[4 * n + k].xyz;
   int child = first + c;
   float3 child_corners[4];
-  hr_child_corners(corners, count, c, child_corners);
+  hr_child_corners(parent_corners, count, c, child_corners);
   for (int k = 0; k < 4; ++k) {
-    node_corners[4 * child + k] = (float4)(child_corners[min(k, count - 1)], 0.0f);
+    corners[4 * child + k] = (float4)(child_corners[min(k, count - 1)], 0.0f);
   }
-  node_corner_counts[child] = count;
-  node_normals[child] = node_normals[n];
+  corner_counts[child] = count;
+  normals[child] = normals[n];
   float3 child_centroid = hr_centroid(child_corners, count);
-  node_centroids[child] = (float4)(child_centroid, 0.0f);
+  centroids[child] = (float4)(child_centroid, 0.0f);
   scene_form_factors[child] = scene_form_factor(
-      child_corners, count, node_normals[n].xyz, child_centroid, root_count, receiver_samples,
-      node_corners, node_corner_counts, node_normals, node_centroids, node_areas);
-  node_areas[child] = hr_area(child_corners, count);
-  node_surfaces[child] = node_surfaces[n];
+      child_corners, count, normals[n].xyz, child_centroid, root_count, receiver_samples,
+      corners, corner_counts, normals, centroids, areas);
+  areas[child] = hr_area(child_corners, count);
+  surfaces[child] = surfaces[n];
   reflectance[child] = reflectance[n];
   emission[child] = emission[n];
   radiosity[child] = radiosity[n];
@@ -157,7 +140,7 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split
   first_child[child] = -1;
   levels[child] = levels[n] + 1;
   link_begin[child] = 0;
-  link_count[child] = 0;
+  link_count_of[child] = 0;
   arrivals[child] = 0;
   split_wanted[child] = 0;
 }
@@ -165,55 +148,45 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void split
 // Initial linking, one slice of receiver roots [first_receiver, first_receiver +
 // receiver_count) at a time: candidate i = (r - first_receiver) * root_count + s for receiver r
 // and every root s (r == s gets no form factor and does not survive).
-__kernel void make_root_pairs(int first_receiver, int receiver_count, int root_count,
-                              __global int *candidate_receivers, __global int *candidate_senders) {
+__kernel void make_root_pairs(PARAMS_OF(MAKE_ROOT_PAIRS_ARGS)) {
   int i = get_global_id(0);
   if (i >= receiver_count * root_count) return;
   candidate_receivers[i] = first_receiver + i / root_count;
   candidate_senders[i] = i % root_count;
 }
 
-__kernel void flag_surviving(int count, __global const float *candidate_form_factors,
-                             __global uint *flags) {
+__kernel void flag_surviving(PARAMS_OF(FLAG_SURVIVING_ARGS)) {
   int i = get_global_id(0);
   if (i < count) flags[i] = candidate_kept(i, candidate_form_factors);
 }
 
 // The surviving pairs of a slice, compacted in pair order (so grouped by receiver) after the
 // link_base links of the slices before.
-__kernel void compact_root_links(int count, int link_base, __global const int *candidate_receivers,
-                                 __global const int *candidate_senders,
-                                 __global const float *candidate_form_factors,
-                                 __global const float *candidate_visibilities,
-                                 __global const uint *slots, __global int *next_receivers,
-                                 __global int *next_senders, __global float *next_form_factors,
-                                 __global float *next_visibilities) {
+__kernel void compact_root_links(PARAMS_OF(COMPACT_ROOT_LINKS_ARGS)) {
   int i = get_global_id(0);
   if (i >= count || !candidate_kept(i, candidate_form_factors)) return;
   uint slot = link_base + slots[i];
-  next_receivers[slot] = candidate_receivers[i];
-  next_senders[slot] = candidate_senders[i];
-  next_form_factors[slot] = candidate_form_factors[i];
-  next_visibilities[slot] = candidate_visibilities[i];
+  link_receivers[slot] = candidate_receivers[i];
+  link_senders[slot] = candidate_senders[i];
+  link_form_factors[slot] = candidate_form_factors[i];
+  link_visibilities[slot] = candidate_visibilities[i];
 }
 
 // The segments of a slice's receivers from its surviving pairs' prefix sum, after the
 // link_base links of the slices before: receiver_count + 1 starts (the last is where the next
 // slice begins, the link count after the last slice).
-__kernel void place_root_segments(int first_receiver, int receiver_count, int root_count,
-                                  int link_base, __global const uint *slots,
-                                  __global int *link_begin, __global int *link_count) {
+__kernel void place_root_segments(PARAMS_OF(PLACE_ROOT_SEGMENTS_ARGS)) {
   int r = get_global_id(0);
   if (r > receiver_count) return;
   link_begin[first_receiver + r] = link_base + (int)slots[r * root_count];
   if (r < receiver_count) {
-    link_count[first_receiver + r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
+    link_count_of[first_receiver + r] = (int)(slots[(r + 1) * root_count] - slots[r * root_count]);
   }
 }
 
 // Undoes the splits a round made behind the read that ended the solve: their parents, the
 // nodes whose first child lies past node_count, are leaves again.
-__kernel void undo_splits(int node_count, __global int *first_child) {
+__kernel void undo_splits(PARAMS_OF(UNDO_SPLITS_ARGS)) {
   int n = get_global_id(0);
   if (n < node_count && first_child[n] >= node_count) first_child[n] = -1;
 }
