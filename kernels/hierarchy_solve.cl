@@ -100,7 +100,8 @@ inline void file_by_level(int n, int level, __global const uint *round_counts,
 
 // The column sums of hr_column_normalization, before pull_leaves: each link adds its
 // receiver's area (times the mean row scale of its leaves, which the last pull left in the
-// ambient gains' w, for a receiver that is not a leaf) times F over its sender's area to the
+// ambient gains' w, for a receiver that is not a leaf; times the scale of its own links,
+// hr_own_normalization, left in the sent gains' w, for a leaf) times F over its sender's area to the
 // sender's sum (zeroed by add_ambient, or made zero with the node). A work-group first adds its
 // links' shares per sender in a table in local memory, then each sender's total to its sum: a
 // few senders (an emitter's nodes) send through most links, and one global atomic per link on
@@ -120,7 +121,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void sum
   if (k < link_count) {
     int a = receivers[k];
     int s = senders[k];
-    float weight = areas[a] * (first_child[a] < 0 ? 1.0f : ambient_gains[a].w);
+    float weight = areas[a] * (first_child[a] < 0 ? sent_gains[a].w : ambient_gains[a].w);
     uint share = convert_uint_sat_rte(weight * form_factors[k] / areas[s] * COLUMN_FIXED_POINT);
     bool placed = false;
     for (int probe = 0; probe < COLUMN_PROBES && !placed; ++probe) {
@@ -150,11 +151,12 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void sum
 // Push and the leaves' part of pull in one launch: a leaf's B becomes E plus its own Bg plus
 // what it inherits, every ancestor's Bg summed from the root down (as pushing level by level
 // would, so the same bits), scaled by hr_link_normalization of its scene form factor, its own
-// links' F and the inherited links' F (their linked_form_factors summed the same way); its
-// ambient gain is rho times the F V of its own links and, scaled, of the inherited ones (and its
-// w the scale). It sends t B, t (with balance_columns) a step (hr_column_step) from its last t
-// towards hr_column_normalization of its scene form factor and its and its ancestors' column
-// sums (else its last t). Only
+// links' F and the inherited links' F (their linked_form_factors summed the same way); its own
+// Bg is scaled by hr_own_normalization (1 unless it inherits nothing). Its ambient gain is rho
+// times the F V of its own links and of the inherited ones, each scaled (and its w the
+// inherited scale). It sends t B, t (with balance_columns) a step (hr_column_step) from its
+// last t towards hr_column_normalization of its scene form factor and its and its ancestors'
+// column sums (else its last t); its sent gains' w keeps the own scale for sum_columns. Only
 // leaves use the pushed sums, so no node's Bg is written. The leaves'
 // sums (SUM_*) are summed over each group's nodes in a fixed tree into
 // change_sums[8 group, 8 group + 8).
@@ -195,8 +197,9 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
     float2 own_linked = linked_form_factors[n];
     float scale =
         hr_link_normalization(scene_form_factors[n], own_linked.x, inherited_linked.x);
-    float4 b = emission[n] + gathered[n] + scale * inherited;
-    float4 gain = reflectance[n] * (own_linked.y + scale * inherited_linked.y);
+    float own = hr_own_normalization(scene_form_factors[n], own_linked.x, inherited_linked.x);
+    float4 b = emission[n] + own * gathered[n] + scale * inherited;
+    float4 gain = reflectance[n] * (own * own_linked.y + scale * inherited_linked.y);
     gain.w = scale;
     float4 step = b - radiosity[n];
     float4 difference = fabs(step);
@@ -211,7 +214,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
                   ? hr_column_step(sent[n].w, hr_column_normalization(scene_form_factors[n], column))
                   : sent[n].w;
     sent[n] = (float4)(t * b.xyz, t);
-    sent_gains[n] = (float4)(t * gain.xyz, 0.0f);
+    sent_gains[n] = (float4)(t * gain.xyz, own);
   }
   partial[local_id] = sums;
   for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {

@@ -159,13 +159,13 @@ TEST_P(HardCases, ConserveTheClosedScenesPower) {
   }
 }
 
-// Measured (bench/hard_cases.py, both backends): every case here within 1% but the hierarchy's
-// shelf (-1.16%), held to 1.5% until it is right. The full matrix in the 1000:1 corridor is
-// -0.09% (before each pair's form factors came from one quadrature over its smaller element:
-// -28%, the wall elements beside the lit cap receiving, at their centres, 63% of what it
-// sends); the hierarchy's slab room -0.10% (+2.7% while a leaf's inherited links could not be
-// scaled below half), its shelf and fin -1.16% and -0.75% (-2.3% and -2.1% while fully
-// occluded links stayed coarse).
+// Measured (bench/hard_cases.py, both backends): every case here within 1%. The full matrix in
+// the 1000:1 corridor is -0.09% (before each pair's form factors came from one quadrature over
+// its smaller element: -28%, the wall elements beside the lit cap receiving, at their centres,
+// 63% of what it sends); the hierarchy's slab room -0.16% (+2.7% while a leaf's inherited links
+// could not be scaled below half), its shelf, fin and plate -0.52%, -0.22% and +0.38% on the CPU
+// (-1.16%, -0.75% and +0.85% while a link from the emitting floor split only its receiver,
+// -2.3% and -2.1% for the shelf and fin while fully occluded links stayed coarse).
 INSTANTIATE_TEST_SUITE_P(
     Scenes, HardCases,
     ::testing::Values(HardCase{"two_sided_lamp", Method::jacobi, 0.01},
@@ -184,7 +184,7 @@ INSTANTIATE_TEST_SUITE_P(
                       HardCase{"plate_1e-6_above_floor", Method::hierarchical, 0.01},
                       HardCase{"slab", Method::hierarchical, 0.01},
                       HardCase{"fin", Method::hierarchical, 0.01},
-                      HardCase{"shelf", Method::hierarchical, 0.015}),
+                      HardCase{"shelf", Method::hierarchical, 0.01}),
     case_name);
 
 // The same input gives the same bits: a hard case solved twice on each backend.

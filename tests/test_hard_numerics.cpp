@@ -60,7 +60,9 @@ SolveSettings settings_for(Method method, Backend backend) {
   settings.backend = backend;
   settings.visibility_rays = kRays;
   settings.tolerance = 1e-6;
-  settings.hierarchical.eps = 1e-3;
+  // Not 1e-3: there one of this Cornell box's links carries a power within rounding of the
+  // threshold, and the solves in other units refine it differently (4,560 and 4,554 links).
+  settings.hierarchical.eps = 1.1e-3;
   settings.hierarchical.min_area = 1e-3;
   settings.threads = 2;
   return settings;

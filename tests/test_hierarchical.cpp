@@ -167,18 +167,21 @@ TEST(HierarchicalOracle, RefinesBySplittingTheRightSide) {
   EXPECT_EQ(hr_refine(1.0, 0, 0.5, 1.0, 1.0, 1.0, 1, 1, eps, shadow_eps), HR_KEEP);
   EXPECT_EQ(hr_refine(1.0, 0, 0.5, 0.5, 1.0, 1.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
   EXPECT_EQ(hr_refine(1.0, 0, 0.05, 0.5, 1.0, 1.0, 1, 1, eps, shadow_eps), HR_KEEP);
-  // The larger side splits; a link from an emitter splits its receiver.
+  // The larger side splits; a link from an emitter the receiver sees small splits its receiver,
+  // one from an emitter that fills its view the larger side.
+  const double small = 0.5 * HR_EMITTER_RULE_FORM_FACTOR;
   EXPECT_EQ(hr_refine(10.0, 0, 0.5, 1.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_SENDER);
   EXPECT_EQ(hr_refine(10.0, 0, 0.5, 1.0, 4.0, 1.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
-  EXPECT_EQ(hr_refine(10.0, 1, 0.5, 1.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
+  EXPECT_EQ(hr_refine(1000.0, 1, small, 1.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
+  EXPECT_EQ(hr_refine(10.0, 1, 0.5, 1.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_SENDER);
   // The other side when the chosen one may not split; neither at the limits.
-  EXPECT_EQ(hr_refine(10.0, 1, 0.5, 1.0, 1.0, 4.0, 0, 1, eps, shadow_eps), HR_SPLIT_SENDER);
+  EXPECT_EQ(hr_refine(1000.0, 1, small, 1.0, 1.0, 4.0, 0, 1, eps, shadow_eps), HR_SPLIT_SENDER);
   EXPECT_EQ(hr_refine(10.0, 0, 0.5, 1.0, 1.0, 4.0, 0, 0, eps, shadow_eps), HR_KEEP);
   // A fully occluded link carries nothing but counts for its F: refined as a visible one, above
   // eps (not shadow_eps) and by the same rule, so a V of 0 or 1/16 splits the same side.
   EXPECT_EQ(hr_refine(100.0, 0, 0.5, 0.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_SENDER);
   EXPECT_EQ(hr_refine(100.0, 0, 0.5, 1.0 / 16, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_SENDER);
-  EXPECT_EQ(hr_refine(100.0, 1, 0.5, 0.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
+  EXPECT_EQ(hr_refine(1000.0, 1, small, 0.0, 1.0, 4.0, 1, 1, eps, shadow_eps), HR_SPLIT_RECEIVER);
   EXPECT_EQ(hr_refine(1.0, 0, 0.5, 0.0, 1.0, 1.0, 1, 1, eps, shadow_eps), HR_KEEP);
   // Above both thresholds the decision does not depend on V (no rays needed).
   for (const double v : {0.0, 0.25, 1.0}) {
@@ -263,18 +266,23 @@ TEST(HierarchicalPushPull, LeavesGatherTheirSceneFormFactorAndPullTheirAmbientGa
       linked += before.linked_form_factor[a];
       linked_visible += before.linked_visible_form_factor[a];
     }
-    // A root that was not split inherits nothing: scale 1.
+    // A root that was not split inherits nothing: its inherited scale 1, its own links scaled
+    // to its scene instead.
     const double scale =
         linked > 0.0
             ? std::clamp((before.scene_form_factor[n] - before.linked_form_factor[n]) / linked,
                          0.0, HR_MAX_NORMALIZATION)
             : 1.0;
+    const double own =
+        linked > 0.0 ? 1.0
+                     : std::clamp(before.scene_form_factor[n] / before.linked_form_factor[n],
+                                  1.0 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION);
     if (node == clamped) {
       ASSERT_EQ(scale, HR_MAX_NORMALIZATION);
     }
-    const glm::dvec3 b = h.emission[n] + before.gathered[n] + scale * inherited;
+    const glm::dvec3 b = h.emission[n] + own * before.gathered[n] + scale * inherited;
     const glm::dvec3 gain =
-        h.reflectance[n] * (before.linked_visible_form_factor[n] + scale * linked_visible);
+        h.reflectance[n] * (own * before.linked_visible_form_factor[n] + scale * linked_visible);
     for (int c = 0; c < 3; ++c) {
       ASSERT_NEAR(h.radiosity[n][c], b[c], 1e-12) << n;
       ASSERT_NEAR(h.ambient_gain[n][c], gain[c], 1e-12) << n;
@@ -287,6 +295,7 @@ TEST(HierarchicalPushPull, LeavesGatherTheirSceneFormFactorAndPullTheirAmbientGa
     const double t = std::sqrt(before.sent_scale[n] * wanted);
     ASSERT_NEAR(h.sent_scale[n], t, 1e-12) << n;
     ASSERT_EQ(h.row_scale[n], scale) << n;
+    ASSERT_EQ(h.own_scale[n], own) << n;
     for (int c = 0; c < 3; ++c) {
       ASSERT_NEAR(h.sent[n][c], t * b[c], 1e-12) << n;
       ASSERT_NEAR(h.sent_gain[n][c], t * gain[c], 1e-12) << n;

@@ -172,7 +172,7 @@ NodeValues node_values(const Hierarchy& h) {
     v.scene_form_factors.push_back(static_cast<float>(h.scene_form_factor[n]));
     v.ambient_gains.push_back(float4_of(h.ambient_gain[n], h.row_scale[n]));
     v.sent.push_back(float4_of(h.sent[n], h.sent_scale[n]));
-    v.sent_gains.push_back(float4_of(h.sent_gain[n]));
+    v.sent_gains.push_back(float4_of(h.sent_gain[n], h.own_scale[n]));
     v.column_sums.push_back(column_fixed_point_of(h.column_sum[n]));
   }
   return v;
@@ -612,6 +612,7 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     h.ambient_gain[n] =
         glm::dvec3{random.uniform(0.1, 1), random.uniform(0.1, 1), random.uniform(0.1, 1)};
     h.row_scale[n] = random.uniform(0.5, 2);
+    h.own_scale[n] = random.uniform(0.5, 2);
     h.sent_scale[n] = random.uniform(0.5, 2);
     h.sent[n] = h.sent_scale[n] * h.radiosity[n] + glm::dvec3(random.uniform(0.1, 1));
     h.sent_gain[n] = h.sent_scale[n] * h.ambient_gain[n] + glm::dvec3(random.uniform(0.1, 1));
@@ -801,7 +802,8 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
     EXPECT_TRUE(same_bits(after.ambient_gains[n].s[3], static_cast<float>(reference.row_scale[n])))
         << "the row scale";
     EXPECT_TRUE(same_bits4(after.sent[n], float4_of(reference.sent[n], reference.sent_scale[n])));
-    EXPECT_TRUE(same_bits4(after.sent_gains[n], float4_of(reference.sent_gain[n])));
+    EXPECT_TRUE(
+        same_bits4(after.sent_gains[n], float4_of(reference.sent_gain[n], reference.own_scale[n])));
     EXPECT_EQ(reference.column_sum[n], 0.0);
     EXPECT_EQ(after.column_sums[n], 0u) << "a child's column sum";
     const double scene = reference.scene_form_factor[n];
@@ -1863,12 +1865,14 @@ TEST_F(HierarchicalKernel, SumColumnsMatchesTheCpuColumnSumsInFixedPoint) {
   const size_t nodes = h.size();
   for (size_t n = 0; n < nodes; ++n) {
     h.row_scale[n] = random.uniform(0.5, 2);
+    h.own_scale[n] = random.uniform(0.5, 2);
     h.ambient_gain[n] = glm::dvec3(random.uniform(0.1, 0.9));
   }
   const NodeValues values = node_values(h);
   for (size_t n = 0; n < nodes; ++n) {
     h.area[n] = values.areas[n];
     h.row_scale[n] = values.ambient_gains[n].s[3];
+    h.own_scale[n] = values.sent_gains[n].s[3];
   }
   std::vector<int> pool;
   for (size_t n = 0; n < nodes; ++n) {
@@ -1902,7 +1906,7 @@ TEST_F(HierarchicalKernel, SumColumnsMatchesTheCpuColumnSumsInFixedPoint) {
     h.links[r].push_back({s, v, double(f)});
     const bool leaf = h.is_leaf(r);
     to_interior += !leaf;
-    const double share = h.area[r] * (leaf ? 1.0 : h.row_scale[r]) * f / h.area[s];
+    const double share = h.area[r] * (leaf ? h.own_scale[r] : h.row_scale[r]) * f / h.area[s];
     ++links_of[s];
     tolerance[s] += 0.5 + kShareRelative * share * kColumnFixedPoint;
   }
@@ -1919,12 +1923,13 @@ TEST_F(HierarchicalKernel, SumColumnsMatchesTheCpuColumnSumsInFixedPoint) {
   const cl::Buffer areas = upload(runtime, values.areas);
   const cl::Buffer first_child = upload(runtime, values.first_child);
   const cl::Buffer gains = upload(runtime, values.ambient_gains);
+  const cl::Buffer sent_gains = upload(runtime, values.sent_gains);
   // Zero for the nodes (as add_ambient and split_nodes leave them), poison past them.
   std::vector<cl_uint> start(nodes, 0u);
   start.push_back(kUintPoison);
   const cl::Buffer sums = upload(runtime, start);
   launch(kernel, kLinks, cl_int(kLinks), receivers_buffer, senders_buffer, form_factors_buffer,
-         areas, first_child, gains, sums);
+         areas, first_child, gains, sent_gains, sums);
   const std::vector<cl_uint> once = download<cl_uint>(runtime, sums, nodes + 1);
   EXPECT_EQ(once[nodes], kUintPoison) << "past the nodes";
   int many = 0;
@@ -1945,7 +1950,7 @@ TEST_F(HierarchicalKernel, SumColumnsMatchesTheCpuColumnSumsInFixedPoint) {
   EXPECT_GT(largest, 1.0) << "column sums of more than one link's share";
   EXPECT_LT(std::abs(error), 0.1 * kLinks) << "the shares rounded to nearest";
   launch(kernel, kLinks, cl_int(kLinks), receivers_buffer, senders_buffer, form_factors_buffer,
-         areas, first_child, gains, sums);
+         areas, first_child, gains, sent_gains, sums);
   const std::vector<cl_uint> twice = download<cl_uint>(runtime, sums, nodes + 1);
   for (size_t n = 0; n < nodes; ++n) ASSERT_EQ(twice[n], 2 * once[n]) << "node " << n;
   EXPECT_EQ(twice[nodes], kUintPoison) << "past the nodes";
@@ -2283,7 +2288,8 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     }
     ASSERT_NEAR(pulled_gains[n].s[3], h.row_scale[n], kRelative * h.row_scale[n]) << "row scale";
     ASSERT_NEAR(pulled_sent[n].s[3], h.sent_scale[n], kRelative * h.sent_scale[n]) << "t";
-    ASSERT_TRUE(same_bits(pulled_sent_gains[n].s[3], 0.0f)) << "the sent gain's w";
+    ASSERT_NEAR(pulled_sent_gains[n].s[3], h.own_scale[n], kRelative * h.own_scale[n])
+        << "the sent gain's w: the own links' scale";
     if (!h.is_leaf(static_cast<int>(n))) continue;
     std::array<double, kSumLanes>& sum = expected_sums[n / kGroupSize];
     std::array<double, kSumLanes>& tolerance = sum_tolerances[n / kGroupSize];
@@ -2445,7 +2451,8 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
             << c;
       }
       ASSERT_NEAR(kept_sent[n].s[3], kept.sent_scale[n], kRelative * kept.sent_scale[n]) << "t";
-      ASSERT_TRUE(same_bits(kept_sent_gains[n].s[3], 0.0f)) << "the sent gain's w";
+      ASSERT_NEAR(kept_sent_gains[n].s[3], kept.own_scale[n], kRelative * kept.own_scale[n])
+          << "the sent gain's w: the own links' scale";
       ASSERT_TRUE(same_bits4(kept_gains[n], pulled_gains[n])) << "gains, as balancing";
     }
     EXPECT_GT(unlike_balanced, static_cast<int>(nodes / 3)) << "leaves whose t balancing moves";

@@ -125,6 +125,7 @@ void Hierarchy::append(const glm::dvec3* node_corners, int count, int parent_nod
   sent_scale.push_back(1.0);
   sent_gain.push_back(glm::dvec3(0.0));
   row_scale.push_back(1.0);
+  own_scale.push_back(1.0);
   column_sum.push_back(0.0);
   parent.push_back(parent_node);
   first_child.push_back(-1);
@@ -153,6 +154,7 @@ void Hierarchy::reserve(size_t count) {
   sent_scale.reserve(capacity);
   sent_gain.reserve(capacity);
   row_scale.reserve(capacity);
+  own_scale.reserve(capacity);
   column_sum.reserve(capacity);
   parent.reserve(capacity);
   first_child.reserve(capacity);
@@ -175,6 +177,7 @@ void Hierarchy::split(int node) {
     sent_scale.back() = sent_scale[node];
     sent_gain.back() = sent_gain[node];
     row_scale.back() = row_scale[node];
+    own_scale.back() = own_scale[node];
   }
   first_child[node] = first;
 }

@@ -59,12 +59,14 @@ struct Hierarchy {
   std::vector<glm::dvec3> ambient_gain;
   // The columns' balance (hr_column_normalization): what a leaf sends (its column scale t times
   // B), t itself and t times its ambient gain, the children's area-weighted means above; the
-  // leaves' row scale (of what they inherit), also averaged above; per node the column sum of
-  // the links it sends through.
+  // leaves' row scale (of what they inherit) and the scale of their own links
+  // (hr_own_normalization), both averaged above too; per node the column sum of the links it
+  // sends through.
   std::vector<glm::dvec3> sent;
   std::vector<double> sent_scale;
   std::vector<glm::dvec3> sent_gain;
   std::vector<double> row_scale;
+  std::vector<double> own_scale;
   std::vector<double> column_sum;
   // Tree.
   std::vector<int> parent;       // -1 for a root

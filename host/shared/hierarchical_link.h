@@ -75,7 +75,7 @@ FF_FN ff_real hr_link_form_factor(const ff_vec3* r_corners, int r_count, ff_vec3
 // rest miss, and at least 0: where the leaf's own links already see nearly all of its scene, its
 // ancestors' links claim what it does not see (a slab room's ceiling leaf near a wall inherits
 // 0.088 of F where 0.026 is left, and a floor of 1/2 kept the room 2.6% too bright); 1 where
-// nothing is inherited.
+// nothing is inherited (hr_own_normalization scales such a leaf's own links instead).
 #define HR_MAX_NORMALIZATION ((ff_real)2)
 
 // want / have within [1 / HR_MAX_NORMALIZATION, HR_MAX_NORMALIZATION]; 1 for nothing to scale.
@@ -89,6 +89,17 @@ FF_FN ff_real hr_link_normalization(ff_real scene_form_factor, ff_real own_form_
   if (!(inherited_form_factor > (ff_real)0)) return (ff_real)1;
   return fmin(fmax((scene_form_factor - own_form_factor) / inherited_form_factor, (ff_real)0),
               HR_MAX_NORMALIZATION);
+}
+
+// A leaf that inherits nothing (every link of its ancestors was pushed down to it) has only its
+// own links, whose F, seen through their senders' column scales t, need not add up to its scene
+// either: scaled here by the same clamped ratio, so that every row adds up. Left at 1, such
+// leaves kept the closed cube at rho 0.999 2e-5 a bounce too bright (+1.7% to +3.7%, by eps).
+// 1 for a leaf that inherits.
+FF_FN ff_real hr_own_normalization(ff_real scene_form_factor, ff_real own_form_factor,
+                                   ff_real inherited_form_factor) {
+  if (inherited_form_factor > (ff_real)0) return (ff_real)1;
+  return hr_clamped_scale(scene_form_factor, own_form_factor);
 }
 
 // The rows above make what each leaf receives add up; what each leaf sends must add up too, or
@@ -145,11 +156,17 @@ FF_FN int hr_refined_whatever_visibility(ff_real sender_radiosity, ff_real form_
 // factor). It is refined when that exceeds `eps`, or `shadow_eps` (smaller) when it is partly
 // occluded: the rays then say how much arrives but not where, and only smaller nodes resolve the
 // shadow edge. The larger node is split (HSA91: the one that subtends the larger solid angle
-// seen from the other), except that a link from an emitter splits its receiver (the thesis's
-// oracle shader, 10.2.3): an emitter's B is nearly uniform and the analytic form factor takes
-// the whole emitter exactly from any receiver point, so only the receiver's side varies. The
-// other node is split when the chosen one may not be; *_splittable are 1 for a node that has
-// children or may get them (hr_may_split).
+// seen from the other), except that a link from an emitter that the receiver sees small (F below
+// HR_EMITTER_RULE_FORM_FACTOR) splits its receiver (the thesis's oracle shader, 10.2.3): an
+// emitter's B is nearly uniform and the analytic form factor takes the whole emitter exactly
+// from any receiver point, so only the receiver's side varies. Where the emitter fills much of
+// the receiver's view, what lies between them hides different parts of it from different
+// receiver points, so the emitter is split like any sender: a floor emitting under a shelf kept
+// whole lost 0.7% of its light to the shelf's shadow (the box 1.2% too dark). The other node is
+// split when the chosen one may not be; *_splittable are 1 for a node that has children or may
+// get them (hr_may_split).
+#define HR_EMITTER_RULE_FORM_FACTOR ((ff_real)0.025)
+
 FF_FN int hr_refine(ff_real sender_radiosity, int sender_emits, ff_real form_factor,
                     ff_real visibility, ff_real receiver_area, ff_real sender_area,
                     int receiver_splittable, int sender_splittable, ff_real eps,
@@ -164,7 +181,8 @@ FF_FN int hr_refine(ff_real sender_radiosity, int sender_emits, ff_real form_fac
   // then changes nothing above eps.
   const int partly_visible = visibility > (ff_real)0 && visibility < (ff_real)1;
   if (power <= (partly_visible ? shadow_eps : eps)) return HR_KEEP;
-  if (sender_emits || receiver_area >= sender_area) {
+  if ((sender_emits && form_factor < HR_EMITTER_RULE_FORM_FACTOR) ||
+      receiver_area >= sender_area) {
     if (receiver_splittable) return HR_SPLIT_RECEIVER;
     if (sender_splittable) return HR_SPLIT_SENDER;
   } else {

@@ -103,9 +103,10 @@
   V(int, node_count), R(int, link_begin), R(int, link_count_of), R(int, senders),              \
       R(float, form_factors), R(float, visibilities), R(float4, sent), R(float4, reflectance), \
       W(float4, gathered), W(float2, linked_form_factors)
-#define SUM_COLUMNS_ARGS(V, R, W)                                                 \
-  V(int, link_count), R(int, receivers), R(int, senders), R(float, form_factors), \
-      R(float, areas), R(int, first_child), R(float4, ambient_gains), W(uint, column_sums)
+#define SUM_COLUMNS_ARGS(V, R, W)                                                  \
+  V(int, link_count), R(int, receivers), R(int, senders), R(float, form_factors),  \
+      R(float, areas), R(int, first_child), R(float4, ambient_gains),              \
+      R(float4, sent_gains), W(uint, column_sums)
 // change_sums: 8 floats per work-group (SUM_* of hierarchy_solve.cl).
 #define PULL_LEAVES_ARGS(V, R, W)                                                            \
   V(int, node_count), R(int, parents), R(int, first_child), R(float, areas),                 \

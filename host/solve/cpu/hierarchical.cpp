@@ -338,9 +338,11 @@ PushPullSums push_pull(Hierarchy& h, bool balance_columns) {
     if (first < 0) {
       const double scale = hr_link_normalization(h.scene_form_factor[i], h.linked_form_factor[i],
                                                  inherited_form_factor[i]);
-      const glm::dvec3 b = h.emission[i] + h.gathered[i] + scale * inherited[i];
+      const double own = hr_own_normalization(h.scene_form_factor[i], h.linked_form_factor[i],
+                                              inherited_form_factor[i]);
+      const glm::dvec3 b = h.emission[i] + own * h.gathered[i] + scale * inherited[i];
       const glm::dvec3 step = b - h.radiosity[i];
-      h.ambient_gain[i] = h.reflectance[i] * (h.linked_visible_form_factor[i] +
+      h.ambient_gain[i] = h.reflectance[i] * (own * h.linked_visible_form_factor[i] +
                                               scale * inherited_visible_form_factor[i]);
       sums.change += h.area[i] * channel_sum(glm::abs(step));
       sums.step_power += h.area[i] * step;
@@ -348,6 +350,7 @@ PushPullSums push_pull(Hierarchy& h, bool balance_columns) {
       sums.area += h.area[i];
       h.radiosity[i] = b;
       h.row_scale[i] = scale;
+      h.own_scale[i] = own;
       const double t = balance_columns
                            ? hr_column_step(h.sent_scale[i], hr_column_normalization(
                                                                  h.scene_form_factor[i], column[i]))
@@ -358,7 +361,7 @@ PushPullSums push_pull(Hierarchy& h, bool balance_columns) {
       continue;
     }
     glm::dvec3 power(0.0), gain(0.0), sent(0.0), sent_gain(0.0);
-    double area = 0.0, row_scale = 0.0, sent_scale = 0.0;
+    double area = 0.0, row_scale = 0.0, own_scale = 0.0, sent_scale = 0.0;
     for (int c = first; c < first + HR_CHILD_COUNT; ++c) {
       const double a = h.area[c];
       power += a * h.radiosity[c];
@@ -366,6 +369,7 @@ PushPullSums push_pull(Hierarchy& h, bool balance_columns) {
       sent += a * h.sent[c];
       sent_gain += a * h.sent_gain[c];
       row_scale += a * h.row_scale[c];
+      own_scale += a * h.own_scale[c];
       sent_scale += a * h.sent_scale[c];
       area += a;
     }
@@ -374,6 +378,7 @@ PushPullSums push_pull(Hierarchy& h, bool balance_columns) {
     h.sent[i] = sent / area;
     h.sent_gain[i] = sent_gain / area;
     h.row_scale[i] = row_scale / area;
+    h.own_scale[i] = own_scale / area;
     h.sent_scale[i] = sent_scale / area;
   }
   return sums;
@@ -395,8 +400,10 @@ void sum_columns(Hierarchy& h) {
   // Serial: many receivers add to one sender (the device sums in fixed point, in any order). The
   // row scales are the last push/pull's.
   for (size_t a = 0; a < h.size(); ++a) {
-    // A leaf's own links are not scaled; a node's links reach its leaves at their row scales.
-    const double weight = h.area[a] * (h.is_leaf(static_cast<int>(a)) ? 1.0 : h.row_scale[a]);
+    // A leaf's own links reach it at its own scale; a node's links reach its leaves at their
+    // row scales.
+    const double weight =
+        h.area[a] * (h.is_leaf(static_cast<int>(a)) ? h.own_scale[a] : h.row_scale[a]);
     for (const HierarchyLink& link : h.links[a]) {
       h.column_sum[link.sender] += weight * link.form_factor / h.area[link.sender];
     }

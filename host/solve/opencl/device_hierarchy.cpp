@@ -127,12 +127,14 @@ void DeviceHierarchy::upload_roots(ClRuntime& runtime, const Hierarchy& roots) {
     rho.push_back(float4_of(roots.reflectance[i]));
     e.push_back(float4_of(roots.emission[i]));
     b.push_back(float4_of(roots.radiosity[i]));
-    // The roots' row and column scales start at 1, their ambient gains at 0.
+    // The roots' row, own and column scales start at 1, their ambient gains at 0.
     gains.push_back({{0.0f, 0.0f, 0.0f, static_cast<float>(roots.row_scale[i])}});
     cl_float4 sends_value = float4_of(roots.sent[i]);
     sends_value.s[3] = static_cast<float>(roots.sent_scale[i]);
     sends.push_back(sends_value);
-    sent_gain_values.push_back(float4_of(roots.sent_gain[i]));
+    cl_float4 sent_gain_value = float4_of(roots.sent_gain[i]);
+    sent_gain_value.s[3] = static_cast<float>(roots.own_scale[i]);
+    sent_gain_values.push_back(sent_gain_value);
     parent_values.push_back(roots.parent[i]);
     child_values.push_back(roots.first_child[i]);
     level_values.push_back(roots.level[i]);
