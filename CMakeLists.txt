@@ -31,6 +31,10 @@ find_package(OpenCL REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# cpp-httplib for `radiosity serve`: Debian builds it as a library and states its flags (TLS,
+# compression) in pkg-config, which the header's declarations must be compiled with.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # OpenImageIO by hand: Debian 12's CMake package names include folders of optional
 # dependencies (OpenCV) that need not be installed.
 if(RADIOSITY_IMAGES)
@@ -91,6 +95,14 @@ else()
   target_compile_definitions(radiosity_output PUBLIC RADIOSITY_HAVE_IMAGES=0)
 endif()
 
+# Live mode (`radiosity serve`): the resident session and its HTTP server. The viewer's files
+# are found installed or, failing that, in this source tree.
+file(GLOB LIVE_SOURCES CONFIGURE_DEPENDS host/live/*.cpp)
+add_library(radiosity_live STATIC ${LIVE_SOURCES})
+target_link_libraries(radiosity_live PUBLIC radiosity_output PRIVATE PkgConfig::HTTPLIB)
+target_compile_definitions(radiosity_live PRIVATE
+  RADIOSITY_SOURCE_VIEWER_DIR="${PROJECT_SOURCE_DIR}/viewer")
+
 # The commit `radiosity --version` names, looked up at every build.
 set(GIT_COMMIT_HEADER ${CMAKE_BINARY_DIR}/generated/git_commit.h)
 add_custom_target(radiosity_git_commit
@@ -101,7 +113,7 @@ add_custom_target(radiosity_git_commit
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS host/app/*.cpp)
 add_executable(radiosity ${APP_SOURCES})
 add_dependencies(radiosity radiosity_git_commit)
-target_link_libraries(radiosity PRIVATE radiosity_output CLI11::CLI11)
+target_link_libraries(radiosity PRIVATE radiosity_live CLI11::CLI11)
 
 # The man page is the program's --help, made from the program just built.
 set(MAN_PAGE ${CMAKE_BINARY_DIR}/radiosity.1)
@@ -115,6 +127,12 @@ include(GNUInstallDirs)
 install(TARGETS radiosity RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${MAN_PAGE} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# The viewer for `radiosity serve` (viewer_dir.h), with three.js where npm installed it.
+set(VIEWER_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/radiosity/viewer)
+install(FILES viewer/index.html viewer/viewer.js viewer/walk_controls.js viewer/live.js
+        DESTINATION ${VIEWER_INSTALL_DIR})
+install(DIRECTORY viewer/node_modules/three/build viewer/node_modules/three/examples
+        DESTINATION ${VIEWER_INSTALL_DIR}/node_modules/three OPTIONAL)
 
 add_subdirectory(bench)
 if(RADIOSITY_FUZZ)

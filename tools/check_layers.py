@@ -18,6 +18,7 @@ LAYERS = [
     ["formfactor", "visibility"],  # element form factors; BVH and occlusion rays
     ["solve"],                   # the solvers, CPU and OpenCL
     ["output"],                  # images, element tables, reports
+    ["live"],                    # radiosity serve: the resident session and its HTTP server
     ["app"],                     # the `radiosity` command
 ]
 # Inside solve/, neither backend includes the other: both build on solve/ itself.

@@ -9,6 +9,7 @@
 
 #include "app/iteration_frames.h"
 #include "app/run_options.h"
+#include "app/serve_command.h"
 #include "app/settings_table.h"
 #include "app/status_line.h"
 #include "cl/device.h"
@@ -150,7 +151,8 @@ int run(int argc, char** argv) {
     return 0;
   }
   if (command_line.scene_path().empty()) {
-    throw InputError("radiosity", "no scene file given (radiosity SCENE [options]; see --help)");
+    throw InputError("radiosity", "no scene file given (radiosity SCENE [options], or radiosity "
+                                  "serve SCENE; see --help)");
   }
   command_line.check_outputs();
   const auto load_start = Clock::now();
@@ -175,6 +177,7 @@ int run(int argc, char** argv) {
         cpu_model_name() + ", " + std::to_string(thread_count(options.solve.threads)) + " threads";
   }
   if (!options.quiet) std::fprintf(stderr, "device: %s\n", device.c_str());
+  if (options.serve) return serve_scene(options, scene, runtime.get());
 
   StatusLine status(!options.quiet && isatty(STDERR_FILENO));
   options.solve.progress = [&status](const std::string& line) { status.show(line); };

@@ -56,6 +56,33 @@ CommandLine::CommandLine()
   app_.formatter(help_formatter());
   app_.footer(help_footer());
   app_.add_option("scene", scene_path_, "Scene file: .obj (with its .mtl) or .json");
+  // The solver's flags belong to the main command; fallthrough lets them follow `serve SCENE`.
+  serve_ = app_.add_subcommand(
+      "serve", wrapped_help("live mode: radiosity serve SCENE solves SCENE, keeps the solve "
+                            "resident and serves the viewer, where lights and materials can be "
+                            "changed (radiosity serve --help)"));
+  serve_->footer(
+      "\nThe page changes lights' colour, intensity and switch and materials' reflectance and is\n"
+      "sent the new radiosity as it converges, from the links kept (hierarchical unless --method\n"
+      "says otherwise; on --backend opencl from a new hierarchy, with its programs kept). The\n"
+      "solver flags of radiosity --help apply.\n"
+      "\nExample:\n"
+      "  radiosity serve scenes/cornell-box.json --port 8080\n"
+      "      then open http://127.0.0.1:8080/ (npm ci --prefix viewer first, for three.js)\n");
+  serve_->fallthrough();
+  serve_->formatter(help_formatter());
+  serve_->add_option("scene", scene_path_, "Scene file: .obj (with its .mtl) or .json");
+  serve_->add_option("--port", serve_options_.port,
+                     wrapped_help("TCP port, 0 for any free one (default " +
+                                  std::to_string(kDefaultServePort) + ")"));
+  serve_->add_option("--host", serve_options_.host,
+                     wrapped_help(std::string("address to listen on (default ") +
+                                  kDefaultServeHost +
+                                  ": this machine only; 0.0.0.0 takes requests from any host)"));
+  serve_->add_option("--viewer-dir", serve_options_.viewer_dir,
+                     wrapped_help("the viewer's folder, with node_modules/three (default: the "
+                                  "installed share/radiosity/viewer, else the source tree's "
+                                  "viewer/)"));
 
   const std::vector<Setting>& settings = settings_table();
   for (size_t i = 0; i < settings.size(); ++i) {
@@ -129,6 +156,15 @@ CommandLine::CommandLine()
 }
 
 void CommandLine::check_outputs() const {
+  if (serves()) {
+    if (!images_.empty() || !exports_.empty() || !report_.empty() || !elements_.empty() ||
+        !iteration_images_.empty()) {
+      throw InputError("radiosity serve", "writes no files: the page shows the solve");
+    }
+    if (serve_options_.port < 0 || serve_options_.port > 65535) {
+      throw InputError("--port", "must be from 0 to 65535");
+    }
+  }
   std::vector<std::string> outputs = images_;
   outputs.insert(outputs.end(), exports_.begin(), exports_.end());
   if (!report_.empty()) outputs.push_back(report_);
@@ -179,6 +215,11 @@ void CommandLine::check_outputs() const {
 RunOptions CommandLine::resolve(const LoadedScene& loaded) const {
   RunOptions options;
   options.scene_path = scene_path_;
+  // Live mode keeps a hierarchy; a scene's or a flag's method still goes over it.
+  if (serves()) {
+    options.serve = serve_options_;
+    options.solve.method = Method::hierarchical;
+  }
   // The scene file's settings first, then the flags over them.
   for (const auto& item : loaded.solver.items()) {
     if (find_setting(item.key())) continue;

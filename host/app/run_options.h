@@ -7,10 +7,18 @@
 #include <string>
 #include <vector>
 
+#include "live/live_server.h"
 #include "scene/scene_file.h"
 #include "solve/settings.h"
 
 namespace radiosity {
+
+// `radiosity serve`: where it listens, and the viewer's folder (empty: find_viewer_dir's).
+struct ServeOptions {
+  std::string host = kDefaultServeHost;
+  int port = kDefaultServePort;
+  std::string viewer_dir;
+};
 
 struct RunOptions {
   std::string scene_path;
@@ -30,6 +38,7 @@ struct RunOptions {
   int supersample = 3;
   bool quiet = false;
   bool profile = false;
+  std::optional<ServeOptions> serve;  // set for `radiosity serve`
 };
 
 // The flags as given; settings() merges them over a scene file.
@@ -40,6 +49,7 @@ class CommandLine {
   // Scene-file "solver" settings first, then the flags that were given; validates both.
   RunOptions resolve(const LoadedScene& loaded) const;
   const std::string& scene_path() const { return scene_path_; }
+  bool serves() const { return serve_->parsed(); }
   bool list_devices() const { return list_devices_; }
   // Every default the scene loader would take is an error instead.
   bool strict() const { return strict_; }
@@ -48,6 +58,8 @@ class CommandLine {
 
  private:
   CLI::App app_;
+  CLI::App* serve_ = nullptr;
+  ServeOptions serve_options_;
   std::string scene_path_;
   // The flags of settings_table(), in its order, as given: a name, a whole number or a number.
   struct SettingFlag {

@@ -87,10 +87,10 @@ json camera_node(const Camera& camera) {
 
 }  // namespace
 
-void write_glb(OutputFile& file, const ExportedMesh& mesh, const std::optional<Camera>& camera,
-               double aspect_ratio) {
+std::string glb_bytes(const ExportedMesh& mesh, const std::optional<Camera>& camera,
+                      double aspect_ratio) {
   // glTF has no empty buffer views or accessors.
-  if (mesh.triangles.empty()) throw std::runtime_error(file.path() + ": no triangles to export");
+  if (mesh.triangles.empty()) throw std::runtime_error("no triangles to export");
   json views = json::array();
   BinaryBuffer buffer;
   const int positions = buffer.add_view(mesh.positions, kArrayBuffer, views);
@@ -148,7 +148,7 @@ void write_glb(OutputFile& file, const ExportedMesh& mesh, const std::optional<C
   while (binary.size() % 4 != 0) binary.push_back('\0');
   const std::size_t total = 12 + 8 + text.size() + 8 + binary.size();
   if (total > UINT32_MAX) {
-    throw std::runtime_error(file.path() + ": the mesh is too large for a .glb (4 GiB at most)");
+    throw std::runtime_error("the mesh is too large for a .glb (4 GiB at most)");
   }
   std::string glb;
   append_u32(glb, kGlbMagic);
@@ -160,6 +160,17 @@ void write_glb(OutputFile& file, const ExportedMesh& mesh, const std::optional<C
   append_u32(glb, static_cast<std::uint32_t>(binary.size()));
   append_u32(glb, kBinChunk);
   glb += binary;
+  return glb;
+}
+
+void write_glb(OutputFile& file, const ExportedMesh& mesh, const std::optional<Camera>& camera,
+               double aspect_ratio) {
+  std::string glb;
+  try {
+    glb = glb_bytes(mesh, camera, aspect_ratio);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(file.path() + ": " + e.what());
+  }
   file.write(glb);
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <string>
 
 #include "output/exported_mesh.h"
 #include "output/output_file.h"
@@ -11,8 +12,11 @@
 
 namespace radiosity {
 
-// Writes into `file`; the caller commits it with its other outputs. `aspect_ratio` is the
-// camera's width over height.
+// The .glb file's bytes; throws std::runtime_error for a mesh without triangles or over 4 GiB.
+std::string glb_bytes(const ExportedMesh& mesh, const std::optional<Camera>& camera,
+                      double aspect_ratio);
+// Writes glb_bytes into `file` (its errors naming the path); the caller commits it with its
+// other outputs. `aspect_ratio` is the camera's width over height.
 void write_glb(OutputFile& file, const ExportedMesh& mesh, const std::optional<Camera>& camera,
                double aspect_ratio);
 

@@ -9,6 +9,7 @@ namespace radiosity {
 
 inline void report_progress(const SolveSettings& settings, const char* method, const char* step,
                             long long count, const char* measure, double value) {
+  if (settings.progress_step) settings.progress_step(count, value);
   if (!settings.progress) return;
   char line[128];
   std::snprintf(line, sizeof line, "%s: %s %lld, %s %.3e", method, step, count, measure, value);

@@ -104,6 +104,8 @@ struct SolveSettings {
   int threads = 0;         // 0: every hardware thread
   // Called now and then with a one-line status ("sweep 12, residual 3.1e-04").
   std::function<void(const std::string&)> progress;
+  // The same steps as numbers, where set: the count (an iteration) and the measure (a residual).
+  std::function<void(long long count, double measure)> progress_step;
   // Called after every iteration (a sweep, a shot, a hierarchical iteration) with the elements
   // (a hierarchy's leaves so far) and their B, in the scene's units, where set
   // (--image-every-iteration); on OpenCL each call reads B (and the tree) from the device.

@@ -23,20 +23,6 @@ namespace radiosity {
 
 namespace {
 
-// The BVH for occlusion tests, or null (with the reason in `skipped`) when none is needed.
-std::unique_ptr<PolygonBvh> occlusion_bvh(const Scene& scene, const SolveSettings& settings,
-                                          std::vector<SkippedEffect>& skipped) {
-  if (settings.visibility_rays == 0) {
-    skipped.push_back({"visibility", "--visibility-rays 0: no occlusion test"});
-    return nullptr;
-  }
-  if (!polygons_can_occlude(scene)) {
-    skipped.push_back({"visibility", "no polygon can hide one from another (convex enclosure)"});
-    return nullptr;
-  }
-  return std::make_unique<PolygonBvh>(scene.polygons);
-}
-
 // Why B = E exactly, when no light can be carried or no surface carries it.
 std::optional<SkippedEffect> no_interreflection(const Scene& scene) {
   bool reflects = false, emits = false;
@@ -140,6 +126,19 @@ HierarchicalResult solve_hierarchical_normalized(const Scene& scene, const Solve
 }
 
 }  // namespace
+
+std::unique_ptr<PolygonBvh> occlusion_bvh(const Scene& scene, const SolveSettings& settings,
+                                          std::vector<SkippedEffect>& skipped) {
+  if (settings.visibility_rays == 0) {
+    skipped.push_back({"visibility", "--visibility-rays 0: no occlusion test"});
+    return nullptr;
+  }
+  if (!polygons_can_occlude(scene)) {
+    skipped.push_back({"visibility", "no polygon can hide one from another (convex enclosure)"});
+    return nullptr;
+  }
+  return std::make_unique<PolygonBvh>(scene.polygons);
+}
 
 Solution solve(const Scene& scene, const Mesh& mesh, const SolveSettings& settings,
                ClRuntime* runtime) {

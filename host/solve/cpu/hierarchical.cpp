@@ -415,39 +415,98 @@ double radiated_power(const Hierarchy& h) {
 
 }  // namespace
 
-HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* bvh,
-                                          const SolveSettings& settings) {
-  const auto start = Clock::now();
-  Hierarchy h(scene);
-  double emitted_power = 0.0, total_area = 0.0;
-  for (int r = 0; r < h.root_count; ++r) {
-    emitted_power += h.area[r] * channel_sum(h.emission[r]);
-    total_area += h.area[r];
-  }
-  const HierarchicalSettings& hs = settings.hierarchical;
-  Thresholds thresholds;
-  thresholds.eps = hs.eps;
-  thresholds.shadow_eps = hs.eps * hs.shadow_eps;
-  thresholds.min_area = hs.min_area * total_area;
-  thresholds.max_depth = hs.max_depth;
+// What outlives one solve: the hierarchy with its links, and what refines and links it.
+struct HierarchicalCpuSolver::State {
+  State(const Scene& scene, const PolygonBvh* bvh, const SolveSettings& solve_settings)
+      : settings(solve_settings),
+        h(scene),
+        evaluator(scene, h, bvh, settings),
+        refiner(h, evaluator, thresholds(), settings.form_factor.receiver_samples,
+                settings.threads) {}
 
-  const LinkEvaluator evaluator(scene, h, bvh, settings);
-  Refiner refiner(h, evaluator, thresholds, settings.form_factor.receiver_samples,
-                  settings.threads);
+  Thresholds thresholds() const {
+    double total_area = 0.0;
+    for (int r = 0; r < h.root_count; ++r) total_area += h.area[r];
+    const HierarchicalSettings& hs = settings.hierarchical;
+    Thresholds t;
+    t.eps = hs.eps;
+    t.shadow_eps = hs.eps * hs.shadow_eps;
+    t.min_area = hs.min_area * total_area;
+    t.max_depth = hs.max_depth;
+    return t;
+  }
+
+  double emitted_power() const {
+    double power = 0.0;
+    for (int r = 0; r < h.root_count; ++r) power += h.area[r] * channel_sum(h.emission[r]);
+    return power;
+  }
+
+  SolveSettings settings;
+  Hierarchy h;
+  LinkEvaluator evaluator;
+  Refiner refiner;
+  long long initial_links = 0;
+  double linking_s = 0.0;
+  double setup_s = 0.0;  // the hierarchy's roots and their links, charged to the first solve
+  bool solved = false;
+};
+
+HierarchicalCpuSolver::HierarchicalCpuSolver(const Scene& scene, const PolygonBvh* bvh,
+                                             const SolveSettings& settings) {
+  const auto start = Clock::now();
+  state_ = std::make_unique<State>(scene, bvh, settings);
+  const auto linking_start = Clock::now();
+  set_scene_form_factors(state_->h, 0, settings.form_factor.receiver_samples, settings.threads);
+  state_->initial_links = state_->refiner.link_roots();
+  state_->linking_s = seconds_since(linking_start);
+  state_->setup_s = seconds_since(start);
+}
+
+HierarchicalCpuSolver::~HierarchicalCpuSolver() = default;
+
+void HierarchicalCpuSolver::set_materials(const Scene& scene) {
+  Hierarchy& h = state_->h;
+  for (size_t n = 0; n < h.size(); ++n) {
+    const Material& material = scene.material_of(scene.polygons[h.surface[n]]);
+    h.reflectance[n] = material.reflectance;
+    h.emission[n] = material.emission;
+  }
+}
+
+void HierarchicalCpuSolver::set_progress_step(std::function<void(long long, double)> step) {
+  state_->settings.progress_step = std::move(step);
+}
+
+HierarchicalResult HierarchicalCpuSolver::solve() {
+  const auto start = Clock::now();
+  State& s = *state_;
+  Hierarchy& h = s.h;
+  const SolveSettings& settings = s.settings;
   HierarchicalResult result;
   Solution& solution = result.solution;
   HierarchyStats& stats = result.stats;
-  const auto linking_start = Clock::now();
-  set_scene_form_factors(h, 0, settings.form_factor.receiver_samples, settings.threads);
-  stats.initial_links = refiner.link_roots();
-  solution.timings_s["initial_linking"] = seconds_since(linking_start);
+  stats.initial_links = s.initial_links;
+  if (!s.solved) solution.timings_s["initial_linking"] = s.linking_s;
+  const double emitted_power = s.emitted_power();
+  // Where nothing emits, B = 0: the change of B, relative to the emitted power, cannot say so.
+  if (emitted_power == 0.0) {
+    std::fill(h.radiosity.begin(), h.radiosity.end(), glm::dvec3(0.0));
+    std::fill(h.sent.begin(), h.sent.end(), glm::dvec3(0.0));
+    solution.converged = true;
+  }
 
   const int max_iterations =
       iteration_cap(settings, kDefaultMaxHierarchicalIterations, max_reflectance(h.reflectance));
+  // A solve after a change of E or rho refines only from a settled B: the oracle's thresholds
+  // are fractions of the radiated power, so a B on its way (the emitters' ahead of the rest)
+  // would split links that neither the old nor the new solution asks for, and twice the light
+  // would not give twice the B.
+  bool refining = !s.solved;
   int links_changed_at = 0;
-  while (solution.iterations < max_iterations) {
+  while (!solution.converged && solution.iterations < max_iterations) {
     IterationStats iteration;
-    refiner.refine(radiated_power(h), iteration);
+    if (refining) s.refiner.refine(radiated_power(h), iteration);
     const auto gather_start = Clock::now();
     gather(h, settings.threads);
     iteration.gather_s = seconds_since(gather_start);
@@ -459,7 +518,7 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
     add_ambient_step(h, sums);
     iteration.push_pull_s = seconds_since(push_pull_start);
 
-    iteration.residual = emitted_power > 0.0 ? sums.change / emitted_power : 0.0;
+    iteration.residual = sums.change / emitted_power;
     iteration.links = link_count(h);
     iteration.leaves = leaf_count(h);
     stats.iterations.push_back(iteration);
@@ -468,10 +527,9 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
     report_progress(settings, "hierarchical", "iteration", solution.iterations, "residual",
                     solution.residual);
     if (settings.on_iteration) settings.on_iteration(leaf_mesh(h), leaf_radiosity(h));
-    if (solution.residual <= settings.tolerance) {
-      solution.converged = true;
-      break;
-    }
+    const bool settled = solution.residual <= settings.tolerance;
+    solution.converged = settled && refining;
+    refining = refining || settled;
   }
 
   sum_phase_timings(stats.iterations, solution.timings_s);
@@ -481,9 +539,15 @@ HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* 
   solution.links = link_count(h);
   result.leaves = leaf_mesh(h);
   solution.radiosity = leaf_radiosity(h);
-  result.links_of_leaf = links_of_leaf(h, hs.links_of);
-  solution.timings_s["solve"] = seconds_since(start);
+  result.links_of_leaf = links_of_leaf(h, settings.hierarchical.links_of);
+  solution.timings_s["solve"] = seconds_since(start) + (s.solved ? 0.0 : s.setup_s);
+  s.solved = true;
   return result;
+}
+
+HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* bvh,
+                                          const SolveSettings& settings) {
+  return HierarchicalCpuSolver(scene, bvh, settings).solve();
 }
 
 }  // namespace radiosity

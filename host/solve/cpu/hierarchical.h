@@ -2,6 +2,9 @@
 // the BF oracle, gather and push/pull until B settles.
 #pragma once
 
+#include <functional>
+#include <memory>
+
 #include "mesh/hierarchy.h"
 #include "scene/scene.h"
 #include "solve/settings.h"
@@ -14,6 +17,27 @@ namespace radiosity {
 // settings.threads threads; the result does not depend on their number or their timing.
 HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* bvh,
                                           const SolveSettings& settings);
+
+// A hierarchical solve whose hierarchy and links outlive it (live mode, radiosity serve): after
+// a change of E or rho, solve() iterates again from them and from the last B, refining where the
+// new B asks for it. The system is linear in E, so the links, made for the scene's geometry,
+// carry any light. `scene` and `bvh` must outlive the solver.
+class HierarchicalCpuSolver {
+ public:
+  // The roots and their links (the initial linking).
+  HierarchicalCpuSolver(const Scene& scene, const PolygonBvh* bvh, const SolveSettings& settings);
+  ~HierarchicalCpuSolver();
+  // E and rho of every node from the materials of `scene`, the same polygons as the solver's.
+  void set_materials(const Scene& scene);
+  // Replaces SolveSettings::progress_step (iteration, residual) of the next solves.
+  void set_progress_step(std::function<void(long long, double)> step);
+  // Refine, gather, push/pull until B settles; the result is the hierarchy's leaves and their B.
+  HierarchicalResult solve();
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 // The steps of one iteration after refinement, exposed for tests.
 // Bg of every node: rho times the sum of F V B_s over its links (receivers in parallel, each in

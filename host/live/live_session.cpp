@@ -1,0 +1,130 @@
+// LiveSession: the resident solve of `radiosity serve` and what the page is sent of it.
+#include "live/live_session.h"
+
+#include <algorithm>
+#include <glm/common.hpp>
+#include <set>
+
+#include "output/gltf_file.h"
+#include "util/clock.h"
+#include "util/numbers.h"
+
+namespace radiosity {
+
+namespace {
+
+using nlohmann::json;
+
+json rgb(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
+
+bool same_mesh(const Mesh& a, const Mesh& b) {
+  return a.elements.size() == b.elements.size() && a.vertices == b.vertices;
+}
+
+}  // namespace
+
+LiveSession::LiveSession(Scene scene, const SolveSettings& settings, ClRuntime* runtime,
+                         std::optional<Camera> camera, double aspect_ratio)
+    : solve_(std::move(scene), settings, runtime),
+      camera_(std::move(camera)),
+      aspect_ratio_(aspect_ratio) {
+  for (const Material& material : materials()) {
+    lights_.push_back(LightState::of(material));
+    emitted_.push_back(material.emits());
+  }
+  take(solve_.solve(nullptr));
+}
+
+json LiveSession::description() const {
+  json list = json::array();
+  for (size_t i = 0; i < materials().size(); ++i) {
+    const Material& material = materials()[i];
+    list.push_back({{"index", i},
+                    {"name", material.name},
+                    {"reflectance", rgb(material.reflectance)},
+                    {"colour", rgb(lights_[i].colour)},
+                    {"intensity", lights_[i].intensity},
+                    {"on", lights_[i].on},
+                    {"light", static_cast<bool>(emitted_[i])}});
+  }
+  return {{"materials", list},
+          {"mesh_version", mesh_version_},
+          {"exposure_scale", exposure_scale_.value_or(1.0)}};
+}
+
+void LiveSession::apply(const std::vector<MaterialChange>& changes) {
+  std::vector<LightState> lights = lights_;
+  std::vector<Material> next = materials();
+  for (const MaterialChange& change : changes) {
+    LightState& light = lights[change.material];
+    Material& material = next[change.material];
+    if (change.colour) light.colour = *change.colour;
+    if (change.intensity) light.intensity = *change.intensity;
+    if (change.on) light.on = *change.on;
+    if (change.reflectance) material.reflectance = *change.reflectance;
+    material.emission = light.emission();
+  }
+  // One material at a time, undone in reverse where one is refused, so none or all apply.
+  std::set<size_t> touched;
+  for (const MaterialChange& change : changes) touched.insert(change.material);
+  const std::vector<size_t> order(touched.begin(), touched.end());
+  const std::vector<Material> before = materials();
+  size_t done = 0;
+  try {
+    for (; done < order.size(); ++done) solve_.set_material(order[done], next[order[done]]);
+  } catch (...) {
+    while (done-- > 0) solve_.set_material(order[done], before[order[done]]);
+    throw;
+  }
+  lights_ = lights;
+  for (size_t i = 0; i < next.size(); ++i) emitted_[i] = emitted_[i] || next[i].emits();
+  pending_ = true;
+}
+
+json LiveSession::solve(const std::function<void(long long, double)>& progress) {
+  const auto start = Clock::now();
+  const HierarchicalResult result = solve_.solve(progress);
+  json update = take(result);
+  update["solve_s"] = seconds_since(start);
+  return update;
+}
+
+json LiveSession::take(const HierarchicalResult& result) {
+  pending_ = false;
+  const Solution& solution = result.solution;
+  ExportedMesh exported = exported_mesh(result.leaves, solution.radiosity, 0.0);
+  if (!exposure_scale_) exposure_scale_ = exported.exposure_scale;
+  exported.exposure_scale = *exposure_scale_;
+  for (size_t v = 0; v < exported.radiance.size(); ++v) {
+    exported.colour[v] = glm::min(glm::vec3(1.0f), static_cast<float>(*exposure_scale_) *
+                                                       exported.radiance[v]);
+  }
+  const bool mesh_changed = !same_mesh(result.leaves, leaves_);
+  if (mesh_changed) {
+    leaves_ = result.leaves;
+    ++mesh_version_;
+  }
+  glb_ = glb_bytes(exported, camera_, aspect_ratio_);
+
+  double radiated = 0.0;
+  for (size_t i = 0; i < leaves_.elements.size(); ++i) {
+    radiated += leaves_.elements[i].area * channel_sum(solution.radiosity[i]);
+  }
+  json update = {{"mesh_changed", mesh_changed},
+                 {"mesh_version", mesh_version_},
+                 {"iterations", solution.iterations},
+                 {"residual", solution.residual},
+                 {"converged", solution.converged},
+                 {"radiated_power", radiated},
+                 {"leaves", leaves_.elements.size()},
+                 {"links", solution.links}};
+  if (!mesh_changed) {
+    std::vector<float> radiance;
+    radiance.reserve(3 * exported.radiance.size());
+    for (const glm::vec3& r : exported.radiance) radiance.insert(radiance.end(), {r.x, r.y, r.z});
+    update["radiance"] = radiance;
+  }
+  return update;
+}
+
+}  // namespace radiosity
