@@ -11,8 +11,9 @@ target_compile_definitions(radiosity_tests PRIVATE
 add_dependencies(radiosity_tests radiosity)
 gtest_discover_tests(radiosity_tests DISCOVERY_TIMEOUT 60)
 
-# The exported .glb through the Khronos validator, and the viewer in headless Chromium.
-foreach(mode validate screenshot)
+# The exported .glb through the Khronos validator, and the viewer in headless Chromium (on an
+# exported file, and under radiosity serve).
+foreach(mode validate screenshot live)
   add_test(NAME viewer.${mode}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_viewer_test.sh ${mode} $<TARGET_FILE:radiosity>
             ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/viewer-${mode})

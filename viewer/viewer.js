@@ -1,9 +1,11 @@
 // The radiosity viewer: loads a .glb of radiosity --export (file picker or ?model=URL), shows it
-// unlit with its vertex colours, and re-exposes them from the linear radiance it carries.
+// unlit with its vertex colours, and re-exposes them from the linear radiance it carries. Under
+// radiosity serve it loads the served solution and adds the live controls (live.js).
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { WalkControls } from './walk_controls.js';
+import { connectLive, startLive } from './live.js';
 
 const status = document.getElementById('status');
 const exposureInput = document.getElementById('exposure');
@@ -80,18 +82,30 @@ function placeCamera(gltf) {
   applyMode();
 }
 
-function show(gltf, name) {
+// `keepView`: the same scene again (live mode's new mesh), seen from where the user is.
+function show(gltf, name, keepView = false) {
   if (model) scene.remove(model);
   model = gltf.scene;
   scene.add(model);
   exposureScale = gltf.parser.json.asset?.extras?.exposure_scale ?? 1;
-  placeCamera(gltf);
+  if (!keepView) placeCamera(gltf);
   applyExposure();
   applyWireframe();
   let vertices = 0;
   model.traverse((object) => { vertices += object.geometry?.getAttribute('position')?.count ?? 0; });
   status.textContent = `${name}: ${vertices} vertices`;
   document.body.dataset.loaded = 'true';
+}
+
+// Live mode's update: the radiance of every vertex, in the order of the loaded mesh.
+function setRadiance(values) {
+  model?.traverse((object) => {
+    const radiance = object.geometry?.getAttribute('_radiance');
+    if (!radiance || radiance.array.length !== values.length) return;
+    radiance.array.set(values);
+    radiance.needsUpdate = true;
+  });
+  applyExposure();
 }
 
 function fail(name, error) {
@@ -118,8 +132,18 @@ const parameters = new URLSearchParams(window.location.search);
 // ?exposure=STOPS and ?wireframe=1 set the controls from the start.
 if (parameters.has('exposure')) exposureInput.value = parameters.get('exposure');
 wireframeInput.checked = parameters.get('wireframe') === '1';
-const url = parameters.get('model');
+const live = await connectLive();
+const url = parameters.get('model') ?? (live ? '/model.glb' : null);
 if (url) loader.load(url, (gltf) => show(gltf, url), undefined, (e) => fail(url, e));
+if (live) {
+  startLive(live, {
+    container: document.getElementById('live'),
+    status,
+    setRadiance,
+    reloadModel: () => loader.load('/model.glb', (gltf) => show(gltf, '/model.glb', true), undefined,
+      (e) => fail('/model.glb', e)),
+  });
+}
 // ?panel=0 hides the controls, for screenshots.
 if (parameters.get('panel') === '0') document.getElementById('panel').classList.add('hidden');
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The tests that need node (and Chromium): the Khronos glTF validator on exported .glb files,
-# and the viewer's screenshot of an exported Cornell box.
-# usage: run_viewer_test.sh validate|screenshot RADIOSITY_BINARY SOURCE_DIR SCRATCH_DIR
+# the viewer's screenshot of an exported Cornell box, and the viewer under radiosity serve.
+# usage: run_viewer_test.sh validate|screenshot|live RADIOSITY_BINARY SOURCE_DIR SCRATCH_DIR
 # Exit 77 (skipped) where a tool is missing, but not under CI=true, where that is a failure.
 set -euo pipefail
 mode=$1 radiosity=$2 source=$3 scratch=$4
@@ -48,6 +48,26 @@ elif [ "$mode" = screenshot ]; then
   screenshot viewer.png ""
   screenshot darker.png "&exposure=-2"
   node "$here/check_screenshot.mjs" "$scratch/viewer.png" "$scratch/darker.png" 2
+elif [ "$mode" = live ]; then
+  command -v chromium > /dev/null || missing "chromium (apt-get install chromium)"
+  "$radiosity" serve "$cornell" --port 0 --eps 1e-3 --quiet > "$scratch/serve.txt" &
+  server=$!
+  trap 'kill $server' EXIT
+  for _ in $(seq 600); do grep -q '^serving' "$scratch/serve.txt" && break; sleep 0.1; done
+  port=$(sed -n 's|.*http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$scratch/serve.txt")
+  [ -n "$port" ] || { echo "radiosity serve did not start"; exit 1; }
+  # The page as it stands once loaded: the served mesh shown and a row of controls per material.
+  timeout 120 chromium --headless --no-sandbox --disable-dev-shm-usage --user-data-dir="$scratch/profile" \
+    --use-angle=swiftshader --enable-unsafe-swiftshader --window-size=512,512 \
+    --virtual-time-budget=20000 --dump-dom "http://127.0.0.1:$port/" > "$scratch/page.html" \
+    2> "$scratch/chromium.log" || { cat "$scratch/chromium.log"; exit 1; }
+  grep -q 'data-live="ready"' "$scratch/page.html" && grep -q 'data-loaded="true"' "$scratch/page.html" ||
+    { echo "the live page did not load its controls and mesh:"; cat "$scratch/page.html"; exit 1; }
+  for material in white red green light; do
+    grep -q "data-material=\"$material\"" "$scratch/page.html" ||
+      { echo "no controls for material $material"; exit 1; }
+  done
+  grep -q 'class="live-intensity"' "$scratch/page.html" || { echo "no intensity control"; exit 1; }
 else
   echo "unknown mode $mode"
   exit 2
