@@ -3,10 +3,11 @@ include(GoogleTest)
 
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
 add_executable(radiosity_tests ${TEST_SOURCES})
-target_link_libraries(radiosity_tests PRIVATE radiosity_output GTest::gtest_main)
+target_link_libraries(radiosity_tests PRIVATE radiosity_live PkgConfig::HTTPLIB GTest::gtest_main)
 target_compile_definitions(radiosity_tests PRIVATE
   RADIOSITY_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
   RADIOSITY_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  RADIOSITY_VIEWER_DIR="${PROJECT_SOURCE_DIR}/viewer"
   RADIOSITY_BINARY="$<TARGET_FILE:radiosity>")
 add_dependencies(radiosity_tests radiosity)
 gtest_discover_tests(radiosity_tests DISCOVERY_TIMEOUT 60)
