@@ -32,9 +32,15 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 # cpp-httplib for `radiosity serve`: Debian builds it as a library and states its flags (TLS,
-# compression) in pkg-config, which the header's declarations must be compiled with.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# compression) in pkg-config, which the header's declarations must be compiled with. Without it
+# (a bare GPU machine, bench/gpu_machine.sh) the build leaves live mode's server out.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
+endif()
+if(NOT HTTPLIB_FOUND)
+  message(STATUS "cpp-httplib not found: radiosity serve is left out of this build")
+endif()
 # OpenImageIO by hand: Debian 12's CMake package names include folders of optional
 # dependencies (OpenCV) that need not be installed.
 if(RADIOSITY_IMAGES)
@@ -98,10 +104,19 @@ endif()
 # Live mode (`radiosity serve`): the resident session and its HTTP server. The viewer's files
 # are found installed or, failing that, in this source tree.
 file(GLOB LIVE_SOURCES CONFIGURE_DEPENDS host/live/*.cpp)
+if(NOT HTTPLIB_FOUND)
+  list(FILTER LIVE_SOURCES EXCLUDE REGEX "live_server\\.cpp$")
+endif()
 add_library(radiosity_live STATIC ${LIVE_SOURCES})
-target_link_libraries(radiosity_live PUBLIC radiosity_output PRIVATE PkgConfig::HTTPLIB)
+target_link_libraries(radiosity_live PUBLIC radiosity_output)
 target_compile_definitions(radiosity_live PRIVATE
   RADIOSITY_SOURCE_VIEWER_DIR="${PROJECT_SOURCE_DIR}/viewer")
+if(HTTPLIB_FOUND)
+  target_link_libraries(radiosity_live PRIVATE PkgConfig::HTTPLIB)
+  target_compile_definitions(radiosity_live PUBLIC RADIOSITY_HAVE_SERVE=1)
+else()
+  target_compile_definitions(radiosity_live PUBLIC RADIOSITY_HAVE_SERVE=0)
+endif()
 
 # The commit `radiosity --version` names, looked up at every build.
 set(GIT_COMMIT_HEADER ${CMAKE_BINARY_DIR}/generated/git_commit.h)
@@ -111,6 +126,9 @@ add_custom_target(radiosity_git_commit
   BYPRODUCTS ${GIT_COMMIT_HEADER} VERBATIM)
 
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS host/app/*.cpp)
+if(NOT HTTPLIB_FOUND)
+  list(FILTER APP_SOURCES EXCLUDE REGEX "serve_command\\.cpp$")
+endif()
 add_executable(radiosity ${APP_SOURCES})
 add_dependencies(radiosity radiosity_git_commit)
 target_link_libraries(radiosity PRIVATE radiosity_live CLI11::CLI11)

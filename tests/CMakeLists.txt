@@ -2,8 +2,14 @@
 include(GoogleTest)
 
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
+if(NOT HTTPLIB_FOUND)
+  list(FILTER TEST_SOURCES EXCLUDE REGEX "test_live_server\\.cpp$")
+endif()
 add_executable(radiosity_tests ${TEST_SOURCES})
-target_link_libraries(radiosity_tests PRIVATE radiosity_live PkgConfig::HTTPLIB GTest::gtest_main)
+target_link_libraries(radiosity_tests PRIVATE radiosity_live GTest::gtest_main)
+if(HTTPLIB_FOUND)
+  target_link_libraries(radiosity_tests PRIVATE PkgConfig::HTTPLIB)
+endif()
 target_compile_definitions(radiosity_tests PRIVATE
   RADIOSITY_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
   RADIOSITY_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -13,8 +19,12 @@ add_dependencies(radiosity_tests radiosity)
 gtest_discover_tests(radiosity_tests DISCOVERY_TIMEOUT 60)
 
 # The exported .glb through the Khronos validator, and the viewer in headless Chromium (on an
-# exported file, and under radiosity serve).
-foreach(mode validate screenshot live)
+# exported file, and under radiosity serve where the build has it).
+set(VIEWER_TEST_MODES validate screenshot)
+if(HTTPLIB_FOUND)
+  list(APPEND VIEWER_TEST_MODES live)
+endif()
+foreach(mode ${VIEWER_TEST_MODES})
   add_test(NAME viewer.${mode}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_viewer_test.sh ${mode} $<TARGET_FILE:radiosity>
             ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/viewer-${mode})

@@ -177,7 +177,9 @@ int run(int argc, char** argv) {
         cpu_model_name() + ", " + std::to_string(thread_count(options.solve.threads)) + " threads";
   }
   if (!options.quiet) std::fprintf(stderr, "device: %s\n", device.c_str());
+#if RADIOSITY_HAVE_SERVE
   if (options.serve) return serve_scene(options, scene, runtime.get());
+#endif
 
   StatusLine status(!options.quiet && isatty(STDERR_FILENO));
   options.solve.progress = [&status](const std::string& line) { status.show(line); };

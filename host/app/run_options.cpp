@@ -157,6 +157,11 @@ CommandLine::CommandLine()
 
 void CommandLine::check_outputs() const {
   if (serves()) {
+    if (!RADIOSITY_HAVE_SERVE) {
+      throw InputError("radiosity serve",
+                       "this build has no live mode: cpp-httplib was not found when it was built "
+                       "(install libcpp-httplib-dev and rebuild)");
+    }
     if (!images_.empty() || !exports_.empty() || !report_.empty() || !elements_.empty() ||
         !iteration_images_.empty()) {
       throw InputError("radiosity serve", "writes no files: the page shows the solve");
