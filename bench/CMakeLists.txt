@@ -1,10 +1,17 @@
 # Benchmarks and validation tools: the CPU-vs-OpenCL benchmarks (full-matrix and progressive;
-# hierarchical), the reference path tracer and the image comparison (the last two need
-# OpenImageIO).
+# hierarchical), live mode's relight (needs cpp-httplib), the reference path tracer and the
+# image comparison (the last two need OpenImageIO).
 add_executable(benchmark benchmark.cpp)
 target_link_libraries(benchmark PRIVATE radiosity_core CLI11::CLI11)
 add_executable(hierarchical_benchmark hierarchical_benchmark.cpp)
 target_link_libraries(hierarchical_benchmark PRIVATE radiosity_core CLI11::CLI11)
+
+if(HTTPLIB_FOUND)
+  add_executable(live_benchmark live_benchmark.cpp)
+  target_link_libraries(live_benchmark PRIVATE radiosity_live PkgConfig::HTTPLIB CLI11::CLI11)
+  target_compile_definitions(live_benchmark PRIVATE
+    RADIOSITY_SOURCE_VIEWER_DIR="${PROJECT_SOURCE_DIR}/viewer")
+endif()
 
 if(OpenImageIO_FOUND)
   add_executable(pathtrace pathtrace.cpp)

@@ -84,27 +84,31 @@ void LiveSession::apply(const std::vector<MaterialChange>& changes) {
 json LiveSession::solve(const std::function<void(long long, double)>& progress) {
   const auto start = Clock::now();
   const HierarchicalResult result = solve_.solve(progress);
+  const double solve_seconds = seconds_since(start);
   json update = take(result);
-  update["solve_s"] = seconds_since(start);
+  update["solve_s"] = solve_seconds;
   return update;
+}
+
+std::string LiveSession::model_glb() const {
+  return glb_bytes(exported_, camera_, aspect_ratio_);
 }
 
 json LiveSession::take(const HierarchicalResult& result) {
   pending_ = false;
   const Solution& solution = result.solution;
-  ExportedMesh exported = exported_mesh(result.leaves, solution.radiosity, 0.0);
-  if (!exposure_scale_) exposure_scale_ = exported.exposure_scale;
-  exported.exposure_scale = *exposure_scale_;
-  for (size_t v = 0; v < exported.radiance.size(); ++v) {
-    exported.colour[v] = glm::min(glm::vec3(1.0f), static_cast<float>(*exposure_scale_) *
-                                                       exported.radiance[v]);
+  exported_ = exported_mesh(result.leaves, solution.radiosity, 0.0);
+  if (!exposure_scale_) exposure_scale_ = exported_.exposure_scale;
+  exported_.exposure_scale = *exposure_scale_;
+  for (size_t v = 0; v < exported_.radiance.size(); ++v) {
+    exported_.colour[v] = glm::min(glm::vec3(1.0f), static_cast<float>(*exposure_scale_) *
+                                                        exported_.radiance[v]);
   }
   const bool mesh_changed = !same_mesh(result.leaves, leaves_);
   if (mesh_changed) {
     leaves_ = result.leaves;
     ++mesh_version_;
   }
-  glb_ = glb_bytes(exported, camera_, aspect_ratio_);
 
   double radiated = 0.0;
   for (size_t i = 0; i < leaves_.elements.size(); ++i) {
@@ -120,8 +124,8 @@ json LiveSession::take(const HierarchicalResult& result) {
                  {"links", solution.links}};
   if (!mesh_changed) {
     std::vector<float> radiance;
-    radiance.reserve(3 * exported.radiance.size());
-    for (const glm::vec3& r : exported.radiance) radiance.insert(radiance.end(), {r.x, r.y, r.z});
+    radiance.reserve(3 * exported_.radiance.size());
+    for (const glm::vec3& r : exported_.radiance) radiance.insert(radiance.end(), {r.x, r.y, r.z});
     update["radiance"] = radiance;
   }
   return update;

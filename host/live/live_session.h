@@ -27,8 +27,9 @@ class LiveSession {
   // {"materials": [{"index", "name", "reflectance", "colour", "intensity", "on", "light"}],
   //  "mesh_version", "exposure_scale"}; "light" for a material that emits or did.
   nlohmann::json description() const;
-  // The solved mesh as the page loads it: the leaves, B / pi per vertex.
-  const std::string& model_glb() const { return glb_; }
+  // The solved mesh as the page loads it: the leaves, B / pi per vertex (made on request, as
+  // most solves send the radiance alone).
+  std::string model_glb() const;
 
   // Applies every change or (InputError) none; the next solve() solves for them.
   void apply(const std::vector<MaterialChange>& changes);
@@ -38,12 +39,13 @@ class LiveSession {
   // Solves for the changes applied, calling `progress` with (iteration, residual) after every
   // iteration. Returns {"mesh_changed", "mesh_version", "radiance" (three floats per vertex of
   // the .glb, while the mesh is the same), "iterations", "residual", "converged",
-  // "radiated_power" (sum of A B over the channels), "solve_s", "leaves", "links"}: where the
+  // "radiated_power" (sum of A B over the channels), "solve_s" (the solver's seconds, without
+  // the mesh and colours made after it), "leaves", "links"}: where the
   // hierarchy split, the page loads model_glb() again.
   nlohmann::json solve(const std::function<void(long long, double)>& progress);
 
  private:
-  // Makes the .glb and the radiance of `result`, and what solve() returns of it.
+  // Keeps the exported mesh of `result`, and returns what solve() does of it.
   nlohmann::json take(const HierarchicalResult& result);
 
   ResidentSolve solve_;
@@ -56,7 +58,7 @@ class LiveSession {
   std::optional<double> exposure_scale_;
   Mesh leaves_;
   int mesh_version_ = 0;
-  std::string glb_;
+  ExportedMesh exported_;
 };
 
 }  // namespace radiosity
