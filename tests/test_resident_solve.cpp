@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "opencl_test_support.h"
 #include "scene/scene_file.h"
 #include "solve/resident_solve.h"
 #include "solve/solver.h"
@@ -113,6 +114,29 @@ TEST(ResidentSolve, RefusesMaterialsOutOfRangeAndKeepsTheOldOne) {
   EXPECT_THROW(resident.set_material(white, bad), InputError);
   EXPECT_THROW(resident.set_material(scene.materials.size(), scene.materials[white]), InputError);
   EXPECT_EQ(resident.scene().materials[white].reflectance, scene.materials[white].reflectance);
+}
+
+// On the device every solve is new, on the runtime kept: the oracle's thresholds are fractions
+// of the radiated power, so twice the light makes the same leaves and twice the power; dark, the
+// page keeps its mesh.
+TEST(ResidentSolve, OpenClSolvesAgainOnTheKeptRuntime) {
+  const Scene scene = cornell_box();
+  SolveSettings settings = coarse_settings();
+  settings.backend = Backend::opencl;
+  ResidentSolve resident(scene, settings, &test_support::shared_runtime());
+  const HierarchicalResult before = resident.solve(nullptr);
+  const size_t light = material_named(scene, "light");
+  Material changed = scene.materials[light];
+  changed.emission *= 2.0;
+  resident.set_material(light, changed);
+  const HierarchicalResult brighter = resident.solve(nullptr);
+  EXPECT_EQ(brighter.leaves.elements.size(), before.leaves.elements.size());
+  EXPECT_NEAR(radiated_power(brighter) / radiated_power(before), 2.0, 2.0 * kPowerTolerance);
+  changed.emission = glm::dvec3(0.0);
+  resident.set_material(light, changed);
+  const HierarchicalResult dark = resident.solve(nullptr);
+  EXPECT_EQ(dark.leaves.elements.size(), before.leaves.elements.size());
+  EXPECT_EQ(radiated_power(dark), 0.0);
 }
 
 TEST(ResidentSolve, ServesTheHierarchicalMethodOnly) {

@@ -1,6 +1,7 @@
 // ResidentSolve: a hierarchical solve kept between changes of the scene's lights and materials.
 #include "solve/resident_solve.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -76,9 +77,21 @@ void ResidentSolve::set_material(size_t index, const Material& material) {
 HierarchicalResult ResidentSolve::solve(
     const std::function<void(long long, double)>& progress_step) {
   if (!cpu_) {
+    // Dark, a new solve would give the roots alone: the page keeps its mesh, at B = 0.
+    const bool emits = std::any_of(scene_.materials.begin(), scene_.materials.end(),
+                                   [](const Material& m) { return m.emits(); });
+    if (!emits && device_leaves_) {
+      HierarchicalResult dark;
+      dark.leaves = *device_leaves_;
+      dark.solution.radiosity.assign(dark.leaves.elements.size(), glm::dvec3(0.0));
+      dark.solution.converged = true;
+      return dark;
+    }
     SolveSettings settings = settings_;
     settings.progress_step = progress_step;
-    return solve_hierarchical(scene_, settings, runtime_);
+    HierarchicalResult result = solve_hierarchical(scene_, settings, runtime_);
+    device_leaves_ = result.leaves;
+    return result;
   }
   cpu_->set_progress_step(progress_step);
   HierarchicalResult result = cpu_->solve();

@@ -4,9 +4,11 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "cl/runtime.h"
+#include "mesh/mesh.h"
 #include "scene/scene.h"
 #include "solve/cpu/hierarchical.h"
 #include "solve/scene_normalization.h"
@@ -45,6 +47,8 @@ class ResidentSolve {
   std::vector<SkippedEffect> skipped_;
   std::unique_ptr<PolygonBvh> bvh_;
   std::unique_ptr<HierarchicalCpuSolver> cpu_;
+  // OpenCL's: the leaves of the last solve that had light.
+  std::optional<Mesh> device_leaves_;
 };
 
 }  // namespace radiosity
