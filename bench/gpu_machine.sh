@@ -9,6 +9,9 @@ export LIBRARY_PATH=$LD_LIBRARY_PATH CMAKE_PREFIX_PATH=/tmp/gpu/usr
 mkdir -p /etc/OpenCL/vendors && echo libnvidia-opencl.so.1 > /etc/OpenCL/vendors/nvidia.icd
 if [ ! -x build-gpu/bench/hierarchical_benchmark ] || [ -n "${REBUILD:-}" ]; then
   cmake -S . -B build-gpu -G Ninja -DRADIOSITY_TESTS=OFF > build-gpu.log 2>&1 || { cat build-gpu.log; exit 1; }
-  cmake --build build-gpu -j 16 --target benchmark hierarchical_benchmark radiosity >> build-gpu.log 2>&1 || { tail -50 build-gpu.log; exit 1; }
+  # live_benchmark where cpp-httplib's packages are among .gpu/'s (docs/RESULTS.md, live mode).
+  targets="benchmark hierarchical_benchmark radiosity"
+  grep -q 'live_benchmark:' build-gpu/build.ninja && targets="$targets live_benchmark"
+  cmake --build build-gpu -j 16 --target $targets >> build-gpu.log 2>&1 || { tail -50 build-gpu.log; exit 1; }
 fi
 "$@"
