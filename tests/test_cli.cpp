@@ -305,6 +305,25 @@ TEST_F(Cli, HelpAndVersion) {
   EXPECT_NE(version.out.find(RADIOSITY_VERSION), std::string::npos) << version.out;
 }
 
+#if RADIOSITY_HAVE_SERVE
+// radiosity serve refuses, before it listens, what it cannot do: write files, a port out of
+// range, a method without a hierarchy to keep.
+TEST_F(Cli, ServeRefusesOutputsPortsOutOfRangeAndOtherMethods) {
+  const std::string plates = (kScenes / "facing-plates.json").string();
+  const Outcome outputs = run({"serve", plates, "--report", (dir_ / "report.json").string()});
+  EXPECT_EQ(outputs.exit_code, 2) << outputs.err;
+  EXPECT_NE(outputs.err.find("writes no files"), std::string::npos) << outputs.err;
+  const Outcome port = run({"serve", plates, "--port", "70000"});
+  EXPECT_EQ(port.exit_code, 2) << port.err;
+  EXPECT_NE(port.err.find("--port"), std::string::npos) << port.err;
+  const Outcome method = run({"serve", plates, "--method", "jacobi", "--port", "0"});
+  EXPECT_EQ(method.exit_code, 2) << method.err;
+  EXPECT_NE(method.err.find("--method hierarchical"), std::string::npos) << method.err;
+  const Outcome help = run({"--help"});
+  EXPECT_NE(help.out.find("serve"), std::string::npos) << help.out;
+}
+#endif
+
 // The defaults --help states (the settings table's text) are the ones a solve takes (the
 // solver's constants): a default changed in one place only shows here.
 TEST_F(Cli, HelpStatesTheDefaultsASolveTakes) {
