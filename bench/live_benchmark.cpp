@@ -112,12 +112,14 @@ int run(int argc, char** argv) {
   server.stop();
   serving.join();
 
-  std::printf("%s: %s, %d relights: request to update %.1f ms, solve %.1f ms, %.0f iterations "
-              "(medians); first solve %.2f s\n",
-              scene_path.c_str(), solver.c_str(), repeats, 1e3 * median(request_s),
-              1e3 * median(solve_s), median(iterations), first_solve_s);
+  std::printf(
+      "%s: %s, %d relights: request to update %.1f ms, solve %.1f ms, %.0f iterations "
+      "(medians); first solve %.2f s\n",
+      scene_path.c_str(), solver.c_str(), repeats, 1e3 * median(request_s), 1e3 * median(solve_s),
+      median(iterations), first_solve_s);
   if (!json_path.empty()) {
-    json result = machine_record(runtime ? runtime->device() : DeviceEntry{}, cpu_description(threads));
+    json result =
+        machine_record(runtime ? runtime->device() : DeviceEntry{}, cpu_description(threads));
     if (!runtime) result.erase("opencl_device");
     result["scene"] = scene_path;
     result["backend"] = backend;

@@ -7,6 +7,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -48,9 +49,14 @@ class LiveServerTest : public ::testing::Test {
     thread_.join();
   }
 
-  // The JSON lines of a relight's answer; fails the test unless it is 200.
-  std::vector<json> relight(const std::string& body) {
-    const httplib::Result result = client_.Post("/live/relight", body, "application/json");
+  // The JSON lines of a relight's answer; fails the test unless it is 200. `tries`: a 409 (a
+  // solve another page began is running) is asked again, up to that many times.
+  std::vector<json> relight(const std::string& body, int tries = 1) {
+    httplib::Result result = client_.Post("/live/relight", body, "application/json");
+    for (int retry = 1; retry < tries && result && result->status == 409; ++retry) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      result = client_.Post("/live/relight", body, "application/json");
+    }
     EXPECT_TRUE(result);
     if (!result) return {};
     EXPECT_EQ(result->status, 200) << result->body;
@@ -182,9 +188,10 @@ void relight_and_vanish(int port, const std::string& body) {
   address.sin_port = htons(static_cast<uint16_t>(port));
   inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
   ASSERT_EQ(connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address), 0);
-  const std::string request = "POST /live/relight HTTP/1.1\r\nHost: 127.0.0.1\r\n"
-                              "Content-Type: application/json\r\nContent-Length: " +
-                              std::to_string(body.size()) + "\r\n\r\n" + body;
+  const std::string request =
+      "POST /live/relight HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+      "Content-Type: application/json\r\nContent-Length: " +
+      std::to_string(body.size()) + "\r\n\r\n" + body;
   ASSERT_EQ(send(fd, request.data(), request.size(), 0), static_cast<ssize_t>(request.size()));
   char first[64];
   EXPECT_GT(recv(fd, first, sizeof first, 0), 0);
@@ -194,9 +201,10 @@ void relight_and_vanish(int port, const std::string& body) {
 TEST_F(LiveServerTest, APageThatGoesAwayMidSolveLeavesTheServerServing) {
   const double intensity = light_intensity();
   relight_and_vanish(port_, intensity_request(3.0 * intensity));
-  // The solve went on without the page: the next one sees its light and its result.
+  // The solve went on without the page: the next one sees its light and its result, and may
+  // relight once that solve is done.
   EXPECT_DOUBLE_EQ(light_intensity(), 3.0 * intensity);
-  const json done = relight(intensity_request(intensity)).back();
+  const json done = relight(intensity_request(intensity), 50).back();
   EXPECT_EQ(done["type"], "done");
   EXPECT_TRUE(done["converged"]);
 }

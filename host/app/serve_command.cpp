@@ -20,8 +20,8 @@ int serve_scene(const RunOptions& options, const Scene& scene, ClRuntime* runtim
                       static_cast<double>(options.width) / options.height);
   LiveServer server(session, viewer_dir);
   const int port = server.bind(serve.host, serve.port);
-  const std::string host = serve.host.find(':') != std::string::npos ? "[" + serve.host + "]"
-                                                                      : serve.host;
+  const std::string host =
+      serve.host.find(':') != std::string::npos ? "[" + serve.host + "]" : serve.host;
   std::printf("serving %s at http://%s:%d/ (Ctrl-C stops)\n", scene.source.c_str(), host.c_str(),
               port);
   std::fflush(stdout);

@@ -51,8 +51,8 @@ LiveServer::~LiveServer() = default;
 
 int LiveServer::bind(const std::string& host, int port) {
   loopback_ = is_loopback_host(host);
-  const int bound = port == 0 ? server_->bind_to_any_port(host)
-                              : (server_->bind_to_port(host, port) ? port : -1);
+  const int bound =
+      port == 0 ? server_->bind_to_any_port(host) : (server_->bind_to_port(host, port) ? port : -1);
   if (bound < 0) {
     throw InputError("--host " + host + " --port " + std::to_string(port),
                      "cannot listen there (in use, or not an address of this machine)");
@@ -70,15 +70,15 @@ void LiveServer::run() {
 void LiveServer::stop() { server_->stop(); }
 
 void LiveServer::add_routes() {
-  server_->set_pre_routing_handler([this](const httplib::Request& request,
-                                          httplib::Response& response) {
-    if (loopback_ && (!is_loopback_host(request.remote_addr) ||
-                      !is_loopback_host(host_name(request.get_header_value("Host"))))) {
-      send_error(response, 403, "this server takes requests from this machine only (--host)");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    return httplib::Server::HandlerResponse::Unhandled;
-  });
+  server_->set_pre_routing_handler(
+      [this](const httplib::Request& request, httplib::Response& response) {
+        if (loopback_ && (!is_loopback_host(request.remote_addr) ||
+                          !is_loopback_host(host_name(request.get_header_value("Host"))))) {
+          send_error(response, 403, "this server takes requests from this machine only (--host)");
+          return httplib::Server::HandlerResponse::Handled;
+        }
+        return httplib::Server::HandlerResponse::Unhandled;
+      });
 
   server_->Get("/live/scene", [this](const httplib::Request&, httplib::Response& response) {
     const std::lock_guard<std::mutex> lock(session_mutex_);
@@ -101,9 +101,8 @@ void LiveServer::add_routes() {
       send_error(response, 415, "a relight request is JSON (Content-Type: application/json)");
       return;
     }
-    // Held until the stream's provider is destroyed, whether or not it ran.
-    auto relight =
-        std::make_shared<std::unique_lock<std::mutex>>(relight_mutex_, std::try_to_lock);
+    // Held until the solve is done, or until the stream's provider is destroyed unrun.
+    auto relight = std::make_shared<std::unique_lock<std::mutex>>(relight_mutex_, std::try_to_lock);
     if (!relight->owns_lock()) {
       send_error(response, 409, "a solve is running; one at a time");
       return;
@@ -117,21 +116,28 @@ void LiveServer::add_routes() {
     }
     response.set_header("Cache-Control", "no-store");
     response.set_chunked_content_provider(
-        "application/x-ndjson",
-        [this, relight](size_t, httplib::DataSink& sink) {
+        "application/x-ndjson", [this, relight](size_t, httplib::DataSink& sink) {
           bool connected = true;
-          const auto send = [&](const json& line) { connected = connected && writes(sink, line); };
+          // After a failed write the page is gone: the solve goes on, unheard.
+          const auto stream = [&](const json& line) {
+            connected = connected && writes(sink, line);
+          };
           json last;
-          try {
+          {
             const std::lock_guard<std::mutex> lock(session_mutex_);
-            last = session_.solve([&](long long iteration, double residual) {
-              send({{"type", "progress"}, {"iteration", iteration}, {"residual", residual}});
-            });
-            last["type"] = "done";
-          } catch (const std::exception& e) {
-            last = {{"type", "error"}, {"message", e.what()}};
+            try {
+              last = session_.solve([&](long long iteration, double residual) {
+                stream({{"type", "progress"}, {"iteration", iteration}, {"residual", residual}});
+              });
+              last["type"] = "done";
+            } catch (const std::exception& e) {
+              last = {{"type", "error"}, {"message", e.what()}};
+            }
+            // Free before the session, and before the page can see the end: whoever sees this
+            // solve's result may relight at once.
+            relight->unlock();
           }
-          send(last);
+          stream(last);
           if (connected) sink.done();
           return connected;
         });

@@ -48,8 +48,9 @@ MaterialChange parse_change(const json& change, const std::vector<Material>& mat
   if (!change.is_object()) throw InputError("change", "expects an object, got " + change.dump());
   for (const auto& [key, value] : change.items()) {
     if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
-      throw InputError(key, "unknown key; a change takes material, colour, intensity, on and "
-                            "reflectance");
+      throw InputError(key,
+                       "unknown key; a change takes material, colour, intensity, on and "
+                       "reflectance");
     }
   }
   if (!change.contains("material")) throw InputError("material", "missing: which material?");
@@ -89,8 +90,9 @@ std::vector<MaterialChange> parse_material_changes(const std::string& body,
                                                    const std::vector<Material>& materials) {
   const json request = json::parse(body, nullptr, false);
   if (request.is_discarded()) {
-    throw InputError("request", "malformed JSON; expects {\"material\": ..., \"intensity\": ...} "
-                                "or {\"changes\": [...]}");
+    throw InputError("request",
+                     "malformed JSON; expects {\"material\": ..., \"intensity\": ...} "
+                     "or {\"changes\": [...]}");
   }
   std::vector<MaterialChange> changes;
   if (request.is_object() && request.contains("changes")) {

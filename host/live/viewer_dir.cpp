@@ -33,8 +33,10 @@ std::string find_viewer_dir(const std::string& given) {
     throw InputError(dir.string(), "holds no viewer (index.html); give --viewer-dir");
   }
   if (!fs::exists(dir / "node_modules" / "three")) {
-    std::fprintf(stderr, "warning: %s has no node_modules/three: the page cannot load "
-                         "(npm ci --prefix viewer)\n", dir.string().c_str());
+    std::fprintf(stderr,
+                 "warning: %s has no node_modules/three: the page cannot load "
+                 "(npm ci --prefix viewer)\n",
+                 dir.string().c_str());
   }
   return dir.string();
 }

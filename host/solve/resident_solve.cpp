@@ -51,8 +51,8 @@ ResidentSolve::~ResidentSolve() = default;
 void ResidentSolve::set_material(size_t index, const Material& material) {
   const std::string where = "material " + std::to_string(index);
   if (index >= scene_.materials.size()) {
-    throw InputError(where, "no such material: the scene has " +
-                                std::to_string(scene_.materials.size()));
+    throw InputError(where,
+                     "no such material: the scene has " + std::to_string(scene_.materials.size()));
   }
   if (!in_range(material.reflectance, 0.0, 1.0)) {
     throw InputError(where, "reflectance must be three numbers from 0 to 1");
