@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -82,6 +83,26 @@ class LiveServerTest : public ::testing::Test {
   httplib::Client client_;
 };
 
+// An update's radiance: base64 of little-endian float32s.
+std::vector<float> floats_of(const json& base64) {
+  const std::string digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string bytes;
+  unsigned bits = 0;
+  int count = 0;
+  for (char c : base64.get<std::string>()) {
+    if (c == '=') break;
+    bits = (bits << 6) | static_cast<unsigned>(digits.find(c));
+    count += 6;
+    if (count >= 8) {
+      count -= 8;
+      bytes.push_back(static_cast<char>((bits >> count) & 0xff));
+    }
+  }
+  std::vector<float> values(bytes.size() / sizeof(float));
+  std::memcpy(values.data(), bytes.data(), values.size() * sizeof(float));
+  return values;
+}
+
 std::string intensity_request(double intensity) {
   return json{{"material", "light"}, {"intensity", intensity}}.dump();
 }
@@ -108,14 +129,25 @@ TEST_F(LiveServerTest, RelightStreamsProgressThenTheRadianceOfTwiceTheLight) {
   // The same links carry twice the light: no new mesh, the vertex colours only.
   EXPECT_FALSE(done["mesh_changed"]);
   ASSERT_TRUE(done.contains("radiance"));
-  ASSERT_EQ(done["radiance"].size(), first["radiance"].size());
+  const std::vector<float> before = floats_of(first["radiance"]);
+  const std::vector<float> after = floats_of(done["radiance"]);
+  ASSERT_EQ(after.size(), before.size());
+  ASSERT_EQ(after.size() % 3, 0u);
+  double sum_before = 0.0, sum_after = 0.0;
+  for (size_t i = 0; i < after.size(); ++i) {
+    sum_before += before[i];
+    sum_after += after[i];
+  }
+  EXPECT_NEAR(sum_after / sum_before, 2.0, 2e-3);
   EXPECT_NEAR(done["radiated_power"].get<double>() / first["radiated_power"].get<double>(), 2.0,
               2e-3);
   EXPECT_DOUBLE_EQ(light_intensity(), 2.0 * intensity);
 
   const json dark = relight(R"({"material": "light", "on": false})").back();
   EXPECT_EQ(dark["radiated_power"], 0.0);
-  for (const json& r : dark["radiance"]) ASSERT_EQ(r, 0.0);
+  const std::vector<float> black = floats_of(dark["radiance"]);
+  EXPECT_EQ(black.size(), floats_of(first["radiance"]).size());
+  for (float r : black) ASSERT_EQ(r, 0.0f);
 }
 
 TEST_F(LiveServerTest, ServesTheMeshAndTheViewer) {

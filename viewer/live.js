@@ -61,6 +61,12 @@ function materialRow(material, change) {
   return row;
 }
 
+// The update's radiance: little-endian float32s in base64 (every browser's host is little-endian).
+function floats(base64) {
+  const bytes = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
+  return new Float32Array(bytes.buffer);
+}
+
 // Reads the stream of JSON lines of a relight, calling `line` for each.
 async function readLines(response, line) {
   const reader = response.body.pipeThrough(new TextDecoderStream()).getReader();
@@ -105,7 +111,7 @@ export function startLive(scene, { container, status, setRadiance, reloadModel }
           } else if (line.type === 'done') {
             status.textContent = `${line.leaves} leaves, ${line.iterations} iterations, ` +
               `${(1e3 * line.solve_s).toFixed(0)} ms${line.converged ? '' : ', NOT converged'}`;
-            if (line.radiance) setRadiance(Float32Array.from(line.radiance));
+            if (line.radiance) setRadiance(floats(line.radiance));
             else reloadModel();
             document.body.dataset.liveUpdates = Number(document.body.dataset.liveUpdates ?? 0) + 1;
           }

@@ -5,6 +5,7 @@
 #include <glm/common.hpp>
 #include <set>
 
+#include "live/base64.h"
 #include "output/gltf_file.h"
 #include "util/clock.h"
 #include "util/numbers.h"
@@ -123,10 +124,9 @@ json LiveSession::take(const HierarchicalResult& result) {
                  {"leaves", leaves_.elements.size()},
                  {"links", solution.links}};
   if (!mesh_changed) {
-    std::vector<float> radiance;
-    radiance.reserve(3 * exported_.radiance.size());
-    for (const glm::vec3& r : exported_.radiance) radiance.insert(radiance.end(), {r.x, r.y, r.z});
-    update["radiance"] = radiance;
+    static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "the page reads packed float triples");
+    update["radiance"] =
+        base64(exported_.radiance.data(), exported_.radiance.size() * sizeof(glm::vec3));
   }
   return update;
 }

@@ -37,8 +37,8 @@ class LiveSession {
   // Whether apply() left changes that no solve has seen.
   bool pending() const { return pending_; }
   // Solves for the changes applied, calling `progress` with (iteration, residual) after every
-  // iteration. Returns {"mesh_changed", "mesh_version", "radiance" (three floats per vertex of
-  // the .glb, while the mesh is the same), "iterations", "residual", "converged",
+  // iteration. Returns {"mesh_changed", "mesh_version", "radiance" (while the mesh is the same:
+  // three float32s per vertex of the .glb, little-endian, in base64), "iterations", "residual", "converged",
   // "radiated_power" (sum of A B over the channels), "solve_s" (the solver's seconds, without
   // the mesh and colours made after it), "leaves", "links"}: where the
   // hierarchy split, the page loads model_glb() again.
