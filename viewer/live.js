@@ -83,8 +83,8 @@ async function readLines(response, line) {
 }
 
 // Builds the controls into `container` for the server's `scene`. `status` shows progress;
-// `setRadiance(Float32Array)` takes the new radiance of the vertices, `reloadModel()` loads the
-// mesh again where it changed.
+// `setRadiance(Float32Array)` takes the new radiance of the vertices (false where they are not
+// the loaded mesh's), `reloadModel()` loads the mesh again where it changed.
 export function startLive(scene, { container, status, setRadiance, reloadModel }) {
   // One solve at a time: changes made meanwhile wait, merged, for the next request.
   let running = false;
@@ -111,8 +111,7 @@ export function startLive(scene, { container, status, setRadiance, reloadModel }
           } else if (line.type === 'done') {
             status.textContent = `${line.leaves} leaves, ${line.iterations} iterations, ` +
               `${(1e3 * line.solve_s).toFixed(0)} ms${line.converged ? '' : ', NOT converged'}`;
-            if (line.radiance) setRadiance(floats(line.radiance));
-            else reloadModel();
+            if (!(line.radiance && setRadiance(floats(line.radiance)))) reloadModel();
             document.body.dataset.liveUpdates = Number(document.body.dataset.liveUpdates ?? 0) + 1;
           }
         });

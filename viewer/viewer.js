@@ -97,15 +97,19 @@ function show(gltf, name, keepView = false) {
   document.body.dataset.loaded = 'true';
 }
 
-// Live mode's update: the radiance of every vertex, in the order of the loaded mesh.
+// Live mode's update: the radiance of every vertex, in the order of the loaded mesh. False where
+// it is not that mesh's (another page's solve split the hierarchy since this one loaded it).
 function setRadiance(values) {
+  let applied = false;
   model?.traverse((object) => {
     const radiance = object.geometry?.getAttribute('_radiance');
     if (!radiance || radiance.array.length !== values.length) return;
     radiance.array.set(values);
     radiance.needsUpdate = true;
+    applied = true;
   });
   applyExposure();
+  return applied;
 }
 
 function fail(name, error) {
