@@ -50,12 +50,14 @@ int run(int argc, char** argv) {
   std::string scene_path = "scenes/cornell-box.json", backend = "cpu", device, json_path;
   int repeats = 10, threads = 0;
   double eps = kDefaultRefineEpsilon;
+  double min_area = HierarchicalSettings().min_area;
   CLI::App app("live_benchmark: radiosity serve's relight, request to update, and its solve");
   app.add_option("--scene", scene_path, "scene file (default scenes/cornell-box.json)");
   app.add_option("--backend", backend, "cpu or opencl (default cpu)")
       ->check(CLI::IsMember({"cpu", "opencl"}));
   app.add_option("--device", device, "OpenCL device (index or name part)");
   app.add_option("--eps", eps, "the hierarchy's refinement threshold");
+  app.add_option("--min-area", min_area, "the least leaf area, a fraction of the scene's");
   app.add_option("--repeats", repeats, "timed relights (median)")->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "CPU threads (default: all)");
   app.add_option("--json", json_path, "write the result as JSON");
@@ -64,6 +66,7 @@ int run(int argc, char** argv) {
   SolveSettings settings;
   settings.method = Method::hierarchical;
   settings.hierarchical.eps = eps;
+  settings.hierarchical.min_area = min_area;
   settings.threads = threads;
   std::unique_ptr<ClRuntime> runtime;
   std::string solver = cpu_description(threads);
@@ -82,7 +85,7 @@ int run(int argc, char** argv) {
 
   double intensity = 0.0;
   const std::string light = first_light(json::parse(client.Get("/live/scene")->body), intensity);
-  std::vector<double> request_s, solve_s, iterations;
+  std::vector<double> request_s, solve_s, device_s, iterations;
   json rows = json::array();
   // One untimed relight first, so that every timed one starts from a settled solution.
   for (int i = -1; i < repeats; ++i) {
@@ -100,10 +103,12 @@ int run(int argc, char** argv) {
     if (i < 0) continue;
     request_s.push_back(seconds);
     solve_s.push_back(done["solve_s"]);
+    if (done.contains("device_s")) device_s.push_back(done["device_s"]);
     iterations.push_back(done["iterations"]);
     rows.push_back({{"intensity", target},
                     {"request_s", seconds},
                     {"solve_s", done["solve_s"]},
+                    {"device_s", done.value("device_s", 0.0)},
                     {"iterations", done["iterations"]},
                     {"leaves", done["leaves"]},
                     {"mesh_changed", done["mesh_changed"]},
@@ -112,11 +117,16 @@ int run(int argc, char** argv) {
   server.stop();
   serving.join();
 
+  char on_device[48] = "";
+  if (!device_s.empty()) {
+    std::snprintf(on_device, sizeof on_device, " (%.2f ms on the device)", 1e3 * median(device_s));
+  }
   std::printf(
-      "%s: %s, %d relights: request to update %.1f ms, solve %.1f ms, %.0f iterations "
-      "(medians); first solve %.2f s\n",
+      "%s: %s, %d relights: request to update %.1f ms, solve %.1f ms%s, %.0f iterations, "
+      "%lld leaves (medians); first solve %.2f s\n",
       scene_path.c_str(), solver.c_str(), repeats, 1e3 * median(request_s), 1e3 * median(solve_s),
-      median(iterations), first_solve_s);
+      on_device, median(iterations), static_cast<long long>(rows.back()["leaves"]),
+      first_solve_s);
   if (!json_path.empty()) {
     json result =
         machine_record(runtime ? runtime->device() : DeviceEntry{}, cpu_description(threads));
@@ -124,9 +134,11 @@ int run(int argc, char** argv) {
     result["scene"] = scene_path;
     result["backend"] = backend;
     result["eps"] = eps;
+    result["min_area"] = min_area;
     result["first_solve_s"] = first_solve_s;
     result["median_request_s"] = median(request_s);
     result["median_solve_s"] = median(solve_s);
+    if (!device_s.empty()) result["median_device_s"] = median(device_s);
     result["relights"] = rows;
     write_json(json_path, result);
   }

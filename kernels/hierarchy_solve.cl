@@ -347,3 +347,14 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void sum
   }
   if (local_id == 0) *radiated_power = partial[0];
 }
+
+// A change of the materials (live mode): every node below the roots takes rho and E of its
+// root, which the host has written, as split_nodes gives a child its parent's.
+__kernel void inherit_materials(PARAMS_OF(INHERIT_MATERIALS_ARGS)) {
+  int n = root_count + get_global_id(0);
+  if (n >= node_count) return;
+  int root = parents[n];
+  while (root >= root_count) root = parents[root];
+  reflectance[n] = reflectance[root];
+  emission[n] = emission[root];
+}

@@ -194,6 +194,31 @@ TEST(VertexField, SplitsTheLargerElementsEdgeAtAVertexOfItsSmallerNeighbours) {
   EXPECT_NEAR(at_vertices[mesh.elements[2].corners[0]].x, 15.0 / 6.0, 1e-12);
 }
 
+// Live mode blends a new B into the field of the mesh it has: the same values, centres of the
+// T's fan included, as a field made anew, on a hierarchy's leaves as on the small T.
+TEST(VertexField, ANewRadiosityBlendsToTheFieldMadeAnew) {
+  SolveSettings settings;
+  settings.method = Method::hierarchical;
+  settings.hierarchical.eps = 1e-3;
+  const HierarchicalResult solved = solve_hierarchical(
+      load_scene(std::string(RADIOSITY_SCENES_DIR) + "/cornell-box.json").scene, settings);
+  for (const Mesh& mesh : {t_vertex_mesh(), solved.leaves}) {
+    std::vector<glm::dvec3> first, second;
+    for (size_t i = 0; i < mesh.elements.size(); ++i) {
+      first.push_back(glm::dvec3(1.0 + i % 7, 2.0, 0.5 * (i % 3)));
+      second.push_back(glm::dvec3(3.0 - i % 5, 0.25 * (i % 11), 1.0));
+    }
+    const VertexField field = vertex_field(mesh, first);
+    const std::vector<glm::dvec3> blended = blend_radiosity(field, second);
+    const VertexField anew = vertex_field(mesh, second);
+    ASSERT_EQ(blended.size(), anew.radiosity.size());
+    for (size_t v = 0; v < blended.size(); ++v) {
+      for (int c = 0; c < 3; ++c) ASSERT_NEAR(blended[v][c], anew.radiosity[v][c], 1e-12);
+    }
+    EXPECT_GT(field.positions.size(), mesh.elements.size());
+  }
+}
+
 TEST(VertexField, RendersWithoutAJumpAcrossTheT) {
   const Mesh mesh = t_vertex_mesh();
   const std::vector<glm::dvec3> b = {glm::dvec3(1.0), glm::dvec3(4.0), glm::dvec3(7.0)};

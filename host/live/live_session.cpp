@@ -2,7 +2,6 @@
 #include "live/live_session.h"
 
 #include <algorithm>
-#include <glm/common.hpp>
 #include <set>
 
 #include "live/base64.h"
@@ -88,6 +87,9 @@ json LiveSession::solve(const std::function<void(long long, double)>& progress) 
   const double solve_seconds = seconds_since(start);
   json update = take(result);
   update["solve_s"] = solve_seconds;
+  // On a device, its own time of the solve (kernels and transfers, profiled).
+  const auto device = result.solution.timings_s.find("device");
+  if (device != result.solution.timings_s.end()) update["device_s"] = device->second;
   return update;
 }
 
@@ -98,18 +100,18 @@ std::string LiveSession::model_glb() const {
 json LiveSession::take(const HierarchicalResult& result) {
   pending_ = false;
   const Solution& solution = result.solution;
-  exported_ = exported_mesh(result.leaves, solution.radiosity, 0.0);
-  if (!exposure_scale_) exposure_scale_ = exported_.exposure_scale;
-  exported_.exposure_scale = *exposure_scale_;
-  for (size_t v = 0; v < exported_.radiance.size(); ++v) {
-    exported_.colour[v] = glm::min(glm::vec3(1.0f), static_cast<float>(*exposure_scale_) *
-                                                        exported_.radiance[v]);
-  }
+  // A new B on the same leaves is blended into the field the leaves made (the welding and
+  // T-vertices found once per mesh).
   const bool mesh_changed = !same_mesh(result.leaves, leaves_);
   if (mesh_changed) {
     leaves_ = result.leaves;
     ++mesh_version_;
+    field_ = vertex_field(leaves_, solution.radiosity);
+    exported_ = exported_mesh(leaves_, field_, solution.radiosity, 0.0);
+    if (!exposure_scale_) exposure_scale_ = exported_.exposure_scale;
   }
+  exported_.exposure_scale = *exposure_scale_;
+  set_vertex_radiance(exported_, field_, solution.radiosity);
 
   double radiated = 0.0;
   for (size_t i = 0; i < leaves_.elements.size(); ++i) {

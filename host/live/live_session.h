@@ -11,6 +11,7 @@
 #include "cl/runtime.h"
 #include "live/material_change.h"
 #include "output/exported_mesh.h"
+#include "output/vertex_field.h"
 #include "scene/scene.h"
 #include "solve/resident_solve.h"
 #include "solve/settings.h"
@@ -57,6 +58,7 @@ class LiveSession {
   // The first solve's exposure, kept so that a brighter light shows brighter.
   std::optional<double> exposure_scale_;
   Mesh leaves_;
+  VertexField field_;  // of leaves_
   int mesh_version_ = 0;
   ExportedMesh exported_;
 };

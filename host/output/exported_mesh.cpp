@@ -10,11 +10,31 @@
 namespace radiosity {
 
 namespace {
+
+// Radiance B / pi and its colour at out.exposure_scale, per vertex.
+void set_radiance(ExportedMesh& out, const std::vector<glm::dvec3>& vertex_radiosity) {
+  out.radiance.resize(vertex_radiosity.size());
+  out.colour.resize(vertex_radiosity.size());
+  for (std::size_t v = 0; v < vertex_radiosity.size(); ++v) {
+    const glm::dvec3 radiance = vertex_radiosity[v] / kPi;
+    out.radiance[v] = radiance;
+    out.colour[v] = {exposed(radiance.x, out.exposure_scale),
+                     exposed(radiance.y, out.exposure_scale),
+                     exposed(radiance.z, out.exposure_scale)};
+  }
+}
+
 }  // namespace
 
 ExportedMesh exported_mesh(const Mesh& mesh, const std::vector<glm::dvec3>& element_radiosity,
                            double exposure_stops) {
-  const VertexField field = vertex_field(mesh, element_radiosity);
+  return exported_mesh(mesh, vertex_field(mesh, element_radiosity), element_radiosity,
+                       exposure_stops);
+}
+
+ExportedMesh exported_mesh(const Mesh& mesh, const VertexField& field,
+                           const std::vector<glm::dvec3>& element_radiosity,
+                           double exposure_stops) {
   if (field.positions.size() > UINT32_MAX) {
     throw std::runtime_error("the mesh has more vertices than 32-bit indices can number");
   }
@@ -26,19 +46,18 @@ ExportedMesh exported_mesh(const Mesh& mesh, const std::vector<glm::dvec3>& elem
   }
   ExportedMesh out;
   out.exposure_scale = exposure_scale(area_key_luminance(element_radiance, area), exposure_stops);
-  for (std::size_t v = 0; v < field.positions.size(); ++v) {
-    const glm::dvec3 radiance = field.radiosity[v] / kPi;
-    out.positions.emplace_back(field.positions[v]);
-    out.radiance.emplace_back(radiance);
-    out.colour.emplace_back(exposed(radiance.x, out.exposure_scale),
-                            exposed(radiance.y, out.exposure_scale),
-                            exposed(radiance.z, out.exposure_scale));
-  }
+  out.positions.assign(field.positions.begin(), field.positions.end());
+  set_radiance(out, field.radiosity);
   for (const std::array<int, 3>& t : field.triangles) {
     out.triangles.push_back({static_cast<std::uint32_t>(t[0]), static_cast<std::uint32_t>(t[1]),
                              static_cast<std::uint32_t>(t[2])});
   }
   return out;
+}
+
+void set_vertex_radiance(ExportedMesh& out, const VertexField& field,
+                         const std::vector<glm::dvec3>& element_radiosity) {
+  set_radiance(out, blend_radiosity(field, element_radiosity));
 }
 
 }  // namespace radiosity

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mesh/mesh.h"
+#include "output/vertex_field.h"
 
 namespace radiosity {
 
@@ -25,5 +26,13 @@ struct ExportedMesh {
 
 ExportedMesh exported_mesh(const Mesh& mesh, const std::vector<glm::dvec3>& element_radiosity,
                            double exposure_stops);
+// The same from `field`, the vertex field of `mesh` (vertex_field).
+ExportedMesh exported_mesh(const Mesh& mesh, const VertexField& field,
+                           const std::vector<glm::dvec3>& element_radiosity,
+                           double exposure_stops);
+// The radiance and colour of every vertex of `out`, exported from `field`, anew for a new B of
+// the same mesh, at out.exposure_scale.
+void set_vertex_radiance(ExportedMesh& out, const VertexField& field,
+                         const std::vector<glm::dvec3>& element_radiosity);
 
 }  // namespace radiosity

@@ -146,9 +146,8 @@ class Welding {
 
 class FieldBuilder {
  public:
-  FieldBuilder(const Mesh& mesh, const std::vector<glm::dvec3>& element_radiosity)
+  explicit FieldBuilder(const Mesh& mesh)
       : mesh_(mesh),
-        b_(element_radiosity),
         welding_(mesh),
         min_cosine_(std::cos(kSmoothingAngleDeg * kPi / 180.0)),
         split_by_(welding_.positions.size()),
@@ -176,7 +175,8 @@ class FieldBuilder {
     first_outline.push_back(static_cast<int>(outline.size()));
     VertexField field;
     field.positions.reserve(welding_.positions.size());
-    field.radiosity.reserve(welding_.positions.size());
+    field.first_term.reserve(welding_.positions.size() + 1);
+    field.first_term.push_back(0);
     field.triangles.reserve(2 * mesh_.elements.size());
     field.first_triangle.reserve(mesh_.elements.size() + 1);
     field.corner_vertex.assign(4 * mesh_.elements.size(), -1);
@@ -196,15 +196,18 @@ class FieldBuilder {
         }
         continue;
       }
-      glm::dvec3 corner_mean(0.0);
+      // The centre's value is the mean of its corners': their terms, each a corner_count-th.
+      const int centre = static_cast<int>(field.positions.size());
       for (int k = 0, r = 0; k < e.corner_count; ++k) {
         while (element_outline[r] != welding_.position_of_vertex[e.corners[k]]) ++r;
         field.corner_vertex[4 * i + k] = ring[r];
-        corner_mean += field.radiosity[ring[r]] / static_cast<double>(e.corner_count);
+        for (int t = field.first_term[ring[r]]; t < field.first_term[ring[r] + 1]; ++t) {
+          field.term_element.push_back(field.term_element[t]);
+          field.term_weight.push_back(field.term_weight[t] / e.corner_count);
+        }
       }
-      const int centre = static_cast<int>(field.positions.size());
+      field.first_term.push_back(static_cast<int>(field.term_element.size()));
       field.positions.push_back(e.centroid);
-      field.radiosity.push_back(corner_mean);
       next_vertex_at_.push_back(-1);
       representative_of_.push_back(-1);
       for (std::size_t r = 0; r < ring.size(); ++r) {
@@ -256,24 +259,31 @@ class FieldBuilder {
     representative_of_.push_back(representative);
     first_vertex_at_[position] = vertex;
     const glm::dvec3& normal = unit_normal_[representative];
-    glm::dvec3 weighted_sum(0.0);
+    const size_t first = field.term_element.size();
     double total_area = 0.0;
     const auto add = [&](int i) {
       if (!faces_alike(i, normal)) return;
-      weighted_sum += mesh_.elements[i].area * b_[i];
+      field.term_element.push_back(i);
+      field.term_weight.push_back(mesh_.elements[i].area);
       total_area += mesh_.elements[i].area;
     };
     for (int s = welding_.first_around[position]; s < welding_.first_around[position + 1]; ++s) {
       add(welding_.around[s]);
     }
     for (int i : split_by_[position]) add(i);
+    // Elements of no area give their vertex no value (black), not a 0 / 0.
+    if (total_area > 0.0) {
+      for (size_t t = first; t < field.term_weight.size(); ++t) field.term_weight[t] /= total_area;
+    } else {
+      field.term_element.resize(first);
+      field.term_weight.resize(first);
+    }
+    field.first_term.push_back(static_cast<int>(field.term_element.size()));
     field.positions.push_back(welding_.positions[position]);
-    field.radiosity.push_back(total_area > 0.0 ? weighted_sum / total_area : glm::dvec3(0.0));
     return vertex;
   }
 
   const Mesh& mesh_;
-  const std::vector<glm::dvec3>& b_;
   const Welding welding_;
   const double min_cosine_;
   std::vector<glm::dvec3> unit_normal_;     // per element
@@ -294,7 +304,20 @@ VertexField vertex_field(const Mesh& mesh, const std::vector<glm::dvec3>& elemen
                                 " values for " + std::to_string(mesh.elements.size()) +
                                 " elements");
   }
-  return FieldBuilder(mesh, element_radiosity).build();
+  VertexField field = FieldBuilder(mesh).build();
+  field.radiosity = blend_radiosity(field, element_radiosity);
+  return field;
+}
+
+std::vector<glm::dvec3> blend_radiosity(const VertexField& field,
+                                        const std::vector<glm::dvec3>& element_radiosity) {
+  std::vector<glm::dvec3> radiosity(field.positions.size(), glm::dvec3(0.0));
+  for (size_t v = 0; v < radiosity.size(); ++v) {
+    for (int t = field.first_term[v]; t < field.first_term[v + 1]; ++t) {
+      radiosity[v] += field.term_weight[t] * element_radiosity[field.term_element[t]];
+    }
+  }
+  return radiosity;
 }
 
 std::vector<glm::dvec3> vertex_radiosity(const Mesh& mesh,

@@ -29,10 +29,21 @@ struct VertexField {
   std::vector<int> first_triangle;
   // The field vertex of each element corner: corner k of element i is corner_vertex[4 i + k].
   std::vector<int> corner_vertex;
+  // How each vertex's radiosity follows from the elements': vertex v's is the sum over its
+  // terms [first_term[v], first_term[v + 1]) of term_weight times the B of term_element, so
+  // that a new B on the same mesh needs no new field (blend_radiosity).
+  std::vector<int> first_term;
+  std::vector<int> term_element;
+  std::vector<double> term_weight;
 };
 
 // Throws std::invalid_argument when `element_radiosity` is not one value per element.
 VertexField vertex_field(const Mesh& mesh, const std::vector<glm::dvec3>& element_radiosity);
+
+// The radiosity of every vertex of `field` for `element_radiosity`, one value per element of
+// the mesh the field was made of.
+std::vector<glm::dvec3> blend_radiosity(const VertexField& field,
+                                        const std::vector<glm::dvec3>& element_radiosity);
 
 // The field's radiosity at every mesh vertex (at the corner it is of its element).
 std::vector<glm::dvec3> vertex_radiosity(const Mesh& mesh,

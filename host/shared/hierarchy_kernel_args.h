@@ -127,5 +127,8 @@
       W(float4, radiosity), W(float4, sent), W(uint, column_sums)
 #define SUM_RADIATED_POWER_ARGS(V, R, W) \
   V(int, root_count), R(float, areas), R(float4, radiosity), W(float, radiated_power)
+#define INHERIT_MATERIALS_ARGS(V, R, W)                                             \
+  V(int, root_count), V(int, node_count), R(int, parents), W(float4, reflectance), \
+      W(float4, emission)
 
 #endif  // RADIOSITY_HIERARCHY_KERNEL_ARGS_H

@@ -1,7 +1,6 @@
 // ResidentSolve: a hierarchical solve kept between changes of the scene's lights and materials.
 #include "solve/resident_solve.h"
 
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -40,6 +39,11 @@ ResidentSolve::ResidentSolve(Scene scene, const SolveSettings& settings, ClRunti
   require_finite_solution(normalized_, settings_, bvh_.get());
   if (settings_.backend == Backend::opencl) {
     if (!runtime_) throw std::logic_error("the OpenCL backend needs a runtime");
+    require_hierarchy_memory(normalized_, settings_.hierarchical,
+                             runtime_->device().global_memory, runtime_->device().name.c_str());
+    device_ = std::make_unique<HierarchicalOpenclSolver>(*runtime_, normalized_, bvh_.get(),
+                                                         settings_,
+                                                         device_capacity(settings_.hierarchical));
     return;
   }
   require_hierarchy_memory(normalized_, settings_.hierarchical, 0, "");
@@ -72,29 +76,19 @@ void ResidentSolve::set_material(size_t index, const Material& material) {
   }
   scene_.materials[index] = material;
   if (cpu_) cpu_->set_materials(normalized_);
+  if (device_) device_->set_materials(normalized_);
 }
 
 HierarchicalResult ResidentSolve::solve(
     const std::function<void(long long, double)>& progress_step) {
-  if (!cpu_) {
-    // Dark, a new solve would give the roots alone: the page keeps its mesh, at B = 0.
-    const bool emits = std::any_of(scene_.materials.begin(), scene_.materials.end(),
-                                   [](const Material& m) { return m.emits(); });
-    if (!emits && device_leaves_) {
-      HierarchicalResult dark;
-      dark.leaves = *device_leaves_;
-      dark.solution.radiosity.assign(dark.leaves.elements.size(), glm::dvec3(0.0));
-      dark.solution.converged = true;
-      return dark;
-    }
-    SolveSettings settings = settings_;
-    settings.progress_step = progress_step;
-    HierarchicalResult result = solve_hierarchical(scene_, settings, runtime_);
-    device_leaves_ = result.leaves;
-    return result;
+  HierarchicalResult result;
+  if (device_) {
+    device_->set_progress_step(progress_step);
+    result = device_->solve();
+  } else {
+    cpu_->set_progress_step(progress_step);
+    result = cpu_->solve();
   }
-  cpu_->set_progress_step(progress_step);
-  HierarchicalResult result = cpu_->solve();
   result.solution.skipped = skipped_;
   normalization_.restore(result);
   check_solution(result.solution, settings_.tolerance);

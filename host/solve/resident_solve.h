@@ -4,13 +4,13 @@
 
 #include <functional>
 #include <memory>
-#include <optional>
 #include <vector>
 
 #include "cl/runtime.h"
 #include "mesh/mesh.h"
 #include "scene/scene.h"
 #include "solve/cpu/hierarchical.h"
+#include "solve/opencl/hierarchical_opencl.h"
 #include "solve/scene_normalization.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
@@ -31,24 +31,23 @@ class ResidentSolve {
   // out of range, a reflectance outside [0, 1], an emission negative or not finite, or a scene
   // whose light would no longer settle (require_finite_solution).
   void set_material(size_t index, const Material& material);
-  // B of the current scene, in its units, with progress_step called after every iteration. The
-  // CPU iterates from the hierarchy, links and B it kept, and splits further where the new B
-  // asks for it; OpenCL solves anew on the kept runtime (its links are not kept yet).
+  // B of the current scene, in its units, with progress_step called after every iteration:
+  // iterations from the hierarchy, links and B kept (on the device for OpenCL), splitting
+  // further where the new B asks for it.
   HierarchicalResult solve(const std::function<void(long long, double)>& progress_step);
 
  private:
   Scene scene_;
   SolveSettings settings_;
   ClRuntime* runtime_;
-  // The CPU's: the normalization of the first scene (E stays in its unit), the scene in it, its
-  // BVH and the solver that holds the hierarchy.
+  // The normalization of the first scene (E stays in its unit), the scene in it, its BVH and
+  // the solver that holds the hierarchy: the CPU's or the device's.
   SceneNormalization normalization_;
   Scene normalized_;
   std::vector<SkippedEffect> skipped_;
   std::unique_ptr<PolygonBvh> bvh_;
   std::unique_ptr<HierarchicalCpuSolver> cpu_;
-  // OpenCL's: the leaves of the last solve that had light.
-  std::optional<Mesh> device_leaves_;
+  std::unique_ptr<HierarchicalOpenclSolver> device_;
 };
 
 }  // namespace radiosity

@@ -113,10 +113,8 @@ HierarchicalResult solve_hierarchical_normalized(const Scene& scene, const Solve
     if (!runtime) throw std::logic_error("the OpenCL backend needs a runtime");
     require_hierarchy_memory(scene, settings.hierarchical, runtime->device().global_memory,
                              runtime->device().name.c_str());
-    DeviceHierarchyCapacity capacity;
-    if (settings.hierarchical.device_nodes > 0) capacity.nodes = settings.hierarchical.device_nodes;
-    if (settings.hierarchical.device_links > 0) capacity.links = settings.hierarchical.device_links;
-    result = solve_hierarchical_opencl(*runtime, scene, bvh.get(), settings, capacity);
+    result = solve_hierarchical_opencl(*runtime, scene, bvh.get(), settings,
+                                       device_capacity(settings.hierarchical));
   } else {
     require_hierarchy_memory(scene, settings.hierarchical, 0, "");
     result = solve_hierarchical_cpu(scene, bvh.get(), settings);

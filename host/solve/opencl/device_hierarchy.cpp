@@ -160,6 +160,18 @@ void DeviceHierarchy::upload_roots(ClRuntime& runtime, const Hierarchy& roots) {
   node_count = n;
 }
 
+size_t DeviceHierarchy::upload_root_materials(ClRuntime& runtime, const Hierarchy& roots) {
+  std::vector<cl_float4> rho, e;
+  for (int r = 0; r < roots.root_count; ++r) {
+    rho.push_back(float4_of(roots.reflectance[r]));
+    e.push_back(float4_of(roots.emission[r]));
+  }
+  size_t bytes = 0;
+  write(runtime, reflectance, rho, bytes);
+  write(runtime, emission, e, bytes);
+  return bytes;
+}
+
 size_t DeviceHierarchy::split_blocks(size_t nodes) { return nodes / kSplitBlock + 1; }
 
 bool DeviceHierarchy::reserve_nodes(ClRuntime& runtime, size_t count) {

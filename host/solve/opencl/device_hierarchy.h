@@ -36,6 +36,10 @@ struct DeviceHierarchy {
   // sets node_count.
   void upload_roots(ClRuntime& runtime, const Hierarchy& roots);
 
+  // Writes rho and E of the roots of `roots` over the first nodes' (the rest of the nodes keep
+  // theirs). Returns the bytes written.
+  size_t upload_root_materials(ClRuntime& runtime, const Hierarchy& roots);
+
   // Room for `count` nodes, keeping the first node_count. Returns whether any array moved.
   bool reserve_nodes(ClRuntime& runtime, size_t count);
   // The nodes every node array has room for now.

@@ -29,8 +29,9 @@ class DevicePushPull {
   // The scene's radiated power from the roots' B, for the oracle's next decisions.
   void sum_radiated_power();
 
-  // The levels below the roots as the last listing found them.
+  // The levels below the roots as the last listing found them, and the nodes of each.
   int depth() const;
+  const std::vector<size_t>& level_sizes() const { return level_size_; }
 
  private:
   // The levels' places in the per-level node lists (which pull_leaves files), from the level

@@ -125,6 +125,18 @@ void DeviceRefine::discard_splits(const RoundCounts& counts) {
   device_.launch(device_.kernels.undo_splits, h.node_count);
 }
 
+void DeviceRefine::restart(const std::vector<size_t>& level_sizes) {
+  DeviceHierarchy& h = device_.h;
+  device_.fill(h.split_wanted, cl_uint(0), h.node_count);
+  device_.fill(h.arrivals, cl_uint(0), h.node_count);
+  device_.fill(h.split_counts, cl_uint(0), h.split_counts.capacity());
+  device_.fill(h.next_split_counts, cl_uint(0), h.next_split_counts.capacity());
+  device_.round_reader.restart(level_sizes);
+  split_behind_read_ = replacements_behind_read_ = false;
+  refined_from_links_ = true;
+  added_bound_ = 0;
+}
+
 // What a read enqueues behind it, for the device to run while the host takes in the counts:
 // nothing, or the whole next round (the splits, the replacements evaluated and decided) over a
 // bound of refined links, where the candidate and added arrays have room for what the bound

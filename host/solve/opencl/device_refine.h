@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <limits>
+#include <vector>
 
 #include "solve/opencl/round_counts.h"
 #include "solve/settings.h"
@@ -48,6 +49,11 @@ class DeviceRefine {
   // the result reads: the level sizes, flags and counts on the device stay as that round left
   // them, and nothing reads them after the solve.
   void discard_splits(const RoundCounts& counts);
+
+  // A new solve of the hierarchy a converged one left (live mode, after discard_splits): the
+  // flags, split counts, arrivals and round counts that the discarded round's oracle left are
+  // cleared, the level sizes set to `level_sizes` (the nodes per level, roots first).
+  void restart(const std::vector<size_t>& level_sizes);
 
   // The leaves split so far.
   long long splits() const { return splits_; }

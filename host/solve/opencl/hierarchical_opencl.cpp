@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "mesh/mesh.h"
 #include "solve/leaf_links.h"
 #include "solve/opencl/device_merge.h"
 #include "solve/opencl/device_push_pull.h"
@@ -40,10 +41,12 @@ double total_area(const Hierarchy& roots) {
   return area;
 }
 
-class HierarchySolver {
+}  // namespace
+
+class HierarchicalOpenclSolver::Solver {
  public:
-  HierarchySolver(ClRuntime& runtime, const Scene& scene, const PolygonBvh* bvh,
-                  const SolveSettings& settings, const DeviceHierarchyCapacity& capacity)
+  Solver(ClRuntime& runtime, const Scene& scene, const PolygonBvh* bvh,
+         const SolveSettings& settings, const DeviceHierarchyCapacity& capacity)
       : settings_(settings),
         root_slice_pairs_(capacity.root_pairs),
         roots_(scene),
@@ -51,16 +54,14 @@ class HierarchySolver {
         refine_(device_, settings.hierarchical, total_area(roots_)),
         merge_(device_),
         push_pull_(device_) {
-    for (int r = 0; r < roots_.root_count; ++r) {
-      emitted_power_ += roots_.area[r] * channel_sum(roots_.emission[r]);
-    }
+    emitted_power_ = emitted_power();
     DeviceHierarchy& h = device_.h;
-    const DeviceHierarchyCapacity start = starting_capacity(capacity);
+    const DeviceHierarchyCapacity room = starting_capacity(capacity);
     device_.grow(
-        [&] { return h.reserve_nodes(runtime, std::max<size_t>(start.nodes, roots_.size())); });
+        [&] { return h.reserve_nodes(runtime, std::max<size_t>(room.nodes, roots_.size())); });
     // Every link-sized array starts from the same capacity: the next arrays and the candidates
     // would otherwise grow from a few hundred elements through the first rounds.
-    const size_t link_room = std::max<size_t>(start.links, 1);
+    const size_t link_room = std::max<size_t>(room.links, 1);
     device_.grow([&] { return h.reserve_links(runtime, link_room); });
     device_.grow([&] { return h.reserve_next_links(runtime, link_room); });
     device_.grow([&] { return h.reserve_candidate_sets(runtime, link_room); });
@@ -70,9 +71,29 @@ class HierarchySolver {
     device_.fill(h.split_wanted, cl_uint(0), roots_.size());
     device_.fill(h.arrivals, cl_uint(0), roots_.size());
     device_.transferred += h.bytes_uploaded + device_.bvh.bytes_uploaded;
+    setup_s_ = seconds_since(created_);
+  }
+
+  void set_materials(const Scene& scene) {
+    for (int r = 0; r < roots_.root_count; ++r) {
+      const Material& material = scene.material_of(scene.polygons[roots_.surface[r]]);
+      roots_.reflectance[r] = material.reflectance;
+      roots_.emission[r] = material.emission;
+    }
+    emitted_power_ = emitted_power();
+    DeviceHierarchy& h = device_.h;
+    device_.transferred += h.upload_root_materials(device_.runtime, roots_);
+    auto& inherit = device_.kernels.inherit_materials;
+    inherit.set<InheritMaterials::node_count>(cl_int(h.node_count));
+    device_.launch(inherit, h.node_count - roots_.size());
+  }
+
+  void set_progress_step(std::function<void(long long, double)> step) {
+    settings_.progress_step = std::move(step);
   }
 
   HierarchicalResult solve() {
+    const auto solve_start = Clock::now();
     HierarchicalResult result;
     Solution& solution = result.solution;
     HierarchyStats& stats = result.stats;
@@ -84,28 +105,43 @@ class HierarchySolver {
     KernelProfiler& profiler = runtime.profiler();
     profiler.collect();
     const double device_start = profiler.total_seconds();
-    push_pull_.sum_radiated_power();
-    stats.initial_links = link_roots(device_, root_slice_pairs_);
+    // A solve after a change of E or rho refines only from a settled B, as the CPU's does
+    // (HierarchicalCpuSolver::solve says why).
+    bool refining = !solved_;
+    RoundCounts counts;
+    if (!solved_) {
+      push_pull_.sum_radiated_power();
+      initial_links_ = link_roots(device_, root_slice_pairs_);
+      solution.timings_s["initial_linking"] = profiler.total_seconds() - device_start;
+    } else {
+      refine_.restart(push_pull_.level_sizes());
+    }
+    stats.initial_links = initial_links_;
     PhaseClock before = PhaseClock::read(profiler);
-    solution.timings_s["initial_linking"] = profiler.total_seconds() - device_start;
-    RoundCounts counts = refine_.decide_all();
+    if (refining) counts = refine_.decide_all();
     stats.setup_bytes = device_.take_transferred();
+    // Where nothing emits, B = 0: the change of B, relative to the emitted power, cannot say
+    // so. (The device keeps the B it had, which the next light starts from.)
+    const bool dark = solved_ && emitted_power_ == 0.0;
+    solution.converged = dark;
 
     const int max_iterations = iteration_cap(settings_, kDefaultMaxHierarchicalIterations,
                                              max_reflectance(roots_.reflectance));
     int links_changed_at = 0;
-    while (solution.iterations < max_iterations) {
+    while (!solution.converged && solution.iterations < max_iterations) {
       IterationStats iteration;
-      const DeviceRefine::LinkChanges changes = refine_.rounds(iteration, counts);
-      if (changes.replaced > 0) merge_(changes.replaced, changes.added);
+      if (refining) {
+        const DeviceRefine::LinkChanges changes = refine_.rounds(iteration, counts);
+        if (changes.replaced > 0) merge_(changes.replaced, changes.added);
+      }
       if (iteration.links_added > 0) links_changed_at = solution.iterations;
       const bool balance = solution.iterations < links_changed_at + kColumnBalanceIterations;
       push_pull_.gather(balance);
       push_pull_.push_pull(balance);
       // The read that ends the iteration gives the change of B, with the next iteration's first
       // round already decided (unused if this one converged) unless no iteration may follow.
-      counts = solution.iterations + 1 < max_iterations ? refine_.decide_all()
-                                                        : refine_.read_change();
+      const bool another = solution.iterations + 1 < max_iterations;
+      counts = refining && another ? refine_.decide_all() : refine_.read_change();
       iteration.residual = emitted_power_ > 0.0 ? counts.change / emitted_power_ : 0.0;
       iteration.links = static_cast<long long>(device_.h.link_count);
       iteration.leaves = leaves();
@@ -119,10 +155,13 @@ class HierarchySolver {
       report_progress(settings_, "hierarchical", "iteration", solution.iterations, "residual",
                       solution.residual);
       if (settings_.on_iteration) show_iteration();
-      if (solution.residual <= settings_.tolerance) {
+      if (solution.residual > settings_.tolerance) continue;
+      if (refining) {
         solution.converged = true;
         refine_.discard_splits(counts);
-        break;
+      } else if (another) {
+        refining = true;
+        counts = refine_.decide_all();
       }
     }
     add_phase_timings(stats, solution.timings_s);
@@ -135,27 +174,50 @@ class HierarchySolver {
     // And the host time spent growing the arrays' capacity.
     solution.timings_s["growing"] = host_seconds(runtime, "grow") - grown_before;
     const auto result_start = Clock::now();
-    const std::vector<int> first_child = download_tree(device_);
-    const std::vector<cl_float4> radiosity = download_radiosity(device_);
+    // The tree changes only by growing: a solve that split nothing keeps the leaves it read.
+    if (first_child_.size() != device_.h.node_count) {
+      first_child_ = download_tree(device_);
+      leaves_ = leaf_mesh(roots_, first_child_, settings_.threads);
+    }
+    std::vector<cl_float4> radiosity;
+    if (dark) {
+      solution.radiosity.assign(leaves_.elements.size(), glm::dvec3(0.0));
+    } else {
+      radiosity = download_radiosity(device_);
+      solution.radiosity = radiosity_of_leaves(first_child_, radiosity);
+    }
     // The device is idle after the blocking downloads: the buffers growth replaced go now.
     device_.h.budget.release_retired();
     stats.nodes = static_cast<long long>(device_.h.node_count);
     stats.leaves = leaves();
     stats.capacity_growths = device_.growths;
     solution.links = static_cast<long long>(device_.h.link_count);
-    result.leaves = leaf_mesh(roots_, first_child, settings_.threads);
-    solution.radiosity = radiosity_of_leaves(first_child, radiosity);
+    result.leaves = leaves_;
     stats.depth = push_pull_.depth();
-    if (settings_.hierarchical.links_of >= 0) {
-      result.links_of_leaf = links_of_leaf(replay(device_, roots_, first_child, radiosity),
+    if (settings_.hierarchical.links_of >= 0 && !dark) {
+      result.links_of_leaf = links_of_leaf(replay(device_, roots_, first_child_, radiosity),
                                            settings_.hierarchical.links_of);
     }
     stats.result_bytes = device_.take_transferred();
     solution.timings_s["result"] = seconds_since(result_start);
+    // setup: programs (built once per runtime), buffers, roots and BVH, charged to the first
+    // solve; iterate: initial linking to convergence; result: the download and the leaves
+    // rebuilt on the host.
+    if (!solved_) solution.timings_s["setup"] = setup_s_;
+    solution.timings_s["solve"] = seconds_since(solve_start) + (solved_ ? 0.0 : setup_s_);
+    solved_ = true;
     return result;
   }
 
  private:
+  double emitted_power() const {
+    double power = 0.0;
+    for (int r = 0; r < roots_.root_count; ++r) {
+      power += roots_.area[r] * channel_sum(roots_.emission[r]);
+    }
+    return power;
+  }
+
   // Growth in mid-solve costs the host an allocation per array and holds up the rounds behind
   // it (docs/HIERARCHICAL_DEVICE.md, "Buffers"), while a share of the memory that a large device
   // does not miss holds such a solve from the start.
@@ -187,30 +249,53 @@ class HierarchySolver {
     device_.take_transferred();
   }
 
-  const SolveSettings& settings_;
+  // Set first, so that setup counts the programs' builds (HierarchyDevice) too.
+  Clock::time_point created_ = Clock::now();
+  SolveSettings settings_;
   size_t root_slice_pairs_;  // as asked (DeviceHierarchyCapacity::root_pairs)
+  // The roots with the current materials.
   Hierarchy roots_;
   HierarchyDevice device_;
   DeviceRefine refine_;
   DeviceMerge merge_;
   DevicePushPull push_pull_;
   double emitted_power_ = 0.0;
+  double setup_s_ = 0.0;
+  bool solved_ = false;
+  long long initial_links_ = 0;
+  // The tree and its leaves as the last solve read them.
+  std::vector<int> first_child_;
+  Mesh leaves_;
 };
 
-}  // namespace
+HierarchicalOpenclSolver::HierarchicalOpenclSolver(ClRuntime& runtime, const Scene& scene,
+                                                   const PolygonBvh* bvh,
+                                                   const SolveSettings& settings,
+                                                   const DeviceHierarchyCapacity& capacity)
+    : solver_(std::make_unique<Solver>(runtime, scene, bvh, settings, capacity)) {}
+
+HierarchicalOpenclSolver::~HierarchicalOpenclSolver() = default;
+
+void HierarchicalOpenclSolver::set_materials(const Scene& scene) { solver_->set_materials(scene); }
+
+void HierarchicalOpenclSolver::set_progress_step(std::function<void(long long, double)> step) {
+  solver_->set_progress_step(std::move(step));
+}
+
+HierarchicalResult HierarchicalOpenclSolver::solve() { return solver_->solve(); }
+
+
+DeviceHierarchyCapacity device_capacity(const HierarchicalSettings& settings) {
+  DeviceHierarchyCapacity capacity;
+  if (settings.device_nodes > 0) capacity.nodes = settings.device_nodes;
+  if (settings.device_links > 0) capacity.links = settings.device_links;
+  return capacity;
+}
 
 HierarchicalResult solve_hierarchical_opencl(ClRuntime& runtime, const Scene& scene,
                                              const PolygonBvh* bvh, const SolveSettings& settings,
                                              const DeviceHierarchyCapacity& capacity) {
-  const auto start = Clock::now();
-  HierarchySolver solver(runtime, scene, bvh, settings, capacity);
-  const double setup_seconds = seconds_since(start);
-  HierarchicalResult result = solver.solve();
-  // setup: programs (built once per runtime), buffers, roots and BVH; iterate: initial linking
-  // to convergence; result: the download and the leaves rebuilt on the host.
-  result.solution.timings_s["setup"] = setup_seconds;
-  result.solution.timings_s["solve"] = seconds_since(start);
-  return result;
+  return HierarchicalOpenclSolver(runtime, scene, bvh, settings, capacity).solve();
 }
 
 }  // namespace radiosity

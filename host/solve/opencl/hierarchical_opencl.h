@@ -2,6 +2,9 @@
 // first link to the result; the host decides and allocates, reading back only counts.
 #pragma once
 
+#include <functional>
+#include <memory>
+
 #include "cl/runtime.h"
 #include "scene/scene.h"
 #include "solve/settings.h"
@@ -20,11 +23,37 @@ struct DeviceHierarchyCapacity {
   size_t root_pairs = 0;
 };
 
+// The capacity that `settings` asks for (device_nodes, device_links; 0: the defaults).
+DeviceHierarchyCapacity device_capacity(const HierarchicalSettings& settings);
+
 // The same hierarchy, links and radiosity as solve_hierarchical_cpu (up to float rounding),
 // computed in float on the device. `bvh` null: nothing occludes. Throws InputError when the
 // device cannot hold the hierarchy.
 HierarchicalResult solve_hierarchical_opencl(ClRuntime& runtime, const Scene& scene,
                                              const PolygonBvh* bvh, const SolveSettings& settings,
                                              const DeviceHierarchyCapacity& capacity = {});
+
+// The device's HierarchicalCpuSolver (live mode): the hierarchy and its links stay in the device
+// buffers between solves, so that after a change of E or rho a solve iterates again from them
+// and from the last B, refining where the new B asks for it, as the CPU's does. `runtime`,
+// `scene` and `bvh` must outlive the solver.
+class HierarchicalOpenclSolver {
+ public:
+  // The roots on the device; the first solve links them.
+  HierarchicalOpenclSolver(ClRuntime& runtime, const Scene& scene, const PolygonBvh* bvh,
+                           const SolveSettings& settings,
+                           const DeviceHierarchyCapacity& capacity = {});
+  ~HierarchicalOpenclSolver();
+  // E and rho of every node from the materials of `scene`, the same polygons as the solver's.
+  void set_materials(const Scene& scene);
+  // Replaces SolveSettings::progress_step (iteration, residual) of the next solves.
+  void set_progress_step(std::function<void(long long, double)> step);
+  // Refine, gather, push/pull until B settles; the result is the hierarchy's leaves and their B.
+  HierarchicalResult solve();
+
+ private:
+  class Solver;
+  std::unique_ptr<Solver> solver_;
+};
 
 }  // namespace radiosity

@@ -45,6 +45,7 @@ HierarchyKernels::HierarchyKernels(ClRuntime& runtime, const std::string& option
   pull_top_levels = BoundKernel<PullTopLevels>(solve);
   add_ambient = BoundKernel<AddAmbient>(solve);
   sum_radiated_power = BoundKernel<SumRadiatedPower>(solve);
+  inherit_materials = BoundKernel<InheritMaterials>(solve);
 }
 
 void HierarchyKernels::forget_arguments() {
@@ -53,7 +54,7 @@ void HierarchyKernels::forget_arguments() {
          flag_surviving, compact_root_links, place_root_segments, candidate_form_factors,
          candidate_visibility, replace_links, scan_merged_sizes, scatter_merged, order_arrivals,
          gather_links, sum_columns, pull_leaves, pull_level, pull_top_levels, add_ambient,
-         sum_radiated_power);
+         sum_radiated_power, inherit_materials);
 }
 
 }  // namespace radiosity

@@ -31,6 +31,7 @@ KERNEL_SIGNATURE(PullLevel, pull_level, PULL_LEVEL_ARGS);
 KERNEL_SIGNATURE(PullTopLevels, pull_top_levels, PULL_TOP_LEVELS_ARGS);
 KERNEL_SIGNATURE(AddAmbient, add_ambient, ADD_AMBIENT_ARGS);
 KERNEL_SIGNATURE(SumRadiatedPower, sum_radiated_power, SUM_RADIATED_POWER_ARGS);
+KERNEL_SIGNATURE(InheritMaterials, inherit_materials, INHERIT_MATERIALS_ARGS);
 
 struct HierarchyKernels {
   // Builds the four programs with `options` (the round counts' layout besides group_options).
@@ -64,6 +65,7 @@ struct HierarchyKernels {
   BoundKernel<PullTopLevels> pull_top_levels;
   BoundKernel<AddAmbient> add_ambient;
   BoundKernel<SumRadiatedPower> sum_radiated_power;
+  BoundKernel<InheritMaterials> inherit_materials;
 };
 
 }  // namespace radiosity

@@ -30,10 +30,16 @@ RoundCountsReader::RoundCountsReader(ClRuntime& runtime, const DeviceBuffer<cl_u
         .set<CopyRoundCounts::round_counts>(counts_)
         .set<CopyRoundCounts::counts_read>(copied_);
   }
+  restart({root_count});
+}
+
+void RoundCountsReader::restart(const std::vector<size_t>& level_sizes) {
   std::vector<cl_uint> start(kCount, 0);
-  start[kLevelsAt] = static_cast<cl_uint>(root_count);
-  CL_CHECK(runtime.queue().enqueueWriteBuffer(counts_, CL_TRUE, 0, kCount * sizeof(cl_uint),
-                                              start.data()));
+  for (size_t l = 0; l < level_sizes.size() && l < kMaxLevels; ++l) {
+    start[kLevelsAt + l] = static_cast<cl_uint>(level_sizes[l]);
+  }
+  CL_CHECK(runtime_.queue().enqueueWriteBuffer(counts_, CL_TRUE, 0, kCount * sizeof(cl_uint),
+                                               start.data()));
   transferred_ += kCount * sizeof(cl_uint);
 }
 

@@ -52,6 +52,10 @@ class RoundCountsReader {
   RoundCountsReader(const RoundCountsReader&) = delete;
   RoundCountsReader& operator=(const RoundCountsReader&) = delete;
 
+  // The counts as a solve starts them: no links counted or added, no change, and
+  // `level_sizes` (the nodes per level, the roots' first).
+  void restart(const std::vector<size_t>& level_sizes);
+
   // Enqueues the read, flushed at once, so that the device reads as soon as the round's kernels
   // end, not once the host has enqueued what goes behind the read (OpenCL issues commands at a
   // flush). Then the host may enqueue more work before finish().
