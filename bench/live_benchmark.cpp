@@ -51,6 +51,7 @@ int run(int argc, char** argv) {
   int repeats = 10, threads = 0;
   double eps = kDefaultRefineEpsilon;
   double min_area = HierarchicalSettings().min_area;
+  int max_depth = HierarchicalSettings().max_depth;
   CLI::App app("live_benchmark: radiosity serve's relight, request to update, and its solve");
   app.add_option("--scene", scene_path, "scene file (default scenes/cornell-box.json)");
   app.add_option("--backend", backend, "cpu or opencl (default cpu)")
@@ -58,6 +59,7 @@ int run(int argc, char** argv) {
   app.add_option("--device", device, "OpenCL device (index or name part)");
   app.add_option("--eps", eps, "the hierarchy's refinement threshold");
   app.add_option("--min-area", min_area, "the least leaf area, a fraction of the scene's");
+  app.add_option("--max-depth", max_depth, "the most levels below a root");
   app.add_option("--repeats", repeats, "timed relights (median)")->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "CPU threads (default: all)");
   app.add_option("--json", json_path, "write the result as JSON");
@@ -67,6 +69,7 @@ int run(int argc, char** argv) {
   settings.method = Method::hierarchical;
   settings.hierarchical.eps = eps;
   settings.hierarchical.min_area = min_area;
+  settings.hierarchical.max_depth = max_depth;
   settings.threads = threads;
   std::unique_ptr<ClRuntime> runtime;
   std::string solver = cpu_description(threads);
@@ -135,6 +138,7 @@ int run(int argc, char** argv) {
     result["backend"] = backend;
     result["eps"] = eps;
     result["min_area"] = min_area;
+    result["max_depth"] = max_depth;
     result["first_solve_s"] = first_solve_s;
     result["median_request_s"] = median(request_s);
     result["median_solve_s"] = median(solve_s);
