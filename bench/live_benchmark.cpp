@@ -88,7 +88,7 @@ int run(int argc, char** argv) {
 
   double intensity = 0.0;
   const std::string light = first_light(json::parse(client.Get("/live/scene")->body), intensity);
-  std::vector<double> request_s, solve_s, device_s, iterations;
+  std::vector<double> request_s, solve_s, update_s, device_s, iterations;
   json rows = json::array();
   // One untimed relight first, so that every timed one starts from a settled solution.
   for (int i = -1; i < repeats; ++i) {
@@ -106,12 +106,15 @@ int run(int argc, char** argv) {
     if (i < 0) continue;
     request_s.push_back(seconds);
     solve_s.push_back(done["solve_s"]);
-    if (done.contains("device_s")) device_s.push_back(done["device_s"]);
+    update_s.push_back(done["update_s"]);
+    const json& timings = done["timings_s"];
+    if (timings.contains("device")) device_s.push_back(timings["device"]);
     iterations.push_back(done["iterations"]);
     rows.push_back({{"intensity", target},
                     {"request_s", seconds},
                     {"solve_s", done["solve_s"]},
-                    {"device_s", done.value("device_s", 0.0)},
+                    {"update_s", done["update_s"]},
+                    {"timings_s", timings},
                     {"iterations", done["iterations"]},
                     {"leaves", done["leaves"]},
                     {"mesh_changed", done["mesh_changed"]},
@@ -125,10 +128,10 @@ int run(int argc, char** argv) {
     std::snprintf(on_device, sizeof on_device, " (%.2f ms on the device)", 1e3 * median(device_s));
   }
   std::printf(
-      "%s: %s, %d relights: request to update %.1f ms, solve %.1f ms%s, %.0f iterations, "
-      "%lld leaves (medians); first solve %.2f s\n",
+      "%s: %s, %d relights: request to update %.1f ms, solve %.1f ms%s, update made in %.1f "
+      "ms, %.0f iterations, %lld leaves (medians); first solve %.2f s\n",
       scene_path.c_str(), solver.c_str(), repeats, 1e3 * median(request_s), 1e3 * median(solve_s),
-      on_device, median(iterations), static_cast<long long>(rows.back()["leaves"]),
+      on_device, 1e3 * median(update_s), median(iterations), static_cast<long long>(rows.back()["leaves"]),
       first_solve_s);
   if (!json_path.empty()) {
     json result =
@@ -142,6 +145,7 @@ int run(int argc, char** argv) {
     result["first_solve_s"] = first_solve_s;
     result["median_request_s"] = median(request_s);
     result["median_solve_s"] = median(solve_s);
+    result["median_update_s"] = median(update_s);
     if (!device_s.empty()) result["median_device_s"] = median(device_s);
     result["relights"] = rows;
     write_json(json_path, result);

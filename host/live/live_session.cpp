@@ -17,10 +17,6 @@ using nlohmann::json;
 
 json rgb(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 
-bool same_mesh(const Mesh& a, const Mesh& b) {
-  return a.elements.size() == b.elements.size() && a.vertices == b.vertices;
-}
-
 }  // namespace
 
 LiveSession::LiveSession(Scene scene, const SolveSettings& settings, ClRuntime* runtime,
@@ -83,13 +79,13 @@ void LiveSession::apply(const std::vector<MaterialChange>& changes) {
 
 json LiveSession::solve(const std::function<void(long long, double)>& progress) {
   const auto start = Clock::now();
-  const HierarchicalResult result = solve_.solve(progress);
+  const HierarchicalResult& result = solve_.solve(progress);
   const double solve_seconds = seconds_since(start);
+  const auto update_start = Clock::now();
   json update = take(result);
   update["solve_s"] = solve_seconds;
-  // On a device, its own time of the solve (kernels and transfers, profiled).
-  const auto device = result.solution.timings_s.find("device");
-  if (device != result.solution.timings_s.end()) update["device_s"] = device->second;
+  update["update_s"] = seconds_since(update_start);
+  update["timings_s"] = result.solution.timings_s;
   return update;
 }
 
@@ -100,22 +96,22 @@ std::string LiveSession::model_glb() const {
 json LiveSession::take(const HierarchicalResult& result) {
   pending_ = false;
   const Solution& solution = result.solution;
+  const Mesh& leaves = result.leaves;
   // A new B on the same leaves is blended into the field the leaves made (the welding and
   // T-vertices found once per mesh).
-  const bool mesh_changed = !same_mesh(result.leaves, leaves_);
+  const bool mesh_changed = solve_.leaves_version() != mesh_version_;
   if (mesh_changed) {
-    leaves_ = result.leaves;
-    ++mesh_version_;
-    field_ = vertex_field(leaves_, solution.radiosity);
-    exported_ = exported_mesh(leaves_, field_, solution.radiosity, 0.0);
+    mesh_version_ = solve_.leaves_version();
+    field_ = vertex_field(leaves, solution.radiosity);
+    exported_ = exported_mesh(leaves, field_, solution.radiosity, 0.0);
     if (!exposure_scale_) exposure_scale_ = exported_.exposure_scale;
   }
   exported_.exposure_scale = *exposure_scale_;
   set_vertex_radiance(exported_, field_, solution.radiosity);
 
   double radiated = 0.0;
-  for (size_t i = 0; i < leaves_.elements.size(); ++i) {
-    radiated += leaves_.elements[i].area * channel_sum(solution.radiosity[i]);
+  for (size_t i = 0; i < leaves.elements.size(); ++i) {
+    radiated += leaves.elements[i].area * channel_sum(solution.radiosity[i]);
   }
   json update = {{"mesh_changed", mesh_changed},
                  {"mesh_version", mesh_version_},
@@ -123,7 +119,7 @@ json LiveSession::take(const HierarchicalResult& result) {
                  {"residual", solution.residual},
                  {"converged", solution.converged},
                  {"radiated_power", radiated},
-                 {"leaves", leaves_.elements.size()},
+                 {"leaves", leaves.elements.size()},
                  {"links", solution.links}};
   if (!mesh_changed) {
     static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "the page reads packed float triples");

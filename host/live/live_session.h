@@ -41,8 +41,9 @@ class LiveSession {
   // iteration. Returns {"mesh_changed", "mesh_version", "radiance" (while the mesh is the same:
   // three float32s per vertex of the .glb, little-endian, in base64), "iterations", "residual", "converged",
   // "radiated_power" (sum of A B over the channels), "solve_s" (the solver's seconds, without
-  // the mesh and colours made after it), "leaves", "links"}: where the
-  // hierarchy split, the page loads model_glb() again.
+  // the mesh and colours made after it), "update_s" (the seconds those took), "timings_s" (the
+  // solver's phases; on a device "device", its kernels' and transfers' own), "leaves",
+  // "links"}: where the hierarchy split, the page loads model_glb() again.
   nlohmann::json solve(const std::function<void(long long, double)>& progress);
 
  private:
@@ -57,9 +58,8 @@ class LiveSession {
   bool pending_ = false;
   // The first solve's exposure, kept so that a brighter light shows brighter.
   std::optional<double> exposure_scale_;
-  Mesh leaves_;
-  VertexField field_;  // of leaves_
-  int mesh_version_ = 0;
+  VertexField field_;   // of the resident solve's leaves
+  int mesh_version_ = 0;  // the resident solve's leaves_version() that field_ was made for
   ExportedMesh exported_;
 };
 

@@ -79,20 +79,27 @@ void ResidentSolve::set_material(size_t index, const Material& material) {
   if (device_) device_->set_materials(normalized_);
 }
 
-HierarchicalResult ResidentSolve::solve(
+const HierarchicalResult& ResidentSolve::solve(
     const std::function<void(long long, double)>& progress_step) {
   HierarchicalResult result;
   if (device_) {
     device_->set_progress_step(progress_step);
-    result = device_->solve();
+    result = device_->solve(LeafMesh::when_grown);
   } else {
     cpu_->set_progress_step(progress_step);
-    result = cpu_->solve();
+    result = cpu_->solve(LeafMesh::when_grown);
+  }
+  if (leaves_version_ == 0 || result.stats.nodes != last_.stats.nodes) {
+    normalization_.restore(result.leaves);
+    ++leaves_version_;
+  } else {
+    result.leaves = std::move(last_.leaves);
   }
   result.solution.skipped = skipped_;
-  normalization_.restore(result);
+  normalization_.restore(result.solution);
   check_solution(result.solution, settings_.tolerance);
-  return result;
+  last_ = std::move(result);
+  return last_;
 }
 
 }  // namespace radiosity

@@ -33,8 +33,10 @@ class ResidentSolve {
   void set_material(size_t index, const Material& material);
   // B of the current scene, in its units, with progress_step called after every iteration:
   // iterations from the hierarchy, links and B kept (on the device for OpenCL), splitting
-  // further where the new B asks for it.
-  HierarchicalResult solve(const std::function<void(long long, double)>& progress_step);
+  // further where the new B asks for it. The result stays until the next solve.
+  const HierarchicalResult& solve(const std::function<void(long long, double)>& progress_step);
+  // Counts the solves whose leaves differ from the solve's before (the first one's too).
+  int leaves_version() const { return leaves_version_; }
 
  private:
   Scene scene_;
@@ -48,6 +50,9 @@ class ResidentSolve {
   std::unique_ptr<PolygonBvh> bvh_;
   std::unique_ptr<HierarchicalCpuSolver> cpu_;
   std::unique_ptr<HierarchicalOpenclSolver> device_;
+  // The last solve's result, its leaves in the scene's units, kept while the tree stays.
+  HierarchicalResult last_;
+  int leaves_version_ = 0;
 };
 
 }  // namespace radiosity

@@ -457,6 +457,7 @@ struct HierarchicalCpuSolver::State {
   double linking_s = 0.0;
   double setup_s = 0.0;  // the hierarchy's roots and their links, charged to the first solve
   bool solved = false;
+  size_t nodes_solved = 0;  // the tree's nodes at the end of the last solve
 };
 
 HierarchicalCpuSolver::HierarchicalCpuSolver(const Scene& scene, const PolygonBvh* bvh,
@@ -485,7 +486,7 @@ void HierarchicalCpuSolver::set_progress_step(std::function<void(long long, doub
   state_->settings.progress_step = std::move(step);
 }
 
-HierarchicalResult HierarchicalCpuSolver::solve() {
+HierarchicalResult HierarchicalCpuSolver::solve(LeafMesh leaves) {
   const auto start = Clock::now();
   State& s = *state_;
   Hierarchy& h = s.h;
@@ -544,7 +545,8 @@ HierarchicalResult HierarchicalCpuSolver::solve() {
   stats.leaves = leaf_count(h);
   stats.depth = h.level.empty() ? 0 : *std::max_element(h.level.begin(), h.level.end());
   solution.links = link_count(h);
-  result.leaves = leaf_mesh(h);
+  if (leaves == LeafMesh::every_solve || h.size() != s.nodes_solved) result.leaves = leaf_mesh(h);
+  s.nodes_solved = h.size();
   solution.radiosity = leaf_radiosity(h);
   result.links_of_leaf = links_of_leaf(h, settings.hierarchical.links_of);
   solution.timings_s["solve"] = seconds_since(start) + (s.solved ? 0.0 : s.setup_s);

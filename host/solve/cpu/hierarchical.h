@@ -31,8 +31,9 @@ class HierarchicalCpuSolver {
   void set_materials(const Scene& scene);
   // Replaces SolveSettings::progress_step (iteration, residual) of the next solves.
   void set_progress_step(std::function<void(long long, double)> step);
-  // Refine, gather, push/pull until B settles; the result is the hierarchy's leaves and their B.
-  HierarchicalResult solve();
+  // Refine, gather, push/pull until B settles; the result is the hierarchy's leaves (as
+  // `leaf_mesh` asks) and their B.
+  HierarchicalResult solve(LeafMesh leaf_mesh = LeafMesh::every_solve);
 
  private:
   struct State;

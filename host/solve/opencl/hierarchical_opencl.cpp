@@ -11,7 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "mesh/mesh.h"
 #include "solve/leaf_links.h"
 #include "solve/opencl/device_merge.h"
 #include "solve/opencl/device_push_pull.h"
@@ -92,7 +91,7 @@ class HierarchicalOpenclSolver::Solver {
     settings_.progress_step = std::move(step);
   }
 
-  HierarchicalResult solve() {
+  HierarchicalResult solve(LeafMesh leaf_mesh_wanted) {
     const auto solve_start = Clock::now();
     HierarchicalResult result;
     Solution& solution = result.solution;
@@ -174,14 +173,15 @@ class HierarchicalOpenclSolver::Solver {
     // And the host time spent growing the arrays' capacity.
     solution.timings_s["growing"] = host_seconds(runtime, "grow") - grown_before;
     const auto result_start = Clock::now();
-    // The tree changes only by growing: a solve that split nothing keeps the leaves it read.
-    if (first_child_.size() != device_.h.node_count) {
-      first_child_ = download_tree(device_);
-      leaves_ = leaf_mesh(roots_, first_child_, settings_.threads);
+    // The tree changes only by growing: a solve that split nothing keeps the tree it read.
+    const bool grown = first_child_.size() != device_.h.node_count;
+    if (grown) first_child_ = download_tree(device_);
+    if (grown || leaf_mesh_wanted == LeafMesh::every_solve) {
+      result.leaves = leaf_mesh(roots_, first_child_, settings_.threads);
     }
     std::vector<cl_float4> radiosity;
     if (dark) {
-      solution.radiosity.assign(leaves_.elements.size(), glm::dvec3(0.0));
+      solution.radiosity.assign(static_cast<size_t>(leaves()), glm::dvec3(0.0));
     } else {
       radiosity = download_radiosity(device_);
       solution.radiosity = radiosity_of_leaves(first_child_, radiosity);
@@ -192,7 +192,6 @@ class HierarchicalOpenclSolver::Solver {
     stats.leaves = leaves();
     stats.capacity_growths = device_.growths;
     solution.links = static_cast<long long>(device_.h.link_count);
-    result.leaves = leaves_;
     stats.depth = push_pull_.depth();
     if (settings_.hierarchical.links_of >= 0 && !dark) {
       result.links_of_leaf = links_of_leaf(replay(device_, roots_, first_child_, radiosity),
@@ -263,9 +262,8 @@ class HierarchicalOpenclSolver::Solver {
   double setup_s_ = 0.0;
   bool solved_ = false;
   long long initial_links_ = 0;
-  // The tree and its leaves as the last solve read them.
+  // The tree as the last solve read it.
   std::vector<int> first_child_;
-  Mesh leaves_;
 };
 
 HierarchicalOpenclSolver::HierarchicalOpenclSolver(ClRuntime& runtime, const Scene& scene,
@@ -282,7 +280,9 @@ void HierarchicalOpenclSolver::set_progress_step(std::function<void(long long, d
   solver_->set_progress_step(std::move(step));
 }
 
-HierarchicalResult HierarchicalOpenclSolver::solve() { return solver_->solve(); }
+HierarchicalResult HierarchicalOpenclSolver::solve(LeafMesh leaf_mesh) {
+  return solver_->solve(leaf_mesh);
+}
 
 
 DeviceHierarchyCapacity device_capacity(const HierarchicalSettings& settings) {
