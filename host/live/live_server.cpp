@@ -27,8 +27,23 @@ std::string host_name(const std::string& header) {
   return header.substr(0, header.find(':'));
 }
 
-bool writes(httplib::DataSink& sink, const json& line) {
-  const std::string text = line.dump() + "\n";
+// One line of an answer. The radiance, megabytes of base64 that need no escaping, is appended as
+// it is rather than passed through the serializer, which looks at every character.
+bool writes(httplib::DataSink& sink, json line) {
+  std::string radiance;
+  const bool has_radiance = line.contains("radiance");
+  if (has_radiance) {
+    radiance = std::move(line["radiance"].get_ref<std::string&>());
+    line.erase("radiance");
+  }
+  std::string text = line.dump();
+  if (has_radiance) {
+    text.pop_back();  // the closing brace
+    text += text.size() > 1 ? ",\"radiance\":\"" : "\"radiance\":\"";
+    text += radiance;
+    text += "\"}";
+  }
+  text += '\n';
   return sink.write(text.data(), text.size());
 }
 
@@ -119,8 +134,8 @@ void LiveServer::add_routes() {
         "application/x-ndjson", [this, relight](size_t, httplib::DataSink& sink) {
           bool connected = true;
           // After a failed write the page is gone: the solve goes on, unheard.
-          const auto stream = [&](const json& line) {
-            connected = connected && writes(sink, line);
+          const auto stream = [&](json line) {
+            connected = connected && writes(sink, std::move(line));
           };
           json last;
           {
@@ -137,7 +152,7 @@ void LiveServer::add_routes() {
             // solve's result may relight at once.
             relight->unlock();
           }
-          stream(last);
+          stream(std::move(last));
           if (connected) sink.done();
           return connected;
         });

@@ -179,11 +179,11 @@ class HierarchicalOpenclSolver::Solver {
     if (grown || leaf_mesh_wanted == LeafMesh::every_solve) {
       result.leaves = leaf_mesh(roots_, first_child_, settings_.threads);
     }
-    std::vector<cl_float4> radiosity;
+    const cl_float4* radiosity = nullptr;
     if (dark) {
       solution.radiosity.assign(static_cast<size_t>(leaves()), glm::dvec3(0.0));
     } else {
-      radiosity = download_radiosity(device_);
+      radiosity = radiosity_reader_.read(device_);
       solution.radiosity = radiosity_of_leaves(first_child_, radiosity);
     }
     // The device is idle after the blocking downloads: the buffers growth replaced go now.
@@ -242,7 +242,7 @@ class HierarchicalOpenclSolver::Solver {
     for (int& child : first_child) {
       if (child >= static_cast<int>(device_.h.node_count)) child = -1;
     }
-    const std::vector<cl_float4> radiosity = download_radiosity(device_);
+    const cl_float4* radiosity = radiosity_reader_.read(device_);
     settings_.on_iteration(leaf_mesh(roots_, first_child, settings_.threads),
                            radiosity_of_leaves(first_child, radiosity));
     device_.take_transferred();
@@ -264,6 +264,7 @@ class HierarchicalOpenclSolver::Solver {
   long long initial_links_ = 0;
   // The tree as the last solve read it.
   std::vector<int> first_child_;
+  RadiosityReader radiosity_reader_;
 };
 
 HierarchicalOpenclSolver::HierarchicalOpenclSolver(ClRuntime& runtime, const Scene& scene,

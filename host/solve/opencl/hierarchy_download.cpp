@@ -31,13 +31,24 @@ std::vector<int> download_tree(HierarchyDevice& device) {
   return download(device, device.h.first_child, device.h.node_count);
 }
 
-std::vector<cl_float4> download_radiosity(HierarchyDevice& device) {
-  return download(device, device.h.radiosity, device.h.node_count);
+const cl_float4* RadiosityReader::read(HierarchyDevice& device) {
+  const size_t bytes = device.h.node_count * sizeof(cl_float4);
+  if (!memory_ || memory_->size() < bytes) {
+    memory_.reset();
+    // Room to grow by half, as the node arrays do, before the next allocation.
+    memory_ = std::make_unique<PinnedHostMemory>(device.runtime, bytes + bytes / 2,
+                                                 "the nodes' radiosity read back");
+  }
+  CL_CHECK(device.runtime.queue().enqueueReadBuffer(device.h.radiosity, CL_TRUE, 0, bytes,
+                                                    memory_->data()));
+  device.transferred += bytes;
+  return static_cast<const cl_float4*>(memory_->data());
 }
 
 std::vector<glm::dvec3> radiosity_of_leaves(const std::vector<int>& first_child,
-                                            const std::vector<cl_float4>& radiosity) {
+                                            const cl_float4* radiosity) {
   std::vector<glm::dvec3> leaf_b;
+  leaf_b.reserve(first_child.size());
   for (size_t i = 0; i < first_child.size(); ++i) {
     if (first_child[i] < 0) leaf_b.push_back(rgb(radiosity[i]));
   }
@@ -45,7 +56,7 @@ std::vector<glm::dvec3> radiosity_of_leaves(const std::vector<int>& first_child,
 }
 
 Hierarchy replay(HierarchyDevice& device, const Hierarchy& roots,
-                 const std::vector<int>& first_child, const std::vector<cl_float4>& radiosity) {
+                 const std::vector<int>& first_child, const cl_float4* radiosity) {
   std::vector<std::pair<int, int>> splits;  // (first child, node)
   for (size_t i = 0; i < first_child.size(); ++i) {
     if (first_child[i] >= 0) splits.emplace_back(first_child[i], static_cast<int>(i));
@@ -59,10 +70,10 @@ Hierarchy replay(HierarchyDevice& device, const Hierarchy& roots,
       throw std::logic_error("device children are not numbered in split order");
     }
   }
-  if (hierarchy.size() != radiosity.size()) {
+  if (hierarchy.size() != first_child.size()) {
     throw std::logic_error("the replayed splits do not make the device's nodes");
   }
-  for (size_t i = 0; i < radiosity.size(); ++i) hierarchy.radiosity[i] = rgb(radiosity[i]);
+  for (size_t i = 0; i < first_child.size(); ++i) hierarchy.radiosity[i] = rgb(radiosity[i]);
   const DeviceLinks& links = device.h.links;
   const size_t l = device.h.link_count;
   const std::vector<cl_int> receivers = download(device, links.receivers, l);
