@@ -23,7 +23,8 @@ LiveSession::LiveSession(Scene scene, const SolveSettings& settings, ClRuntime* 
                          std::optional<Camera> camera, double aspect_ratio)
     : solve_(std::move(scene), settings, runtime),
       camera_(std::move(camera)),
-      aspect_ratio_(aspect_ratio) {
+      aspect_ratio_(aspect_ratio),
+      threads_(settings.threads) {
   for (const Material& material : materials()) {
     lights_.push_back(LightState::of(material));
     emitted_.push_back(material.emits());
@@ -107,7 +108,7 @@ json LiveSession::take(const HierarchicalResult& result) {
     if (!exposure_scale_) exposure_scale_ = exported_.exposure_scale;
   }
   exported_.exposure_scale = *exposure_scale_;
-  set_vertex_radiance(exported_, field_, solution.radiosity);
+  set_vertex_radiance(exported_, field_, solution.radiosity, threads_);
 
   double radiated = 0.0;
   for (size_t i = 0; i < leaves.elements.size(); ++i) {

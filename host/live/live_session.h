@@ -53,6 +53,7 @@ class LiveSession {
   ResidentSolve solve_;
   std::optional<Camera> camera_;
   double aspect_ratio_;
+  int threads_;  // SolveSettings::threads, for the radiance of each update
   std::vector<LightState> lights_;  // per material
   std::vector<bool> emitted_;       // per material: whether it has ever emitted
   bool pending_ = false;

@@ -56,8 +56,8 @@ ExportedMesh exported_mesh(const Mesh& mesh, const VertexField& field,
 }
 
 void set_vertex_radiance(ExportedMesh& out, const VertexField& field,
-                         const std::vector<glm::dvec3>& element_radiosity) {
-  set_radiance(out, blend_radiosity(field, element_radiosity));
+                         const std::vector<glm::dvec3>& element_radiosity, int threads) {
+  set_radiance(out, blend_radiosity(field, element_radiosity, threads));
 }
 
 }  // namespace radiosity

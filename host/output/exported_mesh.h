@@ -31,8 +31,8 @@ ExportedMesh exported_mesh(const Mesh& mesh, const VertexField& field,
                            const std::vector<glm::dvec3>& element_radiosity,
                            double exposure_stops);
 // The radiance and colour of every vertex of `out`, exported from `field`, anew for a new B of
-// the same mesh, at out.exposure_scale.
+// the same mesh, at out.exposure_scale, blended on `threads` threads (0: all).
 void set_vertex_radiance(ExportedMesh& out, const VertexField& field,
-                         const std::vector<glm::dvec3>& element_radiosity);
+                         const std::vector<glm::dvec3>& element_radiosity, int threads);
 
 }  // namespace radiosity

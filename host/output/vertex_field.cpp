@@ -1,6 +1,7 @@
 // The solved mesh as triangles with one radiosity per vertex, continuous from element to element.
 #include "output/vertex_field.h"
 #include "util/numbers.h"
+#include "util/parallel_for.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,6 +16,8 @@ namespace radiosity {
 
 namespace {
 
+// Vertices a thread of blend_radiosity takes at a time.
+constexpr size_t kBlendChunk = 8192;
 
 // Positions closer than this fraction of the mesh's bounding-box diagonal are one position: far
 // below any element size, far above the rounding error of subdivision.
@@ -310,13 +313,16 @@ VertexField vertex_field(const Mesh& mesh, const std::vector<glm::dvec3>& elemen
 }
 
 std::vector<glm::dvec3> blend_radiosity(const VertexField& field,
-                                        const std::vector<glm::dvec3>& element_radiosity) {
+                                        const std::vector<glm::dvec3>& element_radiosity,
+                                        int threads) {
   std::vector<glm::dvec3> radiosity(field.positions.size(), glm::dvec3(0.0));
-  for (size_t v = 0; v < radiosity.size(); ++v) {
-    for (int t = field.first_term[v]; t < field.first_term[v + 1]; ++t) {
-      radiosity[v] += field.term_weight[t] * element_radiosity[field.term_element[t]];
+  parallel_for(radiosity.size(), threads, kBlendChunk, [&](size_t begin, size_t end) {
+    for (size_t v = begin; v < end; ++v) {
+      for (int t = field.first_term[v]; t < field.first_term[v + 1]; ++t) {
+        radiosity[v] += field.term_weight[t] * element_radiosity[field.term_element[t]];
+      }
     }
-  }
+  });
   return radiosity;
 }
 

@@ -41,9 +41,10 @@ struct VertexField {
 VertexField vertex_field(const Mesh& mesh, const std::vector<glm::dvec3>& element_radiosity);
 
 // The radiosity of every vertex of `field` for `element_radiosity`, one value per element of
-// the mesh the field was made of.
+// the mesh the field was made of, on `threads` threads (0: all), the same for any number.
 std::vector<glm::dvec3> blend_radiosity(const VertexField& field,
-                                        const std::vector<glm::dvec3>& element_radiosity);
+                                        const std::vector<glm::dvec3>& element_radiosity,
+                                        int threads = 1);
 
 // The field's radiosity at every mesh vertex (at the corner it is of its element).
 std::vector<glm::dvec3> vertex_radiosity(const Mesh& mesh,
