@@ -72,12 +72,56 @@ inline bool polygon_hit(int p, float3 origin, float3 direction, float t_lo, floa
   return false;
 }
 
-// PolygonBvh::occluded on the device.
-inline bool segment_occluded(float3 a, float3 b, int skip_a, int skip_b,
-                             PARAMS_OF(BVH_ARGS)) {
-  float3 direction = b - a;
-  const float t_lo = SEGMENT_END_MARGIN;
-  const float t_hi = 1.0f - SEGMENT_END_MARGIN;
+// What a walk of the BVH asks of the polygons: whether one crosses a segment, origin + t
+// direction for some t in [t_lo, t_hi] (segment_occluded), or whether one may cross the convex
+// hull of a few points: a face plane of it without every point more than `margin` on one side
+// (may_be_blocked, hierarchy_links.cl), where the hull's box, widened by the margin, is
+// [lower, upper].
+#define BVH_QUERY_SEGMENT 0
+#define BVH_QUERY_HULL 1
+typedef struct {
+  int kind;
+  float3 origin, direction;
+  float t_lo, t_hi;
+  const float3 *points;
+  int point_count;
+  float3 lower, upper;
+  float margin;
+} BvhQuery;
+
+// Whether a BVH node's box [lower, upper] may hold a polygon the query looks for.
+inline bool query_meets_box(const BvhQuery *q, float4 lower, float4 upper) {
+  if (q->kind == BVH_QUERY_SEGMENT) {
+    return ray_hits_box(q->origin, q->direction, lower, upper, q->t_lo, q->t_hi);
+  }
+  return !any(lower.xyz > q->upper) && !any(upper.xyz < q->lower);
+}
+
+// Whether polygon p is one the query looks for.
+inline bool query_meets_polygon(const BvhQuery *q, int p, __global const int *polygon_faces,
+                                __global const float4 *face_planes,
+                                __global const int2 *face_edges,
+                                __global const float4 *edge_planes) {
+  if (q->kind == BVH_QUERY_SEGMENT) {
+    return polygon_hit(p, q->origin, q->direction, q->t_lo, q->t_hi, polygon_faces, face_planes,
+                       face_edges, edge_planes);
+  }
+  for (int f = polygon_faces[p]; f < polygon_faces[p + 1]; ++f) {
+    float4 plane = face_planes[f];
+    int above = 0, below = 0;
+    for (int k = 0; k < q->point_count; ++k) {
+      float height = dot(plane.xyz, q->points[k]) - plane.w;
+      above += height > q->margin;
+      below += height < -q->margin;
+    }
+    if (above < q->point_count && below < q->point_count) return true;
+  }
+  return false;
+}
+
+// Whether a polygon other than skip_a and skip_b is one the query looks for: the BVH walked
+// depth first, as PolygonBvh walks it.
+inline bool bvh_any_polygon(const BvhQuery *q, int skip_a, int skip_b, PARAMS_OF(BVH_ARGS)) {
   __global const int2 *node_links = bvh_node_links(bvh_indices);
   __global const int *primitive_order = bvh_indices + bvh_indices[BVH_ORDER_AT];
   __global const int *polygon_faces = bvh_indices + bvh_indices[BVH_POLYGON_FACES_AT];
@@ -90,10 +134,7 @@ inline bool segment_occluded(float3 a, float3 b, int skip_a, int skip_b,
   stack[depth++] = 0;
   while (depth > 0) {
     int index = stack[--depth];
-    if (!ray_hits_box(a, direction, bvh_vectors[2 * index], bvh_vectors[2 * index + 1], t_lo,
-                      t_hi)) {
-      continue;
-    }
+    if (!query_meets_box(q, bvh_vectors[2 * index], bvh_vectors[2 * index + 1])) continue;
     int2 links = node_links[index];
     if (links.y == 0) {
       stack[depth++] = links.x;
@@ -103,8 +144,7 @@ inline bool segment_occluded(float3 a, float3 b, int skip_a, int skip_b,
     for (int i = links.x; i < links.x + links.y; ++i) {
       int p = primitive_order[i];
       if (p == skip_a || p == skip_b) continue;
-      if (polygon_hit(p, a, direction, t_lo, t_hi, polygon_faces, face_planes, face_edges,
-                      edge_planes)) {
+      if (query_meets_polygon(q, p, polygon_faces, face_planes, face_edges, edge_planes)) {
         return true;
       }
     }
@@ -112,24 +152,58 @@ inline bool segment_occluded(float3 a, float3 b, int skip_a, int skip_b,
   return false;
 }
 
+// PolygonBvh::occluded on the device.
+inline bool segment_occluded(float3 a, float3 b, int skip_a, int skip_b,
+                             PARAMS_OF(BVH_ARGS)) {
+  BvhQuery q;
+  q.kind = BVH_QUERY_SEGMENT;
+  q.origin = a;
+  q.direction = b - a;
+  q.t_lo = SEGMENT_END_MARGIN;
+  q.t_hi = 1.0f - SEGMENT_END_MARGIN;
+  return bvh_any_polygon(&q, skip_a, skip_b, NAMES_OF(BVH_ARGS));
+}
+
+// Two elements as the rays between them see them: side 0 the lower id.
+typedef struct {
+  int low, high;
+  ff_vec3 low_corners[4], high_corners[4];
+  int low_count, high_count;
+} ElementPair;
+
+inline ElementPair element_pair(int a, int b, __global const float4 *corners,
+                                __global const int *corner_counts) {
+  ElementPair pair;
+  pair.low = min(a, b);
+  pair.high = max(a, b);
+  load_corners(corners, pair.low, pair.low_corners);
+  load_corners(corners, pair.high, pair.high_corners);
+  pair.low_count = corner_counts[pair.low];
+  pair.high_count = corner_counts[pair.high];
+  return pair;
+}
+
+// Segment k of `rays` between stratified points of the pair's sides, drawn from `seed`.
+inline void pair_segment(const ElementPair *pair, vs_u64 seed, int k, int rays, float3 *from,
+                         float3 *to) {
+  float u_low, v_low, u_high, v_high;
+  vs_sample_uv(seed, 0, (vs_u32)k, (vs_u32)rays, &u_low, &v_low);
+  vs_sample_uv(seed, 1, (vs_u32)k, (vs_u32)rays, &u_high, &v_high);
+  *from = ff_point_on(pair->low_corners, pair->low_count, u_low, v_low);
+  *to = ff_point_on(pair->high_corners, pair->high_count, u_high, v_high);
+}
+
 // ElementVisibility::between on the device: the unblocked fraction of `rays` sample pairs.
 inline float element_visibility(int a, int b, int rays, PARAMS_OF(MESH_ARGS),
                                PARAMS_OF(BVH_ARGS)) {
-  int low = min(a, b);
-  int high = max(a, b);
-  ff_vec3 low_corners[4], high_corners[4];
-  load_corners(corners, low, low_corners);
-  load_corners(corners, high, high_corners);
-  int low_count = corner_counts[low], high_count = corner_counts[high];
+  const ElementPair pair = element_pair(a, b, corners, corner_counts);
   vs_u64 seed = vs_pair_seed((vs_u32)a, (vs_u32)b);
   int unblocked = 0;
   for (int k = 0; k < rays; ++k) {
-    float u_low, v_low, u_high, v_high;
-    vs_sample_uv(seed, 0, (vs_u32)k, (vs_u32)rays, &u_low, &v_low);
-    vs_sample_uv(seed, 1, (vs_u32)k, (vs_u32)rays, &u_high, &v_high);
-    float3 from = ff_point_on(low_corners, low_count, u_low, v_low);
-    float3 to = ff_point_on(high_corners, high_count, u_high, v_high);
-    unblocked += !segment_occluded(from, to, surfaces[low], surfaces[high], NAMES_OF(BVH_ARGS));
+    float3 from, to;
+    pair_segment(&pair, seed, k, rays, &from, &to);
+    unblocked += !segment_occluded(from, to, surfaces[pair.low], surfaces[pair.high],
+                                   NAMES_OF(BVH_ARGS));
   }
   return (float)unblocked / (float)rays;
 }

@@ -35,42 +35,14 @@ inline bool may_be_blocked(const float3 *points, int point_count, int skip_a, in
     upper = fmax(upper, points[k]);
     magnitude = fmax(magnitude, length(points[k]));
   }
-  float margin = 1e-5f * (magnitude + length(upper - lower));
-  lower -= margin;
-  upper += margin;
-  __global const int2 *node_links = bvh_node_links(bvh_indices);
-  __global const int *primitive_order = bvh_indices + bvh_indices[BVH_ORDER_AT];
-  __global const int *polygon_faces = bvh_indices + bvh_indices[BVH_POLYGON_FACES_AT];
-  __global const float4 *face_planes = bvh_vectors + bvh_indices[BVH_FACE_PLANES_AT];
-  int stack[TRAVERSAL_STACK_SIZE];
-  int depth = 0;
-  stack[depth++] = 0;
-  while (depth > 0) {
-    int index = stack[--depth];
-    float4 node_low = bvh_vectors[2 * index], node_high = bvh_vectors[2 * index + 1];
-    if (any(node_low.xyz > upper) || any(node_high.xyz < lower)) continue;
-    int2 links = node_links[index];
-    if (links.y == 0) {
-      stack[depth++] = links.x;
-      stack[depth++] = index + 1;
-      continue;
-    }
-    for (int i = links.x; i < links.x + links.y; ++i) {
-      int p = primitive_order[i];
-      if (p == skip_a || p == skip_b) continue;
-      for (int f = polygon_faces[p]; f < polygon_faces[p + 1]; ++f) {
-        float4 plane = face_planes[f];
-        int above = 0, below = 0;
-        for (int k = 0; k < point_count; ++k) {
-          float height = dot(plane.xyz, points[k]) - plane.w;
-          above += height > margin;
-          below += height < -margin;
-        }
-        if (above < point_count && below < point_count) return true;
-      }
-    }
-  }
-  return false;
+  BvhQuery q;
+  q.kind = BVH_QUERY_HULL;
+  q.points = points;
+  q.point_count = point_count;
+  q.margin = 1e-5f * (magnitude + length(upper - lower));
+  q.lower = lower - q.margin;
+  q.upper = upper + q.margin;
+  return bvh_any_polygon(&q, skip_a, skip_b, NAMES_OF(BVH_ARGS));
 }
 
 // F from receiver r to sender s without occlusion (0 for a node and itself), and V where no
@@ -127,23 +99,16 @@ inline int candidate_count(int bound, __global const uint *round_counts, int ref
 // (a, b) and (b, a) cast the same rays.
 inline int3 lane_ray_tally(int a, int b, int rays, int lane, PARAMS_OF(MESH_ARGS),
                            PARAMS_OF(BVH_ARGS)) {
-  int low = min(a, b);
-  int high = max(a, b);
-  ff_vec3 low_corners[4], high_corners[4];
-  load_corners(corners, low, low_corners);
-  load_corners(corners, high, high_corners);
-  int low_count = corner_counts[low], high_count = corner_counts[high];
+  const ElementPair pair = element_pair(a, b, corners, corner_counts);
+  int low = pair.low, high = pair.high;
   float3 low_normal = normals[low].xyz, high_normal = normals[high].xyz;
   float3 low_centroid = centroids[low].xyz, high_centroid = centroids[high].xyz;
   float tolerance = hr_plane_tolerance(low_centroid, areas[low], high_centroid, areas[high]);
   vs_u64 seed = vs_pair_seed((vs_u32)low, (vs_u32)high);
   int3 tally = (int3)(0);
   for (int k = lane; k < rays; k += RAY_LANES) {
-    float u_low, v_low, u_high, v_high;
-    vs_sample_uv(seed, 0, (vs_u32)k, (vs_u32)rays, &u_low, &v_low);
-    vs_sample_uv(seed, 1, (vs_u32)k, (vs_u32)rays, &u_high, &v_high);
-    float3 from = ff_point_on(low_corners, low_count, u_low, v_low);
-    float3 to = ff_point_on(high_corners, high_count, u_high, v_high);
+    float3 from, to;
+    pair_segment(&pair, seed, k, rays, &from, &to);
     int open = !segment_occluded(from, to, surfaces[low], surfaces[high], NAMES_OF(BVH_ARGS));
     int counts =
         hr_ray_counts(from, low_normal, low_centroid, to, high_normal, high_centroid, tolerance);

@@ -31,42 +31,56 @@ using std::ceil;
 // ceil(FF_QUADRATURE_ORDER_PER_SIZE h / g) points per side, at most FF_MAX_QUADRATURE_ORDER.
 #define FF_QUADRATURE_ORDER_PER_SIZE ((ff_real)2)
 
-// Gauss-Legendre rules on [0, 1] of orders 1 to FF_MAX_QUADRATURE_ORDER, the rule of order n
-// from index n (n - 1) / 2 on (Abramowitz and Stegun 25.4.29, mapped from [-1, 1]).
+// Gauss-Legendre rules on [0, 1] of orders 1 to FF_MAX_QUADRATURE_ORDER, each point a node and
+// its weight, the rule of order n from point n (n - 1) / 2 on (Abramowitz and Stegun 25.4.29,
+// mapped from [-1, 1]).
 #define FF_GAUSS_TABLE_SIZE (FF_MAX_QUADRATURE_ORDER * (FF_MAX_QUADRATURE_ORDER + 1) / 2)
 // clang-format off
-FF_CONSTANT ff_real ff_gauss_nodes[FF_GAUSS_TABLE_SIZE] = {
-    (ff_real)0.5,
-    (ff_real)0.21132486540518711, (ff_real)0.78867513459481287,
-    (ff_real)0.11270166537925831, (ff_real)0.5, (ff_real)0.8872983346207417,
-    (ff_real)0.069431844202973714, (ff_real)0.33000947820757187, (ff_real)0.66999052179242813,
-    (ff_real)0.93056815579702634,
-    (ff_real)0.046910077030668004, (ff_real)0.23076534494715845, (ff_real)0.5,
-    (ff_real)0.7692346550528415, (ff_real)0.95308992296933204,
-    (ff_real)0.033765242898423989, (ff_real)0.16939530676686773, (ff_real)0.38069040695840156,
-    (ff_real)0.61930959304159849, (ff_real)0.83060469323313224, (ff_real)0.96623475710157603,
-    (ff_real)0.025446043828620736, (ff_real)0.12923440720030277, (ff_real)0.29707742431130141,
-    (ff_real)0.5, (ff_real)0.70292257568869854, (ff_real)0.87076559279969723,
-    (ff_real)0.9745539561713793,
-    (ff_real)0.019855071751231884, (ff_real)0.10166676129318664, (ff_real)0.2372337950418355,
-    (ff_real)0.40828267875217511, (ff_real)0.59171732124782495, (ff_real)0.7627662049581645,
-    (ff_real)0.89833323870681336, (ff_real)0.98014492824876809};
-FF_CONSTANT ff_real ff_gauss_weights[FF_GAUSS_TABLE_SIZE] = {
-    (ff_real)1,
-    (ff_real)0.5, (ff_real)0.5,
-    (ff_real)0.27777777777777779, (ff_real)0.44444444444444442, (ff_real)0.27777777777777779,
-    (ff_real)0.17392742256872692, (ff_real)0.32607257743127305, (ff_real)0.32607257743127305,
-    (ff_real)0.17392742256872692,
-    (ff_real)0.11846344252809454, (ff_real)0.23931433524968324, (ff_real)0.28444444444444444,
-    (ff_real)0.23931433524968324, (ff_real)0.11846344252809454,
-    (ff_real)0.085662246189585178, (ff_real)0.1803807865240693, (ff_real)0.23395696728634552,
-    (ff_real)0.23395696728634552, (ff_real)0.1803807865240693, (ff_real)0.085662246189585178,
-    (ff_real)0.064742483084434851, (ff_real)0.13985269574463832, (ff_real)0.19091502525255946,
-    (ff_real)0.2089795918367347, (ff_real)0.19091502525255946, (ff_real)0.13985269574463832,
-    (ff_real)0.064742483084434851,
-    (ff_real)0.050614268145188129, (ff_real)0.11119051722668724, (ff_real)0.15685332293894363,
-    (ff_real)0.181341891689181, (ff_real)0.181341891689181, (ff_real)0.15685332293894363,
-    (ff_real)0.11119051722668724, (ff_real)0.050614268145188129};
+FF_CONSTANT ff_real ff_gauss_points[2 * FF_GAUSS_TABLE_SIZE] = {
+    // order 1
+    (ff_real)0.5, (ff_real)1,
+    // order 2
+    (ff_real)0.21132486540518711, (ff_real)0.5,
+    (ff_real)0.78867513459481287, (ff_real)0.5,
+    // order 3
+    (ff_real)0.11270166537925831, (ff_real)0.27777777777777779,
+    (ff_real)0.5, (ff_real)0.44444444444444442,
+    (ff_real)0.8872983346207417, (ff_real)0.27777777777777779,
+    // order 4
+    (ff_real)0.069431844202973714, (ff_real)0.17392742256872692,
+    (ff_real)0.33000947820757187, (ff_real)0.32607257743127305,
+    (ff_real)0.66999052179242813, (ff_real)0.32607257743127305,
+    (ff_real)0.93056815579702634, (ff_real)0.17392742256872692,
+    // order 5
+    (ff_real)0.046910077030668004, (ff_real)0.11846344252809454,
+    (ff_real)0.23076534494715845, (ff_real)0.23931433524968324,
+    (ff_real)0.5, (ff_real)0.28444444444444444,
+    (ff_real)0.7692346550528415, (ff_real)0.23931433524968324,
+    (ff_real)0.95308992296933204, (ff_real)0.11846344252809454,
+    // order 6
+    (ff_real)0.033765242898423989, (ff_real)0.085662246189585178,
+    (ff_real)0.16939530676686773, (ff_real)0.1803807865240693,
+    (ff_real)0.38069040695840156, (ff_real)0.23395696728634552,
+    (ff_real)0.61930959304159849, (ff_real)0.23395696728634552,
+    (ff_real)0.83060469323313224, (ff_real)0.1803807865240693,
+    (ff_real)0.96623475710157603, (ff_real)0.085662246189585178,
+    // order 7
+    (ff_real)0.025446043828620736, (ff_real)0.064742483084434851,
+    (ff_real)0.12923440720030277, (ff_real)0.13985269574463832,
+    (ff_real)0.29707742431130141, (ff_real)0.19091502525255946,
+    (ff_real)0.5, (ff_real)0.2089795918367347,
+    (ff_real)0.70292257568869854, (ff_real)0.19091502525255946,
+    (ff_real)0.87076559279969723, (ff_real)0.13985269574463832,
+    (ff_real)0.9745539561713793, (ff_real)0.064742483084434851,
+    // order 8
+    (ff_real)0.019855071751231884, (ff_real)0.050614268145188129,
+    (ff_real)0.10166676129318664, (ff_real)0.11119051722668724,
+    (ff_real)0.2372337950418355, (ff_real)0.15685332293894363,
+    (ff_real)0.40828267875217511, (ff_real)0.181341891689181,
+    (ff_real)0.59171732124782495, (ff_real)0.181341891689181,
+    (ff_real)0.7627662049581645, (ff_real)0.15685332293894363,
+    (ff_real)0.89833323870681336, (ff_real)0.11119051722668724,
+    (ff_real)0.98014492824876809, (ff_real)0.050614268145188129};
 // clang-format on
 
 // The largest distance of a corner from the centroid.
@@ -97,9 +111,9 @@ FF_FN int ff_quadrature_order(ff_real size, ff_real other_size, ff_real centroid
 FF_FN ff_vec3 ff_quadrature_point(const ff_vec3* corners, int corner_count, int n, int i, int j,
                                   ff_real* weight) {
   int first = n * (n - 1) / 2;
-  ff_real u = ff_gauss_nodes[first + i];
-  ff_real v = ff_gauss_nodes[first + j];
-  ff_real w = ff_gauss_weights[first + i] * ff_gauss_weights[first + j];
+  ff_real u = ff_gauss_points[2 * (first + i)];
+  ff_real v = ff_gauss_points[2 * (first + j)];
+  ff_real w = ff_gauss_points[2 * (first + i) + 1] * ff_gauss_points[2 * (first + j) + 1];
   if (corner_count == 4) {
     ff_vec3 along_u = (corners[1] - corners[0]) * (1 - v) + (corners[2] - corners[3]) * v;
     ff_vec3 along_v = (corners[3] - corners[0]) * (1 - u) + (corners[2] - corners[1]) * u;

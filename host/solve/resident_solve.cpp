@@ -41,13 +41,13 @@ ResidentSolve::ResidentSolve(Scene scene, const SolveSettings& settings, ClRunti
     if (!runtime_) throw std::logic_error("the OpenCL backend needs a runtime");
     require_hierarchy_memory(normalized_, settings_.hierarchical,
                              runtime_->device().global_memory, runtime_->device().name.c_str());
-    device_ = std::make_unique<HierarchicalOpenclSolver>(*runtime_, normalized_, bvh_.get(),
+    solver_ = std::make_unique<HierarchicalOpenclSolver>(*runtime_, normalized_, bvh_.get(),
                                                          settings_,
                                                          device_capacity(settings_.hierarchical));
     return;
   }
   require_hierarchy_memory(normalized_, settings_.hierarchical, 0, "");
-  cpu_ = std::make_unique<HierarchicalCpuSolver>(normalized_, bvh_.get(), settings_);
+  solver_ = std::make_unique<HierarchicalCpuSolver>(normalized_, bvh_.get(), settings_);
 }
 
 ResidentSolve::~ResidentSolve() = default;
@@ -75,20 +75,13 @@ void ResidentSolve::set_material(size_t index, const Material& material) {
     throw;
   }
   scene_.materials[index] = material;
-  if (cpu_) cpu_->set_materials(normalized_);
-  if (device_) device_->set_materials(normalized_);
+  solver_->set_materials(normalized_);
 }
 
 const HierarchicalResult& ResidentSolve::solve(
     const std::function<void(long long, double)>& progress_step) {
-  HierarchicalResult result;
-  if (device_) {
-    device_->set_progress_step(progress_step);
-    result = device_->solve(LeafMesh::when_grown);
-  } else {
-    cpu_->set_progress_step(progress_step);
-    result = cpu_->solve(LeafMesh::when_grown);
-  }
+  solver_->set_progress_step(progress_step);
+  HierarchicalResult result = solver_->solve(LeafMesh::when_grown);
   if (leaves_version_ == 0 || result.stats.nodes != last_.stats.nodes) {
     normalization_.restore(result.leaves);
     ++leaves_version_;

@@ -43,13 +43,12 @@ class ResidentSolve {
   SolveSettings settings_;
   ClRuntime* runtime_;
   // The normalization of the first scene (E stays in its unit), the scene in it, its BVH and
-  // the solver that holds the hierarchy: the CPU's or the device's.
+  // the solver that holds the hierarchy.
   SceneNormalization normalization_;
   Scene normalized_;
   std::vector<SkippedEffect> skipped_;
   std::unique_ptr<PolygonBvh> bvh_;
-  std::unique_ptr<HierarchicalCpuSolver> cpu_;
-  std::unique_ptr<HierarchicalOpenclSolver> device_;
+  std::unique_ptr<ResidentHierarchy> solver_;
   // The last solve's result, its leaves in the scene's units, kept while the tree stays.
   HierarchicalResult last_;
   int leaves_version_ = 0;

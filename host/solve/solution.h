@@ -70,16 +70,12 @@ struct LinkSegment {
 };
 
 struct HierarchicalResult {
-  Mesh leaves;  // empty from a resident solve asked for LeafMesh::when_grown whose tree stayed
+  Mesh leaves;  // empty from a ResidentHierarchy's solve that needed no new leaf mesh
   Solution solution;
   HierarchyStats stats;
   // The links one leaf gathers through (its own and its ancestors'), when
   // HierarchicalSettings::links_of names a leaf.
   std::vector<LinkSegment> links_of_leaf;
 };
-
-// Whether a resident hierarchical solver's solve() makes its result's leaf mesh every time, or
-// only when the tree has grown since the solve before (live mode, whose page keeps the mesh).
-enum class LeafMesh { every_solve, when_grown };
 
 }  // namespace radiosity

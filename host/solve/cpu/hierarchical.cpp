@@ -556,7 +556,7 @@ HierarchicalResult HierarchicalCpuSolver::solve(LeafMesh leaves) {
 
 HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* bvh,
                                           const SolveSettings& settings) {
-  return HierarchicalCpuSolver(scene, bvh, settings).solve();
+  return HierarchicalCpuSolver(scene, bvh, settings).solve(LeafMesh::every_solve);
 }
 
 }  // namespace radiosity

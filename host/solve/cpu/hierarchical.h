@@ -7,6 +7,7 @@
 
 #include "mesh/hierarchy.h"
 #include "scene/scene.h"
+#include "solve/resident_hierarchy.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "visibility/bvh.h"
@@ -18,22 +19,15 @@ namespace radiosity {
 HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* bvh,
                                           const SolveSettings& settings);
 
-// A hierarchical solve whose hierarchy and links outlive it (live mode, radiosity serve): after
-// a change of E or rho, solve() iterates again from them and from the last B, refining where the
-// new B asks for it. The system is linear in E, so the links, made for the scene's geometry,
-// carry any light. `scene` and `bvh` must outlive the solver.
-class HierarchicalCpuSolver {
+// The hierarchy and its links in host memory. `scene` and `bvh` must outlive the solver.
+class HierarchicalCpuSolver : public ResidentHierarchy {
  public:
   // The roots and their links (the initial linking).
   HierarchicalCpuSolver(const Scene& scene, const PolygonBvh* bvh, const SolveSettings& settings);
-  ~HierarchicalCpuSolver();
-  // E and rho of every node from the materials of `scene`, the same polygons as the solver's.
-  void set_materials(const Scene& scene);
-  // Replaces SolveSettings::progress_step (iteration, residual) of the next solves.
-  void set_progress_step(std::function<void(long long, double)> step);
-  // Refine, gather, push/pull until B settles; the result is the hierarchy's leaves (as
-  // `leaf_mesh` asks) and their B.
-  HierarchicalResult solve(LeafMesh leaf_mesh = LeafMesh::every_solve);
+  ~HierarchicalCpuSolver() override;
+  void set_materials(const Scene& scene) override;
+  void set_progress_step(std::function<void(long long, double)> step) override;
+  HierarchicalResult solve(LeafMesh leaf_mesh) override;
 
  private:
   struct State;

@@ -296,7 +296,8 @@ DeviceHierarchyCapacity device_capacity(const HierarchicalSettings& settings) {
 HierarchicalResult solve_hierarchical_opencl(ClRuntime& runtime, const Scene& scene,
                                              const PolygonBvh* bvh, const SolveSettings& settings,
                                              const DeviceHierarchyCapacity& capacity) {
-  return HierarchicalOpenclSolver(runtime, scene, bvh, settings, capacity).solve();
+  return HierarchicalOpenclSolver(runtime, scene, bvh, settings, capacity)
+      .solve(LeafMesh::every_solve);
 }
 
 }  // namespace radiosity

@@ -7,6 +7,7 @@
 
 #include "cl/runtime.h"
 #include "scene/scene.h"
+#include "solve/resident_hierarchy.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "visibility/bvh.h"
@@ -33,24 +34,18 @@ HierarchicalResult solve_hierarchical_opencl(ClRuntime& runtime, const Scene& sc
                                              const PolygonBvh* bvh, const SolveSettings& settings,
                                              const DeviceHierarchyCapacity& capacity = {});
 
-// The device's HierarchicalCpuSolver (live mode): the hierarchy and its links stay in the device
-// buffers between solves, so that after a change of E or rho a solve iterates again from them
-// and from the last B, refining where the new B asks for it, as the CPU's does. `runtime`,
-// `scene` and `bvh` must outlive the solver.
-class HierarchicalOpenclSolver {
+// The hierarchy and its links in the device's buffers between solves. `runtime`, `scene` and
+// `bvh` must outlive the solver.
+class HierarchicalOpenclSolver : public ResidentHierarchy {
  public:
   // The roots on the device; the first solve links them.
   HierarchicalOpenclSolver(ClRuntime& runtime, const Scene& scene, const PolygonBvh* bvh,
                            const SolveSettings& settings,
                            const DeviceHierarchyCapacity& capacity = {});
-  ~HierarchicalOpenclSolver();
-  // E and rho of every node from the materials of `scene`, the same polygons as the solver's.
-  void set_materials(const Scene& scene);
-  // Replaces SolveSettings::progress_step (iteration, residual) of the next solves.
-  void set_progress_step(std::function<void(long long, double)> step);
-  // Refine, gather, push/pull until B settles; the result is the hierarchy's leaves (as
-  // `leaf_mesh` asks) and their B.
-  HierarchicalResult solve(LeafMesh leaf_mesh = LeafMesh::every_solve);
+  ~HierarchicalOpenclSolver() override;
+  void set_materials(const Scene& scene) override;
+  void set_progress_step(std::function<void(long long, double)> step) override;
+  HierarchicalResult solve(LeafMesh leaf_mesh) override;
 
  private:
   class Solver;
