@@ -208,15 +208,9 @@ inline float element_visibility(int a, int b, int rays, PARAMS_OF(MESH_ARGS),
   return (float)unblocked / (float)rays;
 }
 
-// The arguments of the full-matrix couplings: the mesh, the BVH and each element's near-field
-// scale (RadiosityProblem::near_scale).
-#define COUPLING_ARGS \
-  PARAMS_OF(MESH_ARGS), PARAMS_OF(BVH_ARGS), __global const float *near_scales
-#define COUPLING_PASS NAMES_OF(MESH_ARGS), NAMES_OF(BVH_ARGS), near_scales
-
 // F_receiver,sender V (full_matrix_form_factor times visibility) on the device; rays 0: no test.
 inline float element_coupling(int receiver, int sender, int kind, int receiver_samples, int rays,
-                              COUPLING_ARGS) {
+                              PARAMS_OF(COUPLING_ARGS)) {
   if (surfaces[receiver] == surfaces[sender]) return 0.0f;
   ff_vec3 receiver_corners[4], sender_corners[4];
   load_corners(corners, receiver, receiver_corners);

@@ -9,8 +9,7 @@
 // adds its count of non-zero entries to its row's link count (an integer sum, so its order
 // does not matter).
 __kernel __attribute__((reqd_work_group_size(FORMFACTOR_GROUP_WIDTH, 1, 1))) void formfactor_matrix(
-    int n, int row_stride, int row_begin, int row_end, int kind, int receiver_samples, int rays,
-    COUPLING_ARGS, __global float* band, int band_first_row, __global int* row_links) {
+    PARAMS_OF(FORMFACTOR_MATRIX_ARGS)) {
   __local int links;
   int sender = get_global_id(0);
   int receiver = row_begin + get_global_id(1);
@@ -18,7 +17,8 @@ __kernel __attribute__((reqd_work_group_size(FORMFACTOR_GROUP_WIDTH, 1, 1))) voi
   barrier(CLK_LOCAL_MEM_FENCE);
   bool inside = receiver < row_end && sender < row_stride;
   float k = inside && sender < n
-                ? element_coupling(receiver, sender, kind, receiver_samples, rays, COUPLING_PASS)
+                ? element_coupling(receiver, sender, form_factor_kind, receiver_samples, rays,
+                                   NAMES_OF(COUPLING_ARGS))
                 : 0.0f;
   if (k > 0.0f) atomic_inc(&links);
   if (inside) band[(size_t)(receiver - band_first_row) * row_stride + sender] = k;

@@ -11,12 +11,7 @@
 // gain rho kappa (kappa the row's sum of K, taken along with the gather) and escapes
 // (A (1 - rho kappa) per channel, and A).
 __kernel __attribute__((reqd_work_group_size(SWEEP_GROUP_SIZE, 1, 1))) void jacobi_sweep(
-    int n, int row_stride, int band_first_row, __global const float* band,
-    __global const float* b_red, __global const float* b_green, __global const float* b_blue,
-    __global const float4* emission, __global const float4* reflectance,
-    __global const float* areas, __global float* next_red, __global float* next_green,
-    __global float* next_blue, __global float4* row_sums, __global float4* gains,
-    __global float4* escapes) {
+    PARAMS_OF(JACOBI_SWEEP_ARGS)) {
   __local float4 partial[SWEEP_GROUP_SIZE];
   int band_row = get_group_id(0);
   int row = band_first_row + band_row;
@@ -55,8 +50,7 @@ __kernel __attribute__((reqd_work_group_size(SWEEP_GROUP_SIZE, 1, 1))) void jaco
 }
 
 // The ambient step: every row's B gains its ambient gain times the sweep's scale (per channel).
-__kernel void jacobi_ambient(int n, float4 scale, __global const float4* gains,
-                             __global float* red, __global float* green, __global float* blue) {
+__kernel void jacobi_ambient(PARAMS_OF(JACOBI_AMBIENT_ARGS)) {
   int i = get_global_id(0);
   if (i >= n) return;
   float4 step = scale * gains[i];

@@ -29,8 +29,7 @@ inline void argmax_in_group(float* power, int* index, __local float* powers, __l
 
 // Stage 1: the best element of each group's strided share of [0, n).
 __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void select_in_groups(
-    int n, __global const float4* unshot, __global const float* areas, __global float* group_power,
-    __global int* group_index) {
+    PARAMS_OF(SELECT_IN_GROUPS_ARGS)) {
   __local float powers[SELECT_GROUP_SIZE];
   __local int indices[SELECT_GROUP_SIZE];
   float best_power = -1.0f;
@@ -53,8 +52,7 @@ __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void sel
 // Stage 2 (one group): the shooter, its unshot radiosity moved into `shot`, its unshot cleared.
 // shooter[1] says whether it shoots for the first time (its links are then counted).
 __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void select_shooter(
-    int groups, __global const float* group_power, __global const int* group_index,
-    __global float4* unshot, __global int* shooter, __global float4* shot, __global int* has_shot) {
+    PARAMS_OF(SELECT_SHOOTER_ARGS)) {
   __local float powers[SELECT_GROUP_SIZE];
   __local int indices[SELECT_GROUP_SIZE];
   float best_power = -1.0f;
@@ -80,15 +78,12 @@ __kernel __attribute__((reqd_work_group_size(SELECT_GROUP_SIZE, 1, 1))) void sel
 // compensation (what each float addition lost is kept in radiosity_lost and added back with the
 // next), else the losses pile up (-0.13% at rho 0.99 on 864 elements). The unshot radiosity is
 // shot on and cleared, so its rounding does not pile up.
-__kernel void shoot(int n, int kind, int receiver_samples, int rays, COUPLING_ARGS,
-                    __global const float4* reflectance, __global const int* shooter,
-                    __global const float4* shot, __global float4* radiosity,
-                    __global float4* radiosity_lost, __global float4* unshot,
-                    __global uint* links) {
+__kernel void shoot(PARAMS_OF(SHOOT_ARGS)) {
   int receiver = get_global_id(0);
   if (receiver >= n) return;
   int sender = shooter[0];
-  float k = element_coupling(receiver, sender, kind, receiver_samples, rays, COUPLING_PASS);
+  float k = element_coupling(receiver, sender, form_factor_kind, receiver_samples, rays,
+                             NAMES_OF(COUPLING_ARGS));
   if (k <= 0.0f) return;
   if (shooter[1]) atomic_inc(links);
   float4 received = reflectance[receiver] * (k * shot[0]);
@@ -101,8 +96,7 @@ __kernel void shoot(int n, int kind, int receiver_samples, int rays, COUPLING_AR
 }
 
 // A (r + g + b) of the unshot radiosity per element, for the convergence sum.
-__kernel void unshot_power(int n, __global const float4* unshot, __global const float* areas,
-                           __global float* power) {
+__kernel void unshot_power(PARAMS_OF(UNSHOT_POWER_ARGS)) {
   int i = get_global_id(0);
   if (i >= n) return;
   float4 u = unshot[i];

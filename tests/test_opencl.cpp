@@ -41,6 +41,7 @@
 #include "solve/opencl/device_sum.h"
 #include "solve/opencl/kernel_setup.h"
 #include "solve/opencl/opencl_solver.h"
+#include "solve/opencl/uniform_kernels.h"
 #include "solve/problem.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
@@ -190,35 +191,36 @@ TEST_P(OpenClFormFactorMatrix, EveryEntryMatchesTheCpuCoupling) {
 
   ClRuntime& runtime = shared_runtime();
   const DeviceScene device_scene(runtime, problem, world.bvh.get());
-  cl::Kernel kernel =
-      make_kernel(build_program(runtime, "formfactor_matrix.cl"), "formfactor_matrix");
-  CL_CHECK(kernel.setArg(0, static_cast<cl_int>(n)));
-  CL_CHECK(kernel.setArg(1, static_cast<cl_int>(stride)));
-  CL_CHECK(kernel.setArg(4, static_cast<cl_int>(c.kind)));
-  CL_CHECK(kernel.setArg(5, static_cast<cl_int>(c.receiver_samples)));
-  CL_CHECK(kernel.setArg(6, static_cast<cl_int>(c.rays)));
-  const int matrix_arg = device_scene.bind_coupling(kernel, 7);
-  cl::Buffer row_links_buffer = runtime.allocate(n * sizeof(cl_int), "link counts");
+  using Ff = FormFactorMatrix;
+  BoundKernel<Ff> kernel(build_program(runtime, "formfactor_matrix.cl"));
+  const DeviceBuffer<cl_int> row_links_buffer(runtime, n, "link counts");
   CL_CHECK(runtime.queue().enqueueFillBuffer(row_links_buffer, cl_int(0), 0, n * sizeof(cl_int)));
-  CL_CHECK(kernel.setArg(matrix_arg + 2, row_links_buffer));
 
   const size_t split = (n / 2) | 1;
   const size_t band_rows[2][2] = {{0, split}, {split, n}};
   std::vector<float> matrix(n * stride, 0.0f);
   for (const auto& rows : band_rows) {
     const size_t first = rows[0], end = rows[1];
-    cl::Buffer band = poisoned(runtime, (end - first) * stride, kPoison);
-    CL_CHECK(kernel.setArg(matrix_arg, band));
-    CL_CHECK(kernel.setArg(matrix_arg + 1, static_cast<cl_int>(first)));
+    const DeviceBuffer<cl_float> band(poisoned(runtime, (end - first) * stride, kPoison));
     const size_t middle = first + (end - first) / 3;
     for (const std::pair<size_t, size_t>& launch :
          {std::make_pair(first, middle), std::make_pair(middle, end)}) {
-      CL_CHECK(kernel.setArg(2, static_cast<cl_int>(launch.first)));
-      CL_CHECK(kernel.setArg(3, static_cast<cl_int>(launch.second)));
+      kernel.set<Ff::n>(cl_int(n))
+          .set<Ff::row_stride>(cl_int(stride))
+          .set<Ff::row_begin>(cl_int(launch.first))
+          .set<Ff::row_end>(cl_int(launch.second))
+          .set<Ff::form_factor_kind>(cl_int(c.kind))
+          .set<Ff::receiver_samples>(cl_int(c.receiver_samples))
+          .set<Ff::rays>(cl_int(c.rays))
+          .set<Ff::band>(band)
+          .set<Ff::band_first_row>(cl_int(first))
+          .set<Ff::row_links>(row_links_buffer)
+          .set_from(device_scene)
+          .set_from(device_scene.bvh);
       const size_t width =
           (stride + kFormFactorGroupWidth - 1) / kFormFactorGroupWidth * kFormFactorGroupWidth;
-      runtime.launch(kernel, "formfactor_matrix", cl::NDRange(width, launch.second - launch.first),
-                     cl::NDRange(kFormFactorGroupWidth, 1));
+      kernel.launch(runtime, cl::NDRange(width, launch.second - launch.first),
+                    cl::NDRange(kFormFactorGroupWidth, 1));
     }
     const std::vector<float> values = download<float>(runtime, band, (end - first) * stride);
     std::copy(values.begin(), values.end(), matrix.begin() + first * stride);
@@ -737,7 +739,7 @@ TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
   constexpr int kRays = 16;
   const ElementVisibility visibility(world.mesh, *world.bvh, kRays);
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel shoot = make_kernel(build_program(runtime, "progressive.cl"), "shoot");
+  BoundKernel<Shoot> shoot(build_program(runtime, "progressive.cl"));
   Random random(2718);
   for (const FormFactorSettings form_factor : {FormFactorSettings{FormFactorKind::analytic, 1},
                                                FormFactorSettings{FormFactorKind::disk, 3}}) {
@@ -755,22 +757,12 @@ TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
       unshot[i] =
           float4_of({random.uniform(0, 0.05), random.uniform(0, 0.05), random.uniform(0, 0.05)});
     }
-    cl::Buffer radiosity_buffer = upload(runtime, radiosity);
-    cl::Buffer lost_buffer = upload(runtime, lost);
-    cl::Buffer unshot_buffer = upload(runtime, unshot);
-    cl::Buffer links = upload(runtime, std::vector<cl_uint>{17});
-    cl::Buffer shooter = runtime.allocate(2 * sizeof(cl_int), "shooter");
-    cl::Buffer shot = runtime.allocate(sizeof(cl_float4), "shot");
-    CL_CHECK(shoot.setArg(0, static_cast<cl_int>(n)));
-    CL_CHECK(shoot.setArg(1, static_cast<cl_int>(form_factor.kind)));
-    CL_CHECK(shoot.setArg(2, static_cast<cl_int>(form_factor.receiver_samples)));
-    CL_CHECK(shoot.setArg(3, static_cast<cl_int>(kRays)));
-    int next = device_scene.bind_coupling(shoot, 4);
-    for (const cl::Buffer* buffer : std::initializer_list<const cl::Buffer*>{
-             &device_scene.reflectance, &shooter, &shot, &radiosity_buffer, &lost_buffer,
-             &unshot_buffer, &links}) {
-      CL_CHECK(shoot.setArg(next++, *buffer));
-    }
+    const DeviceBuffer<cl_float4> radiosity_buffer(upload(runtime, radiosity));
+    const DeviceBuffer<cl_float4> lost_buffer(upload(runtime, lost));
+    const DeviceBuffer<cl_float4> unshot_buffer(upload(runtime, unshot));
+    const DeviceBuffer<cl_uint> links(upload(runtime, std::vector<cl_uint>{17}));
+    const DeviceBuffer<cl_int> shooter(runtime, 2, "shooter");
+    const DeviceBuffer<cl_float4> shot(runtime, 1, "shot");
     // What B sums (B - lost, exact in double) and the unshot radiosity, in double.
     const auto summed = [n](const std::vector<cl_float4>& values,
                             const std::vector<cl_float4>* lost) {
@@ -794,9 +786,20 @@ TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
                                                   std::vector<cl_int>{sender, first_shot}.data()));
       CL_CHECK(
           runtime.queue().enqueueWriteBuffer(shot, CL_TRUE, 0, sizeof shot_value, &shot_value));
-      runtime.launch(shoot, "shoot",
-                     cl::NDRange((n + kShootGroupSize - 1) / kShootGroupSize * kShootGroupSize),
-                     cl::NDRange(kShootGroupSize));
+      shoot.set<Shoot::n>(cl_int(n))
+          .set<Shoot::form_factor_kind>(cl_int(form_factor.kind))
+          .set<Shoot::receiver_samples>(cl_int(form_factor.receiver_samples))
+          .set<Shoot::rays>(cl_int(kRays))
+          .set<Shoot::shooter>(shooter)
+          .set<Shoot::shot>(shot)
+          .set<Shoot::radiosity>(radiosity_buffer)
+          .set<Shoot::radiosity_lost>(lost_buffer)
+          .set<Shoot::unshot>(unshot_buffer)
+          .set<Shoot::links>(links)
+          .set_from(device_scene)
+          .set_from(device_scene.bvh);
+      shoot.launch(runtime, (n + kShootGroupSize - 1) / kShootGroupSize * kShootGroupSize,
+                   kShootGroupSize);
       const std::vector<cl_float4> new_radiosity =
           download<cl_float4>(runtime, radiosity_buffer, n);
       const std::vector<cl_float4> new_lost = download<cl_float4>(runtime, lost_buffer, n);

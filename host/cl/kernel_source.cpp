@@ -33,7 +33,7 @@ std::string program_source(const std::string& kernel_file_name) {
 std::string program_source(std::initializer_list<std::string> kernel_file_names) {
   std::string source;
   for (const char* part :
-       {"kernel_args.h", "hierarchy_kernel_args.h", "formfactor.h", "pair_formfactor.h",
+       {"kernel_args.h", "hierarchy_kernel_args.h", "uniform_kernel_args.h", "formfactor.h", "pair_formfactor.h",
         "sampling.h", "hierarchy_geometry.h", "hierarchical_link.h", "ambient_correction.h",
         "common.cl", "block_scan.cl"}) {
     source += kernel_file(part) + "\n";

@@ -27,11 +27,6 @@
       W(int, levels), W(float, scene_form_factors), W(float4, ambient_gains), W(float4, sent), \
       W(float4, sent_gains), W(uint, column_sums)
 
-// How a candidate's F is computed (FormFactorKind, receiver samples) and how many rays its V
-// takes.
-#define FORM_FACTOR_SETTING_ARGS(V, R, W) \
-  V(int, form_factor_kind), V(int, receiver_samples), V(int, rays)
-
 // The arrays that pull carries up, besides B.
 #define PULLED_ARGS(V, R, W) W(float4, ambient_gains), W(float4, sent), W(float4, sent_gains)
 

@@ -24,6 +24,14 @@
 // count).
 #define BVH_ARGS(V, R, W) R(float4, bvh_vectors), R(int, bvh_indices)
 
+// How an F is computed (FormFactorKind, receiver samples) and how many rays its V takes.
+#define FORM_FACTOR_SETTING_ARGS(V, R, W) \
+  V(int, form_factor_kind), V(int, receiver_samples), V(int, rays)
+
+// What a coupling of the uniform mesh's solvers reads (element_coupling of common.cl): the
+// mesh, the BVH and each element's near-field scale (RadiosityProblem::near_scale).
+#define COUPLING_ARGS(V, R, W) MESH_ARGS(V, R, W), BVH_ARGS(V, R, W), R(float, near_scales)
+
 #ifdef __OPENCL_VERSION__
 #define ARG_PARAM_VALUE(type, name) type name
 #define ARG_PARAM_READ(type, name) __global const type *name

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "cl/runtime.h"
+#include "solve/opencl/device_array.h"
 #include "mesh/mesh.h"
 #include "solve/opencl/device_bvh.h"
 #include "solve/problem.h"
@@ -11,27 +12,28 @@
 
 namespace radiosity {
 
+// Its arrays are named as the kernels' argument lists name them (COUPLING_ARGS of
+// shared/kernel_args.h, the materials of shared/uniform_kernel_args.h), for kernels that bind
+// them by name (BoundKernel::set_from the scene and its bvh).
 class DeviceScene {
  public:
-  // bvh may be null when nothing occludes; the kernels then get empty BVH buffers.
-  DeviceScene(ClRuntime& runtime, const RadiosityProblem& problem, const PolygonBvh* bvh);
+  // polygon_bvh may be null when nothing occludes; the kernels then get empty BVH buffers.
+  DeviceScene(ClRuntime& runtime, const RadiosityProblem& problem, const PolygonBvh* polygon_bvh);
 
   int size() const { return size_; }
-  // Binds the COUPLING_ARGS of common.cl (the geometry, then the near-field scales) at `first`;
-  // returns the next free argument index.
-  int bind_coupling(cl::Kernel& kernel, int first) const;
 
-  cl::Buffer emission, reflectance, areas;  // float4, float4, float per element
+  DeviceBuffer<cl_float4> corners;  // 4 per element, a triangle's last corner repeated
+  DeviceBuffer<cl_int> corner_counts;
+  DeviceBuffer<cl_float4> normals, centroids;
+  DeviceBuffer<cl_float> areas;
+  DeviceBuffer<cl_int> surfaces;
+  DeviceBuffer<cl_float> near_scales;
+  DeviceBuffer<cl_float4> emission, reflectance;
+  DeviceBvh bvh;
   size_t bytes_uploaded = 0;
 
  private:
-  // Binds the MESH_ARGS of common.cl at `first` and the BVH_ARGS after them; returns the next
-  // free argument index.
-  int bind_geometry(cl::Kernel& kernel, int first) const;
-
   int size_ = 0;
-  DeviceBvh bvh_;
-  cl::Buffer corners_, corner_counts_, normals_, centroids_, surfaces_, near_scales_;
 };
 
 }  // namespace radiosity

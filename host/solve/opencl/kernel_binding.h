@@ -144,9 +144,13 @@ class BoundKernel {
 
   // Launches over `global` work-items in groups of `local`, each argument set before.
   void launch(ClRuntime& runtime, size_t global, size_t local = kGroupSize) {
+    launch(runtime, cl::NDRange(global), cl::NDRange(local));
+  }
+  // The same over ranges of any dimension.
+  void launch(ClRuntime& runtime, const cl::NDRange& global, const cl::NDRange& local) {
     check_set();
     set_since_launch_ = 0;
-    runtime.launch(kernel_, Sig::kName, cl::NDRange(global), cl::NDRange(local));
+    runtime.launch(kernel_, Sig::kName, global, local);
   }
   // The same, its event returned (the launch counts under the kernel's name).
   cl::Event launch_with_event(ClRuntime& runtime, size_t global, size_t local = kGroupSize) {

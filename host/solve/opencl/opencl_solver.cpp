@@ -9,6 +9,7 @@
 #include "solve/opencl/device_scene.h"
 #include "solve/opencl/device_sum.h"
 #include "solve/opencl/kernel_setup.h"
+#include "solve/opencl/uniform_kernels.h"
 #include "solve/progress.h"
 #include "util/byte_format.h"
 #include "util/input_error.h"
@@ -24,7 +25,7 @@ constexpr int kShotsPerCheck = 16;
 
 // The gather matrix in row bands, each within the device's largest single allocation.
 struct MatrixBand {
-  cl::Buffer buffer;
+  DeviceBuffer<cl_float> buffer;
   size_t first_row = 0, end_row = 0;
 };
 
@@ -47,17 +48,20 @@ std::vector<MatrixBand> allocate_matrix(ClRuntime& runtime, size_t n, size_t str
     MatrixBand band;
     band.first_row = row;
     band.end_row = std::min(n, row + rows_per_band);
-    band.buffer = runtime.allocate((band.end_row - row) * row_bytes, what);
+    band.buffer = DeviceBuffer<cl_float>(runtime, (band.end_row - row) * stride, what);
     bands.push_back(band);
   }
   return bands;
 }
 
-void set_form_factor_args(cl::Kernel& kernel, int first, const SolveSettings& settings, int rays) {
-  CL_CHECK(kernel.setArg(first, static_cast<cl_int>(settings.form_factor.kind)));
-  CL_CHECK(kernel.setArg(first + 1, static_cast<cl_int>(settings.form_factor.receiver_samples)));
-  CL_CHECK(kernel.setArg(first + 2, static_cast<cl_int>(rays)));
-}
+// FORM_FACTOR_SETTING_ARGS of shared/kernel_args.h, by name, for BoundKernel::set_from.
+struct FormFactorSetting {
+  FormFactorSetting(const SolveSettings& settings, int visibility_rays)
+      : form_factor_kind(static_cast<cl_int>(settings.form_factor.kind)),
+        receiver_samples(settings.form_factor.receiver_samples),
+        rays(visibility_rays) {}
+  cl_int form_factor_kind, receiver_samples, rays;
+};
 
 double kernel_seconds(ClRuntime& runtime, std::initializer_list<const char*> names) {
   double sum = 0.0;
@@ -76,25 +80,28 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
   const std::vector<MatrixBand> bands = allocate_matrix(runtime, n, stride);
   const cl::Program ff_program =
       runtime.build("formfactor_matrix", program_source("formfactor_matrix.cl"), group_options());
-  cl::Kernel ff = make_kernel(ff_program, "formfactor_matrix");
-  CL_CHECK(ff.setArg(0, static_cast<cl_int>(n)));
-  CL_CHECK(ff.setArg(1, static_cast<cl_int>(stride)));
-  set_form_factor_args(ff, 4, settings, rays);
-  const int matrix_arg = scene.bind_coupling(ff, 7);
-  cl::Buffer row_links = runtime.allocate(n * sizeof(cl_int), "link counts");
+  BoundKernel<FormFactorMatrix> ff(ff_program);
+  const DeviceBuffer<cl_int> row_links(runtime, n, "link counts");
   CL_CHECK(runtime.queue().enqueueFillBuffer(row_links, cl_int(0), 0, n * sizeof(cl_int)));
-  CL_CHECK(ff.setArg(matrix_arg + 2, row_links));
+  const FormFactorSetting form_factor_setting(settings, rays);
   // Launches of at most kEntriesPerLaunch entries, inside one band each.
   const size_t rows_per_launch = std::max<size_t>(1, kEntriesPerLaunch / stride);
   const size_t width = round_up(stride, 64);
   for (const MatrixBand& band : bands) {
-    CL_CHECK(ff.setArg(matrix_arg, band.buffer));
-    CL_CHECK(ff.setArg(matrix_arg + 1, static_cast<cl_int>(band.first_row)));
     for (size_t row = band.first_row; row < band.end_row; row += rows_per_launch) {
       const size_t end = std::min(band.end_row, row + rows_per_launch);
-      CL_CHECK(ff.setArg(2, static_cast<cl_int>(row)));
-      CL_CHECK(ff.setArg(3, static_cast<cl_int>(end)));
-      runtime.launch(ff, "formfactor_matrix", cl::NDRange(width, end - row), cl::NDRange(64, 1));
+      using Ff = FormFactorMatrix;
+      ff.set<Ff::n>(cl_int(n))
+          .set<Ff::row_stride>(cl_int(stride))
+          .set<Ff::row_begin>(cl_int(row))
+          .set<Ff::row_end>(cl_int(end))
+          .set<Ff::band>(band.buffer)
+          .set<Ff::band_first_row>(cl_int(band.first_row))
+          .set<Ff::row_links>(row_links)
+          .set_from(form_factor_setting)
+          .set_from(scene)
+          .set_from(scene.bvh);
+      ff.launch(runtime, cl::NDRange(width, end - row), cl::NDRange(64, 1));
       if (settings.progress) {
         CL_CHECK(runtime.queue().finish());
         settings.progress("form factors: row " + std::to_string(end) + " of " + std::to_string(n));
@@ -112,31 +119,21 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
     channels[c].assign(stride, 0.0f);
     for (size_t i = 0; i < n; ++i) channels[c][i] = static_cast<float>(problem.emission[i][c]);
   }
-  cl::Buffer b[2][3];
+  DeviceBuffer<cl_float> b[2][3];
   for (auto& set : b) {
     for (int c = 0; c < 3; ++c) {
-      set[c] = runtime.allocate(stride * sizeof(float), "radiosity");
+      set[c] = DeviceBuffer<cl_float>(runtime, stride, "radiosity");
       CL_CHECK(runtime.queue().enqueueWriteBuffer(set[c], CL_TRUE, 0, stride * sizeof(float),
                                                   channels[c].data()));
     }
   }
-  cl::Buffer row_sums = runtime.allocate(n * sizeof(cl_float4), "per-element change");
-  cl::Buffer gains = runtime.allocate(n * sizeof(cl_float4), "ambient gains");
-  cl::Buffer escapes = runtime.allocate(n * sizeof(cl_float4), "ambient escapes");
+  const DeviceBuffer<cl_float4> row_sums(runtime, n, "per-element change");
+  const DeviceBuffer<cl_float4> gains(runtime, n, "ambient gains");
+  const DeviceBuffer<cl_float4> escapes(runtime, n, "ambient escapes");
   const cl::Program sweep_program =
       runtime.build("jacobi", program_source("jacobi.cl"), group_options());
-  cl::Kernel sweep = make_kernel(sweep_program, "jacobi_sweep");
-  CL_CHECK(sweep.setArg(0, static_cast<cl_int>(n)));
-  CL_CHECK(sweep.setArg(1, static_cast<cl_int>(stride)));
-  CL_CHECK(sweep.setArg(7, scene.emission));
-  CL_CHECK(sweep.setArg(8, scene.reflectance));
-  CL_CHECK(sweep.setArg(9, scene.areas));
-  CL_CHECK(sweep.setArg(13, row_sums));
-  CL_CHECK(sweep.setArg(14, gains));
-  CL_CHECK(sweep.setArg(15, escapes));
-  cl::Kernel ambient = make_kernel(sweep_program, "jacobi_ambient");
-  CL_CHECK(ambient.setArg(0, static_cast<cl_int>(n)));
-  CL_CHECK(ambient.setArg(2, gains));
+  BoundKernel<JacobiSweep> sweep(sweep_program);
+  BoundKernel<JacobiAmbient> ambient(sweep_program);
   DeviceSum sum(runtime, n, 4);
 
   const int max_sweeps =
@@ -156,16 +153,25 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
   };
   std::array<double, 4> escape{};  // the rows' sums of escapes, from the first sweep
   while (solution.iterations < max_sweeps) {
-    for (int c = 0; c < 3; ++c) {
-      CL_CHECK(sweep.setArg(4 + c, b[current][c]));
-      CL_CHECK(sweep.setArg(10 + c, b[current ^ 1][c]));
-    }
     for (const MatrixBand& band : bands) {
-      CL_CHECK(sweep.setArg(2, static_cast<cl_int>(band.first_row)));
-      CL_CHECK(sweep.setArg(3, band.buffer));
-      runtime.launch(sweep, "jacobi_sweep",
-                     cl::NDRange((band.end_row - band.first_row) * kGroupSize),
-                     cl::NDRange(kGroupSize));
+      using Sweep = JacobiSweep;
+      const DeviceBuffer<cl_float>(&from)[3] = b[current];
+      const DeviceBuffer<cl_float>(&to)[3] = b[current ^ 1];
+      sweep.set<Sweep::n>(cl_int(n))
+          .set<Sweep::row_stride>(cl_int(stride))
+          .set<Sweep::band_first_row>(cl_int(band.first_row))
+          .set<Sweep::band>(band.buffer)
+          .set<Sweep::b_red>(from[0])
+          .set<Sweep::b_green>(from[1])
+          .set<Sweep::b_blue>(from[2])
+          .set<Sweep::next_red>(to[0])
+          .set<Sweep::next_green>(to[1])
+          .set<Sweep::next_blue>(to[2])
+          .set<Sweep::row_sums>(row_sums)
+          .set<Sweep::gains>(gains)
+          .set<Sweep::escapes>(escapes)
+          .set_from(scene);
+      sweep.launch(runtime, (band.end_row - band.first_row) * kGroupSize);
     }
     current ^= 1;
     if (solution.iterations == 0) escape = sum.lanes(escapes, n);
@@ -177,10 +183,13 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
       scale.s[c] = static_cast<float>(ambient_scale(sums[c], escape[c], escape[3]));
     }
     scale.s[3] = 0.0f;
-    CL_CHECK(ambient.setArg(1, scale));
-    for (int c = 0; c < 3; ++c) CL_CHECK(ambient.setArg(3 + c, b[current][c]));
-    runtime.launch(ambient, "jacobi_ambient", cl::NDRange(round_up(n, kGroupSize)),
-                   cl::NDRange(kGroupSize));
+    ambient.set<JacobiAmbient::n>(cl_int(n))
+        .set<JacobiAmbient::scale>(scale)
+        .set<JacobiAmbient::gains>(gains)
+        .set<JacobiAmbient::red>(b[current][0])
+        .set<JacobiAmbient::green>(b[current][1])
+        .set<JacobiAmbient::blue>(b[current][2]);
+    ambient.launch(runtime, round_up(n, kGroupSize));
     report_progress(settings, "jacobi", "sweep", solution.iterations, "residual",
                     solution.residual);
     if (settings.on_iteration) settings.on_iteration(problem.mesh, read_radiosity());
@@ -207,46 +216,54 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
     initial[i] = {
         {static_cast<float>(e.x), static_cast<float>(e.y), static_cast<float>(e.z), 0.0f}};
   }
-  cl::Buffer radiosity = runtime.allocate(n * sizeof(cl_float4), "radiosity");
-  cl::Buffer radiosity_lost = runtime.allocate(n * sizeof(cl_float4), "radiosity compensation");
-  CL_CHECK(runtime.queue().enqueueFillBuffer(radiosity_lost, cl_float4{}, 0,
+  // Named as the kernels' argument lists name them (shared/uniform_kernel_args.h).
+  struct {
+    DeviceBuffer<cl_float4> radiosity, radiosity_lost, unshot, shot;
+    DeviceBuffer<cl_float> group_power, power;
+    DeviceBuffer<cl_int> group_index, shooter, has_shot;
+    DeviceBuffer<cl_uint> links;
+    cl_int n, groups;
+  } state;
+  const size_t groups = std::min<size_t>(kGroupSize, (n + kGroupSize - 1) / kGroupSize);
+  state.n = static_cast<cl_int>(n);
+  state.groups = static_cast<cl_int>(groups);
+  state.radiosity = DeviceBuffer<cl_float4>(runtime, n, "radiosity");
+  state.radiosity_lost = DeviceBuffer<cl_float4>(runtime, n, "radiosity compensation");
+  state.unshot = DeviceBuffer<cl_float4>(runtime, n, "unshot radiosity");
+  state.shot = DeviceBuffer<cl_float4>(runtime, 1, "shot radiosity");
+  state.group_power = DeviceBuffer<cl_float>(runtime, groups, "shooter selection");
+  state.group_index = DeviceBuffer<cl_int>(runtime, groups, "shooter selection");
+  state.shooter = DeviceBuffer<cl_int>(runtime, 2, "shooter");
+  state.has_shot = DeviceBuffer<cl_int>(runtime, n, "shooter flags");
+  state.links = DeviceBuffer<cl_uint>(runtime, 1, "link count");
+  state.power = DeviceBuffer<cl_float>(runtime, n, "unshot power");
+  const cl::Buffer& radiosity = state.radiosity;
+  const cl::Buffer& unshot = state.unshot;
+  CL_CHECK(runtime.queue().enqueueFillBuffer(state.radiosity_lost, cl_float4{}, 0,
                                              n * sizeof(cl_float4)));
-  cl::Buffer unshot = runtime.allocate(n * sizeof(cl_float4), "unshot radiosity");
   CL_CHECK(runtime.queue().enqueueWriteBuffer(radiosity, CL_TRUE, 0, n * sizeof(cl_float4),
                                               initial.data()));
   CL_CHECK(runtime.queue().enqueueWriteBuffer(unshot, CL_TRUE, 0, n * sizeof(cl_float4),
                                               initial.data()));
-  const size_t groups = std::min<size_t>(kGroupSize, (n + kGroupSize - 1) / kGroupSize);
-  cl::Buffer group_power = runtime.allocate(groups * sizeof(float), "shooter selection");
-  cl::Buffer group_index = runtime.allocate(groups * sizeof(int), "shooter selection");
-  cl::Buffer shooter = runtime.allocate(2 * sizeof(cl_int), "shooter");
-  cl::Buffer has_shot = runtime.allocate(n * sizeof(cl_int), "shooter flags");
-  cl::Buffer links = runtime.allocate(sizeof(cl_uint), "link count");
-  CL_CHECK(runtime.queue().enqueueFillBuffer(has_shot, cl_int(0), 0, n * sizeof(cl_int)));
-  CL_CHECK(runtime.queue().enqueueFillBuffer(links, cl_uint(0), 0, sizeof(cl_uint)));
-  cl::Buffer shot = runtime.allocate(sizeof(cl_float4), "shot radiosity");
-  cl::Buffer power = runtime.allocate(n * sizeof(float), "unshot power");
+  CL_CHECK(runtime.queue().enqueueFillBuffer(state.has_shot, cl_int(0), 0, n * sizeof(cl_int)));
+  CL_CHECK(runtime.queue().enqueueFillBuffer(state.links, cl_uint(0), 0, sizeof(cl_uint)));
 
   const cl::Program program =
       runtime.build("progressive", program_source("progressive.cl"), group_options());
-  cl::Kernel select_groups = make_kernel(program, "select_in_groups");
-  set_args(select_groups, 0, static_cast<cl_int>(n), unshot, scene.areas, group_power,
-           group_index);
-  cl::Kernel select = make_kernel(program, "select_shooter");
-  set_args(select, 0, static_cast<cl_int>(groups), group_power, group_index, unshot, shooter, shot,
-           has_shot);
-  cl::Kernel shoot = make_kernel(program, "shoot");
-  CL_CHECK(shoot.setArg(0, static_cast<cl_int>(n)));
-  set_form_factor_args(shoot, 1, settings, rays);
-  const int next = scene.bind_coupling(shoot, 4);
-  set_args(shoot, next, scene.reflectance, shooter, shot, radiosity, radiosity_lost, unshot, links);
-  cl::Kernel weigh = make_kernel(program, "unshot_power");
-  set_args(weigh, 0, static_cast<cl_int>(n), unshot, scene.areas, power);
+  // Each kernel keeps its arguments from launch to launch: set once, by name.
+  BoundKernel<SelectInGroups> select_groups(program);
+  select_groups.set_from(state).set_from(scene);
+  BoundKernel<SelectShooter> select(program);
+  select.set_from(state);
+  BoundKernel<Shoot> shoot(program);
+  shoot.set_from(state).set_from(FormFactorSetting(settings, rays)).set_from(scene).set_from(
+      scene.bvh);
+  BoundKernel<UnshotPower> weigh(program);
+  weigh.set_from(state).set_from(scene);
   DeviceSum sum(runtime, n);
   const auto unshot_fraction = [&] {
-    runtime.launch(weigh, "unshot_power", cl::NDRange(round_up(n, kGroupSize)),
-                   cl::NDRange(kGroupSize));
-    return problem.emitted_power() > 0.0 ? sum(power, n) / problem.emitted_power() : 0.0;
+    weigh.launch(runtime, round_up(n, kGroupSize));
+    return problem.emitted_power() > 0.0 ? sum(state.power, n) / problem.emitted_power() : 0.0;
   };
 
   const long long max_shots = settings.max_iterations > 0
@@ -277,15 +294,15 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
       }
       if (solution.iterations >= max_shots) break;
     }
-    runtime.launch(select_groups, "select_in_groups", cl::NDRange(groups * kGroupSize),
-                   cl::NDRange(kGroupSize));
-    runtime.launch(select, "select_shooter", cl::NDRange(kGroupSize), cl::NDRange(kGroupSize));
-    runtime.launch(shoot, "shoot", cl::NDRange(round_up(n, 64)), cl::NDRange(64));
+    select_groups.launch(runtime, groups * kGroupSize);
+    select.launch(runtime, kGroupSize);
+    shoot.launch(runtime, round_up(n, 64), 64);
     ++solution.iterations;
     if (settings.on_iteration) settings.on_iteration(problem.mesh, read_radiosity());
   }
   cl_uint link_count = 0;
-  CL_CHECK(runtime.queue().enqueueReadBuffer(links, CL_TRUE, 0, sizeof link_count, &link_count));
+  CL_CHECK(runtime.queue().enqueueReadBuffer(state.links, CL_TRUE, 0, sizeof link_count,
+                                             &link_count));
   solution.links = link_count;
   solution.radiosity = read_radiosity();
   solution.timings_s["form_factors"] = kernel_seconds(runtime, {"shoot"});
