@@ -41,7 +41,7 @@
 #include "solve/opencl/device_sum.h"
 #include "solve/opencl/kernel_setup.h"
 #include "solve/opencl/opencl_solver.h"
-#include "solve/opencl/uniform_kernels.h"
+#include "solve/opencl/kernel_signatures.h"
 #include "solve/problem.h"
 #include "solve/settings.h"
 #include "solve/solution.h"

@@ -1,6 +1,6 @@
 // The argument lists of the hierarchical radiosity kernels (kernels/hierarchy_*.cl), in the form
 // of shared/kernel_args.h: each kernel's signature is PARAMS_OF its list, and the host binds
-// its arguments by these names (host/solve/opencl/hierarchy_kernels.h). The kernels' comments
+// its arguments by these names (host/solve/opencl/kernel_signatures.h). The kernels' comments
 // say what each argument holds.
 #ifndef RADIOSITY_HIERARCHY_KERNEL_ARGS_H
 #define RADIOSITY_HIERARCHY_KERNEL_ARGS_H

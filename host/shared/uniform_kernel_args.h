@@ -1,6 +1,6 @@
 // The argument lists of the solvers on a uniform mesh (kernels/formfactor_matrix.cl, jacobi.cl
 // and progressive.cl), in the form of shared/kernel_args.h: each kernel's signature is PARAMS_OF
-// its list, and the host binds its arguments by these names (host/solve/opencl/uniform_kernels.h).
+// its list, and the host binds its arguments by these names (host/solve/opencl/kernel_signatures.h).
 // The kernels' comments say what each argument holds.
 #ifndef RADIOSITY_UNIFORM_KERNEL_ARGS_H
 #define RADIOSITY_UNIFORM_KERNEL_ARGS_H

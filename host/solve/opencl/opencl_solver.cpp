@@ -9,7 +9,7 @@
 #include "solve/opencl/device_scene.h"
 #include "solve/opencl/device_sum.h"
 #include "solve/opencl/kernel_setup.h"
-#include "solve/opencl/uniform_kernels.h"
+#include "solve/opencl/kernel_signatures.h"
 #include "solve/progress.h"
 #include "util/byte_format.h"
 #include "util/input_error.h"
