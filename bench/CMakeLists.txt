@@ -1,10 +1,13 @@
 # Benchmarks and validation tools: the CPU-vs-OpenCL benchmarks (full-matrix and progressive;
-# hierarchical), live mode's relight (needs cpp-httplib), the reference path tracer and the
-# image comparison (the last two need OpenImageIO).
+# hierarchical), what skipping unneeded effects saves (skip_benchmark), live mode's relight (needs
+# cpp-httplib), the reference path tracer and the image comparison (the last two need
+# OpenImageIO).
 add_executable(benchmark benchmark.cpp)
 target_link_libraries(benchmark PRIVATE radiosity_core CLI11::CLI11)
 add_executable(hierarchical_benchmark hierarchical_benchmark.cpp)
 target_link_libraries(hierarchical_benchmark PRIVATE radiosity_core CLI11::CLI11)
+add_executable(skip_benchmark skip_benchmark.cpp)
+target_link_libraries(skip_benchmark PRIVATE radiosity_core CLI11::CLI11)
 
 if(HTTPLIB_FOUND)
   add_executable(live_benchmark live_benchmark.cpp)

@@ -673,7 +673,9 @@ TEST(HierarchicalSolve, ReportsSkippedVisibilityAndStatistics) {
 
   const HierarchicalResult hr =
       solve_hierarchical(scene_file("occluder.obj"), hierarchical_settings(1e-3));
-  EXPECT_TRUE(hr.solution.skipped.empty());
+  for (const SkippedEffect& skipped : hr.solution.skipped) {
+    EXPECT_NE(skipped.effect, "visibility");  // the scene's occluder needs rays
+  }
   EXPECT_EQ(hr.stats.leaves, static_cast<long long>(hr.leaves.elements.size()));
   EXPECT_GT(hr.stats.nodes, hr.stats.leaves);
   EXPECT_GT(hr.stats.depth, 0);

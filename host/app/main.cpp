@@ -217,6 +217,11 @@ int run(int argc, char** argv) {
     solution.timings_s["mesh"] = mesh_seconds;
   }
   status.clear();
+  if (!options.quiet) {
+    for (const SkippedEffect& s : solution.skipped) {
+      std::fprintf(stderr, "skipped %s: %s\n", s.effect.c_str(), s.reason.c_str());
+    }
+  }
   const bool interreflection_skipped =
       std::any_of(solution.skipped.begin(), solution.skipped.end(),
                   [](const SkippedEffect& s) { return s.effect == "interreflection"; });

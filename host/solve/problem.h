@@ -24,6 +24,12 @@ struct RadiosityProblem {
   // sum_i A_i (|x_i| + |y_i| + |z_i|) / emitted_power (0 for a scene that emits nothing).
   double relative_power(const std::vector<glm::dvec3>& per_element) const;
 
+  // Whether the element reflects light (rho > 0 in some channel). One that does not keeps
+  // B = E whatever it receives, so its row of K is never used.
+  bool reflects(size_t i) const {
+    return reflectance[i].x > 0.0 || reflectance[i].y > 0.0 || reflectance[i].z > 0.0;
+  }
+
   // F from receiver to sender (full_matrix_form_factor) times their visibility.
   double coupling(size_t receiver, size_t sender) const;
   // Both directions of one pair with one visibility test: {F_ab V, F_ba V}.

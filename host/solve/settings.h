@@ -102,6 +102,9 @@ struct SolveSettings {
   double tolerance = kDefaultTolerance;
   int max_iterations = 0;  // 0: the method's default cap
   int threads = 0;         // 0: every hardware thread
+  // Leave out what the scene does not call for, each time for the same answer (the report's
+  // `skipped`): false computes everything, the reference that the skips are tested against.
+  bool skip_unneeded_effects = true;
   // Called now and then with a one-line status ("sweep 12, residual 3.1e-04").
   std::function<void(const std::string&)> progress;
   // The same steps as numbers, where set: the count (an iteration) and the measure (a residual).

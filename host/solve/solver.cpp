@@ -14,10 +14,12 @@
 #include "solve/opencl/hierarchical_opencl.h"
 #include "solve/opencl/opencl_solver.h"
 #include "solve/scene_normalization.h"
+#include "solve/skipped_effects.h"
 #include "solve/solution_check.h"
 #include "util/clock.h"
 #include "util/input_error.h"
 #include "visibility/bvh.h"
+#include "visibility/pair_occluders.h"
 
 namespace radiosity {
 
@@ -33,6 +35,10 @@ std::optional<SkippedEffect> no_interreflection(const Scene& scene) {
   }
   if (reflects && emits) return std::nullopt;
   return SkippedEffect{"interreflection", emits ? "every reflectance is zero" : "nothing emits"};
+}
+
+void add(std::vector<SkippedEffect>& skipped, const std::optional<SkippedEffect>& effect) {
+  if (effect) skipped.push_back(*effect);
 }
 
 // solve() on the normalized scene and mesh.
@@ -57,16 +63,23 @@ Solution solve_normalized(const Scene& scene, const Mesh& mesh, const SolveSetti
   const std::unique_ptr<PolygonBvh> bvh = occlusion_bvh(scene, settings, skipped);
   require_finite_solution(scene, settings, bvh.get());
   // The OpenCL backend traces its rays on the device from the BVH alone.
+  std::unique_ptr<PairOccluders> occluders;
   std::unique_ptr<ElementVisibility> visibility;
   if (bvh && settings.backend == Backend::cpu) {
-    visibility = std::make_unique<ElementVisibility>(mesh, *bvh, settings.visibility_rays);
+    if (settings.skip_unneeded_effects) {
+      occluders = std::make_unique<PairOccluders>(scene.polygons, *bvh);
+    }
+    visibility = std::make_unique<ElementVisibility>(mesh, *bvh, settings.visibility_rays,
+                                                     occluders.get());
   }
 
   const RadiosityProblem problem(scene, mesh, settings.form_factor, visibility.get(),
                                  settings.threads);
   const auto start = std::chrono::steady_clock::now();
   Solution solution;
-  if (const std::optional<SkippedEffect> no_light = no_interreflection(scene)) {
+  const std::optional<SkippedEffect> no_light =
+      settings.skip_unneeded_effects ? no_interreflection(scene) : std::nullopt;
+  if (no_light) {
     skipped.push_back(*no_light);
     solution.radiosity = problem.emission;
     solution.converged = true;
@@ -91,6 +104,13 @@ Solution solve_normalized(const Scene& scene, const Mesh& mesh, const SolveSetti
     solution.timings_s["solve"] = seconds_since(solve_start);
     solution.links = matrix.nonzero;
   }
+  if (!no_light && settings.backend == Backend::cpu && settings.skip_unneeded_effects) {
+    if (visibility) {
+      add(skipped, unoccluded_pairs(visibility->pairs_unoccluded(), visibility->pairs_tested(),
+                                    "element pair tests"));
+    }
+    add(skipped, black_receivers(problem));
+  }
   solution.skipped = std::move(skipped);
   return solution;
 }
@@ -102,7 +122,9 @@ HierarchicalResult solve_hierarchical_normalized(const Scene& scene, const Solve
   const std::unique_ptr<PolygonBvh> bvh = occlusion_bvh(scene, settings, skipped);
   require_finite_solution(scene, settings, bvh.get());
   HierarchicalResult result;
-  if (const std::optional<SkippedEffect> no_light = no_interreflection(scene)) {
+  const std::optional<SkippedEffect> no_light =
+      settings.skip_unneeded_effects ? no_interreflection(scene) : std::nullopt;
+  if (no_light) {
     skipped.push_back(*no_light);
     const Hierarchy roots(scene);
     result.leaves = leaf_mesh(roots);
@@ -121,7 +143,9 @@ HierarchicalResult solve_hierarchical_normalized(const Scene& scene, const Solve
     require_hierarchy_memory(scene, settings.hierarchical, 0, "");
     result = solve_hierarchical_cpu(scene, bvh.get(), settings);
   }
-  result.solution.skipped = std::move(skipped);
+  // The solver's own skips (the CPU's links without rays) follow the scene's.
+  std::vector<SkippedEffect>& reported = result.solution.skipped;
+  reported.insert(reported.begin(), skipped.begin(), skipped.end());
   return result;
 }
 
@@ -133,7 +157,7 @@ std::unique_ptr<PolygonBvh> occlusion_bvh(const Scene& scene, const SolveSetting
     skipped.push_back({"visibility", "--visibility-rays 0: no occlusion test"});
     return nullptr;
   }
-  if (!polygons_can_occlude(scene)) {
+  if (settings.skip_unneeded_effects && !polygons_can_occlude(scene)) {
     skipped.push_back({"visibility", "no polygon can hide one from another (convex enclosure)"});
     return nullptr;
   }

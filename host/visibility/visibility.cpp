@@ -2,6 +2,7 @@
 #include "visibility/visibility.h"
 
 #include <algorithm>
+#include <array>
 #include <glm/geometric.hpp>
 
 #include "geometry/polygon_geometry.h"
@@ -28,8 +29,9 @@ bool polygons_can_occlude(const Scene& scene) {
   return false;
 }
 
-ElementVisibility::ElementVisibility(const Mesh& mesh, const PolygonBvh& bvh, int rays)
-    : mesh_(mesh), bvh_(bvh), rays_(rays) {}
+ElementVisibility::ElementVisibility(const Mesh& mesh, const PolygonBvh& bvh, int rays,
+                                     const PairOccluders* occluders)
+    : mesh_(mesh), bvh_(bvh), rays_(rays), occluders_(occluders) {}
 
 double ElementVisibility::between(int a, int b) const {
   const Element& e_a = mesh_.elements[a];
@@ -37,6 +39,20 @@ double ElementVisibility::between(int a, int b) const {
   // Side 0 of the pair is the lower index, whichever order the caller uses.
   const Element& low = a < b ? e_a : e_b;
   const Element& high = a < b ? e_b : e_a;
+  ++pairs_tested_;
+  std::array<glm::dvec3, kMaxPairCorners> corners;
+  int corner_count = 0;
+  for (const Element* e : {&low, &high}) {
+    for (int k = 0; k < e->corner_count; ++k) corners[corner_count++] = mesh_.corner(*e, k);
+  }
+  Blockers blockers;
+  const int count = occluders_ ? occluders_->possible_blockers(corners.data(), corner_count,
+                                                               low.surface, high.surface, blockers)
+                               : kMaxBlockers + 1;
+  if (count == 0) {
+    ++pairs_unoccluded_;
+    return 1.0;
+  }
   const vs_u64 seed = vs_pair_seed(a, b);
   const vs_u32 n = static_cast<vs_u32>(rays_);
   int unblocked = 0;
@@ -44,8 +60,11 @@ double ElementVisibility::between(int a, int b) const {
   for (vs_u32 k = 0; k < n; ++k) {
     float u_low, v_low, u_high, v_high;
     vs_sample_pair(seed, rooks, k, n, &u_low, &v_low, &u_high, &v_high);
-    unblocked += !bvh_.occluded(mesh_.point_on(low, u_low, v_low),
-                                mesh_.point_on(high, u_high, v_high), low.surface, high.surface);
+    const glm::dvec3 from = mesh_.point_on(low, u_low, v_low);
+    const glm::dvec3 to = mesh_.point_on(high, u_high, v_high);
+    unblocked += occluders_ ? !occluders_->blocked(from, to, low.surface, high.surface, blockers,
+                                                   count)
+                            : !bvh_.occluded(from, to, low.surface, high.surface);
   }
   return static_cast<double>(unblocked) / rays_;
 }

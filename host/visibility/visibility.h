@@ -1,9 +1,12 @@
 // Visibility between elements: the unoccluded fraction of stratified rays between them.
 #pragma once
 
+#include <atomic>
+
 #include "mesh/mesh.h"
 #include "scene/scene.h"
 #include "visibility/bvh.h"
+#include "visibility/pair_occluders.h"
 
 namespace radiosity {
 
@@ -17,8 +20,11 @@ bool polygons_can_occlude(const Scene& scene);
 
 class ElementVisibility {
  public:
-  // rays > 0; the BVH must outlive this object.
-  ElementVisibility(const Mesh& mesh, const PolygonBvh& bvh, int rays);
+  // rays > 0; the BVH (and `occluders`, built on it) must outlive this object. With
+  // `occluders`, a pair whose shaft holds no other polygon gets V = 1 without rays and the rest
+  // test their rays against the pair's candidates; without, every ray goes through the BVH.
+  ElementVisibility(const Mesh& mesh, const PolygonBvh& bvh, int rays,
+                    const PairOccluders* occluders = nullptr);
 
   // The fraction of `rays` segments between the two elements that no other polygon blocks.
   // Sample points are n-rooks stratified on each element (shared/sampling.h), drawn from the
@@ -26,10 +32,17 @@ class ElementVisibility {
   // between(a, b) == between(b, a) and runs repeat bit for bit.
   double between(int a, int b) const;
 
+  // Calls of between() so far, and those answered without rays.
+  long long pairs_tested() const { return pairs_tested_; }
+  long long pairs_unoccluded() const { return pairs_unoccluded_; }
+
  private:
   const Mesh& mesh_;
   const PolygonBvh& bvh_;
   int rays_;
+  const PairOccluders* occluders_;
+  mutable std::atomic<long long> pairs_tested_{0};
+  mutable std::atomic<long long> pairs_unoccluded_{0};
 };
 
 }  // namespace radiosity

@@ -11,6 +11,7 @@
 #include <glm/geometric.hpp>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "geometry/polygon_geometry.h"
 #include "shared/ambient_correction.h"
@@ -22,6 +23,7 @@
 #include "solve/leaf_links.h"
 #include "solve/phase_timings.h"
 #include "solve/scene_form_factors.h"
+#include "solve/skipped_effects.h"
 #include "solve/progress.h"
 #include "util/clock.h"
 #include "util/numbers.h"
@@ -547,6 +549,10 @@ HierarchicalResult HierarchicalCpuSolver::solve() {
   result.leaves = leaf_mesh(h);
   solution.radiosity = leaf_radiosity(h);
   result.links_of_leaf = links_of_leaf(h, settings.hierarchical.links_of);
+  if (const std::optional<SkippedEffect> culled = unoccluded_pairs(
+          s.evaluator.unoccluded_links(), s.evaluator.links_tested(), "link visibility tests")) {
+    solution.skipped.push_back(*culled);
+  }
   solution.timings_s["solve"] = seconds_since(start) + (s.solved ? 0.0 : s.setup_s);
   s.solved = true;
   return result;

@@ -54,9 +54,13 @@ Solution solve_progressive(const RadiosityProblem& problem, const SolveSettings&
     if (column.empty()) {
       column.resize(n);
       long long found = 0;
-      // K_j,shooter: receiver j gathers from the shooter; the same entry as the matrix's.
+      // K_j,shooter: receiver j gathers from the shooter; the same entry as the matrix's (0
+      // where unneeded effects are skipped and j reflects nothing: it would receive rho K = 0).
       parallel_for(n, settings.threads, 256, [&](size_t begin, size_t end) {
-        for (size_t j = begin; j < end; ++j) column[j] = problem.coupling(j, shooter);
+        for (size_t j = begin; j < end; ++j) {
+          const bool needed = !settings.skip_unneeded_effects || problem.reflects(j);
+          column[j] = needed ? problem.coupling(j, shooter) : 0.0;
+        }
       });
       for (double k : column) found += k > 0.0;
       if (!has_shot[shooter]) solution.links += found;
