@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,10 @@ struct SkipCase {
   Method method;
   const char* effect;  // reported by the skipping solve only
 };
+
+void PrintTo(const SkipCase& c, std::ostream* os) {
+  *os << c.scene << ", " << to_string(c.method) << ", " << c.effect;
+}
 
 class UniformSkip : public ::testing::TestWithParam<SkipCase> {};
 
