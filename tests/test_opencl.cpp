@@ -932,7 +932,7 @@ SolveSettings solve_settings(Method method, Backend backend, double tolerance) {
   settings.visibility_rays = 16;
   // The device computes the row of every element, and so does the CPU with its skips off: both
   // count the same links (tests/test_skipped_effects.cpp: the skips keep B).
-  settings.skip_unneeded_effects = false;
+  if (backend == Backend::cpu) settings.skip_unneeded_effects = false;
   return settings;
 }
 

@@ -39,7 +39,8 @@ double ElementVisibility::between(int a, int b) const {
   // Side 0 of the pair is the lower index, whichever order the caller uses.
   const Element& low = a < b ? e_a : e_b;
   const Element& high = a < b ? e_b : e_a;
-  ++pairs_tested_;
+  const int low_index = std::min(a, b);
+  pairs_tested_.add(low_index);
   std::array<glm::dvec3, kMaxPairCorners> corners;
   int corner_count = 0;
   for (const Element* e : {&low, &high}) {
@@ -50,7 +51,7 @@ double ElementVisibility::between(int a, int b) const {
                                                                low.surface, high.surface, blockers)
                                : kMaxBlockers + 1;
   if (count == 0) {
-    ++pairs_unoccluded_;
+    pairs_unoccluded_.add(low_index);
     return 1.0;
   }
   const vs_u64 seed = vs_pair_seed(a, b);

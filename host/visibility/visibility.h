@@ -1,10 +1,9 @@
 // Visibility between elements: the unoccluded fraction of stratified rays between them.
 #pragma once
 
-#include <atomic>
-
 #include "mesh/mesh.h"
 #include "scene/scene.h"
+#include "util/spread_counter.h"
 #include "visibility/bvh.h"
 #include "visibility/pair_occluders.h"
 
@@ -33,16 +32,15 @@ class ElementVisibility {
   double between(int a, int b) const;
 
   // Calls of between() so far, and those answered without rays.
-  long long pairs_tested() const { return pairs_tested_; }
-  long long pairs_unoccluded() const { return pairs_unoccluded_; }
+  long long pairs_tested() const { return pairs_tested_.total(); }
+  long long pairs_unoccluded() const { return pairs_unoccluded_.total(); }
 
  private:
   const Mesh& mesh_;
   const PolygonBvh& bvh_;
   int rays_;
   const PairOccluders* occluders_;
-  mutable std::atomic<long long> pairs_tested_{0};
-  mutable std::atomic<long long> pairs_unoccluded_{0};
+  mutable SpreadCounter pairs_tested_, pairs_unoccluded_;  // under the pair's lower index
 };
 
 }  // namespace radiosity

@@ -28,9 +28,9 @@ double LinkEvaluator::form_factor(int receiver, int sender) const {
 
 float LinkEvaluator::visibility(int a, int b) const {
   if (!bvh_) return 1.0f;
-  ++links_tested_;
   const int low = std::min(a, b);
   const int high = std::max(a, b);
+  links_tested_.add(low);
   std::array<glm::dvec3, kMaxPairCorners> corners;
   int corner_count = 0;
   for (int node : {low, high}) {
@@ -43,7 +43,7 @@ float LinkEvaluator::visibility(int a, int b) const {
                                                  skip_high, blockers)
                  : kMaxBlockers + 1;
   if (count == 0) {
-    ++unoccluded_links_;
+    unoccluded_links_.add(low);
     return 1.0f;
   }
   const double tolerance =

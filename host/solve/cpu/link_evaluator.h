@@ -1,12 +1,12 @@
 // Form factors and visibility of the links of one hierarchy, for the CPU hierarchical solver.
 #pragma once
 
-#include <atomic>
 #include <optional>
 
 #include "mesh/hierarchy.h"
 #include "scene/scene.h"
 #include "solve/settings.h"
+#include "util/spread_counter.h"
 #include "visibility/bvh.h"
 #include "visibility/pair_occluders.h"
 
@@ -28,8 +28,8 @@ class LinkEvaluator {
 
   // Calls of visibility() with rays to trace, and those answered without them: no polygon but
   // the nodes' own between them.
-  long long links_tested() const { return links_tested_; }
-  long long unoccluded_links() const { return unoccluded_links_; }
+  long long links_tested() const { return links_tested_.total(); }
+  long long unoccluded_links() const { return unoccluded_links_.total(); }
 
  private:
   const Hierarchy& h_;
@@ -38,8 +38,7 @@ class LinkEvaluator {
   int samples_;
   int rays_;
   std::optional<PairOccluders> occluders_;  // with the BVH, unless every ray is traced
-  mutable std::atomic<long long> links_tested_{0};
-  mutable std::atomic<long long> unoccluded_links_{0};
+  mutable SpreadCounter links_tested_, unoccluded_links_;  // under the link's lower node id
 };
 
 }  // namespace radiosity
