@@ -80,7 +80,8 @@ TEST_P(UniformSkip, GivesTheFullSolveAndSaysSo) {
 
 // The occluder's shadow and the Cornell box's blocks: pairs whose shaft is empty get V = 1,
 // the rest still see their occluders (the umbra stays black). The emitters of the occluder
-// scene and of the facing plates reflect nothing, so their rows are left out.
+// scene and of the facing plates reflect nothing, so their rows are left out. The occluder
+// scene and the bright cube are grey: shooting carries one channel for three.
 INSTANTIATE_TEST_SUITE_P(
     Scenes, UniformSkip,
     ::testing::Values(SkipCase{"occluder.obj", 0.5, Method::jacobi, "pair visibility"},
@@ -90,7 +91,9 @@ INSTANTIATE_TEST_SUITE_P(
                       SkipCase{"occluder.obj", 0.5, Method::direct, "black receivers"},
                       SkipCase{"occluder.obj", 0.5, Method::progressive, "black receivers"},
                       SkipCase{"facing-plates.obj", 0.25, Method::jacobi, "black receivers"},
-                      SkipCase{"furnace-cube.obj", 0.5, Method::jacobi, "visibility"}),
+                      SkipCase{"furnace-cube.obj", 0.5, Method::jacobi, "visibility"},
+                      SkipCase{"occluder.obj", 0.5, Method::progressive, "colour"},
+                      SkipCase{"bright-cube.obj", 0.5, Method::progressive, "colour"}),
     [](const ::testing::TestParamInfo<SkipCase>& info) {
       std::string name = std::string(info.param.scene) + "_" + to_string(info.param.method) +
                          "_" + info.param.effect;
@@ -102,6 +105,13 @@ TEST(UniformSkip, NoBlackReceiversWhereEveryElementReflects) {
   const Scene scene = scene_file("furnace-cube.obj");
   const Solution solution = solve(scene, build_mesh(scene, 0.5), settings_for(Method::jacobi, true));
   EXPECT_FALSE(skips(solution, "black receivers"));
+}
+
+TEST(UniformSkip, EveryChannelWhereSomeColourIsNotGrey) {
+  const Scene scene = scene_file("cornell-box.obj");
+  const Solution solution =
+      solve(scene, build_mesh(scene, 120.0), settings_for(Method::progressive, true));
+  EXPECT_FALSE(skips(solution, "colour"));
 }
 
 TEST(UniformSkip, NoPairVisibilityWhereEveryRayIsTraced) {

@@ -1,8 +1,6 @@
 // RadiosityProblem: per-element E, rho and area, and the coupling F_ij V_ij between elements.
 #include "solve/problem.h"
 
-#include <cmath>
-
 #include "formfactor/near_field.h"
 #include "util/parallel_for.h"
 
@@ -26,14 +24,12 @@ RadiosityProblem::RadiosityProblem(const Scene& scene, const Mesh& mesh,
   });
 }
 
-double RadiosityProblem::relative_power(const std::vector<glm::dvec3>& per_element) const {
-  if (emitted_power_ <= 0.0) return 0.0;
-  double sum = 0.0;
-  for (size_t i = 0; i < per_element.size(); ++i) {
-    const glm::dvec3& x = per_element[i];
-    sum += area[i] * (std::abs(x.x) + std::abs(x.y) + std::abs(x.z));
+bool RadiosityProblem::grey() const {
+  const auto is_grey = [](const glm::dvec3& x) { return x.x == x.y && x.y == x.z; };
+  for (size_t i = 0; i < size(); ++i) {
+    if (!is_grey(reflectance[i]) || !is_grey(emission[i])) return false;
   }
-  return sum / emitted_power_;
+  return true;
 }
 
 double RadiosityProblem::coupling(size_t receiver, size_t sender) const {

@@ -8,6 +8,7 @@
 #include "formfactor/element_formfactor.h"
 #include "mesh/mesh.h"
 #include "scene/scene.h"
+#include "solve/radiance.h"
 #include "visibility/visibility.h"
 
 namespace radiosity {
@@ -20,9 +21,18 @@ struct RadiosityProblem {
   size_t size() const { return area.size(); }
   // Total emitted power sum(A E) over the three channels; the scale of every residual.
   double emitted_power() const { return emitted_power_; }
-  // Power-weighted size of a per-element RGB quantity relative to the emitted power:
-  // sum_i A_i (|x_i| + |y_i| + |z_i|) / emitted_power (0 for a scene that emits nothing).
-  double relative_power(const std::vector<glm::dvec3>& per_element) const;
+  // Power-weighted size of a per-element quantity (solve/radiance.h) relative to the emitted
+  // power: sum_i A_i (|x_i| + |y_i| + |z_i|) / emitted_power (0 for a scene that emits nothing).
+  template <typename Radiance>
+  double relative_power(const std::vector<Radiance>& per_element) const {
+    if (emitted_power_ <= 0.0) return 0.0;
+    double sum = 0.0;
+    for (size_t i = 0; i < per_element.size(); ++i) sum += area[i] * magnitude_sum(per_element[i]);
+    return sum / emitted_power_;
+  }
+  // Whether every element's rho and E have three equal channels: then so has B, and one
+  // channel can be solved for all three.
+  bool grey() const;
 
   // Whether the element reflects light (rho > 0 in some channel). One that does not keeps
   // B = E whatever it receives, so its row of K is never used.

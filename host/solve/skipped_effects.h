@@ -17,4 +17,8 @@ std::optional<SkippedEffect> unoccluded_pairs(long long unoccluded, long long te
 // that reflect nothing. None when every element reflects.
 std::optional<SkippedEffect> black_receivers(const RadiosityProblem& problem);
 
+// The channels CPU shooting leaves out: two of three where every rho and E is grey. None where
+// some colour is not.
+std::optional<SkippedEffect> grey_channels(const RadiosityProblem& problem);
+
 }  // namespace radiosity

@@ -110,6 +110,7 @@ Solution solve_normalized(const Scene& scene, const Mesh& mesh, const SolveSetti
                                     "element pair tests"));
     }
     add(skipped, black_receivers(problem));
+    if (settings.method == Method::progressive) add(skipped, grey_channels(problem));
   }
   solution.skipped = std::move(skipped);
   return solution;

@@ -12,11 +12,12 @@ namespace {
 // available at the start; beyond that, each shot recomputes its column.
 constexpr double kColumnCacheShare = 0.5;
 
-size_t largest_unshot(const RadiosityProblem& problem, const std::vector<glm::dvec3>& unshot) {
+template <typename Radiance>
+size_t largest_unshot(const RadiosityProblem& problem, const std::vector<Radiance>& unshot) {
   size_t best = 0;
   double best_power = -1.0;
   for (size_t i = 0; i < unshot.size(); ++i) {
-    const double power = problem.area[i] * (unshot[i].x + unshot[i].y + unshot[i].z);
+    const double power = problem.area[i] * power_sum(unshot[i]);
     if (power > best_power) {
       best_power = power;
       best = i;
@@ -25,9 +26,10 @@ size_t largest_unshot(const RadiosityProblem& problem, const std::vector<glm::dv
   return best;
 }
 
-}  // namespace
-
-Solution solve_progressive(const RadiosityProblem& problem, const SolveSettings& settings) {
+// Shooting with Radiance per element (solve/radiance.h): glm::dvec3, or double for a grey scene,
+// whose three channels are the same numbers.
+template <typename Radiance>
+Solution shoot(const RadiosityProblem& problem, const SolveSettings& settings) {
   const size_t n = problem.size();
   const long long max_shots = settings.max_iterations > 0
                                   ? settings.max_iterations
@@ -39,7 +41,8 @@ Solution solve_progressive(const RadiosityProblem& problem, const SolveSettings&
   std::vector<std::vector<double>> cached(cache_columns ? n : 0);
   std::vector<double> scratch;
 
-  std::vector<glm::dvec3> b = problem.emission, unshot = problem.emission;
+  const std::vector<Radiance> reflectance = as_radiance<Radiance>(problem.reflectance);
+  std::vector<Radiance> b = as_radiance<Radiance>(problem.emission), unshot = b;
   Solution solution;
   std::vector<char> has_shot(n, 0);
   while (true) {
@@ -66,25 +69,32 @@ Solution solve_progressive(const RadiosityProblem& problem, const SolveSettings&
       if (!has_shot[shooter]) solution.links += found;
     }
     has_shot[shooter] = 1;
-    const glm::dvec3 shot = unshot[shooter];
-    unshot[shooter] = glm::dvec3(0.0);
+    const Radiance shot = unshot[shooter];
+    unshot[shooter] = Radiance(0.0);
     parallel_for(n, settings.threads, 1024, [&](size_t begin, size_t end) {
       for (size_t j = begin; j < end; ++j) {
-        const glm::dvec3 received = problem.reflectance[j] * column[j] * shot;
+        const Radiance received = reflectance[j] * column[j] * shot;
         b[j] += received;
         unshot[j] += received;
       }
     });
     if (!cache_columns) column.clear();
     ++solution.iterations;
-    if (settings.on_iteration) settings.on_iteration(problem.mesh, b);
+    if (settings.on_iteration) settings.on_iteration(problem.mesh, as_colours(b));
     if (solution.iterations % 64 == 0) {
       report_progress(settings, "progressive", "shot", solution.iterations, "unshot",
                       solution.residual);
     }
   }
-  solution.radiosity = std::move(b);
+  solution.radiosity = as_colours(b);
   return solution;
+}
+
+}  // namespace
+
+Solution solve_progressive(const RadiosityProblem& problem, const SolveSettings& settings) {
+  if (settings.skip_unneeded_effects && problem.grey()) return shoot<double>(problem, settings);
+  return shoot<glm::dvec3>(problem, settings);
 }
 
 }  // namespace radiosity
