@@ -68,8 +68,9 @@ std::string effects_of(const Solution& solution) {
 }
 
 int run(int argc, char** argv) {
-  CLI::App app("skip_benchmark: each scene solved on the CPU with and without the skips of the "
-               "effects it does not call for");
+  CLI::App app(
+      "skip_benchmark: each scene solved on the CPU with and without the skips of the "
+      "effects it does not call for");
   std::vector<std::string> scenes;
   std::string method_list = "jacobi,progressive,hierarchical";
   int repeats = 3, threads = 0;

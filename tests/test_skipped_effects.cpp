@@ -46,7 +46,8 @@ void expect_same_radiosity(const std::vector<glm::dvec3>& skipping,
   for (const glm::dvec3& b : full) largest = std::max({largest, b.x, b.y, b.z});
   for (size_t i = 0; i < full.size(); ++i) {
     for (int c = 0; c < 3; ++c) {
-      ASSERT_NEAR(skipping[i][c], full[i][c], 1e-12 * largest) << "element " << i << " channel " << c;
+      ASSERT_NEAR(skipping[i][c], full[i][c], 1e-12 * largest)
+          << "element " << i << " channel " << c;
     }
   }
 }
@@ -95,15 +96,16 @@ INSTANTIATE_TEST_SUITE_P(
                       SkipCase{"occluder.obj", 0.5, Method::progressive, "colour"},
                       SkipCase{"bright-cube.obj", 0.5, Method::progressive, "colour"}),
     [](const ::testing::TestParamInfo<SkipCase>& info) {
-      std::string name = std::string(info.param.scene) + "_" + to_string(info.param.method) +
-                         "_" + info.param.effect;
+      std::string name = std::string(info.param.scene) + "_" + to_string(info.param.method) + "_" +
+                         info.param.effect;
       for (char& c : name) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
       return name;
     });
 
 TEST(UniformSkip, NoBlackReceiversWhereEveryElementReflects) {
   const Scene scene = scene_file("furnace-cube.obj");
-  const Solution solution = solve(scene, build_mesh(scene, 0.5), settings_for(Method::jacobi, true));
+  const Solution solution =
+      solve(scene, build_mesh(scene, 0.5), settings_for(Method::jacobi, true));
   EXPECT_FALSE(skips(solution, "black receivers"));
 }
 

@@ -25,8 +25,9 @@ std::optional<SkippedEffect> black_receivers(const RadiosityProblem& problem) {
 
 std::optional<SkippedEffect> grey_channels(const RadiosityProblem& problem) {
   if (!problem.grey()) return std::nullopt;
-  return SkippedEffect{"colour", "every reflectance and emission is grey: one channel shot and "
-                                 "copied to the other two"};
+  return SkippedEffect{"colour",
+                       "every reflectance and emission is grey: one channel shot and "
+                       "copied to the other two"};
 }
 
 }  // namespace radiosity

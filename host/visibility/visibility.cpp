@@ -63,9 +63,9 @@ double ElementVisibility::between(int a, int b) const {
     vs_sample_pair(seed, rooks, k, n, &u_low, &v_low, &u_high, &v_high);
     const glm::dvec3 from = mesh_.point_on(low, u_low, v_low);
     const glm::dvec3 to = mesh_.point_on(high, u_high, v_high);
-    unblocked += occluders_ ? !occluders_->blocked(from, to, low.surface, high.surface, blockers,
-                                                   count)
-                            : !bvh_.occluded(from, to, low.surface, high.surface);
+    unblocked += occluders_
+                     ? !occluders_->blocked(from, to, low.surface, high.surface, blockers, count)
+                     : !bvh_.occluded(from, to, low.surface, high.surface);
   }
   return static_cast<double>(unblocked) / rays_;
 }

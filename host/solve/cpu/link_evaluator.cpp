@@ -38,10 +38,9 @@ float LinkEvaluator::visibility(int a, int b) const {
   }
   const int skip_low = h_.surface[low], skip_high = h_.surface[high];
   Blockers blockers;
-  const int count =
-      occluders_ ? occluders_->possible_blockers(corners.data(), corner_count, skip_low,
-                                                 skip_high, blockers)
-                 : kMaxBlockers + 1;
+  const int count = occluders_ ? occluders_->possible_blockers(corners.data(), corner_count,
+                                                               skip_low, skip_high, blockers)
+                               : kMaxBlockers + 1;
   if (count == 0) {
     unoccluded_links_.add(low);
     return 1.0f;
