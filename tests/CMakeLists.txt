@@ -31,6 +31,13 @@ foreach(mode ${VIEWER_TEST_MODES})
   set_tests_properties(viewer.${mode} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
 
+# The scene generator (scenes/generate_scenes.py) at small sizes: the same bytes every run,
+# triangles that grow as its parameters say, scenes the program loads and solves.
+add_test(NAME generated_scenes
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_generated_scenes.py ${CMAKE_BINARY_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/generated-scenes)
+set_tests_properties(generated_scenes PROPERTIES TIMEOUT 300)
+
 # The accuracy-time suite's quick sweep (bench/accuracy_suite.py): its outputs well formed. It
 # needs images and bench/compare_images, so OpenImageIO.
 if(OpenImageIO_FOUND)
