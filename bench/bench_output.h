@@ -1,16 +1,51 @@
-// What both device benchmarks record of the machine they ran on, and how they write their JSON.
+// What the benchmarks share: the record of the machine they ran on, how they write their JSON,
+// the median they report, and the copy kernel the device benchmarks probe the device with.
 #pragma once
 
+#include <algorithm>
 #include <ctime>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "cl/device.h"
+#include "cl/kernel_source.h"
+#include "cl/runtime.h"
 #include "solve/cpu/cpu_info.h"
 #include "util/parallel_for.h"
 
 namespace radiosity {
+
+inline double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const size_t m = values.size() / 2;
+  return values.size() % 2 ? values[m] : 0.5 * (values[m - 1] + values[m]);
+}
+
+// kernels/copy.cl built, and its float4 copy bound from a buffer of `count` float4s (filled
+// with ones) to another: what the device benchmarks time for bandwidth and launch cost.
+struct CopyProbe {
+  cl::Program program;  // copy.cl: also the copy's variants beside more buffer arguments
+  cl::Buffer from, to;
+  cl::Kernel kernel;  // copy_float4(from, to)
+};
+
+inline CopyProbe copy_probe(ClRuntime& runtime, size_t count, const std::string& what) {
+  CopyProbe probe;
+  const size_t bytes = count * sizeof(cl_float4);
+  probe.from = runtime.allocate(bytes, what);
+  probe.to = runtime.allocate(bytes, what);
+  CL_CHECK(runtime.queue().enqueueFillBuffer(probe.from, cl_float(1.0f), 0, bytes));
+  probe.program = runtime.build("copy", kernel_file("copy.cl"), "-cl-std=CL1.2");
+  cl_int status = CL_SUCCESS;
+  probe.kernel = cl::Kernel(probe.program, "copy_float4", &status);
+  CL_CHECK(status);
+  CL_CHECK(probe.kernel.setArg(0, probe.from));
+  CL_CHECK(probe.kernel.setArg(1, probe.to));
+  return probe;
+}
 
 // "CPU model (N threads)" for `threads` (0: every hardware thread).
 inline std::string cpu_description(int threads) {

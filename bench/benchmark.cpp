@@ -27,13 +27,6 @@ namespace {
 
 using nlohmann::json;
 
-double median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const size_t m = values.size() / 2;
-  return values.size() % 2 ? values[m] : 0.5 * (values[m - 1] + values[m]);
-}
-
 std::vector<int> parse_list(const std::string& text) {
   std::vector<int> values;
   std::stringstream in(text);
@@ -56,18 +49,10 @@ double max_edge_for(const Scene& scene, int target) {
 // Bytes per second of a float4 copy of `bytes` (read plus written), median of 10 launches.
 double copy_bandwidth(ClRuntime& runtime, size_t bytes) {
   const size_t count = bytes / sizeof(cl_float4);
-  cl::Buffer from = runtime.allocate(count * sizeof(cl_float4), "copy probe");
-  cl::Buffer to = runtime.allocate(count * sizeof(cl_float4), "copy probe");
-  CL_CHECK(runtime.queue().enqueueFillBuffer(from, cl_float(1.0f), 0, count * sizeof(cl_float4)));
-  const cl::Program program = runtime.build("copy", kernel_file("copy.cl"), "-cl-std=CL1.2");
-  cl_int status = CL_SUCCESS;
-  cl::Kernel kernel(program, "copy_float4", &status);
-  CL_CHECK(status);
-  CL_CHECK(kernel.setArg(0, from));
-  CL_CHECK(kernel.setArg(1, to));
+  CopyProbe probe = copy_probe(runtime, count, "copy probe");
   runtime.profiler().reset();
   for (int run = 0; run < 11; ++run)
-    runtime.launch(kernel, "copy", cl::NDRange(count), cl::NDRange(256));
+    runtime.launch(probe.kernel, "copy", cl::NDRange(count), cl::NDRange(256));
   std::vector<double> durations = runtime.profiler().totals().at("copy").first_durations;
   durations.erase(durations.begin());  // the first launch warms up
   runtime.profiler().reset();

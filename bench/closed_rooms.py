@@ -11,12 +11,9 @@ and wall time; --json writes the rows.
 
 Usage: bench/closed_rooms.py BUILD_DIR OUT_DIR [--backends cpu,opencl] [--methods ...]
 """
-import argparse
-import json
-import os
-import subprocess
 import sys
-import time
+
+from known_totals import main, write_scene
 
 # The cube's faces as (origin, edge u, edge v), counter-clockwise about the inward normal.
 FACES = {
@@ -43,25 +40,9 @@ def cells(cuts_s, cuts_t):
 
 def write_room(path, rho, faces):
     """faces: face name -> list of (s0, s1, t0, t1, emits)."""
-    base = os.path.splitext(path)[0]
-    with open(base + ".mtl", "w") as mtl:
-        mtl.write(f"newmtl wall\nKd {rho} {rho} {rho}\n")
-        mtl.write(f"newmtl lamp\nKd {rho} {rho} {rho}\nKe 1 1 1\n")
-    lines = [f"mtllib {os.path.basename(base)}.mtl"]
-    count = 0
-    emitted = 0.0
-    for face, rects in faces.items():
-        for s0, s1, t0, t1, emits in rects:
-            lines.append("usemtl " + ("lamp" if emits else "wall"))
-            for s, t in ((s0, t0), (s1, t0), (s1, t1), (s0, t1)):
-                lines.append("v %.17g %.17g %.17g" % point(face, s, t))
-            lines.append(f"f {count + 1} {count + 2} {count + 3} {count + 4}")
-            count += 4
-            if emits:
-                emitted += (s1 - s0) * (t1 - t0)
-    with open(path, "w") as obj:
-        obj.write("\n".join(lines) + "\n")
-    return emitted / (1.0 - rho)
+    quads = [([point(face, s, t) for s, t in ((s0, t0), (s1, t0), (s1, t1), (s0, t1))], emits)
+             for face, rects in faces.items() for s0, s1, t0, t1, emits in rects]
+    return write_scene(path, rho, quads)
 
 
 def rooms(out):
@@ -86,51 +67,5 @@ def rooms(out):
     return made
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("build")
-    parser.add_argument("out")
-    parser.add_argument("--backends", default="cpu,opencl")
-    parser.add_argument("--methods", default="jacobi,gauss-seidel,progressive,hierarchical")
-    parser.add_argument("--rooms", default="", help="comma-separated names (default: all)")
-    parser.add_argument("--json")
-    args = parser.parse_args()
-    os.makedirs(args.out, exist_ok=True)
-    wanted = set(filter(None, args.rooms.split(",")))
-    rows = []
-    print("| room | rho | method | backend | elements | iterations | converged | sum(A B) | exact | error | wall s |")
-    print("|---|---:|---|---|---:|---:|---|---:|---:|---:|---:|")
-    for name, rho, exact in rooms(args.out):
-        if wanted and name not in wanted:
-            continue
-        for method in args.methods.split(","):
-            for backend in args.backends.split(","):
-                if backend == "opencl" and method == "gauss-seidel":
-                    continue
-                report = f"{args.out}/{name}-{method}-{backend}.json"
-                start = time.monotonic()
-                run = subprocess.run([f"{args.build}/radiosity", f"{args.out}/{name}.obj", "--method",
-                                      method, "--backend", backend, "--quiet", "--report", report],
-                                     capture_output=True, text=True)
-                wall = time.monotonic() - start
-                if run.returncode not in (0, 3):
-                    print(f"| {name} | {rho} | {method} | {backend} | failed: {run.stderr.strip()} |")
-                    continue
-                r = json.load(open(report))
-                power = r["radiated_power"] / 3
-                row = {"room": name, "rho": rho, "method": method, "backend": backend,
-                       "elements": r["elements"], "iterations": r["iterations"],
-                       "converged": r["converged"], "power": power, "exact": exact,
-                       "error": power / exact - 1, "wall_s": wall, "exit_code": run.returncode}
-                rows.append(row)
-                print(f"| {name} | {rho} | {method} | {backend} | {r['elements']:,} | "
-                      f"{r['iterations']:,} | {'yes' if r['converged'] else '**no**'} | "
-                      f"{power:.6g} | {exact:.6g} | {100 * row['error']:+.3f}% | {wall:.2f} |",
-                      flush=True)
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump({"rows": rows}, f, indent=1)
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(__doc__, rooms, "room"))

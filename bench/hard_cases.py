@@ -11,24 +11,9 @@ on each and prints a Markdown table of the relative error of sum(A B); --json wr
 
 Usage: bench/hard_cases.py BUILD_DIR OUT_DIR [--backends cpu,opencl] [--methods ...] [--scenes ...]
 """
-import argparse
-import json
-import os
-import subprocess
 import sys
-import time
 
-
-def cross(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def sub(a, b):
-    return tuple(x - y for x, y in zip(a, b))
-
-
-def dot(a, b):
-    return sum(x * y for x, y in zip(a, b))
+from known_totals import cross, dot, main, sub, write_scene
 
 
 def quad(corners, normal):
@@ -56,29 +41,6 @@ def two_sided(corners, normal, emits=False):
     return [(quad(corners, normal), emits), (quad(corners, back), emits)]
 
 
-def area(corners):
-    n = cross(sub(corners[1], corners[0]), sub(corners[2], corners[0]))
-    return dot(n, n) ** 0.5
-
-
-def write_scene(path, rho, faces):
-    """Writes OBJ + MTL; returns the exact sum(A B) per channel (E = 1 where emitting)."""
-    base = os.path.splitext(path)[0]
-    with open(base + ".mtl", "w") as mtl:
-        mtl.write(f"newmtl wall\nKd {rho} {rho} {rho}\n")
-        mtl.write(f"newmtl lamp\nKd {rho} {rho} {rho}\nKe 1 1 1\n")
-    lines = [f"mtllib {os.path.basename(base)}.mtl"]
-    emitted = 0.0
-    for k, (corners, emits) in enumerate(faces):
-        lines.append("usemtl " + ("lamp" if emits else "wall"))
-        lines += ["v %.17g %.17g %.17g" % c for c in corners]
-        lines.append("f " + " ".join(str(4 * k + i) for i in range(1, 5)))
-        emitted += area(corners) if emits else 0.0
-    with open(path, "w") as obj:
-        obj.write("\n".join(lines) + "\n")
-    return emitted / (1.0 - rho)
-
-
 def square(y, low, high):
     return [(low, y, low), (high, y, low), (high, y, high), (low, y, high)]
 
@@ -98,52 +60,5 @@ def scenes(out):
     return [(name, rho, write_scene(f"{out}/{name}.obj", rho, faces)) for name, rho, faces in made]
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("build")
-    parser.add_argument("out")
-    parser.add_argument("--backends", default="cpu,opencl")
-    parser.add_argument("--methods", default="jacobi,gauss-seidel,progressive,hierarchical")
-    parser.add_argument("--scenes", default="", help="comma-separated names (default: all)")
-    parser.add_argument("--json")
-    args = parser.parse_args()
-    os.makedirs(args.out, exist_ok=True)
-    wanted = set(filter(None, args.scenes.split(",")))
-    rows = []
-    print("| scene | rho | method | backend | elements | iterations | converged | sum(A B) | exact | error | wall s |")
-    print("|---|---:|---|---|---:|---:|---|---:|---:|---:|---:|")
-    for name, rho, exact in scenes(args.out):
-        if wanted and name not in wanted:
-            continue
-        for method in args.methods.split(","):
-            for backend in args.backends.split(","):
-                if backend == "opencl" and method == "gauss-seidel":
-                    continue
-                report = f"{args.out}/{name}-{method}-{backend}.json"
-                start = time.monotonic()
-                run = subprocess.run([f"{args.build}/radiosity", f"{args.out}/{name}.obj", "--method",
-                                      method, "--backend", backend, "--quiet", "--report", report],
-                                     capture_output=True, text=True)
-                wall = time.monotonic() - start
-                if run.returncode not in (0, 3):
-                    print(f"| {name} | {rho} | {method} | {backend} | exit {run.returncode}: "
-                          f"{run.stderr.strip()[:120]} |", flush=True)
-                    continue
-                r = json.load(open(report))
-                power = r["radiated_power"] / 3
-                row = {"scene": name, "rho": rho, "method": method, "backend": backend,
-                       "elements": r["elements"], "iterations": r["iterations"],
-                       "converged": r["converged"], "power": power, "exact": exact,
-                       "error": power / exact - 1, "wall_s": wall, "exit_code": run.returncode}
-                rows.append(row)
-                print(f"| {name} | {rho} | {method} | {backend} | {r['elements']:,} | "
-                      f"{r['iterations']:,} | {'yes' if r['converged'] else '**no**'} | "
-                      f"{power:.6g} | {exact:.6g} | {100 * row['error']:+.2f}% | {wall:.2f} |",
-                      flush=True)
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump({"rows": rows}, f, indent=1)
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(__doc__, scenes, "scene"))

@@ -38,13 +38,6 @@ using nlohmann::json;
 
 const char* const kPhases[] = {"refine", "form_factors", "visibility", "gather", "push_pull"};
 
-double median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const size_t m = values.size() / 2;
-  return values.size() % 2 ? values[m] : 0.5 * (values[m - 1] + values[m]);
-}
-
 // Refinement settings of one row.
 struct Case {
   std::string name;
@@ -238,15 +231,11 @@ struct LaunchCost {
 
 LaunchCost launch_cost(ClRuntime& runtime) {
   constexpr int kLaunches = 2000, kReads = 200;
-  cl::Buffer from = runtime.allocate(256 * sizeof(cl_float4), "launch probe");
-  cl::Buffer to = runtime.allocate(256 * sizeof(cl_float4), "launch probe");
-  CL_CHECK(runtime.queue().enqueueFillBuffer(from, cl_float(1.0f), 0, 256 * sizeof(cl_float4)));
-  const cl::Program program = runtime.build("copy", kernel_file("copy.cl"), "-cl-std=CL1.2");
+  CopyProbe probe = copy_probe(runtime, 256, "launch probe");
+  const cl::Buffer &from = probe.from, &to = probe.to;
+  const cl::Program& program = probe.program;
+  cl::Kernel& kernel = probe.kernel;
   cl_int status = CL_SUCCESS;
-  cl::Kernel kernel(program, "copy_float4", &status);
-  CL_CHECK(status);
-  CL_CHECK(kernel.setArg(0, from));
-  CL_CHECK(kernel.setArg(1, to));
   // The copy with 14 more buffers of `bytes` each (arguments 2 to 15), held or written.
   const auto sixteen_buffers = [&](const char* name, size_t bytes, std::vector<cl::Buffer>& more) {
     cl::Kernel wide(program, name, &status);

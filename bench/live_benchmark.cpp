@@ -5,7 +5,6 @@
 #include <httplib.h>
 
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -29,11 +28,6 @@ namespace radiosity {
 namespace {
 
 using nlohmann::json;
-
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  return values[values.size() / 2];
-}
 
 // The first material that emits, by name.
 std::string first_light(const json& scene, double& intensity) {
