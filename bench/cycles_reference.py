@@ -37,41 +37,42 @@ def parse_arguments():
     return parser.parse_args(argv)
 
 
-def read_materials(path):
-    """name -> {"Kd": (r, g, b), "Ke": (r, g, b)} from an MTL file."""
-    materials, current = {}, None
+def records(path):
+    """The words of each line of an OBJ or MTL file that holds any, comments left out."""
     with open(path, encoding="utf-8") as f:
         for line in f:
             words = line.split("#", 1)[0].split()
-            if not words:
-                continue
-            if words[0] == "newmtl":
-                current = materials.setdefault(words[1], {"Kd": (0.8, 0.8, 0.8), "Ke": (0, 0, 0)})
-            elif words[0] in ("Kd", "Ke") and current is not None:
-                current[words[0]] = tuple(float(x) for x in words[1:4])
+            if words:
+                yield words
+
+
+def read_materials(path):
+    """name -> {"Kd": (r, g, b), "Ke": (r, g, b)} from an MTL file."""
+    materials, current = {}, None
+    for words in records(path):
+        if words[0] == "newmtl":
+            current = materials.setdefault(words[1], {"Kd": (0.8, 0.8, 0.8), "Ke": (0, 0, 0)})
+        elif words[0] in ("Kd", "Ke") and current is not None:
+            current[words[0]] = tuple(float(x) for x in words[1:4])
     return materials
 
 
 def read_obj(path):
     """(vertices, faces as (vertex indices, material name), material library paths)."""
     vertices, faces, libraries, material = [], [], [], None
-    with open(path, encoding="utf-8") as f:
-        for line in f:
-            words = line.split("#", 1)[0].split()
-            if not words:
-                continue
-            if words[0] == "v":
-                vertices.append(tuple(float(x) for x in words[1:4]))
-            elif words[0] == "f":
-                indices = []
-                for w in words[1:]:
-                    i = int(w.split("/")[0])
-                    indices.append(i - 1 if i > 0 else len(vertices) + i)
-                faces.append((indices, material))
-            elif words[0] == "usemtl":
-                material = words[1]
-            elif words[0] == "mtllib":
-                libraries.append(os.path.join(os.path.dirname(path), " ".join(words[1:])))
+    for words in records(path):
+        if words[0] == "v":
+            vertices.append(tuple(float(x) for x in words[1:4]))
+        elif words[0] == "f":
+            indices = []
+            for w in words[1:]:
+                i = int(w.split("/")[0])
+                indices.append(i - 1 if i > 0 else len(vertices) + i)
+            faces.append((indices, material))
+        elif words[0] == "usemtl":
+            material = words[1]
+        elif words[0] == "mtllib":
+            libraries.append(os.path.join(os.path.dirname(path), " ".join(words[1:])))
     return vertices, faces, libraries
 
 

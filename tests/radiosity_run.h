@@ -7,10 +7,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 extern char** environ;
@@ -18,12 +20,15 @@ extern char** environ;
 namespace radiosity {
 namespace test_run {
 
-constexpr int kTimeLimitMs = 60000;
+// A run that takes longer than this is killed.
+constexpr auto kTimeLimit = std::chrono::seconds(60);
 
 struct Run {
   int exit_code = -1;
   std::string out;
   std::string err;
+  double seconds = 0.0;  // from the start to the exit
+  bool killed = false;   // ran longer than kTimeLimit
 };
 
 inline std::string contents(const std::string& path) {
@@ -33,9 +38,10 @@ inline std::string contents(const std::string& path) {
   return text.str();
 }
 
-// Runs RADIOSITY_BINARY with `args`, stdin from /dev/null, stdout and stderr through files in
-// `scratch` (a folder).
-inline Run run_radiosity(const std::vector<std::string>& args, const std::string& scratch) {
+// Runs RADIOSITY_BINARY with `args` and this process's environment plus `extra_environment`
+// ("NAME=value"), stdin from /dev/null, stdout and stderr through files in `scratch` (a folder).
+inline Run run_radiosity(const std::vector<std::string>& args, const std::string& scratch,
+                         std::vector<std::string> extra_environment = {}) {
   const std::string out_path = scratch + "/stdout.txt";
   const std::string err_path = scratch + "/stderr.txt";
   posix_spawn_file_actions_t actions;
@@ -50,9 +56,16 @@ inline Run run_radiosity(const std::vector<std::string>& args, const std::string
   std::vector<char*> argv;
   for (std::string& word : words) argv.push_back(word.data());
   argv.push_back(nullptr);
+  std::vector<char*> envp;
+  for (char** variable = environ; *variable; ++variable) envp.push_back(*variable);
+  for (std::string& variable : extra_environment) envp.push_back(variable.data());
+  envp.push_back(nullptr);
+
   Run run;
+  const auto start = std::chrono::steady_clock::now();
   pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, RADIOSITY_BINARY, &actions, nullptr, argv.data(), environ);
+  const int spawned =
+      posix_spawn(&pid, RADIOSITY_BINARY, &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   if (spawned != 0) {
     run.err = std::string("cannot start " RADIOSITY_BINARY ": ") + std::strerror(spawned);
@@ -60,14 +73,16 @@ inline Run run_radiosity(const std::vector<std::string>& args, const std::string
   }
   // A run that hangs (on a FIFO, say) is killed and shows as exit code 128 + SIGKILL.
   int status = 0;
-  for (int waited_ms = 0; waitpid(pid, &status, WNOHANG) == 0; waited_ms += 5) {
-    if (waited_ms > kTimeLimitMs) {
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() - start > kTimeLimit) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);
+      run.killed = true;
       break;
     }
-    usleep(5000);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   run.out = contents(out_path);
   run.err = contents(err_path);

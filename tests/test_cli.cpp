@@ -1,57 +1,32 @@
 // Tests of the `radiosity` command: exit codes, error lines, warnings and the files it writes.
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
-#include <chrono>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "data/bad_inputs.h"
+#include "radiosity_run.h"
 #include "scratch_directory.h"
-
-extern char** environ;
 
 namespace radiosity {
 namespace {
 
 namespace fs = std::filesystem;
 using test_data::BadInput;
+using test_run::contents;
 
 const fs::path kScenes = RADIOSITY_SCENES_DIR;
-// A run that takes longer than this is killed and fails its test.
-constexpr auto kRunTimeLimit = std::chrono::seconds(60);
 // Coarse settings that keep a solve of a test scene well under a second.
 const std::vector<std::string> kFastSolve = {"--max-edge", "0.25", "--visibility-rays", "2",
                                              "--quiet"};
-
-struct Outcome {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-  double seconds = 0.0;
-};
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::string lowercase(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(),
@@ -73,58 +48,19 @@ std::vector<std::string> split(const std::string& line, char separator) {
   return fields;
 }
 
-// Runs the radiosity binary with `args` and this process's environment plus `extra_environment`
-// ("NAME=value"), stdin from /dev/null, stdout and stderr into files in `scratch`.
-Outcome run_radiosity(const std::vector<std::string>& args, const fs::path& scratch,
-                      std::vector<std::string> extra_environment = {}) {
-  const std::string out_path = (scratch / "stdout.txt").string();
-  const std::string err_path = (scratch / "stderr.txt").string();
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_path.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  std::vector<std::string> words = {RADIOSITY_BINARY};
-  words.insert(words.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& word : words) argv.push_back(word.data());
-  argv.push_back(nullptr);
-  std::vector<char*> envp;
-  for (char** variable = environ; *variable; ++variable) envp.push_back(*variable);
-  for (std::string& variable : extra_environment) envp.push_back(variable.data());
-  envp.push_back(nullptr);
-
-  Outcome run;
-  const auto start = std::chrono::steady_clock::now();
-  pid_t pid = 0;
-  const int spawned =
-      posix_spawn(&pid, RADIOSITY_BINARY, &actions, nullptr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) {
-    ADD_FAILURE() << "cannot start " << RADIOSITY_BINARY << ": " << std::strerror(spawned);
-    return run;
+// A run that test_run kills for taking too long fails its test.
+test_run::Run run_radiosity(const std::vector<std::string>& args, const fs::path& scratch,
+                            std::vector<std::string> extra_environment = {}) {
+  test_run::Run run = test_run::run_radiosity(args, scratch.string(), std::move(extra_environment));
+  if (run.killed) {
+    ADD_FAILURE() << "radiosity ran longer than " << test_run::kTimeLimit.count() << " s; killed";
   }
-  int status = 0;
-  while (waitpid(pid, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() - start > kRunTimeLimit) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      ADD_FAILURE() << "radiosity ran longer than " << kRunTimeLimit.count() << " s; killed";
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  run.out = read_file(out_path);
-  run.err = read_file(err_path);
+  if (run.exit_code == -1) ADD_FAILURE() << run.err;
   return run;
 }
 
 // Exactly one stderr line starts with "error:"; it contains `where` and (if given) `word`.
-::testing::AssertionResult one_error_line(const Outcome& run, const std::string& where,
+::testing::AssertionResult one_error_line(const test_run::Run& run, const std::string& where,
                                           const std::string& word = "") {
   std::vector<std::string> errors;
   for (const std::string& line : lines_of(run.err)) {
@@ -150,7 +86,7 @@ class CliTest : public ScratchDirectoryTest<TestBase> {
  protected:
   using ScratchDirectoryTest<TestBase>::dir_;
 
-  Outcome run(std::vector<std::string> args, std::vector<std::string> environment = {}) {
+  test_run::Run run(std::vector<std::string> args, std::vector<std::string> environment = {}) {
     return run_radiosity(args, dir_, std::move(environment));
   }
 
@@ -165,16 +101,17 @@ class CliTest : public ScratchDirectoryTest<TestBase> {
     return flags;
   }
   // The run with output flags fails with exit code 2 and leaves nothing behind.
-  Outcome run_failing(std::vector<std::string> args, std::vector<std::string> environment = {}) {
+  test_run::Run run_failing(std::vector<std::string> args,
+                            std::vector<std::string> environment = {}) {
     const std::vector<std::string> outputs = output_flags();
     args.insert(args.end(), outputs.begin(), outputs.end());
-    const Outcome result = run(args, std::move(environment));
+    const test_run::Run result = run(args, std::move(environment));
     EXPECT_EQ(result.exit_code, 2) << result.err;
     EXPECT_FALSE(fs::exists(dir_ / "out")) << "a failed run created " << dir_ / "out";
     return result;
   }
   // A failing run of the facing plates with one bad flag (and its value).
-  Outcome run_with_bad_flag(std::vector<std::string> flag) {
+  test_run::Run run_with_bad_flag(std::vector<std::string> flag) {
     std::vector<std::string> args = {(kScenes / "facing-plates.json").string()};
     args.insert(args.end(), flag.begin(), flag.end());
     return run_failing(args);
@@ -197,7 +134,7 @@ TEST_P(CliBadInput, ExitsTwoNamingFileAndLine) {
   const BadInput& input = GetParam();
   write_files(input.files);
   const std::string line = input.error_line > 0 ? ":" + std::to_string(input.error_line) : "";
-  const Outcome result = run_failing({(dir_ / input.files.front().first).string()});
+  const test_run::Run result = run_failing({(dir_ / input.files.front().first).string()});
   EXPECT_TRUE(one_error_line(result, (dir_ / input.error_file).string() + line + ": ", input.word));
 }
 
@@ -226,7 +163,7 @@ TEST_F(Cli, DirectoryAsScene) {
 }
 
 TEST_P(CliBadFlag, ExitsTwoNamingTheFlag) {
-  const Outcome result = run_with_bad_flag(GetParam().words);
+  const test_run::Run result = run_with_bad_flag(GetParam().words);
   EXPECT_NE(result.err.find(GetParam().named), std::string::npos) << result.err;
 }
 
@@ -257,7 +194,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST_F(Cli, OpenClWithoutDriverExitsTwo) {
   fs::create_directory(dir_ / "no-drivers");
-  const Outcome result =
+  const test_run::Run result =
       run_failing({(kScenes / "facing-plates.json").string(), "--backend", "opencl"},
                   {"OCL_ICD_VENDORS=" + (dir_ / "no-drivers").string()});
   EXPECT_TRUE(one_error_line(result, "opencl", "no OpenCL device"));
@@ -271,13 +208,13 @@ TEST_F(Cli, OpenClRunMatchesCpu) {
     std::vector<std::string> args = {(kScenes / "facing-plates.json").string(), "--backend",
                                      backends[b], "--report", report.string()};
     args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
-    const Outcome result = run(args);
+    const test_run::Run result = run(args);
     if (b == 1 && result.exit_code == 2 &&
         result.err.find("no OpenCL device") != std::string::npos) {
       GTEST_SKIP() << "no OpenCL device: " << result.err;
     }
     ASSERT_EQ(result.exit_code, 0) << result.err;
-    reports[b] = nlohmann::json::parse(read_file(report));
+    reports[b] = nlohmann::json::parse(contents(report));
   }
   EXPECT_EQ(reports[1].value("backend", ""), "opencl");
   EXPECT_EQ(reports[1].value("elements", 0), reports[0].value("elements", 0));
@@ -287,20 +224,21 @@ TEST_F(Cli, OpenClRunMatchesCpu) {
 
 TEST_F(Cli, DirectMethodRefusesLargeSceneBeforeBuildingMatrix) {
   // --max-edge 10 cuts the Cornell box (about 550 mm) into some 20000 elements.
-  const Outcome result = run_failing({(kScenes / "cornell-box.json").string(), "--method", "direct",
-                                      "--max-edge", "10", "--visibility-rays", "1"});
+  const test_run::Run result =
+      run_failing({(kScenes / "cornell-box.json").string(), "--method", "direct", "--max-edge",
+                   "10", "--visibility-rays", "1"});
   EXPECT_TRUE(one_error_line(result, "--method direct", "6000"));
   EXPECT_LT(result.seconds, 20.0) << "the refusal should come before the form-factor matrix";
 }
 
 TEST_F(Cli, HelpAndVersion) {
-  const Outcome help = run({"--help"});
+  const test_run::Run help = run({"--help"});
   EXPECT_EQ(help.exit_code, 0) << help.err;
   EXPECT_NE(help.out.find("Usage"), std::string::npos) << help.out;
   for (const char* flag : {"--method", "--backend", "--image", "--report", "--elements"}) {
     EXPECT_NE(help.out.find(flag), std::string::npos) << flag;
   }
-  const Outcome version = run({"--version"});
+  const test_run::Run version = run({"--version"});
   EXPECT_EQ(version.exit_code, 0) << version.err;
   EXPECT_NE(version.out.find(RADIOSITY_VERSION), std::string::npos) << version.out;
 }
@@ -310,16 +248,16 @@ TEST_F(Cli, HelpAndVersion) {
 // range, a method without a hierarchy to keep.
 TEST_F(Cli, ServeRefusesOutputsPortsOutOfRangeAndOtherMethods) {
   const std::string plates = (kScenes / "facing-plates.json").string();
-  const Outcome outputs = run({"serve", plates, "--report", (dir_ / "report.json").string()});
+  const test_run::Run outputs = run({"serve", plates, "--report", (dir_ / "report.json").string()});
   EXPECT_EQ(outputs.exit_code, 2) << outputs.err;
   EXPECT_NE(outputs.err.find("writes no files"), std::string::npos) << outputs.err;
-  const Outcome port = run({"serve", plates, "--port", "70000"});
+  const test_run::Run port = run({"serve", plates, "--port", "70000"});
   EXPECT_EQ(port.exit_code, 2) << port.err;
   EXPECT_NE(port.err.find("--port"), std::string::npos) << port.err;
-  const Outcome method = run({"serve", plates, "--method", "jacobi", "--port", "0"});
+  const test_run::Run method = run({"serve", plates, "--method", "jacobi", "--port", "0"});
   EXPECT_EQ(method.exit_code, 2) << method.err;
   EXPECT_NE(method.err.find("--method hierarchical"), std::string::npos) << method.err;
-  const Outcome help = run({"--help"});
+  const test_run::Run help = run({"--help"});
   EXPECT_NE(help.out.find("serve"), std::string::npos) << help.out;
 }
 #endif
@@ -327,13 +265,13 @@ TEST_F(Cli, ServeRefusesOutputsPortsOutOfRangeAndOtherMethods) {
 // The defaults --help states (the settings table's text) are the ones a solve takes (the
 // solver's constants): a default changed in one place only shows here.
 TEST_F(Cli, HelpStatesTheDefaultsASolveTakes) {
-  const Outcome help = run({"--help"});
+  const test_run::Run help = run({"--help"});
   ASSERT_EQ(help.exit_code, 0) << help.err;
   const fs::path report = dir_ / "report.json";
-  const Outcome solved = run({(kScenes / "facing-plates.json").string(), "--method",
-                              "hierarchical", "--quiet", "--report", report.string()});
+  const test_run::Run solved = run({(kScenes / "facing-plates.json").string(), "--method",
+                                    "hierarchical", "--quiet", "--report", report.string()});
   ASSERT_EQ(solved.exit_code, 0) << solved.err;
-  const nlohmann::json taken = nlohmann::json::parse(read_file(report));
+  const nlohmann::json taken = nlohmann::json::parse(contents(report));
   for (const char* key :
        {"eps", "min_area", "max_depth", "tolerance", "visibility_rays", "receiver_samples"}) {
     std::string flag = std::string("--") + key;
@@ -355,13 +293,13 @@ TEST_F(Cli, NoEmitterWarnsAndGivesBlackResult) {
   const fs::path csv = dir_ / "elements.csv";
   std::vector<std::string> args = {scene.string(), "--elements", csv.string()};
   args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
-  const Outcome result = run(args);
+  const test_run::Run result = run(args);
   EXPECT_EQ(result.exit_code, 0) << result.err;
   EXPECT_NE(result.err.find("warning: "), std::string::npos) << result.err;
   EXPECT_NE(result.err.find(scene.string()), std::string::npos) << result.err;
   EXPECT_EQ(result.err.find("error:"), std::string::npos) << result.err;
 
-  const std::vector<std::string> rows = lines_of(read_file(csv));
+  const std::vector<std::string> rows = lines_of(contents(csv));
   ASSERT_EQ(rows.size(), 17u);  // header and a 4 x 4 grid
   for (size_t i = 1; i < rows.size(); ++i) {
     const std::vector<std::string> fields = split(rows[i], ',');
@@ -383,7 +321,7 @@ TEST_F(Cli, NoLinksWarnsThatNoLightTravels) {
   for (const char* method : {"jacobi", "hierarchical"}) {
     std::vector<std::string> args = {scene.string(), "--method", method};
     args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
-    const Outcome result = run(args);
+    const test_run::Run result = run(args);
     EXPECT_EQ(result.exit_code, 0) << method << ": " << result.err;
     EXPECT_NE(result.err.find("no light travels between surfaces"), std::string::npos)
         << method << ": " << result.err;
@@ -395,18 +333,18 @@ TEST_F(Cli, NoLinksWarnsThatNoLightTravels) {
 TEST_F(Cli, ACapThatStopsTheSolveExitsThree) {
   for (const char* method : {"jacobi", "gauss-seidel", "progressive", "hierarchical"}) {
     const fs::path report = dir_ / (std::string(method) + ".json");
-    const Outcome result = run({(kScenes / "thesis-box.json").string(), "--method", method,
-                                "--max-iterations", "2", "--report", report.string()});
+    const test_run::Run result = run({(kScenes / "thesis-box.json").string(), "--method", method,
+                                      "--max-iterations", "2", "--report", report.string()});
     EXPECT_EQ(result.exit_code, 3) << method << ": " << result.err;
     EXPECT_NE(result.err.find("warning: "), std::string::npos) << result.err;
     EXPECT_NE(result.err.find("not converged"), std::string::npos) << result.err;
     EXPECT_NE(result.err.find("--max-iterations"), std::string::npos) << result.err;
-    const nlohmann::json parsed = nlohmann::json::parse(read_file(report));
+    const nlohmann::json parsed = nlohmann::json::parse(contents(report));
     EXPECT_EQ(parsed["converged"], false) << method;
     EXPECT_EQ(parsed["iterations"], 2) << method;
   }
   // The default cap leaves room for a bright scene, which converges: exit 0.
-  const Outcome converged = run({(kScenes / "thesis-box.json").string()});
+  const test_run::Run converged = run({(kScenes / "thesis-box.json").string()});
   EXPECT_EQ(converged.exit_code, 0) << converged.err;
 }
 
@@ -427,7 +365,7 @@ TEST_F(Cli, FailedImageWriteLeavesNoOtherOutput) {
                                    "--height",
                                    "8"};
   args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
-  const Outcome result = run(args);
+  const test_run::Run result = run(args);
   EXPECT_NE(result.exit_code, 0) << result.err;
   EXPECT_TRUE(one_error_line(result, "image.png"));
   EXPECT_FALSE(fs::exists(dir_ / "out/elements.csv"));
@@ -451,11 +389,11 @@ TEST_F(Cli, GoodRunWritesReportElementsAndImages) {
               {"--image", (out / "image.png").string(), "--image", (out / "image.exr").string()});
 #endif
   args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
-  const Outcome result = run(args);
+  const test_run::Run result = run(args);
   ASSERT_EQ(result.exit_code, 0) << result.err;
   EXPECT_EQ(result.err.find("error:"), std::string::npos) << result.err;
 
-  const nlohmann::json report = nlohmann::json::parse(read_file(out / "report.json"));
+  const nlohmann::json report = nlohmann::json::parse(contents(out / "report.json"));
   for (const char* key : {"method", "backend", "device", "elements", "links", "iterations",
                           "converged", "residual", "timings_s", "skipped", "radiated_power"}) {
     EXPECT_TRUE(report.contains(key)) << key;
@@ -469,7 +407,7 @@ TEST_F(Cli, GoodRunWritesReportElementsAndImages) {
   EXPECT_TRUE(report["skipped"].is_array());
   EXPECT_GT(report.value("links", 0), 0);
 
-  const std::vector<std::string> rows = lines_of(read_file(out / "elements.csv"));
+  const std::vector<std::string> rows = lines_of(contents(out / "elements.csv"));
   ASSERT_FALSE(rows.empty());
   EXPECT_EQ(rows[0], "surface,x,y,z,area,r,g,b");
   const size_t elements = report.value("elements", size_t{0});
@@ -492,8 +430,8 @@ TEST_F(Cli, GoodRunWritesReportElementsAndImages) {
   EXPECT_NEAR(power, reported, 1e-9 * reported);
 
 #if RADIOSITY_HAVE_IMAGES
-  EXPECT_EQ(read_file(out / "image.png").substr(0, 4), "\x89PNG");
-  EXPECT_EQ(read_file(out / "image.exr").substr(0, 4), std::string("\x76\x2f\x31\x01", 4));
+  EXPECT_EQ(contents(out / "image.png").substr(0, 4), "\x89PNG");
+  EXPECT_EQ(contents(out / "image.exr").substr(0, 4), std::string("\x76\x2f\x31\x01", 4));
 #endif
   for (const fs::directory_entry& entry : fs::directory_iterator(out)) {
     EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos)

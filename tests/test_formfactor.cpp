@@ -166,34 +166,40 @@ TEST(FormFactorPolygon, CoaxialDiskAs512GonMatchesClosedForm) {
   }
 }
 
-TEST(FormFactorPolygon, ParallelRectangleWithCornerAboveMatchesClosedForm) {
-  for (const double a : {0.1, 1.0, 3.0}) {
-    for (const double b : {0.5, 2.0}) {
-      for (const double c : {0.2, 1.0, 5.0}) {
-        // Facing down: counter-clockwise about -z is clockwise seen from above.
-        const std::vector<glm::dvec3> rectangle = {{0, 0, c}, {0, b, c}, {a, b, c}, {a, 0, c}};
-        EXPECT_NEAR(polygon_factor({0, 0, 0}, kUp, rectangle, kDown),
-                    point_to_parallel_rectangle_corner(a, b, c), 1e-13)
+// polygon_factor from the origin, facing up, to rectangle(a, b, c) (lit towards `facing`)
+// equals closed_form(a, b, c) for every a, b and c of the lists.
+template <typename Rectangle, typename ClosedForm>
+void expect_closed_form(const std::vector<double>& as, const std::vector<double>& bs,
+                        const std::vector<double>& cs, const glm::dvec3& facing,
+                        Rectangle rectangle, ClosedForm closed_form) {
+  for (const double a : as) {
+    for (const double b : bs) {
+      for (const double c : cs) {
+        EXPECT_NEAR(polygon_factor({0, 0, 0}, kUp, rectangle(a, b, c), facing),
+                    closed_form(a, b, c), 1e-13)
             << "a " << a << " b " << b << " c " << c;
       }
     }
   }
+}
+
+TEST(FormFactorPolygon, ParallelRectangleWithCornerAboveMatchesClosedForm) {
+  // Facing down: counter-clockwise about -z is clockwise seen from above.
+  const auto rectangle = [](double a, double b, double c) {
+    return std::vector<glm::dvec3>{{0, 0, c}, {0, b, c}, {a, b, c}, {a, 0, c}};
+  };
+  expect_closed_form({0.1, 1.0, 3.0}, {0.5, 2.0}, {0.2, 1.0, 5.0}, kDown, rectangle,
+                     point_to_parallel_rectangle_corner);
   // A rectangle that covers a quadrant of the sky sees a quarter of the hemisphere's weight.
   EXPECT_NEAR(point_to_parallel_rectangle_corner(1e6, 1e6, 1), 0.25, 1e-6);
 }
 
 TEST(FormFactorPolygon, PerpendicularRectangleMatchesClosedForm) {
-  const glm::dvec3 facing_minus_y(0, -1, 0);
-  for (const double a : {0.3, 1.0, 2.0}) {
-    for (const double b : {0.5, 1.0, 4.0}) {
-      for (const double c : {0.1, 1.0, 2.5}) {
-        const std::vector<glm::dvec3> rectangle = {{0, c, 0}, {a, c, 0}, {a, c, b}, {0, c, b}};
-        EXPECT_NEAR(polygon_factor({0, 0, 0}, kUp, rectangle, facing_minus_y),
-                    point_to_perpendicular_rectangle(a, b, c), 1e-13)
-            << "a " << a << " b " << b << " c " << c;
-      }
-    }
-  }
+  const auto rectangle = [](double a, double b, double c) {
+    return std::vector<glm::dvec3>{{0, c, 0}, {a, c, 0}, {a, c, b}, {0, c, b}};
+  };
+  expect_closed_form({0.3, 1.0, 2.0}, {0.5, 1.0, 4.0}, {0.1, 1.0, 2.5}, {0, -1, 0}, rectangle,
+                     point_to_perpendicular_rectangle);
   // A wall that fills half of the horizon sees a quarter of the hemisphere's weight.
   EXPECT_NEAR(point_to_perpendicular_rectangle(1e6, 1e6, 1), 0.25, 1e-6);
 }
@@ -293,15 +299,22 @@ TEST(FormFactorElement, ParallelOpposedRectanglesMatchC11) {
   EXPECT_NEAR(parallel_rectangles(1, 1, 1), 0.19982, 5e-6);
 }
 
+// Two rectangles l long that share their edge along x (the catalogue's C-14): the receiver w
+// wide in z = 0 facing +z, the sender h high in y = 0 facing +y; one element each.
+struct CommonEdge {
+  double w, h, l;
+};
+const CommonEdge kCommonEdgeCases[] = {{1, 1, 1}, {0.5, 2, 1}, {2, 1, 3}};
+
+Mesh common_edge_pair(const CommonEdge& k) {
+  return mesh_of({polygon_of({{0, 0, 0}, {k.l, 0, 0}, {k.l, k.w, 0}, {0, k.w, 0}}),
+                  polygon_of({{0, 0, 0}, {0, 0, k.h}, {k.l, 0, k.h}, {k.l, 0, 0}})},
+                 kOneElementPerPolygon);
+}
+
 TEST(FormFactorElement, PerpendicularRectanglesWithCommonEdgeMatchC14) {
-  struct Case {
-    double w, h, l;
-  };
-  for (const Case& k : {Case{1, 1, 1}, Case{0.5, 2, 1}, Case{2, 1, 3}}) {
-    // Receiver in z = 0 facing +z (x along the common edge); sender in y = 0 facing +y.
-    const Mesh mesh = mesh_of({polygon_of({{0, 0, 0}, {k.l, 0, 0}, {k.l, k.w, 0}, {0, k.w, 0}}),
-                               polygon_of({{0, 0, 0}, {0, 0, k.h}, {k.l, 0, k.h}, {k.l, 0, 0}})},
-                              kOneElementPerPolygon);
+  for (const CommonEdge& k : kCommonEdgeCases) {
+    const Mesh mesh = common_edge_pair(k);
     const double exact = perpendicular_rectangles_common_edge(k.w, k.h, k.l);
     // The point factor has a logarithmic kink at the common edge, which slows the midpoint rule
     // below second order; at 16 x 16 the error is at most 1.1e-3 of F for these shapes.
@@ -315,13 +328,8 @@ TEST(FormFactorElement, PerpendicularRectanglesWithCommonEdgeMatchC14) {
 // The full-matrix near field (shared/pair_formfactor.h): a touching pair takes 8 x 8 Gauss
 // points over its smaller element, and both directions come from that one quadrature.
 TEST(FormFactorNearField, PerpendicularRectanglesWithCommonEdgeAreReciprocalAndMatchC14) {
-  struct Case {
-    double w, h, l;
-  };
-  for (const Case& k : {Case{1, 1, 1}, Case{0.5, 2, 1}, Case{2, 1, 3}}) {
-    const Mesh mesh = mesh_of({polygon_of({{0, 0, 0}, {k.l, 0, 0}, {k.l, k.w, 0}, {0, k.w, 0}}),
-                               polygon_of({{0, 0, 0}, {0, 0, k.h}, {k.l, 0, k.h}, {k.l, 0, 0}})},
-                              kOneElementPerPolygon);
+  for (const CommonEdge& k : kCommonEdgeCases) {
+    const Mesh mesh = common_edge_pair(k);
     const FormFactorSettings settings;
     const double f_01 = full_matrix_form_factor(mesh, 0, 1, settings, 1.0);
     const double f_10 = full_matrix_form_factor(mesh, 1, 0, settings, 1.0);

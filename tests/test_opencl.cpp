@@ -1,10 +1,6 @@
 // Tests of the OpenCL backend: kernels against double CPU references, solves, devices, limits.
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <spawn.h>
 #include <stdlib.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -35,6 +31,7 @@
 #include "formfactor/element_formfactor.h"
 #include "mesh/mesh.h"
 #include "opencl_test_support.h"
+#include "radiosity_run.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
 #include "solve/opencl/device_scene.h"
@@ -50,8 +47,6 @@
 #include "util/numbers.h"
 #include "visibility/bvh.h"
 #include "visibility/visibility.h"
-
-extern char** environ;
 
 namespace radiosity {
 namespace {
@@ -362,12 +357,8 @@ TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
     CL_CHECK(sweep.setArg(4 + c, previous[c]));
     CL_CHECK(sweep.setArg(10 + c, next[c]));
   }
-  CL_CHECK(sweep.setArg(7, emission_buffer));
-  CL_CHECK(sweep.setArg(8, reflectance_buffer));
-  CL_CHECK(sweep.setArg(9, areas_buffer));
-  CL_CHECK(sweep.setArg(13, row_sums));
-  CL_CHECK(sweep.setArg(14, gains));
-  CL_CHECK(sweep.setArg(15, escapes));
+  set_args(sweep, 7, emission_buffer, reflectance_buffer, areas_buffer);
+  set_args(sweep, 13, row_sums, gains, escapes);
 
   // The second band first: the first band's rows must stay untouched until their own launch.
   for (const int k : {1, 0}) {
@@ -661,18 +652,10 @@ TEST_F(OpenClSelectShooter, PicksTheLargestUnshotPowerAndMovesItToShot) {
     cl::Buffer group_index = runtime.allocate(groups * sizeof(cl_int), "group indices");
     cl::Buffer shooter = runtime.allocate(2 * sizeof(cl_int), "shooter");
     cl::Buffer shot = runtime.allocate(sizeof(cl_float4), "shot");
-    CL_CHECK(select_groups.setArg(0, static_cast<cl_int>(n)));
-    CL_CHECK(select_groups.setArg(1, unshot_buffer));
-    CL_CHECK(select_groups.setArg(2, areas_buffer));
-    CL_CHECK(select_groups.setArg(3, group_power));
-    CL_CHECK(select_groups.setArg(4, group_index));
-    CL_CHECK(select.setArg(0, static_cast<cl_int>(groups)));
-    CL_CHECK(select.setArg(1, group_power));
-    CL_CHECK(select.setArg(2, group_index));
-    CL_CHECK(select.setArg(3, unshot_buffer));
-    CL_CHECK(select.setArg(4, shooter));
-    CL_CHECK(select.setArg(5, shot));
-    CL_CHECK(select.setArg(6, has_shot_buffer));
+    set_args(select_groups, 0, static_cast<cl_int>(n), unshot_buffer, areas_buffer, group_power,
+             group_index);
+    set_args(select, 0, static_cast<cl_int>(groups), group_power, group_index, unshot_buffer,
+             shooter, shot, has_shot_buffer);
     const std::vector<int> expected_order = {c.ties[0].low, c.ties[0].high, c.ties[1].low,
                                              c.ties[1].high};
     for (size_t round = 0; round < expected_order.size() + 2; ++round) {
@@ -1206,50 +1189,15 @@ TEST_F(OpenClMemory, AMatrixInSeveralBandsGivesTheSameBits) {
   }
 }
 
-struct CommandOutcome {
-  int exit_code = -1;
-  std::string err;
-};
-
-// Runs the radiosity binary with this process's environment; stderr into `scratch`.
-CommandOutcome run_radiosity(std::vector<std::string> args, const fs::path& scratch) {
-  const std::string err_path = (scratch / "stderr.txt").string();
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  args.insert(args.begin(), RADIOSITY_BINARY);
-  std::vector<char*> argv;
-  for (std::string& word : args) argv.push_back(word.data());
-  argv.push_back(nullptr);
-  CommandOutcome outcome;
-  pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, RADIOSITY_BINARY, &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) {
-    ADD_FAILURE() << "cannot start " << RADIOSITY_BINARY << ": " << std::strerror(spawned);
-    return outcome;
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  std::ifstream in(err_path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  outcome.err = text.str();
-  return outcome;
-}
-
 TEST_F(OpenClMemory, TheCommandLineExitsWithTheMessageAndWritesNoReport) {
   const TemporaryDirectory scratch;
   ASSERT_FALSE(scratch.path().empty());
   const fs::path report = scratch.path() / "r.json";
   const ScopedEnvironment limit(kMemoryLimitVariable, "1000000");
-  const CommandOutcome run = run_radiosity({std::string(RADIOSITY_SCENES_DIR) + "/cornell-box.json",
-                                            "--backend", "opencl", "--report", report.string()},
-                                           scratch.path());
+  const test_run::Run run =
+      test_run::run_radiosity({std::string(RADIOSITY_SCENES_DIR) + "/cornell-box.json", "--backend",
+                               "opencl", "--report", report.string()},
+                              scratch.path().string());
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_TRUE(contains(run.err, "error: ")) << run.err;
   EXPECT_GT(mebibytes_after(run.err, "needs "), 1.0) << run.err;
@@ -1417,13 +1365,6 @@ std::map<std::string, fs::file_time_type> cache_files(const fs::path& directory)
   return files;
 }
 
-std::string file_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 void expect_same_bits(const Solution& actual, const Solution& expected, const std::string& what) {
   EXPECT_EQ(actual.iterations, expected.iterations) << what;
   ASSERT_EQ(actual.radiosity.size(), expected.radiosity.size()) << what;
@@ -1477,7 +1418,7 @@ TEST_F(OpenClProgramBuild, BinariesAreCachedOnDiskAndReused) {
   const Solution rebuilt =
       solve(scene, mesh, settings, std::make_unique<ClRuntime>(choose_device("")).get());
   expect_same_bits(rebuilt, first, "after rebuilding a damaged binary");
-  EXPECT_NE(file_text(damaged), garbage) << "the damaged binary was not replaced";
+  EXPECT_NE(test_run::contents(damaged), garbage) << "the damaged binary was not replaced";
 }
 
 }  // namespace
