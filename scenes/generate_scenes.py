@@ -7,7 +7,7 @@ Usage:
   scenes/generate_scenes.py OUT wuson-room [--model PATH]
 
 office          a furnished office (about 20,000 triangles at --scale 1: desks, chairs,
-                keyboards, bookcases full of books, boxes, a window and a door, ceiling lights);
+                keyboards, bookcases full of books, boxes, windows and a door, ceiling lights);
                 --scale multiplies the workstations and the room around them
 building-floor  --rooms offices (simpler furniture) on corridors with door openings, one
                 closed floor of about 1,000,000 triangles at the default 128 rooms
