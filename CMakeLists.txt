@@ -89,36 +89,41 @@ endif()
 target_compile_definitions(radiosity_core PUBLIC GLM_FORCE_XYZW_ONLY
   RADIOSITY_VERSION="${PROJECT_VERSION}")
 
+# The .cpp files of host/<folder> into <out>, less <optional_source> (the one that needs an
+# optional dependency) where the variable named <found> is false.
+function(host_sources out folder found optional_source)
+  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host/${folder}/*.cpp)
+  if(NOT ${found})
+    list(REMOVE_ITEM sources ${PROJECT_SOURCE_DIR}/host/${folder}/${optional_source})
+  endif()
+  set(${out} ${sources} PARENT_SCOPE)
+endfunction()
+
+# <target> links <dependency> (with <scope>) where the variable named <found> is true, and
+# RADIOSITY_HAVE_<feature> tells it and its users which.
+function(optional_dependency target found scope dependency feature)
+  if(${found})
+    target_link_libraries(${target} ${scope} ${dependency})
+    target_compile_definitions(${target} PUBLIC RADIOSITY_HAVE_${feature}=1)
+  else()
+    target_compile_definitions(${target} PUBLIC RADIOSITY_HAVE_${feature}=0)
+  endif()
+endfunction()
+
 # Outputs: elements CSV, report JSON and, where OpenImageIO is present, images.
-file(GLOB OUTPUT_SOURCES CONFIGURE_DEPENDS host/output/*.cpp)
-if(NOT OpenImageIO_FOUND)
-  list(FILTER OUTPUT_SOURCES EXCLUDE REGEX "image_file\\.cpp$")
-endif()
+host_sources(OUTPUT_SOURCES output OpenImageIO_FOUND image_file.cpp)
 add_library(radiosity_output STATIC ${OUTPUT_SOURCES})
 target_link_libraries(radiosity_output PUBLIC radiosity_core)
-if(OpenImageIO_FOUND)
-  target_link_libraries(radiosity_output PUBLIC radiosity_oiio)
-  target_compile_definitions(radiosity_output PUBLIC RADIOSITY_HAVE_IMAGES=1)
-else()
-  target_compile_definitions(radiosity_output PUBLIC RADIOSITY_HAVE_IMAGES=0)
-endif()
+optional_dependency(radiosity_output OpenImageIO_FOUND PUBLIC radiosity_oiio IMAGES)
 
 # Live mode (`radiosity serve`): the resident session and its HTTP server. The viewer's files
 # are found installed or, failing that, in this source tree.
-file(GLOB LIVE_SOURCES CONFIGURE_DEPENDS host/live/*.cpp)
-if(NOT HTTPLIB_FOUND)
-  list(FILTER LIVE_SOURCES EXCLUDE REGEX "live_server\\.cpp$")
-endif()
+host_sources(LIVE_SOURCES live HTTPLIB_FOUND live_server.cpp)
 add_library(radiosity_live STATIC ${LIVE_SOURCES})
 target_link_libraries(radiosity_live PUBLIC radiosity_output)
 target_compile_definitions(radiosity_live PRIVATE
   RADIOSITY_SOURCE_VIEWER_DIR="${PROJECT_SOURCE_DIR}/viewer")
-if(HTTPLIB_FOUND)
-  target_link_libraries(radiosity_live PRIVATE PkgConfig::HTTPLIB)
-  target_compile_definitions(radiosity_live PUBLIC RADIOSITY_HAVE_SERVE=1)
-else()
-  target_compile_definitions(radiosity_live PUBLIC RADIOSITY_HAVE_SERVE=0)
-endif()
+optional_dependency(radiosity_live HTTPLIB_FOUND PRIVATE PkgConfig::HTTPLIB SERVE)
 
 # The commit `radiosity --version` names, looked up at every build.
 set(GIT_COMMIT_HEADER ${CMAKE_BINARY_DIR}/generated/git_commit.h)
@@ -127,10 +132,7 @@ add_custom_target(radiosity_git_commit
           -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
   BYPRODUCTS ${GIT_COMMIT_HEADER} VERBATIM)
 
-file(GLOB APP_SOURCES CONFIGURE_DEPENDS host/app/*.cpp)
-if(NOT HTTPLIB_FOUND)
-  list(FILTER APP_SOURCES EXCLUDE REGEX "serve_command\\.cpp$")
-endif()
+host_sources(APP_SOURCES app HTTPLIB_FOUND serve_command.cpp)
 add_executable(radiosity ${APP_SOURCES})
 add_dependencies(radiosity radiosity_git_commit)
 target_link_libraries(radiosity PRIVATE radiosity_live CLI11::CLI11)
