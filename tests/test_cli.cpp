@@ -90,6 +90,12 @@ class CliTest : public ScratchDirectoryTest<TestBase> {
     return run_radiosity(args, dir_, std::move(environment));
   }
 
+  // A run with the coarse, quiet solve (kFastSolve) after `args`.
+  test_run::Run run_fast(std::vector<std::string> args) {
+    args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
+    return run(std::move(args));
+  }
+
   // Every output flag, pointing into out/.
   std::vector<std::string> output_flags() const {
     std::vector<std::string> flags = {"--report", (dir_ / "out/report.json").string(), "--elements",
@@ -205,10 +211,8 @@ TEST_F(Cli, OpenClRunMatchesCpu) {
   const char* backends[2] = {"cpu", "opencl"};
   for (int b = 0; b < 2; ++b) {
     const fs::path report = dir_ / (std::string(backends[b]) + ".json");
-    std::vector<std::string> args = {(kScenes / "facing-plates.json").string(), "--backend",
-                                     backends[b], "--report", report.string()};
-    args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
-    const test_run::Run result = run(args);
+    const test_run::Run result = run_fast({(kScenes / "facing-plates.json").string(), "--backend",
+                                           backends[b], "--report", report.string()});
     if (b == 1 && result.exit_code == 2 &&
         result.err.find("no OpenCL device") != std::string::npos) {
       GTEST_SKIP() << "no OpenCL device: " << result.err;
@@ -291,9 +295,7 @@ TEST_F(Cli, NoEmitterWarnsAndGivesBlackResult) {
                                "mtllib dark.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
                                "usemtl grey\nf 1 2 3 4\n");
   const fs::path csv = dir_ / "elements.csv";
-  std::vector<std::string> args = {scene.string(), "--elements", csv.string()};
-  args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
-  const test_run::Run result = run(args);
+  const test_run::Run result = run_fast({scene.string(), "--elements", csv.string()});
   EXPECT_EQ(result.exit_code, 0) << result.err;
   EXPECT_NE(result.err.find("warning: "), std::string::npos) << result.err;
   EXPECT_NE(result.err.find(scene.string()), std::string::npos) << result.err;
@@ -319,9 +321,7 @@ TEST_F(Cli, NoLinksWarnsThatNoLightTravels) {
                                "v 0 0 -1\nv 0 1 -1\nv 1 1 -1\nv 1 0 -1\n"
                                "usemtl lamp\nf 1 2 3 4\nusemtl wall\nf 5 6 7 8\n");
   for (const char* method : {"jacobi", "hierarchical"}) {
-    std::vector<std::string> args = {scene.string(), "--method", method};
-    args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
-    const test_run::Run result = run(args);
+    const test_run::Run result = run_fast({scene.string(), "--method", method});
     EXPECT_EQ(result.exit_code, 0) << method << ": " << result.err;
     EXPECT_NE(result.err.find("no light travels between surfaces"), std::string::npos)
         << method << ": " << result.err;
@@ -353,19 +353,10 @@ TEST_F(Cli, ACapThatStopsTheSolveExitsThree) {
 // run before any other output appears.
 TEST_F(Cli, FailedImageWriteLeavesNoOtherOutput) {
   fs::create_directories(dir_ / "out" / "image.png");  // a folder where the image should go
-  std::vector<std::string> args = {(kScenes / "facing-plates.json").string(),
-                                   "--elements",
-                                   (dir_ / "out/elements.csv").string(),
-                                   "--report",
-                                   (dir_ / "out/report.json").string(),
-                                   "--image",
-                                   (dir_ / "out/image.png").string(),
-                                   "--width",
-                                   "8",
-                                   "--height",
-                                   "8"};
-  args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
-  const test_run::Run result = run(args);
+  const test_run::Run result = run_fast(
+      {(kScenes / "facing-plates.json").string(), "--elements",
+       (dir_ / "out/elements.csv").string(), "--report", (dir_ / "out/report.json").string(),
+       "--image", (dir_ / "out/image.png").string(), "--width", "8", "--height", "8"});
   EXPECT_NE(result.exit_code, 0) << result.err;
   EXPECT_TRUE(one_error_line(result, "image.png"));
   EXPECT_FALSE(fs::exists(dir_ / "out/elements.csv"));
@@ -388,8 +379,7 @@ TEST_F(Cli, GoodRunWritesReportElementsAndImages) {
   args.insert(args.end(),
               {"--image", (out / "image.png").string(), "--image", (out / "image.exr").string()});
 #endif
-  args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
-  const test_run::Run result = run(args);
+  const test_run::Run result = run_fast(args);
   ASSERT_EQ(result.exit_code, 0) << result.err;
   EXPECT_EQ(result.err.find("error:"), std::string::npos) << result.err;
 
