@@ -71,6 +71,21 @@ std::string load_error(const fs::path& path) {
   return ::testing::AssertionSuccess();
 }
 
+// `polygon` has `count` vertices, and each (vertex index, position) of `expected` is near().
+::testing::AssertionResult has_vertices(
+    const Polygon& polygon, size_t count,
+    std::initializer_list<std::pair<size_t, glm::dvec3>> expected) {
+  if (polygon.vertices.size() != count) {
+    return ::testing::AssertionFailure() << polygon.vertices.size() << " vertices, not " << count;
+  }
+  for (const auto& [index, position] : expected) {
+    const ::testing::AssertionResult vertex = near(polygon.vertices[index], position);
+    if (!vertex)
+      return ::testing::AssertionFailure() << "vertex " << index << ": " << vertex.message();
+  }
+  return ::testing::AssertionSuccess();
+}
+
 // The files of one test in a fresh directory, and what loading them says.
 template <typename TestBase>
 class LoaderTest : public ScratchDirectoryTest<TestBase> {
@@ -231,10 +246,7 @@ TEST_F(SceneLoading, HexagonWithTextureAndNormalIndices) {
       test_data::kGoodMtl);
   ASSERT_EQ(scene.polygons.size(), 1u);
   const Polygon& hexagon = scene.polygons[0];
-  ASSERT_EQ(hexagon.vertices.size(), 6u);
-  EXPECT_TRUE(near(hexagon.vertices[0], glm::dvec3(1, 0, 0)));
-  EXPECT_TRUE(near(hexagon.vertices[3], glm::dvec3(-1, 0, 0)));
-  EXPECT_TRUE(near(hexagon.vertices[5], glm::dvec3(0.5, -0.866, 0)));
+  EXPECT_TRUE(has_vertices(hexagon, 6, {{0, {1, 0, 0}}, {3, {-1, 0, 0}}, {5, {0.5, -0.866, 0}}}));
   EXPECT_EQ(hexagon.source_line, 11);
 }
 
@@ -246,9 +258,7 @@ TEST_F(SceneLoading, NegativeIndicesAreRelative) {
                                     test_data::kGoodMtl);
   ASSERT_EQ(scene.polygons.size(), 2u);
   const Polygon& quad = scene.polygons[1];
-  ASSERT_EQ(quad.vertices.size(), 4u);
-  EXPECT_TRUE(near(quad.vertices[0], glm::dvec3(5, 0, 0)));
-  EXPECT_TRUE(near(quad.vertices[2], glm::dvec3(6, 1, 0)));
+  EXPECT_TRUE(has_vertices(quad, 4, {{0, {5, 0, 0}}, {2, {6, 1, 0}}}));
   EXPECT_TRUE(scene.material_of(quad).emits());
   EXPECT_FALSE(scene.material_of(scene.polygons[0]).emits());
 }
