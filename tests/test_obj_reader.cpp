@@ -220,36 +220,45 @@ INSTANTIATE_TEST_SUITE_P(ObjReader, ForgivenInput,
                          ::testing::ValuesIn(test_data::forgiven_inputs()),
                          [](const auto& info) { return info.param.name; });
 
-TEST_F(ObjReader, OneWarningLinePerKindWithCountAndFirstLine) {
+// Forgiven faults of one kind on several faces: a single warning line names the kind, how
+// many faces and the first one's line.
+struct GroupedWarning {
+  const char* name;
+  const char* faces;  // after kObjHead
+  const char* kind;   // in that warning and in no other
+  const char* line;   // the warning after the file's name
+  size_t polygons;    // what the scene keeps
+};
+
+using GroupedWarnings = ScratchTest<::testing::TestWithParam<GroupedWarning>>;
+
+TEST_P(GroupedWarnings, OneLineWithCountAndFirstLine) {
+  const GroupedWarning& c = GetParam();
   write("good.mtl", test_data::kGoodMtl);
-  const fs::path obj = write("many.obj", test_data::kObjHead +
-                                             "usemtl white\nf 1 2 3\nf 1 1 1\nf 2 2 2\n"
-                                             "f 3 3 3\nusemtl light\nf 1 2 4\n");
+  const fs::path obj = write("faces.obj", test_data::kObjHead + c.faces);
   const LoadedScene loaded = load_scene(obj.string());
-  std::vector<std::string> zero_area;
+  std::vector<std::string> of_kind;
   for (const std::string& line : loaded.warnings) {
-    if (line.find("zero-area") != std::string::npos) zero_area.push_back(line);
+    if (line.find(c.kind) != std::string::npos) of_kind.push_back(line);
   }
-  ASSERT_EQ(zero_area.size(), 1u);
-  EXPECT_EQ(zero_area[0], obj.string() + ":8: 3 zero-area faces dropped (first here)");
-  EXPECT_EQ(loaded.scene.polygons.size(), 2u);
+  ASSERT_EQ(of_kind.size(), 1u);
+  EXPECT_EQ(of_kind[0], obj.string() + c.line);
+  EXPECT_EQ(loaded.scene.polygons.size(), c.polygons);
 }
 
-TEST_F(ObjReader, UnknownMaterialsOfManyNamesShareOneLine) {
-  write("good.mtl", test_data::kGoodMtl);
-  const fs::path obj = write("names.obj", test_data::kObjHead +
-                                              "usemtl red\nf 1 2 3\nusemtl blue\nf 1 3 4\n"
-                                              "usemtl light\nf 1 2 4\n");
-  const LoadedScene loaded = load_scene(obj.string());
-  std::vector<std::string> unknown;
-  for (const std::string& line : loaded.warnings) {
-    if (line.find("unknown material") != std::string::npos) unknown.push_back(line);
-  }
-  ASSERT_EQ(unknown.size(), 1u);
-  EXPECT_EQ(unknown[0], obj.string() +
-                            ":7: 2 faces of unknown materials (the first: 'red') given the "
-                            "default grey (rho 0.5) (first here)");
-}
+INSTANTIATE_TEST_SUITE_P(
+    ObjReader, GroupedWarnings,
+    ::testing::Values(
+        GroupedWarning{"ZeroAreaFaces",
+                       "usemtl white\nf 1 2 3\nf 1 1 1\nf 2 2 2\nf 3 3 3\nusemtl light\nf 1 2 4\n",
+                       "zero-area", ":8: 3 zero-area faces dropped (first here)", 2},
+        GroupedWarning{"UnknownMaterialsOfManyNames",
+                       "usemtl red\nf 1 2 3\nusemtl blue\nf 1 3 4\nusemtl light\nf 1 2 4\n",
+                       "unknown material",
+                       ":7: 2 faces of unknown materials (the first: 'red') given the default grey "
+                       "(rho 0.5) (first here)",
+                       3}),
+    [](const auto& info) { return info.param.name; });
 
 TEST_F(ObjReader, StrictInTheJsonScene) {
   write("good.mtl", test_data::kGoodMtl);
