@@ -40,24 +40,26 @@ inline const std::string kObjHead =
     "v 1 1 0\n"
     "v 0 1 0\n";
 
-// An OBJ using good.mtl whose faces come after kObjHead (so `body` starts at line 6).
-inline BadInput bad_obj(std::string name, const std::string& body, int line, std::string word) {
+// bad.obj with the text `obj`, over good.mtl: errors name bad.obj at `line`.
+inline BadInput bad_obj_text(std::string name, std::string obj, int line, std::string word) {
   return {std::move(name),
-          {{"bad.obj", kObjHead + body}, {"good.mtl", kGoodMtl}},
+          {{"bad.obj", std::move(obj)}, {"good.mtl", kGoodMtl}},
           "bad.obj",
           line,
           std::move(word)};
 }
 
+// An OBJ using good.mtl whose faces come after kObjHead (so `body` starts at line 6).
+inline BadInput bad_obj(std::string name, const std::string& body, int line, std::string word) {
+  return bad_obj_text(std::move(name), kObjHead + body, line, std::move(word));
+}
+
 // An OBJ whose only face lies on vertices `vertices` (lines 2 on), then `usemtl white` and `face`.
 inline BadInput bad_face(std::string name, const std::string& vertices, const std::string& face,
                          int line, std::string word) {
-  return {std::move(name),
-          {{"bad.obj", "mtllib good.mtl\n" + vertices + "usemtl white\n" + face + "\n"},
-           {"good.mtl", kGoodMtl}},
-          "bad.obj",
-          line,
-          std::move(word)};
+  return bad_obj_text(std::move(name),
+                      "mtllib good.mtl\n" + vertices + "usemtl white\n" + face + "\n", line,
+                      std::move(word));
 }
 
 // A single-triangle OBJ over `mtl`; material errors name bad.mtl at `line`.
@@ -86,7 +88,7 @@ inline std::vector<BadInput> bad_inputs() {
   return {
       // Files and formats.
       {"UnknownExtension", {{"scene.ply", "ply\n"}}, "scene.ply", 0, "format"},
-      {"NoFaces", {{"bad.obj", kObjHead}, {"good.mtl", kGoodMtl}}, "bad.obj", 0, "no faces"},
+      bad_obj("NoFaces", "", 0, "no faces"),
       // Face records.
       bad_obj("VertexIndexTooLarge", "usemtl white\nf 1 2 5\n", 7, "vertex '5'"),
       bad_obj("NegativeIndexTooLarge", "usemtl white\nf -1 -2 -5\n", 7, "vertex '-5'"),
@@ -103,11 +105,7 @@ inline std::vector<BadInput> bad_inputs() {
                3, "reflectance"),
       bad_face("VertexOfFiveNumbers", "v 0 0 0\nv 1 0 0 1 1\nv 0 1 0\n", "f 1 2 3", 3, "found 5"),
       // The text itself.
-      {"NulByte",
-       {{"bad.obj", kObjHead + "usemtl white\nf 1 2 3\n# \0\n"s}, {"good.mtl", kGoodMtl}},
-       "bad.obj",
-       8,
-       "not a text file"},
+      bad_obj("NulByte", "usemtl white\nf 1 2 3\n# \0\n"s, 8, "not a text file"),
       {"OddUtf16",
        {{"bad.obj",
          "\xFF\xFE"
