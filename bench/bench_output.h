@@ -64,4 +64,13 @@ inline void write_json(const std::string& path, const nlohmann::json& result) {
   std::ofstream(path) << result.dump(2) << "\n";
 }
 
+// A benchmark's result file: its machine record with its own fields added. An empty path (no
+// --json given) writes nothing.
+inline void write_result(const std::string& path, nlohmann::json record,
+                         const nlohmann::json& fields) {
+  if (path.empty()) return;
+  record.update(fields);
+  write_json(path, record);
+}
+
 }  // namespace radiosity

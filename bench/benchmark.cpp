@@ -209,12 +209,7 @@ int run(int argc, char** argv) {
       }
     }
   }
-  if (!json_path.empty()) {
-    json result = machine_record(d, cpu);
-    result["copy_bytes_per_s"] = copy;
-    result["rows"] = rows;
-    write_json(json_path, result);
-  }
+  write_result(json_path, machine_record(d, cpu), {{"copy_bytes_per_s", copy}, {"rows", rows}});
   return 0;
 }
 

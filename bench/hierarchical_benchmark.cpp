@@ -510,23 +510,20 @@ int run(int argc, char** argv) {
     rows.push_back(row);
   }
   if (!trace_path.empty()) std::ofstream(trace_path) << traces.dump() << "\n";
-  if (!json_path.empty()) {
-    json result = machine_record(d, cpu);
-    result["launch_s_with_events"] = cost.with_events_s;
-    result["launch_s_without_events"] = cost.without_events_s;
-    result["launch_s_16_buffer_arguments"] = cost.wide_s;
-    result["launch_s_16_buffer_arguments_set_each"] = cost.wide_reset_s;
-    result["launch_s_16_buffer_arguments_8mib"] = cost.wide_large_s;
-    result["launch_s_16_buffer_arguments_written"] = cost.wide_written_s;
-    result["launch_s_16_buffer_arguments_8mib_written"] = cost.wide_large_written_s;
-    result["launch_and_read_s"] = cost.read_s;
-    result["launch_and_read_mapped_s"] = cost.pinned_read_s;
-    result["set_buffer_argument_s"] = cost.set_arg_s;
-    result["allocate_and_fill_4mib_s"] = cost.allocate_s;
-    result["release_4mib_s"] = cost.release_s;
-    result["rows"] = rows;
-    write_json(json_path, result);
-  }
+  write_result(json_path, machine_record(d, cpu),
+               {{"launch_s_with_events", cost.with_events_s},
+                {"launch_s_without_events", cost.without_events_s},
+                {"launch_s_16_buffer_arguments", cost.wide_s},
+                {"launch_s_16_buffer_arguments_set_each", cost.wide_reset_s},
+                {"launch_s_16_buffer_arguments_8mib", cost.wide_large_s},
+                {"launch_s_16_buffer_arguments_written", cost.wide_written_s},
+                {"launch_s_16_buffer_arguments_8mib_written", cost.wide_large_written_s},
+                {"launch_and_read_s", cost.read_s},
+                {"launch_and_read_mapped_s", cost.pinned_read_s},
+                {"set_buffer_argument_s", cost.set_arg_s},
+                {"allocate_and_fill_4mib_s", cost.allocate_s},
+                {"release_4mib_s", cost.release_s},
+                {"rows", rows}});
   return 0;
 }
 

@@ -125,25 +125,23 @@ int run(int argc, char** argv) {
       "%s: %s, %d relights: request to update %.1f ms, solve %.1f ms%s, update made in %.1f "
       "ms, %.0f iterations, %lld leaves (medians); first solve %.2f s\n",
       scene_path.c_str(), solver.c_str(), repeats, 1e3 * median(request_s), 1e3 * median(solve_s),
-      on_device, 1e3 * median(update_s), median(iterations), static_cast<long long>(rows.back()["leaves"]),
-      first_solve_s);
-  if (!json_path.empty()) {
-    json result =
-        machine_record(runtime ? runtime->device() : DeviceEntry{}, cpu_description(threads));
-    if (!runtime) result.erase("opencl_device");
-    result["scene"] = scene_path;
-    result["backend"] = backend;
-    result["eps"] = eps;
-    result["min_area"] = min_area;
-    result["max_depth"] = max_depth;
-    result["first_solve_s"] = first_solve_s;
-    result["median_request_s"] = median(request_s);
-    result["median_solve_s"] = median(solve_s);
-    result["median_update_s"] = median(update_s);
-    if (!device_s.empty()) result["median_device_s"] = median(device_s);
-    result["relights"] = rows;
-    write_json(json_path, result);
-  }
+      on_device, 1e3 * median(update_s), median(iterations),
+      static_cast<long long>(rows.back()["leaves"]), first_solve_s);
+  json record =
+      machine_record(runtime ? runtime->device() : DeviceEntry{}, cpu_description(threads));
+  if (!runtime) record.erase("opencl_device");
+  json fields = {{"scene", scene_path},
+                 {"backend", backend},
+                 {"eps", eps},
+                 {"min_area", min_area},
+                 {"max_depth", max_depth},
+                 {"first_solve_s", first_solve_s},
+                 {"median_request_s", median(request_s)},
+                 {"median_solve_s", median(solve_s)},
+                 {"median_update_s", median(update_s)},
+                 {"relights", rows}};
+  if (!device_s.empty()) fields["median_device_s"] = median(device_s);
+  write_result(json_path, record, fields);
   return 0;
 }
 
