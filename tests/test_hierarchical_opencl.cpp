@@ -91,11 +91,19 @@ void expect_radiosity_agrees(const std::vector<glm::dvec3>& expected,
   EXPECT_LE(a.beyond, a.values / 1000) << "of " << a.values << " values; worst " << a.worst;
 }
 
-// The same solve to the bit: iterations, nodes, links, the last residual and every leaf's B.
-void expect_same_bits(const HierarchicalResult& actual, const HierarchicalResult& expected) {
-  EXPECT_EQ(actual.solution.iterations, expected.solution.iterations);
+// The same hierarchy: its nodes, leaves and depth, and its links at the start and the end.
+void expect_same_hierarchy(const HierarchicalResult& actual, const HierarchicalResult& expected) {
   EXPECT_EQ(actual.stats.nodes, expected.stats.nodes);
+  EXPECT_EQ(actual.stats.leaves, expected.stats.leaves);
+  EXPECT_EQ(actual.stats.depth, expected.stats.depth);
+  EXPECT_EQ(actual.stats.initial_links, expected.stats.initial_links);
   EXPECT_EQ(actual.solution.links, expected.solution.links);
+}
+
+// The same solve to the bit: the same hierarchy, iterations, last residual and every leaf's B.
+void expect_same_bits(const HierarchicalResult& actual, const HierarchicalResult& expected) {
+  expect_same_hierarchy(actual, expected);
+  EXPECT_EQ(actual.solution.iterations, expected.solution.iterations);
   EXPECT_EQ(actual.solution.residual, expected.solution.residual);
   ASSERT_EQ(actual.solution.radiosity.size(), expected.solution.radiosity.size());
   for (size_t i = 0; i < actual.solution.radiosity.size(); ++i) {
@@ -122,11 +130,8 @@ TEST_P(HierarchicalOpenCl, MatchesTheCpuHierarchyAndRadiosity) {
   const HierarchicalResult gpu = solve_on(Backend::opencl, scene, c.eps);
   ASSERT_TRUE(cpu.solution.converged);
   ASSERT_TRUE(gpu.solution.converged);
-  EXPECT_EQ(gpu.stats.nodes, cpu.stats.nodes);
-  ASSERT_EQ(gpu.stats.leaves, cpu.stats.leaves);
-  EXPECT_EQ(gpu.stats.depth, cpu.stats.depth);
-  EXPECT_EQ(gpu.stats.initial_links, cpu.stats.initial_links);
-  EXPECT_EQ(gpu.solution.links, cpu.solution.links);
+  expect_same_hierarchy(gpu, cpu);
+  ASSERT_EQ(gpu.leaves.elements.size(), cpu.leaves.elements.size());
   ASSERT_EQ(gpu.solution.radiosity.size(), cpu.solution.radiosity.size());
   for (size_t i = 0; i < cpu.leaves.elements.size(); ++i) {
     ASSERT_LT(glm::length(gpu.leaves.elements[i].centroid - cpu.leaves.elements[i].centroid), 1e-12)
