@@ -1211,6 +1211,13 @@ TEST_F(OpenClMemory, TheCommandLineExitsWithTheMessageAndWritesNoReport) {
   EXPECT_FALSE(fs::exists(report)) << "a failed run wrote " << report;
 }
 
+// The kernel `name` of a program given as source text, built without options (as
+// "<name>_test").
+cl::Kernel kernel_from_source(ClRuntime& runtime, const std::string& name,
+                              const std::string& source) {
+  return make_kernel(runtime.build(name + "_test", source, ""), name.c_str());
+}
+
 // ---------------------------------------------------------------------------------------------
 // A launch with an event, and a read on the read queue that waits for it.
 
@@ -1223,15 +1230,13 @@ using OpenClReadQueue = OpenClTest;
 TEST_F(OpenClReadQueue, AReadWaitingForALaunchEventSeesItsValues) {
   constexpr cl_uint kCount = 4096, kRounds = 20000;
   ClRuntime& runtime = shared_runtime();
-  const cl::Program program =
-      runtime.build("read_queue_test",
-                    "__kernel void step_slowly(__global uint* out, uint rounds) {\n"
-                    "  uint v = get_global_id(0);\n"
-                    "  for (uint r = 0; r < rounds; ++r) v = v * 1664525u + 1013904223u;\n"
-                    "  out[get_global_id(0)] = v;\n"
-                    "}\n",
-                    "");
-  cl::Kernel kernel(program, "step_slowly");
+  cl::Kernel kernel =
+      kernel_from_source(runtime, "step_slowly",
+                         "__kernel void step_slowly(__global uint* out, uint rounds) {\n"
+                         "  uint v = get_global_id(0);\n"
+                         "  for (uint r = 0; r < rounds; ++r) v = v * 1664525u + 1013904223u;\n"
+                         "  out[get_global_id(0)] = v;\n"
+                         "}\n");
   std::vector<cl_uint> expected(kCount);
   for (cl_uint i = 0; i < kCount; ++i) {
     cl_uint v = i;
@@ -1275,15 +1280,13 @@ using OpenClKeptArguments = OpenClTest;
 TEST_F(OpenClKeptArguments, EachLaunchUsesTheArgumentsItWasGiven) {
   constexpr size_t kCount = 1000;
   ClRuntime& runtime = shared_runtime();
-  const cl::Program program =
-      runtime.build("kept_arguments_test",
-                    "__kernel void scale_and_add(__global const float* in, __global float* out,\n"
-                    "                            float factor, __global const float* offset) {\n"
-                    "  size_t i = get_global_id(0);\n"
-                    "  out[i] = in[i] * factor + offset[i];\n"
-                    "}\n",
-                    "");
-  ArgumentKeepingKernel kernel(cl::Kernel(program, "scale_and_add"));
+  ArgumentKeepingKernel kernel(kernel_from_source(
+      runtime, "scale_and_add",
+      "__kernel void scale_and_add(__global const float* in, __global float* out,\n"
+      "                            float factor, __global const float* offset) {\n"
+      "  size_t i = get_global_id(0);\n"
+      "  out[i] = in[i] * factor + offset[i];\n"
+      "}\n"));
   std::mt19937 random(7);
   std::uniform_real_distribution<float> value(-4.0f, 4.0f);
   const auto fresh = [&] {
