@@ -2,6 +2,7 @@
 // hierarchy and links, and the solution scales as the linear system says.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <glm/common.hpp>
 #include <string>
 
@@ -58,6 +59,16 @@ class ResidentSolveOn : public ::testing::TestWithParam<Backend> {
  protected:
   SolveSettings settings() const { return coarse_settings(GetParam()); }
   ClRuntime* runtime() const { return runtime_for(GetParam()); }
+
+  // The solve of `resident` after the light of `scene` is set to `factor` times its emission.
+  static HierarchicalResult relit(ResidentSolve& resident, const Scene& scene, double factor,
+                                  const std::function<void(long long, double)>& progress = {}) {
+    const size_t light = material_named(scene, "light");
+    Material changed = scene.materials[light];
+    changed.emission *= factor;
+    resident.set_material(light, changed);
+    return resident.solve(progress);
+  }
 };
 
 TEST_P(ResidentSolveOn, FirstSolveIsTheOrdinarySolve) {
@@ -78,13 +89,9 @@ TEST_P(ResidentSolveOn, TwiceTheLightGivesTwiceThePowerOnTheKeptLinks) {
   const Scene scene = cornell_box();
   ResidentSolve resident(scene, settings(), runtime());
   const HierarchicalResult before = resident.solve(nullptr);
-  const size_t light = material_named(scene, "light");
-  Material brighter = scene.materials[light];
-  brighter.emission *= 2.0;
-  resident.set_material(light, brighter);
   long long progress_calls = 0;
-  const HierarchicalResult after =
-      resident.solve([&](long long iteration, double) { progress_calls = iteration; });
+  const HierarchicalResult after = relit(
+      resident, scene, 2.0, [&](long long iteration, double) { progress_calls = iteration; });
   EXPECT_TRUE(after.solution.converged);
   EXPECT_EQ(progress_calls, after.solution.iterations);
   EXPECT_EQ(after.leaves.elements.size(), before.leaves.elements.size());
@@ -106,16 +113,11 @@ TEST_P(ResidentSolveOn, LightsOffGiveZeroAndOnAgainTheFirstSolution) {
   const Scene scene = cornell_box();
   ResidentSolve resident(scene, settings(), runtime());
   const HierarchicalResult first = resident.solve(nullptr);
-  const size_t light = material_named(scene, "light");
-  Material off = scene.materials[light];
-  off.emission = glm::dvec3(0.0);
-  resident.set_material(light, off);
-  const HierarchicalResult dark = resident.solve(nullptr);
+  const HierarchicalResult dark = relit(resident, scene, 0.0);
   EXPECT_TRUE(dark.solution.converged);
   EXPECT_EQ(dark.leaves.elements.size(), first.leaves.elements.size());
   for (const glm::dvec3& b : dark.solution.radiosity) ASSERT_EQ(b, glm::dvec3(0.0));
-  resident.set_material(light, scene.materials[light]);
-  const HierarchicalResult again = resident.solve(nullptr);
+  const HierarchicalResult again = relit(resident, scene, 1.0);
   EXPECT_TRUE(again.solution.converged);
   EXPECT_NEAR(radiated_power(again) / radiated_power(first), 1.0, kPowerTolerance);
 }
