@@ -59,6 +59,7 @@ Solution solve_normalized(const Scene& scene, const Mesh& mesh, const SolveSetti
                          std::to_string(mesh.elements.size()) + " elements is more than " +
                          std::to_string(kMaxDirectElements) + "; use jacobi or gauss-seidel");
   }
+  const auto setup_start = std::chrono::steady_clock::now();
   std::vector<SkippedEffect> skipped;
   const std::unique_ptr<PolygonBvh> bvh = occlusion_bvh(scene, settings, skipped);
   require_finite_solution(scene, settings, bvh.get());
@@ -75,6 +76,7 @@ Solution solve_normalized(const Scene& scene, const Mesh& mesh, const SolveSetti
 
   const RadiosityProblem problem(scene, mesh, settings.form_factor, visibility.get(),
                                  settings.threads);
+  const double setup_seconds = seconds_since(setup_start);
   const auto start = std::chrono::steady_clock::now();
   Solution solution;
   const std::optional<SkippedEffect> no_light =
@@ -113,6 +115,8 @@ Solution solve_normalized(const Scene& scene, const Mesh& mesh, const SolveSetti
     if (settings.method == Method::progressive) add(skipped, grey_channels(problem));
   }
   solution.skipped = std::move(skipped);
+  // The BVH, the solution check, the shafts and the elements' near-field scales (RadiosityProblem).
+  solution.timings_s["setup"] = setup_seconds;
   return solution;
 }
 
