@@ -9,6 +9,7 @@
 
 #include "geometry/polygon_geometry.h"
 #include "shared/hierarchy_geometry.h"
+#include "util/numbers.h"
 #include "util/parallel_for.h"
 
 namespace radiosity {
@@ -161,6 +162,12 @@ void Hierarchy::reserve(size_t count) {
   level.reserve(capacity);
   surface.reserve(capacity);
   links.reserve(capacity);
+}
+
+double Hierarchy::emitted_power() const {
+  double power = 0.0;
+  for (int r = 0; r < root_count; ++r) power += area[r] * channel_sum(emission[r]);
+  return power;
 }
 
 void Hierarchy::split(int node) {

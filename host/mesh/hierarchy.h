@@ -34,6 +34,8 @@ struct Hierarchy {
   // shared/hierarchy_geometry.h) with its material, its radiosity as their first estimate and no
   // links.
   void split(int node);
+  // Sum of A E over the roots, channels summed: the power the scene emits.
+  double emitted_power() const;
 
   int root_count = 0;
   // Geometry.

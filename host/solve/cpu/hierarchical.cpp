@@ -445,12 +445,6 @@ struct HierarchicalCpuSolver::State {
     return t;
   }
 
-  double emitted_power() const {
-    double power = 0.0;
-    for (int r = 0; r < h.root_count; ++r) power += h.area[r] * channel_sum(h.emission[r]);
-    return power;
-  }
-
   SolveSettings settings;
   Hierarchy h;
   LinkEvaluator evaluator;
@@ -498,7 +492,7 @@ HierarchicalResult HierarchicalCpuSolver::solve(LeafMesh leaves) {
   HierarchyStats& stats = result.stats;
   stats.initial_links = s.initial_links;
   if (!s.solved) solution.timings_s["initial_linking"] = s.linking_s;
-  const double emitted_power = s.emitted_power();
+  const double emitted_power = h.emitted_power();
   // Where nothing emits, B = 0: the change of B, relative to the emitted power, cannot say so.
   if (emitted_power == 0.0) {
     std::fill(h.radiosity.begin(), h.radiosity.end(), glm::dvec3(0.0));

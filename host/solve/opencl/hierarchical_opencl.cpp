@@ -22,7 +22,6 @@
 #include "solve/progress.h"
 #include "solve/scene_form_factors.h"
 #include "util/clock.h"
-#include "util/numbers.h"
 
 namespace radiosity {
 
@@ -53,7 +52,7 @@ class HierarchicalOpenclSolver::Solver {
         refine_(device_, settings.hierarchical, total_area(roots_)),
         merge_(device_),
         push_pull_(device_) {
-    emitted_power_ = emitted_power();
+    emitted_power_ = roots_.emitted_power();
     DeviceHierarchy& h = device_.h;
     const DeviceHierarchyCapacity room = starting_capacity(capacity);
     device_.grow(
@@ -79,7 +78,7 @@ class HierarchicalOpenclSolver::Solver {
       roots_.reflectance[r] = material.reflectance;
       roots_.emission[r] = material.emission;
     }
-    emitted_power_ = emitted_power();
+    emitted_power_ = roots_.emitted_power();
     DeviceHierarchy& h = device_.h;
     device_.transferred += h.upload_root_materials(device_.runtime, roots_);
     auto& inherit = device_.kernels.inherit_materials;
@@ -92,12 +91,11 @@ class HierarchicalOpenclSolver::Solver {
   }
 
   HierarchicalResult solve(LeafMesh leaf_mesh_wanted) {
-    const auto solve_start = Clock::now();
+    const auto start = Clock::now();
     HierarchicalResult result;
     Solution& solution = result.solution;
     HierarchyStats& stats = result.stats;
     ClRuntime& runtime = device_.runtime;
-    const auto iterate_start = Clock::now();
     // The constructor's reserves count as setup.
     const double waited_before = host_seconds(runtime, "wait for read");
     const double grown_before = host_seconds(runtime, "grow");
@@ -167,7 +165,7 @@ class HierarchicalOpenclSolver::Solver {
     // Device time from the first link to convergence, without program builds or the download.
     solution.timings_s["device"] = profiler.total_seconds() - device_start;
 
-    solution.timings_s["iterate"] = seconds_since(iterate_start);
+    solution.timings_s["iterate"] = seconds_since(start);
     // Of which the host waited for the device in its reads (the rest it spent issuing work).
     solution.timings_s["waiting"] = host_seconds(runtime, "wait for read") - waited_before;
     // And the host time spent growing the arrays' capacity.
@@ -203,20 +201,12 @@ class HierarchicalOpenclSolver::Solver {
     // solve; iterate: initial linking to convergence; result: the download and the leaves
     // rebuilt on the host.
     if (!solved_) solution.timings_s["setup"] = setup_s_;
-    solution.timings_s["solve"] = seconds_since(solve_start) + (solved_ ? 0.0 : setup_s_);
+    solution.timings_s["solve"] = seconds_since(start) + (solved_ ? 0.0 : setup_s_);
     solved_ = true;
     return result;
   }
 
  private:
-  double emitted_power() const {
-    double power = 0.0;
-    for (int r = 0; r < roots_.root_count; ++r) {
-      power += roots_.area[r] * channel_sum(roots_.emission[r]);
-    }
-    return power;
-  }
-
   // Growth in mid-solve costs the host an allocation per array and holds up the rounds behind
   // it (docs/HIERARCHICAL_DEVICE.md, "Buffers"), while a share of the memory that a large device
   // does not miss holds such a solve from the start.
