@@ -83,6 +83,8 @@ void add_hierarchy_report(nlohmann::json& report, const HierarchyStats& stats) {
   report["leaves"] = stats.leaves;
   report["depth"] = stats.depth;
   report["initial_links"] = stats.initial_links;
+  report["clusters"] = stats.clusters;
+  report["cluster_links"] = stats.cluster_links;
   report["setup_bytes"] = stats.setup_bytes;
   report["result_bytes"] = stats.result_bytes;
   report["capacity_growths"] = stats.capacity_growths;

@@ -31,6 +31,9 @@ struct Store {
   bool operator()(FormFactorKind* kind) const {
     return parse_form_factor_kind(value.get<std::string>(), kind);
   }
+  bool operator()(Clustering* clustering) const {
+    return parse_clustering(value.get<std::string>(), clustering);
+  }
   bool operator()(int* whole) const {
     *whole = value.get<int>();
     return true;
@@ -50,6 +53,7 @@ struct Reported {
   json operator()(const Method* method) const { return to_string(*method); }
   json operator()(const Backend* backend) const { return to_string(*backend); }
   json operator()(const FormFactorKind* kind) const { return to_string(*kind); }
+  json operator()(const Clustering* clustering) const { return to_string(*clustering); }
   json operator()(const int* whole) const { return *whole; }
   json operator()(const double* number) const { return *number; }
   json operator()(const std::optional<double>* number) const {
@@ -110,6 +114,11 @@ const std::vector<Setting>& settings_table() {
        "partly occluded links refine down to this fraction of --eps; 0: down to --min-area and "
        "--max-depth",
        "1/16", [](RunOptions& o) -> SettingField { return &o.solve.hierarchical.shadow_eps; },
+       ReportWhen::hierarchical},
+      {"clustering", kHierarchicalGroup, SettingType::name, 0, 0, "auto, on, off",
+       "clusters of input polygons above the quadtrees, linked to distant polygons in their "
+       "place (CPU backend): on, off, or auto (on from 512 root polygons)",
+       "auto", [](RunOptions& o) -> SettingField { return &o.solve.hierarchical.clustering; },
        ReportWhen::hierarchical},
   };
   return table;

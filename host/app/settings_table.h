@@ -20,7 +20,7 @@ enum class SettingType { name, whole, positive, fraction };
 
 // Where a setting is stored: the enums take names, int a whole number, the doubles a number.
 using SettingField =
-    std::variant<Method*, Backend*, FormFactorKind*, int*, double*, std::optional<double>*>;
+    std::variant<Method*, Backend*, FormFactorKind*, Clustering*, int*, double*, std::optional<double>*>;
 
 // When the report carries a setting: always, only for hierarchical radiosity, or never.
 enum class ReportWhen { always, hierarchical, never };

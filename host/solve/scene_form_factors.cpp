@@ -1,6 +1,8 @@
 // The scene form factor of hierarchy nodes, which both hierarchical solvers normalize links by.
 #include "solve/scene_form_factors.h"
 
+#include <vector>
+
 #include "shared/formfactor.h"
 #include "util/parallel_for.h"
 
@@ -11,20 +13,54 @@ namespace {
 // Nodes per chunk that parallel_for hands out: a node's work is a short loop over the roots.
 constexpr size_t kLoopChunk = 256;
 
+double analytic(const Hierarchy& h, int n, int root, int receiver_samples) {
+  return ff_element_to_element(h.corners[n].data(), h.corner_count[n], h.normal[n], h.centroid[n],
+                               h.corners[root].data(), h.corner_count[root], h.normal[root],
+                               h.centroid[root], h.area[root], FF_KIND_ANALYTIC, receiver_samples);
+}
+
+// Depth first through the tree: far clusters whole, the roots of near leaf clusters one by one.
+double clustered_scene_form_factor(const Hierarchy& h, const ClusterTree& tree, int n,
+                                   int receiver_samples, std::vector<int>& stack) {
+  const double radius = node_radius(h, n);
+  double total = 0.0;
+  stack.assign(1, 0);
+  while (!stack.empty()) {
+    const int c = stack.back();
+    stack.pop_back();
+    const ClusterShape& shape = tree.shape[c];
+    if (cl_far(h.centroid[n], radius, &shape, CL_SCENE_SEPARATION)) {
+      total += node_to_cluster_form_factor(h, n, shape, receiver_samples);
+    } else if (!tree.is_leaf(c)) {
+      stack.push_back(tree.second_child[c]);
+      stack.push_back(tree.first_child(c));
+    } else {
+      const int first = tree.first_member[c];
+      for (int k = first; k < first + tree.member_count[c]; ++k) {
+        total += analytic(h, n, tree.members[k], receiver_samples);
+      }
+    }
+  }
+  return total;
+}
+
 }  // namespace
 
-void set_scene_form_factors(Hierarchy& h, size_t first, int receiver_samples, int threads) {
+void set_scene_form_factors(Hierarchy& h, size_t first, int receiver_samples, int threads,
+                            const ClusterTree* clusters) {
   const size_t count = h.size() - first;
   parallel_for(count, threads, kLoopChunk, [&](size_t begin, size_t end) {
+    std::vector<int> stack;
     for (size_t n = first + begin; n < first + end; ++n) {
-      if (!h.is_leaf(static_cast<int>(n))) continue;
-      double total = 0.0;
-      for (int root = 0; root < h.root_count; ++root) {
-        total += ff_element_to_element(h.corners[n].data(), h.corner_count[n], h.normal[n],
-                                       h.centroid[n], h.corners[root].data(), h.corner_count[root],
-                                       h.normal[root], h.centroid[root], h.area[root],
-                                       FF_KIND_ANALYTIC, receiver_samples);
+      const int node = static_cast<int>(n);
+      if (!h.is_leaf(node)) continue;
+      if (clusters && clusters->size() > 0) {
+        h.scene_form_factor[n] =
+            clustered_scene_form_factor(h, *clusters, node, receiver_samples, stack);
+        continue;
       }
+      double total = 0.0;
+      for (int root = 0; root < h.root_count; ++root) total += analytic(h, node, root, receiver_samples);
       h.scene_form_factor[n] = total;
     }
   });

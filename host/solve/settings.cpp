@@ -26,6 +26,15 @@ bool parse_method(const std::string& name, Method* method) {
   return value_named(kMethodNames, name, method);
 }
 
+constexpr EnumNames<Clustering, 3> kClusteringNames = {
+    {{Clustering::automatic, "auto"}, {Clustering::on, "on"}, {Clustering::off, "off"}}};
+
+const char* to_string(Clustering clustering) { return name_of(kClusteringNames, clustering); }
+
+bool parse_clustering(const std::string& name, Clustering* clustering) {
+  return value_named(kClusteringNames, name, clustering);
+}
+
 const char* to_string(Backend backend) { return name_of(kBackendNames, backend); }
 
 bool parse_backend(const std::string& name, Backend* backend) {

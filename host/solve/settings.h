@@ -15,11 +15,16 @@ namespace radiosity {
 
 enum class Method { jacobi, gauss_seidel, progressive, direct, hierarchical };
 enum class Backend { cpu, opencl };
+// Clusters above the input polygons (hierarchical radiosity on the CPU): always, never, or
+// where the roots are at least kClusterMinRoots.
+enum class Clustering { automatic, on, off };
 
 const char* to_string(Method method);
 bool parse_method(const std::string& name, Method* method);
 const char* to_string(Backend backend);
 bool parse_backend(const std::string& name, Backend* backend);
+const char* to_string(Clustering clustering);
+bool parse_clustering(const std::string& name, Clustering* clustering);
 
 // Convergence: stop when the unconverged power (residual or unshot) falls below this fraction
 // of the emitted power.
@@ -65,6 +70,10 @@ constexpr int kDefaultReplacementGroupsPerUnit = 8;
 // box at eps 1e-2: 111 iterations to 1e-6, 15 with 8 steps), and balancing longer does not bring
 // the closed rooms nearer their exact totals.
 constexpr int kColumnBalanceIterations = 8;
+// Roots from which --clustering auto clusters them: below, linking every pair of roots costs
+// less than the tree (the Cornell box's 36 roots link in microseconds) and gives each pair its
+// analytic form factor.
+constexpr int kClusterMinRoots = 512;
 
 // The cap on iterations (sweeps, hierarchical iterations, shots per element) when the user gives
 // none: `base`, raised to twice the iterations that an unaccelerated sweep, which removes the
@@ -80,6 +89,7 @@ struct HierarchicalSettings {
   double min_area = kDefaultMinAreaFraction;   // fraction of the total area
   double shadow_eps = kShadowEpsilonFraction;  // fraction of eps for partly occluded links
   int max_depth = kDefaultMaxDepth;
+  Clustering clustering = Clustering::automatic;
   int links_of = -1;  // a leaf (index in the elements file) whose links the result lists
   // Nodes and links the OpenCL solver's arrays hold before they first grow (0: its default).
   size_t device_nodes = 0, device_links = 0;

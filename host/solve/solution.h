@@ -52,6 +52,9 @@ struct HierarchyStats {
   long long leaves = 0;
   int depth = 0;  // the deepest level reached (roots are level 0)
   long long initial_links = 0;
+  // Clusters above the roots, and the roots' links to them at the end (0 and 0 unclustered).
+  long long clusters = 0;
+  long long cluster_links = 0;
   std::vector<IterationStats> iterations;
   // OpenCL: bytes moved before the first iteration (roots, BVH, initial linking's counts) and
   // after the last (the tree and B, to rebuild the leaves on the host); times the device grew

@@ -14,10 +14,12 @@
 #include <optional>
 
 #include "geometry/polygon_geometry.h"
+#include "mesh/cluster_tree.h"
 #include "shared/ambient_correction.h"
 #include "shared/hierarchical_link.h"
 #include "shared/hierarchy_geometry.h"
 #include "shared/sampling.h"
+#include "solve/cpu/cluster_links.h"
 #include "solve/cpu/link_evaluator.h"
 #include "solve/hierarchy_memory.h"
 #include "solve/leaf_links.h"
@@ -52,27 +54,34 @@ struct Thresholds {
 // hierarchy and its links are the same whatever the threads do.
 class Refiner {
  public:
-  Refiner(Hierarchy& hierarchy, const LinkEvaluator& evaluator, const Thresholds& thresholds,
-          int receiver_samples, int threads)
+  // `clusters` null: the roots link to each other, not to clusters.
+  Refiner(Hierarchy& hierarchy, const LinkEvaluator& evaluator, ClusterLinks* clusters,
+          const Thresholds& thresholds, int receiver_samples, int threads)
       : h_(hierarchy),
         evaluator_(evaluator),
+        clusters_(clusters),
         limits_(thresholds),
         samples_(receiver_samples),
         threads_(threads) {}
 
-  // Links every pair of roots that can exchange light (F > 0). Returns the number of links.
+  // Links every pair of roots that can exchange light (F > 0), or with clusters every root to
+  // the clusters far from it and to the roots near it. Returns the number of links.
   long long link_roots() {
     std::vector<int> roots(h_.root_count);
     for (int r = 0; r < h_.root_count; ++r) roots[r] = r;
     first_new_.assign(h_.size(), 0);
     parallel_for(roots.size(), threads_, kLinkingChunk, [&](size_t begin, size_t end) {
       for (size_t r = begin; r < end; ++r) {
+        if (clusters_) {
+          clusters_->link_root(static_cast<int>(r), h_.links[r]);
+          continue;
+        }
         for (int s = 0; s < h_.root_count; ++s) {
           if (s != static_cast<int>(r)) add_link(h_.links[r], static_cast<int>(r), s);
         }
       }
     });
-    return test_visibility(roots, false);
+    return test_visibility(roots, false) + (clusters_ ? clusters_->link_count() : 0);
   }
 
   // Refines against the current B until no link wants it: each round decides the links not yet
@@ -84,6 +93,11 @@ class Refiner {
     const double power = hr_threshold_power(radiated_power);
     eps_ = limits_.eps * power;
     shadow_eps_ = limits_.shadow_eps * power;
+    if (clusters_) {
+      const auto cluster_start = Clock::now();
+      stats.links_added += refine_cluster_links();
+      stats.form_factors_s += seconds_since(cluster_start);
+    }
     std::vector<int> pending;
     for (size_t n = 0; n < h_.size(); ++n) {
       if (!h_.links[n].empty()) pending.push_back(static_cast<int>(n));
@@ -113,12 +127,29 @@ class Refiner {
     // Once the rounds are done: a node split in the round after the one that made it never
     // needs its own.
     const auto form_factor_start = Clock::now();
-    set_scene_form_factors(h_, first_new_node, samples_, threads_);
+    set_scene_form_factors(h_, first_new_node, samples_, threads_,
+                           clusters_ ? &clusters_->tree() : nullptr);
     stats.form_factors_s += seconds_since(form_factor_start);
     stats.refine_s = seconds_since(refine_start) - stats.form_factors_s - stats.visibility_s;
   }
 
  private:
+  // The oracle on the roots' cluster links, before the rounds (which then decide the links to
+  // roots that replace refined ones). Returns the links made.
+  long long refine_cluster_links() {
+    std::atomic<long long> made{0};
+    parallel_for(static_cast<size_t>(h_.root_count), threads_, kLinkingChunk,
+                 [&](size_t begin, size_t end) {
+                   long long found = 0;
+                   for (size_t r = begin; r < end; ++r) {
+                     found += clusters_->refine_root(static_cast<int>(r), eps_, shadow_eps_,
+                                                     h_.links[r]);
+                   }
+                   made += found;
+                 });
+    return made;
+  }
+
   bool splittable(int node) const {
     return !h_.is_leaf(node) ||
            hr_may_split(h_.level[node], h_.area[node], limits_.max_depth, limits_.min_area);
@@ -266,6 +297,7 @@ class Refiner {
 
   Hierarchy& h_;
   const LinkEvaluator& evaluator_;
+  ClusterLinks* clusters_;
   Thresholds limits_;
   // This iteration's power thresholds in the scene's units.
   double eps_ = 0.0, shadow_eps_ = 0.0;
@@ -280,8 +312,8 @@ class Refiner {
   std::unique_ptr<std::atomic<unsigned char>[]> split_wanted_;
 };
 
-long long link_count(const Hierarchy& h) {
-  long long count = 0;
+long long link_count(const Hierarchy& h, const ClusterLinks* clusters) {
+  long long count = clusters ? clusters->link_count() : 0;
   for (const std::vector<HierarchyLink>& links : h.links) count += links.size();
   return count;
 }
@@ -294,7 +326,7 @@ long long leaf_count(const Hierarchy& h) {
 
 }  // namespace
 
-void gather(Hierarchy& h, int threads) {
+void gather(Hierarchy& h, int threads, const ClusterLinks* clusters) {
   parallel_for(h.size(), threads, kLoopChunk, [&](size_t begin, size_t end) {
     for (size_t r = begin; r < end; ++r) {
       glm::dvec3 sum(0.0);
@@ -307,6 +339,9 @@ void gather(Hierarchy& h, int threads) {
         sum += visible * h.sent[link.sender];
         linked += f;
         linked_visible += f * link.visibility;
+      }
+      if (clusters && r < static_cast<size_t>(h.root_count)) {
+        clusters->gather(static_cast<int>(r), sum, linked, linked_visible);
       }
       h.gathered[r] = h.reflectance[r] * sum;
       h.linked_form_factor[r] = linked;
@@ -397,7 +432,7 @@ glm::dvec3 add_ambient_step(Hierarchy& h, const PushPullSums& sums) {
   return scale;
 }
 
-void sum_columns(Hierarchy& h) {
+void sum_columns(Hierarchy& h, const ClusterLinks* clusters) {
   std::fill(h.column_sum.begin(), h.column_sum.end(), 0.0);
   // Serial: many receivers add to one sender (the device sums in fixed point, in any order). The
   // row scales are the last push/pull's.
@@ -410,6 +445,7 @@ void sum_columns(Hierarchy& h) {
       h.column_sum[link.sender] += weight * link.form_factor / h.area[link.sender];
     }
   }
+  if (clusters) clusters->add_column_sums(h.column_sum);
 }
 
 namespace {
@@ -430,8 +466,25 @@ struct HierarchicalCpuSolver::State {
       : settings(solve_settings),
         h(scene),
         evaluator(scene, h, bvh, settings),
-        refiner(h, evaluator, thresholds(), settings.form_factor.receiver_samples,
-                settings.threads) {}
+        tree(clustered(h, settings) ? std::make_unique<ClusterTree>(h) : nullptr),
+        clusters(tree ? std::make_unique<ClusterLinks>(h, *tree, evaluator, bvh,
+                                                       settings.form_factor.receiver_samples,
+                                                       settings.visibility_rays)
+                      : nullptr),
+        refiner(h, evaluator, clusters.get(), thresholds(),
+                settings.form_factor.receiver_samples, settings.threads) {}
+
+  static bool clustered(const Hierarchy& h, const SolveSettings& settings) {
+    switch (settings.hierarchical.clustering) {
+      case Clustering::on:
+        return true;
+      case Clustering::off:
+        return false;
+      case Clustering::automatic:
+        break;
+    }
+    return h.root_count >= kClusterMinRoots;
+  }
 
   Thresholds thresholds() const {
     double total_area = 0.0;
@@ -448,6 +501,8 @@ struct HierarchicalCpuSolver::State {
   SolveSettings settings;
   Hierarchy h;
   LinkEvaluator evaluator;
+  std::unique_ptr<ClusterTree> tree;       // null: the roots are not clustered
+  std::unique_ptr<ClusterLinks> clusters;  // with the tree
   Refiner refiner;
   long long initial_links = 0;
   double linking_s = 0.0;
@@ -461,7 +516,8 @@ HierarchicalCpuSolver::HierarchicalCpuSolver(const Scene& scene, const PolygonBv
   const auto start = Clock::now();
   state_ = std::make_unique<State>(scene, bvh, settings);
   const auto linking_start = Clock::now();
-  set_scene_form_factors(state_->h, 0, settings.form_factor.receiver_samples, settings.threads);
+  set_scene_form_factors(state_->h, 0, settings.form_factor.receiver_samples, settings.threads,
+                         state_->tree.get());
   state_->initial_links = state_->refiner.link_roots();
   state_->linking_s = seconds_since(linking_start);
   state_->setup_s = seconds_since(start);
@@ -512,18 +568,19 @@ HierarchicalResult HierarchicalCpuSolver::solve(LeafMesh leaves) {
     IterationStats iteration;
     if (refining) s.refiner.refine(radiated_power(h), iteration);
     const auto gather_start = Clock::now();
-    gather(h, settings.threads);
+    if (s.clusters) s.clusters->pull_senders();
+    gather(h, settings.threads, s.clusters.get());
     iteration.gather_s = seconds_since(gather_start);
     const auto push_pull_start = Clock::now();
     if (iteration.links_added > 0) links_changed_at = solution.iterations;
     const bool balance = solution.iterations < links_changed_at + kColumnBalanceIterations;
-    if (balance) sum_columns(h);
+    if (balance) sum_columns(h, s.clusters.get());
     const PushPullSums sums = push_pull(h, balance);
     add_ambient_step(h, sums);
     iteration.push_pull_s = seconds_since(push_pull_start);
 
     iteration.residual = sums.change / emitted_power;
-    iteration.links = link_count(h);
+    iteration.links = link_count(h, s.clusters.get());
     iteration.leaves = leaf_count(h);
     stats.iterations.push_back(iteration);
     ++solution.iterations;
@@ -540,7 +597,14 @@ HierarchicalResult HierarchicalCpuSolver::solve(LeafMesh leaves) {
   stats.nodes = static_cast<long long>(h.size());
   stats.leaves = leaf_count(h);
   stats.depth = h.level.empty() ? 0 : *std::max_element(h.level.begin(), h.level.end());
-  solution.links = link_count(h);
+  solution.links = link_count(h, s.clusters.get());
+  stats.clusters = s.tree ? static_cast<long long>(s.tree->size()) : 0;
+  stats.cluster_links = s.clusters ? s.clusters->link_count() : 0;
+  if (!s.tree && settings.hierarchical.clustering == Clustering::automatic) {
+    solution.skipped.push_back(
+        {"clustering", std::to_string(h.root_count) + " root polygons, fewer than " +
+                           std::to_string(kClusterMinRoots) + ": every pair of roots linked"});
+  }
   if (leaves == LeafMesh::every_solve || h.size() != s.nodes_solved) result.leaves = leaf_mesh(h);
   s.nodes_solved = h.size();
   solution.radiosity = leaf_radiosity(h);

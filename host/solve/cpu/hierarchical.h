@@ -34,10 +34,13 @@ class HierarchicalCpuSolver : public ResidentHierarchy {
   std::unique_ptr<State> state_;
 };
 
-// The steps of one iteration after refinement, exposed for tests.
+class ClusterLinks;
+
+// The steps of one iteration after refinement, exposed for tests; `clusters` the roots' links to
+// clusters, null where the roots are not clustered.
 // Bg of every node: rho times the sum of F V B_s over its links (receivers in parallel, each in
 // link order), and the sums of its links' F without and with visibility.
-void gather(Hierarchy& hierarchy, int threads);
+void gather(Hierarchy& hierarchy, int threads, const ClusterLinks* clusters = nullptr);
 
 // What push_pull sums over the leaves, per RGB channel where a vector.
 struct PushPullSums {
@@ -58,5 +61,5 @@ glm::dvec3 add_ambient_step(Hierarchy& hierarchy, const PushPullSums& sums);
 // The column sum of every node: sum over the links it sends through of the receiver's area
 // (times its leaves' mean row scale, for a receiver that is not a leaf) times F over the
 // sender's area. Before push_pull, which takes the column scales from them.
-void sum_columns(Hierarchy& hierarchy);
+void sum_columns(Hierarchy& hierarchy, const ClusterLinks* clusters = nullptr);
 }  // namespace radiosity

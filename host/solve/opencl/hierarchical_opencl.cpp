@@ -22,6 +22,7 @@
 #include "solve/progress.h"
 #include "solve/scene_form_factors.h"
 #include "util/clock.h"
+#include "util/input_error.h"
 
 namespace radiosity {
 
@@ -260,8 +261,14 @@ class HierarchicalOpenclSolver::Solver {
 HierarchicalOpenclSolver::HierarchicalOpenclSolver(ClRuntime& runtime, const Scene& scene,
                                                    const PolygonBvh* bvh,
                                                    const SolveSettings& settings,
-                                                   const DeviceHierarchyCapacity& capacity)
-    : solver_(std::make_unique<Solver>(runtime, scene, bvh, settings, capacity)) {}
+                                                   const DeviceHierarchyCapacity& capacity) {
+  if (settings.hierarchical.clustering == Clustering::on) {
+    throw InputError("--clustering on",
+                     "clusters are built on the CPU backend only (the OpenCL hierarchy links "
+                     "every pair of input polygons); use --backend cpu, or --clustering auto");
+  }
+  solver_ = std::make_unique<Solver>(runtime, scene, bvh, settings, capacity);
+}
 
 HierarchicalOpenclSolver::~HierarchicalOpenclSolver() = default;
 

@@ -1,0 +1,217 @@
+// Links from root polygons to distant clusters of roots, for the CPU hierarchical solver.
+#include "solve/cpu/cluster_links.h"
+
+#include <algorithm>
+
+#include "shared/hierarchical_link.h"
+#include "shared/sampling.h"
+#include "util/numbers.h"
+
+namespace radiosity {
+
+namespace {
+
+// Set in the seed of a root-to-cluster pair, so that its rays differ from those of the root pair
+// with the same two numbers.
+constexpr vs_u64 kClusterSeedMark = 0x5bd1e9955bd1e995UL;
+
+}  // namespace
+
+ClusterLinks::ClusterLinks(const Hierarchy& h, const ClusterTree& tree,
+                           const LinkEvaluator& evaluator, const PolygonBvh* bvh,
+                           int receiver_samples, int rays)
+    : h_(h),
+      tree_(tree),
+      evaluator_(evaluator),
+      bvh_(bvh),
+      samples_(receiver_samples),
+      rays_(rays),
+      links_(h.root_count),
+      sent_(tree.size()),
+      sent_scale_(tree.size()),
+      radiosity_(tree.size()),
+      emits_(tree.size()) {
+  pull_senders();
+}
+
+double ClusterLinks::form_factor(int node, int cluster) const {
+  return node_to_cluster_form_factor(h_, node, tree_.shape[cluster], samples_);
+}
+
+float ClusterLinks::visibility(int node, int cluster) const {
+  if (!bvh_ || rays_ <= 0) return 1.0f;
+  const vs_u64 seed = vs_pair_seed(static_cast<vs_u32>(node), static_cast<vs_u32>(cluster)) ^
+                      kClusterSeedMark;
+  const vs_u32 n = static_cast<vs_u32>(rays_);
+  const vs_rooks rooks[2] = {vs_rook_pattern(seed, 0, n), vs_rook_pattern(seed, 1, n)};
+  const int first = tree_.first_member[cluster];
+  const int last = first + tree_.member_count[cluster];
+  const double area_first = tree_.area_before[first];
+  const double area = tree_.area_before[last] - area_first;
+  // Each ray weighed by the point kernel between its ends, cos_r cos_s / d^2: the members are
+  // drawn by area, and V is the fraction of the cluster's F, not of its area, that arrives.
+  double weight = 0.0, unblocked = 0.0;
+  for (vs_u32 k = 0; k < n; ++k) {
+    float u_node, v_node, u_member, v_member;
+    vs_sample_pair(seed, rooks, k, n, &u_node, &v_node, &u_member, &v_member);
+    // The member by area, stratified as the rays are.
+    const double pick = area_first + area * ((k + vs_uniform(seed, 2, k)) / n);
+    const auto at = std::upper_bound(tree_.area_before.begin() + first + 1,
+                                     tree_.area_before.begin() + last, pick);
+    const int member = tree_.members[at - tree_.area_before.begin() - 1];
+    const glm::dvec3 from =
+        ff_point_on(h_.corners[node].data(), h_.corner_count[node], u_node, v_node);
+    const glm::dvec3 to =
+        ff_point_on(h_.corners[member].data(), h_.corner_count[member], u_member, v_member);
+    double r2;
+    const double kernel =
+        ff_cosines_times_r2(from, h_.normal[node], to, h_.normal[member], &r2) / (r2 * r2);
+    if (!(kernel > 0.0)) continue;
+    weight += kernel;
+    if (!bvh_->occluded(from, to, h_.surface[node], h_.surface[member])) unblocked += kernel;
+  }
+  // No ray between faces that see each other: too few of the cluster's members face the node
+  // for the rays to find; its F says how much light there is, and nothing is known to block it.
+  return weight > 0.0 ? static_cast<float>(unblocked / weight) : 1.0f;
+}
+
+void ClusterLinks::link_cut(int r, int c, std::vector<ClusterLink>& out,
+                            std::vector<HierarchyLink>& polygon_links,
+                            bool polygon_visibility) const {
+  const ClusterShape& shape = tree_.shape[c];
+  // Direct light, which the rest is made of, from twice as far (CL_SCENE_SEPARATION).
+  const double separation = emits_[c] ? CL_SCENE_SEPARATION : CL_LINK_SEPARATION;
+  if (cl_far(h_.centroid[r], node_radius(h_, r), &shape, separation)) {
+    const double f = form_factor(r, c);
+    if (f > 0.0) out.push_back({c, visibility(r, c), f});
+    return;
+  }
+  if (!tree_.is_leaf(c)) {
+    link_cut(r, tree_.first_child(c), out, polygon_links, polygon_visibility);
+    link_cut(r, tree_.second_child[c], out, polygon_links, polygon_visibility);
+    return;
+  }
+  link_members(r, c, polygon_links, polygon_visibility);
+}
+
+void ClusterLinks::link_members(int r, int c, std::vector<HierarchyLink>& polygon_links,
+                                bool polygon_visibility) const {
+  const int first = tree_.first_member[c];
+  for (int i = first; i < first + tree_.member_count[c]; ++i) {
+    const int s = tree_.members[i];
+    if (s == r) continue;
+    const double f = evaluator_.form_factor(r, s);
+    if (f <= 0.0) continue;
+    polygon_links.push_back({s, polygon_visibility ? evaluator_.visibility(r, s) : 1.0f, f});
+  }
+}
+
+void ClusterLinks::link_root(int r, std::vector<HierarchyLink>& polygon_links) {
+  links_[r].clear();
+  if (tree_.size() > 0) link_cut(r, 0, links_[r], polygon_links, false);
+}
+
+long long ClusterLinks::refine_root(int r, double eps, double shadow_eps,
+                                    std::vector<HierarchyLink>& polygon_links) {
+  std::vector<ClusterLink> undecided;
+  undecided.swap(links_[r]);
+  std::vector<ClusterLink>& kept = links_[r];
+  const size_t polygon_links_before = polygon_links.size();
+  long long cluster_links_made = 0;
+  while (!undecided.empty()) {
+    const ClusterLink link = undecided.back();
+    undecided.pop_back();
+    const int c = link.cluster;
+    const int decision =
+        hr_refine(radiosity_[c], emits_[c], link.form_factor, link.visibility, h_.area[r],
+                  tree_.shape[c].area, 0, 1, eps, shadow_eps);
+    if (decision == HR_KEEP) {
+      kept.push_back(link);
+      continue;
+    }
+    const size_t before = undecided.size();
+    if (tree_.is_leaf(c)) {
+      link_members(r, c, polygon_links, true);
+    } else {
+      link_cut(r, tree_.first_child(c), undecided, polygon_links, true);
+      link_cut(r, tree_.second_child[c], undecided, polygon_links, true);
+    }
+    cluster_links_made += static_cast<long long>(undecided.size() - before);
+  }
+  // In cluster order, whatever order the decisions took.
+  std::sort(kept.begin(), kept.end(),
+            [](const ClusterLink& a, const ClusterLink& b) { return a.cluster < b.cluster; });
+  return cluster_links_made + static_cast<long long>(polygon_links.size() - polygon_links_before);
+}
+
+void ClusterLinks::pull_senders() {
+  for (size_t i = tree_.size(); i-- > 0;) {
+    const int c = static_cast<int>(i);
+    glm::dvec3 sent(0.0);
+    double scale = 0.0, radiosity = 0.0;
+    unsigned char emits = 0;
+    if (tree_.is_leaf(c)) {
+      const int first = tree_.first_member[c];
+      for (int k = first; k < first + tree_.member_count[c]; ++k) {
+        const int root = tree_.members[k];
+        const double a = h_.area[root];
+        sent += a * h_.sent[root];
+        scale += a * h_.sent_scale[root];
+        radiosity += a * channel_sum(h_.radiosity[root]);
+        emits |= channel_sum(h_.emission[root]) > 0.0;
+      }
+    } else {
+      for (int child : {tree_.first_child(c), tree_.second_child[c]}) {
+        const double a = tree_.shape[child].area;
+        sent += a * sent_[child];
+        scale += a * sent_scale_[child];
+        radiosity += a * radiosity_[child];
+        emits |= emits_[child];
+      }
+    }
+    const double area = tree_.shape[c].area;
+    sent_[c] = area > 0.0 ? sent / area : glm::dvec3(0.0);
+    sent_scale_[c] = area > 0.0 ? scale / area : 1.0;
+    radiosity_[c] = area > 0.0 ? radiosity / area : 0.0;
+    emits_[c] = emits;
+  }
+}
+
+void ClusterLinks::gather(int r, glm::dvec3& sum, double& linked, double& linked_visible) const {
+  for (const ClusterLink& link : links_[r]) {
+    const double f = link.form_factor * sent_scale_[link.cluster];
+    sum += (link.form_factor * link.visibility) * sent_[link.cluster];
+    linked += f;
+    linked_visible += f * link.visibility;
+  }
+}
+
+void ClusterLinks::add_column_sums(std::vector<double>& column_sum) const {
+  std::vector<double> column(tree_.size(), 0.0);
+  for (int r = 0; r < h_.root_count; ++r) {
+    const double weight = h_.area[r] * (h_.is_leaf(r) ? h_.own_scale[r] : h_.row_scale[r]);
+    for (const ClusterLink& link : links_[r]) {
+      column[link.cluster] += weight * link.form_factor / tree_.shape[link.cluster].area;
+    }
+  }
+  // Down the tree: a root sends through the links of every cluster that holds it.
+  for (size_t c = 0; c < tree_.size(); ++c) {
+    if (tree_.is_leaf(static_cast<int>(c))) {
+      const int first = tree_.first_member[c];
+      for (int k = first; k < first + tree_.member_count[c]; ++k) {
+        column_sum[tree_.members[k]] += column[c];
+      }
+      continue;
+    }
+    column[tree_.first_child(static_cast<int>(c))] += column[c];
+    column[tree_.second_child[c]] += column[c];
+  }
+}
+
+long long ClusterLinks::link_count() const {
+  long long count = 0;
+  for (const std::vector<ClusterLink>& links : links_) count += static_cast<long long>(links.size());
+  return count;
+}
+
+}  // namespace radiosity
