@@ -46,11 +46,8 @@ Scene in_small_triangles(const Scene& scene, int k) {
       for (int j = 0; j < k; ++j) {
         const double s0 = double(i) / k, s1 = double(i + 1) / k;
         const double t0 = double(j) / k, t1 = double(j + 1) / k;
-        Polygon a = p, b = p;
-        a.vertices = {at(s0, t0), at(s1, t0), at(s1, t1)};
-        b.vertices = {at(s0, t0), at(s1, t1), at(s0, t1)};
-        out.polygons.push_back(a);
-        out.polygons.push_back(b);
+        out.polygons.push_back({{at(s0, t0), at(s1, t0), at(s1, t1)}, p.material, p.source_line});
+        out.polygons.push_back({{at(s0, t0), at(s1, t1), at(s0, t1)}, p.material, p.source_line});
       }
     }
   }
@@ -87,9 +84,7 @@ Scene triangle_cloud(int count, glm::dvec3 centre, double spread, unsigned seed)
     const glm::dvec3 w = glm::cross(n, u);
     const glm::dvec3 c =
         centre + 0.3 * glm::dvec3(unit(random) - 0.5, unit(random) - 0.5, unit(random) - 0.5);
-    Polygon p;
-    p.vertices = {c - u - w, c + u - w, c + w};
-    scene.polygons.push_back(p);
+    scene.polygons.push_back({{c - u - w, c + u - w, c + w}, 0, 0});
   }
   return scene;
 }
@@ -127,7 +122,9 @@ TEST(ClusterFormFactor, ProjectedAreaIsExactWhereTheNormalConeDecides) {
     ++decided;
     const double exact = exact_projected_area(h, w);
     EXPECT_NEAR(cl_projected_area(&shape, w), exact, 1e-12 * shape.area) << w.x << " " << w.z;
-    if (w.z < 0.0) EXPECT_EQ(cl_projected_area(&shape, w), 0.0);
+    if (w.z < 0.0) {
+      EXPECT_EQ(cl_projected_area(&shape, w), 0.0);
+    }
   }
   EXPECT_GT(decided, 300);
 }
@@ -222,9 +219,7 @@ TEST(ClusterTree, SixPointsKeepTheClustersCovariance) {
   // radii and 0.1% at 3.6.
   Scene scene;
   scene.materials.push_back(Material{"grey", glm::dvec3(0.5), glm::dvec3(0.0)});
-  Polygon p;
-  p.vertices = {{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0}};
-  scene.polygons.push_back(p);
+  scene.polygons.push_back({{{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0}}, 0, 0});
   const Hierarchy h(scene);
   const int root = 0;
   const ClusterShape shape = cluster_shape(h, &root, 1);

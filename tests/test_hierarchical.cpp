@@ -668,8 +668,10 @@ TEST(HierarchicalDeterminism, RunsRepeatBitForBit) {
 TEST(HierarchicalSolve, ReportsSkippedVisibilityAndStatistics) {
   const HierarchicalResult convex =
       solve_hierarchical(scene_file("furnace-cube.obj"), hierarchical_settings(1e-3));
-  ASSERT_EQ(convex.solution.skipped.size(), 1u);
+  // No rays in the convex cube, and no clusters for its 6 roots.
+  ASSERT_EQ(convex.solution.skipped.size(), 2u);
   EXPECT_EQ(convex.solution.skipped[0].effect, "visibility");
+  EXPECT_EQ(convex.solution.skipped[1].effect, "clustering");
 
   const HierarchicalResult hr =
       solve_hierarchical(scene_file("occluder.obj"), hierarchical_settings(1e-3));

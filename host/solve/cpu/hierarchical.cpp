@@ -600,7 +600,10 @@ HierarchicalResult HierarchicalCpuSolver::solve(LeafMesh leaves) {
   solution.links = link_count(h, s.clusters.get());
   stats.clusters = s.tree ? static_cast<long long>(s.tree->size()) : 0;
   stats.cluster_links = s.clusters ? s.clusters->link_count() : 0;
-  if (!s.tree && settings.hierarchical.clustering == Clustering::automatic) {
+  // Said among the skips (a run that computes everything lists none), though every pair of roots
+  // linked is the exact side of the choice.
+  if (!s.tree && settings.hierarchical.clustering == Clustering::automatic &&
+      settings.skip_unneeded_effects) {
     solution.skipped.push_back(
         {"clustering", std::to_string(h.root_count) + " root polygons, fewer than " +
                            std::to_string(kClusterMinRoots) + ": every pair of roots linked"});
