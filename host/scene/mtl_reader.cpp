@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "scene/record_parser.h"
 #include "scene/text_number.h"
 #include "scene/text_records.h"
 #include "util/input_error.h"
@@ -44,11 +45,9 @@ std::string format(const glm::dvec3& v) {
   return out.str();
 }
 
-class MtlParser {
+class MtlParser : public RecordParser<MtlFile> {
  public:
-  MtlParser(const std::string& path, InputWarnings& warnings) : warnings_(warnings) {
-    mtl_.path = path;
-  }
+  using RecordParser::RecordParser;
 
   void record(int line, const std::vector<std::string_view>& words) {
     line_ = line;
@@ -64,8 +63,6 @@ class MtlParser {
     // radiosity solver.
   }
 
-  MtlFile take() { return std::move(mtl_); }
-
  private:
   static std::string lowercase(std::string_view word) {
     std::string out(word);
@@ -73,29 +70,23 @@ class MtlParser {
     return out;
   }
 
-  std::string where() const { return mtl_.path + ":" + std::to_string(line_); }
-
-  double number(std::string_view word, const std::string& what) {
-    return record_number(word, what, where(), warnings_);
-  }
-
   MtlMaterial& current(const char* keyword) {
-    if (mtl_.materials.empty())
+    if (file_.materials.empty())
       throw InputError(where(), std::string(keyword) + " before any newmtl");
-    return mtl_.materials.back();
+    return file_.materials.back();
   }
 
   void new_material(const std::string& name) {
     if (name.empty()) warnings_.add(kUnnamedMaterial, where());
     const auto [first, added] = first_line_.emplace(name, line_);
     if (!added) {
-      throw InputError(where(), "material '" + name + "' is defined twice (first at " + mtl_.path +
+      throw InputError(where(), "material '" + name + "' is defined twice (first at " + file_.path +
                                     ":" + std::to_string(first->second) + ")");
     }
     MtlMaterial material;
     material.name = name;
     material.line = line_;
-    mtl_.materials.push_back(std::move(material));
+    file_.materials.push_back(std::move(material));
   }
 
   // "Kd r g b" or "Kd r" (g and b equal to r, as the MTL format says).
@@ -153,9 +144,6 @@ class MtlParser {
     material.diffuse_map_line = line_;
   }
 
-  InputWarnings& warnings_;
-  MtlFile mtl_;
-  int line_ = 0;
   std::map<std::string, int> first_line_;
 };
 

@@ -7,7 +7,7 @@
 #include <map>
 #include <set>
 
-#include "scene/text_number.h"
+#include "scene/record_parser.h"
 #include "scene/text_records.h"
 #include "util/input_error.h"
 
@@ -31,11 +31,9 @@ const WarningKind kUnknownRecord = {"unknown record", "a record of an unknown ki
                                     "record of an unknown kind ignored",
                                     "records of unknown kinds ignored"};
 
-class ObjParser {
+class ObjParser : public RecordParser<ObjFile> {
  public:
-  ObjParser(const std::string& path, InputWarnings& warnings) : warnings_(warnings) {
-    obj_.path = path;
-  }
+  using RecordParser::RecordParser;
 
   void record(int line, const std::vector<std::string_view>& words) {
     line_ = line;
@@ -51,25 +49,17 @@ class ObjParser {
     } else if (keyword == "usemtl") {
       use_material(joined(words, 1));
     } else if (keyword == "mtllib") {
-      obj_.libraries.push_back({line, {words.begin() + 1, words.end()}});
+      file_.libraries.push_back({line, {words.begin() + 1, words.end()}});
     } else if (keyword == "p") {
-      ++obj_.points;
+      ++file_.points;
     } else if (keyword == "l") {
-      ++obj_.lines;
+      ++file_.lines;
     } else if (!kIgnoredRecords.count(keyword)) {
       warnings_.add(kUnknownRecord, where());
     }
   }
 
-  ObjFile take() { return std::move(obj_); }
-
  private:
-  std::string where() const { return obj_.path + ":" + std::to_string(line_); }
-
-  double number(std::string_view word, const char* what) {
-    return record_number(word, what, where(), warnings_);
-  }
-
   // "v x y z", "v x y z w" (w, the weight of rational curves, means nothing here) or
   // "v x y z r g b" (a vertex colour).
   void vertex(const std::vector<std::string_view>& words) {
@@ -88,9 +78,9 @@ class ObjParser {
                                       "' is beyond +-1e15, where areas would overflow");
       }
     }
-    obj_.vertices.push_back(position);
+    file_.vertices.push_back(position);
     if (count != 6) {
-      if (!obj_.colours.empty()) obj_.colours.push_back(kNoColour);
+      if (!file_.colours.empty()) file_.colours.push_back(kNoColour);
       return;
     }
     glm::dvec3 colour(0.0);
@@ -101,8 +91,8 @@ class ObjParser {
                                       "' is not a reflectance: each channel must lie in [0, 1]");
       }
     }
-    obj_.colours.resize(obj_.vertices.size() - 1, kNoColour);
-    obj_.colours.push_back(colour);
+    file_.colours.resize(file_.vertices.size() - 1, kNoColour);
+    file_.colours.push_back(colour);
   }
 
   // The 0-based index a 1-based (or negative, counted back from the last) index refers to,
@@ -136,13 +126,13 @@ class ObjParser {
     ObjFace face;
     face.line = line_;
     face.material = material_;
-    face.first_corner = obj_.corners.size();
+    face.first_corner = file_.corners.size();
     face.corner_count = static_cast<int>(corners);
-    const auto vertices = static_cast<long long>(obj_.vertices.size());
+    const auto vertices = static_cast<long long>(file_.vertices.size());
     for (size_t k = 1; k < words.size(); ++k) {
       const std::string_view corner = words[k];
       const size_t slash = corner.find('/');
-      obj_.corners.push_back(
+      file_.corners.push_back(
           static_cast<int>(resolved(corner.substr(0, slash), vertices, "vertex")));
       if (slash == std::string_view::npos) continue;
       const std::string_view rest = corner.substr(slash + 1);
@@ -152,18 +142,15 @@ class ObjParser {
       if (second == std::string_view::npos) continue;
       resolved(rest.substr(second + 1), normals_, "normal");
     }
-    obj_.faces.push_back(std::move(face));
+    file_.faces.push_back(std::move(face));
   }
 
   void use_material(const std::string& name) {
-    const auto [slot, added] = material_slot_.emplace(name, obj_.material_names.size());
-    if (added) obj_.material_names.push_back(name);
+    const auto [slot, added] = material_slot_.emplace(name, file_.material_names.size());
+    if (added) file_.material_names.push_back(name);
     material_ = static_cast<int>(slot->second);
   }
 
-  InputWarnings& warnings_;
-  ObjFile obj_;
-  int line_ = 0;
   long long texture_coordinates_ = 0;
   long long normals_ = 0;
   int material_ = -1;
