@@ -40,13 +40,16 @@ inline const std::string kObjHead =
     "v 1 1 0\n"
     "v 0 1 0\n";
 
+// bad.obj with the text `obj` and no other file: errors name bad.obj at `line`.
+inline BadInput lone_obj(std::string name, std::string obj, int line, std::string word) {
+  return {std::move(name), {{"bad.obj", std::move(obj)}}, "bad.obj", line, std::move(word)};
+}
+
 // bad.obj with the text `obj`, over good.mtl: errors name bad.obj at `line`.
 inline BadInput bad_obj_text(std::string name, std::string obj, int line, std::string word) {
-  return {std::move(name),
-          {{"bad.obj", std::move(obj)}, {"good.mtl", kGoodMtl}},
-          "bad.obj",
-          line,
-          std::move(word)};
+  BadInput input = lone_obj(std::move(name), std::move(obj), line, std::move(word));
+  input.files.emplace_back("good.mtl", kGoodMtl);
+  return input;
 }
 
 // An OBJ using good.mtl whose faces come after kObjHead (so `body` starts at line 6).
@@ -106,14 +109,11 @@ inline std::vector<BadInput> bad_inputs() {
       bad_face("VertexOfFiveNumbers", "v 0 0 0\nv 1 0 0 1 1\nv 0 1 0\n", "f 1 2 3", 3, "found 5"),
       // The text itself.
       bad_obj("NulByte", "usemtl white\nf 1 2 3\n# \0\n"s, 8, "not a text file"),
-      {"OddUtf16",
-       {{"bad.obj",
-         "\xFF\xFE"
-         "v\0 \0"
-         "0"s}},
-       "bad.obj",
-       0,
-       "utf-16"},
+      lone_obj("OddUtf16",
+               "\xFF\xFE"
+               "v\0 \0"
+               "0"s,
+               0, "utf-16"),
       // Files where a line ends that another reader would not end (or the reverse): each of
       // them made an earlier loader see one vertex more than its face records.
       bad_obj("LinesEndingInCarriageReturn", "usemtl white\rf 1 2 5\r", 7, "vertex '5'"),
