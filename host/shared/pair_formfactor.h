@@ -125,22 +125,23 @@ FF_FN ff_vec3 ff_quadrature_point(const ff_vec3* corners, int corner_count, int 
 }
 
 // F from the receiver to the sender, averaged over the receiver by the pair's quadrature (order
-// 1: at the centroid, as ff_element_to_element). 0 for elements that cannot see each other.
+// 1: ff_element_to_element at the centroid). 0 for elements that cannot see each other.
 FF_FN ff_real ff_pair_quadrature(const ff_vec3* receiver_corners, int receiver_count,
                                  ff_vec3 receiver_normal, ff_vec3 receiver_centroid,
                                  const ff_vec3* sender_corners, int sender_count,
                                  ff_vec3 sender_normal, ff_vec3 sender_centroid,
                                  ff_real sender_area, int kind, int min_order) {
-  if (!ff_may_face(receiver_corners, receiver_count, receiver_normal, receiver_centroid,
-                   sender_corners, sender_count, sender_normal, sender_centroid, sender_area)) {
-    return (ff_real)0;
-  }
   int n = ff_quadrature_order(ff_element_size(receiver_corners, receiver_count, receiver_centroid),
                               ff_element_size(sender_corners, sender_count, sender_centroid),
                               length(sender_centroid - receiver_centroid), min_order);
   if (n <= 1) {
-    return ff_point_to_element(receiver_centroid, receiver_normal, sender_corners, sender_count,
-                               sender_normal, sender_centroid, sender_area, kind);
+    return ff_element_to_element(receiver_corners, receiver_count, receiver_normal,
+                                 receiver_centroid, sender_corners, sender_count, sender_normal,
+                                 sender_centroid, sender_area, kind, 1);
+  }
+  if (!ff_may_face(receiver_corners, receiver_count, receiver_normal, receiver_centroid,
+                   sender_corners, sender_count, sender_normal, sender_centroid, sender_area)) {
+    return (ff_real)0;
   }
   ff_real sum = (ff_real)0;
   ff_real weights = (ff_real)0;
