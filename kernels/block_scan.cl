@@ -44,6 +44,16 @@ inline uint block_scan_uint(__local uint *block) {
     }                                                              \
   }
 
+// Sums partial[0, size) into partial[0] by a tree of halving spans in a fixed order, so that
+// float sums too are the same bits on every run. Every work-item of a group of `size` runs it
+// after writing its partial[local_id]; work-item 0 may read the sum at once, the others after a
+// barrier. A macro: the kernels sum uint, float and float8.
+#define GROUP_TREE_SUM(partial, local_id, size)                                 \
+  for (int span = (size) / 2; span > 0; span >>= 1) {                           \
+    barrier(CLK_LOCAL_MEM_FENCE);                                               \
+    if ((local_id) < span) (partial)[local_id] += (partial)[(local_id) + span]; \
+  }
+
 // The sum of block_totals[0, block): what a consumer of a scan's first pass adds to the values
 // of `block`, summed by its whole work-group (of SCAN_GROUP_SIZE; every work-item calls it and
 // gets the sum) in `partial`, in a fixed tree.
@@ -52,10 +62,7 @@ inline uint blocks_before(uint block, __global const uint *block_totals, __local
   uint sum = 0;
   for (uint b = local_id; b < block; b += SCAN_GROUP_SIZE) sum += block_totals[b];
   partial[local_id] = sum;
-  for (uint span = SCAN_GROUP_SIZE / 2; span > 0; span >>= 1) {
-    barrier(CLK_LOCAL_MEM_FENCE);
-    if (local_id < span) partial[local_id] += partial[local_id + span];
-  }
+  GROUP_TREE_SUM(partial, local_id, SCAN_GROUP_SIZE);
   barrier(CLK_LOCAL_MEM_FENCE);
   return partial[0];
 }

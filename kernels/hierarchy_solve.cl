@@ -217,10 +217,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
     sent_gains[n] = (float4)(t * gain.xyz, own);
   }
   partial[local_id] = sums;
-  for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
-    barrier(CLK_LOCAL_MEM_FENCE);
-    if (local_id < span) partial[local_id] += partial[local_id + span];
-  }
+  GROUP_TREE_SUM(partial, local_id, REDUCE_GROUP_SIZE);
   if (local_id == 0) vstore8(partial[0], get_group_id(0), change_sums);
 }
 
@@ -254,10 +251,7 @@ inline float8 group_sum(int count, __global const float *change_sums, __local fl
   float8 sum = (float8)(0.0f);
   for (int i = local_id; i < count; i += REDUCE_GROUP_SIZE) sum += vload8(i, change_sums);
   partial[local_id] = sum;
-  for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
-    barrier(CLK_LOCAL_MEM_FENCE);
-    if (local_id < span) partial[local_id] += partial[local_id + span];
-  }
+  GROUP_TREE_SUM(partial, local_id, REDUCE_GROUP_SIZE);
   barrier(CLK_LOCAL_MEM_FENCE);
   return partial[0];
 }
@@ -341,10 +335,7 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void sum
     sum += areas[r] * (b.x + b.y + b.z);
   }
   partial[local_id] = sum;
-  for (int span = REDUCE_GROUP_SIZE / 2; span > 0; span >>= 1) {
-    barrier(CLK_LOCAL_MEM_FENCE);
-    if (local_id < span) partial[local_id] += partial[local_id + span];
-  }
+  GROUP_TREE_SUM(partial, local_id, REDUCE_GROUP_SIZE);
   if (local_id == 0) *radiated_power = partial[0];
 }
 
