@@ -10,6 +10,7 @@
 #include <ostream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "data/bad_inputs.h"
@@ -136,6 +137,44 @@ struct BadFlag {
 void PrintTo(const BadFlag& flag, std::ostream* out) { *out << flag.name; }
 using CliBadFlag = CliTest<::testing::TestWithParam<BadFlag>>;
 
+// A flag and values it refuses, each with the name of its case: the message must name the flag.
+struct RefusedValues {
+  std::string flag;
+  std::vector<std::pair<std::string, std::string>> cases;  // name, value
+};
+
+std::vector<BadFlag> bad_flags() {
+  const RefusedValues refused[] = {
+      {"--method", {{"MethodNonsense", "nonsense"}}},
+      {"--form-factor", {{"FormFactorNonsense", "nonsense"}}},
+      {"--visibility-rays",
+       {{"VisibilityRaysNegative", "-1"},
+        {"VisibilityRaysTooMany", "5000"},
+        {"VisibilityRaysNotANumber", "many"}}},
+      {"--max-edge", {{"MaxEdgeZero", "0"}, {"MaxEdgeNegative", "-1"}, {"MaxEdgeNan", "nan"}}},
+      {"--tolerance", {{"ToleranceZero", "0"}}},
+      {"--image", {{"ImageBmp", "x.bmp"}}},
+      {"--width", {{"WidthZero", "0"}}},
+      {"--eye", {{"EyeOfTwoNumbers", "1,2"}}},
+      {"--backend", {{"BackendUnknown", "cuda"}}},
+  };
+  std::vector<BadFlag> flags = {{"UnknownFlag", {"--no-such-flag"}, "--no-such-flag"}};
+  for (const RefusedValues& values : refused) {
+    for (const auto& [name, value] : values.cases) {
+      flags.push_back({name, {values.flag, value}, values.flag});
+    }
+  }
+  // What the OpenCL backend refuses: a device it does not have, methods it does not run.
+  flags.insert(flags.end(),
+               {{"DeviceOutOfRange", {"--backend", "opencl", "--device", "99"}, "--device"},
+                {"DeviceUnknown", {"--backend", "opencl", "--device", "zzz"}, "--device"},
+                {"GaussSeidelOnOpencl",
+                 {"--backend", "opencl", "--method", "gauss-seidel"},
+                 "gauss-seidel"},
+                {"DirectOnOpencl", {"--backend", "opencl", "--method", "direct"}, "direct"}});
+  return flags;
+}
+
 TEST_P(CliBadInput, ExitsTwoNamingFileAndLine) {
   const BadInput& input = GetParam();
   write_files(input.files);
@@ -173,30 +212,8 @@ TEST_P(CliBadFlag, ExitsTwoNamingTheFlag) {
   EXPECT_NE(result.err.find(GetParam().named), std::string::npos) << result.err;
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Cli, CliBadFlag,
-    ::testing::Values(
-        BadFlag{"UnknownFlag", {"--no-such-flag"}, "--no-such-flag"},
-        BadFlag{"MethodNonsense", {"--method", "nonsense"}, "--method"},
-        BadFlag{"FormFactorNonsense", {"--form-factor", "nonsense"}, "--form-factor"},
-        BadFlag{"VisibilityRaysNegative", {"--visibility-rays", "-1"}, "--visibility-rays"},
-        BadFlag{"VisibilityRaysTooMany", {"--visibility-rays", "5000"}, "--visibility-rays"},
-        BadFlag{"VisibilityRaysNotANumber", {"--visibility-rays", "many"}, "--visibility-rays"},
-        BadFlag{"MaxEdgeZero", {"--max-edge", "0"}, "--max-edge"},
-        BadFlag{"MaxEdgeNegative", {"--max-edge", "-1"}, "--max-edge"},
-        BadFlag{"MaxEdgeNan", {"--max-edge", "nan"}, "--max-edge"},
-        BadFlag{"ToleranceZero", {"--tolerance", "0"}, "--tolerance"},
-        BadFlag{"ImageBmp", {"--image", "x.bmp"}, "--image"},
-        BadFlag{"WidthZero", {"--width", "0"}, "--width"},
-        BadFlag{"EyeOfTwoNumbers", {"--eye", "1,2"}, "--eye"},
-        BadFlag{"BackendUnknown", {"--backend", "cuda"}, "--backend"},
-        BadFlag{"DeviceOutOfRange", {"--backend", "opencl", "--device", "99"}, "--device"},
-        BadFlag{"DeviceUnknown", {"--backend", "opencl", "--device", "zzz"}, "--device"},
-        BadFlag{"GaussSeidelOnOpencl",
-                {"--backend", "opencl", "--method", "gauss-seidel"},
-                "gauss-seidel"},
-        BadFlag{"DirectOnOpencl", {"--backend", "opencl", "--method", "direct"}, "direct"}),
-    [](const auto& info) { return info.param.name; });
+INSTANTIATE_TEST_SUITE_P(Cli, CliBadFlag, ::testing::ValuesIn(bad_flags()),
+                         [](const auto& info) { return info.param.name; });
 
 TEST_F(Cli, OpenClWithoutDriverExitsTwo) {
   fs::create_directory(dir_ / "no-drivers");
