@@ -75,6 +75,11 @@ inline BadInput bad_mtl(std::string name, const std::string& mtl, int line, std:
           std::move(word)};
 }
 
+// bad_mtl of the emitter "a" whose Kd line (line 2) is `Kd kd`: errors name that line.
+inline BadInput bad_kd(std::string name, const std::string& kd, std::string word) {
+  return bad_mtl(std::move(name), "newmtl a\nKd " + kd + "\nKe 1 1 1\n", 2, std::move(word));
+}
+
 // A JSON scene around a good OBJ (tri.obj); `json` is the whole JSON file.
 inline BadInput bad_json(std::string name, const std::string& json, int line, std::string word) {
   return {std::move(name),
@@ -135,12 +140,12 @@ inline std::vector<BadInput> bad_inputs() {
               "\n",
           7, "more than 10000"),
       bad_obj("FaceOfZeroAreaOnly", "usemtl white\nf 1 2 2\n", 0, "no face has an area"),
-      // Materials: a value out of range points at its material's newmtl, bad syntax at its line.
-      bad_mtl("NanReflectance", "newmtl a\nKd 0.5 nan 0.5\nKe 1 1 1\n", 2, "finite"),
-      bad_mtl("ReflectanceAboveOne", "newmtl a\nKd 1.5 0.5 0.5\nKe 1 1 1\n", 2, "reflectance"),
-      bad_mtl("NegativeReflectance", "newmtl a\nKd 0.5 -0.1 0.5\nKe 1 1 1\n", 2, "reflectance"),
+      // Materials: each error points at the record at fault.
+      bad_kd("NanReflectance", "0.5 nan 0.5", "finite"),
+      bad_kd("ReflectanceAboveOne", "1.5 0.5 0.5", "reflectance"),
+      bad_kd("NegativeReflectance", "0.5 -0.1 0.5", "reflectance"),
       bad_mtl("NegativeEmission", "newmtl a\nKd 0.5 0.5 0.5\nKe 1 -1 1\n", 3, "negative"),
-      bad_mtl("ReflectanceOfTwoNumbers", "newmtl a\nKd 0.5 0.5\nKe 1 1 1\n", 2, "1 or 3 numbers"),
+      bad_kd("ReflectanceOfTwoNumbers", "0.5 0.5", "1 or 3 numbers"),
       bad_mtl("DuplicateMaterial", "newmtl a\nKd 0.5 0.5 0.5\nKe 1 1 1\nnewmtl a\nKd 0 0 0\n", 4,
               "twice"),
       // JSON scene files.

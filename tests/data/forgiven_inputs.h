@@ -32,7 +32,7 @@ inline std::vector<BadInput> forgiven_inputs() {
       bad_mtl("MaterialWithoutKd", "newmtl a\nKe 1 1 1\n", 1, "without kd"),
       bad_mtl("MaterialWithoutName", "newmtl\nKd 0.5 0.5 0.5\nKe 1 1 1\nnewmtl a\nKe 1 1 1\n", 1,
               "without a name"),
-      bad_mtl("SpectralKd", "newmtl a\nKd spectral paint.rfl\nKe 1 1 1\n", 2, "spectral"),
+      bad_kd("SpectralKd", "spectral paint.rfl", "spectral"),
       bad_mtl("MapWithoutFile", "newmtl a\nKd 1 1 1\nKe 1 1 1\nmap_Kd -clamp on\n", 4,
               "without a file name"),
       bad_mtl("MissingTexture", "newmtl a\nKd 1 1 1\nKe 1 1 1\nmap_Kd -s 2 2 absent.png\n", 4,
