@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "bench_options.h"
 #include "bench_output.h"
 #include "cl/device.h"
 #include "cl/kernel_source.h"
@@ -111,34 +112,29 @@ Row run_case(const Scene& scene, const Mesh& mesh, SolveSettings settings, ClRun
 
 int run(int argc, char** argv) {
   CLI::App app("benchmark: CPU reference vs OpenCL device, full-matrix and progressive radiosity");
-  std::string scene_path = "scenes/cornell-box.json", element_list = "150,1700,20000";
-  std::string ray_list = "16", method_list = "jacobi,progressive", device, json_path;
-  int repeats = 3, cpu_repeats = 1, cpu_max_elements = 25000, progressive_shot_cap = 5000;
-  int threads = 0;
+  CpuDeviceOptions options(/*default_repeats=*/3, /*default_cpu_repeats=*/1);
+  std::string element_list = "150,1700,20000";
+  std::string ray_list = "16", method_list = "jacobi,progressive";
+  int cpu_max_elements = 25000, progressive_shot_cap = 5000;
   bool skip_cpu = false;
-  app.add_option("--scene", scene_path, "scene file (default scenes/cornell-box.json)");
+  add_cpu_device_options(app, options);
   app.add_option("--elements", element_list, "target element counts, comma-separated");
   app.add_option("--visibility-rays", ray_list, "visibility rays per pair, comma-separated");
   app.add_option("--methods", method_list, "jacobi and/or progressive");
-  app.add_option("--device", device, "OpenCL device (index or name part)");
-  app.add_option("--repeats", repeats, "timed OpenCL runs after the warm-up (median)");
-  app.add_option("--cpu-repeats", cpu_repeats, "timed CPU runs (median)");
   app.add_option("--cpu-max-elements", cpu_max_elements, "larger cases run on OpenCL only");
   app.add_option("--progressive-shot-cap", progressive_shot_cap,
                  "progressive refinement stops after this many shots if not converged");
-  app.add_option("--threads", threads, "CPU threads (default: all)");
   app.add_flag("--skip-cpu", skip_cpu, "OpenCL rows only");
-  app.add_option("--json", json_path, "write the rows as JSON");
   CLI11_PARSE(app, argc, argv);
 
-  const Scene scene = load_scene(scene_path).scene;
-  ClRuntime runtime(choose_device(device));
+  const Scene scene = load_scene(options.scene_path).scene;
+  ClRuntime runtime(choose_device(options.device));
   const DeviceEntry& d = runtime.device();
   const double copy =
       copy_bandwidth(runtime, std::min<size_t>(d.max_allocation / 2, size_t(1) << 30));
-  const std::string cpu = cpu_description(threads);
+  const std::string cpu = cpu_description(options.threads);
   std::printf("OpenCL device: %s\nCPU: %s\nscene: %s\ncopy bandwidth: %.1f GB/s\n\n",
-              d.description().c_str(), cpu.c_str(), scene_path.c_str(), copy * 1e-9);
+              d.description().c_str(), cpu.c_str(), options.scene_path.c_str(), copy * 1e-9);
   std::printf(
       "| elements | rays | method | backend | form factors s | solve s | iterations | total s | "
       "CPU/this | pairs/s | sweep GB/s | sweep/copy |\n");
@@ -154,7 +150,7 @@ int run(int argc, char** argv) {
         SolveSettings settings;
         if (!parse_method(name, &settings.method)) throw InputError("--methods", "unknown " + name);
         settings.visibility_rays = rays;
-        settings.threads = threads;
+        settings.threads = options.threads;
         if (settings.method == Method::progressive) {
           settings.max_iterations =
               static_cast<int>(std::min<long long>(100LL * n, progressive_shot_cap));
@@ -162,11 +158,11 @@ int run(int argc, char** argv) {
         std::vector<Row> results;
         if (!skip_cpu && n <= static_cast<size_t>(cpu_max_elements)) {
           settings.backend = Backend::cpu;
-          results.push_back(run_case(scene, mesh, settings, nullptr, cpu_repeats));
+          results.push_back(run_case(scene, mesh, settings, nullptr, options.cpu_repeats));
           results.back().device = cpu;
         }
         settings.backend = Backend::opencl;
-        results.push_back(run_case(scene, mesh, settings, &runtime, repeats));
+        results.push_back(run_case(scene, mesh, settings, &runtime, options.repeats));
         results.back().device = d.name;
         const double cpu_total = results.size() > 1 ? results.front().total_s : 0.0;
         for (const Row& r : results) {
@@ -188,7 +184,7 @@ int run(int argc, char** argv) {
                   ? (std::to_string(100 * sweep_bandwidth / copy).substr(0, 5) + "%").c_str()
                   : "-");
           std::fflush(stdout);
-          rows.push_back({{"scene", scene_path},
+          rows.push_back({{"scene", options.scene_path},
                           {"elements", n},
                           {"visibility_rays", rays},
                           {"method", r.method},
@@ -209,7 +205,8 @@ int run(int argc, char** argv) {
       }
     }
   }
-  write_result(json_path, machine_record(d, cpu), {{"copy_bytes_per_s", copy}, {"rows", rows}});
+  write_result(options.json_path, machine_record(d, cpu),
+               {{"copy_bytes_per_s", copy}, {"rows", rows}});
   return 0;
 }
 

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_options.h"
 #include "bench_output.h"
 #include "cl/device.h"
 #include "cl/kernel_source.h"
@@ -348,27 +349,23 @@ json phase_json(const Run& run) {
 
 int run(int argc, char** argv) {
   CLI::App app("hierarchical_benchmark: hierarchical radiosity, CPU reference vs OpenCL device");
-  std::string scene_path = "scenes/cornell-box.json", device, json_path, trace_path;
-  std::string case_list = "1.7k:3.5e-3;75k:4.2e-5:1e-6;1M:3.3e-6:4e-8:12";
+  CpuDeviceOptions options(/*default_repeats=*/5, /*default_cpu_repeats=*/3);
+  std::string trace_path, case_list = "1.7k:3.5e-3;75k:4.2e-5:1e-6;1M:3.3e-6:4e-8:12";
   double series_first = 0.0;
-  int series_steps = 0, repeats = 5, cpu_repeats = 3, threads = 0, rays = kDefaultVisibilityRays;
+  int series_steps = 0, rays = kDefaultVisibilityRays;
   long long cpu_max_leaves = 2000000;
   size_t device_nodes = 0, device_links = 0;
   bool read_queue = false;
   int replacement_groups_per_unit = kDefaultReplacementGroupsPerUnit;
-  app.add_option("--scene", scene_path, "scene file (default scenes/cornell-box.json)");
+  add_cpu_device_options(app, options);
   app.add_option("--cases", case_list,
                  "name:eps[:min_area[:max_depth]];... (default: about 1,700, 75,000 and "
                  "1,000,000 leaves on the Cornell box)");
   app.add_option("--series", series_first, "also a scaling series: eps halving from this one");
   app.add_option("--series-steps", series_steps, "rows of the scaling series");
   app.add_option("--visibility-rays", rays, "rays per link (0: no occlusion)");
-  app.add_option("--device", device, "OpenCL device (index or name part)");
-  app.add_option("--repeats", repeats, "timed OpenCL runs after the warm-up (median)");
-  app.add_option("--cpu-repeats", cpu_repeats, "timed CPU runs (median)");
   app.add_option("--cpu-max-leaves", cpu_max_leaves,
                  "after a CPU run above this many leaves, later cases run on OpenCL only");
-  app.add_option("--threads", threads, "CPU threads (default: all)");
   app.add_option("--device-nodes", device_nodes,
                  "nodes the device arrays hold before they first grow (0: the solver's default)");
   app.add_option("--device-links", device_links,
@@ -379,7 +376,6 @@ int run(int argc, char** argv) {
                  "replacements per work-group grow from 16 while a round's groups still number "
                  "this many per compute unit (0: 16 always)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--json", json_path, "write the rows as JSON");
   app.add_option("--trace", trace_path,
                  "write, per case, the device commands of one profiled solve (queued, submitted, "
                  "start, end) and the host's enqueue calls and waits of one solve without events, "
@@ -391,10 +387,10 @@ int run(int argc, char** argv) {
     const std::vector<Case> series = series_cases(series_first, series_steps);
     cases.insert(cases.end(), series.begin(), series.end());
   }
-  const Scene scene = load_scene(scene_path).scene;
-  ClRuntime runtime(choose_device(device));
+  const Scene scene = load_scene(options.scene_path).scene;
+  ClRuntime runtime(choose_device(options.device));
   const DeviceEntry& d = runtime.device();
-  const std::string cpu = cpu_description(threads);
+  const std::string cpu = cpu_description(options.threads);
   const LaunchCost cost = launch_cost(runtime);
   std::printf(
       "OpenCL device: %s\nCPU: %s\nscene: %s, %d visibility rays\nsmall launch: %.1f us with "
@@ -402,10 +398,11 @@ int run(int argc, char** argv) {
       "%.1f us with 8 MiB buffers, %.1f us writing them, %.1f us writing 8 MiB ones); "
       "launch + blocking read: %.1f "
       "us (%.1f us into driver memory); setting a buffer argument: %.2f us\n\n",
-      d.description().c_str(), cpu.c_str(), scene_path.c_str(), rays, cost.with_events_s * 1e6,
-      cost.without_events_s * 1e6, cost.wide_s * 1e6, cost.wide_reset_s * 1e6,
-      cost.wide_large_s * 1e6, cost.wide_written_s * 1e6, cost.wide_large_written_s * 1e6,
-      cost.read_s * 1e6, cost.pinned_read_s * 1e6, cost.set_arg_s * 1e6);
+      d.description().c_str(), cpu.c_str(), options.scene_path.c_str(), rays,
+      cost.with_events_s * 1e6, cost.without_events_s * 1e6, cost.wide_s * 1e6,
+      cost.wide_reset_s * 1e6, cost.wide_large_s * 1e6, cost.wide_written_s * 1e6,
+      cost.wide_large_written_s * 1e6, cost.read_s * 1e6, cost.pinned_read_s * 1e6,
+      cost.set_arg_s * 1e6);
   std::printf(
       "| case | eps | leaves | links (CPU) | iterations | CPU s | device wall s | without events s "
       "| device s | CPU/device | refine | form factors | visibility | gather | push/pull | "
@@ -422,7 +419,7 @@ int run(int argc, char** argv) {
     SolveSettings settings;
     settings.method = Method::hierarchical;
     settings.visibility_rays = rays;
-    settings.threads = threads;
+    settings.threads = options.threads;
     settings.hierarchical.eps = c.eps;
     settings.hierarchical.min_area = c.min_area;
     settings.hierarchical.max_depth = c.max_depth;
@@ -431,7 +428,7 @@ int run(int argc, char** argv) {
     settings.hierarchical.device_read_queue = read_queue;
     settings.hierarchical.device_replacement_groups_per_unit = replacement_groups_per_unit;
     settings.backend = Backend::opencl;
-    const Run gpu = run_case(scene, settings, &runtime, repeats);
+    const Run gpu = run_case(scene, settings, &runtime, options.repeats);
     traces[c.name] = gpu.trace;
     const IterationStats* heaviest = nullptr;
     for (const IterationStats& it : gpu.result.stats.iterations) {
@@ -446,7 +443,7 @@ int run(int argc, char** argv) {
     bool has_cpu = false;
     if (cpu_allowed) {
       settings.backend = Backend::cpu;
-      reference = run_case(scene, settings, nullptr, cpu_repeats);
+      reference = run_case(scene, settings, nullptr, options.cpu_repeats);
       has_cpu = true;
       cpu_allowed = reference.result.stats.leaves <= cpu_max_leaves;
     }
@@ -472,7 +469,7 @@ int run(int argc, char** argv) {
     std::fflush(stdout);
 
     json row = {{"case", c.name},
-                {"scene", scene_path},
+                {"scene", options.scene_path},
                 {"eps", c.eps},
                 {"min_area", c.min_area},
                 {"max_depth", c.max_depth},
@@ -510,7 +507,7 @@ int run(int argc, char** argv) {
     rows.push_back(row);
   }
   if (!trace_path.empty()) std::ofstream(trace_path) << traces.dump() << "\n";
-  write_result(json_path, machine_record(d, cpu),
+  write_result(options.json_path, machine_record(d, cpu),
                {{"launch_s_with_events", cost.with_events_s},
                 {"launch_s_without_events", cost.without_events_s},
                 {"launch_s_16_buffer_arguments", cost.wide_s},
