@@ -40,13 +40,16 @@ inline const std::string kObjHead =
     "v 1 1 0\n"
     "v 0 1 0\n";
 
+// bad.obj with the text `obj` and no other file: errors name bad.obj at `line`.
+inline BadInput lone_obj(std::string name, std::string obj, int line, std::string word) {
+  return {std::move(name), {{"bad.obj", std::move(obj)}}, "bad.obj", line, std::move(word)};
+}
+
 // bad.obj with the text `obj`, over good.mtl: errors name bad.obj at `line`.
 inline BadInput bad_obj_text(std::string name, std::string obj, int line, std::string word) {
-  return {std::move(name),
-          {{"bad.obj", std::move(obj)}, {"good.mtl", kGoodMtl}},
-          "bad.obj",
-          line,
-          std::move(word)};
+  BadInput input = lone_obj(std::move(name), std::move(obj), line, std::move(word));
+  input.files.emplace_back("good.mtl", kGoodMtl);
+  return input;
 }
 
 // An OBJ using good.mtl whose faces come after kObjHead (so `body` starts at line 6).
@@ -70,6 +73,11 @@ inline BadInput bad_mtl(std::string name, const std::string& mtl, int line, std:
           "bad.mtl",
           line,
           std::move(word)};
+}
+
+// bad_mtl of the emitter "a" whose Kd line (line 2) is `Kd kd`: errors name that line.
+inline BadInput bad_kd(std::string name, const std::string& kd, std::string word) {
+  return bad_mtl(std::move(name), "newmtl a\nKd " + kd + "\nKe 1 1 1\n", 2, std::move(word));
 }
 
 // A JSON scene around a good OBJ (tri.obj); `json` is the whole JSON file.
@@ -106,14 +114,11 @@ inline std::vector<BadInput> bad_inputs() {
       bad_face("VertexOfFiveNumbers", "v 0 0 0\nv 1 0 0 1 1\nv 0 1 0\n", "f 1 2 3", 3, "found 5"),
       // The text itself.
       bad_obj("NulByte", "usemtl white\nf 1 2 3\n# \0\n"s, 8, "not a text file"),
-      {"OddUtf16",
-       {{"bad.obj",
-         "\xFF\xFE"
-         "v\0 \0"
-         "0"s}},
-       "bad.obj",
-       0,
-       "utf-16"},
+      lone_obj("OddUtf16",
+               "\xFF\xFE"
+               "v\0 \0"
+               "0"s,
+               0, "utf-16"),
       // Files where a line ends that another reader would not end (or the reverse): each of
       // them made an earlier loader see one vertex more than its face records.
       bad_obj("LinesEndingInCarriageReturn", "usemtl white\rf 1 2 5\r", 7, "vertex '5'"),
@@ -135,12 +140,12 @@ inline std::vector<BadInput> bad_inputs() {
               "\n",
           7, "more than 10000"),
       bad_obj("FaceOfZeroAreaOnly", "usemtl white\nf 1 2 2\n", 0, "no face has an area"),
-      // Materials: a value out of range points at its material's newmtl, bad syntax at its line.
-      bad_mtl("NanReflectance", "newmtl a\nKd 0.5 nan 0.5\nKe 1 1 1\n", 2, "finite"),
-      bad_mtl("ReflectanceAboveOne", "newmtl a\nKd 1.5 0.5 0.5\nKe 1 1 1\n", 2, "reflectance"),
-      bad_mtl("NegativeReflectance", "newmtl a\nKd 0.5 -0.1 0.5\nKe 1 1 1\n", 2, "reflectance"),
+      // Materials: each error points at the record at fault.
+      bad_kd("NanReflectance", "0.5 nan 0.5", "finite"),
+      bad_kd("ReflectanceAboveOne", "1.5 0.5 0.5", "reflectance"),
+      bad_kd("NegativeReflectance", "0.5 -0.1 0.5", "reflectance"),
       bad_mtl("NegativeEmission", "newmtl a\nKd 0.5 0.5 0.5\nKe 1 -1 1\n", 3, "negative"),
-      bad_mtl("ReflectanceOfTwoNumbers", "newmtl a\nKd 0.5 0.5\nKe 1 1 1\n", 2, "1 or 3 numbers"),
+      bad_kd("ReflectanceOfTwoNumbers", "0.5 0.5", "1 or 3 numbers"),
       bad_mtl("DuplicateMaterial", "newmtl a\nKd 0.5 0.5 0.5\nKe 1 1 1\nnewmtl a\nKd 0 0 0\n", 4,
               "twice"),
       // JSON scene files.
