@@ -75,7 +75,7 @@ float ClusterLinks::visibility(int node, int cluster) const {
   return weight > 0.0 ? static_cast<float>(unblocked / weight) : 1.0f;
 }
 
-void ClusterLinks::link_cut(int r, int c, std::vector<ClusterLink>& out,
+void ClusterLinks::link_cut(int r, int c, std::vector<HierarchyLink>& out,
                             std::vector<HierarchyLink>& polygon_links,
                             bool polygon_visibility) const {
   const ClusterShape& shape = tree_.shape[c];
@@ -113,15 +113,15 @@ void ClusterLinks::link_root(int r, std::vector<HierarchyLink>& polygon_links) {
 
 long long ClusterLinks::refine_root(int r, double eps, double shadow_eps,
                                     std::vector<HierarchyLink>& polygon_links) {
-  std::vector<ClusterLink> undecided;
+  std::vector<HierarchyLink> undecided;
   undecided.swap(links_[r]);
-  std::vector<ClusterLink>& kept = links_[r];
+  std::vector<HierarchyLink>& kept = links_[r];
   const size_t polygon_links_before = polygon_links.size();
   long long cluster_links_made = 0;
   while (!undecided.empty()) {
-    const ClusterLink link = undecided.back();
+    const HierarchyLink link = undecided.back();
     undecided.pop_back();
-    const int c = link.cluster;
+    const int c = link.sender;
     const int decision =
         hr_refine(radiosity_[c], emits_[c], link.form_factor, link.visibility, h_.area[r],
                   tree_.shape[c].area, 0, 1, eps, shadow_eps);
@@ -140,7 +140,7 @@ long long ClusterLinks::refine_root(int r, double eps, double shadow_eps,
   }
   // In cluster order, whatever order the decisions took.
   std::sort(kept.begin(), kept.end(),
-            [](const ClusterLink& a, const ClusterLink& b) { return a.cluster < b.cluster; });
+            [](const HierarchyLink& a, const HierarchyLink& b) { return a.sender < b.sender; });
   return cluster_links_made + static_cast<long long>(polygon_links.size() - polygon_links_before);
 }
 
@@ -178,9 +178,9 @@ void ClusterLinks::pull_senders() {
 }
 
 void ClusterLinks::gather(int r, glm::dvec3& sum, double& linked, double& linked_visible) const {
-  for (const ClusterLink& link : links_[r]) {
-    const double f = link.form_factor * sent_scale_[link.cluster];
-    sum += (link.form_factor * link.visibility) * sent_[link.cluster];
+  for (const HierarchyLink& link : links_[r]) {
+    const double f = link.form_factor * sent_scale_[link.sender];
+    sum += (link.form_factor * link.visibility) * sent_[link.sender];
     linked += f;
     linked_visible += f * link.visibility;
   }
@@ -190,8 +190,8 @@ void ClusterLinks::add_column_sums(std::vector<double>& column_sum) const {
   std::vector<double> column(tree_.size(), 0.0);
   for (int r = 0; r < h_.root_count; ++r) {
     const double weight = h_.area[r] * (h_.is_leaf(r) ? h_.own_scale[r] : h_.row_scale[r]);
-    for (const ClusterLink& link : links_[r]) {
-      column[link.cluster] += weight * link.form_factor / tree_.shape[link.cluster].area;
+    for (const HierarchyLink& link : links_[r]) {
+      column[link.sender] += weight * link.form_factor / tree_.shape[link.sender].area;
     }
   }
   // Down the tree: a root sends through the links of every cluster that holds it.
@@ -210,7 +210,7 @@ void ClusterLinks::add_column_sums(std::vector<double>& column_sum) const {
 
 long long ClusterLinks::link_count() const {
   long long count = 0;
-  for (const std::vector<ClusterLink>& links : links_) count += static_cast<long long>(links.size());
+  for (const std::vector<HierarchyLink>& links : links_) count += static_cast<long long>(links.size());
   return count;
 }
 

@@ -12,15 +12,10 @@
 
 namespace radiosity {
 
-// Root r gathers the radiosity that `cluster` sends, through F (cl_point_to_cluster at r's
-// receiver samples, unoccluded) and V.
-struct ClusterLink {
-  int cluster = 0;
-  float visibility = 1.0f;
-  double form_factor = 0.0;
-};
-
-// The cluster links of every root and what the clusters send. Receivers are always roots: a link
+// The cluster links of every root and what the clusters send. A cluster link is a HierarchyLink
+// whose sender is a cluster: root r gathers the radiosity the cluster sends through F
+// (node_to_cluster_form_factor at r's receiver samples, unoccluded) and V. Receivers are always
+// roots: a link
 // the oracle refines is replaced by links to its cluster's children (clusters, or the roots of a
 // leaf cluster as ordinary links), never pushed down the receiver's quadtree; where a root's
 // quadtree needs finer links, it gets them from the ordinary links of the clusters' roots.
@@ -54,13 +49,13 @@ class ClusterLinks {
 
   long long link_count() const;
   const ClusterTree& tree() const { return tree_; }
-  const std::vector<ClusterLink>& links_of(int r) const { return links_[r]; }
+  const std::vector<HierarchyLink>& links_of(int r) const { return links_[r]; }
 
  private:
   double form_factor(int node, int cluster) const;
   float visibility(int node, int cluster) const;
   // Links root r to cluster c, or (not far) to its children, depth first.
-  void link_cut(int r, int c, std::vector<ClusterLink>& out,
+  void link_cut(int r, int c, std::vector<HierarchyLink>& out,
                 std::vector<HierarchyLink>& polygon_links, bool polygon_visibility) const;
   // Links root r to every root of leaf cluster c but itself (F > 0), with their visibility when
   // `polygon_visibility`.
@@ -73,7 +68,7 @@ class ClusterLinks {
   const PolygonBvh* bvh_;
   int samples_;
   int rays_;
-  std::vector<std::vector<ClusterLink>> links_;  // per root
+  std::vector<std::vector<HierarchyLink>> links_;  // per root
   std::vector<glm::dvec3> sent_;                 // per cluster
   std::vector<double> sent_scale_;
   std::vector<double> radiosity_;  // summed over channels
