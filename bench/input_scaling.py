@@ -6,8 +6,8 @@ hierarchical`, with the exponent of a least-squares power law fitted to the time
 Usage: bench/input_scaling.py BUILD_DIR OUT_DIR [--scales 0.1,0.2,0.4,0.8]
                               [--timeout SECONDS] [--json FILE] [-- RADIOSITY_FLAGS...]
 
-Each row: input polygons, leaves, links, the initial links, the initial linking's and the whole
-solve's seconds (as --report gives them), the process's wall seconds and peak memory. A size
+Each row: input polygons, clusters (0 where the roots link in pairs), leaves, links and those of
+them to clusters, the initial links, the initial linking's and the whole solve's seconds (as --report gives them), the process's wall seconds and peak memory. A size
 whose run fails or passes --timeout ends the series (the sizes after it would take longer).
 Prints a Markdown table and the fitted exponents; --json writes the rows and the fits.
 """
@@ -55,7 +55,8 @@ def run_size(build, out, scale, flags, timeout):
         r = json.load(f)
     timings = r["timings_s"]
     return {"scale": scale, "polygons": r["surfaces"], "leaves": r["leaves"], "links": r["links"],
-            "initial_links": r["initial_links"], "backend": r["backend"],
+            "initial_links": r["initial_links"], "clusters": r["clusters"],
+            "cluster_links": r["cluster_links"], "backend": r["backend"],
             "initial_linking_s": timings.get("initial_linking", 0.0),
             "solve_s": timings["solve"], "wall_s": wall,
             "peak_memory_mb": usage.ru_maxrss / 1024.0}
@@ -91,13 +92,13 @@ def main():
         if row is None:
             break
         rows.append(row)
-    print("| polygons | leaves | links | initial links | initial linking s | solve s | wall s | "
-          "peak MB |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| polygons | clusters | leaves | links | of them to clusters | initial links | "
+          "initial linking s | solve s | wall s | peak MB |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
-        print(f"| {r['polygons']:,} | {r['leaves']:,} | {r['links']:,} | {r['initial_links']:,} | "
-              f"{r['initial_linking_s']:.3f} | {r['solve_s']:.3f} | {r['wall_s']:.2f} | "
-              f"{r['peak_memory_mb']:.0f} |")
+        print(f"| {r['polygons']:,} | {r['clusters']:,} | {r['leaves']:,} | {r['links']:,} | "
+              f"{r['cluster_links']:,} | {r['initial_links']:,} | {r['initial_linking_s']:.3f} | "
+              f"{r['solve_s']:.3f} | {r['wall_s']:.2f} | {r['peak_memory_mb']:.0f} |")
     fits = {key: fitted_exponent(rows, key) for key in ("initial_links", "initial_linking_s",
                                                         "solve_s", "wall_s")}
     for key, exponent in fits.items():

@@ -34,7 +34,8 @@ def main():
     rows = result["rows"]
     if len(rows) != 2:
         fail(f"{len(rows)} rows, not 2")
-    for key in ("polygons", "leaves", "initial_links"):
+    # Thousands of roots: clustered (--clustering auto), with links to clusters.
+    for key in ("polygons", "leaves", "initial_links", "clusters", "cluster_links"):
         if not rows[1][key] > rows[0][key] > 0:
             fail(f"{key} does not grow with the office: {rows[0][key]}, {rows[1][key]}")
     for row in rows:
