@@ -234,6 +234,27 @@ TEST_F(HierarchicalOpenClSolve, GrowsFromTinyCapacityToTheSameBits) {
 // and in slices of one receiver from arrays of one element, the links of each slice follow
 // those before, and the solve is the same bits as in one slice. Each slice reads its link count
 // (4 bytes), which is how the test sees the slices.
+TEST_F(HierarchicalOpenClSolve, RefusesClustersAndLinksEveryPairUnderAuto) {
+  // Clusters are built on the CPU only: asked for on the device, the solve is refused with the
+  // flag named; under auto the device links every pair of roots, as it did.
+  const Scene scene = load_obj(std::string(RADIOSITY_SCENES_DIR) + "/cornell-box.obj");
+  SolveSettings settings;
+  settings.method = Method::hierarchical;
+  settings.backend = Backend::opencl;
+  settings.hierarchical.eps = 1e-3;
+  settings.hierarchical.clustering = Clustering::on;
+  try {
+    solve_hierarchical(scene, settings, &shared_runtime());
+    ADD_FAILURE() << "clusters on the device were not refused";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("--clustering on"), std::string::npos) << error.what();
+  }
+  settings.hierarchical.clustering = Clustering::automatic;
+  const HierarchicalResult hr = solve_hierarchical(scene, settings, &shared_runtime());
+  EXPECT_TRUE(hr.solution.converged);
+  EXPECT_EQ(hr.stats.clusters, 0);
+}
+
 TEST_F(HierarchicalOpenClSolve, LinksTheRootsInSlicesToTheSameBits) {
   const Scene scene = scene_file("cornell-box.obj");
   const PolygonBvh bvh(scene.polygons);
