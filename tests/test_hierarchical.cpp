@@ -28,6 +28,7 @@
 #include "shared/hierarchical_link.h"
 #include "shared/hierarchy_geometry.h"
 #include "solve/cpu/hierarchical.h"
+#include "solve/cpu/hierarchy_steps.h"
 #include "solve/scene_form_factors.h"
 #include "solve/settings.h"
 #include "solve/solution.h"

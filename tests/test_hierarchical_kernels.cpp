@@ -28,6 +28,7 @@
 #include "shared/hierarchy_geometry.h"
 #include "shared/sampling.h"
 #include "solve/cpu/hierarchical.h"
+#include "solve/cpu/hierarchy_steps.h"
 #include "solve/opencl/device_bvh.h"
 #include "solve/opencl/device_hierarchy.h"
 #include "solve/opencl/device_scan.h"
