@@ -14,11 +14,6 @@
 
 namespace radiosity {
 
-// `bvh` null: nothing occludes, every link has visibility 1. Double precision, on
-// settings.threads threads; the result does not depend on their number or their timing.
-HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* bvh,
-                                          const SolveSettings& settings);
-
 // The hierarchy and its links in host memory. `scene` and `bvh` must outlive the solver.
 class HierarchicalCpuSolver : public ResidentHierarchy {
  public:
@@ -33,5 +28,11 @@ class HierarchicalCpuSolver : public ResidentHierarchy {
   struct State;
   std::unique_ptr<State> state_;
 };
+
+// One solve of a HierarchicalCpuSolver. `bvh` null: nothing occludes, every link has
+// visibility 1. Double precision, on settings.threads threads; the result does not depend on
+// their number or their timing.
+HierarchicalResult solve_hierarchical_cpu(const Scene& scene, const PolygonBvh* bvh,
+                                          const SolveSettings& settings);
 
 }  // namespace radiosity
