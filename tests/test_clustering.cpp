@@ -185,9 +185,6 @@ TEST(ClusterTree, HoldsEveryRootOnceAndAddsUpItsChildren) {
     const ClusterShape& shape = tree.shape[c];
     if (tree.is_leaf(c)) {
       EXPECT_LE(tree.member_count[c], kClusterLeafRoots);
-      for (int k = 0; k < tree.member_count[c]; ++k) {
-        EXPECT_EQ(tree.leaf_cluster_of[tree.members[tree.first_member[c] + k]], c);
-      }
       continue;
     }
     const int a = tree.first_child(c), b = tree.second_child[c];

@@ -149,10 +149,7 @@ class TreeBuilder {
   // Appends the cluster of members[begin, end) and, depth first, its children.
   void build(int begin, int end) {
     const int cluster = append(begin, end);
-    if (end - begin <= kClusterLeafRoots) {
-      for (int i = begin; i < end; ++i) tree_.leaf_cluster_of[tree_.members[i]] = cluster;
-      return;
-    }
+    if (end - begin <= kClusterLeafRoots) return;
     const int middle = begin + (end - begin) / 2;
     halve(begin, end);
     build(begin, middle);
@@ -216,7 +213,6 @@ ClusterTree::ClusterTree(const Hierarchy& h) {
     members.insert(members.end(), roots.begin(), roots.end());
     class_start.push_back(static_cast<int>(members.size()));
   }
-  leaf_cluster_of.assign(h.root_count, -1);
   if (h.root_count > 0) {
     TreeBuilder(h, *this).build_classes(class_start, 0, static_cast<int>(class_start.size()) - 1);
   }

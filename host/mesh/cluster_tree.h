@@ -32,7 +32,6 @@ struct ClusterTree {
   std::vector<int> member_count;
   std::vector<int> members;           // root ids, each cluster's contiguous
   std::vector<double> area_before;    // sum of the areas of members[0 .. i), for sampling
-  std::vector<int> leaf_cluster_of;   // per root: the leaf cluster that holds it
 };
 
 // The shape of the given roots (their areas, normals, centroids and corners).

@@ -75,20 +75,20 @@ float ClusterLinks::visibility(int node, int cluster) const {
   return weight > 0.0 ? static_cast<float>(unblocked / weight) : 1.0f;
 }
 
-void ClusterLinks::link_cut(int r, int c, std::vector<HierarchyLink>& out,
+void ClusterLinks::link_cut(int r, double radius, int c, std::vector<HierarchyLink>& out,
                             std::vector<HierarchyLink>& polygon_links,
                             bool polygon_visibility) const {
   const ClusterShape& shape = tree_.shape[c];
   // Direct light, which the rest is made of, from twice as far (CL_SCENE_SEPARATION).
   const double separation = emits_[c] ? CL_SCENE_SEPARATION : CL_LINK_SEPARATION;
-  if (cl_far(h_.centroid[r], node_radius(h_, r), &shape, separation)) {
+  if (cl_far(h_.centroid[r], radius, &shape, separation)) {
     const double f = form_factor(r, c);
     if (f > 0.0) out.push_back({c, visibility(r, c), f});
     return;
   }
   if (!tree_.is_leaf(c)) {
-    link_cut(r, tree_.first_child(c), out, polygon_links, polygon_visibility);
-    link_cut(r, tree_.second_child[c], out, polygon_links, polygon_visibility);
+    link_cut(r, radius, tree_.first_child(c), out, polygon_links, polygon_visibility);
+    link_cut(r, radius, tree_.second_child[c], out, polygon_links, polygon_visibility);
     return;
   }
   link_members(r, c, polygon_links, polygon_visibility);
@@ -108,7 +108,7 @@ void ClusterLinks::link_members(int r, int c, std::vector<HierarchyLink>& polygo
 
 void ClusterLinks::link_root(int r, std::vector<HierarchyLink>& polygon_links) {
   links_[r].clear();
-  if (tree_.size() > 0) link_cut(r, 0, links_[r], polygon_links, false);
+  if (tree_.size() > 0) link_cut(r, node_radius(h_, r), 0, links_[r], polygon_links, false);
 }
 
 long long ClusterLinks::refine_root(int r, double eps, double shadow_eps,
@@ -117,6 +117,7 @@ long long ClusterLinks::refine_root(int r, double eps, double shadow_eps,
   undecided.swap(links_[r]);
   std::vector<HierarchyLink>& kept = links_[r];
   const size_t polygon_links_before = polygon_links.size();
+  const double radius = node_radius(h_, r);
   long long cluster_links_made = 0;
   while (!undecided.empty()) {
     const HierarchyLink link = undecided.back();
@@ -133,8 +134,8 @@ long long ClusterLinks::refine_root(int r, double eps, double shadow_eps,
     if (tree_.is_leaf(c)) {
       link_members(r, c, polygon_links, true);
     } else {
-      link_cut(r, tree_.first_child(c), undecided, polygon_links, true);
-      link_cut(r, tree_.second_child[c], undecided, polygon_links, true);
+      link_cut(r, radius, tree_.first_child(c), undecided, polygon_links, true);
+      link_cut(r, radius, tree_.second_child[c], undecided, polygon_links, true);
     }
     cluster_links_made += static_cast<long long>(undecided.size() - before);
   }

@@ -54,8 +54,9 @@ class ClusterLinks {
  private:
   double form_factor(int node, int cluster) const;
   float visibility(int node, int cluster) const;
-  // Links root r to cluster c, or (not far) to its children, depth first.
-  void link_cut(int r, int c, std::vector<HierarchyLink>& out,
+  // Links root r (within `radius` of its centroid) to cluster c, or (not far) to its children,
+  // depth first.
+  void link_cut(int r, double radius, int c, std::vector<HierarchyLink>& out,
                 std::vector<HierarchyLink>& polygon_links, bool polygon_visibility) const;
   // Links root r to every root of leaf cluster c but itself (F > 0), with their visibility when
   // `polygon_visibility`.
