@@ -61,7 +61,7 @@ endif()
 # Kernels and the headers they share with the host, embedded so the program runs anywhere.
 file(GLOB KERNEL_FILES CONFIGURE_DEPENDS kernels/*.cl)
 set(SHARED_HEADERS host/shared/kernel_args.h host/shared/hierarchy_kernel_args.h
-    host/shared/uniform_kernel_args.h
+    host/shared/uniform_kernel_args.h host/shared/primitive_kernel_args.h
     host/shared/formfactor.h host/shared/pair_formfactor.h host/shared/sampling.h
     host/shared/hierarchy_geometry.h host/shared/hierarchical_link.h host/shared/ambient_correction.h)
 set(EMBEDDED_SOURCES ${CMAKE_BINARY_DIR}/generated/embedded_sources.h)

@@ -12,6 +12,7 @@
 #include "cl/device.h"
 #include "cl/kernel_source.h"
 #include "cl/runtime.h"
+#include "solve/opencl/kernel_signatures.h"
 #include "solve/cpu/cpu_info.h"
 #include "util/parallel_for.h"
 
@@ -25,7 +26,10 @@ inline double median(std::vector<double> values) {
 }
 
 // kernels/copy.cl built, and its float4 copy bound from a buffer of `count` float4s (filled
-// with ones) to another: what the device benchmarks time for bandwidth and launch cost.
+// with ones) to another: what the device benchmarks time for bandwidth and launch cost. Its
+// kernels are plain cl::Kernels, their arguments set at the indices of their signatures
+// (kernel_signatures.h): the launch-cost probe times the driver's own argument setting, which a
+// BoundKernel skips for an argument that did not change.
 struct CopyProbe {
   cl::Program program;  // copy.cl: also the copy's variants beside more buffer arguments
   cl::Buffer from, to;
@@ -38,12 +42,10 @@ inline CopyProbe copy_probe(ClRuntime& runtime, size_t count, const std::string&
   probe.from = runtime.allocate(bytes, what);
   probe.to = runtime.allocate(bytes, what);
   CL_CHECK(runtime.queue().enqueueFillBuffer(probe.from, cl_float(1.0f), 0, bytes));
-  probe.program = runtime.build("copy", kernel_file("copy.cl"), "-cl-std=CL1.2");
-  cl_int status = CL_SUCCESS;
-  probe.kernel = cl::Kernel(probe.program, "copy_float4", &status);
-  CL_CHECK(status);
-  CL_CHECK(probe.kernel.setArg(0, probe.from));
-  CL_CHECK(probe.kernel.setArg(1, probe.to));
+  probe.program = runtime.build("copy", program_source("copy.cl"), "-cl-std=CL1.2");
+  probe.kernel = make_kernel(probe.program, CopyFloat4::kName);
+  CL_CHECK(probe.kernel.setArg(CopyFloat4::from, probe.from));
+  CL_CHECK(probe.kernel.setArg(CopyFloat4::to, probe.to));
   return probe;
 }
 

@@ -236,14 +236,18 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   const cl::Buffer &from = probe.from, &to = probe.to;
   const cl::Program& program = probe.program;
   cl::Kernel& kernel = probe.kernel;
-  cl_int status = CL_SUCCESS;
-  // The copy with 14 more buffers of `bytes` each (arguments 2 to 15), held or written.
+  // Both variants take the copy's two buffers, then b0 to b13, in the same places.
+  using Beside = CopyFloat4BesideBuffers;
+  using Into = CopyFloat4IntoBuffers;
+  static_assert(int(Beside::from) == int(Into::from) && int(Beside::to) == int(Into::to) &&
+                int(Beside::b0) == int(Into::b0) && Beside::b13 == Beside::b0 + 13 &&
+                Into::b13 == Into::b0 + 13);
+  // The copy with 14 more buffers of `bytes` each, held or written.
   const auto sixteen_buffers = [&](const char* name, size_t bytes, std::vector<cl::Buffer>& more) {
-    cl::Kernel wide(program, name, &status);
-    CL_CHECK(status);
-    CL_CHECK(wide.setArg(0, from));
-    CL_CHECK(wide.setArg(1, to));
-    for (cl_uint index = 2; index < 16; ++index) {
+    cl::Kernel wide = make_kernel(program, name);
+    CL_CHECK(wide.setArg(Beside::from, from));
+    CL_CHECK(wide.setArg(Beside::to, to));
+    for (cl_uint index = Beside::b0; index <= Beside::b13; ++index) {
       more.push_back(runtime.allocate(bytes, "launch probe"));
       CL_CHECK(wide.setArg(index, more.back()));
     }
@@ -251,11 +255,10 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   };
   constexpr size_t kSmall = 4096, kLarge = size_t(8) << 20;
   std::vector<cl::Buffer> untouched, large, written, large_written;
-  cl::Kernel wide = sixteen_buffers("copy_float4_beside_buffers", kSmall, untouched);
-  cl::Kernel wide_large = sixteen_buffers("copy_float4_beside_buffers", kLarge, large);
-  cl::Kernel wide_written = sixteen_buffers("copy_float4_into_buffers", kSmall, written);
-  cl::Kernel wide_large_written =
-      sixteen_buffers("copy_float4_into_buffers", kLarge, large_written);
+  cl::Kernel wide = sixteen_buffers(Beside::kName, kSmall, untouched);
+  cl::Kernel wide_large = sixteen_buffers(Beside::kName, kLarge, large);
+  cl::Kernel wide_written = sixteen_buffers(Into::kName, kSmall, written);
+  cl::Kernel wide_large_written = sixteen_buffers(Into::kName, kLarge, large_written);
   // `before_each(i)` runs before launch i (setting arguments, or nothing).
   const auto per_launch = [&](cl::Kernel& kernel, bool events, const auto& before_each) {
     runtime.set_profiling(events);
@@ -275,10 +278,10 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   const auto nothing = [](int) {};
   // All 16 buffer arguments set again before each launch (the first two swapped).
   const auto set_all = [&](int i) {
-    CL_CHECK(wide.setArg(0, i % 2 ? from : to));
-    CL_CHECK(wide.setArg(1, i % 2 ? to : from));
-    for (cl_uint index = 2; index < 16; ++index) {
-      CL_CHECK(wide.setArg(index, untouched[index - 2]));
+    CL_CHECK(wide.setArg(Beside::from, i % 2 ? from : to));
+    CL_CHECK(wide.setArg(Beside::to, i % 2 ? to : from));
+    for (cl_uint index = Beside::b0; index <= Beside::b13; ++index) {
+      CL_CHECK(wide.setArg(index, untouched[index - Beside::b0]));
     }
   };
   LaunchCost cost;
@@ -316,7 +319,7 @@ LaunchCost launch_cost(ClRuntime& runtime) {
   CL_CHECK(runtime.queue().finish());
   constexpr int kSets = 20000;
   const auto set_start = std::chrono::steady_clock::now();
-  for (int i = 0; i < kSets; ++i) CL_CHECK(kernel.setArg(1, i % 2 ? from : to));
+  for (int i = 0; i < kSets; ++i) CL_CHECK(kernel.setArg(CopyFloat4::to, i % 2 ? from : to));
   cost.set_arg_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - set_start).count() / kSets;
   // What growing one array costs the host: a 4 MiB buffer allocated and filled, then released.

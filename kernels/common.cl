@@ -1,8 +1,9 @@
 // Helpers shared by the kernels: element access, ray casting through the flat BVH, visibility.
-//
-// Every kernel file is compiled with host/shared/formfactor.h and pair_formfactor.h,
-// host/shared/sampling.h, the hierarchy headers, this file and block_scan.cl in front of it
-// (the host concatenates them, host/cl/kernel_source.cpp), so it builds on its own.
+
+#include "shared/kernel_args.h"
+#include "shared/formfactor.h"
+#include "shared/pair_formfactor.h"
+#include "shared/sampling.h"
 
 // MESH_ARGS and BVH_ARGS are lists of shared/kernel_args.h. Where bvh_indices' header names
 // each array's start:

@@ -1,5 +1,8 @@
 // The gather matrix K_ij = F_ij V_ij, one work-item per entry, a band of rows per launch.
 
+#include "shared/uniform_kernel_args.h"
+#include "common.cl"
+
 #ifndef FORMFACTOR_GROUP_WIDTH
 #define FORMFACTOR_GROUP_WIDTH 64
 #endif

@@ -1,9 +1,16 @@
 // Form factors and visibility of candidate links between hierarchy nodes: only the links a
 // refine round makes (or the root pairs) are evaluated, and a round's replacements are then
-// decided by the oracle (hierarchy_oracle.cl, which comes first in this program). Nodes are
+// decided by the oracle (hierarchy_oracle.cl). Nodes are
 // read through MESH_ARGS (shared/kernel_args.h), which the node arrays match. The formulas are the
 // CPU's (LinkEvaluator in solve/cpu/hierarchical.cpp): hr_link_form_factor and the rays of
 // hr_ray_counts.
+
+#include "shared/hierarchy_kernel_args.h"
+#include "shared/sampling.h"
+#include "shared/hierarchy_geometry.h"
+#include "shared/hierarchical_link.h"
+#include "common.cl"
+#include "hierarchy_oracle.cl"
 
 // V of a candidate whose rays are still to be cast: candidate_value leaves it, the rays
 // (candidate_visibility, replace_links) replace it.

@@ -2,8 +2,7 @@
 // once the rounds end (host/solve/opencl/device_merge.cpp), so that a round touches
 // only the links it makes and the whole arrays move once per iteration. Node n's next segment
 // holds its kept links in their old order, then the links added to it ordered by sender: the
-// same arrays every run, whatever order the rounds added them in. hierarchy_oracle.cl comes
-// first in this program.
+// same arrays every run, whatever order the rounds added them in.
 //
 // The rounds number the added links of each receiver as they add them, in any order
 // (replace_links, hierarchy_links.cl, counting them in `arrivals`), and the oracle of its
@@ -12,6 +11,11 @@
 // and scans those by blocks; scatter_merged completes the segment starts, moves the kept links
 // and files the added ones by receiver; order_arrivals puts each added link at its rank by
 // sender among its receiver's.
+
+#include "shared/hierarchy_kernel_args.h"
+#include "shared/hierarchical_link.h"
+#include "block_scan.cl"
+#include "hierarchy_oracle.cl"
 
 // The kept links of [from, to) (from <= to), from decide_links' blocks: their own exclusive
 // prefix sums (kept_scan) and their totals (kept_totals).

@@ -4,6 +4,11 @@
 // a round makes). The decisions are the CPU's (solve/cpu/hierarchical.cpp), from the same
 // formulas (shared/hierarchical_link.h).
 
+#include "shared/hierarchy_kernel_args.h"
+#include "shared/hierarchy_geometry.h"
+#include "shared/hierarchical_link.h"
+#include "block_scan.cl"
+
 // The round's counts, one buffer the kernels keep current so that the host reads it as it is:
 // [ROUND_ADDED_AT] the links the iteration's rounds have added (replace_links counts them, the
 // merge of hierarchy_merge.cl takes them in), [3] the change of B of the last iteration (a

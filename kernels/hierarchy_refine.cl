@@ -2,7 +2,7 @@
 // (host/solve/opencl/device_refine.cpp and device_root_links.cpp run them; docs/DESIGN.md
 // section 4): the oracle over every link for an iteration's first round, the splits of the
 // leaves a round flags, and the initial linking of the roots. The oracle and the round's counts
-// are hierarchy_oracle.cl's, which comes first in this program.
+// are hierarchy_oracle.cl's.
 //
 // Nodes are structure-of-arrays buffers indexed by node id, a node's four children contiguous.
 // Links are arrays grouped by receiver: node n's are [link_begin[n], +link_count_of[n]).
@@ -11,6 +11,12 @@
 // children, at slots from the flags the oracle counted per block; the four links that replace
 // each refined one are evaluated and decided in hierarchy_links.cl, and the links an iteration adds are
 // merged into the arrays grouped by receiver once its rounds end (hierarchy_merge.cl).
+
+#include "shared/hierarchy_kernel_args.h"
+#include "shared/hierarchy_geometry.h"
+#include "shared/hierarchical_link.h"
+#include "block_scan.cl"
+#include "hierarchy_oracle.cl"
 
 // The oracle on links [0, link_count): the first round of an iteration (the later rounds are
 // decided by replace_links, hierarchy_links.cl, on the replacements they make), two links

@@ -1,6 +1,12 @@
 // Gather and push/pull of hierarchical radiosity on the flattened hierarchy buffers (the CPU's
 // gather and push_pull in solve/cpu/hierarchical.cpp).
 
+#include "shared/hierarchy_kernel_args.h"
+#include "shared/hierarchy_geometry.h"
+#include "shared/hierarchical_link.h"
+#include "shared/ambient_correction.h"
+#include "block_scan.cl"
+
 #ifndef GATHER_GROUP_SIZE
 #define GATHER_GROUP_SIZE 256
 #endif

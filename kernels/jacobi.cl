@@ -2,6 +2,8 @@
 // float4 reads along the row and a fixed tree in local memory, so each row's sum has the same order
 // on every run.
 
+#include "shared/uniform_kernel_args.h"
+
 #ifndef SWEEP_GROUP_SIZE
 #define SWEEP_GROUP_SIZE 256
 #endif

@@ -1,6 +1,9 @@
 // Progressive refinement on the device: pick the shooter (argmax of unshot power), shoot its
 // unshot radiosity to every receiver with form factors computed on the fly (no matrix).
 
+#include "shared/uniform_kernel_args.h"
+#include "common.cl"
+
 #ifndef SELECT_GROUP_SIZE
 #define SELECT_GROUP_SIZE 256
 #endif

@@ -6,11 +6,13 @@
 // or the same scan over the block totals and add_block_offsets
 // (host/solve/opencl/device_scan.cpp).
 
+#include "shared/primitive_kernel_args.h"
+#include "block_scan.cl"
+
 // Scans each block in local memory (block_scan.cl) into `out` and writes its total to
 // block_totals[group]; a scan of one block (`single`) writes it to out[count].
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_blocks(
-    uint count, int single, __global const uint *in, __global uint *out,
-    __global uint *block_totals) {
+    PARAMS_OF(SCAN_BLOCKS_ARGS)) {
   __local uint block[SCAN_BLOCK];
   uint local_id = get_local_id(0);
   uint first = get_group_id(0) * SCAN_BLOCK + local_id;
@@ -25,8 +27,7 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void scan_
 
 // Adds each block's offset (the exclusive scan of the block totals, with the grand total after
 // the last) and writes the grand total to out[count].
-__kernel void add_block_offsets(uint count, __global uint *out,
-                                __global const uint *block_offsets) {
+__kernel void add_block_offsets(PARAMS_OF(ADD_BLOCK_OFFSETS_ARGS)) {
   uint i = get_global_id(0);
   if (i < count) {
     out[i] += block_offsets[i / SCAN_BLOCK];
@@ -38,7 +39,7 @@ __kernel void add_block_offsets(uint count, __global uint *out,
 // Adds to each block the sum of the block totals before it, which its group adds up itself
 // (few blocks: cheaper than a launch), and writes the grand total to out[count].
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP_SIZE, 1, 1))) void add_block_prefix(
-    uint count, uint blocks, __global uint *out, __global const uint *block_totals) {
+    PARAMS_OF(ADD_BLOCK_PREFIX_ARGS)) {
   __local uint partial[SCAN_GROUP_SIZE];
   uint local_id = get_local_id(0);
   uint group = get_group_id(0);

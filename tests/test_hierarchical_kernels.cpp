@@ -356,7 +356,7 @@ TEST_F(HierarchicalKernel, PrefixSumsMatchExclusiveScan) {
     std::vector<cl_uint> results[2];
     for (std::vector<cl_uint>& result : results) {
       const cl::Buffer out = poisoned(runtime, count + 2, kUintPoison);
-      scan(in_buffer, out, count);
+      scan(DeviceBuffer<cl_uint>(in_buffer), DeviceBuffer<cl_uint>(out), count);
       result = download<cl_uint>(runtime, out, count + 2);
     }
     const long wrong = first_difference(results[0], expected);
@@ -1706,7 +1706,7 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
                     kGroupOptions + " -DSCATTER_SCANNED_BLOCKS=" + std::to_string(2 * kGroupSize)),
       "scatter_merged");
   const Output by_runs = place(scatter_by_runs, segment_scan, static_cast<int>(segment_blocks));
-  scan.finish(segment_scan, kNodes);
+  scan.finish(DeviceBuffer<cl_uint>(segment_scan), kNodes);
   const Output whole = place(scatter, segment_scan, 0);
   for (const Output* out : {&partly, &by_runs, &whole}) {
     SCOPED_TRACE(out == &partly    ? "totals added by scatter_merged"

@@ -469,16 +469,17 @@ TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
 // reduce_sum
 
 // The solver's DeviceSum: one reduce_sum launch per level until one value is left.
-float device_sum(ClRuntime& runtime, cl::Kernel& kernel, const cl::Buffer& values, size_t count,
-                 cl::Buffer (&scratch)[2]) {
-  const cl::Buffer* input = &values;
+float device_sum(ClRuntime& runtime, BoundKernel<ReduceSum>& kernel,
+                 const DeviceBuffer<cl_float>& values, size_t count,
+                 DeviceBuffer<cl_float> (&scratch)[2]) {
+  const DeviceBuffer<cl_float>* input = &values;
   int target = 0;
   do {
     const size_t groups = std::max<size_t>(1, (count + 2 * kGroupSize - 1) / (2 * kGroupSize));
-    CL_CHECK(kernel.setArg(0, static_cast<cl_int>(count)));
-    CL_CHECK(kernel.setArg(1, *input));
-    CL_CHECK(kernel.setArg(2, scratch[target]));
-    runtime.launch(kernel, "reduce_sum", cl::NDRange(groups * kGroupSize), cl::NDRange(kGroupSize));
+    kernel.set<ReduceSum::count>(static_cast<cl_int>(count))
+        .set<ReduceSum::values>(*input)
+        .set<ReduceSum::group_sums>(scratch[target])
+        .launch(runtime, groups * kGroupSize);
     input = &scratch[target];
     target ^= 1;
     count = groups;
@@ -515,7 +516,7 @@ using OpenClReduceSum = OpenClTest;
 
 TEST_F(OpenClReduceSum, MatchesTheDoubleSumAndRepeatsBitForBit) {
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel kernel = make_kernel(build_program(runtime, "reduce.cl"), "reduce_sum");
+  BoundKernel<ReduceSum> kernel(build_program(runtime, "reduce.cl"));
   Random random(4242);
   for (const size_t count : {1, 255, 256, 257, 511, 512, 513, 100000}) {
     // Positive, as the sums of the solver are, over 16 binary orders of magnitude.
@@ -525,12 +526,12 @@ TEST_F(OpenClReduceSum, MatchesTheDoubleSumAndRepeatsBitForBit) {
       v = static_cast<float>(random.uniform(0.001, 1.0) * std::exp2(random.uniform(-8, 8)));
       cpu += v;
     }
-    const cl::Buffer input = upload(runtime, values);
+    const DeviceBuffer<cl_float> input(upload(runtime, values));
     const size_t groups = std::max<size_t>(1, (count + 2 * kGroupSize - 1) / (2 * kGroupSize));
     float sums[2];
     for (float& sum : sums) {
-      cl::Buffer scratch[2] = {poisoned(runtime, groups, kPoison),
-                               poisoned(runtime, groups, kPoison)};
+      DeviceBuffer<cl_float> scratch[2] = {DeviceBuffer<cl_float>(poisoned(runtime, groups, kPoison)),
+                                           DeviceBuffer<cl_float>(poisoned(runtime, groups, kPoison))};
       sum = device_sum(runtime, kernel, input, count, scratch);
     }
     EXPECT_NEAR(sums[0], cpu, 1e-5 * cpu) << count << " values";
@@ -542,15 +543,15 @@ TEST_F(OpenClReduceSum, MatchesTheDoubleSumAndRepeatsBitForBit) {
   }
 }
 
-// DeviceSum itself, of one float (operator(), reduce_sum) and of four (lanes(), reduce_sum4, the
-// Jacobi sweep's sums): each lane of float4 values summed by its own tree, so the bits tree_sum
-// gives that lane's values, the same on a second call, within 1e-5 of the double sum of the
-// values' sizes (one lane of either sign, as the sweep's steps are; one of ones, whose sum is the
-// count exactly). Made for one value, each sums many (its scratch grows, up to three levels);
-// each sums only the lanes it was made for.
+// DeviceSum itself, of floats (reduce_sum) and of float4s (reduce_sum4, the Jacobi sweep's
+// sums): each lane of float4 values summed by its own tree, so the bits tree_sum gives that
+// lane's values, the same on a second call, within 1e-5 of the double sum of the values' sizes
+// (one lane of either sign, as the sweep's steps are; one of ones, whose sum is the count
+// exactly). Made for one value, each sums many (its scratch grows, up to three levels).
 TEST_F(OpenClReduceSum, DeviceSumAddsEachOfFourLanesByTheSameTree) {
   ClRuntime& runtime = shared_runtime();
-  DeviceSum one_lane(runtime, 1), four_lanes(runtime, 1, 4);
+  DeviceSum<cl_float> one_lane(runtime, 1);
+  DeviceSum<cl_float4> four_lanes(runtime, 1);
   Random random(4343);
   for (const size_t count : {1, 255, 256, 257, 511, 512, 513, 100000, 300000}) {
     SCOPED_TRACE(std::to_string(count) + " values");
@@ -568,9 +569,9 @@ TEST_F(OpenClReduceSum, DeviceSumAddsEachOfFourLanesByTheSameTree) {
         sizes[k] += std::abs(v.s[k]);
       }
     }
-    const cl::Buffer input = upload(runtime, values);
-    const std::array<double, 4> sums = four_lanes.lanes(input, count);
-    const std::array<double, 4> again = four_lanes.lanes(input, count);
+    const DeviceBuffer<cl_float4> input(upload(runtime, values));
+    const std::array<double, 4> sums = four_lanes(input, count);
+    const std::array<double, 4> again = four_lanes(input, count);
     for (int k = 0; k < 4; ++k) {
       EXPECT_NEAR(sums[k], cpu[k], 1e-5 * sizes[k]) << "lane " << k;
       EXPECT_TRUE(same_bits(float(sums[k]), float(again[k]))) << "lane " << k << " repeated";
@@ -579,13 +580,9 @@ TEST_F(OpenClReduceSum, DeviceSumAddsEachOfFourLanesByTheSameTree) {
           << tree_sum(lanes[k]);
     }
     EXPECT_EQ(sums[3], double(count));
-    const cl::Buffer first_lane = upload(runtime, lanes[0]);
+    const DeviceBuffer<cl_float> first_lane(upload(runtime, lanes[0]));
     EXPECT_TRUE(same_bits(float(one_lane(first_lane, count)), tree_sum(lanes[0])));
   }
-  const cl::Buffer input = upload(runtime, std::vector<cl_float4>(4, cl_float4{{1, 2, 3, 4}}));
-  EXPECT_THROW(four_lanes(input, 4), std::logic_error);
-  EXPECT_THROW(one_lane.lanes(input, 4), std::logic_error);
-  EXPECT_THROW(DeviceSum(runtime, 1, 2), std::logic_error);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Fails when a file under host/ includes a folder above its own layer.
+"""Fails when a file under host/ includes a folder above its own layer, or a kernel file
+includes anything but a header of host/shared/ or another kernel file.
 
 The layers, lowest first; a folder may include its own files and those of lower layers only,
 not those of a folder beside it on the same layer. Names without a folder ("embedded_sources.h")
@@ -61,10 +62,14 @@ def problems(root):
             elif theirs >= own:
                 where = "above" if theirs > own else "beside"
                 found.append(f"host/{relative}: includes {included}, a layer {where} {folder}/")
-    for path in sorted((root / "kernels").glob("*.cl")):
+    kernels = root / "kernels"
+    for path in sorted(kernels.glob("*.cl")):
         for included in INCLUDE.findall(path.read_text(encoding="utf-8")):
-            if not included.startswith("shared/"):
-                found.append(f"kernels/{path.name}: includes {included}; kernels see shared/ only")
+            shared = included.startswith("shared/") and (host / included).is_file()
+            kernel_file = "/" not in included and (kernels / included).is_file()
+            if not (shared or kernel_file):
+                found.append(f"kernels/{path.name}: includes {included}; kernels see "
+                             "host/shared/ and kernels/ only")
     return found
 
 

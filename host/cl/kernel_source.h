@@ -13,10 +13,12 @@ constexpr const char* kKernelDirectoryVariable = "RADIOSITY_KERNEL_DIR";
 // The text of one embedded file ("jacobi.cl", "formfactor.h").
 std::string kernel_file(const std::string& name);
 
-// The whole program for one kernel file: the shared headers, common.cl and block_scan.cl, then
-// the file.
+// The whole program of one kernel file: the file, each `#include "shared/formfactor.h"` or
+// `#include "common.cl"` line replaced by that file (looked up by its name alone) the first
+// time the program includes it and dropped after. Throws std::logic_error naming the file and
+// line of an include that names no embedded file.
 std::string program_source(const std::string& kernel_file_name);
-// The same with several kernel files, in order (the later may use what the earlier define).
+// The same of several files, in order, each file written once.
 std::string program_source(std::initializer_list<std::string> kernel_file_names);
 
 }  // namespace radiosity

@@ -18,8 +18,9 @@
 #ifndef RADIOSITY_AMBIENT_CORRECTION_H
 #define RADIOSITY_AMBIENT_CORRECTION_H
 
-#ifndef __OPENCL_VERSION__
 #include "shared/formfactor.h"
+
+#ifndef __OPENCL_VERSION__
 namespace radiosity {
 #endif
 

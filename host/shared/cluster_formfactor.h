@@ -18,8 +18,9 @@
 #ifndef RADIOSITY_CLUSTER_FORMFACTOR_H
 #define RADIOSITY_CLUSTER_FORMFACTOR_H
 
-#ifndef __OPENCL_VERSION__
 #include "shared/formfactor.h"
+
+#ifndef __OPENCL_VERSION__
 namespace radiosity {
 using std::fabs;
 #endif

@@ -7,8 +7,9 @@
 #ifndef RADIOSITY_HIERARCHICAL_LINK_H
 #define RADIOSITY_HIERARCHICAL_LINK_H
 
-#ifndef __OPENCL_VERSION__
 #include "shared/formfactor.h"
+
+#ifndef __OPENCL_VERSION__
 namespace radiosity {
 #endif
 

@@ -10,8 +10,9 @@
 #ifndef RADIOSITY_HIERARCHY_GEOMETRY_H
 #define RADIOSITY_HIERARCHY_GEOMETRY_H
 
-#ifndef __OPENCL_VERSION__
 #include "shared/formfactor.h"
+
+#ifndef __OPENCL_VERSION__
 namespace radiosity {
 #endif
 

@@ -5,9 +5,7 @@
 #ifndef RADIOSITY_HIERARCHY_KERNEL_ARGS_H
 #define RADIOSITY_HIERARCHY_KERNEL_ARGS_H
 
-#ifndef __OPENCL_VERSION__
 #include "shared/kernel_args.h"
-#endif
 
 // What the oracle reads of the nodes besides their areas (which the kernels take with the node
 // geometry), its thresholds (eps and shadow_eps fractions of the scene's radiated power, which

@@ -14,8 +14,9 @@
 #ifndef RADIOSITY_PAIR_FORMFACTOR_H
 #define RADIOSITY_PAIR_FORMFACTOR_H
 
-#ifndef __OPENCL_VERSION__
 #include "shared/formfactor.h"
+
+#ifndef __OPENCL_VERSION__
 namespace radiosity {
 using std::ceil;
 #define FF_CONSTANT static const

@@ -5,9 +5,7 @@
 #ifndef RADIOSITY_UNIFORM_KERNEL_ARGS_H
 #define RADIOSITY_UNIFORM_KERNEL_ARGS_H
 
-#ifndef __OPENCL_VERSION__
 #include "shared/kernel_args.h"
-#endif
 
 // formfactor_matrix.cl
 #define FORMFACTOR_MATRIX_ARGS(V, R, W)                                                       \

@@ -86,16 +86,6 @@ class GrowingBuffer {
   cl::Buffer buffer_;
 };
 
-// An element holds `values_per_element` values of T (a node's four corners, say): the kernels
-// see a T array.
-template <typename T>
-class DeviceArray : public GrowingBuffer {
- public:
-  using value_type = T;
-  DeviceArray(std::string what, DeviceMemoryBudget& budget, size_t values_per_element = 1)
-      : GrowingBuffer(values_per_element * sizeof(T), std::move(what), budget) {}
-};
-
 // A buffer of a fixed number of T values.
 template <typename T>
 class DeviceBuffer {
@@ -112,6 +102,20 @@ class DeviceBuffer {
 
  private:
   cl::Buffer buffer_;
+};
+
+// An element holds `values_per_element` values of T (a node's four corners, say): the kernels
+// see a T array.
+template <typename T>
+class DeviceArray : public GrowingBuffer {
+ public:
+  using value_type = T;
+  DeviceArray(std::string what, DeviceMemoryBudget& budget, size_t values_per_element = 1)
+      : GrowingBuffer(values_per_element * sizeof(T), std::move(what), budget) {}
+
+  // Its present allocation as a buffer of T values (for code that takes either kind; a growth
+  // replaces the allocation).
+  operator DeviceBuffer<T>() const { return DeviceBuffer<T>(buffer()); }
 };
 
 }  // namespace radiosity

@@ -4,7 +4,6 @@
 #include <algorithm>
 
 #include "cl/kernel_source.h"
-#include "solve/opencl/kernel_setup.h"
 
 namespace radiosity {
 
@@ -20,12 +19,13 @@ constexpr size_t kDirectBlocks = 2048;
 
 DeviceScan::DeviceScan(ClRuntime& runtime) : runtime_(runtime) {
   const cl::Program program = runtime.build("scan", program_source("scan.cl"), group_options());
-  scan_blocks_ = make_kernel(program, "scan_blocks");
-  add_block_offsets_ = make_kernel(program, "add_block_offsets");
-  add_block_prefix_ = make_kernel(program, "add_block_prefix");
+  scan_blocks_ = BoundKernel<ScanBlocks>(program);
+  add_block_offsets_ = BoundKernel<AddBlockOffsets>(program);
+  add_block_prefix_ = BoundKernel<AddBlockPrefix>(program);
 }
 
-void DeviceScan::operator()(const cl::Buffer& in, const cl::Buffer& out, size_t count) {
+void DeviceScan::operator()(const DeviceBuffer<cl_uint>& in, const DeviceBuffer<cl_uint>& out,
+                            size_t count) {
   scan(in, out, count, 0);
 }
 
@@ -33,23 +33,17 @@ size_t DeviceScan::blocks(size_t count) {
   return std::max<size_t>(1, (count + kBlock - 1) / kBlock);
 }
 
-bool DeviceScan::partial(const cl::Buffer& in, const cl::Buffer& out, size_t count) {
-  const size_t block_count = blocks(count);
-  set_args(scan_blocks_, 0, static_cast<cl_uint>(count), cl_int(block_count == 1), in, out,
-           level(count, 0).totals.buffer());
-  runtime_.launch(scan_blocks_, "prefix_sum", cl::NDRange(block_count * kGroupSize),
-                  cl::NDRange(kGroupSize));
-  if (block_count == 1) return false;
-  if (block_count <= kDirectBlocks) return true;
-  finish(out, count, 0);
-  return false;
-}
-
 const DeviceBuffer<cl_uint>& DeviceScan::block_totals(size_t count) {
   return level(count, 0).totals;
 }
 
-void DeviceScan::finish(const cl::Buffer& out, size_t count) { finish(out, count, 0); }
+void DeviceScan::finish(const DeviceBuffer<cl_uint>& out, size_t count) { finish(out, count, 0); }
+
+void DeviceScan::forget_arguments() {
+  scan_blocks_.forget();
+  add_block_offsets_.forget();
+  add_block_prefix_.forget();
+}
 
 DeviceScan::Level& DeviceScan::level(size_t count, size_t depth) {
   const size_t block_count = blocks(count);
@@ -63,32 +57,38 @@ DeviceScan::Level& DeviceScan::level(size_t count, size_t depth) {
   return level;
 }
 
-void DeviceScan::scan(const cl::Buffer& in, const cl::Buffer& out, size_t count, size_t depth) {
+void DeviceScan::scan(const DeviceBuffer<cl_uint>& in, const DeviceBuffer<cl_uint>& out,
+                      size_t count, size_t depth) {
   const size_t block_count = blocks(count);
-  set_args(scan_blocks_, 0, static_cast<cl_uint>(count), cl_int(block_count == 1), in, out,
-           level(count, depth).totals.buffer());
-  runtime_.launch(scan_blocks_, "prefix_sum", cl::NDRange(block_count * kGroupSize),
-                  cl::NDRange(kGroupSize));
+  scan_blocks_.set<ScanBlocks::count>(static_cast<cl_uint>(count))
+      .set<ScanBlocks::single>(cl_int(block_count == 1))
+      .set<ScanBlocks::in>(in)
+      .set<ScanBlocks::out>(out)
+      .set<ScanBlocks::block_totals>(level(count, depth).totals)
+      .launch(runtime_, block_count * kGroupSize);
   finish(out, count, depth);
 }
 
-void DeviceScan::finish(const cl::Buffer& out, size_t count, size_t depth) {
+void DeviceScan::finish(const DeviceBuffer<cl_uint>& out, size_t count, size_t depth) {
   const size_t block_count = blocks(count);
   if (block_count == 1) return;
   const cl_uint n = static_cast<cl_uint>(count);
   // The recursion may grow levels_ (moving the level): keep the handles.
-  const cl::Buffer totals = level(count, depth).totals.buffer();
-  const cl::Buffer offsets = level(count, depth).offsets.buffer();
+  const DeviceBuffer<cl_uint> totals = level(count, depth).totals;
+  const DeviceBuffer<cl_uint> offsets = level(count, depth).offsets;
   if (block_count <= kDirectBlocks) {
-    set_args(add_block_prefix_, 0, n, cl_uint(block_count), out, totals);
-    runtime_.launch(add_block_prefix_, "prefix_sum", cl::NDRange(block_count * kGroupSize),
-                    cl::NDRange(kGroupSize));
+    add_block_prefix_.set<AddBlockPrefix::count>(n)
+        .set<AddBlockPrefix::blocks>(cl_uint(block_count))
+        .set<AddBlockPrefix::out>(out)
+        .set<AddBlockPrefix::block_totals>(totals)
+        .launch(runtime_, block_count * kGroupSize);
     return;
   }
   scan(totals, offsets, block_count, depth + 1);
-  set_args(add_block_offsets_, 0, n, out, offsets);
-  runtime_.launch(add_block_offsets_, "prefix_sum", cl::NDRange(round_up(count + 1, kGroupSize)),
-                  cl::NDRange(kGroupSize));
+  add_block_offsets_.set<AddBlockOffsets::count>(n)
+      .set<AddBlockOffsets::out>(out)
+      .set<AddBlockOffsets::block_offsets>(offsets)
+      .launch(runtime_, round_up(count + 1, kGroupSize));
 }
 
 }  // namespace radiosity

@@ -3,31 +3,45 @@
 #pragma once
 
 #include <array>
+#include <type_traits>
 
 #include "cl/runtime.h"
+#include "solve/opencl/device_array.h"
+#include "solve/opencl/kernel_signatures.h"
 
 namespace radiosity {
 
+// T is cl_float (one sum, reduce_sum) or cl_float4 (each lane its own sum, reduce_sum4).
+template <typename T>
 class DeviceSum {
- public:
-  // Scratch for sums of up to `count` values of `lanes` floats (1 or 4); larger sums grow it.
-  DeviceSum(ClRuntime& runtime, size_t count, int lanes = 1);
+  static_assert(std::is_same_v<T, cl_float> || std::is_same_v<T, cl_float4>,
+                "DeviceSum sums float or float4 values");
 
-  // The sum of values[0, count) of one float each, read back as one number (4 bytes).
-  double operator()(const cl::Buffer& values, size_t count);
-  // The sums of each lane of values[0, count) of four floats each (16 bytes read).
-  std::array<double, 4> lanes(const cl::Buffer& values, size_t count);
+ public:
+  static constexpr bool kFourLanes = std::is_same_v<T, cl_float4>;
+  // One number, or the sums of the four lanes.
+  using Sum = std::conditional_t<kFourLanes, std::array<double, 4>, double>;
+
+  // Scratch for sums of up to `count` values; larger sums grow it.
+  DeviceSum(ClRuntime& runtime, size_t count);
+
+  // The sum of values[0, count), read back (4 or 16 bytes).
+  Sum operator()(const DeviceBuffer<T>& values, size_t count);
 
  private:
+  using Signature = std::conditional_t<kFourLanes, ReduceSum4, ReduceSum>;
+
   void reserve(size_t count);
-  // The reduction passes; returns the scratch buffer whose first float is the sum.
-  const cl::Buffer& reduce(const cl::Buffer& values, size_t count);
+  // The reduction passes; returns the scratch buffer whose first value is the sum.
+  const DeviceBuffer<T>& reduce(const DeviceBuffer<T>& values, size_t count);
 
   ClRuntime& runtime_;
-  cl::Kernel kernel_;
-  int lanes_;
+  BoundKernel<Signature> kernel_;
   size_t capacity_ = 0;
-  cl::Buffer scratch_[2];
+  DeviceBuffer<T> scratch_[2];
 };
+
+extern template class DeviceSum<cl_float>;
+extern template class DeviceSum<cl_float4>;
 
 }  // namespace radiosity

@@ -49,7 +49,10 @@ HierarchyDevice::HierarchyDevice(ClRuntime& runtime, const PolygonBvh* bvh,
       radiated_power(runtime, 1, "radiated power") {
   // The buffers growth replaced go when the budget releases them, not when their kernels next
   // set those arguments.
-  h.budget.before_release = [this] { kernels.forget_arguments(); };
+  h.budget.before_release = [this] {
+    kernels.forget_arguments();
+    scan.forget_arguments();
+  };
   fill(level_fill, cl_uint(0), RoundCountsReader::kMaxLevels);
 }
 

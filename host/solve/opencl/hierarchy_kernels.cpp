@@ -5,23 +5,13 @@
 
 namespace radiosity {
 
-namespace {
-
-// A hierarchical program: the oracle and the round's counts first, then `file`.
-cl::Program hierarchy_program(ClRuntime& runtime, const char* name, const char* file,
-                              const std::string& options) {
-  return runtime.build(name, program_source({"hierarchy_oracle.cl", file}), options);
-}
-
-}  // namespace
-
 HierarchyKernels::HierarchyKernels(ClRuntime& runtime, const std::string& options) {
   const cl::Program refine =
-      hierarchy_program(runtime, "hierarchy_refine", "hierarchy_refine.cl", options);
+      runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
   const cl::Program links =
-      hierarchy_program(runtime, "hierarchy_links", "hierarchy_links.cl", options);
+      runtime.build("hierarchy_links", program_source("hierarchy_links.cl"), options);
   const cl::Program merge =
-      hierarchy_program(runtime, "hierarchy_merge", "hierarchy_merge.cl", options);
+      runtime.build("hierarchy_merge", program_source("hierarchy_merge.cl"), options);
   const cl::Program solve =
       runtime.build("hierarchy_solve", program_source("hierarchy_solve.cl"), options);
   decide_links = BoundKernel<DecideLinks>(refine);

@@ -1,10 +1,12 @@
 // The host's side of every kernel whose arguments it binds by name (kernel_binding.h): one
 // KERNEL_SIGNATURE per kernel from its argument list, those of the hierarchy
 // (shared/hierarchy_kernel_args.h, kernels/hierarchy_*.cl) and of the uniform mesh's solvers
-// (shared/uniform_kernel_args.h: formfactor_matrix.cl, jacobi.cl, progressive.cl).
+// (shared/uniform_kernel_args.h: formfactor_matrix.cl, jacobi.cl, progressive.cl) and of the
+// building blocks (shared/primitive_kernel_args.h: scan.cl, reduce.cl, copy.cl).
 #pragma once
 
 #include "shared/hierarchy_kernel_args.h"
+#include "shared/primitive_kernel_args.h"
 #include "shared/uniform_kernel_args.h"
 #include "solve/opencl/kernel_binding.h"
 
@@ -42,5 +44,16 @@ KERNEL_SIGNATURE(SelectInGroups, select_in_groups, SELECT_IN_GROUPS_ARGS);
 KERNEL_SIGNATURE(SelectShooter, select_shooter, SELECT_SHOOTER_ARGS);
 KERNEL_SIGNATURE(Shoot, shoot, SHOOT_ARGS);
 KERNEL_SIGNATURE(UnshotPower, unshot_power, UNSHOT_POWER_ARGS);
+
+// The building blocks: prefix sums, sums, and the copies the benchmarks time.
+KERNEL_SIGNATURE(ScanBlocks, scan_blocks, SCAN_BLOCKS_ARGS);
+KERNEL_SIGNATURE(AddBlockOffsets, add_block_offsets, ADD_BLOCK_OFFSETS_ARGS);
+KERNEL_SIGNATURE(AddBlockPrefix, add_block_prefix, ADD_BLOCK_PREFIX_ARGS);
+KERNEL_SIGNATURE(ReduceSum, reduce_sum, REDUCE_SUM_ARGS);
+KERNEL_SIGNATURE(ReduceSum4, reduce_sum4, REDUCE_SUM4_ARGS);
+KERNEL_SIGNATURE(CopyFloat4, copy_float4, COPY_FLOAT4_ARGS);
+KERNEL_SIGNATURE(CopyFloat4BesideBuffers, copy_float4_beside_buffers,
+                 COPY_FLOAT4_BESIDE_BUFFERS_ARGS);
+KERNEL_SIGNATURE(CopyFloat4IntoBuffers, copy_float4_into_buffers, COPY_FLOAT4_INTO_BUFFERS_ARGS);
 
 }  // namespace radiosity

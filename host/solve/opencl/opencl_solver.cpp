@@ -134,7 +134,7 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
       runtime.build("jacobi", program_source("jacobi.cl"), group_options());
   BoundKernel<JacobiSweep> sweep(sweep_program);
   BoundKernel<JacobiAmbient> ambient(sweep_program);
-  DeviceSum sum(runtime, n, 4);
+  DeviceSum<cl_float4> sum(runtime, n);
 
   const int max_sweeps =
       iteration_cap(settings, kDefaultMaxSweeps, max_reflectance(problem.reflectance));
@@ -174,9 +174,9 @@ Solution solve_jacobi_opencl(ClRuntime& runtime, const RadiosityProblem& problem
       sweep.launch(runtime, (band.end_row - band.first_row) * kGroupSize);
     }
     current ^= 1;
-    if (solution.iterations == 0) escape = sum.lanes(escapes, n);
+    if (solution.iterations == 0) escape = sum(escapes, n);
     ++solution.iterations;
-    const std::array<double, 4> sums = sum.lanes(row_sums, n);
+    const std::array<double, 4> sums = sum(row_sums, n);
     solution.residual = problem.emitted_power() > 0.0 ? sums[3] / problem.emitted_power() : 0.0;
     cl_float4 scale;
     for (int c = 0; c < 3; ++c) {
@@ -260,7 +260,7 @@ Solution solve_progressive_opencl(ClRuntime& runtime, const RadiosityProblem& pr
       scene.bvh);
   BoundKernel<UnshotPower> weigh(program);
   weigh.set_from(state).set_from(scene);
-  DeviceSum sum(runtime, n);
+  DeviceSum<cl_float> sum(runtime, n);
   const auto unshot_fraction = [&] {
     weigh.launch(runtime, round_up(n, kGroupSize));
     return problem.emitted_power() > 0.0 ? sum(state.power, n) / problem.emitted_power() : 0.0;

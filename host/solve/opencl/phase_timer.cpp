@@ -7,12 +7,12 @@ namespace radiosity {
 
 namespace {
 
-// Kernels by the phase of IterationStats their device time counts in ("prefix_sum" and "fill"
-// are the names DeviceScan and the fills launch under).
-const char* const kRefineKernels[] = {DecideLinks::kName,     "prefix_sum",
-                                      SplitNodes::kName,      ScanMergedSizes::kName,
-                                      ScatterMerged::kName,   OrderArrivals::kName,
-                                      CopyRoundCounts::kName, "fill"};
+// Kernels by the phase of IterationStats their device time counts in ("fill" is the name the
+// fills launch under).
+const char* const kRefineKernels[] = {
+    DecideLinks::kName,   ScanBlocks::kName,      AddBlockPrefix::kName,  AddBlockOffsets::kName,
+    SplitNodes::kName,    ScanMergedSizes::kName, ScatterMerged::kName,   OrderArrivals::kName,
+    CopyRoundCounts::kName, "fill"};
 const char* const kFormFactorKernels[] = {CandidateFormFactors::kName};
 // replace_links makes a round's replacements, takes their F, casts their rays and runs the
 // oracle on them: rays dominate.
