@@ -34,6 +34,7 @@
 #include "solve/opencl/device_scan.h"
 #include "solve/opencl/hierarchy_kernels.h"
 #include "solve/opencl/kernel_setup.h"
+#include "solve/opencl/kernel_signatures.h"
 #include "solve/scene_form_factors.h"
 #include "util/numbers.h"
 #include "visibility/bvh.h"
@@ -60,15 +61,9 @@ cl_uint column_fixed_point_of(double column_sum) {
   return static_cast<cl_uint>(std::llround(column_sum * kColumnFixedPoint));
 }
 
-// Sets the arguments in order and launches over `count` work-items in groups of kGroupSize, as
-// HierarchyDevice::launch does.
-template <typename... Args>
-void launch(cl::Kernel& kernel, size_t count, const Args&... args) {
-  set_args(kernel, 0, args...);
-  shared_runtime().launch(kernel, "test",
-                          cl::NDRange(round_up(std::max<size_t>(count, 1), kGroupSize)),
-                          cl::NDRange(kGroupSize));
-}
+// The work-items of a launch over `count` items in groups of kGroupSize (BoundKernel::launch's
+// local size), as HierarchyDevice::launch takes them.
+size_t launch_size(size_t count) { return round_up(std::max<size_t>(count, 1), kGroupSize); }
 
 glm::dvec3 dvec3_of(const cl_float4& v) { return glm::dvec3(v.s[0], v.s[1], v.s[2]); }
 
@@ -210,12 +205,8 @@ struct NodeBuffers {
         sent_gains(upload(runtime, v.sent_gains)),
         column_sums(upload(runtime, v.column_sums)) {}
 
-  // MESH_ARGS (shared/kernel_args.h) from argument `first`; returns the next free index.
-  int bind_mesh(cl::Kernel& kernel, int first) const {
-    return set_args(kernel, first, corners, corner_counts, normals, centroids, areas, surfaces);
-  }
-
-  // The same arrays under MESH_ARGS' names, for a kernel bound by name (BoundKernel::set_from).
+  // The mesh's arrays alone, under MESH_ARGS' names (shared/kernel_args.h), for
+  // BoundKernel::set_from where the other node arrays must not be bound by their names.
   struct Mesh {
     DeviceBuffer<cl_float4> corners;
     DeviceBuffer<cl_int> corner_counts;
@@ -223,11 +214,7 @@ struct NodeBuffers {
     DeviceBuffer<cl_float> areas;
     DeviceBuffer<cl_int> surfaces;
   };
-  Mesh mesh() const {
-    return {DeviceBuffer<cl_float4>(corners), DeviceBuffer<cl_int>(corner_counts),
-            DeviceBuffer<cl_float4>(normals), DeviceBuffer<cl_float4>(centroids),
-            DeviceBuffer<cl_float>(areas),    DeviceBuffer<cl_int>(surfaces)};
-  }
+  Mesh mesh() const { return {corners, corner_counts, normals, centroids, areas, surfaces}; }
 
   NodeValues download_all(ClRuntime& runtime, size_t count) const {
     NodeValues v;
@@ -252,9 +239,17 @@ struct NodeBuffers {
     return v;
   }
 
-  cl::Buffer corners, corner_counts, normals, centroids, areas, surfaces, reflectance, emission,
-      radiosity, gathered, parents, first_child, levels, scene_form_factors, ambient_gains, sent,
-      sent_gains, column_sums;
+  // Under NODE_ARGS' names, so that BoundKernel::set_from binds them.
+  DeviceBuffer<cl_float4> corners;
+  DeviceBuffer<cl_int> corner_counts;
+  DeviceBuffer<cl_float4> normals, centroids;
+  DeviceBuffer<cl_float> areas;
+  DeviceBuffer<cl_int> surfaces;
+  DeviceBuffer<cl_float4> reflectance, emission, radiosity, gathered;
+  DeviceBuffer<cl_int> parents, first_child, levels;
+  DeviceBuffer<cl_float> scene_form_factors;
+  DeviceBuffer<cl_float4> ambient_gains, sent, sent_gains;
+  DeviceBuffer<cl_uint> column_sums;
 };
 
 // A node's geometry as the device sees it (the float values), in double for the references.
@@ -426,19 +421,18 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   }
 
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel decide =
-      make_kernel(hierarchy_program(runtime, "hierarchy_refine.cl"), "decide_links");
-  const cl::Buffer receivers_buffer = upload(runtime, receivers);
-  const cl::Buffer senders_buffer = upload(runtime, senders);
-  const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
-  const cl::Buffer visibilities_buffer = upload(runtime, visibilities);
-  const cl::Buffer radiosity_buffer = upload(runtime, radiosity);
-  const cl::Buffer emission_buffer = upload(runtime, emission);
-  const cl::Buffer areas_buffer = upload(runtime, areas);
-  const cl::Buffer levels_buffer = upload(runtime, levels);
-  const cl::Buffer first_child_buffer = upload(runtime, first_child);
-  const cl::Buffer radiated_power =
-      upload(runtime, std::vector<cl_float>{static_cast<float>(kRadiatedPower)});
+  BoundKernel<DecideLinks> decide(hierarchy_program(runtime, "hierarchy_refine.cl"));
+  const DeviceBuffer<cl_int> receivers_buffer(upload(runtime, receivers));
+  const DeviceBuffer<cl_int> senders_buffer(upload(runtime, senders));
+  const DeviceBuffer<cl_float> form_factors_buffer(upload(runtime, form_factors));
+  const DeviceBuffer<cl_float> visibilities_buffer(upload(runtime, visibilities));
+  const DeviceBuffer<cl_float4> radiosity_buffer(upload(runtime, radiosity));
+  const DeviceBuffer<cl_float4> emission_buffer(upload(runtime, emission));
+  const DeviceBuffer<cl_float> areas_buffer(upload(runtime, areas));
+  const DeviceBuffer<cl_int> levels_buffer(upload(runtime, levels));
+  const DeviceBuffer<cl_int> first_child_buffer(upload(runtime, first_child));
+  const DeviceBuffer<cl_float> radiated_power(
+      upload(runtime, std::vector<cl_float>{static_cast<float>(kRadiatedPower)}));
 
   std::vector<cl_uchar> expected_decisions(kLinks);
   std::vector<cl_uint> expected_split(kNodes, 0);
@@ -463,25 +457,43 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
   for (int d = 0; d < 3; ++d) EXPECT_GT(counts[d], kLinks / 20) << "decision " << d;
   EXPECT_GT(shadow_refined, 20) << "partly occluded links refined below eps";
 
-  const cl::Buffer decisions = poisoned(runtime, kLinks, kBytePoison);
-  const cl::Buffer links_by_slot = poisoned(runtime, kLinks, kIntPoison);
+  const DeviceBuffer<cl_uchar> decisions(poisoned(runtime, kLinks, kBytePoison));
+  const DeviceBuffer<cl_int> links_by_slot(poisoned(runtime, kLinks, kIntPoison));
   // The pair at 2 and 3; 0 and 1 hold the other round's counts.
-  const cl::Buffer counters = upload(runtime, std::vector<cl_uint>{31, 7, 0, 0});
+  const DeviceBuffer<cl_uint> counters(upload(runtime, std::vector<cl_uint>{31, 7, 0, 0}));
   // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
-  const cl::Buffer split_wanted = poisoned(runtime, kNodes, cl_uint(0));
+  const DeviceBuffer<cl_uint> split_wanted(poisoned(runtime, kNodes, cl_uint(0)));
   // As are the split counts (replace_links clears them).
   const size_t blocks = DeviceHierarchy::split_blocks(kNodes);
-  const cl::Buffer split_counts = poisoned(runtime, blocks, cl_uint(0));
+  const DeviceBuffer<cl_uint> split_counts(poisoned(runtime, blocks, cl_uint(0)));
   const size_t scan_blocks = DeviceScan::blocks(kCounted);
   ASSERT_GT(scan_blocks, 3u);
-  const cl::Buffer kept_scan = poisoned(runtime, kLinks + 1, kUintPoison);
-  const cl::Buffer kept_totals = poisoned(runtime, scan_blocks + 1, kUintPoison);
-  set_args(decide, 0, cl_int(kCounted), receivers_buffer, senders_buffer, form_factors_buffer,
-           visibilities_buffer, areas_buffer, radiosity_buffer, emission_buffer, levels_buffer,
-           first_child_buffer, eps_fraction, shadow_fraction, radiated_power, kMinArea,
-           cl_int(kMaxDepth), split_wanted, split_counts, counters, cl_int(2), decisions,
-           links_by_slot, kept_scan, kept_totals);
-  runtime.launch(decide, "test", cl::NDRange(scan_blocks * kGroupSize), cl::NDRange(kGroupSize));
+  const DeviceBuffer<cl_uint> kept_scan(poisoned(runtime, kLinks + 1, kUintPoison));
+  const DeviceBuffer<cl_uint> kept_totals(poisoned(runtime, scan_blocks + 1, kUintPoison));
+  decide.set<DecideLinks::link_count>(cl_int(kCounted))
+      .set<DecideLinks::receivers>(receivers_buffer)
+      .set<DecideLinks::senders>(senders_buffer)
+      .set<DecideLinks::form_factors>(form_factors_buffer)
+      .set<DecideLinks::visibilities>(visibilities_buffer)
+      .set<DecideLinks::areas>(areas_buffer)
+      .set<DecideLinks::radiosity>(radiosity_buffer)
+      .set<DecideLinks::emission>(emission_buffer)
+      .set<DecideLinks::levels>(levels_buffer)
+      .set<DecideLinks::first_child>(first_child_buffer)
+      .set<DecideLinks::eps>(eps_fraction)
+      .set<DecideLinks::shadow_eps>(shadow_fraction)
+      .set<DecideLinks::radiated_power>(radiated_power)
+      .set<DecideLinks::min_area>(kMinArea)
+      .set<DecideLinks::max_depth>(cl_int(kMaxDepth))
+      .set<DecideLinks::split_wanted>(split_wanted)
+      .set<DecideLinks::split_counts>(split_counts)
+      .set<DecideLinks::round_counts>(counters)
+      .set<DecideLinks::counters>(cl_int(2))
+      .set<DecideLinks::decisions>(decisions)
+      .set<DecideLinks::refined_links>(links_by_slot)
+      .set<DecideLinks::kept_scan>(kept_scan)
+      .set<DecideLinks::kept_totals>(kept_totals)
+      .launch(runtime, scan_blocks * kGroupSize);
   const std::vector<cl_uchar> device_decisions = download<cl_uchar>(runtime, decisions, kLinks);
   const std::vector<cl_int> device_links = download<cl_int>(runtime, links_by_slot, kLinks);
   const std::vector<cl_uint> all_counters = download<cl_uint>(runtime, counters, 4);
@@ -537,34 +549,54 @@ TEST_F(HierarchicalKernel, DecideLinksMatchesTheDoubleOracle) {
 TEST_F(HierarchicalKernel, DecideLinksScansKeptFlagsOfWholeBlocks) {
   const size_t links = 4 * kGroupSize, nodes = 8;
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel decide =
-      make_kernel(hierarchy_program(runtime, "hierarchy_refine.cl"), "decide_links");
+  BoundKernel<DecideLinks> decide(hierarchy_program(runtime, "hierarchy_refine.cl"));
   std::vector<cl_int> receivers(links), senders(links);
   for (size_t k = 0; k < links; ++k) {
     receivers[k] = static_cast<int>(k % nodes);
     senders[k] = static_cast<int>((k + 1) % nodes);
   }
-  const cl::Buffer r = upload(runtime, receivers), s = upload(runtime, senders);
-  const cl::Buffer f = upload(runtime, std::vector<cl_float>(links, 1e-3f));
-  const cl::Buffer v = upload(runtime, std::vector<cl_float>(links, 1.0f));
-  const cl::Buffer areas = upload(runtime, std::vector<cl_float>(nodes, 0.5f));
-  const cl::Buffer radiosity = upload(runtime, std::vector<cl_float4>(nodes, float4_of({1, 1, 1})));
-  const cl::Buffer emission = upload(runtime, std::vector<cl_float4>(nodes, float4_of({0, 0, 0})));
-  const cl::Buffer levels = upload(runtime, std::vector<cl_int>(nodes, 0));
-  const cl::Buffer first_child = upload(runtime, std::vector<cl_int>(nodes, -1));
-  const cl::Buffer split_wanted = poisoned(runtime, nodes, cl_uint(0));
-  const cl::Buffer split_counts = poisoned(runtime, 1, cl_uint(0));
-  const cl::Buffer counters = upload(runtime, std::vector<cl_uint>{0, 0});
-  const cl::Buffer decisions = poisoned(runtime, links, kBytePoison);
-  const cl::Buffer refined = poisoned(runtime, links, kIntPoison);
-  const cl::Buffer kept_scan = poisoned(runtime, links + 2, kUintPoison);
-  const cl::Buffer kept_totals = poisoned(runtime, 3, kUintPoison);
-  const cl::Buffer radiated_power = upload(runtime, std::vector<cl_float>{8.0f});
-  set_args(decide, 0, cl_int(links), r, s, f, v, areas, radiosity, emission, levels, first_child,
-           0.125f, 0.03125f, radiated_power, 1e-3f, cl_int(4), split_wanted, split_counts, counters,
-           cl_int(0), decisions, refined, kept_scan, kept_totals);
-  runtime.launch(decide, "test", cl::NDRange(DeviceScan::blocks(links) * kGroupSize),
-                 cl::NDRange(kGroupSize));
+  const DeviceBuffer<cl_int> r(upload(runtime, receivers)), s(upload(runtime, senders));
+  const DeviceBuffer<cl_float> f(upload(runtime, std::vector<cl_float>(links, 1e-3f)));
+  const DeviceBuffer<cl_float> v(upload(runtime, std::vector<cl_float>(links, 1.0f)));
+  const DeviceBuffer<cl_float> areas(upload(runtime, std::vector<cl_float>(nodes, 0.5f)));
+  const DeviceBuffer<cl_float4> radiosity(
+      upload(runtime, std::vector<cl_float4>(nodes, float4_of({1, 1, 1}))));
+  const DeviceBuffer<cl_float4> emission(
+      upload(runtime, std::vector<cl_float4>(nodes, float4_of({0, 0, 0}))));
+  const DeviceBuffer<cl_int> levels(upload(runtime, std::vector<cl_int>(nodes, 0)));
+  const DeviceBuffer<cl_int> first_child(upload(runtime, std::vector<cl_int>(nodes, -1)));
+  const DeviceBuffer<cl_uint> split_wanted(poisoned(runtime, nodes, cl_uint(0)));
+  const DeviceBuffer<cl_uint> split_counts(poisoned(runtime, 1, cl_uint(0)));
+  const DeviceBuffer<cl_uint> counters(upload(runtime, std::vector<cl_uint>{0, 0}));
+  const DeviceBuffer<cl_uchar> decisions(poisoned(runtime, links, kBytePoison));
+  const DeviceBuffer<cl_int> refined(poisoned(runtime, links, kIntPoison));
+  const DeviceBuffer<cl_uint> kept_scan(poisoned(runtime, links + 2, kUintPoison));
+  const DeviceBuffer<cl_uint> kept_totals(poisoned(runtime, 3, kUintPoison));
+  const DeviceBuffer<cl_float> radiated_power(upload(runtime, std::vector<cl_float>{8.0f}));
+  decide.set<DecideLinks::link_count>(cl_int(links))
+      .set<DecideLinks::receivers>(r)
+      .set<DecideLinks::senders>(s)
+      .set<DecideLinks::form_factors>(f)
+      .set<DecideLinks::visibilities>(v)
+      .set<DecideLinks::areas>(areas)
+      .set<DecideLinks::radiosity>(radiosity)
+      .set<DecideLinks::emission>(emission)
+      .set<DecideLinks::levels>(levels)
+      .set<DecideLinks::first_child>(first_child)
+      .set<DecideLinks::eps>(0.125f)
+      .set<DecideLinks::shadow_eps>(0.03125f)
+      .set<DecideLinks::radiated_power>(radiated_power)
+      .set<DecideLinks::min_area>(1e-3f)
+      .set<DecideLinks::max_depth>(cl_int(4))
+      .set<DecideLinks::split_wanted>(split_wanted)
+      .set<DecideLinks::split_counts>(split_counts)
+      .set<DecideLinks::round_counts>(counters)
+      .set<DecideLinks::counters>(cl_int(0))
+      .set<DecideLinks::decisions>(decisions)
+      .set<DecideLinks::refined_links>(refined)
+      .set<DecideLinks::kept_scan>(kept_scan)
+      .set<DecideLinks::kept_totals>(kept_totals)
+      .launch(runtime, DeviceScan::blocks(links) * kGroupSize);
   EXPECT_EQ(download<cl_uchar>(runtime, decisions, links), std::vector<cl_uchar>(links, HR_KEEP));
   std::vector<cl_uint> expected_scan(links + 2, kUintPoison);
   for (size_t k = 0; k < links; ++k) expected_scan[k] = cl_uint(k % (2 * kGroupSize));
@@ -646,18 +678,20 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   }
 
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel split = make_kernel(hierarchy_program(runtime, "hierarchy_refine.cl"), "split_nodes");
+  // (The signature, which this test's fixture hides.)
+  using Args = radiosity::SplitNodes;
+  BoundKernel<Args> split(hierarchy_program(runtime, "hierarchy_refine.cl"));
   const NodeBuffers nodes(runtime, before);
   // Given the offsets, the counts are poison (the kernel must take the offsets); not given, the
   // offsets are (it must not read them).
   const std::vector<cl_uint> counts_given =
       offsets_given ? std::vector<cl_uint>(blocks, kUintPoison) : split_counts;
-  const cl::Buffer counts_buffer = upload(runtime, counts_given);
-  const cl::Buffer offsets_buffer =
-      offsets_given ? upload(runtime, split_offsets) : poisoned(runtime, blocks + 1, kUintPoison);
-  const cl::Buffer link_begin_buffer = upload(runtime, link_begin);
-  const cl::Buffer link_count_buffer = upload(runtime, link_count);
-  const cl::Buffer arrivals_buffer = upload(runtime, arrivals);
+  const DeviceBuffer<cl_uint> counts_buffer(upload(runtime, counts_given));
+  const DeviceBuffer<cl_uint> offsets_buffer(
+      offsets_given ? upload(runtime, split_offsets) : poisoned(runtime, blocks + 1, kUintPoison));
+  const DeviceBuffer<cl_int> link_begin_buffer(upload(runtime, link_begin));
+  const DeviceBuffer<cl_int> link_count_buffer(upload(runtime, link_count));
+  const DeviceBuffer<cl_uint> arrivals_buffer(upload(runtime, arrivals));
   // The round's counts: three the kernel leaves alone, then the nodes per level before the
   // round, to which the kernel adds the children it makes.
   constexpr int kLevels = 8;
@@ -667,23 +701,31 @@ TEST_P(SplitNodes, MatchHierarchySplit) {
   // split_wanted is read and cleared, with room for the children's flags after it.
   std::vector<cl_uint> wanted_and_room = split_wanted;
   wanted_and_room.resize(allocated, kUintPoison);
-  const cl::Buffer wanted_buffer = upload(runtime, wanted_and_room);
+  const DeviceBuffer<cl_uint> wanted_buffer(upload(runtime, wanted_and_room));
   // The round's counters at 0: 1000 links refined, then the leaves to split. With none to
   // split, or with room for one child less than they make, nothing changes.
   round_counts[1] = static_cast<cl_uint>(splits);
-  const cl::Buffer round_counts_buffer = upload(runtime, round_counts);
-  const auto split_launch = [&](const cl::Buffer& counts, size_t node_room) {
-    launch(split, HR_CHILD_COUNT * node_count, cl_int(node_count), cl_int(node_room), cl_int(0),
-           cl_int(h.root_count), cl_int(receiver_samples), wanted_buffer, counts_buffer,
-           cl_int(offsets_given), offsets_buffer, nodes.corners, nodes.corner_counts, nodes.normals,
-           nodes.centroids, nodes.areas, nodes.surfaces, nodes.reflectance, nodes.emission,
-           nodes.radiosity, nodes.gathered, nodes.parents, nodes.first_child, nodes.levels,
-           nodes.scene_form_factors, nodes.ambient_gains, nodes.sent, nodes.sent_gains,
-           nodes.column_sums, link_begin_buffer, link_count_buffer, arrivals_buffer, counts);
+  const DeviceBuffer<cl_uint> round_counts_buffer(upload(runtime, round_counts));
+  const auto split_launch = [&](const DeviceBuffer<cl_uint>& counts, size_t node_room) {
+    split.set<Args::node_count>(cl_int(node_count))
+        .set<Args::node_room>(cl_int(node_room))
+        .set<Args::counters>(cl_int(0))
+        .set<Args::root_count>(cl_int(h.root_count))
+        .set<Args::receiver_samples>(cl_int(receiver_samples))
+        .set<Args::split_wanted>(wanted_buffer)
+        .set<Args::split_counts>(counts_buffer)
+        .set<Args::offsets_given>(cl_int(offsets_given))
+        .set<Args::split_offsets>(offsets_buffer)
+        .set<Args::link_begin>(link_begin_buffer)
+        .set<Args::link_count_of>(link_count_buffer)
+        .set<Args::arrivals>(arrivals_buffer)
+        .set<Args::round_counts>(counts)
+        .set_from(nodes)
+        .launch(runtime, launch_size(HR_CHILD_COUNT * node_count));
   };
   std::vector<cl_uint> no_splits = round_counts;
   no_splits[1] = 0;
-  const cl::Buffer no_splits_buffer = upload(runtime, no_splits);
+  const DeviceBuffer<cl_uint> no_splits_buffer(upload(runtime, no_splits));
   split_launch(no_splits_buffer, allocated);
   split_launch(round_counts_buffer, capacity - 1);
   EXPECT_EQ(download<cl_uint>(runtime, wanted_buffer, allocated), wanted_and_room);
@@ -825,9 +867,11 @@ TEST_F(HierarchicalKernel, UndoSplitsMakesLeavesOfTheParentsOfChildrenPastTheCou
     if (expected[n] >= kNodes) expected[n] = -1;
   }
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel undo = make_kernel(hierarchy_program(runtime, "hierarchy_refine.cl"), "undo_splits");
-  const cl::Buffer first_child = upload(runtime, before);
-  launch(undo, before.size(), cl_int(kNodes), first_child);
+  BoundKernel<UndoSplits> undo(hierarchy_program(runtime, "hierarchy_refine.cl"));
+  const DeviceBuffer<cl_int> first_child(upload(runtime, before));
+  undo.set<UndoSplits::node_count>(cl_int(kNodes))
+      .set<UndoSplits::first_child>(first_child)
+      .launch(runtime, launch_size(before.size()));
   EXPECT_EQ(download<cl_int>(runtime, first_child, before.size()), expected);
   EXPECT_EQ(expected[2] + expected[4] + expected[7] + expected[9], -4) << "not trivial";
 }
@@ -1257,27 +1301,37 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
 
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = hierarchy_program(runtime, "hierarchy_links.cl");
-  cl::Kernel replace = make_kernel(program, "replace_links");
-  cl::Kernel pairs = make_kernel(program, "candidate_form_factors");
-  cl::Kernel rays = make_kernel(program, "candidate_visibility");
+  // (The signature, which this test's fixture hides.)
+  using Args = radiosity::ReplaceLinks;
+  BoundKernel<Args> replace(program);
+  BoundKernel<CandidateFormFactors> pairs(program);
+  BoundKernel<CandidateVisibility> rays(program);
   const NodeBuffers nodes(runtime, values);
   const PolygonBvh bvh(c.scene.polygons);
   const DeviceBvh device_bvh(runtime, &bvh);
 
   // The expected F and V: candidate_form_factors, then candidate_visibility, on the pairs.
-  const cl::Buffer pair_r_buffer = upload(runtime, pair_r);
-  const cl::Buffer pair_s_buffer = upload(runtime, pair_s);
-  const cl::Buffer pair_f = poisoned(runtime, count, kPoison);
-  const cl::Buffer pair_v = poisoned(runtime, count, kPoison);
-  int next = set_args(pairs, 0, cl_int(count), pair_r_buffer, pair_s_buffer,
-                      cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
-  set_args(pairs, device_bvh.bind(pairs, nodes.bind_mesh(pairs, next)), pair_f, pair_v);
-  runtime.launch(pairs, "test", cl::NDRange(round_up(count, kGroupSize)), cl::NDRange(kGroupSize));
+  const CandidatePairs pair_buffers(runtime, pair_r, pair_s);
+  const DeviceBuffer<cl_float> pair_f(poisoned(runtime, count, kPoison));
+  const DeviceBuffer<cl_float> pair_v(poisoned(runtime, count, kPoison));
+  pairs.set<CandidateFormFactors::count>(cl_int(count))
+      .set<CandidateFormFactors::form_factor_kind>(cl_int(FF_KIND_ANALYTIC))
+      .set<CandidateFormFactors::receiver_samples>(cl_int(1))
+      .set<CandidateFormFactors::rays>(cl_int(kRays))
+      .set<CandidateFormFactors::form_factors>(pair_f)
+      .set<CandidateFormFactors::visibilities>(pair_v)
+      .set_from(pair_buffers)
+      .set_from(nodes.mesh())
+      .set_from(device_bvh)
+      .launch(runtime, round_up(count, kGroupSize));
   const std::vector<cl_float> untraced_v = download<cl_float>(runtime, pair_v, count);
-  next = set_args(rays, 0, cl_int(count), pair_r_buffer, pair_s_buffer, cl_int(kRays));
-  set_args(rays, device_bvh.bind(rays, nodes.bind_mesh(rays, next)), pair_v);
-  runtime.launch(rays, "test", cl::NDRange(round_up(count * kRayLanes, kGroupSize)),
-                 cl::NDRange(kGroupSize));
+  rays.set<CandidateVisibility::count>(cl_int(count))
+      .set<CandidateVisibility::rays>(cl_int(kRays))
+      .set<CandidateVisibility::visibilities>(pair_v)
+      .set_from(pair_buffers)
+      .set_from(nodes.mesh())
+      .set_from(device_bvh)
+      .launch(runtime, round_up(count * kRayLanes, kGroupSize));
   const std::vector<cl_float> expected_f = download<cl_float>(runtime, pair_f, count);
   const std::vector<cl_float> expected_v = download<cl_float>(runtime, pair_v, count);
   const auto channel_sum = [](const cl_float4& v) { return double(v.s[0]) + v.s[1] + v.s[2]; };
@@ -1293,21 +1347,21 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
   // As fractions of a radiated power of 2 (exact in hr_threshold_power's 8 bits).
   const float eps = static_cast<float>(seen[seen.size() / 2]);
   const float shadow_eps = eps * kShadowFraction;
-  const cl::Buffer radiated_power = upload(runtime, std::vector<cl_float>{2.0f});
+  const DeviceBuffer<cl_float> radiated_power(upload(runtime, std::vector<cl_float>{2.0f}));
 
-  const cl::Buffer receivers_buffer = upload(runtime, receivers);
-  const cl::Buffer senders_buffer = upload(runtime, senders);
-  const cl::Buffer refined_decisions_buffer = upload(runtime, refined_decisions);
-  const cl::Buffer refined_slots =
-      upload(runtime, std::vector<cl_int>(refined.begin(), refined.end()));
+  const DeviceBuffer<cl_int> receivers_buffer(upload(runtime, receivers));
+  const DeviceBuffer<cl_int> senders_buffer(upload(runtime, senders));
+  const DeviceBuffer<cl_uchar> refined_decisions_buffer(upload(runtime, refined_decisions));
+  const DeviceBuffer<cl_int> refined_slots(
+      upload(runtime, std::vector<cl_int>(refined.begin(), refined.end())));
   const size_t bound =
       GetParam().bound_factor > 0 ? GetParam().bound_factor * count : count + 3 * kGroupSize;
-  const cl::Buffer candidate_r = poisoned(runtime, bound, kIntPoison);
-  const cl::Buffer candidate_s = poisoned(runtime, bound, kIntPoison);
-  const cl::Buffer decisions = poisoned(runtime, bound, kBytePoison);
-  const cl::Buffer next_slots = poisoned(runtime, bound + 1, kIntPoison);
+  const DeviceBuffer<cl_int> candidate_r(poisoned(runtime, bound, kIntPoison));
+  const DeviceBuffer<cl_int> candidate_s(poisoned(runtime, bound, kIntPoison));
+  const DeviceBuffer<cl_uchar> decisions(poisoned(runtime, bound, kBytePoison));
+  const DeviceBuffer<cl_int> next_slots(poisoned(runtime, bound + 1, kIntPoison));
   // The kernel only sets flags; split_nodes leaves them cleared for it, so must the test.
-  const cl::Buffer split_wanted = poisoned(runtime, nodes_count, cl_uint(0));
+  const DeviceBuffer<cl_uint> split_wanted(poisoned(runtime, nodes_count, cl_uint(0)));
   // The round made 99 children: its node room must hold them beside the nodes.
   constexpr cl_uint kSplits = 99;
   const cl_int node_room = cl_int(nodes_count + HR_CHILD_COUNT * kSplits);
@@ -1316,37 +1370,66 @@ TEST_P(ReplaceLinks, EvaluateAndDecideTheFourReplacementsOfEachRefinedLink) {
   const size_t blocks = DeviceHierarchy::split_blocks(size_t(node_room));
   std::vector<cl_uint> spent_split_counts(blocks + 1);
   for (cl_uint& value : spent_split_counts) value = static_cast<cl_uint>(1 + random.below(50));
-  const cl::Buffer spent_split_counts_buffer = upload(runtime, spent_split_counts);
-  const cl::Buffer next_split_counts = poisoned(runtime, blocks, cl_uint(0));
-  const cl::Buffer added_r = poisoned(runtime, bound + 1, kIntPoison);
-  const cl::Buffer added_s = poisoned(runtime, bound + 1, kIntPoison);
-  const cl::Buffer added_f = poisoned(runtime, bound + 1, kPoison);
-  const cl::Buffer added_v = poisoned(runtime, bound + 1, kPoison);
+  const DeviceBuffer<cl_uint> spent_split_counts_buffer(upload(runtime, spent_split_counts));
+  const DeviceBuffer<cl_uint> next_split_counts(poisoned(runtime, blocks, cl_uint(0)));
+  const DeviceBuffer<cl_int> added_r(poisoned(runtime, bound + 1, kIntPoison));
+  const DeviceBuffer<cl_int> added_s(poisoned(runtime, bound + 1, kIntPoison));
+  const DeviceBuffer<cl_float> added_f(poisoned(runtime, bound + 1, kPoison));
+  const DeviceBuffer<cl_float> added_v(poisoned(runtime, bound + 1, kPoison));
   // Links that rounds before added to a node: up to 3.
   std::vector<cl_uint> arrivals_before(nodes_count);
   for (size_t n = 0; n < nodes_count; ++n) arrivals_before[n] = cl_uint(random.below(4));
-  const cl::Buffer arrivals = upload(runtime, arrivals_before);
-  const cl::Buffer arrival_numbers = poisoned(runtime, bound + 1, kUintPoison);
+  const DeviceBuffer<cl_uint> arrivals(upload(runtime, arrivals_before));
+  const DeviceBuffer<cl_uint> arrival_numbers(poisoned(runtime, bound + 1, kUintPoison));
   // The round's counts: 17 links added before, its pair at 6 (refined, leaves split), the next
   // round's at 0 (zero), the spent pair at 4 (anything).
   constexpr int kRefinedAt = 6, kNextAt = 0, kSpentAt = 4;
   constexpr cl_uint kAddedBefore = 17;
   std::vector<cl_uint> round_counts = {0, 0, kAddedBefore, 1234, 55, 66, 0, kSplits, 77};
   round_counts[kRefinedAt] = static_cast<cl_uint>(refined.size());
-  const cl::Buffer counts = upload(runtime, round_counts);
+  const DeviceBuffer<cl_uint> counts(upload(runtime, round_counts));
   const auto replace_with = [&](size_t launch_bound, cl_int room) {
-    int next =
-        set_args(replace, 0, cl_int(launch_bound), cl_int(per_group), cl_int(kRefinedAt),
-                 cl_int(nodes_count), room, cl_int(kSpentAt), spent_split_counts_buffer,
-                 receivers_buffer, senders_buffer, refined_decisions_buffer, refined_slots,
-                 candidate_r, candidate_s, cl_int(FF_KIND_ANALYTIC), cl_int(1), cl_int(kRays));
-    next = device_bvh.bind(replace, nodes.bind_mesh(replace, next));
-    set_args(replace, next, nodes.radiosity, nodes.emission, nodes.levels, nodes.first_child,
-             eps / 2.0f, shadow_eps / 2.0f, radiated_power, kMinArea, cl_int(kMaxDepth),
-             split_wanted, next_split_counts, counts, cl_int(kNextAt), decisions, next_slots,
-             added_r, added_s, added_f, added_v, arrivals, arrival_numbers);
     const size_t groups = (launch_bound + per_group - 1) / per_group;
-    runtime.launch(replace, "test", cl::NDRange(groups * kGroupSize), cl::NDRange(kGroupSize));
+    replace.set<Args::bound>(cl_int(launch_bound))
+        .set<Args::per_group>(cl_int(per_group))
+        .set<Args::refined_at>(cl_int(kRefinedAt))
+        .set<Args::node_count>(cl_int(nodes_count))
+        .set<Args::node_room>(room)
+        .set<Args::spent_counters>(cl_int(kSpentAt))
+        .set<Args::spent_split_counts>(spent_split_counts_buffer)
+        .set<Args::receivers>(receivers_buffer)
+        .set<Args::senders>(senders_buffer)
+        .set<Args::refined_decisions>(refined_decisions_buffer)
+        .set<Args::refined_slots>(refined_slots)
+        .set<Args::candidate_receivers>(candidate_r)
+        .set<Args::candidate_senders>(candidate_s)
+        .set<Args::form_factor_kind>(cl_int(FF_KIND_ANALYTIC))
+        .set<Args::receiver_samples>(cl_int(1))
+        .set<Args::rays>(cl_int(kRays))
+        .set<Args::radiosity>(nodes.radiosity)
+        .set<Args::emission>(nodes.emission)
+        .set<Args::levels>(nodes.levels)
+        .set<Args::first_child>(nodes.first_child)
+        .set<Args::eps>(eps / 2.0f)
+        .set<Args::shadow_eps>(shadow_eps / 2.0f)
+        .set<Args::radiated_power>(radiated_power)
+        .set<Args::min_area>(kMinArea)
+        .set<Args::max_depth>(cl_int(kMaxDepth))
+        .set<Args::split_wanted>(split_wanted)
+        .set<Args::split_counts>(next_split_counts)
+        .set<Args::round_counts>(counts)
+        .set<Args::counters>(cl_int(kNextAt))
+        .set<Args::decisions>(decisions)
+        .set<Args::refined_links>(next_slots)
+        .set<Args::added_receivers>(added_r)
+        .set<Args::added_senders>(added_s)
+        .set<Args::added_form_factors>(added_f)
+        .set<Args::added_visibilities>(added_v)
+        .set<Args::arrivals>(arrivals)
+        .set<Args::arrival_numbers>(arrival_numbers)
+        .set_from(nodes.mesh())
+        .set_from(device_bvh)
+        .launch(runtime, groups * kGroupSize);
   };
   std::vector<cl_uint> spent_cleared = round_counts;
   spent_cleared[kSpentAt] = spent_cleared[kSpentAt + 1] = 0;
@@ -1632,35 +1715,42 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
 
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = hierarchy_program(runtime, "hierarchy_merge.cl");
-  cl::Kernel sizes = make_kernel(program, "scan_merged_sizes");
-  cl::Kernel scatter = make_kernel(program, "scatter_merged");
-  cl::Kernel order = make_kernel(program, "order_arrivals");
-  const cl::Buffer begin_buffer = upload(runtime, link_begin);
-  const cl::Buffer count_buffer = upload(runtime, link_count);
-  const cl::Buffer r_buffer = upload(runtime, receivers);
-  const cl::Buffer s_buffer = upload(runtime, senders);
-  const cl::Buffer f_buffer = upload(runtime, form_factors);
-  const cl::Buffer v_buffer = upload(runtime, visibilities);
-  const cl::Buffer d_buffer = upload(runtime, decisions);
-  const cl::Buffer ar_buffer = upload(runtime, added_receivers);
-  const cl::Buffer as_buffer = upload(runtime, added_senders);
-  const cl::Buffer af_buffer = upload(runtime, added_f);
-  const cl::Buffer av_buffer = upload(runtime, added_v);
+  BoundKernel<ScanMergedSizes> sizes(program);
+  BoundKernel<ScatterMerged> scatter(program);
+  BoundKernel<OrderArrivals> order(program);
+  const DeviceBuffer<cl_int> begin_buffer(upload(runtime, link_begin));
+  const DeviceBuffer<cl_int> count_buffer(upload(runtime, link_count));
+  const DeviceBuffer<cl_int> r_buffer(upload(runtime, receivers));
+  const DeviceBuffer<cl_int> s_buffer(upload(runtime, senders));
+  const DeviceBuffer<cl_float> f_buffer(upload(runtime, form_factors));
+  const DeviceBuffer<cl_float> v_buffer(upload(runtime, visibilities));
+  const DeviceBuffer<cl_uchar> d_buffer(upload(runtime, decisions));
+  const DeviceBuffer<cl_int> ar_buffer(upload(runtime, added_receivers));
+  const DeviceBuffer<cl_int> as_buffer(upload(runtime, added_senders));
+  const DeviceBuffer<cl_float> af_buffer(upload(runtime, added_f));
+  const DeviceBuffer<cl_float> av_buffer(upload(runtime, added_v));
   const KeptBlocks kept_blocks = kept_blocks_of(decisions, links);
-  const cl::Buffer kept_scan = upload(runtime, kept_blocks.scan);
-  const cl::Buffer kept_totals = upload(runtime, kept_blocks.totals);
-  const cl::Buffer arrivals = upload(runtime, arrival_counts);
-  const cl::Buffer numbers = upload(runtime, arrival_numbers);
-  const cl::Buffer next_count = poisoned(runtime, kNodes, kIntPoison);
-  const cl::Buffer segment_scan = poisoned(runtime, kNodes + 1, kUintPoison);
+  const DeviceBuffer<cl_uint> kept_scan(upload(runtime, kept_blocks.scan));
+  const DeviceBuffer<cl_uint> kept_totals(upload(runtime, kept_blocks.totals));
+  const DeviceBuffer<cl_uint> arrivals(upload(runtime, arrival_counts));
+  const DeviceBuffer<cl_uint> numbers(upload(runtime, arrival_numbers));
+  const DeviceBuffer<cl_int> next_count(poisoned(runtime, kNodes, kIntPoison));
+  const DeviceBuffer<cl_uint> segment_scan(poisoned(runtime, kNodes + 1, kUintPoison));
   DeviceScan scan(runtime);
   const size_t segment_blocks = DeviceScan::blocks(kNodes);
   ASSERT_GE(segment_blocks, 3u);
-  const cl::Buffer segment_totals = scan.block_totals(kNodes);
+  const DeviceBuffer<cl_uint> segment_totals = scan.block_totals(kNodes);
 
-  set_args(sizes, 0, cl_uint(kNodes), begin_buffer, count_buffer, kept_scan, kept_totals, arrivals,
-           next_count, segment_scan, segment_totals);
-  runtime.launch(sizes, "test", cl::NDRange(segment_blocks * kGroupSize), cl::NDRange(kGroupSize));
+  sizes.set<ScanMergedSizes::node_count>(cl_uint(kNodes))
+      .set<ScanMergedSizes::link_begin>(begin_buffer)
+      .set<ScanMergedSizes::link_count_of>(count_buffer)
+      .set<ScanMergedSizes::kept_scan>(kept_scan)
+      .set<ScanMergedSizes::kept_totals>(kept_totals)
+      .set<ScanMergedSizes::arrivals>(arrivals)
+      .set<ScanMergedSizes::next_count>(next_count)
+      .set<ScanMergedSizes::segment_scan>(segment_scan)
+      .set<ScanMergedSizes::block_totals>(segment_totals)
+      .launch(runtime, segment_blocks * kGroupSize);
   EXPECT_EQ(download<cl_uint>(runtime, arrivals, kNodes), std::vector<cl_uint>(kNodes, 0))
       << "arrivals left for the next merge";
 
@@ -1670,21 +1760,58 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
     std::vector<cl_int> begin;
     std::vector<cl_uint> counts;
   };
-  const auto place = [&](cl::Kernel& scatter_kernel, const cl::Buffer& scanned, int blocks_to_add) {
-    const cl::Buffer next_begin = poisoned(runtime, kNodes + 2, kIntPoison);
-    const cl::Buffer nr = poisoned(runtime, merged + 1, kIntPoison);
-    const cl::Buffer ns = poisoned(runtime, merged + 1, kIntPoison);
-    const cl::Buffer nf = poisoned(runtime, merged + 1, kPoison);
-    const cl::Buffer nv = poisoned(runtime, merged + 1, kPoison);
-    const cl::Buffer merge_order = poisoned(runtime, merged + 1, kIntPoison);
-    const cl::Buffer counts = upload(runtime, std::vector<cl_uint>{5, 6, cl_uint(added), 8, 9});
-    launch(scatter_kernel, std::max({links, added, kNodes + 1}), cl_int(links), r_buffer, s_buffer,
-           f_buffer, v_buffer, d_buffer, kept_scan, kept_totals, begin_buffer, count_buffer,
-           scanned, segment_totals, cl_int(blocks_to_add), cl_int(kNodes), next_begin, nr, ns, nf,
-           nv, cl_int(added), ar_buffer, numbers, merge_order, counts);
-    launch(order, added, cl_int(added), ar_buffer, as_buffer, af_buffer, av_buffer, begin_buffer,
-           count_buffer, kept_scan, kept_totals, next_begin, next_count, merge_order, nr, ns, nf,
-           nv);
+  const auto place = [&](BoundKernel<ScatterMerged>& scatter_kernel,
+                         const DeviceBuffer<cl_uint>& scanned, int blocks_to_add) {
+    const DeviceBuffer<cl_int> next_begin(poisoned(runtime, kNodes + 2, kIntPoison));
+    const DeviceBuffer<cl_int> nr(poisoned(runtime, merged + 1, kIntPoison));
+    const DeviceBuffer<cl_int> ns(poisoned(runtime, merged + 1, kIntPoison));
+    const DeviceBuffer<cl_float> nf(poisoned(runtime, merged + 1, kPoison));
+    const DeviceBuffer<cl_float> nv(poisoned(runtime, merged + 1, kPoison));
+    const DeviceBuffer<cl_int> merge_order(poisoned(runtime, merged + 1, kIntPoison));
+    const DeviceBuffer<cl_uint> counts(
+        upload(runtime, std::vector<cl_uint>{5, 6, cl_uint(added), 8, 9}));
+    scatter_kernel.set<ScatterMerged::link_count>(cl_int(links))
+        .set<ScatterMerged::link_receivers>(r_buffer)
+        .set<ScatterMerged::link_senders>(s_buffer)
+        .set<ScatterMerged::link_form_factors>(f_buffer)
+        .set<ScatterMerged::link_visibilities>(v_buffer)
+        .set<ScatterMerged::link_decisions>(d_buffer)
+        .set<ScatterMerged::kept_scan>(kept_scan)
+        .set<ScatterMerged::kept_totals>(kept_totals)
+        .set<ScatterMerged::link_begin>(begin_buffer)
+        .set<ScatterMerged::link_count_of>(count_buffer)
+        .set<ScatterMerged::segment_scan>(scanned)
+        .set<ScatterMerged::segment_totals>(segment_totals)
+        .set<ScatterMerged::segment_blocks>(cl_int(blocks_to_add))
+        .set<ScatterMerged::node_count>(cl_int(kNodes))
+        .set<ScatterMerged::next_begin>(next_begin)
+        .set<ScatterMerged::next_receivers>(nr)
+        .set<ScatterMerged::next_senders>(ns)
+        .set<ScatterMerged::next_form_factors>(nf)
+        .set<ScatterMerged::next_visibilities>(nv)
+        .set<ScatterMerged::added_count>(cl_int(added))
+        .set<ScatterMerged::added_receivers>(ar_buffer)
+        .set<ScatterMerged::arrival_numbers>(numbers)
+        .set<ScatterMerged::merge_order>(merge_order)
+        .set<ScatterMerged::round_counts>(counts)
+        .launch(runtime, launch_size(std::max({links, added, kNodes + 1})));
+    order.set<OrderArrivals::added_count>(cl_int(added))
+        .set<OrderArrivals::added_receivers>(ar_buffer)
+        .set<OrderArrivals::added_senders>(as_buffer)
+        .set<OrderArrivals::added_form_factors>(af_buffer)
+        .set<OrderArrivals::added_visibilities>(av_buffer)
+        .set<OrderArrivals::link_begin>(begin_buffer)
+        .set<OrderArrivals::link_count_of>(count_buffer)
+        .set<OrderArrivals::kept_scan>(kept_scan)
+        .set<OrderArrivals::kept_totals>(kept_totals)
+        .set<OrderArrivals::next_begin>(next_begin)
+        .set<OrderArrivals::next_count>(next_count)
+        .set<OrderArrivals::merge_order>(merge_order)
+        .set<OrderArrivals::next_receivers>(nr)
+        .set<OrderArrivals::next_senders>(ns)
+        .set<OrderArrivals::next_form_factors>(nf)
+        .set<OrderArrivals::next_visibilities>(nv)
+        .launch(runtime, launch_size(added));
     Output out;
     const std::vector<cl_int> r = download<cl_int>(runtime, nr, merged + 1);
     const std::vector<cl_int> s = download<cl_int>(runtime, ns, merged + 1);
@@ -1700,11 +1827,10 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
   };
   const Output partly = place(scatter, segment_scan, static_cast<int>(segment_blocks));
   // scan_totals with one total per run of its local scan.
-  cl::Kernel scatter_by_runs = make_kernel(
+  BoundKernel<ScatterMerged> scatter_by_runs(
       runtime.build("hierarchy_merge_runs",
                     program_source({"hierarchy_oracle.cl", "hierarchy_merge.cl"}),
-                    kGroupOptions + " -DSCATTER_SCANNED_BLOCKS=" + std::to_string(2 * kGroupSize)),
-      "scatter_merged");
+                    kGroupOptions + " -DSCATTER_SCANNED_BLOCKS=" + std::to_string(2 * kGroupSize)));
   const Output by_runs = place(scatter_by_runs, segment_scan, static_cast<int>(segment_blocks));
   scan.finish(segment_scan, kNodes);
   const Output whole = place(scatter, segment_scan, 0);
@@ -1786,22 +1912,30 @@ TEST_F(HierarchicalKernel, GatherLinksMatchesTheCpuGatherAndRepeats) {
   }
 
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel kernel = make_kernel(build_program(runtime, "hierarchy_solve.cl"), "gather_links");
-  const cl::Buffer begin_buffer = upload(runtime, link_begin);
-  const cl::Buffer count_buffer = upload(runtime, link_count);
-  const cl::Buffer senders_buffer = upload(runtime, senders);
-  const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
-  const cl::Buffer visibilities_buffer = upload(runtime, visibilities);
-  const cl::Buffer sent_buffer = upload(runtime, sent);
-  const cl::Buffer reflectance_buffer = upload(runtime, reflectance);
+  BoundKernel<GatherLinks> kernel(build_program(runtime, "hierarchy_solve.cl"));
+  const DeviceBuffer<cl_int> begin_buffer(upload(runtime, link_begin));
+  const DeviceBuffer<cl_int> count_buffer(upload(runtime, link_count));
+  const DeviceBuffer<cl_int> senders_buffer(upload(runtime, senders));
+  const DeviceBuffer<cl_float> form_factors_buffer(upload(runtime, form_factors));
+  const DeviceBuffer<cl_float> visibilities_buffer(upload(runtime, visibilities));
+  const DeviceBuffer<cl_float4> sent_buffer(upload(runtime, sent));
+  const DeviceBuffer<cl_float4> reflectance_buffer(upload(runtime, reflectance));
   std::vector<cl_float4> runs[2];
   std::vector<cl_float2> linked_runs[2];
   for (int run = 0; run < 2; ++run) {
-    const cl::Buffer gathered = poisoned(runtime, nodes, cl_float4(poison4()));
-    const cl::Buffer linked = poisoned(runtime, nodes, cl_float2{{kPoison, kPoison}});
-    launch(kernel, nodes * kGatherLanes, cl_int(nodes), begin_buffer, count_buffer, senders_buffer,
-           form_factors_buffer, visibilities_buffer, sent_buffer, reflectance_buffer, gathered,
-           linked);
+    const DeviceBuffer<cl_float4> gathered(poisoned(runtime, nodes, cl_float4(poison4())));
+    const DeviceBuffer<cl_float2> linked(poisoned(runtime, nodes, cl_float2{{kPoison, kPoison}}));
+    kernel.set<GatherLinks::node_count>(cl_int(nodes))
+        .set<GatherLinks::link_begin>(begin_buffer)
+        .set<GatherLinks::link_count_of>(count_buffer)
+        .set<GatherLinks::senders>(senders_buffer)
+        .set<GatherLinks::form_factors>(form_factors_buffer)
+        .set<GatherLinks::visibilities>(visibilities_buffer)
+        .set<GatherLinks::sent>(sent_buffer)
+        .set<GatherLinks::reflectance>(reflectance_buffer)
+        .set<GatherLinks::gathered>(gathered)
+        .set<GatherLinks::linked_form_factors>(linked)
+        .launch(runtime, launch_size(nodes * kGatherLanes));
     runs[run] = download<cl_float4>(runtime, gathered, nodes);
     linked_runs[run] = download<cl_float2>(runtime, linked, nodes);
   }
@@ -1917,20 +2051,31 @@ TEST_F(HierarchicalKernel, SumColumnsMatchesTheCpuColumnSumsInFixedPoint) {
   EXPECT_LT(to_interior, static_cast<int>(kLinks * 4 / 5)) << "links to leaves";
 
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel kernel = make_kernel(build_program(runtime, "hierarchy_solve.cl"), "sum_columns");
-  const cl::Buffer receivers_buffer = upload(runtime, receivers);
-  const cl::Buffer senders_buffer = upload(runtime, senders);
-  const cl::Buffer form_factors_buffer = upload(runtime, form_factors);
-  const cl::Buffer areas = upload(runtime, values.areas);
-  const cl::Buffer first_child = upload(runtime, values.first_child);
-  const cl::Buffer gains = upload(runtime, values.ambient_gains);
-  const cl::Buffer sent_gains = upload(runtime, values.sent_gains);
+  BoundKernel<SumColumns> kernel(build_program(runtime, "hierarchy_solve.cl"));
+  const DeviceBuffer<cl_int> receivers_buffer(upload(runtime, receivers));
+  const DeviceBuffer<cl_int> senders_buffer(upload(runtime, senders));
+  const DeviceBuffer<cl_float> form_factors_buffer(upload(runtime, form_factors));
+  const DeviceBuffer<cl_float> areas(upload(runtime, values.areas));
+  const DeviceBuffer<cl_int> first_child(upload(runtime, values.first_child));
+  const DeviceBuffer<cl_float4> gains(upload(runtime, values.ambient_gains));
+  const DeviceBuffer<cl_float4> sent_gains(upload(runtime, values.sent_gains));
   // Zero for the nodes (as add_ambient and split_nodes leave them), poison past them.
   std::vector<cl_uint> start(nodes, 0u);
   start.push_back(kUintPoison);
-  const cl::Buffer sums = upload(runtime, start);
-  launch(kernel, kLinks, cl_int(kLinks), receivers_buffer, senders_buffer, form_factors_buffer,
-         areas, first_child, gains, sent_gains, sums);
+  const DeviceBuffer<cl_uint> sums(upload(runtime, start));
+  const auto sum_launch = [&] {
+    kernel.set<SumColumns::link_count>(cl_int(kLinks))
+        .set<SumColumns::receivers>(receivers_buffer)
+        .set<SumColumns::senders>(senders_buffer)
+        .set<SumColumns::form_factors>(form_factors_buffer)
+        .set<SumColumns::areas>(areas)
+        .set<SumColumns::first_child>(first_child)
+        .set<SumColumns::ambient_gains>(gains)
+        .set<SumColumns::sent_gains>(sent_gains)
+        .set<SumColumns::column_sums>(sums)
+        .launch(runtime, launch_size(kLinks));
+  };
+  sum_launch();
   const std::vector<cl_uint> once = download<cl_uint>(runtime, sums, nodes + 1);
   EXPECT_EQ(once[nodes], kUintPoison) << "past the nodes";
   int many = 0;
@@ -1950,8 +2095,7 @@ TEST_F(HierarchicalKernel, SumColumnsMatchesTheCpuColumnSumsInFixedPoint) {
   EXPECT_GT(many, static_cast<int>(pool.size() * 3 / 4)) << "senders of many links";
   EXPECT_GT(largest, 1.0) << "column sums of more than one link's share";
   EXPECT_LT(std::abs(error), 0.1 * kLinks) << "the shares rounded to nearest";
-  launch(kernel, kLinks, cl_int(kLinks), receivers_buffer, senders_buffer, form_factors_buffer,
-         areas, first_child, gains, sent_gains, sums);
+  sum_launch();
   const std::vector<cl_uint> twice = download<cl_uint>(runtime, sums, nodes + 1);
   for (size_t n = 0; n < nodes; ++n) ASSERT_EQ(twice[n], 2 * once[n]) << "node " << n;
   EXPECT_EQ(twice[nodes], kUintPoison) << "past the nodes";
@@ -2189,34 +2333,51 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
 
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = build_program(runtime, "hierarchy_solve.cl");
-  cl::Kernel pull_leaves = make_kernel(program, "pull_leaves");
-  cl::Kernel pull_level = make_kernel(program, "pull_level");
-  cl::Kernel pull_top_levels = make_kernel(program, "pull_top_levels");
-  cl::Kernel add_ambient = make_kernel(program, "add_ambient");
+  BoundKernel<PullLeaves> pull_leaves(program);
+  BoundKernel<PullLevel> pull_level(program);
+  BoundKernel<PullTopLevels> pull_top_levels(program);
+  BoundKernel<AddAmbient> add_ambient(program);
   const NodeBuffers buffers(runtime, values);
-  const cl::Buffer linked_buffer = upload(runtime, linked);
-  const cl::Buffer gains = poisoned(runtime, nodes, poison4());
-  const cl::Buffer sent_gains = poisoned(runtime, nodes, poison4());
+  const DeviceBuffer<cl_float2> linked_buffer(upload(runtime, linked));
+  const DeviceBuffer<cl_float4> gains(poisoned(runtime, nodes, poison4()));
+  const DeviceBuffer<cl_float4> sent_gains(poisoned(runtime, nodes, poison4()));
   std::vector<cl_uint> sizes(kLevelCount, 0);
   for (size_t n = 0; n < nodes; ++n) ++sizes[h.level[n]];
   std::vector<cl_uint> round_counts(kRoundLevelsAt, 7);
   round_counts.insert(round_counts.end(), sizes.begin(), sizes.end());
-  const cl::Buffer counts = upload(runtime, round_counts);
-  const cl::Buffer level_fill = upload(runtime, std::vector<cl_uint>(kLevelCount, 0));
-  const cl::Buffer level_nodes = poisoned(runtime, nodes, kIntPoison);
+  const DeviceBuffer<cl_uint> counts(upload(runtime, round_counts));
+  const DeviceBuffer<cl_uint> level_fill(upload(runtime, std::vector<cl_uint>(kLevelCount, 0)));
+  const DeviceBuffer<cl_int> level_nodes(poisoned(runtime, nodes, kIntPoison));
   const size_t groups = round_up(nodes, kGroupSize) / kGroupSize;
   ASSERT_GE(groups, 3u);
   cl_float8 poison8;
   for (float& v : poison8.s) v = kPoison;
-  // One group's sums more than the launch covers, which must stay poisoned.
-  const cl::Buffer change = poisoned(runtime, groups + 1, poison8);
-  const cl::Buffer ambient = poisoned(runtime, 1, poison4());
-  const auto leaves = [&](bool list, const cl::Buffer& lists, bool balance) {
-    launch(pull_leaves, nodes, cl_int(nodes), buffers.parents, buffers.first_child, buffers.areas,
-           buffers.emission, buffers.reflectance, buffers.gathered, linked_buffer,
-           buffers.scene_form_factors, cl_int(balance), buffers.column_sums, buffers.radiosity,
-           gains, buffers.sent, sent_gains, change, cl_int(list), buffers.levels, counts,
-           level_fill, lists);
+  // One group's sums more than the launch covers, which must stay poisoned (8 floats a group).
+  const DeviceBuffer<cl_float> change(poisoned(runtime, groups + 1, poison8));
+  const DeviceBuffer<cl_float4> ambient(poisoned(runtime, 1, poison4()));
+  const auto leaves = [&](bool list, const DeviceBuffer<cl_int>& lists, bool balance) {
+    pull_leaves.set<PullLeaves::node_count>(cl_int(nodes))
+        .set<PullLeaves::parents>(buffers.parents)
+        .set<PullLeaves::first_child>(buffers.first_child)
+        .set<PullLeaves::areas>(buffers.areas)
+        .set<PullLeaves::emission>(buffers.emission)
+        .set<PullLeaves::reflectance>(buffers.reflectance)
+        .set<PullLeaves::gathered>(buffers.gathered)
+        .set<PullLeaves::linked_form_factors>(linked_buffer)
+        .set<PullLeaves::scene_form_factors>(buffers.scene_form_factors)
+        .set<PullLeaves::balance_columns>(cl_int(balance))
+        .set<PullLeaves::column_sums>(buffers.column_sums)
+        .set<PullLeaves::radiosity>(buffers.radiosity)
+        .set<PullLeaves::ambient_gains>(gains)
+        .set<PullLeaves::sent>(buffers.sent)
+        .set<PullLeaves::sent_gains>(sent_gains)
+        .set<PullLeaves::change_sums>(change)
+        .set<PullLeaves::list_levels>(cl_int(list))
+        .set<PullLeaves::levels>(buffers.levels)
+        .set<PullLeaves::round_counts>(counts)
+        .set<PullLeaves::level_fill>(level_fill)
+        .set<PullLeaves::level_nodes>(lists)
+        .launch(runtime, launch_size(nodes));
   };
   leaves(true, level_nodes, true);
   const std::vector<cl_int> listed = download<cl_int>(runtime, level_nodes, nodes);
@@ -2248,6 +2409,23 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   for (size_t n = 0; n < nodes; ++n) {
     if (!h.is_leaf(static_cast<int>(n))) leaf_sent[n] = poison4();
   }
+  // pull_top_levels over the levels above `top`, summing the groups' change sums `sums`.
+  const auto top_levels = [&](int top, const DeviceBuffer<cl_float>& sums) {
+    pull_top_levels.set<PullTopLevels::top_levels>(cl_int(top))
+        .set<PullTopLevels::level_nodes>(level_nodes)
+        .set<PullTopLevels::first_child>(buffers.first_child)
+        .set<PullTopLevels::areas>(buffers.areas)
+        .set<PullTopLevels::radiosity>(buffers.radiosity)
+        .set<PullTopLevels::ambient_gains>(gains)
+        .set<PullTopLevels::sent>(buffers.sent)
+        .set<PullTopLevels::sent_gains>(sent_gains)
+        .set<PullTopLevels::change_groups>(cl_int(groups))
+        .set<PullTopLevels::change_sums>(sums)
+        .set<PullTopLevels::round_counts>(counts)
+        .set<PullTopLevels::level_fill>(level_fill)
+        .set<PullTopLevels::ambient>(ambient)
+        .launch(runtime, launch_size(1));
+  };
   // The levels below `top` by pull_level (the deepest interior level alone, then two levels per
   // launch, the last one alone if left), then those above by pull_top_levels, which sums the
   // change and the ambient scale and zeroes the counters.
@@ -2255,14 +2433,20 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     for (int interior = depth; interior > top;) {
       const bool two = interior - top >= 2;
       const int level = interior - (two ? 2 : 1);
-      launch(pull_level, sizes[level], cl_int(starts[level]), cl_int(sizes[level]), cl_int(two),
-             level_nodes, buffers.first_child, buffers.areas, buffers.radiosity, gains,
-             buffers.sent, sent_gains);
+      pull_level.set<PullLevel::first>(cl_int(starts[level]))
+          .set<PullLevel::count>(cl_int(sizes[level]))
+          .set<PullLevel::two_levels>(cl_int(two))
+          .set<PullLevel::level_nodes>(level_nodes)
+          .set<PullLevel::first_child>(buffers.first_child)
+          .set<PullLevel::areas>(buffers.areas)
+          .set<PullLevel::radiosity>(buffers.radiosity)
+          .set<PullLevel::ambient_gains>(gains)
+          .set<PullLevel::sent>(buffers.sent)
+          .set<PullLevel::sent_gains>(sent_gains)
+          .launch(runtime, launch_size(sizes[level]));
       interior = level;
     }
-    launch(pull_top_levels, 1, cl_int(top), level_nodes, buffers.first_child, buffers.areas,
-           buffers.radiosity, gains, buffers.sent, sent_gains, cl_int(groups), change, counts,
-           level_fill, ambient);
+    top_levels(top, change);
   };
   pull(3);
   EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount),
@@ -2396,10 +2580,8 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
     }
     v.s[kSumArea] = static_cast<float>(random.uniform(0.5, 2));
   }
-  const cl::Buffer fresh_change = upload(runtime, fresh);
-  launch(pull_top_levels, 1, cl_int(0), level_nodes, buffers.first_child, buffers.areas,
-         buffers.radiosity, gains, buffers.sent, sent_gains, cl_int(groups), fresh_change, counts,
-         level_fill, ambient);
+  const DeviceBuffer<cl_float> fresh_change(upload(runtime, fresh));
+  top_levels(0, fresh_change);
   const std::array<float, kSumLanes> fresh_summed = group_sum_on_host(fresh);
   EXPECT_TRUE(same_bits(change_in_counts(), fresh_summed[kSumChange]));
   const cl_float4 fresh_scale = download<cl_float4>(runtime, ambient, 1)[0];
@@ -2412,7 +2594,7 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
 
   // Not listing, pull_leaves files nothing (and gives the leaves the same B and gains again; not
   // balancing, the same t and what is sent).
-  const cl::Buffer untouched = poisoned(runtime, nodes, kIntPoison);
+  const DeviceBuffer<cl_int> untouched(poisoned(runtime, nodes, kIntPoison));
   leaves(false, untouched, false);
   EXPECT_EQ(download<cl_int>(runtime, untouched, nodes), std::vector<cl_int>(nodes, kIntPoison));
   EXPECT_EQ(download<cl_uint>(runtime, level_fill, kLevelCount),
@@ -2476,14 +2658,20 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
   ASSERT_GT(std::count_if(values.column_sums.begin(), values.column_sums.end(),
                           [](cl_uint v) { return v > 0; }),
             static_cast<long>(nodes / 2));
-  const cl::Buffer ambient_radiosity = upload(runtime, before_ambient);
-  const cl::Buffer ambient_gains = upload(runtime, gains_and_past);
-  const cl::Buffer ambient_sent = upload(runtime, sent_before);
-  const cl::Buffer ambient_sent_gains = upload(runtime, sent_gains_and_past);
-  const cl::Buffer ambient_columns = upload(runtime, columns_before);
-  const cl::Buffer first_scale = upload(runtime, std::vector<cl_float4>{scale});
-  launch(add_ambient, nodes, cl_int(nodes), first_scale, ambient_gains, ambient_sent_gains,
-         ambient_radiosity, ambient_sent, ambient_columns);
+  const DeviceBuffer<cl_float4> ambient_radiosity(upload(runtime, before_ambient));
+  const DeviceBuffer<cl_float4> ambient_gains(upload(runtime, gains_and_past));
+  const DeviceBuffer<cl_float4> ambient_sent(upload(runtime, sent_before));
+  const DeviceBuffer<cl_float4> ambient_sent_gains(upload(runtime, sent_gains_and_past));
+  const DeviceBuffer<cl_uint> ambient_columns(upload(runtime, columns_before));
+  const DeviceBuffer<cl_float4> first_scale(upload(runtime, std::vector<cl_float4>{scale}));
+  add_ambient.set<AddAmbient::node_count>(cl_int(nodes))
+      .set<AddAmbient::ambient>(first_scale)
+      .set<AddAmbient::ambient_gains>(ambient_gains)
+      .set<AddAmbient::sent_gains>(ambient_sent_gains)
+      .set<AddAmbient::radiosity>(ambient_radiosity)
+      .set<AddAmbient::sent>(ambient_sent)
+      .set<AddAmbient::column_sums>(ambient_columns)
+      .launch(runtime, launch_size(nodes));
   const std::vector<cl_float4> stepped = download<cl_float4>(runtime, ambient_radiosity, launched);
   const std::vector<cl_float4> stepped_sent = download<cl_float4>(runtime, ambient_sent, launched);
   const std::vector<cl_uint> columns_zeroed = download<cl_uint>(runtime, ambient_columns, launched);
@@ -2556,16 +2744,22 @@ TEST_F(HierarchicalKernel, SumRadiatedPowerAddsTheRootsAreaTimesRadiosity) {
         double(areas[r]) * (double(radiosity[r].s[0]) + radiosity[r].s[1] + radiosity[r].s[2]);
   }
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel kernel =
-      make_kernel(build_program(runtime, "hierarchy_solve.cl"), "sum_radiated_power");
-  const cl::Buffer areas_buffer = upload(runtime, areas);
-  const cl::Buffer radiosity_buffer = upload(runtime, radiosity);
-  const cl::Buffer power = poisoned(runtime, 2, kPoison);
-  launch(kernel, 1, cl_int(kRoots), areas_buffer, radiosity_buffer, power);
+  BoundKernel<SumRadiatedPower> kernel(build_program(runtime, "hierarchy_solve.cl"));
+  const DeviceBuffer<cl_float> areas_buffer(upload(runtime, areas));
+  const DeviceBuffer<cl_float4> radiosity_buffer(upload(runtime, radiosity));
+  const DeviceBuffer<cl_float> power(poisoned(runtime, 2, kPoison));
+  const auto sum_launch = [&] {
+    kernel.set<SumRadiatedPower::root_count>(cl_int(kRoots))
+        .set<SumRadiatedPower::areas>(areas_buffer)
+        .set<SumRadiatedPower::radiosity>(radiosity_buffer)
+        .set<SumRadiatedPower::radiated_power>(power)
+        .launch(runtime, launch_size(1));
+  };
+  sum_launch();
   const std::vector<cl_float> once = download<cl_float>(runtime, power, 2);
   EXPECT_NEAR(double(once[0]), expected, 1e-5 * expected);
   EXPECT_TRUE(std::isnan(once[1])) << "past the sum";
-  launch(kernel, 1, cl_int(kRoots), areas_buffer, radiosity_buffer, power);
+  sum_launch();
   EXPECT_TRUE(same_bits(download<cl_float>(runtime, power, 1)[0], once[0]));
 }
 

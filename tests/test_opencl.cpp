@@ -333,42 +333,49 @@ TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
 
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = build_program(runtime, "jacobi.cl");
-  cl::Kernel sweep = make_kernel(program, "jacobi_sweep");
+  BoundKernel<JacobiSweep> sweep(program);
   const size_t split = 137;
   const size_t band_rows[2][2] = {{0, split}, {split, n}};
-  cl::Buffer bands[2];
+  DeviceBuffer<cl_float> bands[2];
   for (int k = 0; k < 2; ++k) {
-    bands[k] = upload(runtime, std::vector<float>(matrix.begin() + band_rows[k][0] * stride,
-                                                  matrix.begin() + band_rows[k][1] * stride));
+    bands[k] = DeviceBuffer<cl_float>(
+        upload(runtime, std::vector<float>(matrix.begin() + band_rows[k][0] * stride,
+                                           matrix.begin() + band_rows[k][1] * stride)));
   }
-  // Kernel arguments do not keep buffers alive: every one is held here until the end. The
-  // per-row sums have room for the padding rows, which must stay poisoned.
+  // Every buffer is held here until the end. The per-row sums have room for the padding rows,
+  // which must stay poisoned.
   const cl_float4 poison4 = {{kPoison, kPoison, kPoison, kPoison}};
-  cl::Buffer previous[3], next[3];
-  const cl::Buffer row_sums = poisoned(runtime, stride, poison4);
-  const cl::Buffer gains = poisoned(runtime, stride, poison4);
-  const cl::Buffer escapes = poisoned(runtime, stride, poison4);
-  const cl::Buffer emission_buffer = upload(runtime, emission);
-  const cl::Buffer reflectance_buffer = upload(runtime, reflectance);
-  const cl::Buffer areas_buffer = upload(runtime, areas);
-  CL_CHECK(sweep.setArg(0, static_cast<cl_int>(n)));
-  CL_CHECK(sweep.setArg(1, static_cast<cl_int>(stride)));
+  DeviceBuffer<cl_float> previous[3], next[3];
+  const DeviceBuffer<cl_float4> row_sums(poisoned(runtime, stride, poison4));
+  const DeviceBuffer<cl_float4> gains(poisoned(runtime, stride, poison4));
+  const DeviceBuffer<cl_float4> escapes(poisoned(runtime, stride, poison4));
+  const DeviceBuffer<cl_float4> emission_buffer(upload(runtime, emission));
+  const DeviceBuffer<cl_float4> reflectance_buffer(upload(runtime, reflectance));
+  const DeviceBuffer<cl_float> areas_buffer(upload(runtime, areas));
   for (int c = 0; c < 3; ++c) {
-    previous[c] = upload(runtime, b[c]);
-    next[c] = poisoned(runtime, stride, kPoison);
-    CL_CHECK(sweep.setArg(4 + c, previous[c]));
-    CL_CHECK(sweep.setArg(10 + c, next[c]));
+    previous[c] = DeviceBuffer<cl_float>(upload(runtime, b[c]));
+    next[c] = DeviceBuffer<cl_float>(poisoned(runtime, stride, kPoison));
   }
-  set_args(sweep, 7, emission_buffer, reflectance_buffer, areas_buffer);
-  set_args(sweep, 13, row_sums, gains, escapes);
+  sweep.set<JacobiSweep::n>(static_cast<cl_int>(n))
+      .set<JacobiSweep::row_stride>(static_cast<cl_int>(stride))
+      .set<JacobiSweep::b_red>(previous[0])
+      .set<JacobiSweep::b_green>(previous[1])
+      .set<JacobiSweep::b_blue>(previous[2])
+      .set<JacobiSweep::next_red>(next[0])
+      .set<JacobiSweep::next_green>(next[1])
+      .set<JacobiSweep::next_blue>(next[2])
+      .set<JacobiSweep::emission>(emission_buffer)
+      .set<JacobiSweep::reflectance>(reflectance_buffer)
+      .set<JacobiSweep::areas>(areas_buffer)
+      .set<JacobiSweep::row_sums>(row_sums)
+      .set<JacobiSweep::gains>(gains)
+      .set<JacobiSweep::escapes>(escapes);
 
   // The second band first: the first band's rows must stay untouched until their own launch.
   for (const int k : {1, 0}) {
-    CL_CHECK(sweep.setArg(2, static_cast<cl_int>(band_rows[k][0])));
-    CL_CHECK(sweep.setArg(3, bands[k]));
-    runtime.launch(sweep, "jacobi_sweep",
-                   cl::NDRange((band_rows[k][1] - band_rows[k][0]) * kGroupSize),
-                   cl::NDRange(kGroupSize));
+    sweep.set<JacobiSweep::band_first_row>(static_cast<cl_int>(band_rows[k][0]))
+        .set<JacobiSweep::band>(bands[k])
+        .launch(runtime, (band_rows[k][1] - band_rows[k][0]) * kGroupSize);
     if (k == 1) {
       const std::vector<float> red = download<float>(runtime, next[0], stride);
       const std::vector<cl_float4> first_sums = download<cl_float4>(runtime, row_sums, n);
@@ -431,23 +438,25 @@ TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
   // jacobi_ambient on B' (past the rows zero, as the solver keeps the padding, with gains there
   // that must not be added; room for the whole launch): B' + scale * gain, one float product and
   // sum per channel.
-  cl::Kernel ambient = make_kernel(program, "jacobi_ambient");
+  BoundKernel<JacobiAmbient> ambient(program);
   const cl_float4 scale = {{-0.75f, 1.5f, 0.0f, 123.0f}};
   const size_t launched = round_up(n, kGroupSize);
   std::vector<cl_float4> gains_and_past(device_gains.begin(), device_gains.begin() + n);
   gains_and_past.resize(launched, cl_float4{{1.0f, 1.0f, 1.0f, 1.0f}});
-  const cl::Buffer ambient_gains = upload(runtime, gains_and_past);
-  cl::Buffer stepped[3];
+  const DeviceBuffer<cl_float4> ambient_gains(upload(runtime, gains_and_past));
+  DeviceBuffer<cl_float> stepped[3];
   for (int c = 0; c < 3; ++c) {
     std::vector<float> channel(device_next[c].begin(), device_next[c].begin() + n);
     channel.resize(launched, 0.0f);
-    stepped[c] = upload(runtime, channel);
+    stepped[c] = DeviceBuffer<cl_float>(upload(runtime, channel));
   }
-  CL_CHECK(ambient.setArg(0, static_cast<cl_int>(n)));
-  CL_CHECK(ambient.setArg(1, scale));
-  CL_CHECK(ambient.setArg(2, ambient_gains));
-  for (int c = 0; c < 3; ++c) CL_CHECK(ambient.setArg(3 + c, stepped[c]));
-  runtime.launch(ambient, "jacobi_ambient", cl::NDRange(launched), cl::NDRange(kGroupSize));
+  ambient.set<JacobiAmbient::n>(static_cast<cl_int>(n))
+      .set<JacobiAmbient::scale>(scale)
+      .set<JacobiAmbient::gains>(ambient_gains)
+      .set<JacobiAmbient::red>(stepped[0])
+      .set<JacobiAmbient::green>(stepped[1])
+      .set<JacobiAmbient::blue>(stepped[2])
+      .launch(runtime, launched);
   for (int c = 0; c < 3; ++c) {
     const std::vector<float> after = download<float>(runtime, stepped[c], launched);
     for (size_t i = 0; i < n; ++i) {
@@ -611,8 +620,8 @@ using OpenClSelectShooter = OpenClTest;
 TEST_F(OpenClSelectShooter, PicksTheLargestUnshotPowerAndMovesItToShot) {
   ClRuntime& runtime = shared_runtime();
   const cl::Program program = build_program(runtime, "progressive.cl");
-  cl::Kernel select_groups = make_kernel(program, "select_in_groups");
-  cl::Kernel select = make_kernel(program, "select_shooter");
+  BoundKernel<SelectInGroups> select_groups(program);
+  BoundKernel<SelectShooter> select(program);
   struct Tie {
     int low, high;
     float power_scale;
@@ -647,17 +656,25 @@ TEST_F(OpenClSelectShooter, PicksTheLargestUnshotPowerAndMovesItToShot) {
     }
     std::vector<cl_int> has_shot(n, 0);
     has_shot[c.shot_before] = 1;
-    cl::Buffer unshot_buffer = upload(runtime, unshot);
-    cl::Buffer has_shot_buffer = upload(runtime, has_shot);
-    const cl::Buffer areas_buffer = upload(runtime, areas);
-    cl::Buffer group_power = runtime.allocate(groups * sizeof(float), "group powers");
-    cl::Buffer group_index = runtime.allocate(groups * sizeof(cl_int), "group indices");
-    cl::Buffer shooter = runtime.allocate(2 * sizeof(cl_int), "shooter");
-    cl::Buffer shot = runtime.allocate(sizeof(cl_float4), "shot");
-    set_args(select_groups, 0, static_cast<cl_int>(n), unshot_buffer, areas_buffer, group_power,
-             group_index);
-    set_args(select, 0, static_cast<cl_int>(groups), group_power, group_index, unshot_buffer,
-             shooter, shot, has_shot_buffer);
+    const DeviceBuffer<cl_float4> unshot_buffer(upload(runtime, unshot));
+    const DeviceBuffer<cl_int> has_shot_buffer(upload(runtime, has_shot));
+    const DeviceBuffer<cl_float> areas_buffer(upload(runtime, areas));
+    const DeviceBuffer<cl_float> group_power(runtime, groups, "group powers");
+    const DeviceBuffer<cl_int> group_index(runtime, groups, "group indices");
+    const DeviceBuffer<cl_int> shooter(runtime, 2, "shooter");
+    const DeviceBuffer<cl_float4> shot(runtime, 1, "shot");
+    select_groups.set<SelectInGroups::n>(static_cast<cl_int>(n))
+        .set<SelectInGroups::unshot>(unshot_buffer)
+        .set<SelectInGroups::areas>(areas_buffer)
+        .set<SelectInGroups::group_power>(group_power)
+        .set<SelectInGroups::group_index>(group_index);
+    select.set<SelectShooter::groups>(static_cast<cl_int>(groups))
+        .set<SelectShooter::group_power>(group_power)
+        .set<SelectShooter::group_index>(group_index)
+        .set<SelectShooter::unshot>(unshot_buffer)
+        .set<SelectShooter::shooter>(shooter)
+        .set<SelectShooter::shot>(shot)
+        .set<SelectShooter::has_shot>(has_shot_buffer);
     const std::vector<int> expected_order = {c.ties[0].low, c.ties[0].high, c.ties[1].low,
                                              c.ties[1].high};
     for (size_t round = 0; round < expected_order.size() + 2; ++round) {
@@ -671,9 +688,8 @@ TEST_F(OpenClSelectShooter, PicksTheLargestUnshotPowerAndMovesItToShot) {
           runtime.queue().enqueueFillBuffer(group_index, kIntPoison, 0, groups * sizeof(cl_int)));
       CL_CHECK(runtime.queue().enqueueFillBuffer(shooter, kIntPoison, 0, 2 * sizeof(cl_int)));
       CL_CHECK(runtime.queue().enqueueFillBuffer(shot, kPoison, 0, sizeof(cl_float4)));
-      runtime.launch(select_groups, "select_in_groups", cl::NDRange(groups * kGroupSize),
-                     cl::NDRange(kGroupSize));
-      runtime.launch(select, "select_shooter", cl::NDRange(kGroupSize), cl::NDRange(kGroupSize));
+      select_groups.launch(runtime, groups * kGroupSize);
+      select.launch(runtime, kGroupSize);
       const std::vector<cl_int> chosen = download<cl_int>(runtime, shooter, 2);
       const cl_float4 device_shot = download<cl_float4>(runtime, shot, 1)[0];
       const std::vector<cl_float4> device_unshot = download<cl_float4>(runtime, unshot_buffer, n);
@@ -865,7 +881,7 @@ TEST_F(OpenClShoot, ReceiversGatherTheShotAsOnTheCpu) {
 
 TEST_F(OpenClShoot, UnshotPowerIsAreaTimesChannelSum) {
   ClRuntime& runtime = shared_runtime();
-  cl::Kernel weigh = make_kernel(build_program(runtime, "progressive.cl"), "unshot_power");
+  BoundKernel<UnshotPower> weigh(build_program(runtime, "progressive.cl"));
   constexpr size_t n = 1000;  // not a multiple of the group size: the tail must stay untouched
   const size_t launched = (n + kGroupSize - 1) / kGroupSize * kGroupSize;
   Random random(161803);
@@ -876,14 +892,14 @@ TEST_F(OpenClShoot, UnshotPowerIsAreaTimesChannelSum) {
                           random.uniform(0, 100));
     areas[i] = static_cast<float>(random.uniform(0.01, 2.0));
   }
-  cl::Buffer power = poisoned(runtime, launched, kPoison);
-  CL_CHECK(weigh.setArg(0, static_cast<cl_int>(n)));
-  const cl::Buffer unshot_buffer = upload(runtime, unshot);
-  const cl::Buffer areas_buffer = upload(runtime, areas);
-  CL_CHECK(weigh.setArg(1, unshot_buffer));
-  CL_CHECK(weigh.setArg(2, areas_buffer));
-  CL_CHECK(weigh.setArg(3, power));
-  runtime.launch(weigh, "unshot_power", cl::NDRange(launched), cl::NDRange(kGroupSize));
+  const DeviceBuffer<cl_float> power(poisoned(runtime, launched, kPoison));
+  const DeviceBuffer<cl_float4> unshot_buffer(upload(runtime, unshot));
+  const DeviceBuffer<cl_float> areas_buffer(upload(runtime, areas));
+  weigh.set<UnshotPower::n>(static_cast<cl_int>(n))
+      .set<UnshotPower::unshot>(unshot_buffer)
+      .set<UnshotPower::areas>(areas_buffer)
+      .set<UnshotPower::power>(power)
+      .launch(runtime, launched);
   const std::vector<float> device = download<float>(runtime, power, launched);
   for (size_t i = 0; i < launched; ++i) {
     if (i >= n) {
