@@ -311,10 +311,9 @@ KeptBlocks kept_blocks_of(const std::vector<cl_uchar>& decisions, size_t count) 
   return kept;
 }
 
-// A program of the hierarchy kernels, after the oracle they share (hierarchy_kernels.cpp).
+// A program of the hierarchy kernels (hierarchy_kernels.cpp).
 cl::Program hierarchy_program(ClRuntime& runtime, const std::string& file) {
-  return runtime.build(file.substr(0, file.find('.')),
-                       program_source({"hierarchy_oracle.cl", file}), kGroupOptions);
+  return runtime.build(file.substr(0, file.find('.')), program_source(file), kGroupOptions);
 }
 
 using HierarchicalKernel = OpenClTest;
@@ -1829,7 +1828,7 @@ TEST_F(HierarchicalKernel, MergePlacesKeptAndAddedLinksGroupedByReceiver) {
   // scan_totals with one total per run of its local scan.
   BoundKernel<ScatterMerged> scatter_by_runs(
       runtime.build("hierarchy_merge_runs",
-                    program_source({"hierarchy_oracle.cl", "hierarchy_merge.cl"}),
+                    program_source("hierarchy_merge.cl"),
                     kGroupOptions + " -DSCATTER_SCANNED_BLOCKS=" + std::to_string(2 * kGroupSize)));
   const Output by_runs = place(scatter_by_runs, segment_scan, static_cast<int>(segment_blocks));
   scan.finish(DeviceBuffer<cl_uint>(segment_scan), kNodes);

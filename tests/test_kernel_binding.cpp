@@ -46,7 +46,7 @@ using KernelBinding = OpenClTest;
 BoundKernel<UndoSplits> undo_splits_kernel(ClRuntime& runtime) {
   return BoundKernel<UndoSplits>(
       runtime.build("hierarchy_refine",
-                    program_source({"hierarchy_oracle.cl", "hierarchy_refine.cl"}), kGroupOptions));
+                    program_source("hierarchy_refine.cl"), kGroupOptions));
 }
 
 DeviceBuffer<cl_int> tree(ClRuntime& runtime, const std::vector<cl_int>& first_child) {

@@ -1313,7 +1313,10 @@ TEST_F(OpenClKeptArguments, EachLaunchUsesTheArgumentsItWasGiven) {
   const auto run = [&](const cl::Buffer& in, const std::vector<float>& in_values, float factor,
                        const cl::Buffer& offset_buffer, const std::vector<float>& offset_values) {
     const cl::Buffer out = poisoned(runtime, kCount, -1.0e30f);
-    set_args(kernel, 0, in, out, factor, offset_buffer);
+    CL_CHECK(kernel.setArg(0, in));
+    CL_CHECK(kernel.setArg(1, out));
+    CL_CHECK(kernel.setArg(2, factor));
+    CL_CHECK(kernel.setArg(3, offset_buffer));
     runtime.launch(kernel, "scale_and_add", cl::NDRange(kCount));
     const std::vector<float> got = download<float>(runtime, out, kCount);
     for (size_t i = 0; i < kCount; ++i) {

@@ -65,13 +65,9 @@ std::string kernel_file(const std::string& name) {
 }
 
 std::string program_source(const std::string& kernel_file_name) {
-  return program_source({kernel_file_name});
-}
-
-std::string program_source(std::initializer_list<std::string> kernel_file_names) {
   std::set<std::string> written;
   std::string source;
-  for (const std::string& name : kernel_file_names) write_in(name, written, source);
+  write_in(kernel_file_name, written, source);
   return source;
 }
 

@@ -1,7 +1,6 @@
 // Kernel sources: embedded at build time, or read from RADIOSITY_KERNEL_DIR for quick edits.
 #pragma once
 
-#include <initializer_list>
 #include <string>
 
 namespace radiosity {
@@ -18,7 +17,5 @@ std::string kernel_file(const std::string& name);
 // time the program includes it and dropped after. Throws std::logic_error naming the file and
 // line of an include that names no embedded file.
 std::string program_source(const std::string& kernel_file_name);
-// The same of several files, in order, each file written once.
-std::string program_source(std::initializer_list<std::string> kernel_file_names);
 
 }  // namespace radiosity

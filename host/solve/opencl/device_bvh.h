@@ -3,7 +3,6 @@
 
 #include "cl/runtime.h"
 #include "solve/opencl/device_array.h"
-#include "solve/opencl/kernel_setup.h"
 #include "visibility/bvh.h"
 
 namespace radiosity {
@@ -13,14 +12,8 @@ class DeviceBvh {
   // bvh may be null when nothing occludes; the kernels then get a BVH of no node.
   DeviceBvh(ClRuntime& runtime, const PolygonBvh* bvh);
 
-  // Binds the BVH_ARGS (shared/kernel_args.h) from argument `first`; returns the next free
-  // index.
-  template <typename Kernel>
-  int bind(Kernel& kernel, int first) const {
-    return set_args(kernel, first, bvh_vectors.buffer(), bvh_indices.buffer());
-  }
-
-  // Named as BVH_ARGS names them, for kernels that bind arrays by name (kernel_binding.h).
+  // Named as BVH_ARGS (shared/kernel_args.h) names them: kernels bind them by name
+  // (kernel_binding.h).
   DeviceBuffer<cl_float4> bvh_vectors;
   DeviceBuffer<cl_int> bvh_indices;
 

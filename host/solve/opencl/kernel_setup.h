@@ -95,16 +95,4 @@ class ArgumentKeepingKernel : public cl::Kernel {
   std::vector<Held> held_;
 };
 
-// Sets consecutive kernel arguments from `first`; returns the next free index.
-template <typename Kernel, typename... Args>
-int set_args(Kernel& kernel, int first, const Args&... args) {
-  int index = first;
-  const auto set = [&](const auto& value) {
-    CL_CHECK(kernel.setArg(index, value));
-    ++index;
-  };
-  (set(args), ...);
-  return index;
-}
-
 }  // namespace radiosity
