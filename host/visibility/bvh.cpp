@@ -1,4 +1,5 @@
-// PolygonBvh: median-split build over polygon centroids and stack-based any-hit/closest-hit rays.
+// PolygonBvh: a surface-area-heuristic build over polygon centroids and stack-based
+// any-hit/closest-hit rays.
 #include "visibility/bvh.h"
 
 #include <algorithm>
@@ -15,7 +16,12 @@ namespace radiosity {
 namespace {
 
 constexpr int kMaxLeafPolygons = 4;
-// Median splits halve every range, so the depth stays below log2 of any int-sized polygon count.
+// Bins per axis in which the build places the polygons' centroids to choose a split.
+constexpr int kSplitBins = 12;
+// Nodes above this depth split where the surface-area heuristic says; deeper ones at the median,
+// which halves every range, so the depth stays below kSahDepth + log2 of any int-sized polygon
+// count and the traversal stack (one entry per level, plus one) below kTraversalStackSize.
+constexpr int kSahDepth = 30;
 constexpr int kTraversalStackSize = 64;
 // Fraction of the segment left out at each end in occluded(), so the end points' own surfaces
 // and their touching neighbours do not count as blockers.
@@ -39,6 +45,13 @@ double distance_from_mean_plane(const std::vector<glm::dvec3>& vertices) {
     distance = std::max(distance, std::abs(glm::dot(normal, v - mean)));
   }
   return distance;
+}
+
+// Half the surface area of a box: what the heuristic weighs a child's polygons by, the chance a
+// ray through the parent crosses it.
+double half_surface(const glm::dvec3& lower, const glm::dvec3& upper) {
+  const glm::dvec3 e = glm::max(upper - lower, glm::dvec3(0.0));
+  return e.x * e.y + e.y * e.z + e.z * e.x;
 }
 
 struct Ray {
@@ -105,7 +118,7 @@ PolygonBvh::PolygonBvh(const std::vector<Polygon>& polygons) {
   std::iota(order_.begin(), order_.end(), 0);
   if (count > 0) {
     nodes_.reserve(2 * count);
-    build(0, count, centroids, lowers, uppers);
+    build(0, count, centroids, lowers, uppers, 0);
   }
 }
 
@@ -127,9 +140,66 @@ void PolygonBvh::add_face(const std::vector<glm::dvec3>& corners, double edge_sl
   faces_.push_back(face);
 }
 
+int PolygonBvh::surface_area_split(int begin, int end, const glm::dvec3& centroid_lower,
+                                   const glm::dvec3& centroid_upper,
+                                   const std::vector<glm::dvec3>& centroids,
+                                   const std::vector<glm::dvec3>& lowers,
+                                   const std::vector<glm::dvec3>& uppers) {
+  struct Bin {
+    glm::dvec3 lower{std::numeric_limits<double>::infinity()};
+    glm::dvec3 upper{-std::numeric_limits<double>::infinity()};
+    int count = 0;
+  };
+  const auto bin_of = [&](int p, int axis) {
+    const double extent = centroid_upper[axis] - centroid_lower[axis];
+    const int bin = static_cast<int>(kSplitBins * (centroids[p][axis] - centroid_lower[axis]) / extent);
+    return std::clamp(bin, 0, kSplitBins - 1);
+  };
+  // The split between bins that minimises the polygons of each side times its box's surface.
+  double best_cost = std::numeric_limits<double>::infinity();
+  int best_axis = -1, best_split = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!(centroid_upper[axis] > centroid_lower[axis])) continue;
+    std::array<Bin, kSplitBins> bins;
+    for (int i = begin; i < end; ++i) {
+      const int p = order_[i];
+      Bin& bin = bins[bin_of(p, axis)];
+      bin.lower = glm::min(bin.lower, lowers[p]);
+      bin.upper = glm::max(bin.upper, uppers[p]);
+      ++bin.count;
+    }
+    // right_cost[k]: bins k and above, as one box.
+    std::array<double, kSplitBins> right_cost{};
+    Bin right;
+    for (int k = kSplitBins - 1; k > 0; --k) {
+      right.lower = glm::min(right.lower, bins[k].lower);
+      right.upper = glm::max(right.upper, bins[k].upper);
+      right.count += bins[k].count;
+      right_cost[k] = right.count > 0 ? right.count * half_surface(right.lower, right.upper) : 0.0;
+    }
+    Bin left;
+    for (int k = 1; k < kSplitBins; ++k) {
+      left.lower = glm::min(left.lower, bins[k - 1].lower);
+      left.upper = glm::max(left.upper, bins[k - 1].upper);
+      left.count += bins[k - 1].count;
+      if (left.count == 0 || left.count == end - begin) continue;
+      const double cost = left.count * half_surface(left.lower, left.upper) + right_cost[k];
+      if (cost < best_cost) {
+        best_cost = cost;
+        best_axis = axis;
+        best_split = k;
+      }
+    }
+  }
+  if (best_axis < 0) return begin;
+  const auto middle = std::partition(order_.begin() + begin, order_.begin() + end,
+                                     [&](int p) { return bin_of(p, best_axis) < best_split; });
+  return static_cast<int>(middle - order_.begin());
+}
+
 int PolygonBvh::build(int begin, int end, const std::vector<glm::dvec3>& centroids,
                       const std::vector<glm::dvec3>& lowers,
-                      const std::vector<glm::dvec3>& uppers) {
+                      const std::vector<glm::dvec3>& uppers, int depth) {
   const int index = static_cast<int>(nodes_.size());
   nodes_.emplace_back();
   BvhNode node;
@@ -152,14 +222,19 @@ int PolygonBvh::build(int begin, int end, const std::vector<glm::dvec3>& centroi
     return index;
   }
 
-  const glm::dvec3 extent = centroid_upper - centroid_lower;
-  const int axis =
-      extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
-  const int middle = begin + (end - begin) / 2;
-  std::nth_element(order_.begin() + begin, order_.begin() + middle, order_.begin() + end,
-                   [&](int a, int b) { return centroids[a][axis] < centroids[b][axis]; });
-  build(begin, middle, centroids, lowers, uppers);
-  node.first = build(middle, end, centroids, lowers, uppers);
+  int middle = depth < kSahDepth ? surface_area_split(begin, end, centroid_lower, centroid_upper,
+                                                       centroids, lowers, uppers)
+                                  : begin;
+  if (middle == begin) {
+    const glm::dvec3 extent = centroid_upper - centroid_lower;
+    const int axis =
+        extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
+    middle = begin + (end - begin) / 2;
+    std::nth_element(order_.begin() + begin, order_.begin() + middle, order_.begin() + end,
+                     [&](int a, int b) { return centroids[a][axis] < centroids[b][axis]; });
+  }
+  build(begin, middle, centroids, lowers, uppers, depth + 1);
+  node.first = build(middle, end, centroids, lowers, uppers, depth + 1);
   node.count = 0;
   nodes_[index] = node;
   return index;

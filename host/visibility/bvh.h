@@ -62,8 +62,16 @@ class PolygonBvh {
   // The least t in [t_lo, t_hi] at which origin + t * direction crosses polygon p, if any.
   std::optional<double> intersect(int p, const glm::dvec3& origin, const glm::dvec3& direction,
                                   double t_lo, double t_hi) const;
+  // The node over order_[begin, end) at `depth`, and its subtree; returns its index.
   int build(int begin, int end, const std::vector<glm::dvec3>& centroids,
-            const std::vector<glm::dvec3>& lowers, const std::vector<glm::dvec3>& uppers);
+            const std::vector<glm::dvec3>& lowers, const std::vector<glm::dvec3>& uppers,
+            int depth);
+  // Reorders order_[begin, end) about the split that the surface-area heuristic prefers and
+  // returns where the second part starts; `begin` when no split parts the centroids.
+  int surface_area_split(int begin, int end, const glm::dvec3& centroid_lower,
+                         const glm::dvec3& centroid_upper, const std::vector<glm::dvec3>& centroids,
+                         const std::vector<glm::dvec3>& lowers,
+                         const std::vector<glm::dvec3>& uppers);
 
   std::vector<Face> faces_;
   std::vector<int> first_face_;  // polygon p: faces_[first_face_[p]] to faces_[first_face_[p+1]-1]

@@ -16,7 +16,7 @@ namespace {
 // rounding, and above the slack by which the BVH grows polygons past their edges.
 constexpr double kShaftSlackFraction = 1e-6;
 
-// The BVH's traversal stack bound (median splits keep its depth below 64).
+// The BVH's traversal stack bound (PolygonBvh keeps its depth below 63).
 constexpr int kBoxQueryStackSize = 64;
 
 }  // namespace
