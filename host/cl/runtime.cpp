@@ -89,7 +89,9 @@ cl::Program ClRuntime::build(const std::string& name, const std::string& source,
   const std::string key = options + '\1' + source;
   const auto built = built_.find(key);
   if (built != built_.end()) return built->second;
+  const auto start = HostClock::now();
   const cl::Program program = build_uncached(name, source, options);
+  add_host_time(kBuildPrograms, start, HostClock::now());
   built_[key] = program;
   return program;
 }

@@ -34,6 +34,8 @@ class ClRuntime {
   cl::CommandQueue& read_queue() { return read_queue_; }
   KernelProfiler& profiler() { return profiler_; }
 
+  // The host time of program builds (from source or from the cache) counts under this name.
+  static constexpr const char* kBuildPrograms = "build programs";
   // Builds `source` for this device; a failed build throws with the options and the build log.
   // A program built before in this runtime is returned as it is; with RADIOSITY_KERNEL_CACHE
   // set, binaries on disk are reused when source, options, device and driver are the same.

@@ -46,7 +46,8 @@ class HierarchicalOpenclSolver::Solver {
  public:
   Solver(ClRuntime& runtime, const Scene& scene, const PolygonBvh* bvh,
          const SolveSettings& settings, const DeviceHierarchyCapacity& capacity)
-      : settings_(settings),
+      : programs_before_(host_seconds(runtime, ClRuntime::kBuildPrograms)),
+        settings_(settings),
         root_slice_pairs_(capacity.root_pairs),
         roots_(scene),
         device_(runtime, bvh, settings, roots_.size()),
@@ -71,6 +72,7 @@ class HierarchicalOpenclSolver::Solver {
     device_.fill(h.arrivals, cl_uint(0), roots_.size());
     device_.transferred += h.bytes_uploaded + device_.bvh.bytes_uploaded;
     setup_s_ = seconds_since(created_);
+    programs_s_ = host_seconds(runtime, ClRuntime::kBuildPrograms) - programs_before_;
   }
 
   void set_materials(const Scene& scene) {
@@ -198,10 +200,13 @@ class HierarchicalOpenclSolver::Solver {
     }
     stats.result_bytes = device_.take_transferred();
     solution.timings_s["result"] = seconds_since(result_start);
-    // setup: programs (built once per runtime), buffers, roots and BVH, charged to the first
-    // solve; iterate: initial linking to convergence; result: the download and the leaves
+    // setup: programs (built once per runtime; `programs` is that part), buffers, roots and
+    // BVH, charged to the first solve; iterate: initial linking to convergence; result: the download and the leaves
     // rebuilt on the host.
-    if (!solved_) solution.timings_s["setup"] = setup_s_;
+    if (!solved_) {
+      solution.timings_s["setup"] = setup_s_;
+      solution.timings_s["programs"] = programs_s_;
+    }
     solution.timings_s["solve"] = seconds_since(start) + (solved_ ? 0.0 : setup_s_);
     solved_ = true;
     return result;
@@ -241,6 +246,7 @@ class HierarchicalOpenclSolver::Solver {
 
   // Set first, so that setup counts the programs' builds (HierarchyDevice) too.
   Clock::time_point created_ = Clock::now();
+  double programs_before_;  // the runtime's program builds before this solver's
   SolveSettings settings_;
   size_t root_slice_pairs_;  // as asked (DeviceHierarchyCapacity::root_pairs)
   // The roots with the current materials.
@@ -251,6 +257,7 @@ class HierarchicalOpenclSolver::Solver {
   DevicePushPull push_pull_;
   double emitted_power_ = 0.0;
   double setup_s_ = 0.0;
+  double programs_s_ = 0.0;  // of setup_s_, building (or loading) the programs
   bool solved_ = false;
   long long initial_links_ = 0;
   // The tree as the last solve read it.
