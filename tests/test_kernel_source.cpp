@@ -67,7 +67,7 @@ TEST_F(KernelSource, EveryKernelFileBuildsFromItsOwnIncludes) {
   for (const char* file :
        {"scan.cl", "reduce.cl", "copy.cl", "formfactor_matrix.cl", "jacobi.cl", "progressive.cl",
         "hierarchy_oracle.cl", "hierarchy_refine.cl", "hierarchy_links.cl", "hierarchy_merge.cl",
-        "hierarchy_solve.cl"}) {
+        "hierarchy_solve.cl", "hierarchy.cl"}) {
     SCOPED_TRACE(file);
     EXPECT_NO_THROW(shared_runtime().build(std::string("own_") + file, program_source(file),
                                            kGroupOptions));

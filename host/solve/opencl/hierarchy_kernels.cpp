@@ -1,4 +1,4 @@
-// HierarchyKernels: the hierarchical programs built, their kernels bound by name.
+// HierarchyKernels: the hierarchical program built, its kernels bound by name.
 #include "solve/opencl/hierarchy_kernels.h"
 
 #include "cl/kernel_source.h"
@@ -6,36 +6,30 @@
 namespace radiosity {
 
 HierarchyKernels::HierarchyKernels(ClRuntime& runtime, const std::string& options) {
-  const cl::Program refine =
-      runtime.build("hierarchy_refine", program_source("hierarchy_refine.cl"), options);
-  const cl::Program links =
-      runtime.build("hierarchy_links", program_source("hierarchy_links.cl"), options);
-  const cl::Program merge =
-      runtime.build("hierarchy_merge", program_source("hierarchy_merge.cl"), options);
-  const cl::Program solve =
-      runtime.build("hierarchy_solve", program_source("hierarchy_solve.cl"), options);
-  decide_links = BoundKernel<DecideLinks>(refine);
-  copy_round_counts = BoundKernel<CopyRoundCounts>(refine);
-  split_nodes = BoundKernel<SplitNodes>(refine);
-  undo_splits = BoundKernel<UndoSplits>(refine);
-  make_root_pairs = BoundKernel<MakeRootPairs>(refine);
-  flag_surviving = BoundKernel<FlagSurviving>(refine);
-  compact_root_links = BoundKernel<CompactRootLinks>(refine);
-  place_root_segments = BoundKernel<PlaceRootSegments>(refine);
-  candidate_form_factors = BoundKernel<CandidateFormFactors>(links);
-  candidate_visibility = BoundKernel<CandidateVisibility>(links);
-  replace_links = BoundKernel<ReplaceLinks>(links);
-  scan_merged_sizes = BoundKernel<ScanMergedSizes>(merge);
-  scatter_merged = BoundKernel<ScatterMerged>(merge);
-  order_arrivals = BoundKernel<OrderArrivals>(merge);
-  gather_links = BoundKernel<GatherLinks>(solve);
-  sum_columns = BoundKernel<SumColumns>(solve);
-  pull_leaves = BoundKernel<PullLeaves>(solve);
-  pull_level = BoundKernel<PullLevel>(solve);
-  pull_top_levels = BoundKernel<PullTopLevels>(solve);
-  add_ambient = BoundKernel<AddAmbient>(solve);
-  sum_radiated_power = BoundKernel<SumRadiatedPower>(solve);
-  inherit_materials = BoundKernel<InheritMaterials>(solve);
+  const cl::Program program =
+      runtime.build("hierarchy", program_source("hierarchy.cl"), options);
+  decide_links = BoundKernel<DecideLinks>(program);
+  copy_round_counts = BoundKernel<CopyRoundCounts>(program);
+  split_nodes = BoundKernel<SplitNodes>(program);
+  undo_splits = BoundKernel<UndoSplits>(program);
+  make_root_pairs = BoundKernel<MakeRootPairs>(program);
+  flag_surviving = BoundKernel<FlagSurviving>(program);
+  compact_root_links = BoundKernel<CompactRootLinks>(program);
+  place_root_segments = BoundKernel<PlaceRootSegments>(program);
+  candidate_form_factors = BoundKernel<CandidateFormFactors>(program);
+  candidate_visibility = BoundKernel<CandidateVisibility>(program);
+  replace_links = BoundKernel<ReplaceLinks>(program);
+  scan_merged_sizes = BoundKernel<ScanMergedSizes>(program);
+  scatter_merged = BoundKernel<ScatterMerged>(program);
+  order_arrivals = BoundKernel<OrderArrivals>(program);
+  gather_links = BoundKernel<GatherLinks>(program);
+  sum_columns = BoundKernel<SumColumns>(program);
+  pull_leaves = BoundKernel<PullLeaves>(program);
+  pull_level = BoundKernel<PullLevel>(program);
+  pull_top_levels = BoundKernel<PullTopLevels>(program);
+  add_ambient = BoundKernel<AddAmbient>(program);
+  sum_radiated_power = BoundKernel<SumRadiatedPower>(program);
+  inherit_materials = BoundKernel<InheritMaterials>(program);
 }
 
 void HierarchyKernels::forget_arguments() {

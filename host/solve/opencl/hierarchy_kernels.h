@@ -10,7 +10,8 @@
 namespace radiosity {
 
 struct HierarchyKernels {
-  // Builds the four programs with `options` (the round counts' layout besides group_options).
+  // Builds the hierarchy program (kernels/hierarchy.cl) with `options` (the round counts' layout
+  // besides group_options).
   HierarchyKernels(ClRuntime& runtime, const std::string& options);
 
   // Every kernel lets the buffers it keeps go (before retired buffers are released).
