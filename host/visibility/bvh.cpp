@@ -58,25 +58,30 @@ struct Ray {
   Ray(const glm::dvec3& o, const glm::dvec3& d) : origin(o), direction(d) {
     for (int axis = 0; axis < 3; ++axis) {
       inverse_direction[axis] = d[axis] != 0.0 ? 1.0 / d[axis] : 0.0;
+      enters_at_upper[axis] = d[axis] < 0.0;
     }
   }
   glm::dvec3 origin;
   glm::dvec3 direction;
   glm::dvec3 inverse_direction;  // 0 on axes the ray does not move along
+  bool enters_at_upper[3];       // per axis: the ray meets a box's upper slab plane first
 };
 
 // Slab test against [t_lo, t_hi]; an axis with zero direction is a containment test, which also
-// avoids the 0 * inf = NaN of the usual formula when the origin lies on a slab plane.
-bool ray_hits_box(const Ray& ray, const BvhNode& node, double t_lo, double t_hi) {
+// avoids the 0 * inf = NaN of the usual formula when the origin lies on a slab plane. Inline:
+// the traversal's innermost step.
+inline bool ray_hits_box(const Ray& ray, const BvhNode& node, double t_lo, double t_hi) {
   for (int axis = 0; axis < 3; ++axis) {
     const double o = ray.origin[axis];
     if (ray.direction[axis] == 0.0) {
       if (o < node.lower[axis] || o > node.upper[axis]) return false;
       continue;
     }
-    double t_near = (node.lower[axis] - o) * ray.inverse_direction[axis];
-    double t_far = (node.upper[axis] - o) * ray.inverse_direction[axis];
-    if (t_near > t_far) std::swap(t_near, t_far);
+    const bool upper_first = ray.enters_at_upper[axis];
+    const double t_near =
+        ((upper_first ? node.upper[axis] : node.lower[axis]) - o) * ray.inverse_direction[axis];
+    const double t_far =
+        ((upper_first ? node.lower[axis] : node.upper[axis]) - o) * ray.inverse_direction[axis];
     t_lo = std::max(t_lo, t_near);
     t_hi = std::min(t_hi, t_far);
     if (t_lo > t_hi) return false;
