@@ -270,16 +270,18 @@ bool PolygonBvh::occluded(const glm::dvec3& a, const glm::dvec3& b, int skip_a, 
   const Ray ray(a, b - a);
   const double t_lo = kSegmentEndMargin;
   const double t_hi = 1.0 - kSegmentEndMargin;
+  if (!ray_hits_box(ray, nodes_[0], t_lo, t_hi)) return false;
+  // The nodes on the stack are those whose boxes the segment meets: a child is tested before
+  // it is pushed.
   std::array<int, kTraversalStackSize> stack;
   int depth = 0;
   stack[depth++] = 0;
   while (depth > 0) {
-    const BvhNode& node = nodes_[stack[--depth]];
-    if (!ray_hits_box(ray, node, t_lo, t_hi)) continue;
+    const int index = stack[--depth];
+    const BvhNode& node = nodes_[index];
     if (node.count == 0) {
-      const int left = static_cast<int>(&node - nodes_.data()) + 1;
-      stack[depth++] = node.first;
-      stack[depth++] = left;
+      if (ray_hits_box(ray, nodes_[node.first], t_lo, t_hi)) stack[depth++] = node.first;
+      if (ray_hits_box(ray, nodes_[index + 1], t_lo, t_hi)) stack[depth++] = index + 1;
       continue;
     }
     for (int i = node.first; i < node.first + node.count; ++i) {
