@@ -539,8 +539,10 @@ TEST_F(OpenClReduceSum, MatchesTheDoubleSumAndRepeatsBitForBit) {
     const size_t groups = std::max<size_t>(1, (count + 2 * kGroupSize - 1) / (2 * kGroupSize));
     float sums[2];
     for (float& sum : sums) {
-      DeviceBuffer<cl_float> scratch[2] = {DeviceBuffer<cl_float>(poisoned(runtime, groups, kPoison)),
-                                           DeviceBuffer<cl_float>(poisoned(runtime, groups, kPoison))};
+      DeviceBuffer<cl_float> scratch[2];
+      for (DeviceBuffer<cl_float>& s : scratch) {
+        s = DeviceBuffer<cl_float>(poisoned(runtime, groups, kPoison));
+      }
       sum = device_sum(runtime, kernel, input, count, scratch);
     }
     EXPECT_NEAR(sums[0], cpu, 1e-5 * cpu) << count << " values";

@@ -157,7 +157,8 @@ int PolygonBvh::surface_area_split(int begin, int end, const glm::dvec3& centroi
   };
   const auto bin_of = [&](int p, int axis) {
     const double extent = centroid_upper[axis] - centroid_lower[axis];
-    const int bin = static_cast<int>(kSplitBins * (centroids[p][axis] - centroid_lower[axis]) / extent);
+    const double at = (centroids[p][axis] - centroid_lower[axis]) / extent;
+    const int bin = static_cast<int>(kSplitBins * at);
     return std::clamp(bin, 0, kSplitBins - 1);
   };
   // The split between bins that minimises the polygons of each side times its box's surface.

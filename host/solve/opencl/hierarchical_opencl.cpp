@@ -201,8 +201,8 @@ class HierarchicalOpenclSolver::Solver {
     stats.result_bytes = device_.take_transferred();
     solution.timings_s["result"] = seconds_since(result_start);
     // setup: programs (built once per runtime; `programs` is that part), buffers, roots and
-    // BVH, charged to the first solve; iterate: initial linking to convergence; result: the download and the leaves
-    // rebuilt on the host.
+    // BVH, charged to the first solve; iterate: initial linking to convergence; result: the
+    // download and the leaves rebuilt on the host.
     if (!solved_) {
       solution.timings_s["setup"] = setup_s_;
       solution.timings_s["programs"] = programs_s_;
