@@ -42,7 +42,8 @@ if(NOT HTTPLIB_FOUND)
   message(STATUS "cpp-httplib not found: radiosity serve is left out of this build")
 endif()
 # OpenImageIO by hand: Debian 12's CMake package names include folders of optional
-# dependencies (OpenCV) that need not be installed.
+# dependencies (OpenCV) that need not be installed. Only the image module links it
+# (host/image_io/image_codec.h says why).
 if(RADIOSITY_IMAGES)
   find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h)
   find_library(OIIO_LIBRARY OpenImageIO)
@@ -56,6 +57,18 @@ if(RADIOSITY_IMAGES AND OIIO_INCLUDE_DIR AND OIIO_LIBRARY AND OIIO_UTIL_LIBRARY)
 else()
   set(OpenImageIO_FOUND FALSE)
   message(STATUS "OpenImageIO not found: images (--image) are left out of this build")
+endif()
+
+# The programs find the image module through their run path: this build folder, or
+# lib/radiosity beside the installed program's bin/.
+include(GNUInstallDirs)
+set(IMAGE_MODULE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/radiosity)
+set(CMAKE_BUILD_RPATH ${CMAKE_BINARY_DIR})
+if(OpenImageIO_FOUND)
+  add_library(radiosity_image_io MODULE host/image_io/oiio_codec.cpp)
+  target_include_directories(radiosity_image_io PRIVATE host)
+  target_link_libraries(radiosity_image_io PRIVATE radiosity_oiio)
+  set_target_properties(radiosity_image_io PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()
 
 # Kernels and the headers they share with the host, embedded so the program runs anywhere.
@@ -76,14 +89,15 @@ add_custom_command(OUTPUT ${EMBEDDED_SOURCES}
 # The solver core: scene, mesh, form factors, visibility, OpenCL runtime and solvers; no images.
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS
   host/util/*.cpp host/geometry/*.cpp host/scene/*.cpp host/mesh/*.cpp host/formfactor/*.cpp
-  host/visibility/*.cpp host/cl/*.cpp host/solve/*.cpp host/solve/cpu/*.cpp host/solve/opencl/*.cpp)
+  host/visibility/*.cpp host/cl/*.cpp host/solve/*.cpp host/solve/cpu/*.cpp host/solve/opencl/*.cpp
+  host/image_io/image_codec_loader.cpp)
 add_library(radiosity_core STATIC ${CORE_SOURCES} ${EMBEDDED_SOURCES})
 target_include_directories(radiosity_core PUBLIC host ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(radiosity_core PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  OpenCL::OpenCL)
-# The scene loader averages diffuse textures (map_Kd) where OpenImageIO is present.
+  OpenCL::OpenCL ${CMAKE_DL_LIBS})
+# The scene loader averages diffuse textures (map_Kd) where the image module is built.
 if(OpenImageIO_FOUND)
-  target_link_libraries(radiosity_core PRIVATE radiosity_oiio)
+  add_dependencies(radiosity_core radiosity_image_io)
   target_compile_definitions(radiosity_core PRIVATE RADIOSITY_HAVE_TEXTURES=1)
 endif()
 target_compile_definitions(radiosity_core PUBLIC GLM_FORCE_XYZW_ONLY
@@ -99,22 +113,24 @@ function(host_sources out folder found optional_source)
   set(${out} ${sources} PARENT_SCOPE)
 endfunction()
 
-# <target> links <dependency> (with <scope>) where the variable named <found> is true, and
-# RADIOSITY_HAVE_<feature> tells it and its users which.
+# RADIOSITY_HAVE_<feature> tells <target> and its users whether the variable named <found> is
+# true, and where it is, <target> links <dependency> (with <scope>) unless that is empty.
 function(optional_dependency target found scope dependency feature)
   if(${found})
-    target_link_libraries(${target} ${scope} ${dependency})
+    if(dependency)
+      target_link_libraries(${target} ${scope} ${dependency})
+    endif()
     target_compile_definitions(${target} PUBLIC RADIOSITY_HAVE_${feature}=1)
   else()
     target_compile_definitions(${target} PUBLIC RADIOSITY_HAVE_${feature}=0)
   endif()
 endfunction()
 
-# Outputs: elements CSV, report JSON and, where OpenImageIO is present, images.
+# Outputs: elements CSV, report JSON and, where the image module is built, images.
 host_sources(OUTPUT_SOURCES output OpenImageIO_FOUND image_file.cpp)
 add_library(radiosity_output STATIC ${OUTPUT_SOURCES})
 target_link_libraries(radiosity_output PUBLIC radiosity_core)
-optional_dependency(radiosity_output OpenImageIO_FOUND PUBLIC radiosity_oiio IMAGES)
+optional_dependency(radiosity_output OpenImageIO_FOUND PUBLIC "" IMAGES)
 
 # Live mode (`radiosity serve`): the resident session and its HTTP server. The viewer's files
 # are found installed or, failing that, in this source tree.
@@ -145,8 +161,12 @@ add_custom_command(OUTPUT ${MAN_PAGE}
   DEPENDS radiosity cmake/man_page.cmake COMMENT "Writing the man page" VERBATIM)
 add_custom_target(radiosity_man_page ALL DEPENDS ${MAN_PAGE})
 
-include(GNUInstallDirs)
+set_target_properties(radiosity PROPERTIES
+  INSTALL_RPATH "$ORIGIN/../${IMAGE_MODULE_INSTALL_DIR}")
 install(TARGETS radiosity RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(OpenImageIO_FOUND)
+  install(TARGETS radiosity_image_io LIBRARY DESTINATION ${IMAGE_MODULE_INSTALL_DIR})
+endif()
 install(FILES ${MAN_PAGE} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 # The viewer for `radiosity serve` (viewer_dir.h), with three.js where npm installed it.

@@ -150,11 +150,13 @@ TEST_F(MemoryRefusal, AnAddressSpaceLimitIsRespected) {
 }
 
 // 1e-6 passes the estimate (a few MB) but needs a few hundred MB: the solve stops before the
-// refinement round that cannot fit, instead of failing inside an allocation.
+// refinement round that cannot fit, instead of failing inside an allocation. (The limits here
+// count the address space of the libraries the program maps too: it maps no image libraries
+// until it writes an image.)
 TEST_F(MemoryRefusal, ARefinementRoundThatCannotFitIsRefused) {
   if (!kAddressSpaceLimitsWork) GTEST_SKIP() << "AddressSanitizer cannot run under RLIMIT_AS";
   const Outcome outcome =
-      run_radiosity(hierarchical("1e-06", {"--threads", "2"}), dir_, rlim_t(600) << 20);
+      run_radiosity(hierarchical("1e-06", {"--threads", "2"}), dir_, rlim_t(300) << 20);
   EXPECT_EQ(outcome.exit_code, 2) << outcome.err;
   EXPECT_EQ(outcome.err.rfind("error: hierarchical radiosity: refining would add about ", 0), 0u)
       << outcome.err;
@@ -168,7 +170,7 @@ TEST_F(MemoryRefusal, ARefinementRoundThatCannotFitIsRefused) {
 TEST_F(MemoryRefusal, TheCpuDeviceRefusesInsteadOfAborting) {
   if (!kAddressSpaceLimitsWork) GTEST_SKIP() << "AddressSanitizer cannot run under RLIMIT_AS";
   const Outcome outcome =
-      run_radiosity(hierarchical("1e-06", {"--backend", "opencl"}), dir_, rlim_t(1000) << 20);
+      run_radiosity(hierarchical("1e-06", {"--backend", "opencl"}), dir_, rlim_t(700) << 20);
   EXPECT_EQ(outcome.exit_code, 2) << outcome.err;
   EXPECT_EQ(outcome.err.rfind("error: ", 0), 0u) << outcome.err;
   EXPECT_FALSE(fs::exists(dir_ / "out"));

@@ -11,7 +11,8 @@ import re
 import sys
 
 LAYERS = [
-    ["util"],                    # parallel_for, clocks, numbers, memory budget, InputError
+    ["util", "image_io"],        # parallel_for, clocks, numbers, memory budget, InputError;
+                                 # image files (the module loaded at first use)
     ["shared"],                  # headers compiled by both C++ and OpenCL C
     ["geometry"],                # polygon areas, normals, fan triangles
     ["scene"],                   # OBJ/MTL/JSON readers and the Scene they make

@@ -8,6 +8,7 @@
 
 #include "app/help_text.h"
 #include "app/settings_table.h"
+#include "image_io/image_codec.h"
 #include "output/image_format.h"
 #include "util/input_error.h"
 
@@ -203,6 +204,14 @@ void CommandLine::check_outputs() const {
     if (std::filesystem::exists(iteration_images_) &&
         !std::filesystem::is_directory(iteration_images_)) {
       throw InputError(iteration_images_, "is not a folder (--image-every-iteration DIR)");
+    }
+  }
+  // The image module loads now, not after the solve whose pictures it would write.
+  if (RADIOSITY_HAVE_IMAGES && (!images_.empty() || !iteration_images_.empty())) {
+    try {
+      image_codec();
+    } catch (const std::runtime_error& e) {
+      throw InputError(images_.empty() ? "--image-every-iteration" : "--image", e.what());
     }
   }
   if (!images_.empty() && (width_ < 0 || height_ < 0 || width_ > 16384 || height_ > 16384)) {

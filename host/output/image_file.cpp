@@ -1,9 +1,6 @@
 // Image files: EXR keeps linear radiance, PNG is exposed and tone-mapped to 8-bit sRGB.
 #include "output/image_file.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -12,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "image_io/image_codec.h"
 #include "output/image_format.h"
 #include "output/tone_map.h"
 
@@ -71,28 +69,18 @@ void write_exposed_image_to(OutputFile& file, const Image& image, double png_sca
                              std::to_string(image.rgb.size()) + " values");
   }
 
+  const bool png = format == ImageFormat::kPng;
   std::vector<std::uint8_t> encoded;
-  if (format == ImageFormat::kPng) encoded = tone_map(image, png_scale);
-  const OIIO::TypeDesc type =
-      format == ImageFormat::kPng ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT;
-  const void* pixels = format == ImageFormat::kPng ? static_cast<const void*>(encoded.data())
-                                                   : static_cast<const void*>(image.rgb.data());
-
-  // The writer is chosen by the output's extension, and writes into memory (OpenImageIO's
-  // PNG and OpenEXR writers both take an IOProxy), never to a path of its own choosing.
-  const auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw std::runtime_error(path + ": cannot write: " + OIIO::geterror());
-  OIIO::Filesystem::IOVecOutput encoded_file;
-  const OIIO::ImageSpec spec(image.width, image.height, 3, type);
-  const bool written = out->supports("ioproxy") && out->set_ioproxy(&encoded_file) &&
-                       out->open(path, spec) && out->write_image(type, pixels) && out->close() &&
-                       !out->has_error() && encoded_file.error().empty();
-  if (!written) {
-    const std::string reason = out->has_error() ? out->geterror() : encoded_file.error();
-    throw std::runtime_error(path + ": cannot encode the image: " +
-                             (reason.empty() ? "the writer takes no IOProxy" : reason));
+  if (png) encoded = tone_map(image, png_scale);
+  std::vector<unsigned char> bytes;
+  std::string why;
+  if (!image_codec().encode(path, image.width, image.height,
+                            png ? ImageCodec::Pixels::uint8 : ImageCodec::Pixels::float32,
+                            png ? static_cast<const void*>(encoded.data())
+                                : static_cast<const void*>(image.rgb.data()),
+                            &bytes, &why)) {
+    throw std::runtime_error(path + ": " + why);
   }
-  const std::vector<unsigned char>& bytes = encoded_file.buffer();
   file.write(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
