@@ -82,6 +82,40 @@ TEST(PolygonBvh, OccludesExactlyAsEveryPolygonTestedAlone) {
   EXPECT_LT(blocked, 3600);
 }
 
+// A ray of a pair tries the last ray's blocker first: the answer is the same whether the hint
+// blocks this ray or not, and the polygon named blocks it.
+TEST(PolygonBvh, ABlockerHintChangesNoAnswer) {
+  const std::vector<Polygon> polygons = room_of_clutter(13, 3000);
+  const PolygonBvh bvh(polygons);
+  const int n = static_cast<int>(polygons.size());
+  Uniform uniform(14);
+  int hint = -1, hints_that_blocked = 0;
+  glm::dvec3 a(0.0), b(0.0);
+  int skip_a = -1, skip_b = -1;
+  for (int k = 0; k < 4000; ++k) {
+    // Four nearby segments at a time, as a link's rays are, so that hints often block.
+    if (k % 4 == 0) {
+      a = uniform.point(-1.4, 1.4);
+      b = uniform.point(-1.4, 1.4);
+      skip_a = static_cast<int>(uniform(0, n));
+      skip_b = static_cast<int>(uniform(0, n));
+    } else {
+      a += uniform.point(-0.01, 0.01);
+      b += uniform.point(-0.01, 0.01);
+    }
+    const int usable_hint = hint == skip_a || hint == skip_b ? -1 : hint;
+    const int found = bvh.blocker(a, b, skip_a, skip_b, usable_hint);
+    ASSERT_EQ(found >= 0, bvh.occluded(a, b, skip_a, skip_b)) << "segment " << k;
+    if (found < 0) continue;
+    ASSERT_NE(found, skip_a);
+    ASSERT_NE(found, skip_b);
+    ASSERT_EQ(bvh.first_blocker(a, b, &found, 1), 0) << "segment " << k;
+    hints_that_blocked += found == usable_hint;
+    hint = found;
+  }
+  EXPECT_GT(hints_that_blocked, 0);
+}
+
 TEST(PolygonBvh, FindsTheNearestHit) {
   const std::vector<Polygon> polygons = room_of_clutter(21, 2000);
   const PolygonBvh bvh(polygons);

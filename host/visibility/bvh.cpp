@@ -266,12 +266,14 @@ std::optional<double> PolygonBvh::intersect(int p, const glm::dvec3& origin,
   return nearest;
 }
 
-bool PolygonBvh::occluded(const glm::dvec3& a, const glm::dvec3& b, int skip_a, int skip_b) const {
-  if (nodes_.empty()) return false;
+int PolygonBvh::blocker(const glm::dvec3& a, const glm::dvec3& b, int skip_a, int skip_b,
+                        int hint) const {
+  if (nodes_.empty()) return -1;
   const Ray ray(a, b - a);
   const double t_lo = kSegmentEndMargin;
   const double t_hi = 1.0 - kSegmentEndMargin;
-  if (!ray_hits_box(ray, nodes_[0], t_lo, t_hi)) return false;
+  if (hint >= 0 && intersect(hint, ray.origin, ray.direction, t_lo, t_hi)) return hint;
+  if (!ray_hits_box(ray, nodes_[0], t_lo, t_hi)) return -1;
   // The nodes on the stack are those whose boxes the segment meets: a child is tested before
   // it is pushed.
   std::array<int, kTraversalStackSize> stack;
@@ -287,11 +289,11 @@ bool PolygonBvh::occluded(const glm::dvec3& a, const glm::dvec3& b, int skip_a, 
     }
     for (int i = node.first; i < node.first + node.count; ++i) {
       const int p = order_[i];
-      if (p == skip_a || p == skip_b) continue;
-      if (intersect(p, ray.origin, ray.direction, t_lo, t_hi)) return true;
+      if (p == skip_a || p == skip_b || p == hint) continue;
+      if (intersect(p, ray.origin, ray.direction, t_lo, t_hi)) return p;
     }
   }
-  return false;
+  return -1;
 }
 
 int PolygonBvh::first_blocker(const glm::dvec3& a, const glm::dvec3& b, const int* polygons,

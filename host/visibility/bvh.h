@@ -23,7 +23,13 @@ class PolygonBvh {
 
   // True when the segment from a to b, less a relative margin at both ends, crosses a polygon
   // other than skip_a and skip_b (the polygons the end points lie on; -1 skips none).
-  bool occluded(const glm::dvec3& a, const glm::dvec3& b, int skip_a, int skip_b) const;
+  bool occluded(const glm::dvec3& a, const glm::dvec3& b, int skip_a, int skip_b) const {
+    return blocker(a, b, skip_a, skip_b, -1) >= 0;
+  }
+  // The same test, naming a polygon the segment crosses (-1: none). Polygon `hint` (-1: none),
+  // which must be neither skip_a nor skip_b, is tried before the tree: the rays of one pair of
+  // surfaces mostly end on the same blocker, which the caller passes on from ray to ray.
+  int blocker(const glm::dvec3& a, const glm::dvec3& b, int skip_a, int skip_b, int hint) const;
   // The same test against the listed polygons only: occluded() when they hold every polygon
   // other than skip_a and skip_b that the segment can cross (a caller's culled candidates).
   // Returns the index in `polygons` of the first one crossed, -1 when none is.

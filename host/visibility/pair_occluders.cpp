@@ -85,7 +85,14 @@ int PairOccluders::possible_blockers(const glm::dvec3* corners, int corner_count
 
 bool PairOccluders::blocked(const glm::dvec3& from, const glm::dvec3& to, int skip_a, int skip_b,
                             Blockers& candidates, int count) const {
-  if (count > kMaxBlockers) return bvh_.occluded(from, to, skip_a, skip_b);
+  if (count > kMaxBlockers) {
+    // Too many to test one by one: the tree, trying first the last ray's blocker (at first, a
+    // possible one).
+    const int blocker = bvh_.blocker(from, to, skip_a, skip_b, candidates[0]);
+    if (blocker < 0) return false;
+    candidates[0] = blocker;
+    return true;
+  }
   const int hit = bvh_.first_blocker(from, to, candidates.data(), count);
   if (hit < 0) return false;
   // Neighbouring rays tend to hit the same polygon: it goes first.

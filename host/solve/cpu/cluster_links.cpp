@@ -51,6 +51,7 @@ float ClusterLinks::visibility(int node, int cluster) const {
   // Each ray weighed by the point kernel between its ends, cos_r cos_s / d^2: the members are
   // drawn by area, and V is the fraction of the cluster's F, not of its area, that arrives.
   double weight = 0.0, unblocked = 0.0;
+  int last_blocker = -1;  // tried first by the next ray
   for (vs_u32 k = 0; k < n; ++k) {
     float u_node, v_node, u_member, v_member;
     vs_sample_pair(seed, rooks, k, n, &u_node, &v_node, &u_member, &v_member);
@@ -68,7 +69,13 @@ float ClusterLinks::visibility(int node, int cluster) const {
         ff_cosines_times_r2(from, h_.normal[node], to, h_.normal[member], &r2) / (r2 * r2);
     if (!(kernel > 0.0)) continue;
     weight += kernel;
-    if (!bvh_->occluded(from, to, h_.surface[node], h_.surface[member])) unblocked += kernel;
+    const int blocker =
+        bvh_->blocker(from, to, h_.surface[node], h_.surface[member], last_blocker);
+    if (blocker < 0) {
+      unblocked += kernel;
+    } else {
+      last_blocker = blocker;
+    }
   }
   // No ray between faces that see each other: too few of the cluster's members face the node
   // for the rays to find; its F says how much light there is, and nothing is known to block it.
