@@ -171,8 +171,11 @@ int run(int argc, char** argv) {
   }
   std::unique_ptr<ClRuntime> runtime;
   std::string device;
+  double open_device_seconds = 0.0;
   if (options.solve.backend == Backend::opencl) {
+    const auto open_start = Clock::now();
     runtime = std::make_unique<ClRuntime>(choose_device(options.solve.device));
+    open_device_seconds = seconds_since(open_start);
     device = runtime->device().description();
   } else {
     device =
@@ -241,6 +244,9 @@ int run(int argc, char** argv) {
     if (options.profile) print_profile(runtime->profiler());
   }
   solution.timings_s["load"] = load_seconds;
+  // The platform, context and queue: what a one-off run pays before any work, and what a served
+  // session pays once.
+  if (runtime) solution.timings_s["open_device"] = open_device_seconds;
 
   // Every output is written to a temporary first and renamed into place only when all of them
   // were written, so a failure leaves none behind (output/output_file.h).
