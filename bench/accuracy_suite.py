@@ -11,9 +11,12 @@ each result three ways against references the configuration did not make:
   fine element's centre, the B of the nearest element centre of the same surface in the tested
   solution (its piecewise-constant B there);
 - the relative error of the total power sum(A B) against the fine solution's.
-It records the time to solution (mesh, form factors and solve of --report: opening the OpenCL
-device is left out, and a warm-up solve first fills the device's program cache), the time of each
-phase, the whole process's wall time and peak memory,
+It records the time to solution, the same for every method and backend: the host's time from
+the loaded scene to the solution (--report's total less load, output, open_device and programs:
+opening the OpenCL device and loading its programs, which a served session pays once, are left
+out, and a warm-up solve first fills the device's program cache); on OpenCL also the device's
+kernel time alone (profiling events); the time of each phase, the whole process's wall time and
+peak memory,
 elements and links, and writes OUT/results.json, OUT/results.csv, the plots OUT/*.svg (error
 against time with each method's curve and the Pareto front, time against elements with fitted
 exponents, time by phase) and OUT/summary.md (the time each method and backend needs to reach
@@ -44,6 +47,9 @@ IMAGE_SIZE = 256
 TILE = 16
 
 FULL_MATRIX_EDGES = [96, 64, 48, 32, 24]
+# Jacobi, the fastest full matrix, also at the meshes that reach 1% L1 (the finest take minutes
+# on two CPU cores).
+JACOBI_EDGES = FULL_MATRIX_EDGES + [16, 12]
 HIERARCHICAL_EPS = ["1e-4", "5e-5", "3e-5", "2e-5", "1e-5", "5e-6"]
 
 
@@ -51,8 +57,8 @@ def sweep(quick):
     """(method, flags, primary) per configuration: the primary ones are each method's main knob
     (mesh size, eps), which the plots join into a curve; the others vary one more knob."""
     configs = []
-    edges = [96, 48] if quick else FULL_MATRIX_EDGES
     for method in ("jacobi", "gauss-seidel", "progressive"):
+        edges = [96, 48] if quick else (JACOBI_EDGES if method == "jacobi" else FULL_MATRIX_EDGES)
         for edge in edges:
             configs.append((method, ["--max-edge", str(edge)], True))
     for eps in (["1e-4", "3e-5"] if quick else HIERARCHICAL_EPS):
@@ -64,6 +70,12 @@ def sweep(quick):
     for rays in ("1", "4", "64"):
         more.append(("jacobi", ["--max-edge", "32", "--visibility-rays", rays]))
         more.append(("hierarchical", ["--eps", "3e-5", "--visibility-rays", rays]))
+    # Near 1% L1: the full matrix with one ray per pair (the mesh is its error), the hierarchy
+    # at a finer eps.
+    for edge in ("16", "14", "12"):
+        more.append(("jacobi", ["--max-edge", edge, "--visibility-rays", "1"]))
+    for eps in ("2.5e-6", "1e-6"):
+        more.append(("hierarchical", ["--eps", eps]))
     for kind in ("disk", "point"):
         more.append(("jacobi", ["--max-edge", "32", "--form-factor", kind]))
     more.append(("jacobi", ["--max-edge", "32", "--receiver-samples", "2"]))
@@ -314,8 +326,9 @@ def phase_bars(rows, error_field):
     return "\n".join(out) + "\n"
 
 
-def reach_table(rows):
-    """Markdown: per method and backend, the least time among its runs that reach each error."""
+def reach_table(rows, time_field="time_s"):
+    """Markdown: per method and backend, the least time (`time_field`) among its runs that reach
+    each error."""
     lines = ["| method | backend | 5% tile median | 2% tile median | 1% tile median | 2% L1 | 1% L1 |",
              "|---|---|---:|---:|---:|---:|---:|"]
     for key in sorted({(r["method"], r["backend"]) for r in rows}):
@@ -326,7 +339,7 @@ def reach_table(rows):
             if any(r[field] is None for r in runs):
                 cells.append("not measured")
                 continue
-            reached = [r["time_s"] for r in runs if r[field] <= limit]
+            reached = [r[time_field] for r in runs if r[field] <= limit]
             cells.append(f"{min(reached):.3g} s" if reached else "not reached")
         lines.append(f"| {key[0]} | {key[1]} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
@@ -360,9 +373,9 @@ def main():
         common += ["--threads", str(args.threads)]
 
     fine_flags = (["--max-edge", "32", "--visibility-rays", "32", "--tolerance", "1e-6"] if args.quick
-                  else ["--max-edge", "16", "--visibility-rays", "64", "--tolerance", "1e-7"])
-    # Kept between runs into one OUT_DIR (the full sweep's takes minutes), one per mode.
-    fine_stem = os.path.join(args.out, "fine-reference" + ("-quick" if args.quick else ""))
+                  else ["--max-edge", "11", "--visibility-rays", "64", "--tolerance", "1e-7"])
+    # Kept between runs into one OUT_DIR (the full sweep's takes minutes), one per mesh.
+    fine_stem = os.path.join(args.out, "fine-reference-max-edge-" + fine_flags[1])
     fine_csv, fine_report = fine_stem + ".csv", fine_stem + ".json"
     fine_command = [radiosity, SCENE, "--method", "jacobi", *fine_flags, "--elements", fine_csv,
                     "--report", fine_report, *common]
@@ -403,6 +416,8 @@ def main():
             tiles = None if args.no_images else image_error(
                 args.build, stem + ".exr", args.reference_image, stem + "-tiles.json")
             timings = report["timings_s"]
+            left_out = ("load", "output", "open_device", "programs")
+            kernels = ("device",) if method == "hierarchical" else ("form_factors", "solve")
             row = {
                 "name": name, "method": method, "backend": backend, "flags": " ".join(flags),
                 "primary": primary,
@@ -410,7 +425,9 @@ def main():
                 "elements": report.get("leaves", report.get("elements")),
                 "links": report.get("links"), "iterations": report.get("iterations"),
                 "converged": report.get("converged"),
-                "time_s": sum(timings.get(k, 0.0) for k in ("mesh", "form_factors", "solve")),
+                "time_s": timings["total"] - sum(timings.get(k, 0.0) for k in left_out),
+                "device_s": (sum(timings.get(k, 0.0) for k in kernels)
+                             if backend == "opencl" else None),
                 "wall_s": wall, "peak_mib": peak_mib,
                 "phases": {k: v for k, v in timings.items() if k not in ("total", "output", "load")},
                 "tile_median": tiles["relative_error"]["median"] if tiles else None,
@@ -437,7 +454,7 @@ def main():
 def write_outputs(args, rows):
     """results.csv, the plots, the error maps and summary.md from the rows."""
     fields = ["name", "method", "backend", "flags", "device", "elements", "links", "iterations",
-              "converged", "time_s", "wall_s", "peak_mib", "tile_median", "tile_p90", "l1",
+              "converged", "time_s", "device_s", "wall_s", "peak_mib", "tile_median", "tile_p90", "l1",
               "power_error"]
     with open(os.path.join(args.out, "results.csv"), "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
@@ -487,7 +504,12 @@ def write_outputs(args, rows):
                            f"tile errors {best['name']}-error.png")
 
     summary = ["Time to reach each error (the least time among the sweep's runs that reach it):", "",
-               reach_table(rows), "Fitted exponents of time against elements:", ""]
+               reach_table(rows)]
+    device_rows = [r for r in rows if r.get("device_s") is not None]
+    if device_rows:
+        summary += ["The same in the device's kernel time alone (OpenCL):", "",
+                    reach_table(device_rows, "device_s")]
+    summary += ["Fitted exponents of time against elements:", ""]
     summary += [f"- {k}: " + (f"{v:.2f}" if v is not None else "too few points")
                 for k, v in exponents.items()]
     summary += ["", "Each method's most accurate image and its tile errors (red: brighter than the "

@@ -46,6 +46,10 @@ def main():
         for field in ("time_s", "wall_s", "peak_mib", "tile_median", "tile_p90", "l1"):
             if not (isinstance(r[field], (int, float)) and math.isfinite(r[field]) and r[field] >= 0):
                 fail(f"{r['name']}: {field} = {r[field]!r}")
+        device = r["device_s"]
+        if (r["backend"] == "opencl") != (device is not None) or (
+                device is not None and not (math.isfinite(device) and 0 < device <= r["time_s"])):
+            fail(f"{r['name']}: device_s = {device!r} against time_s = {r['time_s']!r}")
         if not r["tile_median"] <= r["tile_p90"] < 1.0 or not r["l1"] < 1.0:
             fail(f"{r['name']}: errors out of range: {r}")
         if not abs(r["power_error"]) < 0.02 or not r["elements"] > 0 or not r["converged"]:

@@ -244,9 +244,14 @@ int run(int argc, char** argv) {
     if (options.profile) print_profile(runtime->profiler());
   }
   solution.timings_s["load"] = load_seconds;
-  // The platform, context and queue: what a one-off run pays before any work, and what a served
-  // session pays once.
-  if (runtime) solution.timings_s["open_device"] = open_device_seconds;
+  // What a one-off run pays before any work and a served session once: the platform, context
+  // and queue, and every method's program builds (or loads from the program cache).
+  if (runtime) {
+    solution.timings_s["open_device"] = open_device_seconds;
+    const auto& host_totals = runtime->host_totals();
+    const auto builds = host_totals.find(ClRuntime::kBuildPrograms);
+    solution.timings_s["programs"] = builds == host_totals.end() ? 0.0 : builds->second.seconds;
+  }
 
   // Every output is written to a temporary first and renamed into place only when all of them
   // were written, so a failure leaves none behind (output/output_file.h).
