@@ -443,7 +443,16 @@ def main():
     if not rows:
         sys.exit("accuracy_suite: no configuration ran")
     with open(os.path.join(args.out, "results.json"), "w") as f:
-        shown = [os.path.relpath(a, ROOT) if os.path.isabs(a) else a for a in fine_command[1:]]
+        out = os.path.abspath(args.out)
+
+        def shown_path(a):
+            if not os.path.isabs(a):
+                return a
+            if a.startswith(out + os.sep):
+                return os.path.join("OUT", os.path.relpath(a, out))
+            return os.path.relpath(a, ROOT)
+
+        shown = [shown_path(a) for a in fine_command[1:]]
         json.dump({"scene": "scenes/cornell-box.json",
                    "reference_image": os.path.relpath(os.path.abspath(args.reference_image), ROOT),
                    "fine_reference": "radiosity " + " ".join(shown), "no_images": args.no_images,
