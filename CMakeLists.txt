@@ -42,8 +42,8 @@ if(NOT HTTPLIB_FOUND)
   message(STATUS "cpp-httplib not found: radiosity serve is left out of this build")
 endif()
 # OpenImageIO by hand: Debian 12's CMake package names include folders of optional
-# dependencies (OpenCV) that need not be installed. Only the image module links it
-# (host/image_io/image_codec.h says why).
+# dependencies (OpenCV) that need not be installed. Of the programs, only the image module links
+# it (host/image_io/image_codec.h says why); the tests and compare_images read images with it.
 if(RADIOSITY_IMAGES)
   find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h)
   find_library(OIIO_LIBRARY OpenImageIO)
@@ -59,8 +59,8 @@ else()
   message(STATUS "OpenImageIO not found: images (--image) are left out of this build")
 endif()
 
-# The programs find the image module through their run path: this build folder, or
-# lib/radiosity beside the installed program's bin/.
+# The programs find the image module through their run path: this build folder, or the
+# installed libdir's radiosity/ folder.
 include(GNUInstallDirs)
 set(IMAGE_MODULE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/radiosity)
 set(CMAKE_BUILD_RPATH ${CMAKE_BINARY_DIR})
@@ -161,8 +161,9 @@ add_custom_command(OUTPUT ${MAN_PAGE}
   DEPENDS radiosity cmake/man_page.cmake COMMENT "Writing the man page" VERBATIM)
 add_custom_target(radiosity_man_page ALL DEPENDS ${MAN_PAGE})
 
-set_target_properties(radiosity PROPERTIES
-  INSTALL_RPATH "$ORIGIN/../${IMAGE_MODULE_INSTALL_DIR}")
+file(RELATIVE_PATH IMAGE_MODULE_FROM_BINDIR ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_LIBDIR}/radiosity)
+set_target_properties(radiosity PROPERTIES INSTALL_RPATH "$ORIGIN/${IMAGE_MODULE_FROM_BINDIR}")
 install(TARGETS radiosity RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(OpenImageIO_FOUND)
   install(TARGETS radiosity_image_io LIBRARY DESTINATION ${IMAGE_MODULE_INSTALL_DIR})

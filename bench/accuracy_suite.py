@@ -11,13 +11,13 @@ each result three ways against references the configuration did not make:
   fine element's centre, the B of the nearest element centre of the same surface in the tested
   solution (its piecewise-constant B there);
 - the relative error of the total power sum(A B) against the fine solution's.
-It records the time to solution, the same for every method and backend: the host's time from
-the loaded scene to the solution (--report's total less load, output, open_device and programs:
-opening the OpenCL device and loading its programs, which a served session pays once, are left
-out, and a warm-up solve first fills the device's program cache); on OpenCL also the device's
-kernel time alone (profiling events); the time of each phase, the whole process's wall time and
-peak memory,
-elements and links, and writes OUT/results.json, OUT/results.csv, the plots OUT/*.svg (error
+It records the time to solution, the same for every method and backend: --report's total (the
+whole run, from the command line to the solution) less load, output, image_module, open_device
+and programs, so that reading the scene, writing the outputs, loading the image module, opening
+the OpenCL device and loading its programs are left out (a served session pays the last three
+once; a warm-up solve of each OpenCL method first fills the program cache); on OpenCL also the
+device's kernel time alone (profiling events); the time of each phase, the whole process's wall
+time and peak memory, elements and links, and writes OUT/results.json, OUT/results.csv, the plots OUT/*.svg (error
 against time with each method's curve and the Pareto front, time against elements with fitted
 exponents, time by phase) and OUT/summary.md (the time each method and backend needs to reach
 5%, 2% and 1% median tile error and 2% and 1% L1 error). Plots are SVG written here: no plotting
@@ -288,40 +288,62 @@ def fitted_exponent(points):
     return sum((a - mx) * (b - my) for a, b in zip(lx, ly)) / sxx
 
 
+def phase_segments(row):
+    """(label, seconds) parts of the row's time_s, in the order drawn: on OpenCL the device's
+    kernels and the host's time around them; on the CPU the phases the report times apart."""
+    phases = row["phases"]
+    if row.get("device_s") is not None:
+        parts = [("device kernels", row["device_s"])]
+        last = "host around them"
+    elif row["method"] == "hierarchical":
+        parts = [("initial linking", phases.get("initial_linking", 0.0))]
+        last = "solve and the rest"
+    else:
+        parts = [(k.replace("_", " "), phases.get(k, 0.0)) for k in ("mesh", "setup", "form_factors")]
+        last = "solve and the rest"
+    return parts + [(last, max(0.0, row["time_s"] - sum(t for _, t in parts)))]
+
+
 def phase_bars(rows, error_field):
-    """Stacked bars of the time by phase, one bar per method and backend (its fastest run that
-    reaches its best error, `error_field`, within 2x)."""
-    phases = ["mesh", "initial_linking", "form_factors", "solve"]
-    colours = dict(zip(phases, COLOURS))
+    """Stacked bars of the time to solution by phase, one bar per method and backend (its fastest
+    run that reaches its best error, `error_field`, within 2x)."""
     picks = []
     for key in sorted({(r["method"], r["backend"]) for r in rows}):
         runs = [r for r in rows if (r["method"], r["backend"]) == key]
         best = min(r[error_field] for r in runs)
         runs = [r for r in runs if r[error_field] <= 2 * best]
         picks.append(min(runs, key=lambda r: r["time_s"]))
+    labels = []
+    for p in picks:
+        for label, _ in phase_segments(p):
+            if label not in labels:
+                labels.append(label)
+    colours = dict(zip(labels, COLOURS))
     width, height, left, top, bar_h = 760, 60 + 28 * len(picks), 300, 30, 18
-    longest = max(sum(p["phases"].get(k, 0.0) for k in phases) for p in picks) or 1.0
-    scale = (width - left - 40) / longest
-    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
+    longest = max(p["time_s"] for p in picks) or 1.0
+    scale = (width - left - 60) / longest
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height + 20 * ((len(labels) + 3) // 4)}" '
            f'font-family="sans-serif" font-size="12">',
-           f'<rect width="{width}" height="{height}" fill="white"/>',
-           '<text x="10" y="18" font-size="14">Time by phase (s), each method and backend\'s '
-           f'fastest run within 2x of its best {error_field}</text>']
+           f'<rect width="{width}" height="{height + 20 * ((len(labels) + 3) // 4)}" fill="white"/>',
+           '<text x="10" y="18" font-size="14">Time to solution by phase (s), each method and '
+           f'backend\'s fastest run within 2x of its best {error_field}</text>']
     for i, p in enumerate(picks):
         y = top + 28 * i
         out.append(f'<text x="{left - 8}" y="{y + 13}" text-anchor="end">{escape(p["name"])}</text>')
         x = left
-        for k in phases:
-            w = p["phases"].get(k, 0.0) * scale
+        for label, seconds in phase_segments(p):
+            w = seconds * scale
             if w > 0:
                 out.append(f'<rect x="{x:.1f}" y="{y}" width="{w:.1f}" height="{bar_h}" '
-                           f'fill="{colours[k]}"/>')
+                           f'fill="{colours[label]}"/>')
             x += w
-        out.append(f'<text x="{x + 4:.1f}" y="{y + 13}">{sum(p["phases"].get(k, 0.0) for k in phases):.3g}</text>')
+        out.append(f'<text x="{x + 4:.1f}" y="{y + 13}">{p["time_s"]:.3g}</text>')
     ly = top + 28 * len(picks) + 6
-    for j, k in enumerate(phases):
-        out.append(f'<rect x="{left + 130 * j}" y="{ly}" width="12" height="12" fill="{colours[k]}"/>')
-        out.append(f'<text x="{left + 130 * j + 16}" y="{ly + 11}">{k}</text>')
+    for j, label in enumerate(labels):
+        lx = 10 + 185 * (j % 4)
+        y = ly + 20 * (j // 4)
+        out.append(f'<rect x="{lx}" y="{y}" width="12" height="12" fill="{colours[label]}"/>')
+        out.append(f'<text x="{lx + 16}" y="{y + 11}">{escape(label)}</text>')
     out.append("</svg>")
     return "\n".join(out) + "\n"
 
@@ -390,10 +412,13 @@ def main():
     rows = []
     backends = [b for b in args.backends.split(",") if b]
     if "opencl" in backends:
-        warm_up = [radiosity, SCENE, "--method", "hierarchical", "--backend", "opencl", "--eps",
-                   "1e-2", *common] + (["--device", args.device] if args.device else [])
-        if run_measured(warm_up)[0] != 0:
-            sys.exit("accuracy_suite: the OpenCL warm-up solve failed")
+        # Every OpenCL method once, coarse, so that no timed run builds programs.
+        for method, knob in (("hierarchical", ["--eps", "1e-2"]), ("jacobi", ["--max-edge", "96"]),
+                             ("progressive", ["--max-edge", "96"])):
+            warm_up = [radiosity, SCENE, "--method", method, "--backend", "opencl", *knob,
+                       *common] + (["--device", args.device] if args.device else [])
+            if run_measured(warm_up)[0] != 0:
+                sys.exit(f"accuracy_suite: the OpenCL warm-up solve ({method}) failed")
     for method, flags, primary in sweep(args.quick):
         for backend in backends:
             if backend == "opencl" and method == "gauss-seidel":
@@ -416,7 +441,7 @@ def main():
             tiles = None if args.no_images else image_error(
                 args.build, stem + ".exr", args.reference_image, stem + "-tiles.json")
             timings = report["timings_s"]
-            left_out = ("load", "output", "open_device", "programs")
+            left_out = ("load", "output", "open_device", "programs", "image_module")
             kernels = ("device",) if method == "hierarchical" else ("form_factors", "solve")
             row = {
                 "name": name, "method": method, "backend": backend, "flags": " ".join(flags),

@@ -14,6 +14,7 @@
 #include "app/status_line.h"
 #include "cl/device.h"
 #include "cl/runtime.h"
+#include "image_io/image_codec.h"
 #include "mesh/mesh.h"
 #include "output/exported_mesh.h"
 #include "output/gltf_file.h"
@@ -246,6 +247,9 @@ int run(int argc, char** argv) {
   solution.timings_s["load"] = load_seconds;
   // What a one-off run pays before any work and a served session once: the platform, context
   // and queue, and every method's program builds (or loads from the program cache).
+  if (const double seconds = image_codec_load_seconds(); seconds > 0.0) {
+    solution.timings_s["image_module"] = seconds;
+  }
   if (runtime) {
     solution.timings_s["open_device"] = open_device_seconds;
     const auto& host_totals = runtime->host_totals();

@@ -31,7 +31,11 @@ class ImageCodec {
 // and the loader's reason when it cannot be loaded.
 const ImageCodec& image_codec();
 
+// The seconds the first call of image_codec() spent loading the module; 0 before that.
+double image_codec_load_seconds();
+
 }  // namespace radiosity
 
-// The module's one entry point, looked up by name.
-extern "C" const radiosity::ImageCodec* radiosity_image_codec();
+// The module's one entry point, looked up by name. The number is ImageCodec's version, raised
+// with every change of it, so that a module of another version is refused instead of called.
+extern "C" const radiosity::ImageCodec* radiosity_image_codec_v1();

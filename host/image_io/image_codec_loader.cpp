@@ -1,8 +1,9 @@
 // Loads the image module (image_codec.h) on first use.
 #include <dlfcn.h>
 
-#include <mutex>
+#include <chrono>
 #include <stdexcept>
+#include <string>
 
 #include "image_io/image_codec.h"
 
@@ -10,32 +11,40 @@ namespace radiosity {
 
 namespace {
 
-// Found through the program's run path: the build folder when run from it, lib/radiosity beside
-// the installed program's bin/ (CMakeLists.txt).
+// Found through the program's run path: the build folder when run from it, the installed
+// module's folder beside the installed program (CMakeLists.txt).
 constexpr const char* kModule = "libradiosity_image_io.so";
+// The entry point's name carries ImageCodec's version (image_codec.h).
+constexpr const char* kEntryPoint = "radiosity_image_codec_v1";
+
+double load_seconds = 0.0;
 
 const ImageCodec* load() {
+  const auto start = std::chrono::steady_clock::now();
   void* module = dlopen(kModule, RTLD_LAZY | RTLD_LOCAL);
   if (!module) {
     throw std::runtime_error(std::string("cannot load the image module ") + kModule + ": " +
                              dlerror());
   }
   using Entry = const ImageCodec* (*)();
-  const auto entry = reinterpret_cast<Entry>(dlsym(module, "radiosity_image_codec"));
-  if (!entry) {
-    throw std::runtime_error(std::string(kModule) + " has no entry point radiosity_image_codec");
+  const auto entry = reinterpret_cast<Entry>(dlsym(module, kEntryPoint));
+  const ImageCodec* codec = entry ? entry() : nullptr;
+  if (!codec) {
+    throw std::runtime_error(std::string(kModule) + " has no " + kEntryPoint +
+                             ": it is not this program's version of the module");
   }
-  return entry();
+  load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return codec;
 }
 
 }  // namespace
 
 const ImageCodec& image_codec() {
-  static std::once_flag once;
-  static const ImageCodec* codec = nullptr;
-  // A failed load throws out of call_once, which leaves the flag unset: the next call retries.
-  std::call_once(once, [] { codec = load(); });
+  // A load that throws leaves the static uninitialized: the next call tries again.
+  static const ImageCodec* const codec = load();
   return *codec;
 }
+
+double image_codec_load_seconds() { return load_seconds; }
 
 }  // namespace radiosity

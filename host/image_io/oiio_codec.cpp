@@ -114,7 +114,7 @@ class OiioCodec final : public ImageCodec {
 
 }  // namespace radiosity
 
-extern "C" const radiosity::ImageCodec* radiosity_image_codec() {
+extern "C" const radiosity::ImageCodec* radiosity_image_codec_v1() {
   static const radiosity::OiioCodec codec;
   return &codec;
 }

@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <stdexcept>
 
 #include "image_io/image_codec.h"
 
@@ -29,7 +30,12 @@ std::optional<glm::dvec3> texture_mean_colour(const std::string& path, std::stri
   }
 #if RADIOSITY_HAVE_TEXTURES
   double rgb[3];
-  if (!image_codec().mean_colour(path, kMaxTexturePixels, rgb, why)) return std::nullopt;
+  try {
+    if (!image_codec().mean_colour(path, kMaxTexturePixels, rgb, why)) return std::nullopt;
+  } catch (const std::runtime_error& e) {  // the image module cannot be loaded
+    *why = e.what();
+    return std::nullopt;
+  }
   return glm::dvec3(rgb[0], rgb[1], rgb[2]);
 #else
   *why = "this build has no OpenImageIO to read images";

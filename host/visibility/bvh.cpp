@@ -272,6 +272,7 @@ int PolygonBvh::blocker(const glm::dvec3& a, const glm::dvec3& b, int skip_a, in
   const Ray ray(a, b - a);
   const double t_lo = kSegmentEndMargin;
   const double t_hi = 1.0 - kSegmentEndMargin;
+  if (hint == skip_a || hint == skip_b) hint = -1;
   if (hint >= 0 && intersect(hint, ray.origin, ray.direction, t_lo, t_hi)) return hint;
   if (!ray_hits_box(ray, nodes_[0], t_lo, t_hi)) return -1;
   // The nodes on the stack are those whose boxes the segment meets: a child is tested before

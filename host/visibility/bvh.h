@@ -26,8 +26,8 @@ class PolygonBvh {
   bool occluded(const glm::dvec3& a, const glm::dvec3& b, int skip_a, int skip_b) const {
     return blocker(a, b, skip_a, skip_b, -1) >= 0;
   }
-  // The same test, naming a polygon the segment crosses (-1: none). Polygon `hint` (-1: none),
-  // which must be neither skip_a nor skip_b, is tried before the tree: the rays of one pair of
+  // The same test, naming a polygon the segment crosses (-1: none). Polygon `hint` (-1: none;
+  // skipped where it is skip_a or skip_b) is tried before the tree: the rays of one pair of
   // surfaces mostly end on the same blocker, which the caller passes on from ray to ray.
   int blocker(const glm::dvec3& a, const glm::dvec3& b, int skip_a, int skip_b, int hint) const;
   // The same test against the listed polygons only: occluded() when they hold every polygon

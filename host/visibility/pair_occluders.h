@@ -58,7 +58,8 @@ class PairOccluders {
                         Blockers& out) const;
 
   // Whether the segment crosses a polygon other than skip_a and skip_b, given the `count`
-  // candidates of possible_blockers (which it reorders: the one hit goes first).
+  // candidates of possible_blockers. The polygon hit goes first in `candidates`, for the pair's
+  // next ray to try first: one of the listed, or beyond kMaxBlockers, any polygon of the tree.
   bool blocked(const glm::dvec3& from, const glm::dvec3& to, int skip_a, int skip_b,
                Blockers& candidates, int count) const;
 
