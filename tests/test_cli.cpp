@@ -366,6 +366,28 @@ TEST_F(Cli, ACapThatStopsTheSolveExitsThree) {
 }
 
 #if RADIOSITY_HAVE_IMAGES
+// An image module that cannot be loaded stops the run at option checking, before the solve, with
+// exit code 2 and nothing written; a run without images does not need it.
+TEST_F(Cli, AnImageModuleThatCannotLoadIsRefusedBeforeTheSolve) {
+  const std::string missing = (dir_ / "no-such-module.so").string();
+  const auto fast = [](std::vector<std::string> args) {
+    args.insert(args.end(), kFastSolve.begin(), kFastSolve.end());
+    return args;
+  };
+  const std::string scene = (kScenes / "facing-plates.json").string();
+  const std::string report = (dir_ / "out/report.json").string();
+  const test_run::Run refused =
+      run(fast({scene, "--image", (dir_ / "out/image.png").string(), "--report", report}),
+          {"RADIOSITY_IMAGE_MODULE=" + missing});
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_TRUE(one_error_line(refused, "--image", "cannot load the image module " + missing));
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  const test_run::Run without_images =
+      run(fast({scene, "--report", report}), {"RADIOSITY_IMAGE_MODULE=" + missing});
+  EXPECT_EQ(without_images.exit_code, 0) << without_images.err;
+  EXPECT_TRUE(fs::exists(report));
+}
+
 // An output that cannot be written (here a folder stands where the image should go) stops the
 // run before any other output appears.
 TEST_F(Cli, FailedImageWriteLeavesNoOtherOutput) {

@@ -27,6 +27,9 @@ class ImageCodec {
                            std::string* why) const = 0;
 };
 
+// The module's file, where it is not the one the program's run path finds.
+constexpr const char* kImageModuleVariable = "RADIOSITY_IMAGE_MODULE";
+
 // The codec of the module, loaded on the first call. Throws std::runtime_error naming the module
 // and the loader's reason when it cannot be loaded.
 const ImageCodec& image_codec();
