@@ -59,11 +59,14 @@ else()
   message(STATUS "OpenImageIO not found: images (--image) are left out of this build")
 endif()
 
-# The programs find the image module through their run path: this build folder, or the
-# installed libdir's radiosity/ folder.
+# The programs find the image module in the installed libdir's radiosity/ folder, relative to
+# their own, or else in this build folder (host/image_io/image_codec_loader.cpp).
 include(GNUInstallDirs)
 set(IMAGE_MODULE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/radiosity)
-set(CMAKE_BUILD_RPATH ${CMAKE_BINARY_DIR})
+file(RELATIVE_PATH IMAGE_MODULE_FROM_BINDIR ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_LIBDIR}/radiosity)
+set_source_files_properties(host/image_io/image_codec_loader.cpp PROPERTIES COMPILE_DEFINITIONS
+  "RADIOSITY_IMAGE_MODULE_FROM_PROGRAM=\"${IMAGE_MODULE_FROM_BINDIR}\";RADIOSITY_IMAGE_MODULE_BUILD_DIR=\"${CMAKE_BINARY_DIR}\"")
 if(OpenImageIO_FOUND)
   add_library(radiosity_image_io MODULE host/image_io/oiio_codec.cpp)
   target_include_directories(radiosity_image_io PRIVATE host)
@@ -161,9 +164,6 @@ add_custom_command(OUTPUT ${MAN_PAGE}
   DEPENDS radiosity cmake/man_page.cmake COMMENT "Writing the man page" VERBATIM)
 add_custom_target(radiosity_man_page ALL DEPENDS ${MAN_PAGE})
 
-file(RELATIVE_PATH IMAGE_MODULE_FROM_BINDIR ${CMAKE_INSTALL_FULL_BINDIR}
-     ${CMAKE_INSTALL_FULL_LIBDIR}/radiosity)
-set_target_properties(radiosity PROPERTIES INSTALL_RPATH "$ORIGIN/${IMAGE_MODULE_FROM_BINDIR}")
 install(TARGETS radiosity RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(OpenImageIO_FOUND)
   install(TARGETS radiosity_image_io LIBRARY DESTINATION ${IMAGE_MODULE_INSTALL_DIR})
