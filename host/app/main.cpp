@@ -245,8 +245,8 @@ int run(int argc, char** argv) {
     if (options.profile) print_profile(runtime->profiler());
   }
   solution.timings_s["load"] = load_seconds;
-  // What a one-off run pays before any work and a served session once: the platform, context
-  // and queue, and every method's program builds (or loads from the program cache).
+  // What a one-off run pays before any work and a served session once: the image module, the
+  // platform, context and queue, and every method's program builds (or loads from the cache).
   if (const double seconds = image_codec_load_seconds(); seconds > 0.0) {
     solution.timings_s["image_module"] = seconds;
   }

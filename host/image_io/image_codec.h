@@ -27,7 +27,7 @@ class ImageCodec {
                            std::string* why) const = 0;
 };
 
-// The module's file, where it is not the one the program's run path finds.
+// The module's file, in place of the one beside the installed program or in the build folder.
 constexpr const char* kImageModuleVariable = "RADIOSITY_IMAGE_MODULE";
 
 // The codec of the module, loaded on the first call. Throws std::runtime_error naming the module
