@@ -306,7 +306,8 @@ TEST(ClusteredHierarchy, ApproachesTheSolveThatLinksEveryPairOfRootsAsEpsShrinks
   const Scene scene = in_small_triangles(scene_file("cornell-box.obj"), 4);
   const HierarchicalResult coarse =
       solve_hierarchical(scene, clustered_settings(Clustering::on, 1e-3));
-  const HierarchicalResult fine = solve_hierarchical(scene, clustered_settings(Clustering::on, 1e-4));
+  const HierarchicalResult fine =
+      solve_hierarchical(scene, clustered_settings(Clustering::on, 1e-4));
   const HierarchicalResult coarse_pairs =
       solve_hierarchical(scene, clustered_settings(Clustering::off, 1e-3));
   const HierarchicalResult fine_pairs =
@@ -317,19 +318,67 @@ TEST(ClusteredHierarchy, ApproachesTheSolveThatLinksEveryPairOfRootsAsEpsShrinks
   const double coarse_error = surface_power_error(coarse, fine_pairs);
   const double fine_error = surface_power_error(fine, fine_pairs);
   const double pairs_error = surface_power_error(coarse_pairs, fine_pairs);
-  std::printf("against every pair at eps 1e-4, L1 of the triangles' power: clustered %.3f%% at "
-              "1e-3 (%lld initial links), %.3f%% at 1e-4; pairs %.3f%% at 1e-3 (%lld); total "
-              "%+.3f%%, %+.3f%%, %+.3f%%\n",
-              100.0 * coarse_error, coarse.stats.initial_links, 100.0 * fine_error,
-              100.0 * pairs_error, coarse_pairs.stats.initial_links,
-              100.0 * (total_power(coarse) / total_power(fine_pairs) - 1.0),
-              100.0 * (total_power(fine) / total_power(fine_pairs) - 1.0),
-              100.0 * (total_power(coarse_pairs) / total_power(fine_pairs) - 1.0));
+  std::printf(
+      "against every pair at eps 1e-4, L1 of the triangles' power: clustered %.3f%% at "
+      "1e-3 (%lld initial links), %.3f%% at 1e-4; pairs %.3f%% at 1e-3 (%lld); total "
+      "%+.3f%%, %+.3f%%, %+.3f%%\n",
+      100.0 * coarse_error, coarse.stats.initial_links, 100.0 * fine_error, 100.0 * pairs_error,
+      coarse_pairs.stats.initial_links,
+      100.0 * (total_power(coarse) / total_power(fine_pairs) - 1.0),
+      100.0 * (total_power(fine) / total_power(fine_pairs) - 1.0),
+      100.0 * (total_power(coarse_pairs) / total_power(fine_pairs) - 1.0));
   EXPECT_LT(coarse_error, 2.0 * pairs_error);
   EXPECT_NEAR(total_power(coarse), total_power(fine_pairs), 0.006 * total_power(fine_pairs));
   EXPECT_LT(fine_error, 0.005);
   EXPECT_NEAR(total_power(fine), total_power(fine_pairs), 0.001 * total_power(fine_pairs));
   EXPECT_LT(coarse.stats.initial_links, coarse_pairs.stats.initial_links / 2);
+}
+
+TEST(ClusteredHierarchy, FaintLinksTakeFewerRaysAndKeepTheSolution) {
+  // The Cornell box in 512 triangles at eps 1e-4: most links carry under 1/64 of eps. Their V
+  // from 4 rays instead of 16 (cast again with 16 once a link brightens) keeps the solution as
+  // near to every pair's as all 16 rays do; the default rays of a faint link are fewer.
+  const Scene scene = in_small_triangles(scene_file("cornell-box.obj"), 4);
+  SolveSettings settings = clustered_settings(Clustering::on, 1e-4);
+  ASSERT_LT(settings.hierarchical.faint_rays, settings.visibility_rays);
+  const HierarchicalResult faint = solve_hierarchical(scene, settings);
+  settings.hierarchical.faint_rays = settings.visibility_rays;
+  const HierarchicalResult all_rays = solve_hierarchical(scene, settings);
+  const HierarchicalResult pairs =
+      solve_hierarchical(scene, clustered_settings(Clustering::off, 1e-4));
+  for (const HierarchicalResult* hr : {&faint, &all_rays, &pairs}) {
+    ASSERT_TRUE(hr->solution.converged);
+  }
+  const double faint_error = surface_power_error(faint, pairs);
+  const double all_rays_error = surface_power_error(all_rays, pairs);
+  std::printf(
+      "faint links (%lld of %lld) with 4 rays: L1 of the triangles' power against every "
+      "pair %.3f%% (all 16 rays: %.3f%%), between the two %.3f%%; total %+.3f%% (%+.3f%%)\n",
+      faint.stats.faint_links, faint.solution.links, 100.0 * faint_error, 100.0 * all_rays_error,
+      100.0 * surface_power_error(faint, all_rays),
+      100.0 * (total_power(faint) / total_power(pairs) - 1.0),
+      100.0 * (total_power(all_rays) / total_power(pairs) - 1.0));
+  EXPECT_GT(faint.stats.faint_links, faint.solution.links / 10);
+  EXPECT_EQ(all_rays.stats.faint_links, 0);
+  EXPECT_LT(faint_error, all_rays_error + 0.001);
+  EXPECT_LT(surface_power_error(faint, all_rays), 0.001);
+  EXPECT_NEAR(total_power(faint), total_power(all_rays), 0.001 * total_power(all_rays));
+}
+
+TEST(ClusteredHierarchy, FaintRaysLeaveTheSolveWithoutClustersAsItIs) {
+  // Without clusters every link takes all the rays, as on the device.
+  const Scene scene = scene_file("cornell-box.obj");
+  SolveSettings settings = clustered_settings(Clustering::off, 1e-3);
+  const HierarchicalResult fewer = solve_hierarchical(scene, settings);
+  settings.hierarchical.faint_rays = settings.visibility_rays;
+  const HierarchicalResult all_rays = solve_hierarchical(scene, settings);
+  EXPECT_EQ(fewer.stats.faint_links, 0);
+  ASSERT_EQ(fewer.solution.radiosity.size(), all_rays.solution.radiosity.size());
+  for (size_t i = 0; i < fewer.solution.radiosity.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_EQ(fewer.solution.radiosity[i][c], all_rays.solution.radiosity[i][c]) << i;
+    }
+  }
 }
 
 TEST(ClusteredHierarchy, EmittersAndTheSurfacesBesideThemShareNoCluster) {
@@ -383,8 +432,8 @@ TEST(ClusteredHierarchy, RunsRepeatBitForBitOnAnyThreads) {
 }
 
 TEST(ClusteredHierarchy, FewRootsAreNotClusteredAndTheReportSaysSo) {
-  const HierarchicalResult hr = solve_hierarchical(
-      scene_file("cornell-box.obj"), clustered_settings(Clustering::automatic, 1e-3));
+  const HierarchicalResult hr = solve_hierarchical(scene_file("cornell-box.obj"),
+                                                   clustered_settings(Clustering::automatic, 1e-3));
   EXPECT_EQ(hr.stats.clusters, 0);
   const auto said = std::find_if(hr.solution.skipped.begin(), hr.solution.skipped.end(),
                                  [](const SkippedEffect& s) { return s.effect == "clustering"; });

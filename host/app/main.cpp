@@ -86,6 +86,7 @@ void add_hierarchy_report(nlohmann::json& report, const HierarchyStats& stats) {
   report["initial_links"] = stats.initial_links;
   report["clusters"] = stats.clusters;
   report["cluster_links"] = stats.cluster_links;
+  report["faint_links"] = stats.faint_links;
   report["setup_bytes"] = stats.setup_bytes;
   report["result_bytes"] = stats.result_bytes;
   report["capacity_growths"] = stats.capacity_growths;
@@ -154,8 +155,9 @@ int run(int argc, char** argv) {
     return 0;
   }
   if (command_line.scene_path().empty()) {
-    throw InputError("radiosity", "no scene file given (radiosity SCENE [options], or radiosity "
-                                  "serve SCENE; see --help)");
+    throw InputError("radiosity",
+                     "no scene file given (radiosity SCENE [options], or radiosity "
+                     "serve SCENE; see --help)");
   }
   command_line.check_outputs();
   const auto load_start = Clock::now();

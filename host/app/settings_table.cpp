@@ -120,6 +120,11 @@ const std::vector<Setting>& settings_table() {
        "place (CPU backend): on, off, or auto (on from 512 root polygons)",
        "auto", [](RunOptions& o) -> SettingField { return &o.solve.hierarchical.clustering; },
        ReportWhen::hierarchical},
+      {"faint_rays", kHierarchicalGroup, SettingType::whole, 1, kMaxVisibilityRays, nullptr,
+       "rays for the visibility of a link carrying at most 1/64 of --eps, in a clustered solve "
+       "(at most --visibility-rays; the same value: every link takes them all)",
+       "4", [](RunOptions& o) -> SettingField { return &o.solve.hierarchical.faint_rays; },
+       ReportWhen::hierarchical},
   };
   return table;
 }

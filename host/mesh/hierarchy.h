@@ -15,6 +15,7 @@ struct HierarchyLink {
   int sender = 0;
   float visibility = 1.0f;   // unoccluded fraction of the rays, a multiple of 1 / rays
   double form_factor = 0.0;  // F from the receiver to the sender, without occlusion
+  bool faint_rays = false;   // V from the faint link's rays (HierarchicalSettings::faint_rays)
 };
 
 // Nodes in structure-of-arrays vectors indexed by node id, as a device would hold them. The

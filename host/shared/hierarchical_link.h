@@ -141,10 +141,27 @@ FF_FN int hr_may_split(int level, ff_real area, int max_depth, ff_real min_area)
 // thresholds and one of its nodes may be split. Such a link needs no rays: it is replaced by
 // its children in the next round.
 FF_FN int hr_refined_whatever_visibility(ff_real sender_radiosity, ff_real form_factor,
-                                     ff_real receiver_area, int receiver_splittable,
-                                     int sender_splittable, ff_real eps, ff_real shadow_eps) {
+                                         ff_real receiver_area, int receiver_splittable,
+                                         int sender_splittable, ff_real eps, ff_real shadow_eps) {
   ff_real power = sender_radiosity * form_factor * receiver_area;
   return power > fmax(eps, shadow_eps) && (receiver_splittable || sender_splittable);
+}
+
+// Whether a link is faint: the power it carries, B_s F A_r, is at most HR_FAINT_LINK_FRACTION of
+// eps and at most shadow_eps, so the oracle keeps it whatever its visibility; and the radiosity
+// it brings, B_s F, is at most HR_FAINT_LINK_FRACTION of the scene's mean radiosity, so an error
+// in its V moves the receiver's B by at most that. (Power alone is not enough: a small receiver
+// takes much of its B through links of little power.) A clustered solve's visibility of a faint
+// link takes fewer rays (HierarchicalSettings::faint_rays), cast again with all of them once
+// the link is no longer faint. Before the first refinement (thresholds 0), a link from a sender
+// that does not emit is faint.
+#define HR_FAINT_LINK_FRACTION ((ff_real)1 / 64)
+
+FF_FN int hr_faint_link(ff_real sender_radiosity, ff_real form_factor, ff_real receiver_area,
+                        ff_real eps, ff_real shadow_eps, ff_real mean_radiosity) {
+  ff_real brought = sender_radiosity * form_factor;
+  return brought * receiver_area <= fmin(HR_FAINT_LINK_FRACTION * eps, shadow_eps) &&
+         brought <= HR_FAINT_LINK_FRACTION * mean_radiosity;
 }
 
 // Decisions of the refinement oracle.
@@ -182,8 +199,7 @@ FF_FN int hr_refine(ff_real sender_radiosity, int sender_emits, ff_real form_fac
   // then changes nothing above eps.
   const int partly_visible = visibility > (ff_real)0 && visibility < (ff_real)1;
   if (power <= (partly_visible ? shadow_eps : eps)) return HR_KEEP;
-  if ((sender_emits && form_factor < HR_EMITTER_RULE_FORM_FACTOR) ||
-      receiver_area >= sender_area) {
+  if ((sender_emits && form_factor < HR_EMITTER_RULE_FORM_FACTOR) || receiver_area >= sender_area) {
     if (receiver_splittable) return HR_SPLIT_RECEIVER;
     if (sender_splittable) return HR_SPLIT_SENDER;
   } else {

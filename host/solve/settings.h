@@ -55,6 +55,12 @@ constexpr double kDefaultRefineEpsilon = 3e-5;
 // carry next to nothing are not refined for their shadows. 0 (--shadow-eps 0) refines every
 // partly occluded link down to the limits (min area, max depth).
 constexpr double kShadowEpsilonFraction = 1.0 / 16.0;
+// Rays for the visibility of a faint link (hr_faint_link, at most 1/64 of eps) in a clustered
+// solve, instead of the pair's visibility_rays: WusonOBJ's room has 264,762 of 265,087 cluster
+// links and 213,120 of 417,629 polygon links that faint, so their rays were most of its time. An
+// error of up to 1/4 in such a link's V moves at most eps / 256 of power, where a link at eps
+// with 16 rays moves up to eps / 8 (docs/RESULTS.md: against every link's 16 rays).
+constexpr int kDefaultFaintRays = 4;
 // No element is made smaller than this fraction of the scene's total area.
 constexpr double kDefaultMinAreaFraction = 1e-5;
 // Levels below a root polygon (the thesis's 9: up to 4^9 leaves per root).
@@ -90,6 +96,7 @@ struct HierarchicalSettings {
   double shadow_eps = kShadowEpsilonFraction;  // fraction of eps for partly occluded links
   int max_depth = kDefaultMaxDepth;
   Clustering clustering = Clustering::automatic;
+  int faint_rays = kDefaultFaintRays;  // at most visibility_rays are cast
   int links_of = -1;  // a leaf (index in the elements file) whose links the result lists
   // Nodes and links the OpenCL solver's arrays hold before they first grow (0: its default).
   size_t device_nodes = 0, device_links = 0;

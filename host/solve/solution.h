@@ -55,6 +55,8 @@ struct HierarchyStats {
   // Clusters above the roots, and the roots' links to them at the end (0 and 0 unclustered).
   long long clusters = 0;
   long long cluster_links = 0;
+  // Links at the end whose visibility took the faint link's rays (clustered solves only).
+  long long faint_links = 0;
   std::vector<IterationStats> iterations;
   // OpenCL: bytes moved before the first iteration (roots, BVH, initial linking's counts) and
   // after the last (the tree and B, to rebuild the leaves on the host); times the device grew

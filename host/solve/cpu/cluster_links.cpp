@@ -15,17 +15,21 @@ namespace {
 // with the same two numbers.
 constexpr vs_u64 kClusterSeedMark = 0x5bd1e9955bd1e995UL;
 
+// The visibility of a cluster link whose rays are not cast yet.
+constexpr float kUntested = -1.0f;
+
 }  // namespace
 
 ClusterLinks::ClusterLinks(const Hierarchy& h, const ClusterTree& tree,
                            const LinkEvaluator& evaluator, const PolygonBvh* bvh,
-                           int receiver_samples, int rays)
+                           int receiver_samples, int rays, int faint_rays)
     : h_(h),
       tree_(tree),
       evaluator_(evaluator),
       bvh_(bvh),
       samples_(receiver_samples),
       rays_(rays),
+      faint_rays_(std::min(faint_rays, rays)),
       links_(h.root_count),
       sent_(tree.size()),
       sent_scale_(tree.size()),
@@ -38,11 +42,17 @@ double ClusterLinks::form_factor(int node, int cluster) const {
   return node_to_cluster_form_factor(h_, node, tree_.shape[cluster], samples_);
 }
 
-float ClusterLinks::visibility(int node, int cluster) const {
-  if (!bvh_ || rays_ <= 0) return 1.0f;
-  const vs_u64 seed = vs_pair_seed(static_cast<vs_u32>(node), static_cast<vs_u32>(cluster)) ^
-                      kClusterSeedMark;
-  const vs_u32 n = static_cast<vs_u32>(rays_);
+bool ClusterLinks::faint(int r, const HierarchyLink& link, const LinkThresholds& t) const {
+  return faint_rays_ < rays_ && hr_faint_link(radiosity_[link.sender], link.form_factor, h_.area[r],
+                                              t.eps, t.shadow_eps, t.mean_radiosity);
+}
+
+float ClusterLinks::visibility(int node, int cluster, bool faint) const {
+  const int rays = faint ? faint_rays_ : rays_;
+  if (!bvh_ || rays <= 0) return 1.0f;
+  const vs_u64 seed =
+      vs_pair_seed(static_cast<vs_u32>(node), static_cast<vs_u32>(cluster)) ^ kClusterSeedMark;
+  const vs_u32 n = static_cast<vs_u32>(rays);
   const vs_rooks rooks[2] = {vs_rook_pattern(seed, 0, n), vs_rook_pattern(seed, 1, n)};
   const int first = tree_.first_member[cluster];
   const int last = first + tree_.member_count[cluster];
@@ -69,8 +79,7 @@ float ClusterLinks::visibility(int node, int cluster) const {
         ff_cosines_times_r2(from, h_.normal[node], to, h_.normal[member], &r2) / (r2 * r2);
     if (!(kernel > 0.0)) continue;
     weight += kernel;
-    const int blocker =
-        bvh_->blocker(from, to, h_.surface[node], h_.surface[member], last_blocker);
+    const int blocker = bvh_->blocker(from, to, h_.surface[node], h_.surface[member], last_blocker);
     if (blocker < 0) {
       unblocked += kernel;
     } else {
@@ -83,42 +92,56 @@ float ClusterLinks::visibility(int node, int cluster) const {
 }
 
 void ClusterLinks::link_cut(int r, double radius, int c, std::vector<HierarchyLink>& out,
-                            std::vector<HierarchyLink>& polygon_links,
-                            bool polygon_visibility) const {
+                            std::vector<HierarchyLink>& polygon_links) const {
   const ClusterShape& shape = tree_.shape[c];
   // Direct light, which the rest is made of, from twice as far (CL_SCENE_SEPARATION).
   const double separation = emits_[c] ? CL_SCENE_SEPARATION : CL_LINK_SEPARATION;
   if (cl_far(h_.centroid[r], radius, &shape, separation)) {
     const double f = form_factor(r, c);
-    if (f > 0.0) out.push_back({c, visibility(r, c), f});
+    if (f > 0.0) out.push_back({c, kUntested, f});
     return;
   }
   if (!tree_.is_leaf(c)) {
-    link_cut(r, radius, tree_.first_child(c), out, polygon_links, polygon_visibility);
-    link_cut(r, radius, tree_.second_child[c], out, polygon_links, polygon_visibility);
+    link_cut(r, radius, tree_.first_child(c), out, polygon_links);
+    link_cut(r, radius, tree_.second_child[c], out, polygon_links);
     return;
   }
-  link_members(r, c, polygon_links, polygon_visibility);
+  link_members(r, c, polygon_links);
 }
 
-void ClusterLinks::link_members(int r, int c, std::vector<HierarchyLink>& polygon_links,
-                                bool polygon_visibility) const {
+void ClusterLinks::link_members(int r, int c, std::vector<HierarchyLink>& polygon_links) const {
   const int first = tree_.first_member[c];
   for (int i = first; i < first + tree_.member_count[c]; ++i) {
     const int s = tree_.members[i];
     if (s == r) continue;
     const double f = evaluator_.form_factor(r, s);
     if (f <= 0.0) continue;
-    polygon_links.push_back({s, polygon_visibility ? evaluator_.visibility(r, s) : 1.0f, f});
+    polygon_links.push_back({s, 1.0f, f});
   }
 }
 
-void ClusterLinks::link_root(int r, std::vector<HierarchyLink>& polygon_links) {
+void ClusterLinks::link_root(int r, const LinkThresholds& thresholds,
+                             std::vector<HierarchyLink>& polygon_links) {
   links_[r].clear();
-  if (tree_.size() > 0) link_cut(r, node_radius(h_, r), 0, links_[r], polygon_links, false);
+  if (tree_.size() > 0) link_cut(r, node_radius(h_, r), 0, links_[r], polygon_links);
+  for (HierarchyLink& link : links_[r]) {
+    link.faint_rays = faint(r, link, thresholds);
+    link.visibility = visibility(r, link.sender, link.faint_rays);
+  }
 }
 
-long long ClusterLinks::refine_root(int r, double eps, double shadow_eps,
+long long ClusterLinks::recast_brightened(int r, const LinkThresholds& thresholds) {
+  long long recast = 0;
+  for (HierarchyLink& link : links_[r]) {
+    if (!link.faint_rays || faint(r, link, thresholds)) continue;
+    link.faint_rays = false;
+    link.visibility = visibility(r, link.sender, false);
+    ++recast;
+  }
+  return recast;
+}
+
+long long ClusterLinks::refine_root(int r, const LinkThresholds& thresholds,
                                     std::vector<HierarchyLink>& polygon_links) {
   std::vector<HierarchyLink> undecided;
   undecided.swap(links_[r]);
@@ -127,22 +150,32 @@ long long ClusterLinks::refine_root(int r, double eps, double shadow_eps,
   const double radius = node_radius(h_, r);
   long long cluster_links_made = 0;
   while (!undecided.empty()) {
-    const HierarchyLink link = undecided.back();
+    HierarchyLink link = undecided.back();
     undecided.pop_back();
     const int c = link.sender;
+    // A link refined whatever its visibility casts no rays.
+    if (link.visibility == kUntested) {
+      if (hr_refined_whatever_visibility(radiosity_[c], link.form_factor, h_.area[r], 0, 1,
+                                         thresholds.eps, thresholds.shadow_eps)) {
+        link.visibility = 1.0f;
+      } else {
+        link.faint_rays = faint(r, link, thresholds);
+        link.visibility = visibility(r, c, link.faint_rays);
+      }
+    }
     const int decision =
         hr_refine(radiosity_[c], emits_[c], link.form_factor, link.visibility, h_.area[r],
-                  tree_.shape[c].area, 0, 1, eps, shadow_eps);
+                  tree_.shape[c].area, 0, 1, thresholds.eps, thresholds.shadow_eps);
     if (decision == HR_KEEP) {
       kept.push_back(link);
       continue;
     }
     const size_t before = undecided.size();
     if (tree_.is_leaf(c)) {
-      link_members(r, c, polygon_links, true);
+      link_members(r, c, polygon_links);
     } else {
-      link_cut(r, radius, tree_.first_child(c), undecided, polygon_links, true);
-      link_cut(r, radius, tree_.second_child[c], undecided, polygon_links, true);
+      link_cut(r, radius, tree_.first_child(c), undecided, polygon_links);
+      link_cut(r, radius, tree_.second_child[c], undecided, polygon_links);
     }
     cluster_links_made += static_cast<long long>(undecided.size() - before);
   }
@@ -216,9 +249,18 @@ void ClusterLinks::add_column_sums(std::vector<double>& column_sum) const {
   }
 }
 
+long long ClusterLinks::faint_link_count() const {
+  long long count = 0;
+  for (const std::vector<HierarchyLink>& links : links_) {
+    for (const HierarchyLink& link : links) count += link.faint_rays;
+  }
+  return count;
+}
+
 long long ClusterLinks::link_count() const {
   long long count = 0;
-  for (const std::vector<HierarchyLink>& links : links_) count += static_cast<long long>(links.size());
+  for (const std::vector<HierarchyLink>& links : links_)
+    count += static_cast<long long>(links.size());
   return count;
 }
 

@@ -12,6 +12,14 @@
 
 namespace radiosity {
 
+// An iteration's thresholds for links, in the scene's units: the oracle's power thresholds
+// (hr_refine) and the scene's mean radiosity (hr_faint_link). All 0 before the first refinement.
+struct LinkThresholds {
+  double eps = 0.0;
+  double shadow_eps = 0.0;
+  double mean_radiosity = 0.0;
+};
+
 // The cluster links of every root and what the clusters send. A cluster link is a HierarchyLink
 // whose sender is a cluster: root r gathers the radiosity the cluster sends through F
 // (node_to_cluster_form_factor at r's receiver samples, unoccluded) and V. Receivers are always
@@ -21,20 +29,28 @@ namespace radiosity {
 // quadtree needs finer links, it gets them from the ordinary links of the clusters' roots.
 class ClusterLinks {
  public:
-  // `tree` (over h's roots), `evaluator` and `bvh` (null: nothing occludes) must outlive this.
+  // `tree` (over h's roots), `evaluator` and `bvh` (null: nothing occludes) must outlive this. A
+  // link's visibility takes `rays` rays, `faint_rays` where the link is faint (hr_faint_link).
   ClusterLinks(const Hierarchy& h, const ClusterTree& tree, const LinkEvaluator& evaluator,
-               const PolygonBvh* bvh, int receiver_samples, int rays);
+               const PolygonBvh* bvh, int receiver_samples, int rays, int faint_rays);
 
   // The first links of root r: to the clusters of the coarsest cut of the tree far from it
-  // (cl_far), with their visibility; the roots of leaf clusters near it are appended to
-  // `polygon_links` with F > 0 and visibility not yet tested. Root r's lists only.
-  void link_root(int r, std::vector<HierarchyLink>& polygon_links);
+  // (cl_far), with their visibility (faint as `thresholds` say); the roots of leaf clusters near
+  // it are appended to `polygon_links` with F > 0 and visibility not yet tested. Root r's lists
+  // only.
+  void link_root(int r, const LinkThresholds& thresholds,
+                 std::vector<HierarchyLink>& polygon_links);
 
   // The oracle (hr_refine, the cluster always the side split) on every cluster link of root r:
   // each refined link gives way to links to its cluster's children, those to roots appended to
-  // `polygon_links` with their visibility. Returns the links made.
-  long long refine_root(int r, double eps, double shadow_eps,
+  // `polygon_links` with F > 0 and visibility not yet tested. A new cluster link casts its rays
+  // only when the oracle may keep it. Returns the links made.
+  long long refine_root(int r, const LinkThresholds& thresholds,
                         std::vector<HierarchyLink>& polygon_links);
+
+  // Casts again with all the rays the visibility of root r's cluster links that were faint and
+  // are no longer. Returns their number.
+  long long recast_brightened(int r, const LinkThresholds& thresholds);
 
   // Each cluster's area-weighted mean of what its roots send (t B and t) and of B (the oracle's),
   // from the hierarchy's roots after push/pull; and whether any root emits.
@@ -48,20 +64,23 @@ class ClusterLinks {
   void add_column_sums(std::vector<double>& column_sum) const;
 
   long long link_count() const;
+  long long faint_link_count() const;
   const ClusterTree& tree() const { return tree_; }
   const std::vector<HierarchyLink>& links_of(int r) const { return links_[r]; }
 
  private:
   double form_factor(int node, int cluster) const;
-  float visibility(int node, int cluster) const;
+  // The kernel-weighted unblocked fraction of the rays from node to cluster's members (`faint`:
+  // the faint link's rays).
+  float visibility(int node, int cluster, bool faint) const;
+  // Whether the link from root r is faint (hr_faint_link) and faint links take fewer rays.
+  bool faint(int r, const HierarchyLink& link, const LinkThresholds& thresholds) const;
   // Links root r (within `radius` of its centroid) to cluster c, or (not far) to its children,
-  // depth first.
+  // depth first; visibility not yet tested.
   void link_cut(int r, double radius, int c, std::vector<HierarchyLink>& out,
-                std::vector<HierarchyLink>& polygon_links, bool polygon_visibility) const;
-  // Links root r to every root of leaf cluster c but itself (F > 0), with their visibility when
-  // `polygon_visibility`.
-  void link_members(int r, int c, std::vector<HierarchyLink>& polygon_links,
-                    bool polygon_visibility) const;
+                std::vector<HierarchyLink>& polygon_links) const;
+  // Links root r to every root of leaf cluster c but itself (F > 0), visibility not yet tested.
+  void link_members(int r, int c, std::vector<HierarchyLink>& polygon_links) const;
 
   const Hierarchy& h_;
   const ClusterTree& tree_;
@@ -69,8 +88,9 @@ class ClusterLinks {
   const PolygonBvh* bvh_;
   int samples_;
   int rays_;
+  int faint_rays_;
   std::vector<std::vector<HierarchyLink>> links_;  // per root
-  std::vector<glm::dvec3> sent_;                 // per cluster
+  std::vector<glm::dvec3> sent_;                   // per cluster
   std::vector<double> sent_scale_;
   std::vector<double> radiosity_;  // summed over channels
   std::vector<unsigned char> emits_;

@@ -16,9 +16,9 @@
 #include "solve/hierarchy_memory.h"
 #include "solve/leaf_links.h"
 #include "solve/phase_timings.h"
+#include "solve/progress.h"
 #include "solve/scene_form_factors.h"
 #include "solve/skipped_effects.h"
-#include "solve/progress.h"
 #include "util/clock.h"
 #include "util/numbers.h"
 #include "util/parallel_for.h"
@@ -39,6 +39,7 @@ struct Thresholds {
   double shadow_eps = 0.0;  // the same for a partly occluded link
   double min_area = 0.0;
   int max_depth = 0;
+  double total_area = 0.0;
 };
 
 // Refinement and linking. Every pass runs over receivers in parallel and writes only the lists
@@ -59,21 +60,19 @@ class Refiner {
   // Links every pair of roots that can exchange light (F > 0), or with clusters every root to
   // the clusters far from it and to the roots near it. Returns the number of links.
   long long link_roots() {
-    std::vector<int> roots(h_.root_count);
-    for (int r = 0; r < h_.root_count; ++r) roots[r] = r;
-    first_new_.assign(h_.size(), 0);
-    parallel_for(roots.size(), threads_, kLinkingChunk, [&](size_t begin, size_t end) {
-      for (size_t r = begin; r < end; ++r) {
-        if (clusters_) {
-          clusters_->link_root(static_cast<int>(r), h_.links[r]);
-          continue;
-        }
-        for (int s = 0; s < h_.root_count; ++s) {
-          if (s != static_cast<int>(r)) add_link(h_.links[r], static_cast<int>(r), s);
-        }
-      }
-    });
-    return test_visibility(roots, false) + (clusters_ ? clusters_->link_count() : 0);
+    parallel_for(static_cast<size_t>(h_.root_count), threads_, kLinkingChunk,
+                 [&](size_t begin, size_t end) {
+                   for (size_t r = begin; r < end; ++r) {
+                     if (clusters_) {
+                       clusters_->link_root(static_cast<int>(r), link_thresholds_, h_.links[r]);
+                       continue;
+                     }
+                     for (int s = 0; s < h_.root_count; ++s) {
+                       if (s != static_cast<int>(r)) add_link(h_.links[r], static_cast<int>(r), s);
+                     }
+                   }
+                 });
+    return test_root_visibility() + (clusters_ ? clusters_->link_count() : 0);
   }
 
   // Refines against the current B until no link wants it: each round decides the links not yet
@@ -83,12 +82,19 @@ class Refiner {
   void refine(double radiated_power, IterationStats& stats) {
     const auto refine_start = Clock::now();
     const double power = hr_threshold_power(radiated_power);
-    eps_ = limits_.eps * power;
-    shadow_eps_ = limits_.shadow_eps * power;
+    link_thresholds_.eps = limits_.eps * power;
+    link_thresholds_.shadow_eps = limits_.shadow_eps * power;
+    link_thresholds_.mean_radiosity = limits_.total_area > 0.0 ? power / limits_.total_area : 0.0;
     if (clusters_) {
+      const auto recast_start = Clock::now();
+      recast_brightened();
+      stats.visibility_s += seconds_since(recast_start);
       const auto cluster_start = Clock::now();
       stats.links_added += refine_cluster_links();
       stats.form_factors_s += seconds_since(cluster_start);
+      const auto visibility_start = Clock::now();
+      test_visibility(roots());
+      stats.visibility_s += seconds_since(visibility_start);
     }
     std::vector<int> pending;
     for (size_t n = 0; n < h_.size(); ++n) {
@@ -111,7 +117,7 @@ class Refiner {
       stats.form_factors_s += seconds_since(form_factor_start);
 
       const auto visibility_start = Clock::now();
-      stats.links_added += test_visibility(changed, true);
+      stats.links_added += test_visibility(changed);
       stats.visibility_s += seconds_since(visibility_start);
       for (int node : pending) pushes_down_[node] = expands_[node] = 0;
       pending = changed;
@@ -126,19 +132,57 @@ class Refiner {
   }
 
  private:
+  // Whether the link r <- sender is faint (hr_faint_link) in a clustered solve whose faint
+  // links take fewer rays; its V then takes those.
+  bool faint(int r, int sender, double form_factor) const {
+    const LinkThresholds& t = link_thresholds_;
+    return clusters_ && evaluator_.fewer_faint_rays() &&
+           hr_faint_link(channel_sum(h_.radiosity[sender]), form_factor, h_.area[r], t.eps,
+                         t.shadow_eps, t.mean_radiosity);
+  }
+
+  float visibility(int r, HierarchyLink& link) const {
+    link.faint_rays = faint(r, link.sender, link.form_factor);
+    return evaluator_.visibility(r, link.sender, link.faint_rays);
+  }
+
+  // Casts again with all the rays the visibility of every link that was faint and is no longer,
+  // before the oracle decides by it.
+  void recast_brightened() {
+    parallel_for(h_.size(), threads_, kLinkingChunk, [&](size_t begin, size_t end) {
+      for (size_t r = begin; r < end; ++r) {
+        const int receiver = static_cast<int>(r);
+        for (HierarchyLink& link : h_.links[r]) {
+          if (link.faint_rays && !faint(receiver, link.sender, link.form_factor)) {
+            link.visibility = visibility(receiver, link);
+          }
+        }
+        if (receiver < h_.root_count) clusters_->recast_brightened(receiver, link_thresholds_);
+      }
+    });
+  }
+
+  std::vector<int> roots() const {
+    std::vector<int> ids(h_.root_count);
+    for (int r = 0; r < h_.root_count; ++r) ids[r] = r;
+    return ids;
+  }
+
   // The oracle on the roots' cluster links, before the rounds (which then decide the links to
-  // roots that replace refined ones). Returns the links made.
+  // roots that replace refined ones). The links to roots it makes start at first_new_, for
+  // test_visibility. Returns the links made.
   long long refine_cluster_links() {
+    first_new_.assign(h_.size(), 0);
     std::atomic<long long> made{0};
-    parallel_for(static_cast<size_t>(h_.root_count), threads_, kLinkingChunk,
-                 [&](size_t begin, size_t end) {
-                   long long found = 0;
-                   for (size_t r = begin; r < end; ++r) {
-                     found += clusters_->refine_root(static_cast<int>(r), eps_, shadow_eps_,
-                                                     h_.links[r]);
-                   }
-                   made += found;
-                 });
+    parallel_for(
+        static_cast<size_t>(h_.root_count), threads_, kLinkingChunk, [&](size_t begin, size_t end) {
+          long long found = 0;
+          for (size_t r = begin; r < end; ++r) {
+            first_new_[r] = h_.links[r].size();
+            found += clusters_->refine_root(static_cast<int>(r), link_thresholds_, h_.links[r]);
+          }
+          made += found;
+        });
     return made;
   }
 
@@ -151,7 +195,8 @@ class Refiner {
     const int sender = link.sender;
     return hr_refine(channel_sum(h_.radiosity[sender]), channel_sum(h_.emission[sender]) > 0.0,
                      link.form_factor, link.visibility, h_.area[receiver], h_.area[sender],
-                     splittable(receiver), splittable(sender), eps_, shadow_eps_);
+                     splittable(receiver), splittable(sender), link_thresholds_.eps,
+                     link_thresholds_.shadow_eps);
   }
 
   // Pass 1: the oracle on every undecided link of the pending receivers. Marks the leaves to
@@ -214,7 +259,7 @@ class Refiner {
   }
 
   // Appends the link receiver <- sender with its form factor when light can pass (F > 0); its
-  // visibility is tested later, by test_visibility.
+  // visibility is tested later (test_root_visibility, test_visibility).
   void add_link(std::vector<HierarchyLink>& list, int receiver, int sender) const {
     const double f = evaluator_.form_factor(receiver, sender);
     if (f > 0.0) list.push_back({sender, 1.0f, f});
@@ -260,12 +305,59 @@ class Refiner {
     }
   }
 
+  // Rays for the roots' first links, which all join two roots. A pair's V is the same both ways
+  // (LinkEvaluator::visibility) and most pairs of roots are linked both ways, so the link whose
+  // receiver has the lower id casts the rays and the reverse link copies its V where it takes
+  // as many rays. Returns the number of links.
+  long long test_root_visibility() {
+    const size_t root_count = static_cast<size_t>(h_.root_count);
+    // Per root, its links to higher roots by sender.
+    std::vector<std::vector<HierarchyLink>> upward(root_count);
+    parallel_for(root_count, threads_, kLinkingChunk, [&](size_t begin, size_t end) {
+      for (size_t r = begin; r < end; ++r) {
+        const int receiver = static_cast<int>(r);
+        for (HierarchyLink& link : h_.links[r]) {
+          if (link.sender < receiver) continue;
+          link.visibility = visibility(receiver, link);
+          upward[r].push_back(link);
+        }
+        std::sort(
+            upward[r].begin(), upward[r].end(),
+            [](const HierarchyLink& a, const HierarchyLink& b) { return a.sender < b.sender; });
+      }
+    });
+    std::atomic<long long> added{0};
+    parallel_for(root_count, threads_, kLinkingChunk, [&](size_t begin, size_t end) {
+      long long found = 0;
+      for (size_t r = begin; r < end; ++r) {
+        const int receiver = static_cast<int>(r);
+        for (HierarchyLink& link : h_.links[r]) {
+          if (link.sender > receiver) continue;
+          const std::vector<HierarchyLink>& reverse = upward[link.sender];
+          const auto at = std::lower_bound(
+              reverse.begin(), reverse.end(), receiver,
+              [](const HierarchyLink& entry, int id) { return entry.sender < id; });
+          const bool shared = at != reverse.end() && at->sender == receiver &&
+                              at->faint_rays == faint(receiver, link.sender, link.form_factor);
+          if (shared) {
+            link.visibility = at->visibility;
+            link.faint_rays = at->faint_rays;
+          } else {
+            link.visibility = visibility(receiver, link);
+          }
+        }
+        found += static_cast<long long>(h_.links[r].size());
+      }
+      added += found;
+    });
+    return added;
+  }
+
   // Pass 4: rays for the new links of the given receivers. Fully occluded links are kept for
   // their F (hr_link_normalization). A link that the next round refines whatever its V
-  // (hr_refined_whatever_visibility) casts none: V = 1 stands in, and decides nothing. Not so
-  // for the roots' links, decided later with thresholds not yet known. Returns the number of
-  // new links.
-  long long test_visibility(const std::vector<int>& receivers, bool in_refine_round) {
+  // (hr_refined_whatever_visibility) casts none: V = 1 stands in, and decides nothing. Returns
+  // the number of new links.
+  long long test_visibility(const std::vector<int>& receivers) {
     std::atomic<long long> added{0};
     parallel_for(receivers.size(), threads_, kLinkingChunk, [&](size_t begin, size_t end) {
       long long found = 0;
@@ -275,10 +367,10 @@ class Refiner {
         for (size_t k = first_new_[r]; k < links.size(); ++k) {
           HierarchyLink& link = links[k];
           const int sender = link.sender;
-          const bool refined = in_refine_round && hr_refined_whatever_visibility(
+          const bool refined = hr_refined_whatever_visibility(
               channel_sum(h_.radiosity[sender]), link.form_factor, h_.area[r], splittable(r),
-              splittable(sender), eps_, shadow_eps_);
-          link.visibility = refined ? 1.0f : evaluator_.visibility(r, sender);
+              splittable(sender), link_thresholds_.eps, link_thresholds_.shadow_eps);
+          link.visibility = refined ? 1.0f : visibility(r, link);
         }
         found += static_cast<long long>(links.size() - first_new_[r]);
       }
@@ -291,8 +383,8 @@ class Refiner {
   const LinkEvaluator& evaluator_;
   ClusterLinks* clusters_;
   Thresholds limits_;
-  // This iteration's power thresholds in the scene's units.
-  double eps_ = 0.0, shadow_eps_ = 0.0;
+  // This iteration's thresholds (all 0 before the first refinement).
+  LinkThresholds link_thresholds_;
   int samples_;
   int threads_;
   // Per node, for the current round: where the undecided links start, whether refined links
@@ -307,6 +399,14 @@ class Refiner {
 long long link_count(const Hierarchy& h, const ClusterLinks* clusters) {
   long long count = clusters ? clusters->link_count() : 0;
   for (const std::vector<HierarchyLink>& links : h.links) count += links.size();
+  return count;
+}
+
+long long faint_link_count(const Hierarchy& h, const ClusterLinks* clusters) {
+  long long count = clusters ? clusters->faint_link_count() : 0;
+  for (const std::vector<HierarchyLink>& links : h.links) {
+    for (const HierarchyLink& link : links) count += link.faint_rays;
+  }
   return count;
 }
 
@@ -337,12 +437,12 @@ struct HierarchicalCpuSolver::State {
         h(scene),
         evaluator(scene, h, bvh, settings),
         tree(clustered(h, settings) ? std::make_unique<ClusterTree>(h) : nullptr),
-        clusters(tree ? std::make_unique<ClusterLinks>(h, *tree, evaluator, bvh,
-                                                       settings.form_factor.receiver_samples,
-                                                       settings.visibility_rays)
+        clusters(tree ? std::make_unique<ClusterLinks>(
+                            h, *tree, evaluator, bvh, settings.form_factor.receiver_samples,
+                            settings.visibility_rays, settings.hierarchical.faint_rays)
                       : nullptr),
-        refiner(h, evaluator, clusters.get(), thresholds(),
-                settings.form_factor.receiver_samples, settings.threads) {}
+        refiner(h, evaluator, clusters.get(), thresholds(), settings.form_factor.receiver_samples,
+                settings.threads) {}
 
   static bool clustered(const Hierarchy& h, const SolveSettings& settings) {
     switch (settings.hierarchical.clustering) {
@@ -364,6 +464,7 @@ struct HierarchicalCpuSolver::State {
     t.eps = hs.eps;
     t.shadow_eps = hs.eps * hs.shadow_eps;
     t.min_area = hs.min_area * total_area;
+    t.total_area = total_area;
     t.max_depth = hs.max_depth;
     return t;
   }
@@ -470,6 +571,7 @@ HierarchicalResult HierarchicalCpuSolver::solve(LeafMesh leaves) {
   solution.links = link_count(h, s.clusters.get());
   stats.clusters = s.tree ? static_cast<long long>(s.tree->size()) : 0;
   stats.cluster_links = s.clusters ? s.clusters->link_count() : 0;
+  stats.faint_links = faint_link_count(h, s.clusters.get());
   // Said among the skips (a run that computes everything lists none), though every pair of roots
   // linked is the exact side of the choice.
   if (!s.tree && settings.hierarchical.clustering == Clustering::automatic &&

@@ -15,7 +15,8 @@ LinkEvaluator::LinkEvaluator(const Scene& scene, const Hierarchy& hierarchy, con
       bvh_(bvh),
       kind_(static_cast<int>(settings.form_factor.kind)),
       samples_(settings.form_factor.receiver_samples),
-      rays_(settings.visibility_rays) {
+      rays_(settings.visibility_rays),
+      faint_rays_(std::min(settings.hierarchical.faint_rays, settings.visibility_rays)) {
   if (bvh && settings.skip_unneeded_effects) occluders_.emplace(scene.polygons, *bvh);
 }
 
@@ -26,7 +27,7 @@ double LinkEvaluator::form_factor(int receiver, int sender) const {
                              h_.centroid[sender], h_.area[sender], kind_, samples_);
 }
 
-float LinkEvaluator::visibility(int a, int b) const {
+float LinkEvaluator::visibility(int a, int b, bool faint) const {
   if (!bvh_) return 1.0f;
   const int low = std::min(a, b);
   const int high = std::max(a, b);
@@ -48,7 +49,7 @@ float LinkEvaluator::visibility(int a, int b) const {
   const double tolerance =
       hr_plane_tolerance(h_.centroid[low], h_.area[low], h_.centroid[high], h_.area[high]);
   const vs_u64 seed = vs_pair_seed(static_cast<vs_u32>(low), static_cast<vs_u32>(high));
-  const vs_u32 n = static_cast<vs_u32>(rays_);
+  const vs_u32 n = static_cast<vs_u32>(faint ? faint_rays_ : rays_);
   int unblocked = 0, counted = 0, unblocked_counted = 0;
   const vs_rooks rooks[2] = {vs_rook_pattern(seed, 0, n), vs_rook_pattern(seed, 1, n)};
   for (vs_u32 k = 0; k < n; ++k) {
@@ -68,7 +69,7 @@ float LinkEvaluator::visibility(int a, int b) const {
     }
   }
   return counted > 0 ? static_cast<float>(unblocked_counted) / static_cast<float>(counted)
-                     : static_cast<float>(unblocked) / static_cast<float>(rays_);
+                     : static_cast<float>(unblocked) / static_cast<float>(n);
 }
 
 }  // namespace radiosity

@@ -23,8 +23,11 @@ class LinkEvaluator {
 
   // The unblocked fraction of the rays between stratified points of nodes a and b that count
   // (hr_ray_counts; all of them when none does), the same for (a, b) and (b, a): side 0 of the
-  // pair is the lower id, the seed the unordered pair of ids.
-  float visibility(int a, int b) const;
+  // pair is the lower id, the seed the unordered pair of ids. `faint`: the faint link's rays
+  // (HierarchicalSettings::faint_rays), else visibility_rays.
+  float visibility(int a, int b, bool faint) const;
+  // Whether the faint link's rays are fewer than visibility_rays.
+  bool fewer_faint_rays() const { return faint_rays_ < rays_; }
 
   // Calls of visibility() with rays to trace, and those answered without them: no polygon but
   // the nodes' own between them.
@@ -37,6 +40,7 @@ class LinkEvaluator {
   int kind_;
   int samples_;
   int rays_;
+  int faint_rays_;
   std::optional<PairOccluders> occluders_;  // with the BVH, unless every ray is traced
   mutable SpreadCounter links_tested_, unoccluded_links_;  // under the link's lower node id
 };
