@@ -49,6 +49,11 @@ add_test(NAME input_scaling
           ${CMAKE_CURRENT_BINARY_DIR}/input-scaling)
 set_tests_properties(input_scaling PROPERTIES TIMEOUT 300)
 
+# The comparison of two elements files (bench/compare_elements.py) on files of known distances.
+add_test(NAME compare_elements
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_compare_elements.py
+          ${CMAKE_CURRENT_BINARY_DIR}/compare-elements)
+
 # The accuracy-time suite's quick sweep (bench/accuracy_suite.py): its outputs well formed. It
 # needs images and bench/compare_images, so OpenImageIO.
 if(OpenImageIO_FOUND)

@@ -55,11 +55,11 @@ constexpr double kDefaultRefineEpsilon = 3e-5;
 // carry next to nothing are not refined for their shadows. 0 (--shadow-eps 0) refines every
 // partly occluded link down to the limits (min area, max depth).
 constexpr double kShadowEpsilonFraction = 1.0 / 16.0;
-// Rays for the visibility of a faint link (hr_faint_link, at most 1/64 of eps) in a clustered
-// solve, instead of the pair's visibility_rays: WusonOBJ's room has 264,762 of 265,087 cluster
-// links and 213,120 of 417,629 polygon links that faint, so their rays were most of its time. An
-// error of up to 1/4 in such a link's V moves at most eps / 256 of power, where a link at eps
-// with 16 rays moves up to eps / 8 (docs/RESULTS.md: against every link's 16 rays).
+// Rays for the visibility of a faint link (hr_faint_link) in a clustered solve, instead of
+// visibility_rays: 428,155 of WusonOBJ's 682,577 links end faint, and their rays were most of its
+// solve. An error of 1/4 in such a link's V moves its receiver's B by about 1/256 of the
+// scene's mean radiosity (docs/RESULTS.md: against all 16 rays and against the solve without
+// clusters).
 constexpr int kDefaultFaintRays = 4;
 // No element is made smaller than this fraction of the scene's total area.
 constexpr double kDefaultMinAreaFraction = 1e-5;
