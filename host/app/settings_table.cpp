@@ -121,8 +121,9 @@ const std::vector<Setting>& settings_table() {
        "auto", [](RunOptions& o) -> SettingField { return &o.solve.hierarchical.clustering; },
        ReportWhen::hierarchical},
       {"faint_rays", kHierarchicalGroup, SettingType::whole, 1, kMaxVisibilityRays, nullptr,
-       "rays for the visibility of a link carrying at most 1/64 of --eps, in a clustered solve "
-       "(at most --visibility-rays; the same value: every link takes them all)",
+       "rays for the visibility of a faint link (it carries at most 1/64 of --eps and brings at "
+       "most 1/64 of the mean radiosity) in a clustered solve; --visibility-rays or more: every "
+       "link takes them all",
        "4", [](RunOptions& o) -> SettingField { return &o.solve.hierarchical.faint_rays; },
        ReportWhen::hierarchical},
   };
