@@ -9,7 +9,8 @@ Prints, for A against the reference, with B summed over the channels:
     elements), which holds where the two meshes differ;
   - over the elements both have (the same polygon and centroid, as hierarchical runs that make
     the same leaves do): the area-weighted relative L1 distance of B, and the median, 90th and
-    99th percentiles and the largest of |B_A - B_ref| over the reference's area-weighted mean B.
+    99th percentiles (per element, not weighted) and the largest of |B_A - B_ref| over the
+    reference's area-weighted mean B.
 """
 import argparse
 import csv
@@ -29,6 +30,8 @@ def read_elements(path):
             })
     if not rows:
         sys.exit(f"{path}: no elements")
+    if len({e["key"] for e in rows}) != len(rows):
+        sys.exit(f"{path}: two elements of one polygon share a centroid")
     return rows
 
 

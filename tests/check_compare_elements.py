@@ -39,7 +39,8 @@ def main():
                 if abs(result[key] - value) > 1e-12]
     # |dB| = 3 on one shared element of two, over the reference's mean B of 12 / 4 = 3.
     moved = result["moved_over_mean_b"]
-    if abs(moved["max"] - 1.0) > 1e-12 or moved["median"] not in (0.0, 1.0):
+    # The percentiles are per element: of [0, 1], the upper one is the median.
+    if abs(moved["max"] - 1.0) > 1e-12 or moved["median"] != 1.0 or moved["p90"] != 1.0:
         failures.append(f"moved_over_mean_b: {moved}")
     if failures:
         sys.exit("compare_elements.py: " + "; ".join(failures))

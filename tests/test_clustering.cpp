@@ -19,10 +19,12 @@
 #include "scene/scene_file.h"
 #include "shared/cluster_formfactor.h"
 #include "shared/formfactor.h"
+#include "solve/cpu/link_evaluator.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "solve/solver.h"
 #include "util/numbers.h"
+#include "visibility/bvh.h"
 
 namespace radiosity {
 namespace {
@@ -335,7 +337,7 @@ TEST(ClusteredHierarchy, ApproachesTheSolveThatLinksEveryPairOfRootsAsEpsShrinks
 }
 
 TEST(ClusteredHierarchy, FaintLinksTakeFewerRaysAndKeepTheSolution) {
-  // The Cornell box in 512 triangles at eps 1e-4: most links carry under 1/64 of eps. Their V
+  // The Cornell box in 512 triangles at eps 1e-4: about one link in seven ends faint. Their V
   // from 4 rays instead of 16 (cast again with 16 once a link brightens) keeps the solution as
   // near to every pair's as all 16 rays do; the default rays of a faint link are fewer.
   const Scene scene = in_small_triangles(scene_file("cornell-box.obj"), 4);
@@ -363,6 +365,28 @@ TEST(ClusteredHierarchy, FaintLinksTakeFewerRaysAndKeepTheSolution) {
   EXPECT_LT(faint_error, all_rays_error + 0.001);
   EXPECT_LT(surface_power_error(faint, all_rays), 0.001);
   EXPECT_NEAR(total_power(faint), total_power(all_rays), 0.001 * total_power(all_rays));
+}
+
+TEST(ClusteredHierarchy, APairsVisibilityIsTheSameBothWays) {
+  // What lets the roots' first links share one cast per pair: V(a, b) = V(b, a), bit for bit,
+  // with the faint link's rays and with all of them.
+  const Scene scene = in_small_triangles(scene_file("cornell-box.obj"), 2);
+  const Hierarchy h(scene);
+  const PolygonBvh bvh(scene.polygons);
+  const LinkEvaluator evaluator(scene, h, &bvh, clustered_settings(Clustering::on, 1e-3));
+  ASSERT_TRUE(evaluator.fewer_faint_rays());
+  int partial = 0;
+  for (int a = 0; a < h.root_count; a += 3) {
+    for (int b = 1; b < h.root_count; b += 7) {
+      if (a == b) continue;
+      for (bool faint : {false, true}) {
+        const float forward = evaluator.visibility(a, b, faint);
+        ASSERT_EQ(forward, evaluator.visibility(b, a, faint)) << a << " " << b << " " << faint;
+        partial += forward > 0.0f && forward < 1.0f;
+      }
+    }
+  }
+  EXPECT_GT(partial, 10);  // pairs behind the blocks, not only open or closed ones
 }
 
 TEST(ClusteredHierarchy, FaintRaysLeaveTheSolveWithoutClustersAsItIs) {

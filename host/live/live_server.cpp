@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <memory>
+#include <thread>
 
 #include "util/input_error.h"
 
@@ -79,10 +80,16 @@ void LiveServer::run() {
   // A page that goes away mid-stream makes the next write fail; without this the signal of a
   // write to a closed socket would end the program.
   signal(SIGPIPE, SIG_IGN);
-  server_->listen_after_bind();
+  running_ = true;
+  if (!stop_wanted_) server_->listen_after_bind();
+  running_ = false;
 }
 
-void LiveServer::stop() { server_->stop(); }
+void LiveServer::stop() {
+  stop_wanted_ = true;
+  while (running_ && !server_->is_running()) std::this_thread::yield();
+  server_->stop();
+}
 
 void LiveServer::add_routes() {
   server_->set_pre_routing_handler(

@@ -5,6 +5,7 @@
 // {"type": "done", ...} with what LiveSession::solve returns, or {"type": "error", "message"}.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -36,7 +37,8 @@ class LiveServer {
   // Binds to `host` at `port` (0: a free port). Returns the port; throws InputError when the
   // address cannot be bound.
   int bind(const std::string& host, int port);
-  // Serves on this thread until stop() (from another).
+  // Serves on this thread until stop() (from another), which may come before run() has begun
+  // (then run() returns at once).
   void run();
   void stop();
 
@@ -48,6 +50,11 @@ class LiveServer {
   std::mutex relight_mutex_;  // held by the relight in progress, from request to last line
   bool loopback_ = true;
   std::unique_ptr<httplib::Server> server_;
+  // httplib's stop() does nothing until its listen loop has begun, so a stop() that came first
+  // left run() serving for ever: stop() says it is wanted, and waits for a run() under way to
+  // begin listening before it stops the loop.
+  std::atomic<bool> stop_wanted_{false};
+  std::atomic<bool> running_{false};
 };
 
 }  // namespace radiosity

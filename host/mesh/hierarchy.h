@@ -11,12 +11,21 @@
 namespace radiosity {
 
 // A gather link: its receiver (the node whose list holds it) gathers B of `sender` through it.
+// 16 bytes: the flag shares the sender's word (node ids stay far below 2^30).
 struct HierarchyLink {
-  int sender = 0;
-  float visibility = 1.0f;   // unoccluded fraction of the rays, a multiple of 1 / rays
-  double form_factor = 0.0;  // F from the receiver to the sender, without occlusion
-  bool faint_rays = false;   // V from the faint link's rays (HierarchicalSettings::faint_rays)
+  HierarchyLink() : HierarchyLink(0, 1.0f, 0.0) {}
+  HierarchyLink(int sender_node, float unblocked_fraction, double unoccluded_form_factor)
+      : sender(sender_node),
+        faint_rays(false),
+        visibility(unblocked_fraction),
+        form_factor(unoccluded_form_factor) {}
+
+  int sender : 31;
+  bool faint_rays : 1;  // V from the faint link's rays (HierarchicalSettings::faint_rays)
+  float visibility;     // unoccluded fraction of the rays, a multiple of 1 / rays
+  double form_factor;   // F from the receiver to the sender, without occlusion
 };
+static_assert(sizeof(HierarchyLink) == 16, "a link is 16 bytes");
 
 // Nodes in structure-of-arrays vectors indexed by node id, as a device would hold them. The
 // roots come first: one per input triangle or quad (several strips for a quad more than four

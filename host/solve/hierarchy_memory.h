@@ -18,12 +18,10 @@ namespace radiosity {
 constexpr double kLinksPerInverseEps = 0.25;
 constexpr double kMostLinksPerInverseEps = 11.0;
 // Bytes per link, its share of the nodes included: the CPU solver's resident memory grew by 51
-// (the Cornell box at eps 1e-7, 16 million links) to 150 bytes per link on those runs, when a
-// HierarchyLink took 16 bytes; it takes 24 since it says whether its V took the faint link's
-// rays, so the most allows 8 more for the link kept and 8 for its copy in a round. The device's
-// arrays hold each link several times (docs/HIERARCHICAL_DEVICE.md).
+// (the Cornell box at eps 1e-7, 16 million links) to 150 bytes per link on those runs; the
+// device's arrays hold each link several times (docs/HIERARCHICAL_DEVICE.md).
 constexpr double kHierarchyBytesPerLink = 40.0;
-constexpr double kMostHierarchyBytesPerLink = 166.0;
+constexpr double kMostHierarchyBytesPerLink = 150.0;
 
 struct HierarchyEstimate {
   double leaves = 0.0;  // the most that min-area and max-depth allow

@@ -130,15 +130,12 @@ void ClusterLinks::link_root(int r, const LinkThresholds& thresholds,
   }
 }
 
-long long ClusterLinks::recast_brightened(int r, const LinkThresholds& thresholds) {
-  long long recast = 0;
+void ClusterLinks::recast_brightened(int r, const LinkThresholds& thresholds) {
   for (HierarchyLink& link : links_[r]) {
     if (!link.faint_rays || faint(r, link, thresholds)) continue;
     link.faint_rays = false;
     link.visibility = visibility(r, link.sender, false);
-    ++recast;
   }
-  return recast;
 }
 
 long long ClusterLinks::refine_root(int r, const LinkThresholds& thresholds,

@@ -49,8 +49,8 @@ class ClusterLinks {
                         std::vector<HierarchyLink>& polygon_links);
 
   // Casts again with all the rays the visibility of root r's cluster links that were faint and
-  // are no longer. Returns their number.
-  long long recast_brightened(int r, const LinkThresholds& thresholds);
+  // are no longer.
+  void recast_brightened(int r, const LinkThresholds& thresholds);
 
   // Each cluster's area-weighted mean of what its roots send (t B and t) and of B (the oracle's),
   // from the hierarchy's roots after push/pull; and whether any root emits.

@@ -141,9 +141,10 @@ class Refiner {
                          t.shadow_eps, t.mean_radiosity);
   }
 
-  float visibility(int r, HierarchyLink& link) const {
+  // Sets the link's V from its rays, the faint link's where it is faint.
+  void cast_visibility(int r, HierarchyLink& link) const {
     link.faint_rays = faint(r, link.sender, link.form_factor);
-    return evaluator_.visibility(r, link.sender, link.faint_rays);
+    link.visibility = evaluator_.visibility(r, link.sender, link.faint_rays);
   }
 
   // Casts again with all the rays the visibility of every link that was faint and is no longer,
@@ -154,7 +155,8 @@ class Refiner {
         const int receiver = static_cast<int>(r);
         for (HierarchyLink& link : h_.links[r]) {
           if (link.faint_rays && !faint(receiver, link.sender, link.form_factor)) {
-            link.visibility = visibility(receiver, link);
+            link.faint_rays = false;
+            link.visibility = evaluator_.visibility(receiver, link.sender, false);
           }
         }
         if (receiver < h_.root_count) clusters_->recast_brightened(receiver, link_thresholds_);
@@ -311,19 +313,24 @@ class Refiner {
   // as many rays. Returns the number of links.
   long long test_root_visibility() {
     const size_t root_count = static_cast<size_t>(h_.root_count);
-    // Per root, its links to higher roots by sender.
-    std::vector<std::vector<HierarchyLink>> upward(root_count);
+    // What the reverse link needs of a cast, 8 bytes.
+    struct Cast {
+      int sender : 31;
+      bool faint_rays : 1;
+      float visibility;
+    };
+    // Per root, the casts of its links to higher roots, by sender.
+    std::vector<std::vector<Cast>> upward(root_count);
     parallel_for(root_count, threads_, kLinkingChunk, [&](size_t begin, size_t end) {
       for (size_t r = begin; r < end; ++r) {
         const int receiver = static_cast<int>(r);
         for (HierarchyLink& link : h_.links[r]) {
           if (link.sender < receiver) continue;
-          link.visibility = visibility(receiver, link);
-          upward[r].push_back(link);
+          cast_visibility(receiver, link);
+          upward[r].push_back({link.sender, link.faint_rays, link.visibility});
         }
-        std::sort(
-            upward[r].begin(), upward[r].end(),
-            [](const HierarchyLink& a, const HierarchyLink& b) { return a.sender < b.sender; });
+        std::sort(upward[r].begin(), upward[r].end(),
+                  [](const Cast& a, const Cast& b) { return a.sender < b.sender; });
       }
     });
     std::atomic<long long> added{0};
@@ -333,17 +340,17 @@ class Refiner {
         const int receiver = static_cast<int>(r);
         for (HierarchyLink& link : h_.links[r]) {
           if (link.sender > receiver) continue;
-          const std::vector<HierarchyLink>& reverse = upward[link.sender];
-          const auto at = std::lower_bound(
-              reverse.begin(), reverse.end(), receiver,
-              [](const HierarchyLink& entry, int id) { return entry.sender < id; });
+          const std::vector<Cast>& reverse = upward[link.sender];
+          const auto at =
+              std::lower_bound(reverse.begin(), reverse.end(), receiver,
+                               [](const Cast& entry, int id) { return entry.sender < id; });
           const bool shared = at != reverse.end() && at->sender == receiver &&
                               at->faint_rays == faint(receiver, link.sender, link.form_factor);
           if (shared) {
             link.visibility = at->visibility;
             link.faint_rays = at->faint_rays;
           } else {
-            link.visibility = visibility(receiver, link);
+            cast_visibility(receiver, link);
           }
         }
         found += static_cast<long long>(h_.links[r].size());
@@ -370,7 +377,11 @@ class Refiner {
           const bool refined = hr_refined_whatever_visibility(
               channel_sum(h_.radiosity[sender]), link.form_factor, h_.area[r], splittable(r),
               splittable(sender), link_thresholds_.eps, link_thresholds_.shadow_eps);
-          link.visibility = refined ? 1.0f : visibility(r, link);
+          if (refined) {
+            link.visibility = 1.0f;
+          } else {
+            cast_visibility(r, link);
+          }
         }
         found += static_cast<long long>(links.size() - first_new_[r]);
       }
