@@ -150,11 +150,12 @@ FF_FN int hr_refined_whatever_visibility(ff_real sender_radiosity, ff_real form_
 // Whether a link is faint: the power it carries, B_s F A_r, is at most HR_FAINT_LINK_FRACTION of
 // eps and at most shadow_eps, so the oracle keeps it whatever its visibility; and the radiosity
 // it brings, B_s F, is at most HR_FAINT_LINK_FRACTION of the scene's mean radiosity, so an error
-// in its V moves the receiver's B by about that at most (times the rows' and columns' scales). (Power alone is not enough: a small receiver
-// takes much of its B through links of little power.) A clustered solve's visibility of a faint
-// link takes fewer rays (HierarchicalSettings::faint_rays), cast again with all of them once
-// the link is no longer faint. Before the first refinement (thresholds 0), a link from a sender
-// that does not emit is faint.
+// in its V moves the receiver's B by about that at most (times the rows' and columns' scales).
+// (Power alone is not enough: a small receiver takes much of its B through links of little
+// power.) A clustered solve's visibility of a faint link takes fewer rays
+// (HierarchicalSettings::faint_rays), cast again with all of them once the link is no longer
+// faint. Before the first refinement (thresholds 0), a link from a sender that does not emit is
+// faint.
 #define HR_FAINT_LINK_FRACTION ((ff_real)1 / 64)
 
 FF_FN int hr_faint_link(ff_real sender_radiosity, ff_real form_factor, ff_real receiver_area,
