@@ -317,14 +317,22 @@ __kernel __attribute__((reqd_work_group_size(REDUCE_GROUP_SIZE, 1, 1))) void pul
 }
 
 // The ambient step (shared/ambient_correction.h) after the pull: every node's B gains its
-// ambient gain times the scale pull_top_levels left (what it sends, t times that); the column
-// sums are zeroed for the next iteration's sum_columns.
+// ambient gain times the scale pull_top_levels left (what it sends, t times that), down to no
+// less than 0 (ambient_step_of); the column sums are zeroed for the next iteration's sum_columns.
 __kernel void add_ambient(PARAMS_OF(ADD_AMBIENT_ARGS)) {
   int n = get_global_id(0);
   if (n >= node_count) return;
   float4 scale = *ambient;
-  radiosity[n] += scale * ambient_gains[n];
-  sent[n] += scale * sent_gains[n];
+  float4 b = radiosity[n];
+  float4 gain = ambient_gains[n];
+  radiosity[n] = (float4)(ambient_step_of(b.x, scale.x, gain.x),
+                          ambient_step_of(b.y, scale.y, gain.y),
+                          ambient_step_of(b.z, scale.z, gain.z), b.w);
+  float4 t_b = sent[n];
+  float4 sent_gain = sent_gains[n];
+  sent[n] = (float4)(ambient_step_of(t_b.x, scale.x, sent_gain.x),
+                     ambient_step_of(t_b.y, scale.y, sent_gain.y),
+                     ambient_step_of(t_b.z, scale.z, sent_gain.z), t_b.w);
   column_sums[n] = 0u;
 }
 

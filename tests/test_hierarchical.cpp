@@ -360,7 +360,7 @@ TEST(HierarchicalPushPull, ColumnSumsWeighTheLinksByTheirReceiversRowScales) {
   h.links[leaf] = {{2, 0.0f, 0.3}};
   h.links[1] = {{h.first_child[0], 1.0f, 0.05}};
   h.column_sum.assign(h.size(), 7.0);  // left over from before: replaced
-  sum_columns(h);
+  sum_columns(h, 2);
   // Unoccluded F: a fully occluded link sends as far as it would see.
   EXPECT_NEAR(h.column_sum[2], (h.area[0] * 1.25 * 0.2 + h.area[leaf] * 0.3) / h.area[2], 1e-12);
   EXPECT_NEAR(h.column_sum[3], h.area[0] * 1.25 * 0.1 / h.area[3], 1e-12);

@@ -2045,7 +2045,7 @@ TEST_F(HierarchicalKernel, SumColumnsMatchesTheCpuColumnSumsInFixedPoint) {
     tolerance[s] += 0.5 + kShareRelative * share * kColumnFixedPoint;
   }
   h.column_sum.assign(nodes, 5.0);  // replaced
-  sum_columns(h);
+  sum_columns(h, 2);
   EXPECT_GT(to_interior, static_cast<int>(kLinks / 5)) << "links to interior nodes";
   EXPECT_LT(to_interior, static_cast<int>(kLinks * 4 / 5)) << "links to leaves";
 
@@ -2728,6 +2728,82 @@ TEST_F(HierarchicalKernel, LevelListsAndPushPullMatchTheCpu) {
 // sum A B over the channels of the roots [0, root_count) by one work-group, against the double
 // sum: 1,000 roots (four strides of the group) of areas and B over four decades, and nodes past
 // them (poison), which it must not read; the bits the same on a second run.
+// add_ambient with a falling scale (negative in red and green) on B of 0 to 1 with gains of 0.1
+// to 0.9: a value that the step would take below 0 stays at 0, the others take the step (one
+// float product and sum), w kept; what is sent the same with t times the gain; as
+// add_ambient_step on the CPU, whose scale the sums give.
+TEST_F(HierarchicalKernel, AddAmbientTakesNoValueBelowZero) {
+  const cl_float4 scale = {{-0.8f, -0.3f, 0.2f, 0.0f}};
+  Random random(4242);
+  Hierarchy h(grid_scene(4242));
+  split_randomly(h, random, 80, 4);
+  const size_t nodes = h.size();
+  std::vector<cl_float4> radiosity(nodes), gains(nodes), sent(nodes), sent_gains(nodes);
+  for (size_t n = 0; n < nodes; ++n) {
+    const float t = static_cast<float>(random.uniform(0.5, 2));
+    for (int c = 0; c < 3; ++c) {
+      radiosity[n].s[c] = static_cast<float>(random.uniform(0, 1));
+      gains[n].s[c] = static_cast<float>(random.uniform(0.1, 0.9));
+      sent[n].s[c] = t * radiosity[n].s[c];
+      sent_gains[n].s[c] = t * gains[n].s[c];
+      h.radiosity[n][c] = radiosity[n].s[c];
+      h.ambient_gain[n][c] = gains[n].s[c];
+      h.sent[n][c] = sent[n].s[c];
+      h.sent_gain[n][c] = sent_gains[n].s[c];
+    }
+    radiosity[n].s[3] = static_cast<float>(random.uniform(0, 1));
+    gains[n].s[3] = static_cast<float>(random.uniform(0.5, 2));
+    sent[n].s[3] = t;
+    sent_gains[n].s[3] = static_cast<float>(random.uniform(0.5, 2));
+  }
+  ClRuntime& runtime = shared_runtime();
+  BoundKernel<AddAmbient> add_ambient(build_program(runtime, "hierarchy_solve.cl"));
+  const DeviceBuffer<cl_float4> radiosity_buffer(upload(runtime, radiosity));
+  const DeviceBuffer<cl_float4> gains_buffer(upload(runtime, gains));
+  const DeviceBuffer<cl_float4> sent_buffer(upload(runtime, sent));
+  const DeviceBuffer<cl_float4> sent_gains_buffer(upload(runtime, sent_gains));
+  const DeviceBuffer<cl_uint> columns(upload(runtime, std::vector<cl_uint>(nodes, 9u)));
+  const DeviceBuffer<cl_float4> scale_buffer(upload(runtime, std::vector<cl_float4>{scale}));
+  add_ambient.set<AddAmbient::node_count>(cl_int(nodes))
+      .set<AddAmbient::ambient>(scale_buffer)
+      .set<AddAmbient::ambient_gains>(gains_buffer)
+      .set<AddAmbient::sent_gains>(sent_gains_buffer)
+      .set<AddAmbient::radiosity>(radiosity_buffer)
+      .set<AddAmbient::sent>(sent_buffer)
+      .set<AddAmbient::column_sums>(columns)
+      .launch(runtime, launch_size(nodes));
+  const std::vector<cl_float4> stepped = download<cl_float4>(runtime, radiosity_buffer, nodes);
+  const std::vector<cl_float4> stepped_sent = download<cl_float4>(runtime, sent_buffer, nodes);
+
+  PushPullSums sums;
+  sums.area = 1.0;
+  sums.escape = glm::dvec3(1.0);
+  for (int c = 0; c < 3; ++c) sums.step_power[c] = scale.s[c];
+  const glm::dvec3 cpu_scale = add_ambient_step(h, sums);
+  for (int c = 0; c < 3; ++c) ASSERT_EQ(cpu_scale[c], double(scale.s[c]));
+
+  int at_zero = 0, stepped_down = 0;
+  for (size_t n = 0; n < nodes; ++n) {
+    SCOPED_TRACE("node " + std::to_string(n));
+    for (int c = 0; c < 3; ++c) {
+      const double b = double(radiosity[n].s[c]) + double(scale.s[c]) * gains[n].s[c];
+      const double t_b = double(sent[n].s[c]) + double(scale.s[c]) * sent_gains[n].s[c];
+      ASSERT_NEAR(stepped[n].s[c], std::max(b, 0.0), 1e-6) << c;
+      ASSERT_NEAR(stepped_sent[n].s[c], std::max(t_b, 0.0), 2e-6) << c;
+      ASSERT_GE(stepped[n].s[c], 0.0f) << c;
+      ASSERT_GE(stepped_sent[n].s[c], 0.0f) << c;
+      ASSERT_EQ(h.radiosity[n][c], std::max(b, 0.0)) << c << ", cpu";
+      ASSERT_EQ(h.sent[n][c], std::max(t_b, 0.0)) << c << ", cpu";
+      at_zero += b < -1e-3;
+      stepped_down += b > 1e-3 && scale.s[c] < 0.0f;
+    }
+    ASSERT_TRUE(same_bits(stepped[n].s[3], radiosity[n].s[3])) << "w of B";
+    ASSERT_TRUE(same_bits(stepped_sent[n].s[3], sent[n].s[3])) << "t";
+  }
+  EXPECT_GT(at_zero, static_cast<int>(nodes / 4)) << "values the step takes to 0";
+  EXPECT_GT(stepped_down, static_cast<int>(nodes / 4)) << "values it lowers";
+}
+
 TEST_F(HierarchicalKernel, SumRadiatedPowerAddsTheRootsAreaTimesRadiosity) {
   constexpr int kRoots = 1000, kNodes = 1300;
   Random random(77);

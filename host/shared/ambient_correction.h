@@ -37,6 +37,13 @@ FF_FN ff_real ambient_scale(ff_real step_power, ff_real escape, ff_real area) {
   return step_power / escape;
 }
 
+// A value (B, or t B) after the ambient step of scale c with gain g (rho kappa, or t rho kappa):
+// never below 0. Where the scene's B is falling, c is negative, and a leaf that receives almost
+// nothing would go below zero (-1e-10 of the lamp at the far end of a 1000:1 corridor).
+FF_FN ff_real ambient_step_of(ff_real value, ff_real scale, ff_real gain) {
+  return fmax(value + scale * gain, (ff_real)0);
+}
+
 #ifndef __OPENCL_VERSION__
 }  // namespace radiosity
 #endif

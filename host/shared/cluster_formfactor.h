@@ -8,8 +8,8 @@
 // (a flat patch at two radii: 2-5% too little, always too little); taken at six points that
 // keep the cluster's area-weighted mean and covariance, c +- sqrt(3) times each principal
 // half-axis, a sixth of P each (the third-degree spherical-radial cubature), the error falls to
-// the fourth order. P is the clamped-cosine convolution of the cluster's normals weighted by area, so
-// its spherical harmonics up to order 2 give it to a few percent (Ramamoorthi and Hanrahan 2001,
+// the fourth order. P is the clamped-cosine convolution of the cluster's normals weighted by area,
+// so its spherical harmonics up to order 2 give it to a few percent (Ramamoorthi and Hanrahan 2001,
 // "An efficient representation for irradiance environment maps": A_0 = pi, A_1 = 2 pi / 3,
 // A_2 = pi / 4). Where a normal cone holding every n_j says that all members face w, or none
 // does, P is exact: the area vector's projection, or 0 (a flat wall seen from behind gets no
@@ -33,12 +33,12 @@ typedef struct ClusterShape {
   // sqrt(3) times the principal half-axes of the members' points (the eigenvectors of their
   // area-weighted covariance, each times the square root of its eigenvalue)
   ff_vec3 spread[3];
-  ff_real radius;    // of a sphere about the centroid holding every member's corners
+  ff_real radius;  // of a sphere about the centroid holding every member's corners
   ff_real area;
   ff_vec3 area_vector;  // N = sum A_j n_j
   ff_vec3 cone_axis;    // every n_j within the cone's half-angle of its axis
   ff_real cone_cos, cone_sin;
-  ff_real axis_area[6];  // sum A_j max(0, n_j . e) for e = +x, -x, +y, -y, +z, -z
+  ff_real axis_area[6];             // sum A_j max(0, n_j . e) for e = +x, -x, +y, -y, +z, -z
   ff_real harmonics[CL_HARMONICS];  // sum A_j Y_lm(n_j), l <= 2, real harmonics
 } ClusterShape;
 
@@ -111,8 +111,14 @@ FF_FN ff_real cl_point_to_cluster(ff_vec3 x, ff_vec3 n, const ClusterShape* shap
 
 FF_FN int cl_far(ff_vec3 receiver_centroid, ff_real receiver_radius, const ClusterShape* shape,
                  ff_real separation) {
-  return length(shape->centroid - receiver_centroid) - receiver_radius >
-         separation * shape->radius;
+  return length(shape->centroid - receiver_centroid) - receiver_radius > separation * shape->radius;
+}
+
+// Whether the whole cluster lies behind the plane through `receiver_centroid` with unit normal
+// `receiver_normal`: no member then faces any point of a flat receiver in that plane, so it sends
+// the receiver nothing (F = 0) and the cluster need not be looked into.
+FF_FN int cl_behind(ff_vec3 receiver_centroid, ff_vec3 receiver_normal, const ClusterShape* shape) {
+  return dot(receiver_normal, shape->centroid - receiver_centroid) < -shape->radius;
 }
 
 #ifndef __OPENCL_VERSION__

@@ -19,7 +19,8 @@ double analytic(const Hierarchy& h, int n, int root, int receiver_samples) {
                                h.centroid[root], h.area[root], FF_KIND_ANALYTIC, receiver_samples);
 }
 
-// Depth first through the tree: far clusters whole, the roots of near leaf clusters one by one.
+// Depth first through the tree: clusters behind the node skipped, far ones whole, the roots of
+// near leaf clusters one by one.
 double clustered_scene_form_factor(const Hierarchy& h, const ClusterTree& tree, int n,
                                    int receiver_samples, std::vector<int>& stack) {
   const double radius = node_radius(h, n);
@@ -29,6 +30,7 @@ double clustered_scene_form_factor(const Hierarchy& h, const ClusterTree& tree, 
     const int c = stack.back();
     stack.pop_back();
     const ClusterShape& shape = tree.shape[c];
+    if (cl_behind(h.centroid[n], h.normal[n], &shape)) continue;
     if (cl_far(h.centroid[n], radius, &shape, CL_SCENE_SEPARATION)) {
       total += node_to_cluster_form_factor(h, n, shape, receiver_samples);
     } else if (!tree.is_leaf(c)) {
@@ -60,7 +62,8 @@ void set_scene_form_factors(Hierarchy& h, size_t first, int receiver_samples, in
         continue;
       }
       double total = 0.0;
-      for (int root = 0; root < h.root_count; ++root) total += analytic(h, node, root, receiver_samples);
+      for (int root = 0; root < h.root_count; ++root)
+        total += analytic(h, node, root, receiver_samples);
       h.scene_form_factor[n] = total;
     }
   });

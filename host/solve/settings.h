@@ -76,6 +76,18 @@ constexpr int kDefaultReplacementGroupsPerUnit = 8;
 // box at eps 1e-2: 111 iterations to 1e-6, 15 with 8 steps), and balancing longer does not bring
 // the closed rooms nearer their exact totals.
 constexpr int kColumnBalanceIterations = 8;
+// A refinement that adds at most this fraction of the links leaves the column balance as it
+// is. Late in a solve the oracle keeps adding a trickle of links whose power crossed eps as B
+// settled (the office: 10 to 40 of 6.1 million an iteration); restarting the balance for each
+// kept it stepping, and its steps alone held the residual just above the tolerance for 30
+// iterations.
+constexpr double kColumnBalanceTrickle = 1e-3;
+
+// Whether an iteration that added `links_added` links, leaving `links`, restarts the column
+// balance (kColumnBalanceIterations).
+inline bool restarts_column_balance(long long links_added, long long links) {
+  return links_added > kColumnBalanceTrickle * static_cast<double>(links);
+}
 // Roots from which --clustering auto clusters them: below, linking every pair of roots costs
 // less than the tree (the Cornell box's 36 roots link in microseconds) and gives each pair its
 // analytic form factor.

@@ -5,6 +5,7 @@
 
 #include "shared/hierarchical_link.h"
 #include "shared/sampling.h"
+#include "util/fixed_point_sums.h"
 #include "util/numbers.h"
 
 namespace radiosity {
@@ -94,6 +95,7 @@ float ClusterLinks::visibility(int node, int cluster, bool faint) const {
 void ClusterLinks::link_cut(int r, double radius, int c, std::vector<HierarchyLink>& out,
                             std::vector<HierarchyLink>& polygon_links) const {
   const ClusterShape& shape = tree_.shape[c];
+  if (cl_behind(h_.centroid[r], h_.normal[r], &shape)) return;
   // Direct light, which the rest is made of, from twice as far (CL_SCENE_SEPARATION).
   const double separation = emits_[c] ? CL_SCENE_SEPARATION : CL_LINK_SEPARATION;
   if (cl_far(h_.centroid[r], radius, &shape, separation)) {
@@ -224,14 +226,16 @@ void ClusterLinks::gather(int r, glm::dvec3& sum, double& linked, double& linked
   }
 }
 
-void ClusterLinks::add_column_sums(std::vector<double>& column_sum) const {
-  std::vector<double> column(tree_.size(), 0.0);
-  for (int r = 0; r < h_.root_count; ++r) {
-    const double weight = h_.area[r] * (h_.is_leaf(r) ? h_.own_scale[r] : h_.row_scale[r]);
-    for (const HierarchyLink& link : links_[r]) {
-      column[link.sender] += weight * link.form_factor / tree_.shape[link.sender].area;
-    }
-  }
+void ClusterLinks::add_column_sums(std::vector<double>& column_sum, int threads) const {
+  std::vector<double> column = fixed_point_column_sums(
+      static_cast<size_t>(h_.root_count), tree_.size(), threads, [this](size_t r, auto& add) {
+        const int root = static_cast<int>(r);
+        const double weight =
+            h_.area[root] * (h_.is_leaf(root) ? h_.own_scale[root] : h_.row_scale[root]);
+        for (const HierarchyLink& link : links_[root]) {
+          add(link.sender, weight * link.form_factor / tree_.shape[link.sender].area);
+        }
+      });
   // Down the tree: a root sends through the links of every cluster that holds it.
   for (size_t c = 0; c < tree_.size(); ++c) {
     if (tree_.is_leaf(static_cast<int>(c))) {

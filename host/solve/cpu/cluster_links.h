@@ -60,8 +60,9 @@ class ClusterLinks {
   void gather(int r, glm::dvec3& sum, double& linked, double& linked_visible) const;
 
   // Adds to every root's column sum what the links of the clusters that hold it send through
-  // (sum_columns): the receivers' areas times their row scales times F over the cluster's area.
-  void add_column_sums(std::vector<double>& column_sum) const;
+  // (sum_columns): the receivers' areas times their row scales times F over the cluster's area,
+  // summed per cluster in fixed point as sum_columns sums.
+  void add_column_sums(std::vector<double>& column_sum, int threads) const;
 
   long long link_count() const;
   long long faint_link_count() const;
@@ -76,7 +77,7 @@ class ClusterLinks {
   // Whether the link from root r is faint (hr_faint_link) and faint links take fewer rays.
   bool faint(int r, const HierarchyLink& link, const LinkThresholds& thresholds) const;
   // Links root r (within `radius` of its centroid) to cluster c, or (not far) to its children,
-  // depth first; visibility not yet tested.
+  // depth first, nothing where c lies behind r (cl_behind); visibility not yet tested.
   void link_cut(int r, double radius, int c, std::vector<HierarchyLink>& out,
                 std::vector<HierarchyLink>& polygon_links) const;
   // Links root r to every root of leaf cluster c but itself (F > 0), visibility not yet tested.

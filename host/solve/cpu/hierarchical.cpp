@@ -554,15 +554,17 @@ HierarchicalResult HierarchicalCpuSolver::solve(LeafMesh leaves) {
     gather(h, settings.threads, s.clusters.get());
     iteration.gather_s = seconds_since(gather_start);
     const auto push_pull_start = Clock::now();
-    if (iteration.links_added > 0) links_changed_at = solution.iterations;
+    iteration.links = link_count(h, s.clusters.get());
+    if (restarts_column_balance(iteration.links_added, iteration.links)) {
+      links_changed_at = solution.iterations;
+    }
     const bool balance = solution.iterations < links_changed_at + kColumnBalanceIterations;
-    if (balance) sum_columns(h, s.clusters.get());
+    if (balance) sum_columns(h, settings.threads, s.clusters.get());
     const PushPullSums sums = push_pull(h, balance);
     add_ambient_step(h, sums);
     iteration.push_pull_s = seconds_since(push_pull_start);
 
     iteration.residual = sums.change / emitted_power;
-    iteration.links = link_count(h, s.clusters.get());
     iteration.leaves = leaf_count(h);
     stats.iterations.push_back(iteration);
     ++solution.iterations;

@@ -8,6 +8,7 @@
 #include "shared/hierarchical_link.h"
 #include "shared/hierarchy_geometry.h"
 #include "solve/cpu/cluster_links.h"
+#include "util/fixed_point_sums.h"
 #include "util/numbers.h"
 #include "util/parallel_for.h"
 
@@ -120,26 +121,27 @@ glm::dvec3 add_ambient_step(Hierarchy& h, const PushPullSums& sums) {
   for (int c = 0; c < 3; ++c)
     scale[c] = ambient_scale(sums.step_power[c], sums.escape[c], sums.area);
   for (size_t n = 0; n < h.size(); ++n) {
-    h.radiosity[n] += scale * h.ambient_gain[n];
-    h.sent[n] += scale * h.sent_gain[n];
+    for (int c = 0; c < 3; ++c) {
+      h.radiosity[n][c] = ambient_step_of(h.radiosity[n][c], scale[c], h.ambient_gain[n][c]);
+      h.sent[n][c] = ambient_step_of(h.sent[n][c], scale[c], h.sent_gain[n][c]);
+    }
   }
   return scale;
 }
 
-void sum_columns(Hierarchy& h, const ClusterLinks* clusters) {
-  std::fill(h.column_sum.begin(), h.column_sum.end(), 0.0);
-  // Serial: many receivers add to one sender (the device sums in fixed point, in any order). The
+void sum_columns(Hierarchy& h, int threads, const ClusterLinks* clusters) {
+  // Many receivers add to one sender: in fixed point, so that the threads sum in any order. The
   // row scales are the last push/pull's.
-  for (size_t a = 0; a < h.size(); ++a) {
+  h.column_sum = fixed_point_column_sums(h.size(), h.size(), threads, [&h](size_t a, auto& add) {
     // A leaf's own links reach it at its own scale; a node's links reach its leaves at their
     // row scales.
     const double weight =
         h.area[a] * (h.is_leaf(static_cast<int>(a)) ? h.own_scale[a] : h.row_scale[a]);
     for (const HierarchyLink& link : h.links[a]) {
-      h.column_sum[link.sender] += weight * link.form_factor / h.area[link.sender];
+      add(link.sender, weight * link.form_factor / h.area[link.sender]);
     }
-  }
-  if (clusters) clusters->add_column_sums(h.column_sum);
+  });
+  if (clusters) clusters->add_column_sums(h.column_sum, threads);
 }
 
 }  // namespace radiosity

@@ -30,10 +30,12 @@ struct PushPullSums {
 // (sum_columns); an interior node's values the area-weighted means of its children's.
 PushPullSums push_pull(Hierarchy& hierarchy, bool balance_columns = true);
 // Adds the ambient step of push_pull's sums (shared/ambient_correction.h) to every node's B (and
-// what it sends): its ambient gain times the scale, which it returns.
+// what it sends): its ambient gain times the scale, which it returns, down to no less than 0
+// (ambient_step_of).
 glm::dvec3 add_ambient_step(Hierarchy& hierarchy, const PushPullSums& sums);
 // The column sum of every node: sum over the links it sends through of the receiver's area
 // (times its leaves' mean row scale, for a receiver that is not a leaf) times F over the
-// sender's area. Before push_pull, which takes the column scales from them.
-void sum_columns(Hierarchy& hierarchy, const ClusterLinks* clusters = nullptr);
+// sender's area, in fixed point (util/fixed_point_sums.h): the same bits on any number of threads.
+// Before push_pull, which takes the column scales from them.
+void sum_columns(Hierarchy& hierarchy, int threads, const ClusterLinks* clusters = nullptr);
 }  // namespace radiosity

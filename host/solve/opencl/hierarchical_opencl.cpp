@@ -134,7 +134,10 @@ class HierarchicalOpenclSolver::Solver {
         const DeviceRefine::LinkChanges changes = refine_.rounds(iteration, counts);
         if (changes.replaced > 0) merge_(changes.replaced, changes.added);
       }
-      if (iteration.links_added > 0) links_changed_at = solution.iterations;
+      iteration.links = static_cast<long long>(device_.h.link_count);
+      if (restarts_column_balance(iteration.links_added, iteration.links)) {
+        links_changed_at = solution.iterations;
+      }
       const bool balance = solution.iterations < links_changed_at + kColumnBalanceIterations;
       push_pull_.gather(balance);
       push_pull_.push_pull(balance);
@@ -143,7 +146,6 @@ class HierarchicalOpenclSolver::Solver {
       const bool another = solution.iterations + 1 < max_iterations;
       counts = refining && another ? refine_.decide_all() : refine_.read_change();
       iteration.residual = emitted_power_ > 0.0 ? counts.change / emitted_power_ : 0.0;
-      iteration.links = static_cast<long long>(device_.h.link_count);
       iteration.leaves = leaves();
       const PhaseClock after = PhaseClock::read(profiler);
       after.since(before, iteration);
@@ -288,7 +290,6 @@ void HierarchicalOpenclSolver::set_progress_step(std::function<void(long long, d
 HierarchicalResult HierarchicalOpenclSolver::solve(LeafMesh leaf_mesh) {
   return solver_->solve(leaf_mesh);
 }
-
 
 DeviceHierarchyCapacity device_capacity(const HierarchicalSettings& settings) {
   DeviceHierarchyCapacity capacity;
