@@ -103,7 +103,6 @@ class Refiner {
     first_new_.assign(h_.size(), 0);
     pushes_down_.assign(h_.size(), 0);
     expands_.assign(h_.size(), 0);
-    const size_t first_new_node = h_.size();
     while (!pending.empty()) {
       const long long refined = decide(pending);
       if (refined == 0) break;
@@ -122,13 +121,20 @@ class Refiner {
       for (int node : pending) pushes_down_[node] = expands_[node] = 0;
       pending = changed;
     }
-    // Once the rounds are done: a node split in the round after the one that made it never
-    // needs its own.
     const auto form_factor_start = Clock::now();
-    set_scene_form_factors(h_, first_new_node, samples_, threads_,
-                           clusters_ ? &clusters_->tree() : nullptr);
+    set_pending_scene_form_factors();
     stats.form_factors_s += seconds_since(form_factor_start);
     stats.refine_s = seconds_since(refine_start) - stats.form_factors_s - stats.visibility_s;
+  }
+
+  // The scene form factors of the leaves made since the last call (the roots, at the first), as
+  // the gather needs them. Once the rounds are done: a node split in the round after the one that
+  // made it never needs its own, nor does a root that the first refinement splits.
+  void set_pending_scene_form_factors() {
+    if (scene_form_factors_from_ == h_.size()) return;
+    set_scene_form_factors(h_, scene_form_factors_from_, samples_, threads_,
+                           clusters_ ? &clusters_->tree() : nullptr);
+    scene_form_factors_from_ = h_.size();
   }
 
  private:
@@ -405,6 +411,8 @@ class Refiner {
   std::vector<unsigned char> expands_;
   std::vector<unsigned char> listed_;
   std::unique_ptr<std::atomic<unsigned char>[]> split_wanted_;
+  // The first node whose scene form factor is not set yet.
+  size_t scene_form_factors_from_ = 0;
 };
 
 long long link_count(const Hierarchy& h, const ClusterLinks* clusters) {
@@ -498,8 +506,6 @@ HierarchicalCpuSolver::HierarchicalCpuSolver(const Scene& scene, const PolygonBv
   const auto start = Clock::now();
   state_ = std::make_unique<State>(scene, bvh, settings);
   const auto linking_start = Clock::now();
-  set_scene_form_factors(state_->h, 0, settings.form_factor.receiver_samples, settings.threads,
-                         state_->tree.get());
   state_->initial_links = state_->refiner.link_roots();
   state_->linking_s = seconds_since(linking_start);
   state_->setup_s = seconds_since(start);
@@ -549,6 +555,8 @@ HierarchicalResult HierarchicalCpuSolver::solve(LeafMesh leaves) {
   while (!solution.converged && solution.iterations < max_iterations) {
     IterationStats iteration;
     if (refining) s.refiner.refine(radiated_power(h), iteration);
+    // A gather before any refinement (a first solve of a scene without light) needs them too.
+    s.refiner.set_pending_scene_form_factors();
     const auto gather_start = Clock::now();
     if (s.clusters) s.clusters->pull_senders();
     gather(h, settings.threads, s.clusters.get());
