@@ -10,6 +10,7 @@
 #include <map>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lit_cube.h"
@@ -20,6 +21,7 @@
 #include "shared/cluster_formfactor.h"
 #include "shared/formfactor.h"
 #include "solve/cpu/link_evaluator.h"
+#include "solve/resident_solve.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "solve/solver.h"
@@ -365,6 +367,48 @@ TEST(ClusteredHierarchy, FaintLinksTakeFewerRaysAndKeepTheSolution) {
   EXPECT_LT(faint_error, all_rays_error + 0.001);
   EXPECT_LT(surface_power_error(faint, all_rays), 0.001);
   EXPECT_NEAR(total_power(faint), total_power(all_rays), 0.001 * total_power(all_rays));
+}
+
+TEST(ClusteredHierarchy, ARelightThatMakesASurfaceEmitCastsItsFaintLinksAgain) {
+  // The Cornell box in 512 triangles, solved, then its red wall made to emit more than the lamp
+  // does: the wall's links that were faint (what it sent was little) carry most of the light
+  // now, and are cast again with all 16 rays before the oracle decides by them. So the relit
+  // solve with faint rays stays as near to the one where every link takes 16 as the first
+  // solves are; a relit solve that kept the old 4 rays would not.
+  const Scene scene = in_small_triangles(scene_file("cornell-box.obj"), 4);
+  size_t red = scene.materials.size();
+  for (size_t m = 0; m < scene.materials.size(); ++m) {
+    if (scene.materials[m].name == "red") red = m;
+  }
+  ASSERT_LT(red, scene.materials.size());
+  Material emitting = scene.materials[red];
+  emitting.emission = glm::dvec3(8.0);
+  SolveSettings settings = clustered_settings(Clustering::on, 1e-4);
+  ASSERT_LT(settings.hierarchical.faint_rays, settings.visibility_rays);
+  const auto first_and_relit = [&](const SolveSettings& s) {
+    ResidentSolve resident(scene, s, nullptr);
+    std::pair<HierarchicalResult, HierarchicalResult> out;
+    out.first = resident.solve({});
+    resident.set_material(red, emitting);
+    out.second = resident.solve({});
+    return out;
+  };
+  const auto [faint, faint_relit] = first_and_relit(settings);
+  settings.hierarchical.faint_rays = settings.visibility_rays;
+  const auto [all_rays, all_rays_relit] = first_and_relit(settings);
+  ASSERT_TRUE(faint_relit.solution.converged);
+  ASSERT_TRUE(all_rays_relit.solution.converged);
+  EXPECT_GT(faint_relit.stats.faint_links, 0);
+  EXPECT_LT(faint_relit.stats.faint_links, faint.stats.faint_links) << "links the wall brightened";
+  EXPECT_GT(total_power(faint_relit), 2.0 * total_power(faint)) << "the wall outshines the lamp";
+  const double first_error = surface_power_error(faint, all_rays);
+  const double relit_error = surface_power_error(faint_relit, all_rays_relit);
+  std::printf("faint rays against all 16, L1 of the triangles' power: first %.4f%%, relit %.4f%%\n",
+              100.0 * first_error, 100.0 * relit_error);
+  // Without the recast after the relight: 0.061% against the first solves' 0.025%.
+  EXPECT_LT(relit_error, 2.0 * first_error);
+  EXPECT_NEAR(total_power(faint_relit), total_power(all_rays_relit),
+              0.001 * total_power(all_rays_relit));
 }
 
 TEST(ClusteredHierarchy, APairsVisibilityIsTheSameBothWays) {
