@@ -13,8 +13,9 @@ namespace radiosity {
 
 // 2^40: shares resolved to 1e-12, sums up to 8e6 before the 64 bits run out.
 constexpr double kSumFixedPoint = 1099511627776.0;
-// A share is clamped to [0, 2^20], so that no few shares can overflow a sum.
-constexpr double kMaxFixedPointShare = 1048576.0;
+// A share is clamped to [0, 2^10], so that it takes 8,192 shares at the clamp to overflow a sum
+// (a column sum is about its sender's scene form factor, a few at most).
+constexpr double kMaxFixedPointShare = 1024.0;
 // Partial sums (one per column each) that the threads add to, at most.
 constexpr int kMaxPartialSums = 16;
 // Rows a thread claims at a time.
