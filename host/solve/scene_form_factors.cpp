@@ -62,8 +62,9 @@ void set_scene_form_factors(Hierarchy& h, size_t first, int receiver_samples, in
         continue;
       }
       double total = 0.0;
-      for (int root = 0; root < h.root_count; ++root)
+      for (int root = 0; root < h.root_count; ++root) {
         total += analytic(h, node, root, receiver_samples);
+      }
       h.scene_form_factor[n] = total;
     }
   });

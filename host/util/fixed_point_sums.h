@@ -1,6 +1,7 @@
-// Sums of many shares into a few columns, in parallel and in the same bits on any number of
-// threads: each block of rows adds its shares as integers in fixed point, and integers add up to
-// the same sum in any order (as the device's column sums do with integer atomics).
+// Sums of many shares into columns, in parallel and in the same bits on any number of threads:
+// each thread adds the shares of the rows it claims as integers in fixed point into sums of its
+// own, and integers add up to the same sum in any order (as the device's column sums do with
+// integer atomics).
 #pragma once
 
 #include <algorithm>
