@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """How the hierarchical solve grows with the number of input polygons: the generated office
-(scenes/generate_scenes.py) at a series of sizes, each solved by `radiosity --method
-hierarchical`, with the exponent of a least-squares power law fitted to the times.
+(scenes/generate_scenes.py) at a series of sizes, or the building floor at a series of room
+counts, each solved by `radiosity --method hierarchical`, with the exponent of a least-squares
+power law fitted to the times.
 
-Usage: bench/input_scaling.py BUILD_DIR OUT_DIR [--scales 0.1,0.2,0.4,0.8]
+Usage: bench/input_scaling.py BUILD_DIR OUT_DIR [--scales 0.1,0.2,0.4,0.8 | --rooms 4,8,16]
                               [--timeout SECONDS] [--json FILE] [-- RADIOSITY_FLAGS...]
 
 Each row: input polygons, clusters (0 where the roots link in pairs), leaves, links and those of
@@ -24,13 +25,15 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 GENERATOR = os.path.join(os.path.dirname(HERE), "scenes", "generate_scenes.py")
 
 
-def run_size(build, out, scale, flags, timeout):
-    """One size of the office solved; None where the run failed or ran out of time."""
-    folder = os.path.join(out, f"office-{scale:g}")
-    subprocess.run([sys.executable, GENERATOR, folder, "office", "--scale", str(scale)],
+def run_size(build, out, scene, size, flags, timeout):
+    """One size of the scene ("office": --scale `size`; "building-floor": --rooms `size`)
+    solved; None where the run failed or ran out of time."""
+    folder = os.path.join(out, f"{scene}-{size:g}")
+    size_flag = ["--scale", str(size)] if scene == "office" else ["--rooms", str(int(size))]
+    subprocess.run([sys.executable, GENERATOR, folder, scene, *size_flag],
                    check=True, stdout=subprocess.DEVNULL)
     report = os.path.join(folder, "report.json")
-    command = [os.path.join(build, "radiosity"), os.path.join(folder, "office.json"),
+    command = [os.path.join(build, "radiosity"), os.path.join(folder, f"{scene}.json"),
                "--method", "hierarchical", "--quiet", "--report", report, *flags]
     errors_path = os.path.join(folder, "stderr.txt")
     start = time.monotonic()
@@ -47,14 +50,14 @@ def run_size(build, out, scale, flags, timeout):
         with open(errors_path, errors="replace") as f:
             message = f.read().strip()
         ran_out = process.returncode < 0 and wall >= timeout
-        print(f"office at --scale {scale:g}: " +
+        print(f"{scene} at {' '.join(size_flag)}: " +
               (f"not finished in {timeout:g} s" if ran_out
                else f"exit code {process.returncode}: {message}"), file=sys.stderr)
         return None
     with open(report) as f:
         r = json.load(f)
     timings = r["timings_s"]
-    return {"scale": scale, "polygons": r["surfaces"], "leaves": r["leaves"], "links": r["links"],
+    return {"scene": scene, "size": size, "polygons": r["surfaces"], "leaves": r["leaves"], "links": r["links"],
             "initial_links": r["initial_links"], "clusters": r["clusters"],
             "cluster_links": r["cluster_links"], "backend": r["backend"],
             "initial_linking_s": timings.get("initial_linking", 0.0),
@@ -79,16 +82,19 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("build")
     parser.add_argument("out")
-    parser.add_argument("--scales", default="0.1,0.2,0.4,0.8",
-                        help="office sizes (workstations = 10 x scale, at least 1), comma-separated")
+    sizes = parser.add_mutually_exclusive_group()
+    sizes.add_argument("--scales", default="0.1,0.2,0.4,0.8",
+                       help="office sizes (workstations = 10 x scale, at least 1), comma-separated")
+    sizes.add_argument("--rooms", help="building floors of these room counts instead, comma-separated")
     parser.add_argument("--timeout", type=float, default=600.0, help="seconds per size")
     parser.add_argument("--json", help="write the rows and the fitted exponents here")
     args, flags = parser.parse_known_args()
     if flags[:1] == ["--"]:
         flags = flags[1:]
+    scene = "building-floor" if args.rooms else "office"
     rows = []
-    for scale in (float(s) for s in args.scales.split(",")):
-        row = run_size(args.build, args.out, scale, flags, args.timeout)
+    for size in (float(s) for s in (args.rooms or args.scales).split(",")):
+        row = run_size(args.build, args.out, scene, size, flags, args.timeout)
         if row is None:
             break
         rows.append(row)

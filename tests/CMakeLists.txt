@@ -42,8 +42,8 @@ add_test(NAME generated_scenes
           ${CMAKE_CURRENT_BINARY_DIR}/generated-scenes)
 set_tests_properties(generated_scenes PROPERTIES TIMEOUT 300)
 
-# The input-size series (bench/input_scaling.py) on two small offices: its rows and fitted
-# exponents well formed.
+# The input-size series (bench/input_scaling.py) on two small offices and on building floors of
+# one and two rooms: their rows and fitted exponents well formed.
 add_test(NAME input_scaling
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_input_scaling.py ${CMAKE_BINARY_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/input-scaling)
