@@ -20,6 +20,7 @@
 #include "scene/scene_file.h"
 #include "shared/cluster_formfactor.h"
 #include "shared/formfactor.h"
+#include "solve/cpu/hierarchical.h"
 #include "solve/cpu/link_evaluator.h"
 #include "solve/resident_solve.h"
 #include "solve/settings.h"
@@ -369,18 +370,30 @@ TEST(ClusteredHierarchy, FaintLinksTakeFewerRaysAndKeepTheSolution) {
   EXPECT_NEAR(total_power(faint), total_power(all_rays), 0.001 * total_power(all_rays));
 }
 
-TEST(ClusteredHierarchy, ARelightThatMakesASurfaceEmitCastsItsFaintLinksAgain) {
-  // The Cornell box in 512 triangles, solved, then its red wall made to emit more than the lamp
-  // does: the wall's links that were faint (what it sent was little) carry most of the light
-  // now, and are cast again with all 16 rays before the oracle decides by them. So the relit
-  // solve with faint rays stays as near to the one where every link takes 16 as the first
-  // solves are; a relit solve that kept the old 4 rays would not.
-  const Scene scene = in_small_triangles(scene_file("cornell-box.obj"), 4);
-  size_t red = scene.materials.size();
+// The Cornell box in 512 triangles with its red wall as material `red` emitting `emission`.
+Scene with_red_wall_emitting(const Scene& scene, size_t red, double emission) {
+  Scene out = scene;
+  out.materials[red].emission = glm::dvec3(emission);
+  return out;
+}
+
+size_t material_named(const Scene& scene, const std::string& name) {
   for (size_t m = 0; m < scene.materials.size(); ++m) {
-    if (scene.materials[m].name == "red") red = m;
+    if (scene.materials[m].name == name) return m;
   }
-  ASSERT_LT(red, scene.materials.size());
+  ADD_FAILURE() << "no material " << name;
+  return 0;
+}
+
+TEST(ClusteredHierarchy, ARelightThatBrightensASurfaceCastsItsFaintLinksAgain) {
+  // The Cornell box in 512 triangles, its red wall glowing faintly (E = 0.01), solved; then the
+  // wall made to emit more than the lamp does (E = 8): its links that were faint carry most of
+  // the light now, and are cast again with all 16 rays before the oracle decides by them. So
+  // the relit solve with faint rays stays as near to the one where every link takes 16 as the
+  // first solves are; a relit solve that kept the old 4 rays would not.
+  const Scene box = in_small_triangles(scene_file("cornell-box.obj"), 4);
+  const size_t red = material_named(box, "red");
+  const Scene scene = with_red_wall_emitting(box, red, 0.01);
   Material emitting = scene.materials[red];
   emitting.emission = glm::dvec3(8.0);
   SolveSettings settings = clustered_settings(Clustering::on, 1e-4);
@@ -391,6 +404,7 @@ TEST(ClusteredHierarchy, ARelightThatMakesASurfaceEmitCastsItsFaintLinksAgain) {
     out.first = resident.solve({});
     resident.set_material(red, emitting);
     out.second = resident.solve({});
+    EXPECT_EQ(resident.leaves_version(), out.second.stats.nodes == out.first.stats.nodes ? 1 : 2);
     return out;
   };
   const auto [faint, faint_relit] = first_and_relit(settings);
@@ -398,6 +412,7 @@ TEST(ClusteredHierarchy, ARelightThatMakesASurfaceEmitCastsItsFaintLinksAgain) {
   const auto [all_rays, all_rays_relit] = first_and_relit(settings);
   ASSERT_TRUE(faint_relit.solution.converged);
   ASSERT_TRUE(all_rays_relit.solution.converged);
+  EXPECT_EQ(faint_relit.solution.timings_s.count("initial_linking"), 0u) << "the same hierarchy";
   EXPECT_GT(faint_relit.stats.faint_links, 0);
   EXPECT_LT(faint_relit.stats.faint_links, faint.stats.faint_links) << "links the wall brightened";
   EXPECT_GT(total_power(faint_relit), 2.0 * total_power(faint)) << "the wall outshines the lamp";
@@ -405,10 +420,45 @@ TEST(ClusteredHierarchy, ARelightThatMakesASurfaceEmitCastsItsFaintLinksAgain) {
   const double relit_error = surface_power_error(faint_relit, all_rays_relit);
   std::printf("faint rays against all 16, L1 of the triangles' power: first %.4f%%, relit %.4f%%\n",
               100.0 * first_error, 100.0 * relit_error);
-  // Without the recast after the relight: 0.061% against the first solves' 0.025%.
-  EXPECT_LT(relit_error, 2.0 * first_error);
+  // Without the recast after the relight: 0.030% against the first solves' 0.017%, and the
+  // faint links grow in number (11,919 from 11,063).
+  EXPECT_LT(relit_error, 1.5 * first_error);
   EXPECT_NEAR(total_power(faint_relit), total_power(all_rays_relit),
               0.001 * total_power(all_rays_relit));
+}
+
+TEST(ClusteredHierarchy, ARelightThatChangesWhichSurfacesEmitBuildsTheClustersAgain) {
+  // The tree keeps the roots that emit apart from those beside them, so a relight that makes
+  // the dark red wall emit starts the hierarchy again from the new lights: the same bits as a
+  // solver made for them. Another relight, of the lamp's strength only, keeps the hierarchy.
+  const Scene box = in_small_triangles(scene_file("cornell-box.obj"), 4);
+  const size_t red = material_named(box, "red");
+  const Scene lit = with_red_wall_emitting(box, red, 2.0);
+  const SolveSettings settings = clustered_settings(Clustering::on, 1e-3);
+  const PolygonBvh bvh(box.polygons);
+  HierarchicalCpuSolver relit(box, &bvh, settings);
+  const HierarchicalResult first = relit.solve(LeafMesh::when_grown);
+  relit.set_materials(lit);
+  const HierarchicalResult second = relit.solve(LeafMesh::when_grown);
+  const HierarchicalResult fresh =
+      HierarchicalCpuSolver(lit, &bvh, settings).solve(LeafMesh::when_grown);
+  ASSERT_TRUE(second.solution.converged);
+  EXPECT_EQ(second.solution.timings_s.count("initial_linking"), 1u) << "linked again";
+  EXPECT_FALSE(second.leaves.elements.empty()) << "a new tree's leaves";
+  ASSERT_EQ(second.solution.radiosity.size(), fresh.solution.radiosity.size());
+  EXPECT_EQ(second.solution.links, fresh.solution.links);
+  for (size_t i = 0; i < fresh.solution.radiosity.size(); ++i) {
+    ASSERT_EQ(second.solution.radiosity[i], fresh.solution.radiosity[i]) << "leaf " << i;
+  }
+  EXPECT_GT(total_power(second), 1.5 * total_power(first));
+
+  Scene brighter = lit;
+  brighter.materials[material_named(lit, "light")].emission *= 2.0;
+  relit.set_materials(brighter);
+  const HierarchicalResult third = relit.solve(LeafMesh::when_grown);
+  ASSERT_TRUE(third.solution.converged);
+  EXPECT_EQ(third.solution.timings_s.count("initial_linking"), 0u) << "the same hierarchy";
+  EXPECT_GE(third.stats.nodes, second.stats.nodes);
 }
 
 TEST(ClusteredHierarchy, APairsVisibilityIsTheSameBothWays) {

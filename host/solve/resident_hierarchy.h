@@ -10,13 +10,15 @@
 
 namespace radiosity {
 
-// Whether solve() makes its result's leaf mesh every time, or only when the tree has grown
-// since the solve before (live mode, whose page keeps the mesh; else the leaves are empty).
+// Whether solve() makes its result's leaf mesh every time, or only when the tree is not the one
+// of the solve before (grown, or built again; live mode, whose page keeps the mesh; else the
+// leaves are empty).
 enum class LeafMesh { every_solve, when_grown };
 
 // After a change of E or rho, solve() iterates again from the hierarchy, links and B it kept,
 // refining once B has settled where the new B asks for it. The system is linear in E, so the
-// links, made for the scene's geometry, carry any light.
+// links, made for the scene's geometry, carry any light; only clusters, which keep the roots
+// that emit apart, are built again (with all below them) when other roots emit.
 class ResidentHierarchy {
  public:
   virtual ~ResidentHierarchy() = default;

@@ -39,11 +39,10 @@ ResidentSolve::ResidentSolve(Scene scene, const SolveSettings& settings, ClRunti
   require_finite_solution(normalized_, settings_, bvh_.get());
   if (settings_.backend == Backend::opencl) {
     if (!runtime_) throw std::logic_error("the OpenCL backend needs a runtime");
-    require_hierarchy_memory(normalized_, settings_.hierarchical,
-                             runtime_->device().global_memory, runtime_->device().name.c_str());
-    solver_ = std::make_unique<HierarchicalOpenclSolver>(*runtime_, normalized_, bvh_.get(),
-                                                         settings_,
-                                                         device_capacity(settings_.hierarchical));
+    require_hierarchy_memory(normalized_, settings_.hierarchical, runtime_->device().global_memory,
+                             runtime_->device().name.c_str());
+    solver_ = std::make_unique<HierarchicalOpenclSolver>(
+        *runtime_, normalized_, bvh_.get(), settings_, device_capacity(settings_.hierarchical));
     return;
   }
   require_hierarchy_memory(normalized_, settings_.hierarchical, 0, "");
@@ -82,7 +81,9 @@ const HierarchicalResult& ResidentSolve::solve(
     const std::function<void(long long, double)>& progress_step) {
   solver_->set_progress_step(progress_step);
   HierarchicalResult result = solver_->solve(LeafMesh::when_grown);
-  if (leaves_version_ == 0 || result.stats.nodes != last_.stats.nodes) {
+  // The solver makes a leaf mesh when its tree is new to it: grown, or built again for other
+  // emitters (HierarchicalCpuSolver::set_materials).
+  if (leaves_version_ == 0 || !result.leaves.elements.empty()) {
     normalization_.restore(result.leaves);
     ++leaves_version_;
   } else {

@@ -502,18 +502,43 @@ struct HierarchicalCpuSolver::State {
 };
 
 HierarchicalCpuSolver::HierarchicalCpuSolver(const Scene& scene, const PolygonBvh* bvh,
-                                             const SolveSettings& settings) {
+                                             const SolveSettings& settings)
+    : bvh_(bvh) {
+  start(scene, settings);
+}
+
+HierarchicalCpuSolver::~HierarchicalCpuSolver() = default;
+
+void HierarchicalCpuSolver::start(const Scene& scene, const SolveSettings& settings) {
   const auto start = Clock::now();
-  state_ = std::make_unique<State>(scene, bvh, settings);
+  state_ = std::make_unique<State>(scene, bvh_, settings);
   const auto linking_start = Clock::now();
   state_->initial_links = state_->refiner.link_roots();
   state_->linking_s = seconds_since(linking_start);
   state_->setup_s = seconds_since(start);
 }
 
-HierarchicalCpuSolver::~HierarchicalCpuSolver() = default;
+namespace {
+
+// Whether some root of `h` emits under `scene`'s materials and not under its own, or the reverse.
+bool emitters_change(const Hierarchy& h, const Scene& scene) {
+  for (int r = 0; r < h.root_count; ++r) {
+    const bool emits = scene.material_of(scene.polygons[h.surface[r]]).emits();
+    if (emits != (channel_sum(h.emission[r]) > 0.0)) return true;
+  }
+  return false;
+}
+
+}  // namespace
 
 void HierarchicalCpuSolver::set_materials(const Scene& scene) {
+  // The cluster tree keeps the roots that emit apart from those beside them (ClusterTree): where
+  // other roots emit now, it, the links to its clusters and the hierarchy start again.
+  if (state_->tree && emitters_change(state_->h, scene)) {
+    const SolveSettings settings = state_->settings;
+    start(scene, settings);
+    return;
+  }
   Hierarchy& h = state_->h;
   for (size_t n = 0; n < h.size(); ++n) {
     const Material& material = scene.material_of(scene.polygons[h.surface[n]]);

@@ -25,7 +25,11 @@ class HierarchicalCpuSolver : public ResidentHierarchy {
   HierarchicalResult solve(LeafMesh leaf_mesh) override;
 
  private:
+  // A new hierarchy of `scene`'s roots, linked.
+  void start(const Scene& scene, const SolveSettings& settings);
+
   struct State;
+  const PolygonBvh* bvh_;
   std::unique_ptr<State> state_;
 };
 
