@@ -430,7 +430,8 @@ TEST(ClusteredHierarchy, ARelightThatBrightensASurfaceCastsItsFaintLinksAgain) {
 TEST(ClusteredHierarchy, ARelightThatChangesWhichSurfacesEmitBuildsTheClustersAgain) {
   // The tree keeps the roots that emit apart from those beside them, so a relight that makes
   // the dark red wall emit starts the hierarchy again from the new lights: the same bits as a
-  // solver made for them. Another relight, of the lamp's strength only, keeps the hierarchy.
+  // solver made for them. Relights of the lamp's strength, and of the wall off and on again
+  // (roots that emitted when the tree was built), keep the hierarchy.
   const Scene box = in_small_triangles(scene_file("cornell-box.obj"), 4);
   const size_t red = material_named(box, "red");
   const Scene lit = with_red_wall_emitting(box, red, 2.0);
@@ -452,13 +453,20 @@ TEST(ClusteredHierarchy, ARelightThatChangesWhichSurfacesEmitBuildsTheClustersAg
   }
   EXPECT_GT(total_power(second), 1.5 * total_power(first));
 
+  // The lamp twice as bright, then the wall dark again and then glowing again: the same tree.
   Scene brighter = lit;
   brighter.materials[material_named(lit, "light")].emission *= 2.0;
-  relit.set_materials(brighter);
-  const HierarchicalResult third = relit.solve(LeafMesh::when_grown);
-  ASSERT_TRUE(third.solution.converged);
-  EXPECT_EQ(third.solution.timings_s.count("initial_linking"), 0u) << "the same hierarchy";
-  EXPECT_GE(third.stats.nodes, second.stats.nodes);
+  Scene wall_off = brighter;
+  wall_off.materials[red].emission = glm::dvec3(0.0);
+  long long nodes = second.stats.nodes;
+  for (const Scene* relight : {&brighter, &wall_off, &brighter}) {
+    relit.set_materials(*relight);
+    const HierarchicalResult again = relit.solve(LeafMesh::when_grown);
+    ASSERT_TRUE(again.solution.converged);
+    EXPECT_EQ(again.solution.timings_s.count("initial_linking"), 0u) << "the same hierarchy";
+    EXPECT_GE(again.stats.nodes, nodes);
+    nodes = again.stats.nodes;
+  }
 }
 
 TEST(ClusteredHierarchy, APairsVisibilityIsTheSameBothWays) {

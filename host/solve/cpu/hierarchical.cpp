@@ -499,6 +499,14 @@ struct HierarchicalCpuSolver::State {
   double setup_s = 0.0;  // the hierarchy's roots and their links, charged to the first solve
   bool solved = false;
   size_t nodes_solved = 0;  // the tree's nodes at the end of the last solve
+  // Per root, whether it emitted when the cluster tree was built.
+  std::vector<unsigned char> tree_emitters = root_emitters(h);
+
+  static std::vector<unsigned char> root_emitters(const Hierarchy& h) {
+    std::vector<unsigned char> emits(h.root_count);
+    for (int r = 0; r < h.root_count; ++r) emits[r] = channel_sum(h.emission[r]) > 0.0;
+    return emits;
+  }
 };
 
 HierarchicalCpuSolver::HierarchicalCpuSolver(const Scene& scene, const PolygonBvh* bvh,
@@ -520,11 +528,11 @@ void HierarchicalCpuSolver::start(const Scene& scene, const SolveSettings& setti
 
 namespace {
 
-// Whether some root of `h` emits under `scene`'s materials and not under its own, or the reverse.
-bool emitters_change(const Hierarchy& h, const Scene& scene) {
+// Whether some root of `h` emits under `scene`'s materials that did not emit as `emitted` says.
+bool new_emitters(const Hierarchy& h, const std::vector<unsigned char>& emitted,
+                  const Scene& scene) {
   for (int r = 0; r < h.root_count; ++r) {
-    const bool emits = scene.material_of(scene.polygons[h.surface[r]]).emits();
-    if (emits != (channel_sum(h.emission[r]) > 0.0)) return true;
+    if (!emitted[r] && scene.material_of(scene.polygons[h.surface[r]]).emits()) return true;
   }
   return false;
 }
@@ -532,9 +540,10 @@ bool emitters_change(const Hierarchy& h, const Scene& scene) {
 }  // namespace
 
 void HierarchicalCpuSolver::set_materials(const Scene& scene) {
-  // The cluster tree keeps the roots that emit apart from those beside them (ClusterTree): where
-  // other roots emit now, it, the links to its clusters and the hierarchy start again.
-  if (state_->tree && emitters_change(state_->h, scene)) {
+  // The cluster tree keeps the roots that emit apart from those beside them (ClusterTree): where a
+  // root emits now that did not when it was built, it, the links to its clusters and the
+  // hierarchy start again. A root that no longer emits harms no cluster.
+  if (state_->tree && new_emitters(state_->h, state_->tree_emitters, scene)) {
     const SolveSettings settings = state_->settings;
     start(scene, settings);
     return;
