@@ -10,8 +10,10 @@ namespace radiosity {
 
 namespace {
 
-// Nodes per chunk that parallel_for hands out: a node's work is a short loop over the roots.
-constexpr size_t kLoopChunk = 256;
+// Nodes per chunk that parallel_for hands out: a leaf's work is hundreds of form factors (to the
+// clusters of a cut, or to every root), and a late refinement makes only a few hundred leaves,
+// which larger chunks left to one or two threads.
+constexpr size_t kLeafChunk = 16;
 
 double analytic(const Hierarchy& h, int n, int root, int receiver_samples) {
   return ff_element_to_element(h.corners[n].data(), h.corner_count[n], h.normal[n], h.centroid[n],
@@ -51,7 +53,7 @@ double clustered_scene_form_factor(const Hierarchy& h, const ClusterTree& tree, 
 void set_scene_form_factors(Hierarchy& h, size_t first, int receiver_samples, int threads,
                             const ClusterTree* clusters) {
   const size_t count = h.size() - first;
-  parallel_for(count, threads, kLoopChunk, [&](size_t begin, size_t end) {
+  parallel_for(count, threads, kLeafChunk, [&](size_t begin, size_t end) {
     std::vector<int> stack;
     for (size_t n = first + begin; n < first + end; ++n) {
       const int node = static_cast<int>(n);
