@@ -178,6 +178,50 @@ TEST(ClusterFormFactor, FarClusterMatchesTheSumOfItsMembersAnalyticFormFactors) 
   EXPECT_LT(worst, 0.06);
 }
 
+TEST(ClusterFormFactor, ClusterToClusterGivesEachMemberItsShareOfTheExactFormFactor) {
+  // Two clouds of 150 small triangles, normals within 0.3 rad of facing each other: the receiver
+  // at the origin, the sender beyond 4 receiver radii (CL_SCENE_SEPARATION, as link_pair asks),
+  // straight above and 40 degrees aside. Each receiving member takes n . G.
+  for (double distance : {1.5, 3.0}) {
+    for (double aside : {0.0, 0.7}) {
+      const glm::dvec3 centre(distance * std::sin(aside), 0.0, distance * std::cos(aside));
+      Scene scene = triangle_cloud(150, glm::dvec3(0.0), 0.3, 21);
+      for (Polygon p : triangle_cloud(150, centre, 0.3, 22).polygons) {
+        std::reverse(p.vertices.begin(), p.vertices.end());  // facing -z
+        scene.polygons.push_back(p);
+      }
+      const Hierarchy h(scene);
+      const std::vector<int> roots = all_roots(h);
+      const ClusterShape receiver = cluster_shape(h, roots.data(), 150);
+      const ClusterShape sender = cluster_shape(h, roots.data() + 150, 150);
+      ASSERT_TRUE(cl_far(sender.centroid, sender.radius, &receiver, CL_SCENE_SEPARATION));
+      const glm::dvec3 g = cl_cluster_to_cluster(&receiver, &sender);
+      double exact_sum = 0.0, approx_sum = 0.0, area = 0.0, worst = 0.0;
+      std::vector<double> exact(150);
+      for (int i = 0; i < 150; ++i) {
+        for (int j = 150; j < 300; ++j) {
+          exact[i] += ff_polygon(h.centroid[i], h.normal[i], h.corners[j].data(), h.corner_count[j],
+                                 h.normal[j]);
+        }
+        exact_sum += h.area[i] * exact[i];
+        approx_sum += h.area[i] * glm::dot(h.normal[i], g);
+        area += h.area[i];
+      }
+      for (int i = 0; i < 150; ++i) {
+        worst = std::max(worst, std::abs(glm::dot(h.normal[i], g) - exact[i]) * area / exact_sum);
+      }
+      std::printf(
+          "sender at %.1f, %.0f degrees aside: sum %+.2f%%, worst member %.1f%% of the "
+          "mean F\n",
+          distance, aside * 180.0 / kPi, 100.0 * (approx_sum / exact_sum - 1.0), 100.0 * worst);
+      // The sum to a fraction of a percent; each member as the receiver's extent lets it: the
+      // members nearest the sender take more than the mean, those farthest less.
+      EXPECT_NEAR(approx_sum, exact_sum, 0.005 * exact_sum);
+      EXPECT_LT(worst, distance < 2.0 ? 0.5 : 0.25);
+    }
+  }
+}
+
 TEST(ClusterTree, HoldsEveryRootOnceAndAddsUpItsChildren) {
   const Hierarchy h(in_small_triangles(scene_file("cornell-box.obj"), 3));
   const ClusterTree tree(h);
@@ -539,6 +583,30 @@ TEST(ClusteredHierarchy, InitialLinksGrowFarSlowerThanThePairs) {
               links[0], links[1], growth);
   EXPECT_LT(growth, 7.0);
   EXPECT_LT(double(links[1]), 0.1 * double(roots[1]) * double(roots[1]));
+}
+
+TEST(ClusteredHierarchy, ClustersFarFromEachOtherShareTheirLinks) {
+  // The closed cube with one face lit, in 6 x 2 x 16^2 = 3,072 triangles: groups of triangles
+  // on opposite and adjacent faces see each other through one link between their clusters, not
+  // one per root (76 links to clusters per root without them, 42 with them), and the cube keeps
+  // sum A E / (1 - rho).
+  const Scene scene = in_small_triangles(lit_cube(0.8, glm::dvec3(1.0, 2.0, 3.0)), 16);
+  const HierarchicalResult hr = solve_hierarchical(scene, clustered_settings(Clustering::on, 1e-3));
+  ASSERT_TRUE(hr.solution.converged);
+  const double roots = static_cast<double>(scene.polygons.size());
+  std::printf("%lld links between clusters of %lld links to clusters, %.1f per root\n",
+              hr.stats.cluster_pair_links, hr.stats.cluster_links,
+              double(hr.stats.cluster_links) / roots);
+  EXPECT_GT(hr.stats.cluster_pair_links, 0);
+  EXPECT_LT(double(hr.stats.cluster_links), 55.0 * roots);
+  glm::dvec3 power(0.0);
+  for (size_t i = 0; i < hr.leaves.elements.size(); ++i) {
+    power += hr.leaves.elements[i].area * hr.solution.radiosity[i];
+  }
+  for (int c = 0; c < 3; ++c) {
+    const double expected = (c + 1.0) / (1.0 - 0.8);
+    EXPECT_NEAR(power[c], expected, 5e-3 * expected) << "channel " << c;
+  }
 }
 
 TEST(ClusteredHierarchy, RunsRepeatBitForBitOnAnyThreads) {

@@ -86,6 +86,7 @@ void add_hierarchy_report(nlohmann::json& report, const HierarchyStats& stats) {
   report["initial_links"] = stats.initial_links;
   report["clusters"] = stats.clusters;
   report["cluster_links"] = stats.cluster_links;
+  report["cluster_pair_links"] = stats.cluster_pair_links;
   report["faint_links"] = stats.faint_links;
   report["setup_bytes"] = stats.setup_bytes;
   report["result_bytes"] = stats.result_bytes;

@@ -99,6 +99,32 @@ FF_FN ff_real cl_point_to_cluster(ff_vec3 x, ff_vec3 n, const ClusterShape* shap
   return ff_clamp_unit(sum / (ff_real)6);
 }
 
+// Point j (0 to 5) of the cluster's six-point cubature: the centroid plus or minus a spread.
+FF_FN ff_vec3 cl_cubature_point(const ClusterShape* shape, int j) {
+  ff_vec3 spread = shape->spread[j / 2];
+  return j % 2 == 0 ? shape->centroid + spread : shape->centroid - spread;
+}
+
+// The vector form factor from a cluster to another far from it: G such that a point of the
+// receiving cluster with unit normal n facing the sender gets F = n . G, the point formula
+// without its receiver cosine (cl_point_kernel: cos_r P(-w) / (pi d^2), cos_r = n . w), so that
+// the receiving members' F add up over the members as their area vectors do. Averaged over the
+// six points of each cluster (cl_point_to_cluster's cubature), at both ends.
+FF_FN ff_vec3 cl_cluster_to_cluster(const ClusterShape* receiver, const ClusterShape* sender) {
+  ff_vec3 sum = receiver->centroid * (ff_real)0;
+  for (int j = 0; j < 6; ++j) {
+    ff_vec3 x = cl_cubature_point(receiver, j);
+    for (int k = 0; k < 6; ++k) {
+      ff_vec3 d = cl_cubature_point(sender, k) - x;
+      ff_real d2 = dot(d, d);
+      if (!(d2 > (ff_real)0)) continue;
+      ff_vec3 w = d / sqrt(d2);
+      sum += w * (cl_projected_area(sender, -w) / (FF_PI * d2));
+    }
+  }
+  return sum / (ff_real)36;
+}
+
 // Whether a receiver within `receiver_radius` of `receiver_centroid` sees the cluster from afar:
 // its nearest point more than `separation` cluster radii from the cluster's centroid, so that the
 // members' distances and directions stay within about 1 / separation of the centroid's.

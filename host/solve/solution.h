@@ -52,9 +52,11 @@ struct HierarchyStats {
   long long leaves = 0;
   int depth = 0;  // the deepest level reached (roots are level 0)
   long long initial_links = 0;
-  // Clusters above the roots, and the roots' links to them at the end (0 and 0 unclustered).
+  // Clusters above the roots, and the links to them at the end (0 and 0 unclustered): from roots
+  // and from clusters, of which from clusters.
   long long clusters = 0;
   long long cluster_links = 0;
+  long long cluster_pair_links = 0;
   // Links at the end whose visibility took the faint link's rays (clustered solves only).
   long long faint_links = 0;
   std::vector<IterationStats> iterations;

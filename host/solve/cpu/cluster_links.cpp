@@ -2,11 +2,13 @@
 #include "solve/cpu/cluster_links.h"
 
 #include <algorithm>
+#include <atomic>
 
 #include "shared/hierarchical_link.h"
 #include "shared/sampling.h"
 #include "util/fixed_point_sums.h"
 #include "util/numbers.h"
+#include "util/parallel_for.h"
 
 namespace radiosity {
 
@@ -16,8 +18,25 @@ namespace {
 // with the same two numbers.
 constexpr vs_u64 kClusterSeedMark = 0x5bd1e9955bd1e995UL;
 
+// The same for a pair of clusters.
+constexpr vs_u64 kClusterPairSeedMark = 0x2545f4914f6cdd1dUL;
+
 // The visibility of a cluster link whose rays are not cast yet.
 constexpr float kUntested = -1.0f;
+
+// Clusters (or roots) per chunk that parallel_for hands out: each casts the rays of a few links.
+constexpr size_t kClustersPerChunk = 16;
+
+// The member of `cluster` at `fraction` (in [0, 1)) of its members' areas laid end to end.
+int member_at(const ClusterTree& tree, int cluster, double fraction) {
+  const int first = tree.first_member[cluster];
+  const int last = first + tree.member_count[cluster];
+  const double area_first = tree.area_before[first];
+  const double pick = area_first + (tree.area_before[last] - area_first) * fraction;
+  const auto at =
+      std::upper_bound(tree.area_before.begin() + first + 1, tree.area_before.begin() + last, pick);
+  return tree.members[at - tree.area_before.begin() - 1];
+}
 
 }  // namespace
 
@@ -35,7 +54,28 @@ ClusterLinks::ClusterLinks(const Hierarchy& h, const ClusterTree& tree,
       sent_(tree.size()),
       sent_scale_(tree.size()),
       radiosity_(tree.size()),
-      emits_(tree.size()) {
+      emits_(tree.size()),
+      row_weight_(tree.size()),
+      received_(tree.size()) {
+  pair_links_.resize(tree.size());
+  pending_.resize(tree.size());
+  parent_.assign(tree.size(), -1);
+  std::vector<int> depth(tree.size(), 0);
+  leaf_cluster_.assign(static_cast<size_t>(h.root_count), -1);
+  for (size_t i = 0; i < tree.size(); ++i) {
+    const int c = static_cast<int>(i);
+    if (levels_.size() <= static_cast<size_t>(depth[c])) levels_.emplace_back();
+    levels_[depth[c]].push_back(c);
+    if (tree.is_leaf(c)) {
+      const int first = tree.first_member[c];
+      for (int k = first; k < first + tree.member_count[c]; ++k) leaf_cluster_[tree.members[k]] = c;
+      continue;
+    }
+    for (int child : {tree.first_child(c), tree.second_child[c]}) {
+      parent_[child] = c;
+      depth[child] = depth[c] + 1;
+    }
+  }
   pull_senders();
 }
 
@@ -55,10 +95,6 @@ float ClusterLinks::visibility(int node, int cluster, bool faint) const {
       vs_pair_seed(static_cast<vs_u32>(node), static_cast<vs_u32>(cluster)) ^ kClusterSeedMark;
   const vs_u32 n = static_cast<vs_u32>(rays);
   const vs_rooks rooks[2] = {vs_rook_pattern(seed, 0, n), vs_rook_pattern(seed, 1, n)};
-  const int first = tree_.first_member[cluster];
-  const int last = first + tree_.member_count[cluster];
-  const double area_first = tree_.area_before[first];
-  const double area = tree_.area_before[last] - area_first;
   // Each ray weighed by the point kernel between its ends, cos_r cos_s / d^2: the members are
   // drawn by area, and V is the fraction of the cluster's F, not of its area, that arrives.
   double weight = 0.0, unblocked = 0.0;
@@ -67,10 +103,7 @@ float ClusterLinks::visibility(int node, int cluster, bool faint) const {
     float u_node, v_node, u_member, v_member;
     vs_sample_pair(seed, rooks, k, n, &u_node, &v_node, &u_member, &v_member);
     // The member by area, stratified as the rays are.
-    const double pick = area_first + area * ((k + vs_uniform(seed, 2, k)) / n);
-    const auto at = std::upper_bound(tree_.area_before.begin() + first + 1,
-                                     tree_.area_before.begin() + last, pick);
-    const int member = tree_.members[at - tree_.area_before.begin() - 1];
+    const int member = member_at(tree_, cluster, (k + vs_uniform(seed, 2, k)) / n);
     const glm::dvec3 from =
         ff_point_on(h_.corners[node].data(), h_.corner_count[node], u_node, v_node);
     const glm::dvec3 to =
@@ -90,6 +123,47 @@ float ClusterLinks::visibility(int node, int cluster, bool faint) const {
   // No ray between faces that see each other: too few of the cluster's members face the node
   // for the rays to find; its F says how much light there is, and nothing is known to block it.
   return weight > 0.0 ? static_cast<float>(unblocked / weight) : 1.0f;
+}
+
+float ClusterLinks::pair_visibility(int receiver, int sender, bool faint) const {
+  const int rays = faint ? faint_rays_ : rays_;
+  if (!bvh_ || rays <= 0) return 1.0f;
+  const vs_u64 seed = vs_pair_seed(static_cast<vs_u32>(receiver), static_cast<vs_u32>(sender)) ^
+                      kClusterPairSeedMark;
+  const vs_u32 n = static_cast<vs_u32>(rays);
+  const vs_rooks rooks[2] = {vs_rook_pattern(seed, 0, n), vs_rook_pattern(seed, 1, n)};
+  // The sender's members stratified apart from the receiver's, as the points on them are.
+  const vs_rooks members = vs_rook_pattern(seed, 2, n);
+  double weight = 0.0, unblocked = 0.0;
+  int last_blocker = -1;
+  for (vs_u32 k = 0; k < n; ++k) {
+    float u_r, v_r, u_s, v_s;
+    vs_sample_pair(seed, rooks, k, n, &u_r, &v_r, &u_s, &v_s);
+    const vs_u32 column = static_cast<vs_u32>((vs_u64(members.step) * k + members.shift) % n);
+    const int r = member_at(tree_, receiver, (k + vs_uniform(seed, 2, k)) / n);
+    const int s = member_at(tree_, sender, (column + vs_uniform(seed, 3, k)) / n);
+    const glm::dvec3 from = ff_point_on(h_.corners[r].data(), h_.corner_count[r], u_r, v_r);
+    const glm::dvec3 to = ff_point_on(h_.corners[s].data(), h_.corner_count[s], u_s, v_s);
+    double r2;
+    const double kernel =
+        ff_cosines_times_r2(from, h_.normal[r], to, h_.normal[s], &r2) / (r2 * r2);
+    if (!(kernel > 0.0)) continue;
+    weight += kernel;
+    const int blocker = bvh_->blocker(from, to, h_.surface[r], h_.surface[s], last_blocker);
+    if (blocker < 0) {
+      unblocked += kernel;
+    } else {
+      last_blocker = blocker;
+    }
+  }
+  return weight > 0.0 ? static_cast<float>(unblocked / weight) : 1.0f;
+}
+
+bool ClusterLinks::faint_pair(int receiver, const ClusterPairLink& link,
+                              const LinkThresholds& t) const {
+  return faint_rays_ < rays_ &&
+         hr_faint_link(radiosity_[link.sender], link.form_factor, tree_.shape[receiver].area, t.eps,
+                       t.shadow_eps, t.mean_radiosity);
 }
 
 void ClusterLinks::link_cut(int r, double radius, int c, std::vector<HierarchyLink>& out,
@@ -122,14 +196,145 @@ void ClusterLinks::link_members(int r, int c, std::vector<HierarchyLink>& polygo
   }
 }
 
-void ClusterLinks::link_root(int r, const LinkThresholds& thresholds,
-                             std::vector<HierarchyLink>& polygon_links) {
-  links_[r].clear();
-  if (tree_.size() > 0) link_cut(r, node_radius(h_, r), 0, links_[r], polygon_links);
-  for (HierarchyLink& link : links_[r]) {
-    link.faint_rays = faint(r, link, thresholds);
-    link.visibility = visibility(r, link.sender, link.faint_rays);
+void ClusterLinks::link_pair(int receiver, int sender, std::vector<ClusterPairLink>& out,
+                             std::vector<std::vector<HierarchyLink>>& root_links, long long& made) {
+  if (tree_.is_leaf(receiver)) {
+    const int first = tree_.first_member[receiver];
+    for (int k = first; k < first + tree_.member_count[receiver]; ++k) {
+      const int root = tree_.members[k];
+      const size_t before = links_[root].size() + root_links[root].size();
+      link_cut(root, node_radius(h_, root), sender, links_[root], root_links[root]);
+      made += static_cast<long long>(links_[root].size() + root_links[root].size() - before);
+    }
+    return;
   }
+  const ClusterShape& r = tree_.shape[receiver];
+  const ClusterShape& s = tree_.shape[sender];
+  // A receiver whose members face several ways is split until they face one; direct light
+  // keeps each root's own links, at its own point (a receiving cluster's members would all take
+  // the mean of the light's fall-off across it).
+  const bool coherent = r.cone_cos > 0.0;
+  const bool sender_small = cl_far(r.centroid, r.radius, &s, CL_LINK_SEPARATION);
+  const bool receiver_small = cl_far(s.centroid, s.radius, &r, CL_SCENE_SEPARATION);
+  if (coherent && !emits_[sender] && sender_small && receiver_small) {
+    const glm::dvec3 g = cl_cluster_to_cluster(&r, &s);
+    const double length = glm::length(g);
+    const double facing = glm::dot(r.cone_axis, g);
+    // Every member facing away from the sender, or the sender from them: no light.
+    if (!(length > 0.0) || facing <= -r.cone_sin * length) return;
+    if (facing >= r.cone_sin * length) {
+      const double f = std::min(glm::dot(g, r.area_vector) / r.area, 1.0);
+      if (f > 0.0) {
+        out.push_back({sender, false, kUntested, f, g});
+        ++made;
+      }
+      return;
+    }
+  }
+  if (coherent && !sender_small && !tree_.is_leaf(sender) &&
+      (receiver_small || s.radius > r.radius)) {
+    link_pair(receiver, tree_.first_child(sender), out, root_links, made);
+    link_pair(receiver, tree_.second_child[sender], out, root_links, made);
+    return;
+  }
+  pending_[tree_.first_child(receiver)].push_back(sender);
+  pending_[tree_.second_child[receiver]].push_back(sender);
+}
+
+long long ClusterLinks::resolve_pairs(int c, const LinkThresholds& t, bool decide,
+                                      std::vector<std::vector<HierarchyLink>>& root_links) {
+  std::vector<ClusterPairLink> undecided;
+  undecided.swap(pair_links_[c]);
+  long long made = 0;
+  for (int sender : pending_[c]) link_pair(c, sender, undecided, root_links, made);
+  pending_[c].clear();
+  std::vector<ClusterPairLink>& kept = pair_links_[c];
+  const double area = tree_.shape[c].area;
+  while (!undecided.empty()) {
+    ClusterPairLink link = undecided.back();
+    undecided.pop_back();
+    const int s = link.sender;
+    if (link.visibility == kUntested) {
+      if (decide && hr_refined_whatever_visibility(radiosity_[s], link.form_factor, area, 0, 1,
+                                                   t.eps, t.shadow_eps)) {
+        link.visibility = 1.0f;
+      } else {
+        link.faint_rays = faint_pair(c, link, t);
+        link.visibility = pair_visibility(c, s, link.faint_rays);
+      }
+    }
+    if (!decide || hr_refine(radiosity_[s], emits_[s], link.form_factor, link.visibility, area,
+                             tree_.shape[s].area, 0, 1, t.eps, t.shadow_eps) == HR_KEEP) {
+      kept.push_back(link);
+      continue;
+    }
+    // The larger cluster split; the receiver where the sender has no child clusters.
+    if (!tree_.is_leaf(s) && tree_.shape[s].radius > tree_.shape[c].radius) {
+      link_pair(c, tree_.first_child(s), undecided, root_links, made);
+      link_pair(c, tree_.second_child[s], undecided, root_links, made);
+    } else if (tree_.is_leaf(c)) {
+      link_pair(c, s, undecided, root_links, made);
+    } else {
+      pending_[tree_.first_child(c)].push_back(s);
+      pending_[tree_.second_child[c]].push_back(s);
+    }
+  }
+  // In cluster order, whatever order the decisions took.
+  std::sort(kept.begin(), kept.end(),
+            [](const ClusterPairLink& a, const ClusterPairLink& b) { return a.sender < b.sender; });
+  return made;
+}
+
+long long ClusterLinks::resolve_all_pairs(const LinkThresholds& t, bool decide,
+                                          std::vector<std::vector<HierarchyLink>>& root_links,
+                                          int threads) {
+  long long made = 0;
+  for (const std::vector<int>& level : levels_) {
+    std::atomic<long long> level_made{0};
+    parallel_for(level.size(), threads, kClustersPerChunk, [&](size_t begin, size_t end) {
+      long long found = 0;
+      for (size_t i = begin; i < end; ++i) found += resolve_pairs(level[i], t, decide, root_links);
+      level_made += found;
+    });
+    made += level_made;
+  }
+  return made;
+}
+
+void ClusterLinks::link_all(const LinkThresholds& thresholds,
+                            std::vector<std::vector<HierarchyLink>>& root_links, int threads) {
+  for (std::vector<HierarchyLink>& links : links_) links.clear();
+  for (std::vector<ClusterPairLink>& links : pair_links_) links.clear();
+  if (tree_.size() == 0) return;
+  pending_[0].push_back(0);
+  resolve_all_pairs(thresholds, false, root_links, threads);
+  parallel_for(links_.size(), threads, kClustersPerChunk, [&](size_t begin, size_t end) {
+    for (size_t r = begin; r < end; ++r) {
+      for (HierarchyLink& link : links_[r]) {
+        link.faint_rays = faint(static_cast<int>(r), link, thresholds);
+        link.visibility = visibility(static_cast<int>(r), link.sender, link.faint_rays);
+      }
+    }
+  });
+}
+
+long long ClusterLinks::refine_pairs(const LinkThresholds& thresholds,
+                                     std::vector<std::vector<HierarchyLink>>& root_links,
+                                     int threads) {
+  return resolve_all_pairs(thresholds, true, root_links, threads);
+}
+
+void ClusterLinks::recast_brightened_pairs(const LinkThresholds& thresholds, int threads) {
+  parallel_for(pair_links_.size(), threads, kClustersPerChunk, [&](size_t begin, size_t end) {
+    for (size_t c = begin; c < end; ++c) {
+      const int receiver = static_cast<int>(c);
+      for (ClusterPairLink& link : pair_links_[c]) {
+        if (!link.faint_rays || faint_pair(receiver, link, thresholds)) continue;
+        link.faint_rays = false;
+        link.visibility = pair_visibility(receiver, link.sender, false);
+      }
+    }
+  });
 }
 
 void ClusterLinks::recast_brightened(int r, const LinkThresholds& thresholds) {
@@ -188,6 +393,7 @@ void ClusterLinks::pull_senders() {
   for (size_t i = tree_.size(); i-- > 0;) {
     const int c = static_cast<int>(i);
     glm::dvec3 sent(0.0);
+    glm::dvec3 row_weight(0.0);
     double scale = 0.0, radiosity = 0.0;
     unsigned char emits = 0;
     if (tree_.is_leaf(c)) {
@@ -199,6 +405,8 @@ void ClusterLinks::pull_senders() {
         scale += a * h_.sent_scale[root];
         radiosity += a * channel_sum(h_.radiosity[root]);
         emits |= channel_sum(h_.emission[root]) > 0.0;
+        const double row_scale = h_.is_leaf(root) ? h_.own_scale[root] : h_.row_scale[root];
+        row_weight += (a * row_scale) * h_.normal[root];
       }
     } else {
       for (int child : {tree_.first_child(c), tree_.second_child[c]}) {
@@ -207,13 +415,28 @@ void ClusterLinks::pull_senders() {
         scale += a * sent_scale_[child];
         radiosity += a * radiosity_[child];
         emits |= emits_[child];
+        row_weight += row_weight_[child];
       }
     }
+    row_weight_[c] = row_weight;
     const double area = tree_.shape[c].area;
     sent_[c] = area > 0.0 ? sent / area : glm::dvec3(0.0);
     sent_scale_[c] = area > 0.0 ? scale / area : 1.0;
     radiosity_[c] = area > 0.0 ? radiosity / area : 0.0;
     emits_[c] = emits;
+  }
+  // Parents before children: what a cluster's links bring, plus its ancestors'.
+  for (size_t i = 0; i < tree_.size(); ++i) {
+    PairGather received = parent_[i] >= 0 ? received_[parent_[i]] : PairGather{};
+    for (const ClusterPairLink& link : pair_links_[i]) {
+      const glm::dvec3 visible = double(link.visibility) * link.vector_form_factor;
+      for (int channel = 0; channel < 3; ++channel) {
+        received.light[channel] += sent_[link.sender][channel] * visible;
+      }
+      received.linked += sent_scale_[link.sender] * link.vector_form_factor;
+      received.linked_visible += sent_scale_[link.sender] * visible;
+    }
+    received_[i] = received;
   }
 }
 
@@ -224,6 +447,12 @@ void ClusterLinks::gather(int r, glm::dvec3& sum, double& linked, double& linked
     linked += f;
     linked_visible += f * link.visibility;
   }
+  const PairGather& received = received_[leaf_cluster_[r]];
+  const glm::dvec3& n = h_.normal[r];
+  for (int channel = 0; channel < 3; ++channel)
+    sum[channel] += glm::dot(n, received.light[channel]);
+  linked += glm::dot(n, received.linked);
+  linked_visible += glm::dot(n, received.linked_visible);
 }
 
 void ClusterLinks::add_column_sums(std::vector<double>& column_sum, int threads) const {
@@ -236,6 +465,14 @@ void ClusterLinks::add_column_sums(std::vector<double>& column_sum, int threads)
           add(link.sender, weight * link.form_factor / tree_.shape[link.sender].area);
         }
       });
+  const std::vector<double> from_clusters =
+      fixed_point_column_sums(tree_.size(), tree_.size(), threads, [this](size_t c, auto& add) {
+        for (const ClusterPairLink& link : pair_links_[c]) {
+          add(link.sender,
+              glm::dot(link.vector_form_factor, row_weight_[c]) / tree_.shape[link.sender].area);
+        }
+      });
+  for (size_t c = 0; c < tree_.size(); ++c) column[c] += from_clusters[c];
   // Down the tree: a root sends through the links of every cluster that holds it.
   for (size_t c = 0; c < tree_.size(); ++c) {
     if (tree_.is_leaf(static_cast<int>(c))) {
@@ -255,12 +492,22 @@ long long ClusterLinks::faint_link_count() const {
   for (const std::vector<HierarchyLink>& links : links_) {
     for (const HierarchyLink& link : links) count += link.faint_rays;
   }
+  for (const std::vector<ClusterPairLink>& links : pair_links_) {
+    for (const ClusterPairLink& link : links) count += link.faint_rays;
+  }
   return count;
 }
 
 long long ClusterLinks::link_count() const {
-  long long count = 0;
+  long long count = pair_link_count();
   for (const std::vector<HierarchyLink>& links : links_)
+    count += static_cast<long long>(links.size());
+  return count;
+}
+
+long long ClusterLinks::pair_link_count() const {
+  long long count = 0;
+  for (const std::vector<ClusterPairLink>& links : pair_links_)
     count += static_cast<long long>(links.size());
   return count;
 }

@@ -60,19 +60,19 @@ class Refiner {
   // Links every pair of roots that can exchange light (F > 0), or with clusters every root to
   // the clusters far from it and to the roots near it. Returns the number of links.
   long long link_roots() {
+    if (clusters_) {
+      clusters_->link_all(link_thresholds_, h_.links, threads_);
+      return test_root_visibility() + clusters_->link_count();
+    }
     parallel_for(static_cast<size_t>(h_.root_count), threads_, kLinkingChunk,
                  [&](size_t begin, size_t end) {
                    for (size_t r = begin; r < end; ++r) {
-                     if (clusters_) {
-                       clusters_->link_root(static_cast<int>(r), link_thresholds_, h_.links[r]);
-                       continue;
-                     }
                      for (int s = 0; s < h_.root_count; ++s) {
                        if (s != static_cast<int>(r)) add_link(h_.links[r], static_cast<int>(r), s);
                      }
                    }
                  });
-    return test_root_visibility() + (clusters_ ? clusters_->link_count() : 0);
+    return test_root_visibility();
   }
 
   // Refines against the current B until no link wants it: each round decides the links not yet
@@ -168,6 +168,7 @@ class Refiner {
         if (receiver < h_.root_count) clusters_->recast_brightened(receiver, link_thresholds_);
       }
     });
+    clusters_->recast_brightened_pairs(link_thresholds_, threads_);
   }
 
   std::vector<int> roots() const {
@@ -181,12 +182,12 @@ class Refiner {
   // test_visibility. Returns the links made.
   long long refine_cluster_links() {
     first_new_.assign(h_.size(), 0);
-    std::atomic<long long> made{0};
+    for (int r = 0; r < h_.root_count; ++r) first_new_[r] = h_.links[r].size();
+    std::atomic<long long> made{clusters_->refine_pairs(link_thresholds_, h_.links, threads_)};
     parallel_for(
         static_cast<size_t>(h_.root_count), threads_, kLinkingChunk, [&](size_t begin, size_t end) {
           long long found = 0;
           for (size_t r = begin; r < end; ++r) {
-            first_new_[r] = h_.links[r].size();
             found += clusters_->refine_root(static_cast<int>(r), link_thresholds_, h_.links[r]);
           }
           made += found;
@@ -626,6 +627,7 @@ HierarchicalResult HierarchicalCpuSolver::solve(LeafMesh leaves) {
   solution.links = link_count(h, s.clusters.get());
   stats.clusters = s.tree ? static_cast<long long>(s.tree->size()) : 0;
   stats.cluster_links = s.clusters ? s.clusters->link_count() : 0;
+  stats.cluster_pair_links = s.clusters ? s.clusters->pair_link_count() : 0;
   stats.faint_links = faint_link_count(h, s.clusters.get());
   // Said among the skips (a run that computes everything lists none), though every pair of roots
   // linked is the exact side of the choice.
