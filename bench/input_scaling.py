@@ -59,7 +59,8 @@ def run_size(build, out, scene, size, flags, timeout):
     timings = r["timings_s"]
     return {"scene": scene, "size": size, "polygons": r["surfaces"], "leaves": r["leaves"], "links": r["links"],
             "initial_links": r["initial_links"], "clusters": r["clusters"],
-            "cluster_links": r["cluster_links"], "backend": r["backend"],
+            "cluster_links": r["cluster_links"], "cluster_pair_links": r["cluster_pair_links"],
+            "backend": r["backend"],
             "initial_linking_s": timings.get("initial_linking", 0.0),
             "solve_s": timings["solve"], "wall_s": wall,
             "peak_memory_mb": usage.ru_maxrss / 1024.0}
@@ -98,12 +99,13 @@ def main():
         if row is None:
             break
         rows.append(row)
-    print("| polygons | clusters | leaves | links | of them to clusters | initial links | "
-          "initial linking s | solve s | wall s | peak MB |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| polygons | clusters | leaves | links | of them to clusters | of those from clusters | "
+          "initial links | initial linking s | solve s | wall s | peak MB |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         print(f"| {r['polygons']:,} | {r['clusters']:,} | {r['leaves']:,} | {r['links']:,} | "
-              f"{r['cluster_links']:,} | {r['initial_links']:,} | {r['initial_linking_s']:.3f} | "
+              f"{r['cluster_links']:,} | {r['cluster_pair_links']:,} | {r['initial_links']:,} | "
+              f"{r['initial_linking_s']:.3f} | "
               f"{r['solve_s']:.3f} | {r['wall_s']:.2f} | {r['peak_memory_mb']:.0f} |")
     fits = {key: fitted_exponent(rows, key) for key in ("initial_links", "initial_linking_s",
                                                         "solve_s", "wall_s")}

@@ -32,7 +32,8 @@ def check_series(build, out, scene, sizes_flag):
     if len(rows) != 2:
         fail(f"{scene}: {len(rows)} rows, not 2")
     # Thousands of roots: clustered (--clustering auto), with links to clusters.
-    for key in ("polygons", "leaves", "initial_links", "clusters", "cluster_links"):
+    for key in ("polygons", "leaves", "initial_links", "clusters", "cluster_links",
+                "cluster_pair_links"):
         if not rows[1][key] > rows[0][key] > 0:
             fail(f"{key} does not grow with the {scene}: {rows[0][key]}, {rows[1][key]}")
     for row in rows:
