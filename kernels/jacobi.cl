@@ -3,6 +3,7 @@
 // on every run.
 
 #include "shared/uniform_kernel_args.h"
+#include "shared/ambient_correction.h"
 
 #ifndef SWEEP_GROUP_SIZE
 #define SWEEP_GROUP_SIZE 256
@@ -51,12 +52,13 @@ __kernel __attribute__((reqd_work_group_size(SWEEP_GROUP_SIZE, 1, 1))) void jaco
   }
 }
 
-// The ambient step: every row's B gains its ambient gain times the sweep's scale (per channel).
+// The ambient step: every row's B gains its ambient gain times the sweep's scale (per channel),
+// down to no less than 0 (ambient_step_of).
 __kernel void jacobi_ambient(PARAMS_OF(JACOBI_AMBIENT_ARGS)) {
   int i = get_global_id(0);
   if (i >= n) return;
-  float4 step = scale * gains[i];
-  red[i] += step.x;
-  green[i] += step.y;
-  blue[i] += step.z;
+  float4 gain = gains[i];
+  red[i] = ambient_step_of(red[i], scale.x, gain.x);
+  green[i] = ambient_step_of(green[i], scale.y, gain.y);
+  blue[i] = ambient_step_of(blue[i], scale.z, gain.z);
 }

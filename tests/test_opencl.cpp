@@ -37,8 +37,8 @@
 #include "solve/opencl/device_scene.h"
 #include "solve/opencl/device_sum.h"
 #include "solve/opencl/kernel_setup.h"
-#include "solve/opencl/opencl_solver.h"
 #include "solve/opencl/kernel_signatures.h"
+#include "solve/opencl/opencl_solver.h"
 #include "solve/problem.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
@@ -84,8 +84,7 @@ Scene random_scene(uint32_t seed, int polygon_count) {
   }
   for (size_t i = cells.size(); i > 1; --i) std::swap(cells[i - 1], cells[random.below(i)]);
   for (const glm::dvec3& cell : occluder_cells) {
-    scene.polygons.push_back(
-        random_polygon(random, cell, 4, 0.45, kOccluderMaterial, kCellJitter));
+    scene.polygons.push_back(random_polygon(random, cell, 4, 0.45, kOccluderMaterial, kCellJitter));
   }
   for (int p = 0; p < polygon_count && p < static_cast<int>(cells.size()); ++p) {
     const int material = p % 4 == 0 ? kLightMaterial : (p % 2 ? kGreyMaterial : kRedMaterial);
@@ -303,7 +302,8 @@ using OpenClJacobiSweep = OpenClTest;
 // channel and A |B' - B| over the channels; gains: rho kappa, kappa the row's sum of K; escapes:
 // A (1 - rho kappa) per channel, and A) against the sweep in double. Nothing is written past the
 // rows. Then jacobi_ambient adds a scale (negative, positive, zero by channel) times the gains to
-// B', and nothing past the rows.
+// B', down to no less than 0 (the negative scale takes some rows there), and nothing past the
+// rows.
 TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
   constexpr size_t n = 301;
   const size_t stride = padded_row_length(n);
@@ -437,9 +437,9 @@ TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
 
   // jacobi_ambient on B' (past the rows zero, as the solver keeps the padding, with gains there
   // that must not be added; room for the whole launch): B' + scale * gain, one float product and
-  // sum per channel.
+  // sum per channel, at least 0.
   BoundKernel<JacobiAmbient> ambient(program);
-  const cl_float4 scale = {{-0.75f, 1.5f, 0.0f, 123.0f}};
+  const cl_float4 scale = {{-12.0f, 1.5f, 0.0f, 123.0f}};
   const size_t launched = round_up(n, kGroupSize);
   std::vector<cl_float4> gains_and_past(device_gains.begin(), device_gains.begin() + n);
   gains_and_past.resize(launched, cl_float4{{1.0f, 1.0f, 1.0f, 1.0f}});
@@ -457,11 +457,13 @@ TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
       .set<JacobiAmbient::green>(stepped[1])
       .set<JacobiAmbient::blue>(stepped[2])
       .launch(runtime, launched);
+  int floored = 0;
   for (int c = 0; c < 3; ++c) {
     const std::vector<float> after = download<float>(runtime, stepped[c], launched);
     for (size_t i = 0; i < n; ++i) {
       const double step = double(scale.s[c]) * device_gains[i].s[c];
-      ASSERT_NEAR(after[i], device_next[c][i] + step,
+      floored += device_next[c][i] + step < 0.0;
+      ASSERT_NEAR(after[i], std::max(device_next[c][i] + step, 0.0),
                   1e-6 * (std::abs(device_next[c][i]) + std::abs(step)))
           << "row " << i << ", channel " << c << " after the ambient step";
       if (scale.s[c] == 0.0f) {
@@ -472,6 +474,7 @@ TEST_F(OpenClJacobiSweep, MatchesTheDoubleSweepInTwoBands) {
       EXPECT_TRUE(same_bits(after[i], 0.0f)) << "past the rows: " << i << " of channel " << c;
     }
   }
+  EXPECT_GT(floored, 0) << "no row reached the floor";
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 
 #include "shared/hierarchical_link.h"
 #include "shared/sampling.h"
@@ -36,6 +37,27 @@ int member_at(const ClusterTree& tree, int cluster, double fraction) {
   const auto at =
       std::upper_bound(tree.area_before.begin() + first + 1, tree.area_before.begin() + last, pick);
   return tree.members[at - tree.area_before.begin() - 1];
+}
+
+// The farthest of the cluster's cubature points (cl_cubature_point) and corners from its
+// centroid: points of a spread out cluster may lie beyond its radius.
+double cubature_reach(const ClusterShape& shape) {
+  double reach = shape.radius;
+  for (const glm::dvec3& spread : shape.spread) reach = std::max(reach, glm::length(spread));
+  return reach;
+}
+
+// The least angle (radians) from the receiver's cone axis of a direction from one of its points
+// (or cubature points) to one of the sender's: G (cl_cluster_to_cluster) combines such
+// directions with positive weights, so it lies at least that far off the axis too.
+double nearest_off_axis(const ClusterShape& receiver, const ClusterShape& sender) {
+  const glm::dvec3 between = sender.centroid - receiver.centroid;
+  const double distance = glm::length(between);
+  const double reach = cubature_reach(receiver) + cubature_reach(sender);
+  if (!(reach < distance)) return 0.0;  // the points may come round the line between the centres
+  const double off_axis =
+      std::acos(std::clamp(glm::dot(receiver.cone_axis, between) / distance, -1.0, 1.0));
+  return std::max(off_axis - std::asin(reach / distance), 0.0);
 }
 
 }  // namespace
@@ -76,7 +98,7 @@ ClusterLinks::ClusterLinks(const Hierarchy& h, const ClusterTree& tree,
       depth[child] = depth[c] + 1;
     }
   }
-  pull_senders();
+  pull_senders(1);
 }
 
 double ClusterLinks::form_factor(int node, int cluster) const {
@@ -217,10 +239,13 @@ void ClusterLinks::link_pair(int receiver, int sender, std::vector<ClusterPairLi
   const bool sender_small = cl_far(r.centroid, r.radius, &s, CL_LINK_SEPARATION);
   const bool receiver_small = cl_far(s.centroid, s.radius, &r, CL_SCENE_SEPARATION);
   if (coherent && !emits_[sender] && sender_small && receiver_small) {
+    // Beyond the back of the receiver's normal cone every member faces away from every point of
+    // the sender (nearest_off_axis): no light, and no need of G's 36 points to say so.
+    if (nearest_off_axis(r, s) > 0.5 * kPi + std::acos(r.cone_cos)) return;
     const glm::dvec3 g = cl_cluster_to_cluster(&r, &s);
     const double length = glm::length(g);
     const double facing = glm::dot(r.cone_axis, g);
-    // Every member facing away from the sender, or the sender from them: no light.
+    // G behind every member, or the sender facing away: no light worth a link.
     if (!(length > 0.0) || facing <= -r.cone_sin * length) return;
     if (facing >= r.cone_sin * length) {
       const double f = std::min(glm::dot(g, r.area_vector) / r.area, 1.0);
@@ -389,7 +414,7 @@ long long ClusterLinks::refine_root(int r, const LinkThresholds& thresholds,
   return cluster_links_made + static_cast<long long>(polygon_links.size() - polygon_links_before);
 }
 
-void ClusterLinks::pull_senders() {
+void ClusterLinks::pull_senders(int threads) {
   for (size_t i = tree_.size(); i-- > 0;) {
     const int c = static_cast<int>(i);
     glm::dvec3 sent(0.0);
@@ -425,18 +450,28 @@ void ClusterLinks::pull_senders() {
     radiosity_[c] = area > 0.0 ? radiosity / area : 0.0;
     emits_[c] = emits;
   }
-  // Parents before children: what a cluster's links bring, plus its ancestors'.
-  for (size_t i = 0; i < tree_.size(); ++i) {
-    PairGather received = parent_[i] >= 0 ? received_[parent_[i]] : PairGather{};
-    for (const ClusterPairLink& link : pair_links_[i]) {
-      const glm::dvec3 visible = double(link.visibility) * link.vector_form_factor;
-      for (int channel = 0; channel < 3; ++channel) {
-        received.light[channel] += sent_[link.sender][channel] * visible;
+  // What each cluster's own links bring, then (parents before children) its ancestors' too.
+  parallel_for(tree_.size(), threads, kClustersPerChunk, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      PairGather received;
+      for (const ClusterPairLink& link : pair_links_[i]) {
+        const glm::dvec3 visible = double(link.visibility) * link.vector_form_factor;
+        for (int channel = 0; channel < 3; ++channel) {
+          received.light[channel] += sent_[link.sender][channel] * visible;
+        }
+        received.linked += sent_scale_[link.sender] * link.vector_form_factor;
+        received.linked_visible += sent_scale_[link.sender] * visible;
       }
-      received.linked += sent_scale_[link.sender] * link.vector_form_factor;
-      received.linked_visible += sent_scale_[link.sender] * visible;
+      received_[i] = received;
     }
-    received_[i] = received;
+  });
+  for (size_t i = 0; i < tree_.size(); ++i) {
+    if (parent_[i] < 0) continue;
+    const PairGather& above = received_[parent_[i]];
+    PairGather& received = received_[i];
+    for (int channel = 0; channel < 3; ++channel) received.light[channel] += above.light[channel];
+    received.linked += above.linked;
+    received.linked_visible += above.linked_visible;
   }
 }
 

@@ -79,8 +79,8 @@ class ClusterLinks {
   // Each cluster's area-weighted mean of what its roots send (t B and t) and of B (the oracle's),
   // from the hierarchy's roots after push/pull, and whether any root emits; the sum of its
   // roots' area vectors times their row scales (for add_column_sums); and what the links between
-  // clusters bring, summed down the tree to the leaf clusters.
-  void pull_senders();
+  // clusters bring, summed down the tree to the leaf clusters (on `threads` threads).
+  void pull_senders(int threads);
 
   // What root r's cluster links, and those of the clusters that hold it, add to its gather
   // (hierarchical.cpp: gather).

@@ -593,7 +593,7 @@ HierarchicalResult HierarchicalCpuSolver::solve(LeafMesh leaves) {
     // A gather before any refinement (a first solve of a scene without light) needs them too.
     s.refiner.set_pending_scene_form_factors();
     const auto gather_start = Clock::now();
-    if (s.clusters) s.clusters->pull_senders();
+    if (s.clusters) s.clusters->pull_senders(settings.threads);
     gather(h, settings.threads, s.clusters.get());
     iteration.gather_s = seconds_since(gather_start);
     const auto push_pull_start = Clock::now();

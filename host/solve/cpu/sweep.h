@@ -32,7 +32,7 @@ inline std::vector<glm::dvec3> ambient_gains(const RadiosityProblem& problem,
 
 // Runs sweep(b, change) until the area-weighted change falls below the tolerance or the cap
 // is reached; `change` receives B_new - B_old of each element. After each sweep the ambient
-// step (ambient_correction.h) is added to every element.
+// step (ambient_correction.h) is added to every element, down to no less than 0.
 template <typename Sweep>
 Solution iterate_sweeps(const RadiosityProblem& problem, const FormFactorMatrix& matrix,
                         const SolveSettings& settings, const char* method, Sweep sweep) {
@@ -55,7 +55,9 @@ Solution iterate_sweeps(const RadiosityProblem& problem, const FormFactorMatrix&
     for (size_t i = 0; i < b.size(); ++i) step_power += problem.area[i] * change[i];
     glm::dvec3 scale;
     for (int c = 0; c < 3; ++c) scale[c] = ambient_scale(step_power[c], escape[c], area);
-    for (size_t i = 0; i < b.size(); ++i) b[i] += scale * gains[i];
+    for (size_t i = 0; i < b.size(); ++i) {
+      for (int c = 0; c < 3; ++c) b[i][c] = ambient_step_of(b[i][c], scale[c], gains[i][c]);
+    }
     report_progress(settings, method, "sweep", solution.iterations, "residual", solution.residual);
     if (settings.on_iteration) settings.on_iteration(problem.mesh, b);
     if (solution.residual <= settings.tolerance) {
