@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <utility>
 
 #include "shared/hierarchical_link.h"
 #include "shared/sampling.h"
@@ -110,60 +111,17 @@ bool ClusterLinks::faint(int r, const HierarchyLink& link, const LinkThresholds&
                                               t.eps, t.shadow_eps, t.mean_radiosity);
 }
 
-float ClusterLinks::visibility(int node, int cluster, bool faint) const {
-  const int rays = faint ? faint_rays_ : rays_;
-  if (!bvh_ || rays <= 0) return 1.0f;
-  const vs_u64 seed =
-      vs_pair_seed(static_cast<vs_u32>(node), static_cast<vs_u32>(cluster)) ^ kClusterSeedMark;
-  const vs_u32 n = static_cast<vs_u32>(rays);
+template <class RayEnds>
+float ClusterLinks::unblocked_kernel_fraction(vs_u64 seed, vs_u32 n, RayEnds ends) const {
   const vs_rooks rooks[2] = {vs_rook_pattern(seed, 0, n), vs_rook_pattern(seed, 1, n)};
   // Each ray weighed by the point kernel between its ends, cos_r cos_s / d^2: the members are
   // drawn by area, and V is the fraction of the cluster's F, not of its area, that arrives.
   double weight = 0.0, unblocked = 0.0;
   int last_blocker = -1;  // tried first by the next ray
   for (vs_u32 k = 0; k < n; ++k) {
-    float u_node, v_node, u_member, v_member;
-    vs_sample_pair(seed, rooks, k, n, &u_node, &v_node, &u_member, &v_member);
-    // The member by area, stratified as the rays are.
-    const int member = member_at(tree_, cluster, (k + vs_uniform(seed, 2, k)) / n);
-    const glm::dvec3 from =
-        ff_point_on(h_.corners[node].data(), h_.corner_count[node], u_node, v_node);
-    const glm::dvec3 to =
-        ff_point_on(h_.corners[member].data(), h_.corner_count[member], u_member, v_member);
-    double r2;
-    const double kernel =
-        ff_cosines_times_r2(from, h_.normal[node], to, h_.normal[member], &r2) / (r2 * r2);
-    if (!(kernel > 0.0)) continue;
-    weight += kernel;
-    const int blocker = bvh_->blocker(from, to, h_.surface[node], h_.surface[member], last_blocker);
-    if (blocker < 0) {
-      unblocked += kernel;
-    } else {
-      last_blocker = blocker;
-    }
-  }
-  // No ray between faces that see each other: too few of the cluster's members face the node
-  // for the rays to find; its F says how much light there is, and nothing is known to block it.
-  return weight > 0.0 ? static_cast<float>(unblocked / weight) : 1.0f;
-}
-
-float ClusterLinks::pair_visibility(int receiver, int sender, bool faint) const {
-  const int rays = faint ? faint_rays_ : rays_;
-  if (!bvh_ || rays <= 0) return 1.0f;
-  const vs_u64 seed = vs_pair_seed(static_cast<vs_u32>(receiver), static_cast<vs_u32>(sender)) ^
-                      kClusterPairSeedMark;
-  const vs_u32 n = static_cast<vs_u32>(rays);
-  const vs_rooks rooks[2] = {vs_rook_pattern(seed, 0, n), vs_rook_pattern(seed, 1, n)};
-  // The sender's members stratified apart from the receiver's, as the points on them are.
-  const vs_rooks members = vs_rook_pattern(seed, 2, n);
-  double weight = 0.0, unblocked = 0.0;
-  int last_blocker = -1;
-  for (vs_u32 k = 0; k < n; ++k) {
     float u_r, v_r, u_s, v_s;
     vs_sample_pair(seed, rooks, k, n, &u_r, &v_r, &u_s, &v_s);
-    const vs_u32 column = static_cast<vs_u32>((vs_u64(members.step) * k + members.shift) % n);
-    const int r = member_at(tree_, receiver, (k + vs_uniform(seed, 2, k)) / n);
-    const int s = member_at(tree_, sender, (column + vs_uniform(seed, 3, k)) / n);
+    const auto [r, s] = ends(k);
     const glm::dvec3 from = ff_point_on(h_.corners[r].data(), h_.corner_count[r], u_r, v_r);
     const glm::dvec3 to = ff_point_on(h_.corners[s].data(), h_.corner_count[s], u_s, v_s);
     double r2;
@@ -178,7 +136,37 @@ float ClusterLinks::pair_visibility(int receiver, int sender, bool faint) const 
       last_blocker = blocker;
     }
   }
+  // No ray between faces that see each other: too few of the cluster's members face the other
+  // end for the rays to find; its F says how much light there is, and nothing is known to block
+  // it.
   return weight > 0.0 ? static_cast<float>(unblocked / weight) : 1.0f;
+}
+
+float ClusterLinks::visibility(int node, int cluster, bool faint) const {
+  const int rays = faint ? faint_rays_ : rays_;
+  if (!bvh_ || rays <= 0) return 1.0f;
+  const vs_u64 seed =
+      vs_pair_seed(static_cast<vs_u32>(node), static_cast<vs_u32>(cluster)) ^ kClusterSeedMark;
+  const vs_u32 n = static_cast<vs_u32>(rays);
+  // The member by area, stratified as the rays are.
+  return unblocked_kernel_fraction(seed, n, [&](vs_u32 k) {
+    return std::make_pair(node, member_at(tree_, cluster, (k + vs_uniform(seed, 2, k)) / n));
+  });
+}
+
+float ClusterLinks::pair_visibility(int receiver, int sender, bool faint) const {
+  const int rays = faint ? faint_rays_ : rays_;
+  if (!bvh_ || rays <= 0) return 1.0f;
+  const vs_u64 seed = vs_pair_seed(static_cast<vs_u32>(receiver), static_cast<vs_u32>(sender)) ^
+                      kClusterPairSeedMark;
+  const vs_u32 n = static_cast<vs_u32>(rays);
+  // The sender's members stratified apart from the receiver's, as the points on them are.
+  const vs_rooks members = vs_rook_pattern(seed, 2, n);
+  return unblocked_kernel_fraction(seed, n, [&](vs_u32 k) {
+    const vs_u32 column = static_cast<vs_u32>((vs_u64(members.step) * k + members.shift) % n);
+    return std::make_pair(member_at(tree_, receiver, (k + vs_uniform(seed, 2, k)) / n),
+                          member_at(tree_, sender, (column + vs_uniform(seed, 3, k)) / n));
+  });
 }
 
 bool ClusterLinks::faint_pair(int receiver, const ClusterPairLink& link,
@@ -218,16 +206,39 @@ void ClusterLinks::link_members(int r, int c, std::vector<HierarchyLink>& polygo
   }
 }
 
+void ClusterLinks::link_roots(int receiver, int sender,
+                              std::vector<std::vector<HierarchyLink>>& root_links,
+                              long long& made) {
+  const int first = tree_.first_member[receiver];
+  for (int k = first; k < first + tree_.member_count[receiver]; ++k) {
+    const int root = tree_.members[k];
+    const size_t before = links_[root].size() + root_links[root].size();
+    link_cut(root, node_radius(h_, root), sender, links_[root], root_links[root]);
+    made += static_cast<long long>(links_[root].size() + root_links[root].size() - before);
+  }
+}
+
+void ClusterLinks::split_pair(int receiver, int sender, bool split_sender,
+                              std::vector<ClusterPairLink>& out,
+                              std::vector<std::vector<HierarchyLink>>& root_links,
+                              long long& made) {
+  if (split_sender) {
+    link_pair(receiver, tree_.first_child(sender), out, root_links, made);
+    link_pair(receiver, tree_.second_child[sender], out, root_links, made);
+  } else if (tree_.is_leaf(receiver)) {
+    link_roots(receiver, sender, root_links, made);
+  } else {
+    pending_[tree_.first_child(receiver)].push_back(sender);
+    pending_[tree_.second_child[receiver]].push_back(sender);
+  }
+}
+
 void ClusterLinks::link_pair(int receiver, int sender, std::vector<ClusterPairLink>& out,
                              std::vector<std::vector<HierarchyLink>>& root_links, long long& made) {
+  // The roots of a leaf cluster link on their own: a link between clusters there would save a
+  // link or two at the cost of G's 36 points (tried: 3% fewer links, 1-3% slower).
   if (tree_.is_leaf(receiver)) {
-    const int first = tree_.first_member[receiver];
-    for (int k = first; k < first + tree_.member_count[receiver]; ++k) {
-      const int root = tree_.members[k];
-      const size_t before = links_[root].size() + root_links[root].size();
-      link_cut(root, node_radius(h_, root), sender, links_[root], root_links[root]);
-      made += static_cast<long long>(links_[root].size() + root_links[root].size() - before);
-    }
+    link_roots(receiver, sender, root_links, made);
     return;
   }
   const ClusterShape& r = tree_.shape[receiver];
@@ -256,14 +267,10 @@ void ClusterLinks::link_pair(int receiver, int sender, std::vector<ClusterPairLi
       return;
     }
   }
-  if (coherent && !sender_small && !tree_.is_leaf(sender) &&
-      (receiver_small || s.radius > r.radius)) {
-    link_pair(receiver, tree_.first_child(sender), out, root_links, made);
-    link_pair(receiver, tree_.second_child[sender], out, root_links, made);
-    return;
-  }
-  pending_[tree_.first_child(receiver)].push_back(sender);
-  pending_[tree_.second_child[receiver]].push_back(sender);
+  split_pair(receiver, sender,
+             coherent && !sender_small && !tree_.is_leaf(sender) &&
+                 (receiver_small || s.radius > r.radius),
+             out, root_links, made);
 }
 
 long long ClusterLinks::resolve_pairs(int c, const LinkThresholds& t, bool decide,
@@ -294,15 +301,8 @@ long long ClusterLinks::resolve_pairs(int c, const LinkThresholds& t, bool decid
       continue;
     }
     // The larger cluster split; the receiver where the sender has no child clusters.
-    if (!tree_.is_leaf(s) && tree_.shape[s].radius > tree_.shape[c].radius) {
-      link_pair(c, tree_.first_child(s), undecided, root_links, made);
-      link_pair(c, tree_.second_child[s], undecided, root_links, made);
-    } else if (tree_.is_leaf(c)) {
-      link_pair(c, s, undecided, root_links, made);
-    } else {
-      pending_[tree_.first_child(c)].push_back(s);
-      pending_[tree_.second_child[c]].push_back(s);
-    }
+    split_pair(c, s, !tree_.is_leaf(s) && tree_.shape[s].radius > tree_.shape[c].radius,
+               undecided, root_links, made);
   }
   // In cluster order, whatever order the decisions took.
   std::sort(kept.begin(), kept.end(),

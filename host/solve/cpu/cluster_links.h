@@ -7,6 +7,7 @@
 
 #include "mesh/cluster_tree.h"
 #include "mesh/hierarchy.h"
+#include "shared/sampling.h"
 #include "solve/cpu/link_evaluator.h"
 #include "visibility/bvh.h"
 
@@ -112,6 +113,10 @@ class ClusterLinks {
   float visibility(int node, int cluster, bool faint) const;
   // The same from the members of cluster `receiver` to those of cluster `sender`.
   float pair_visibility(int receiver, int sender, bool faint) const;
+  // The kernel-weighted unblocked fraction of n rays, ray k from a point of root ends(k).first
+  // to one of root ends(k).second (a std::pair), both drawn from `seed`.
+  template <class RayEnds>
+  float unblocked_kernel_fraction(vs_u64 seed, vs_u32 n, RayEnds ends) const;
   // Whether the link from root r is faint (hr_faint_link) and faint links take fewer rays.
   bool faint(int r, const HierarchyLink& link, const LinkThresholds& thresholds) const;
   bool faint_pair(int receiver, const ClusterPairLink& link, const LinkThresholds& t) const;
@@ -123,11 +128,19 @@ class ClusterLinks {
   void link_members(int r, int c, std::vector<HierarchyLink>& polygon_links) const;
   // Links cluster `receiver` to cluster `sender` (appended to `out`, visibility not yet tested)
   // where each is small seen from the other, the sender does not emit and every member of the
-  // receiver faces the link; else splits one of them: the sender (larger, or too large seen from
-  // the receiver), or the receiver, into its children's pending lists or, a leaf cluster, its
-  // roots' link_cut. Counts the links made in `made`.
+  // receiver faces the link; else split_pair, the sender split where it is too large seen from
+  // the receiver (and the larger, or the receiver small). A leaf receiver's roots link on their
+  // own (link_roots). Counts the links made in `made`.
   void link_pair(int receiver, int sender, std::vector<ClusterPairLink>& out,
                  std::vector<std::vector<HierarchyLink>>& root_links, long long& made);
+  // Replaces the pair by links from `receiver` to the sender's children (`split_sender`), or by
+  // those of the receiver's children (left in their pending lists) or, a leaf cluster, of its
+  // roots (link_roots).
+  void split_pair(int receiver, int sender, bool split_sender, std::vector<ClusterPairLink>& out,
+                  std::vector<std::vector<HierarchyLink>>& root_links, long long& made);
+  // Links each root of cluster `receiver` to the cut of `sender` far from it (link_cut).
+  void link_roots(int receiver, int sender, std::vector<std::vector<HierarchyLink>>& root_links,
+                  long long& made);
   // Links cluster c to the senders pending for it (link_pair), then decides (`decide`; else only
   // casts the rays of) its links, those refined replaced as link_pair replaces them. Returns the
   // links made.
