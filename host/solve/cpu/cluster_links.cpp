@@ -301,8 +301,8 @@ long long ClusterLinks::resolve_pairs(int c, const LinkThresholds& t, bool decid
       continue;
     }
     // The larger cluster split; the receiver where the sender has no child clusters.
-    split_pair(c, s, !tree_.is_leaf(s) && tree_.shape[s].radius > tree_.shape[c].radius,
-               undecided, root_links, made);
+    split_pair(c, s, !tree_.is_leaf(s) && tree_.shape[s].radius > tree_.shape[c].radius, undecided,
+               root_links, made);
   }
   // In cluster order, whatever order the decisions took.
   std::sort(kept.begin(), kept.end(),
