@@ -23,6 +23,7 @@
 #include "solve/cpu/hierarchical.h"
 #include "solve/cpu/link_evaluator.h"
 #include "solve/resident_solve.h"
+#include "solve/scene_form_factors.h"
 #include "solve/settings.h"
 #include "solve/solution.h"
 #include "solve/solver.h"
@@ -256,6 +257,49 @@ TEST(ClusterTree, HoldsEveryRootOnceAndAddsUpItsChildren) {
                   tree.shape[c].radius * (1.0 + 1e-12));
       }
     }
+  }
+}
+
+TEST(ClusterTree, SceneFormFactorThroughTheClustersMatchesTheSumOverEveryRoot) {
+  // Each root's scene form factor, the clusters far from it counted whole (cl_point_to_cluster),
+  // against the analytic F to every root one by one (in the closed cube 1 at every centroid), at
+  // every root or every k-th. The bounds are about twice what CL_SCENE_SEPARATION gives: at 3
+  // radii instead of 4 the errors grow 2 to 4 times (and a clustered solve runs 8-10% faster).
+  struct Case {
+    const char* name;
+    Scene scene;
+    int every;
+    double mean_bound, worst_bound;
+  };
+  const Case cases[] = {
+      {"furnace cube, 1,728 triangles", in_small_triangles(scene_file("furnace-cube.obj"), 12), 1,
+       1.2e-4, 6e-4},
+      {"Cornell box, 1,152 triangles", in_small_triangles(scene_file("cornell-box.obj"), 6), 1,
+       1.6e-4, 8e-4},
+      {"office, 19,692 triangles", scene_file("office.obj"), 97, 8e-4, 4.5e-3},
+  };
+  for (const Case& c : cases) {
+    Hierarchy h(c.scene);
+    const ClusterTree tree(h);
+    set_scene_form_factors(h, 0, 1, 2, &tree);
+    double error_sum = 0.0, worst = 0.0;
+    int count = 0;
+    for (int r = 0; r < h.root_count; r += c.every) {
+      double exact = 0.0;
+      for (int s = 0; s < h.root_count; ++s) {
+        exact += ff_element_to_element(h.corners[r].data(), h.corner_count[r], h.normal[r],
+                                       h.centroid[r], h.corners[s].data(), h.corner_count[s],
+                                       h.normal[s], h.centroid[s], h.area[s], FF_KIND_ANALYTIC, 1);
+      }
+      const double error = std::abs(h.scene_form_factor[r] - exact);
+      error_sum += error;
+      worst = std::max(worst, error);
+      ++count;
+    }
+    std::printf("%s: scene F through clusters off by %.2e on the mean, %.2e at worst (%d roots)\n",
+                c.name, error_sum / count, worst, count);
+    EXPECT_LT(error_sum / count, c.mean_bound) << c.name;
+    EXPECT_LT(worst, c.worst_bound) << c.name;
   }
 }
 
