@@ -278,8 +278,11 @@ long long ClusterLinks::resolve_pairs(int c, const LinkThresholds& t, bool decid
   std::vector<ClusterPairLink> undecided;
   undecided.swap(pair_links_[c]);
   long long made = 0;
-  for (int sender : pending_[c]) link_pair(c, sender, undecided, root_links, made);
-  pending_[c].clear();
+  // Spent once: its memory goes with it (kept, the lists of every level held 26% of a solve's
+  // peak).
+  std::vector<int> pending;
+  pending.swap(pending_[c]);
+  for (int sender : pending) link_pair(c, sender, undecided, root_links, made);
   std::vector<ClusterPairLink>& kept = pair_links_[c];
   const double area = tree_.shape[c].area;
   while (!undecided.empty()) {
