@@ -11,6 +11,7 @@
 #include "util/fixed_point_sums.h"
 #include "util/numbers.h"
 #include "util/parallel_for.h"
+#include "util/vector_slack.h"
 
 namespace radiosity {
 
@@ -310,6 +311,7 @@ long long ClusterLinks::resolve_pairs(int c, const LinkThresholds& t, bool decid
   // In cluster order, whatever order the decisions took.
   std::sort(kept.begin(), kept.end(),
             [](const ClusterPairLink& a, const ClusterPairLink& b) { return a.sender < b.sender; });
+  release_slack(kept);
   return made;
 }
 
@@ -338,6 +340,8 @@ void ClusterLinks::link_all(const LinkThresholds& thresholds,
   resolve_all_pairs(thresholds, false, root_links, threads);
   parallel_for(links_.size(), threads, kClustersPerChunk, [&](size_t begin, size_t end) {
     for (size_t r = begin; r < end; ++r) {
+      release_slack(links_[r]);
+      release_slack(root_links[r]);
       for (HierarchyLink& link : links_[r]) {
         link.faint_rays = faint(static_cast<int>(r), link, thresholds);
         link.visibility = visibility(static_cast<int>(r), link.sender, link.faint_rays);
@@ -414,6 +418,7 @@ long long ClusterLinks::refine_root(int r, const LinkThresholds& thresholds,
   // In cluster order, whatever order the decisions took.
   std::sort(kept.begin(), kept.end(),
             [](const HierarchyLink& a, const HierarchyLink& b) { return a.sender < b.sender; });
+  release_slack(kept);
   return cluster_links_made + static_cast<long long>(polygon_links.size() - polygon_links_before);
 }
 

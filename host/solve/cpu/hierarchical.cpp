@@ -22,6 +22,7 @@
 #include "util/clock.h"
 #include "util/numbers.h"
 #include "util/parallel_for.h"
+#include "util/vector_slack.h"
 
 namespace radiosity {
 
@@ -301,11 +302,15 @@ class Refiner {
           for (int c = 0; c < HR_CHILD_COUNT; ++c) add_link(out, r, children + c);
         }
         const int p = h_.parent[r];
-        if (p < 0 || !pushes_down_[p]) continue;
-        const std::vector<HierarchyLink>& inherited = h_.links[p];
-        for (size_t k = first_new_[p]; k < inherited.size(); ++k) {
-          if (decision(p, inherited[k]) == HR_SPLIT_RECEIVER) add_link(out, r, inherited[k].sender);
+        if (p >= 0 && pushes_down_[p]) {
+          const std::vector<HierarchyLink>& inherited = h_.links[p];
+          for (size_t k = first_new_[p]; k < inherited.size(); ++k) {
+            if (decision(p, inherited[k]) == HR_SPLIT_RECEIVER) {
+              add_link(out, r, inherited[k].sender);
+            }
+          }
         }
+        release_slack(out);
       }
     });
     for (size_t j = 0; j < changed.size(); ++j) {
